@@ -1,0 +1,101 @@
+cmake_minimum_required(VERSION 3.18)
+
+# scikit-build-core passes the name and version from pyproject.toml; a plain CMake
+# build (C++ tests, bench, sanitizers) falls back to these.
+if(NOT DEFINED SKBUILD_PROJECT_NAME)
+  set(SKBUILD_PROJECT_NAME hpso_cpp)
+  set(SKBUILD_PROJECT_VERSION 0.1.0)
+endif()
+project(${SKBUILD_PROJECT_NAME} VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX)
+
+if(SKBUILD)
+  set(_hpso_python_default ON)
+else()
+  set(_hpso_python_default OFF)
+endif()
+option(HPSO_BUILD_PYTHON "Build the pybind11 module hpso_cpp._core" ${_hpso_python_default})
+option(HPSO_BUILD_TESTS "Build the C++ unit tests (doctest, run by ctest)" OFF)
+option(HPSO_BUILD_BENCH "Build the standalone benchmark binary" ON)
+option(HPSO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HPSO_WERROR "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cpp/cmake")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV QUIET CONFIG COMPONENTS core imgproc)
+if(NOT OpenCV_FOUND)
+  find_package(OpenCVModules REQUIRED)
+endif()
+find_package(Threads REQUIRED)
+
+# Options every target of ours shares.
+add_library(hpso_options INTERFACE)
+target_compile_options(hpso_options INTERFACE -Wall -Wextra -Wconversion)
+if(HPSO_WERROR)
+  target_compile_options(hpso_options INTERFACE -Werror)
+endif()
+if(HPSO_SANITIZE)
+  target_compile_options(hpso_options INTERFACE -fsanitize=address,undefined
+                                                -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(hpso_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# The core: map analysis, segmentation, potential field, fitness.
+add_library(hpso_core STATIC
+  cpp/src/map.cpp
+  cpp/src/segmentation.cpp
+  cpp/src/potential_field.cpp
+  cpp/src/fitness.cpp
+  cpp/src/problem.cpp
+)
+add_library(hpso::core ALIAS hpso_core)
+target_include_directories(hpso_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
+target_link_libraries(hpso_core
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE opencv_core opencv_imgproc hpso_options)
+set_target_properties(hpso_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(HPSO_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.12 CONFIG REQUIRED)
+  pybind11_add_module(_core
+    cpp/bindings/module.cpp
+    cpp/bindings/bind_map.cpp
+    cpp/bindings/bind_field.cpp
+    cpp/bindings/bind_fitness.cpp
+  )
+  target_link_libraries(_core PRIVATE hpso::core hpso_options)
+  install(TARGETS _core LIBRARY DESTINATION hpso_cpp)
+endif()
+
+if(HPSO_BUILD_BENCH)
+  add_executable(hpso_bench cpp/bench/bench_main.cpp)
+  target_link_libraries(hpso_bench PRIVATE hpso::core hpso_options)
+  if(SKBUILD)
+    # Shipped inside the package so `python -m hpso_cpp bench` can find it.
+    install(TARGETS hpso_bench RUNTIME DESTINATION hpso_cpp/bin)
+  else()
+    install(TARGETS hpso_bench RUNTIME DESTINATION bin)
+  endif()
+endif()
+
+if(HPSO_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest REQUIRED)
+  add_executable(hpso_cpp_tests
+    tests/cpp/main.cpp
+    tests/cpp/test_map.cpp
+    tests/cpp/test_potential_field.cpp
+    tests/cpp/test_fitness.cpp
+  )
+  target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
+  include(doctest)
+  doctest_discover_tests(hpso_cpp_tests)
+endif()

@@ -1,0 +1,2 @@
+// hpso_bench: placeholder until the bench lands.
+int main() { return 0; }

@@ -1,0 +1,99 @@
+// Bindings of potential field navigation.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "common.hpp"
+#include "hpso/potential_field.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+using namespace hpso;
+using hpso::bindings::readonly_view;
+
+namespace {
+
+py::array field_view(py::object self, VectorField PotentialField::*member) {
+    const auto& f = self.cast<const PotentialField&>().*member;
+    return readonly_view(f.data.data(), {f.height, f.width, 2}, self);
+}
+
+}  // namespace
+
+void bind_field(py::module_& m) {
+    py::enum_<RepulsionForm>(m, "RepulsionForm", "Where obstacle repulsion is measured from.")
+        .value("CENTROID", RepulsionForm::Centroid, "Eq. 1: from the obstacle's centroid.")
+        .value("BOUNDARY", RepulsionForm::Boundary, "From the obstacle's nearest pixel.");
+
+    const FieldConfig defaults;
+    py::class_<FieldConfig>(m, "FieldConfig", "Potential field parameters (pixels).")
+        .def(py::init([](double k_region, double tau, double k_decay, double q_robot,
+                         double q_line, RepulsionForm repulsion, double cutoff) {
+                 FieldConfig c{k_region, tau, k_decay, q_robot, q_line, repulsion, cutoff};
+                 c.validate();
+                 return c;
+             }),
+             "k_region"_a = defaults.k_region, "tau"_a = defaults.tau,
+             "k_decay"_a = defaults.k_decay, "q_robot"_a = defaults.q_robot,
+             "q_line"_a = defaults.q_line, "repulsion"_a = defaults.repulsion,
+             "cutoff"_a = defaults.cutoff)
+        .def_readwrite("k_region", &FieldConfig::k_region, "K_Region, px^2 (Table 4).")
+        .def_readwrite("tau", &FieldConfig::tau, "Safety distance tau, px (Table 4).")
+        .def_readwrite("k_decay", &FieldConfig::k_decay, "K_Decay (eq. 5).")
+        .def_readwrite("q_robot", &FieldConfig::q_robot, "Robot charge q_R.")
+        .def_readwrite("q_line", &FieldConfig::q_line, "Finish line charge q_L.")
+        .def_readwrite("repulsion", &FieldConfig::repulsion)
+        .def_readwrite("cutoff", &FieldConfig::cutoff,
+                       "Repulsion below cutoff * q_R * q_L is dropped (0 keeps all).")
+        .def("validate", &FieldConfig::validate)
+        .def("__repr__", [](const FieldConfig& c) {
+            std::ostringstream os;
+            os << "FieldConfig(k_region=" << c.k_region << ", tau=" << c.tau
+               << ", k_decay=" << c.k_decay << ", q_robot=" << c.q_robot
+               << ", q_line=" << c.q_line << ", repulsion="
+               << (c.repulsion == RepulsionForm::Centroid ? "CENTROID" : "BOUNDARY")
+               << ", cutoff=" << c.cutoff << ")";
+            return os.str();
+        });
+
+    py::class_<PotentialField>(m, "PotentialField",
+                               "Attraction, repulsion and net unit field, each float32 (H, W, 2)\n"
+                               "holding (x, y) components per pixel (read-only views).")
+        .def_property_readonly(
+            "attraction", [](py::object self) { return field_view(self, &PotentialField::attraction); })
+        .def_property_readonly(
+            "repulsion", [](py::object self) { return field_view(self, &PotentialField::repulsion); })
+        .def_property_readonly(
+            "net", [](py::object self) { return field_view(self, &PotentialField::net); },
+            "F_net (eq. 6): unit vectors, 0 where the forces cancel.")
+        .def(
+            "sample",
+            [](const PotentialField& f, const Vec2& p) { return f.net.sample(p); }, "point"_a,
+            "F_net at the pixel containing point (clamped to the map).");
+
+    m.def(
+        "compute_potential_field",
+        [](const ObstacleMap& map, const Segment& finish, const FieldConfig& config) {
+            for (const Vec2& p : {finish.a, finish.b}) {
+                require_finite(p.x(), "finish");
+                require_finite(p.y(), "finish");
+            }
+            py::gil_scoped_release release;
+            return compute_potential_field(map, finish, config);
+        },
+        "map"_a, "finish"_a, "config"_a = FieldConfig{},
+        "The potential field of `map` with the finish segment `finish` (pixels).");
+    m.def(
+        "repulsion",
+        [](const Vec2& r, double charge, const FieldConfig& config) {
+            config.validate();
+            return repulsion(r, charge, config);
+        },
+        "offset"_a, "charge"_a, "config"_a = FieldConfig{},
+        "Eq. 5: repulsion of an obstacle of charge q_I at offset robot - obstacle.");
+    m.def("attraction_direction", &attraction_direction, "finish"_a, "point"_a,
+          "Unit direction of the finish line's attraction at point (regions A-D).");
+    m.def("influence_radius", &influence_radius, "charge"_a, "config"_a = FieldConfig{},
+          "Distance (px) beyond which an obstacle of charge q_I is below the cutoff.");
+}

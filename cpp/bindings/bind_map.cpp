@@ -1,0 +1,225 @@
+// Bindings of the map, the problem and colour segmentation.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "common.hpp"
+#include "hpso/map.hpp"
+#include "hpso/problem.hpp"
+#include "hpso/segmentation.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+using namespace hpso;
+using hpso::bindings::as_byte_array;
+using hpso::bindings::keep_alive;
+using hpso::bindings::readonly_view;
+
+namespace {
+
+ObstacleMap map_from_array(const py::array& bitmap, double resolution) {
+    py::array bytes = as_byte_array(bitmap, "bitmap", 2);
+    const auto height = bytes.shape(0), width = bytes.shape(1);
+    if (height < 1 || width < 1) {
+        throw py::value_error("bitmap must not be empty, got shape (" + std::to_string(height) +
+                              ", " + std::to_string(width) + ")");
+    }
+    const auto* data = static_cast<const std::uint8_t*>(bytes.data());
+    auto owner = keep_alive(bytes);
+    py::gil_scoped_release release;
+    return ObstacleMap(data, static_cast<int>(height), static_cast<int>(width),
+                       static_cast<std::ptrdiff_t>(width), resolution, std::move(owner));
+}
+
+Segment segment_from(const Vec2& a, const std::optional<Vec2>& b) { return {a, b.value_or(a)}; }
+
+std::string segment_repr(const Segment& s) {
+    std::ostringstream os;
+    os << "Segment(a=(" << s.a.x() << ", " << s.a.y() << "), b=(" << s.b.x() << ", " << s.b.y()
+       << "))";
+    return os.str();
+}
+
+}  // namespace
+
+void bind_map(py::module_& m) {
+    py::class_<Obstacle>(m, "Obstacle", "One 8-connected obstacle of an ObstacleMap.")
+        .def_readonly("label", &Obstacle::label, "Label in ObstacleMap.labels (1-based).")
+        .def_readonly("area", &Obstacle::area, "A_I: pixel count (eq. 4).")
+        .def_property_readonly(
+            "centroid", [](const Obstacle& o) { return o.centroid; },
+            "(x_I, y_I): mean pixel centre (eq. 1).")
+        .def_property_readonly(
+            "bbox", [](const Obstacle& o) { return py::make_tuple(o.x, o.y, o.width, o.height); },
+            "Bounding box (x, y, width, height) in pixels.")
+        .def("__repr__", [](const Obstacle& o) {
+            std::ostringstream os;
+            os << "Obstacle(label=" << o.label << ", area=" << o.area << ", centroid=("
+               << o.centroid.x() << ", " << o.centroid.y() << "))";
+            return os.str();
+        });
+
+    py::class_<ObstacleMap>(m, "ObstacleMap",
+                            "An obstacle bitmap (0 free, nonzero obstacle) with its connected\n"
+                            "components (8-connected) and Euclidean distance map.\n\n"
+                            "A C-contiguous uint8 array is viewed without copying and kept\n"
+                            "alive by the map; do not modify it afterwards (the derived data\n"
+                            "would go stale). Other layouts and bool arrays are copied.")
+        .def(py::init(&map_from_array), "bitmap"_a, "resolution"_a = 0.01,
+             "bitmap: uint8 or bool array (H, W); resolution: metres per pixel.")
+        .def_property_readonly("height", &ObstacleMap::height)
+        .def_property_readonly("width", &ObstacleMap::width)
+        .def_property_readonly("shape", [](const ObstacleMap& map) {
+            return py::make_tuple(map.height(), map.width());
+        })
+        .def_property_readonly("resolution", &ObstacleMap::resolution, "Metres per pixel.")
+        .def_property_readonly("obstacles", &ObstacleMap::obstacles,
+                               "Obstacles in label order.")
+        .def_property_readonly("obstacle_pixels", &ObstacleMap::obstacle_pixels)
+        .def_property_readonly(
+            "bitmap",
+            [](py::object self) {
+                const auto& map = self.cast<const ObstacleMap&>();
+                return readonly_view(map.data(), {map.height(), map.width()}, self);
+            },
+            "The bitmap (read-only view, uint8 (H, W)).")
+        .def_property_readonly(
+            "labels",
+            [](py::object self) {
+                const auto& map = self.cast<const ObstacleMap&>();
+                return readonly_view(map.labels().data(), {map.height(), map.width()}, self);
+            },
+            "Component labels, int32 (H, W): 0 free, k for obstacles[k - 1].")
+        .def_property_readonly(
+            "distance",
+            [](py::object self) {
+                const auto& map = self.cast<const ObstacleMap&>();
+                return readonly_view(map.distance().data(), {map.height(), map.width()}, self);
+            },
+            "Euclidean distance in pixels to the nearest obstacle pixel, float32 (H, W);\n"
+            "0 on obstacles, inf everywhere when there is no obstacle.")
+        .def("occupied", &ObstacleMap::occupied, "x"_a, "y"_a,
+             "True when pixel (x, y) is inside the map and an obstacle.")
+        .def("__repr__", [](const ObstacleMap& map) {
+            std::ostringstream os;
+            os << "ObstacleMap(" << map.height() << " x " << map.width() << " px, "
+               << map.resolution() << " m/px, " << map.obstacles().size() << " obstacles)";
+            return os.str();
+        });
+
+    py::class_<Segment>(m, "Segment", "A straight segment from a to b in pixels; b = a is a point.")
+        .def(py::init(&segment_from), "a"_a, "b"_a = py::none())
+        .def_readwrite("a", &Segment::a)
+        .def_readwrite("b", &Segment::b)
+        .def_property_readonly("length", &Segment::length)
+        .def("at", &Segment::at, "t"_a, "The point a + t (b - a).")
+        .def("__repr__", &segment_repr);
+
+    py::class_<Problem>(m, "Problem",
+                        "A planning problem in pixels: map, start segment, finish segment and\n"
+                        "the robot's safety width w. Validated on construction.")
+        .def(py::init([](const ObstacleMap& map, const Segment& start, const Segment& finish,
+                         double safety_width) {
+                 Problem p{map, start, finish, safety_width};
+                 p.validate();
+                 return p;
+             }),
+             "map"_a, "start"_a, "finish"_a, "safety_width"_a)
+        .def_static(
+            "with_default_segments",
+            [](const ObstacleMap& map, double safety_width) {
+                Problem p = Problem::with_default_segments(map, safety_width);
+                p.validate();
+                return p;
+            },
+            "map"_a, "safety_width"_a, "Start on the bottom edge, finish on the top edge.")
+        .def_readonly("map", &Problem::map)
+        .def_readonly("start", &Problem::start)
+        .def_readonly("finish", &Problem::finish)
+        .def_readonly("safety_width", &Problem::safety_width)
+        .def("__repr__", [](const Problem& p) {
+            std::ostringstream os;
+            os << "Problem(map=" << p.map.height() << "x" << p.map.width()
+               << ", start=" << segment_repr(p.start) << ", finish=" << segment_repr(p.finish)
+               << ", safety_width=" << p.safety_width << ")";
+            return os.str();
+        });
+
+    py::enum_<ObstacleClass>(m, "ObstacleClass", "FIRA obstacle classes.")
+        .value("NONE", ObstacleClass::None)
+        .value("WALL", ObstacleClass::Wall)
+        .value("GATE", ObstacleClass::Gate)
+        .value("HOLE", ObstacleClass::Hole);
+
+    py::class_<HsvRange>(m, "HsvRange", "An inclusive box in OpenCV HSV (H 0-179, S, V 0-255).")
+        .def(py::init<>())
+        .def(py::init([](int h_lo, int h_hi, int s_lo, int s_hi, int v_lo, int v_hi) {
+                 return HsvRange{h_lo, h_hi, s_lo, s_hi, v_lo, v_hi};
+             }),
+             "h_lo"_a, "h_hi"_a, "s_lo"_a, "s_hi"_a, "v_lo"_a, "v_hi"_a)
+        .def_readwrite("h_lo", &HsvRange::h_lo)
+        .def_readwrite("h_hi", &HsvRange::h_hi)
+        .def_readwrite("s_lo", &HsvRange::s_lo)
+        .def_readwrite("s_hi", &HsvRange::s_hi)
+        .def_readwrite("v_lo", &HsvRange::v_lo)
+        .def_readwrite("v_hi", &HsvRange::v_hi)
+        .def("__repr__", [](const HsvRange& r) {
+            std::ostringstream os;
+            os << "HsvRange(h=" << r.h_lo << ".." << r.h_hi << ", s=" << r.s_lo << ".." << r.s_hi
+               << ", v=" << r.v_lo << ".." << r.v_hi << ")";
+            return os.str();
+        });
+
+    py::class_<ColourClass>(m, "ColourClass", "An obstacle class and the HSV boxes selecting it.")
+        .def(py::init([](ObstacleClass id, std::vector<HsvRange> ranges) {
+                 return ColourClass{id, std::move(ranges)};
+             }),
+             "id"_a, "ranges"_a)
+        .def_readwrite("id", &ColourClass::id)
+        .def_readwrite("ranges", &ColourClass::ranges);
+
+    py::class_<SegmentationConfig>(m, "SegmentationConfig",
+                                   "Colour classes (checked in order) and clean-up radii.")
+        .def(py::init<>())
+        .def_readwrite("classes", &SegmentationConfig::classes)
+        .def_readwrite("open_radius", &SegmentationConfig::open_radius)
+        .def_readwrite("close_radius", &SegmentationConfig::close_radius)
+        .def_readwrite("min_area", &SegmentationConfig::min_area)
+        .def_static("fira_colours", &SegmentationConfig::fira_colours);
+
+    py::class_<SegmentationResult>(m, "SegmentationResult")
+        .def_property_readonly(
+            "mask",
+            [](py::object self) {
+                const auto& r = self.cast<const SegmentationResult&>();
+                return readonly_view(r.mask.data(), {r.height, r.width}, self);
+            },
+            "uint8 (H, W): 1 obstacle, 0 free.")
+        .def_property_readonly(
+            "class_map",
+            [](py::object self) {
+                const auto& r = self.cast<const SegmentationResult&>();
+                return readonly_view(r.class_map.data(), {r.height, r.width}, self);
+            },
+            "uint8 (H, W) ObstacleClass ids.")
+        .def_readonly("obstacle_classes", &SegmentationResult::obstacle_classes,
+                      "Class of each obstacle, in ObstacleMap(mask).obstacles order.");
+
+    m.def(
+        "segment_colours",
+        [](const py::array& image, const SegmentationConfig& config) {
+            py::array bytes = as_byte_array(image, "image", 3);
+            if (bytes.shape(2) != 3) {
+                throw py::value_error("image must have shape (H, W, 3) (BGR), got " +
+                                      std::to_string(bytes.shape(2)) + " channels");
+            }
+            const auto h = static_cast<int>(bytes.shape(0)), w = static_cast<int>(bytes.shape(1));
+            if (h < 1 || w < 1) throw py::value_error("image must not be empty");
+            const auto* data = static_cast<const std::uint8_t*>(bytes.data());
+            py::gil_scoped_release release;
+            return segment_colours(data, h, w, 3 * static_cast<std::ptrdiff_t>(w), config);
+        },
+        "image"_a, "config"_a = SegmentationConfig{},
+        "Segments a BGR image (uint8 (H, W, 3)) into obstacle classes by HSV ranges.");
+}

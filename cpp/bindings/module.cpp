@@ -1,0 +1,15 @@
+// hpso_cpp._core: the compiled core. Each area binds itself; this file only dispatches.
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+void bind_map(py::module_& m);
+void bind_field(py::module_& m);
+void bind_fitness(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+    m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness.";
+    bind_map(m);
+    bind_field(m);
+    bind_fitness(m);
+}

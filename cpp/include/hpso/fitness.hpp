@@ -1,0 +1,91 @@
+//! \file fitness.hpp
+//! Path fitness (paper section 3.4, eqs. 15-17, as read in PAPER_NOTES.md).
+//!
+//! T sums t(x, y) over the safety region: the pixels whose centres lie within w / 2 of the
+//! polyline, each counted once, plus the pixels of the vertices. t = 1 for an obstacle
+//! pixel, 1000 instead for a vertex's pixel that is an obstacle, 0 otherwise. D is the
+//! path length. fitness = K_Touch exp(-T^2 / 2 sigma^2) if T > 0, else
+//! K_Bias + K_Clear exp(-D^2 / 2 sigma^2), with sigma = 800 (N - 1) / 3.
+//! Pixels of the safety region outside the map are not obstacles.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "hpso/map.hpp"
+#include "hpso/types.hpp"
+
+namespace hpso {
+
+struct FitnessConfig {
+    double k_touch = 100.0;  //!< K_Touch, Table 4
+    double k_clear = 100.0;  //!< K_Clear, Table 4
+    double k_bias = 400.0;   //!< K_Bias, Table 4
+    double vertex_weight = 1000.0;  //!< t of a vertex pixel on an obstacle, eq. 16
+    double sigma_per_segment = 800.0 / 3.0;  //!< sigma = 800 (N - 1) / 3, section 3.4
+
+    void validate() const;  //!< throws InvalidArgument naming the bad field
+    [[nodiscard]] double sigma(int vertices) const { return sigma_per_segment * (vertices - 1); }
+};
+
+struct FitnessResult {
+    double fitness = 0.0;
+    double touch = 0.0;   //!< T, eq. 15
+    double length = 0.0;  //!< D, pixels
+    bool collision_free = false;  //!< T == 0, equivalently fitness > K_Bias
+};
+
+//! Reusable scratch memory so that evaluations allocate nothing once warmed up.
+//! One per thread; never shared between concurrent evaluations.
+class FitnessWorkspace {
+   public:
+    FitnessWorkspace() = default;
+
+   private:
+    friend class FitnessEvaluator;
+    struct Capsule {
+        Vec2 p0, p1, d;
+        double len2 = 0.0, len = 0.0;
+        int row_lo = 0, row_hi = -1;
+    };
+    std::vector<Capsule> capsules_;
+    std::vector<std::pair<int, int>> spans_;
+};
+
+//! Scores paths on one map for one safety width. Holds references to the map's shared
+//! data only; const and thread-safe, each thread bringing its own workspace.
+class FitnessEvaluator {
+   public:
+    FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config = {});
+
+    //! Scores one path of N >= 2 vertices. Throws InvalidArgument for N < 2, non-finite
+    //! or out-of-map vertices. Cost grows with the rows the path spans, not the map area.
+    [[nodiscard]] FitnessResult evaluate(const Eigen::Ref<const PathPoints>& path,
+                                         FitnessWorkspace& workspace) const;
+    [[nodiscard]] FitnessResult evaluate(const Eigen::Ref<const PathPoints>& path) const;
+
+    //! Scores `count` paths of `vertices` vertices stored contiguously as (x, y) pairs,
+    //! on up to `threads` threads (0: one per core). Results are in input order and do not
+    //! depend on the thread count.
+    [[nodiscard]] std::vector<FitnessResult> evaluate_batch(const double* paths,
+                                                            std::size_t count, int vertices,
+                                                            int threads = 0) const;
+
+    //! The obstacle-pixel count part of T: obstacle pixels of the safety region, each once.
+    [[nodiscard]] std::int64_t count_region_obstacles(const Eigen::Ref<const PathPoints>& path,
+                                                      FitnessWorkspace& workspace) const;
+
+    [[nodiscard]] const ObstacleMap& map() const { return map_; }
+    [[nodiscard]] double safety_width() const { return 2.0 * radius_; }
+    [[nodiscard]] const FitnessConfig& config() const { return config_; }
+
+   private:
+    void check_path(const Eigen::Ref<const PathPoints>& path) const;
+    [[nodiscard]] FitnessResult evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
+                                                   FitnessWorkspace& workspace) const;
+    ObstacleMap map_;
+    double radius_;
+    FitnessConfig config_;
+};
+
+}  // namespace hpso

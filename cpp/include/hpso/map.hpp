@@ -1,0 +1,84 @@
+//! \file map.hpp
+//! The obstacle map: a bitmap of the field with its connected obstacles and distance map.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "hpso/types.hpp"
+
+namespace hpso {
+
+//! One obstacle: an 8-connected component of obstacle pixels.
+struct Obstacle {
+    int label = 0;                   //!< label in ObstacleMap::labels(), 1-based
+    std::int64_t area = 0;           //!< A_I, pixel count (eq. 4)
+    Vec2 centroid = Vec2::Zero();    //!< (x_I, y_I), mean pixel centre (eq. 1)
+    int x = 0, y = 0;                //!< bounding box top-left pixel
+    int width = 0, height = 0;       //!< bounding box size in pixels
+};
+
+//! An immutable H x W obstacle bitmap (0 free, nonzero obstacle) with what the planner
+//! derives from it once: connected components, a distance map and per-row obstacle counts.
+//!
+//! The bitmap is viewed, not copied: the caller's buffer must outlive the map, which holds
+//! `owner` (any shared handle) to keep it alive. Copies of an ObstacleMap share all data.
+class ObstacleMap {
+   public:
+    //! Views `height` x `width` bytes at `data` (rows contiguous, `row_stride` bytes apart).
+    //! Throws InvalidArgument on an empty map, a null buffer or a non-positive resolution.
+    ObstacleMap(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
+                double resolution, std::shared_ptr<const void> owner = nullptr);
+
+    //! A map that owns a copy of `bitmap` (row-major, height * width bytes).
+    static ObstacleMap from_vector(std::vector<std::uint8_t> bitmap, int height, int width,
+                                   double resolution = 0.01);
+
+    [[nodiscard]] int height() const { return d_->height; }
+    [[nodiscard]] int width() const { return d_->width; }
+    [[nodiscard]] double resolution() const { return d_->resolution; }  //!< metres per pixel
+
+    [[nodiscard]] const std::uint8_t* data() const { return d_->data; }
+    [[nodiscard]] std::ptrdiff_t row_stride() const { return d_->row_stride; }
+
+    //! True when pixel (x, y) is inside the map and an obstacle pixel.
+    [[nodiscard]] bool occupied(int x, int y) const {
+        return x >= 0 && y >= 0 && x < d_->width && y < d_->height &&
+               d_->data[y * d_->row_stride + x] != 0;
+    }
+    [[nodiscard]] bool contains(const Vec2& p) const {
+        return p.x() >= 0.0 && p.y() >= 0.0 && p.x() <= d_->width - 1.0 &&
+               p.y() <= d_->height - 1.0;
+    }
+
+    //! The obstacles in label order (obstacles()[i].label == i + 1).
+    [[nodiscard]] const std::vector<Obstacle>& obstacles() const { return d_->obstacles; }
+    //! H x W labels, row-major: 0 free, k for pixels of obstacles()[k - 1].
+    [[nodiscard]] const std::vector<std::int32_t>& labels() const { return d_->labels; }
+    //! H x W Euclidean distance (pixels) from each pixel centre to the nearest obstacle pixel
+    //! centre: 0 on obstacles, +inf everywhere when the map has no obstacle.
+    [[nodiscard]] const std::vector<float>& distance() const { return d_->distance; }
+    //! H x (W + 1) prefix counts: row_prefix()[r * (W + 1) + c] = obstacle pixels of row r
+    //! in columns [0, c). Lets the fitness count a row interval in O(1).
+    [[nodiscard]] const std::vector<std::int32_t>& row_prefix() const { return d_->row_prefix; }
+
+    [[nodiscard]] std::int64_t obstacle_pixels() const { return d_->obstacle_pixels; }
+
+   private:
+    struct Data {
+        const std::uint8_t* data = nullptr;
+        int height = 0, width = 0;
+        std::ptrdiff_t row_stride = 0;
+        double resolution = 0.01;
+        std::shared_ptr<const void> owner;
+        std::vector<Obstacle> obstacles;
+        std::vector<std::int32_t> labels;
+        std::vector<float> distance;
+        std::vector<std::int32_t> row_prefix;
+        std::int64_t obstacle_pixels = 0;
+    };
+    std::shared_ptr<const Data> d_;
+};
+
+}  // namespace hpso

@@ -1,0 +1,83 @@
+//! \file potential_field.hpp
+//! Potential field navigation (paper section 2, eqs. 1-6): obstacles repel the robot, the
+//! finish line attracts it, and the normalised sum gives a unit direction per pixel.
+#pragma once
+
+#include <vector>
+
+#include "hpso/map.hpp"
+#include "hpso/types.hpp"
+
+namespace hpso {
+
+//! Where the repulsion of an obstacle is measured from.
+enum class RepulsionForm {
+    Centroid,  //!< eq. 1 literally: distance and direction from the obstacle's centroid
+    Boundary,  //!< not in paper: distance and direction from the obstacle's nearest pixel
+};
+
+struct FieldConfig {
+    double k_region = 2500.0;  //!< K_Region in px^2, Table 4; q_I = A_I / K_Region (eq. 4)
+    double tau = 35.0;         //!< safety distance tau in px, Table 4 (eq. 5)
+    double k_decay = 1.0;      //!< K_Decay (eq. 5); not in paper: its value is not given
+    double q_robot = 1.0;      //!< q_R, robot charge; not in paper: only ratios matter
+    double q_line = 0.1;       //!< q_L, finish line charge; not in paper
+    //! not in paper: the boundary form suits long thin walls (see PAPER_NOTES.md)
+    RepulsionForm repulsion = RepulsionForm::Boundary;
+    //! not in paper: repulsion weaker than cutoff * q_R * q_L is dropped, which bounds each
+    //! obstacle's influence region (eq. 5 decays but never reaches 0). 0 keeps all of it.
+    double cutoff = 1e-3;
+
+    void validate() const;  //!< throws InvalidArgument naming the bad field
+};
+
+//! Repulsion of one obstacle on a robot at offset r = robot - obstacle point (eqs. 2-5).
+//! `charge` is q_I; returns 0 at r = 0.
+[[nodiscard]] Vec2 repulsion(const Vec2& r, double charge, const FieldConfig& config);
+
+//! Unit direction of the finish line's attraction at p (section 2.2): orthogonal to the
+//! line between the normals through its endpoints (regions A, B), towards the nearer
+//! endpoint outside them (regions C, D). 0 on the line itself.
+[[nodiscard]] Vec2 attraction_direction(const Segment& finish, const Vec2& p);
+
+//! The distance beyond which an obstacle of charge q_I exerts less than the cutoff
+//! (+inf when config.cutoff == 0 or k_decay == 0).
+[[nodiscard]] double influence_radius(double charge, const FieldConfig& config);
+
+//! An H x W field of 2-D vectors, row-major, (x, y) interleaved: value(x, y) is at
+//! data[2 * (y * W + x)]. Float32 to halve memory; the planner only needs directions.
+struct VectorField {
+    int height = 0, width = 0;
+    std::vector<float> data;
+
+    [[nodiscard]] Vec2 at(int x, int y) const {
+        const std::size_t i = 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                                   static_cast<std::size_t>(x));
+        return {data[i], data[i + 1]};
+    }
+    //! The vector of the pixel containing p (p is clamped to the map first).
+    [[nodiscard]] Vec2 sample(const Vec2& p) const;
+};
+
+//! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel. Cost: for every
+//! obstacle, the pixels of its influence region (clipped to the map), so at worst
+//! pixels x obstacles; the boundary form adds one distance transform per region.
+[[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config);
+
+//! q_R q_L times the attraction direction, per pixel.
+[[nodiscard]] VectorField attraction_field(int height, int width, const Segment& finish,
+                                           const FieldConfig& config);
+
+//! Attraction, repulsion and their normalised sum F_net (eq. 6).
+struct PotentialField {
+    VectorField attraction;
+    VectorField repulsion;
+    VectorField net;  //!< unit vectors (0 where the forces cancel exactly)
+};
+
+//! Computes the whole field once per map and finish line.
+[[nodiscard]] PotentialField compute_potential_field(const ObstacleMap& map,
+                                                     const Segment& finish,
+                                                     const FieldConfig& config = {});
+
+}  // namespace hpso

@@ -1,0 +1,262 @@
+// Path fitness, paper eqs. 15-17 (see fitness.hpp for the reading used).
+//
+// The safety region of a polyline is a union of capsules (a segment grown by r = w / 2).
+// Each capsule meets a pixel row in one interval, found in closed form; per row the
+// intervals of all capsules are merged, and the obstacle pixels of each merged interval
+// come from the map's per-row prefix counts in O(1). So one evaluation costs
+// O(rows spanned x segments) and touches no pixel outside the region's rows.
+#include "hpso/fitness.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+namespace hpso {
+
+void FitnessConfig::validate() const {
+    require_non_negative(k_touch, "k_touch");
+    require_non_negative(k_clear, "k_clear");
+    require_non_negative(k_bias, "k_bias");
+    require_non_negative(vertex_weight, "vertex_weight");
+    require_non_negative(sigma_per_segment, "sigma_per_segment", /*strict=*/true);
+}
+
+FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config)
+    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config) {
+    require_non_negative(safety_width, "safety_width");
+    config_.validate();
+}
+
+void FitnessEvaluator::check_path(const Eigen::Ref<const PathPoints>& path) const {
+    if (path.rows() < 2) {
+        throw InvalidArgument("path must have at least 2 vertices, got " +
+                              std::to_string(path.rows()));
+    }
+    for (Eigen::Index i = 0; i < path.rows(); ++i) {
+        const Vec2 p = path.row(i).transpose();
+        if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
+            throw InvalidArgument("path vertex " + std::to_string(i) + " is not finite");
+        }
+        if (!map_.contains(p)) {
+            throw InvalidArgument("path vertex " + std::to_string(i) + " (" +
+                                  std::to_string(p.x()) + ", " + std::to_string(p.y()) +
+                                  ") lies outside the map [0, " +
+                                  std::to_string(map_.width() - 1) + "] x [0, " +
+                                  std::to_string(map_.height() - 1) + "]");
+        }
+    }
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Grows [lo, hi] by the chord of the disc of radius^2 r2 at c on the row y.
+inline void add_disc(const Vec2& c, double r2, double y, double& lo, double& hi) {
+    const double dy = y - c.y();
+    const double h2 = r2 - dy * dy;
+    if (h2 >= 0.0) {
+        const double h = std::sqrt(h2);
+        lo = std::min(lo, c.x() - h);
+        hi = std::max(hi, c.x() + h);
+    }
+}
+
+// Squared distance from q to the segment p0 + t d, t in [0, 1].
+inline double distance2_to_segment(const Vec2& q, const Vec2& p0, const Vec2& d, double len2) {
+    const Vec2 e = q - p0;
+    const double t = len2 > 0.0 ? std::clamp(e.dot(d) / len2, 0.0, 1.0) : 0.0;
+    return (e - t * d).squaredNorm();
+}
+
+}  // namespace
+
+std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const PathPoints>& path,
+                                                      FitnessWorkspace& ws) const {
+    const int H = map_.height(), W = map_.width();
+    const double r = radius_, r2 = r * r;
+    const auto segments = static_cast<std::size_t>(path.rows() - 1);
+    ws.capsules_.resize(segments);
+    ws.spans_.resize(segments);
+
+    int row_lo = H, row_hi = -1;
+    for (std::size_t j = 0; j < segments; ++j) {
+        auto& c = ws.capsules_[j];
+        const auto jj = static_cast<Eigen::Index>(j);
+        c.p0 = path.row(jj).transpose();
+        c.p1 = path.row(jj + 1).transpose();
+        c.d = c.p1 - c.p0;
+        c.len2 = c.d.squaredNorm();
+        c.len = std::sqrt(c.len2);
+        c.row_lo = std::max(0, static_cast<int>(std::ceil(std::min(c.p0.y(), c.p1.y()) - r)));
+        c.row_hi = std::min(H - 1, static_cast<int>(std::floor(std::max(c.p0.y(), c.p1.y()) + r)));
+        row_lo = std::min(row_lo, c.row_lo);
+        row_hi = std::max(row_hi, c.row_hi);
+    }
+
+    const std::int32_t* prefix = map_.row_prefix().data();
+    std::int64_t count = 0;
+    for (int y = row_lo; y <= row_hi; ++y) {
+        const double yc = y;
+        std::size_t n = 0;
+        for (std::size_t j = 0; j < segments; ++j) {
+            const auto& c = ws.capsules_[j];
+            if (y < c.row_lo || y > c.row_hi) continue;
+            double lo = kInf, hi = -kInf;
+            add_disc(c.p0, r2, yc, lo, hi);
+            add_disc(c.p1, r2, yc, lo, hi);
+            if (c.len2 > 0.0) {
+                // The swept strip: 0 <= d.(p - p0) <= |d|^2 and |d x (p - p0)| <= r |d|,
+                // each a slab whose trace on the row is an interval of e_x = x - p0.x.
+                const double ey = yc - c.p0.y(), dx = c.d.x(), dy = c.d.y();
+                double a_lo = -kInf, a_hi = kInf;
+                bool hit = true;
+                if (dx != 0.0) {
+                    double t0 = -dy * ey / dx, t1 = (c.len2 - dy * ey) / dx;
+                    if (t0 > t1) std::swap(t0, t1);
+                    a_lo = t0;
+                    a_hi = t1;
+                } else {
+                    hit = dy * ey >= 0.0 && dy * ey <= c.len2;
+                }
+                if (dy != 0.0) {
+                    double u0 = (dx * ey - r * c.len) / dy, u1 = (dx * ey + r * c.len) / dy;
+                    if (u0 > u1) std::swap(u0, u1);
+                    a_lo = std::max(a_lo, u0);
+                    a_hi = std::min(a_hi, u1);
+                } else {
+                    hit = hit && std::abs(dx * ey) <= r * c.len;
+                }
+                if (hit && a_lo <= a_hi) {
+                    lo = std::min(lo, c.p0.x() + a_lo);
+                    hi = std::max(hi, c.p0.x() + a_hi);
+                }
+            }
+            if (!(lo <= hi)) continue;
+            const int c0 = std::max(0, static_cast<int>(std::ceil(lo)));
+            const int c1 = std::min(W - 1, static_cast<int>(std::floor(hi)));
+            if (c0 <= c1) ws.spans_[n++] = {c0, c1};
+        }
+        // Merge the row's spans (few: at most one per segment) so no pixel counts twice.
+        auto* spans = ws.spans_.data();
+        for (std::size_t i = 1; i < n; ++i) {  // insertion sort by start column
+            const auto s = spans[i];
+            std::size_t k = i;
+            for (; k > 0 && spans[k - 1].first > s.first; --k) spans[k] = spans[k - 1];
+            spans[k] = s;
+        }
+        const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
+        int open_lo = 0, open_hi = -2;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (spans[i].first > open_hi + 1) {
+                if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
+                open_lo = spans[i].first;
+                open_hi = spans[i].second;
+            } else {
+                open_hi = std::max(open_hi, spans[i].second);
+            }
+        }
+        if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
+    }
+    return count;
+}
+
+FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
+                                                   FitnessWorkspace& ws) const {
+    const std::int64_t region_obstacles = count_region_obstacles(path, ws);
+
+    // Eq. 16: a vertex whose pixel is an obstacle weighs vertex_weight instead of 1. Each
+    // pixel counts once, so vertices sharing a pixel count once too.
+    const double r2 = radius_ * radius_;
+    double vertex_extra = 0.0;
+    const Eigen::Index n = path.rows();
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const long px = std::lround(path(i, 0)), py = std::lround(path(i, 1));
+        if (!map_.occupied(static_cast<int>(px), static_cast<int>(py))) continue;
+        bool seen = false;
+        for (Eigen::Index k = 0; k < i && !seen; ++k) {
+            seen = std::lround(path(k, 0)) == px && std::lround(path(k, 1)) == py;
+        }
+        if (seen) continue;
+        // Usually the pixel is in the region already (counted 1 there); with w / 2 below
+        // half a pixel it may not be.
+        const Vec2 centre(static_cast<double>(px), static_cast<double>(py));
+        bool in_region = false;
+        for (const auto& c : ws.capsules_) {
+            if (distance2_to_segment(centre, c.p0, c.d, c.len2) <= r2) {
+                in_region = true;
+                break;
+            }
+        }
+        vertex_extra += config_.vertex_weight - (in_region ? 1.0 : 0.0);
+    }
+
+    FitnessResult result;
+    result.touch = static_cast<double>(region_obstacles) + vertex_extra;  // eq. 15
+    for (const auto& c : ws.capsules_) result.length += c.len;
+    const double sigma = config_.sigma(static_cast<int>(n));
+    const double two_sigma2 = 2.0 * sigma * sigma;
+    result.collision_free = result.touch == 0.0;
+    if (result.collision_free) {  // eq. 17
+        result.fitness =
+            config_.k_bias + config_.k_clear * std::exp(-result.length * result.length / two_sigma2);
+    } else {
+        result.fitness = config_.k_touch * std::exp(-result.touch * result.touch / two_sigma2);
+    }
+    return result;
+}
+
+FitnessResult FitnessEvaluator::evaluate(const Eigen::Ref<const PathPoints>& path,
+                                         FitnessWorkspace& workspace) const {
+    check_path(path);
+    return evaluate_unchecked(path, workspace);
+}
+
+FitnessResult FitnessEvaluator::evaluate(const Eigen::Ref<const PathPoints>& path) const {
+    FitnessWorkspace workspace;
+    return evaluate(path, workspace);
+}
+
+std::vector<FitnessResult> FitnessEvaluator::evaluate_batch(const double* paths,
+                                                            std::size_t count, int vertices,
+                                                            int threads) const {
+    if (vertices < 2) {
+        throw InvalidArgument("paths must have at least 2 vertices, got " +
+                              std::to_string(vertices));
+    }
+    if (count > 0 && paths == nullptr) throw InvalidArgument("paths: null buffer");
+    using PathMap = Eigen::Map<const PathPoints>;
+    const auto stride = static_cast<std::size_t>(2 * vertices);
+    for (std::size_t k = 0; k < count; ++k) {  // validate all before any thread starts
+        try {
+            check_path(PathMap(paths + k * stride, vertices, 2));
+        } catch (const InvalidArgument& e) {
+            throw InvalidArgument("paths[" + std::to_string(k) + "]: " + e.what());
+        }
+    }
+    std::vector<FitnessResult> results(count);
+    auto work = [&](std::size_t begin, std::size_t end) {
+        FitnessWorkspace workspace;
+        for (std::size_t k = begin; k < end; ++k) {
+            results[k] = evaluate_unchecked(PathMap(paths + k * stride, vertices, 2), workspace);
+        }
+    };
+    std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
+                                      : std::max(1u, std::thread::hardware_concurrency());
+    workers = std::min(workers, std::max<std::size_t>(1, count / 16));
+    if (workers <= 1) {
+        work(0, count);
+        return results;
+    }
+    std::vector<std::thread> pool;
+    pool.reserve(workers - 1);
+    for (std::size_t t = 1; t < workers; ++t) {
+        pool.emplace_back(work, t * count / workers, (t + 1) * count / workers);
+    }
+    work(0, count / workers);
+    for (auto& thread : pool) thread.join();
+    return results;
+}
+
+}  // namespace hpso

@@ -1,0 +1,119 @@
+// The obstacle map: components (cv::connectedComponentsWithStats, 8-connected), the
+// Euclidean distance map (cv::distanceTransform, exact) and per-row prefix counts.
+#include "hpso/map.hpp"
+
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "components.hpp"
+
+namespace hpso {
+
+void require_finite(double value, const std::string& name) {
+    if (!std::isfinite(value)) {
+        std::ostringstream os;
+        os << name << " must be finite, got " << value;
+        throw InvalidArgument(os.str());
+    }
+}
+
+void require_non_negative(double value, const std::string& name, bool strict) {
+    require_finite(value, name);
+    if (strict ? !(value > 0.0) : !(value >= 0.0)) {
+        std::ostringstream os;
+        os << name << " must be " << (strict ? "> 0" : ">= 0") << ", got " << value;
+        throw InvalidArgument(os.str());
+    }
+}
+
+namespace detail {
+
+std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels) {
+    cv::Mat stats, centroids;
+    const int count =
+        cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+    std::vector<Obstacle> obstacles;
+    obstacles.reserve(static_cast<std::size_t>(count > 0 ? count - 1 : 0));
+    for (int k = 1; k < count; ++k) {
+        Obstacle o;
+        o.label = k;
+        o.area = stats.at<int>(k, cv::CC_STAT_AREA);
+        o.centroid = Vec2(centroids.at<double>(k, 0), centroids.at<double>(k, 1));
+        o.x = stats.at<int>(k, cv::CC_STAT_LEFT);
+        o.y = stats.at<int>(k, cv::CC_STAT_TOP);
+        o.width = stats.at<int>(k, cv::CC_STAT_WIDTH);
+        o.height = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+        obstacles.push_back(o);
+    }
+    return obstacles;
+}
+
+}  // namespace detail
+
+ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
+                         std::ptrdiff_t row_stride, double resolution,
+                         std::shared_ptr<const void> owner) {
+    if (data == nullptr) throw InvalidArgument("bitmap: null buffer");
+    if (height < 1 || width < 1) {
+        throw InvalidArgument("bitmap must have at least one row and one column, got " +
+                              std::to_string(height) + " x " + std::to_string(width));
+    }
+    if (row_stride < width) throw InvalidArgument("bitmap: row stride shorter than a row");
+    require_non_negative(resolution, "resolution", /*strict=*/true);
+
+    auto d = std::make_shared<Data>();
+    d->data = data;
+    d->height = height;
+    d->width = width;
+    d->row_stride = row_stride;
+    d->resolution = resolution;
+    d->owner = std::move(owner);
+
+    const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
+    // A read-only header over the caller's bytes; the binary copy is ours to hand to OpenCV.
+    const cv::Mat view(height, width, CV_8U, const_cast<std::uint8_t*>(data),
+                       static_cast<std::size_t>(row_stride));
+    cv::Mat binary;
+    cv::compare(view, 0, binary, cv::CMP_NE);  // 255 on obstacles
+
+    cv::Mat labels;
+    d->obstacles = detail::label_components(binary, labels);
+    d->labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
+
+    d->distance.resize(pixels);
+    if (d->obstacles.empty()) {
+        std::fill(d->distance.begin(), d->distance.end(), std::numeric_limits<float>::infinity());
+    } else {
+        cv::Mat free_pixels;
+        cv::bitwise_not(binary, free_pixels);  // distanceTransform measures to zero pixels
+        cv::Mat dist(height, width, CV_32F, d->distance.data());
+        cv::distanceTransform(free_pixels, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    }
+
+    d->row_prefix.resize(static_cast<std::size_t>(height) * static_cast<std::size_t>(width + 1));
+    std::int64_t total = 0;
+    for (int r = 0; r < height; ++r) {
+        const std::uint8_t* row = data + r * row_stride;
+        std::int32_t* prefix = d->row_prefix.data() + static_cast<std::ptrdiff_t>(r) * (width + 1);
+        prefix[0] = 0;
+        for (int c = 0; c < width; ++c) prefix[c + 1] = prefix[c] + (row[c] != 0 ? 1 : 0);
+        total += prefix[width];
+    }
+    d->obstacle_pixels = total;
+    d_ = std::move(d);
+}
+
+ObstacleMap ObstacleMap::from_vector(std::vector<std::uint8_t> bitmap, int height, int width,
+                                     double resolution) {
+    if (height < 1 || width < 1 ||
+        bitmap.size() != static_cast<std::size_t>(height) * static_cast<std::size_t>(width)) {
+        throw InvalidArgument("bitmap size does not match height x width");
+    }
+    auto owned = std::make_shared<std::vector<std::uint8_t>>(std::move(bitmap));
+    const std::uint8_t* data = owned->data();
+    return ObstacleMap(data, height, width, width, resolution, std::move(owned));
+}
+
+}  // namespace hpso

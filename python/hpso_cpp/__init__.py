@@ -1,0 +1,81 @@
+"""hpso_cpp: hybrid particle swarm path planning (H-PSO) for humanoid obstacle runs.
+
+The compiled core (:mod:`hpso_cpp._core`) holds the obstacle map, colour segmentation,
+potential field and fitness; this package adds numpy-friendly helpers, loaders, the
+built-in default field, plots and the ``hpso`` command line.
+"""
+
+from __future__ import annotations
+
+import os
+
+__version__ = "0.1.0"
+
+if os.environ.get("HPSO_NO_CORE") != "1":
+    try:
+        from hpso_cpp._core import (
+            ColourClass,
+            FieldConfig,
+            FitnessConfig,
+            FitnessEvaluator,
+            FitnessResult,
+            HsvRange,
+            Obstacle,
+            ObstacleClass,
+            ObstacleMap,
+            PotentialField,
+            Problem,
+            RepulsionForm,
+            Segment,
+            SegmentationConfig,
+            SegmentationResult,
+            attraction_direction,
+            compute_potential_field,
+            influence_radius,
+            repulsion,
+            segment_colours,
+        )
+    except ImportError as error:  # pragma: no cover - depends on the installation
+        error.msg += (
+            "\n\nThe compiled part of hpso_cpp is missing or stale. Build it with "
+            "`bash tools/setup.sh` (or `pip install -e . --no-build-isolation "
+            "-Cbuild-dir=build/dev`) from the source checkout."
+        )
+        raise
+
+    from hpso_cpp.api import (
+        batch_fitness,
+        default_problem,
+        make_problem,
+        path_fitness,
+        problem_from_field,
+    )
+
+__all__ = [
+    "ColourClass",
+    "FieldConfig",
+    "FitnessConfig",
+    "FitnessEvaluator",
+    "FitnessResult",
+    "HsvRange",
+    "Obstacle",
+    "ObstacleClass",
+    "ObstacleMap",
+    "PotentialField",
+    "Problem",
+    "RepulsionForm",
+    "Segment",
+    "SegmentationConfig",
+    "SegmentationResult",
+    "__version__",
+    "attraction_direction",
+    "batch_fitness",
+    "compute_potential_field",
+    "default_problem",
+    "influence_radius",
+    "make_problem",
+    "path_fitness",
+    "problem_from_field",
+    "repulsion",
+    "segment_colours",
+]

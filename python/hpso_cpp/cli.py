@@ -1,0 +1,214 @@
+"""The ``hpso`` command line (also ``python -m hpso_cpp``)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hpso_cpp import _core
+from hpso_cpp.api import make_problem
+
+#: Safety width (metres) for maps that do not carry one: a 40 cm wide adult robot.
+DEFAULT_SAFETY_WIDTH_M = 0.40
+
+
+class CliError(Exception):
+    """An error to report to the user in one line, without a traceback."""
+
+
+def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "map", nargs="?", default=None,
+        help="ROS map_server YAML, image (PNG/PGM/...) or .npy bitmap; default: the built-in "
+        "FIRA adult field",
+    )
+    parser.add_argument("--resolution", type=float, default=None,
+                        help="metres per pixel for images and .npy (default 0.01)")
+    parser.add_argument("--safety-width", type=float, default=None,
+                        help="robot safety width in metres (default: the field's, else 0.40)")
+    parser.add_argument("--start", type=float, nargs="+", metavar="PX",
+                        help="start point X Y or segment X0 Y0 X1 Y1, pixels")
+    parser.add_argument("--finish", type=float, nargs="+", metavar="PX",
+                        help="finish point X Y or segment X0 Y0 X1 Y1, pixels")
+    parser.add_argument("--unknown-free", action="store_true",
+                        help="ROS maps: treat unknown cells as free (default: obstacles)")
+
+
+def _segment_argument(values: list[float] | None, name: str) -> np.ndarray | None:
+    if values is None:
+        return None
+    if len(values) == 2:
+        return np.array(values, dtype=np.float64)
+    if len(values) == 4:
+        return np.array(values, dtype=np.float64).reshape(2, 2)
+    raise CliError(f"--{name} takes 2 numbers (a point) or 4 (a segment), got {len(values)}")
+
+
+def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
+    """The problem named by the map arguments, and a description of where it came from."""
+    from hpso_cpp import fields, loaders
+
+    start = _segment_argument(args.start, "start")
+    finish = _segment_argument(args.finish, "finish")
+    if args.map is None:
+        from hpso_cpp.api import problem_from_field
+
+        field = fields.default_field()
+        resolution = args.resolution if args.resolution is not None else 0.01
+        problem = problem_from_field(field, resolution)
+        width_m = args.safety_width if args.safety_width is not None else field.safety_width
+        problem = make_problem(
+            problem.map,
+            problem.start if start is None else start,
+            problem.finish if finish is None else finish,
+            safety_width=width_m / resolution,
+        )
+        return problem, f"built-in field '{field.name}'"
+
+    path = Path(args.map)
+    suffix = path.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        loaded = loaders.load_ros_map(path, unknown_is_obstacle=not args.unknown_free)
+    elif suffix == ".npy":
+        if not path.is_file():
+            raise FileNotFoundError(f"map file not found: {path}")
+        loaded = loaders.from_array(np.load(path, allow_pickle=False),
+                                    resolution=args.resolution or 0.01)
+    else:
+        loaded = loaders.load_image(path, resolution=args.resolution or 0.01)
+    resolution = loaded.resolution
+    width_m = args.safety_width if args.safety_width is not None else DEFAULT_SAFETY_WIDTH_M
+    obstacle_map = _core.ObstacleMap(loaded.bitmap, resolution)
+    return make_problem(obstacle_map, start, finish, safety_width=width_m / resolution), str(path)
+
+
+def _read_path(path_file: str) -> np.ndarray:
+    path = Path(path_file)
+    if not path.is_file():
+        raise FileNotFoundError(f"path file not found: {path}")
+    text = path.read_text()
+    if path.suffix.lower() == ".json":
+        data: Any = json.loads(text)
+        if isinstance(data, dict):
+            if "path" not in data:
+                raise CliError(f"{path}: a JSON object needs a 'path' key with [[x, y], ...]")
+            data = data["path"]
+        points = np.asarray(data, dtype=np.float64)
+    else:
+        rows = [row for row in csv.reader(text.splitlines()) if row and row[0].strip()]
+        try:
+            values = [[float(v) for v in row[:2]] for row in rows]
+        except ValueError:
+            values = [[float(v) for v in row[:2]] for row in rows[1:]]  # a header row
+        points = np.asarray(values, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise CliError(f"{path}: expected a list of [x, y] vertices, got shape {points.shape}")
+    return points
+
+
+def _command_field(args: argparse.Namespace) -> int:
+    from hpso_cpp.analysis import analyse
+
+    problem, source = load_problem(args)
+    config = _core.FieldConfig(
+        repulsion=_core.RepulsionForm.CENTROID if args.repulsion == "centroid"
+        else _core.RepulsionForm.BOUNDARY
+    )
+    analysis = analyse(problem, config)
+    summary = analysis.summary()
+    summary["source"] = source
+    m = problem.map
+    print(f"map: {source}: {m.height} x {m.width} px at {m.resolution:g} m/px, "
+          f"{len(m.obstacles)} obstacles ({summary['obstacle_fraction']:.1%} of the pixels)")
+    for o in summary["obstacles"]:
+        cx, cy = o["centroid_px"]
+        print(f"  obstacle {o['label']:>3}: area {o['area_px']:>7} px, centroid ({cx:7.1f}, "
+              f"{cy:7.1f}), q = {o['charge_q']:.3f}")
+    print(f"potential field ({args.repulsion} repulsion): "
+          f"{summary['seconds']['potential_field'] * 1e3:.1f} ms")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(summary, indent=2))
+        print(f"summary: {args.json}")
+    if args.out:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from hpso_cpp.plot import field_figure
+
+        fig = field_figure(analysis, step=args.quiver_step)
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(args.out, dpi=args.dpi)
+        print(f"figure: {args.out}")
+    return 0
+
+
+def _command_score(args: argparse.Namespace) -> int:
+    from hpso_cpp.api import path_fitness
+
+    problem, source = load_problem(args)
+    path = _read_path(args.path_file)
+    result = path_fitness(problem, path)
+    record = {
+        "source": source,
+        "vertices": int(path.shape[0]),
+        "fitness": result.fitness,
+        "touch": result.touch,
+        "length_px": result.length,
+        "length_m": result.length * problem.map.resolution,
+        "collision_free": result.collision_free,
+        "safety_width_px": problem.safety_width,
+    }
+    if args.json:
+        print(json.dumps(record, indent=2))
+    else:
+        verdict = "collision free" if result.collision_free else "touches obstacles"
+        print(f"{args.path_file} on {source}: {verdict}; fitness {result.fitness:.3f}, "
+              f"T = {result.touch:g}, D = {result.length:.1f} px "
+              f"({record['length_m']:.2f} m), w = {problem.safety_width:g} px")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hpso", description="H-PSO path planning for humanoid obstacle runs.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    field = sub.add_parser("field", help="analyse a field: obstacles, distance map, potential "
+                           "field; writes a figure and a summary")
+    _add_map_arguments(field)
+    field.add_argument("--out", default=None, help="figure file (PNG, PDF, ...)")
+    field.add_argument("--json", default=None, help="write the summary as JSON to this file")
+    field.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
+    field.add_argument("--quiver-step", type=int, default=15, help="pixels between arrows")
+    field.add_argument("--dpi", type=int, default=110)
+    field.set_defaults(handler=_command_field)
+
+    score = sub.add_parser("score", help="score a path (JSON [[x, y], ...] or CSV x,y rows, "
+                           "pixels) with the planner's fitness")
+    score.add_argument("path_file")
+    _add_map_arguments(score)
+    score.add_argument("--json", action="store_true", help="print the result as JSON")
+    score.set_defaults(handler=_command_score)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line; returns the exit status (0 ok, 2 bad input)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except (CliError, ValueError, TypeError, FileNotFoundError) as error:
+        print(f"hpso {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

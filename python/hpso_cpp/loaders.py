@@ -1,0 +1,382 @@
+"""Occupancy bitmaps from numpy arrays, plain images and ROS ``map_server`` maps.
+
+Every loader returns a :class:`LoadedMap` whose ``bitmap`` follows the convention shared with
+the C++ core: a C-contiguous ``uint8`` array of shape ``(H, W)`` with 0 for free cells and 1
+for obstacles. Row 0 is the top row of the source image; pixel ``(col c, row r)`` is centred
+at ``(x=c, y=r)`` in pixel units, x to the right and y down.
+
+The loaders always return freshly allocated arrays; arrays passed in by the caller are never
+modified or aliased.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Union
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+import yaml
+
+__all__ = ["LoadedMap", "from_array", "load_image", "load_ros_map"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+_ROS_MODES = ("trinary", "scale", "raw")
+
+
+@dataclass(frozen=True, eq=False)
+class LoadedMap:
+    """An occupancy bitmap together with its scale and provenance.
+
+    Attributes
+    ----------
+    bitmap : numpy.ndarray
+        ``uint8`` array of shape ``(H, W)``, C-contiguous; 0 = free, 1 = obstacle.
+    resolution : float
+        Size of one pixel in metres (m/px).
+    origin : tuple of float
+        ROS origin ``(x, y, yaw)`` of the lower-left pixel in the ROS world frame; ``(0, 0, 0)``
+        for maps that do not come from a ROS YAML file. It is metadata only: ``bitmap`` keeps
+        image row order (row 0 is the top of the image).
+    unknown : numpy.ndarray or None
+        ``bool`` array of shape ``(H, W)`` marking cells the source declared unknown (ROS maps
+        only); ``None`` for sources without an unknown state.
+    source : str
+        Path of the file the map was read from, or ``"array"``.
+
+    Notes
+    -----
+    Equality is identity (``eq=False``) because element-wise array comparison has no single
+    truth value; compare ``bitmap`` with :func:`numpy.array_equal` instead.
+    """
+
+    bitmap: npt.NDArray[np.uint8]
+    resolution: float
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    unknown: npt.NDArray[np.bool_] | None = None
+    source: str = "array"
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Bitmap shape ``(H, W)`` in pixels."""
+        return (int(self.bitmap.shape[0]), int(self.bitmap.shape[1]))
+
+    @property
+    def obstacle_fraction(self) -> float:
+        """Fraction of cells that are obstacles, in ``[0, 1]``."""
+        return float(np.count_nonzero(self.bitmap)) / float(self.bitmap.size)
+
+
+# --------------------------------------------------------------------------------------------
+# argument checks
+
+
+def _check_resolution(resolution: object, name: str = "resolution") -> float:
+    """Return ``resolution`` as a positive finite float or raise."""
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, float, np.number)):
+        raise TypeError(f"{name} must be a real number, got {type(resolution).__name__}")
+    value = float(resolution)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    return value
+
+
+def _check_threshold(threshold: object) -> float:
+    """Return an image threshold as a finite float or raise."""
+    if isinstance(threshold, bool) or not isinstance(threshold, (int, float, np.number)):
+        raise TypeError(f"threshold must be a real number, got {type(threshold).__name__}")
+    value = float(threshold)
+    if not math.isfinite(value):
+        raise ValueError(f"threshold must be finite, got {value!r}")
+    return value
+
+
+def _to_bitmap(obstacle: npt.NDArray[np.bool_]) -> npt.NDArray[np.uint8]:
+    """Turn a boolean obstacle mask into a new C-contiguous 0/1 ``uint8`` array."""
+    return np.ascontiguousarray(obstacle, dtype=np.uint8)
+
+
+# --------------------------------------------------------------------------------------------
+# numpy arrays
+
+
+def from_array(array: npt.ArrayLike, resolution: float = 0.01) -> LoadedMap:
+    """Build a map from a 2-D array in which every nonzero entry is an obstacle.
+
+    Parameters
+    ----------
+    array : array_like
+        Two-dimensional array of booleans, integers or floats, shape ``(H, W)``; row 0 is
+        the top row. Any nonzero value marks an obstacle. The input is copied.
+    resolution : float, default 0.01
+        Metres per pixel; positive and finite.
+
+    Returns
+    -------
+    LoadedMap
+        With ``origin=(0, 0, 0)``, ``unknown=None`` and ``source="array"``.
+
+    Raises
+    ------
+    TypeError
+        If ``array`` has a non-numeric dtype (complex, string, object) or ``resolution`` is
+        not a real number.
+    ValueError
+        If ``array`` is not 2-D, is empty or contains NaN, or ``resolution`` is not positive
+        and finite.
+    """
+    res = _check_resolution(resolution)
+    try:
+        arr = np.asarray(array)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"array could not be converted to a numpy array: {exc}") from exc
+    if arr.dtype == np.bool_:
+        pass
+    elif np.issubdtype(arr.dtype, np.integer):
+        pass
+    elif np.issubdtype(arr.dtype, np.floating):
+        if np.isnan(arr).any():
+            raise ValueError("array contains NaN; obstacle maps must be NaN-free")
+    else:
+        raise TypeError(f"array must hold booleans, integers or floats, got dtype {arr.dtype}")
+    if arr.ndim != 2:
+        raise ValueError(f"array must be 2-D (H x W), got {arr.ndim} dimension(s)")
+    if arr.size == 0:
+        raise ValueError(f"array must not be empty, got shape {arr.shape}")
+    return LoadedMap(bitmap=_to_bitmap(arr != 0), resolution=res)
+
+
+# --------------------------------------------------------------------------------------------
+# plain images
+
+
+def _existing_file(path: PathLike, what: str) -> Path:
+    """Return ``path`` as a :class:`Path` after checking that it names a regular file."""
+    p = Path(os.fspath(path))
+    if not p.exists():
+        raise FileNotFoundError(f"{what} not found: {str(p)!r}")
+    if not p.is_file():
+        raise ValueError(f"{what} is not a regular file: {str(p)!r}")
+    return p
+
+
+def load_image(
+    path: PathLike,
+    *,
+    resolution: float = 0.01,
+    threshold: float = 128,
+    obstacle_dark: bool = True,
+) -> LoadedMap:
+    """Read an image file as a binary occupancy map by thresholding its grey level.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Any image format OpenCV can decode; colour images are converted to grey
+        (``cv2.IMREAD_GRAYSCALE``, 8 bit).
+    resolution : float, default 0.01
+        Metres per pixel; positive and finite.
+    threshold : float, default 128
+        Grey level in ``0 .. 255`` that separates dark from bright.
+    obstacle_dark : bool, default True
+        If true, pixels with ``value < threshold`` are obstacles; otherwise pixels with
+        ``value >= threshold`` are. The two settings are exact complements.
+
+    Returns
+    -------
+    LoadedMap
+        With ``origin=(0, 0, 0)``, ``unknown=None`` and ``source`` set to ``str(path)``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If ``path`` is not a regular file or cannot be decoded as an image, or an argument
+        is out of range.
+    TypeError
+        If ``resolution`` or ``threshold`` is not a real number.
+    """
+    res = _check_resolution(resolution)
+    thr = _check_threshold(threshold)
+    file = _existing_file(path, "image file")
+    grey = cv2.imread(str(file), cv2.IMREAD_GRAYSCALE)
+    if grey is None:
+        raise ValueError(f"image file could not be decoded by OpenCV: {str(file)!r}")
+    obstacle = grey < thr if obstacle_dark else grey >= thr
+    return LoadedMap(bitmap=_to_bitmap(obstacle), resolution=res, source=str(file))
+
+
+# --------------------------------------------------------------------------------------------
+# ROS map_server maps
+
+
+def _require(meta: dict[str, Any], key: str, yaml_file: Path) -> Any:
+    """Return ``meta[key]`` or raise a ValueError naming the key and the YAML file."""
+    if key not in meta:
+        raise ValueError(f"ROS map YAML {str(yaml_file)!r} lacks the required key {key!r}")
+    return meta[key]
+
+
+def _yaml_number(value: object, key: str, yaml_file: Path) -> float:
+    """Return a finite float read from YAML or raise a ValueError naming key and file."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(
+            f"ROS map YAML {str(yaml_file)!r}: {key!r} must be a number, got {value!r}"
+        )
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"ROS map YAML {str(yaml_file)!r}: {key!r} must be finite")
+    return number
+
+
+def _grey_level(image: npt.NDArray[Any], image_file: Path) -> tuple[npt.NDArray[np.float64], float]:
+    """Return the grey values (colour channels averaged, alpha ignored) and the full scale."""
+    if image.dtype == np.uint8:
+        full_scale = 255.0
+    elif image.dtype == np.uint16:
+        full_scale = 65535.0
+    else:
+        raise ValueError(
+            f"map image {str(image_file)!r} has unsupported pixel type {image.dtype}; "
+            "expected 8- or 16-bit"
+        )
+    values = image.astype(np.float64)
+    if values.ndim == 3:
+        channels = values.shape[2]
+        if channels in (3, 4):
+            values = values[:, :, :3].mean(axis=2)
+        elif channels in (1, 2):
+            values = values[:, :, 0]
+        else:
+            raise ValueError(f"map image {str(image_file)!r} has {channels} channels")
+    elif values.ndim != 2:
+        raise ValueError(f"map image {str(image_file)!r} is not a 2-D image")
+    return values, full_scale
+
+
+def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> LoadedMap:
+    """Read a ROS ``map_server`` map (YAML metadata plus PGM/PNG image).
+
+    Parameters
+    ----------
+    yaml_path : str or os.PathLike
+        The map's YAML file. Required keys: ``image`` (relative to the YAML file's folder
+        unless absolute), ``resolution``, ``origin`` (``[x, y, yaw]``), ``occupied_thresh``
+        and ``free_thresh``. Optional: ``negate`` (0/1 or boolean, default 0) and ``mode``
+        (``trinary`` (default), ``scale`` or ``raw``). Other keys are ignored.
+    unknown_is_obstacle : bool, default True
+        Whether cells classified unknown are marked as obstacles in ``bitmap``.
+
+    Returns
+    -------
+    LoadedMap
+        ``bitmap`` in image row order (row 0 = top of the image), ``unknown`` the boolean
+        mask of unknown cells, ``origin`` and ``resolution`` as in the YAML file and
+        ``source`` the YAML path.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the YAML file is missing, or the image it refers to is missing; the latter
+        message names both the image path and the YAML file.
+    ValueError
+        If the YAML cannot be parsed, lacks a required key, holds an invalid value, or the
+        image cannot be decoded.
+
+    Notes
+    -----
+    The classification follows ``map_server``. Let ``g`` be a pixel's grey value (for
+    colour images the mean of the colour channels; an alpha channel is ignored) and ``F``
+    the full scale (255 for 8-bit, 65535 for 16-bit images). The occupancy probability is
+    ``p = (F - g) / F`` when ``negate`` is 0 and ``p = g / F`` otherwise.
+
+    ``trinary``
+        ``p > occupied_thresh`` is occupied, ``p < free_thresh`` is free, anything else
+        unknown.
+    ``scale``
+        Occupied and free as in ``trinary``. ``map_server`` keeps the values in between as
+        graded costs; a binary bitmap cannot, so they are treated as unknown and this mode
+        gives the same result as ``trinary`` here.
+    ``raw``
+        The value ``v = round(255 * g / F)`` is used directly, without ``negate``: ``0 .. 100``
+        is an occupancy percentage, occupied when ``v / 100 >= occupied_thresh`` and free
+        otherwise; values above 100 (such as 255, the unsigned form of -1) are unknown.
+    """
+    yaml_file = _existing_file(yaml_path, "ROS map YAML file")
+    try:
+        meta = yaml.safe_load(yaml_file.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise ValueError(f"ROS map YAML {str(yaml_file)!r} could not be parsed: {exc}") from exc
+    if not isinstance(meta, dict):
+        raise ValueError(f"ROS map YAML {str(yaml_file)!r} does not hold a mapping of keys")
+
+    image_name = _require(meta, "image", yaml_file)
+    if not isinstance(image_name, str) or not image_name:
+        raise ValueError(f"ROS map YAML {str(yaml_file)!r}: 'image' must be a non-empty string")
+    resolution = _yaml_number(_require(meta, "resolution", yaml_file), "resolution", yaml_file)
+    if resolution <= 0.0:
+        raise ValueError(f"ROS map YAML {str(yaml_file)!r}: 'resolution' must be positive")
+    origin_raw = _require(meta, "origin", yaml_file)
+    if not isinstance(origin_raw, (list, tuple)) or len(origin_raw) != 3:
+        raise ValueError(
+            f"ROS map YAML {str(yaml_file)!r}: 'origin' must be a list [x, y, yaw], "
+            f"got {origin_raw!r}"
+        )
+    ox, oy, oyaw = (_yaml_number(v, "origin", yaml_file) for v in origin_raw)
+    occupied_thresh = _yaml_number(
+        _require(meta, "occupied_thresh", yaml_file), "occupied_thresh", yaml_file
+    )
+    free_thresh = _yaml_number(_require(meta, "free_thresh", yaml_file), "free_thresh", yaml_file)
+    negate_raw = meta.get("negate", 0)
+    if negate_raw not in (0, 1):  # also admits False / True
+        raise ValueError(
+            f"ROS map YAML {str(yaml_file)!r}: 'negate' must be 0 or 1, got {negate_raw!r}"
+        )
+    negate = bool(negate_raw)
+    mode = meta.get("mode", "trinary")
+    if not isinstance(mode, str) or mode.lower() not in _ROS_MODES:
+        raise ValueError(
+            f"ROS map YAML {str(yaml_file)!r}: 'mode' must be one of {_ROS_MODES}, got {mode!r}"
+        )
+    mode = mode.lower()
+
+    image_file = Path(image_name)
+    if not image_file.is_absolute():
+        image_file = yaml_file.parent / image_file
+    if not image_file.is_file():
+        raise FileNotFoundError(
+            f"map image {str(image_file)!r} referred to by ROS map YAML {str(yaml_file)!r} "
+            "does not exist"
+        )
+    image = cv2.imread(str(image_file), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise ValueError(
+            f"map image {str(image_file)!r} referred to by ROS map YAML {str(yaml_file)!r} "
+            "could not be decoded by OpenCV"
+        )
+    grey, full_scale = _grey_level(image, image_file)
+
+    if mode == "raw":
+        value = np.rint(grey * (255.0 / full_scale))
+        unknown = value > 100.0
+        occupied = ~unknown & (value / 100.0 >= occupied_thresh)
+    else:  # trinary and scale classify alike on a binary bitmap
+        p = grey / full_scale if negate else (full_scale - grey) / full_scale
+        occupied = p > occupied_thresh
+        free = p < free_thresh
+        unknown = ~occupied & ~free
+
+    obstacle = occupied | unknown if unknown_is_obstacle else occupied
+    return LoadedMap(
+        bitmap=_to_bitmap(obstacle),
+        resolution=resolution,
+        origin=(ox, oy, oyaw),
+        unknown=np.ascontiguousarray(unknown, dtype=np.bool_),
+        source=str(yaml_file),
+    )

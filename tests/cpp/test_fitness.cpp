@@ -1,0 +1,134 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "hpso/fitness.hpp"
+
+using namespace hpso;
+using hpso::test::map_with;
+using hpso::test::Rng;
+
+namespace {
+
+PathPoints path_of(std::initializer_list<std::pair<double, double>> points) {
+    PathPoints p(static_cast<Eigen::Index>(points.size()), 2);
+    Eigen::Index i = 0;
+    for (const auto& [x, y] : points) p.row(i++) << x, y;
+    return p;
+}
+
+// Brute force over every pixel: the reference the fast scan must match.
+double brute_force_touch(const ObstacleMap& map, const PathPoints& path, double w) {
+    const double r2 = 0.25 * w * w;
+    double touch = 0.0;
+    for (int y = 0; y < map.height(); ++y) {
+        for (int x = 0; x < map.width(); ++x) {
+            const Vec2 q(x, y);
+            bool in_region = false;
+            for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
+                const Vec2 p0 = path.row(j).transpose(), d = path.row(j + 1).transpose() - p0;
+                const double len2 = d.squaredNorm();
+                const double t = len2 > 0 ? std::clamp((q - p0).dot(d) / len2, 0.0, 1.0) : 0.0;
+                in_region = in_region || (q - p0 - t * d).squaredNorm() <= r2;
+            }
+            bool vertex = false;
+            for (Eigen::Index i = 0; i < path.rows(); ++i) {
+                vertex = vertex || (std::floor(path(i, 0) + 0.5) == x &&
+                                    std::floor(path(i, 1) + 0.5) == y);
+            }
+            if (map.occupied(x, y) && (in_region || vertex)) touch += vertex ? 1000.0 : 1.0;
+        }
+    }
+    return touch;
+}
+
+}  // namespace
+
+TEST_CASE("a clear straight path: T = 0 and eq. 17's clear branch") {
+    const ObstacleMap map = map_with(100, 100, {{70, 0, 80, 100}});
+    const FitnessEvaluator eval(map, 10.0);
+    const PathPoints path = path_of({{20, 99}, {20, 50}, {20, 0}});
+    const FitnessResult r = eval.evaluate(path);
+    CHECK(r.collision_free);
+    CHECK(r.touch == 0.0);
+    CHECK(r.length == doctest::Approx(99.0));
+    const double sigma = 800.0 * 2 / 3.0;
+    CHECK(r.fitness == doctest::Approx(400.0 + 100.0 * std::exp(-99.0 * 99.0 / (2 * sigma * sigma))));
+}
+
+TEST_CASE("safety region counts each obstacle pixel once") {
+    // Wall columns 70..79. A vertical path at x = 66 with w = 10 reaches x <= 71: columns
+    // 70 and 71 of the 100 rows... of rows 0..99 within the path's rows 0..99.
+    const ObstacleMap map = map_with(100, 100, {{70, 0, 80, 100}});
+    const FitnessEvaluator eval(map, 10.0);
+    const PathPoints path = path_of({{66, 99}, {66, 60}, {66, 60}, {66, 0}});
+    const FitnessResult r = eval.evaluate(path);
+    CHECK(r.touch == 200.0);
+    CHECK_FALSE(r.collision_free);
+    const double sigma = 800.0 * 3 / 3.0;
+    CHECK(r.fitness == doctest::Approx(100.0 * std::exp(-200.0 * 200.0 / (2 * sigma * sigma))));
+}
+
+TEST_CASE("a vertex on an obstacle pixel weighs 1000 instead of 1") {
+    const ObstacleMap map = map_with(50, 50, {{24, 24, 27, 27}});
+    const FitnessEvaluator eval(map, 0.0);  // the region is the centre line only
+    const FitnessResult r = eval.evaluate(path_of({{10, 49}, {25.2, 24.9}, {40, 0}}));
+    CHECK(r.touch == doctest::Approx(brute_force_touch(map, path_of({{10, 49}, {25.2, 24.9}, {40, 0}}), 0.0)));
+    CHECK(r.touch >= 1000.0);
+}
+
+TEST_CASE("matches the brute force on seeded random maps and paths") {
+    Rng rng{12345};
+    int checked = 0;
+    for (int m = 0; m < 30; ++m) {
+        const int h = 20 + static_cast<int>(rng.uniform() * 60);
+        const int w = 20 + static_cast<int>(rng.uniform() * 60);
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 6; ++k) {
+            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
+            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 12)),
+                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 12))});
+        }
+        const ObstacleMap map = map_with(h, w, rects);
+        for (int p = 0; p < 10; ++p) {
+            const double width = rng.uniform() * 12.0;
+            const FitnessEvaluator eval(map, width);
+            const int n = 2 + static_cast<int>(rng.uniform() * 7);
+            PathPoints path(n, 2);
+            for (int i = 0; i < n; ++i) path.row(i) << rng.uniform() * (w - 1), rng.uniform() * (h - 1);
+            const FitnessResult r = eval.evaluate(path);
+            CHECK(r.touch == brute_force_touch(map, path, width));
+            ++checked;
+        }
+    }
+    CHECK(checked == 300);
+}
+
+TEST_CASE("batch results equal single results on any thread count") {
+    const ObstacleMap map = map_with(80, 80, {{10, 10, 30, 14}, {40, 50, 44, 79}});
+    const FitnessEvaluator eval(map, 8.0);
+    Rng rng{7};
+    const int count = 200, n = 5;
+    std::vector<double> paths(static_cast<std::size_t>(count * n * 2));
+    for (double& v : paths) v = rng.uniform() * 79.0;
+    const auto one = eval.evaluate_batch(paths.data(), count, n, 1);
+    const auto two = eval.evaluate_batch(paths.data(), count, n, 2);
+    for (int k = 0; k < count; ++k) {
+        const Eigen::Map<const PathPoints> path(paths.data() + k * n * 2, n, 2);
+        const FitnessResult single = eval.evaluate(path);
+        CHECK(one[static_cast<std::size_t>(k)].fitness == single.fitness);
+        CHECK(two[static_cast<std::size_t>(k)].fitness == single.fitness);
+    }
+}
+
+TEST_CASE("bad paths are rejected with the vertex named") {
+    const ObstacleMap map = map_with(10, 10, {});
+    const FitnessEvaluator eval(map, 2.0);
+    CHECK_THROWS_AS((void)eval.evaluate(path_of({{1, 1}})), InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)eval.evaluate(path_of({{1, 1}, {10.5, 3}})),
+                         doctest::Contains("vertex 1"), InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)eval.evaluate(path_of({{NAN, 1}, {1, 3}})),
+                         doctest::Contains("vertex 0"), InvalidArgument);
+    CHECK_THROWS_AS(FitnessEvaluator(map, -1.0), InvalidArgument);
+}

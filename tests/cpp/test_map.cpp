@@ -1,0 +1,101 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "hpso/problem.hpp"
+#include "hpso/segmentation.hpp"
+
+using namespace hpso;
+using hpso::test::map_with;
+
+TEST_CASE("components: area, centroid and bounding box of two rectangles") {
+    const ObstacleMap map = map_with(20, 30, {{2, 3, 6, 5}, {10, 10, 13, 19}});
+    REQUIRE(map.obstacles().size() == 2);
+    const Obstacle& a = map.obstacles()[0];
+    CHECK(a.area == 8);
+    CHECK(a.centroid.x() == doctest::Approx(3.5));
+    CHECK(a.centroid.y() == doctest::Approx(3.5));
+    CHECK(a.width == 4);
+    CHECK(a.height == 2);
+    const Obstacle& b = map.obstacles()[1];
+    CHECK(b.area == 27);
+    CHECK(b.centroid.x() == doctest::Approx(11.0));
+    CHECK(b.centroid.y() == doctest::Approx(14.0));
+    CHECK(map.labels()[3 * 30 + 2] == 1);
+    CHECK(map.labels()[0] == 0);
+    CHECK(map.obstacle_pixels() == 35);
+}
+
+TEST_CASE("components are 8-connected") {
+    const ObstacleMap map = map_with(5, 5, {{1, 1, 2, 2}, {2, 2, 3, 3}});
+    CHECK(map.obstacles().size() == 1);
+}
+
+TEST_CASE("distance map is the exact Euclidean distance to the nearest obstacle pixel") {
+    const ObstacleMap map = map_with(40, 40, {{20, 20, 21, 21}});
+    const auto& d = map.distance();
+    CHECK(d[20 * 40 + 20] == 0.0f);
+    CHECK(d[20 * 40 + 25] == doctest::Approx(5.0));
+    CHECK(d[24 * 40 + 23] == doctest::Approx(5.0));  // 3-4-5
+    CHECK(d[0] == doctest::Approx(std::sqrt(800.0)).epsilon(1e-4));
+}
+
+TEST_CASE("a map without obstacles has infinite distances") {
+    const ObstacleMap map = map_with(3, 4, {});
+    CHECK(map.obstacles().empty());
+    CHECK(std::isinf(map.distance()[5]));
+}
+
+TEST_CASE("bad maps are rejected, not crashed on") {
+    CHECK_THROWS_AS(ObstacleMap::from_vector({}, 0, 0), InvalidArgument);
+    CHECK_THROWS_AS(ObstacleMap::from_vector({0, 0}, 1, 2, -1.0), InvalidArgument);
+    CHECK_THROWS_AS(ObstacleMap::from_vector({0, 0}, 1, 2, NAN), InvalidArgument);
+    CHECK_THROWS_AS(ObstacleMap::from_vector({0, 0, 0}, 1, 2), InvalidArgument);
+}
+
+TEST_CASE("problem validation names the bad member") {
+    const ObstacleMap map = map_with(10, 10, {});
+    Problem p = Problem::with_default_segments(map, 4.0);
+    CHECK_NOTHROW(p.validate());
+    CHECK(p.start.a.y() == 9.0);
+    CHECK(p.finish.b.x() == 9.0);
+    p.finish.b = Vec2(12.0, 0.0);
+    CHECK_THROWS_WITH_AS(p.validate(), doctest::Contains("finish"), InvalidArgument);
+    p = Problem::with_default_segments(map, -1.0);
+    CHECK_THROWS_WITH_AS(p.validate(), doctest::Contains("safety_width"), InvalidArgument);
+}
+
+TEST_CASE("segmentation separates FIRA colours and labels obstacles like the map") {
+    const int h = 40, w = 60;
+    std::vector<std::uint8_t> bgr(static_cast<std::size_t>(h * w * 3));
+    auto paint = [&](int x0, int y0, int x1, int y1, std::uint8_t b, std::uint8_t g,
+                     std::uint8_t r) {
+        for (int y = y0; y < y1; ++y) {
+            for (int x = x0; x < x1; ++x) {
+                auto* px = &bgr[static_cast<std::size_t>((y * w + x) * 3)];
+                px[0] = b, px[1] = g, px[2] = r;
+            }
+        }
+    };
+    paint(0, 0, w, h, 40, 140, 40);      // carpet
+    paint(5, 5, 25, 10, 200, 80, 20);    // wall
+    paint(30, 20, 55, 26, 30, 30, 200);  // gate
+    paint(8, 25, 20, 35, 30, 220, 230);  // hole
+    const SegmentationResult s = segment_colours(bgr.data(), h, w, w * 3);
+    const ObstacleMap map = ObstacleMap::from_vector(s.mask, h, w);
+    REQUIRE(map.obstacles().size() == 3);
+    REQUIRE(s.obstacle_classes.size() == 3);
+    for (std::size_t i = 0; i < 3; ++i) {
+        const Obstacle& o = map.obstacles()[i];
+        const auto cx = static_cast<int>(std::lround(o.centroid.x()));
+        const auto cy = static_cast<int>(std::lround(o.centroid.y()));
+        const auto expected = cx < 25 && cy < 12   ? ObstacleClass::Wall
+                              : cx > 28            ? ObstacleClass::Gate
+                                                   : ObstacleClass::Hole;
+        CHECK(s.obstacle_classes[i] == expected);
+    }
+    CHECK(s.mask[0] == 0);
+    CHECK(s.class_map[static_cast<std::size_t>(22 * w + 40)] ==
+          static_cast<std::uint8_t>(ObstacleClass::Gate));
+}
