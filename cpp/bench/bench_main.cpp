@@ -1,2 +1,317 @@
-// hpso_bench: placeholder until the bench lands.
-int main() { return 0; }
+// hpso_bench: standalone benchmarks of the core, no Python involved.
+//
+//   hpso_bench fitness [--size HxW] [--pgm FILE] [--vertices N] [--width W] [--paths K]
+//                      [--kind random|straight] [--repeats R] [--seed S] [--json]
+//   hpso_bench field   [--size HxW] [--pgm FILE] [--obstacles K] [--form boundary|centroid]
+//                      [--repeats R] [--seed S] [--json]
+//
+// Maps are generated FIRA-like fields (thin walls scaled to the map) unless --pgm names a
+// binary PGM (P5), read with dark pixels (< 128) as obstacles. Times are wall-clock per
+// operation; the report gives the median, p90 and max over the repeats.
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hpso/fitness.hpp"
+#include "hpso/potential_field.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+    std::string command;
+    int height = 450, width = 400;
+    std::string pgm;
+    int vertices = 8;
+    double safety_width = 40.0;
+    int paths = 3000;
+    int repeats = 15;
+    int obstacles = 8;
+    std::string form = "boundary";
+    std::uint64_t seed = 1;
+    bool json = false;
+    std::string kind = "random";  // paths: random zigzags or near-straight runs
+};
+
+[[noreturn]] void usage(const std::string& error) {
+    std::cerr << "hpso_bench: " << error << "\n"
+              << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE] [--vertices N]\n"
+              << "       [--width PX] [--paths K] [--kind random|straight] [--obstacles K] [--form boundary|centroid]\n"
+              << "       [--repeats R] [--seed S] [--json]\n";
+    std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+    if (argc < 2) usage("missing command");
+    Options o;
+    o.command = argv[1];
+    if (o.command != "fitness" && o.command != "field") usage("unknown command " + o.command);
+    for (int i = 2; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) usage(arg + " needs a value");
+            return argv[++i];
+        };
+        try {
+            if (arg == "--size") {
+                const std::string v = value();
+                const auto x = v.find('x');
+                if (x == std::string::npos) usage("--size takes HxW");
+                o.height = std::stoi(v.substr(0, x));
+                o.width = std::stoi(v.substr(x + 1));
+            } else if (arg == "--pgm") {
+                o.pgm = value();
+            } else if (arg == "--vertices") {
+                o.vertices = std::stoi(value());
+            } else if (arg == "--width") {
+                o.safety_width = std::stod(value());
+            } else if (arg == "--paths") {
+                o.paths = std::stoi(value());
+            } else if (arg == "--repeats") {
+                o.repeats = std::stoi(value());
+            } else if (arg == "--obstacles") {
+                o.obstacles = std::stoi(value());
+            } else if (arg == "--form") {
+                o.form = value();
+            } else if (arg == "--seed") {
+                o.seed = std::stoull(value());
+            } else if (arg == "--kind") {
+                o.kind = value();
+            } else if (arg == "--json") {
+                o.json = true;
+            } else {
+                usage("unknown option " + arg);
+            }
+        } catch (const std::logic_error&) {
+            usage("bad value for " + arg);
+        }
+    }
+    if (o.height < 1 || o.width < 1 || o.vertices < 2 || o.paths < 1 || o.repeats < 1 ||
+        o.obstacles < 0 || (o.form != "boundary" && o.form != "centroid") ||
+        (o.kind != "random" && o.kind != "straight")) {
+        usage("option out of range");
+    }
+    return o;
+}
+
+struct Rng {  // splitmix64, portable
+    std::uint64_t state;
+    std::uint64_t next() {
+        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+};
+
+// Thin walls 5 cm x 40-80 cm on a 4 m x 4.5 m field, scaled to the map's size.
+hpso::ObstacleMap generated_map(const Options& o) {
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(o.height) * o.width, 0);
+    Rng rng{o.seed};
+    const double sx = o.width / 400.0, sy = o.height / 450.0;
+    for (int k = 0; k < o.obstacles; ++k) {
+        const bool horizontal = rng.uniform() < 0.7;
+        const double length = (40.0 + 40.0 * rng.uniform()) * (horizontal ? sx : sy);
+        const double thick = 5.0 * (horizontal ? sy : sx);
+        const int w = std::max(1, static_cast<int>(horizontal ? length : thick));
+        const int h = std::max(1, static_cast<int>(horizontal ? thick : length));
+        const int x0 = static_cast<int>(rng.uniform() * std::max(1, o.width - w));
+        const int y0 = static_cast<int>((0.15 + 0.7 * rng.uniform()) * std::max(1, o.height - h));
+        for (int y = y0; y < std::min(o.height, y0 + h); ++y) {
+            for (int x = x0; x < std::min(o.width, x0 + w); ++x) {
+                bitmap[static_cast<std::size_t>(y) * o.width + x] = 1;
+            }
+        }
+    }
+    return hpso::ObstacleMap::from_vector(std::move(bitmap), o.height, o.width);
+}
+
+hpso::ObstacleMap pgm_map(const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open " + file);
+    std::string magic;
+    int width = 0, height = 0, maxval = 0;
+    in >> magic;
+    auto skip_comments = [&] {
+        in >> std::ws;
+        while (in.peek() == '#') {
+            std::string line;
+            std::getline(in, line);
+            in >> std::ws;
+        }
+    };
+    skip_comments();
+    in >> width;
+    skip_comments();
+    in >> height;
+    skip_comments();
+    in >> maxval;
+    in.get();
+    if (magic != "P5" || width < 1 || height < 1 || maxval < 1 || maxval > 255) {
+        throw std::runtime_error(file + ": only 8-bit binary PGM (P5) is supported");
+    }
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(width) * height);
+    in.read(reinterpret_cast<char*>(bitmap.data()), static_cast<std::streamsize>(bitmap.size()));
+    if (!in) throw std::runtime_error(file + ": truncated");
+    for (auto& v : bitmap) v = v < 128 ? 1 : 0;
+    return hpso::ObstacleMap::from_vector(std::move(bitmap), height, width);
+}
+
+struct Stats {
+    double median = 0, p90 = 0, max = 0;
+};
+
+Stats stats(std::vector<double> samples) {
+    std::sort(samples.begin(), samples.end());
+    auto at = [&](double q) {
+        return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * static_cast<double>(samples.size())))];
+    };
+    return {at(0.5), at(0.9), samples.back()};
+}
+
+std::string machine() {
+    std::ifstream cpu("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(cpu, line)) {
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    }
+    return "unknown";
+}
+
+int bench_fitness(const Options& o, const hpso::ObstacleMap& map) {
+    const hpso::FitnessEvaluator eval(map, o.safety_width);
+    Rng rng{o.seed + 1};
+    // Start on the bottom edge, finish on the top edge. Random: interior vertices anywhere
+    // (a swarm's first iterations); straight: evenly spaced along a random bottom-to-top
+    // line, jittered by 2 % of the width (a converging swarm).
+    std::vector<double> paths(static_cast<std::size_t>(o.paths) * o.vertices * 2);
+    const double w1 = map.width() - 1.0, h1 = map.height() - 1.0;
+    for (int k = 0; k < o.paths; ++k) {
+        double* p = paths.data() + static_cast<std::size_t>(k) * o.vertices * 2;
+        const double x_start = rng.uniform() * w1, x_end = rng.uniform() * w1;
+        for (int i = 0; i < o.vertices; ++i) {
+            const double s = static_cast<double>(i) / (o.vertices - 1);
+            if (o.kind == "random") {
+                p[2 * i] = rng.uniform() * w1;
+                p[2 * i + 1] = i == 0 ? h1 : i == o.vertices - 1 ? 0.0 : rng.uniform() * h1;
+            } else {
+                const double jitter = (i == 0 || i == o.vertices - 1) ? 0.0 : 0.02 * w1;
+                p[2 * i] = std::clamp(x_start + s * (x_end - x_start) +
+                                          jitter * (2.0 * rng.uniform() - 1.0), 0.0, w1);
+                p[2 * i + 1] = h1 * (1.0 - s);
+            }
+        }
+    }
+    hpso::FitnessWorkspace ws;
+    std::vector<double> per_eval_ns;
+    double checksum = 0;
+    int free_paths = 0;
+    for (int r = 0; r < o.repeats; ++r) {
+        const auto t0 = Clock::now();
+        for (int k = 0; k < o.paths; ++k) {
+            const Eigen::Map<const hpso::PathPoints> path(
+                paths.data() + static_cast<std::size_t>(k) * o.vertices * 2, o.vertices, 2);
+            const auto result = eval.evaluate(path, ws);
+            checksum += result.fitness;
+            if (r == 0 && result.collision_free) ++free_paths;
+        }
+        const auto t1 = Clock::now();
+        per_eval_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / o.paths);
+    }
+    std::vector<double> batch_ns;
+    for (int r = 0; r < o.repeats; ++r) {
+        const auto t0 = Clock::now();
+        const auto results = eval.evaluate_batch(paths.data(), static_cast<std::size_t>(o.paths),
+                                                 o.vertices, 1);
+        const auto t1 = Clock::now();
+        checksum += results.front().fitness;
+        batch_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / o.paths);
+    }
+    const Stats s = stats(per_eval_ns), b = stats(batch_ns);
+    if (o.json) {
+        std::printf(
+            "{\"bench\": \"fitness\", \"kind\": \"%s\", \"height\": %d, \"width\": %d, \"vertices\": %d, "
+            "\"safety_width\": %g, \"paths\": %d, \"repeats\": %d, \"collision_free_paths\": %d, "
+            "\"ns_per_eval\": {\"median\": %.1f, \"p90\": %.1f, \"max\": %.1f}, "
+            "\"batch_1_thread_ns_per_eval\": {\"median\": %.1f, \"p90\": %.1f, \"max\": %.1f}, "
+            "\"machine\": \"%s\", \"checksum\": %.6g}\n",
+            o.kind.c_str(), map.height(), map.width(), o.vertices, o.safety_width, o.paths,
+            o.repeats, free_paths, s.median, s.p90, s.max, b.median, b.p90, b.max, machine().c_str(), checksum);
+    } else {
+        std::printf("fitness (%s paths) on %d x %d px, N = %d, w = %g px, %d paths x %d repeats"
+                    " (%d free)\n",
+                    o.kind.c_str(), map.height(), map.width(), o.vertices, o.safety_width, o.paths, o.repeats,
+                    free_paths);
+        std::printf("  evaluate:        median %.0f ns, p90 %.0f ns, max %.0f ns per path\n",
+                    s.median, s.p90, s.max);
+        std::printf("  batch, 1 thread: median %.0f ns, p90 %.0f ns, max %.0f ns per path\n",
+                    b.median, b.p90, b.max);
+        std::printf("  machine: %s\n", machine().c_str());
+    }
+    return 0;
+}
+
+int bench_field(const Options& o, const hpso::ObstacleMap& map) {
+    hpso::FieldConfig config;
+    config.repulsion =
+        o.form == "centroid" ? hpso::RepulsionForm::Centroid : hpso::RepulsionForm::Boundary;
+    const hpso::Segment finish{hpso::Vec2(0.0, 0.0), hpso::Vec2(map.width() - 1.0, 0.0)};
+    std::vector<double> ms, map_ms;
+    double checksum = 0;
+    for (int r = 0; r < o.repeats; ++r) {
+        const auto t0 = Clock::now();
+        const auto field = hpso::compute_potential_field(map, finish, config);
+        const auto t1 = Clock::now();
+        checksum += field.net.data[field.net.data.size() / 2];
+        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        const auto t2 = Clock::now();
+        const hpso::ObstacleMap again(map.data(), map.height(), map.width(), map.row_stride(),
+                                      map.resolution());
+        const auto t3 = Clock::now();
+        checksum += static_cast<double>(again.obstacle_pixels());
+        map_ms.push_back(std::chrono::duration<double, std::milli>(t3 - t2).count());
+    }
+    const Stats s = stats(ms), m = stats(map_ms);
+    const double pixels = static_cast<double>(map.height()) * map.width();
+    if (o.json) {
+        std::printf(
+            "{\"bench\": \"field\", \"height\": %d, \"width\": %d, \"obstacles\": %zu, "
+            "\"form\": \"%s\", \"repeats\": %d, \"field_ms\": {\"median\": %.3f, \"p90\": %.3f, "
+            "\"max\": %.3f}, \"map_analysis_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "\"ns_per_pixel\": %.2f, \"machine\": \"%s\", \"checksum\": %.6g}\n",
+            map.height(), map.width(), map.obstacles().size(), o.form.c_str(), o.repeats,
+            s.median, s.p90, s.max, m.median, m.p90, m.max, s.median * 1e6 / pixels,
+            machine().c_str(), checksum);
+    } else {
+        std::printf("potential field (%s) on %d x %d px, %zu obstacles, %d repeats\n",
+                    o.form.c_str(), map.height(), map.width(), map.obstacles().size(), o.repeats);
+        std::printf("  field:        median %.2f ms, p90 %.2f ms, max %.2f ms (%.1f ns/px)\n",
+                    s.median, s.p90, s.max, s.median * 1e6 / pixels);
+        std::printf("  map analysis: median %.2f ms, p90 %.2f ms, max %.2f ms "
+                    "(components, distance map, row counts)\n", m.median, m.p90, m.max);
+        std::printf("  machine: %s\n", machine().c_str());
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const Options o = parse(argc, argv);
+    try {
+        const hpso::ObstacleMap map = o.pgm.empty() ? generated_map(o) : pgm_map(o.pgm);
+        return o.command == "fitness" ? bench_fitness(o, map) : bench_field(o, map);
+    } catch (const std::exception& e) {
+        std::cerr << "hpso_bench: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -72,92 +72,164 @@ inline double distance2_to_segment(const Vec2& q, const Vec2& p0, const Vec2& d,
 
 }  // namespace
 
+namespace {
+
+// Half the diagonal of a pixel, plus a margin for the float32 distance map: a point q is
+// at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
+constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
+
+using Capsule = FitnessWorkspace::Capsule;
+
+Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height) {
+    Capsule c;
+    c.p0 = p0;
+    c.p1 = p1;
+    c.d = p1 - p0;
+    c.len2 = c.d.squaredNorm();
+    c.len = std::sqrt(c.len2);
+    c.row_lo = std::max(0, static_cast<int>(std::ceil(std::min(p0.y(), p1.y()) - r)));
+    c.row_hi = std::min(height - 1, static_cast<int>(std::floor(std::max(p0.y(), p1.y()) + r)));
+    return c;
+}
+
+// The columns [c0, c1] of row y inside the capsule; false when the row misses it.
+inline bool capsule_row_span(const Capsule& c, double r, double y, int width, int& c0, int& c1) {
+    const double r2 = r * r;
+    double lo = kInf, hi = -kInf;
+    add_disc(c.p0, r2, y, lo, hi);
+    add_disc(c.p1, r2, y, lo, hi);
+    if (c.len2 > 0.0) {
+        // The swept strip: 0 <= d.(p - p0) <= |d|^2 and |d x (p - p0)| <= r |d|, each a
+        // slab whose trace on the row is an interval of e_x = x - p0.x.
+        const double ey = y - c.p0.y(), dx = c.d.x(), dy = c.d.y();
+        double a_lo = -kInf, a_hi = kInf;
+        bool hit = true;
+        if (dx != 0.0) {
+            double t0 = -dy * ey / dx, t1 = (c.len2 - dy * ey) / dx;
+            if (t0 > t1) std::swap(t0, t1);
+            a_lo = t0;
+            a_hi = t1;
+        } else {
+            hit = dy * ey >= 0.0 && dy * ey <= c.len2;
+        }
+        if (dy != 0.0) {
+            double u0 = (dx * ey - r * c.len) / dy, u1 = (dx * ey + r * c.len) / dy;
+            if (u0 > u1) std::swap(u0, u1);
+            a_lo = std::max(a_lo, u0);
+            a_hi = std::min(a_hi, u1);
+        } else {
+            hit = hit && std::abs(dx * ey) <= r * c.len;
+        }
+        if (hit && a_lo <= a_hi) {
+            lo = std::min(lo, c.p0.x() + a_lo);
+            hi = std::max(hi, c.p0.x() + a_hi);
+        }
+    }
+    if (!(lo <= hi)) return false;
+    c0 = std::max(0, static_cast<int>(std::ceil(lo)));
+    c1 = std::min(width - 1, static_cast<int>(std::floor(hi)));
+    return c0 <= c1;
+}
+
+}  // namespace
+
 std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const PathPoints>& path,
                                                       FitnessWorkspace& ws) const {
     const int H = map_.height(), W = map_.width();
-    const double r = radius_, r2 = r * r;
-    const auto segments = static_cast<std::size_t>(path.rows() - 1);
-    ws.capsules_.resize(segments);
-    ws.spans_.resize(segments);
+    const double r = radius_;
+    const float* distance = map_.distance().data();
+    auto clearance_bound = [&](const Vec2& q) {
+        const auto x = static_cast<std::ptrdiff_t>(std::lround(q.x()));
+        const auto y = static_cast<std::ptrdiff_t>(std::lround(q.y()));
+        return static_cast<double>(distance[y * W + x]) - kPixelSlack;
+    };
 
-    int row_lo = H, row_hi = -1;
-    for (std::size_t j = 0; j < segments; ++j) {
-        auto& c = ws.capsules_[j];
-        const auto jj = static_cast<Eigen::Index>(j);
-        c.p0 = path.row(jj).transpose();
-        c.p1 = path.row(jj + 1).transpose();
-        c.d = c.p1 - c.p0;
-        c.len2 = c.d.squaredNorm();
-        c.len = std::sqrt(c.len2);
-        c.row_lo = std::max(0, static_cast<int>(std::ceil(std::min(c.p0.y(), c.p1.y()) - r)));
-        c.row_hi = std::min(H - 1, static_cast<int>(std::floor(std::max(c.p0.y(), c.p1.y()) + r)));
-        row_lo = std::min(row_lo, c.row_lo);
-        row_hi = std::max(row_hi, c.row_hi);
+    // 1. Walk each segment over the distance map (sphere tracing). Around a point q every
+    //    point closer than clearance_bound(q) - r keeps its safety disc off obstacles, so
+    //    that stretch is certified clear and skipped. Runs that cannot be certified become
+    //    capsules to count exactly. Obstacle pixels of the region all lie in those.
+    ws.capsules_.clear();
+    const double min_step = std::max(0.5, 0.25 * r);  // stride through uncertified runs
+    for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
+        const Vec2 p0 = path.row(j).transpose(), p1 = path.row(j + 1).transpose();
+        const Vec2 d = p1 - p0;
+        const double len = d.norm();
+        if (len == 0.0) {
+            if (clearance_bound(p0) <= r) ws.capsules_.push_back(make_capsule(p0, p0, r, H));
+            continue;
+        }
+        double t = 0.0, run_start = -1.0;
+        while (t < len) {
+            const Vec2 q = p0 + (t / len) * d;
+            const double free_reach = clearance_bound(q) - r;
+            if (free_reach > 0.0) {
+                if (run_start >= 0.0) {
+                    ws.capsules_.push_back(
+                        make_capsule(p0 + (run_start / len) * d, q, r, H));
+                    run_start = -1.0;
+                }
+                t += std::max(free_reach, 1e-3);
+            } else {
+                if (run_start < 0.0) run_start = t;
+                t += min_step;
+            }
+        }
+        if (run_start >= 0.0) ws.capsules_.push_back(make_capsule(p0 + (run_start / len) * d, p1, r, H));
     }
+    if (ws.capsules_.empty()) return 0;
 
+    // 2. The rows the uncertified capsules cover, as disjoint ranges.
+    auto& ranges = ws.row_ranges_;
+    ranges.clear();
+    for (const Capsule& c : ws.capsules_) {
+        if (c.row_lo <= c.row_hi) ranges.emplace_back(c.row_lo, c.row_hi);
+    }
+    std::sort(ranges.begin(), ranges.end());
+    std::size_t merged = 0;
+    for (std::size_t i = 0; i < ranges.size(); ++i) {
+        if (merged > 0 && ranges[i].first <= ranges[merged - 1].second + 1) {
+            ranges[merged - 1].second = std::max(ranges[merged - 1].second, ranges[i].second);
+        } else {
+            ranges[merged++] = ranges[i];
+        }
+    }
+    ranges.resize(merged);
+
+    // 3. Per row: the capsules' column spans, merged so no pixel counts twice, each
+    //    counted in O(1) from the row's prefix counts.
+    ws.spans_.resize(ws.capsules_.size());
     const std::int32_t* prefix = map_.row_prefix().data();
     std::int64_t count = 0;
-    for (int y = row_lo; y <= row_hi; ++y) {
-        const double yc = y;
-        std::size_t n = 0;
-        for (std::size_t j = 0; j < segments; ++j) {
-            const auto& c = ws.capsules_[j];
-            if (y < c.row_lo || y > c.row_hi) continue;
-            double lo = kInf, hi = -kInf;
-            add_disc(c.p0, r2, yc, lo, hi);
-            add_disc(c.p1, r2, yc, lo, hi);
-            if (c.len2 > 0.0) {
-                // The swept strip: 0 <= d.(p - p0) <= |d|^2 and |d x (p - p0)| <= r |d|,
-                // each a slab whose trace on the row is an interval of e_x = x - p0.x.
-                const double ey = yc - c.p0.y(), dx = c.d.x(), dy = c.d.y();
-                double a_lo = -kInf, a_hi = kInf;
-                bool hit = true;
-                if (dx != 0.0) {
-                    double t0 = -dy * ey / dx, t1 = (c.len2 - dy * ey) / dx;
-                    if (t0 > t1) std::swap(t0, t1);
-                    a_lo = t0;
-                    a_hi = t1;
-                } else {
-                    hit = dy * ey >= 0.0 && dy * ey <= c.len2;
-                }
-                if (dy != 0.0) {
-                    double u0 = (dx * ey - r * c.len) / dy, u1 = (dx * ey + r * c.len) / dy;
-                    if (u0 > u1) std::swap(u0, u1);
-                    a_lo = std::max(a_lo, u0);
-                    a_hi = std::min(a_hi, u1);
-                } else {
-                    hit = hit && std::abs(dx * ey) <= r * c.len;
-                }
-                if (hit && a_lo <= a_hi) {
-                    lo = std::min(lo, c.p0.x() + a_lo);
-                    hi = std::max(hi, c.p0.x() + a_hi);
+    for (const auto& [first_row, last_row] : ranges) {
+        for (int y = first_row; y <= last_row; ++y) {
+            std::size_t n = 0;
+            for (const Capsule& c : ws.capsules_) {
+                int c0 = 0, c1 = 0;
+                if (y >= c.row_lo && y <= c.row_hi &&
+                    capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
+                    ws.spans_[n++] = {c0, c1};
                 }
             }
-            if (!(lo <= hi)) continue;
-            const int c0 = std::max(0, static_cast<int>(std::ceil(lo)));
-            const int c1 = std::min(W - 1, static_cast<int>(std::floor(hi)));
-            if (c0 <= c1) ws.spans_[n++] = {c0, c1};
-        }
-        // Merge the row's spans (few: at most one per segment) so no pixel counts twice.
-        auto* spans = ws.spans_.data();
-        for (std::size_t i = 1; i < n; ++i) {  // insertion sort by start column
-            const auto s = spans[i];
-            std::size_t k = i;
-            for (; k > 0 && spans[k - 1].first > s.first; --k) spans[k] = spans[k - 1];
-            spans[k] = s;
-        }
-        const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
-        int open_lo = 0, open_hi = -2;
-        for (std::size_t i = 0; i < n; ++i) {
-            if (spans[i].first > open_hi + 1) {
-                if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
-                open_lo = spans[i].first;
-                open_hi = spans[i].second;
-            } else {
-                open_hi = std::max(open_hi, spans[i].second);
+            auto* spans = ws.spans_.data();
+            for (std::size_t i = 1; i < n; ++i) {  // insertion sort by start column
+                const auto s = spans[i];
+                std::size_t k = i;
+                for (; k > 0 && spans[k - 1].first > s.first; --k) spans[k] = spans[k - 1];
+                spans[k] = s;
             }
+            const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
+            int open_lo = 0, open_hi = -2;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (spans[i].first > open_hi + 1) {
+                    if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
+                    open_lo = spans[i].first;
+                    open_hi = spans[i].second;
+                } else {
+                    open_hi = std::max(open_hi, spans[i].second);
+                }
+            }
+            if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
         }
-        if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
     }
     return count;
 }
@@ -183,18 +255,17 @@ FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPo
         // half a pixel it may not be.
         const Vec2 centre(static_cast<double>(px), static_cast<double>(py));
         bool in_region = false;
-        for (const auto& c : ws.capsules_) {
-            if (distance2_to_segment(centre, c.p0, c.d, c.len2) <= r2) {
-                in_region = true;
-                break;
-            }
+        for (Eigen::Index j = 0; j + 1 < n && !in_region; ++j) {
+            const Vec2 p0 = path.row(j).transpose();
+            const Vec2 d = path.row(j + 1).transpose() - p0;
+            in_region = distance2_to_segment(centre, p0, d, d.squaredNorm()) <= r2;
         }
         vertex_extra += config_.vertex_weight - (in_region ? 1.0 : 0.0);
     }
 
     FitnessResult result;
     result.touch = static_cast<double>(region_obstacles) + vertex_extra;  // eq. 15
-    for (const auto& c : ws.capsules_) result.length += c.len;
+    for (Eigen::Index j = 0; j + 1 < n; ++j) result.length += (path.row(j + 1) - path.row(j)).norm();
     const double sigma = config_.sigma(static_cast<int>(n));
     const double two_sigma2 = 2.0 * sigma * sigma;
     result.collision_free = result.touch == 0.0;

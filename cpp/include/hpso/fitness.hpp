@@ -41,15 +41,18 @@ class FitnessWorkspace {
    public:
     FitnessWorkspace() = default;
 
-   private:
-    friend class FitnessEvaluator;
+    //! Implementation detail: a segment grown by the safety radius, and its rows.
     struct Capsule {
         Vec2 p0, p1, d;
         double len2 = 0.0, len = 0.0;
         int row_lo = 0, row_hi = -1;
     };
-    std::vector<Capsule> capsules_;
+
+   private:
+    friend class FitnessEvaluator;
+    std::vector<Capsule> capsules_;  // the parts of the path not certified clear
     std::vector<std::pair<int, int>> spans_;
+    std::vector<std::pair<int, int>> row_ranges_;
 };
 
 //! Scores paths on one map for one safety width. Holds references to the map's shared
@@ -59,7 +62,8 @@ class FitnessEvaluator {
     FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config = {});
 
     //! Scores one path of N >= 2 vertices. Throws InvalidArgument for N < 2, non-finite
-    //! or out-of-map vertices. Cost grows with the rows the path spans, not the map area.
+    //! or out-of-map vertices. Cost grows with the path's length (distance map lookups
+    //! along it) plus the rows spanned near obstacles, never with the map's area.
     [[nodiscard]] FitnessResult evaluate(const Eigen::Ref<const PathPoints>& path,
                                          FitnessWorkspace& workspace) const;
     [[nodiscard]] FitnessResult evaluate(const Eigen::Ref<const PathPoints>& path) const;
@@ -72,6 +76,8 @@ class FitnessEvaluator {
                                                             int threads = 0) const;
 
     //! The obstacle-pixel count part of T: obstacle pixels of the safety region, each once.
+    //! Parts of the path that the distance map certifies clear are skipped; the rest is
+    //! counted exactly, row by row.
     [[nodiscard]] std::int64_t count_region_obstacles(const Eigen::Ref<const PathPoints>& path,
                                                       FitnessWorkspace& workspace) const;
 

@@ -1,0 +1,64 @@
+"""Shared fixtures: seeded random maps and paths, the shared data folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+#: The read-only shared folder next to the checkout (absent in a user's fresh clone).
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+
+
+def random_map(rng: np.random.Generator, height: int, width: int, rects: int = 8) -> np.ndarray:
+    """A uint8 bitmap with random filled rectangles and a few single pixels."""
+    bitmap = np.zeros((height, width), dtype=np.uint8)
+    for _ in range(rects):
+        x0, y0 = rng.integers(0, width), rng.integers(0, height)
+        w, h = rng.integers(1, max(2, width // 4)), rng.integers(1, max(2, height // 4))
+        bitmap[y0 : y0 + h, x0 : x0 + w] = 1
+    bitmap[rng.integers(0, height, 5), rng.integers(0, width, 5)] = 1
+    return bitmap
+
+
+def brute_force_touch(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> float:
+    """T of eq. 15 by checking every pixel centre against every segment (reference)."""
+    height, width = bitmap.shape
+    ys, xs = np.mgrid[0:height, 0:width]
+    centres = np.stack([xs.ravel(), ys.ravel()], axis=1).astype(np.float64)
+    radius2 = (safety_width / 2.0) ** 2
+    in_region = np.zeros(len(centres), dtype=bool)
+    for p0, p1 in zip(path[:-1], path[1:]):
+        d = p1 - p0
+        len2 = float(d @ d)
+        e = centres - p0
+        t = np.clip(e @ d / len2, 0.0, 1.0) if len2 > 0 else np.zeros(len(centres))
+        in_region |= np.sum((e - t[:, None] * d) ** 2, axis=1) <= radius2
+    obstacle = bitmap.ravel() != 0
+    touch = float(np.count_nonzero(in_region & obstacle))
+    vertex_pixels = {(int(np.floor(x + 0.5)), int(np.floor(y + 0.5))) for x, y in path}
+    for x, y in vertex_pixels:
+        if bitmap[y, x]:
+            touch += 1000.0 - (1.0 if in_region[y * width + x] else 0.0)
+    return touch
+
+
+def reference_fitness(touch: float, length: float, vertices: int) -> float:
+    """Eq. 17 with the Table 4 constants, as PAPER_NOTES.md reads it."""
+    sigma = 800.0 * (vertices - 1) / 3.0
+    if touch > 0:
+        return 100.0 * float(np.exp(-(touch**2) / (2 * sigma**2)))
+    return 400.0 + 100.0 * float(np.exp(-(length**2) / (2 * sigma**2)))
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261213)
+
+
+@pytest.fixture(scope="session")
+def shared_dir() -> Path:
+    if not SHARED.is_dir():
+        pytest.skip("the shared data folder is not present")
+    return SHARED
