@@ -11,6 +11,7 @@ namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
 using hpso::bindings::readonly_view;
+using hpso::bindings::require_finite_point;
 
 namespace {
 
@@ -36,7 +37,8 @@ void bind_field(py::module_& m) {
              }),
              "k_region"_a = defaults.k_region, "tau"_a = defaults.tau,
              "k_decay"_a = defaults.k_decay, "q_robot"_a = defaults.q_robot,
-             "q_line"_a = defaults.q_line, "repulsion"_a = defaults.repulsion,
+             "q_line"_a = defaults.q_line,
+             py::arg_v("repulsion", defaults.repulsion, "RepulsionForm.BOUNDARY"),
              "cutoff"_a = defaults.cutoff)
         .def_readwrite("k_region", &FieldConfig::k_region, "K_Region, px^2 (Table 4).")
         .def_readwrite("tau", &FieldConfig::tau, "Safety distance tau, px (Table 4).")
@@ -69,31 +71,50 @@ void bind_field(py::module_& m) {
             "F_net (eq. 6): unit vectors, 0 where the forces cancel.")
         .def(
             "sample",
-            [](const PotentialField& f, const Vec2& p) { return f.net.sample(p); }, "point"_a,
+            [](const PotentialField& f, const Vec2& p) {
+                require_finite_point(p, "point");
+                return f.net.sample(p);
+            },
+            "point"_a,
             "F_net at the pixel containing point (clamped to the map).");
 
     m.def(
         "compute_potential_field",
         [](const ObstacleMap& map, const Segment& finish, const FieldConfig& config) {
-            for (const Vec2& p : {finish.a, finish.b}) {
-                require_finite(p.x(), "finish");
-                require_finite(p.y(), "finish");
-            }
+            require_finite_point(finish.a, "finish.a");
+            require_finite_point(finish.b, "finish.b");
             py::gil_scoped_release release;
             return compute_potential_field(map, finish, config);
         },
-        "map"_a, "finish"_a, "config"_a = FieldConfig{},
+        "map"_a, "finish"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
         "The potential field of `map` with the finish segment `finish` (pixels).");
     m.def(
         "repulsion",
         [](const Vec2& r, double charge, const FieldConfig& config) {
+            require_finite_point(r, "offset");
+            require_non_negative(charge, "charge");
             config.validate();
             return repulsion(r, charge, config);
         },
-        "offset"_a, "charge"_a, "config"_a = FieldConfig{},
+        "offset"_a, "charge"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
         "Eq. 5: repulsion of an obstacle of charge q_I at offset robot - obstacle.");
-    m.def("attraction_direction", &attraction_direction, "finish"_a, "point"_a,
-          "Unit direction of the finish line's attraction at point (regions A-D).");
-    m.def("influence_radius", &influence_radius, "charge"_a, "config"_a = FieldConfig{},
-          "Distance (px) beyond which an obstacle of charge q_I is below the cutoff.");
+    m.def(
+        "attraction_direction",
+        [](const Segment& finish, const Vec2& p) {
+            require_finite_point(finish.a, "finish.a");
+            require_finite_point(finish.b, "finish.b");
+            require_finite_point(p, "point");
+            return attraction_direction(finish, p);
+        },
+        "finish"_a, "point"_a,
+        "Unit direction of the finish line's attraction at point (regions A-D).");
+    m.def(
+        "influence_radius",
+        [](double charge, const FieldConfig& config) {
+            require_non_negative(charge, "charge");
+            config.validate();
+            return influence_radius(charge, config);
+        },
+        "charge"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
+        "Distance (px) beyond which an obstacle of charge q_I is below the cutoff.");
 }

@@ -48,7 +48,7 @@ void bind_fitness(py::module_& m) {
     py::class_<FitnessEvaluator>(m, "FitnessEvaluator",
                                  "Scores paths (N, 2) on one map for one safety width (pixels).")
         .def(py::init<ObstacleMap, double, FitnessConfig>(), "map"_a, "safety_width"_a,
-             "config"_a = FitnessConfig{})
+             py::arg_v("config", FitnessConfig{}, "FitnessConfig()"))
         .def_property_readonly("safety_width", &FitnessEvaluator::safety_width)
         .def_property_readonly("config", &FitnessEvaluator::config)
         .def(
@@ -67,8 +67,8 @@ void bind_fitness(py::module_& m) {
                     py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(paths);
                 if (!batch) throw py::type_error("paths must be an array of numbers");
                 if (batch.ndim() != 3 || batch.shape(2) != 2) {
-                    throw py::value_error("paths must have shape (K, N, 2), got ndim " +
-                                          std::to_string(batch.ndim()));
+                    throw py::value_error("paths must have shape (K, N, 2), got " +
+                                          hpso::bindings::shape_string(batch));
                 }
                 if (threads < 0) throw py::value_error("threads must be >= 0");
                 const auto count = static_cast<std::size_t>(batch.shape(0));

@@ -186,6 +186,7 @@ void bind_map(py::module_& m) {
         .def_readwrite("open_radius", &SegmentationConfig::open_radius)
         .def_readwrite("close_radius", &SegmentationConfig::close_radius)
         .def_readwrite("min_area", &SegmentationConfig::min_area)
+        .def("validate", &SegmentationConfig::validate)
         .def_static("fira_colours", &SegmentationConfig::fira_colours);
 
     py::class_<SegmentationResult>(m, "SegmentationResult")
@@ -220,6 +221,6 @@ void bind_map(py::module_& m) {
             py::gil_scoped_release release;
             return segment_colours(data, h, w, 3 * static_cast<std::ptrdiff_t>(w), config);
         },
-        "image"_a, "config"_a = SegmentationConfig{},
+        "image"_a, py::arg_v("config", SegmentationConfig{}, "SegmentationConfig()"),
         "Segments a BGR image (uint8 (H, W, 3)) into obstacle classes by HSV ranges.");
 }

@@ -4,6 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,14 +50,30 @@ py::array readonly_view(const T* data, std::vector<py::ssize_t> shape, py::handl
     return std::move(view);
 }
 
+// "(2, 3, 3)": the shape of an array as numpy prints it.
+inline std::string shape_string(const py::array& array) {
+    std::string text = "(";
+    for (py::ssize_t i = 0; i < array.ndim(); ++i) {
+        text += (i ? ", " : "") + std::to_string(array.shape(i));
+    }
+    return text + (array.ndim() == 1 ? ",)" : ")");
+}
+
+// Throws ValueError "<name> must be finite" unless both coordinates are finite.
+inline void require_finite_point(const Eigen::Vector2d& p, const std::string& name) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
+        throw py::value_error(name + " must be finite, got (" + std::to_string(p.x()) + ", " +
+                              std::to_string(p.y()) + ")");
+    }
+}
+
 // A float64 (N, 2) array of points from any array-like; raises ValueError naming `name`.
 inline py::array_t<double, py::array::c_style> as_points(const py::handle& object,
                                                          const std::string& name) {
     auto points = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
     if (!points) throw py::type_error(name + " must be an array of numbers");
     if (points.ndim() != 2 || points.shape(1) != 2) {
-        throw py::value_error(name + " must have shape (N, 2), got ndim " +
-                              std::to_string(points.ndim()));
+        throw py::value_error(name + " must have shape (N, 2), got " + shape_string(points));
     }
     return points;
 }

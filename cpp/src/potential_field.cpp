@@ -37,7 +37,7 @@ double influence_radius(double charge, const FieldConfig& config) {
     const double threshold = config.cutoff * config.q_robot * config.q_line;
     if (config.k_decay == 0.0 || threshold == 0.0) return std::numeric_limits<double>::infinity();
     const double peak = config.q_robot * charge;
-    if (peak <= threshold) return config.tau;
+    if (peak <= threshold) return 0.0;  // weaker than the cutoff everywhere
     return config.tau * (1.0 + std::log(peak / threshold) / config.k_decay);
 }
 
@@ -132,6 +132,7 @@ void add_centroid_repulsion(VectorField& f, const Obstacle& o, double charge,
 void add_boundary_repulsion(VectorField& f, const ObstacleMap& map, const Obstacle& o,
                             double charge, const FieldConfig& config) {
     const double radius = influence_radius(charge, config);
+    if (radius == 0.0) return;  // weaker than the cutoff everywhere, inside too
     const cv::Rect box(o.x, o.y, o.width, o.height);
     const cv::Rect region = grown_region(box, radius, f.height, f.width);
     const int W = map.width();

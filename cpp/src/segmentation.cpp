@@ -19,9 +19,20 @@ std::vector<ColourClass> SegmentationConfig::fira_colours() {
     };
 }
 
+namespace {
+// Clean-up radii beyond this are no clean-up but erasure, and cost O(r^2) per pixel.
+constexpr int kMaxRadius = 100;
+}  // namespace
+
 void SegmentationConfig::validate() const {
-    if (open_radius < 0) throw InvalidArgument("open_radius must be >= 0");
-    if (close_radius < 0) throw InvalidArgument("close_radius must be >= 0");
+    if (open_radius < 0 || open_radius > kMaxRadius) {
+        throw InvalidArgument("open_radius must be in [0, " + std::to_string(kMaxRadius) +
+                              "], got " + std::to_string(open_radius));
+    }
+    if (close_radius < 0 || close_radius > kMaxRadius) {
+        throw InvalidArgument("close_radius must be in [0, " + std::to_string(kMaxRadius) +
+                              "], got " + std::to_string(close_radius));
+    }
     if (min_area < 0) throw InvalidArgument("min_area must be >= 0");
     for (const auto& c : classes) {
         if (c.id == ObstacleClass::None) throw InvalidArgument("classes: id None is reserved");

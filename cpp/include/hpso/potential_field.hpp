@@ -41,7 +41,7 @@ struct FieldConfig {
 [[nodiscard]] Vec2 attraction_direction(const Segment& finish, const Vec2& p);
 
 //! The distance beyond which an obstacle of charge q_I exerts less than the cutoff
-//! (+inf when config.cutoff == 0 or k_decay == 0).
+//! (+inf when config.cutoff == 0 or k_decay == 0; 0 when even its peak q_R q_I is below).
 [[nodiscard]] double influence_radius(double charge, const FieldConfig& config);
 
 //! An H x W field of 2-D vectors, row-major, (x, y) interleaved: value(x, y) is at

@@ -30,8 +30,8 @@ struct SegmentationConfig {
     //! Checked in order; a pixel takes the first class that claims it. Defaults: FIRA blue
     //! walls, red gate (hue wraps at 180, hence two boxes), yellow hole on green carpet.
     std::vector<ColourClass> classes = fira_colours();
-    int open_radius = 1;   //!< opening (speckle removal) radius in px; 0 disables
-    int close_radius = 2;  //!< closing (gap filling) radius in px; 0 disables
+    int open_radius = 1;   //!< opening (speckle removal) radius in px, 0..100; 0 disables
+    int close_radius = 2;  //!< closing (gap filling) radius in px, 0..100; 0 disables
     int min_area = 0;      //!< components smaller than this (px) are dropped; 0 keeps all
 
     static std::vector<ColourClass> fira_colours();
