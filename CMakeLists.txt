@@ -53,6 +53,7 @@ add_library(hpso_core STATIC
   cpp/src/potential_field.cpp
   cpp/src/fitness.cpp
   cpp/src/problem.cpp
+  cpp/src/fuzzy.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -70,6 +71,7 @@ if(HPSO_BUILD_PYTHON)
     cpp/bindings/bind_map.cpp
     cpp/bindings/bind_field.cpp
     cpp/bindings/bind_fitness.cpp
+    cpp/bindings/bind_fuzzy.cpp
   )
   target_link_libraries(_core PRIVATE hpso::core hpso_options)
   install(TARGETS _core LIBRARY DESTINATION hpso_cpp)
@@ -94,6 +96,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_map.cpp
     tests/cpp/test_potential_field.cpp
     tests/cpp/test_fitness.cpp
+    tests/cpp/test_fuzzy.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   include(doctest)

@@ -21,6 +21,7 @@
 
 #include "hpso/fitness.hpp"
 #include "hpso/potential_field.hpp"
+#include "hpso/random.hpp"
 
 namespace {
 
@@ -102,16 +103,7 @@ Options parse(int argc, char** argv) {
     return o;
 }
 
-struct Rng {  // splitmix64, portable
-    std::uint64_t state;
-    std::uint64_t next() {
-        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-};
+using Rng = hpso::SplitMix64;
 
 // Thin walls 5 cm x 40-80 cm on a 4 m x 4.5 m field, scaled to the map's size.
 hpso::ObstacleMap generated_map(const Options& o) {

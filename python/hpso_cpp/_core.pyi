@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ColourClass', 'FieldConfig', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'HsvRange', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'PotentialField', 'Problem', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'attraction_direction', 'compute_potential_field', 'influence_radius', 'repulsion', 'segment_colours']
+__all__: list[str] = ['ColourClass', 'FieldConfig', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'HsvRange', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'PotentialField', 'Problem', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'repulsion', 'segment_colours', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -518,13 +518,100 @@ class FitnessEvaluator:
     @property
     def safety_width(self) -> float:
         ...
+class FuzzyConfig:
+    """
+    Fuzzy controller: output singleton w_B and membership breakpoints
+    (inputs sigma(t) / sigma(0) and sigma_dot(t) / sigma(t-1)).
+    """
+    w_medium: typing.ClassVar[float] = 0.5
+    def __init__(self, w_big: typing.SupportsFloat | typing.SupportsIndex = 1.0, sigma_small: typing.SupportsFloat | typing.SupportsIndex = 0.1, sigma_medium: typing.SupportsFloat | typing.SupportsIndex = 0.4, sigma_big: typing.SupportsFloat | typing.SupportsIndex = 0.7, sigma_dot_negative: typing.SupportsFloat | typing.SupportsIndex = -0.05, sigma_dot_zero: typing.SupportsFloat | typing.SupportsIndex = 0.0, sigma_dot_positive: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def sigma_big(self) -> float:
+        """
+        sigma ratio where B becomes 1.
+        """
+    @sigma_big.setter
+    def sigma_big(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_dot_negative(self) -> float:
+        """
+        sigma_dot ratio where N ends being 1.
+        """
+    @sigma_dot_negative.setter
+    def sigma_dot_negative(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_dot_positive(self) -> float:
+        """
+        sigma_dot ratio where P becomes 1.
+        """
+    @sigma_dot_positive.setter
+    def sigma_dot_positive(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_dot_zero(self) -> float:
+        """
+        sigma_dot ratio where Z peaks.
+        """
+    @sigma_dot_zero.setter
+    def sigma_dot_zero(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_medium(self) -> float:
+        """
+        sigma ratio where M peaks.
+        """
+    @sigma_medium.setter
+    def sigma_medium(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_small(self) -> float:
+        """
+        sigma ratio where S ends being 1.
+        """
+    @sigma_small.setter
+    def sigma_small(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_big(self) -> float:
+        """
+        w_B in [0.5, 1] (Table 4; 1.0 recommended).
+        """
+    @w_big.setter
+    def w_big(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_small(self) -> float:
+        """
+        w_S = 1 - w_B.
+        """
 def attraction_direction(finish: Segment, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
     """
     Unit direction of the finish line's attraction at point (regions A-D).
     """
+def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_prev: typing.SupportsFloat | typing.SupportsIndex, sigma0: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+    """
+    (sigma / sigma0, (sigma - sigma_prev) / sigma_prev) with eq. 9; each is 0 when its
+    denominator is 0.
+    """
 def compute_potential_field(map: ObstacleMap, finish: Segment, config: FieldConfig = ...) -> PotentialField:
     """
     The potential field of `map` with the finish segment `finish` (pixels).
+    """
+def fuzzy_memberships(sigma_ratio: typing.SupportsFloat | typing.SupportsIndex, sigma_dot_ratio: typing.SupportsFloat | typing.SupportsIndex, config: FuzzyConfig = ...) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """
+    Membership degrees ((S, M, B), (N, Z, P)) of the two inputs; each triple sums to 1.
+    """
+def fuzzy_w_field(sigma_ratio: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sigma_dot_ratio: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], config: FuzzyConfig = ...) -> typing.Any:
+    """
+    W_field from Table 1 (min inference, weighted-average defuzzification), in
+    [w_S, w_B]. Broadcasts over array inputs.
     """
 def influence_radius(charge: typing.SupportsFloat | typing.SupportsIndex, config: FieldConfig = ...) -> float:
     """
@@ -537,4 +624,9 @@ def repulsion(offset: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
 def segment_colours(image: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], config: SegmentationConfig = ...) -> SegmentationResult:
     """
     Segments a BGR image (uint8 (H, W, 3)) into obstacle classes by HSV ranges.
+    """
+def swarm_spread(positions: typing.Any) -> float:
+    """
+    sigma(t): the sum over columns of the population standard deviation across rows of a
+    float64 (M, K) array (M particles, K coordinates of their turning points).
     """

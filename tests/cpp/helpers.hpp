@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "hpso/map.hpp"
+#include "hpso/random.hpp"
 
 namespace hpso::test {
 
@@ -23,16 +24,6 @@ inline ObstacleMap map_with(int height, int width, const std::vector<Rect>& rect
     return ObstacleMap::from_vector(std::move(bitmap), height, width);
 }
 
-// A reproducible uniform double in [0, 1) (splitmix64).
-struct Rng {
-    std::uint64_t state;
-    std::uint64_t next() {
-        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-};
+using Rng = SplitMix64;  // reproducible uniforms
 
 }  // namespace hpso::test

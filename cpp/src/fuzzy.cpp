@@ -1,0 +1,147 @@
+// Behaviour identification (paper section 3.2, eq. 9) and the fuzzy logic controller
+// (section 3.3, Table 1).
+//
+// Each input is fuzzified by three piecewise-linear terms over breakpoints lo < mid < hi:
+// a left shoulder (1 up to lo, 0 from mid), a triangle (0 at lo and hi, 1 at mid) and a right
+// shoulder (0 up to mid, 1 from hi). At most two adjacent terms are non-zero and they sum to 1.
+// The nine rules of Table 1 fire with strength min(mu_sigma, mu_sigma_dot); W_field is the
+// strength-weighted average of their singleton outputs. Since both partitions sum to 1, at
+// least one rule has strength >= 1/2 and the average is always defined.
+#include "hpso/fuzzy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace hpso {
+
+namespace {
+
+// Throws unless lo < mid < hi (all finite), naming the fields.
+void require_increasing(double lo, double mid, double hi, const char* lo_name,
+                        const char* mid_name, const char* hi_name) {
+    require_finite(lo, lo_name);
+    require_finite(mid, mid_name);
+    require_finite(hi, hi_name);
+    const auto fail = [](const char* a, double va, const char* b, double vb) {
+        std::ostringstream os;
+        os << a << " (" << va << ") must be less than " << b << " (" << vb << ")";
+        throw InvalidArgument(os.str());
+    };
+    if (!(lo < mid)) fail(lo_name, lo, mid_name, mid);
+    if (!(mid < hi)) fail(mid_name, mid, hi_name, hi);
+}
+
+// Degrees of the left shoulder, triangle and right shoulder at x (see the file header).
+std::array<double, 3> three_terms(double x, double lo, double mid, double hi) {
+    if (x <= lo) return {1.0, 0.0, 0.0};
+    if (x >= hi) return {0.0, 0.0, 1.0};
+    if (x <= mid) {
+        const double rise = (x - lo) / (mid - lo);
+        return {1.0 - rise, rise, 0.0};
+    }
+    const double rise = (x - mid) / (hi - mid);
+    return {0.0, 1.0 - rise, rise};
+}
+
+// Output terms, indices into the singletons (w_S, w_M, w_B).
+constexpr std::size_t Small = 0, Medium = 1, Big = 2;
+
+// Table 1: the output term for sigma row i (S, M, B) and sigma_dot column j (N, Z, P).
+constexpr std::size_t kRules[3][3] = {
+    {Small, Small, Medium},  // sigma S
+    {Small, Medium, Big},    // sigma M
+    {Medium, Big, Big},      // sigma B
+};
+
+}  // namespace
+
+void FuzzyConfig::validate() const {
+    require_finite(w_big, "w_big");
+    if (!(w_big >= 0.5 && w_big <= 1.0)) {
+        std::ostringstream os;
+        os << "w_big must be in [0.5, 1], got " << w_big;
+        throw InvalidArgument(os.str());
+    }
+    require_increasing(sigma_small, sigma_medium, sigma_big, "sigma_small", "sigma_medium",
+                       "sigma_big");
+    require_increasing(sigma_dot_negative, sigma_dot_zero, sigma_dot_positive,
+                       "sigma_dot_negative", "sigma_dot_zero", "sigma_dot_positive");
+}
+
+FuzzyMemberships fuzzy_memberships(double sigma_ratio, double sigma_dot_ratio,
+                                   const FuzzyConfig& config) {
+    config.validate();
+    require_finite(sigma_ratio, "sigma_ratio");
+    require_finite(sigma_dot_ratio, "sigma_dot_ratio");
+    FuzzyMemberships m;
+    m.sigma = three_terms(sigma_ratio, config.sigma_small, config.sigma_medium, config.sigma_big);
+    m.sigma_dot = three_terms(sigma_dot_ratio, config.sigma_dot_negative, config.sigma_dot_zero,
+                              config.sigma_dot_positive);
+    return m;
+}
+
+double fuzzy_w_field(double sigma_ratio, double sigma_dot_ratio, const FuzzyConfig& config) {
+    const FuzzyMemberships m = fuzzy_memberships(sigma_ratio, sigma_dot_ratio, config);
+    const std::array<double, 3> singleton = {config.w_small(), FuzzyConfig::w_medium,
+                                             config.w_big};
+    double weighted = 0.0, total = 0.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+        for (std::size_t j = 0; j < 3; ++j) {
+            const double strength = std::min(m.sigma[i], m.sigma_dot[j]);  // rule (i, j), Table 1
+            weighted += strength * singleton[kRules[i][j]];
+            total += strength;
+        }
+    }
+    return weighted / total;  // weighted-average defuzzification; total >= 1/2
+}
+
+double swarm_spread(const double* positions, int particles, int coordinates) {
+    if (particles < 1) {
+        throw InvalidArgument("particles must be at least 1, got " + std::to_string(particles));
+    }
+    if (coordinates < 0) {
+        throw InvalidArgument("coordinates must be >= 0, got " + std::to_string(coordinates));
+    }
+    if (coordinates == 0) return 0.0;
+    if (positions == nullptr) throw InvalidArgument("positions must not be null");
+    const auto rows = static_cast<std::size_t>(particles);
+    const auto cols = static_cast<std::size_t>(coordinates);
+    for (std::size_t k = 0; k < rows * cols; ++k) {
+        if (!std::isfinite(positions[k])) {
+            std::ostringstream os;
+            os << "positions must be finite, got " << positions[k] << " at particle " << k / cols
+               << ", coordinate " << k % cols;
+            throw InvalidArgument(os.str());
+        }
+    }
+    // Section 3.2: sigma(t) = sum over coordinates of the population standard deviation
+    // across particles. Two passes (mean, then squared deviations) for accuracy.
+    double spread = 0.0;
+    for (std::size_t c = 0; c < cols; ++c) {
+        double mean = 0.0;
+        for (std::size_t p = 0; p < rows; ++p) mean += positions[p * cols + c];
+        mean /= static_cast<double>(rows);
+        double squares = 0.0;
+        for (std::size_t p = 0; p < rows; ++p) {
+            const double d = positions[p * cols + c] - mean;
+            squares += d * d;
+        }
+        spread += std::sqrt(squares / static_cast<double>(rows));
+    }
+    return spread;
+}
+
+FuzzyInputs behaviour_inputs(double sigma, double sigma_prev, double sigma0) {
+    require_non_negative(sigma, "sigma");
+    require_non_negative(sigma_prev, "sigma_prev");
+    require_non_negative(sigma0, "sigma0");
+    FuzzyInputs in;
+    in.sigma_ratio = sigma0 > 0.0 ? sigma / sigma0 : 0.0;  // collapsed start: "small"
+    const double sigma_dot = sigma - sigma_prev;             // Eq. (9)
+    in.sigma_dot_ratio = sigma_prev > 0.0 ? sigma_dot / sigma_prev : 0.0;  // no relative change
+    return in;
+}
+
+}  // namespace hpso
