@@ -69,3 +69,18 @@ def test_potential_field(benchmark: Any, problem: h.Problem, form: str) -> None:
     config = h.FieldConfig(repulsion=getattr(h.RepulsionForm, form))
     field = benchmark(h.compute_potential_field, problem.map, problem.finish, config)
     assert np.asarray(field.net).shape == (problem.map.height, problem.map.width, 2)
+
+
+def test_fitness_numpy_brute_force_baseline(benchmark: Any, problem: h.Problem) -> None:
+    """The reference the tests check against: every pixel against every segment, in numpy.
+    Measured beside the core so the speed-up is a same-run ratio."""
+    from conftest import brute_force_touch
+
+    paths = near_straight_paths(problem, 5)
+    bitmap = np.asarray(problem.map.bitmap)
+
+    def run() -> float:
+        return sum(brute_force_touch(bitmap, p, problem.safety_width) for p in paths)
+
+    expected = sum(h.path_fitness(problem, p).touch for p in paths)
+    assert benchmark(run) == expected
