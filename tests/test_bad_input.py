@@ -77,23 +77,27 @@ def test_make_problem_rejects_bad_resolution(bitmap: np.ndarray) -> None:
     [
         pytest.param({"start": (40.0, 5.0)}, r"start endpoint .* outside the map", id="start-x"),
         pytest.param({"start": (3.0, 19.5)}, r"start endpoint .* outside the map", id="start-y"),
-        pytest.param({"finish": [(0.0, -1.0), (5.0, 0.0)]}, r"finish endpoint .* outside",
-                     id="finish"),
+        pytest.param(
+            {"finish": [(0.0, -1.0), (5.0, 0.0)]}, r"finish endpoint .* outside", id="finish"
+        ),
         pytest.param({"start": (NAN, 5.0)}, r"start must be finite", id="start-nan"),
-        pytest.param({"finish": [(0.0, 0.0), (NAN, 0.0)]}, r"finish(\.a)? must be finite",
-                     id="finish-nan"),
+        pytest.param(
+            {"finish": [(0.0, 0.0), (NAN, 0.0)]}, r"finish(\.a)? must be finite", id="finish-nan"
+        ),
         pytest.param({"start": (INF, 0.0)}, r"start must be finite", id="start-inf"),
         pytest.param({"start": (1.0, 2.0, 3.0)}, r"start must be a point \(2,\)", id="start-3"),
-        pytest.param({"finish": np.zeros((3, 2))}, r"finish must be a point .* got \(3, 2\)",
-                     id="finish-3x2"),
+        pytest.param(
+            {"finish": np.zeros((3, 2))}, r"finish must be a point .* got \(3, 2\)", id="finish-3x2"
+        ),
         pytest.param({"start": np.zeros((2, 2, 2))}, r"start must be a point", id="start-3d"),
         pytest.param({"safety_width": -1.0}, r"safety_width must be >= 0", id="safety-neg"),
         pytest.param({"safety_width": NAN}, r"safety_width must be finite", id="safety-nan"),
         pytest.param({"safety_width": INF}, r"safety_width must be finite", id="safety-inf"),
     ],
 )
-def test_make_problem_rejects_bad_values(bitmap: np.ndarray, kwargs: dict[str, Any],
-                                         pattern: str) -> None:
+def test_make_problem_rejects_bad_values(
+    bitmap: np.ndarray, kwargs: dict[str, Any], pattern: str
+) -> None:
     with pytest.raises(ValueError, match=pattern):
         h.make_problem(bitmap, **kwargs)
 
@@ -131,8 +135,9 @@ def test_problem_and_segment_reject_wrong_shapes(obstacle_map: h.ObstacleMap) ->
 
 
 @pytest.mark.parametrize("safety_width", [-1.0, NAN, INF])
-def test_evaluator_rejects_bad_safety_width(obstacle_map: h.ObstacleMap,
-                                            safety_width: float) -> None:
+def test_evaluator_rejects_bad_safety_width(
+    obstacle_map: h.ObstacleMap, safety_width: float
+) -> None:
     with pytest.raises(ValueError, match=r"safety_width must be"):
         h.FitnessEvaluator(obstacle_map, safety_width)
 
@@ -144,17 +149,14 @@ def test_evaluator_rejects_bad_safety_width(obstacle_map: h.ObstacleMap,
         pytest.param(np.zeros((0, 2)), r"path must have at least 2 vertices, got 0", id="N=0"),
         pytest.param([[1.0, 1.0], [NAN, 2.0]], r"path vertex 1 is not finite", id="nan"),
         pytest.param([[1.0, 1.0], [2.0, INF]], r"path vertex 1 is not finite", id="inf"),
-        pytest.param([[1.0, 1.0], [100.0, 2.0]], r"path vertex 1 .* outside the map",
-                     id="outside"),
-        pytest.param([[-0.6, 1.0], [1.0, 2.0]], r"path vertex 0 .* outside the map",
-                     id="negative"),
+        pytest.param([[1.0, 1.0], [100.0, 2.0]], r"path vertex 1 .* outside the map", id="outside"),
+        pytest.param([[-0.6, 1.0], [1.0, 2.0]], r"path vertex 0 .* outside the map", id="negative"),
         pytest.param(np.zeros((4, 3)), r"path must have shape \(N, 2\)", id="N-by-3"),
         pytest.param([1.0, 2.0], r"path must have shape \(N, 2\)", id="1-D"),
         pytest.param(np.zeros((2, 2, 2)), r"path must have shape \(N, 2\)", id="3-D"),
     ],
 )
-def test_evaluate_rejects_bad_paths(evaluator: h.FitnessEvaluator, path: Any,
-                                    pattern: str) -> None:
+def test_evaluate_rejects_bad_paths(evaluator: h.FitnessEvaluator, path: Any, pattern: str) -> None:
     with pytest.raises(ValueError, match=pattern):
         evaluator.evaluate(path)
 
@@ -182,14 +184,17 @@ def test_evaluate_batch_shape_error_shows_the_shape(evaluator: h.FitnessEvaluato
         pytest.param(np.zeros((4, 3, 3)), 0, r"paths must have shape \(K, N, 2\)", id="K-N-3"),
         pytest.param(np.ones((4, 3, 2)), -1, r"threads must be >= 0", id="threads-neg"),
         pytest.param(np.ones((4, 1, 2)), 0, r"paths must have at least 2 vertices", id="N=1"),
-        pytest.param(np.full((2, 3, 2), NAN), 0, r"paths\[0\]: path vertex 0 is not finite",
-                     id="nan"),
-        pytest.param(np.full((2, 3, 2), 1000.0), 0, r"paths\[0\]: path vertex 0 .* outside",
-                     id="outside"),
+        pytest.param(
+            np.full((2, 3, 2), NAN), 0, r"paths\[0\]: path vertex 0 is not finite", id="nan"
+        ),
+        pytest.param(
+            np.full((2, 3, 2), 1000.0), 0, r"paths\[0\]: path vertex 0 .* outside", id="outside"
+        ),
     ],
 )
-def test_evaluate_batch_rejects_bad_input(evaluator: h.FitnessEvaluator, paths: np.ndarray,
-                                          threads: int, pattern: str) -> None:
+def test_evaluate_batch_rejects_bad_input(
+    evaluator: h.FitnessEvaluator, paths: np.ndarray, threads: int, pattern: str
+) -> None:
     with pytest.raises(ValueError, match=pattern):
         evaluator.evaluate_batch(paths, threads)
 
@@ -235,8 +240,10 @@ def test_field_config_rejects_bad_values(kwargs: dict[str, float], pattern: str)
         h.FieldConfig(**kwargs)
 
 
-@pytest.mark.parametrize(("name", "value"), [("tau", NAN), ("k_decay", NAN), ("k_region", 0.0),
-                                             ("q_line", -1.0), ("cutoff", INF)])
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("tau", NAN), ("k_decay", NAN), ("k_region", 0.0), ("q_line", -1.0), ("cutoff", INF)],
+)
 def test_field_config_changed_after_construction_raises_at_use(
     obstacle_map: h.ObstacleMap, name: str, value: float
 ) -> None:

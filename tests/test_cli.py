@@ -12,7 +12,9 @@ import hpso_cpp as h
 from hpso_cpp.cli import main
 
 
-def test_field_writes_figure_and_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_field_writes_figure_and_summary(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     figure, summary = tmp_path / "field.png", tmp_path / "summary.json"
     assert main(["field", "--out", str(figure), "--json", str(summary), "--dpi", "40"]) == 0
     assert figure.stat().st_size > 10_000
@@ -37,8 +39,9 @@ def test_field_on_an_image_file(tmp_path: Path) -> None:
     assert [o["area_px"] for o in data["obstacles"]] == [400]
 
 
-def test_score_json_and_csv_agree_with_the_api(tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_score_json_and_csv_agree_with_the_api(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     problem = h.default_problem()
     path = [[174.5, 439.5], [60.0, 300.0], [60.0, 200.0], [174.5, 39.5]]
     expected = h.path_fitness(problem, path)
@@ -69,7 +72,10 @@ def test_python_dash_m(tmp_path: Path) -> None:
     import subprocess
     import sys
 
-    result = subprocess.run([sys.executable, "-m", "hpso_cpp", "field", "--json",
-                             str(tmp_path / "s.json")], capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "hpso_cpp", "field", "--json", str(tmp_path / "s.json")],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "s.json").is_file()

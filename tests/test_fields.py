@@ -12,6 +12,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 import pytest
+
 from hpso_cpp import fields
 from hpso_cpp.fields import CLASS_IDS, FIRA_COLOURS_BGR, Field, FieldObstacle
 

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import brute_force_touch, random_map, reference_fitness
 
 import hpso_cpp as h
+from conftest import brute_force_touch, random_map, reference_fitness
 
 
 def random_path(rng: np.random.Generator, height: int, width: int, vertices: int) -> np.ndarray:
-    path = np.column_stack([rng.uniform(0, width - 1, vertices), rng.uniform(0, height - 1, vertices)])
+    path = np.column_stack(
+        [rng.uniform(0, width - 1, vertices), rng.uniform(0, height - 1, vertices)]
+    )
     # Some vertices on the map's edges and on exact pixel centres.
     if vertices > 2 and rng.random() < 0.5:
         path[1] = [0.0, rng.integers(0, height)]
@@ -37,9 +39,12 @@ def test_matches_brute_force_on_random_maps(rng: np.random.Generator) -> None:
             assert result.touch == expected_touch
             assert result.length == pytest.approx(length, rel=1e-12)
             assert result.collision_free == (expected_touch == 0)
-            assert result.fitness == pytest.approx(reference_fitness(expected_touch, length, vertices))
-            on_obstacle_vertices += any(bitmap[int(np.floor(y + 0.5)), int(np.floor(x + 0.5))]
-                                        for x, y in path)
+            assert result.fitness == pytest.approx(
+                reference_fitness(expected_touch, length, vertices)
+            )
+            on_obstacle_vertices += any(
+                bitmap[int(np.floor(y + 0.5)), int(np.floor(x + 0.5))] for x, y in path
+            )
             cases += 1
     assert cases == 320
     assert on_obstacle_vertices > 20  # the vertex weight was exercised

@@ -64,8 +64,9 @@ def test_memberships_partition_unity() -> None:
 @pytest.mark.parametrize("w_big", [1.0, 0.75, 0.6])
 def test_control_surface_sweep(w_big: float) -> None:
     config = h.FuzzyConfig(w_big=w_big)
-    sigma, sigma_dot = np.meshgrid(np.linspace(-0.1, 1.2, 50), np.linspace(-0.1, 0.1, 50),
-                                   indexing="ij")
+    sigma, sigma_dot = np.meshgrid(
+        np.linspace(-0.1, 1.2, 50), np.linspace(-0.1, 0.1, 50), indexing="ij"
+    )
     surface = h.fuzzy_w_field(sigma, sigma_dot, config)
     assert surface.shape == (50, 50)
     assert surface.dtype == np.float64
@@ -77,8 +78,9 @@ def test_control_surface_sweep(w_big: float) -> None:
     assert surface.min() == pytest.approx(config.w_small)
     assert surface.max() == pytest.approx(w_big)
     # Broadcasting agrees with scalar calls.
-    assert surface[17, 31] == h.fuzzy_w_field(float(sigma[17, 31]), float(sigma_dot[17, 31]),
-                                              config)
+    assert surface[17, 31] == h.fuzzy_w_field(
+        float(sigma[17, 31]), float(sigma_dot[17, 31]), config
+    )
 
 
 @pytest.mark.parametrize("w_big", [0.49, 1.01, -1.0, math.nan])
@@ -100,9 +102,14 @@ def test_unordered_breakpoints_raise() -> None:
         h.FuzzyConfig(sigma_dot_negative=0.0)
 
 
-@pytest.mark.parametrize(("sigma", "sigma_dot", "name"),
-                         [(math.nan, 0.0, "sigma_ratio"), (0.3, math.nan, "sigma_dot_ratio"),
-                          (math.inf, 0.0, "sigma_ratio")])
+@pytest.mark.parametrize(
+    ("sigma", "sigma_dot", "name"),
+    [
+        (math.nan, 0.0, "sigma_ratio"),
+        (0.3, math.nan, "sigma_dot_ratio"),
+        (math.inf, 0.0, "sigma_ratio"),
+    ],
+)
 def test_non_finite_inputs_raise(sigma: float, sigma_dot: float, name: str) -> None:
     with pytest.raises(ValueError, match=name):
         h.fuzzy_w_field(sigma, sigma_dot)
@@ -120,8 +127,9 @@ def test_swarm_spread_matches_numpy() -> None:
         assert h.swarm_spread(positions) == pytest.approx(expected, rel=1e-12, abs=1e-12)
     # Non-contiguous and integer input are converted.
     positions = rng.uniform(-5.0, 5.0, (8, 12))
-    assert h.swarm_spread(positions[:, ::2]) == pytest.approx(np.std(positions[:, ::2],
-                                                                     axis=0).sum())
+    assert h.swarm_spread(positions[:, ::2]) == pytest.approx(
+        np.std(positions[:, ::2], axis=0).sum()
+    )
     ints = np.array([[0, 1], [3, 1], [6, 4]])
     assert h.swarm_spread(ints) == pytest.approx(math.sqrt(6) + math.sqrt(2))
 

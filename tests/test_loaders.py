@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 import yaml
+
 from hpso_cpp import loaders
 from hpso_cpp.loaders import LoadedMap
 

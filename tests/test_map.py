@@ -8,9 +8,9 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 import pytest
-from conftest import random_map
 
 import hpso_cpp as h
+from conftest import random_map
 
 
 def brute_force_distance(bitmap: np.ndarray) -> np.ndarray:
@@ -58,8 +58,9 @@ def test_components_match_opencv() -> None:
             np.testing.assert_allclose(obstacle.centroid, centroids[k], rtol=0, atol=1e-9)
             assert obstacle.bbox == tuple(
                 int(v)
-                for v in stats[k, [cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH,
-                                   cv2.CC_STAT_HEIGHT]]
+                for v in stats[
+                    k, [cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT]
+                ]
             )
             checked_obstacles += 1
         assert obstacle_map.obstacle_pixels == np.count_nonzero(bitmap)

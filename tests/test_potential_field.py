@@ -7,9 +7,9 @@ import math
 import cv2
 import numpy as np
 import pytest
-from conftest import random_map
 
 import hpso_cpp as h
+from conftest import random_map
 
 # No cutoff; tau and K_Decay small enough that both branches of eq. 5 occur on small maps.
 SHAPE = {"tau": 8.0, "k_decay": 1.3, "q_robot": 1.2, "k_region": 1000.0, "cutoff": 0.0}
@@ -37,8 +37,9 @@ def ref_repulsion(offset: np.ndarray, charge: float, config: h.FieldConfig) -> n
     return np.where(distance > 0, magnitude * offset / safe, 0.0)
 
 
-def ref_attraction(height: int, width: int, a: np.ndarray, b: np.ndarray,
-                   config: h.FieldConfig) -> np.ndarray:
+def ref_attraction(
+    height: int, width: int, a: np.ndarray, b: np.ndarray, config: h.FieldConfig
+) -> np.ndarray:
     """q_R q_L times the unit vector to the nearest point of the finish segment."""
     p = pixel_centres(height, width)
     d = b - a
@@ -58,8 +59,9 @@ def ref_centroid_field(bitmap: np.ndarray, config: h.FieldConfig) -> np.ndarray:
     p = pixel_centres(*bitmap.shape)
     field = np.zeros(p.shape)
     for k in range(1, count):
-        field += ref_repulsion(p - centroids[k], stats[k, cv2.CC_STAT_AREA] / config.k_region,
-                               config)
+        field += ref_repulsion(
+            p - centroids[k], stats[k, cv2.CC_STAT_AREA] / config.k_region, config
+        )
     return field
 
 
@@ -88,8 +90,9 @@ def ref_boundary_field(bitmap: np.ndarray, config: h.FieldConfig) -> tuple[np.nd
             nearest = sources[np.argmin(d2, axis=1)]
             if inside:
                 out = nearest - p[targets]
-                field[targets] += config.q_robot * charge * out / np.linalg.norm(
-                    out, axis=1, keepdims=True)
+                field[targets] += (
+                    config.q_robot * charge * out / np.linalg.norm(out, axis=1, keepdims=True)
+                )
             else:
                 field[targets] += ref_repulsion(p[targets] - nearest, charge, config)
     return field.reshape(height, width, 2), tie.reshape(height, width)
@@ -101,8 +104,9 @@ def relative_error(got: np.ndarray, expected: np.ndarray) -> np.ndarray:
     return np.linalg.norm(got - expected, axis=-1) / np.maximum(norm, 1e-12)
 
 
-def separated_rectangles(rng: np.random.Generator, height: int, width: int,
-                         count: int) -> np.ndarray:
+def separated_rectangles(
+    rng: np.random.Generator, height: int, width: int, count: int
+) -> np.ndarray:
     """Axis-aligned rectangles at least 2 px apart (convex, one component each)."""
     bitmap = np.zeros((height, width), dtype=np.uint8)
     placed = 0
@@ -135,8 +139,9 @@ def test_repulsion_inside_tau_is_constant() -> None:
 def test_repulsion_decays_beyond_tau() -> None:
     config = h.FieldConfig(tau=35.0, k_decay=2.0, q_robot=1.0)
     # |R| = 70: exp(-2 (70 - 35) / 35) = exp(-2).
-    np.testing.assert_allclose(h.repulsion([0.0, -70.0], 0.5, config),
-                               [0.0, -0.5 * math.exp(-2.0)], rtol=1e-12)
+    np.testing.assert_allclose(
+        h.repulsion([0.0, -70.0], 0.5, config), [0.0, -0.5 * math.exp(-2.0)], rtol=1e-12
+    )
     # |R| = 50 along (0.6, 0.8): exp(-2 * 15 / 35).
     expected = 0.5 * math.exp(-30.0 / 35.0) * np.array([0.6, 0.8])
     np.testing.assert_allclose(h.repulsion([30.0, 40.0], 0.5, config), expected, rtol=1e-12)
@@ -156,15 +161,18 @@ def test_repulsion_matches_reference_on_random_offsets() -> None:
     charges = rng.uniform(0.01, 2.0, size=300)
     for offset, charge in zip(offsets, charges):
         expected = ref_repulsion(offset, float(charge), config)
-        np.testing.assert_allclose(h.repulsion(offset, float(charge), config), expected,
-                                   rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(
+            h.repulsion(offset, float(charge), config), expected, rtol=1e-12, atol=1e-15
+        )
 
 
 def test_repulsion_default_config_argument() -> None:
-    np.testing.assert_array_equal(h.repulsion([50.0, 0.0], 0.3),
-                                  h.repulsion([50.0, 0.0], 0.3, h.FieldConfig()))
-    np.testing.assert_allclose(h.repulsion([50.0, 0.0], 0.3), [0.3 * math.exp(-15.0 / 35.0), 0],
-                               rtol=1e-12)
+    np.testing.assert_array_equal(
+        h.repulsion([50.0, 0.0], 0.3), h.repulsion([50.0, 0.0], 0.3, h.FieldConfig())
+    )
+    np.testing.assert_allclose(
+        h.repulsion([50.0, 0.0], 0.3), [0.3 * math.exp(-15.0 / 35.0), 0], rtol=1e-12
+    )
 
 
 @pytest.mark.parametrize(
@@ -181,8 +189,9 @@ def test_repulsion_default_config_argument() -> None:
         pytest.param((4.0, 20.0), (1.0, 0.0), id="C-on-the-line-extension"),
     ],
 )
-def test_attraction_direction_regions(point: tuple[float, float],
-                                      expected: tuple[float, float]) -> None:
+def test_attraction_direction_regions(
+    point: tuple[float, float], expected: tuple[float, float]
+) -> None:
     """Finish line from (10, 20) to (30, 20); hand-computed unit directions."""
     finish = h.Segment([10.0, 20.0], [30.0, 20.0])
     np.testing.assert_allclose(h.attraction_direction(finish, point), expected, atol=1e-12)
@@ -192,23 +201,18 @@ def test_attraction_direction_slanted_line() -> None:
     """Line from (0, 0) along (0.8, 0.6), length 5; normal (-0.6, 0.8)."""
     finish = h.Segment([0.0, 0.0], [4.0, 3.0])
     # a + 2.5 u + 5 n, between the normals: straight back along -n.
-    np.testing.assert_allclose(h.attraction_direction(finish, [-1.0, 5.5]), [0.6, -0.8],
-                               atol=1e-12)
+    np.testing.assert_allclose(h.attraction_direction(finish, [-1.0, 5.5]), [0.6, -0.8], atol=1e-12)
     # a + 2.5 u - 5 n, other side: along +n.
-    np.testing.assert_allclose(h.attraction_direction(finish, [5.0, -2.5]), [-0.6, 0.8],
-                               atol=1e-12)
+    np.testing.assert_allclose(h.attraction_direction(finish, [5.0, -2.5]), [-0.6, 0.8], atol=1e-12)
     # Behind a: radial to a.
-    np.testing.assert_allclose(h.attraction_direction(finish, [-3.0, -4.0]), [0.6, 0.8],
-                               atol=1e-12)
+    np.testing.assert_allclose(h.attraction_direction(finish, [-3.0, -4.0]), [0.6, 0.8], atol=1e-12)
     # Beyond b: radial to b = (4, 3) from (4, 8).
-    np.testing.assert_allclose(h.attraction_direction(finish, [4.0, 8.0]), [0.0, -1.0],
-                               atol=1e-12)
+    np.testing.assert_allclose(h.attraction_direction(finish, [4.0, 8.0]), [0.0, -1.0], atol=1e-12)
 
 
 def test_attraction_direction_point_finish() -> None:
     finish = h.Segment([5.0, 5.0])
-    np.testing.assert_allclose(h.attraction_direction(finish, [8.0, 9.0]), [-0.6, -0.8],
-                               atol=1e-12)
+    np.testing.assert_allclose(h.attraction_direction(finish, [8.0, 9.0]), [-0.6, -0.8], atol=1e-12)
     np.testing.assert_array_equal(h.attraction_direction(finish, [5.0, 5.0]), [0.0, 0.0])
 
 
@@ -222,7 +226,8 @@ def test_influence_radius_formula() -> None:
     at_radius = np.linalg.norm(h.repulsion([radius, 0.0], charge, config))
     assert at_radius == pytest.approx(1e-3 * 2.0 * 0.1, rel=1e-9)
     assert h.influence_radius(0.4) == pytest.approx(
-        35.0 * (1.0 + math.log(0.4 / (1e-3 * 0.1))), rel=1e-12)
+        35.0 * (1.0 + math.log(0.4 / (1e-3 * 0.1))), rel=1e-12
+    )
 
 
 def test_influence_radius_is_infinite_without_cutoff_or_decay() -> None:
@@ -277,8 +282,9 @@ def test_centroid_form_hand_computed() -> None:
     field = h.compute_potential_field(h.ObstacleMap(bitmap), top_edge(60), config)
     q = 9.0 / 2500.0
     np.testing.assert_allclose(field.repulsion[10, 13], [q, 0.0], rtol=1e-6)  # |R| = 3
-    np.testing.assert_allclose(field.repulsion[10, 55], [q * math.exp(-10.0 / 35.0), 0.0],
-                               rtol=1e-6)  # |R| = 45
+    np.testing.assert_allclose(
+        field.repulsion[10, 55], [q * math.exp(-10.0 / 35.0), 0.0], rtol=1e-6
+    )  # |R| = 45
     np.testing.assert_array_equal(field.repulsion[10, 10], [0.0, 0.0])  # at the centroid
 
 
@@ -334,8 +340,10 @@ def test_boundary_form_on_random_maps_within_stated_tolerance() -> None:
             one = h.compute_potential_field(h.ObstacleMap(single), top_edge(width), BOUNDARY)
             magnitude = np.linalg.norm(one.repulsion.astype(np.float64), axis=-1)
             free = single == 0
-            true = np.asarray(cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2,
-                                                    cv2.DIST_MASK_PRECISE), dtype=np.float64)
+            true = np.asarray(
+                cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE),
+                dtype=np.float64,
+            )
             far = free & (magnitude < peak * (1.0 - 1e-5))
             used = BOUNDARY.tau * (1.0 - np.log(magnitude[far] / peak) / BOUNDARY.k_decay)
             assert np.all(used >= true[far] - 1e-3)
@@ -356,10 +364,12 @@ def test_boundary_form_hand_computed_outside() -> None:
     np.testing.assert_allclose(field.repulsion[10, 25], [0.0, -q], rtol=1e-6)  # from (25, 20)
     np.testing.assert_allclose(field.repulsion[22, 59], [q, 0.0], rtol=1e-6)  # from (29, 22)
     np.testing.assert_allclose(field.repulsion[74, 25], [0.0, q * decay], rtol=1e-6)  # 50 below
-    np.testing.assert_allclose(field.repulsion[64, 59], q * decay * np.array([0.6, 0.8]),
-                               rtol=1e-6)  # (30, 40) from the corner (29, 24)
-    np.testing.assert_allclose(field.repulsion[4, 8], q * np.array([-0.6, -0.8]),
-                               rtol=1e-6)  # (-12, -16) from the corner (20, 20)
+    np.testing.assert_allclose(
+        field.repulsion[64, 59], q * decay * np.array([0.6, 0.8]), rtol=1e-6
+    )  # (30, 40) from the corner (29, 24)
+    np.testing.assert_allclose(
+        field.repulsion[4, 8], q * np.array([-0.6, -0.8]), rtol=1e-6
+    )  # (-12, -16) from the corner (20, 20)
 
 
 def test_inside_obstacle_pushes_towards_the_nearest_side() -> None:
@@ -373,8 +383,12 @@ def test_inside_obstacle_pushes_towards_the_nearest_side() -> None:
     for y in range(20, 40):
         for x in range(10, 50):
             # Distance to the first free pixel through each side: up, down, left, right.
-            sides = {(0.0, -1.0): y - 19, (0.0, 1.0): 40 - y, (-1.0, 0.0): x - 9,
-                     (1.0, 0.0): 50 - x}
+            sides = {
+                (0.0, -1.0): y - 19,
+                (0.0, 1.0): 40 - y,
+                (-1.0, 0.0): x - 9,
+                (1.0, 0.0): 50 - x,
+            }
             vector = field.repulsion[y, x]
             assert np.linalg.norm(vector) == pytest.approx(push, rel=1e-5)
             best = min(sides.values())
@@ -425,8 +439,9 @@ def test_net_far_from_obstacles_points_to_the_finish() -> None:
 
 
 def test_centroid_cutoff_bounds_the_influence_region() -> None:
-    config = h.FieldConfig(repulsion=h.RepulsionForm.CENTROID, tau=5.0, k_decay=1.0,
-                           cutoff=0.01, q_line=0.1)
+    config = h.FieldConfig(
+        repulsion=h.RepulsionForm.CENTROID, tau=5.0, k_decay=1.0, cutoff=0.01, q_line=0.1
+    )
     bitmap = np.zeros((80, 90), dtype=np.uint8)
     bitmap[30:40, 40:50] = 1  # centroid (44.5, 34.5), q_I = 0.04
     radius = h.influence_radius(100.0 / 2500.0, config)
@@ -450,8 +465,9 @@ def test_boundary_cutoff_bounds_the_influence_region() -> None:
     area = int(np.count_nonzero(bitmap))
     radius = h.influence_radius(area / 2500.0, config)
     field = h.compute_potential_field(h.ObstacleMap(bitmap), top_edge(100), config)
-    distance = np.asarray(cv2.distanceTransform((bitmap == 0).astype(np.uint8), cv2.DIST_L2,
-                                                cv2.DIST_MASK_PRECISE))
+    distance = np.asarray(
+        cv2.distanceTransform((bitmap == 0).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    )
     magnitude = np.linalg.norm(field.repulsion, axis=-1)
     assert radius < 35.0  # the region ends inside the map
     assert np.all(magnitude[distance > radius + 1.0] == 0.0)

@@ -73,8 +73,7 @@ def test_class_ids_agree_with_the_field() -> None:
 
 @pytest.mark.parametrize("resolution", [0.01, 0.02])
 @pytest.mark.parametrize("noise_sigma", [0.0, 8.0, 15.0])
-def test_iou_with_the_rasterised_field(field: Field, resolution: float,
-                                       noise_sigma: float) -> None:
+def test_iou_with_the_rasterised_field(field: Field, resolution: float, noise_sigma: float) -> None:
     bitmap, field_classes = field.rasterise(resolution)
     image = field.render_bgr(resolution, noise_sigma=noise_sigma, seed=NOISE_SEED)
     result = h.segment_colours(image)
@@ -100,13 +99,11 @@ def test_obstacles_and_classes_match_the_field_at_1cm(field: Field, noise_sigma:
         # Each segmented obstacle covers exactly one field obstacle, of the same class.
         covered = set(np.unique(field_map.labels[found.labels == obstacle.label])) - {0}
         assert len(covered) == 1
-        assert int(found_class) == majority_field_class(field_classes, found.labels,
-                                                        obstacle.label)
+        assert int(found_class) == majority_field_class(field_classes, found.labels, obstacle.label)
 
 
 @pytest.mark.parametrize("noise_sigma", [0.0, 8.0, 15.0])
-def test_obstacles_match_the_field_at_2cm_without_closing(field: Field,
-                                                          noise_sigma: float) -> None:
+def test_obstacles_match_the_field_at_2cm_without_closing(field: Field, noise_sigma: float) -> None:
     _, field_classes = field.rasterise(0.02)
     field_map = h.ObstacleMap(field.rasterise(0.02)[0])
     image = field.render_bgr(0.02, noise_sigma=noise_sigma, seed=NOISE_SEED)
@@ -114,8 +111,7 @@ def test_obstacles_match_the_field_at_2cm_without_closing(field: Field,
     found = h.ObstacleMap(result.mask)
     assert len(found.obstacles) == len(field_map.obstacles) == 8
     for obstacle, found_class in zip(found.obstacles, result.obstacle_classes):
-        assert int(found_class) == majority_field_class(field_classes, found.labels,
-                                                        obstacle.label)
+        assert int(found_class) == majority_field_class(field_classes, found.labels, obstacle.label)
 
 
 def test_default_closing_merges_walls_2px_apart_at_2cm(field: Field) -> None:
@@ -143,27 +139,30 @@ def test_default_closing_merges_walls_2px_apart_at_2cm(field: Field) -> None:
 
 @pytest.mark.parametrize("resolution", [0.01, 0.02])
 @pytest.mark.parametrize("noise_sigma", [0.0, 8.0, 15.0])
-def test_class_map_equals_cv2_pipeline(field: Field, resolution: float,
-                                       noise_sigma: float) -> None:
+def test_class_map_equals_cv2_pipeline(field: Field, resolution: float, noise_sigma: float) -> None:
     """Identical class maps (measured: 0 differing pixels between OpenCV 4.6 and cv2 5.x)."""
     image = field.render_bgr(resolution, noise_sigma=noise_sigma, seed=NOISE_SEED)
     config = h.SegmentationConfig()
-    np.testing.assert_array_equal(h.segment_colours(image, config).class_map,
-                                  cv2_segmentation(image, config))
+    np.testing.assert_array_equal(
+        h.segment_colours(image, config).class_map, cv2_segmentation(image, config)
+    )
 
 
 @pytest.mark.parametrize(("open_radius", "close_radius"), [(0, 0), (2, 0), (0, 3), (3, 1)])
-def test_class_map_equals_cv2_pipeline_other_radii(field: Field, open_radius: int,
-                                                   close_radius: int) -> None:
+def test_class_map_equals_cv2_pipeline_other_radii(
+    field: Field, open_radius: int, close_radius: int
+) -> None:
     image = field.render_bgr(0.02, noise_sigma=25.0, seed=3)
     config = radii(open_radius, close_radius)
-    np.testing.assert_array_equal(h.segment_colours(image, config).class_map,
-                                  cv2_segmentation(image, config))
+    np.testing.assert_array_equal(
+        h.segment_colours(image, config).class_map, cv2_segmentation(image, config)
+    )
 
 
 @pytest.mark.parametrize("resolution", [0.01, 0.02])
-def test_exact_colours_without_clean_up_reproduce_the_raster(field: Field,
-                                                             resolution: float) -> None:
+def test_exact_colours_without_clean_up_reproduce_the_raster(
+    field: Field, resolution: float
+) -> None:
     """Noise-free rendering and radii 0: the class map is the rasterised class map."""
     _, field_classes = field.rasterise(resolution)
     result = h.segment_colours(field.render_bgr(resolution), radii(0, 0))
@@ -180,8 +179,9 @@ def test_custom_single_class_config(field: Field) -> None:
     assert set(result.obstacle_classes) == {h.ObstacleClass.HOLE}
     noisy = field.render_bgr(0.02, noise_sigma=20.0, seed=5)
     config.open_radius, config.close_radius = 1, 2
-    np.testing.assert_array_equal(h.segment_colours(noisy, config).class_map,
-                                  cv2_segmentation(noisy, config))
+    np.testing.assert_array_equal(
+        h.segment_colours(noisy, config).class_map, cv2_segmentation(noisy, config)
+    )
 
 
 def test_earlier_classes_keep_their_pixels(field: Field) -> None:
@@ -216,8 +216,9 @@ def test_min_area_drops_small_specks(field: Field) -> None:
     _, field_classes = field.rasterise(0.01)
     free = np.argwhere(cv2.erode((field_classes == 0).astype(np.uint8), np.ones((9, 9))) != 0)
     height, width = field_classes.shape
-    free = free[(free[:, 0] >= 5) & (free[:, 0] < height - 5) & (free[:, 1] >= 5)
-                & (free[:, 1] < width - 5)]
+    free = free[
+        (free[:, 0] >= 5) & (free[:, 0] < height - 5) & (free[:, 1] >= 5) & (free[:, 1] < width - 5)
+    ]
     rng = np.random.default_rng(17)
     expected = field_classes.copy()
     spots = free[rng.choice(len(free), size=40, replace=False)]

@@ -41,7 +41,10 @@ class FieldAnalysis:
             ],
             "obstacle_fraction": m.obstacle_pixels / (m.height * m.width),
             "max_clearance_px": clearance,
-            "start_px": [list(map(float, self.problem.start.a)), list(map(float, self.problem.start.b))],
+            "start_px": [
+                list(map(float, self.problem.start.a)),
+                list(map(float, self.problem.start.b)),
+            ],
             "finish_px": [
                 list(map(float, self.problem.finish.a)),
                 list(map(float, self.problem.finish.b)),

@@ -25,20 +25,43 @@ class CliError(Exception):
 
 def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "map", nargs="?", default=None,
+        "map",
+        nargs="?",
+        default=None,
         help="ROS map_server YAML, image (PNG/PGM/...) or .npy bitmap; default: the built-in "
         "FIRA adult field",
     )
-    parser.add_argument("--resolution", type=float, default=None,
-                        help="metres per pixel for images and .npy (default 0.01)")
-    parser.add_argument("--safety-width", type=float, default=None,
-                        help="robot safety width in metres (default: the field's, else 0.40)")
-    parser.add_argument("--start", type=float, nargs="+", metavar="PX",
-                        help="start point X Y or segment X0 Y0 X1 Y1, pixels")
-    parser.add_argument("--finish", type=float, nargs="+", metavar="PX",
-                        help="finish point X Y or segment X0 Y0 X1 Y1, pixels")
-    parser.add_argument("--unknown-free", action="store_true",
-                        help="ROS maps: treat unknown cells as free (default: obstacles)")
+    parser.add_argument(
+        "--resolution",
+        type=float,
+        default=None,
+        help="metres per pixel for images and .npy (default 0.01)",
+    )
+    parser.add_argument(
+        "--safety-width",
+        type=float,
+        default=None,
+        help="robot safety width in metres (default: the field's, else 0.40)",
+    )
+    parser.add_argument(
+        "--start",
+        type=float,
+        nargs="+",
+        metavar="PX",
+        help="start point X Y or segment X0 Y0 X1 Y1, pixels",
+    )
+    parser.add_argument(
+        "--finish",
+        type=float,
+        nargs="+",
+        metavar="PX",
+        help="finish point X Y or segment X0 Y0 X1 Y1, pixels",
+    )
+    parser.add_argument(
+        "--unknown-free",
+        action="store_true",
+        help="ROS maps: treat unknown cells as free (default: obstacles)",
+    )
 
 
 def _segment_argument(values: list[float] | None, name: str) -> np.ndarray | None:
@@ -79,8 +102,9 @@ def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
     elif suffix == ".npy":
         if not path.is_file():
             raise FileNotFoundError(f"map file not found: {path}")
-        loaded = loaders.from_array(np.load(path, allow_pickle=False),
-                                    resolution=args.resolution or 0.01)
+        loaded = loaders.from_array(
+            np.load(path, allow_pickle=False), resolution=args.resolution or 0.01
+        )
     else:
         loaded = loaders.load_image(path, resolution=args.resolution or 0.01)
     resolution = loaded.resolution
@@ -118,21 +142,28 @@ def _command_field(args: argparse.Namespace) -> int:
 
     problem, source = load_problem(args)
     config = _core.FieldConfig(
-        repulsion=_core.RepulsionForm.CENTROID if args.repulsion == "centroid"
+        repulsion=_core.RepulsionForm.CENTROID
+        if args.repulsion == "centroid"
         else _core.RepulsionForm.BOUNDARY
     )
     analysis = analyse(problem, config)
     summary = analysis.summary()
     summary["source"] = source
     m = problem.map
-    print(f"map: {source}: {m.height} x {m.width} px at {m.resolution:g} m/px, "
-          f"{len(m.obstacles)} obstacles ({summary['obstacle_fraction']:.1%} of the pixels)")
+    print(
+        f"map: {source}: {m.height} x {m.width} px at {m.resolution:g} m/px, "
+        f"{len(m.obstacles)} obstacles ({summary['obstacle_fraction']:.1%} of the pixels)"
+    )
     for o in summary["obstacles"]:
         cx, cy = o["centroid_px"]
-        print(f"  obstacle {o['label']:>3}: area {o['area_px']:>7} px, centroid ({cx:7.1f}, "
-              f"{cy:7.1f}), q = {o['charge_q']:.3f}")
-    print(f"potential field ({args.repulsion} repulsion): "
-          f"{summary['seconds']['potential_field'] * 1e3:.1f} ms")
+        print(
+            f"  obstacle {o['label']:>3}: area {o['area_px']:>7} px, centroid ({cx:7.1f}, "
+            f"{cy:7.1f}), q = {o['charge_q']:.3f}"
+        )
+    print(
+        f"potential field ({args.repulsion} repulsion): "
+        f"{summary['seconds']['potential_field'] * 1e3:.1f} ms"
+    )
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(summary, indent=2))
@@ -170,19 +201,25 @@ def _command_score(args: argparse.Namespace) -> int:
         print(json.dumps(record, indent=2))
     else:
         verdict = "collision free" if result.collision_free else "touches obstacles"
-        print(f"{args.path_file} on {source}: {verdict}; fitness {result.fitness:.3f}, "
-              f"T = {result.touch:g}, D = {result.length:.1f} px "
-              f"({record['length_m']:.2f} m), w = {problem.safety_width:g} px")
+        print(
+            f"{args.path_file} on {source}: {verdict}; fitness {result.fitness:.3f}, "
+            f"T = {result.touch:g}, D = {result.length:.1f} px "
+            f"({record['length_m']:.2f} m), w = {problem.safety_width:g} px"
+        )
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="hpso", description="H-PSO path planning for humanoid obstacle runs.")
+        prog="hpso", description="H-PSO path planning for humanoid obstacle runs."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    field = sub.add_parser("field", help="analyse a field: obstacles, distance map, potential "
-                           "field; writes a figure and a summary")
+    field = sub.add_parser(
+        "field",
+        help="analyse a field: obstacles, distance map, potential "
+        "field; writes a figure and a summary",
+    )
     _add_map_arguments(field)
     field.add_argument("--out", default=None, help="figure file (PNG, PDF, ...)")
     field.add_argument("--json", default=None, help="write the summary as JSON to this file")
@@ -191,8 +228,10 @@ def build_parser() -> argparse.ArgumentParser:
     field.add_argument("--dpi", type=int, default=110)
     field.set_defaults(handler=_command_field)
 
-    score = sub.add_parser("score", help="score a path (JSON [[x, y], ...] or CSV x,y rows, "
-                           "pixels) with the planner's fitness")
+    score = sub.add_parser(
+        "score",
+        help="score a path (JSON [[x, y], ...] or CSV x,y rows, pixels) with the planner's fitness",
+    )
     score.add_argument("path_file")
     _add_map_arguments(score)
     score.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -26,8 +26,10 @@ def _axes(ax: Axes | None) -> Axes:
 
 
 def _draw_segments(ax: Axes, problem: _core.Problem) -> None:
-    for segment, colour, label in ((problem.start, "tab:green", "start"),
-                                   (problem.finish, "tab:red", "finish")):
+    for segment, colour, label in (
+        (problem.start, "tab:green", "start"),
+        (problem.finish, "tab:red", "finish"),
+    ):
         a, b = np.asarray(segment.a), np.asarray(segment.b)
         if np.array_equal(a, b):
             ax.plot(a[0], a[1], "o", color=colour, markersize=7, label=label)
@@ -86,11 +88,24 @@ def plot_vector_field(
     magnitude = np.hypot(u, v)
     if normalise:
         with np.errstate(invalid="ignore", divide="ignore"):
-            u, v = np.where(magnitude > 0, u / magnitude, 0), np.where(magnitude > 0, v / magnitude, 0)
+            u, v = (
+                np.where(magnitude > 0, u / magnitude, 0),
+                np.where(magnitude > 0, v / magnitude, 0),
+            )
     # y grows downwards in the image, as in the field's pixel coordinates.
     colour: dict[str, Any] = {"color": "tab:blue"} if normalise else {"cmap": "viridis"}
-    ax.quiver(xs, ys, u, v, *([] if normalise else [magnitude]), angles="xy", scale_units="xy",
-              scale=1.0 / (0.8 * step) if normalise else None, width=0.003, **colour)
+    ax.quiver(
+        xs,
+        ys,
+        u,
+        v,
+        *([] if normalise else [magnitude]),
+        angles="xy",
+        scale_units="xy",
+        scale=1.0 / (0.8 * step) if normalise else None,
+        width=0.003,
+        **colour,
+    )
     _draw_segments(ax, problem)
     ax.set_xlim(-0.5, bitmap.shape[1] - 0.5)
     ax.set_ylim(bitmap.shape[0] - 0.5, -0.5)
@@ -109,11 +124,24 @@ def field_figure(analysis: FieldAnalysis, *, step: int = 15) -> Figure:
     fig, axes = plt.subplots(2, 2, figsize=(11, 11 * aspect), constrained_layout=True)
     plot_obstacles(problem, axes[0, 0])
     plot_distance(problem, axes[0, 1])
-    plot_vector_field(problem, analysis.potential.repulsion, axes[1, 0], step=step,
-                      title="repulsion (sum of eq. 5)")
-    plot_vector_field(problem, analysis.potential.net, axes[1, 1], step=step,
-                      title="net field F_net (eq. 6)", normalise=True)
+    plot_vector_field(
+        problem,
+        analysis.potential.repulsion,
+        axes[1, 0],
+        step=step,
+        title="repulsion (sum of eq. 5)",
+    )
+    plot_vector_field(
+        problem,
+        analysis.potential.net,
+        axes[1, 1],
+        step=step,
+        title="net field F_net (eq. 6)",
+        normalise=True,
+    )
     m = problem.map
-    fig.suptitle(f"{height} x {width} px at {m.resolution * 100:g} cm/px, "
-                 f"{len(m.obstacles)} obstacles, w = {problem.safety_width:g} px")
+    fig.suptitle(
+        f"{height} x {width} px at {m.resolution * 100:g} cm/px, "
+        f"{len(m.obstacles)} obstacles, w = {problem.safety_width:g} px"
+    )
     return fig

@@ -2,7 +2,8 @@
 
 Off in the normal suite (each body runs once as a smoke test); measure with
 
-    .venv/bin/python -m pytest tests/benchmarks --benchmark-enable --benchmark-columns=median,iqr,rounds
+    .venv/bin/python -m pytest tests/benchmarks --benchmark-enable \
+        --benchmark-columns=median,iqr,rounds
 """
 
 from __future__ import annotations
@@ -38,8 +39,13 @@ def random_paths(problem: h.Problem, count: int, vertices: int = 8) -> np.ndarra
     """Bottom-to-top paths with interior vertices anywhere (a swarm's first iterations)."""
     rng = np.random.default_rng(6)
     width, height = problem.map.width, problem.map.height
-    paths = np.stack([rng.uniform(0, width - 1, (count, vertices)),
-                      rng.uniform(0, height - 1, (count, vertices))], axis=-1)
+    paths = np.stack(
+        [
+            rng.uniform(0, width - 1, (count, vertices)),
+            rng.uniform(0, height - 1, (count, vertices)),
+        ],
+        axis=-1,
+    )
     paths[:, 0, 1], paths[:, -1, 1] = height - 1, 0
     return paths
 
