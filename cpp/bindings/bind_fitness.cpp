@@ -56,8 +56,10 @@ void bind_fitness(py::module_& m) {
             [](const FitnessEvaluator& e, const py::handle& path) {
                 auto points = as_points(path, "path");
                 const Eigen::Map<const PathPoints> view(points.data(), points.shape(0), 2);
+                // One workspace per thread, reused: no allocation per call once warm.
+                thread_local FitnessWorkspace workspace;
                 py::gil_scoped_release release;
-                return e.evaluate(view);
+                return e.evaluate(view, workspace);
             },
             "path"_a, "Fitness, T, D and collision freedom of one path, float (N, 2).")
         .def(
