@@ -54,6 +54,7 @@ add_library(hpso_core STATIC
   cpp/src/fitness.cpp
   cpp/src/problem.cpp
   cpp/src/fuzzy.cpp
+  cpp/src/planner.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -97,6 +98,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_potential_field.cpp
     tests/cpp/test_fitness.cpp
     tests/cpp/test_fuzzy.cpp
+    tests/cpp/test_planner.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   include(doctest)

@@ -1,0 +1,175 @@
+//! \file planner.hpp
+//! The planners of the paper's Table 3 on one shared swarm engine: PSO-Native, PSO-PFN and
+//! H-PSO (section 3, eqs. 7-14), GSA-Native, GSA-PFN and H-GSA, and GA-Native.
+//!
+//! A candidate path has N vertices. Its start vertex slides along the start segment and its
+//! end vertex along the finish segment (one arc-length coordinate each, in pixels); the N - 2
+//! turning points between them move freely in the map (two coordinates each). So a particle
+//! is a vector of D = 2 (N - 2) + 2 coordinates, all in pixels.
+//!
+//! The field variants mix each step with the potential-field adjustment of eqs. 12-13:
+//! V(t+1) = W_field alpha_pot + (1 - W_field) alpha_method (eqs. 10, 14), W_field = 0.5 for
+//! the PFN variants and the fuzzy controller's output (fuzzy.hpp) for the hybrids.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hpso/fitness.hpp"
+#include "hpso/fuzzy.hpp"
+#include "hpso/potential_field.hpp"
+#include "hpso/problem.hpp"
+
+namespace hpso {
+
+//! The methods of Table 3.
+enum class Method { PsoNative, PsoPfn, HPso, GsaNative, GsaPfn, HGsa, GaNative };
+
+//! "h-pso", "pso-pfn", ...: the names the CLI and Python use.
+[[nodiscard]] const char* method_name(Method method);
+//! The method called `name` (as method_name prints it); throws InvalidArgument otherwise.
+[[nodiscard]] Method parse_method(const std::string& name);
+//! All methods in Table 3's order.
+[[nodiscard]] const std::vector<Method>& all_methods();
+
+//! PSO coefficients, eqs. 7 and 11 (Table 2).
+struct PsoParams {
+    double inertia = 0.4;    //!< w
+    double cognitive = 2.0;  //!< c1
+    double social = 2.0;     //!< c2
+};
+
+//! GSA (Rashedi, Nezamabadi-pour and Saryazdi, 2009) with G(t) = G0 exp(-alpha t / E).
+struct GsaParams {
+    double g0 = 400.0;   //!< G0, Table 2
+    double alpha = 8.0;  //!< the attenuation alpha, Table 2
+    //! not in paper (Rashedi et al.'s choice): only the K heaviest agents attract, K falling
+    //! linearly from M to `final_attractors` over the iterations.
+    int final_attractors = 1;
+    double epsilon = 1e-9;  //!< not in paper: keeps the force finite when agents coincide
+};
+
+//! A real-coded GA. The paper gives only the two rates; the operators are our choice.
+struct GaParams {
+    double mutation_rate = 0.1;   //!< per coordinate, Table 2
+    double crossover_rate = 0.3;  //!< per pair of parents, Table 2
+    //! not in paper: a mutation adds Gaussian noise of this standard deviation (pixels)
+    double mutation_scale = 20.0;
+    int tournament = 2;  //!< not in paper: parents win a tournament of this many
+    int elites = 1;      //!< not in paper: the best paths copied unchanged each generation
+};
+
+struct PlannerConfig {
+    int particles = 10;    //!< M, Table 4
+    int vertices = 8;      //!< N including start and end vertex, Table 4 / PAPER_NOTES.md
+    int iterations = 300;  //!< E, section 3
+    double velocity_limit = 40.0;  //!< per coordinate, pixels, Table 4
+    double fixed_w_field = 0.5;    //!< W_field of PSO-PFN and GSA-PFN, Table 4
+    FuzzyConfig fuzzy;             //!< the hybrids' controller; w_big = w_B
+    PsoParams pso;
+    GsaParams gsa;
+    GaParams ga;
+    //! not in paper (its flowchart restarts without a bound): fresh swarms tried after the
+    //! first when no collision-free path was found in E iterations.
+    int max_restarts = 3;
+    double time_budget_ms = 0.0;     //!< stop after the iteration that exceeds it; 0: none
+    std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
+    bool record_history = true;      //!< keep per-iteration statistics
+    //! Iterations (0 = the initial swarm) at which all particles' paths are kept, in every
+    //! attempt. For the convergence pictures of the paper's Fig. 16.
+    std::vector<int> snapshot_iterations;
+
+    //! Throws InvalidArgument naming the first bad field.
+    void validate() const;
+};
+
+//! Statistics of one iteration of one attempt.
+struct IterationStats {
+    int restart = 0;           //!< which attempt (0: the first swarm)
+    int iteration = 0;         //!< 0: the initial swarm, then 1 ... E
+    double best_fitness = 0.0;  //!< best fitness found so far in the whole plan
+    double mean_fitness = 0.0;  //!< mean fitness of the current swarm
+    double sigma = 0.0;         //!< eq. 9's spread of the current swarm
+    double sigma_dot = 0.0;     //!< sigma(t) - sigma(t - 1); 0 at t = 0
+    double w_field = 0.0;       //!< W_field used for the step that produced this swarm
+};
+
+//! All paths of the swarm at one iteration: particles x vertices x 2, row-major.
+struct SwarmSnapshot {
+    int restart = 0;
+    int iteration = 0;
+    std::vector<double> paths;
+};
+
+enum class PlanStatus {
+    Found,     //!< the search ran to its end and its best path is collision free
+    NotFound,  //!< every attempt ran E iterations without a collision-free path
+    Budget,    //!< a time or evaluation budget stopped it; the best path so far is returned
+};
+[[nodiscard]] const char* status_name(PlanStatus status);
+
+struct PlanResult {
+    PlanStatus status = PlanStatus::NotFound;
+    Method method = Method::HPso;
+    PathPoints path;       //!< the best path found, N x 2 pixels
+    FitnessResult best;    //!< its fitness, T, D and collision freedom
+    int iterations = 0;    //!< iterations run, summed over attempts
+    int restarts = 0;      //!< fresh swarms used after the first
+    std::int64_t evaluations = 0;
+    double wall_ms = 0.0;
+    std::uint64_t seed = 0;
+    int first_free_iteration = -1;  //!< iterations run when the first collision-free path
+                                    //!< was evaluated (summed over attempts); -1: never
+    double first_free_ms = -1.0;    //!< wall time at that evaluation; -1: never
+    std::vector<IterationStats> history;
+    std::vector<SwarmSnapshot> snapshots;
+};
+
+//! What a plan needs of one problem, computed once: the validated problem, its potential
+//! field and a fitness evaluator. Immutable, so any number of threads may plan on it.
+class PlanningContext {
+   public:
+    explicit PlanningContext(Problem problem, FieldConfig field_config = {},
+                             FitnessConfig fitness_config = {});
+
+    [[nodiscard]] const Problem& problem() const { return problem_; }
+    [[nodiscard]] const FieldConfig& field_config() const { return field_config_; }
+    [[nodiscard]] const PotentialField& field() const { return field_; }
+    [[nodiscard]] const FitnessEvaluator& evaluator() const { return evaluator_; }
+
+   private:
+    Problem problem_;
+    FieldConfig field_config_;
+    PotentialField field_;
+    FitnessEvaluator evaluator_;
+};
+
+//! The move eqs. 12-13 give the vertex after q (alpha_pot = ||L|| s - L, L = next - q):
+//! where walking ||L|| from q along the unit field vector s would end, minus where it is.
+[[nodiscard]] Vec2 field_adjustment(const Vec2& q, const Vec2& next, const Vec2& s);
+
+//! Plans with `method`. Re-entrant: no global state, all randomness from `seed`, so the
+//! same inputs give a bit-identical result (wall times aside) on any thread. Only a time
+//! budget makes the result depend on the machine. Throws InvalidArgument for a bad config.
+[[nodiscard]] PlanResult plan(const PlanningContext& context, const PlannerConfig& config,
+                              Method method, std::uint64_t seed);
+
+//! One plan of a batch.
+struct PlanJob {
+    const PlanningContext* context = nullptr;
+    std::uint64_t seed = 0;
+};
+
+//! Runs the jobs on up to `threads` threads (0: one per core); results in job order, each
+//! identical to plan() of that job. Throws InvalidArgument (before any work) on a bad config
+//! or a null context.
+[[nodiscard]] std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs,
+                                                 const PlannerConfig& config, Method method,
+                                                 int threads = 0);
+
+//! A seed from the operating system's entropy source, for callers who give none.
+[[nodiscard]] std::uint64_t random_seed();
+
+}  // namespace hpso

@@ -1,0 +1,257 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "helpers.hpp"
+#include "hpso/planner.hpp"
+
+using namespace hpso;
+using hpso::test::map_with;
+
+namespace {
+
+// 200 x 160 map, start point at the bottom centre, finish line along the top, one block in
+// the middle of the direct line: easy for every method.
+PlanningContext easy_context() {
+    const ObstacleMap map = map_with(200, 160, {{60, 90, 100, 110}});
+    Problem p{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0};
+    return PlanningContext(p);
+}
+
+// A wall across the whole map between start and finish: no path exists.
+PlanningContext blocked_context() {
+    const ObstacleMap map = map_with(200, 160, {{0, 95, 160, 105}});
+    Problem p{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0};
+    return PlanningContext(p);
+}
+
+double distance_to_segment(const Vec2& q, const Segment& s) {
+    const Vec2 d = s.b - s.a;
+    const double len2 = d.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((q - s.a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    return (q - s.at(t)).norm();
+}
+
+bool same(const PlanResult& a, const PlanResult& b) {
+    if (a.path != b.path || a.best.fitness != b.best.fitness || a.evaluations != b.evaluations ||
+        a.iterations != b.iterations || a.restarts != b.restarts || a.status != b.status ||
+        a.history.size() != b.history.size() || a.first_free_iteration != b.first_free_iteration) {
+        return false;
+    }
+    for (std::size_t k = 0; k < a.history.size(); ++k) {
+        const auto &x = a.history[k], &y = b.history[k];
+        if (x.best_fitness != y.best_fitness || x.mean_fitness != y.mean_fitness ||
+            x.sigma != y.sigma || x.w_field != y.w_field) {
+            return false;
+        }
+    }
+    return true;
+}
+
+}  // namespace
+
+TEST_CASE("planner defaults are the paper's Tables 2 and 4") {
+    const PlannerConfig c;
+    CHECK(c.particles == 10);
+    CHECK(c.vertices == 8);
+    CHECK(c.iterations == 300);
+    CHECK(c.velocity_limit == 40.0);
+    CHECK(c.fixed_w_field == 0.5);
+    CHECK(c.fuzzy.w_big == 1.0);
+    CHECK(c.pso.inertia == 0.4);
+    CHECK(c.pso.cognitive == 2.0);
+    CHECK(c.pso.social == 2.0);
+    CHECK(c.gsa.g0 == 400.0);
+    CHECK(c.gsa.alpha == 8.0);
+    CHECK(c.ga.mutation_rate == 0.1);
+    CHECK(c.ga.crossover_rate == 0.3);
+    const FieldConfig f;
+    CHECK(f.k_region == 2500.0);
+    CHECK(f.tau == 35.0);
+    CHECK_NOTHROW(c.validate());
+}
+
+TEST_CASE("method names round-trip and unknown names are rejected") {
+    CHECK(all_methods().size() == 7);
+    for (const Method m : all_methods()) CHECK(parse_method(method_name(m)) == m);
+    CHECK_THROWS_AS((void)parse_method("h-psoo"), InvalidArgument);
+}
+
+TEST_CASE("field adjustment puts the next vertex ||L|| along the field (eqs. 12-13)") {
+    const Vec2 q(10, 10), next(13, 14);  // ||L|| = 5
+    const Vec2 up(0, -1);
+    const Vec2 move = field_adjustment(q, next, up);
+    CHECK(move.x() == doctest::Approx(-3.0));
+    CHECK(move.y() == doctest::Approx(-9.0));  // next + move = (10, 5) = q + 5 up
+    CHECK((next + move - (q + 5.0 * up)).norm() == doctest::Approx(0.0));
+    // A zero field vector pulls the vertex onto q.
+    CHECK((next + field_adjustment(q, next, Vec2::Zero()) - q).norm() == doctest::Approx(0.0));
+}
+
+TEST_CASE("every method finds a collision-free path on an easy map; fitness is recomputable") {
+    const PlanningContext ctx = easy_context();
+    PlannerConfig cfg;
+    cfg.iterations = 150;
+    for (const Method m : all_methods()) {
+        CAPTURE(std::string(method_name(m)));
+        const PlanResult r = plan(ctx, cfg, m, 7);
+        CHECK(r.status == PlanStatus::Found);
+        CHECK(r.best.collision_free);
+        CHECK(r.best.fitness > 400.0);
+        const FitnessResult again = ctx.evaluator().evaluate(r.path);
+        CHECK(again.fitness == r.best.fitness);
+        CHECK(again.touch == 0.0);
+        CHECK(again.length == r.best.length);
+    }
+}
+
+TEST_CASE("an unreachable finish gives not-found after every restart, with an honest path") {
+    const PlanningContext ctx = blocked_context();
+    PlannerConfig cfg;
+    cfg.iterations = 40;
+    cfg.max_restarts = 2;
+    for (const Method m : all_methods()) {
+        CAPTURE(std::string(method_name(m)));
+        const PlanResult r = plan(ctx, cfg, m, 3);
+        CHECK(r.status == PlanStatus::NotFound);
+        CHECK_FALSE(r.best.collision_free);
+        CHECK(r.best.fitness < 400.0);
+        CHECK(r.restarts == 2);
+        CHECK(r.iterations == 3 * 40);
+        CHECK(r.first_free_iteration == -1);
+        CHECK(ctx.evaluator().evaluate(r.path).fitness == r.best.fitness);
+    }
+}
+
+TEST_CASE("properties over seeded random maps: bounds, sliding ends, monotone best, determinism") {
+    hpso::test::Rng rng{2024};
+    PlannerConfig cfg;
+    cfg.iterations = 60;
+    cfg.max_restarts = 0;
+    for (int trial = 0; trial < 12; ++trial) {
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 6; ++k) {
+            const int x = static_cast<int>(rng.uniform() * 200), y = 30 + static_cast<int>(rng.uniform() * 180);
+            rects.push_back({x, y, x + 5 + static_cast<int>(rng.uniform() * 50), y + 5});
+        }
+        const ObstacleMap map = map_with(240, 220, rects);
+        const Segment start{Vec2(20, 235), Vec2(200, 235)};
+        const Segment finish{Vec2(0, 3), Vec2(219, 3)};
+        const PlanningContext ctx(Problem{map, start, finish, 16.0});
+        const Method m = all_methods()[static_cast<std::size_t>(trial) % all_methods().size()];
+        CAPTURE(trial);
+        CAPTURE(std::string(method_name(m)));
+        const PlanResult r = plan(ctx, cfg, m, static_cast<std::uint64_t>(trial));
+        REQUIRE(r.path.rows() == cfg.vertices);
+        for (Eigen::Index i = 0; i < r.path.rows(); ++i) CHECK(map.contains(r.path.row(i).transpose()));
+        CHECK(distance_to_segment(r.path.row(0).transpose(), start) < 1e-9);
+        CHECK(distance_to_segment(r.path.row(cfg.vertices - 1).transpose(), finish) < 1e-9);
+        REQUIRE(r.history.size() == static_cast<std::size_t>(cfg.iterations) + 1);
+        for (std::size_t k = 1; k < r.history.size(); ++k) {
+            CHECK(r.history[k].best_fitness >= r.history[k - 1].best_fitness);
+        }
+        CHECK(r.history.back().best_fitness == r.best.fitness);
+        CHECK(same(r, plan(ctx, cfg, m, static_cast<std::uint64_t>(trial))));
+        CHECK_FALSE(same(r, plan(ctx, cfg, m, static_cast<std::uint64_t>(trial) + 1000)));
+    }
+}
+
+TEST_CASE("W_field per method: 0 native, 0.5 PFN, fuzzy output within [w_S, w_B] for hybrids") {
+    const PlanningContext ctx = easy_context();
+    PlannerConfig cfg;
+    cfg.iterations = 30;
+    cfg.fuzzy.w_big = 0.8;
+    for (const Method m : all_methods()) {
+        const PlanResult r = plan(ctx, cfg, m, 11);
+        const std::string name = method_name(m);
+        CAPTURE(name);
+        for (std::size_t k = 1; k < r.history.size(); ++k) {
+            const double w = r.history[k].w_field;
+            if (name.find("native") != std::string::npos) CHECK(w == 0.0);
+            if (name.find("pfn") != std::string::npos) CHECK(w == 0.5);
+            if (name.rfind("h-", 0) == 0) {
+                CHECK(w >= 0.2 - 1e-12);
+                CHECK(w <= 0.8 + 1e-12);
+            }
+        }
+        if (name.rfind("h-", 0) == 0) CHECK(r.history[1].w_field == doctest::Approx(0.8));
+    }
+}
+
+TEST_CASE("batch plans equal single plans on any thread count") {
+    const PlanningContext a = easy_context(), b = blocked_context();
+    PlannerConfig cfg;
+    cfg.iterations = 40;
+    cfg.max_restarts = 1;
+    std::vector<PlanJob> jobs;
+    for (std::uint64_t s = 0; s < 8; ++s) jobs.push_back({s % 2 ? &a : &b, s});
+    const auto one = plan_batch(jobs, cfg, Method::HPso, 1);
+    const auto two = plan_batch(jobs, cfg, Method::HPso, 2);
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+        const PlanResult single = plan(*jobs[k].context, cfg, Method::HPso, jobs[k].seed);
+        CHECK(same(one[k], single));
+        CHECK(same(two[k], single));
+    }
+    CHECK_THROWS_AS((void)plan_batch({PlanJob{nullptr, 1}}, cfg, Method::HPso), InvalidArgument);
+}
+
+TEST_CASE("budgets stop early and say so; the best path so far is returned") {
+    const PlanningContext ctx = blocked_context();
+    PlannerConfig cfg;
+    cfg.max_evaluations = 105;
+    const PlanResult r = plan(ctx, cfg, Method::HPso, 5);
+    CHECK(r.status == PlanStatus::Budget);
+    CHECK(r.evaluations <= 105);
+    CHECK(r.evaluations == 100);  // initial swarm + 9 iterations of 10
+    CHECK(r.iterations == 9);
+    CHECK(r.path.rows() == 8);
+
+    PlannerConfig timed;
+    timed.time_budget_ms = 1e-6;
+    timed.iterations = 1000;
+    const PlanResult t = plan(ctx, timed, Method::HPso, 5);
+    CHECK(t.status == PlanStatus::Budget);
+    CHECK(t.iterations < 1000);
+}
+
+TEST_CASE("snapshots hold every particle's path at the chosen iterations") {
+    const PlanningContext ctx = easy_context();
+    PlannerConfig cfg;
+    cfg.iterations = 20;
+    cfg.snapshot_iterations = {0, 5, 20};
+    const PlanResult r = plan(ctx, cfg, Method::HPso, 1);
+    REQUIRE(r.snapshots.size() == 3);
+    CHECK(r.snapshots[1].iteration == 5);
+    CHECK(r.snapshots[1].paths.size() == static_cast<std::size_t>(10 * 8 * 2));
+}
+
+TEST_CASE("bad planner config is rejected with a message naming the field") {
+    const PlanningContext ctx = easy_context();
+    auto rejects = [&](auto edit, const std::string& word) {
+        PlannerConfig cfg;
+        edit(cfg);
+        try {
+            (void)plan(ctx, cfg, Method::HPso, 1);
+            FAIL("accepted a bad config: " << word);
+        } catch (const InvalidArgument& e) {
+            CHECK(std::string(e.what()).find(word) != std::string::npos);
+        }
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    rejects([](PlannerConfig& c) { c.particles = 0; }, "particles");
+    rejects([](PlannerConfig& c) { c.vertices = 1; }, "vertices");
+    rejects([](PlannerConfig& c) { c.iterations = -1; }, "iterations");
+    rejects([&](PlannerConfig& c) { c.pso.inertia = nan; }, "inertia");
+    rejects([&](PlannerConfig& c) { c.pso.social = nan; }, "social");
+    rejects([](PlannerConfig& c) { c.fuzzy.w_big = 0.4; }, "w_big");
+    rejects([](PlannerConfig& c) { c.fuzzy.w_big = 1.1; }, "w_big");
+    rejects([](PlannerConfig& c) { c.velocity_limit = 0; }, "velocity_limit");
+    rejects([](PlannerConfig& c) { c.max_restarts = -1; }, "max_restarts");
+    rejects([](PlannerConfig& c) { c.max_evaluations = 3; }, "max_evaluations");
+    rejects([](PlannerConfig& c) { c.snapshot_iterations = {301}; }, "snapshot");
+    rejects([](PlannerConfig& c) { c.ga.mutation_rate = 2; }, "mutation_rate");
+    rejects([](PlannerConfig& c) { c.gsa.final_attractors = 0; }, "final_attractors");
+}
