@@ -37,6 +37,8 @@ find_package(Threads REQUIRED)
 # Options every target of ours shares.
 add_library(hpso_options INTERFACE)
 target_compile_options(hpso_options INTERFACE -Wall -Wextra -Wconversion)
+# errno is never read; lets lround and sqrt compile to single instructions.
+target_compile_options(hpso_options INTERFACE -fno-math-errno)
 if(HPSO_WERROR)
   target_compile_options(hpso_options INTERFACE -Werror)
 endif()
@@ -73,6 +75,7 @@ if(HPSO_BUILD_PYTHON)
     cpp/bindings/bind_field.cpp
     cpp/bindings/bind_fitness.cpp
     cpp/bindings/bind_fuzzy.cpp
+    cpp/bindings/bind_planner.cpp
   )
   target_link_libraries(_core PRIVATE hpso::core hpso_options)
   install(TARGETS _core LIBRARY DESTINATION hpso_cpp)

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "hpso/fitness.hpp"
+#include "hpso/planner.hpp"
 #include "hpso/potential_field.hpp"
 #include "hpso/random.hpp"
 
@@ -40,6 +41,12 @@ struct Options {
     std::uint64_t seed = 1;
     bool json = false;
     std::string kind = "random";  // paths: random zigzags or near-straight runs
+    // plan
+    std::string method = "h-pso";
+    int runs = 100;
+    int particles = 10, iterations = 300, restarts = 3, threads = 1;
+    double start[2] = {-1, -1};      // default: bottom centre
+    double finish[4] = {-1, -1, -1, -1};  // default: the top edge
 };
 
 [[noreturn]] void usage(const std::string& error) {
@@ -54,7 +61,9 @@ Options parse(int argc, char** argv) {
     if (argc < 2) usage("missing command");
     Options o;
     o.command = argv[1];
-    if (o.command != "fitness" && o.command != "field") usage("unknown command " + o.command);
+    if (o.command != "fitness" && o.command != "field" && o.command != "plan") {
+        usage("unknown command " + o.command);
+    }
     for (int i = 2; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&]() -> std::string {
@@ -86,6 +95,29 @@ Options parse(int argc, char** argv) {
                 o.seed = std::stoull(value());
             } else if (arg == "--kind") {
                 o.kind = value();
+            } else if (arg == "--method") {
+                o.method = value();
+            } else if (arg == "--runs") {
+                o.runs = std::stoi(value());
+            } else if (arg == "--particles") {
+                o.particles = std::stoi(value());
+            } else if (arg == "--iterations") {
+                o.iterations = std::stoi(value());
+            } else if (arg == "--restarts") {
+                o.restarts = std::stoi(value());
+            } else if (arg == "--threads") {
+                o.threads = std::stoi(value());
+            } else if (arg == "--start") {
+                const std::string v = value();
+                if (std::sscanf(v.c_str(), "%lf,%lf", &o.start[0], &o.start[1]) != 2) {
+                    usage("--start takes X,Y");
+                }
+            } else if (arg == "--finish") {
+                const std::string v = value();
+                if (std::sscanf(v.c_str(), "%lf,%lf,%lf,%lf", &o.finish[0], &o.finish[1],
+                                &o.finish[2], &o.finish[3]) != 4) {
+                    usage("--finish takes X0,Y0,X1,Y1");
+                }
             } else if (arg == "--json") {
                 o.json = true;
             } else {
@@ -295,12 +327,98 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
     return 0;
 }
 
+int bench_plan(const Options& o, const hpso::ObstacleMap& map) {
+    using hpso::Vec2;
+    const hpso::Method method = hpso::parse_method(o.method);
+    const double w1 = map.width() - 1.0, h1 = map.height() - 1.0;
+    const Vec2 start = o.start[0] < 0 ? Vec2(0.5 * w1, h1) : Vec2(o.start[0], o.start[1]);
+    const hpso::Segment finish = o.finish[0] < 0
+                                     ? hpso::Segment{Vec2(0.0, 0.0), Vec2(w1, 0.0)}
+                                     : hpso::Segment{Vec2(o.finish[0], o.finish[1]),
+                                                     Vec2(o.finish[2], o.finish[3])};
+    const auto t_ctx = Clock::now();
+    const hpso::PlanningContext context(
+        hpso::Problem{map, hpso::Segment{start, start}, finish, o.safety_width});
+    const double context_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_ctx).count();
+    hpso::PlannerConfig config;
+    config.particles = o.particles;
+    config.vertices = o.vertices;
+    config.iterations = o.iterations;
+    config.max_restarts = o.restarts;
+    config.record_history = false;
+
+    std::vector<double> ms, first_ms, fitness;
+    int found = 0;
+    std::int64_t evaluations = 0;
+    if (o.threads > 1) {  // batch throughput: all runs through plan_batch
+        std::vector<hpso::PlanJob> jobs;
+        for (int k = 0; k < o.runs; ++k) jobs.push_back({&context, o.seed + static_cast<std::uint64_t>(k)});
+        const auto t0 = Clock::now();
+        const auto results = hpso::plan_batch(jobs, config, method, o.threads);
+        const double total = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        for (const auto& r : results) {
+            ms.push_back(r.wall_ms);
+            found += r.best.collision_free;
+            fitness.push_back(r.best.fitness);
+            evaluations += r.evaluations;
+            if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
+        }
+        const Stats s = stats(ms);
+        std::printf("plan_batch %s: %d plans on %d threads in %.1f ms (%.3f ms per plan "
+                    "throughput; per-plan wall median %.3f ms)\n",
+                    o.method.c_str(), o.runs, o.threads, total, total / o.runs, s.median);
+        return 0;
+    }
+    for (int k = 0; k < o.runs; ++k) {
+        const auto r = hpso::plan(context, config, method, o.seed + static_cast<std::uint64_t>(k));
+        ms.push_back(r.wall_ms);
+        found += r.best.collision_free;
+        fitness.push_back(r.best.fitness);
+        evaluations += r.evaluations;
+        if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
+    }
+    const Stats s = stats(ms), f = stats(fitness);
+    const Stats ff = first_ms.empty() ? Stats{-1, -1, -1} : stats(first_ms);
+    double mean_fitness = 0;
+    for (double v : fitness) mean_fitness += v / o.runs;
+    if (o.json) {
+        std::printf(
+            "{\"bench\": \"plan\", \"method\": \"%s\", \"height\": %d, \"width\": %d, "
+            "\"obstacles\": %zu, \"safety_width\": %g, \"particles\": %d, \"vertices\": %d, "
+            "\"iterations\": %d, \"max_restarts\": %d, \"runs\": %d, \"seed\": %llu, "
+            "\"context_ms\": %.3f, \"ms_per_plan\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
+            "\"first_free_ms\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
+            "\"success_rate\": %.4f, \"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
+            "\"evaluations_per_plan\": %.1f, \"machine\": \"%s\"}\n",
+            o.method.c_str(), map.height(), map.width(), map.obstacles().size(), o.safety_width,
+            o.particles, o.vertices, o.iterations, o.restarts, o.runs,
+            static_cast<unsigned long long>(o.seed), context_ms, s.median, s.p90, s.max, ff.median,
+            ff.p90, ff.max, static_cast<double>(found) / o.runs, mean_fitness, f.median,
+            *std::min_element(fitness.begin(), fitness.end()),
+            static_cast<double>(evaluations) / o.runs, machine().c_str());
+    } else {
+        std::printf("plan %s on %d x %d px, %zu obstacles, w = %g px, M = %d, N = %d, E = %d, "
+                    "%d runs (context %.1f ms, once)\n",
+                    o.method.c_str(), map.height(), map.width(), map.obstacles().size(),
+                    o.safety_width, o.particles, o.vertices, o.iterations, o.runs, context_ms);
+        std::printf("  ms per plan:         median %.3f, p90 %.3f, max %.3f\n", s.median, s.p90, s.max);
+        std::printf("  first free path, ms: median %.3f, p90 %.3f, max %.3f (%zu runs)\n",
+                    ff.median, ff.p90, ff.max, first_ms.size());
+        std::printf("  success %.1f %%, fitness mean %.3f, median %.3f; %.0f evaluations per plan\n",
+                    100.0 * found / o.runs, mean_fitness, f.median,
+                    static_cast<double>(evaluations) / o.runs);
+        std::printf("  machine: %s\n", machine().c_str());
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
     try {
         const hpso::ObstacleMap map = o.pgm.empty() ? generated_map(o) : pgm_map(o.pgm);
+        if (o.command == "plan") return bench_plan(o, map);
         return o.command == "fitness" ? bench_fitness(o, map) : bench_field(o, map);
     } catch (const std::exception& e) {
         std::cerr << "hpso_bench: " << e.what() << "\n";

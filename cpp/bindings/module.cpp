@@ -7,11 +7,13 @@ void bind_map(py::module_& m);
 void bind_field(py::module_& m);
 void bind_fitness(py::module_& m);
 void bind_fuzzy(py::module_& m);
+void bind_planner(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
-    m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness.";
+    m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness, planners.";
     bind_map(m);
     bind_field(m);
     bind_fitness(m);
     bind_fuzzy(m);
+    bind_planner(m);
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 
 namespace hpso {
@@ -78,6 +79,16 @@ namespace {
 // at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
 constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
 
+// std::lround for a coordinate inside the map (>= -0.5), without the libm call: truncation
+// and an exact comparison of the fraction round halves away from zero just like lround.
+inline std::ptrdiff_t round_coordinate(double v) {
+    auto r = static_cast<std::ptrdiff_t>(v);
+    const double fraction = v - static_cast<double>(r);
+    if (fraction >= 0.5) ++r;
+    if (fraction <= -0.5) --r;
+    return r;
+}
+
 using Capsule = FitnessWorkspace::Capsule;
 
 Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height) {
@@ -135,14 +146,21 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
 
 std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const PathPoints>& path,
                                                       FitnessWorkspace& ws) const {
+    return count_region_obstacles_up_to(path, ws, std::numeric_limits<std::int64_t>::max());
+}
+
+std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
+    const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& ws, std::int64_t limit) const {
     const int H = map_.height(), W = map_.width();
     const double r = radius_;
     const float* distance = map_.distance().data();
     auto clearance_bound = [&](const Vec2& q) {
-        const auto x = static_cast<std::ptrdiff_t>(std::lround(q.x()));
-        const auto y = static_cast<std::ptrdiff_t>(std::lround(q.y()));
+        const std::ptrdiff_t x = round_coordinate(q.x()), y = round_coordinate(q.y());
         return static_cast<double>(distance[y * W + x]) - kPixelSlack;
     };
+    // With no obstacle pixel allowed, one whose centre is surely within r of a point on the
+    // path settles it: D(round(q)) + kPixelSlack <= r puts that pixel in the region.
+    const bool any_touch_decides = limit == 0;
 
     // 1. Walk each segment over the distance map (sphere tracing). Around a point q every
     //    point closer than clearance_bound(q) - r keeps its safety disc off obstacles, so
@@ -170,6 +188,7 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
                 }
                 t += std::max(free_reach, 1e-3);
             } else {
+                if (any_touch_decides && free_reach + 2.0 * kPixelSlack <= 0.0) return 1;
                 if (run_start < 0.0) run_start = t;
                 t += min_step;
             }
@@ -229,19 +248,17 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
                 }
             }
             if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
+            if (count > limit) return count;  // the caller only needs to know it is above
         }
     }
     return count;
 }
 
-FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
-                                                   FitnessWorkspace& ws) const {
-    const std::int64_t region_obstacles = count_region_obstacles(path, ws);
-
+double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path) const {
     // Eq. 16: a vertex whose pixel is an obstacle weighs vertex_weight instead of 1. Each
     // pixel counts once, so vertices sharing a pixel count once too.
     const double r2 = radius_ * radius_;
-    double vertex_extra = 0.0;
+    double extra = 0.0;
     const Eigen::Index n = path.rows();
     for (Eigen::Index i = 0; i < n; ++i) {
         const long px = std::lround(path(i, 0)), py = std::lround(path(i, 1));
@@ -260,21 +277,68 @@ FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPo
             const Vec2 d = path.row(j + 1).transpose() - p0;
             in_region = distance2_to_segment(centre, p0, d, d.squaredNorm()) <= r2;
         }
-        vertex_extra += config_.vertex_weight - (in_region ? 1.0 : 0.0);
+        extra += config_.vertex_weight - (in_region ? 1.0 : 0.0);
     }
+    return extra;
+}
 
+FitnessResult FitnessEvaluator::score(double touch, double length, int vertices) const {
     FitnessResult result;
-    result.touch = static_cast<double>(region_obstacles) + vertex_extra;  // eq. 15
-    for (Eigen::Index j = 0; j + 1 < n; ++j) result.length += (path.row(j + 1) - path.row(j)).norm();
-    const double sigma = config_.sigma(static_cast<int>(n));
+    result.touch = touch;
+    result.length = length;
+    const double sigma = config_.sigma(vertices);
     const double two_sigma2 = 2.0 * sigma * sigma;
-    result.collision_free = result.touch == 0.0;
+    result.collision_free = touch == 0.0;
     if (result.collision_free) {  // eq. 17
-        result.fitness =
-            config_.k_bias + config_.k_clear * std::exp(-result.length * result.length / two_sigma2);
+        result.fitness = config_.k_bias + config_.k_clear * std::exp(-length * length / two_sigma2);
     } else {
-        result.fitness = config_.k_touch * std::exp(-result.touch * result.touch / two_sigma2);
+        result.fitness = config_.k_touch * std::exp(-touch * touch / two_sigma2);
     }
+    return result;
+}
+
+namespace {
+double path_length(const Eigen::Ref<const PathPoints>& path) {
+    double length = 0.0;
+    for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) length += (path.row(j + 1) - path.row(j)).norm();
+    return length;
+}
+}  // namespace
+
+FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
+                                                   FitnessWorkspace& ws) const {
+    const double touch = static_cast<double>(count_region_obstacles(path, ws)) + vertex_extra(path);
+    return score(touch, path_length(path), static_cast<int>(path.rows()));  // eq. 15
+}
+
+std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
+    const Eigen::Ref<const PathPoints>& path, double threshold, FitnessWorkspace& ws) const {
+    check_path(path);
+    const int n = static_cast<int>(path.rows());
+    const double length = path_length(path);
+    const double extra = vertex_extra(path);
+    // Upper bounds of the fitness: collision free (only if no vertex touches), or touching
+    // with the least T possible (the vertices' part, at least 1).
+    const double free_fitness = score(0.0, length, n).fitness;
+    const double touch_fitness = score(std::max(extra, 1.0), length, n).fitness;
+    const bool may_be_free = extra == 0.0;
+    if ((!may_be_free || free_fitness <= threshold) && touch_fitness <= threshold) {
+        return std::nullopt;
+    }
+    // The largest obstacle count that could still score above the threshold:
+    // K_Touch exp(-T^2 / 2 sigma^2) > threshold <=> T < sigma sqrt(2 ln(K_Touch / threshold)).
+    std::int64_t limit = std::numeric_limits<std::int64_t>::max();
+    if (threshold >= config_.k_touch) {
+        limit = 0;  // no touching path can beat it: finding one obstacle pixel is enough
+    } else if (threshold > 0.0) {
+        const double sigma = config_.sigma(n);
+        const double t_max = sigma * std::sqrt(2.0 * std::log(config_.k_touch / threshold));
+        limit = static_cast<std::int64_t>(std::max(0.0, std::ceil(t_max - extra) + 1.0));
+    }
+    const std::int64_t count = count_region_obstacles_up_to(path, ws, limit);
+    if (count > limit) return std::nullopt;
+    FitnessResult result = score(static_cast<double>(count) + extra, length, n);
+    if (!(result.fitness > threshold)) return std::nullopt;
     return result;
 }
 

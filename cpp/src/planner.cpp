@@ -254,7 +254,10 @@ class Engine {
           enc_(context.problem(), config.vertices),
           M_(config.particles),
           N_(config.vertices),
-          D_(enc_.dims()) {
+          D_(enc_.dims()),
+          // GSA's masses and GA's tournaments rank every particle, and the history averages
+          // them, so those need every fitness exactly.
+          lazy_(family_ == Family::Pso && !config.record_history) {
         enc_.set_map_size(context.problem().map.width(), context.problem().map.height());
         rng_.state = seed;
         result_.seed = seed;
@@ -322,8 +325,18 @@ class Engine {
         double* p = path(i);
         enc_.decode(x(i), p);
         const Eigen::Map<const PathPoints> view(p, N_, 2);
-        fit(i) = ctx_.evaluator().evaluate(view, workspace_);
         ++result_.evaluations;
+        if (lazy_) {
+            // Only a path that beats the particle's own best changes anything (the particle's
+            // best bounds the swarm's and the plan's from below), so other paths need not be
+            // scored exactly. The plan stays bit-identical to exact scoring.
+            const auto better = ctx_.evaluator().evaluate_if_above(
+                view, local_best_fit_[static_cast<std::size_t>(i)], workspace_);
+            if (!better) return;
+            fit(i) = *better;
+        } else {
+            fit(i) = ctx_.evaluator().evaluate(view, workspace_);
+        }
         const FitnessResult& f = fit(i);
         if (f.collision_free && result_.first_free_iteration < 0) {
             result_.first_free_iteration = iterations_done_;
@@ -567,6 +580,7 @@ class Engine {
     Weighting weighting_;
     Encoding enc_;
     int M_, N_, D_;
+    bool lazy_;
     SplitMix64 rng_;
     FitnessWorkspace workspace_;
     std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;

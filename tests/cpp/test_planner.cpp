@@ -255,3 +255,32 @@ TEST_CASE("bad planner config is rejected with a message naming the field") {
     rejects([](PlannerConfig& c) { c.ga.mutation_rate = 2; }, "mutation_rate");
     rejects([](PlannerConfig& c) { c.gsa.final_attractors = 0; }, "final_attractors");
 }
+
+TEST_CASE("without history the PSO family scores lazily and still plans bit-identically") {
+    hpso::test::Rng rng{99};
+    for (int trial = 0; trial < 6; ++trial) {
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 8; ++k) {
+            const int x = static_cast<int>(rng.uniform() * 200), y = 30 + static_cast<int>(rng.uniform() * 180);
+            rects.push_back({x, y, x + 10 + static_cast<int>(rng.uniform() * 60), y + 6});
+        }
+        const PlanningContext ctx(Problem{map_with(240, 220, rects), Segment{Vec2(110, 235), Vec2(110, 235)},
+                                          Segment{Vec2(0, 3), Vec2(219, 3)}, 24.0});
+        for (const Method m : {Method::HPso, Method::PsoPfn, Method::PsoNative}) {
+            PlannerConfig exact;
+            exact.iterations = 120;
+            exact.max_restarts = 1;
+            PlannerConfig lazy = exact;
+            lazy.record_history = false;
+            const PlanResult a = plan(ctx, exact, m, static_cast<std::uint64_t>(trial));
+            const PlanResult b = plan(ctx, lazy, m, static_cast<std::uint64_t>(trial));
+            CAPTURE(trial);
+            CHECK(a.path == b.path);
+            CHECK(a.best.fitness == b.best.fitness);
+            CHECK(a.best.touch == b.best.touch);
+            CHECK(a.restarts == b.restarts);
+            CHECK(a.first_free_iteration == b.first_free_iteration);
+            CHECK(b.history.empty());
+        }
+    }
+}

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "hpso/map.hpp"
@@ -75,6 +76,15 @@ class FitnessEvaluator {
                                                             std::size_t count, int vertices,
                                                             int threads = 0) const;
 
+    //! The result of evaluate() when its fitness is above `threshold`, else nothing. Gives
+    //! the same answer as comparing evaluate()'s fitness, but stops as soon as the answer is
+    //! known: without counting when the length alone rules the path out, and at the first
+    //! obstacle pixels past the count that would still beat the threshold. A swarm needs
+    //! exact values only for paths that improve on a particle's best.
+    [[nodiscard]] std::optional<FitnessResult> evaluate_if_above(
+        const Eigen::Ref<const PathPoints>& path, double threshold,
+        FitnessWorkspace& workspace) const;
+
     //! The obstacle-pixel count part of T: obstacle pixels of the safety region, each once.
     //! Parts of the path that the distance map certifies clear are skipped; the rest is
     //! counted exactly, row by row.
@@ -86,6 +96,14 @@ class FitnessEvaluator {
     [[nodiscard]] const FitnessConfig& config() const { return config_; }
 
    private:
+    //! count_region_obstacles, stopping once the count exceeds `limit` (returns > limit).
+    [[nodiscard]] std::int64_t count_region_obstacles_up_to(
+        const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& workspace,
+        std::int64_t limit) const;
+    //! T's extra weight of the vertices on obstacle pixels (eq. 16).
+    [[nodiscard]] double vertex_extra(const Eigen::Ref<const PathPoints>& path) const;
+    //! Eq. 17 from T and D.
+    [[nodiscard]] FitnessResult score(double touch, double length, int vertices) const;
     void check_path(const Eigen::Ref<const PathPoints>& path) const;
     [[nodiscard]] FitnessResult evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
                                                    FitnessWorkspace& workspace) const;

@@ -76,7 +76,10 @@ struct PlannerConfig {
     int max_restarts = 3;
     double time_budget_ms = 0.0;     //!< stop after the iteration that exceeds it; 0: none
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
-    bool record_history = true;      //!< keep per-iteration statistics
+    //! Keep per-iteration statistics. Their mean fitness needs every path scored exactly;
+    //! without them the PSO family scores exactly only the paths that beat their particle's
+    //! best, which is faster and gives the same plan.
+    bool record_history = true;
     //! Iterations (0 = the initial swarm) at which all particles' paths are kept, in every
     //! attempt. For the convergence pictures of the paper's Fig. 16.
     std::vector<int> snapshot_iterations;

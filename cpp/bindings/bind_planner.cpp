@@ -1,0 +1,279 @@
+// Bindings of the planners: configuration, planning context, plan() and plan_batch().
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <sstream>
+
+#include "common.hpp"
+#include "hpso/planner.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+using namespace hpso;
+
+namespace {
+
+// Method from a Method or its name ("h-pso", ...); ValueError for unknown names.
+Method to_method(const py::handle& method) {
+    if (py::isinstance<py::str>(method)) return parse_method(method.cast<std::string>());
+    try {
+        return method.cast<Method>();
+    } catch (const py::cast_error&) {
+        throw py::type_error("method must be a Method or a method name such as 'h-pso'");
+    }
+}
+
+std::uint64_t to_seed(const std::optional<py::int_>& seed) {
+    if (!seed) return random_seed();
+    if (*seed < py::int_(0)) throw py::value_error("seed must be a non-negative integer");
+    try {
+        return seed->cast<std::uint64_t>();
+    } catch (const py::cast_error&) {
+        throw py::value_error("seed must fit in 64 bits");
+    }
+}
+
+py::dict history_arrays(const PlanResult& r) {
+    const auto n = static_cast<py::ssize_t>(r.history.size());
+    py::array_t<int> restart(n), iteration(n);
+    py::array_t<double> best(n), mean(n), sigma(n), sigma_dot(n), w_field(n);
+    for (py::ssize_t k = 0; k < n; ++k) {
+        const IterationStats& s = r.history[static_cast<std::size_t>(k)];
+        restart.mutable_at(k) = s.restart;
+        iteration.mutable_at(k) = s.iteration;
+        best.mutable_at(k) = s.best_fitness;
+        mean.mutable_at(k) = s.mean_fitness;
+        sigma.mutable_at(k) = s.sigma;
+        sigma_dot.mutable_at(k) = s.sigma_dot;
+        w_field.mutable_at(k) = s.w_field;
+    }
+    py::dict out;
+    out["restart"] = restart;
+    out["iteration"] = iteration;
+    out["best_fitness"] = best;
+    out["mean_fitness"] = mean;
+    out["sigma"] = sigma;
+    out["sigma_dot"] = sigma_dot;
+    out["w_field"] = w_field;
+    return out;
+}
+
+py::list snapshot_list(const PlanResult& r) {
+    py::list out;
+    const auto vertices = static_cast<py::ssize_t>(r.path.rows());
+    for (const SwarmSnapshot& s : r.snapshots) {
+        const auto particles = static_cast<py::ssize_t>(s.paths.size()) / (2 * vertices);
+        py::array_t<double> paths({particles, vertices, py::ssize_t{2}});
+        std::copy(s.paths.begin(), s.paths.end(), paths.mutable_data());
+        py::dict d;
+        d["restart"] = s.restart;
+        d["iteration"] = s.iteration;
+        d["paths"] = paths;
+        out.append(d);
+    }
+    return out;
+}
+
+}  // namespace
+
+void bind_planner(py::module_& m) {
+    py::enum_<Method>(m, "Method", "The planners of the paper's Table 3.")
+        .value("H_PSO", Method::HPso)
+        .value("PSO_PFN", Method::PsoPfn)
+        .value("PSO_NATIVE", Method::PsoNative)
+        .value("H_GSA", Method::HGsa)
+        .value("GSA_PFN", Method::GsaPfn)
+        .value("GSA_NATIVE", Method::GsaNative)
+        .value("GA_NATIVE", Method::GaNative)
+        .def_property_readonly("label", [](Method method) { return method_name(method); },
+                               "The method's name: 'h-pso', 'pso-pfn', ...");
+    m.def("parse_method", &parse_method, "name"_a, "The Method called 'h-pso', 'pso-pfn', ...");
+    m.def("all_methods", &all_methods, "All methods in Table 3's order.");
+
+    py::enum_<PlanStatus>(m, "PlanStatus")
+        .value("FOUND", PlanStatus::Found, "Ran to the end; the best path is collision free.")
+        .value("NOT_FOUND", PlanStatus::NotFound, "Every attempt ended without a free path.")
+        .value("BUDGET", PlanStatus::Budget, "A time or evaluation budget stopped the search.")
+        .def_property_readonly("label", [](PlanStatus s) { return status_name(s); });
+
+    const PsoParams pso;
+    py::class_<PsoParams>(m, "PsoParams", "PSO coefficients (eqs. 7, 11; Table 2).")
+        .def(py::init([](double inertia, double cognitive, double social) {
+                 return PsoParams{inertia, cognitive, social};
+             }),
+             "inertia"_a = pso.inertia, "cognitive"_a = pso.cognitive, "social"_a = pso.social)
+        .def_readwrite("inertia", &PsoParams::inertia, "w")
+        .def_readwrite("cognitive", &PsoParams::cognitive, "c1")
+        .def_readwrite("social", &PsoParams::social, "c2");
+
+    const GsaParams gsa;
+    py::class_<GsaParams>(m, "GsaParams", "GSA parameters: G(t) = G0 exp(-alpha t / E).")
+        .def(py::init([](double g0, double alpha, int final_attractors, double epsilon) {
+                 return GsaParams{g0, alpha, final_attractors, epsilon};
+             }),
+             "g0"_a = gsa.g0, "alpha"_a = gsa.alpha, "final_attractors"_a = gsa.final_attractors,
+             "epsilon"_a = gsa.epsilon)
+        .def_readwrite("g0", &GsaParams::g0)
+        .def_readwrite("alpha", &GsaParams::alpha)
+        .def_readwrite("final_attractors", &GsaParams::final_attractors)
+        .def_readwrite("epsilon", &GsaParams::epsilon);
+
+    const GaParams ga;
+    py::class_<GaParams>(m, "GaParams", "Real-coded GA parameters (rates from Table 2).")
+        .def(py::init([](double mutation_rate, double crossover_rate, double mutation_scale,
+                         int tournament, int elites) {
+                 return GaParams{mutation_rate, crossover_rate, mutation_scale, tournament, elites};
+             }),
+             "mutation_rate"_a = ga.mutation_rate, "crossover_rate"_a = ga.crossover_rate,
+             "mutation_scale"_a = ga.mutation_scale, "tournament"_a = ga.tournament,
+             "elites"_a = ga.elites)
+        .def_readwrite("mutation_rate", &GaParams::mutation_rate)
+        .def_readwrite("crossover_rate", &GaParams::crossover_rate)
+        .def_readwrite("mutation_scale", &GaParams::mutation_scale)
+        .def_readwrite("tournament", &GaParams::tournament)
+        .def_readwrite("elites", &GaParams::elites);
+
+    const PlannerConfig d;
+    py::class_<PlannerConfig>(m, "PlannerConfig",
+                              "Swarm size, path size, iterations, coefficients, restarts and\n"
+                              "budgets. Defaults are the paper's Tables 2 and 4.")
+        .def(py::init([](int particles, int vertices, int iterations, double velocity_limit,
+                         double fixed_w_field, const FuzzyConfig& fuzzy, const PsoParams& pso,
+                         const GsaParams& gsa, const GaParams& ga, int max_restarts,
+                         double time_budget_ms, std::int64_t max_evaluations, bool record_history,
+                         std::vector<int> snapshot_iterations) {
+                 PlannerConfig c;
+                 c.particles = particles;
+                 c.vertices = vertices;
+                 c.iterations = iterations;
+                 c.velocity_limit = velocity_limit;
+                 c.fixed_w_field = fixed_w_field;
+                 c.fuzzy = fuzzy;
+                 c.pso = pso;
+                 c.gsa = gsa;
+                 c.ga = ga;
+                 c.max_restarts = max_restarts;
+                 c.time_budget_ms = time_budget_ms;
+                 c.max_evaluations = max_evaluations;
+                 c.record_history = record_history;
+                 c.snapshot_iterations = std::move(snapshot_iterations);
+                 c.validate();
+                 return c;
+             }),
+             py::kw_only(), "particles"_a = d.particles, "vertices"_a = d.vertices,
+             "iterations"_a = d.iterations, "velocity_limit"_a = d.velocity_limit,
+             "fixed_w_field"_a = d.fixed_w_field,
+             py::arg_v("fuzzy", d.fuzzy, "FuzzyConfig()"), py::arg_v("pso", d.pso, "PsoParams()"),
+             py::arg_v("gsa", d.gsa, "GsaParams()"), py::arg_v("ga", d.ga, "GaParams()"),
+             "max_restarts"_a = d.max_restarts, "time_budget_ms"_a = d.time_budget_ms,
+             "max_evaluations"_a = d.max_evaluations, "record_history"_a = d.record_history,
+             "snapshot_iterations"_a = d.snapshot_iterations)
+        .def_readwrite("particles", &PlannerConfig::particles, "M")
+        .def_readwrite("vertices", &PlannerConfig::vertices, "N, start and end vertex included")
+        .def_readwrite("iterations", &PlannerConfig::iterations, "E per attempt")
+        .def_readwrite("velocity_limit", &PlannerConfig::velocity_limit, "pixels per coordinate")
+        .def_readwrite("fixed_w_field", &PlannerConfig::fixed_w_field, "W_field of the PFN methods")
+        .def_readwrite("fuzzy", &PlannerConfig::fuzzy)
+        .def_readwrite("pso", &PlannerConfig::pso)
+        .def_readwrite("gsa", &PlannerConfig::gsa)
+        .def_readwrite("ga", &PlannerConfig::ga)
+        .def_readwrite("max_restarts", &PlannerConfig::max_restarts)
+        .def_readwrite("time_budget_ms", &PlannerConfig::time_budget_ms, "0: no time budget")
+        .def_readwrite("max_evaluations", &PlannerConfig::max_evaluations, "0: no budget")
+        .def_readwrite("record_history", &PlannerConfig::record_history)
+        .def_readwrite("snapshot_iterations", &PlannerConfig::snapshot_iterations)
+        .def("validate", &PlannerConfig::validate);
+
+    py::class_<PlanningContext>(m, "PlanningContext",
+                                "A problem with its potential field and fitness evaluator,\n"
+                                "computed once and shared by any number of plans.")
+        .def(py::init([](const Problem& problem, const FieldConfig& field_config,
+                         const FitnessConfig& fitness_config) {
+                 py::gil_scoped_release release;
+                 return std::make_unique<PlanningContext>(problem, field_config, fitness_config);
+             }),
+             "problem"_a, py::arg_v("field_config", FieldConfig{}, "FieldConfig()"),
+             py::arg_v("fitness_config", FitnessConfig{}, "FitnessConfig()"))
+        .def_property_readonly("problem", &PlanningContext::problem,
+                               py::return_value_policy::reference_internal)
+        .def_property_readonly("field", &PlanningContext::field,
+                               py::return_value_policy::reference_internal)
+        .def_property_readonly("field_config", &PlanningContext::field_config)
+        .def_property_readonly("evaluator", &PlanningContext::evaluator,
+                               py::return_value_policy::reference_internal);
+
+    py::class_<PlanResult>(m, "PlanResult", "The outcome of one plan.")
+        .def_readonly("status", &PlanResult::status)
+        .def_readonly("method", &PlanResult::method)
+        .def_property_readonly("path", [](const PlanResult& r) { return PathPoints(r.path); },
+                               "The best path, float (N, 2) pixels (a copy).")
+        .def_property_readonly("fitness", [](const PlanResult& r) { return r.best.fitness; })
+        .def_property_readonly("touch", [](const PlanResult& r) { return r.best.touch; }, "T")
+        .def_property_readonly("length", [](const PlanResult& r) { return r.best.length; },
+                               "D, pixels")
+        .def_property_readonly("collision_free",
+                               [](const PlanResult& r) { return r.best.collision_free; })
+        .def_readonly("iterations", &PlanResult::iterations, "Iterations run, all attempts.")
+        .def_readonly("restarts", &PlanResult::restarts)
+        .def_readonly("evaluations", &PlanResult::evaluations)
+        .def_readonly("wall_ms", &PlanResult::wall_ms)
+        .def_readonly("seed", &PlanResult::seed)
+        .def_readonly("first_free_iteration", &PlanResult::first_free_iteration, "-1: never")
+        .def_readonly("first_free_ms", &PlanResult::first_free_ms, "-1: never")
+        .def_property_readonly("history", &history_arrays,
+                               "Per iteration: dict of arrays restart, iteration, best_fitness,\n"
+                               "mean_fitness, sigma, sigma_dot, w_field.")
+        .def_property_readonly("snapshots", &snapshot_list,
+                               "List of dicts restart, iteration, paths (M, N, 2).")
+        .def("__repr__", [](const PlanResult& r) {
+            std::ostringstream os;
+            os << "PlanResult(method=" << method_name(r.method) << ", status="
+               << status_name(r.status) << ", fitness=" << r.best.fitness
+               << ", length=" << r.best.length << ", iterations=" << r.iterations
+               << ", restarts=" << r.restarts << ", wall_ms=" << r.wall_ms << ", seed=" << r.seed
+               << ")";
+            return os.str();
+        });
+
+    m.def(
+        "plan",
+        [](const PlanningContext& context, const PlannerConfig& config, const py::handle& method,
+           std::optional<py::int_> seed) {
+            const Method which = to_method(method);
+            const std::uint64_t s = to_seed(seed);
+            py::gil_scoped_release release;
+            return plan(context, config, which, s);
+        },
+        "context"_a, "config"_a, "method"_a, "seed"_a = py::none(),
+        "Plans on the context with the GIL released. seed=None draws one (see result.seed).");
+
+    m.def(
+        "plan_batch",
+        [](const std::vector<const PlanningContext*>& contexts,
+           const std::vector<std::optional<py::int_>>& seeds, const PlannerConfig& config,
+           const py::handle& method, int threads) {
+            if (contexts.size() != seeds.size()) {
+                throw py::value_error("contexts and seeds must have the same length, got " +
+                                      std::to_string(contexts.size()) + " and " +
+                                      std::to_string(seeds.size()));
+            }
+            if (threads < 0) throw py::value_error("threads must be >= 0");
+            const Method which = to_method(method);
+            std::vector<PlanJob> jobs;
+            jobs.reserve(contexts.size());
+            for (std::size_t k = 0; k < contexts.size(); ++k) {
+                if (contexts[k] == nullptr) throw py::type_error("contexts must not hold None");
+                jobs.push_back({contexts[k], to_seed(seeds[k])});
+            }
+            py::gil_scoped_release release;
+            return plan_batch(jobs, config, which, threads);
+        },
+        "contexts"_a, "seeds"_a, "config"_a, "method"_a, "threads"_a = 0,
+        "Runs plans (contexts[k], seeds[k]) on up to `threads` threads inside C++\n"
+        "(0: one per core). Results in input order, each equal to plan() of its job.");
+
+    m.def("field_adjustment", &field_adjustment, "q"_a, "next"_a, "s"_a,
+          "alpha_pot of eqs. 12-13 for the vertex after q: ||L|| s - L with L = next - q.");
+    m.def("random_seed", &random_seed, "A seed from the operating system's entropy source.");
+}
