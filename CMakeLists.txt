@@ -18,6 +18,13 @@ option(HPSO_BUILD_TESTS "Build the C++ unit tests (doctest, run by ctest)" OFF)
 option(HPSO_BUILD_BENCH "Build the standalone benchmark binary" ON)
 option(HPSO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HPSO_WERROR "Treat compiler warnings as errors" OFF)
+# x86-64-v2 (SSE4.2, 2009 on) turns floor/ceil into single instructions in the fitness.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(_hpso_v2_default ON)
+else()
+  set(_hpso_v2_default OFF)
+endif()
+option(HPSO_X86_64_V2 "Compile for x86-64-v2 (SSE4.2)" ${_hpso_v2_default})
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -33,12 +40,19 @@ if(NOT OpenCV_FOUND)
   find_package(OpenCVModules REQUIRED)
 endif()
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# The field JSON shipped in the package; the bench and the C++ tests fall back to it.
+set(HPSO_DEFAULT_FIELD_JSON "${CMAKE_CURRENT_SOURCE_DIR}/python/hpso_cpp/data/default_field.json")
 
 # Options every target of ours shares.
 add_library(hpso_options INTERFACE)
 target_compile_options(hpso_options INTERFACE -Wall -Wextra -Wconversion)
 # errno is never read; lets lround and sqrt compile to single instructions.
 target_compile_options(hpso_options INTERFACE -fno-math-errno)
+if(HPSO_X86_64_V2)
+  target_compile_options(hpso_options INTERFACE -march=x86-64-v2)
+endif()
 if(HPSO_WERROR)
   target_compile_options(hpso_options INTERFACE -Werror)
 endif()
@@ -57,13 +71,14 @@ add_library(hpso_core STATIC
   cpp/src/problem.cpp
   cpp/src/fuzzy.cpp
   cpp/src/planner.cpp
+  cpp/src/field_spec.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
 target_link_libraries(hpso_core
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE opencv_core opencv_imgproc hpso_options)
+  PRIVATE opencv_core opencv_imgproc nlohmann_json::nlohmann_json hpso_options)
 set_target_properties(hpso_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(HPSO_BUILD_PYTHON)
@@ -76,6 +91,7 @@ if(HPSO_BUILD_PYTHON)
     cpp/bindings/bind_fitness.cpp
     cpp/bindings/bind_fuzzy.cpp
     cpp/bindings/bind_planner.cpp
+    cpp/bindings/bind_field_spec.cpp
   )
   target_link_libraries(_core PRIVATE hpso::core hpso_options)
   install(TARGETS _core LIBRARY DESTINATION hpso_cpp)
@@ -84,6 +100,8 @@ endif()
 if(HPSO_BUILD_BENCH)
   add_executable(hpso_bench cpp/bench/bench_main.cpp)
   target_link_libraries(hpso_bench PRIVATE hpso::core hpso_options)
+  target_compile_definitions(hpso_bench PRIVATE
+    HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}")
   if(SKBUILD)
     # Shipped inside the package so `python -m hpso_cpp bench` can find it.
     install(TARGETS hpso_bench RUNTIME DESTINATION hpso_cpp/bin)
@@ -102,8 +120,11 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_fitness.cpp
     tests/cpp/test_fuzzy.cpp
     tests/cpp/test_planner.cpp
+    tests/cpp/test_field_spec.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
+  target_compile_definitions(hpso_cpp_tests PRIVATE
+    HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}")
   include(doctest)
   doctest_discover_tests(hpso_cpp_tests)
 endif()

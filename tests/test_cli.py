@@ -79,3 +79,79 @@ def test_python_dash_m(tmp_path: Path) -> None:
     )
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "s.json").is_file()
+
+
+def test_plan_writes_json_and_figures(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = {name: tmp_path / "out" / name for name in ("plan.json", "plan.png", "conv.png", "c.png")}
+    argv = ["plan", "--seed", "1", "--iterations", "60", "--restarts", "1", "--dpi", "40"]
+    argv += ["--json", str(out["plan.json"]), "--plot", str(out["plan.png"])]
+    argv += ["--convergence", str(out["conv.png"]), "--curve", str(out["c.png"])]
+    status = main(argv)
+    record = json.loads(out["plan.json"].read_text())
+    assert status == (0 if record["collision_free"] else 1)
+    for name in ("plan.png", "conv.png", "c.png"):
+        assert out[name].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    problem = h.default_problem()
+    config = h.PlannerConfig(iterations=60, max_restarts=1)
+    expected = h.plan(problem, config, "h-pso", 1)
+    assert record["method"] == "h-pso" and record["seed"] == 1
+    assert record["status"] == expected.status.label
+    assert record["fitness"] == expected.fitness
+    np.testing.assert_array_equal(record["path"], expected.path)
+    assert record["length_m"] == pytest.approx(expected.length * problem.map.resolution)
+    assert record["config"]["iterations"] == 60
+    assert len(record["history"]["best_fitness"]) == (expected.restarts + 1) * 61
+    printed = capsys.readouterr().out
+    assert f"fitness {expected.fitness:.3f}" in printed and "seed 1" in printed
+
+
+def test_plan_convergence_snapshots_are_clipped_to_the_iterations() -> None:
+    from hpso_cpp.cli import default_snapshot_iterations
+
+    assert default_snapshot_iterations(300) == [0, 5, 20, 300]
+    assert default_snapshot_iterations(12) == [0, 5, 12]
+    assert default_snapshot_iterations(0) == [0]
+
+
+def test_plan_on_a_map_file_draws_a_seed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bitmap = np.zeros((60, 50), np.uint8)
+    bitmap[30:33, 10:30] = 1
+    np.save(tmp_path / "map.npy", bitmap)
+    summary = tmp_path / "plan.json"
+    argv = ["plan", str(tmp_path / "map.npy"), "--safety-width", "0.05", "--iterations", "30"]
+    status = main([*argv, "--method", "pso-native", "--json", str(summary)])
+    record = json.loads(summary.read_text())
+    assert status == (0 if record["collision_free"] else 1)  # the drawn seed decides
+    assert record["method"] == "pso-native" and record["safety_width_px"] == pytest.approx(5.0)
+    assert isinstance(record["seed"], int) and f"seed {record['seed']}" in capsys.readouterr().out
+
+
+def test_plan_exits_1_when_no_free_path_exists(tmp_path: Path) -> None:
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20:22, :] = 1
+    np.save(tmp_path / "wall.npy", bitmap)
+    assert main(["plan", str(tmp_path / "wall.npy"), "--iterations", "10", "--seed", "2"]) == 1
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--method", "a-star"], "unknown method 'a-star'; known: h-pso"),
+        (["--seed", "-3"], "seed must be in"),
+        (["--particles", "0"], "particles (M) must be >= 1"),
+        (["--w-big", "0.3"], "w_big must be in [0.5, 1]"),
+        (["--start", "1", "2", "3"], "--start takes 2 numbers"),
+    ],
+)
+def test_plan_bad_input_is_one_line_and_exit_2(
+    argv: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    summary = tmp_path / "never.json"
+    assert main(["plan", *argv, "--json", str(summary)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hpso plan: error: ") and message in err
+    assert err.count("\n") == 1
+    assert not summary.exists()

@@ -11,7 +11,7 @@ import hpso_cpp as h
 
 #: Inputs inside each pure term of the default breakpoints: S, M, B and N, Z, P.
 SIGMA = (0.05, 0.4, 0.9)
-SIGMA_DOT = (-0.1, 0.0, 0.1)
+SIGMA_DOT = (-1.0, 0.0, 1.0)
 #: Table 1 as output term names; rows sigma S, M, B, columns sigma_dot N, Z, P.
 TABLE_1 = (("S", "S", "M"), ("S", "M", "B"), ("M", "B", "B"))
 
@@ -26,7 +26,7 @@ def test_defaults_pin_table_4_and_breakpoints() -> None:
     assert c.w_small == 0.0
     assert h.FuzzyConfig.w_medium == 0.5
     assert (c.sigma_small, c.sigma_medium, c.sigma_big) == (0.1, 0.4, 0.7)
-    assert (c.sigma_dot_negative, c.sigma_dot_zero, c.sigma_dot_positive) == (-0.05, 0.0, 0.05)
+    assert (c.sigma_dot_negative, c.sigma_dot_zero, c.sigma_dot_positive) == (-0.5, 0.0, 0.5)
     assert "w_big=1" in repr(c)
 
 
@@ -42,19 +42,19 @@ def test_pure_rule_cells(w_big: float, row: int, column: int) -> None:
 def test_mixed_points_by_hand() -> None:
     # See tests/cpp/test_fuzzy.cpp for the rule strengths behind each value.
     assert h.fuzzy_w_field(0.25, 0.0) == pytest.approx(0.25)
-    assert h.fuzzy_w_field(0.55, 0.025) == pytest.approx(0.875)
-    assert h.fuzzy_w_field(0.16, -0.04) == pytest.approx(1 / 14)
+    assert h.fuzzy_w_field(0.55, 0.25) == pytest.approx(0.875)
+    assert h.fuzzy_w_field(0.16, -0.4) == pytest.approx(1 / 14)
     weak = h.FuzzyConfig(w_big=0.6)
-    assert h.fuzzy_w_field(0.55, 0.025, weak) == pytest.approx(0.575)
-    assert h.fuzzy_w_field(0.16, -0.04, config=weak) == pytest.approx(0.58 / 1.4)
+    assert h.fuzzy_w_field(0.55, 0.25, weak) == pytest.approx(0.575)
+    assert h.fuzzy_w_field(0.16, -0.4, config=weak) == pytest.approx(0.58 / 1.4)
 
 
 def test_memberships_partition_unity() -> None:
-    (s, m, b), (n, z, p) = h.fuzzy_memberships(0.61, 0.04)
+    (s, m, b), (n, z, p) = h.fuzzy_memberships(0.61, 0.4)
     assert (s, m, b) == pytest.approx((0.0, 0.3, 0.7))
     assert (n, z, p) == pytest.approx((0.0, 0.2, 0.8))
     rng = np.random.default_rng(7)
-    for sigma, sigma_dot in zip(rng.uniform(-0.2, 1.5, 200), rng.uniform(-0.2, 0.2, 200)):
+    for sigma, sigma_dot in zip(rng.uniform(-0.2, 1.5, 200), rng.uniform(-2.0, 2.0, 200)):
         terms_sigma, terms_dot = h.fuzzy_memberships(float(sigma), float(sigma_dot))
         assert math.fsum(terms_sigma) == pytest.approx(1.0, abs=1e-12)
         assert math.fsum(terms_dot) == pytest.approx(1.0, abs=1e-12)
@@ -65,7 +65,7 @@ def test_memberships_partition_unity() -> None:
 def test_control_surface_sweep(w_big: float) -> None:
     config = h.FuzzyConfig(w_big=w_big)
     sigma, sigma_dot = np.meshgrid(
-        np.linspace(-0.1, 1.2, 50), np.linspace(-0.1, 0.1, 50), indexing="ij"
+        np.linspace(-0.1, 1.2, 50), np.linspace(-1.0, 1.0, 50), indexing="ij"
     )
     surface = h.fuzzy_w_field(sigma, sigma_dot, config)
     assert surface.shape == (50, 50)

@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-debian_packages=(g++ libeigen3-dev libopencv-core-dev libopencv-imgproc-dev doctest-dev)
+debian_packages=(g++ libeigen3-dev libopencv-core-dev libopencv-imgproc-dev doctest-dev nlohmann-json3-dev)
 python=${PYTHON:-python3}
 extras=${HPSO_EXTRAS:-plot,test}
 

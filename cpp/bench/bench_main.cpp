@@ -1,24 +1,39 @@
 // hpso_bench: standalone benchmarks of the core, no Python involved.
 //
-//   hpso_bench fitness [--size HxW] [--pgm FILE] [--vertices N] [--width W] [--paths K]
-//                      [--kind random|straight] [--repeats R] [--seed S] [--json]
-//   hpso_bench field   [--size HxW] [--pgm FILE] [--obstacles K] [--form boundary|centroid]
+//   hpso_bench fitness [--size HxW] [--pgm FILE | --field default|PATH.json] [--resolution M]
+//                      [--vertices N] [--width W] [--paths K] [--kind random|straight]
 //                      [--repeats R] [--seed S] [--json]
+//   hpso_bench field   [--size HxW] [--pgm FILE | --field default|PATH.json] [--resolution M]
+//                      [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S]
+//                      [--json]
+//   hpso_bench plan    [--pgm FILE | --field default|PATH.json] [--resolution M]
+//                      [--method NAME] [--runs R] [--particles M] [--vertices N]
+//                      [--iterations E] [--restarts K] [--threads T] [--start X,Y]
+//                      [--finish X0,Y0,X1,Y1] [--width W] [--seed S] [--json]
 //
-// Maps are generated FIRA-like fields (thin walls scaled to the map) unless --pgm names a
-// binary PGM (P5), read with dark pixels (< 128) as obstacles. Times are wall-clock per
-// operation; the report gives the median, p90 and max over the repeats.
+// Maps: --field reads a field description in metres (the JSON of hpso_cpp.fields; "default"
+// is the package's default_field.json, looked up at ../data/ beside this binary, as installed
+// in hpso_cpp/bin/, else in the source tree) and rasterises it at --resolution m/px (default
+// 0.01) exactly as Python's Field.rasterise does; the start, finish and safety width then come
+// from the field too, as in api.problem_from_field, unless --start, --finish or --width is
+// given. --pgm names a binary PGM (P5), read with dark pixels (< 128) as obstacles. Without
+// either, plan runs on the default field and fitness and field on a generated FIRA-like map
+// (thin walls scaled to --size). Pixel coordinates and widths are in pixels. Times are
+// wall-clock per operation; the report gives the median, p90 and max over the repeats.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "hpso/field_spec.hpp"
 #include "hpso/fitness.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/potential_field.hpp"
@@ -32,8 +47,11 @@ struct Options {
     std::string command;
     int height = 450, width = 400;
     std::string pgm;
+    std::string field;         // --field: "default" or a field JSON path; empty: none
+    double resolution = 0.01;  // --resolution: metres per pixel of the field raster
     int vertices = 8;
     double safety_width = 40.0;
+    bool safety_width_given = false;  // --width overrides a field's safety width
     int paths = 3000;
     int repeats = 15;
     int obstacles = 8;
@@ -51,9 +69,17 @@ struct Options {
 
 [[noreturn]] void usage(const std::string& error) {
     std::cerr << "hpso_bench: " << error << "\n"
-              << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE] [--vertices N]\n"
-              << "       [--width PX] [--paths K] [--kind random|straight] [--obstacles K] [--form boundary|centroid]\n"
-              << "       [--repeats R] [--seed S] [--json]\n";
+              << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE | --field default|PATH.json]\n"
+              << "       [--resolution M] [--vertices N] [--width PX] [--paths K] [--kind random|straight]\n"
+              << "       [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S] [--json]\n"
+              << "       hpso_bench plan [--pgm FILE | --field default|PATH.json] [--resolution M]\n"
+              << "       [--method NAME] [--runs R] [--particles M] [--vertices N] [--iterations E]\n"
+              << "       [--restarts K] [--threads T] [--start X,Y] [--finish X0,Y0,X1,Y1] [--width PX]\n"
+              << "       [--seed S] [--json]\n"
+              << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
+              << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
+              << "       width apply unless --start, --finish or --width is given. plan uses the default\n"
+              << "       field when neither --pgm nor --field is given; fitness and field a generated map.\n";
     std::exit(2);
 }
 
@@ -79,10 +105,15 @@ Options parse(int argc, char** argv) {
                 o.width = std::stoi(v.substr(x + 1));
             } else if (arg == "--pgm") {
                 o.pgm = value();
+            } else if (arg == "--field") {
+                o.field = value();
+            } else if (arg == "--resolution") {
+                o.resolution = std::stod(value());
             } else if (arg == "--vertices") {
                 o.vertices = std::stoi(value());
             } else if (arg == "--width") {
                 o.safety_width = std::stod(value());
+                o.safety_width_given = true;
             } else if (arg == "--paths") {
                 o.paths = std::stoi(value());
             } else if (arg == "--repeats") {
@@ -132,6 +163,9 @@ Options parse(int argc, char** argv) {
         (o.kind != "random" && o.kind != "straight")) {
         usage("option out of range");
     }
+    if (!(o.resolution > 0.0) || !std::isfinite(o.resolution)) usage("--resolution must be > 0");
+    if (!o.pgm.empty() && !o.field.empty()) usage("--pgm and --field exclude each other");
+    if (o.field.empty() && o.pgm.empty() && o.command == "plan") o.field = "default";
     return o;
 }
 
@@ -188,6 +222,41 @@ hpso::ObstacleMap pgm_map(const std::string& file) {
     if (!in) throw std::runtime_error(file + ": truncated");
     for (auto& v : bitmap) v = v < 128 ? 1 : 0;
     return hpso::ObstacleMap::from_vector(std::move(bitmap), height, width);
+}
+
+// The package's default field JSON: ../data/default_field.json beside this binary (the
+// installed layout hpso_cpp/bin/hpso_bench, hpso_cpp/data/), else the source tree's copy.
+std::string default_field_json(const char* argv0) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec || exe.empty()) exe = fs::absolute(argv0, ec);
+    const fs::path packaged = exe.parent_path().parent_path() / "data" / "default_field.json";
+    if (fs::is_regular_file(packaged, ec)) return packaged.string();
+    std::string tried = packaged.string();
+#ifdef HPSO_DEFAULT_FIELD_JSON
+    if (fs::is_regular_file(HPSO_DEFAULT_FIELD_JSON, ec)) return HPSO_DEFAULT_FIELD_JSON;
+    tried += std::string(" or ") + HPSO_DEFAULT_FIELD_JSON;
+#endif
+    throw std::runtime_error("cannot find the default field JSON (tried " + tried + ")");
+}
+
+// `text` as a JSON string literal, quotes included.
+std::string json_string(const std::string& text) {
+    std::string out = "\"";
+    for (const char c : text) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            char escaped[8];
+            std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(c));
+            out += escaped;
+        } else {
+            out += c;
+        }
+    }
+    return out + "\"";
 }
 
 struct Stats {
@@ -327,7 +396,8 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
     return 0;
 }
 
-int bench_plan(const Options& o, const hpso::ObstacleMap& map) {
+// `field_name`: the field's name when the map comes from --field, else empty.
+int bench_plan(const Options& o, const hpso::ObstacleMap& map, const std::string& field_name) {
     using hpso::Vec2;
     const hpso::Method method = hpso::parse_method(o.method);
     const double w1 = map.width() - 1.0, h1 = map.height() - 1.0;
@@ -347,6 +417,7 @@ int bench_plan(const Options& o, const hpso::ObstacleMap& map) {
     config.max_restarts = o.restarts;
     config.record_history = false;
 
+    const std::string field_label = field_name.empty() ? "" : " on field " + field_name;
     std::vector<double> ms, first_ms, fitness;
     int found = 0;
     std::int64_t evaluations = 0;
@@ -364,9 +435,10 @@ int bench_plan(const Options& o, const hpso::ObstacleMap& map) {
             if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
         }
         const Stats s = stats(ms);
-        std::printf("plan_batch %s: %d plans on %d threads in %.1f ms (%.3f ms per plan "
+        std::printf("plan_batch %s%s: %d plans on %d threads in %.1f ms (%.3f ms per plan "
                     "throughput; per-plan wall median %.3f ms)\n",
-                    o.method.c_str(), o.runs, o.threads, total, total / o.runs, s.median);
+                    o.method.c_str(), field_label.c_str(), o.runs, o.threads, total,
+                    total / o.runs, s.median);
         return 0;
     }
     for (int k = 0; k < o.runs; ++k) {
@@ -383,23 +455,24 @@ int bench_plan(const Options& o, const hpso::ObstacleMap& map) {
     for (double v : fitness) mean_fitness += v / o.runs;
     if (o.json) {
         std::printf(
-            "{\"bench\": \"plan\", \"method\": \"%s\", \"height\": %d, \"width\": %d, "
+            "{\"bench\": \"plan\", \"method\": \"%s\", \"field\": %s, \"height\": %d, \"width\": %d, "
             "\"obstacles\": %zu, \"safety_width\": %g, \"particles\": %d, \"vertices\": %d, "
             "\"iterations\": %d, \"max_restarts\": %d, \"runs\": %d, \"seed\": %llu, "
             "\"context_ms\": %.3f, \"ms_per_plan\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
             "\"first_free_ms\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
             "\"success_rate\": %.4f, \"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
             "\"evaluations_per_plan\": %.1f, \"machine\": \"%s\"}\n",
-            o.method.c_str(), map.height(), map.width(), map.obstacles().size(), o.safety_width,
-            o.particles, o.vertices, o.iterations, o.restarts, o.runs,
+            o.method.c_str(), field_name.empty() ? "null" : json_string(field_name).c_str(),
+            map.height(), map.width(), map.obstacles().size(), o.safety_width, o.particles, o.vertices, o.iterations, o.restarts, o.runs,
             static_cast<unsigned long long>(o.seed), context_ms, s.median, s.p90, s.max, ff.median,
             ff.p90, ff.max, static_cast<double>(found) / o.runs, mean_fitness, f.median,
             *std::min_element(fitness.begin(), fitness.end()),
             static_cast<double>(evaluations) / o.runs, machine().c_str());
     } else {
-        std::printf("plan %s on %d x %d px, %zu obstacles, w = %g px, M = %d, N = %d, E = %d, "
+        std::printf("plan %s%s, %d x %d px, %zu obstacles, w = %g px, M = %d, N = %d, E = %d, "
                     "%d runs (context %.1f ms, once)\n",
-                    o.method.c_str(), map.height(), map.width(), map.obstacles().size(),
+                    o.method.c_str(), field_label.c_str(), map.height(), map.width(),
+                    map.obstacles().size(),
                     o.safety_width, o.particles, o.vertices, o.iterations, o.runs, context_ms);
         std::printf("  ms per plan:         median %.3f, p90 %.3f, max %.3f\n", s.median, s.p90, s.max);
         std::printf("  first free path, ms: median %.3f, p90 %.3f, max %.3f (%zu runs)\n",
@@ -415,10 +488,31 @@ int bench_plan(const Options& o, const hpso::ObstacleMap& map) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    const Options o = parse(argc, argv);
+    Options o = parse(argc, argv);
     try {
+        if (!o.field.empty()) {
+            const hpso::FieldSpec spec = hpso::load_field_spec(
+                o.field == "default" ? default_field_json(argv[0]) : o.field);
+            // The field's problem supplies whatever --start, --finish and --width left unset
+            // (its segments are clipped to the map, so never the "unset" value -1).
+            const hpso::Problem problem = hpso::to_problem(spec, o.resolution);
+            if (!o.safety_width_given) o.safety_width = problem.safety_width;
+            if (o.start[0] < 0) {
+                o.start[0] = problem.start.a.x();
+                o.start[1] = problem.start.a.y();
+            }
+            if (o.finish[0] < 0) {
+                o.finish[0] = problem.finish.a.x();
+                o.finish[1] = problem.finish.a.y();
+                o.finish[2] = problem.finish.b.x();
+                o.finish[3] = problem.finish.b.y();
+            }
+            if (o.command == "plan") return bench_plan(o, problem.map, spec.name);
+            return o.command == "fitness" ? bench_fitness(o, problem.map)
+                                          : bench_field(o, problem.map);
+        }
         const hpso::ObstacleMap map = o.pgm.empty() ? generated_map(o) : pgm_map(o.pgm);
-        if (o.command == "plan") return bench_plan(o, map);
+        if (o.command == "plan") return bench_plan(o, map, "");
         return o.command == "fitness" ? bench_fitness(o, map) : bench_field(o, map);
     } catch (const std::exception& e) {
         std::cerr << "hpso_bench: " << e.what() << "\n";

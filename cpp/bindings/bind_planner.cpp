@@ -200,6 +200,8 @@ void bind_planner(py::module_& m) {
         .def_property_readonly("field", &PlanningContext::field,
                                py::return_value_policy::reference_internal)
         .def_property_readonly("field_config", &PlanningContext::field_config)
+        .def_property_readonly("fitness_config",
+                               [](const PlanningContext& c) { return c.evaluator().config(); })
         .def_property_readonly("evaluator", &PlanningContext::evaluator,
                                py::return_value_policy::reference_internal);
 
@@ -219,7 +221,12 @@ void bind_planner(py::module_& m) {
         .def_readonly("evaluations", &PlanResult::evaluations)
         .def_readonly("wall_ms", &PlanResult::wall_ms)
         .def_readonly("seed", &PlanResult::seed)
-        .def_readonly("first_free_iteration", &PlanResult::first_free_iteration, "-1: never")
+        .def_readonly("best_restart", &PlanResult::best_restart, "Attempt of the best path.")
+        .def_readonly("best_iteration", &PlanResult::best_iteration,
+                      "Iteration of the best path within its attempt (0: initial swarm).")
+        .def_readonly("first_free_restart", &PlanResult::first_free_restart, "-1: never")
+        .def_readonly("first_free_iteration", &PlanResult::first_free_iteration,
+                      "Iteration within first_free_restart's attempt; -1: never")
         .def_readonly("first_free_ms", &PlanResult::first_free_ms, "-1: never")
         .def_property_readonly("history", &history_arrays,
                                "Per iteration: dict of arrays restart, iteration, best_fitness,\n"

@@ -8,6 +8,7 @@ void bind_field(py::module_& m);
 void bind_fitness(py::module_& m);
 void bind_fuzzy(py::module_& m);
 void bind_planner(py::module_& m);
+void bind_field_spec(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness, planners.";
@@ -16,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
     bind_fitness(m);
     bind_fuzzy(m);
     bind_planner(m);
+    bind_field_spec(m);
 }

@@ -34,6 +34,14 @@ void FitnessEvaluator::check_path(const Eigen::Ref<const PathPoints>& path) cons
         throw InvalidArgument("path must have at least 2 vertices, got " +
                               std::to_string(path.rows()));
     }
+    // Fast pass: every comparison fails on NaN, so this accepts finite in-map vertices only.
+    const double max_x = map_.width() - 1.0, max_y = map_.height() - 1.0;
+    bool inside = true;
+    for (Eigen::Index i = 0; i < path.rows(); ++i) {
+        const double x = path(i, 0), y = path(i, 1);
+        inside &= x >= 0.0 && x <= max_x && y >= 0.0 && y <= max_y;
+    }
+    if (inside) return;
     for (Eigen::Index i = 0; i < path.rows(); ++i) {
         const Vec2 p = path.row(i).transpose();
         if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
@@ -79,19 +87,10 @@ namespace {
 // at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
 constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
 
-// std::lround for a coordinate inside the map (>= -0.5), without the libm call: truncation
-// and an exact comparison of the fraction round halves away from zero just like lround.
-inline std::ptrdiff_t round_coordinate(double v) {
-    auto r = static_cast<std::ptrdiff_t>(v);
-    const double fraction = v - static_cast<double>(r);
-    if (fraction >= 0.5) ++r;
-    if (fraction <= -0.5) --r;
-    return r;
-}
 
 using Capsule = FitnessWorkspace::Capsule;
 
-Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height) {
+Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height, int width) {
     Capsule c;
     c.p0 = p0;
     c.p1 = p1;
@@ -100,6 +99,8 @@ Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height) {
     c.len = std::sqrt(c.len2);
     c.row_lo = std::max(0, static_cast<int>(std::ceil(std::min(p0.y(), p1.y()) - r)));
     c.row_hi = std::min(height - 1, static_cast<int>(std::floor(std::max(p0.y(), p1.y()) + r)));
+    c.col_lo = std::max(0, static_cast<int>(std::ceil(std::min(p0.x(), p1.x()) - r)));
+    c.col_hi = std::min(width - 1, static_cast<int>(std::floor(std::max(p0.x(), p1.x()) + r)));
     return c;
 }
 
@@ -155,7 +156,7 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const double r = radius_;
     const float* distance = map_.distance().data();
     auto clearance_bound = [&](const Vec2& q) {
-        const std::ptrdiff_t x = round_coordinate(q.x()), y = round_coordinate(q.y());
+        const std::ptrdiff_t x = pixel_round(q.x()), y = pixel_round(q.y());
         return static_cast<double>(distance[y * W + x]) - kPixelSlack;
     };
     // With no obstacle pixel allowed, one whose centre is surely within r of a point on the
@@ -173,27 +174,38 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
         const Vec2 d = p1 - p0;
         const double len = d.norm();
         if (len == 0.0) {
-            if (clearance_bound(p0) <= r) ws.capsules_.push_back(make_capsule(p0, p0, r, H));
+            if (clearance_bound(p0) <= r) ws.capsules_.push_back(make_capsule(p0, p0, r, H, W));
             continue;
         }
-        double t = 0.0, run_start = -1.0;
+        // An uncertified run stays open across certified gaps shorter than 2 r: the gap's
+        // part of the capsule holds no obstacle pixel, so one longer capsule counts the same
+        // pixels as two overlapping ones, with fewer rows to visit.
+        const double max_gap = 2.0 * r;
+        double t = 0.0, run_start = -1.0, run_end = -1.0;
+        auto close_run = [&](double end) {
+            ws.capsules_.push_back(make_capsule(p0 + (run_start / len) * d, p0 + (end / len) * d, r, H, W));
+            run_start = run_end = -1.0;
+        };
         while (t < len) {
             const Vec2 q = p0 + (t / len) * d;
             const double free_reach = clearance_bound(q) - r;
             if (free_reach > 0.0) {
-                if (run_start >= 0.0) {
-                    ws.capsules_.push_back(
-                        make_capsule(p0 + (run_start / len) * d, q, r, H));
-                    run_start = -1.0;
-                }
+                if (run_start >= 0.0 && run_end < 0.0) run_end = t;
                 t += std::max(free_reach, 1e-3);
             } else {
                 if (any_touch_decides && free_reach + 2.0 * kPixelSlack <= 0.0) return 1;
+                if (run_start >= 0.0 && run_end >= 0.0) {
+                    if (t - run_end < max_gap) {
+                        run_end = -1.0;  // bridge the gap
+                    } else {
+                        close_run(run_end);
+                    }
+                }
                 if (run_start < 0.0) run_start = t;
                 t += min_step;
             }
         }
-        if (run_start >= 0.0) ws.capsules_.push_back(make_capsule(p0 + (run_start / len) * d, p1, r, H));
+        if (run_start >= 0.0) close_run(run_end >= 0.0 ? run_end : len);
     }
     if (ws.capsules_.empty()) return 0;
 
@@ -214,21 +226,43 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     }
     ranges.resize(merged);
 
-    // 3. Per row: the capsules' column spans, merged so no pixel counts twice, each
-    //    counted in O(1) from the row's prefix counts.
+    // 3. Per row: the column spans of the capsules that reach it (a sweep over rows keeps
+    //    them in `active`), merged so no pixel counts twice, each counted in O(1) from the
+    //    row's prefix counts.
     ws.spans_.resize(ws.capsules_.size());
+    auto& order = ws.order_;
+    order.resize(ws.capsules_.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+        return ws.capsules_[static_cast<std::size_t>(a)].row_lo <
+               ws.capsules_[static_cast<std::size_t>(b)].row_lo;
+    });
+    auto& active = ws.active_;
     const std::int32_t* prefix = map_.row_prefix().data();
     std::int64_t count = 0;
+    std::size_t next = 0;
     for (const auto& [first_row, last_row] : ranges) {
+        active.clear();
         for (int y = first_row; y <= last_row; ++y) {
-            std::size_t n = 0;
-            for (const Capsule& c : ws.capsules_) {
+            while (next < order.size() &&
+                   ws.capsules_[static_cast<std::size_t>(order[next])].row_lo <= y) {
+                active.push_back(order[next++]);
+            }
+            const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
+            std::size_t n = 0, kept = 0;
+            for (const int index : active) {
+                const Capsule& c = ws.capsules_[static_cast<std::size_t>(index)];
+                if (c.row_hi < y) continue;  // finished: drop it
+                active[kept++] = index;
+                // Near thin walls most rows hold no obstacle pixel under a capsule's bounding
+                // box; such a capsule adds nothing to the row and needs no span.
+                if (row[c.col_hi + 1] == row[c.col_lo]) continue;
                 int c0 = 0, c1 = 0;
-                if (y >= c.row_lo && y <= c.row_hi &&
-                    capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
+                if (capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
                     ws.spans_[n++] = {c0, c1};
                 }
             }
+            active.resize(kept);
             auto* spans = ws.spans_.data();
             for (std::size_t i = 1; i < n; ++i) {  // insertion sort by start column
                 const auto s = spans[i];
@@ -236,7 +270,6 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
                 for (; k > 0 && spans[k - 1].first > s.first; --k) spans[k] = spans[k - 1];
                 spans[k] = s;
             }
-            const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
             int open_lo = 0, open_hi = -2;
             for (std::size_t i = 0; i < n; ++i) {
                 if (spans[i].first > open_hi + 1) {
@@ -261,11 +294,11 @@ double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path) 
     double extra = 0.0;
     const Eigen::Index n = path.rows();
     for (Eigen::Index i = 0; i < n; ++i) {
-        const long px = std::lround(path(i, 0)), py = std::lround(path(i, 1));
+        const long px = pixel_round(path(i, 0)), py = pixel_round(path(i, 1));
         if (!map_.occupied(static_cast<int>(px), static_cast<int>(py))) continue;
         bool seen = false;
         for (Eigen::Index k = 0; k < i && !seen; ++k) {
-            seen = std::lround(path(k, 0)) == px && std::lround(path(k, 1)) == py;
+            seen = pixel_round(path(k, 0)) == px && pixel_round(path(k, 1)) == py;
         }
         if (seen) continue;
         // Usually the pixel is in the region already (counted 1 there); with w / 2 below
@@ -311,34 +344,62 @@ FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPo
     return score(touch, path_length(path), static_cast<int>(path.rows()));  // eq. 15
 }
 
+FitnessThreshold FitnessEvaluator::threshold(double fitness, int vertices) const {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    FitnessThreshold t;
+    t.fitness = fitness;
+    const double sigma = config_.sigma(vertices);
+    const double two_sigma2 = 2.0 * sigma * sigma;
+    // Collision free: K_Bias + K_Clear exp(-D^2 / 2 sigma^2) > fitness.
+    if (config_.k_clear == 0.0) {
+        t.max_free_length2 = config_.k_bias > fitness ? inf : -inf;
+    } else {
+        const double ratio = (fitness - config_.k_bias) / config_.k_clear;
+        t.max_free_length2 = ratio < 0.0 ? inf : ratio >= 1.0 ? -inf : -two_sigma2 * std::log(ratio);
+    }
+    // Touching: K_Touch exp(-T^2 / 2 sigma^2) > fitness.
+    if (fitness < 0.0) {
+        t.max_touch = inf;
+    } else if (config_.k_touch == 0.0 || fitness >= config_.k_touch) {
+        t.max_touch = -inf;
+    } else {
+        t.max_touch = std::sqrt(-two_sigma2 * std::log(fitness / config_.k_touch));
+    }
+    return t;
+}
+
 std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
     const Eigen::Ref<const PathPoints>& path, double threshold, FitnessWorkspace& ws) const {
+    return evaluate_if_above(path, this->threshold(threshold, static_cast<int>(path.rows())), ws);
+}
+
+std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
+    const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& bound,
+    FitnessWorkspace& ws) const {
     check_path(path);
     const int n = static_cast<int>(path.rows());
     const double length = path_length(path);
     const double extra = vertex_extra(path);
-    // Upper bounds of the fitness: collision free (only if no vertex touches), or touching
-    // with the least T possible (the vertices' part, at least 1).
-    const double free_fitness = score(0.0, length, n).fitness;
-    const double touch_fitness = score(std::max(extra, 1.0), length, n).fitness;
-    const bool may_be_free = extra == 0.0;
-    if ((!may_be_free || free_fitness <= threshold) && touch_fitness <= threshold) {
-        return std::nullopt;
-    }
-    // The largest obstacle count that could still score above the threshold:
-    // K_Touch exp(-T^2 / 2 sigma^2) > threshold <=> T < sigma sqrt(2 ln(K_Touch / threshold)).
-    std::int64_t limit = std::numeric_limits<std::int64_t>::max();
-    if (threshold >= config_.k_touch) {
-        limit = 0;  // no touching path can beat it: finding one obstacle pixel is enough
-    } else if (threshold > 0.0) {
-        const double sigma = config_.sigma(n);
-        const double t_max = sigma * std::sqrt(2.0 * std::log(config_.k_touch / threshold));
-        limit = static_cast<std::int64_t>(std::max(0.0, std::ceil(t_max - extra) + 1.0));
+    // The bounds are compared with a margin, so rounding in them can only cost an exact
+    // evaluation, never change the answer: the final comparison is on the exact fitness.
+    constexpr double kMargin = 1e-9;
+    const bool may_be_free =
+        extra == 0.0 && length * length <= bound.max_free_length2 * (1.0 + kMargin) + kMargin;
+    const double least_touch = std::max(extra, 1.0);
+    const bool touch_may_beat = least_touch <= bound.max_touch * (1.0 + kMargin) + kMargin;
+    if (!may_be_free && !touch_may_beat) return std::nullopt;
+    // The obstacle count beyond which no touching path beats the threshold; 0 when none can
+    // (then finding one obstacle pixel settles it).
+    std::int64_t limit = 0;
+    if (touch_may_beat) {
+        const double room = bound.max_touch * (1.0 + kMargin) + 1.0 - extra;
+        limit = room >= 9.0e18 ? std::numeric_limits<std::int64_t>::max()
+                               : static_cast<std::int64_t>(std::max(0.0, std::ceil(room)));
     }
     const std::int64_t count = count_region_obstacles_up_to(path, ws, limit);
     if (count > limit) return std::nullopt;
     FitnessResult result = score(static_cast<double>(count) + extra, length, n);
-    if (!(result.fitness > threshold)) return std::nullopt;
+    if (!(result.fitness > bound.fitness)) return std::nullopt;
     return result;
 }
 

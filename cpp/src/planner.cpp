@@ -270,6 +270,7 @@ class Engine {
         paths_.assign(static_cast<std::size_t>(M_) * static_cast<std::size_t>(2 * N_), 0.0);
         fitness_.assign(static_cast<std::size_t>(M_), FitnessResult{});
         local_best_fit_.assign(static_cast<std::size_t>(M_), -1.0);
+        local_best_bound_.assign(static_cast<std::size_t>(M_), FitnessThreshold{});
         swarm_best_.assign(static_cast<std::size_t>(D_), 0.0);
         best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
         alpha_.assign(static_cast<std::size_t>(D_), 0.0);
@@ -331,7 +332,7 @@ class Engine {
             // best bounds the swarm's and the plan's from below), so other paths need not be
             // scored exactly. The plan stays bit-identical to exact scoring.
             const auto better = ctx_.evaluator().evaluate_if_above(
-                view, local_best_fit_[static_cast<std::size_t>(i)], workspace_);
+                view, local_best_bound_[static_cast<std::size_t>(i)], workspace_);
             if (!better) return;
             fit(i) = *better;
         } else {
@@ -339,11 +340,13 @@ class Engine {
         }
         const FitnessResult& f = fit(i);
         if (f.collision_free && result_.first_free_iteration < 0) {
-            result_.first_free_iteration = iterations_done_;
+            result_.first_free_restart = attempt_;
+            result_.first_free_iteration = iteration_;
             result_.first_free_ms = elapsed_ms(start_time_);
         }
         if (f.fitness > local_best_fit_[static_cast<std::size_t>(i)]) {
             local_best_fit_[static_cast<std::size_t>(i)] = f.fitness;
+            if (lazy_) local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(f.fitness, N_);
             std::copy(x(i), x(i) + D_, local_best(i));
         }
         if (f.fitness > swarm_best_fit_) {
@@ -353,6 +356,8 @@ class Engine {
         if (!have_best_ || f.fitness > best_.fitness) {
             have_best_ = true;
             best_ = f;
+            result_.best_restart = attempt_;
+            result_.best_iteration = iteration_;
             std::copy(p, p + 2 * N_, best_path_.begin());
         }
     }
@@ -365,6 +370,7 @@ class Engine {
             }
             std::fill(v(i), v(i) + D_, 0.0);
             local_best_fit_[static_cast<std::size_t>(i)] = -1.0;
+            local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(-1.0, N_);
         }
         swarm_best_fit_ = -1.0;
         for (int i = 0; i < M_; ++i) evaluate(i);
@@ -373,6 +379,8 @@ class Engine {
     // Returns false when a budget stopped the attempt.
     bool run_attempt(int attempt) {
         if (!budget_left(M_)) return false;
+        attempt_ = attempt;
+        iteration_ = 0;
         initialise();
         const double sigma0 = swarm_spread(x_.data(), M_, D_);
         double sigma = sigma0, sigma_prev = sigma0;
@@ -380,6 +388,7 @@ class Engine {
         const std::int64_t per_iteration = family_ == Family::Ga ? M_ - cfg_.ga.elites : M_;
         for (int t = 1; t <= cfg_.iterations; ++t) {
             if (!budget_left(per_iteration)) return false;
+            iteration_ = t;
             double w_field = 0.0;
             if (weighting_ == Weighting::Fixed) {
                 w_field = cfg_.fixed_w_field;
@@ -392,7 +401,6 @@ class Engine {
                 case Family::Gsa: step_gsa(w_field, t); break;
                 case Family::Ga: step_ga(); break;
             }
-            ++iterations_done_;
             ++result_.iterations;
             sigma_prev = sigma;
             sigma = swarm_spread(x_.data(), M_, D_);
@@ -463,7 +471,8 @@ class Engine {
             const double* li = local_best(i);
             double* a = next_.data();  // alpha_pso, eq. 11
             for (int k = 0; k < D_; ++k) {
-                const double phi1 = rng_.uniform(), phi2 = rng_.uniform();
+                double phi1 = 0.0, phi2 = 0.0;  // 32 bits each are plenty for eq. 7
+                rng_.uniform_pair(phi1, phi2);
                 a[k] = pso.inertia * vi[k] + pso.cognitive * phi1 * (li[k] - xi[k]) +
                        pso.social * phi2 * (swarm_best_[static_cast<std::size_t>(k)] - xi[k]);
             }
@@ -587,11 +596,12 @@ class Engine {
     std::vector<double> mass_, gsa_accel_, elite_paths_;
     std::vector<FitnessResult> fitness_, elite_fit_;
     std::vector<double> local_best_fit_;
+    std::vector<FitnessThreshold> local_best_bound_;
     std::vector<int> order_;
     double swarm_best_fit_ = -1.0;
     FitnessResult best_;
     bool have_best_ = false;
-    int iterations_done_ = 0;
+    int attempt_ = 0, iteration_ = 0;  // where the evaluations being made belong
     Clock::time_point start_time_;
     PlanResult result_;
 };

@@ -63,8 +63,9 @@ Vec2 attraction_direction(const Segment& finish, const Vec2& p) {
 }
 
 Vec2 VectorField::sample(const Vec2& p) const {
-    const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, width - 1);
-    const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, height - 1);
+    // Clamped first, so that far-away or huge coordinates round safely.
+    const auto x = static_cast<int>(pixel_round(std::clamp(p.x(), 0.0, width - 1.0)));
+    const auto y = static_cast<int>(pixel_round(std::clamp(p.y(), 0.0, height - 1.0)));
     return at(x, y);
 }
 

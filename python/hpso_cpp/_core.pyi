@@ -6,8 +6,9 @@ from __future__ import annotations
 import collections.abc
 import numpy
 import numpy.typing
+import os
 import typing
-__all__: list[str] = ['ColourClass', 'FieldConfig', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'repulsion', 'segment_colours', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'field_problem', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'repulsion', 'segment_colours', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -524,7 +525,7 @@ class FuzzyConfig:
     (inputs sigma(t) / sigma(0) and sigma_dot(t) / sigma(t-1)).
     """
     w_medium: typing.ClassVar[float] = 0.5
-    def __init__(self, w_big: typing.SupportsFloat | typing.SupportsIndex = 1.0, sigma_small: typing.SupportsFloat | typing.SupportsIndex = 0.1, sigma_medium: typing.SupportsFloat | typing.SupportsIndex = 0.4, sigma_big: typing.SupportsFloat | typing.SupportsIndex = 0.7, sigma_dot_negative: typing.SupportsFloat | typing.SupportsIndex = -0.05, sigma_dot_zero: typing.SupportsFloat | typing.SupportsIndex = 0.0, sigma_dot_positive: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+    def __init__(self, w_big: typing.SupportsFloat | typing.SupportsIndex = 1.0, sigma_small: typing.SupportsFloat | typing.SupportsIndex = 0.1, sigma_medium: typing.SupportsFloat | typing.SupportsIndex = 0.4, sigma_big: typing.SupportsFloat | typing.SupportsIndex = 0.7, sigma_dot_negative: typing.SupportsFloat | typing.SupportsIndex = -0.5, sigma_dot_zero: typing.SupportsFloat | typing.SupportsIndex = 0.0, sigma_dot_positive: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -904,6 +905,9 @@ class PlanningContext:
     def field_config(self) -> FieldConfig:
         ...
     @property
+    def fitness_config(self) -> FitnessConfig:
+        ...
+    @property
     def problem(self) -> Problem:
         ...
 class PlanResult:
@@ -913,6 +917,16 @@ class PlanResult:
     def __repr__(self) -> str:
         ...
     @property
+    def best_iteration(self) -> int:
+        """
+        Iteration of the best path within its attempt (0: initial swarm).
+        """
+    @property
+    def best_restart(self) -> int:
+        """
+        Attempt of the best path.
+        """
+    @property
     def collision_free(self) -> bool:
         ...
     @property
@@ -921,10 +935,15 @@ class PlanResult:
     @property
     def first_free_iteration(self) -> int:
         """
-        -1: never
+        Iteration within first_free_restart's attempt; -1: never
         """
     @property
     def first_free_ms(self) -> float:
+        """
+        -1: never
+        """
+    @property
+    def first_free_restart(self) -> int:
         """
         -1: never
         """
@@ -977,6 +996,67 @@ class PlanResult:
     @property
     def wall_ms(self) -> float:
         ...
+class FieldObstacle:
+    """
+    One obstacle of a FieldSpec: its kind and outline in metres.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def class_id(self) -> int:
+        """
+        Class-map value: 1 wall, 2 gate, 3 hole.
+        """
+    @property
+    def kind(self) -> str:
+        """
+        'wall', 'gate' or 'hole'.
+        """
+    @property
+    def polygon(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Vertices (x, y) in metres, read-only float64 (K, 2), K >= 3.
+        """
+class FieldSpec:
+    """
+    A field description in metres as the C++ core reads it from JSON
+    (the twin of hpso_cpp.fields.Field). Read-only.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def finish(self) -> tuple[tuple, tuple]:
+        """
+        Finish line ((x0, y0), (x1, y1)) in metres.
+        """
+    @property
+    def height(self) -> float:
+        """
+        Metres along y.
+        """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def obstacles(self) -> tuple:
+        """
+        Obstacles in drawing order (a tuple of FieldObstacle copies).
+        """
+    @property
+    def safety_width(self) -> float:
+        """
+        Robot width in metres.
+        """
+    @property
+    def start(self) -> tuple:
+        """
+        Start point (x, y) in metres.
+        """
+    @property
+    def width(self) -> float:
+        """
+        Metres along x.
+        """
 def all_methods() -> list[Method]:
     """
     All methods in Table 3's order.
@@ -998,6 +1078,10 @@ def field_adjustment(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, 
     """
     alpha_pot of eqs. 12-13 for the vertex after q: ||L|| s - L with L = next - q.
     """
+def field_problem(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> Problem:
+    """
+    The planning problem of a field in pixels, as hpso_cpp.api.problem_from_field.
+    """
 def fuzzy_memberships(sigma_ratio: typing.SupportsFloat | typing.SupportsIndex, sigma_dot_ratio: typing.SupportsFloat | typing.SupportsIndex, config: FuzzyConfig = ...) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """
     Membership degrees ((S, M, B), (N, Z, P)) of the two inputs; each triple sums to 1.
@@ -1010,6 +1094,15 @@ def fuzzy_w_field(sigma_ratio: typing.Annotated[numpy.typing.ArrayLike, numpy.fl
 def influence_radius(charge: typing.SupportsFloat | typing.SupportsIndex, config: FieldConfig = ...) -> float:
     """
     Distance (px) beyond which an obstacle of charge q_I is below the cutoff.
+    """
+def load_field_spec(path: os.PathLike | str | bytes) -> FieldSpec:
+    """
+    Reads and validates a field JSON file as hpso_cpp.fields.field_from_dict does.
+    Raises ValueError naming the bad key or the file.
+    """
+def parse_field_spec(text: str) -> FieldSpec:
+    """
+    Parses and validates field JSON text. Raises ValueError naming the bad key.
     """
 def parse_method(name: str) -> Method:
     """
@@ -1027,6 +1120,15 @@ def plan_batch(contexts: collections.abc.Sequence[PlanningContext], seeds: colle
 def random_seed() -> int:
     """
     A seed from the operating system's entropy source.
+    """
+def rasterise_field(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Obstacle bitmap uint8 (H, W), 1 on obstacles: what Field.rasterise draws.
+    """
+def rasterise_field_classes(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Class map uint8 (H, W): 0 free, 1 wall, 2 gate, 3 hole (the later obstacle where
+    two overlap).
     """
 def repulsion(offset: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], charge: typing.SupportsFloat | typing.SupportsIndex, config: FieldConfig = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
     """

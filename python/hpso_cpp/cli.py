@@ -6,6 +6,7 @@ import argparse
 import csv
 import json
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -137,16 +138,17 @@ def _read_path(path_file: str) -> np.ndarray:
     return points
 
 
+def _field_config(args: argparse.Namespace) -> _core.FieldConfig:
+    """The potential-field configuration chosen by ``--repulsion``."""
+    forms = {"boundary": _core.RepulsionForm.BOUNDARY, "centroid": _core.RepulsionForm.CENTROID}
+    return _core.FieldConfig(repulsion=forms[args.repulsion])
+
+
 def _command_field(args: argparse.Namespace) -> int:
     from hpso_cpp.analysis import analyse
 
     problem, source = load_problem(args)
-    config = _core.FieldConfig(
-        repulsion=_core.RepulsionForm.CENTROID
-        if args.repulsion == "centroid"
-        else _core.RepulsionForm.BOUNDARY
-    )
-    analysis = analyse(problem, config)
+    analysis = analyse(problem, _field_config(args))
     summary = analysis.summary()
     summary["source"] = source
     m = problem.map
@@ -209,6 +211,92 @@ def _command_score(args: argparse.Namespace) -> int:
     return 0
 
 
+def default_snapshot_iterations(iterations: int) -> list[int]:
+    """The iterations ``--convergence`` shows: 0, 5, 20 and the last, clipped to E."""
+    return sorted({min(t, iterations) for t in (0, 5, 20, iterations)})
+
+
+def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
+    import matplotlib.pyplot as plt
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=dpi)
+    plt.close(figure)
+    print(f"{what}: {path}")
+
+
+def _command_plan(args: argparse.Namespace) -> int:
+    from hpso_cpp.planning import as_method, context, plan, result_to_dict
+
+    method = as_method(args.method)  # a bad name fails before the field is computed
+    config = _core.PlannerConfig(
+        particles=args.particles,
+        vertices=args.vertices,
+        iterations=args.iterations,
+        max_restarts=args.restarts,
+        time_budget_ms=args.time_budget_ms,
+        fuzzy=_core.FuzzyConfig(w_big=args.w_big),
+    )
+    if args.convergence:
+        config.snapshot_iterations = default_snapshot_iterations(config.iterations)
+    problem, source = load_problem(args)
+    started = time.perf_counter()
+    planning_context = context(problem, _field_config(args))
+    field_ms = (time.perf_counter() - started) * 1e3
+    result = plan(planning_context, config, method, args.seed)
+
+    resolution = problem.map.resolution
+    m = problem.map
+    print(
+        f"map: {source}: {m.height} x {m.width} px at {resolution:g} m/px, "
+        f"w = {problem.safety_width:g} px; potential field {field_ms:.1f} ms"
+    )
+    verdict = "collision free" if result.collision_free else "touches obstacles"
+    print(
+        f"{result.method.label}: {result.status.label} ({verdict}), fitness "
+        f"{result.fitness:.3f}, T = {result.touch:g}, D = {result.length:.1f} px "
+        f"({result.length * resolution:.2f} m)"
+    )
+    print(
+        f"  {result.iterations} iterations, {result.restarts} "
+        f"restart{'' if result.restarts == 1 else 's'}, "
+        f"{result.evaluations} evaluations, {result.wall_ms:.1f} ms, seed {result.seed}"
+    )
+    if args.json:
+        record = {"source": source, "safety_width_px": problem.safety_width}
+        record.update(result_to_dict(result, resolution))
+        record["config"] = {
+            "particles": config.particles,
+            "vertices": config.vertices,
+            "iterations": config.iterations,
+            "max_restarts": config.max_restarts,
+            "time_budget_ms": config.time_budget_ms,
+            "w_big": config.fuzzy.w_big,
+            "repulsion": args.repulsion,
+        }
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(record, indent=2))
+        print(f"result: {args.json}")
+    if args.plot or args.convergence or args.curve:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from hpso_cpp.plot import plot_convergence, plot_learning_curve, plot_plan
+
+        if args.plot:
+            _save_figure(plot_plan(problem, result).figure, args.plot, args.dpi, "plan")
+        if args.convergence:
+            axes = plot_convergence(problem, result)
+            _save_figure(axes[0].figure, args.convergence, args.dpi, "convergence")
+        if args.curve:
+            fitness_ax, _ = plot_learning_curve(result)
+            _save_figure(fitness_ax.figure, args.curve, args.dpi, "learning curve")
+        plt.close("all")
+    return 0 if result.collision_free else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hpso", description="H-PSO path planning for humanoid obstacle runs."
@@ -236,11 +324,51 @@ def build_parser() -> argparse.ArgumentParser:
     _add_map_arguments(score)
     score.add_argument("--json", action="store_true", help="print the result as JSON")
     score.set_defaults(handler=_command_score)
+
+    defaults = _core.PlannerConfig()
+    methods = ", ".join(m.label for m in _core.all_methods())
+    plan = sub.add_parser(
+        "plan",
+        help="plan a path with H-PSO or a baseline; prints a summary, writes JSON and figures "
+        "(exit status 1 when the best path is not collision free)",
+    )
+    _add_map_arguments(plan)
+    plan.add_argument("--method", default="h-pso", help=f"one of {methods} (default h-pso)")
+    plan.add_argument("--seed", type=int, default=None, help="random seed (default: drawn)")
+    plan.add_argument("--iterations", type=int, default=defaults.iterations, help="E per attempt")
+    plan.add_argument("--particles", type=int, default=defaults.particles, help="M")
+    plan.add_argument(
+        "--vertices", type=int, default=defaults.vertices, help="N, start and end included"
+    )
+    plan.add_argument(
+        "--restarts",
+        type=int,
+        default=defaults.max_restarts,
+        help="fresh swarms allowed after the first",
+    )
+    plan.add_argument(
+        "--w-big", type=float, default=defaults.fuzzy.w_big, help="the fuzzy output w_B"
+    )
+    plan.add_argument(
+        "--time-budget-ms", type=float, default=defaults.time_budget_ms, help="0: none"
+    )
+    plan.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
+    plan.add_argument("--json", default=None, help="write the result as JSON to this file")
+    plan.add_argument("--plot", default=None, help="figure of the path and its safety band")
+    plan.add_argument(
+        "--convergence",
+        default=None,
+        help="figure of the swarm at iterations 0, 5, 20 and E",
+    )
+    plan.add_argument("--curve", default=None, help="figure of fitness and W_field per iteration")
+    plan.add_argument("--dpi", type=int, default=110)
+    plan.set_defaults(handler=_command_plan)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Runs the command line; returns the exit status (0 ok, 2 bad input)."""
+    """Runs the command line; returns the exit status (0 ok, 1 no collision-free path found by
+    ``plan``, 2 bad input)."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))

@@ -12,7 +12,7 @@ namespace {
 
 // Inputs in the middle of each pure term (default breakpoints): one term has degree 1.
 constexpr double kSigma[3] = {0.05, 0.4, 0.9};        // S, M, B
-constexpr double kSigmaDot[3] = {-0.1, 0.0, 0.1};  // N, Z, P
+constexpr double kSigmaDot[3] = {-1.0, 0.0, 1.0};  // N, Z, P
 
 double sum(const std::array<double, 3>& a) { return a[0] + a[1] + a[2]; }
 
@@ -26,9 +26,9 @@ TEST_CASE("fuzzy defaults: w_B = 1 (Table 4), w_M = 0.5, w_S = 1 - w_B, document
     CHECK(c.sigma_small == 0.1);
     CHECK(c.sigma_medium == 0.4);
     CHECK(c.sigma_big == 0.7);
-    CHECK(c.sigma_dot_negative == -0.05);
+    CHECK(c.sigma_dot_negative == -0.5);
     CHECK(c.sigma_dot_zero == 0.0);
-    CHECK(c.sigma_dot_positive == 0.05);
+    CHECK(c.sigma_dot_positive == 0.5);
     CHECK_NOTHROW(c.validate());
 }
 
@@ -55,7 +55,7 @@ TEST_CASE("memberships: shoulders, triangle peaks and partition of unity") {
     CHECK(m.sigma[1] == doctest::Approx(0.5));
     CHECK(m.sigma[2] == 0.0);
     CHECK(m.sigma_dot[1] == 1.0);
-    m = fuzzy_memberships(0.61, 0.04, c);  // B: 0.21 / 0.3 = 0.7; P: 0.04 / 0.05 = 0.8
+    m = fuzzy_memberships(0.61, 0.4, c);  // B: 0.21 / 0.3 = 0.7; P: 0.4 / 0.5 = 0.8
     CHECK(m.sigma[1] == doctest::Approx(0.3));
     CHECK(m.sigma[2] == doctest::Approx(0.7));
     CHECK(m.sigma_dot[1] == doctest::Approx(0.2));
@@ -68,7 +68,7 @@ TEST_CASE("memberships: shoulders, triangle peaks and partition of unity") {
     CHECK(m.sigma_dot[0] == 1.0);
     for (int a = 0; a <= 130; ++a) {
         for (int b = 0; b <= 40; ++b) {
-            const double s = -0.1 + 0.01 * a, d = -0.1 + 0.005 * b;
+            const double s = -0.1 + 0.01 * a, d = -1.0 + 0.05 * b;
             const auto mm = fuzzy_memberships(s, d, c);
             CHECK(sum(mm.sigma) == doctest::Approx(1.0).epsilon(1e-12));
             CHECK(sum(mm.sigma_dot) == doctest::Approx(1.0).epsilon(1e-12));
@@ -85,26 +85,26 @@ TEST_CASE("mixed points, computed by hand") {
     // (0.25, 0): S = M = 0.5, Z = 1. Rules S-Z -> S (0.5), M-Z -> M (0.5).
     // W = (0.5 * 0 + 0.5 * 0.5) / 1 = 0.25.
     CHECK(fuzzy_w_field(0.25, 0.0, c) == doctest::Approx(0.25));
-    // (0.55, 0.025): M = B = 0.5, Z = P = 0.5. Rules M-Z -> M, M-P -> B, B-Z -> B, B-P -> B,
+    // (0.55, 0.25): M = B = 0.5, Z = P = 0.5. Rules M-Z -> M, M-P -> B, B-Z -> B, B-P -> B,
     // each 0.5. W = (0.5 * 0.5 + 3 * 0.5 * w_B) / 2 = (0.25 + 1.5) / 2 = 0.875.
-    CHECK(fuzzy_w_field(0.55, 0.025, c) == doctest::Approx(0.875));
-    // (0.16, -0.04): S = 0.24 / 0.3 = 0.8, M = 0.2; N = 0.04 / 0.05 = 0.8, Z = 0.2.
+    CHECK(fuzzy_w_field(0.55, 0.25, c) == doctest::Approx(0.875));
+    // (0.16, -0.4): S = 0.24 / 0.3 = 0.8, M = 0.2; N = 0.4 / 0.5 = 0.8, Z = 0.2.
     // S-N -> S 0.8, S-Z -> S 0.2, M-N -> S 0.2, M-Z -> M 0.2; total 1.4.
     // W = (1.2 * w_S + 0.2 * 0.5) / 1.4 = 0.1 / 1.4 = 1 / 14.
-    CHECK(fuzzy_w_field(0.16, -0.04, c) == doctest::Approx(1.0 / 14.0));
+    CHECK(fuzzy_w_field(0.16, -0.4, c) == doctest::Approx(1.0 / 14.0));
     // (0.61, 0.04): M = 0.3, B = 0.7; Z = 0.2, P = 0.8.
     // M-Z -> M 0.2, M-P -> B 0.3, B-Z -> B 0.2, B-P -> B 0.7; total 1.4.
     // W = (0.2 * 0.5 + 1.2 * 1) / 1.4 = 1.3 / 1.4 = 13 / 14.
-    CHECK(fuzzy_w_field(0.61, 0.04, c) == doctest::Approx(13.0 / 14.0));
+    CHECK(fuzzy_w_field(0.61, 0.4, c) == doctest::Approx(13.0 / 14.0));
 
     // The same points with w_B = 0.6 (w_S = 0.4).
     c.w_big = 0.6;
     // (0.25, 0): (0.5 * 0.4 + 0.5 * 0.5) / 1 = 0.45.
     CHECK(fuzzy_w_field(0.25, 0.0, c) == doctest::Approx(0.45));
-    // (0.55, 0.025): (0.25 + 1.5 * 0.6) / 2 = 0.575.
-    CHECK(fuzzy_w_field(0.55, 0.025, c) == doctest::Approx(0.575));
-    // (0.16, -0.04): (1.2 * 0.4 + 0.1) / 1.4 = 0.58 / 1.4.
-    CHECK(fuzzy_w_field(0.16, -0.04, c) == doctest::Approx(0.58 / 1.4));
+    // (0.55, 0.25): (0.25 + 1.5 * 0.6) / 2 = 0.575.
+    CHECK(fuzzy_w_field(0.55, 0.25, c) == doctest::Approx(0.575));
+    // (0.16, -0.4): (1.2 * 0.4 + 0.1) / 1.4 = 0.58 / 1.4.
+    CHECK(fuzzy_w_field(0.16, -0.4, c) == doctest::Approx(0.58 / 1.4));
 }
 
 TEST_CASE("control surface: within [w_S, w_B], non-decreasing in both inputs") {
@@ -117,7 +117,7 @@ TEST_CASE("control surface: within [w_S, w_B], non-decreasing in both inputs") {
         std::vector<double> grid(static_cast<std::size_t>((n + 1) * (n + 1)));
         for (int a = 0; a <= n; ++a) {
             for (int b = 0; b <= n; ++b) {
-                const double s = -0.1 + 1.2 * a / n, d = -0.1 + 0.2 * b / n;
+                const double s = -0.1 + 1.2 * a / n, d = -1.0 + 2.0 * b / n;
                 const double w = fuzzy_w_field(s, d, c);
                 CHECK(w >= c.w_small() - 1e-15);
                 CHECK(w <= c.w_big + 1e-15);
@@ -138,16 +138,16 @@ TEST_CASE("control surface: within [w_S, w_B], non-decreasing in both inputs") {
     // w_B = 0.5 collapses every singleton to 0.5.
     FuzzyConfig flat;
     flat.w_big = 0.5;
-    CHECK(fuzzy_w_field(0.3, 0.01, flat) == doctest::Approx(0.5));
+    CHECK(fuzzy_w_field(0.3, 0.1, flat) == doctest::Approx(0.5));
 }
 
 TEST_CASE("w_B = 0.6 narrows the surface compared with 1.0") {
     FuzzyConfig strong, weak;
     weak.w_big = 0.6;
-    CHECK(fuzzy_w_field(0.9, 0.1, strong) == 1.0);
-    CHECK(fuzzy_w_field(0.9, 0.1, weak) == 0.6);
-    CHECK(fuzzy_w_field(0.05, -0.1, strong) == 0.0);
-    CHECK(fuzzy_w_field(0.05, -0.1, weak) == doctest::Approx(0.4));
+    CHECK(fuzzy_w_field(0.9, 1.0, strong) == 1.0);
+    CHECK(fuzzy_w_field(0.9, 1.0, weak) == 0.6);
+    CHECK(fuzzy_w_field(0.05, -1.0, strong) == 0.0);
+    CHECK(fuzzy_w_field(0.05, -1.0, weak) == doctest::Approx(0.4));
     CHECK(fuzzy_w_field(0.4, 0.0, strong) == fuzzy_w_field(0.4, 0.0, weak));  // both w_M
 }
 
@@ -179,7 +179,7 @@ TEST_CASE("fuzzy validation names the bad field") {
     c.sigma_small = 0.4;  // equal to sigma_medium
     CHECK_THROWS_WITH_AS(c.validate(), doctest::Contains("sigma_small"), InvalidArgument);
     c = FuzzyConfig{};
-    c.sigma_dot_zero = -0.06;
+    c.sigma_dot_zero = -0.6;
     CHECK_THROWS_WITH_AS(c.validate(), doctest::Contains("sigma_dot_negative"), InvalidArgument);
     c = FuzzyConfig{};
     c.sigma_dot_positive = inf;

@@ -284,3 +284,31 @@ TEST_CASE("without history the PSO family scores lazily and still plans bit-iden
         }
     }
 }
+
+TEST_CASE("first-free and best bookkeeping point at rows of the history") {
+    const PlanningContext ctx = easy_context();
+    PlannerConfig cfg;
+    cfg.iterations = 60;
+    for (const Method m : all_methods()) {
+        CAPTURE(std::string(method_name(m)));
+        const PlanResult r = plan(ctx, cfg, m, 21);
+        REQUIRE(r.first_free_iteration >= 0);
+        std::size_t first_row = r.history.size();
+        for (std::size_t k = 0; k < r.history.size(); ++k) {
+            if (r.history[k].best_fitness > 400.0) {
+                first_row = k;
+                break;
+            }
+        }
+        REQUIRE(first_row < r.history.size());
+        CHECK(r.history[first_row].restart == r.first_free_restart);
+        CHECK(r.history[first_row].iteration == r.first_free_iteration);
+        // The best path appears in the history where the best fitness last rose.
+        std::size_t best_row = 0;
+        for (std::size_t k = 1; k < r.history.size(); ++k) {
+            if (r.history[k].best_fitness > r.history[k - 1].best_fitness) best_row = k;
+        }
+        CHECK(r.history[best_row].restart == r.best_restart);
+        CHECK(r.history[best_row].iteration == r.best_iteration);
+    }
+}

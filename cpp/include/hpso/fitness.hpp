@@ -36,6 +36,14 @@ struct FitnessResult {
     bool collision_free = false;  //!< T == 0, equivalently fitness > K_Bias
 };
 
+//! A fitness threshold with the path length and touch count that can still beat it,
+//! computed once (FitnessEvaluator::threshold) and reused for many evaluations.
+struct FitnessThreshold {
+    double fitness = -1.0;        //!< paths must score strictly above this
+    double max_free_length2 = 0;  //!< a collision-free path beats it only if D^2 < this
+    double max_touch = 0;         //!< a touching path beats it only if T < this
+};
+
 //! Reusable scratch memory so that evaluations allocate nothing once warmed up.
 //! One per thread; never shared between concurrent evaluations.
 class FitnessWorkspace {
@@ -47,6 +55,7 @@ class FitnessWorkspace {
         Vec2 p0, p1, d;
         double len2 = 0.0, len = 0.0;
         int row_lo = 0, row_hi = -1;
+        int col_lo = 0, col_hi = -1;  // the columns its bounding box covers
     };
 
    private:
@@ -54,6 +63,7 @@ class FitnessWorkspace {
     std::vector<Capsule> capsules_;  // the parts of the path not certified clear
     std::vector<std::pair<int, int>> spans_;
     std::vector<std::pair<int, int>> row_ranges_;
+    std::vector<int> order_, active_;  // capsules by first row; those reaching the row
 };
 
 //! Scores paths on one map for one safety width. Holds references to the map's shared
@@ -84,6 +94,13 @@ class FitnessEvaluator {
     [[nodiscard]] std::optional<FitnessResult> evaluate_if_above(
         const Eigen::Ref<const PathPoints>& path, double threshold,
         FitnessWorkspace& workspace) const;
+    //! The same with the threshold prepared by threshold(), which saves a logarithm or two
+    //! per call when one threshold serves many evaluations.
+    [[nodiscard]] std::optional<FitnessResult> evaluate_if_above(
+        const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& threshold,
+        FitnessWorkspace& workspace) const;
+    //! The bounds of `fitness` for paths of `vertices` vertices.
+    [[nodiscard]] FitnessThreshold threshold(double fitness, int vertices) const;
 
     //! The obstacle-pixel count part of T: obstacle pixels of the safety region, each once.
     //! Parts of the path that the distance map certifies clear are skipped; the rest is

@@ -33,11 +33,15 @@ struct FuzzyConfig {
     double sigma_big = 0.7;     //!< B is 1 at and above this; M reaches 0 here
 
     // not in paper (Fig. 11 has no numbers): sigma_dot_ratio is the relative change of the
-    // spread per iteration. A swarm shrinking or growing by 5 % or more in one iteration is
-    // clearly contracting (N) or expanding (P); a steady spread is Z. N + Z + P = 1.
-    double sigma_dot_negative = -0.05;  //!< N is 1 at and below this
-    double sigma_dot_zero = 0.0;        //!< Z peaks here
-    double sigma_dot_positive = 0.05;   //!< P is 1 at and above this
+    // spread per iteration. A swarm that halves its spread in one iteration is fully
+    // contracting (N), one that grows it by half fully expanding (P); a steady spread is Z.
+    // N + Z + P = 1. A converged swarm's spread jitters by 20-30 % per iteration, so
+    // narrower terms make W_field flip between its extremes; on the default field and 12
+    // generated ones, +-0.5 found a collision-free path in a single attempt in about 80 % of
+    // runs against about 70 % with +-0.05 (BENCHMARKS.md, tools/ablate_fuzzy.py).
+    double sigma_dot_negative = -0.5;  //!< N is 1 at and below this
+    double sigma_dot_zero = 0.0;       //!< Z peaks here
+    double sigma_dot_positive = 0.5;   //!< P is 1 at and above this
 
     //! w_S, the "small" output singleton: 1 - w_B, Table 4.
     [[nodiscard]] double w_small() const { return 1.0 - w_big; }

@@ -123,9 +123,13 @@ struct PlanResult {
     std::int64_t evaluations = 0;
     double wall_ms = 0.0;
     std::uint64_t seed = 0;
-    int first_free_iteration = -1;  //!< iterations run when the first collision-free path
-                                    //!< was evaluated (summed over attempts); -1: never
-    double first_free_ms = -1.0;    //!< wall time at that evaluation; -1: never
+    //! Where the best path was found: attempt and iteration (0: the initial swarm).
+    int best_restart = 0, best_iteration = 0;
+    //! The first swarm holding a collision-free path: attempt and iteration within it
+    //! (0: the initial swarm), both -1 when none was found. Rows of `history` carry the same
+    //! (restart, iteration) pairs.
+    int first_free_restart = -1, first_free_iteration = -1;
+    double first_free_ms = -1.0;  //!< wall time when it was evaluated; -1: never
     std::vector<IterationStats> history;
     std::vector<SwarmSnapshot> snapshots;
 };

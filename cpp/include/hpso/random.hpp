@@ -19,6 +19,12 @@ struct SplitMix64 {
     }
     //! Uniform in [0, 1) with 53 random bits.
     double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+    //! Two uniforms in [0, 1) with 32 random bits each, from one draw.
+    void uniform_pair(double& a, double& b) {
+        const std::uint64_t z = next();
+        a = static_cast<double>(z >> 32) * 0x1.0p-32;
+        b = static_cast<double>(z & 0xFFFFFFFFull) * 0x1.0p-32;
+    }
 };
 
 }  // namespace hpso

@@ -35,6 +35,15 @@ class InvalidArgument : public std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
 
+//! The pixel index of a coordinate: std::lround (halves away from zero) for |v| < 2^52,
+//! without the library call (which the compiler cannot inline). Truncation is exact and so is
+//! the fraction left over, so the two always agree.
+inline long pixel_round(double v) {
+    const auto r = static_cast<long>(v);
+    const double fraction = v - static_cast<double>(r);
+    return r + static_cast<long>(fraction >= 0.5) - static_cast<long>(fraction <= -0.5);
+}
+
 //! Throws InvalidArgument("<name> must be finite, got <value>") unless value is finite.
 void require_finite(double value, const std::string& name);
 

@@ -1,0 +1,307 @@
+"""Planning from Python: argument checks around the compiled planners, and JSON records.
+
+The compiled planners (:func:`hpso_cpp._core.plan`, :func:`hpso_cpp._core.plan_batch`) take a
+:class:`PlanningContext`, which holds a problem together with its potential field and fitness
+evaluator. The functions here also accept a bare :class:`Problem` and build the context, check
+every argument before any work starts, and turn results into plain dicts.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from collections.abc import Iterable, Sequence
+from typing import Any, SupportsIndex, Union
+
+from hpso_cpp import _core
+
+#: What the planning functions plan on: a problem, or a problem with its field precomputed.
+ProblemLike = Union[_core.Problem, _core.PlanningContext]
+
+#: The largest seed the planners take (seeds are unsigned 64-bit integers).
+MAX_SEED = 2**64 - 1
+
+
+def context(
+    problem: _core.Problem,
+    field_config: _core.FieldConfig | None = None,
+    fitness_config: _core.FitnessConfig | None = None,
+) -> _core.PlanningContext:
+    """Precomputes what plans on ``problem`` share: its potential field and fitness evaluator.
+
+    Building a context computes the potential field over the whole map, which takes tens of
+    milliseconds (about 45-55 ms on the 450 x 350 px default field), more than one H-PSO
+    plan at the paper's budget (about 25-30 ms there). Build it once and pass it to every
+    :func:`plan` on the same problem; a context is immutable, so threads may share it.
+
+    Parameters
+    ----------
+    problem
+        The planning problem (pixels).
+    field_config
+        Potential-field constants; default ``FieldConfig()``.
+    fitness_config
+        Fitness constants (K_Bias, K_Clear, ...); default ``FitnessConfig()``.
+
+    Raises
+    ------
+    TypeError
+        If an argument has the wrong type.
+    ValueError
+        If the problem or a configuration holds bad values.
+    """
+    if not isinstance(problem, _core.Problem):
+        raise TypeError(f"problem must be a Problem, got {type(problem).__name__}")
+    if field_config is None:
+        field_config = _core.FieldConfig()
+    elif not isinstance(field_config, _core.FieldConfig):
+        raise TypeError(f"field_config must be a FieldConfig, got {type(field_config).__name__}")
+    if fitness_config is None:
+        fitness_config = _core.FitnessConfig()
+    elif not isinstance(fitness_config, _core.FitnessConfig):
+        raise TypeError(
+            f"fitness_config must be a FitnessConfig, got {type(fitness_config).__name__}"
+        )
+    return _core.PlanningContext(problem, field_config, fitness_config)
+
+
+def plan(
+    problem: ProblemLike,
+    config: _core.PlannerConfig | None = None,
+    method: str | _core.Method = "h-pso",
+    seed: SupportsIndex | None = None,
+    *,
+    field_config: _core.FieldConfig | None = None,
+    fitness_config: _core.FitnessConfig | None = None,
+) -> _core.PlanResult:
+    """Plans one path with ``method``; the GIL is released while the planner runs.
+
+    Parameters
+    ----------
+    problem
+        A :class:`PlanningContext`, or a :class:`Problem` from which one is built for this
+        call only. Building it computes the potential field (about 45-55 ms on the default
+        field, more than the plan itself), so for repeated plans on one problem build the
+        context once with :func:`context` and pass that.
+    config
+        Swarm size, path size, iterations, restarts, budgets; default ``PlannerConfig()``
+        (the paper's Tables 2 and 4: M = 10, N = 8, E = 300).
+    method
+        A :class:`Method` or its name: ``'h-pso'``, ``'pso-pfn'``, ``'pso-native'``,
+        ``'h-gsa'``, ``'gsa-pfn'``, ``'gsa-native'``, ``'ga-native'`` (case and ``_`` versus
+        ``-`` do not matter).
+    seed
+        Seed of the planner's random numbers, an integer in [0, 2**64). ``None`` draws one
+        from the operating system; ``result.seed`` holds it either way, and planning again
+        with it gives a bit-identical result (wall times aside, and unless a time budget
+        stopped the search).
+    field_config, fitness_config
+        Used only to build the context when ``problem`` is a :class:`Problem`.
+
+    Returns
+    -------
+    PlanResult
+        The best path (N, 2) in pixels with its fitness, the status (found, not found,
+        budget), counts, timings, per-iteration history and any swarm snapshots.
+
+    Raises
+    ------
+    TypeError
+        If an argument has the wrong type.
+    ValueError
+        For an unknown method name, a seed outside [0, 2**64), a bad configuration, or
+        field/fitness configurations given together with a ready context.
+    """
+    checked_config = _as_config(config)
+    checked_method = as_method(method)
+    checked_seed = _as_seed(seed, "seed")
+    planning_context = _as_context(problem, field_config, fitness_config, "problem")
+    return _core.plan(planning_context, checked_config, checked_method, checked_seed)
+
+
+def plan_batch(
+    problems: ProblemLike | Sequence[ProblemLike],
+    seeds: Iterable[SupportsIndex | None],
+    config: _core.PlannerConfig | None = None,
+    method: str | _core.Method = "h-pso",
+    *,
+    threads: int = 0,
+    field_config: _core.FieldConfig | None = None,
+    fitness_config: _core.FitnessConfig | None = None,
+) -> list[_core.PlanResult]:
+    """Runs many plans inside C++ on a pool of threads; results in input order.
+
+    Result ``k`` is identical to ``plan(problems[k], config, method, seeds[k])``, whatever the
+    number of threads.
+
+    Parameters
+    ----------
+    problems
+        One :class:`Problem` or :class:`PlanningContext` planned on with every seed, or a
+        sequence of them as long as ``seeds``. A context is built once per distinct
+        :class:`Problem` object (by identity: two equal problems built separately get two
+        contexts), so repeating one object is cheap.
+    seeds
+        One seed per plan (see :func:`plan`); ``None`` entries draw one each.
+    config, method
+        As for :func:`plan`, shared by all plans.
+    threads
+        Worker threads; 0 uses one per core.
+    field_config, fitness_config
+        Used only to build contexts for the :class:`Problem` entries.
+
+    Raises
+    ------
+    TypeError
+        If an argument or an entry has the wrong type.
+    ValueError
+        For bad values as in :func:`plan`, a negative thread count, or ``problems`` and
+        ``seeds`` of different lengths.
+    """
+    checked_config = _as_config(config)
+    checked_method = as_method(method)
+    if isinstance(seeds, (str, bytes)) or not isinstance(seeds, Iterable):
+        raise TypeError(f"seeds must be a sequence of integers or None, got {type(seeds).__name__}")
+    seed_list = [_as_seed(seed, f"seeds[{k}]") for k, seed in enumerate(seeds)]
+    if isinstance(threads, bool) or not isinstance(threads, int):
+        raise TypeError(f"threads must be an int, got {type(threads).__name__}")
+    if threads < 0:
+        raise ValueError(f"threads must be >= 0 (0: one per core), got {threads}")
+
+    if isinstance(problems, (_core.Problem, _core.PlanningContext)):
+        items: list[Any] = [problems] * len(seed_list)
+    elif isinstance(problems, Sequence):
+        items = list(problems)
+        if len(items) != len(seed_list):
+            raise ValueError(
+                f"problems and seeds must have the same length, got {len(items)} and "
+                f"{len(seed_list)}"
+            )
+    else:
+        raise TypeError(
+            "problems must be a Problem, a PlanningContext or a sequence of them, got "
+            f"{type(problems).__name__}"
+        )
+    built: dict[int, _core.PlanningContext] = {}
+    contexts = []
+    for k, item in enumerate(items):
+        if id(item) not in built:
+            built[id(item)] = _as_context(item, field_config, fitness_config, f"problems[{k}]")
+        contexts.append(built[id(item)])
+    return _core.plan_batch(contexts, seed_list, checked_config, checked_method, threads)
+
+
+def as_method(method: str | _core.Method) -> _core.Method:
+    """The :class:`Method` given by itself or by name (``'h-pso'``, ``'H_PSO'``, ...).
+
+    Raises
+    ------
+    TypeError
+        If ``method`` is neither a string nor a Method.
+    ValueError
+        If no method has that name; the message lists the known names.
+    """
+    if isinstance(method, _core.Method):
+        return method
+    if not isinstance(method, str):
+        raise TypeError(
+            f"method must be a Method or a method name such as 'h-pso', got {type(method).__name__}"
+        )
+    return _core.parse_method(method.strip().lower().replace("_", "-"))
+
+
+def result_to_dict(result: _core.PlanResult, resolution: float | None = None) -> dict[str, Any]:
+    """A JSON-ready record of a plan: labels, numbers, the path and the history as lists.
+
+    Parameters
+    ----------
+    result
+        The plan's result.
+    resolution
+        Metres per pixel (``problem.map.resolution``). When given, the record also holds the
+        path and its length in metres (``path_m``, ``length_m``).
+
+    Returns
+    -------
+    dict
+        Keys ``method`` and ``status`` (labels such as ``'h-pso'``, ``'found'``), ``path``
+        ([[x, y], ...] pixels), ``fitness``, ``touch`` (T), ``length`` (D, pixels),
+        ``collision_free``, ``iterations``, ``restarts``, ``evaluations``, ``wall_ms``,
+        ``seed``, ``first_free_iteration``, ``first_free_ms`` (-1: never) and ``history``
+        (a dict of lists, one entry per recorded iteration). Swarm snapshots are left out.
+
+    Raises
+    ------
+    TypeError
+        If ``result`` is not a PlanResult.
+    ValueError
+        If ``resolution`` is not a positive finite number.
+    """
+    if not isinstance(result, _core.PlanResult):
+        raise TypeError(f"result must be a PlanResult, got {type(result).__name__}")
+    path = result.path
+    record: dict[str, Any] = {
+        "method": result.method.label,
+        "status": result.status.label,
+        "path": path.tolist(),
+        "fitness": result.fitness,
+        "touch": result.touch,
+        "length": result.length,
+        "collision_free": result.collision_free,
+        "iterations": result.iterations,
+        "restarts": result.restarts,
+        "evaluations": result.evaluations,
+        "wall_ms": result.wall_ms,
+        "seed": result.seed,
+        "first_free_iteration": result.first_free_iteration,
+        "first_free_ms": result.first_free_ms,
+        "history": {name: values.tolist() for name, values in result.history.items()},
+    }
+    if resolution is not None:
+        if isinstance(resolution, bool) or not isinstance(resolution, (int, float)):
+            raise TypeError(f"resolution must be a number, got {type(resolution).__name__}")
+        if not (math.isfinite(resolution) and resolution > 0):
+            raise ValueError(f"resolution must be a positive number (m/px), got {resolution}")
+        record["path_m"] = (path * resolution).tolist()
+        record["length_m"] = result.length * resolution
+    return record
+
+
+def _as_config(config: _core.PlannerConfig | None) -> _core.PlannerConfig:
+    if config is None:
+        return _core.PlannerConfig()
+    if not isinstance(config, _core.PlannerConfig):
+        raise TypeError(f"config must be a PlannerConfig, got {type(config).__name__}")
+    config.validate()  # fields set after construction are checked before any field is built
+    return config
+
+
+def _as_seed(seed: object, name: str) -> int | None:
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, SupportsIndex):
+        raise TypeError(f"{name} must be an integer or None, got {type(seed).__name__}")
+    value = operator.index(seed)
+    if not 0 <= value <= MAX_SEED:
+        raise ValueError(f"{name} must be in [0, 2**64), got {value}")
+    return value
+
+
+def _as_context(
+    problem: object,
+    field_config: _core.FieldConfig | None,
+    fitness_config: _core.FitnessConfig | None,
+    name: str,
+) -> _core.PlanningContext:
+    if isinstance(problem, _core.PlanningContext):
+        if field_config is not None or fitness_config is not None:
+            raise ValueError(
+                f"{name} is a PlanningContext, which already holds its field and fitness "
+                "configurations; pass field_config/fitness_config only with a Problem"
+            )
+        return problem
+    if not isinstance(problem, _core.Problem):
+        raise TypeError(
+            f"{name} must be a Problem or a PlanningContext, got {type(problem).__name__}"
+        )
+    return context(problem, field_config, fitness_config)

@@ -1,0 +1,61 @@
+"""Benchmarks of planning through Python (pytest-benchmark).
+
+Off in the normal suite (each body runs once as a smoke test); measure with
+
+    .venv/bin/python -m pytest tests/benchmarks/test_bench_plan.py --benchmark-enable \
+        --benchmark-columns=median,iqr,rounds
+
+H-PSO at the paper's budget (M = 10, N = 8, E = 300, up to 3 restarts) on the default field,
+20 fixed seeds: one plan at a time from Python, then the same 20 in one plan_batch call.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+import hpso_cpp as h
+from hpso_cpp import planning
+
+SEEDS = list(range(1, 21))
+
+
+@pytest.fixture(scope="module")
+def problem() -> h.Problem:
+    return h.default_problem()
+
+
+@pytest.fixture(scope="module")
+def context(problem: h.Problem) -> h.PlanningContext:
+    return planning.context(problem)
+
+
+@pytest.fixture(scope="module")
+def config() -> h.PlannerConfig:
+    return h.PlannerConfig()
+
+
+def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
+    """What plan() pays on every call when given a Problem instead of a context."""
+    built = benchmark(planning.context, problem)
+    assert built.problem.map.shape == problem.map.shape
+
+
+def test_plan_one_by_one(
+    benchmark: Any, context: h.PlanningContext, config: h.PlannerConfig
+) -> None:
+    def run() -> list[h.PlanResult]:
+        return [h.plan(context, config, "h-pso", seed) for seed in SEEDS]
+
+    results = benchmark(run)
+    assert sum(r.collision_free for r in results) >= len(SEEDS) // 2
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_plan_batch(
+    benchmark: Any, context: h.PlanningContext, config: h.PlannerConfig, threads: int
+) -> None:
+    results = benchmark(h.plan_batch, context, SEEDS, config, "h-pso", threads=threads)
+    assert [r.seed for r in results] == SEEDS
+    assert sum(r.collision_free for r in results) >= len(SEEDS) // 2
