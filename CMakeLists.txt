@@ -100,6 +100,12 @@ endif()
 if(HPSO_BUILD_BENCH)
   add_executable(hpso_bench cpp/bench/bench_main.cpp)
   target_link_libraries(hpso_bench PRIVATE hpso::core hpso_options)
+  # PNG input for the bench only (the core reads no image files).
+  find_package(PNG QUIET)
+  if(PNG_FOUND)
+    target_link_libraries(hpso_bench PRIVATE PNG::PNG)
+    target_compile_definitions(hpso_bench PRIVATE HPSO_BENCH_PNG)
+  endif()
   target_compile_definitions(hpso_bench PRIVATE
     HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}")
   if(SKBUILD)
@@ -127,4 +133,13 @@ if(HPSO_BUILD_TESTS)
     HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}")
   include(doctest)
   doctest_discover_tests(hpso_cpp_tests)
+  if(HPSO_BUILD_BENCH)
+    # The bench binary end to end: every method plans on the default field.
+    foreach(method h-pso pso-pfn pso-native h-gsa gsa-pfn gsa-native ga-native)
+      add_test(NAME bench_plan_${method}
+               COMMAND hpso_bench plan --method ${method} --runs 3 --iterations 40 --json)
+      set_tests_properties(bench_plan_${method} PROPERTIES
+        PASS_REGULAR_EXPRESSION "\"field\": \"fira-adult-default\".*\"success_rate\"")
+    endforeach()
+  endif()
 endif()

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -62,3 +64,22 @@ def shared_dir() -> Path:
     if not SHARED.is_dir():
         pytest.skip("the shared data folder is not present")
     return SHARED
+
+
+def mutated(change: Any) -> dict[str, Any]:
+    """The default field's description (a fresh dict) after ``change`` edited it."""
+    from hpso_cpp import fields
+
+    d = copy.deepcopy(fields.default_field().to_dict())
+    change(d)
+    return d
+
+
+def set_key(key: str, value: Any) -> Any:
+    """An edit for :func:`mutated` that sets a top-level key."""
+    return lambda d: d.__setitem__(key, value)
+
+
+def set_obstacle(key: str, value: Any) -> Any:
+    """An edit for :func:`mutated` that sets a key of the first obstacle."""
+    return lambda d: d["obstacles"][0].__setitem__(key, value)

@@ -6,17 +6,18 @@ planning problem as Python, so that ``hpso_bench`` plans on the fields Python pl
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 import subprocess
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import pytest
 
 import hpso_cpp
+from conftest import mutated, set_key, set_obstacle
 from hpso_cpp import _core, fields
 from hpso_cpp.api import problem_from_field
 from hpso_cpp.fields import CLASS_IDS, Field, FieldObstacle
@@ -176,17 +177,42 @@ def test_spec_is_read_only() -> None:
 # raster and problem
 
 
+def opencv_raster(field: Field, resolution: float) -> np.ndarray:
+    """The class map as ``cv2.fillPoly`` (LINE_8, SUBPIXEL_SHIFT bits) draws it: the
+    independent reference for the core's rasteriser."""
+    class_map = np.zeros(field.shape(resolution), dtype=np.uint8)
+    scale = float(1 << fields.SUBPIXEL_SHIFT)
+    for obstacle in field.obstacles:
+        fixed = np.rint(field.to_pixels(obstacle.polygon, resolution) * scale)
+        cv2.fillPoly(
+            class_map,
+            [fixed.astype(np.int32).reshape(-1, 1, 2)],
+            color=int(obstacle.class_id),
+            lineType=cv2.LINE_8,
+            shift=fields.SUBPIXEL_SHIFT,
+        )
+    return class_map
+
+
+#: OpenCV changed fillPoly's rule in 4.7 and 4.11; the core follows the current one.
+OPENCV_FILL_RULE = tuple(int(part) for part in cv2.__version__.split(".")[:2]) >= (4, 11)
+
+
+@pytest.mark.skipif(not OPENCV_FILL_RULE, reason="cv2 < 4.11 fills polygons differently")
 @pytest.mark.parametrize("resolution", RESOLUTIONS)
 @pytest.mark.parametrize("index", range(RANDOM_FIELDS + 1))
-def test_raster_equals_python(index: int, resolution: float) -> None:
+def test_raster_equals_opencv(index: int, resolution: float) -> None:
     field = fields.default_field() if index == 0 else random_field(index - 1)
     spec = spec_of(field)
-    bitmap, class_map = field.rasterise(resolution)
+    class_map = opencv_raster(field, resolution)
     ours = _core.rasterise_field(spec, resolution)
     assert ours.dtype == np.uint8
-    assert ours.shape == bitmap.shape
-    assert np.array_equal(ours, bitmap)
+    assert ours.shape == class_map.shape
+    assert np.array_equal(ours, (class_map != 0).astype(np.uint8))
     assert np.array_equal(_core.rasterise_field_classes(spec, resolution), class_map)
+    bitmap, python_classes = field.rasterise(resolution)
+    assert np.array_equal(python_classes, class_map)
+    assert np.array_equal(bitmap, ours)
 
 
 @pytest.mark.parametrize("resolution", RESOLUTIONS)
@@ -217,20 +243,6 @@ def test_tie_vertices_are_exact_halves() -> None:
 
 # --------------------------------------------------------------------------------------------
 # bad input
-
-
-def mutated(change: Any) -> dict[str, Any]:
-    d = copy.deepcopy(fields.default_field().to_dict())
-    change(d)
-    return d
-
-
-def set_key(key: str, value: Any) -> Any:
-    return lambda d: d.__setitem__(key, value)
-
-
-def set_obstacle(key: str, value: Any) -> Any:
-    return lambda d: d["obstacles"][0].__setitem__(key, value)
 
 
 BAD_DESCRIPTIONS = [

@@ -13,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
+from conftest import mutated, set_key, set_obstacle
 from hpso_cpp import fields
 from hpso_cpp.fields import CLASS_IDS, FIRA_COLOURS_BGR, Field, FieldObstacle
 
@@ -421,20 +422,6 @@ def test_field_accepts_integer_and_list_input() -> None:
     assert f.start == (1.0, 2.0)
     assert f.finish == ((0.0, 1.0), (2.0, 1.0))
     assert f.obstacles == (obstacle,)
-
-
-def mutated(change: Any) -> dict[str, Any]:
-    d = copy.deepcopy(fields.default_field().to_dict())
-    change(d)
-    return d
-
-
-def set_key(key: str, value: Any) -> Any:
-    return lambda d: d.__setitem__(key, value)
-
-
-def set_obstacle(key: str, value: Any) -> Any:
-    return lambda d: d["obstacles"][0].__setitem__(key, value)
 
 
 @pytest.mark.parametrize(

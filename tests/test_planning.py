@@ -448,3 +448,27 @@ def test_figures_draw_from_a_plan(default_context: h.PlanningContext) -> None:
             plot.plot_convergence(problem, result, [ax])
     finally:
         plt.close("all")
+
+
+def test_defaults_are_the_papers_tables_2_and_4() -> None:
+    config = h.PlannerConfig()
+    assert (config.particles, config.vertices, config.iterations) == (10, 8, 300)
+    assert config.velocity_limit == 40.0 and config.fixed_w_field == 0.5
+    assert (config.pso.inertia, config.pso.cognitive, config.pso.social) == (0.4, 2.0, 2.0)
+    assert (config.gsa.g0, config.gsa.alpha) == (400.0, 8.0)
+    assert (config.ga.mutation_rate, config.ga.crossover_rate) == (0.1, 0.3)
+    assert config.fuzzy.w_big == 1.0 and config.fuzzy.w_small == 0.0
+    field = h.FieldConfig()
+    assert (field.k_region, field.tau) == (2500.0, 35.0)
+    fitness = h.FitnessConfig()
+    assert (fitness.k_touch, fitness.k_clear, fitness.k_bias) == (100.0, 100.0, 400.0)
+
+
+def test_history_off_gives_the_same_plan(easy: h.PlanningContext) -> None:
+    exact = h.PlannerConfig(iterations=80)
+    lazy = h.PlannerConfig(iterations=80, record_history=False)
+    for method in ("h-pso", "pso-native", "h-gsa", "ga-native"):
+        a, b = h.plan(easy, exact, method, 5), h.plan(easy, lazy, method, 5)
+        assert np.array_equal(a.path, b.path), method
+        assert (a.fitness, a.evaluations, a.restarts) == (b.fitness, b.evaluations, b.restarts)
+        assert len(b.history["iteration"]) == 0

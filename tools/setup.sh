@@ -9,7 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-debian_packages=(g++ libeigen3-dev libopencv-core-dev libopencv-imgproc-dev doctest-dev nlohmann-json3-dev)
+debian_packages=(g++ libeigen3-dev libopencv-core-dev libopencv-imgproc-dev doctest-dev nlohmann-json3-dev
+  libpng-dev)
 python=${PYTHON:-python3}
 extras=${HPSO_EXTRAS:-plot,test}
 

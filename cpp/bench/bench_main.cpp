@@ -6,17 +6,22 @@
 //   hpso_bench field   [--size HxW] [--pgm FILE | --field default|PATH.json] [--resolution M]
 //                      [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S]
 //                      [--json]
-//   hpso_bench plan    [--pgm FILE | --field default|PATH.json] [--resolution M]
-//                      [--method NAME] [--runs R] [--particles M] [--vertices N]
-//                      [--iterations E] [--restarts K] [--threads T] [--start X,Y]
-//                      [--finish X0,Y0,X1,Y1] [--width W] [--seed S] [--json]
+//   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
+//                      [--resolution M] [--method NAME] [--runs R] [--particles M]
+//                      [--vertices N] [--iterations E] [--restarts K] [--threads T]
+//                      [--history] [--start X,Y] [--finish X0,Y0,X1,Y1] [--width W]
+//                      [--seed S] [--json]
 //
 // Maps: --field reads a field description in metres (the JSON of hpso_cpp.fields; "default"
 // is the package's default_field.json, looked up at ../data/ beside this binary, as installed
 // in hpso_cpp/bin/, else in the source tree) and rasterises it at --resolution m/px (default
 // 0.01) exactly as Python's Field.rasterise does; the start, finish and safety width then come
 // from the field too, as in api.problem_from_field, unless --start, --finish or --width is
-// given. --pgm names a binary PGM (P5), read with dark pixels (< 128) as obstacles. Without
+// given. --image (or --pgm) names a binary PGM (P5) or a PNG (when built with libpng), read
+// with dark pixels (< 128) as obstacles. plan --generated K plans on K generated maps (map
+// seeds S + 1000 ...) with R runs each, start at the bottom centre, finish the top edge. Plans
+// run without per-iteration history unless --history is given (history scores every path
+// exactly; without it the PSO family skips exact scores that cannot matter). Without
 // either, plan runs on the default field and fitness and field on a generated FIRA-like map
 // (thin walls scaled to --size). Pixel coordinates and widths are in pixels. Times are
 // wall-clock per operation; the report gives the median, p90 and max over the repeats.
@@ -32,6 +37,10 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#ifdef HPSO_BENCH_PNG
+#include <png.h>
+#endif
 
 #include "hpso/field_spec.hpp"
 #include "hpso/fitness.hpp"
@@ -52,6 +61,8 @@ struct Options {
     int vertices = 8;
     double safety_width = 40.0;
     bool safety_width_given = false;  // --width overrides a field's safety width
+    bool history = false;  // plan: keep per-iteration statistics (scores every path exactly)
+    int generated = 0;     // plan: plan on this many generated maps instead of one
     int paths = 3000;
     int repeats = 15;
     int obstacles = 8;
@@ -72,10 +83,10 @@ struct Options {
               << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE | --field default|PATH.json]\n"
               << "       [--resolution M] [--vertices N] [--width PX] [--paths K] [--kind random|straight]\n"
               << "       [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S] [--json]\n"
-              << "       hpso_bench plan [--pgm FILE | --field default|PATH.json] [--resolution M]\n"
-              << "       [--method NAME] [--runs R] [--particles M] [--vertices N] [--iterations E]\n"
-              << "       [--restarts K] [--threads T] [--start X,Y] [--finish X0,Y0,X1,Y1] [--width PX]\n"
-              << "       [--seed S] [--json]\n"
+              << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
+              << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
+              << "       [--iterations E] [--restarts K] [--threads T] [--history] [--start X,Y]\n"
+              << "       [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
               << "       width apply unless --start, --finish or --width is given. plan uses the default\n"
@@ -103,8 +114,12 @@ Options parse(int argc, char** argv) {
                 if (x == std::string::npos) usage("--size takes HxW");
                 o.height = std::stoi(v.substr(0, x));
                 o.width = std::stoi(v.substr(x + 1));
-            } else if (arg == "--pgm") {
+            } else if (arg == "--pgm" || arg == "--image") {
                 o.pgm = value();
+            } else if (arg == "--history") {
+                o.history = true;
+            } else if (arg == "--generated") {
+                o.generated = std::stoi(value());
             } else if (arg == "--field") {
                 o.field = value();
             } else if (arg == "--resolution") {
@@ -165,7 +180,13 @@ Options parse(int argc, char** argv) {
     }
     if (!(o.resolution > 0.0) || !std::isfinite(o.resolution)) usage("--resolution must be > 0");
     if (!o.pgm.empty() && !o.field.empty()) usage("--pgm and --field exclude each other");
-    if (o.field.empty() && o.pgm.empty() && o.command == "plan") o.field = "default";
+    if (o.generated < 0) usage("--generated takes a count >= 0");
+    if (o.generated > 0 && (!o.pgm.empty() || !o.field.empty())) {
+        usage("--generated excludes --image/--pgm and --field");
+    }
+    if (o.field.empty() && o.pgm.empty() && o.generated == 0 && o.command == "plan") {
+        o.field = "default";
+    }
     return o;
 }
 
@@ -222,6 +243,43 @@ hpso::ObstacleMap pgm_map(const std::string& file) {
     if (!in) throw std::runtime_error(file + ": truncated");
     for (auto& v : bitmap) v = v < 128 ? 1 : 0;
     return hpso::ObstacleMap::from_vector(std::move(bitmap), height, width);
+}
+
+#ifdef HPSO_BENCH_PNG
+// A PNG read as 8-bit grey (libpng's simplified API), dark pixels (< 128) as obstacles.
+hpso::ObstacleMap png_map(const std::string& file) {
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&image, file.c_str())) {
+        throw std::runtime_error(file + ": " + image.message);
+    }
+    image.format = PNG_FORMAT_GRAY;
+    std::vector<std::uint8_t> bitmap(PNG_IMAGE_SIZE(image));
+    if (!png_image_finish_read(&image, nullptr, bitmap.data(), 0, nullptr)) {
+        const std::string message = image.message;
+        png_image_free(&image);
+        throw std::runtime_error(file + ": " + message);
+    }
+    for (auto& v : bitmap) v = v < 128 ? 1 : 0;
+    return hpso::ObstacleMap::from_vector(std::move(bitmap), static_cast<int>(image.height),
+                                          static_cast<int>(image.width));
+}
+#endif
+
+// A PGM, or a PNG when the bench was built with libpng.
+hpso::ObstacleMap image_map(const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open " + file);
+    char magic[4] = {};
+    in.read(magic, 4);
+    if (std::memcmp(magic, "\x89PNG", 4) == 0) {
+#ifdef HPSO_BENCH_PNG
+        return png_map(file);
+#else
+        throw std::runtime_error(file + ": this hpso_bench was built without libpng; use PGM");
+#endif
+    }
+    return pgm_map(file);
 }
 
 // The package's default field JSON: ../data/default_field.json beside this binary (the
@@ -397,89 +455,103 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
 }
 
 // `field_name`: the field's name when the map comes from --field, else empty.
-int bench_plan(const Options& o, const hpso::ObstacleMap& map, const std::string& field_name) {
+// One map to plan on, with the label reports give it.
+struct PlanMap {
+    hpso::ObstacleMap map;
+    std::string label;
+};
+
+int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
     using hpso::Vec2;
     const hpso::Method method = hpso::parse_method(o.method);
-    const double w1 = map.width() - 1.0, h1 = map.height() - 1.0;
-    const Vec2 start = o.start[0] < 0 ? Vec2(0.5 * w1, h1) : Vec2(o.start[0], o.start[1]);
-    const hpso::Segment finish = o.finish[0] < 0
-                                     ? hpso::Segment{Vec2(0.0, 0.0), Vec2(w1, 0.0)}
-                                     : hpso::Segment{Vec2(o.finish[0], o.finish[1]),
-                                                     Vec2(o.finish[2], o.finish[3])};
-    const auto t_ctx = Clock::now();
-    const hpso::PlanningContext context(
-        hpso::Problem{map, hpso::Segment{start, start}, finish, o.safety_width});
-    const double context_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_ctx).count();
     hpso::PlannerConfig config;
     config.particles = o.particles;
     config.vertices = o.vertices;
     config.iterations = o.iterations;
     config.max_restarts = o.restarts;
-    config.record_history = false;
+    config.record_history = o.history;
 
-    const std::string field_label = field_name.empty() ? "" : " on field " + field_name;
-    std::vector<double> ms, first_ms, fitness;
-    int found = 0;
-    std::int64_t evaluations = 0;
-    if (o.threads > 1) {  // batch throughput: all runs through plan_batch
-        std::vector<hpso::PlanJob> jobs;
-        for (int k = 0; k < o.runs; ++k) jobs.push_back({&context, o.seed + static_cast<std::uint64_t>(k)});
+    // Every map gets its context (potential field) once; plans then reuse it.
+    std::vector<hpso::PlanningContext> contexts;
+    std::vector<double> context_ms;
+    contexts.reserve(maps.size());
+    for (const PlanMap& m : maps) {
+        const double w1 = m.map.width() - 1.0, h1 = m.map.height() - 1.0;
+        const Vec2 start = o.start[0] < 0 ? Vec2(0.5 * w1, h1) : Vec2(o.start[0], o.start[1]);
+        const hpso::Segment finish = o.finish[0] < 0
+                                         ? hpso::Segment{Vec2(0.0, 0.0), Vec2(w1, 0.0)}
+                                         : hpso::Segment{Vec2(o.finish[0], o.finish[1]),
+                                                         Vec2(o.finish[2], o.finish[3])};
         const auto t0 = Clock::now();
-        const auto results = hpso::plan_batch(jobs, config, method, o.threads);
-        const double total = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-        for (const auto& r : results) {
-            ms.push_back(r.wall_ms);
-            found += r.best.collision_free;
-            fitness.push_back(r.best.fitness);
-            evaluations += r.evaluations;
-            if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
-        }
-        const Stats s = stats(ms);
-        std::printf("plan_batch %s%s: %d plans on %d threads in %.1f ms (%.3f ms per plan "
-                    "throughput; per-plan wall median %.3f ms)\n",
-                    o.method.c_str(), field_label.c_str(), o.runs, o.threads, total,
-                    total / o.runs, s.median);
-        return 0;
+        contexts.emplace_back(hpso::Problem{m.map, hpso::Segment{start, start}, finish, o.safety_width});
+        context_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
-    for (int k = 0; k < o.runs; ++k) {
-        const auto r = hpso::plan(context, config, method, o.seed + static_cast<std::uint64_t>(k));
+    std::vector<hpso::PlanJob> jobs;
+    for (const auto& context : contexts) {
+        for (int k = 0; k < o.runs; ++k) jobs.push_back({&context, o.seed + static_cast<std::uint64_t>(k)});
+    }
+    std::vector<hpso::PlanResult> results;
+    const auto t0 = Clock::now();
+    if (o.threads > 1) {  // throughput of the C++ thread pool
+        results = hpso::plan_batch(jobs, config, method, o.threads);
+    } else {
+        for (const auto& job : jobs) results.push_back(hpso::plan(*job.context, config, method, job.seed));
+    }
+    const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+
+    std::vector<double> ms, first_ms, fitness;
+    int found = 0, single_attempt = 0;
+    std::int64_t evaluations = 0;
+    for (const auto& r : results) {
         ms.push_back(r.wall_ms);
         found += r.best.collision_free;
+        single_attempt += r.best.collision_free && r.restarts == 0;
         fitness.push_back(r.best.fitness);
         evaluations += r.evaluations;
         if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
     }
-    const Stats s = stats(ms), f = stats(fitness);
+    const auto plans = static_cast<double>(results.size());
+    const Stats s = stats(ms), f = stats(fitness), c = stats(context_ms);
     const Stats ff = first_ms.empty() ? Stats{-1, -1, -1} : stats(first_ms);
     double mean_fitness = 0;
-    for (double v : fitness) mean_fitness += v / o.runs;
+    for (double v : fitness) mean_fitness += v / plans;
+    const hpso::ObstacleMap& first = maps.front().map;
+    const std::string field = maps.size() == 1 ? maps.front().label
+                                               : std::to_string(maps.size()) + " generated fields";
     if (o.json) {
         std::printf(
-            "{\"bench\": \"plan\", \"method\": \"%s\", \"field\": %s, \"height\": %d, \"width\": %d, "
-            "\"obstacles\": %zu, \"safety_width\": %g, \"particles\": %d, \"vertices\": %d, "
-            "\"iterations\": %d, \"max_restarts\": %d, \"runs\": %d, \"seed\": %llu, "
-            "\"context_ms\": %.3f, \"ms_per_plan\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
+            "{\"bench\": \"plan\", \"method\": \"%s\", \"field\": %s, \"maps\": %zu, "
+            "\"height\": %d, \"width\": %d, \"safety_width\": %g, \"particles\": %d, "
+            "\"vertices\": %d, \"iterations\": %d, \"max_restarts\": %d, \"history\": %s, "
+            "\"threads\": %d, \"runs\": %d, \"plans\": %zu, \"seed\": %llu, "
+            "\"context_ms\": {\"median\": %.3f, \"max\": %.3f}, "
+            "\"ms_per_plan\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
+            "\"throughput_ms_per_plan\": %.4f, "
             "\"first_free_ms\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
-            "\"success_rate\": %.4f, \"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
+            "\"success_rate\": %.4f, \"first_attempt_success_rate\": %.4f, "
+            "\"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
             "\"evaluations_per_plan\": %.1f, \"machine\": \"%s\"}\n",
-            o.method.c_str(), field_name.empty() ? "null" : json_string(field_name).c_str(),
-            map.height(), map.width(), map.obstacles().size(), o.safety_width, o.particles, o.vertices, o.iterations, o.restarts, o.runs,
-            static_cast<unsigned long long>(o.seed), context_ms, s.median, s.p90, s.max, ff.median,
-            ff.p90, ff.max, static_cast<double>(found) / o.runs, mean_fitness, f.median,
-            *std::min_element(fitness.begin(), fitness.end()),
-            static_cast<double>(evaluations) / o.runs, machine().c_str());
+            o.method.c_str(), field.empty() ? "null" : json_string(field).c_str(), maps.size(),
+            first.height(), first.width(), o.safety_width, o.particles, o.vertices, o.iterations,
+            o.restarts, o.history ? "true" : "false", o.threads, o.runs, results.size(),
+            static_cast<unsigned long long>(o.seed), c.median, c.max, s.median, s.p90, s.max,
+            total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
+            mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
+            static_cast<double>(evaluations) / plans, machine().c_str());
     } else {
-        std::printf("plan %s%s, %d x %d px, %zu obstacles, w = %g px, M = %d, N = %d, E = %d, "
-                    "%d runs (context %.1f ms, once)\n",
-                    o.method.c_str(), field_label.c_str(), map.height(), map.width(),
-                    map.obstacles().size(),
-                    o.safety_width, o.particles, o.vertices, o.iterations, o.runs, context_ms);
-        std::printf("  ms per plan:         median %.3f, p90 %.3f, max %.3f\n", s.median, s.p90, s.max);
-        std::printf("  first free path, ms: median %.3f, p90 %.3f, max %.3f (%zu runs)\n",
+        std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
+                    "history %s, %zu plans on %d thread(s) (context median %.1f ms, once per map)\n",
+                    o.method.c_str(), field.empty() ? "a map" : field.c_str(), first.height(),
+                    first.width(), o.safety_width, o.particles, o.vertices, o.iterations, o.restarts,
+                    o.history ? "on" : "off", results.size(), std::max(1, o.threads), c.median);
+        std::printf("  ms per plan:         median %.3f, p90 %.3f, max %.3f (throughput %.3f)\n",
+                    s.median, s.p90, s.max, total_ms / plans);
+        std::printf("  first free path, ms: median %.3f, p90 %.3f, max %.3f (%zu plans)\n",
                     ff.median, ff.p90, ff.max, first_ms.size());
-        std::printf("  success %.1f %%, fitness mean %.3f, median %.3f; %.0f evaluations per plan\n",
-                    100.0 * found / o.runs, mean_fitness, f.median,
-                    static_cast<double>(evaluations) / o.runs);
+        std::printf("  success %.1f %% (%.1f %% in the first attempt), fitness mean %.3f, median %.3f;"
+                    " %.0f evaluations per plan\n",
+                    100.0 * found / plans, 100.0 * single_attempt / plans, mean_fitness, f.median,
+                    static_cast<double>(evaluations) / plans);
         std::printf("  machine: %s\n", machine().c_str());
     }
     return 0;
@@ -507,12 +579,21 @@ int main(int argc, char** argv) {
                 o.finish[2] = problem.finish.b.x();
                 o.finish[3] = problem.finish.b.y();
             }
-            if (o.command == "plan") return bench_plan(o, problem.map, spec.name);
+            if (o.command == "plan") return bench_plan(o, {PlanMap{problem.map, spec.name}});
             return o.command == "fitness" ? bench_fitness(o, problem.map)
                                           : bench_field(o, problem.map);
         }
-        const hpso::ObstacleMap map = o.pgm.empty() ? generated_map(o) : pgm_map(o.pgm);
-        if (o.command == "plan") return bench_plan(o, map, "");
+        if (o.command == "plan" && o.generated > 0) {
+            std::vector<PlanMap> maps;
+            Options one = o;
+            for (int k = 0; k < o.generated; ++k) {
+                one.seed = o.seed + 1000 + static_cast<std::uint64_t>(k);  // not the plans' seeds
+                maps.push_back({generated_map(one), "generated " + std::to_string(one.seed)});
+            }
+            return bench_plan(o, maps);
+        }
+        const hpso::ObstacleMap map = o.pgm.empty() ? generated_map(o) : image_map(o.pgm);
+        if (o.command == "plan") return bench_plan(o, {PlanMap{map, o.pgm}});
         return o.command == "fitness" ? bench_fitness(o, map) : bench_field(o, map);
     } catch (const std::exception& e) {
         std::cerr << "hpso_bench: " << e.what() << "\n";

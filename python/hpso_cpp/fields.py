@@ -20,7 +20,6 @@ from importlib import resources
 from types import MappingProxyType
 from typing import Any
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -46,7 +45,7 @@ FIRA_COLOURS_BGR: Mapping[str, tuple[int, int, int]] = MappingProxyType(
     }
 )
 
-#: Fractional bits of the vertex coordinates handed to ``cv2.fillPoly``.
+#: Fractional bits kept of each vertex coordinate when a field is rasterised.
 SUBPIXEL_SHIFT = 8
 
 _DEFAULT_FIELD_RESOURCE = ("data", "default_field.json")
@@ -308,10 +307,13 @@ class Field:
     ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8]]:
         """Draw the obstacles into an occupancy bitmap and a class map.
 
-        Polygons are filled with ``cv2.fillPoly`` with :data:`SUBPIXEL_SHIFT` fractional bits
-        of vertex precision, in obstacle order. OpenCV sets a pixel when its centre lies
-        inside the polygon or the outline passes within about half a pixel of it, so thin
-        obstacles never vanish and obstacles grow by up to half a pixel at their edges.
+        The compiled core draws them (the same rasteriser serves the C++ side, so both see
+        identical maps whatever OpenCV the Python side has): each vertex is rounded to
+        :data:`SUBPIXEL_SHIFT` fractional bits, a pixel is set when its centre lies inside
+        the polygon or the 8-connected outline passes through it, so thin obstacles never
+        vanish and obstacles grow by up to half a pixel at their edges; later obstacles
+        overwrite earlier ones in the class map. This is the fill rule of OpenCV >= 4.11's
+        ``fillPoly`` with ``LINE_8``.
 
         Parameters
         ----------
@@ -326,19 +328,11 @@ class Field:
             ``uint8`` of the same shape: 0 none, then :data:`CLASS_IDS` (1 wall, 2 gate,
             3 hole).
         """
+        from hpso_cpp import _core
+
         res = _check_resolution(resolution)
-        class_map = np.zeros(self.shape(res), dtype=np.uint8)
-        scale = float(1 << SUBPIXEL_SHIFT)
-        for obstacle in self.obstacles:
-            px = self.to_pixels(obstacle.polygon, res)
-            fixed = np.rint(px * scale).astype(np.int32).reshape(-1, 1, 2)
-            cv2.fillPoly(
-                class_map,
-                [fixed],
-                color=int(obstacle.class_id),
-                lineType=cv2.LINE_8,
-                shift=SUBPIXEL_SHIFT,
-            )
+        spec = _core.parse_field_spec(json.dumps(self.to_dict()))
+        class_map = np.asarray(_core.rasterise_field_classes(spec, res), dtype=np.uint8)
         bitmap = (class_map != 0).astype(np.uint8)
         return bitmap, class_map
 

@@ -6,7 +6,9 @@ Off in the normal suite (each body runs once as a smoke test); measure with
         --benchmark-columns=median,iqr,rounds
 
 H-PSO at the paper's budget (M = 10, N = 8, E = 300, up to 3 restarts) on the default field,
-20 fixed seeds: one plan at a time from Python, then the same 20 in one plan_batch call.
+20 fixed seeds: one plan at a time from Python, then the same 20 in one plan_batch call;
+each with per-iteration history (every path scored exactly) and without (the default of
+hpso_bench: the PSO family then skips exact scores that cannot change the plan).
 """
 
 from __future__ import annotations
@@ -31,9 +33,9 @@ def context(problem: h.Problem) -> h.PlanningContext:
     return planning.context(problem)
 
 
-@pytest.fixture(scope="module")
-def config() -> h.PlannerConfig:
-    return h.PlannerConfig()
+@pytest.fixture(scope="module", params=[True, False], ids=["history", "no-history"])
+def config(request: pytest.FixtureRequest) -> h.PlannerConfig:
+    return h.PlannerConfig(record_history=bool(request.param))
 
 
 def test_planning_context(benchmark: Any, problem: h.Problem) -> None:

@@ -38,7 +38,7 @@ struct FuzzyConfig {
     // N + Z + P = 1. A converged swarm's spread jitters by 20-30 % per iteration, so
     // narrower terms make W_field flip between its extremes; on the default field and 12
     // generated ones, +-0.5 found a collision-free path in a single attempt in about 80 % of
-    // runs against about 70 % with +-0.05 (BENCHMARKS.md, tools/ablate_fuzzy.py).
+    // runs against about 70 % with +-0.05 (BENCHMARKS.md, tools/ablate.py).
     double sigma_dot_negative = -0.5;  //!< N is 1 at and below this
     double sigma_dot_zero = 0.0;       //!< Z peaks here
     double sigma_dot_positive = 0.5;   //!< P is 1 at and above this

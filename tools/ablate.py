@@ -1,11 +1,12 @@
-"""Ablation of the fuzzy controller's breakpoints and of the field weighting.
+"""Ablations behind hpso_cpp's own choices: fuzzy breakpoints and the repulsion form.
 
-The paper's membership figures carry no numbers, so the breakpoints of hpso_cpp's fuzzy
-controller are a choice. This script measures how often one attempt of each variant (the
-paper's budget, no restarts) ends with a collision-free path, on the built-in default field
-and on generated fields of thin walls, and prints a Markdown table.
+The paper's membership figures carry no numbers, and eq. 1 measures repulsion from an
+obstacle's centre although its prose and figures suggest the boundary, so both are choices.
+This script measures how often one attempt of each variant (the paper's budget, no
+restarts) ends with a collision-free path, on the built-in default field and on generated
+fields of thin walls, and prints a Markdown table.
 
-    .venv/bin/python tools/ablate_fuzzy.py [--seeds 60] [--fields 12] [--threads 2]
+    .venv/bin/python tools/ablate.py [--seeds 60] [--fields 12] [--threads 2]
 """
 
 from __future__ import annotations
@@ -45,14 +46,21 @@ class Variant:
     label: str
     method: str
     fuzzy: _core.FuzzyConfig
+    repulsion: _core.RepulsionForm = _core.RepulsionForm.BOUNDARY
 
 
 def variants() -> list[Variant]:
+    centroid = _core.RepulsionForm.CENTROID
     out = [
         Variant("pso-native", "pso-native", _core.FuzzyConfig()),
         Variant("pso-pfn (W_field = 0.5)", "pso-pfn", _core.FuzzyConfig()),
+        Variant("pso-pfn, centroid repulsion", "pso-pfn", _core.FuzzyConfig(), centroid),
+        Variant("h-pso (defaults)", "h-pso", _core.FuzzyConfig()),
+        Variant("h-pso, centroid repulsion", "h-pso", _core.FuzzyConfig(), centroid),
+        Variant("h-gsa (defaults)", "h-gsa", _core.FuzzyConfig()),
+        Variant("h-gsa, centroid repulsion", "h-gsa", _core.FuzzyConfig(), centroid),
     ]
-    for dot in (0.05, 0.2, 0.5, 1.0):
+    for dot in (0.05, 0.2, 1.0):  # the default is +-0.5
         fuzzy = _core.FuzzyConfig(sigma_dot_negative=-dot, sigma_dot_positive=dot)
         out.append(Variant(f"h-pso, sigma_dot terms +-{dot}", "h-pso", fuzzy))
     for small, medium, big in ((0.05, 0.2, 0.4), (0.2, 0.5, 0.8)):
@@ -68,8 +76,11 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args()
 
-    contexts = [_core.PlanningContext(h.default_problem())]
-    contexts += [_core.PlanningContext(wall_field(seed)) for seed in range(args.fields)]
+    problems = [h.default_problem()] + [wall_field(seed) for seed in range(args.fields)]
+    contexts = {
+        form: [_core.PlanningContext(p, _core.FieldConfig(repulsion=form)) for p in problems]
+        for form in (_core.RepulsionForm.BOUNDARY, _core.RepulsionForm.CENTROID)
+    }
     seeds = list(range(args.seeds))
     print(
         f"{args.seeds} seeds per field; default field + {args.fields} generated fields; "
@@ -81,7 +92,7 @@ def main() -> None:
     for variant in variants():
         config = _core.PlannerConfig(max_restarts=0, record_history=False, fuzzy=variant.fuzzy)
         rates, times = [], []
-        for context in contexts:
+        for context in contexts[variant.repulsion]:
             results = _core.plan_batch(
                 [context] * len(seeds), seeds, config, variant.method, args.threads
             )
