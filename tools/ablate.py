@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,8 +45,9 @@ def wall_field(seed: int, height: int = 450, width: int = 350, walls: int = 8) -
 class Variant:
     label: str
     method: str
-    fuzzy: _core.FuzzyConfig
+    fuzzy: _core.FuzzyConfig = field(default_factory=_core.FuzzyConfig)
     repulsion: _core.RepulsionForm = _core.RepulsionForm.BOUNDARY
+    ga: _core.GaParams = field(default_factory=_core.GaParams)
 
 
 def variants() -> list[Variant]:
@@ -66,6 +67,9 @@ def variants() -> list[Variant]:
     for small, medium, big in ((0.05, 0.2, 0.4), (0.2, 0.5, 0.8)):
         fuzzy = _core.FuzzyConfig(sigma_small=small, sigma_medium=medium, sigma_big=big)
         out.append(Variant(f"h-pso, sigma terms {small}/{medium}/{big}", "h-pso", fuzzy))
+    for scale in (20.0, 120.0):  # 120 px is the default
+        ga = _core.GaParams(mutation_scale=scale)
+        out.append(Variant(f"ga-native, mutation scale {scale:.0f} px", "ga-native", ga=ga))
     return out
 
 
@@ -90,7 +94,9 @@ def main() -> None:
     print("| --- | --- | --- | --- |")
     started = time.perf_counter()
     for variant in variants():
-        config = _core.PlannerConfig(max_restarts=0, record_history=False, fuzzy=variant.fuzzy)
+        config = _core.PlannerConfig(
+            max_restarts=0, record_history=False, fuzzy=variant.fuzzy, ga=variant.ga
+        )
         rates, times = [], []
         for context in contexts[variant.repulsion]:
             results = _core.plan_batch(

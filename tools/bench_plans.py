@@ -64,6 +64,8 @@ def main() -> None:
     cases = [
         ("one attempt (no restarts)", ("--restarts", "0")),
         ("with per-iteration history", ("--history",)),
+        ("time budget 1 ms (anytime)", ("--time-budget-ms", "1")),
+        ("time budget 2 ms (anytime)", ("--time-budget-ms", "2")),
         ("plan_batch, 2 threads", ("--threads", "2")),
         ("20 generated fields x 10 seeds", ("--generated", "20", "--runs", "10")),
     ]

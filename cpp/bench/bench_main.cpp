@@ -9,7 +9,8 @@
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
 //                      [--vertices N] [--iterations E] [--restarts K] [--threads T]
-//                      [--history] [--start X,Y] [--finish X0,Y0,X1,Y1] [--width W]
+//                      [--history] [--time-budget-ms T] [--start X,Y]
+//                      [--finish X0,Y0,X1,Y1] [--width W]
 //                      [--seed S] [--json]
 //
 // Maps: --field reads a field description in metres (the JSON of hpso_cpp.fields; "default"
@@ -62,6 +63,7 @@ struct Options {
     double safety_width = 40.0;
     bool safety_width_given = false;  // --width overrides a field's safety width
     bool history = false;  // plan: keep per-iteration statistics (scores every path exactly)
+    double time_budget_ms = 0.0;  // plan: PlannerConfig::time_budget_ms (0: none)
     int generated = 0;     // plan: plan on this many generated maps instead of one
     int paths = 3000;
     int repeats = 15;
@@ -85,7 +87,8 @@ struct Options {
               << "       [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S] [--json]\n"
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
-              << "       [--iterations E] [--restarts K] [--threads T] [--history] [--start X,Y]\n"
+              << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
+              << "       [--time-budget-ms T] [--start X,Y]\n"
               << "       [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
@@ -116,6 +119,8 @@ Options parse(int argc, char** argv) {
                 o.width = std::stoi(v.substr(x + 1));
             } else if (arg == "--pgm" || arg == "--image") {
                 o.pgm = value();
+            } else if (arg == "--time-budget-ms") {
+                o.time_budget_ms = std::stod(value());
             } else if (arg == "--history") {
                 o.history = true;
             } else if (arg == "--generated") {
@@ -470,6 +475,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
     config.iterations = o.iterations;
     config.max_restarts = o.restarts;
     config.record_history = o.history;
+    config.time_budget_ms = o.time_budget_ms;
 
     // Every map gets its context (potential field) once; plans then reuse it.
     std::vector<hpso::PlanningContext> contexts;

@@ -774,7 +774,7 @@ class GaParams:
     """
     Real-coded GA parameters (rates from Table 2).
     """
-    def __init__(self, mutation_rate: typing.SupportsFloat | typing.SupportsIndex = 0.1, crossover_rate: typing.SupportsFloat | typing.SupportsIndex = 0.3, mutation_scale: typing.SupportsFloat | typing.SupportsIndex = 20.0, tournament: typing.SupportsInt | typing.SupportsIndex = 2, elites: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+    def __init__(self, mutation_rate: typing.SupportsFloat | typing.SupportsIndex = 0.1, crossover_rate: typing.SupportsFloat | typing.SupportsIndex = 0.3, mutation_scale: typing.SupportsFloat | typing.SupportsIndex = 120.0, tournament: typing.SupportsInt | typing.SupportsIndex = 2, elites: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         ...
     @property
     def crossover_rate(self) -> float:

@@ -55,8 +55,11 @@ struct GsaParams {
 struct GaParams {
     double mutation_rate = 0.1;   //!< per coordinate, Table 2
     double crossover_rate = 0.3;  //!< per pair of parents, Table 2
-    //! not in paper: a mutation adds Gaussian noise of this standard deviation (pixels)
-    double mutation_scale = 20.0;
+    //! not in paper: a mutation adds Gaussian noise of this standard deviation (pixels).
+    //! A third of the default field's width: with 20 px the GA found a free path in one
+    //! attempt in 50 % of runs on generated fields (15 % on the default field), with 120 px
+    //! in 96 % (40 %) (tools/ablate.py, BENCHMARKS.md).
+    double mutation_scale = 120.0;
     int tournament = 2;  //!< not in paper: parents win a tournament of this many
     int elites = 1;      //!< not in paper: the best paths copied unchanged each generation
 };
