@@ -87,8 +87,8 @@ namespace {
 // at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
 constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
 
-
 using Capsule = FitnessWorkspace::Capsule;
+using RowSpan = FitnessWorkspace::RowSpan;
 
 Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height, int width) {
     Capsule c;
@@ -155,8 +155,11 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const int H = map_.height(), W = map_.width();
     const double r = radius_;
     const float* distance = map_.distance().data();
+    // Any pixel within half a pixel per axis of q gives a valid bound, so q is rounded the
+    // cheap way (q lies in the map, so q + 0.5 > 0 and truncation is floor).
     auto clearance_bound = [&](const Vec2& q) {
-        const std::ptrdiff_t x = pixel_round(q.x()), y = pixel_round(q.y());
+        const auto x = static_cast<std::ptrdiff_t>(q.x() + 0.5);
+        const auto y = static_cast<std::ptrdiff_t>(q.y() + 0.5);
         return static_cast<double>(distance[y * W + x]) - kPixelSlack;
     };
     // With no obstacle pixel allowed, one whose centre is surely within r of a point on the
@@ -209,80 +212,53 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     }
     if (ws.capsules_.empty()) return 0;
 
-    // 2. The rows the uncertified capsules cover, as disjoint ranges.
-    auto& ranges = ws.row_ranges_;
-    ranges.clear();
-    for (const Capsule& c : ws.capsules_) {
-        if (c.row_lo <= c.row_hi) ranges.emplace_back(c.row_lo, c.row_hi);
-    }
-    std::sort(ranges.begin(), ranges.end());
-    std::size_t merged = 0;
-    for (std::size_t i = 0; i < ranges.size(); ++i) {
-        if (merged > 0 && ranges[i].first <= ranges[merged - 1].second + 1) {
-            ranges[merged - 1].second = std::max(ranges[merged - 1].second, ranges[i].second);
-        } else {
-            ranges[merged++] = ranges[i];
-        }
-    }
-    ranges.resize(merged);
-
-    // 3. Per row: the column spans of the capsules that reach it (a sweep over rows keeps
-    //    them in `active`), merged so no pixel counts twice, each counted in O(1) from the
-    //    row's prefix counts.
-    ws.spans_.resize(ws.capsules_.size());
-    auto& order = ws.order_;
-    order.resize(ws.capsules_.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-        return ws.capsules_[static_cast<std::size_t>(a)].row_lo <
-               ws.capsules_[static_cast<std::size_t>(b)].row_lo;
-    });
-    auto& active = ws.active_;
+    // 2. Per capsule: the rows on which its bounding box holds obstacle pixels (blocks of
+    //    rows holding none are skipped with the map's summed-area table, single rows with
+    //    the row's prefix counts), and on those the capsule's span. A capsule that alone
+    //    covers more than `limit` obstacle pixels settles the answer.
+    constexpr int kBlock = 8;
+    auto& spans = ws.row_spans_;
+    spans.clear();
     const std::int32_t* prefix = map_.row_prefix().data();
-    std::int64_t count = 0;
-    std::size_t next = 0;
-    for (const auto& [first_row, last_row] : ranges) {
-        active.clear();
-        for (int y = first_row; y <= last_row; ++y) {
-            while (next < order.size() &&
-                   ws.capsules_[static_cast<std::size_t>(order[next])].row_lo <= y) {
-                active.push_back(order[next++]);
-            }
-            const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
-            std::size_t n = 0, kept = 0;
-            for (const int index : active) {
-                const Capsule& c = ws.capsules_[static_cast<std::size_t>(index)];
-                if (c.row_hi < y) continue;  // finished: drop it
-                active[kept++] = index;
-                // Near thin walls most rows hold no obstacle pixel under a capsule's bounding
-                // box; such a capsule adds nothing to the row and needs no span.
+    for (const Capsule& c : ws.capsules_) {
+        if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) continue;
+        std::int64_t own = 0;
+        for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
+            const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
+            if (map_.count_in(y0, y1, c.col_lo, c.col_hi) == 0) continue;
+            for (int y = y0; y <= y1; ++y) {
+                const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
                 if (row[c.col_hi + 1] == row[c.col_lo]) continue;
                 int c0 = 0, c1 = 0;
                 if (capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
-                    ws.spans_[n++] = {c0, c1};
+                    own += row[c1 + 1] - row[c0];
+                    spans.push_back({y, c0, c1});
                 }
             }
-            active.resize(kept);
-            auto* spans = ws.spans_.data();
-            for (std::size_t i = 1; i < n; ++i) {  // insertion sort by start column
-                const auto s = spans[i];
-                std::size_t k = i;
-                for (; k > 0 && spans[k - 1].first > s.first; --k) spans[k] = spans[k - 1];
-                spans[k] = s;
-            }
-            int open_lo = 0, open_hi = -2;
-            for (std::size_t i = 0; i < n; ++i) {
-                if (spans[i].first > open_hi + 1) {
-                    if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
-                    open_lo = spans[i].first;
-                    open_hi = spans[i].second;
-                } else {
-                    open_hi = std::max(open_hi, spans[i].second);
-                }
-            }
-            if (open_hi >= open_lo) count += row[open_hi + 1] - row[open_lo];
-            if (count > limit) return count;  // the caller only needs to know it is above
         }
+        if (own > limit) return own;
+    }
+
+    // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1).
+    std::sort(spans.begin(), spans.end(), [](const RowSpan& p, const RowSpan& q) {
+        return p.row != q.row ? p.row < q.row : p.first < q.first;
+    });
+    std::int64_t count = 0;
+    std::size_t i = 0;
+    while (i < spans.size()) {
+        const int y = spans[i].row;
+        const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
+        int open_lo = spans[i].first, open_hi = spans[i].last;
+        for (++i; i < spans.size() && spans[i].row == y; ++i) {
+            if (spans[i].first > open_hi + 1) {
+                count += row[open_hi + 1] - row[open_lo];
+                open_lo = spans[i].first;
+                open_hi = spans[i].last;
+            } else {
+                open_hi = std::max(open_hi, spans[i].last);
+            }
+        }
+        count += row[open_hi + 1] - row[open_lo];
     }
     return count;
 }

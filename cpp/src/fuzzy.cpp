@@ -108,16 +108,10 @@ double swarm_spread(const double* positions, int particles, int coordinates) {
     if (positions == nullptr) throw InvalidArgument("positions must not be null");
     const auto rows = static_cast<std::size_t>(particles);
     const auto cols = static_cast<std::size_t>(coordinates);
-    for (std::size_t k = 0; k < rows * cols; ++k) {
-        if (!std::isfinite(positions[k])) {
-            std::ostringstream os;
-            os << "positions must be finite, got " << positions[k] << " at particle " << k / cols
-               << ", coordinate " << k % cols;
-            throw InvalidArgument(os.str());
-        }
-    }
     // Section 3.2: sigma(t) = sum over coordinates of the population standard deviation
-    // across particles. Two passes (mean, then squared deviations) for accuracy.
+    // across particles. Two passes (mean, then squared deviations) for accuracy. A
+    // non-finite position makes the sum non-finite; only then are the positions searched
+    // for the culprit.
     double spread = 0.0;
     for (std::size_t c = 0; c < cols; ++c) {
         double mean = 0.0;
@@ -129,6 +123,16 @@ double swarm_spread(const double* positions, int particles, int coordinates) {
             squares += d * d;
         }
         spread += std::sqrt(squares / static_cast<double>(rows));
+    }
+    if (!std::isfinite(spread)) {
+        for (std::size_t k = 0; k < rows * cols; ++k) {
+            if (!std::isfinite(positions[k])) {
+                std::ostringstream os;
+                os << "positions must be finite, got " << positions[k] << " at particle "
+                   << k / cols << ", coordinate " << k % cols;
+                throw InvalidArgument(os.str());
+            }
+        }
     }
     return spread;
 }

@@ -62,6 +62,11 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     }
     if (row_stride < width) throw InvalidArgument("bitmap: row stride shorter than a row");
     require_non_negative(resolution, "resolution", /*strict=*/true);
+    // Counts are int32 (and OpenCV indexes with int): 2^31 pixels, e.g. 46 000 x 46 000.
+    if (static_cast<std::int64_t>(height) * width >= (std::int64_t{1} << 31) - (height + width + 1)) {
+        throw InvalidArgument("bitmap of " + std::to_string(height) + " x " +
+                              std::to_string(width) + " pixels is too large (2^31 at most)");
+    }
 
     auto d = std::make_shared<Data>();
     d->data = data;
@@ -102,6 +107,17 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
         total += prefix[width];
     }
     d->obstacle_pixels = total;
+
+    // Summed-area table over the prefix counts; int32 holds it since the map was checked
+    // to have fewer than 2^31 pixels.
+    const auto stride = static_cast<std::size_t>(width + 1);
+    d->integral.assign(static_cast<std::size_t>(height + 1) * stride, 0);
+    for (int r = 0; r < height; ++r) {
+        const std::int32_t* prefix = d->row_prefix.data() + static_cast<std::ptrdiff_t>(r) * (width + 1);
+        const std::int32_t* above = d->integral.data() + static_cast<std::size_t>(r) * stride;
+        std::int32_t* below = d->integral.data() + static_cast<std::size_t>(r + 1) * stride;
+        for (std::size_t c = 0; c < stride; ++c) below[c] = above[c] + prefix[c];
+    }
     d_ = std::move(d);
 }
 

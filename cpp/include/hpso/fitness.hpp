@@ -57,13 +57,15 @@ class FitnessWorkspace {
         int row_lo = 0, row_hi = -1;
         int col_lo = 0, col_hi = -1;  // the columns its bounding box covers
     };
+    //! Implementation detail: the columns [first, last] of one capsule on one row.
+    struct RowSpan {
+        int row, first, last;
+    };
 
    private:
     friend class FitnessEvaluator;
     std::vector<Capsule> capsules_;  // the parts of the path not certified clear
-    std::vector<std::pair<int, int>> spans_;
-    std::vector<std::pair<int, int>> row_ranges_;
-    std::vector<int> order_, active_;  // capsules by first row; those reaching the row
+    std::vector<RowSpan> row_spans_;
 };
 
 //! Scores paths on one map for one safety width. Holds references to the map's shared

@@ -62,6 +62,16 @@ class ObstacleMap {
     //! H x (W + 1) prefix counts: row_prefix()[r * (W + 1) + c] = obstacle pixels of row r
     //! in columns [0, c). Lets the fitness count a row interval in O(1).
     [[nodiscard]] const std::vector<std::int32_t>& row_prefix() const { return d_->row_prefix; }
+    //! (H + 1) x (W + 1) summed-area table: integral()[r * (W + 1) + c] = obstacle pixels in
+    //! rows [0, r) and columns [0, c). Counts any rectangle in O(1).
+    [[nodiscard]] const std::vector<std::int32_t>& integral() const { return d_->integral; }
+    //! Obstacle pixels in rows [y0, y1] and columns [x0, x1] (inclusive, inside the map).
+    [[nodiscard]] std::int32_t count_in(int y0, int y1, int x0, int x1) const {
+        const auto stride = static_cast<std::ptrdiff_t>(d_->width + 1);
+        const std::int32_t* top = d_->integral.data() + y0 * stride;
+        const std::int32_t* bottom = d_->integral.data() + (y1 + 1) * stride;
+        return bottom[x1 + 1] - bottom[x0] - top[x1 + 1] + top[x0];
+    }
 
     [[nodiscard]] std::int64_t obstacle_pixels() const { return d_->obstacle_pixels; }
 
@@ -76,6 +86,7 @@ class ObstacleMap {
         std::vector<std::int32_t> labels;
         std::vector<float> distance;
         std::vector<std::int32_t> row_prefix;
+        std::vector<std::int32_t> integral;
         std::int64_t obstacle_pixels = 0;
     };
     std::shared_ptr<const Data> d_;
