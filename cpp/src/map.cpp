@@ -11,7 +11,7 @@
 
 namespace hpso {
 
-void require_finite(double value, const std::string& name) {
+void require_finite(double value, std::string_view name) {
     if (!std::isfinite(value)) {
         std::ostringstream os;
         os << name << " must be finite, got " << value;
@@ -19,7 +19,7 @@ void require_finite(double value, const std::string& name) {
     }
 }
 
-void require_non_negative(double value, const std::string& name, bool strict) {
+void require_non_negative(double value, std::string_view name, bool strict) {
     require_finite(value, name);
     if (strict ? !(value > 0.0) : !(value >= 0.0)) {
         std::ostringstream os;

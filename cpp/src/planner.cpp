@@ -14,7 +14,6 @@
 #include <mutex>
 #include <chrono>
 #include <cmath>
-#include <numeric>
 #include <random>
 #include <thread>
 
@@ -502,10 +501,7 @@ class Engine {
         const int final_k = gsa.final_attractors;
         const int k_best = std::clamp(
             static_cast<int>(std::lround(final_k + (1.0 - progress) * (M_ - final_k))), final_k, M_);
-        std::iota(order_.begin(), order_.end(), 0);
-        std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
-            return mass_[static_cast<std::size_t>(a)] > mass_[static_cast<std::size_t>(b)];
-        });
+        sort_order_descending([&](int i) { return mass_[static_cast<std::size_t>(i)]; });
         std::copy(x_.begin(), x_.end(), next_.begin());  // positions before the step
         std::vector<double>& before = next_;
         for (int i = 0; i < M_; ++i) {
@@ -529,6 +525,20 @@ class Engine {
         for (int i = 0; i < M_; ++i) evaluate(i);
     }
 
+    // order_ = particle indices by falling key, ties in index order. An insertion sort: M is
+    // small, and std::stable_sort would allocate a buffer every iteration.
+    template <class Key>
+    void sort_order_descending(Key key) {
+        for (int i = 0; i < M_; ++i) {
+            const double k = key(i);
+            int j = i;
+            for (; j > 0 && key(order_[static_cast<std::size_t>(j - 1)]) < k; --j) {
+                order_[static_cast<std::size_t>(j)] = order_[static_cast<std::size_t>(j - 1)];
+            }
+            order_[static_cast<std::size_t>(j)] = i;
+        }
+    }
+
     int tournament() {
         int winner = static_cast<int>(rng_.next() % static_cast<std::uint64_t>(M_));
         for (int r = 1; r < cfg_.ga.tournament; ++r) {
@@ -543,9 +553,7 @@ class Engine {
     // and mutated per coordinate with probability mutation_rate.
     void step_ga() {
         const GaParams& ga = cfg_.ga;
-        std::iota(order_.begin(), order_.end(), 0);
-        std::stable_sort(order_.begin(), order_.end(),
-                         [&](int a, int b) { return fit(a).fitness > fit(b).fitness; });
+        sort_order_descending([&](int i) { return fit(i).fitness; });
         for (int e = 0; e < ga.elites; ++e) {
             const int i = order_[static_cast<std::size_t>(e)];
             std::copy(x(i), x(i) + D_, next_.data() + static_cast<std::ptrdiff_t>(e) * D_);

@@ -1,6 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <limits>
 #include <string>
 #include <vector>
@@ -310,5 +313,42 @@ TEST_CASE("first-free and best bookkeeping point at rows of the history") {
         }
         CHECK(r.history[best_row].restart == r.best_restart);
         CHECK(r.history[best_row].iteration == r.best_iteration);
+    }
+}
+
+// Counts every allocation of the test binary, so a test can check that planning allocates
+// nothing per iteration (the workspace's vectors may still grow a few times when a larger
+// path than any before appears).
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+    ++g_allocations;
+    if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+TEST_CASE("the iteration loop allocates nothing: allocations do not grow with iterations") {
+    const PlanningContext ctx = easy_context();
+    for (const Method m : all_methods()) {
+        CAPTURE(std::string(method_name(m)));
+        auto allocations = [&](int iterations, bool history) {
+            PlannerConfig cfg;
+            cfg.iterations = iterations;
+            cfg.max_restarts = 0;
+            cfg.record_history = history;
+            const long before = g_allocations.load();
+            const PlanResult r = plan(ctx, cfg, m, 17);
+            return g_allocations.load() - before;
+        };
+        for (const bool history : {false, true}) {
+            const long short_run = allocations(100, history);
+            const long long_run = allocations(1000, history);
+            // 9000 more evaluations; only occasional growth of scratch vectors is allowed.
+            CHECK(long_run - short_run <= 16);
+        }
     }
 }

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace hpso {
 
@@ -45,9 +46,9 @@ inline long pixel_round(double v) {
 }
 
 //! Throws InvalidArgument("<name> must be finite, got <value>") unless value is finite.
-void require_finite(double value, const std::string& name);
+void require_finite(double value, std::string_view name);
 
 //! Throws InvalidArgument unless value is finite and >= 0 (or > 0 when strict).
-void require_non_negative(double value, const std::string& name, bool strict = false);
+void require_non_negative(double value, std::string_view name, bool strict = false);
 
 }  // namespace hpso
