@@ -310,29 +310,24 @@ def test_boundary_form_matches_brute_force_on_separated_rectangles() -> None:
     assert matched / total >= 0.98
 
 
-def test_boundary_form_on_random_maps_within_stated_tolerance() -> None:
-    """Random overlapping rectangles: non-convex obstacles, approximate nearest pixel.
+def test_boundary_form_on_random_maps_is_exact_away_from_ties() -> None:
+    """Random overlapping rectangles: non-convex obstacles, exact nearest pixels.
 
-    OpenCV's labelled distance transform uses a 5 x 5 chamfer mask, so behind a concave
-    corner it can pick a pixel that is not the exact nearest (direction off by up to
-    ~25 degrees). Tolerances, measured first on these seeds: over all maps >= 94% of the
-    pixels within 1e-3 relative (measured 96.5%), each map >= 85% (measured 90.8%).
-    With a single obstacle, eq. 5 is inverted to recover the distance the library used
-    outside tau: it is never below the true nearest distance and at most 1.5 px above it
-    (measured 0.99 px); where the push is at full strength the true distance is <= tau.
+    The core finds each obstacle's nearest pixel with an exact Euclidean feature transform,
+    so the field equals the brute force wherever the nearest pixel is unique; where two are
+    equally near (ties, common on the pixel grid) either is right and only the direction may
+    differ. With a single obstacle, eq. 5 is inverted to recover the distance the core used
+    outside tau: it is the true distance to the nearest pixel (float32 field: 1e-3).
     """
     rng = np.random.default_rng(20261213)
-    matched = total = 0
     decayed = 0
     for _ in range(12):
         height, width = int(rng.integers(15, 45)), int(rng.integers(15, 45))
         bitmap = random_map(rng, height, width, rects=5)
         field = h.compute_potential_field(h.ObstacleMap(bitmap), top_edge(width), BOUNDARY)
-        expected, _ = ref_boundary_field(bitmap, BOUNDARY)
+        expected, tie = ref_boundary_field(bitmap, BOUNDARY)
         error = relative_error(field.repulsion, expected)
-        assert np.mean(error <= 1e-3) >= 0.85
-        matched += np.count_nonzero(error <= 1e-3)
-        total += error.size
+        assert np.all(error[~tie] <= 1e-3)
         count, labels, stats, _ = components(bitmap)
         for k in range(1, count):
             single = (labels == k).astype(np.uint8)
@@ -346,11 +341,9 @@ def test_boundary_form_on_random_maps_within_stated_tolerance() -> None:
             )
             far = free & (magnitude < peak * (1.0 - 1e-5))
             used = BOUNDARY.tau * (1.0 - np.log(magnitude[far] / peak) / BOUNDARY.k_decay)
-            assert np.all(used >= true[far] - 1e-3)
-            assert np.all(used <= true[far] + 1.5)
+            np.testing.assert_allclose(used, true[far], atol=1e-3)
             assert np.all(true[free & ~far] <= BOUNDARY.tau + 1e-3)
             decayed += np.count_nonzero(far)
-    assert matched / total >= 0.94
     assert decayed > 1000
 
 

@@ -97,25 +97,117 @@ cv::Rect grown_region(const cv::Rect& box, double margin, int height, int width)
     return {x0, y0, x1 - x0, y1 - y0};
 }
 
-// For every pixel of `zeros_elsewhere` (CV_8U, 0 = source pixels), the source pixel nearest
-// to it, as an index into `sources` (x, y pairs). Uses the Voronoi labelling of
-// cv::distanceTransform; the table is built from the labels of the sources themselves.
-void nearest_sources(const cv::Mat& zeros_elsewhere, cv::Mat& labels,
-                     std::vector<cv::Point>& sources) {
-    cv::Mat dist;
-    cv::distanceTransform(zeros_elsewhere, dist, labels, cv::DIST_L2, cv::DIST_MASK_5,
-                          cv::DIST_LABEL_PIXEL);
-    double max_label = 0.0;
-    cv::minMaxLoc(labels, nullptr, &max_label);
-    sources.assign(static_cast<std::size_t>(max_label) + 1, cv::Point(-1, -1));
-    for (int y = 0; y < zeros_elsewhere.rows; ++y) {
-        const auto* src = zeros_elsewhere.ptr<std::uint8_t>(y);
-        const auto* lab = labels.ptr<std::int32_t>(y);
-        for (int x = 0; x < zeros_elsewhere.cols; ++x) {
-            if (src[x] == 0) sources[static_cast<std::size_t>(lab[x])] = cv::Point(x, y);
+// The exact Euclidean feature transform of a w x h region: for every pixel, the nearest
+// source pixel (ties broken by the scan order), or (-1, -1) when the region has no source.
+// Felzenszwalb and Huttenlocher's two passes: the nearest source row within each column,
+// then per row the lower envelope of the parabolas (u - x)^2 + g(x)^2. O(w h).
+class FeatureTransform {
+   public:
+    // `is_source(x, y)` for region coordinates; results in nearest_x()/nearest_y().
+    template <class IsSource>
+    void compute(int w, int h, IsSource is_source) {
+        w_ = w;
+        h_ = h;
+        const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+        column_row_.assign(n, -1);
+        nearest_x_.assign(n, -1);
+        nearest_y_.assign(n, -1);
+        // Pass 1, row by row for the cache: the last source row above, then below, per column.
+        last_.assign(static_cast<std::size_t>(w), -1);
+        for (int y = 0; y < h; ++y) {
+            int* row = column_row_.data() + static_cast<std::ptrdiff_t>(y) * w;
+            for (int x = 0; x < w; ++x) {
+                if (is_source(x, y)) last_[static_cast<std::size_t>(x)] = y;
+                row[x] = last_[static_cast<std::size_t>(x)];
+            }
+        }
+        last_.assign(static_cast<std::size_t>(w), -1);
+        for (int y = h - 1; y >= 0; --y) {
+            int* row = column_row_.data() + static_cast<std::ptrdiff_t>(y) * w;
+            for (int x = 0; x < w; ++x) {
+                if (row[x] == y) last_[static_cast<std::size_t>(x)] = y;  // y is a source
+                const int below = last_[static_cast<std::size_t>(x)];
+                if (below >= 0 && (row[x] < 0 || below - y < y - row[x])) row[x] = below;
+            }
+        }
+        // Pass 2: per row, the lower envelope of the columns' parabolas.
+        vertex_.resize(static_cast<std::size_t>(w));
+        bound_.resize(static_cast<std::size_t>(w) + 1);
+        for (int y = 0; y < h; ++y) {
+            const int* row = column_row_.data() + static_cast<std::ptrdiff_t>(y) * w;
+            int k = -1;
+            auto height2 = [&](int x) {
+                const double g = row[x] - y;
+                return g * g;
+            };
+            for (int x = 0; x < w; ++x) {
+                if (row[x] < 0) continue;
+                const double fx = height2(x) + static_cast<double>(x) * x;
+                double s = 0.0;
+                while (k >= 0) {
+                    const int v = vertex_[static_cast<std::size_t>(k)];
+                    const double fv = height2(v) + static_cast<double>(v) * v;
+                    s = (fx - fv) / (2.0 * (x - v));  // where parabolas v and x meet
+                    if (s > bound_[static_cast<std::size_t>(k)]) break;
+                    --k;
+                }
+                ++k;
+                vertex_[static_cast<std::size_t>(k)] = x;
+                bound_[static_cast<std::size_t>(k)] =
+                    k == 0 ? -std::numeric_limits<double>::infinity() : s;
+                bound_[static_cast<std::size_t>(k) + 1] = std::numeric_limits<double>::infinity();
+            }
+            if (k < 0) continue;  // no source in the whole region
+            int j = 0;
+            int* nx = nearest_x_.data() + static_cast<std::ptrdiff_t>(y) * w;
+            int* ny = nearest_y_.data() + static_cast<std::ptrdiff_t>(y) * w;
+            for (int u = 0; u < w; ++u) {
+                while (bound_[static_cast<std::size_t>(j) + 1] < u) ++j;
+                const int v = vertex_[static_cast<std::size_t>(j)];
+                nx[u] = v;
+                ny[u] = row[v];
+            }
         }
     }
-}
+
+    [[nodiscard]] int nearest_x(int x, int y) const { return nearest_x_[index(x, y)]; }
+    [[nodiscard]] int nearest_y(int x, int y) const { return nearest_y_[index(x, y)]; }
+
+   private:
+    [[nodiscard]] std::size_t index(int x, int y) const {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x);
+    }
+    int w_ = 0, h_ = 0;
+    std::vector<int> column_row_, nearest_x_, nearest_y_, last_, vertex_;
+    std::vector<double> bound_;
+};
+
+// Eq. 5's decay h(d) / d for integer squared distances d^2 = 0 ... size - 1, so that the
+// boundary form needs no exp or sqrt per pixel: repulsion = q_R q_I h(d) r / d.
+class DecayTable {
+   public:
+    DecayTable(const FieldConfig& config, double radius, double diagonal) {
+        const double reach = std::min(radius, diagonal);
+        const double size = std::floor(reach * reach) + 1.0;
+        if (size > kMaxEntries) return;  // too big: per-pixel arithmetic instead
+        per_distance_.resize(static_cast<std::size_t>(size));
+        per_distance_[0] = 0.0;
+        for (std::size_t d2 = 1; d2 < per_distance_.size(); ++d2) {
+            const double d = std::sqrt(static_cast<double>(d2));
+            const double decay =
+                d > config.tau ? std::exp(-config.k_decay * (d - config.tau) / config.tau) : 1.0;
+            per_distance_[d2] = decay / d;
+        }
+    }
+    [[nodiscard]] bool usable() const { return !per_distance_.empty(); }
+    //! h(d) / d for d^2 = d2 (which must be below size()).
+    [[nodiscard]] double operator[](std::size_t d2) const { return per_distance_[d2]; }
+    [[nodiscard]] std::size_t size() const { return per_distance_.size(); }
+
+   private:
+    static constexpr double kMaxEntries = 1 << 22;
+    std::vector<double> per_distance_;
+};
 
 void add_centroid_repulsion(VectorField& f, const Obstacle& o, double charge,
                             const FieldConfig& config) {
@@ -132,58 +224,52 @@ void add_centroid_repulsion(VectorField& f, const Obstacle& o, double charge,
 }
 
 void add_boundary_repulsion(VectorField& f, const ObstacleMap& map, const Obstacle& o,
-                            double charge, const FieldConfig& config) {
+                            double charge, const FieldConfig& config, FeatureTransform& nearest,
+                            const DecayTable& decay) {
     const double radius = influence_radius(charge, config);
     if (radius == 0.0) return;  // weaker than the cutoff everywhere, inside too
     const cv::Rect box(o.x, o.y, o.width, o.height);
     const cv::Rect region = grown_region(box, radius, f.height, f.width);
     const int W = map.width();
-    const auto& labels = map.labels();
+    const std::int32_t* labels = map.labels().data();
+    auto label_at = [&](int x, int y) { return labels[static_cast<std::ptrdiff_t>(y) * W + x]; };
 
-    // 0 on this obstacle's pixels, 255 elsewhere in the region.
-    cv::Mat outside(region.height, region.width, CV_8U);
+    // Outside: from this obstacle's nearest pixel (not in paper), within the cutoff radius.
+    nearest.compute(region.width, region.height, [&](int x, int y) {
+        return label_at(region.x + x, region.y + y) == o.label;
+    });
+    const double radius2 = radius * radius;
+    const double strength = config.q_robot * charge;
     for (int y = 0; y < region.height; ++y) {
-        auto* row = outside.ptr<std::uint8_t>(y);
-        const std::int32_t* lab =
-            labels.data() + static_cast<std::ptrdiff_t>(region.y + y) * W + region.x;
-        for (int x = 0; x < region.width; ++x) row[x] = lab[x] == o.label ? 0 : 255;
-    }
-    cv::Mat nearest;
-    std::vector<cv::Point> sources;
-    nearest_sources(outside, nearest, sources);
-
-    for (int y = 0; y < region.height; ++y) {
-        const auto* src = outside.ptr<std::uint8_t>(y);
-        const auto* lab = nearest.ptr<std::int32_t>(y);
         for (int x = 0; x < region.width; ++x) {
-            if (src[x] == 0) continue;  // the obstacle's own pixels: handled below
-            const cv::Point q = sources[static_cast<std::size_t>(lab[x])];
-            const Vec2 r(x - q.x, y - q.y);  // not in paper: from the nearest obstacle pixel
-            if (r.norm() <= radius) add(f, region.x + x, region.y + y, repulsion(r, charge, config));
+            const int qx = nearest.nearest_x(x, y), qy = nearest.nearest_y(x, y);
+            const int dx = x - qx, dy = y - qy;
+            if (dx == 0 && dy == 0) continue;  // the obstacle's own pixels: handled below
+            const double d2 = static_cast<double>(dx) * dx + static_cast<double>(dy) * dy;
+            if (d2 > radius2) continue;
+            const Vec2 r(dx, dy);
+            if (decay.usable() && d2 < static_cast<double>(decay.size())) {
+                add(f, region.x + x, region.y + y, (strength * decay[static_cast<std::size_t>(d2)]) * r);
+            } else {
+                add(f, region.x + x, region.y + y, repulsion(r, charge, config));
+            }
         }
     }
 
     // Inside the obstacle the boundary form has no direction of its own. Not in paper: push
     // towards the nearest pixel outside the obstacle, at full strength (as within tau).
     const cv::Rect inner = grown_region(box, 1.0, f.height, f.width);
-    cv::Mat inside(inner.height, inner.width, CV_8U);
+    bool any_free = false;
+    nearest.compute(inner.width, inner.height, [&](int x, int y) {
+        const bool free = label_at(inner.x + x, inner.y + y) != o.label;
+        any_free = any_free || free;
+        return free;
+    });
+    if (!any_free) return;  // no free pixel anywhere near: nothing to push towards
     for (int y = 0; y < inner.height; ++y) {
-        auto* row = inside.ptr<std::uint8_t>(y);
-        const std::int32_t* lab =
-            labels.data() + static_cast<std::ptrdiff_t>(inner.y + y) * W + inner.x;
-        for (int x = 0; x < inner.width; ++x) row[x] = lab[x] == o.label ? 255 : 0;
-    }
-    const bool fills_map = inner.width == f.width && inner.height == f.height &&
-                           cv::countNonZero(inside) == inner.area();
-    if (fills_map) return;  // no free pixel anywhere: nothing to push towards
-    nearest_sources(inside, nearest, sources);
-    for (int y = 0; y < inner.height; ++y) {
-        const auto* src = inside.ptr<std::uint8_t>(y);
-        const auto* lab = nearest.ptr<std::int32_t>(y);
         for (int x = 0; x < inner.width; ++x) {
-            if (src[x] == 0) continue;
-            const cv::Point q = sources[static_cast<std::size_t>(lab[x])];
-            const Vec2 out(q.x - x, q.y - y);
+            if (label_at(inner.x + x, inner.y + y) != o.label) continue;
+            const Vec2 out(nearest.nearest_x(x, y) - x, nearest.nearest_y(x, y) - y);
             const double n = out.norm();
             if (n > 0.0) add(f, inner.x + x, inner.y + y, (config.q_robot * charge / n) * out);
         }
@@ -195,12 +281,19 @@ void add_boundary_repulsion(VectorField& f, const ObstacleMap& map, const Obstac
 VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
     config.validate();
     VectorField f = zero_field(map.height(), map.width());
+    FeatureTransform nearest;
+    double largest_radius = 0.0;
+    for (const Obstacle& o : map.obstacles()) {
+        const double charge = static_cast<double>(o.area) / config.k_region;
+        largest_radius = std::max(largest_radius, influence_radius(charge, config));
+    }
+    const DecayTable decay(config, largest_radius, std::hypot(map.width(), map.height()));
     for (const Obstacle& o : map.obstacles()) {
         const double charge = static_cast<double>(o.area) / config.k_region;  // eq. 4
         if (config.repulsion == RepulsionForm::Centroid) {
             add_centroid_repulsion(f, o, charge, config);
         } else {
-            add_boundary_repulsion(f, map, o, charge, config);
+            add_boundary_repulsion(f, map, o, charge, config, nearest, decay);
         }
     }
     return f;

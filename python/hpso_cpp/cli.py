@@ -9,12 +9,15 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hpso_cpp import _core
 from hpso_cpp.api import make_problem
+
+if TYPE_CHECKING:
+    from hpso_cpp.fields import Field
 
 #: Safety width (metres) for maps that do not carry one: a 40 cm wide adult robot.
 DEFAULT_SAFETY_WIDTH_M = 0.40
@@ -114,6 +117,39 @@ def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
     return make_problem(obstacle_map, start, finish, safety_width=width_m / resolution), str(path)
 
 
+def _field_problem(
+    field: Field, args: argparse.Namespace, start: np.ndarray | None, finish: np.ndarray | None
+) -> _core.Problem:
+    """The problem of a generated field with the map arguments' overrides applied (as
+    :func:`load_problem` does for the built-in field)."""
+    from hpso_cpp.api import problem_from_field
+
+    resolution = args.resolution if args.resolution is not None else 0.01
+    problem = problem_from_field(field, resolution)
+    width_m = args.safety_width if args.safety_width is not None else field.safety_width
+    return make_problem(
+        problem.map,
+        problem.start if start is None else start,
+        problem.finish if finish is None else finish,
+        safety_width=width_m / resolution,
+    )
+
+
+def _random_field_problem(args: argparse.Namespace) -> tuple[_core.Problem, str, Field]:
+    """The problem, description and field of ``hpso field --random SEED``."""
+    from hpso_cpp.generator import random_field
+
+    if args.map is not None:
+        raise CliError("--random generates the field; do not also give a map file")
+    start = _segment_argument(args.start, "start")
+    finish = _segment_argument(args.finish, "finish")
+    try:
+        field = random_field(args.random, args.preset, gate_only=args.gate_only)
+    except RuntimeError as error:
+        raise CliError(str(error)) from error
+    return _field_problem(field, args, start, finish), f"random field '{field.name}'", field
+
+
 def _read_path(path_file: str) -> np.ndarray:
     path = Path(path_file)
     if not path.is_file():
@@ -147,10 +183,26 @@ def _field_config(args: argparse.Namespace) -> _core.FieldConfig:
 def _command_field(args: argparse.Namespace) -> int:
     from hpso_cpp.analysis import analyse
 
-    problem, source = load_problem(args)
+    if args.random is None:
+        if args.gate_only or args.preset is not None:
+            raise CliError("--preset and --gate-only need --random SEED")
+        if args.save_field and args.map is not None:
+            raise CliError("--save-field needs a field description: --random SEED or no map")
+        problem, source = load_problem(args)
+        field: Field | None = None
+    else:
+        if args.preset is None:
+            args.preset = "adult"
+        problem, source, field = _random_field_problem(args)
     analysis = analyse(problem, _field_config(args))
     summary = analysis.summary()
     summary["source"] = source
+    if args.random is not None:
+        summary["generator"] = {
+            "seed": args.random,
+            "preset": args.preset,
+            "gate_only": args.gate_only,
+        }
     m = problem.map
     print(
         f"map: {source}: {m.height} x {m.width} px at {m.resolution:g} m/px, "
@@ -170,6 +222,14 @@ def _command_field(args: argparse.Namespace) -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(summary, indent=2))
         print(f"summary: {args.json}")
+    if args.save_field:
+        if field is None:
+            from hpso_cpp.fields import default_field
+
+            field = default_field()
+        Path(args.save_field).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.save_field).write_text(json.dumps(field.to_dict(), indent=2))
+        print(f"field description: {args.save_field}")
     if args.out:
         import matplotlib
 
@@ -314,6 +374,30 @@ def build_parser() -> argparse.ArgumentParser:
     field.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
     field.add_argument("--quiver-step", type=int, default=15, help="pixels between arrows")
     field.add_argument("--dpi", type=int, default=110)
+    field.add_argument(
+        "--random",
+        type=int,
+        default=None,
+        metavar="SEED",
+        help="analyse a random FIRA field drawn from this seed instead of a map",
+    )
+    field.add_argument(
+        "--preset",
+        choices=("adult", "kid"),
+        default=None,
+        help="size class of the --random field (default adult)",
+    )
+    field.add_argument(
+        "--gate-only",
+        action="store_true",
+        help="--random: the only corridor of the rules' width S leads under the gate",
+    )
+    field.add_argument(
+        "--save-field",
+        default=None,
+        metavar="JSON",
+        help="write the field description (the --random field, else the built-in one)",
+    )
     field.set_defaults(handler=_command_field)
 
     score = sub.add_parser(

@@ -342,6 +342,7 @@ class Field:
         *,
         noise_sigma: float = 0.0,
         seed: int | None = None,
+        illumination: float = 0.0,
     ) -> npt.NDArray[np.uint8]:
         """Render a top-down colour image of the field.
 
@@ -357,6 +358,13 @@ class Field:
             Seed of ``numpy.random.default_rng`` for the noise. With ``None`` the noise comes
             from fresh OS entropy and differs on every call; tests and reproducible
             experiments should pass a seed.
+        illumination : float, default 0.0
+            Strength of a linear illumination gradient, in ``[0, 1)``: every channel is
+            scaled by a factor that runs from ``1 - illumination`` at one side of the image
+            to ``1 + illumination`` at the opposite side, along a direction drawn from the
+            same seeded generator (after the noise, so the noise of a seed does not depend
+            on this option). Applied before the noise. 0 leaves the brightness unchanged;
+            0.1 - 0.2 is a mild gradient.
 
         Returns
         -------
@@ -366,6 +374,9 @@ class Field:
         sigma = _finite(noise_sigma, "noise_sigma")
         if sigma < 0.0:
             raise ValueError(f"noise_sigma must be non-negative, got {sigma!r}")
+        gradient = _finite(illumination, "illumination")
+        if not 0.0 <= gradient < 1.0:
+            raise ValueError(f"illumination must be in [0, 1), got {gradient!r}")
         checked_seed = _check_seed(seed)
         _, class_map = self.rasterise(resolution)
         palette = np.zeros((256, 3), dtype=np.uint8)
@@ -373,10 +384,22 @@ class Field:
         for kind, class_id in CLASS_IDS.items():
             palette[class_id] = FIRA_COLOURS_BGR[kind]
         image: npt.NDArray[np.uint8] = palette[class_map]
-        if sigma > 0.0:
+        if sigma > 0.0 or gradient > 0.0:
             rng = np.random.default_rng(checked_seed)
-            noisy = image.astype(np.float64) + rng.normal(0.0, sigma, size=image.shape)
-            image = np.clip(np.rint(noisy), 0.0, 255.0).astype(np.uint8)
+            noise = rng.normal(0.0, sigma, size=image.shape) if sigma > 0.0 else None
+            shaded = image.astype(np.float64)
+            if gradient > 0.0:
+                angle = float(rng.uniform(0.0, 2.0 * math.pi))
+                rows, cols = class_map.shape
+                ys, xs = np.mgrid[0:rows, 0:cols].astype(np.float64)
+                along = (xs - (cols - 1) / 2.0) * math.cos(angle)
+                along += (ys - (rows - 1) / 2.0) * math.sin(angle)
+                extent = float(np.abs(along).max())
+                if extent > 0.0:
+                    shaded *= (1.0 + gradient * along / extent)[:, :, None]
+            if noise is not None:
+                shaded += noise
+            image = np.clip(np.rint(shaded), 0.0, 255.0).astype(np.uint8)
         return np.ascontiguousarray(image)
 
     # ----------------------------------------------------------------------------------------

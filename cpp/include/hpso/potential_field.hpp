@@ -61,7 +61,8 @@ struct VectorField {
 
 //! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel. Cost: for every
 //! obstacle, the pixels of its influence region (clipped to the map), so at worst
-//! pixels x obstacles; the boundary form adds one distance transform per region.
+//! pixels x obstacles; the boundary form adds an exact feature transform (nearest obstacle
+//! pixel) per region, linear in its area.
 [[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config);
 
 //! q_R q_L times the attraction direction, per pixel.
