@@ -61,3 +61,32 @@ def test_plan_batch(
     results = benchmark(h.plan_batch, context, SEEDS, config, "h-pso", threads=threads)
     assert [r.seed for r in results] == SEEDS
     assert sum(r.collision_free for r in results) >= len(SEEDS) // 2
+
+
+#: Iterations of the numpy baseline per round: a full plan (E = 300) takes minutes.
+NUMPY_ITERATIONS = 3
+
+
+def test_numpy_pso_native_baseline(benchmark: Any, problem: h.Problem) -> None:
+    """PSO-Native in plain numpy (hpso_cpp.baseline) on the same field: its cost per
+    evaluation against the core's pso-native gives the "written in Python" speed ratio."""
+    from hpso_cpp.baseline import numpy_pso_native
+
+    bitmap = problem.map.bitmap
+    start = (tuple(problem.start.a), tuple(problem.start.b))
+    finish = (tuple(problem.finish.a), tuple(problem.finish.b))
+    plan = benchmark.pedantic(
+        numpy_pso_native,
+        args=(bitmap, start, finish, problem.safety_width),
+        kwargs={"iterations": NUMPY_ITERATIONS, "seed": 1},
+        rounds=3,
+        iterations=1,
+    )
+    assert plan.evaluations == 10 * (NUMPY_ITERATIONS + 1)
+
+
+def test_core_pso_native(benchmark: Any, context: h.PlanningContext) -> None:
+    """The core's pso-native at the same budget as the numpy baseline."""
+    config = h.PlannerConfig(iterations=NUMPY_ITERATIONS, max_restarts=0, record_history=False)
+    result = benchmark(h.plan, context, config, "pso-native", 1)
+    assert result.evaluations == 10 * (NUMPY_ITERATIONS + 1)
