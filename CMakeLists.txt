@@ -72,6 +72,7 @@ add_library(hpso_core STATIC
   cpp/src/fuzzy.cpp
   cpp/src/planner.cpp
   cpp/src/field_spec.cpp
+  cpp/src/optimal.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -92,6 +93,7 @@ if(HPSO_BUILD_PYTHON)
     cpp/bindings/bind_fuzzy.cpp
     cpp/bindings/bind_planner.cpp
     cpp/bindings/bind_field_spec.cpp
+    cpp/bindings/bind_optimal.cpp
   )
   target_link_libraries(_core PRIVATE hpso::core hpso_options)
   install(TARGETS _core LIBRARY DESTINATION hpso_cpp)
@@ -127,6 +129,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_fuzzy.cpp
     tests/cpp/test_planner.cpp
     tests/cpp/test_field_spec.cpp
+    tests/cpp/test_optimal.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   target_compile_definitions(hpso_cpp_tests PRIVATE

@@ -9,6 +9,7 @@ void bind_fitness(py::module_& m);
 void bind_fuzzy(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_field_spec(py::module_& m);
+void bind_optimal(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness, planners.";
@@ -18,4 +19,5 @@ PYBIND11_MODULE(_core, m) {
     bind_fuzzy(m);
     bind_planner(m);
     bind_field_spec(m);
+    bind_optimal(m);
 }

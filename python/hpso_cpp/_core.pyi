@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'field_problem', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'repulsion', 'segment_colours', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -1057,6 +1057,40 @@ class FieldSpec:
         """
         Metres along x.
         """
+class OptimalPath:
+    """
+    The shortest path with clearance r on the obstacle polygons
+    (optimal.hpp): the physical limit for path length. Read-only.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def clearance(self) -> float:
+        """
+        r as computed, pixels.
+        """
+    @property
+    def feasible(self) -> bool:
+        """
+        A path exists (False too when the start violates the clearance).
+        """
+    @property
+    def graph_edges(self) -> int:
+        ...
+    @property
+    def graph_nodes(self) -> int:
+        ...
+    @property
+    def length(self) -> float:
+        """
+        L*, pixels: exact length of segments and arcs; inf when infeasible.
+        """
+    @property
+    def points(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        The path as float64 (N, 2) pixels, arcs replaced by chords; (0, 2) when
+        infeasible.
+        """
 def all_methods() -> list[Method]:
     """
     All methods in Table 3's order.
@@ -1082,6 +1116,14 @@ def field_problem(spec: FieldSpec, resolution: typing.SupportsFloat | typing.Sup
     """
     The planning problem of a field in pixels, as hpso_cpp.api.problem_from_field.
     """
+def field_shortest_path(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+    """
+    The shortest path on a FieldSpec in the pixels of field_problem(spec, resolution),
+    with clearance safety_width / 2 + margin_px on the exact polygons. margin_px =
+    RASTER_SAFE_MARGIN makes its polyline collision free under the raster fitness;
+    margin_px = -RASTER_COVER_BOUND gives a lower bound on the length of every path
+    that is collision free under it.
+    """
 def fuzzy_memberships(sigma_ratio: typing.SupportsFloat | typing.SupportsIndex, sigma_dot_ratio: typing.SupportsFloat | typing.SupportsIndex, config: FuzzyConfig = ...) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """
     Membership degrees ((S, M, B), (N, Z, P)) of the two inputs; each triple sums to 1.
@@ -1099,6 +1141,11 @@ def load_field_spec(path: os.PathLike | str | bytes) -> FieldSpec:
     """
     Reads and validates a field JSON file as hpso_cpp.fields.field_from_dict does.
     Raises ValueError naming the bad key or the file.
+    """
+def optimality_ratio(length: typing.SupportsFloat | typing.SupportsIndex, optimum: OptimalPath) -> float:
+    """
+    length / L*: 1 for an optimal path. ValueError when the optimum is infeasible or the
+    length negative or not finite.
     """
 def parse_field_spec(text: str) -> FieldSpec:
     """
@@ -1138,8 +1185,19 @@ def segment_colours(image: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], c
     """
     Segments a BGR image (uint8 (H, W, 3)) into obstacle classes by HSV ranges.
     """
+def shortest_path(obstacles: typing.Any, start: typing.Any, finish: typing.Any, clearance: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+    """
+    The shortest path from `start` (x, y) to `finish` (a point or a segment (2, 2)) that
+    keeps `clearance` pixels from every polygon of `obstacles` (a sequence of (K, 2)
+    arrays, K >= 3, pixels) and stays in [0, width - 1] x [0, height - 1]. Computed
+    exactly on the polygons with the GIL released. Infeasible (never raises) when no
+    path exists; ValueError or TypeError for bad input.
+    """
 def swarm_spread(positions: typing.Any) -> float:
     """
     sigma(t): the sum over columns of the population standard deviation across rows of a
     float64 (M, K) array (M particles, K coordinates of their turning points).
     """
+RASTER_COVER_BOUND: float = 1.6
+RASTER_GROWTH_BOUND: float = 1.21
+RASTER_SAFE_MARGIN: float = 1.3
