@@ -144,5 +144,7 @@ if(HPSO_BUILD_TESTS)
       set_tests_properties(bench_plan_${method} PROPERTIES
         PASS_REGULAR_EXPRESSION "\"field\": \"fira-adult-default\".*\"success_rate\"")
     endforeach()
+    add_test(NAME bench_optimal COMMAND hpso_bench optimal --repeats 3 --json)
+    set_tests_properties(bench_optimal PROPERTIES PASS_REGULAR_EXPRESSION "\"feasible\": true")
   endif()
 endif()

@@ -6,6 +6,7 @@
 //   hpso_bench field   [--size HxW] [--pgm FILE | --field default|PATH.json] [--resolution M]
 //                      [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S]
 //                      [--json]
+//   hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R] [--json]
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
 //                      [--vertices N] [--iterations E] [--restarts K] [--threads T]
@@ -45,6 +46,7 @@
 
 #include "hpso/field_spec.hpp"
 #include "hpso/fitness.hpp"
+#include "hpso/optimal.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/potential_field.hpp"
 #include "hpso/random.hpp"
@@ -85,6 +87,7 @@ struct Options {
               << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE | --field default|PATH.json]\n"
               << "       [--resolution M] [--vertices N] [--width PX] [--paths K] [--kind random|straight]\n"
               << "       [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S] [--json]\n"
+              << "       hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R]\n"
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
@@ -101,7 +104,8 @@ Options parse(int argc, char** argv) {
     if (argc < 2) usage("missing command");
     Options o;
     o.command = argv[1];
-    if (o.command != "fitness" && o.command != "field" && o.command != "plan") {
+    if (o.command != "fitness" && o.command != "field" && o.command != "plan" &&
+        o.command != "optimal") {
         usage("unknown command " + o.command);
     }
     for (int i = 2; i < argc; ++i) {
@@ -189,7 +193,11 @@ Options parse(int argc, char** argv) {
     if (o.generated > 0 && (!o.pgm.empty() || !o.field.empty())) {
         usage("--generated excludes --image/--pgm and --field");
     }
-    if (o.field.empty() && o.pgm.empty() && o.generated == 0 && o.command == "plan") {
+    if (o.command == "optimal" && (!o.pgm.empty() || o.generated > 0)) {
+        usage("optimal needs a field description (--field), not a bitmap");
+    }
+    if (o.field.empty() && o.pgm.empty() && o.generated == 0 &&
+        (o.command == "plan" || o.command == "optimal")) {
         o.field = "default";
     }
     return o;
@@ -416,6 +424,35 @@ int bench_fitness(const Options& o, const hpso::ObstacleMap& map) {
     return 0;
 }
 
+// The exact optimum of optimal.hpp on a field description: L* and its cost.
+int bench_optimal(const Options& o, const hpso::FieldSpec& spec) {
+    std::vector<double> ms;
+    hpso::OptimalPath best;
+    for (int r = 0; r < o.repeats; ++r) {
+        const auto t0 = Clock::now();
+        best = hpso::shortest_path(spec, o.resolution);
+        ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    const Stats s = stats(ms);
+    if (o.json) {
+        std::printf("{\"bench\": \"optimal\", \"field\": %s, \"resolution\": %g, "
+                    "\"feasible\": %s, \"length_px\": %.4f, \"graph_nodes\": %d, "
+                    "\"graph_edges\": %d, \"repeats\": %d, "
+                    "\"ms\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, \"machine\": \"%s\"}\n",
+                    json_string(spec.name).c_str(), o.resolution, best.feasible ? "true" : "false",
+                    best.length, best.graph_nodes, best.graph_edges, o.repeats, s.median, s.p90,
+                    s.max, machine().c_str());
+    } else {
+        std::printf("shortest path with clearance on %s at %g m/px: %s, L* = %.2f px "
+                    "(%d nodes, %d edges)\n",
+                    spec.name.c_str(), o.resolution, best.feasible ? "feasible" : "infeasible",
+                    best.length, best.graph_nodes, best.graph_edges);
+        std::printf("  median %.3f ms, p90 %.3f ms, max %.3f ms over %d repeats\n  machine: %s\n",
+                    s.median, s.p90, s.max, o.repeats, machine().c_str());
+    }
+    return 0;
+}
+
 int bench_field(const Options& o, const hpso::ObstacleMap& map) {
     hpso::FieldConfig config;
     config.repulsion =
@@ -586,6 +623,7 @@ int main(int argc, char** argv) {
                 o.finish[3] = problem.finish.b.y();
             }
             if (o.command == "plan") return bench_plan(o, {PlanMap{problem.map, spec.name}});
+            if (o.command == "optimal") return bench_optimal(o, spec);
             return o.command == "fitness" ? bench_fitness(o, problem.map)
                                           : bench_field(o, problem.map);
         }
