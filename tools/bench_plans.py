@@ -25,9 +25,9 @@ PAPER = {
 }
 
 
-def bench(binary: Path, *args: str) -> dict[str, Any]:
+def bench(binary: Path, *args: str, command: str = "plan") -> dict[str, Any]:
     out = subprocess.run(
-        [str(binary), "plan", *args, "--json"], check=True, capture_output=True, text=True
+        [str(binary), command, *args, "--json"], check=True, capture_output=True, text=True
     ).stdout
     return dict(json.loads(out))
 
@@ -39,12 +39,18 @@ def main() -> None:
     args = parser.parse_args()
     runs = str(args.runs)
 
-    print(f"Default field, {runs} seeds per row, up to 3 restarts, no per-iteration history:\n")
+    optimum = bench(args.bench, "--repeats", "101", command="optimal")
+    best = optimum["length_px"]
+    print(
+        f"Default field, {runs} seeds per row, up to 3 restarts, no per-iteration history; "
+        f"L* = {best:.1f} px (exact optimum, {optimum['ms']['median']:.2f} ms):\n"
+    )
     print(
         "| method | ms per plan, median | p90 | max | first free path, median ms "
-        "| success | first attempt | final fitness, mean | paper: success, ms per plan |"
+        "| success | first attempt | final fitness, mean | median length / L* "
+        "| paper: success, ms per plan |"
     )
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     machine = ""
     for method in METHODS:
         r = bench(args.bench, "--method", method, "--runs", runs)
@@ -55,6 +61,7 @@ def main() -> None:
             f"| {method} | {t['median']:.2f} | {t['p90']:.2f} | {t['max']:.1f} "
             f"| {ff['median']:.2f} | {100 * r['success_rate']:.1f} % "
             f"| {100 * r['first_attempt_success_rate']:.1f} % | {r['fitness']['mean']:.2f} "
+            f"| {r['free_length_px']['median'] / best:.3f} "
             f"| {paper_success} %, {paper_seconds * 10:.0f} |"
         )
 

@@ -542,7 +542,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
     }
     const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
-    std::vector<double> ms, first_ms, fitness;
+    std::vector<double> ms, first_ms, fitness, free_length;
     int found = 0, single_attempt = 0;
     std::int64_t evaluations = 0;
     for (const auto& r : results) {
@@ -550,9 +550,11 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
         found += r.best.collision_free;
         single_attempt += r.best.collision_free && r.restarts == 0;
         fitness.push_back(r.best.fitness);
+        if (r.best.collision_free) free_length.push_back(r.best.length);
         evaluations += r.evaluations;
         if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
     }
+    const Stats lengths = free_length.empty() ? Stats{-1, -1, -1} : stats(free_length);
     const auto plans = static_cast<double>(results.size());
     const Stats s = stats(ms), f = stats(fitness), c = stats(context_ms);
     const Stats ff = first_ms.empty() ? Stats{-1, -1, -1} : stats(first_ms);
@@ -573,6 +575,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
             "\"first_free_ms\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
             "\"success_rate\": %.4f, \"first_attempt_success_rate\": %.4f, "
             "\"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
+            "\"free_length_px\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
             "\"evaluations_per_plan\": %.1f, \"machine\": \"%s\"}\n",
             o.method.c_str(), field.empty() ? "null" : json_string(field).c_str(), maps.size(),
             first.height(), first.width(), o.safety_width, o.particles, o.vertices, o.iterations,
@@ -580,7 +583,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
             static_cast<unsigned long long>(o.seed), c.median, c.max, s.median, s.p90, s.max,
             total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
             mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
-            static_cast<double>(evaluations) / plans, machine().c_str());
+            lengths.median, lengths.p90, lengths.max, static_cast<double>(evaluations) / plans,
+            machine().c_str());
     } else {
         std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
                     "history %s, %zu plans on %d thread(s) (context median %.1f ms, once per map)\n",
