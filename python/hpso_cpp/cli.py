@@ -357,6 +357,59 @@ def _command_plan(args: argparse.Namespace) -> int:
     return 0 if result.collision_free else 1
 
 
+def _command_table5(args: argparse.Namespace) -> int:
+    from hpso_cpp.evaluation import run_table5, select_rows, table5_maps
+
+    rows = select_rows(args.rows)  # a bad name fails before any map is built
+    presets = [p.strip() for p in args.presets.split(",") if p.strip()]
+    try:
+        maps = table5_maps(
+            args.fields,
+            presets,
+            resolution=args.resolution,
+            include_default=not args.no_default_field,
+            first_seed=args.field_seed,
+        )
+    except RuntimeError as error:  # the generator gave up on a seed
+        raise CliError(str(error)) from error
+    overrides = {} if args.iterations is None else {"iterations": args.iterations}
+    client = None
+    executor = None
+    if args.dask_scheduler:
+        try:
+            from dask import distributed
+        except ImportError as error:
+            raise CliError(
+                "--dask-scheduler needs dask.distributed: pip install 'hpso_cpp[dask]'"
+            ) from error
+        dask_distributed: Any = distributed  # untyped
+        client = dask_distributed.Client(args.dask_scheduler)
+        executor = client.get_executor()
+    try:
+        result = run_table5(
+            maps,
+            rows,
+            runs=args.runs,
+            first_seed=args.seed,
+            max_restarts=args.restarts,
+            config_overrides=overrides,
+            executor=executor,
+            workers=args.workers,
+            progress=not args.no_progress,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    written = result.write_all(args.out, dpi=args.dpi)
+    print(result.markdown())
+    print(
+        f"{len(result.records)} runs ({len(rows)} rows x {len(maps)} maps x {args.runs} seeds) "
+        f"in {result.settings['wall_s']:.1f} s wall; wrote "
+        + ", ".join(str(path) for path in written.values())
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hpso", description="H-PSO path planning for humanoid obstacle runs."
@@ -447,6 +500,48 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--curve", default=None, help="figure of fitness and W_field per iteration")
     plan.add_argument("--dpi", type=int, default=110)
     plan.set_defaults(handler=_command_plan)
+
+    table5 = sub.add_parser(
+        "table5",
+        help="reproduce the paper's Table 5: every planner, many seeded runs per map, on the "
+        "default field and generated FIRA fields; writes CSV, JSON, Markdown and figures",
+    )
+    table5.add_argument("--runs", type=int, default=100, help="seeded runs per row and map")
+    table5.add_argument(
+        "--fields", type=int, default=4, help="generated fields per preset (besides the default)"
+    )
+    table5.add_argument(
+        "--presets", default="adult,kid", help="comma-separated size classes of generated fields"
+    )
+    table5.add_argument(
+        "--rows",
+        default="all",
+        help="'all' or comma-separated methods (h-pso selects its five w_B rows) or rows "
+        "such as h-pso@0.8",
+    )
+    table5.add_argument(
+        "--workers", type=int, default=0, help="local processes; 0: one per core, 1: no pool"
+    )
+    table5.add_argument("--out", default="out/table5", help="directory for the outputs")
+    table5.add_argument(
+        "--restarts", type=int, default=0, help="fresh swarms allowed after the first (paper: 0)"
+    )
+    table5.add_argument(
+        "--iterations", type=int, default=None, help=f"E (default {defaults.iterations})"
+    )
+    table5.add_argument("--seed", type=int, default=1, help="first planner seed")
+    table5.add_argument("--field-seed", type=int, default=1, help="seed of the first field")
+    table5.add_argument("--resolution", type=float, default=0.01, help="metres per pixel")
+    table5.add_argument("--no-default-field", action="store_true", help="only the generated fields")
+    table5.add_argument(
+        "--dask-scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the tasks on a Dask cluster (e.g. tcp://host:8786) instead of local processes",
+    )
+    table5.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    table5.add_argument("--dpi", type=int, default=110)
+    table5.set_defaults(handler=_command_table5)
     return parser
 
 
