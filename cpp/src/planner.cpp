@@ -623,6 +623,13 @@ PlanResult plan(const PlanningContext& context, const PlannerConfig& config, Met
     return engine.run();
 }
 
+PlanResult plan(const Problem& problem, const PlannerConfig& config, Method method,
+                std::uint64_t seed, const FieldConfig& field_config,
+                const FitnessConfig& fitness_config) {
+    config.validate();  // before the field is computed
+    return plan(PlanningContext(problem, field_config, fitness_config), config, method, seed);
+}
+
 std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const PlannerConfig& config,
                                    Method method, int threads) {
     config.validate();

@@ -352,3 +352,14 @@ TEST_CASE("the iteration loop allocates nothing: allocations do not grow with it
         }
     }
 }
+
+TEST_CASE("plan on a bare problem equals plan on its context") {
+    const ObstacleMap map = map_with(200, 160, {{60, 90, 100, 110}});
+    const Problem p{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0};
+    PlannerConfig cfg;
+    cfg.iterations = 50;
+    CHECK(same(plan(p, cfg, Method::HPso, 4), plan(PlanningContext(p), cfg, Method::HPso, 4)));
+    PlannerConfig bad;
+    bad.particles = 0;
+    CHECK_THROWS_AS((void)plan(p, bad, Method::HPso, 4), InvalidArgument);
+}

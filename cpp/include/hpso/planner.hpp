@@ -166,6 +166,12 @@ class PlanningContext {
 [[nodiscard]] PlanResult plan(const PlanningContext& context, const PlannerConfig& config,
                               Method method, std::uint64_t seed);
 
+//! The same on a bare problem: builds its PlanningContext first (the potential field costs
+//! tens of milliseconds on a 4.5 m field at 1 cm/px), so prefer a context for repeated plans.
+[[nodiscard]] PlanResult plan(const Problem& problem, const PlannerConfig& config, Method method,
+                              std::uint64_t seed, const FieldConfig& field_config = {},
+                              const FitnessConfig& fitness_config = {});
+
 //! One plan of a batch.
 struct PlanJob {
     const PlanningContext* context = nullptr;
