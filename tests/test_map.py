@@ -236,3 +236,16 @@ def test_views_keep_the_map_alive() -> None:
     gc.collect()
     np.testing.assert_array_equal(labels, bitmap.astype(np.int32))
     np.testing.assert_allclose(distance, opencv_distance(bitmap), atol=1e-3)
+
+
+def test_writes_to_the_viewed_array_do_not_change_the_map() -> None:
+    bitmap = np.zeros((60, 40), np.uint8)
+    problem = h.make_problem(bitmap, start=(20, 59), finish=((0, 0), (39, 0)), safety_width=6)
+    path = np.array([[20.0, 59.0], [20.0, 30.0], [20.0, 0.0]])
+    before = h.path_fitness(problem, path)
+    bitmap[25:35, 10:30] = 1  # a wall across the path, after the map was built
+    after = h.path_fitness(problem, path)
+    assert (after.fitness, after.touch) == (before.fitness, before.touch)
+    assert problem.map.obstacle_pixels == 0
+    rebuilt = h.make_problem(bitmap, start=(20, 59), finish=((0, 0), (39, 0)), safety_width=6)
+    assert h.path_fitness(rebuilt, path).touch > 0

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <system_error>
 #include <thread>
 
 namespace hpso {
@@ -21,6 +22,17 @@ void FitnessConfig::validate() const {
     require_non_negative(k_bias, "k_bias");
     require_non_negative(vertex_weight, "vertex_weight");
     require_non_negative(sigma_per_segment, "sigma_per_segment", /*strict=*/true);
+    // Eq. 17's promise that fitness > K_Bias means collision free, which the planners and
+    // the lazy scoring rely on, needs touching paths to score at most K_Bias ...
+    if (!(k_touch <= k_bias)) {
+        throw InvalidArgument("k_touch (" + std::to_string(k_touch) +
+                              ") must not exceed k_bias (" + std::to_string(k_bias) + ")");
+    }
+    // ... and a vertex on an obstacle to weigh at least as much as any obstacle pixel (so
+    // that T >= 1 whenever anything touches).
+    if (!(vertex_weight >= 1.0)) {
+        throw InvalidArgument("vertex_weight must be >= 1, got " + std::to_string(vertex_weight));
+    }
 }
 
 FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config)
@@ -423,10 +435,16 @@ std::vector<FitnessResult> FitnessEvaluator::evaluate_batch(const double* paths,
     }
     std::vector<std::thread> pool;
     pool.reserve(workers - 1);
-    for (std::size_t t = 1; t < workers; ++t) {
-        pool.emplace_back(work, t * count / workers, (t + 1) * count / workers);
+    std::size_t started = 1;  // chunk 0 is this thread's
+    try {
+        for (; started < workers; ++started) {
+            pool.emplace_back(work, started * count / workers, (started + 1) * count / workers);
+        }
+    } catch (const std::system_error&) {
+        // Fewer threads than asked for: the chunks that got none are done here below.
     }
     work(0, count / workers);
+    if (started < workers) work(started * count / workers, count);
     for (auto& thread : pool) thread.join();
     return results;
 }

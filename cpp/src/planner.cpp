@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <system_error>
 #include <thread>
 
 #include "hpso/random.hpp"
@@ -289,7 +290,6 @@ class Engine {
         start_time_ = Clock::now();
         bool stopped = false;
         for (int attempt = 0; attempt <= cfg_.max_restarts; ++attempt) {
-            result_.restarts = attempt;
             stopped = !run_attempt(attempt);
             if (stopped || best_.collision_free) break;
         }
@@ -377,9 +377,11 @@ class Engine {
 
     // Returns false when a budget stopped the attempt.
     bool run_attempt(int attempt) {
-        if (!budget_left(M_)) return false;
+        // The first swarm is always scored, so that even a spent budget returns a real path.
+        if (attempt > 0 && !budget_left(M_)) return false;
         attempt_ = attempt;
         iteration_ = 0;
+        result_.restarts = attempt;
         initialise();
         const double sigma0 = swarm_spread(x_.data(), M_, D_);
         double sigma = sigma0, sigma_prev = sigma0;
@@ -659,7 +661,12 @@ std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const Plann
     };
     std::vector<std::thread> pool;
     pool.reserve(workers - 1);
-    for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
+    try {
+        for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
+    } catch (const std::system_error&) {
+        // Fewer threads than asked for: the jobs are shared through `next`, so the threads
+        // that did start (and this one) still run them all.
+    }
     work();
     for (auto& thread : pool) thread.join();
     if (failure) std::rethrow_exception(failure);

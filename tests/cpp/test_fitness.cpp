@@ -132,3 +132,14 @@ TEST_CASE("bad paths are rejected with the vertex named") {
                          doctest::Contains("vertex 0"), InvalidArgument);
     CHECK_THROWS_AS(FitnessEvaluator(map, -1.0), InvalidArgument);
 }
+
+TEST_CASE("fitness config keeps eq. 17's ordering: touching never outscores K_Bias") {
+    FitnessConfig c;
+    c.k_touch = 500.0;  // above k_bias = 400
+    CHECK_THROWS_WITH_AS(c.validate(), doctest::Contains("k_touch"), InvalidArgument);
+    c = FitnessConfig{};
+    c.vertex_weight = 0.5;
+    CHECK_THROWS_WITH_AS(c.validate(), doctest::Contains("vertex_weight"), InvalidArgument);
+    c.vertex_weight = 1.0;
+    CHECK_NOTHROW(c.validate());
+}

@@ -218,6 +218,20 @@ TEST_CASE("budgets stop early and say so; the best path so far is returned") {
     const PlanResult t = plan(ctx, timed, Method::HPso, 5);
     CHECK(t.status == PlanStatus::Budget);
     CHECK(t.iterations < 1000);
+    // Even a spent budget scores the first swarm: the path is a real one, honestly scored.
+    CHECK(t.evaluations >= 10);
+    CHECK(t.restarts == 0);
+    CHECK(t.path.row(0).transpose() == ctx.problem().start.a);
+    CHECK(ctx.evaluator().evaluate(t.path).fitness == t.best.fitness);
+
+    // A budget that refuses the next attempt does not count it as a restart.
+    PlannerConfig short_attempts;
+    short_attempts.iterations = 5;
+    short_attempts.max_evaluations = 60;  // one attempt of 10 + 5 x 10, then nothing
+    const PlanResult s = plan(ctx, short_attempts, Method::HPso, 5);
+    CHECK(s.status == PlanStatus::Budget);
+    CHECK(s.restarts == 0);
+    CHECK(s.evaluations == 60);
 }
 
 TEST_CASE("snapshots hold every particle's path at the chosen iterations") {

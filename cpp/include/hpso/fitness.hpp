@@ -25,7 +25,9 @@ struct FitnessConfig {
     double vertex_weight = 1000.0;  //!< t of a vertex pixel on an obstacle, eq. 16
     double sigma_per_segment = 800.0 / 3.0;  //!< sigma = 800 (N - 1) / 3, section 3.4
 
-    void validate() const;  //!< throws InvalidArgument naming the bad field
+    //! Throws InvalidArgument naming the bad field: negative or non-finite values,
+    //! k_touch > k_bias, vertex_weight < 1.
+    void validate() const;
     [[nodiscard]] double sigma(int vertices) const { return sigma_per_segment * (vertices - 1); }
 };
 

@@ -24,6 +24,8 @@ struct Obstacle {
 //!
 //! The bitmap is viewed, not copied: the caller's buffer must outlive the map, which holds
 //! `owner` (any shared handle) to keep it alive. Copies of an ObstacleMap share all data.
+//! Everything the planner uses is derived once, at construction: changing the buffer later
+//! changes only what data() shows, never the map's obstacles (build a new map for that).
 class ObstacleMap {
    public:
     //! Views `height` x `width` bytes at `data` (rows contiguous, `row_stride` bytes apart).
@@ -42,10 +44,13 @@ class ObstacleMap {
     [[nodiscard]] const std::uint8_t* data() const { return d_->data; }
     [[nodiscard]] std::ptrdiff_t row_stride() const { return d_->row_stride; }
 
-    //! True when pixel (x, y) is inside the map and an obstacle pixel.
+    //! True when pixel (x, y) is inside the map and was an obstacle pixel when the map was
+    //! built (read from the labels, like everything derived, so that later writes to the
+    //! viewed buffer cannot make the map disagree with itself).
     [[nodiscard]] bool occupied(int x, int y) const {
         return x >= 0 && y >= 0 && x < d_->width && y < d_->height &&
-               d_->data[y * d_->row_stride + x] != 0;
+               d_->labels[static_cast<std::size_t>(y) * static_cast<std::size_t>(d_->width) +
+                          static_cast<std::size_t>(x)] != 0;
     }
     [[nodiscard]] bool contains(const Vec2& p) const {
         return p.x() >= 0.0 && p.y() >= 0.0 && p.x() <= d_->width - 1.0 &&

@@ -74,10 +74,12 @@ struct PlannerConfig {
     PsoParams pso;
     GsaParams gsa;
     GaParams ga;
-    //! not in paper (its flowchart restarts without a bound): fresh swarms tried after the
-    //! first when no collision-free path was found in E iterations.
+    //! not in paper (its flowchart restarts "from the field" without a bound): fresh swarms,
+    //! drawn at random like the first (the field steers them from their first step), tried
+    //! after the first when no collision-free path was found in E iterations.
     int max_restarts = 3;
-    double time_budget_ms = 0.0;     //!< stop after the iteration that exceeds it; 0: none
+    //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
+    double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
     //! Keep per-iteration statistics. Their mean fitness needs every path scored exactly;
     //! without them the PSO family scores exactly only the paths that beat their particle's
