@@ -410,8 +410,9 @@ def path_clearance(obstacles: _core.ObstacleMap | npt.ArrayLike, path: npt.Array
     minimum along the continuous path of the map's Euclidean distance map
     (``ObstacleMap.distance``, defined at pixel centres), with nothing subtracted; the
     fitness counts the obstacle pixels whose centres lie within w / 2 of the path, so a
-    path is collision free exactly when its clearance exceeds w / 2. Pixels outside the map
-    are not obstacles.
+    path is collision free exactly when its clearance exceeds w / 2 (for w / 2 of at least
+    0.71 px; below that a vertex's own obstacle pixel may lie outside the region and still
+    count). Pixels outside the map are not obstacles.
 
     Parameters
     ----------

@@ -5,7 +5,9 @@
 //! A candidate path has N vertices. Its start vertex slides along the start segment and its
 //! end vertex along the finish segment (one arc-length coordinate each, in pixels); the N - 2
 //! turning points between them move freely in the map (two coordinates each). So a particle
-//! is a vector of D = 2 (N - 2) + 2 coordinates, all in pixels.
+//! is a vector of D = 2 (N - 2) + 2 coordinates, all in pixels. Eq. 9's spread sigma sums
+//! the standard deviations of all D coordinates (the sliding ends included; a start point
+//! adds 0).
 //!
 //! The field variants mix each step with the potential-field adjustment of eqs. 12-13:
 //! V(t+1) = W_field alpha_pot + (1 - W_field) alpha_method (eqs. 10, 14), W_field = 0.5 for
