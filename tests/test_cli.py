@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
+from hpso_cpp import _core, fields
 from hpso_cpp.cli import main
 
 
@@ -104,6 +105,14 @@ def test_plan_writes_json_and_figures(tmp_path: Path, capsys: pytest.CaptureFixt
     assert len(record["history"]["best_fitness"]) == (expected.restarts + 1) * 61
     printed = capsys.readouterr().out
     assert f"fitness {expected.fitness:.3f}" in printed and "seed 1" in printed
+    # On the built-in field the exact optimum is known: L* and the plan's ratio to it.
+    spec = _core.parse_field_spec(json.dumps(fields.default_field().to_dict()))
+    optimum = _core.field_shortest_path(spec, problem.map.resolution).length
+    assert record["optimal_length_px"] == pytest.approx(optimum)
+    if record["collision_free"]:
+        assert record["length_over_optimum"] == pytest.approx(expected.length / optimum)
+        assert record["length_over_optimum"] >= 0.99  # raster vs polygons: see optimal.hpp
+    assert f"L* = {optimum:.1f} px" in printed
 
 
 def test_plan_convergence_snapshots_are_clipped_to_the_iterations() -> None:
@@ -126,6 +135,7 @@ def test_plan_on_a_map_file_draws_a_seed(
     record = json.loads(summary.read_text())
     assert status == (0 if record["collision_free"] else 1)  # the drawn seed decides
     assert record["method"] == "pso-native" and record["safety_width_px"] == pytest.approx(5.0)
+    assert "optimal_length_px" not in record  # a bitmap has no polygons to compute L* on
     assert isinstance(record["seed"], int) and f"seed {record['seed']}" in capsys.readouterr().out
 
 

@@ -285,6 +285,18 @@ def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
     print(f"{what}: {path}")
 
 
+def _builtin_field_optimum(args: argparse.Namespace, resolution: float) -> float | None:
+    """L* (pixels) of the built-in field when the plan runs on it unchanged, else None: the
+    exact optimum needs the field's polygons, which a bitmap does not carry."""
+    if args.map is not None or args.start or args.finish or args.safety_width is not None:
+        return None
+    from hpso_cpp import fields
+
+    spec = _core.parse_field_spec(json.dumps(fields.default_field().to_dict()))
+    optimum = _core.field_shortest_path(spec, resolution)
+    return float(optimum.length) if optimum.feasible else None
+
+
 def _command_plan(args: argparse.Namespace) -> int:
     from hpso_cpp.planning import as_method, context, plan, result_to_dict
 
@@ -322,9 +334,21 @@ def _command_plan(args: argparse.Namespace) -> int:
         f"restart{'' if result.restarts == 1 else 's'}, "
         f"{result.evaluations} evaluations, {result.wall_ms:.1f} ms, seed {result.seed}"
     )
+    optimum = _builtin_field_optimum(args, resolution)
+    if optimum is not None:
+        ratio = result.length / optimum if result.collision_free else None
+        print(
+            f"  exact optimum L* = {optimum:.1f} px"
+            + (f"; length / L* = {ratio:.4f}" if ratio is not None else "")
+        )
     if args.json:
-        record = {"source": source, "safety_width_px": problem.safety_width}
+        record: dict[str, Any] = {"source": source, "safety_width_px": problem.safety_width}
         record.update(result_to_dict(result, resolution))
+        if optimum is not None:
+            record["optimal_length_px"] = optimum
+            record["length_over_optimum"] = (
+                result.length / optimum if result.collision_free else None
+            )
         record["config"] = {
             "particles": config.particles,
             "vertices": config.vertices,
