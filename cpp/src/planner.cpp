@@ -181,6 +181,8 @@ class Encoding {
         }
         upper_.front() = start_len_;
         upper_.back() = finish_len_;
+        max_x_ = problem.map.width() - 1.0;
+        max_y_ = problem.map.height() - 1.0;
     }
 
     [[nodiscard]] int dims() const { return dims_; }
@@ -215,11 +217,6 @@ class Encoding {
                 if (v) v[k] = 0.0;
             }
         }
-    }
-
-    void set_map_size(int width, int height) {
-        max_x_ = width - 1.0;
-        max_y_ = height - 1.0;
     }
 
    private:
@@ -258,7 +255,6 @@ class Engine {
           // GSA's masses and GA's tournaments rank every particle, and the history averages
           // them, so those need every fitness exactly.
           lazy_(family_ == Family::Pso && !config.record_history) {
-        enc_.set_map_size(context.problem().map.width(), context.problem().map.height());
         rng_.state = seed;
         result_.seed = seed;
         result_.method = method;
