@@ -73,6 +73,7 @@ add_library(hpso_core STATIC
   cpp/src/planner.cpp
   cpp/src/field_spec.cpp
   cpp/src/optimal.cpp
+  cpp/src/refine.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -91,6 +92,7 @@ if(HPSO_BUILD_PYTHON)
     cpp/bindings/bind_field.cpp
     cpp/bindings/bind_fitness.cpp
     cpp/bindings/bind_fuzzy.cpp
+    cpp/bindings/bind_refine.cpp
     cpp/bindings/bind_planner.cpp
     cpp/bindings/bind_field_spec.cpp
     cpp/bindings/bind_optimal.cpp
@@ -130,6 +132,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_planner.cpp
     tests/cpp/test_field_spec.cpp
     tests/cpp/test_optimal.cpp
+    tests/cpp/test_refine.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   target_compile_definitions(hpso_cpp_tests PRIVATE

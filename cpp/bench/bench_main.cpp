@@ -66,6 +66,8 @@ struct Options {
     bool safety_width_given = false;  // --width overrides a field's safety width
     bool history = false;  // plan: keep per-iteration statistics (scores every path exactly)
     double time_budget_ms = 0.0;  // plan: PlannerConfig::time_budget_ms (0: none)
+    bool refine = false;          // plan: PlannerConfig::refine (the refinement stage)
+    int stall = 0;                // plan: PlannerConfig::stall_iterations (0: run E)
     int generated = 0;     // plan: plan on this many generated maps instead of one
     int paths = 3000;
     int repeats = 15;
@@ -91,7 +93,7 @@ struct Options {
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
-              << "       [--time-budget-ms T] [--start X,Y]\n"
+              << "       [--time-budget-ms T] [--refine] [--stall K] [--start X,Y]\n"
               << "       [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
@@ -127,6 +129,10 @@ Options parse(int argc, char** argv) {
                 o.time_budget_ms = std::stod(value());
             } else if (arg == "--history") {
                 o.history = true;
+            } else if (arg == "--refine") {
+                o.refine = true;
+            } else if (arg == "--stall") {
+                o.stall = std::stoi(value());
             } else if (arg == "--generated") {
                 o.generated = std::stoi(value());
             } else if (arg == "--field") {
@@ -503,7 +509,8 @@ struct PlanMap {
     std::string label;
 };
 
-int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
+// `optimum_px`: the exact optimum L* of the (single) map when known, else <= 0.
+int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimum_px = 0.0) {
     using hpso::Vec2;
     const hpso::Method method = hpso::parse_method(o.method);
     hpso::PlannerConfig config;
@@ -513,6 +520,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
     config.max_restarts = o.restarts;
     config.record_history = o.history;
     config.time_budget_ms = o.time_budget_ms;
+    config.refine = o.refine;
+    config.stall_iterations = o.stall;
 
     // Every map gets its context (potential field) once; plans then reuse it.
     std::vector<hpso::PlanningContext> contexts;
@@ -542,7 +551,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
     }
     const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
-    std::vector<double> ms, first_ms, fitness, free_length;
+    std::vector<double> ms, first_ms, fitness, free_length, refine_ms;
     int found = 0, single_attempt = 0;
     std::int64_t evaluations = 0;
     for (const auto& r : results) {
@@ -553,6 +562,15 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
         if (r.best.collision_free) free_length.push_back(r.best.length);
         evaluations += r.evaluations;
         if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
+        if (o.refine) refine_ms.push_back(r.refine_ms);
+    }
+    const Stats rm = refine_ms.empty() ? Stats{-1, -1, -1} : stats(refine_ms);
+    // Length over L*: shown only when the map's optimum is known (--field).
+    Stats ratio{-1, -1, -1};
+    if (optimum_px > 0.0 && !free_length.empty()) {
+        std::vector<double> ratios;
+        for (double len : free_length) ratios.push_back(len / optimum_px);
+        ratio = stats(ratios);
     }
     const Stats lengths = free_length.empty() ? Stats{-1, -1, -1} : stats(free_length);
     const auto plans = static_cast<double>(results.size());
@@ -576,7 +594,10 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
             "\"success_rate\": %.4f, \"first_attempt_success_rate\": %.4f, "
             "\"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
             "\"free_length_px\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
-            "\"evaluations_per_plan\": %.1f, \"machine\": \"%s\"}\n",
+            "\"evaluations_per_plan\": %.1f, \"refine\": %s, \"stall_iterations\": %d, "
+            "\"refine_ms\": {\"median\": %.4f, \"max\": %.4f}, \"optimum_px\": %.3f, "
+            "\"length_over_optimum\": {\"median\": %.5f, \"p90\": %.5f, \"max\": %.5f}, "
+            "\"machine\": \"%s\"}\n",
             o.method.c_str(), field.empty() ? "null" : json_string(field).c_str(), maps.size(),
             first.height(), first.width(), o.safety_width, o.particles, o.vertices, o.iterations,
             o.restarts, o.history ? "true" : "false", o.threads, o.runs, results.size(),
@@ -584,7 +605,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
             total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
             mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
             lengths.median, lengths.p90, lengths.max, static_cast<double>(evaluations) / plans,
-            machine().c_str());
+            o.refine ? "true" : "false", o.stall, rm.median, rm.max, optimum_px, ratio.median,
+            ratio.p90, ratio.max, machine().c_str());
     } else {
         std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
                     "history %s, %zu plans on %d thread(s) (context median %.1f ms, once per map)\n",
@@ -599,6 +621,13 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps) {
                     " %.0f evaluations per plan\n",
                     100.0 * found / plans, 100.0 * single_attempt / plans, mean_fitness, f.median,
                     static_cast<double>(evaluations) / plans);
+        if (o.refine) {
+            std::printf("  refinement, ms:      median %.3f, max %.3f\n", rm.median, rm.max);
+        }
+        if (ratio.median > 0) {
+            std::printf("  length / L* (L* = %.2f px): median %.4f, p90 %.4f, max %.4f\n",
+                        optimum_px, ratio.median, ratio.p90, ratio.max);
+        }
         std::printf("  machine: %s\n", machine().c_str());
     }
     return 0;
@@ -626,7 +655,13 @@ int main(int argc, char** argv) {
                 o.finish[2] = problem.finish.b.x();
                 o.finish[3] = problem.finish.b.y();
             }
-            if (o.command == "plan") return bench_plan(o, {PlanMap{problem.map, spec.name}});
+            if (o.command == "plan") {
+                const hpso::OptimalPath optimum = hpso::shortest_path(spec, o.resolution);
+                // L* holds for the field's own safety width only.
+                const bool known = optimum.feasible && !o.safety_width_given;
+                return bench_plan(o, {PlanMap{problem.map, spec.name}},
+                                  known ? optimum.length : 0.0);
+            }
             if (o.command == "optimal") return bench_optimal(o, spec);
             return o.command == "fitness" ? bench_fitness(o, problem.map)
                                           : bench_field(o, problem.map);

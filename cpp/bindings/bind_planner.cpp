@@ -142,7 +142,8 @@ void bind_planner(py::module_& m) {
                          double fixed_w_field, const FuzzyConfig& fuzzy, const PsoParams& pso,
                          const GsaParams& gsa, const GaParams& ga, int max_restarts,
                          double time_budget_ms, std::int64_t max_evaluations, bool record_history,
-                         std::vector<int> snapshot_iterations) {
+                         std::vector<int> snapshot_iterations, int stall_iterations, bool refine,
+                         const RefineConfig& refinement) {
                  PlannerConfig c;
                  c.particles = particles;
                  c.vertices = vertices;
@@ -158,6 +159,9 @@ void bind_planner(py::module_& m) {
                  c.max_evaluations = max_evaluations;
                  c.record_history = record_history;
                  c.snapshot_iterations = std::move(snapshot_iterations);
+                 c.stall_iterations = stall_iterations;
+                 c.refine = refine;
+                 c.refinement = refinement;
                  c.validate();
                  return c;
              }),
@@ -168,7 +172,9 @@ void bind_planner(py::module_& m) {
              py::arg_v("gsa", d.gsa, "GsaParams()"), py::arg_v("ga", d.ga, "GaParams()"),
              "max_restarts"_a = d.max_restarts, "time_budget_ms"_a = d.time_budget_ms,
              "max_evaluations"_a = d.max_evaluations, "record_history"_a = d.record_history,
-             "snapshot_iterations"_a = d.snapshot_iterations)
+             "snapshot_iterations"_a = d.snapshot_iterations,
+             "stall_iterations"_a = d.stall_iterations, "refine"_a = d.refine,
+             py::arg_v("refinement", d.refinement, "RefineConfig()"))
         .def_readwrite("particles", &PlannerConfig::particles, "M")
         .def_readwrite("vertices", &PlannerConfig::vertices, "N, start and end vertex included")
         .def_readwrite("iterations", &PlannerConfig::iterations, "E per attempt")
@@ -183,6 +189,12 @@ void bind_planner(py::module_& m) {
         .def_readwrite("max_evaluations", &PlannerConfig::max_evaluations, "0: no budget")
         .def_readwrite("record_history", &PlannerConfig::record_history)
         .def_readwrite("snapshot_iterations", &PlannerConfig::snapshot_iterations)
+        .def_readwrite("stall_iterations", &PlannerConfig::stall_iterations,
+                       "not in paper: end an attempt once its collision-free best has not\n"
+                       "improved for this many iterations; 0: run all E")
+        .def_readwrite("refine", &PlannerConfig::refine,
+                       "not in paper: apply the refinement stage to the best path")
+        .def_readwrite("refinement", &PlannerConfig::refinement)
         .def("validate", &PlannerConfig::validate);
 
     py::class_<PlanningContext>(m, "PlanningContext",
@@ -228,6 +240,14 @@ void bind_planner(py::module_& m) {
         .def_readonly("first_free_iteration", &PlanResult::first_free_iteration,
                       "Iteration within first_free_restart's attempt; -1: never")
         .def_readonly("first_free_ms", &PlanResult::first_free_ms, "-1: never")
+        .def_property_readonly(
+            "unrefined_path", [](const PlanResult& r) { return PathPoints(r.unrefined_path); },
+            "The swarm's best path before refinement, (N, 2); (0, 2) without refinement.")
+        .def_property_readonly("unrefined_length",
+                               [](const PlanResult& r) { return r.unrefined.length; },
+                               "Its length D, pixels (0 without refinement).")
+        .def_readonly("refine_stats", &PlanResult::refine_stats)
+        .def_readonly("refine_ms", &PlanResult::refine_ms, "Time in the refinement stage.")
         .def_property_readonly("history", &history_arrays,
                                "Per iteration: dict of arrays restart, iteration, best_fitness,\n"
                                "mean_fitness, sigma, sigma_dot, w_field.")

@@ -7,6 +7,8 @@ void bind_map(py::module_& m);
 void bind_field(py::module_& m);
 void bind_fitness(py::module_& m);
 void bind_fuzzy(py::module_& m);
+void bind_refine(py::module_& m);
+void bind_refine_path(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_field_spec(py::module_& m);
 void bind_optimal(py::module_& m);
@@ -17,7 +19,9 @@ PYBIND11_MODULE(_core, m) {
     bind_field(m);
     bind_fitness(m);
     bind_fuzzy(m);
+    bind_refine(m);
     bind_planner(m);
+    bind_refine_path(m);
     bind_field_spec(m);
     bind_optimal(m);
 }

@@ -391,6 +391,12 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
     return result;
 }
 
+bool FitnessEvaluator::collision_free(const Eigen::Ref<const PathPoints>& path,
+                                      FitnessWorkspace& ws) const {
+    check_path(path);
+    return vertex_extra(path) == 0.0 && count_region_obstacles_up_to(path, ws, 0) == 0;
+}
+
 FitnessResult FitnessEvaluator::evaluate(const Eigen::Ref<const PathPoints>& path,
                                          FitnessWorkspace& workspace) const {
     check_path(path);

@@ -125,6 +125,9 @@ void PlannerConfig::validate() const {
     require(ga.elites >= 0 && ga.elites <= particles,
             "ga.elites must be in [0, particles], got " + std::to_string(ga.elites));
     require(max_restarts >= 0, "max_restarts must be >= 0, got " + std::to_string(max_restarts));
+    require(stall_iterations >= 0,
+            "stall_iterations must be >= 0, got " + std::to_string(stall_iterations));
+    refinement.validate();
     require_non_negative(time_budget_ms, "time_budget_ms");
     require(max_evaluations == 0 || max_evaluations >= particles,
             "max_evaluations must be 0 (no budget) or at least particles (M), got " +
@@ -289,10 +292,11 @@ class Engine {
             stopped = !run_attempt(attempt);
             if (stopped || best_.collision_free) break;
         }
-        result_.wall_ms = elapsed_ms(start_time_);
         result_.best = best_;
         result_.path = PathPoints(N_, 2);
         std::copy(best_path_.begin(), best_path_.end(), result_.path.data());
+        if (cfg_.refine) refine_best();
+        result_.wall_ms = elapsed_ms(start_time_);
         if (stopped) {
             result_.status = PlanStatus::Budget;
         } else {
@@ -307,6 +311,18 @@ class Engine {
     double* path(int i) { return paths_.data() + static_cast<std::ptrdiff_t>(i) * 2 * N_; }
     double* local_best(int i) { return local_best_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
     FitnessResult& fit(int i) { return fitness_[static_cast<std::size_t>(i)]; }
+
+    void refine_best() {
+        const auto refine_start = Clock::now();
+        result_.unrefined_path = result_.path;
+        result_.unrefined = result_.best;
+        if (result_.best.collision_free) {
+            result_.path = refine_path(ctx_.evaluator(), ctx_.problem(), result_.unrefined_path,
+                                       cfg_.refinement, workspace_, &result_.refine_stats);
+            result_.best = ctx_.evaluator().evaluate(result_.path, workspace_);
+        }
+        result_.refine_ms = elapsed_ms(refine_start);
+    }
 
     // Would the next `count` evaluations break a budget? Checked between iterations.
     bool budget_left(std::int64_t count) const {
@@ -383,8 +399,15 @@ class Engine {
         double sigma = sigma0, sigma_prev = sigma0;
         record(attempt, 0, sigma0, 0.0, 0.0);
         const std::int64_t per_iteration = family_ == Family::Ga ? M_ - cfg_.ga.elites : M_;
+        double last_best = best_.fitness;
+        int since_improvement = 0;
         for (int t = 1; t <= cfg_.iterations; ++t) {
             if (!budget_left(per_iteration)) return false;
+            if (cfg_.stall_iterations > 0 && best_.collision_free) {
+                since_improvement = best_.fitness > last_best ? 0 : since_improvement + 1;
+                last_best = best_.fitness;
+                if (since_improvement > cfg_.stall_iterations) break;
+            }
             iteration_ = t;
             double w_field = 0.0;
             if (weighting_ == Weighting::Fixed) {

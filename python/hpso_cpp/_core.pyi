@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -592,6 +592,90 @@ class FuzzyConfig:
         """
         w_S = 1 - w_B.
         """
+class RefineConfig:
+    """
+    The refinement stage's settings (not in the paper): string
+    pulling, vertex pulling and corner splitting.
+    """
+    def __init__(self, *, sample_spacing: typing.SupportsFloat | typing.SupportsIndex = 4.0, max_rounds: typing.SupportsInt | typing.SupportsIndex = 12, bisection_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_vertices: typing.SupportsInt | typing.SupportsIndex = 32, split_angle: typing.SupportsFloat | typing.SupportsIndex = 0.1, min_gain: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first bad field.
+        """
+    @property
+    def bisection_steps(self) -> int:
+        ...
+    @bisection_steps.setter
+    def bisection_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_rounds(self) -> int:
+        ...
+    @max_rounds.setter
+    def max_rounds(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_vertices(self) -> int:
+        ...
+    @max_vertices.setter
+    def max_vertices(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_gain(self) -> float:
+        """
+        pixels per round
+        """
+    @min_gain.setter
+    def min_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sample_spacing(self) -> float:
+        """
+        pixels
+        """
+    @sample_spacing.setter
+    def sample_spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def split_angle(self) -> float:
+        """
+        radians
+        """
+    @split_angle.setter
+    def split_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class RefineStats:
+    """
+    What one refinement did.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def length_after(self) -> float:
+        """
+        pixels
+        """
+    @property
+    def length_before(self) -> float:
+        """
+        pixels
+        """
+    @property
+    def refined(self) -> bool:
+        ...
+    @property
+    def rounds(self) -> int:
+        ...
+    @property
+    def segment_checks(self) -> int:
+        ...
+    @property
+    def vertices_after(self) -> int:
+        ...
+    @property
+    def vertices_before(self) -> int:
+        ...
 class Method:
     """
     The planners of the paper's Table 3.
@@ -816,7 +900,8 @@ class PlannerConfig:
     gsa: GsaParams
     pso: PsoParams
     record_history: bool
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+    refinement: RefineConfig
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ...) -> None:
         ...
     def validate(self) -> None:
         ...
@@ -859,10 +944,27 @@ class PlannerConfig:
     def particles(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def refine(self) -> bool:
+        """
+        not in paper: apply the refinement stage to the best path
+        """
+    @refine.setter
+    def refine(self, arg0: bool) -> None:
+        ...
+    @property
     def snapshot_iterations(self) -> list[int]:
         ...
     @snapshot_iterations.setter
     def snapshot_iterations(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def stall_iterations(self) -> int:
+        """
+        not in paper: end an attempt once its collision-free best has not
+        improved for this many iterations; 0: run all E
+        """
+    @stall_iterations.setter
+    def stall_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_budget_ms(self) -> float:
@@ -975,6 +1077,14 @@ class PlanResult:
         The best path, float (N, 2) pixels (a copy).
         """
     @property
+    def refine_ms(self) -> float:
+        """
+        Time in the refinement stage.
+        """
+    @property
+    def refine_stats(self) -> RefineStats:
+        ...
+    @property
     def restarts(self) -> int:
         ...
     @property
@@ -992,6 +1102,16 @@ class PlanResult:
     def touch(self) -> float:
         """
         T
+        """
+    @property
+    def unrefined_length(self) -> float:
+        """
+        Its length D, pixels (0 without refinement).
+        """
+    @property
+    def unrefined_path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        The swarm's best path before refinement, (N, 2); (0, 2) without refinement.
         """
     @property
     def wall_ms(self) -> float:
@@ -1176,6 +1296,12 @@ def rasterise_field_classes(spec: FieldSpec, resolution: typing.SupportsFloat | 
     """
     Class map uint8 (H, W): 0 free, 1 wall, 2 gate, 3 hole (the later obstacle where
     two overlap).
+    """
+def refine_path(context: PlanningContext, path: typing.Any, config: RefineConfig = ...) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], RefineStats]:
+    """
+    The refinement stage on its own: (refined path (K, 2), RefineStats) for a path
+    (N, 2) in pixels on the context's problem. A path that is not collision free comes
+    back unchanged with stats.refined False. The input array is not modified.
     """
 def repulsion(offset: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], charge: typing.SupportsFloat | typing.SupportsIndex, config: FieldConfig = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
     """

@@ -32,8 +32,8 @@ def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
         "map",
         nargs="?",
         default=None,
-        help="ROS map_server YAML, image (PNG/PGM/...) or .npy bitmap; default: the built-in "
-        "FIRA adult field",
+        help="ROS map_server YAML, image (PNG/PGM/...), .npy bitmap or field JSON (hpso field "
+        "--save-field); default: the built-in FIRA adult field",
     )
     parser.add_argument(
         "--resolution",
@@ -78,16 +78,37 @@ def _segment_argument(values: list[float] | None, name: str) -> np.ndarray | Non
     raise CliError(f"--{name} takes 2 numbers (a point) or 4 (a segment), got {len(values)}")
 
 
+def load_field(args: argparse.Namespace) -> Field | None:
+    """The field in metres behind the map argument: the built-in field when none is given, the
+    field of a field JSON (``hpso field --save-field``), or None for bitmaps."""
+    from hpso_cpp import fields
+
+    if args.map is None:
+        return fields.default_field()
+    path = Path(args.map)
+    if path.suffix.lower() != ".json":
+        return None
+    if not path.is_file():
+        raise FileNotFoundError(f"field file not found: {path}")
+    try:
+        description = json.loads(path.read_text())
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{path} is not valid JSON: {error}") from error
+    if not isinstance(description, dict):
+        raise ValueError(f"{path} must hold a field description (a JSON object)")
+    return fields.field_from_dict(description)
+
+
 def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
     """The problem named by the map arguments, and a description of where it came from."""
-    from hpso_cpp import fields, loaders
+    from hpso_cpp import loaders
 
     start = _segment_argument(args.start, "start")
     finish = _segment_argument(args.finish, "finish")
-    if args.map is None:
+    field = load_field(args)
+    if field is not None:
         from hpso_cpp.api import problem_from_field
 
-        field = fields.default_field()
         resolution = args.resolution if args.resolution is not None else 0.01
         problem = problem_from_field(field, resolution)
         width_m = args.safety_width if args.safety_width is not None else field.safety_width
@@ -97,7 +118,9 @@ def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
             problem.finish if finish is None else finish,
             safety_width=width_m / resolution,
         )
-        return problem, f"built-in field '{field.name}'"
+        if args.map is None:
+            return problem, f"built-in field '{field.name}'"
+        return problem, f"{args.map} (field '{field.name}')"
 
     path = Path(args.map)
     suffix = path.suffix.lower()
@@ -285,21 +308,103 @@ def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
     print(f"{what}: {path}")
 
 
-def _builtin_field_optimum(args: argparse.Namespace, resolution: float) -> float | None:
-    """L* (pixels) of the built-in field when the plan runs on it unchanged, else None: the
-    exact optimum needs the field's polygons, which a bitmap does not carry."""
-    if args.map is not None or args.start or args.finish or args.safety_width is not None:
+def _field_optimum(
+    args: argparse.Namespace, resolution: float, margin_px: float = 0.0
+) -> _core.OptimalPath | None:
+    """The exact optimum on the map's field (built-in or a field JSON) when the plan runs on
+    it unchanged, else None: it needs the field's polygons, which a bitmap does not carry."""
+    if args.start or args.finish or args.safety_width is not None:
         return None
-    from hpso_cpp import fields
+    field = load_field(args)
+    if field is None:
+        return None
+    spec = _core.parse_field_spec(json.dumps(field.to_dict()))
+    return _core.field_shortest_path(spec, resolution, margin_px)
 
-    spec = _core.parse_field_spec(json.dumps(fields.default_field().to_dict()))
-    optimum = _core.field_shortest_path(spec, resolution)
-    return float(optimum.length) if optimum.feasible else None
+
+def _field_optimum_length(args: argparse.Namespace, resolution: float) -> float | None:
+    """L* (pixels) as :func:`_field_optimum` finds it; None when unknown or infeasible."""
+    optimum = _field_optimum(args, resolution)
+    return float(optimum.length) if optimum is not None and optimum.feasible else None
+
+
+def _command_plan_optimal(args: argparse.Namespace) -> int:
+    """``hpso plan --method optimal``: the exact shortest path with clearance on the field's
+    polygons, at the raster's safe margin so that the swarm's own check passes it."""
+    from hpso_cpp.api import path_fitness
+
+    problem, source = load_problem(args)
+    resolution = problem.map.resolution
+    started = time.perf_counter()
+    planned = _field_optimum(args, resolution, margin_px=_core.RASTER_SAFE_MARGIN)
+    wall_ms = (time.perf_counter() - started) * 1e3
+    if planned is None:
+        raise CliError(
+            "--method optimal needs the field's polygons: the built-in field or a field JSON, "
+            "without --start, --finish or --safety-width"
+        )
+    optimum = _field_optimum_length(args, resolution)
+    print(
+        f"map: {source}: {problem.map.height} x {problem.map.width} px at {resolution:g} m/px, "
+        f"w = {problem.safety_width:g} px"
+    )
+    if not planned.feasible:
+        print("optimal: no path keeps the clearance (infeasible)")
+        return 1
+    path = np.asarray(planned.points)
+    check = path_fitness(problem, path)
+    verdict = "collision free" if check.collision_free else "touches obstacles"
+    ratio = planned.length / optimum if optimum else float("nan")
+    print(
+        f"optimal: {verdict} under the swarm's check, D = {planned.length:.1f} px "
+        f"({planned.length * resolution:.2f} m) at margin {_core.RASTER_SAFE_MARGIN:g} px; "
+        f"L* = {optimum:.1f} px at margin 0, length / L* = {ratio:.4f}; {wall_ms:.2f} ms"
+    )
+    if args.json:
+        record: dict[str, Any] = {
+            "source": source,
+            "method": "optimal",
+            "safety_width_px": problem.safety_width,
+            "margin_px": _core.RASTER_SAFE_MARGIN,
+            "path": path.tolist(),
+            "path_m": (path * resolution).tolist(),
+            "length": planned.length,
+            "length_m": planned.length * resolution,
+            "collision_free": check.collision_free,
+            "fitness": check.fitness,
+            "optimal_length_px": optimum,
+            "length_over_optimum": ratio,
+            "wall_ms": wall_ms,
+            "graph_nodes": planned.graph_nodes,
+            "graph_edges": planned.graph_edges,
+        }
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(record, indent=2))
+        print(f"result: {args.json}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from hpso_cpp.plot import plot_path
+
+        axes = plot_path(
+            problem,
+            path,
+            collision_free=check.collision_free,
+            title=f"optimal: D = {planned.length:.0f} px (L* = {optimum:.0f} px)",
+            label="exact shortest path",
+        )
+        _save_figure(axes.figure, args.plot, args.dpi, "plan")
+    if args.convergence or args.curve:
+        print("--convergence and --curve need a swarm; the optimal planner has none")
+    return 0 if check.collision_free else 1
 
 
 def _command_plan(args: argparse.Namespace) -> int:
     from hpso_cpp.planning import as_method, context, plan, result_to_dict
 
+    if args.method.strip().lower() == "optimal":
+        return _command_plan_optimal(args)
     method = as_method(args.method)  # a bad name fails before the field is computed
     config = _core.PlannerConfig(
         particles=args.particles,
@@ -308,6 +413,8 @@ def _command_plan(args: argparse.Namespace) -> int:
         max_restarts=args.restarts,
         time_budget_ms=args.time_budget_ms,
         fuzzy=_core.FuzzyConfig(w_big=args.w_big),
+        stall_iterations=args.stall,
+        refine=args.refine,
     )
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)
@@ -334,7 +441,14 @@ def _command_plan(args: argparse.Namespace) -> int:
         f"restart{'' if result.restarts == 1 else 's'}, "
         f"{result.evaluations} evaluations, {result.wall_ms:.1f} ms, seed {result.seed}"
     )
-    optimum = _builtin_field_optimum(args, resolution)
+    if result.unrefined_path.shape[0] >= 2:
+        stats = result.refine_stats
+        print(
+            f"  refinement: {result.unrefined_length:.1f} px -> {result.length:.1f} px, "
+            f"{stats.vertices_before} -> {stats.vertices_after} vertices, "
+            f"{stats.segment_checks} segment checks, {result.refine_ms:.2f} ms"
+        )
+    optimum = _field_optimum_length(args, resolution)
     if optimum is not None:
         ratio = result.length / optimum if result.collision_free else None
         print(
@@ -357,6 +471,8 @@ def _command_plan(args: argparse.Namespace) -> int:
             "time_budget_ms": config.time_budget_ms,
             "w_big": config.fuzzy.w_big,
             "repulsion": args.repulsion,
+            "stall_iterations": config.stall_iterations,
+            "refine": config.refine,
         }
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(record, indent=2))
@@ -494,7 +610,12 @@ def build_parser() -> argparse.ArgumentParser:
         "(exit status 1 when the best path is not collision free)",
     )
     _add_map_arguments(plan)
-    plan.add_argument("--method", default="h-pso", help=f"one of {methods} (default h-pso)")
+    plan.add_argument(
+        "--method",
+        default="h-pso",
+        help=f"one of {methods}, or optimal (the exact shortest path; needs the built-in field "
+        "or a field JSON) (default h-pso)",
+    )
     plan.add_argument("--seed", type=int, default=None, help="random seed (default: drawn)")
     plan.add_argument("--iterations", type=int, default=defaults.iterations, help="E per attempt")
     plan.add_argument("--particles", type=int, default=defaults.particles, help="M")
@@ -512,6 +633,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     plan.add_argument(
         "--time-budget-ms", type=float, default=defaults.time_budget_ms, help="0: none"
+    )
+    plan.add_argument(
+        "--refine",
+        action="store_true",
+        help="not in the paper: pull the best path taut with the refinement stage",
+    )
+    plan.add_argument(
+        "--stall",
+        type=int,
+        default=defaults.stall_iterations,
+        help="not in the paper: end an attempt once its collision-free best has not improved "
+        "for this many iterations (default 0: run all E)",
     )
     plan.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
     plan.add_argument("--json", default=None, help="write the result as JSON to this file")

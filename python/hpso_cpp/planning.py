@@ -229,6 +229,8 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
         ``collision_free``, ``iterations``, ``restarts``, ``evaluations``, ``wall_ms``,
         ``seed``, ``first_free_iteration``, ``first_free_ms`` (-1: never) and ``history``
         (a dict of lists, one entry per recorded iteration). Swarm snapshots are left out.
+        With the refinement stage also ``refinement``: the swarm's ``unrefined_path`` and
+        ``unrefined_length``, ``refine_ms``, ``segment_checks`` and the vertex counts.
 
     Raises
     ------
@@ -257,6 +259,17 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
         "first_free_ms": result.first_free_ms,
         "history": {name: values.tolist() for name, values in result.history.items()},
     }
+    if result.unrefined_path.shape[0] >= 2:
+        stats = result.refine_stats
+        record["refinement"] = {
+            "refined": stats.refined,
+            "unrefined_path": result.unrefined_path.tolist(),
+            "unrefined_length": result.unrefined_length,
+            "refine_ms": result.refine_ms,
+            "segment_checks": stats.segment_checks,
+            "vertices_before": stats.vertices_before,
+            "vertices_after": stats.vertices_after,
+        }
     if resolution is not None:
         if isinstance(resolution, bool) or not isinstance(resolution, (int, float)):
             raise TypeError(f"resolution must be a number, got {type(resolution).__name__}")

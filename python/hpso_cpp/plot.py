@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from hpso_cpp import _core
 
@@ -201,16 +202,50 @@ def safety_band(path: Any, width: float, *, arc_points: int = 64) -> Path:
 
 
 def plot_plan(problem: _core.Problem, result: _core.PlanResult, ax: Axes | None = None) -> Axes:
-    """The map with the plan's best path and its safety band (width w, in pixels)."""
+    """The map with the plan's best path and its safety band (width w, in pixels); with the
+    refinement stage, the swarm's unrefined path too, dashed."""
+    ax = plot_path(
+        problem,
+        np.asarray(result.path),
+        collision_free=result.collision_free,
+        title=f"{result.method.label}: {result.status.label}, fitness {result.fitness:.2f}, "
+        f"D = {result.length:.0f} px",
+        ax=ax,
+    )
+    unrefined = np.asarray(result.unrefined_path)
+    if len(unrefined) >= 2:
+        ax.plot(
+            unrefined[:, 0],
+            unrefined[:, 1],
+            "--",
+            color="0.35",
+            linewidth=1.0,
+            label=f"before refinement ({result.unrefined_length:.0f} px)",
+        )
+        ax.legend(loc="lower right", fontsize=7)
+    return ax
+
+
+def plot_path(
+    problem: _core.Problem,
+    path: npt.ArrayLike,
+    *,
+    collision_free: bool,
+    title: str,
+    label: str = "best path",
+    ax: Axes | None = None,
+) -> Axes:
+    """The map with one path (pixels, (N, 2)) and its safety band, blue when collision free
+    and orange when not."""
     from matplotlib.patches import PathPatch
 
+    points = np.asarray(path, dtype=np.float64)
     ax = plot_obstacles(problem, _axes(ax, _map_figsize(problem, 5.5)))
-    path = np.asarray(result.path)
-    colour = "tab:blue" if result.collision_free else "tab:orange"
+    colour = "tab:blue" if collision_free else "tab:orange"
     width = problem.safety_width
     if width > 0:
         band = PathPatch(
-            safety_band(path, width),
+            safety_band(points, width),
             facecolor=colour,
             edgecolor="none",
             alpha=0.25,
@@ -218,21 +253,17 @@ def plot_plan(problem: _core.Problem, result: _core.PlanResult, ax: Axes | None 
         )
         ax.add_patch(band)
     ax.plot(
-        path[:, 0],
-        path[:, 1],
+        points[:, 0],
+        points[:, 1],
         "-o",
         color=colour,
         linewidth=1.5,
         markersize=3.5,
-        label="best path",
+        label=label,
     )
     ax.set_xlim(-0.5, problem.map.width - 0.5)
     ax.set_ylim(problem.map.height - 0.5, -0.5)
-    ax.set_title(
-        f"{result.method.label}: {result.status.label}, fitness {result.fitness:.2f}, "
-        f"D = {result.length:.0f} px",
-        fontsize=10,
-    )
+    ax.set_title(title, fontsize=10)
     ax.legend(loc="lower right", fontsize=7)
     return ax
 

@@ -103,6 +103,10 @@ class FitnessEvaluator {
     [[nodiscard]] std::optional<FitnessResult> evaluate_if_above(
         const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& threshold,
         FitnessWorkspace& workspace) const;
+    //! Whether the path is collision free (T == 0): the same verdict as evaluate(), without
+    //! scoring, stopping at the first obstacle pixel. Throws as evaluate() does.
+    [[nodiscard]] bool collision_free(const Eigen::Ref<const PathPoints>& path,
+                                      FitnessWorkspace& workspace) const;
     //! The bounds of `fitness` for paths of `vertices` vertices.
     [[nodiscard]] FitnessThreshold threshold(double fitness, int vertices) const;
 

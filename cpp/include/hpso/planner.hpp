@@ -23,6 +23,7 @@
 #include "hpso/fuzzy.hpp"
 #include "hpso/potential_field.hpp"
 #include "hpso/problem.hpp"
+#include "hpso/refine.hpp"
 
 namespace hpso {
 
@@ -80,6 +81,13 @@ struct PlannerConfig {
     //! drawn at random like the first (the field steers them from their first step), tried
     //! after the first when no collision-free path was found in E iterations.
     int max_restarts = 3;
+    //! not in paper: end an attempt once the best path is collision free and has not improved
+    //! for this many iterations; 0: always run E iterations (the paper's planner).
+    int stall_iterations = 0;
+    //! not in paper: pull the best path taut with the refinement stage (refine.hpp) when it is
+    //! collision free. Off: the paper's planner.
+    bool refine = false;
+    RefineConfig refinement;
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
@@ -123,13 +131,20 @@ enum class PlanStatus {
 struct PlanResult {
     PlanStatus status = PlanStatus::NotFound;
     Method method = Method::HPso;
-    PathPoints path;       //!< the best path found, N x 2 pixels
+    PathPoints path;       //!< the best path found, N x 2 pixels (any count >= 2 if refined)
     FitnessResult best;    //!< its fitness, T, D and collision freedom
     int iterations = 0;    //!< iterations run, summed over attempts
     int restarts = 0;      //!< fresh swarms used after the first
     std::int64_t evaluations = 0;
-    double wall_ms = 0.0;
+    double wall_ms = 0.0;  //!< the whole plan, refinement included
     std::uint64_t seed = 0;
+    //! With PlannerConfig::refine: the swarm's best path before refinement and its fitness
+    //! (`path` and `best` are then the refined path's), the stage's statistics and time.
+    //! Without: unrefined_path is empty.
+    PathPoints unrefined_path;
+    FitnessResult unrefined;
+    RefineStats refine_stats;
+    double refine_ms = 0.0;
     //! Where the best path was found: attempt and iteration (0: the initial swarm).
     int best_restart = 0, best_iteration = 0;
     //! The first swarm holding a collision-free path: attempt and iteration within it
