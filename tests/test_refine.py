@@ -185,3 +185,17 @@ def test_default_field_refinement_reaches_the_optimum() -> None:
     ratios = [r.length / optimum for r in h.plan_batch(ctx, list(range(1, 11)), config)]
     assert sum(ratio <= 1.005 for ratio in ratios) >= 8
     assert min(ratios) >= 0.99
+
+
+def test_refine_candidates_keep_the_shortest(block_context: h.PlanningContext) -> None:
+    one = h.PlannerConfig(record_history=False, refine=True, stall_iterations=10)
+    many = h.PlannerConfig(
+        record_history=False, refine=True, stall_iterations=10, refine_candidates=10
+    )
+    for seed in (1, 2, 3):
+        a, b = h.plan(block_context, one, "h-pso", seed), h.plan(block_context, many, "h-pso", seed)
+        np.testing.assert_array_equal(a.unrefined_path, b.unrefined_path)
+        assert a.refine_candidates == 1 and 1 <= b.refine_candidates <= 10
+        assert b.length <= a.length + 1e-9
+    with pytest.raises(ValueError, match="refine_candidates"):
+        h.PlannerConfig(refine_candidates=0)

@@ -68,6 +68,7 @@ struct Options {
     double time_budget_ms = 0.0;  // plan: PlannerConfig::time_budget_ms (0: none)
     bool refine = false;          // plan: PlannerConfig::refine (the refinement stage)
     int stall = 0;                // plan: PlannerConfig::stall_iterations (0: run E)
+    int candidates = 1;           // plan: PlannerConfig::refine_candidates
     int generated = 0;     // plan: plan on this many generated maps instead of one
     int paths = 3000;
     int repeats = 15;
@@ -93,7 +94,7 @@ struct Options {
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
-              << "       [--time-budget-ms T] [--refine] [--stall K] [--start X,Y]\n"
+              << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--start X,Y]\n"
               << "       [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
@@ -131,6 +132,8 @@ Options parse(int argc, char** argv) {
                 o.history = true;
             } else if (arg == "--refine") {
                 o.refine = true;
+            } else if (arg == "--candidates") {
+                o.candidates = std::stoi(value());
             } else if (arg == "--stall") {
                 o.stall = std::stoi(value());
             } else if (arg == "--generated") {
@@ -522,6 +525,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.time_budget_ms = o.time_budget_ms;
     config.refine = o.refine;
     config.stall_iterations = o.stall;
+    config.refine_candidates = o.candidates;
 
     // Every map gets its context (potential field) once; plans then reuse it.
     std::vector<hpso::PlanningContext> contexts;

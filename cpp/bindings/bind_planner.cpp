@@ -143,7 +143,7 @@ void bind_planner(py::module_& m) {
                          const GsaParams& gsa, const GaParams& ga, int max_restarts,
                          double time_budget_ms, std::int64_t max_evaluations, bool record_history,
                          std::vector<int> snapshot_iterations, int stall_iterations, bool refine,
-                         const RefineConfig& refinement) {
+                         const RefineConfig& refinement, int refine_candidates) {
                  PlannerConfig c;
                  c.particles = particles;
                  c.vertices = vertices;
@@ -162,6 +162,7 @@ void bind_planner(py::module_& m) {
                  c.stall_iterations = stall_iterations;
                  c.refine = refine;
                  c.refinement = refinement;
+                 c.refine_candidates = refine_candidates;
                  c.validate();
                  return c;
              }),
@@ -174,7 +175,8 @@ void bind_planner(py::module_& m) {
              "max_evaluations"_a = d.max_evaluations, "record_history"_a = d.record_history,
              "snapshot_iterations"_a = d.snapshot_iterations,
              "stall_iterations"_a = d.stall_iterations, "refine"_a = d.refine,
-             py::arg_v("refinement", d.refinement, "RefineConfig()"))
+             py::arg_v("refinement", d.refinement, "RefineConfig()"),
+             "refine_candidates"_a = d.refine_candidates)
         .def_readwrite("particles", &PlannerConfig::particles, "M")
         .def_readwrite("vertices", &PlannerConfig::vertices, "N, start and end vertex included")
         .def_readwrite("iterations", &PlannerConfig::iterations, "E per attempt")
@@ -195,6 +197,9 @@ void bind_planner(py::module_& m) {
         .def_readwrite("refine", &PlannerConfig::refine,
                        "not in paper: apply the refinement stage to the best path")
         .def_readwrite("refinement", &PlannerConfig::refinement)
+        .def_readwrite("refine_candidates", &PlannerConfig::refine_candidates,
+                       "not in paper: collision-free paths refined (the best, then particles'\n"
+                       "bests); the shortest result is kept")
         .def("validate", &PlannerConfig::validate);
 
     py::class_<PlanningContext>(m, "PlanningContext",
@@ -248,6 +253,8 @@ void bind_planner(py::module_& m) {
                                "Its length D, pixels (0 without refinement).")
         .def_readonly("refine_stats", &PlanResult::refine_stats)
         .def_readonly("refine_ms", &PlanResult::refine_ms, "Time in the refinement stage.")
+        .def_readonly("refine_candidates", &PlanResult::refine_candidates,
+                      "Collision-free paths the refinement stage refined.")
         .def_property_readonly("history", &history_arrays,
                                "Per iteration: dict of arrays restart, iteration, best_fitness,\n"
                                "mean_fitness, sigma, sigma_dot, w_field.")

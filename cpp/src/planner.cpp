@@ -128,6 +128,8 @@ void PlannerConfig::validate() const {
     require(stall_iterations >= 0,
             "stall_iterations must be >= 0, got " + std::to_string(stall_iterations));
     refinement.validate();
+    require(refine_candidates >= 1,
+            "refine_candidates must be >= 1, got " + std::to_string(refine_candidates));
     require_non_negative(time_budget_ms, "time_budget_ms");
     require(max_evaluations == 0 || max_evaluations >= particles,
             "max_evaluations must be 0 (no budget) or at least particles (M), got " +
@@ -317,9 +319,34 @@ class Engine {
         result_.unrefined_path = result_.path;
         result_.unrefined = result_.best;
         if (result_.best.collision_free) {
-            result_.path = refine_path(ctx_.evaluator(), ctx_.problem(), result_.unrefined_path,
+            const FitnessEvaluator& evaluator = ctx_.evaluator();
+            result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
                                        cfg_.refinement, workspace_, &result_.refine_stats);
-            result_.best = ctx_.evaluator().evaluate(result_.path, workspace_);
+            // Other corridors: the particles' collision-free bests, best first.
+            const double k_bias = evaluator.config().k_bias;
+            sort_order_descending(
+                [&](int i) { return local_best_fit_[static_cast<std::size_t>(i)]; });
+            int tried = 1;
+            PathPoints candidate(N_, 2);
+            for (int rank = 0; rank < M_ && tried < cfg_.refine_candidates; ++rank) {
+                const int i = order_[static_cast<std::size_t>(rank)];
+                if (local_best_fit_[static_cast<std::size_t>(i)] <= k_bias) break;
+                enc_.decode(local_best(i), candidate.data());
+                if (candidate == result_.unrefined_path) continue;
+                ++tried;
+                RefineStats stats;
+                PathPoints refined = refine_path(evaluator, ctx_.problem(), candidate,
+                                                 cfg_.refinement, workspace_, &stats);
+                result_.refine_stats.segment_checks += stats.segment_checks;
+                if (stats.refined && stats.length_after < result_.refine_stats.length_after) {
+                    const std::int64_t checks = result_.refine_stats.segment_checks;
+                    result_.refine_stats = stats;
+                    result_.refine_stats.segment_checks = checks;
+                    result_.path = std::move(refined);
+                }
+            }
+            result_.refine_candidates = tried;
+            result_.best = evaluator.evaluate(result_.path, workspace_);
         }
         result_.refine_ms = elapsed_ms(refine_start);
     }

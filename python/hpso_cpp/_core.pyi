@@ -901,7 +901,7 @@ class PlannerConfig:
     pso: PsoParams
     record_history: bool
     refinement: RefineConfig
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ...) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         ...
     def validate(self) -> None:
         ...
@@ -950,6 +950,15 @@ class PlannerConfig:
         """
     @refine.setter
     def refine(self, arg0: bool) -> None:
+        ...
+    @property
+    def refine_candidates(self) -> int:
+        """
+        not in paper: collision-free paths refined (the best, then particles'
+        bests); the shortest result is kept
+        """
+    @refine_candidates.setter
+    def refine_candidates(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def snapshot_iterations(self) -> list[int]:
@@ -1075,6 +1084,11 @@ class PlanResult:
     def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
         """
         The best path, float (N, 2) pixels (a copy).
+        """
+    @property
+    def refine_candidates(self) -> int:
+        """
+        Collision-free paths the refinement stage refined.
         """
     @property
     def refine_ms(self) -> float:

@@ -58,10 +58,10 @@ import os
 import platform
 import sys
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple, Union
+from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -1150,13 +1150,15 @@ def _json_safe(value: Any) -> Any:
 class _Counter:
     """A minimal progress display on stderr when tqdm is not installed."""
 
-    def __init__(self, total: int) -> None:
-        self.total, self.done = total, 0
+    def __init__(self, total: int, label: str) -> None:
+        self.total, self.done, self.label = total, 0, label
         self._show()
 
     def _show(self) -> None:
         end = "\n" if self.done >= self.total else ""
-        print(f"\rtable5: {self.done}/{self.total} tasks", end=end, file=sys.stderr, flush=True)
+        print(
+            f"\r{self.label}: {self.done}/{self.total} tasks", end=end, file=sys.stderr, flush=True
+        )
 
     def update(self, count: int = 1) -> None:
         self.done += count
@@ -1174,14 +1176,14 @@ class _NoProgress:
         pass
 
 
-def _progress(total: int, enabled: bool) -> Any:
+def _progress(total: int, enabled: bool, label: str = "table5") -> Any:
     if not enabled:
         return _NoProgress()
     try:
         from tqdm import tqdm
     except ImportError:
-        return _Counter(total)
-    return tqdm(total=total, desc="table5", unit="task", file=sys.stderr)
+        return _Counter(total, label)
+    return tqdm(total=total, desc=label, unit="task", file=sys.stderr)
 
 
 def _check_overrides(overrides: Mapping[str, Number] | None) -> tuple[tuple[str, Number], ...]:
@@ -1268,7 +1270,7 @@ def run_table5(
         for k, m in enumerate(eval_maps)
         for r, row in enumerate(chosen_rows)
     ]
-    outcomes = _execute(tasks, executor, workers, progress)
+    outcomes = execute(run_task, tasks, executor, workers, progress)
     outcomes.sort(key=lambda o: (o.row_index, o.map_index))
 
     records = [record for outcome in outcomes for record in outcome.records]
@@ -1331,18 +1333,28 @@ def _process_pool(workers: int) -> concurrent.futures.ProcessPoolExecutor:
     return concurrent.futures.ProcessPoolExecutor(workers or None, mp_context=context)
 
 
-def _execute(
-    tasks: Sequence[Task],
+_TaskT = TypeVar("_TaskT")
+_ResultT = TypeVar("_ResultT")
+
+
+def execute(
+    function: Callable[[_TaskT], _ResultT],
+    tasks: Sequence[_TaskT],
     executor: concurrent.futures.Executor | None,
     workers: int,
     progress: bool,
-) -> list[TaskResult]:
+    label: str = "table5",
+) -> list[_ResultT]:
+    """``[function(task) for task in tasks]`` on ``executor`` (not shut down), or on a local
+    process pool of ``workers`` processes (0: one per core), or serially when ``workers ==
+    1``; with a progress bar on stderr. A task's error is raised as soon as it arrives.
+    ``function`` must be picklable (a module-level function) for process pools."""
     if executor is None and workers == 1:
-        bar = _progress(len(tasks), progress)
+        bar = _progress(len(tasks), progress, label)
         try:
             outcomes = []
             for task in tasks:
-                outcomes.append(run_task(task))
+                outcomes.append(function(task))
                 bar.update(1)
         finally:
             bar.close()
@@ -1353,8 +1365,8 @@ def _execute(
     try:
         # Everything is submitted before the progress bar starts its thread, so a fork-based
         # pool forks before there is one.
-        futures = [pool.submit(run_task, task) for task in tasks]
-        bar = _progress(len(tasks), progress)
+        futures = [pool.submit(function, task) for task in tasks]
+        bar = _progress(len(tasks), progress, label)
         try:
             for future in concurrent.futures.as_completed(futures):
                 future.result()  # re-raises a task's error at once

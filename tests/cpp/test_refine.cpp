@@ -184,3 +184,28 @@ TEST_CASE("stall_iterations ends a found attempt early and is validated") {
     config.stall_iterations = -1;
     CHECK_THROWS_AS(config.validate(), InvalidArgument);
 }
+
+TEST_CASE("more refinement candidates never give a longer plan") {
+    const std::vector<Rect> blocks{{30, 140, 100, 150}, {110, 90, 190, 100}, {20, 40, 120, 50}};
+    const PlanningContext context(problem_on(map_with(200, 200, blocks), 16.0));
+    PlannerConfig one;
+    one.record_history = false;
+    one.refine = true;
+    one.stall_iterations = 10;
+    PlannerConfig many = one;
+    many.refine_candidates = one.particles;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        const PlanResult a = plan(context, one, Method::HPso, seed);
+        const PlanResult b = plan(context, many, Method::HPso, seed);
+        REQUIRE(a.best.collision_free == b.best.collision_free);
+        CHECK(b.unrefined_path == a.unrefined_path);  // the same swarm
+        if (!a.best.collision_free) continue;
+        CHECK(a.refine_candidates == 1);
+        CHECK(b.refine_candidates >= 1);
+        CHECK(b.refine_candidates <= many.refine_candidates);
+        CHECK(b.best.length <= a.best.length + 1e-9);
+        CHECK(b.refine_stats.segment_checks >= a.refine_stats.segment_checks);
+    }
+    many.refine_candidates = 0;
+    CHECK_THROWS_AS(many.validate(), InvalidArgument);
+}

@@ -88,6 +88,10 @@ struct PlannerConfig {
     //! collision free. Off: the paper's planner.
     bool refine = false;
     RefineConfig refinement;
+    //! not in paper: how many collision-free paths the refinement stage tries, the best path
+    //! first, then the particles' own bests in order of fitness. Each is refined and the
+    //! shortest result kept: particles that settled in another corridor get a chance.
+    int refine_candidates = 1;
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
@@ -143,7 +147,8 @@ struct PlanResult {
     //! Without: unrefined_path is empty.
     PathPoints unrefined_path;
     FitnessResult unrefined;
-    RefineStats refine_stats;
+    RefineStats refine_stats;  //!< of the kept candidate; segment_checks sums all candidates
+    int refine_candidates = 0;  //!< collision-free paths refined
     double refine_ms = 0.0;
     //! Where the best path was found: attempt and iteration (0: the initial swarm).
     int best_restart = 0, best_iteration = 0;

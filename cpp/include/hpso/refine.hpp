@@ -43,7 +43,9 @@ struct RefineConfig {
 };
 
 struct RefineStats {
-    bool refined = false;  //!< false when the input was not collision free (returned as is)
+    //! false when the input came back as it was: it was not collision free, or (never seen,
+    //! but checked) the refined path failed the final check.
+    bool refined = false;
     double length_before = 0.0, length_after = 0.0;  //!< pixels
     int vertices_before = 0, vertices_after = 0;
     int rounds = 0;                 //!< rounds of vertex pulling run

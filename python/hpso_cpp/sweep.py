@@ -1,0 +1,311 @@
+"""Many generated rule fields, every planner variant on each, measured against the exact optimum.
+
+The Table 5 harness (:mod:`hpso_cpp.evaluation`) runs many seeds on a few maps; a sweep runs
+few seeds on many maps: ``count`` fields from :func:`hpso_cpp.generator.random_field`
+(feasible by construction: an S-wide corridor exists, checked on the polygons), alternating
+between the presets. On each it computes L* (the exact shortest path with clearance w / 2 on
+the polygons, :func:`hpso_cpp._core.field_shortest_path`) and plans with every variant, a
+variant being a method and a :class:`~hpso_cpp._core.PlannerConfig`. Each plan is scored by
+its own collision-free verdict (the swarm's fitness check) and its length over L*.
+
+Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
+Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
+while other workers run on the other cores.
+
+Example::
+
+    from hpso_cpp import sweep
+    records = sweep.sweep_fields(1000)
+    print(sweep.markdown(sweep.summarise(records)))
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import csv
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from hpso_cpp import _core
+
+__all__ = [
+    "DEFAULT_VARIANTS",
+    "SweepRecord",
+    "Variant",
+    "VariantSummary",
+    "markdown",
+    "summarise",
+    "sweep_fields",
+    "write_csv",
+]
+
+#: Length / L* bounds whose shares the summary reports.
+RATIO_BOUNDS = (1.005, 1.02)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One planner setting of a sweep.
+
+    Attributes
+    ----------
+    label : str
+        Name in tables, e.g. ``"H-PSO + refine"``.
+    method : str
+        A method name of :func:`hpso_cpp._core.parse_method` (``"h-pso"``, ...).
+    config : Mapping
+        :class:`~hpso_cpp._core.PlannerConfig` keyword arguments; ``record_history`` is
+        always False (it slows plans down and a sweep keeps no curves).
+    """
+
+    label: str
+    method: str
+    config: Mapping[str, Any] = field(default_factory=dict)
+
+    def planner_config(self) -> _core.PlannerConfig:
+        """The variant's PlannerConfig; raises ValueError/TypeError for bad settings."""
+        if "record_history" in self.config:
+            raise ValueError(f"variant {self.label!r}: record_history is fixed to False")
+        return _core.PlannerConfig(record_history=False, **dict(self.config))
+
+
+#: The paper's H-PSO (E = 300, 3 restarts) and the same with the refinement stage after a
+#: swarm that has stalled for 10 iterations.
+DEFAULT_VARIANTS: tuple[Variant, ...] = (
+    Variant("H-PSO (paper)", "h-pso"),
+    Variant("H-PSO + refine", "h-pso", {"refine": True, "stall_iterations": 10}),
+)
+
+
+@dataclass(frozen=True)
+class SweepRecord:
+    """One plan of a sweep (lengths in pixels, times in milliseconds)."""
+
+    field_seed: int
+    preset: str
+    variant: str
+    plan_seed: int
+    collision_free: bool
+    length: float
+    optimum: float
+    ratio: float  #: length / L*; NaN when the plan is not collision free
+    wall_ms: float
+    first_free_ms: float  #: -1 when never
+    refine_ms: float
+    iterations: int
+    restarts: int
+
+
+@dataclass(frozen=True)
+class _FieldTask:
+    field_seed: int
+    preset: str
+    resolution: float
+    variants: tuple[Variant, ...]
+    plan_seeds: tuple[int, ...]
+
+
+def _run_field(task: _FieldTask) -> list[SweepRecord]:
+    """Generates one field, computes L*, and plans on it with every variant and seed."""
+    from hpso_cpp import generator
+    from hpso_cpp.api import problem_from_field
+    from hpso_cpp.planning import context, plan
+
+    field_ = generator.random_field(task.field_seed, preset=task.preset)
+    spec = _core.parse_field_spec(json.dumps(field_.to_dict()))
+    optimum = _core.field_shortest_path(spec, task.resolution)
+    if not optimum.feasible:  # the generator guarantees a corridor; say so loudly if not
+        raise RuntimeError(f"{task.preset} field {task.field_seed} has no feasible optimum")
+    ctx = context(problem_from_field(field_, task.resolution))
+    records = []
+    for variant in task.variants:
+        config = variant.planner_config()
+        for seed in task.plan_seeds:
+            result = plan(ctx, config, variant.method, seed)
+            free = bool(result.collision_free)
+            records.append(
+                SweepRecord(
+                    field_seed=task.field_seed,
+                    preset=task.preset,
+                    variant=variant.label,
+                    plan_seed=seed,
+                    collision_free=free,
+                    length=float(result.length),
+                    optimum=float(optimum.length),
+                    ratio=float(result.length / optimum.length) if free else math.nan,
+                    wall_ms=float(result.wall_ms),
+                    first_free_ms=float(result.first_free_ms),
+                    refine_ms=float(result.refine_ms),
+                    iterations=int(result.iterations),
+                    restarts=int(result.restarts),
+                )
+            )
+    return records
+
+
+def _check_int(value: object, name: str, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if value < low:
+        raise ValueError(f"{name} must be >= {low}, got {value}")
+    return value
+
+
+def sweep_fields(
+    count: int,
+    *,
+    presets: Sequence[str] = ("adult", "kid"),
+    first_seed: int = 1,
+    variants: Sequence[Variant] = DEFAULT_VARIANTS,
+    plans_per_field: int = 1,
+    resolution: float = 0.01,
+    executor: concurrent.futures.Executor | None = None,
+    workers: int = 0,
+    progress: bool = True,
+) -> list[SweepRecord]:
+    """Plans with every variant on ``count`` generated fields.
+
+    Parameters
+    ----------
+    count
+        Number of fields; field ``i`` has seed ``first_seed + i`` and preset
+        ``presets[i % len(presets)]``.
+    variants
+        Planner settings; labels must be unique.
+    plans_per_field
+        Plans per variant and field, with plan seeds ``1 ... plans_per_field``.
+    executor, workers, progress
+        As for :func:`hpso_cpp.evaluation.run_table5`: any executor, else a local process
+        pool of ``workers`` processes (0: one per core, 1: no pool), and a progress bar.
+
+    Returns
+    -------
+    list of SweepRecord
+        Ordered by field, variant and seed, whatever the executor.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For bad counts, unknown presets or methods, duplicate labels or bad configs (all
+        checked before any work starts).
+    """
+    from hpso_cpp.evaluation import execute
+    from hpso_cpp.generator import PRESETS
+
+    _check_int(count, "count", 1)
+    _check_int(first_seed, "first_seed", 0)
+    _check_int(plans_per_field, "plans_per_field", 1)
+    _check_int(workers, "workers", 0)
+    if isinstance(presets, str) or not presets:
+        raise ValueError("presets must be a non-empty sequence of preset names")
+    for preset in presets:
+        if preset not in PRESETS:
+            raise ValueError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    chosen = tuple(variants)
+    labels = [v.label for v in chosen]
+    if not chosen or len(set(labels)) != len(labels):
+        raise ValueError(f"variants need unique labels, got {labels}")
+    for variant in chosen:
+        if not isinstance(variant, Variant):
+            raise TypeError(f"variants must hold Variant, got {type(variant).__name__}")
+        variant.planner_config()
+        _core.parse_method(variant.method)
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, float)):
+        raise TypeError(f"resolution must be a number, got {type(resolution).__name__}")
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution must be positive, got {resolution}")
+    seeds = tuple(range(1, plans_per_field + 1))
+    tasks = [
+        _FieldTask(first_seed + i, presets[i % len(presets)], float(resolution), chosen, seeds)
+        for i in range(count)
+    ]
+    outcomes = execute(_run_field, tasks, executor, workers, progress, label="sweep")
+    return [record for outcome in outcomes for record in outcome]
+
+
+@dataclass(frozen=True)
+class VariantSummary:
+    """One variant's figures over a sweep (None where no plan was collision free)."""
+
+    variant: str
+    fields: int
+    plans: int
+    success_rate: float
+    ratio_median: float | None
+    ratio_p90: float | None
+    ratio_max: float | None
+    within: dict[float, float]  #: share of collision-free plans with length / L* <= bound
+    ms_median: float
+    ms_p90: float
+    first_free_ms_median: float | None
+    refine_ms_median: float
+
+
+def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
+    """Per variant, in order of first appearance: success, length / L*, times."""
+    by_variant: dict[str, list[SweepRecord]] = {}
+    for record in records:
+        by_variant.setdefault(record.variant, []).append(record)
+    summaries = []
+    for label, group in by_variant.items():
+        ratios = np.array([r.ratio for r in group if r.collision_free], dtype=np.float64)
+        ms = np.array([r.wall_ms for r in group], dtype=np.float64)
+        first = [r.first_free_ms for r in group if r.first_free_ms >= 0]
+        have = ratios.size > 0
+        summaries.append(
+            VariantSummary(
+                variant=label,
+                fields=len({(r.preset, r.field_seed) for r in group}),
+                plans=len(group),
+                success_rate=float(ratios.size / len(group)),
+                ratio_median=float(np.median(ratios)) if have else None,
+                ratio_p90=float(np.percentile(ratios, 90)) if have else None,
+                ratio_max=float(ratios.max()) if have else None,
+                within={b: float(np.mean(ratios <= b)) if have else 0.0 for b in RATIO_BOUNDS},
+                ms_median=float(np.median(ms)),
+                ms_p90=float(np.percentile(ms, 90)),
+                first_free_ms_median=float(np.median(first)) if first else None,
+                refine_ms_median=float(np.median([r.refine_ms for r in group])),
+            )
+        )
+    return summaries
+
+
+def _fmt(value: float | None, pattern: str) -> str:
+    return "-" if value is None else format(value, pattern)
+
+
+def markdown(summaries: Sequence[VariantSummary]) -> str:
+    """A Markdown table of :func:`summarise`'s output."""
+    bounds = " | ".join(f"<= {b:g} L*" for b in RATIO_BOUNDS)
+    lines = [
+        f"| variant | fields | plans | success | L/L* median | p90 | max | {bounds} | "
+        "ms median | ms p90 | first free ms | refine ms |",
+        "|---" * (11 + len(RATIO_BOUNDS)) + "|",
+    ]
+    for s in summaries:
+        shares = " | ".join(f"{100 * s.within[b]:.1f} %" for b in RATIO_BOUNDS)
+        lines.append(
+            f"| {s.variant} | {s.fields} | {s.plans} | {100 * s.success_rate:.1f} % | "
+            f"{_fmt(s.ratio_median, '.4f')} | {_fmt(s.ratio_p90, '.4f')} | "
+            f"{_fmt(s.ratio_max, '.4f')} | {shares} | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
+            f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} |"
+        )
+    return "\n".join(lines)
+
+
+def write_csv(records: Sequence[SweepRecord], path: str | os.PathLike[str]) -> None:
+    """Every record as one CSV row, with a header of the field names."""
+    names = [f.name for f in fields(SweepRecord)]
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(names)
+        for record in records:
+            row = asdict(record)
+            writer.writerow([row[name] for name in names])

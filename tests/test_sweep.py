@@ -1,0 +1,94 @@
+"""The field sweep: records, summaries and the table, on a few small fields."""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from hpso_cpp import sweep
+
+QUICK = (
+    sweep.Variant("paper", "h-pso", {"iterations": 60}),
+    sweep.Variant("refined", "h-pso", {"iterations": 60, "refine": True, "stall_iterations": 5}),
+)
+
+
+@pytest.fixture(scope="module")
+def records() -> list[sweep.SweepRecord]:
+    return sweep.sweep_fields(4, variants=QUICK, plans_per_field=2, workers=1, progress=False)
+
+
+def test_records_cover_every_field_variant_and_seed(records: list[sweep.SweepRecord]) -> None:
+    assert len(records) == 4 * 2 * 2
+    assert [r.preset for r in records[::4]] == ["adult", "kid", "adult", "kid"]
+    assert {r.field_seed for r in records} == {1, 2, 3, 4}
+    for r in records:
+        assert r.optimum > 0
+        if r.collision_free:
+            assert r.ratio == pytest.approx(r.length / r.optimum)
+            assert r.ratio > 0.98  # raster vs polygons allows a hair below 1
+        else:
+            assert math.isnan(r.ratio)
+    # The refined variant starts from the same swarm and is never longer when both are free.
+    paper = {(r.field_seed, r.plan_seed): r for r in records if r.variant == "paper"}
+    for r in records:
+        if r.variant == "refined" and r.collision_free:
+            assert r.refine_ms > 0
+            base = paper[(r.field_seed, r.plan_seed)]
+            assert r.iterations <= base.iterations
+
+
+def test_results_do_not_depend_on_the_executor(records: list[sweep.SweepRecord]) -> None:
+    with ThreadPoolExecutor(2) as pool:
+        again = sweep.sweep_fields(
+            4, variants=QUICK, plans_per_field=2, executor=pool, progress=False
+        )
+    strip = [(r.field_seed, r.variant, r.plan_seed, r.length, r.collision_free) for r in records]
+    assert strip == [
+        (r.field_seed, r.variant, r.plan_seed, r.length, r.collision_free) for r in again
+    ]
+
+
+def test_summary_and_table(records: list[sweep.SweepRecord], tmp_path: Path) -> None:
+    summaries = sweep.summarise(records)
+    assert [s.variant for s in summaries] == ["paper", "refined"]
+    for s in summaries:
+        free = [r for r in records if r.variant == s.variant and r.collision_free]
+        assert s.plans == 8 and s.fields == 4
+        assert s.success_rate == pytest.approx(len(free) / 8)
+        if free:
+            assert s.ratio_max == pytest.approx(max(r.ratio for r in free))
+            assert s.within[1.02] == pytest.approx(sum(r.ratio <= 1.02 for r in free) / len(free))
+    table = sweep.markdown(summaries)
+    assert table.count("\n") == 3 and "| refined | 4 | 8 |" in table
+    sweep.write_csv(records, tmp_path / "r.csv")
+    lines = (tmp_path / "r.csv").read_text().splitlines()
+    assert len(lines) == 17 and lines[0].startswith("field_seed,preset,variant")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error"),
+    [
+        ({"count": 0}, ValueError),
+        ({"count": 1.5}, TypeError),
+        ({"count": 1, "presets": ("giant",)}, ValueError),
+        ({"count": 1, "presets": "adult"}, ValueError),
+        ({"count": 1, "variants": (QUICK[0], QUICK[0])}, ValueError),
+        ({"count": 1, "variants": (sweep.Variant("x", "a-star"),)}, ValueError),
+        ({"count": 1, "variants": (sweep.Variant("x", "h-pso", {"particles": 0}),)}, ValueError),
+        (
+            {"count": 1, "variants": (sweep.Variant("x", "h-pso", {"record_history": True}),)},
+            ValueError,
+        ),
+        ({"count": 1, "resolution": -0.01}, ValueError),
+        ({"count": 1, "plans_per_field": 0}, ValueError),
+    ],
+)
+def test_bad_arguments_fail_before_any_work(
+    kwargs: dict[str, object], error: type[Exception]
+) -> None:
+    with pytest.raises(error):
+        sweep.sweep_fields(progress=False, workers=1, **kwargs)  # type: ignore[arg-type]

@@ -1,0 +1,68 @@
+"""Plans on many generated FIRA rule fields with H-PSO as in the paper and with the refinement
+stage, and prints success and length / L* per variant (the sweep of BENCHMARKS.md).
+
+    .venv/bin/python tools/sweep_fields.py [--fields 1000] [--plans 1] [--workers 0] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from hpso_cpp import sweep
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fields", type=int, default=1000, help="generated fields")
+    parser.add_argument("--plans", type=int, default=1, help="plans per variant and field")
+    parser.add_argument("--first-seed", type=int, default=1, help="seed of the first field")
+    parser.add_argument("--presets", default="adult,kid", help="presets, alternating")
+    parser.add_argument("--workers", type=int, default=0, help="processes (0: one per core)")
+    parser.add_argument(
+        "--candidates",
+        type=int,
+        default=0,
+        help="also run the refined variant with this many refinement candidates (0: no)",
+    )
+    parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
+    args = parser.parse_args()
+
+    variants = list(sweep.DEFAULT_VARIANTS)
+    if args.candidates > 1:
+        refined = dict(variants[1].config, refine_candidates=args.candidates)
+        variants.append(sweep.Variant(f"H-PSO + refine x{args.candidates}", "h-pso", refined))
+    started = time.perf_counter()
+    records = sweep.sweep_fields(
+        args.fields,
+        presets=[p.strip() for p in args.presets.split(",") if p.strip()],
+        first_seed=args.first_seed,
+        variants=variants,
+        plans_per_field=args.plans,
+        workers=args.workers,
+    )
+    wall_s = time.perf_counter() - started
+    summaries = sweep.summarise(records)
+    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
+    print(sweep.markdown(summaries))
+    print(f"\n{len(records)} plans in {wall_s:.1f} s on {machine}, load {os.getloadavg()[0]:.2f}")
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        sweep.write_csv(records, args.out / "records.csv")
+        summary = {
+            "variants": [asdict(v) for v in variants],
+            "summaries": [asdict(s) for s in summaries],
+            "wall_s": wall_s,
+            "machine": machine,
+        }
+        (args.out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+        print(f"records: {args.out / 'records.csv'}")
+
+
+if __name__ == "__main__":
+    main()
