@@ -4,7 +4,7 @@
 # dependencies. Each step is skipped when already done, so a second run takes seconds.
 #
 # Environment: PYTHON (interpreter for the venv, default python3), HPSO_EXTRAS (pip extras,
-# default "plot,test").
+# default "plot,test,sim,peers": pybullet for the walking validation, ompl for the peer planners).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -12,7 +12,7 @@ root=$(pwd)
 debian_packages=(g++ libeigen3-dev libopencv-core-dev libopencv-imgproc-dev doctest-dev nlohmann-json3-dev
   libpng-dev)
 python=${PYTHON:-python3}
-extras=${HPSO_EXTRAS:-plot,test}
+extras=${HPSO_EXTRAS:-plot,test,sim,peers}
 
 log() { printf '[setup] %s\n' "$*" >&2; }
 

@@ -30,6 +30,12 @@ def main() -> None:
         default=0,
         help="also run the refined variant with this many refinement candidates (0: no)",
     )
+    parser.add_argument(
+        "--restarts",
+        type=int,
+        default=0,
+        help="also run the refined variant with this many restarts allowed (0: no)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
 
@@ -37,6 +43,10 @@ def main() -> None:
     if args.candidates > 1:
         refined = dict(variants[1].config, refine_candidates=args.candidates)
         variants.append(sweep.Variant(f"H-PSO + refine x{args.candidates}", "h-pso", refined))
+    if args.restarts > 0:
+        restarted = dict(variants[1].config, max_restarts=args.restarts)
+        label = f"H-PSO + refine, {args.restarts} restarts"
+        variants.append(sweep.Variant(label, "h-pso", restarted))
     started = time.perf_counter()
     records = sweep.sweep_fields(
         args.fields,

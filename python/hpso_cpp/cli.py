@@ -550,6 +550,73 @@ def _command_table5(args: argparse.Namespace) -> int:
     return 0
 
 
+def _validation_field(args: argparse.Namespace) -> Field:
+    """The field ``hpso validate`` walks on: the built-in one or a field JSON. Bitmap maps are
+    rejected: the PyBullet world needs the obstacles' polygons and heights."""
+    field = load_field(args)
+    if field is None:
+        raise CliError(
+            "validate needs a field description with obstacle polygons (JSON, e.g. from "
+            "'hpso field --random SEED --save-field FILE'); bitmap maps are not supported"
+        )
+    return field
+
+
+def _command_validate(args: argparse.Namespace) -> int:
+    from hpso_cpp.walking.batch import validate_plan
+
+    field = _validation_field(args)
+    preset = args.preset
+    if preset is None:
+        preset = "kid" if field.safety_width < 0.3 else "adult"
+    seed = args.seed if args.seed is not None else int(np.random.default_rng().integers(2**31))
+    validation = validate_plan(
+        field,
+        planner=args.planner,
+        config=_core.PlannerConfig(refine=args.refine, stall_iterations=args.stall),
+        trials=args.trials,
+        preset=preset,
+        seed=seed,
+        localisation=args.localisation,
+        workers=args.workers,
+        resolution=args.resolution,
+        progress=not args.no_progress,
+    )
+    result = validation.plan
+    verdict = "collision free" if result.collision_free else "touches obstacles"
+    print(
+        f"field '{field.name}': {result.method.label} plan ({verdict}), "
+        f"{result.length * args.resolution:.2f} m, seed {seed}; walking {args.trials} trials "
+        f"({preset} humanoid, {args.localisation} localisation, kinematic)"
+    )
+    print(validation.batch.report())
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(validation.to_dict(), indent=2))
+        print(f"result: {args.json}")
+    if args.gif or args.frames:
+        from hpso_cpp.walking.render import render_trial
+        from hpso_cpp.walking.trial import WalkingSession
+
+        with WalkingSession(field, preset, visuals=True) as session:
+            written = render_trial(
+                session,
+                validation.path_m,
+                seed=seed,
+                localisation=args.localisation,
+                frames_dir=args.frames,
+                gif=args.gif,
+            )
+        for frame in written["frames"]:
+            print(f"frame: {frame}")
+        if written["gif"]:
+            print(
+                f"animation: {written['gif']} ({written['gif_frames']} frames, trial seed {seed})"
+            )
+    required = args.min_success
+    return 0 if result.collision_free and validation.batch.success_rate >= required else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hpso", description="H-PSO path planning for humanoid obstacle runs."
@@ -699,12 +766,70 @@ def build_parser() -> argparse.ArgumentParser:
     table5.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     table5.add_argument("--dpi", type=int, default=110)
     table5.set_defaults(handler=_command_table5)
+
+    validate = sub.add_parser(
+        "validate",
+        help="plan on a field and walk the path with a kinematic PyBullet humanoid in seeded "
+        "trials (exit status 1 when the plan touches obstacles or fewer trials than "
+        "--min-success succeed)",
+    )
+    validate.add_argument(
+        "map",
+        nargs="?",
+        default=None,
+        help="field JSON (hpso field --save-field); default: the built-in FIRA adult field",
+    )
+    validate.add_argument("--planner", default="h-pso", help=f"one of {methods} (default h-pso)")
+    validate.add_argument(
+        "--refine",
+        action="store_true",
+        help="not in the paper: walk the plan pulled taut by the refinement stage",
+    )
+    validate.add_argument(
+        "--stall",
+        type=int,
+        default=0,
+        help="not in the paper: end a planner attempt after this many iterations without "
+        "improvement (0: run all E)",
+    )
+    validate.add_argument("--trials", type=int, default=100, help="walking trials (seeds)")
+    validate.add_argument(
+        "--localisation", choices=("truth", "odometry"), default="truth",
+        help="pose the follower steers by: the true pose or dead reckoning",
+    )  # fmt: skip
+    validate.add_argument(
+        "--seed", type=int, default=None,
+        help="planner seed and first trial seed (default: drawn and printed)",
+    )  # fmt: skip
+    validate.add_argument(
+        "--preset", choices=("adult", "kid"), default=None,
+        help="robot size (default: kid when the field's safety width is below 0.30 m)",
+    )  # fmt: skip
+    validate.add_argument(
+        "--workers", type=int, default=0, help="processes; 0: one per core, 1: no pool"
+    )
+    validate.add_argument("--resolution", type=float, default=0.01, help="planning m/px")
+    validate.add_argument(
+        "--min-success", type=float, default=1.0,
+        help="success rate below which the exit status is 1 (default 1.0: every trial)",
+    )  # fmt: skip
+    validate.add_argument("--json", default=None, help="write plan, summary and trials as JSON")
+    validate.add_argument("--gif", default=None, help="animated GIF of the first trial")
+    validate.add_argument(
+        "--frames",
+        default=None,
+        metavar="DIR",
+        help="overhead/oblique/head PNGs of the first trial",
+    )
+    validate.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    validate.set_defaults(handler=_command_validate)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; returns the exit status (0 ok, 1 no collision-free path found by
-    ``plan``, 2 bad input)."""
+    ``plan`` or ``validate``, or fewer walking trials than ``--min-success`` succeeded, 2 bad
+    input)."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))

@@ -1,0 +1,422 @@
+"""Many seeded walking trials of one planned path, in parallel processes, with a summary.
+
+:func:`run_batch` runs trial seeds ``first_seed, first_seed + 1, ...`` of
+:func:`hpso_cpp.walking.trial.run_trial` (kinematic: see that module), spread over worker
+processes that each build one :class:`~hpso_cpp.walking.trial.WalkingSession` and reuse it,
+and reports the success rate, the failure reasons, the distribution of the minimum clearance
+and the time to finish. A small progress bar is written to stderr (no tqdm needed).
+
+The trials of a seed do not depend on the number of workers or on their order: every trial
+draws its randomness from its own seed only. As for any process pool that may spawn its
+workers (Python >= 3.12 uses a fork server here; Windows and macOS spawn), a script that runs
+a batch with several workers should do so under ``if __name__ == "__main__":``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any, TextIO
+
+import numpy as np
+import numpy.typing as npt
+
+from hpso_cpp import _core
+from hpso_cpp.fields import Field, field_from_dict
+from hpso_cpp.walking.gait import GaitPreset, gait_preset
+from hpso_cpp.walking.humanoid import BODY_HEIGHTS
+from hpso_cpp.walking.trial import MIN_TICK_HZ, TrialResult, WalkingSession, run_trial
+
+__all__ = ["BatchResult", "ProgressBar", "Validation", "run_batch", "validate_plan"]
+
+
+class ProgressBar:
+    """A one-line text progress bar, redrawn in place on a terminal.
+
+    Parameters
+    ----------
+    total : int
+        Number of items.
+    stream : text file, default sys.stderr
+    label : str
+        Text in front of the bar.
+    enabled : bool, default True
+        When False nothing is written.
+    """
+
+    def __init__(
+        self, total: int, stream: TextIO | None = None, label: str = "", enabled: bool = True
+    ) -> None:
+        self.total = max(0, int(total))
+        self.stream = sys.stderr if stream is None else stream
+        self.label = label
+        self.enabled = enabled
+        self.done = 0
+        self._started = time.perf_counter()
+
+    def update(self, count: int = 1, note: str = "") -> None:
+        """Advance by ``count`` items and redraw."""
+        self.done = min(self.total, self.done + count)
+        if not self.enabled:
+            return
+        width = 30
+        filled = 0 if self.total == 0 else int(width * self.done / self.total)
+        elapsed = time.perf_counter() - self._started
+        bar = "#" * filled + "-" * (width - filled)
+        self.stream.write(
+            f"\r{self.label}[{bar}] {self.done}/{self.total} {elapsed:5.1f} s {note}".rstrip()
+        )
+        if self.done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Trials of one path and their summary.
+
+    Attributes
+    ----------
+    trials : tuple of TrialResult
+        In seed order.
+    wall_s : float
+        Wall time of the batch, seconds.
+    workers : int
+        Processes used (1: in this process).
+    """
+
+    trials: tuple[TrialResult, ...]
+    wall_s: float
+    workers: int
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of successful trials (0 for an empty batch)."""
+        return sum(t.success for t in self.trials) / len(self.trials) if self.trials else 0.0
+
+    def reasons(self) -> dict[str, int]:
+        """Number of trials per end reason (``"success"``, ``"contact"``, ...)."""
+        return dict(Counter(t.reason for t in self.trials).most_common())
+
+    def contacts(self) -> dict[str, int]:
+        """Contact failures per ``"link -> obstacle"`` pair."""
+        pairs = Counter(
+            f"{t.contact.link} -> {t.contact.obstacle}" for t in self.trials if t.contact
+        )
+        return dict(pairs.most_common())
+
+    def clearances(self) -> npt.NDArray[np.float64]:
+        """Minimum clearance of each trial that measured one (metres; contacts count 0)."""
+        return np.array([t.min_clearance for t in self.trials if t.min_clearance is not None])
+
+    def summary(self) -> dict[str, Any]:
+        """Success rate, reasons, clearance and finish-time statistics (JSON-ready)."""
+
+        def stats(values: npt.NDArray[np.float64]) -> dict[str, float] | None:
+            if values.size == 0:
+                return None
+            q = np.percentile(values, [0, 5, 25, 50, 75, 95, 100])
+            return {
+                "min": float(q[0]),
+                "p05": float(q[1]),
+                "p25": float(q[2]),
+                "median": float(q[3]),
+                "p75": float(q[4]),
+                "p95": float(q[5]),
+                "max": float(q[6]),
+                "mean": float(values.mean()),
+            }
+
+        finish = np.array([t.time for t in self.trials if t.success])
+        cpu = max(self.workers, 1)
+        return {
+            "trials": len(self.trials),
+            "successes": int(sum(t.success for t in self.trials)),
+            "success_rate": self.success_rate,
+            "reasons": self.reasons(),
+            "contacts": self.contacts(),
+            "min_clearance_m": stats(self.clearances()),
+            "time_to_finish_s": stats(finish),
+            "steps": stats(np.array([float(t.steps) for t in self.trials])),
+            "wall_s": self.wall_s,
+            "workers": self.workers,
+            "wall_s_per_trial_per_worker": (
+                self.wall_s * cpu / len(self.trials) if self.trials else None
+            ),
+        }
+
+    def report(self) -> str:
+        """A few human-readable lines."""
+        s = self.summary()
+        lines = [
+            f"{s['successes']}/{s['trials']} trials succeeded ({s['success_rate']:.0%}); "
+            + ", ".join(f"{k}: {v}" for k, v in s["reasons"].items())
+        ]
+        for pair, count in s["contacts"].items():
+            lines.append(f"  contact {pair}: {count}")
+        clearance = s["min_clearance_m"]
+        if clearance is not None:
+            lines.append(
+                "  min clearance per trial: "
+                f"min {clearance['min'] * 100:.1f} cm, median {clearance['median'] * 100:.1f} cm, "
+                f"max {clearance['max'] * 100:.1f} cm"
+            )
+        finish = s["time_to_finish_s"]
+        if finish is not None:
+            lines.append(
+                f"  time to finish: median {finish['median']:.1f} s "
+                f"(min {finish['min']:.1f}, max {finish['max']:.1f})"
+            )
+        lines.append(f"  {s['wall_s']:.2f} s wall with {s['workers']} worker(s)")
+        return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------
+# workers
+
+_SESSION: WalkingSession | None = None
+_SESSION_KEY: tuple[str, str] | None = None
+
+
+def _worker_trials(
+    field_dict: dict[str, Any],
+    preset: GaitPreset,
+    path: npt.NDArray[np.float64],
+    seeds: list[int],
+    options: dict[str, Any],
+) -> list[TrialResult]:
+    """Run some seeds in a worker process, reusing its session across calls."""
+    global _SESSION, _SESSION_KEY
+    key = (repr(field_dict), repr(preset))
+    if _SESSION is None or _SESSION_KEY != key:
+        if _SESSION is not None:
+            _SESSION.close()
+        _SESSION = WalkingSession(field_from_dict(field_dict), preset)
+        _SESSION_KEY = key
+    return [run_trial(_SESSION, path, seed=seed, **options) for seed in seeds]
+
+
+def _process_pool(workers: int) -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes: forked before Python 3.12, started from a fork server
+    from 3.12 on (forking a process that runs threads warns there), as
+    :mod:`hpso_cpp.evaluation` does."""
+    import multiprocessing
+
+    context = None
+    if sys.version_info >= (3, 12) and "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=context)
+
+
+def _chunks(items: list[int], size: int) -> Iterator[list[int]]:
+    for start in range(0, len(items), size):
+        yield items[start : start + size]
+
+
+def run_batch(
+    field: Field,
+    path_m: npt.ArrayLike,
+    trials: int = 100,
+    *,
+    preset: str | GaitPreset = "adult",
+    first_seed: int = 0,
+    localisation: str = "truth",
+    workers: int = 0,
+    tick_hz: float = MIN_TICK_HZ,
+    clearance_hz: float = 10.0,
+    progress: bool = True,
+    on_result: Callable[[TrialResult], None] | None = None,
+) -> BatchResult:
+    """Run ``trials`` seeded walking trials of one path.
+
+    Parameters
+    ----------
+    field : Field
+        The field (metres).
+    path_m : array_like
+        ``(K, 2)`` planned path in field metres.
+    trials : int, default 100
+        Number of trials; seeds ``first_seed .. first_seed + trials - 1``.
+    preset : str or GaitPreset, default "adult"
+    first_seed : int, default 0
+    localisation : {"truth", "odometry"}
+    workers : int, default 0
+        Processes; 0 uses one per CPU core (at most one per trial), 1 runs in this process.
+    tick_hz, clearance_hz : float
+        Passed to :func:`run_trial`.
+    progress : bool, default True
+        Draw a progress bar on stderr.
+    on_result : callable, optional
+        Called with each trial as it arrives (in completion order).
+
+    Returns
+    -------
+    BatchResult
+        Trials in seed order, wall time and workers.
+
+    Raises
+    ------
+    TypeError, ValueError
+        On bad counts, seeds or options (checked before any process starts).
+    """
+    if not isinstance(field, Field):
+        raise TypeError(f"field must be a Field, got {type(field).__name__}")
+    for name, value in (("trials", trials), ("first_seed", first_seed), ("workers", workers)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+        if value < 0:
+            raise ValueError(f"{name} must be non-negative, got {value}")
+    if trials == 0:
+        raise ValueError("trials must be at least 1")
+    chosen = gait_preset(preset)
+    path = np.array(path_m, dtype=np.float64)
+    options: dict[str, Any] = {
+        "localisation": localisation,
+        "tick_hz": tick_hz,
+        "clearance_hz": clearance_hz,
+    }
+    seeds = list(range(int(first_seed), int(first_seed) + int(trials)))
+    cores = os.cpu_count() or 1
+    count = min(int(trials), cores if workers == 0 else int(workers))
+    bar = ProgressBar(len(seeds), label="walking trials ", enabled=progress)
+    results: list[TrialResult] = []
+    started = time.perf_counter()
+
+    def collect(batch: Iterable[TrialResult]) -> None:
+        for result in batch:
+            results.append(result)
+            if on_result is not None:
+                on_result(result)
+        ok = sum(r.success for r in results)
+        bar.update(len(results) - bar.done, f"{ok} ok")
+
+    if count <= 1:
+        run_trial_checks(path, options)
+        with WalkingSession(field, chosen) as session:
+            for seed in seeds:
+                collect([run_trial(session, path, seed=seed, **options)])
+    else:
+        run_trial_checks(path, options)
+        chunk = max(1, math.ceil(len(seeds) / (count * 4)))
+        with _process_pool(count) as pool:
+            futures = [
+                pool.submit(_worker_trials, field.to_dict(), chosen, path, part, options)
+                for part in _chunks(seeds, chunk)
+            ]
+            for future in as_completed(futures):
+                collect(future.result())
+    results.sort(key=lambda r: r.seed)
+    return BatchResult(tuple(results), time.perf_counter() - started, max(count, 1))
+
+
+def run_trial_checks(path: npt.NDArray[np.float64], options: dict[str, Any]) -> None:
+    """Raise the errors :func:`run_trial` would raise for these arguments, without a world."""
+    if path.ndim != 2 or path.shape[1] != 2 or path.shape[0] < 2 or not np.isfinite(path).all():
+        raise ValueError(f"path_m must be a finite (K, 2) array with K >= 2, got {path.shape}")
+    from hpso_cpp.walking.follower import LOCALISATION_MODES
+
+    if options["localisation"] not in LOCALISATION_MODES:
+        raise ValueError(
+            f"localisation must be one of {LOCALISATION_MODES}, got {options['localisation']!r}"
+        )
+    if not (math.isfinite(options["tick_hz"]) and options["tick_hz"] >= MIN_TICK_HZ):
+        raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}")
+
+
+@dataclass(frozen=True)
+class Validation:
+    """A plan on a field and the walking trials of its path.
+
+    Attributes
+    ----------
+    field : Field
+    plan : object
+        The planner's ``PlanResult`` (path in pixels).
+    path_m : numpy.ndarray
+        ``(K, 2)`` planned path in field metres.
+    resolution : float
+        Metres per pixel of the planning raster.
+    batch : BatchResult
+    preset : str
+    localisation : str
+    """
+
+    field: Field
+    plan: Any
+    path_m: npt.NDArray[np.float64]
+    resolution: float
+    batch: BatchResult
+    preset: str
+    localisation: str
+
+    def to_dict(self, include_trials: bool = True) -> dict[str, Any]:
+        """JSON-ready record: plan, walking summary and (optionally) every trial."""
+        from hpso_cpp.planning import result_to_dict
+
+        record: dict[str, Any] = {
+            "field": self.field.name,
+            "preset": self.preset,
+            "localisation": self.localisation,
+            "validator": "kinematic (posed humanoid, contact queries; no balance simulation)",
+            "body_height_m": BODY_HEIGHTS.get(self.preset),
+            "plan": result_to_dict(self.plan, self.resolution),
+            "path_m": self.path_m.tolist(),
+            "walking": self.batch.summary(),
+        }
+        if include_trials:
+            record["trials"] = [t.to_dict() for t in self.batch.trials]
+        return record
+
+
+def validate_plan(
+    field: Field,
+    *,
+    planner: str = "h-pso",
+    config: _core.PlannerConfig | None = None,
+    trials: int = 100,
+    preset: str | GaitPreset = "adult",
+    seed: int = 0,
+    localisation: str = "truth",
+    workers: int = 0,
+    resolution: float = 0.01,
+    progress: bool = True,
+) -> Validation:
+    """Plan a path on ``field`` and walk it in ``trials`` seeded trials.
+
+    The planner runs on the field rasterised at ``resolution`` with the field's safety width,
+    ``config`` (default: the paper's settings) and seed ``seed``; the trials use seeds
+    ``seed .. seed + trials - 1``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        On a bad field, planner name, count or option.
+    """
+    from hpso_cpp.api import problem_from_field
+    from hpso_cpp.planning import as_method, plan
+    from hpso_cpp.walking.trial import paths_to_field
+
+    if not isinstance(field, Field):
+        raise TypeError(f"field must be a Field, got {type(field).__name__}")
+    method = as_method(planner)
+    chosen = gait_preset(preset)
+    problem = problem_from_field(field, resolution)
+    result = plan(problem, config, method, seed)
+    path_m = paths_to_field(np.asarray(result.path), resolution)
+    batch = run_batch(
+        field,
+        path_m,
+        trials,
+        preset=chosen,
+        first_seed=seed,
+        localisation=localisation,
+        workers=workers,
+        progress=progress,
+    )
+    return Validation(field, result, path_m, resolution, batch, chosen.name, localisation)
