@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from hpso_cpp._checks import positive, real
+
 __all__ = [
     "CLASS_IDS",
     "FIRA_COLOURS_BGR",
@@ -57,36 +59,18 @@ _OBSTACLE_KEYS = frozenset({"kind", "polygon"})
 # validation helpers
 
 
-def _finite(value: object, name: str) -> float:
-    """Return ``value`` as a finite float or raise naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {number!r}")
-    return number
-
-
-def _positive(value: object, name: str) -> float:
-    """Return ``value`` as a positive finite float or raise naming ``name``."""
-    number = _finite(value, name)
-    if number <= 0.0:
-        raise ValueError(f"{name} must be positive, got {number!r}")
-    return number
-
-
 def _point(value: object, name: str) -> tuple[float, float]:
     """Return a 2-D point given as a length-2 sequence of finite numbers."""
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise TypeError(f"{name} must be a pair of numbers (x, y), got {type(value).__name__}")
     if len(value) != 2:
         raise ValueError(f"{name} must have exactly 2 coordinates, got {len(value)}")
-    return (_finite(value[0], f"{name}[0]"), _finite(value[1], f"{name}[1]"))
+    return (real(value[0], f"{name}[0]"), real(value[1], f"{name}[1]"))
 
 
 def _check_resolution(resolution: object) -> float:
     """Return a positive finite resolution (m/px) or raise."""
-    return _positive(resolution, "resolution")
+    return positive(resolution, "resolution")
 
 
 def _check_seed(seed: object) -> int | None:
@@ -197,8 +181,8 @@ class Field:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
             raise TypeError(f"name must be a str, got {type(self.name).__name__}")
-        width = _positive(self.width, "width")
-        height = _positive(self.height, "height")
+        width = positive(self.width, "width")
+        height = positive(self.height, "height")
         start = _point(self.start, "start")
         if isinstance(self.finish, (str, bytes)) or not isinstance(
             self.finish, (Sequence, np.ndarray)
@@ -209,7 +193,7 @@ class Field:
         finish = (_point(self.finish[0], "finish[0]"), _point(self.finish[1], "finish[1]"))
         if finish[0] == finish[1]:
             raise ValueError("finish endpoints must differ")
-        safety_width = _positive(self.safety_width, "safety_width")
+        safety_width = positive(self.safety_width, "safety_width")
         if isinstance(self.obstacles, (str, bytes)) or not isinstance(
             self.obstacles, (Sequence, np.ndarray)
         ):
@@ -371,10 +355,10 @@ class Field:
         numpy.ndarray
             ``uint8`` array of shape ``(H, W, 3)`` in BGR channel order.
         """
-        sigma = _finite(noise_sigma, "noise_sigma")
+        sigma = real(noise_sigma, "noise_sigma")
         if sigma < 0.0:
             raise ValueError(f"noise_sigma must be non-negative, got {sigma!r}")
-        gradient = _finite(illumination, "illumination")
+        gradient = real(illumination, "illumination")
         if not 0.0 <= gradient < 1.0:
             raise ValueError(f"illumination must be in [0, 1), got {gradient!r}")
         checked_seed = _check_seed(seed)

@@ -37,6 +37,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
+from hpso_cpp._checks import real
 from hpso_cpp.fields import CLASS_IDS, Field, FieldObstacle
 
 __all__ = [
@@ -77,21 +78,11 @@ _MAX_TILT = math.pi / 3  # straight walls and the gate: at most 60 degrees off t
 # presets
 
 
-def _check_real(value: object, name: str) -> float:
-    """Return ``value`` as a finite float, or raise TypeError / ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {number!r}")
-    return number
-
-
 def _check_range(value: object, name: str, *, integer: bool = False) -> tuple[float, float]:
     """Return a ``(low, high)`` pair with ``0 <= low <= high``, or raise."""
     if not isinstance(value, tuple) or len(value) != 2:
         raise TypeError(f"{name} must be a tuple (low, high)")
-    low, high = _check_real(value[0], f"{name}[0]"), _check_real(value[1], f"{name}[1]")
+    low, high = real(value[0], f"{name}[0]"), real(value[1], f"{name}[1]")
     if integer and (low != int(low) or high != int(high)):
         raise ValueError(f"{name} must hold whole numbers, got {value!r}")
     if not 0.0 <= low <= high:
@@ -182,11 +173,11 @@ class FieldPreset:
             "gate_thickness",
             "min_gap",
         ):
-            if _check_real(getattr(self, key), key) <= 0.0:
+            if real(getattr(self, key), key) <= 0.0:
                 raise ValueError(f"{key} must be positive, got {getattr(self, key)!r}")
-        if _check_real(self.behind_start, "behind_start") < 0.0:
+        if real(self.behind_start, "behind_start") < 0.0:
             raise ValueError(f"behind_start must be non-negative, got {self.behind_start!r}")
-        probability = _check_real(self.v_wall_probability, "v_wall_probability")
+        probability = real(self.v_wall_probability, "v_wall_probability")
         if not 0.0 <= probability <= 1.0:
             raise ValueError(f"v_wall_probability must be in [0, 1], got {probability!r}")
         low, _ = _check_range(self.wall_count, "wall_count", integer=True)
@@ -385,13 +376,13 @@ def corridor_exists(
     """
     if not isinstance(field, Field):
         raise TypeError(f"field must be a Field, got {type(field).__name__}")
-    diameter = _check_real(width, "width")
+    diameter = real(width, "width")
     if diameter <= 0.0:
         raise ValueError(f"width must be positive, got {diameter!r}")
     if side_clearance is None:
         side = diameter / 2.0
     else:
-        side = _check_real(side_clearance, "side_clearance")
+        side = real(side_clearance, "side_clearance")
         if side < 0.0:
             raise ValueError(f"side_clearance must be non-negative, got {side!r}")
     ignored = _check_kinds(ignore_kinds)

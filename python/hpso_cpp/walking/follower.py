@@ -36,6 +36,8 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from hpso_cpp._checks import non_negative, real
+
 from .gait import (
     STAND_STILL,
     DeadReckoning,
@@ -44,8 +46,6 @@ from .gait import (
     Pose2D,
     StepCommand,
     StepOutcome,
-    _non_negative,
-    _real,
     gait_preset,
     wrap_angle,
 )
@@ -113,7 +113,7 @@ class FollowerConfig:
     turn_slowdown: float = 0.9
 
     def __post_init__(self) -> None:
-        lookahead = _non_negative(self.lookahead, "lookahead")
+        lookahead = non_negative(self.lookahead, "lookahead")
         if lookahead == 0.0:
             raise ValueError("lookahead must be positive")
         object.__setattr__(self, "lookahead", lookahead)
@@ -125,7 +125,7 @@ class FollowerConfig:
             "search_ahead",
             "turn_slowdown",
         ):
-            object.__setattr__(self, name, _non_negative(getattr(self, name), name))
+            object.__setattr__(self, name, non_negative(getattr(self, name), name))
         if not isinstance(self.slow_down_near_goal, (bool, np.bool_)):
             raise TypeError(
                 f"slow_down_near_goal must be a bool, got {type(self.slow_down_near_goal).__name__}"
@@ -265,7 +265,7 @@ class PathFollower:
         self.config = config
         if overshoot is None:
             overshoot = default_overshoot(self.preset)
-        self.overshoot = _non_negative(overshoot, "overshoot")
+        self.overshoot = non_negative(overshoot, "overshoot")
 
         last = path[-1]
         last_dir = (path[-1] - path[-2]) / np.linalg.norm(path[-1] - path[-2])
@@ -484,7 +484,7 @@ def start_pose(path_m: npt.ArrayLike, heading: float | None = None) -> Pose2D:
     if heading is None:
         delta = path[1] - path[0]
         heading = math.atan2(float(delta[1]), float(delta[0]))
-    return Pose2D(float(path[0, 0]), float(path[0, 1]), _real(heading, "heading"))
+    return Pose2D(float(path[0, 0]), float(path[0, 1]), real(heading, "heading"))
 
 
 def iter_steps(

@@ -43,6 +43,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from hpso_cpp._checks import non_negative, real
+
 __all__ = [
     "GAIT_PRESETS",
     "DeadReckoning",
@@ -80,26 +82,6 @@ def wrap_angle(angle: float) -> float:
     return math.pi if wrapped <= -math.pi else wrapped
 
 
-def _real(value: object, name: str) -> float:
-    """Return ``value`` as a finite float, raising TypeError/ValueError naming ``name``."""
-    if type(value) is float and math.isfinite(value):  # the common case, fast
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {number!r}")
-    return number
-
-
-def _non_negative(value: object, name: str) -> float:
-    """Return ``value`` as a finite float >= 0 or raise."""
-    number = _real(value, name)
-    if number < 0.0:
-        raise ValueError(f"{name} must be non-negative, got {number!r}")
-    return number
-
-
 def _check_seed(seed: object) -> int:
     """Return a non-negative int seed, or draw one when ``seed`` is None."""
     if seed is None:
@@ -135,9 +117,9 @@ class StepCommand:
     turn: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "forward", _real(self.forward, "forward"))
-        object.__setattr__(self, "side", _real(self.side, "side"))
-        object.__setattr__(self, "turn", _real(self.turn, "turn"))
+        object.__setattr__(self, "forward", real(self.forward, "forward"))
+        object.__setattr__(self, "side", real(self.side, "side"))
+        object.__setattr__(self, "turn", real(self.turn, "turn"))
 
     @property
     def in_place(self) -> bool:
@@ -167,9 +149,9 @@ class Pose2D:
     heading: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "x", _real(self.x, "x"))
-        object.__setattr__(self, "y", _real(self.y, "y"))
-        object.__setattr__(self, "heading", wrap_angle(_real(self.heading, "heading")))
+        object.__setattr__(self, "x", real(self.x, "x"))
+        object.__setattr__(self, "y", real(self.y, "y"))
+        object.__setattr__(self, "heading", wrap_angle(real(self.heading, "heading")))
 
     def compose(self, step: StepCommand) -> Pose2D:
         """Apply one step given in this pose's robot frame (SE(2) product ``self * step``).
@@ -247,8 +229,8 @@ class GaitLimits:
     turn_max_in_place: float = math.radians(20.0)
 
     def __post_init__(self) -> None:
-        forward_min = _real(self.forward_min, "forward_min")
-        forward_max = _real(self.forward_max, "forward_max")
+        forward_min = real(self.forward_min, "forward_min")
+        forward_max = real(self.forward_max, "forward_max")
         if forward_min > 0.0 or forward_max < 0.0:
             raise ValueError(
                 f"need forward_min <= 0 <= forward_max, got {forward_min!r}, {forward_max!r}"
@@ -256,7 +238,7 @@ class GaitLimits:
         object.__setattr__(self, "forward_min", forward_min)
         object.__setattr__(self, "forward_max", forward_max)
         for name in ("side_max", "turn_max_walking", "turn_max_in_place"):
-            object.__setattr__(self, name, _non_negative(getattr(self, name), name))
+            object.__setattr__(self, name, non_negative(getattr(self, name), name))
 
     def turn_limit(self, cmd: StepCommand) -> float:
         """The ``|turn|`` limit (radians) that applies to ``cmd`` (in place or walking)."""
@@ -376,7 +358,7 @@ class GaitPreset:
             raise TypeError(f"name must be a str, got {type(self.name).__name__}")
         if not isinstance(self.limits, GaitLimits):
             raise TypeError(f"limits must be a GaitLimits, got {type(self.limits).__name__}")
-        step_period = _non_negative(self.step_period, "step_period")
+        step_period = non_negative(self.step_period, "step_period")
         if step_period == 0.0:
             raise ValueError("step_period must be positive")
         object.__setattr__(self, "step_period", step_period)
@@ -392,7 +374,7 @@ class GaitPreset:
             "turn_in_place_threshold",
             "fall_hazard",
         ):
-            object.__setattr__(self, name, _non_negative(getattr(self, name), name))
+            object.__setattr__(self, name, non_negative(getattr(self, name), name))
         if self.fall_hazard > 1.0:
             raise ValueError(f"fall_hazard must be a probability in [0, 1], got {self.fall_hazard}")
 
