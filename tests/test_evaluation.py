@@ -192,7 +192,11 @@ def test_rows_follow_the_paper_and_every_row_has_its_paper_numbers() -> None:
     for paper in ev.PAPER_TABLE5.values():
         # The blank K_Bias cells are exactly the rows whose average stays below 400.
         assert (paper.kbias_iteration is None) == (paper.final_fitness < 400.0)
-    assert ev.select_rows("all") == ev.TABLE5_ROWS
+    assert ev.select_rows("paper") == ev.TABLE5_ROWS
+    assert ev.select_rows("all") == ev.TABLE5_ROWS + ev.REFINED_ROWS
+    (refined,) = ev.select_rows("h-pso+refine")
+    assert refined.refine and refined.key == "h-pso+refine w_B=1.0"
+    assert refined.title == "Hybrid PSO + refine" and refined.key not in ev.PAPER_TABLE5
     assert [r.key for r in ev.select_rows("ga-native, h-gsa@0.8")] == [
         "h-gsa w_B=0.8",
         "ga-native",
@@ -422,3 +426,27 @@ def test_cli_table5_writes_everything_and_prints_the_table(
         assert (out / name).stat().st_size > 0
     assert main(["table5", "--rows", "nonsense", "--out", str(out)]) == 2
     assert "unknown row" in capsys.readouterr().err
+
+
+def test_the_refined_row_starts_from_the_faithful_runs() -> None:
+    """Same seeds, same map: the refined row's paths are the faithful row's, pulled taut."""
+    maps = ev.table5_maps(0, [], include_default=True)
+    result = ev.run_table5(
+        maps,
+        ev.select_rows("h-pso@1.0,h-pso+refine"),
+        runs=3,
+        config_overrides={"iterations": 40},
+        workers=1,
+        progress=False,
+    )
+    faithful = {r.seed: r for r in result.records if r.row == "h-pso w_B=1.0"}
+    refined = {r.seed: r for r in result.records if r.row == "h-pso+refine w_B=1.0"}
+    assert faithful.keys() == refined.keys() == {1, 2, 3}
+    for seed, record in refined.items():
+        assert record.collision_free == faithful[seed].collision_free
+        if record.collision_free:
+            assert record.length <= faithful[seed].length
+    table = result.markdown()
+    assert "Hybrid PSO + refine" in table
+    labels = [row.label for row, _ in result.best_records()]
+    assert labels == ["h-pso", "h-pso+refine"]

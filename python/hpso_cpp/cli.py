@@ -740,8 +740,8 @@ def build_parser() -> argparse.ArgumentParser:
     table5.add_argument(
         "--rows",
         default="all",
-        help="'all' or comma-separated methods (h-pso selects its five w_B rows) or rows "
-        "such as h-pso@0.8",
+        help="'all' (the paper's rows and h-pso+refine), 'paper', or comma-separated methods "
+        "(h-pso selects its five w_B rows) or rows such as h-pso@0.8",
     )
     table5.add_argument(
         "--workers", type=int, default=0, help="local processes; 0: one per core, 1: no pool"

@@ -1,7 +1,10 @@
 """The paper's Table 5 reproduced: every planner of Table 3 over many seeded runs per map.
 
 Rows (:data:`TABLE5_ROWS`) are those of the paper's Table 5: H-PSO with w_B = 1.0 ... 0.6,
-PSO-PFN, PSO-Native, H-GSA with w_B = 1.0 ... 0.6, GSA-PFN, GSA-Native and GA-Native. Each
+PSO-PFN, PSO-Native, H-GSA with w_B = 1.0 ... 0.6, GSA-PFN, GSA-Native and GA-Native;
+:data:`REFINED_ROWS` adds one that is not in the paper, H-PSO (w_B = 1.0) with the refinement
+stage after its E iterations, so the faithful planner and the refined one stand side by
+side (the paper's columns stay empty there). Each
 row runs ``runs`` seeded plans (seeds ``first_seed, first_seed + 1, ...``, the same for
 every row and map) on every map, at the paper's budget (``PlannerConfig()``: M = 10,
 N = 8, E = 300) without restarts (the paper's runs do not restart; ``max_restarts`` makes
@@ -76,7 +79,9 @@ if TYPE_CHECKING:
 __all__ = [
     "CSV_COLUMNS",
     "CONVERGENCE_FRACTION",
+    "ALL_ROWS",
     "PAPER_TABLE5",
+    "REFINED_ROWS",
     "POOLED",
     "TABLE5_ROWS",
     "TURN_THRESHOLD_DEG",
@@ -130,20 +135,29 @@ class Row:
     w_big : float or None
         w_B of the fuzzy controller for ``'h-pso'`` and ``'h-gsa'``; None for the others
         (they have no controller).
+    refine : bool
+        Not in the paper: the refinement stage after the E iterations
+        (``PlannerConfig.refine``).
     """
 
     method: str
     w_big: float | None = None
+    refine: bool = False
+
+    @property
+    def label(self) -> str:
+        """The method with its stages: ``'h-pso'``, ``'h-pso+refine'``."""
+        return f"{self.method}+refine" if self.refine else self.method
 
     @property
     def key(self) -> str:
-        """A unique label: ``'h-pso w_B=1.0'``, ``'pso-pfn'``."""
-        return self.method if self.w_big is None else f"{self.method} w_B={self.w_big:.1f}"
+        """A unique label: ``'h-pso w_B=1.0'``, ``'pso-pfn'``, ``'h-pso+refine w_B=1.0'``."""
+        return self.label if self.w_big is None else f"{self.label} w_B={self.w_big:.1f}"
 
     @property
     def title(self) -> str:
         """The method's name as the paper's table prints it (``'Hybrid PSO'``, ...)."""
-        return _TITLES[self.method]
+        return _TITLES[self.method] + (" + refine" if self.refine else "")
 
 
 _TITLES: Mapping[str, str] = {
@@ -168,6 +182,12 @@ TABLE5_ROWS: tuple[Row, ...] = (
     Row("gsa-native"),
     Row("ga-native"),
 )
+
+#: Rows that are not in the paper: H-PSO (w_B = 1.0) with the refinement stage.
+REFINED_ROWS: tuple[Row, ...] = (Row("h-pso", 1.0, refine=True),)
+
+#: What ``'all'`` selects: the paper's rows, then ours.
+ALL_ROWS: tuple[Row, ...] = TABLE5_ROWS + REFINED_ROWS
 
 
 class PaperRow(NamedTuple):
@@ -204,14 +224,15 @@ PAPER_TABLE5: Mapping[str, PaperRow] = {
 
 
 def select_rows(selection: str | Iterable[str] = "all") -> tuple[Row, ...]:
-    """The rows of :data:`TABLE5_ROWS` named by ``selection``, in the table's order.
+    """The rows of :data:`ALL_ROWS` named by ``selection``, in the table's order.
 
     Parameters
     ----------
     selection
-        ``'all'``, or method labels and row keys (``'h-pso'`` selects its five w_B rows,
-        ``'h-pso w_B=0.8'`` or ``'h-pso@0.8'`` one of them), as an iterable or one
-        comma-separated string.
+        ``'all'`` (the paper's rows and :data:`REFINED_ROWS`), ``'paper'`` (the paper's
+        only), or method labels and row keys (``'h-pso'`` selects its five w_B rows,
+        ``'h-pso w_B=0.8'`` or ``'h-pso@0.8'`` one of them, ``'h-pso+refine'`` the refined
+        row), as an iterable or one comma-separated string.
 
     Raises
     ------
@@ -221,24 +242,26 @@ def select_rows(selection: str | Iterable[str] = "all") -> tuple[Row, ...]:
     names = selection.split(",") if isinstance(selection, str) else list(selection)
     wanted = {name.strip().lower().replace("_", "-") for name in names if name.strip()}
     if "all" in wanted:
-        return TABLE5_ROWS
+        return ALL_ROWS
+    if "paper" in wanted:
+        wanted = (wanted - {"paper"}) | {row.key.replace("_", "-").lower() for row in TABLE5_ROWS}
     chosen: set[Row] = set()
     for name in wanted:
-        method, at, w = name.partition("@")
+        label, at, w = name.partition("@")
         matches = [
             row
-            for row in TABLE5_ROWS
-            if row.method == name
+            for row in ALL_ROWS
+            if row.label == name
             or row.key.replace("_", "-").lower() == name
-            or (at and row.method == method and row.w_big is not None and _same_w(row.w_big, w))
+            or (at and row.label == label and row.w_big is not None and _same_w(row.w_big, w))
         ]
         if not matches:
-            known = ", ".join(sorted({row.method for row in TABLE5_ROWS}))
-            raise ValueError(f"unknown row {name!r}; use 'all' or methods among {known}")
+            known = ", ".join(dict.fromkeys(row.label for row in ALL_ROWS))
+            raise ValueError(f"unknown row {name!r}; use 'all', 'paper' or methods among {known}")
         chosen.update(matches)
     if not chosen:
         raise ValueError("no rows selected")
-    return tuple(row for row in TABLE5_ROWS if row in chosen)
+    return tuple(row for row in ALL_ROWS if row in chosen)
 
 
 def _same_w(w_big: float, text: str) -> bool:
@@ -617,6 +640,7 @@ class Task:
             fuzzy = config.fuzzy
             fuzzy.w_big = self.row.w_big
             config.fuzzy = fuzzy
+        config.refine = self.row.refine
         config.validate()
         return config
 
@@ -848,7 +872,10 @@ class Table5Result:
             {
                 "settings": self.settings,
                 "maps": [asdict(m) | {"ratio_floor": m.ratio_floor} for m in self.maps],
-                "rows": [{"key": r.key, "method": r.method, "w_big": r.w_big} for r in self.rows],
+                "rows": [
+                    {"key": r.key, "method": r.method, "w_big": r.w_big, "refine": r.refine}
+                    for r in self.rows
+                ],
                 "paper_table5": {key: value._asdict() for key, value in PAPER_TABLE5.items()},
                 "metrics": [asdict(m) for m in self.metrics.values()],
                 "curves": [
@@ -1013,8 +1040,9 @@ class Table5Result:
         return fig
 
     def best_records(self, map_name: str | None = None) -> list[tuple[Row, RunRecord]]:
-        """Per method (in row order), its best run on a map over all its rows: highest
-        fitness, then shortest, then the earlier row and the smaller seed."""
+        """Per method and stages (:attr:`Row.label`, in row order), its best run on a map
+        over all its rows: highest fitness, then shortest, then the earlier row and the
+        smaller seed."""
         name = self.maps[0].name if map_name is None else map_name
         order = {row.key: k for k, row in enumerate(self.rows)}
         best: dict[str, tuple[Row, RunRecord]] = {}
@@ -1023,16 +1051,17 @@ class Table5Result:
             if record.map != name:
                 continue
             rank = (-record.fitness, record.length, order[record.row], record.seed)
-            current = best.get(record.method)
+            label = rows_by_key[record.row].label
+            current = best.get(label)
             if current is None or rank < (
                 -current[1].fitness,
                 current[1].length,
                 order[current[1].row],
                 current[1].seed,
             ):
-                best[record.method] = (rows_by_key[record.row], record)
-        methods = list(dict.fromkeys(row.method for row in self.rows))
-        return [best[m] for m in methods if m in best]
+                best[label] = (rows_by_key[record.row], record)
+        labels = list(dict.fromkeys(row.label for row in self.rows))
+        return [best[m] for m in labels if m in best]
 
     def paths_figure(self, map_name: str | None = None) -> Figure:
         """The best path of each method on one map (default: the first, cf. the paper's
@@ -1124,6 +1153,8 @@ def _pair(paper: float | int | None, ours: float | int | None, pattern: str) -> 
 def _row_style(row: Row) -> tuple[Any, str]:
     import matplotlib
 
+    if row.refine:
+        return "black", "-"
     if row.w_big is not None:
         cmap = matplotlib.colormaps["Blues" if row.method == "h-pso" else "Reds"]
         return cmap(0.35 + 0.6 * (row.w_big - 0.6) / 0.4), "-"
@@ -1197,7 +1228,7 @@ def _check_overrides(overrides: Mapping[str, Number] | None) -> tuple[tuple[str,
 
 def run_table5(
     maps: Sequence[EvalMap] | None = None,
-    rows: Sequence[Row] | str = TABLE5_ROWS,
+    rows: Sequence[Row] | str = ALL_ROWS,
     *,
     runs: int = 100,
     first_seed: int = 1,
@@ -1215,8 +1246,8 @@ def run_table5(
         The maps; default :func:`table5_maps` (the default field and 4 generated fields per
         preset).
     rows
-        Rows of :data:`TABLE5_ROWS`, or a selection for :func:`select_rows` (``'all'``,
-        ``'h-pso,ga-native'``).
+        Rows of :data:`ALL_ROWS` (default: all of them), or a selection for
+        :func:`select_rows` (``'all'``, ``'paper'``, ``'h-pso,ga-native'``).
     runs
         Seeded runs per row and map; seeds ``first_seed ... first_seed + runs - 1``.
     max_restarts
