@@ -199,3 +199,14 @@ def test_refine_candidates_keep_the_shortest(block_context: h.PlanningContext) -
         assert b.length <= a.length + 1e-9
     with pytest.raises(ValueError, match="refine_candidates"):
         h.PlannerConfig(refine_candidates=0)
+
+
+def test_refined_plans_do_not_depend_on_the_thread_count(block_context: h.PlanningContext) -> None:
+    config = h.PlannerConfig(
+        record_history=False, refine=True, stall_iterations=10, refine_candidates=3
+    )
+    one = h.plan_batch(block_context, list(range(8)), config, threads=1)
+    two = h.plan_batch(block_context, list(range(8)), config, threads=2)
+    for a, b in zip(one, two):
+        np.testing.assert_array_equal(a.path, b.path)
+        assert a.refine_stats.segment_checks == b.refine_stats.segment_checks
