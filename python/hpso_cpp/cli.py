@@ -562,6 +562,52 @@ def _validation_field(args: argparse.Namespace) -> Field:
     return field
 
 
+def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str, seed: int) -> int:
+    """``hpso validate --vision``: the closed loop next to ground-truth-map validation."""
+    from hpso_cpp.walking.loop import LoopConfig
+    from hpso_cpp.walking.vision_batch import compare_validation
+
+    planner_config = _core.PlannerConfig(refine=args.refine, stall_iterations=args.stall)
+    mode = "oracle" if args.oracle else "camera"
+    loop = LoopConfig(  # the oracle refuses the camera's realism knobs (ValueError)
+        perception=mode,
+        replan_every=args.replan_every,
+        resolution=args.resolution,
+        planner=args.planner,
+        planner_config=planner_config,
+        localisation=args.localisation,
+        noise_sigma=args.noise,
+        lighting_gain=args.lighting,
+        pitch_error_deg=args.pitch_error,
+    )
+    side = compare_validation(
+        field,
+        [(f"{mode} loop", loop)],
+        args.trials,
+        preset=preset,
+        first_seed=seed,
+        planner=args.planner,
+        planner_config=planner_config,
+        localisation=args.localisation,
+        resolution=args.resolution,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    print(
+        f"field '{field.name}': {args.trials} trials from seed {seed} ({preset} humanoid, "
+        f"{args.localisation} localisation, kinematic); {mode} loop re-plans every "
+        f"{args.replan_every} steps"
+    )
+    print(side.table())
+    batch = side.loops[0][1]
+    print(batch.report())
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(side.to_dict(), indent=2))
+        print(f"result: {args.json}")
+    return 0 if batch.success_rate >= args.min_success else 1
+
+
 def _command_validate(args: argparse.Namespace) -> int:
     from hpso_cpp.walking.batch import validate_plan
 
@@ -570,6 +616,8 @@ def _command_validate(args: argparse.Namespace) -> int:
     if preset is None:
         preset = "kid" if field.safety_width < 0.3 else "adult"
     seed = args.seed if args.seed is not None else int(np.random.default_rng().integers(2**31))
+    if args.vision:
+        return _command_validate_vision(args, field, preset, seed)
     validation = validate_plan(
         field,
         planner=args.planner,
@@ -822,6 +870,26 @@ def build_parser() -> argparse.ArgumentParser:
         help="overhead/oblique/head PNGs of the first trial",
     )
     validate.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    vision = validate.add_argument_group(
+        "closed loop (--vision): see, map, re-plan and walk, next to ground-truth validation"
+    )
+    vision.add_argument(
+        "--vision", action="store_true",
+        help="re-plan from the robot's head camera as it walks; prints the side-by-side table",
+    )  # fmt: skip
+    vision.add_argument(
+        "--replan-every", type=int, default=5, metavar="K",
+        help="re-plan every K steps (0: only when a map change blocks the path; default 5)",
+    )  # fmt: skip
+    vision.add_argument("--noise", type=float, default=0.0, help="image noise sigma, grey levels")
+    vision.add_argument("--lighting", type=float, default=1.0, help="lighting gain (1: none)")
+    vision.add_argument(
+        "--pitch-error", type=float, default=0.0, metavar="DEG", help="camera pitch error"
+    )
+    vision.add_argument(
+        "--oracle", action="store_true",
+        help="perfect perception: the true field inside the camera's view footprint",
+    )  # fmt: skip
     validate.set_defaults(handler=_command_validate)
     return parser
 

@@ -12,6 +12,7 @@ checked (falls are drawn by the gait model).
 """
 
 from hpso_cpp.walking.batch import BatchResult, ProgressBar, Validation, run_batch, validate_plan
+from hpso_cpp.walking.camera import CameraConfig, CameraPose, Frame, HeadCamera
 from hpso_cpp.walking.follower import (
     LOCALISATION_MODES,
     FollowerConfig,
@@ -34,6 +35,7 @@ from hpso_cpp.walking.gait import (
     StepOutcome,
     gait_preset,
 )
+from hpso_cpp.walking.ground_map import UNSEEN_POLICIES, GroundMap
 from hpso_cpp.walking.humanoid import (
     BODY_HEIGHTS,
     BodyTrajectory,
@@ -42,6 +44,8 @@ from hpso_cpp.walking.humanoid import (
     body_trajectory,
     load_walk_cycle,
 )
+from hpso_cpp.walking.loop import LoopConfig, PlanEvent, VisionTrialResult, run_loop_trial
+from hpso_cpp.walking.perception import Observation, PerceptionConfig, perceive
 from hpso_cpp.walking.render import CAMERAS, render_frame, render_trial, write_gif
 from hpso_cpp.walking.trial import (
     MIN_TICK_HZ,
@@ -50,9 +54,17 @@ from hpso_cpp.walking.trial import (
     TrialMotion,
     TrialResult,
     WalkingSession,
+    check_walk,
+    motion_from_walk,
     paths_to_field,
     run_trial,
     trial_motion,
+)
+from hpso_cpp.walking.vision_batch import (
+    SideBySide,
+    VisionBatchResult,
+    compare_validation,
+    run_vision_batch,
 )
 from hpso_cpp.walking.world import OBSTACLE_HEIGHTS, FieldWorld, ObstacleBody, field_to_world
 
@@ -64,17 +76,25 @@ __all__ = [
     "MIN_TICK_HZ",
     "OBSTACLE_HEIGHTS",
     "TIME_LIMIT",
+    "UNSEEN_POLICIES",
     "BatchResult",
     "BodyTrajectory",
+    "CameraConfig",
+    "CameraPose",
     "Contact",
     "DeadReckoning",
     "FieldWorld",
     "FollowerConfig",
+    "Frame",
     "Gait",
     "GaitLimits",
     "GaitPreset",
+    "GroundMap",
+    "HeadCamera",
     "Humanoid",
     "ObstacleBody",
+    "Observation",
+    "PerceptionConfig",
     "PathFollower",
     "Pose2D",
     "ProgressBar",
@@ -83,6 +103,11 @@ __all__ = [
     "TrialMotion",
     "TrialResult",
     "Validation",
+    "VisionBatchResult",
+    "SideBySide",
+    "VisionTrialResult",
+    "PlanEvent",
+    "LoopConfig",
     "WalkCycle",
     "WalkResult",
     "WalkingSession",
@@ -93,6 +118,7 @@ __all__ = [
     "iter_steps",
     "load_walk_cycle",
     "paths_to_field",
+    "perceive",
     "render_frame",
     "render_trial",
     "run_batch",
@@ -103,4 +129,9 @@ __all__ = [
     "walk",
     "walk_steps",
     "write_gif",
+    "motion_from_walk",
+    "check_walk",
+    "compare_validation",
+    "run_vision_batch",
+    "run_loop_trial",
 ]

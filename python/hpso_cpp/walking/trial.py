@@ -60,6 +60,8 @@ __all__ = [
     "TrialMotion",
     "TrialResult",
     "WalkingSession",
+    "check_walk",
+    "motion_from_walk",
     "paths_to_field",
     "run_trial",
     "trial_motion",
@@ -411,6 +413,16 @@ def trial_motion(
     finish = field.finish if _ends_on_line(path[-1], field.finish) else None
     max_steps = int(math.floor(time_limit / preset.step_period + 1e-9))
     result = walk(path, preset, seed, localisation, max_steps, finish=finish)
+    return motion_from_walk(session, result, tick_hz, time_limit)
+
+
+def motion_from_walk(
+    session: WalkingSession, result: WalkResult, tick_hz: float, time_limit: float
+) -> TrialMotion:
+    """Pose the body along an executed walk (no checks); used by :func:`trial_motion` and by
+    walks made of several plans (:mod:`hpso_cpp.walking.loop`)."""
+    preset = session.preset
+    max_steps = int(math.floor(time_limit / preset.step_period + 1e-9))
     outcomes = result.outcomes
     walked = np.array(
         [[result.start.x, result.start.y, result.start.heading]]
@@ -451,6 +463,31 @@ class _Still:
         object.__setattr__(self, "pose_after", pose)
 
 
+def check_walk(
+    session: WalkingSession,
+    motion: TrialMotion,
+    *,
+    seed: int | None,
+    localisation: str = "truth",
+    tick_hz: float = MIN_TICK_HZ,
+    clearance_hz: float = 10.0,
+    time_limit: float = TIME_LIMIT,
+) -> TrialResult:
+    """Check a walk that is already posed (:func:`motion_from_walk`) as :func:`run_trial`
+    checks its own: contacts every tick, clearance samples, the finish. For walks made of
+    several plans (:mod:`hpso_cpp.walking.loop`)."""
+    return _run(
+        session,
+        np.empty((0, 2)),
+        seed,
+        localisation,
+        float(tick_hz),
+        float(clearance_hz),
+        float(time_limit),
+        given_motion=motion,
+    )
+
+
 def _run(
     session: WalkingSession,
     path: npt.NDArray[np.float64],
@@ -460,10 +497,13 @@ def _run(
     clearance_hz: float,
     time_limit: float,
     broad_phase: bool = True,
+    given_motion: TrialMotion | None = None,
 ) -> TrialResult:
     preset = session.preset
     field = session.field
-    motion = trial_motion(session, path, seed, localisation, tick_hz, time_limit)
+    motion = given_motion
+    if motion is None:
+        motion = trial_motion(session, path, seed, localisation, tick_hz, time_limit)
     result = motion.walk
     outcomes = result.outcomes
     walked = motion.walked

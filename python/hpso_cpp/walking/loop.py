@@ -1,0 +1,1003 @@
+"""The closed loop: look, map, re-plan with H-PSO and walk the newest path, step by step.
+
+One trial (:func:`run_loop_trial`) starts the robot at the field's start point, facing the
+finish line, knowing nothing about the obstacles. Before every step it has a picture of the
+ground in front of it folded into a ground map; from the map's occupancy it plans with H-PSO
+(or another planner) from where it believes it stands to the finish line, and a new
+:class:`~hpso_cpp.walking.follower.PathFollower` steers the gait along the newest path. The
+ground the robot has not seen counts as free, so the first plan usually runs straight at the
+finish line and later plans bend around what comes into view.
+
+Perception has two modes:
+
+``"oracle"`` (:class:`OraclePerception`)
+    Perfect perception: every map cell inside the camera's view footprint on the ground (from
+    the true pose) takes the true field's occupancy. This is the ground-truth comparison for
+    the camera mode: it has the same field of view, blind zone and memory, but no image, no
+    segmentation and no projection error.
+``"camera"`` (:class:`CameraPerception`)
+    The robot's head camera rendered by PyBullet, segmented and projected to the ground by
+    :mod:`hpso_cpp.walking.camera`, :mod:`hpso_cpp.walking.perception` and
+    :mod:`hpso_cpp.walking.ground_map`, with the seeded realism knobs (image noise, lighting
+    gain, camera pitch error).
+
+When to re-plan (:class:`LoopConfig`): every ``replan_every`` steps (skipped while the map
+has not changed since the last plan, unless ``skip_unchanged`` is off), and after a map change
+according to ``on_change`` (``"blocked"``: only when the remaining part of the current path now
+passes an obstacle closer than half the safety width; ``"any"``: after every change;
+``"never"``). No re-plan is made once the robot believes it is within half a safety width of
+the finish line or beyond it; the follower then walks the last path across the line.
+
+The map's edges count as obstacles for planning (its outermost cells are set), since a body
+centre that leaves the map ends the trial. On the rule fields the start point lies closer to
+the bottom edge than half a safety width, so the first plan usually starts a few centimetres
+further up (a shifted start, below). Without the bottom edge, camera-mode plans detoured
+behind the start and left the map there (4 of 10 trials on the default field).
+
+Starting inside an obstacle's clearance. When the believed position lies closer than half the
+safety width to a mapped obstacle (the robot walked into a clearance that was unseen when the
+path was planned), the planner starts from the nearest map cell outside every clearance
+instead, and the path is prefixed with the believed position (the robot first steps out to
+that point). When no cell is outside every clearance, the current path is kept. A new plan
+whose path touches the map's obstacles is adopted only when the current path is blocked too
+(a blocked path is no better); otherwise the current path is kept. A new plan also replaces a
+clear current path only when it is shorter than :data:`ADOPT_RATIO` times what remains of the
+current one, so that plans with fresh seeds do not make the robot swing between two detours of
+about the same length. Each plan is logged as a :class:`PlanEvent`.
+
+Contacts, falls, the time limit and the end zone are checked as in
+:func:`hpso_cpp.walking.trial.run_trial`, on the whole executed walk after it ended (the
+validator is kinematic: what the body touches does not change where it goes). The walk stops
+early when the true body centre enters an obstacle polygon or leaves the map, since the trial
+has failed by then.
+
+Randomness: the gait draws from the trial seed (as in :func:`run_trial`), the perception from
+``default_rng([seed, 1])``, and plan ``i`` (0 for the first) uses the planner seed
+``seed * 1000 + i``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from dataclasses import field as dataclass_field
+from typing import Any, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from hpso_cpp import _core
+from hpso_cpp.fields import Field
+from hpso_cpp.walking.follower import LOCALISATION_MODES, PathFollower, WalkResult
+from hpso_cpp.walking.gait import DeadReckoning, Gait, GaitPreset, Pose2D, StepOutcome
+from hpso_cpp.walking.trial import (
+    MIN_TICK_HZ,
+    TIME_LIMIT,
+    TrialResult,
+    WalkingSession,
+    check_walk,
+    motion_from_walk,
+)
+
+__all__ = [
+    "ADOPT_RATIO",
+    "ON_CHANGE_MODES",
+    "PERCEPTION_MODES",
+    "PLANS_PER_SEED",
+    "CameraPerception",
+    "LoopConfig",
+    "OraclePerception",
+    "PlanEvent",
+    "VisionTrialResult",
+    "ViewGeometry",
+    "planner_seed",
+    "run_loop_trial",
+    "view_footprint",
+]
+
+#: Perception modes of the loop.
+PERCEPTION_MODES = ("oracle", "camera")
+#: What a map change triggers (see :class:`LoopConfig`).
+ON_CHANGE_MODES = ("blocked", "any", "never")
+#: Plan ``i`` of trial seed ``s`` uses planner seed ``s * PLANS_PER_SEED + i``.
+PLANS_PER_SEED = 1000
+
+_EYE_HEIGHT_FRACTION = 0.93  # camera.CAMERA_HEIGHT_FRACTION: the humanoid's eyes
+_EYE_FORWARD = 0.08  # m, camera in front of the body centre (as in render.py)
+_BLOCK_TOLERANCE_PX = 1.0  # a path is blocked when it comes this much inside a clearance
+#: A re-plan replaces a clear current path only when it is shorter than this fraction of what
+#: remains of the current one (hysteresis: plans of new seeds do not flip between detours).
+ADOPT_RATIO = 0.9
+
+
+# --------------------------------------------------------------------------------------------
+# configuration
+
+
+def _int_at_least(value: object, name: str, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if value < low:
+        raise ValueError(f"{name} must be at least {low}, got {value}")
+    return int(value)
+
+
+def _real(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return number
+
+
+def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a str, got {type(value).__name__}")
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """How a closed-loop trial sees, re-plans and walks.
+
+    Attributes
+    ----------
+    perception : {"oracle", "camera"}
+        Perfect perception inside the view footprint, or the rendered head camera.
+    replan_every : int
+        Re-plan after this many steps on the same path (0: only after map changes).
+    skip_unchanged : bool
+        Skip a periodic re-plan while the map has not changed since the last plan (the new
+        plan would see the same map from a little further along).
+    on_change : {"blocked", "any", "never"}
+        Re-plan after a map change when the current path is blocked, after any change, or
+        never.
+    resolution : float
+        Metres per pixel of the ground map and the planning raster.
+    planner : str
+        Planner name (see :func:`hpso_cpp.planning.as_method`).
+    planner_config : PlannerConfig or None
+        Planner settings; None: the paper's defaults.
+    localisation : {"truth", "odometry"}
+        The pose the robot believes (follower input, planning start, map frame).
+    camera : object or None
+        A :class:`hpso_cpp.walking.camera.CameraConfig` (camera mode) or a
+        :class:`ViewGeometry` (oracle mode); None: defaults with the camera at 93 % of the
+        body height.
+    noise_sigma, lighting_gain, pitch_error_deg : float
+        Realism knobs of the camera mode (image noise, brightness factor, camera pitch error
+        in degrees); the oracle takes none of them.
+    tick_hz, clearance_hz, time_limit : float
+        As in :func:`hpso_cpp.walking.trial.run_trial`.
+    """
+
+    perception: str = "oracle"
+    replan_every: int = 5
+    skip_unchanged: bool = True
+    on_change: str = "blocked"
+    resolution: float = 0.01
+    planner: str = "h-pso"
+    planner_config: _core.PlannerConfig | None = None
+    localisation: str = "truth"
+    camera: Any = None
+    noise_sigma: float = 0.0
+    lighting_gain: float = 1.0
+    pitch_error_deg: float = 0.0
+    tick_hz: float = MIN_TICK_HZ
+    clearance_hz: float = 10.0
+    time_limit: float = TIME_LIMIT
+
+    def __post_init__(self) -> None:
+        _choice(self.perception, "perception", PERCEPTION_MODES)
+        _int_at_least(self.replan_every, "replan_every", 0)
+        _choice(self.on_change, "on_change", ON_CHANGE_MODES)
+        if not isinstance(self.skip_unchanged, bool):
+            raise TypeError(
+                f"skip_unchanged must be a bool, got {type(self.skip_unchanged).__name__}"
+            )
+        _choice(self.localisation, "localisation", LOCALISATION_MODES)
+        for name in ("resolution", "time_limit", "tick_hz", "clearance_hz"):
+            if _real(getattr(self, name), name) <= 0.0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
+        if self.tick_hz < MIN_TICK_HZ:
+            raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {self.tick_hz:g}")
+        if self.clearance_hz > self.tick_hz:
+            raise ValueError("clearance_hz must not exceed tick_hz")
+        if self.replan_every == 0 and self.on_change == "never":
+            raise ValueError("replan_every = 0 with on_change = 'never' would never re-plan")
+        noise = _real(self.noise_sigma, "noise_sigma")
+        gain = _real(self.lighting_gain, "lighting_gain")
+        pitch = _real(self.pitch_error_deg, "pitch_error_deg")
+        if noise < 0.0:
+            raise ValueError(f"noise_sigma must be non-negative, got {noise}")
+        if gain <= 0.0:
+            raise ValueError(f"lighting_gain must be positive, got {gain}")
+        if self.perception == "oracle" and (noise != 0.0 or gain != 1.0 or pitch != 0.0):
+            raise ValueError(
+                "the oracle perception is perfect: noise_sigma, lighting_gain and "
+                "pitch_error_deg apply to perception='camera' only"
+            )
+        if self.planner_config is not None and not isinstance(
+            self.planner_config, _core.PlannerConfig
+        ):
+            raise TypeError(
+                f"planner_config must be a PlannerConfig, got {type(self.planner_config).__name__}"
+            )
+        from hpso_cpp.planning import as_method
+
+        as_method(self.planner)
+        if self.perception == "oracle" and not (
+            self.camera is None or isinstance(self.camera, ViewGeometry)
+        ):
+            raise TypeError(
+                f"the oracle takes a ViewGeometry as camera, got {type(self.camera).__name__}"
+            )
+
+
+def planner_seed(trial_seed: int, plan_index: int) -> int:
+    """Planner seed of plan ``plan_index`` (0 for the first) of a trial."""
+    return int(trial_seed) * PLANS_PER_SEED + int(plan_index)
+
+
+# --------------------------------------------------------------------------------------------
+# view footprint and the oracle
+
+
+@dataclass(frozen=True)
+class ViewGeometry:
+    """Pinhole camera on the head, for the footprint of the oracle perception.
+
+    Attributes
+    ----------
+    width, height : int
+        Image size in pixels (only the aspect ratio matters here).
+    fov_deg : float
+        Vertical field of view, degrees (PyBullet's convention).
+    height_m : float
+        Camera height above the floor, metres.
+    pitch_deg : float
+        Downward tilt of the optical axis below the horizontal, degrees.
+    far : float
+        Farthest ground distance from the camera that is mapped, metres (the range
+        ring of :class:`hpso_cpp.walking.perception.PerceptionConfig`).
+    forward_m : float
+        Camera position in front of the body centre, metres.
+    """
+
+    width: int = 320
+    height: int = 240
+    fov_deg: float = 60.0
+    height_m: float = 1.2
+    pitch_deg: float = 35.0
+    far: float = 4.0
+    forward_m: float = _EYE_FORWARD
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            _int_at_least(getattr(self, name), name, 1)
+        for name in ("fov_deg", "height_m", "far"):
+            if _real(getattr(self, name), name) <= 0.0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
+        if not self.fov_deg < 180.0:
+            raise ValueError(f"fov_deg must be below 180, got {self.fov_deg}")
+        if not -90.0 < _real(self.pitch_deg, "pitch_deg") < 90.0:
+            raise ValueError(f"pitch_deg must lie in (-90, 90), got {self.pitch_deg}")
+        _real(self.forward_m, "forward_m")
+
+
+def view_footprint(
+    pose: Pose2D, geometry: ViewGeometry, samples: int = 16
+) -> npt.NDArray[np.float64]:
+    """The ground polygon a camera sees from ``pose`` (field metres), clipped to ``far``.
+
+    The image border is sampled at ``samples`` points per edge; each ray that meets the floor
+    within ``geometry.far`` of the camera's foot point gives its floor point, any other ray the
+    point at ``far`` in its horizontal direction.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(M, 2)`` polygon vertices, field frame (x right, y down).
+    """
+    if not isinstance(pose, Pose2D):
+        raise TypeError(f"pose must be a Pose2D, got {type(pose).__name__}")
+    if not isinstance(geometry, ViewGeometry):
+        raise TypeError(f"geometry must be a ViewGeometry, got {type(geometry).__name__}")
+    c, s = math.cos(pose.heading), math.sin(pose.heading)
+    pitch = math.radians(geometry.pitch_deg)
+    tan_v = math.tan(math.radians(geometry.fov_deg) / 2.0)
+    tan_h = tan_v * geometry.width / geometry.height
+    # Field frame with z up: forward d, the robot's right r (y is down), up z.
+    d = np.array([c, s, 0.0])
+    r = np.array([-s, c, 0.0])
+    z = np.array([0.0, 0.0, 1.0])
+    axis = math.cos(pitch) * d - math.sin(pitch) * z
+    up = math.sin(pitch) * d + math.cos(pitch) * z
+    t = np.linspace(-1.0, 1.0, samples)
+    ones = np.ones(samples)
+    # border in order: bottom edge left to right, right edge up, top edge right to left, left down
+    a = np.concatenate([t, ones, -t, -ones])
+    b = np.concatenate([-ones, t, ones, -t])
+    rays = axis[None, :] + a[:, None] * tan_h * r[None, :] + b[:, None] * tan_v * up[None, :]
+    eye = np.array([pose.x + geometry.forward_m * c, pose.y + geometry.forward_m * s])
+    horizontal = np.hypot(rays[:, 0], rays[:, 1])
+    down = -rays[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        reach = np.where(down > 1e-9, geometry.height_m * horizontal / down, np.inf)
+    reach = np.minimum(reach, geometry.far)
+    unit = rays[:, :2] / np.maximum(horizontal, 1e-12)[:, None]
+    points: npt.NDArray[np.float64] = eye[None, :] + reach[:, None] * unit
+    return points
+
+
+class _Perception(Protocol):
+    """What the loop needs from a perception mode."""
+
+    render_ms: float
+    vision_ms: float
+    frames: int
+
+    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool: ...
+
+    def occupancy(self) -> npt.NDArray[np.uint8]: ...
+
+    def iou(self) -> float: ...
+
+
+def _iou(mapped: npt.NDArray[np.uint8], truth: npt.NDArray[np.uint8]) -> float:
+    a, b = mapped != 0, truth != 0
+    union = int(np.count_nonzero(a | b))
+    return 1.0 if union == 0 else int(np.count_nonzero(a & b)) / union
+
+
+class OraclePerception:
+    """Perfect perception: the true occupancy inside the view footprint, remembered.
+
+    Parameters
+    ----------
+    field : Field
+    resolution : float
+        Metres per map cell.
+    geometry : ViewGeometry
+        The camera whose footprint is mapped.
+
+    Attributes
+    ----------
+    render_ms, vision_ms : float
+        Accumulated time: 0 for rendering (there is no image), the footprint fill for vision.
+    frames : int
+        Observations made.
+    """
+
+    def __init__(self, field: Field, resolution: float, geometry: ViewGeometry) -> None:
+        if not isinstance(field, Field):
+            raise TypeError(f"field must be a Field, got {type(field).__name__}")
+        if not isinstance(geometry, ViewGeometry):
+            raise TypeError(f"geometry must be a ViewGeometry, got {type(geometry).__name__}")
+        self.field = field
+        self.resolution = float(resolution)
+        self.geometry = geometry
+        self._truth, _ = field.rasterise(self.resolution)
+        self._seen = np.zeros(self._truth.shape, dtype=np.uint8)
+        self._occupancy = np.zeros(self._truth.shape, dtype=np.uint8)
+        self.render_ms = 0.0
+        self.vision_ms = 0.0
+        self.frames = 0
+
+    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool:
+        """Map the footprint seen from the true pose; True when the occupancy changed."""
+        import cv2
+
+        started = time.perf_counter()
+        polygon = view_footprint(true_pose, self.geometry)
+        pixels = np.round(self.field.to_pixels(polygon, self.resolution)).astype(np.int32)
+        cv2.fillPoly(self._seen, [pixels.reshape(-1, 1, 2)], 1)
+        occupancy = self._truth & self._seen
+        changed = not np.array_equal(occupancy, self._occupancy)
+        self._occupancy = occupancy
+        self.frames += 1
+        self.vision_ms += (time.perf_counter() - started) * 1e3
+        return changed
+
+    def occupancy(self) -> npt.NDArray[np.uint8]:
+        """Mapped occupancy ``(H, W)`` (1 obstacle, 0 free or unseen); a copy."""
+        return self._occupancy.copy()
+
+    def seen(self) -> npt.NDArray[np.bool_]:
+        """Cells seen at least once ``(H, W)``."""
+        seen: npt.NDArray[np.bool_] = self._seen != 0
+        return seen
+
+    def iou(self) -> float:
+        """Intersection over union of mapped and true obstacle cells (1 with neither)."""
+        return _iou(self._occupancy, self._truth)
+
+
+class CameraPerception:
+    """The rendered head camera, segmentation, ground projection and the ground map.
+
+    Built on :mod:`hpso_cpp.walking.camera`, :mod:`hpso_cpp.walking.perception` and
+    :mod:`hpso_cpp.walking.ground_map`; the image is rendered from the true pose and
+    projected with the believed one.
+
+    Parameters
+    ----------
+    session : WalkingSession
+        A session built with ``visuals=True`` (the camera sees carpet and lines).
+    resolution : float
+        Metres per map cell.
+    camera : CameraConfig or None
+        None: the defaults with the camera at 93 % of the body height, ``pitch_error_deg``
+        and the TinyRenderer.
+    noise_sigma, lighting_gain, pitch_error_deg : float
+        Realism knobs.
+    rng : numpy.random.Generator
+        The perception's random stream.
+    """
+
+    def __init__(
+        self,
+        session: WalkingSession,
+        resolution: float,
+        camera: Any,
+        noise_sigma: float,
+        lighting_gain: float,
+        pitch_error_deg: float,
+        rng: np.random.Generator,
+    ) -> None:
+        try:
+            camera_module = importlib.import_module("hpso_cpp.walking.camera")
+            perception_module = importlib.import_module("hpso_cpp.walking.perception")
+            map_module = importlib.import_module("hpso_cpp.walking.ground_map")
+        except ImportError as error:
+            raise ImportError(
+                f"the camera perception needs hpso_cpp.walking.camera, perception and "
+                f"ground_map ({error}); use perception='oracle'"
+            ) from error
+        if camera is None:
+            # TinyRenderer by default: the EGL plugin, loaded into a world whose bodies exist
+            # already, rendered blank frames here (see CameraConfig.renderer to choose).
+            camera = camera_module.CameraConfig(
+                height_m=_EYE_HEIGHT_FRACTION * session.humanoid.height,
+                pitch_error_deg=pitch_error_deg,
+                renderer="tiny",
+            )
+        elif pitch_error_deg != 0.0:
+            camera = dataclasses.replace(camera, pitch_error_deg=pitch_error_deg)
+        self.session = session
+        self.camera = camera_module.HeadCamera(session, camera)
+        self.config = perception_module.PerceptionConfig(
+            noise_sigma=noise_sigma, lighting_gain=lighting_gain
+        )
+        self._perceive = perception_module.perceive
+        field = session.field
+        self.map = map_module.GroundMap(field.width, field.height, resolution=resolution)
+        self.rng = rng
+        self.render_ms = 0.0
+        self.vision_ms = 0.0
+        self.frames = 0
+
+    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool:
+        """Pose the body standing at the true pose, render from there, perceive with the
+        believed pose and update the map."""
+        started = time.perf_counter()
+        humanoid = self.session.humanoid
+        humanoid.pose(
+            (true_pose.x, true_pose.y),
+            true_pose.heading,
+            humanoid.cycle.step_start_phase,
+            float(humanoid.amplitudes([0.0])[0]),
+        )
+        frame = self.camera.render(true_pose)
+        rendered = time.perf_counter()
+        observation = self._perceive(frame, believed_pose, self.config, self.rng)
+        changed = bool(self.map.update(observation))
+        self.render_ms += (rendered - started) * 1e3
+        self.vision_ms += (time.perf_counter() - rendered) * 1e3
+        self.frames += 1
+        return changed
+
+    def occupancy(self) -> npt.NDArray[np.uint8]:
+        """The ground map's occupancy ``(H, W)``."""
+        return np.asarray(self.map.occupancy(), dtype=np.uint8)
+
+    def iou(self) -> float:
+        """The ground map's IoU against the true field."""
+        return float(self.map.iou(self.session.field))
+
+
+# --------------------------------------------------------------------------------------------
+# results
+
+
+@dataclass(frozen=True)
+class PlanEvent:
+    """One planning call of a loop trial.
+
+    Attributes
+    ----------
+    step : int
+        Steps walked before the plan.
+    trigger : str
+        ``"initial"``, ``"periodic"``, ``"blocked"`` (a map change blocked the current path)
+        or ``"map_changed"``.
+    seed : int
+        Planner seed.
+    adopted : bool
+        The robot follows the new path (False: the current path was kept).
+    collision_free : bool
+        The planner's verdict on the ground map.
+    start_shifted : bool
+        The believed position lay inside a clearance and the plan started from the nearest
+        free cell.
+    planning_ms : float
+        Wall time of the call (clearance map, context, plan).
+    note : str
+        Why a path was kept, or empty.
+    """
+
+    step: int
+    trigger: str
+    seed: int
+    adopted: bool
+    collision_free: bool
+    start_shifted: bool
+    planning_ms: float
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class VisionTrialResult:
+    """Outcome of one closed-loop trial.
+
+    Attributes
+    ----------
+    trial : TrialResult
+        The walk's checks, with the reasons of :class:`TrialResult` (``"success"``,
+        ``"contact"``, ``"fall"``, ``"timeout"``, ``"left_field"``, ``"not_across"``,
+        ``"no_steps"``).
+    perception : str
+    replan_every : int
+    plans : tuple of PlanEvent
+        Every planning call, the first included.
+    frames : int
+        Observations made.
+    render_ms, vision_ms, planning_ms, walking_ms : float
+        Wall time spent rendering, perceiving and mapping, planning, and stepping, posing and
+        checking the walk.
+    map_iou : float
+        Final ground map against the true field (intersection over union of obstacle cells).
+    paths : tuple of numpy.ndarray
+        The adopted paths in field metres, in order.
+    """
+
+    trial: TrialResult
+    perception: str
+    replan_every: int
+    plans: tuple[PlanEvent, ...]
+    frames: int
+    render_ms: float
+    vision_ms: float
+    planning_ms: float
+    walking_ms: float
+    map_iou: float
+    paths: tuple[npt.NDArray[np.float64], ...] = dataclass_field(repr=False)
+
+    @property
+    def success(self) -> bool:
+        """The trial succeeded."""
+        return self.trial.success
+
+    @property
+    def reason(self) -> str:
+        """End reason, as in :class:`TrialResult`."""
+        return self.trial.reason
+
+    @property
+    def seed(self) -> int:
+        """Trial seed."""
+        return self.trial.seed
+
+    @property
+    def replans(self) -> int:
+        """Planning calls after the first."""
+        return max(0, len(self.plans) - 1)
+
+    @property
+    def total_ms(self) -> float:
+        """Render, vision, planning and walking time together."""
+        return self.render_ms + self.vision_ms + self.planning_ms + self.walking_ms
+
+    def to_dict(self, include_walk: bool = False) -> dict[str, Any]:
+        """A JSON-ready dictionary (walked poses and paths only with ``include_walk``)."""
+        record: dict[str, Any] = {
+            "trial": self.trial.to_dict(include_walk),
+            "perception": self.perception,
+            "replan_every": self.replan_every,
+            "replans": self.replans,
+            "plans": [dataclasses.asdict(event) for event in self.plans],
+            "frames": self.frames,
+            "render_ms": self.render_ms,
+            "vision_ms": self.vision_ms,
+            "planning_ms": self.planning_ms,
+            "walking_ms": self.walking_ms,
+            "map_iou": self.map_iou,
+        }
+        if include_walk:
+            record["paths"] = [path.tolist() for path in self.paths]
+        return record
+
+    def to_json(self, include_walk: bool = False) -> str:
+        """:meth:`to_dict` as a JSON string."""
+        return json.dumps(self.to_dict(include_walk))
+
+
+# --------------------------------------------------------------------------------------------
+# planning on the ground map
+
+
+class _Planner:
+    """Plans on ground-map snapshots of one field and checks paths against them."""
+
+    def __init__(self, field: Field, config: LoopConfig) -> None:
+        self.field = field
+        self.resolution = float(config.resolution)
+        self.safety_px = field.safety_width / self.resolution
+        self.half_px = 0.5 * self.safety_px
+        self.config = config
+        rows, cols = field.shape(self.resolution)
+        upper = np.array([cols - 1.0, rows - 1.0])
+        self.upper = upper
+        self.finish_px = np.clip(field.finish_px(self.resolution), 0.0, upper)
+        self._clearance: npt.NDArray[np.float32] | None = None
+
+    def update_map(self, occupancy: npt.NDArray[np.uint8]) -> None:
+        """Remember the occupancy with the map's outermost cells set (the robot must stay on
+        the map, so the planner keeps half a safety width from its edges too) and its
+        distance-to-obstacle map (pixels)."""
+        import cv2
+
+        framed = np.array(occupancy, dtype=np.uint8, copy=True)
+        framed[[0, -1], :] = 1
+        framed[:, [0, -1]] = 1
+        self.occupancy = framed
+        free = (framed == 0).astype(np.uint8)
+        self._clearance = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+    @property
+    def clearance(self) -> npt.NDArray[np.float32]:
+        assert self._clearance is not None
+        return self._clearance
+
+    def to_px(self, point_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        return np.clip(self.field.to_pixels(point_m, self.resolution), 0.0, self.upper)
+
+    def blocked(self, path_m: npt.NDArray[np.float64], from_arc: float) -> bool:
+        """The path, from arc length ``from_arc`` (metres) on, enters a clearance."""
+        step = 0.5 * self.resolution
+        points: list[npt.NDArray[np.float64]] = []
+        arc = 0.0
+        for a, b in zip(path_m[:-1], path_m[1:]):
+            length = float(np.hypot(*(b - a)))
+            if length <= 0.0:
+                continue
+            t = np.arange(0.0, length, step)
+            keep = arc + t >= from_arc
+            points.append(a + (t[keep, None] / length) * (b - a))
+            arc += length
+        points.append(path_m[-1:])
+        samples = np.vstack(points)
+        if len(samples) == 0:
+            return False
+        px = np.round(self.to_px(samples)).astype(np.int64)
+        values = self.clearance[px[:, 1], px[:, 0]]
+        return bool(np.any(values < self.half_px - _BLOCK_TOLERANCE_PX))
+
+    def free_start(
+        self, believed_m: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64] | None, bool]:
+        """Planning start in pixels and whether it was shifted; None when nowhere is free."""
+        start = self.to_px(believed_m)
+        col, row = (int(v) for v in np.round(start))
+        if self.clearance[row, col] >= self.half_px:
+            return start, False
+        rows, cols = np.nonzero(self.clearance >= self.half_px + 1.0)
+        if len(rows) == 0:
+            return None, True
+        nearest = int(np.argmin((cols - start[0]) ** 2 + (rows - start[1]) ** 2))
+        return np.array([float(cols[nearest]), float(rows[nearest])]), True
+
+    def plan(
+        self, believed_m: npt.NDArray[np.float64], seed: int
+    ) -> tuple[npt.NDArray[np.float64] | None, bool, bool, str]:
+        """Plan from the believed position: (path in metres or None, collision free, shifted,
+        note)."""
+        from hpso_cpp.api import make_problem
+        from hpso_cpp.planning import context, plan
+        from hpso_cpp.walking.trial import paths_to_field
+
+        start, shifted = self.free_start(believed_m)
+        if start is None:
+            return None, False, True, "no map cell outside every clearance"
+        problem = make_problem(
+            self.occupancy,
+            start=start,
+            finish=self.finish_px,
+            safety_width=self.safety_px,
+            resolution=self.resolution,
+        )
+        result = plan(context(problem), self.config.planner_config, self.config.planner, seed)
+        path = paths_to_field(np.asarray(result.path), self.resolution)
+        if shifted:
+            path = np.vstack([believed_m[None, :], path])
+        else:
+            path[0] = believed_m
+        keep = np.concatenate([[True], np.hypot(*np.diff(path, axis=0).T) > 1e-9])
+        path = path[keep]
+        if len(path) < 2:
+            return None, bool(result.collision_free), shifted, "the plan has no length"
+        return path, bool(result.collision_free), shifted, ""
+
+
+def _length(path: npt.NDArray[np.float64]) -> float:
+    return float(np.hypot(*np.diff(path, axis=0).T).sum())
+
+
+def _remaining(
+    path: npt.NDArray[np.float64], progress: float, here: npt.NDArray[np.float64]
+) -> float:
+    """Length still to walk on ``path``: from ``here`` to the point at arc ``progress``, then
+    along the path to its end."""
+    lengths = np.hypot(*np.diff(path, axis=0).T)
+    arcs = np.concatenate([[0.0], np.cumsum(lengths)])
+    if progress >= arcs[-1]:
+        return float(np.hypot(*(path[-1] - here)))
+    k = int(np.searchsorted(arcs, progress, side="right")) - 1
+    point = path[k] + (progress - arcs[k]) / max(lengths[k], 1e-12) * (path[k + 1] - path[k])
+    return float(np.hypot(*(point - here))) + float(arcs[-1] - progress)
+
+
+def _signed_to_finish(field: Field, point: npt.NDArray[np.float64]) -> float:
+    """Distance of ``point`` before the finish line (negative beyond it), metres."""
+    a = np.asarray(field.finish[0], dtype=np.float64)
+    b = np.asarray(field.finish[1], dtype=np.float64)
+    normal = np.array([-(b - a)[1], (b - a)[0]]) / float(np.hypot(*(b - a)))
+    if float(normal @ (np.asarray(field.start) - a)) < 0.0:
+        normal = -normal
+    return float(normal @ (point - a))
+
+
+def _initial_heading(field: Field) -> float:
+    """Facing the finish line: along its normal, from the start side."""
+    a = np.asarray(field.finish[0], dtype=np.float64)
+    b = np.asarray(field.finish[1], dtype=np.float64)
+    normal = np.array([-(b - a)[1], (b - a)[0]])
+    if float(normal @ (np.asarray(field.start) - a)) > 0.0:
+        normal = -normal
+    return math.atan2(float(normal[1]), float(normal[0]))
+
+
+# --------------------------------------------------------------------------------------------
+# the trial
+
+
+def _default_geometry(session: WalkingSession, camera: Any) -> ViewGeometry:
+    if isinstance(camera, ViewGeometry):
+        return camera
+    return ViewGeometry(height_m=_EYE_HEIGHT_FRACTION * session.humanoid.height)
+
+
+def _make_perception(
+    session: WalkingSession, config: LoopConfig, seed: int
+) -> OraclePerception | CameraPerception:
+    if config.perception == "oracle":
+        return OraclePerception(
+            session.field, config.resolution, _default_geometry(session, config.camera)
+        )
+    return CameraPerception(
+        session,
+        config.resolution,
+        config.camera,
+        float(config.noise_sigma),
+        float(config.lighting_gain),
+        float(config.pitch_error_deg),
+        np.random.default_rng([seed, 1]),
+    )
+
+
+def _check_seed(seed: object) -> int:
+    if seed is None:
+        return int(np.random.default_rng().integers(2**31))
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
+    if not 0 <= int(seed) < 2**64 // PLANS_PER_SEED:
+        raise ValueError(f"seed must lie in [0, {2**64 // PLANS_PER_SEED}), got {seed}")
+    return int(seed)
+
+
+def run_loop_trial(
+    field: Field | WalkingSession,
+    config: LoopConfig | None = None,
+    *,
+    preset: str | GaitPreset = "adult",
+    seed: int | None = None,
+) -> VisionTrialResult:
+    """Walk from the start to the finish line, seeing, mapping and re-planning on the way.
+
+    Parameters
+    ----------
+    field : Field or WalkingSession
+        The field, or a ready session on it (its preset wins; the camera mode needs one built
+        with ``visuals=True``). A Field builds a session for this call only.
+    config : LoopConfig, optional
+        Perception, re-planning and checking settings; default ``LoopConfig()`` (oracle).
+    preset : str or GaitPreset, default "adult"
+    seed : int or None
+        Trial seed (gait, perception, planner seeds); None draws one (see the result).
+
+    Returns
+    -------
+    VisionTrialResult
+
+    Raises
+    ------
+    TypeError, ValueError
+        On a bad field, configuration, preset or seed.
+    ImportError
+        For the camera mode when the perception modules are missing.
+    """
+    if config is None:
+        config = LoopConfig()
+    if not isinstance(config, LoopConfig):
+        raise TypeError(f"config must be a LoopConfig, got {type(config).__name__}")
+    trial_seed = _check_seed(seed)
+    if isinstance(field, WalkingSession):
+        return _loop(field, config, trial_seed)
+    if not isinstance(field, Field):
+        raise TypeError(f"field must be a Field or WalkingSession, got {type(field).__name__}")
+    with WalkingSession(field, preset, visuals=config.perception == "camera") as session:
+        return _loop(session, config, trial_seed)
+
+
+def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrialResult:
+    field = session.field
+    preset = session.preset
+    max_steps = int(math.floor(config.time_limit / preset.step_period + 1e-9))
+    if max_steps + 1 > PLANS_PER_SEED:
+        raise ValueError(
+            f"time_limit allows {max_steps} steps; at most {PLANS_PER_SEED - 1} fit the "
+            "planner seed scheme"
+        )
+    perception: _Perception = _make_perception(session, config, seed)
+    planner = _Planner(field, config)
+    use_truth = config.localisation == "truth"
+    walking_ms = 0.0
+    planning_ms = 0.0
+
+    start = Pose2D(float(field.start[0]), float(field.start[1]), _initial_heading(field))
+    gait = Gait(preset, seed)
+    odometry = DeadReckoning(start)
+    true_pose = start
+    events: list[PlanEvent] = []
+    paths: list[npt.NDArray[np.float64]] = []
+    follower: PathFollower | None = None
+    current: npt.NDArray[np.float64] | None = None
+    skip_arc = 0.0  # the step-out segment of a shifted start is not checked for blocking
+
+    def believed() -> Pose2D:
+        return true_pose if use_truth else odometry.pose
+
+    def replan(step: int, trigger: str) -> None:
+        nonlocal follower, current, skip_arc, planning_ms
+        started = time.perf_counter()
+        pose = believed()
+        here = np.array([pose.x, pose.y])
+        planner.update_map(perception.occupancy())
+        index = len(events)
+        plan_seed = planner_seed(seed, index)
+        path, free, shifted, note = planner.plan(here, plan_seed)
+        adopt = path is not None
+        if path is not None and current is not None and follower is not None:
+            progress = follower.tracked_progress or 0.0
+            clear = not planner.blocked(current, max(progress, skip_arc))
+            if clear and not free:
+                adopt, note = False, "the new plan touches obstacles; the current path is clear"
+            elif clear and _length(path) >= ADOPT_RATIO * _remaining(current, progress, here):
+                adopt, note = False, "the current path is clear and not much longer"
+        if path is not None and adopt:
+            follower = PathFollower(path, preset, finish=field.finish)
+            current = path
+            skip_arc = float(np.hypot(*(path[1] - path[0]))) if shifted else 0.0
+            paths.append(path)
+        elapsed = (time.perf_counter() - started) * 1e3
+        planning_ms += elapsed
+        events.append(PlanEvent(step, trigger, plan_seed, adopt, free, shifted, elapsed, note))
+
+    perception.observe(true_pose, believed())
+    replan(0, "initial")
+    outcomes: list[StepOutcome] = []
+    finished = False
+    steps_on_path = 0
+    dirty = False  # the map changed since the last plan
+    stop_margin = 0.5 * field.safety_width
+    while follower is not None and len(outcomes) < max_steps:
+        started = time.perf_counter()
+        estimate = believed()
+        command = follower.command(estimate)
+        if follower.finished:
+            finished = True
+            walking_ms += (time.perf_counter() - started) * 1e3
+            break
+        outcome = gait.step(true_pose, command, estimate)
+        outcomes.append(outcome)
+        walking_ms += (time.perf_counter() - started) * 1e3
+        if outcome.fall is not None:
+            break
+        true_pose = outcome.pose_after
+        odometry.update(command)
+        centre = np.array([[true_pose.x, true_pose.y]])
+        if not (0.0 <= true_pose.x <= field.width and 0.0 <= true_pose.y <= field.height):
+            break
+        if field.obstacles and float(session.centre_distances(centre).min()) <= 0.0:
+            break  # the centre is inside an obstacle: the trial has failed by now
+        steps_on_path += 1
+        changed = perception.observe(true_pose, believed())
+        dirty = dirty or changed
+        here = believed()
+        if _signed_to_finish(field, np.array([here.x, here.y])) <= stop_margin:
+            continue
+        trigger = None
+        if (
+            config.replan_every
+            and steps_on_path >= config.replan_every
+            and (dirty or not config.skip_unchanged)
+        ):
+            trigger = "periodic"
+        elif changed and config.on_change == "any":
+            trigger = "map_changed"
+        elif changed and config.on_change == "blocked" and current is not None:
+            checked = time.perf_counter()
+            planner.update_map(perception.occupancy())
+            progress = follower.tracked_progress or 0.0
+            if planner.blocked(current, max(progress, skip_arc)):
+                trigger = "blocked"
+            planning_ms += (time.perf_counter() - checked) * 1e3
+        if trigger is not None:
+            replan(len(outcomes), trigger)
+            steps_on_path = 0
+            dirty = False
+
+    started = time.perf_counter()
+    fall = outcomes[-1].fall if outcomes else None
+    walk_result = WalkResult(tuple(outcomes), finished, fall, seed, start)
+    motion = motion_from_walk(session, walk_result, config.tick_hz, config.time_limit)
+    trial = check_walk(
+        session,
+        motion,
+        seed=seed,
+        localisation=config.localisation,
+        tick_hz=config.tick_hz,
+        clearance_hz=config.clearance_hz,
+        time_limit=config.time_limit,
+    )
+    walking_ms += (time.perf_counter() - started) * 1e3
+    return VisionTrialResult(
+        trial=trial,
+        perception=config.perception,
+        replan_every=config.replan_every,
+        plans=tuple(events),
+        frames=perception.frames,
+        render_ms=perception.render_ms,
+        vision_ms=perception.vision_ms,
+        planning_ms=planning_ms,
+        walking_ms=walking_ms,
+        map_iou=perception.iou(),
+        paths=tuple(paths),
+    )
