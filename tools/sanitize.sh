@@ -7,20 +7,19 @@ cd "$(dirname "$0")/.."
 bash tools/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
 
-cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHPSO_BUILD_TESTS=ON \
-  -DHPSO_BUILD_PYTHON=OFF -DHPSO_SANITIZE=ON >/dev/null
-cmake --build build/asan
-ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build/asan --output-on-failure --timeout 600 2>&1 | tail -n 3
-
-# A second environment holding a sanitized, non-editable build of the package.
+# A second environment holding a sanitized, non-editable build of the package. The same
+# CMake build (build/asan-py) also builds the C++ tests, so the core is compiled once.
 venv=build/asan-venv
 [ -x "$venv/bin/python" ] || python -m venv "$venv"
 "$venv/bin/python" -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja \
   2> >(grep -v '^WARNING: Location' >&2)
 "$venv/bin/python" -m pip install -q --no-build-isolation -Cbuild-dir=build/asan-py \
   -Ccmake.define.HPSO_SANITIZE=ON -Ccmake.define.HPSO_BUILD_PYTHON=ON \
+  -Ccmake.define.HPSO_BUILD_TESTS=ON \
   -Ccmake.build-type=RelWithDebInfo ".[test,plot]" 2> >(grep -v '^WARNING: Location' >&2)
+
+ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build/asan-py --output-on-failure --timeout 600 2>&1 | tail -n 3
 
 libasan=$(g++ -print-file-name=libasan.so)
 libstdcxx=$(g++ -print-file-name=libstdc++.so)
