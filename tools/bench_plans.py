@@ -1,7 +1,7 @@
 """Runs hpso_bench's plan benchmark for every method and prints the Markdown tables of
 BENCHMARKS.md (C++ only, no Python in the timed loop).
 
-    .venv/bin/python tools/bench_plans.py [--bench build/cpp-tests/hpso_bench] [--runs 200]
+    .venv/bin/python tools/bench_plans.py [--bench build/dev/hpso_bench] [--runs 200]
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def bench(binary: Path, *args: str, command: str = "plan") -> dict[str, Any]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--bench", type=Path, default=Path("build/cpp-tests/hpso_bench"))
+    parser.add_argument("--bench", type=Path, default=Path("build/dev/hpso_bench"))
     parser.add_argument("--runs", type=int, default=200)
     args = parser.parse_args()
     runs = str(args.runs)

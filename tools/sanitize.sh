@@ -19,7 +19,7 @@ venv=build/asan-venv
   -Ccmake.build-type=RelWithDebInfo ".[test,plot]" 2> >(grep -v '^WARNING: Location' >&2)
 
 ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build/asan-py --output-on-failure --timeout 600 2>&1 | tail -n 3
+  ctest --test-dir build/asan-py --no-tests=error --output-on-failure --timeout 600 2>&1 | tail -n 3
 
 libasan=$(g++ -print-file-name=libasan.so)
 libstdcxx=$(g++ -print-file-name=libstdc++.so)

@@ -45,15 +45,18 @@ venv_python="$root/.venv/bin/python"
 pip_quiet() { "$venv_python" -m pip install "$@" 2> >(grep -v '^WARNING: Location' >&2); }
 
 # 3. The package, rebuilt when a C++/CMake input changed, a Python file was added or
-# removed (the editable install maps files by name), or the extras changed.
+# removed (the editable install maps files by name), or the extras changed. Its CMake build
+# in build/dev also builds the C++ tests and hpso_bench, warnings as errors (tools/test.sh
+# runs them from there), so the core is compiled once.
 stamp=.venv/.hpso-build-stamp
-signature="$extras $(find python -name '*.py' -o -name '*.json' -o -name '*.pyi' | sort | md5sum)"
-stale=$(find CMakeLists.txt pyproject.toml cpp -newer "$stamp" -type f 2>/dev/null | head -1 || true)
+defines=(-Ccmake.define.HPSO_BUILD_PYTHON=ON -Ccmake.define.HPSO_BUILD_TESTS=ON
+  -Ccmake.define.HPSO_WERROR=ON)
+signature="$extras ${defines[*]} $(find python -name '*.py' -o -name '*.json' -o -name '*.pyi' | sort | md5sum)"
+stale=$(find CMakeLists.txt pyproject.toml cpp tests/cpp -newer "$stamp" -type f 2>/dev/null | head -1 || true)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$signature" ] || [ -n "$stale" ]; then
   log "installing build tools and hpso_cpp[$extras] (editable)"
   pip_quiet -q --upgrade pip
   pip_quiet -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
-  pip_quiet -q --no-build-isolation -Cbuild-dir=build/dev -Ccmake.define.HPSO_BUILD_PYTHON=ON \
-    -e ".[$extras]"
+  pip_quiet -q --no-build-isolation -Cbuild-dir=build/dev "${defines[@]}" -e ".[$extras]"
   echo "$signature" > "$stamp"
 fi

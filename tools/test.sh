@@ -6,9 +6,7 @@ cd "$(dirname "$0")/.."
 bash tools/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
 
-cmake -S . -B build/cpp-tests -G Ninja -DHPSO_BUILD_TESTS=ON -DHPSO_BUILD_PYTHON=OFF \
-  -DHPSO_WERROR=ON >/dev/null
-cmake --build build/cpp-tests
-ctest --test-dir build/cpp-tests --output-on-failure --timeout 300 2>&1 | tail -n 3
+# setup.sh built the C++ tests next to the Python module, in build/dev.
+ctest --test-dir build/dev --no-tests=error --output-on-failure --timeout 300 2>&1 | tail -n 3
 
 python -m pytest "$@"
