@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from hpso_cpp._checks import real
 from hpso_cpp.walking.gait import Pose2D
 from hpso_cpp.walking.humanoid import BODY_HEIGHTS
 from hpso_cpp.walking.world import FieldWorld, quiet_native_output
@@ -78,15 +79,6 @@ EGL_PROBE_TOLERANCE = 0.05
 
 #: Default camera height as a fraction of the body's standing height (eyes of the humanoid).
 CAMERA_HEIGHT_FRACTION = 0.93
-
-
-def _finite(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {value}")
-    return number
 
 
 @dataclass(frozen=True)
@@ -133,17 +125,17 @@ class CameraConfig:
                 raise TypeError(f"{name} must be an int, got {type(value).__name__}")
             if not 16 <= int(value) <= 4096:
                 raise ValueError(f"{name} must be in [16, 4096], got {value}")
-        fov = _finite(self.fov_deg, "fov_deg")
+        fov = real(self.fov_deg, "fov_deg")
         if not 1.0 < fov < 170.0:
             raise ValueError(f"fov_deg must be in (1, 170), got {fov}")
-        if self.height_m is not None and not _finite(self.height_m, "height_m") > 0.0:
+        if self.height_m is not None and not real(self.height_m, "height_m") > 0.0:
             raise ValueError(f"height_m must be positive, got {self.height_m}")
-        pitch = _finite(self.pitch_deg, "pitch_deg")
-        error = _finite(self.pitch_error_deg, "pitch_error_deg")
+        pitch = real(self.pitch_deg, "pitch_deg")
+        error = real(self.pitch_error_deg, "pitch_error_deg")
         if not (-90.0 < pitch < 90.0 and -90.0 < pitch + error < 90.0):
             raise ValueError("pitch_deg and pitch_deg + pitch_error_deg must be in (-90, 90)")
-        _finite(self.forward_m, "forward_m")
-        near, far = _finite(self.near, "near"), _finite(self.far, "far")
+        real(self.forward_m, "forward_m")
+        near, far = real(self.near, "near"), real(self.far, "far")
         if not 0.0 < near < far:
             raise ValueError(f"need 0 < near < far, got near={near}, far={far}")
         if self.renderer not in RENDERERS:

@@ -33,6 +33,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from hpso_cpp._checks import positive
 from hpso_cpp.fields import CLASS_IDS, Field
 from hpso_cpp.walking.gait import Pose2D
 from hpso_cpp.walking.perception import Observation
@@ -43,15 +44,6 @@ __all__ = ["UNSEEN_POLICIES", "GroundMap"]
 UNSEEN_POLICIES = ("free", "obstacle")
 
 _SHIFT = 4  # fractional bits of the subpixel drawing
-
-
-def _positive(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not (math.isfinite(number) and number > 0.0):
-        raise ValueError(f"{name} must be positive and finite, got {value}")
-    return number
 
 
 class GroundMap:
@@ -98,11 +90,11 @@ class GroundMap:
         change_cells: int = 20,
         side_line_band_m: float = 0.06,
     ) -> None:
-        self.width_m = _positive(field_width_m, "field_width_m")
-        self.height_m = _positive(field_height_m, "field_height_m")
-        self.resolution = _positive(resolution, "resolution")
-        self.contact_thickness_m = _positive(contact_thickness_m, "contact_thickness_m")
-        self.blind_radius_m = _positive(blind_radius_m, "blind_radius_m")
+        self.width_m = positive(field_width_m, "field_width_m")
+        self.height_m = positive(field_height_m, "field_height_m")
+        self.resolution = positive(resolution, "resolution")
+        self.contact_thickness_m = positive(contact_thickness_m, "contact_thickness_m")
+        self.blind_radius_m = positive(blind_radius_m, "blind_radius_m")
         if unseen not in UNSEEN_POLICIES:
             raise ValueError(f"unseen must be one of {UNSEEN_POLICIES}, got {unseen!r}")
         self.unseen = unseen

@@ -71,6 +71,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp import _core
+from hpso_cpp._checks import real
 from hpso_cpp.fields import Field
 from hpso_cpp.walking.follower import LOCALISATION_MODES, PathFollower, WalkResult
 from hpso_cpp.walking.gait import DeadReckoning, Gait, GaitPreset, Pose2D, StepOutcome
@@ -124,15 +125,6 @@ def _int_at_least(value: object, name: str, low: int) -> int:
     if value < low:
         raise ValueError(f"{name} must be at least {low}, got {value}")
     return int(value)
-
-
-def _real(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return number
 
 
 def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
@@ -204,7 +196,7 @@ class LoopConfig:
             )
         _choice(self.localisation, "localisation", LOCALISATION_MODES)
         for name in ("resolution", "time_limit", "tick_hz", "clearance_hz"):
-            if _real(getattr(self, name), name) <= 0.0:
+            if real(getattr(self, name), name) <= 0.0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
         if self.tick_hz < MIN_TICK_HZ:
             raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {self.tick_hz:g}")
@@ -212,9 +204,9 @@ class LoopConfig:
             raise ValueError("clearance_hz must not exceed tick_hz")
         if self.replan_every == 0 and self.on_change == "never":
             raise ValueError("replan_every = 0 with on_change = 'never' would never re-plan")
-        noise = _real(self.noise_sigma, "noise_sigma")
-        gain = _real(self.lighting_gain, "lighting_gain")
-        pitch = _real(self.pitch_error_deg, "pitch_error_deg")
+        noise = real(self.noise_sigma, "noise_sigma")
+        gain = real(self.lighting_gain, "lighting_gain")
+        pitch = real(self.pitch_error_deg, "pitch_error_deg")
         if noise < 0.0:
             raise ValueError(f"noise_sigma must be non-negative, got {noise}")
         if gain <= 0.0:
@@ -283,13 +275,13 @@ class ViewGeometry:
         for name in ("width", "height"):
             _int_at_least(getattr(self, name), name, 1)
         for name in ("fov_deg", "height_m", "far"):
-            if _real(getattr(self, name), name) <= 0.0:
+            if real(getattr(self, name), name) <= 0.0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
         if not self.fov_deg < 180.0:
             raise ValueError(f"fov_deg must be below 180, got {self.fov_deg}")
-        if not -90.0 < _real(self.pitch_deg, "pitch_deg") < 90.0:
+        if not -90.0 < real(self.pitch_deg, "pitch_deg") < 90.0:
             raise ValueError(f"pitch_deg must lie in (-90, 90), got {self.pitch_deg}")
-        _real(self.forward_m, "forward_m")
+        real(self.forward_m, "forward_m")
 
 
 def view_footprint(

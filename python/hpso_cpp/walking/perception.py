@@ -55,7 +55,6 @@ All points are field coordinates in metres (x right, y down, origin top-left).
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -65,6 +64,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp import _core
+from hpso_cpp._checks import real
 from hpso_cpp.fields import CLASS_IDS
 from hpso_cpp.walking.camera import CameraPose, Frame
 from hpso_cpp.walking.gait import Pose2D
@@ -76,15 +76,6 @@ __all__ = ["FLAT_KINDS", "Observation", "PerceptionConfig", "perceive"]
 FLAT_KINDS = ("hole",)
 
 _KIND_OF_CLASS = {class_id: kind for kind, class_id in CLASS_IDS.items()}
-
-
-def _number(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {value}")
-    return number
 
 
 def _default_segmentation() -> _core.SegmentationConfig:
@@ -132,23 +123,23 @@ class PerceptionConfig:
     segmentation: _core.SegmentationConfig = field(default_factory=_default_segmentation)
 
     def __post_init__(self) -> None:
-        if _number(self.noise_sigma, "noise_sigma") < 0.0:
+        if real(self.noise_sigma, "noise_sigma") < 0.0:
             raise ValueError(f"noise_sigma must be >= 0, got {self.noise_sigma}")
-        if _number(self.lighting_gain, "lighting_gain") <= 0.0:
+        if real(self.lighting_gain, "lighting_gain") <= 0.0:
             raise ValueError(f"lighting_gain must be positive, got {self.lighting_gain}")
-        _number(self.lighting_offset, "lighting_offset")
+        real(self.lighting_offset, "lighting_offset")
         low, high = (
-            _number(self.min_range_m, "min_range_m"),
-            _number(self.max_range_m, "max_range_m"),
+            real(self.min_range_m, "min_range_m"),
+            real(self.max_range_m, "max_range_m"),
         )
         if not 0.0 <= low < high:
             raise ValueError(f"need 0 <= min_range_m < max_range_m, got {low}, {high}")
-        if not 0.0 <= _number(self.min_run_fraction, "min_run_fraction") <= 1.0:
+        if not 0.0 <= real(self.min_run_fraction, "min_run_fraction") <= 1.0:
             raise ValueError(f"min_run_fraction must be in [0, 1], got {self.min_run_fraction}")
         if (
             not 0.0
-            < _number(self.nominal_extent_m, "nominal_extent_m")
-            <= _number(self.max_extent_m, "max_extent_m")
+            < real(self.nominal_extent_m, "nominal_extent_m")
+            <= real(self.max_extent_m, "max_extent_m")
         ):
             raise ValueError("need 0 < nominal_extent_m <= max_extent_m")
         if not isinstance(self.segmentation, _core.SegmentationConfig):
@@ -158,7 +149,7 @@ class PerceptionConfig:
         for kind, value in dict(self.obstacle_heights).items():
             if kind not in heights:
                 raise ValueError(f"unknown obstacle kind {kind!r}")
-            if _number(value, f"obstacle_heights[{kind!r}]") <= 0.0:
+            if real(value, f"obstacle_heights[{kind!r}]") <= 0.0:
                 raise ValueError(f"obstacle height of {kind!r} must be positive")
             heights[kind] = float(value)
         object.__setattr__(self, "obstacle_heights", MappingProxyType(heights))

@@ -45,6 +45,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from hpso_cpp._checks import positive
 from hpso_cpp.fields import Field
 from hpso_cpp.walking.follower import LOCALISATION_MODES, WalkResult, walk
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, gait_preset
@@ -193,15 +194,6 @@ def _check_path(path_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return path
 
 
-def _positive(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    number = float(value)
-    if not (math.isfinite(number) and number > 0.0):
-        raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    return number
-
-
 class WalkingSession:
     """A field world with the humanoid of one preset, reused by many trials.
 
@@ -236,7 +228,7 @@ class WalkingSession:
                     f"no body height for preset {self.preset.name!r}; pass body_height"
                 )
             body_height = BODY_HEIGHTS[self.preset.name]
-        height = _positive(body_height, "body_height")
+        height = positive(body_height, "body_height")
         self.world = FieldWorld(field, visuals=visuals)
         try:
             self.field = field
@@ -346,13 +338,13 @@ def run_trial(
         On a bad path, preset, mode, seed or rate.
     """
     path = _check_path(path_m)
-    tick_hz = _positive(tick_hz, "tick_hz")
+    tick_hz = positive(tick_hz, "tick_hz")
     if tick_hz < MIN_TICK_HZ:
         raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {tick_hz:g}")
-    clearance_hz = _positive(clearance_hz, "clearance_hz")
+    clearance_hz = positive(clearance_hz, "clearance_hz")
     if clearance_hz > tick_hz:
         raise ValueError("clearance_hz must not exceed tick_hz")
-    time_limit = _positive(time_limit, "time_limit")
+    time_limit = positive(time_limit, "time_limit")
     if localisation not in LOCALISATION_MODES:
         raise ValueError(f"localisation must be one of {LOCALISATION_MODES}, got {localisation!r}")
     if isinstance(field, WalkingSession):
