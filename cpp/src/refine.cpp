@@ -297,10 +297,10 @@ PathPoints refine_path(const FitnessEvaluator& evaluator, const Problem& problem
         // Every move was checked; the whole path is checked once more so that nothing but a
         // collision-free path that is no longer than the input ever leaves this function.
         ++st.segment_checks;
-        if (polyline_length(refined) <= st.length_before &&
-            evaluator.collision_free(out, workspace)) {
+        const double length = polyline_length(refined);
+        if (length <= st.length_before && evaluator.collision_free(out, workspace)) {
             st.refined = true;
-            st.length_after = polyline_length(refined);
+            st.length_after = length;
             st.vertices_after = static_cast<int>(out.rows());
             return out;
         }

@@ -308,24 +308,22 @@ def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
     print(f"{what}: {path}")
 
 
-def _field_optimum(
-    args: argparse.Namespace, resolution: float, margin_px: float = 0.0
-) -> _core.OptimalPath | None:
-    """The exact optimum on the map's field (built-in or a field JSON) when the plan runs on
-    it unchanged, else None: it needs the field's polygons, which a bitmap does not carry."""
+def _field_spec(args: argparse.Namespace) -> Any | None:
+    """The core's FieldSpec of the map's field (built-in or a field JSON) when the plan runs on
+    it unchanged, else None: the exact optimum needs the field's polygons, which a bitmap does
+    not carry."""
     if args.start or args.finish or args.safety_width is not None:
         return None
     field = load_field(args)
-    if field is None:
+    return None if field is None else _core.parse_field_spec(json.dumps(field.to_dict()))
+
+
+def _optimum_length(spec: Any | None, resolution: float) -> float | None:
+    """L* (pixels, margin 0) on ``spec``; None without a spec or when infeasible."""
+    if spec is None:
         return None
-    spec = _core.parse_field_spec(json.dumps(field.to_dict()))
-    return _core.field_shortest_path(spec, resolution, margin_px)
-
-
-def _field_optimum_length(args: argparse.Namespace, resolution: float) -> float | None:
-    """L* (pixels) as :func:`_field_optimum` finds it; None when unknown or infeasible."""
-    optimum = _field_optimum(args, resolution)
-    return float(optimum.length) if optimum is not None and optimum.feasible else None
+    optimum = _core.field_shortest_path(spec, resolution)
+    return float(optimum.length) if optimum.feasible else None
 
 
 def _command_plan_optimal(args: argparse.Namespace) -> int:
@@ -335,15 +333,16 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
 
     problem, source = load_problem(args)
     resolution = problem.map.resolution
-    started = time.perf_counter()
-    planned = _field_optimum(args, resolution, margin_px=_core.RASTER_SAFE_MARGIN)
-    wall_ms = (time.perf_counter() - started) * 1e3
-    if planned is None:
+    spec = _field_spec(args)
+    if spec is None:
         raise CliError(
             "--method optimal needs the field's polygons: the built-in field or a field JSON, "
             "without --start, --finish or --safety-width"
         )
-    optimum = _field_optimum_length(args, resolution)
+    started = time.perf_counter()
+    planned = _core.field_shortest_path(spec, resolution, _core.RASTER_SAFE_MARGIN)
+    wall_ms = (time.perf_counter() - started) * 1e3
+    optimum = _optimum_length(spec, resolution)
     print(
         f"map: {source}: {problem.map.height} x {problem.map.width} px at {resolution:g} m/px, "
         f"w = {problem.safety_width:g} px"
@@ -448,7 +447,7 @@ def _command_plan(args: argparse.Namespace) -> int:
             f"{stats.vertices_before} -> {stats.vertices_after} vertices, "
             f"{stats.segment_checks} segment checks, {result.refine_ms:.2f} ms"
         )
-    optimum = _field_optimum_length(args, resolution)
+    optimum = _optimum_length(_field_spec(args), resolution)
     if optimum is not None:
         ratio = result.length / optimum if result.collision_free else None
         print(

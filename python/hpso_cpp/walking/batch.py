@@ -345,6 +345,8 @@ class Validation:
     batch : BatchResult
     preset : str
     localisation : str
+    planning_ms : float
+        Wall time of rasterising the field, building its planning context and planning.
     """
 
     field: Field
@@ -354,6 +356,7 @@ class Validation:
     batch: BatchResult
     preset: str
     localisation: str
+    planning_ms: float = 0.0
 
     def to_dict(self, include_trials: bool = True) -> dict[str, Any]:
         """JSON-ready record: plan, walking summary and (optionally) every trial."""
@@ -406,8 +409,10 @@ def validate_plan(
         raise TypeError(f"field must be a Field, got {type(field).__name__}")
     method = as_method(planner)
     chosen = gait_preset(preset)
+    started = time.perf_counter()
     problem = problem_from_field(field, resolution)
     result = plan(problem, config, method, seed)
+    planning_ms = (time.perf_counter() - started) * 1e3
     path_m = paths_to_field(np.asarray(result.path), resolution)
     batch = run_batch(
         field,
@@ -419,4 +424,6 @@ def validate_plan(
         workers=workers,
         progress=progress,
     )
-    return Validation(field, result, path_m, resolution, batch, chosen.name, localisation)
+    return Validation(
+        field, result, path_m, resolution, batch, chosen.name, localisation, planning_ms
+    )

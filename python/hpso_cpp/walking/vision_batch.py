@@ -465,13 +465,6 @@ def compare_validation(
         checked.append(item)
     if not checked:
         raise ValueError("configs must name at least one loop configuration")
-    started = time.perf_counter()
-    from hpso_cpp.api import problem_from_field
-    from hpso_cpp.planning import plan
-
-    # the plan validate_plan makes, timed on its own (the same seed gives the same path)
-    plan(problem_from_field(field, resolution), planner_config, planner, first_seed)
-    truth_planning_ms = (time.perf_counter() - started) * 1e3
     truth = validate_plan(
         field,
         planner=planner,
@@ -499,4 +492,4 @@ def compare_validation(
         )
         for label, config in checked
     )
-    return SideBySide(field, truth, truth_planning_ms, loops)
+    return SideBySide(field, truth, truth.planning_ms, loops)
