@@ -59,7 +59,6 @@ Randomness: the gait draws from the trial seed (as in :func:`run_trial`), the pe
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import json
 import math
 import time
@@ -73,8 +72,11 @@ import numpy.typing as npt
 from hpso_cpp import _core
 from hpso_cpp._checks import real
 from hpso_cpp.fields import Field
+from hpso_cpp.walking.camera import CAMERA_HEIGHT_FRACTION, CameraConfig, HeadCamera
 from hpso_cpp.walking.follower import LOCALISATION_MODES, PathFollower, WalkResult
 from hpso_cpp.walking.gait import DeadReckoning, Gait, GaitPreset, Pose2D, StepOutcome
+from hpso_cpp.walking.ground_map import GroundMap
+from hpso_cpp.walking.perception import PerceptionConfig, perceive
 from hpso_cpp.walking.trial import (
     MIN_TICK_HZ,
     TIME_LIMIT,
@@ -107,8 +109,6 @@ ON_CHANGE_MODES = ("blocked", "any", "never")
 #: Plan ``i`` of trial seed ``s`` uses planner seed ``s * PLANS_PER_SEED + i``.
 PLANS_PER_SEED = 1000
 
-_EYE_HEIGHT_FRACTION = 0.93  # camera.CAMERA_HEIGHT_FRACTION: the humanoid's eyes
-_EYE_FORWARD = 0.08  # m, camera in front of the body centre (as in render.py)
 _BLOCK_TOLERANCE_PX = 1.0  # a path is blocked when it comes this much inside a clearance
 #: A re-plan replaces a clear current path only when it is shorter than this fraction of what
 #: remains of the current one (hysteresis: plans of new seeds do not flip between detours).
@@ -269,7 +269,7 @@ class ViewGeometry:
     height_m: float = 1.2
     pitch_deg: float = 35.0
     far: float = 4.0
-    forward_m: float = _EYE_FORWARD
+    forward_m: float = CameraConfig.forward_m
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -444,33 +444,22 @@ class CameraPerception:
         pitch_error_deg: float,
         rng: np.random.Generator,
     ) -> None:
-        try:
-            camera_module = importlib.import_module("hpso_cpp.walking.camera")
-            perception_module = importlib.import_module("hpso_cpp.walking.perception")
-            map_module = importlib.import_module("hpso_cpp.walking.ground_map")
-        except ImportError as error:
-            raise ImportError(
-                f"the camera perception needs hpso_cpp.walking.camera, perception and "
-                f"ground_map ({error}); use perception='oracle'"
-            ) from error
         if camera is None:
-            # TinyRenderer by default: the EGL plugin, loaded into a world whose bodies exist
-            # already, rendered blank frames here (see CameraConfig.renderer to choose).
-            camera = camera_module.CameraConfig(
-                height_m=_EYE_HEIGHT_FRACTION * session.humanoid.height,
+            # TinyRenderer by default: at 320 x 240 it is faster than EGL on a CPU-only
+            # machine (BENCHMARKS.md); CameraConfig.renderer chooses.
+            camera = CameraConfig(
+                height_m=CAMERA_HEIGHT_FRACTION * session.humanoid.height,
                 pitch_error_deg=pitch_error_deg,
                 renderer="tiny",
             )
         elif pitch_error_deg != 0.0:
             camera = dataclasses.replace(camera, pitch_error_deg=pitch_error_deg)
         self.session = session
-        self.camera = camera_module.HeadCamera(session, camera)
-        self.config = perception_module.PerceptionConfig(
-            noise_sigma=noise_sigma, lighting_gain=lighting_gain
-        )
-        self._perceive = perception_module.perceive
+        self.camera = HeadCamera(session, camera)
+        self.config = PerceptionConfig(noise_sigma=noise_sigma, lighting_gain=lighting_gain)
+        self._perceive = perceive
         field = session.field
-        self.map = map_module.GroundMap(field.width, field.height, resolution=resolution)
+        self.map = GroundMap(field.width, field.height, resolution=resolution)
         self.rng = rng
         self.render_ms = 0.0
         self.vision_ms = 0.0
@@ -783,7 +772,7 @@ def _initial_heading(field: Field) -> float:
 def _default_geometry(session: WalkingSession, camera: Any) -> ViewGeometry:
     if isinstance(camera, ViewGeometry):
         return camera
-    return ViewGeometry(height_m=_EYE_HEIGHT_FRACTION * session.humanoid.height)
+    return ViewGeometry(height_m=CAMERA_HEIGHT_FRACTION * session.humanoid.height)
 
 
 def _make_perception(
