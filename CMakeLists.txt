@@ -74,6 +74,7 @@ add_library(hpso_core STATIC
   cpp/src/field_spec.cpp
   cpp/src/optimal.cpp
   cpp/src/refine.cpp
+  cpp/src/corridor.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -93,6 +94,7 @@ if(HPSO_BUILD_PYTHON)
     cpp/bindings/bind_fitness.cpp
     cpp/bindings/bind_fuzzy.cpp
     cpp/bindings/bind_refine.cpp
+    cpp/bindings/bind_corridor.cpp
     cpp/bindings/bind_planner.cpp
     cpp/bindings/bind_field_spec.cpp
     cpp/bindings/bind_optimal.cpp
@@ -133,6 +135,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_field_spec.cpp
     tests/cpp/test_optimal.cpp
     tests/cpp/test_refine.cpp
+    tests/cpp/test_corridor.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   target_compile_definitions(hpso_cpp_tests PRIVATE

@@ -1,5 +1,6 @@
-"""Plans on many generated FIRA rule fields with H-PSO as in the paper and with the refinement
-stage, and prints success and length / L* per variant (the sweep of BENCHMARKS.md).
+"""Plans on many generated FIRA rule fields with H-PSO as in the paper, with the refinement
+stage and with the corridor search, and prints success and length / L* per variant (the sweep
+of BENCHMARKS.md).
 
     .venv/bin/python tools/sweep_fields.py [--fields 1000] [--plans 1] [--workers 0] [--out DIR]
 """
@@ -36,6 +37,16 @@ def main() -> None:
         default=0,
         help="also run the refined variant with this many restarts allowed (0: no)",
     )
+    parser.add_argument(
+        "--corridor-cells",
+        default="",
+        help="also run the corridor-seeded variant with these cell sizes, e.g. 3,6",
+    )
+    parser.add_argument(
+        "--corridor-only",
+        action="store_true",
+        help="also run the corridor search and refinement without a swarm (E = 0)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
 
@@ -47,6 +58,13 @@ def main() -> None:
         restarted = dict(variants[1].config, max_restarts=args.restarts)
         label = f"H-PSO + refine, {args.restarts} restarts"
         variants.append(sweep.Variant(label, "h-pso", restarted))
+    seeded = variants[2].config
+    for cell in [int(c) for c in args.corridor_cells.split(",") if c.strip()]:
+        config = dict(seeded, corridor={"cell": cell})
+        variants.append(sweep.Variant(f"H-PSO + corridor {cell} px + refine", "h-pso", config))
+    if args.corridor_only:
+        config = dict(seeded, iterations=0, max_restarts=0)
+        variants.append(sweep.Variant("corridor + refine, no swarm (E = 0)", "h-pso", config))
     started = time.perf_counter()
     records = sweep.sweep_fields(
         args.fields,

@@ -69,6 +69,7 @@ struct Options {
     bool refine = false;          // plan: PlannerConfig::refine (the refinement stage)
     int stall = 0;                // plan: PlannerConfig::stall_iterations (0: run E)
     int candidates = 1;           // plan: PlannerConfig::refine_candidates
+    int corridor = 0;             // plan: corridor search cell (PlannerConfig::corridor_seed); 0: off
     int generated = 0;     // plan: plan on this many generated maps instead of one
     int paths = 3000;
     int repeats = 15;
@@ -94,8 +95,8 @@ struct Options {
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
-              << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--start X,Y]\n"
-              << "       [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
+              << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
+              << "       [--start X,Y] [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
               << "       width apply unless --start, --finish or --width is given. plan uses the default\n"
@@ -134,6 +135,8 @@ Options parse(int argc, char** argv) {
                 o.refine = true;
             } else if (arg == "--candidates") {
                 o.candidates = std::stoi(value());
+            } else if (arg == "--corridor") {
+                o.corridor = std::stoi(value());
             } else if (arg == "--stall") {
                 o.stall = std::stoi(value());
             } else if (arg == "--generated") {
@@ -526,6 +529,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.refine = o.refine;
     config.stall_iterations = o.stall;
     config.refine_candidates = o.candidates;
+    config.corridor_seed = o.corridor > 0;
+    if (o.corridor > 0) config.corridor.cell = o.corridor;
 
     // Every map gets its context (potential field) once; plans then reuse it.
     std::vector<hpso::PlanningContext> contexts;
@@ -555,7 +560,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     }
     const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
-    std::vector<double> ms, first_ms, fitness, free_length, refine_ms;
+    std::vector<double> ms, first_ms, fitness, free_length, refine_ms, corridor_ms;
     int found = 0, single_attempt = 0;
     std::int64_t evaluations = 0;
     for (const auto& r : results) {
@@ -567,8 +572,10 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
         evaluations += r.evaluations;
         if (r.first_free_ms >= 0) first_ms.push_back(r.first_free_ms);
         if (o.refine) refine_ms.push_back(r.refine_ms);
+        if (o.corridor > 0) corridor_ms.push_back(r.corridor_ms);
     }
     const Stats rm = refine_ms.empty() ? Stats{-1, -1, -1} : stats(refine_ms);
+    const Stats cm = corridor_ms.empty() ? Stats{-1, -1, -1} : stats(corridor_ms);
     // Length over L*: shown only when the map's optimum is known (--field).
     Stats ratio{-1, -1, -1};
     if (optimum_px > 0.0 && !free_length.empty()) {
@@ -599,7 +606,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             "\"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
             "\"free_length_px\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
             "\"evaluations_per_plan\": %.1f, \"refine\": %s, \"stall_iterations\": %d, "
-            "\"refine_ms\": {\"median\": %.4f, \"max\": %.4f}, \"optimum_px\": %.3f, "
+            "\"refine_ms\": {\"median\": %.4f, \"max\": %.4f}, \"corridor_cell\": %d, "
+            "\"corridor_ms\": {\"median\": %.4f, \"max\": %.4f}, \"optimum_px\": %.3f, "
             "\"length_over_optimum\": {\"median\": %.5f, \"p90\": %.5f, \"max\": %.5f}, "
             "\"machine\": \"%s\"}\n",
             o.method.c_str(), field.empty() ? "null" : json_string(field).c_str(), maps.size(),
@@ -609,7 +617,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
             mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
             lengths.median, lengths.p90, lengths.max, static_cast<double>(evaluations) / plans,
-            o.refine ? "true" : "false", o.stall, rm.median, rm.max, optimum_px, ratio.median,
+            o.refine ? "true" : "false", o.stall, rm.median, rm.max, o.corridor, cm.median, cm.max, optimum_px, ratio.median,
             ratio.p90, ratio.max, machine().c_str());
     } else {
         std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
@@ -625,6 +633,10 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
                     " %.0f evaluations per plan\n",
                     100.0 * found / plans, 100.0 * single_attempt / plans, mean_fitness, f.median,
                     static_cast<double>(evaluations) / plans);
+        if (o.corridor > 0) {
+            std::printf("  corridor search, ms: median %.3f, max %.3f (cell %d px)\n", cm.median,
+                        cm.max, o.corridor);
+        }
         if (o.refine) {
             std::printf("  refinement, ms:      median %.3f, max %.3f\n", rm.median, rm.max);
         }

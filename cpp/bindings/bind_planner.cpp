@@ -143,7 +143,8 @@ void bind_planner(py::module_& m) {
                          const GsaParams& gsa, const GaParams& ga, int max_restarts,
                          double time_budget_ms, std::int64_t max_evaluations, bool record_history,
                          std::vector<int> snapshot_iterations, int stall_iterations, bool refine,
-                         const RefineConfig& refinement, int refine_candidates) {
+                         const RefineConfig& refinement, int refine_candidates,
+                         bool corridor_seed, const CorridorConfig& corridor) {
                  PlannerConfig c;
                  c.particles = particles;
                  c.vertices = vertices;
@@ -163,6 +164,8 @@ void bind_planner(py::module_& m) {
                  c.refine = refine;
                  c.refinement = refinement;
                  c.refine_candidates = refine_candidates;
+                 c.corridor_seed = corridor_seed;
+                 c.corridor = corridor;
                  c.validate();
                  return c;
              }),
@@ -176,7 +179,8 @@ void bind_planner(py::module_& m) {
              "snapshot_iterations"_a = d.snapshot_iterations,
              "stall_iterations"_a = d.stall_iterations, "refine"_a = d.refine,
              py::arg_v("refinement", d.refinement, "RefineConfig()"),
-             "refine_candidates"_a = d.refine_candidates)
+             "refine_candidates"_a = d.refine_candidates, "corridor_seed"_a = d.corridor_seed,
+             py::arg_v("corridor", d.corridor, "CorridorConfig()"))
         .def_readwrite("particles", &PlannerConfig::particles, "M")
         .def_readwrite("vertices", &PlannerConfig::vertices, "N, start and end vertex included")
         .def_readwrite("iterations", &PlannerConfig::iterations, "E per attempt")
@@ -200,6 +204,10 @@ void bind_planner(py::module_& m) {
         .def_readwrite("refine_candidates", &PlannerConfig::refine_candidates,
                        "not in paper: collision-free paths refined (the best, then particles'\n"
                        "bests); the shortest result is kept")
+        .def_readwrite("corridor_seed", &PlannerConfig::corridor_seed,
+                       "not in paper: seed the first swarm with the corridor search's path\n"
+                       "and refine that path too")
+        .def_readwrite("corridor", &PlannerConfig::corridor)
         .def("validate", &PlannerConfig::validate);
 
     py::class_<PlanningContext>(m, "PlanningContext",
@@ -255,6 +263,13 @@ void bind_planner(py::module_& m) {
         .def_readonly("refine_ms", &PlanResult::refine_ms, "Time in the refinement stage.")
         .def_readonly("refine_candidates", &PlanResult::refine_candidates,
                       "Collision-free paths the refinement stage refined.")
+        .def_property_readonly(
+            "corridor_path", [](const PlanResult& r) { return PathPoints(r.corridor_path); },
+            "The corridor search's path, (K, 2); (0, 2) without the search or when it found none.")
+        .def_readonly("corridor_stats", &PlanResult::corridor_stats)
+        .def_readonly("corridor_ms", &PlanResult::corridor_ms, "Time in the corridor search.")
+        .def_readonly("corridor_seeded", &PlanResult::corridor_seeded,
+                      "Whether the corridor's path seeded the first swarm.")
         .def_property_readonly("history", &history_arrays,
                                "Per iteration: dict of arrays restart, iteration, best_fitness,\n"
                                "mean_fitness, sigma, sigma_dot, w_field.")

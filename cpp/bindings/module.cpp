@@ -9,6 +9,8 @@ void bind_fitness(py::module_& m);
 void bind_fuzzy(py::module_& m);
 void bind_refine(py::module_& m);
 void bind_refine_path(py::module_& m);
+void bind_corridor(py::module_& m);
+void bind_corridor_path(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_field_spec(py::module_& m);
 void bind_optimal(py::module_& m);
@@ -20,8 +22,10 @@ PYBIND11_MODULE(_core, m) {
     bind_fitness(m);
     bind_fuzzy(m);
     bind_refine(m);
+    bind_corridor(m);
     bind_planner(m);
     bind_refine_path(m);
+    bind_corridor_path(m);
     bind_field_spec(m);
     bind_optimal(m);
 }

@@ -128,6 +128,7 @@ void PlannerConfig::validate() const {
     require(stall_iterations >= 0,
             "stall_iterations must be >= 0, got " + std::to_string(stall_iterations));
     refinement.validate();
+    corridor.validate();
     require(refine_candidates >= 1,
             "refine_candidates must be >= 1, got " + std::to_string(refine_candidates));
     require_non_negative(time_budget_ms, "time_budget_ms");
@@ -210,6 +211,18 @@ class Encoding {
         clamp_to_map(path[2 * vertices_ - 2], path[2 * vertices_ - 1]);
     }
 
+    // The coordinates of a path of N vertices whose ends lie on the start and finish segments.
+    void encode(const Eigen::Ref<const PathPoints>& path, double* x) const {
+        const Eigen::Index last = path.rows() - 1;
+        x[0] = std::clamp((Vec2(path(0, 0), path(0, 1)) - start_.a).dot(start_dir_), 0.0, start_len_);
+        for (Eigen::Index k = 1; k < last; ++k) {
+            x[2 * k - 1] = path(k, 0);
+            x[2 * k] = path(k, 1);
+        }
+        x[dims_ - 1] = std::clamp((Vec2(path(last, 0), path(last, 1)) - finish_.a).dot(finish_dir_),
+                                  0.0, finish_len_);
+    }
+
     // Moves x into its box; a coordinate stopped by a wall loses its velocity there.
     void confine(double* x, double* v) const {
         for (int k = 0; k < dims_; ++k) {
@@ -237,6 +250,31 @@ class Encoding {
     Vec2 start_dir_, finish_dir_;
     std::vector<double> lower_, upper_;
 };
+
+// The path with exactly `vertices` vertices and the same shape: its longest segments halved
+// until the count is reached. Nothing when it already has more.
+std::optional<PathPoints> with_vertex_count(const PathPoints& path, int vertices) {
+    if (path.rows() > vertices) return std::nullopt;
+    std::vector<Vec2> points;
+    for (Eigen::Index k = 0; k < path.rows(); ++k) points.emplace_back(path(k, 0), path(k, 1));
+    while (static_cast<int>(points.size()) < vertices) {
+        std::size_t longest = 1;
+        for (std::size_t k = 2; k < points.size(); ++k) {
+            if ((points[k] - points[k - 1]).squaredNorm() >
+                (points[longest] - points[longest - 1]).squaredNorm()) {
+                longest = k;
+            }
+        }
+        const Vec2 middle = 0.5 * (points[longest] + points[longest - 1]);
+        points.insert(points.begin() + static_cast<std::ptrdiff_t>(longest), middle);
+    }
+    PathPoints out(vertices, 2);
+    for (int k = 0; k < vertices; ++k) {
+        out(k, 0) = points[static_cast<std::size_t>(k)].x();
+        out(k, 1) = points[static_cast<std::size_t>(k)].y();
+    }
+    return out;
+}
 
 // Gaussian N(0, 1) by Box-Muller from the portable generator.
 double gaussian(SplitMix64& rng) {
@@ -289,6 +327,7 @@ class Engine {
 
     PlanResult run() {
         start_time_ = Clock::now();
+        if (cfg_.corridor_seed) search_corridor();
         bool stopped = false;
         for (int attempt = 0; attempt <= cfg_.max_restarts; ++attempt) {
             stopped = !run_attempt(attempt);
@@ -297,12 +336,18 @@ class Engine {
         result_.best = best_;
         result_.path = PathPoints(N_, 2);
         std::copy(best_path_.begin(), best_path_.end(), result_.path.data());
-        if (cfg_.refine) refine_best();
+        if (cfg_.refine) {
+            refine_best();
+        } else if (!best_.collision_free && result_.corridor_path.rows() >= 2) {
+            // The corridor search's path was too long to seed the swarm, which found nothing.
+            result_.path = result_.corridor_path;
+            result_.best = ctx_.evaluator().evaluate(result_.path, workspace_);
+        }
         result_.wall_ms = elapsed_ms(start_time_);
         if (stopped) {
             result_.status = PlanStatus::Budget;
         } else {
-            result_.status = best_.collision_free ? PlanStatus::Found : PlanStatus::NotFound;
+            result_.status = result_.best.collision_free ? PlanStatus::Found : PlanStatus::NotFound;
         }
         return std::move(result_);
     }
@@ -314,19 +359,43 @@ class Engine {
     double* local_best(int i) { return local_best_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
     FitnessResult& fit(int i) { return fitness_[static_cast<std::size_t>(i)]; }
 
+    void search_corridor() {
+        const auto corridor_start = Clock::now();
+        std::optional<PathPoints> found = corridor_path(ctx_.evaluator(), ctx_.problem(),
+                                                        cfg_.corridor, &result_.corridor_stats);
+        if (found) {
+            result_.corridor_path = std::move(*found);
+            if (const auto fitted = with_vertex_count(result_.corridor_path, N_)) {
+                corridor_seed_.assign(static_cast<std::size_t>(D_), 0.0);
+                enc_.encode(*fitted, corridor_seed_.data());
+                result_.corridor_seeded = true;
+            }
+        }
+        result_.corridor_ms = elapsed_ms(corridor_start);
+    }
+
     void refine_best() {
         const auto refine_start = Clock::now();
         result_.unrefined_path = result_.path;
         result_.unrefined = result_.best;
-        if (result_.best.collision_free) {
-            const FitnessEvaluator& evaluator = ctx_.evaluator();
+        const FitnessEvaluator& evaluator = ctx_.evaluator();
+        if (!result_.best.collision_free && result_.corridor_path.rows() >= 2) {
+            // The swarm found nothing but the corridor search did (its path had too many
+            // vertices to seed the swarm): that path is the one to refine.
+            result_.unrefined_path = result_.corridor_path;
+            result_.unrefined = evaluator.evaluate(result_.unrefined_path, workspace_);
             result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
                                        cfg_.refinement, workspace_, &result_.refine_stats);
+            result_.refine_candidates = 1;
+            result_.best = evaluator.evaluate(result_.path, workspace_);
+        } else if (result_.best.collision_free) {
+            result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
+                                       cfg_.refinement, workspace_, &result_.refine_stats);
+            int tried = 1;
             // Other corridors: the particles' collision-free bests, best first.
             const double k_bias = evaluator.config().k_bias;
             sort_order_descending(
                 [&](int i) { return local_best_fit_[static_cast<std::size_t>(i)]; });
-            int tried = 1;
             PathPoints candidate(N_, 2);
             for (int rank = 0; rank < M_ && tried < cfg_.refine_candidates; ++rank) {
                 const int i = order_[static_cast<std::size_t>(rank)];
@@ -334,21 +403,38 @@ class Engine {
                 enc_.decode(local_best(i), candidate.data());
                 if (candidate == result_.unrefined_path) continue;
                 ++tried;
-                RefineStats stats;
-                PathPoints refined = refine_path(evaluator, ctx_.problem(), candidate,
-                                                 cfg_.refinement, workspace_, &stats);
-                result_.refine_stats.segment_checks += stats.segment_checks;
-                if (stats.refined && stats.length_after < result_.refine_stats.length_after) {
-                    const std::int64_t checks = result_.refine_stats.segment_checks;
-                    result_.refine_stats = stats;
-                    result_.refine_stats.segment_checks = checks;
-                    result_.path = std::move(refined);
+                refine_candidate(candidate);
+            }
+            // The corridor search's own path, unless the swarm's best is still its seed.
+            if (result_.corridor_path.rows() >= 2) {
+                bool seed_is_best = false;
+                if (result_.corridor_seeded) {
+                    enc_.decode(corridor_seed_.data(), candidate.data());
+                    seed_is_best = candidate == result_.unrefined_path;
+                }
+                if (!seed_is_best) {
+                    ++tried;
+                    refine_candidate(result_.corridor_path);
                 }
             }
             result_.refine_candidates = tried;
             result_.best = evaluator.evaluate(result_.path, workspace_);
         }
         result_.refine_ms = elapsed_ms(refine_start);
+    }
+
+    // Refines one more collision-free path and keeps it when it ends up shorter.
+    void refine_candidate(const PathPoints& candidate) {
+        RefineStats stats;
+        PathPoints refined = refine_path(ctx_.evaluator(), ctx_.problem(), candidate,
+                                         cfg_.refinement, workspace_, &stats);
+        result_.refine_stats.segment_checks += stats.segment_checks;
+        if (stats.refined && stats.length_after < result_.refine_stats.length_after) {
+            const std::int64_t checks = result_.refine_stats.segment_checks;
+            result_.refine_stats = stats;
+            result_.refine_stats.segment_checks = checks;
+            result_.path = std::move(refined);
+        }
     }
 
     // Would the next `count` evaluations break a budget? Checked between iterations.
@@ -409,6 +495,10 @@ class Engine {
             std::fill(v(i), v(i) + D_, 0.0);
             local_best_fit_[static_cast<std::size_t>(i)] = -1.0;
             local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(-1.0, N_);
+        }
+        // The other particles start as they would without the seed.
+        if (attempt_ == 0 && !corridor_seed_.empty()) {
+            std::copy(corridor_seed_.begin(), corridor_seed_.end(), x(0));
         }
         swarm_best_fit_ = -1.0;
         for (int i = 0; i < M_; ++i) evaluate(i);
@@ -650,6 +740,7 @@ class Engine {
     FitnessWorkspace workspace_;
     std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;
     std::vector<double> mass_, gsa_accel_, elite_paths_;
+    std::vector<double> corridor_seed_;  // D coordinates; empty: no seed
     std::vector<FitnessResult> fitness_, elite_fit_;
     std::vector<double> local_best_fit_;
     std::vector<FitnessThreshold> local_best_bound_;

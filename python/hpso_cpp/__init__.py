@@ -15,6 +15,8 @@ if os.environ.get("HPSO_NO_CORE") != "1":
     try:
         from hpso_cpp._core import (
             ColourClass,
+            CorridorConfig,
+            CorridorStats,
             FieldConfig,
             FitnessConfig,
             FitnessEvaluator,
@@ -43,6 +45,7 @@ if os.environ.get("HPSO_NO_CORE") != "1":
             attraction_direction,
             behaviour_inputs,
             compute_potential_field,
+            corridor_path,
             fuzzy_memberships,
             fuzzy_w_field,
             influence_radius,
@@ -70,6 +73,8 @@ if os.environ.get("HPSO_NO_CORE") != "1":
 
 __all__ = [
     "ColourClass",
+    "CorridorConfig",
+    "CorridorStats",
     "FieldConfig",
     "FitnessConfig",
     "FitnessEvaluator",
@@ -100,6 +105,7 @@ __all__ = [
     "batch_fitness",
     "behaviour_inputs",
     "compute_potential_field",
+    "corridor_path",
     "default_problem",
     "fuzzy_memberships",
     "fuzzy_w_field",

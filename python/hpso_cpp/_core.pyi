@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -676,6 +676,73 @@ class RefineStats:
     @property
     def vertices_before(self) -> int:
         ...
+class CorridorConfig:
+    """
+    The corridor search's settings (not in the paper): Lazy Theta*
+    on a grid of cells that keep the safety radius.
+    """
+    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 6, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first bad field.
+        """
+    @property
+    def cell(self) -> int:
+        """
+        cell side, pixels
+        """
+    @cell.setter
+    def cell(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_expansions(self) -> int:
+        """
+        0: no limit
+        """
+    @max_expansions.setter
+    def max_expansions(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class CorridorStats:
+    """
+    What one corridor search did.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def exact_checks(self) -> int:
+        """
+        line-of-sight tests the fitness evaluator settled
+        """
+    @property
+    def expanded(self) -> int:
+        """
+        cells taken from the queue
+        """
+    @property
+    def found(self) -> bool:
+        ...
+    @property
+    def grid_height(self) -> int:
+        """
+        cells
+        """
+    @property
+    def grid_width(self) -> int:
+        """
+        cells
+        """
+    @property
+    def length(self) -> float:
+        """
+        pixels; 0 when nothing was found
+        """
+    @property
+    def passable_cells(self) -> int:
+        ...
+    @property
+    def sight_checks(self) -> int:
+        ...
 class Method:
     """
     The planners of the paper's Table 3.
@@ -895,15 +962,25 @@ class PlannerConfig:
     Swarm size, path size, iterations, coefficients, restarts and
     budgets. Defaults are the paper's Tables 2 and 4.
     """
+    corridor: CorridorConfig
     fuzzy: FuzzyConfig
     ga: GaParams
     gsa: GsaParams
     pso: PsoParams
     record_history: bool
     refinement: RefineConfig
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ...) -> None:
         ...
     def validate(self) -> None:
+        ...
+    @property
+    def corridor_seed(self) -> bool:
+        """
+        not in paper: seed the first swarm with the corridor search's path
+        and refine that path too
+        """
+    @corridor_seed.setter
+    def corridor_seed(self, arg0: bool) -> None:
         ...
     @property
     def fixed_w_field(self) -> float:
@@ -1039,6 +1116,24 @@ class PlanResult:
         """
     @property
     def collision_free(self) -> bool:
+        ...
+    @property
+    def corridor_ms(self) -> float:
+        """
+        Time in the corridor search.
+        """
+    @property
+    def corridor_path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        The corridor search's path, (K, 2); (0, 2) without the search or when it found none.
+        """
+    @property
+    def corridor_seeded(self) -> bool:
+        """
+        Whether the corridor's path seeded the first swarm.
+        """
+    @property
+    def corridor_stats(self) -> CorridorStats:
         ...
     @property
     def evaluations(self) -> int:
@@ -1241,6 +1336,12 @@ def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_p
 def compute_potential_field(map: ObstacleMap, finish: Segment, config: FieldConfig = ...) -> PotentialField:
     """
     The potential field of `map` with the finish segment `finish` (pixels).
+    """
+def corridor_path(context: PlanningContext, config: CorridorConfig = ...) -> tuple[typing.Any, CorridorStats]:
+    """
+    The corridor search on its own: (path (K, 2) in pixels or None, CorridorStats) on the
+    context's problem. A path returned is collision free; None means no corridor is open
+    on the grid, which does not prove that none exists.
     """
 def field_adjustment(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
     """

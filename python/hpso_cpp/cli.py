@@ -399,6 +399,30 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
     return 0 if check.collision_free else 1
 
 
+def _add_corridor_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--corridor",
+        action="store_true",
+        help="not in the paper: seed the swarm with the corridor search (a global grid search "
+        "on the distance map) and refine its path as well; with --iterations 0 --particles 1 "
+        "--restarts 0 --refine the search and the refinement plan alone",
+    )
+    parser.add_argument(
+        "--corridor-cell",
+        type=int,
+        default=_core.CorridorConfig().cell,
+        help="cell side of the corridor search, pixels (default %(default)s)",
+    )
+
+
+def _corridor_settings(args: argparse.Namespace) -> dict[str, Any]:
+    """PlannerConfig keywords of --corridor and --corridor-cell (ValueError for a bad cell)."""
+    return {
+        "corridor_seed": bool(args.corridor),
+        "corridor": _core.CorridorConfig(cell=args.corridor_cell),
+    }
+
+
 def _command_plan(args: argparse.Namespace) -> int:
     from hpso_cpp.planning import as_method, context, plan, result_to_dict
 
@@ -414,6 +438,7 @@ def _command_plan(args: argparse.Namespace) -> int:
         fuzzy=_core.FuzzyConfig(w_big=args.w_big),
         stall_iterations=args.stall,
         refine=args.refine,
+        **_corridor_settings(args),
     )
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)
@@ -440,6 +465,14 @@ def _command_plan(args: argparse.Namespace) -> int:
         f"restart{'' if result.restarts == 1 else 's'}, "
         f"{result.evaluations} evaluations, {result.wall_ms:.1f} ms, seed {result.seed}"
     )
+    if config.corridor_seed:
+        search = result.corridor_stats
+        seeded = "seeded the swarm" if result.corridor_seeded else "too many vertices to seed"
+        found = f"{search.length:.1f} px, {seeded}" if search.found else "no corridor on the grid"
+        print(
+            f"  corridor search ({config.corridor.cell} px cells): {found}; "
+            f"{search.expanded} cells expanded, {result.corridor_ms:.2f} ms"
+        )
     if result.unrefined_path.shape[0] >= 2:
         stats = result.refine_stats
         print(
@@ -472,6 +505,8 @@ def _command_plan(args: argparse.Namespace) -> int:
             "repulsion": args.repulsion,
             "stall_iterations": config.stall_iterations,
             "refine": config.refine,
+            "corridor_seed": config.corridor_seed,
+            "corridor_cell": config.corridor.cell,
         }
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(record, indent=2))
@@ -566,7 +601,9 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
     from hpso_cpp.walking.loop import LoopConfig
     from hpso_cpp.walking.vision_batch import compare_validation
 
-    planner_config = _core.PlannerConfig(refine=args.refine, stall_iterations=args.stall)
+    planner_config = _core.PlannerConfig(
+        refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+    )
     mode = "oracle" if args.oracle else "camera"
     loop = LoopConfig(  # the oracle refuses the camera's realism knobs (ValueError)
         perception=mode,
@@ -620,7 +657,9 @@ def _command_validate(args: argparse.Namespace) -> int:
     validation = validate_plan(
         field,
         planner=args.planner,
-        config=_core.PlannerConfig(refine=args.refine, stall_iterations=args.stall),
+        config=_core.PlannerConfig(
+            refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+        ),
         trials=args.trials,
         preset=preset,
         seed=seed,
@@ -760,6 +799,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="not in the paper: end an attempt once its collision-free best has not improved "
         "for this many iterations (default 0: run all E)",
     )
+    _add_corridor_arguments(plan)
     plan.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
     plan.add_argument("--json", default=None, help="write the result as JSON to this file")
     plan.add_argument("--plot", default=None, help="figure of the path and its safety band")
@@ -839,6 +879,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="not in the paper: end a planner attempt after this many iterations without "
         "improvement (0: run all E)",
     )
+    _add_corridor_arguments(validate)
     validate.add_argument("--trials", type=int, default=100, help="walking trials (seeds)")
     validate.add_argument(
         "--localisation", choices=("truth", "odometry"), default="truth",

@@ -230,7 +230,9 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
         ``seed``, ``first_free_iteration``, ``first_free_ms`` (-1: never) and ``history``
         (a dict of lists, one entry per recorded iteration). Swarm snapshots are left out.
         With the refinement stage also ``refinement``: the swarm's ``unrefined_path`` and
-        ``unrefined_length``, ``refine_ms``, ``segment_checks`` and the vertex counts.
+        ``unrefined_length``, ``refine_ms``, ``segment_checks`` and the vertex counts. With
+        the corridor search also ``corridor``: ``found``, ``seeded``, its ``path`` and
+        ``length`` (pixels), ``corridor_ms`` and the search's counts.
 
     Raises
     ------
@@ -269,6 +271,19 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
             "segment_checks": stats.segment_checks,
             "vertices_before": stats.vertices_before,
             "vertices_after": stats.vertices_after,
+        }
+    corridor = result.corridor_stats
+    if corridor.grid_width > 0:  # the search ran
+        record["corridor"] = {
+            "found": corridor.found,
+            "seeded": result.corridor_seeded,
+            "path": result.corridor_path.tolist(),
+            "length": corridor.length,
+            "corridor_ms": result.corridor_ms,
+            "grid": [corridor.grid_height, corridor.grid_width],
+            "expanded": corridor.expanded,
+            "sight_checks": corridor.sight_checks,
+            "exact_checks": corridor.exact_checks,
         }
     if resolution is not None:
         if isinstance(resolution, bool) or not isinstance(resolution, (int, float)):

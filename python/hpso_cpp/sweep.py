@@ -61,7 +61,9 @@ class Variant:
         A method name of :func:`hpso_cpp._core.parse_method` (``"h-pso"``, ...).
     config : Mapping
         :class:`~hpso_cpp._core.PlannerConfig` keyword arguments; ``record_history`` is
-        always False (it slows plans down and a sweep keeps no curves).
+        always False (it slows plans down and a sweep keeps no curves). ``refinement`` and
+        ``corridor`` may be given as mappings of their configs' keyword arguments, which
+        keeps a variant picklable for worker processes.
     """
 
     label: str
@@ -72,14 +74,27 @@ class Variant:
         """The variant's PlannerConfig; raises ValueError/TypeError for bad settings."""
         if "record_history" in self.config:
             raise ValueError(f"variant {self.label!r}: record_history is fixed to False")
-        return _core.PlannerConfig(record_history=False, **dict(self.config))
+        kwargs = dict(self.config)
+        for key, config_type in (
+            ("refinement", _core.RefineConfig),
+            ("corridor", _core.CorridorConfig),
+        ):
+            if isinstance(kwargs.get(key), Mapping):
+                kwargs[key] = config_type(**kwargs[key])
+        return _core.PlannerConfig(record_history=False, **kwargs)
 
 
-#: The paper's H-PSO (E = 300, 3 restarts) and the same with the refinement stage after a
-#: swarm that has stalled for 10 iterations.
+#: The paper's H-PSO (E = 300, 3 restarts); the same with the refinement stage after a
+#: swarm that has stalled for 10 iterations; and that with the corridor search seeding the
+#: swarm (``tools/sweep_fields.py`` adds other cell sizes and the search without a swarm).
 DEFAULT_VARIANTS: tuple[Variant, ...] = (
     Variant("H-PSO (paper)", "h-pso"),
     Variant("H-PSO + refine", "h-pso", {"refine": True, "stall_iterations": 10}),
+    Variant(
+        "H-PSO + corridor + refine",
+        "h-pso",
+        {"refine": True, "stall_iterations": 10, "corridor_seed": True},
+    ),
 )
 
 
@@ -98,6 +113,7 @@ class SweepRecord:
     wall_ms: float
     first_free_ms: float  #: -1 when never
     refine_ms: float
+    corridor_ms: float
     iterations: int
     restarts: int
 
@@ -142,6 +158,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     wall_ms=float(result.wall_ms),
                     first_free_ms=float(result.first_free_ms),
                     refine_ms=float(result.refine_ms),
+                    corridor_ms=float(result.corridor_ms),
                     iterations=int(result.iterations),
                     restarts=int(result.restarts),
                 )
@@ -245,6 +262,7 @@ class VariantSummary:
     ms_p90: float
     first_free_ms_median: float | None
     refine_ms_median: float
+    corridor_ms_median: float
 
 
 def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
@@ -272,6 +290,7 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
                 ms_p90=float(np.percentile(ms, 90)),
                 first_free_ms_median=float(np.median(first)) if first else None,
                 refine_ms_median=float(np.median([r.refine_ms for r in group])),
+                corridor_ms_median=float(np.median([r.corridor_ms for r in group])),
             )
         )
     return summaries
@@ -286,8 +305,8 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
     bounds = " | ".join(f"<= {b:g} L*" for b in RATIO_BOUNDS)
     lines = [
         f"| variant | fields | plans | success | L/L* median | p90 | max | {bounds} | "
-        "ms median | ms p90 | first free ms | refine ms |",
-        "|---" * (11 + len(RATIO_BOUNDS)) + "|",
+        "ms median | ms p90 | first free ms | refine ms | corridor ms |",
+        "|---" * (12 + len(RATIO_BOUNDS)) + "|",
     ]
     for s in summaries:
         shares = " | ".join(f"{100 * s.within[b]:.1f} %" for b in RATIO_BOUNDS)
@@ -295,7 +314,8 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
             f"| {s.variant} | {s.fields} | {s.plans} | {100 * s.success_rate:.1f} % | "
             f"{_fmt(s.ratio_median, '.4f')} | {_fmt(s.ratio_p90, '.4f')} | "
             f"{_fmt(s.ratio_max, '.4f')} | {shares} | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
-            f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} |"
+            f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} | "
+            f"{s.corridor_ms_median:.2f} |"
         )
     return "\n".join(lines)
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "hpso/corridor.hpp"
 #include "hpso/fitness.hpp"
 #include "hpso/fuzzy.hpp"
 #include "hpso/potential_field.hpp"
@@ -92,6 +93,12 @@ struct PlannerConfig {
     //! first, then the particles' own bests in order of fitness. Each is refined and the
     //! shortest result kept: particles that settled in another corridor get a chance.
     int refine_candidates = 1;
+    //! not in paper: before the first swarm, search the corridor globally (corridor.hpp). Its
+    //! path replaces the first particle's random start when it fits the N vertices, so the
+    //! swarm starts collision free in the corridor the grid ranks shortest, and it is also a
+    //! candidate of the refinement stage. Without an open corridor the plan goes on as usual.
+    bool corridor_seed = false;
+    CorridorConfig corridor;
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
@@ -150,6 +157,13 @@ struct PlanResult {
     RefineStats refine_stats;  //!< of the kept candidate; segment_checks sums all candidates
     int refine_candidates = 0;  //!< collision-free paths refined
     double refine_ms = 0.0;
+    //! With PlannerConfig::corridor_seed: the corridor search's path (empty when it found
+    //! none), its statistics and time, and whether it seeded the first swarm (it does when
+    //! it has at most N vertices).
+    PathPoints corridor_path;
+    CorridorStats corridor_stats;
+    double corridor_ms = 0.0;
+    bool corridor_seeded = false;
     //! Where the best path was found: attempt and iteration (0: the initial swarm).
     int best_restart = 0, best_iteration = 0;
     //! The first swarm holding a collision-free path: attempt and iteration within it

@@ -1,0 +1,71 @@
+//! \file corridor.hpp
+//! The corridor search (not in the paper): a global any-angle path on a coarse clearance grid.
+//!
+//! The swarm and the refinement stage are local: they improve a path inside the corridor the
+//! first collision-free particle happened to find, and on about 40 % of generated fields that
+//! corridor is not the shortest one. This stage picks the corridor globally and fast enough to
+//! run before every plan. It reads only what the planner reads, the bitmap's distance map, so
+//! it works on a field seen by the robot's camera as well as on a generated one.
+//!
+//! The map is covered by square cells of `cell` pixels, each with at most one vertex: its centre
+//! pixel when that keeps more than w / 2 from every obstacle pixel centre (the fitness check's
+//! condition), else its pixel of most clearance when that one does (so that a gap narrower than
+//! a cell still opens), else none. Whether two vertices see each other is decided on the
+//! distance map: sphere tracing (the distance to the nearest obstacle pixel centre is
+//! 1-Lipschitz) settles most of a segment, and the fitness evaluator checks exactly the rest
+//! that passes within about a pixel of w / 2. Every path returned is therefore collision free
+//! under the swarm's own check, and no safety margin beyond w / 2 closes a gap.
+//!
+//! The search is Lazy Theta* (Nash, Daniel and Koenig, 2010): A* over the 8-connected cells
+//! whose parents may be any visible earlier vertex, so its paths bend only where an obstacle
+//! forces them to and their lengths rank corridors almost as the true lengths do. It starts
+//! from every passable cell on the start segment (the start vertex slides along it), ends at
+//! the first cell taken from the queue that sees the finish segment from within a cell
+//! diagonal, the heuristic being the straight distance to the finish segment, and the path is
+//! pulled taut over its own vertices at the end.
+//!
+//! One vertex per cell is the limit: a gap whose only clear pixels are not their cells' best
+//! can stay closed at one cell size and open at another (about 0.5 % of generated kid fields,
+//! BENCHMARKS.md). The refinement stage afterwards pulls the path taut against the obstacles.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "hpso/fitness.hpp"
+#include "hpso/problem.hpp"
+#include "hpso/types.hpp"
+
+namespace hpso {
+
+struct CorridorConfig {
+    //! Cell side in pixels. Smaller cells open narrower gaps and cost more: the grid has
+    //! H W / cell^2 cells. 3 px keeps a 1 cm/px adult field's grid at about 18 000 cells.
+    int cell = 6;
+    //! Stop after expanding this many cells without reaching the finish; 0: no limit.
+    std::int64_t max_expansions = 0;
+    //! Throws InvalidArgument naming the first bad field.
+    void validate() const;
+};
+
+struct CorridorStats {
+    bool found = false;
+    int grid_width = 0, grid_height = 0;  //!< cells
+    std::int64_t passable_cells = 0;
+    std::int64_t expanded = 0;    //!< cells taken from the queue
+    std::int64_t sight_checks = 0;  //!< line-of-sight tests between vertices
+    std::int64_t exact_checks = 0;  //!< of those, settled by the fitness evaluator
+    double length = 0.0;          //!< of the path returned, pixels; 0 when none
+};
+
+//! A collision-free path (first vertex on the start segment, last on the finish segment, any
+//! number of vertices >= 2) through the corridor the grid search finds shortest, or nothing
+//! when no corridor is open on the grid (which does not prove that none exists, see above) or
+//! the expansion budget ran out. `evaluator` gives the map and the safety width; its map must
+//! have the problem's size. Deterministic. Throws InvalidArgument for a bad config or problem.
+[[nodiscard]] std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator,
+                                                      const Problem& problem,
+                                                      const CorridorConfig& config = {},
+                                                      CorridorStats* stats = nullptr);
+
+}  // namespace hpso

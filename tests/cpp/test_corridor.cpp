@@ -1,0 +1,225 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "helpers.hpp"
+#include "hpso/corridor.hpp"
+#include "hpso/optimal.hpp"
+#include "hpso/planner.hpp"
+#include "hpso/refine.hpp"
+
+using namespace hpso;
+using hpso::test::map_with;
+using hpso::test::Rect;
+using hpso::test::Rng;
+
+namespace {
+
+double length_of(const PathPoints& path) {
+    double length = 0.0;
+    for (Eigen::Index k = 1; k < path.rows(); ++k) length += (path.row(k) - path.row(k - 1)).norm();
+    return length;
+}
+
+// A 200 x 200 problem: start point (100, 199), finish along the top row.
+Problem problem_on(const ObstacleMap& map, double safety_width) {
+    return Problem{map, Segment{Vec2(100, 199), Vec2(100, 199)}, Segment{Vec2(0, 0), Vec2(199, 0)},
+                   safety_width};
+}
+
+// The rectangle's pixel centres as a polygon: L* on these bounds every free path from below.
+std::vector<Vec2> centres_of(const Rect& r) {
+    return {Vec2(r.x0, r.y0), Vec2(r.x1 - 1, r.y0), Vec2(r.x1 - 1, r.y1 - 1), Vec2(r.x0, r.y1 - 1)};
+}
+
+double optimum_of(const Problem& problem, const std::vector<Rect>& rects) {
+    std::vector<std::vector<Vec2>> polygons;
+    for (const Rect& r : rects) polygons.push_back(centres_of(r));
+    const OptimalPath optimum =
+        shortest_path(polygons, problem.start.a, problem.finish, 0.5 * problem.safety_width,
+                      problem.map.width(), problem.map.height());
+    REQUIRE(optimum.feasible);
+    return optimum.length;
+}
+
+}  // namespace
+
+TEST_CASE("corridor search on an empty map: the straight drop to the finish line") {
+    const Problem problem = problem_on(map_with(200, 200, {}), 20.0);
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    CorridorStats stats;
+    const auto path = corridor_path(evaluator, problem, CorridorConfig{}, &stats);
+    REQUIRE(path);
+    CHECK(stats.found);
+    CHECK(path->rows() == 2);
+    CHECK((*path)(0, 0) == 100.0);
+    CHECK((*path)(0, 1) == 199.0);
+    CHECK((*path)(1, 1) == 0.0);  // on the finish line
+    CHECK(length_of(*path) == doctest::Approx(199.0).epsilon(0.02));
+    CHECK(stats.length == doctest::Approx(length_of(*path)));
+}
+
+TEST_CASE("corridor search passes a block on its shorter side, near L*, collision free") {
+    const std::vector<Rect> blocks{{60, 80, 120, 120}};
+    const Problem problem = problem_on(map_with(200, 200, blocks), 30.0);
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    FitnessWorkspace ws;
+    const double optimum = optimum_of(problem, blocks);
+    for (int cell : {1, 2, 4, 6, 10}) {
+        CAPTURE(cell);
+        const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0});
+        REQUIRE(path);
+        CHECK(evaluator.collision_free(*path, ws));
+        for (Eigen::Index k = 0; k < path->rows(); ++k) CHECK((*path)(k, 0) >= 100.0);  // right side
+        const double length = length_of(*path);
+        CHECK(length >= optimum - 1e-6);
+        CHECK(length <= 1.03 * optimum);
+        // The refinement stage pulls it the rest of the way.
+        const PathPoints refined = refine_path(evaluator, problem, *path, RefineConfig{}, ws);
+        CHECK(length_of(refined) <= 1.005 * optimum);
+    }
+}
+
+TEST_CASE("corridor search takes a gap barely wider than the robot, and not one narrower") {
+    // A wall across the map with a gap on the direct line and a wide opening far to the left.
+    const double w = 20.0;
+    for (const int gap : {23, 19}) {
+        CAPTURE(gap);
+        const int left = 100 - gap / 2, right = left + gap;  // free columns [left, right)
+        const std::vector<Rect> wall{{40, 95, left, 105}, {right, 95, 200, 105}};
+        const Problem problem = problem_on(map_with(200, 200, wall), w);
+        const FitnessEvaluator evaluator(problem.map, w);
+        FitnessWorkspace ws;
+        CorridorStats stats;
+        const auto path = corridor_path(evaluator, problem, CorridorConfig{6, 0}, &stats);
+        REQUIRE(path);
+        CHECK(evaluator.collision_free(*path, ws));
+        // Pixel centres of the two wall parts lie gap + 1 apart: passable when that exceeds w.
+        const bool through_gap = stats.length < 220.0;
+        CHECK(through_gap == (gap + 1 > w));
+        MESSAGE("gap " << gap << " px: " << stats.length << " px, " << stats.exact_checks
+                       << " exact checks");
+    }
+}
+
+TEST_CASE("corridor search reports nothing when the field is closed, and honours its budget") {
+    const Problem problem = problem_on(map_with(200, 200, {{0, 95, 200, 105}}), 20.0);
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    CorridorStats stats;
+    CHECK_FALSE(corridor_path(evaluator, problem, CorridorConfig{}, &stats));
+    CHECK_FALSE(stats.found);
+    CHECK(stats.expanded > 0);
+    CHECK(stats.length == 0.0);
+
+    const Problem open = problem_on(map_with(200, 200, {{60, 80, 120, 120}}), 20.0);
+    const FitnessEvaluator open_eval(open.map, open.safety_width);
+    CHECK_FALSE(corridor_path(open_eval, open, CorridorConfig{2, 5}, &stats));
+    CHECK(stats.expanded == 5);
+}
+
+TEST_CASE("corridor search starts anywhere on a start segment and is deterministic") {
+    Problem problem = problem_on(map_with(200, 200, {{20, 60, 180, 80}}), 20.0);
+    problem.start = Segment{Vec2(20, 199), Vec2(180, 199)};
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    FitnessWorkspace ws;
+    const auto path = corridor_path(evaluator, problem);
+    REQUIRE(path);
+    CHECK((*path)(0, 1) == doctest::Approx(199.0));
+    CHECK(evaluator.collision_free(*path, ws));
+    const auto again = corridor_path(evaluator, problem);
+    REQUIRE(again);
+    CHECK(*again == *path);
+}
+
+TEST_CASE("corridor search rejects bad configs and mismatched maps") {
+    const Problem problem = problem_on(map_with(200, 200, {}), 20.0);
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{0, 0}), InvalidArgument);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{65, 0}), InvalidArgument);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{4, -1}), InvalidArgument);
+    const FitnessEvaluator other(map_with(100, 100, {}), 20.0);
+    CHECK_THROWS_AS((void)corridor_path(other, problem), InvalidArgument);
+    PlannerConfig config;
+    config.corridor.cell = 0;
+    CHECK_THROWS_AS(config.validate(), InvalidArgument);
+}
+
+TEST_CASE("every corridor path on random block fields is collision free and no shorter than L*") {
+    Rng rng{7};
+    int found = 0;
+    for (int field = 0; field < 40; ++field) {
+        std::vector<Rect> blocks;
+        for (int k = 0; k < 7; ++k) {
+            const int x = static_cast<int>(rng.uniform() * 170), y = 20 + static_cast<int>(rng.uniform() * 140);
+            const int wx = 4 + static_cast<int>(rng.uniform() * 50), wy = 4 + static_cast<int>(rng.uniform() * 20);
+            blocks.push_back({x, y, std::min(200, x + wx), std::min(180, y + wy)});
+        }
+        const Problem problem = problem_on(map_with(200, 200, blocks), 16.0);
+        const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+        FitnessWorkspace ws;
+        std::vector<std::vector<Vec2>> polygons;
+        for (const Rect& r : blocks) polygons.push_back(centres_of(r));
+        const OptimalPath optimum =
+            shortest_path(polygons, problem.start.a, problem.finish, 8.0, 200, 200);
+        for (int cell : {2, 3, 5, 8}) {
+            CAPTURE(field);
+            CAPTURE(cell);
+            const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0});
+            if (!path) continue;
+            ++found;
+            CHECK(evaluator.collision_free(*path, ws));
+            REQUIRE(optimum.feasible);  // a free path exists, so the polygons' optimum does too
+            CHECK(length_of(*path) >= optimum.length - 1e-6);
+        }
+    }
+    MESSAGE(found << " of 160 searches found a corridor");
+    CHECK(found > 100);
+}
+
+TEST_CASE("a corridor-seeded swarm starts collision free; without a corridor it plans as usual") {
+    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
+    const PlanningContext context(problem_on(map_with(200, 200, blocks), 20.0));
+    PlannerConfig config;
+    config.record_history = false;
+    config.corridor_seed = true;
+    config.refine = true;
+    config.stall_iterations = 5;
+    const double optimum = optimum_of(context.problem(), blocks);
+    FitnessWorkspace ws;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const PlanResult r = plan(context, config, Method::HPso, seed);
+        REQUIRE(r.status == PlanStatus::Found);
+        CHECK(r.corridor_stats.found);
+        CHECK(r.corridor_seeded);
+        CHECK(r.corridor_path.rows() >= 2);
+        CHECK(r.first_free_restart == 0);
+        CHECK(r.first_free_iteration == 0);
+        CHECK(r.corridor_ms >= 0.0);
+        CHECK(context.evaluator().collision_free(r.path, ws));
+        CHECK(r.best.length <= 1.005 * optimum);
+        const PlanResult again = plan(context, config, Method::HPso, seed);
+        CHECK(again.path == r.path);
+    }
+
+    // The corridor alone: one particle, no iterations.
+    PlannerConfig alone = config;
+    alone.particles = 1;
+    alone.iterations = 0;
+    alone.max_restarts = 0;
+    const PlanResult only = plan(context, alone, Method::HPso, 1);
+    CHECK(only.status == PlanStatus::Found);
+    CHECK(only.evaluations == 1);
+    CHECK(only.best.length <= 1.005 * optimum);
+
+    // A closed field: no corridor, the swarm runs and fails as it would without the search.
+    const PlanningContext closed(problem_on(map_with(200, 200, {{0, 95, 200, 105}}), 20.0));
+    PlannerConfig quick = config;
+    quick.iterations = 20;
+    quick.max_restarts = 0;
+    const PlanResult none = plan(closed, quick, Method::HPso, 1);
+    CHECK(none.status == PlanStatus::NotFound);
+    CHECK_FALSE(none.corridor_stats.found);
+    CHECK_FALSE(none.corridor_seeded);
+    CHECK(none.corridor_path.rows() == 0);
+}

@@ -1,0 +1,156 @@
+"""The corridor search through Python: corridor_path, PlannerConfig.corridor_seed, the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hpso_cpp as h
+from hpso_cpp import _core, generator, planning, sweep
+from hpso_cpp.cli import main
+
+
+def length(path: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+@pytest.fixture(scope="module")
+def walls_context() -> h.PlanningContext:
+    """200 x 200 px, w = 20 px: a wall across with a 24 px gap on the direct line, and a
+    wide opening at the far left; start (100, 199), finish the top row."""
+    bitmap = np.zeros((200, 200), np.uint8)
+    bitmap[95:105, 40:88] = 1
+    bitmap[95:105, 112:200] = 1
+    problem = h.make_problem(bitmap, start=(100, 199), finish=((0, 0), (199, 0)), safety_width=20)
+    return planning.context(problem)
+
+
+def test_corridor_path_takes_the_narrow_gap_collision_free(
+    walls_context: h.PlanningContext,
+) -> None:
+    path, stats = h.corridor_path(walls_context)
+    assert isinstance(stats, h.CorridorStats) and stats.found
+    assert path is not None and path.shape[1] == 2 and path.shape[0] >= 2
+    assert walls_context.evaluator.evaluate(path).collision_free
+    assert stats.length == pytest.approx(length(path))
+    assert stats.length < 205.0  # through the gap, not round by the opening (about 290 px)
+    assert path[0].tolist() == [100.0, 199.0] and path[-1, 1] == 0.0
+    assert stats.expanded > 0 and stats.sight_checks >= stats.exact_checks >= 0
+    assert "CorridorStats(found=True" in repr(stats)
+
+
+def test_corridor_path_on_a_closed_field_returns_none() -> None:
+    bitmap = np.zeros((120, 120), np.uint8)
+    bitmap[50:60, :] = 1
+    problem = h.make_problem(bitmap, start=(60, 119), finish=((0, 0), (119, 0)), safety_width=20)
+    path, stats = h.corridor_path(planning.context(problem), h.CorridorConfig(cell=3))
+    assert path is None and not stats.found and stats.length == 0.0
+
+
+@pytest.mark.parametrize(
+    ("settings", "error"),
+    [
+        ({"cell": 0}, ValueError),
+        ({"cell": 65}, ValueError),
+        ({"max_expansions": -1}, ValueError),
+        ({"cell": "6"}, TypeError),
+        ({"cell": 2.5}, TypeError),
+    ],
+)
+def test_corridor_config_rejects_bad_values(settings: dict[str, object], error: type) -> None:
+    with pytest.raises(error):
+        h.CorridorConfig(**settings)  # type: ignore[arg-type]
+
+
+def test_a_config_changed_after_construction_is_checked_by_the_planner(
+    walls_context: h.PlanningContext,
+) -> None:
+    bad = h.CorridorConfig()
+    bad.cell = 0
+    with pytest.raises(ValueError, match="corridor.cell"):
+        h.corridor_path(walls_context, bad)
+    config = h.PlannerConfig(corridor_seed=True)
+    config.corridor = bad
+    with pytest.raises(ValueError, match="corridor.cell"):
+        h.plan(walls_context, config, "h-pso", 1)
+    with pytest.raises(TypeError):
+        h.corridor_path(walls_context, "cells")  # type: ignore[arg-type]
+
+
+def test_seeded_plans_start_collision_free_and_record_the_search(
+    walls_context: h.PlanningContext,
+) -> None:
+    config = h.PlannerConfig(
+        record_history=False, corridor_seed=True, refine=True, stall_iterations=5
+    )
+    plain = h.PlannerConfig(record_history=False, refine=True, stall_iterations=5)
+    for seed in (1, 2, 3):
+        seeded = h.plan(walls_context, config, "h-pso", seed)
+        assert seeded.collision_free and seeded.corridor_seeded
+        assert (seeded.first_free_restart, seeded.first_free_iteration) == (0, 0)
+        assert seeded.wall_ms >= seeded.corridor_ms > 0.0
+        assert seeded.length < 205.0
+        record = planning.result_to_dict(seeded)
+        assert record["corridor"]["found"] and record["corridor"]["seeded"]
+        assert record["corridor"]["length"] == pytest.approx(length(seeded.corridor_path))
+        json.dumps(record)
+        unseeded = h.plan(walls_context, plain, "h-pso", seed)
+        assert unseeded.corridor_path.shape == (0, 2)
+        assert "corridor" not in planning.result_to_dict(unseeded)
+    # The same seed gives the same plan on any thread count.
+    one = h.plan_batch(walls_context, [4, 5, 6], config, "h-pso", threads=1)
+    two = h.plan_batch(walls_context, [4, 5, 6], config, "h-pso", threads=2)
+    for a, b in zip(one, two, strict=True):
+        np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_corridor_and_refinement_reach_the_optimum_on_generated_fields() -> None:
+    alone = h.PlannerConfig(
+        record_history=False,
+        corridor_seed=True,
+        refine=True,
+        particles=1,
+        iterations=0,
+        max_restarts=0,
+    )
+    for seed, preset in ((1, "adult"), (2, "kid"), (3, "adult"), (4, "kid")):
+        field = generator.random_field(seed, preset=preset)
+        ctx = planning.context(h.problem_from_field(field, 0.01))
+        spec = _core.parse_field_spec(json.dumps(field.to_dict()))
+        optimum = _core.field_shortest_path(spec, 0.01).length
+        floor = _core.field_shortest_path(spec, 0.01, -_core.RASTER_COVER_BOUND).length
+        result = h.plan(ctx, alone, "h-pso", 1)
+        assert result.collision_free and result.evaluations == 1
+        assert ctx.evaluator.evaluate(result.path).collision_free
+        assert floor - 1e-6 <= result.length <= 1.02 * optimum
+
+
+def test_sweep_variants_take_nested_configs_and_report_corridor_time() -> None:
+    variant = sweep.Variant(
+        "seeded", "h-pso", {"corridor_seed": True, "refine": True, "corridor": {"cell": 4}}
+    )
+    assert variant.planner_config().corridor.cell == 4
+    with pytest.raises(ValueError):
+        sweep.Variant("bad", "h-pso", {"corridor": {"cell": 0}}).planner_config()
+    records = sweep.sweep_fields(2, variants=(variant,), workers=1, progress=False)
+    assert all(r.collision_free and r.corridor_ms > 0 for r in records)
+    table = sweep.markdown(sweep.summarise(records))
+    assert "corridor ms" in table.splitlines()[0]
+
+
+def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "plan.json"
+    status = main(
+        ["plan", "--seed", "1", "--corridor", "--refine", "--stall", "5", "--json", str(out)]
+    )
+    record = json.loads(out.read_text())
+    assert status == 0 and record["collision_free"]
+    assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 6
+    assert record["corridor"]["seeded"]
+    assert record["length_over_optimum"] < 1.005
+    assert "corridor search (6 px cells)" in capsys.readouterr().out
+    assert main(["plan", "--corridor", "--corridor-cell", "0"]) == 2
+    assert "corridor.cell" in capsys.readouterr().err
