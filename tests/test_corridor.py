@@ -148,9 +148,9 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     )
     record = json.loads(out.read_text())
     assert status == 0 and record["collision_free"]
-    assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 6
+    assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 5
     assert record["corridor"]["seeded"]
     assert record["length_over_optimum"] < 1.005
-    assert "corridor search (6 px cells)" in capsys.readouterr().out
+    assert "corridor search (5 px cells)" in capsys.readouterr().out
     assert main(["plan", "--corridor", "--corridor-cell", "0"]) == 2
     assert "corridor.cell" in capsys.readouterr().err

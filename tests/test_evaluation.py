@@ -197,6 +197,10 @@ def test_rows_follow_the_paper_and_every_row_has_its_paper_numbers() -> None:
     (refined,) = ev.select_rows("h-pso+refine")
     assert refined.refine and refined.key == "h-pso+refine w_B=1.0"
     assert refined.title == "Hybrid PSO + refine" and refined.key not in ev.PAPER_TABLE5
+    (seeded,) = ev.select_rows("h-pso+corridor+refine")
+    assert seeded.corridor and seeded.refine and seeded.key == "h-pso+corridor+refine w_B=1.0"
+    assert seeded.title == "Hybrid PSO + corridor + refine"
+    assert seeded in ev.select_rows("all") and seeded not in ev.select_rows("paper")
     assert [r.key for r in ev.select_rows("ga-native, h-gsa@0.8")] == [
         "h-gsa w_B=0.8",
         "ga-native",
@@ -450,3 +454,21 @@ def test_the_refined_row_starts_from_the_faithful_runs() -> None:
     assert "Hybrid PSO + refine" in table
     labels = [row.label for row, _ in result.best_records()]
     assert labels == ["h-pso", "h-pso+refine"]
+
+
+def test_the_corridor_row_starts_collision_free_and_ends_near_the_optimum() -> None:
+    maps = ev.table5_maps(0, [], include_default=True)
+    result = ev.run_table5(
+        maps,
+        ev.select_rows("h-pso+corridor+refine"),
+        runs=3,
+        config_overrides={"iterations": 40},
+        workers=1,
+        progress=False,
+    )
+    assert len(result.records) == 3
+    for record in result.records:
+        assert record.row == "h-pso+corridor+refine w_B=1.0"
+        assert record.collision_free and record.first_free_iteration == 0
+        assert record.ratio <= 1.005
+    assert "Hybrid PSO + corridor + refine" in result.markdown()

@@ -92,3 +92,17 @@ def test_bad_arguments_fail_before_any_work(
 ) -> None:
     with pytest.raises(error):
         sweep.sweep_fields(progress=False, workers=1, **kwargs)  # type: ignore[arg-type]
+
+
+def test_the_raster_free_reference_is_reachable_and_not_below_l_star(
+    records: list[sweep.SweepRecord],
+) -> None:
+    for r in records:
+        # A polygon optimum at a margin >= 0 is no shorter than L*, and it exists on these
+        # generated fields (their S-wide corridor survives the raster by construction).
+        assert r.optimum_free >= r.optimum - 1e-9
+        assert r.optimum_free <= 1.2 * r.optimum
+        if r.collision_free:
+            assert r.ratio_free == pytest.approx(r.length / r.optimum_free)
+    for s in sweep.summarise(records):
+        assert s.ratio_free_max is not None and set(s.within_free) == set(sweep.RATIO_BOUNDS)

@@ -51,18 +51,31 @@ def load() -> str:
 
 def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.PlannerConfig]]:
     """(label, method, config) of H-PSO at the paper's budget, with the refinement stage after
-    the full E iterations, and with it after a swarm stalled for 10 iterations (the sweep's
-    refined variant)."""
+    the full E iterations, with it after a swarm stalled for 10 iterations (the sweep's
+    refined variant), that with the corridor search seeding the swarm, and the corridor
+    search with the refinement stage alone (one particle, no iterations)."""
     paper = configured(overrides)
     refined = configured(overrides)
     refined.refine = True
     stalled = configured(overrides)
     stalled.refine = True
     stalled.stall_iterations = 10
+    seeded = configured(overrides)
+    seeded.refine = True
+    seeded.stall_iterations = 10
+    seeded.corridor_seed = True
+    alone = configured(overrides)
+    alone.refine = True
+    alone.corridor_seed = True
+    alone.particles = 1
+    alone.iterations = 0
+    alone.max_restarts = 0
     return [
         ("h-pso", "h-pso", paper),
         ("h-pso-refined", "h-pso", refined),
         ("h-pso-refined-stall10", "h-pso", stalled),
+        ("h-pso-corridor-refined-stall10", "h-pso", seeded),
+        ("corridor-refined", "h-pso", alone),
     ]
 
 
@@ -86,9 +99,11 @@ def configured(overrides: Sequence[str]) -> _core.PlannerConfig:
 def hpso_quality_curve(
     result: _core.PlanResult, ctx: _core.PlanningContext, config: _core.PlannerConfig
 ) -> tuple[list[float], list[float]]:
-    """Estimated (ms, best length) of an H-PSO run: the best collision-free length per history
-    row from eq. 17 inverted, row k of K taken at k / K of the wall time, and the returned
-    path (refined or not) at the end of the run."""
+    """Estimated (ms, best length) of an H-PSO run: the corridor search's path when it ran
+    and found one, at the time the search took; the best collision-free length per history
+    row from eq. 17 inverted, row k of K taken at k / K of the swarm's share of the wall time
+    (after the search, before the refinement); and the returned path (refined or not) at the
+    end of the run."""
     fitness = np.asarray(result.history["best_fitness"], dtype=np.float64)
     fitness_config = ctx.fitness_config
     sigma = fitness_config.sigma(int(config.vertices))
@@ -97,7 +112,12 @@ def hpso_quality_curve(
     ratio = np.clip((fitness[free] - fitness_config.k_bias) / fitness_config.k_clear, 1e-300, 1)
     lengths[free] = np.sqrt(-2.0 * sigma * sigma * np.log(ratio))
     wall = float(result.wall_ms)
-    times = ((np.arange(len(lengths)) + 1) / max(1, len(lengths)) * wall).tolist()
+    searched = float(result.corridor_ms)
+    swarm = max(0.0, wall - searched - float(result.refine_ms))
+    times = (searched + (np.arange(len(lengths)) + 1) / max(1, len(lengths)) * swarm).tolist()
+    if result.corridor_stats.found:
+        times.insert(0, searched)
+        lengths = np.concatenate(([float(result.corridor_stats.length)], lengths))
     best = np.minimum.accumulate(lengths).tolist()  # through restarts, too
     if result.collision_free:
         times.append(wall)

@@ -40,12 +40,7 @@ def main() -> None:
     parser.add_argument(
         "--corridor-cells",
         default="",
-        help="also run the corridor-seeded variant with these cell sizes, e.g. 3,6",
-    )
-    parser.add_argument(
-        "--corridor-only",
-        action="store_true",
-        help="also run the corridor search and refinement without a swarm (E = 0)",
+        help="also run the two corridor variants with these cell sizes, e.g. 4,8",
     )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
@@ -58,13 +53,11 @@ def main() -> None:
         restarted = dict(variants[1].config, max_restarts=args.restarts)
         label = f"H-PSO + refine, {args.restarts} restarts"
         variants.append(sweep.Variant(label, "h-pso", restarted))
-    seeded = variants[2].config
     for cell in [int(c) for c in args.corridor_cells.split(",") if c.strip()]:
-        config = dict(seeded, corridor={"cell": cell})
-        variants.append(sweep.Variant(f"H-PSO + corridor {cell} px + refine", "h-pso", config))
-    if args.corridor_only:
-        config = dict(seeded, iterations=0, max_restarts=0)
-        variants.append(sweep.Variant("corridor + refine, no swarm (E = 0)", "h-pso", config))
+        for base in variants[2:4]:
+            label = base.label.replace("corridor", f"corridor {cell} px", 1)
+            config = dict(base.config, corridor={"cell": cell})
+            variants.append(sweep.Variant(label, "h-pso", config))
     started = time.perf_counter()
     records = sweep.sweep_fields(
         args.fields,

@@ -681,7 +681,7 @@ class CorridorConfig:
     The corridor search's settings (not in the paper): Lazy Theta*
     on a grid of cells that keep the safety radius.
     """
-    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 6, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 5, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def validate(self) -> None:
         """

@@ -2,9 +2,10 @@
 
 Rows (:data:`TABLE5_ROWS`) are those of the paper's Table 5: H-PSO with w_B = 1.0 ... 0.6,
 PSO-PFN, PSO-Native, H-GSA with w_B = 1.0 ... 0.6, GSA-PFN, GSA-Native and GA-Native;
-:data:`REFINED_ROWS` adds one that is not in the paper, H-PSO (w_B = 1.0) with the refinement
-stage after its E iterations, so the faithful planner and the refined one stand side by
-side (the paper's columns stay empty there). Each
+:data:`REFINED_ROWS` adds two that are not in the paper, H-PSO (w_B = 1.0) with the
+refinement stage after its E iterations and with the corridor search seeding its swarm as
+well, so the faithful planner and ours stand side by side (the paper's columns stay empty
+there). Each
 row runs ``runs`` seeded plans (seeds ``first_seed, first_seed + 1, ...``, the same for
 every row and map) on every map, at the paper's budget (``PlannerConfig()``: M = 10,
 N = 8, E = 300) without restarts (the paper's runs do not restart; ``max_restarts`` makes
@@ -138,16 +139,26 @@ class Row:
     refine : bool
         Not in the paper: the refinement stage after the E iterations
         (``PlannerConfig.refine``).
+    corridor : bool
+        Not in the paper: the corridor search seeds the swarm (``PlannerConfig.corridor_seed``).
     """
 
     method: str
     w_big: float | None = None
     refine: bool = False
+    corridor: bool = False
+
+    @property
+    def stages(self) -> str:
+        """The stages not in the paper, as a suffix: ``''``, ``'+refine'``,
+        ``'+corridor+refine'``."""
+        return ("+corridor" if self.corridor else "") + ("+refine" if self.refine else "")
 
     @property
     def label(self) -> str:
-        """The method with its stages: ``'h-pso'``, ``'h-pso+refine'``."""
-        return f"{self.method}+refine" if self.refine else self.method
+        """The method with its stages: ``'h-pso'``, ``'h-pso+refine'``,
+        ``'h-pso+corridor+refine'``."""
+        return self.method + self.stages
 
     @property
     def key(self) -> str:
@@ -157,7 +168,7 @@ class Row:
     @property
     def title(self) -> str:
         """The method's name as the paper's table prints it (``'Hybrid PSO'``, ...)."""
-        return _TITLES[self.method] + (" + refine" if self.refine else "")
+        return _TITLES[self.method] + self.stages.replace("+", " + ")
 
 
 _TITLES: Mapping[str, str] = {
@@ -183,8 +194,12 @@ TABLE5_ROWS: tuple[Row, ...] = (
     Row("ga-native"),
 )
 
-#: Rows that are not in the paper: H-PSO (w_B = 1.0) with the refinement stage.
-REFINED_ROWS: tuple[Row, ...] = (Row("h-pso", 1.0, refine=True),)
+#: Rows that are not in the paper: H-PSO (w_B = 1.0) with the refinement stage, and with the
+#: corridor search seeding its swarm as well.
+REFINED_ROWS: tuple[Row, ...] = (
+    Row("h-pso", 1.0, refine=True),
+    Row("h-pso", 1.0, refine=True, corridor=True),
+)
 
 #: What ``'all'`` selects: the paper's rows, then ours.
 ALL_ROWS: tuple[Row, ...] = TABLE5_ROWS + REFINED_ROWS
@@ -231,8 +246,9 @@ def select_rows(selection: str | Iterable[str] = "all") -> tuple[Row, ...]:
     selection
         ``'all'`` (the paper's rows and :data:`REFINED_ROWS`), ``'paper'`` (the paper's
         only), or method labels and row keys (``'h-pso'`` selects its five w_B rows,
-        ``'h-pso w_B=0.8'`` or ``'h-pso@0.8'`` one of them, ``'h-pso+refine'`` the refined
-        row), as an iterable or one comma-separated string.
+        ``'h-pso w_B=0.8'`` or ``'h-pso@0.8'`` one of them, ``'h-pso+refine'`` and
+        ``'h-pso+corridor+refine'`` the rows with our stages), as an iterable or one
+        comma-separated string.
 
     Raises
     ------
@@ -641,6 +657,7 @@ class Task:
             fuzzy.w_big = self.row.w_big
             config.fuzzy = fuzzy
         config.refine = self.row.refine
+        config.corridor_seed = self.row.corridor
         config.validate()
         return config
 
@@ -873,7 +890,13 @@ class Table5Result:
                 "settings": self.settings,
                 "maps": [asdict(m) | {"ratio_floor": m.ratio_floor} for m in self.maps],
                 "rows": [
-                    {"key": r.key, "method": r.method, "w_big": r.w_big, "refine": r.refine}
+                    {
+                        "key": r.key,
+                        "method": r.method,
+                        "w_big": r.w_big,
+                        "refine": r.refine,
+                        "corridor": r.corridor,
+                    }
                     for r in self.rows
                 ],
                 "paper_table5": {key: value._asdict() for key, value in PAPER_TABLE5.items()},
@@ -1154,7 +1177,7 @@ def _row_style(row: Row) -> tuple[Any, str]:
     import matplotlib
 
     if row.refine:
-        return "black", "-"
+        return "black", "--" if row.corridor else "-"
     if row.w_big is not None:
         cmap = matplotlib.colormaps["Blues" if row.method == "h-pso" else "Reds"]
         return cmap(0.35 + 0.6 * (row.w_big - 0.6) / 0.4), "-"

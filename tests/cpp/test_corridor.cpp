@@ -11,27 +11,13 @@
 
 using namespace hpso;
 using hpso::test::map_with;
+using hpso::test::centres_of;
+using hpso::test::length_of;
+using hpso::test::problem_on;
 using hpso::test::Rect;
 using hpso::test::Rng;
 
 namespace {
-
-double length_of(const PathPoints& path) {
-    double length = 0.0;
-    for (Eigen::Index k = 1; k < path.rows(); ++k) length += (path.row(k) - path.row(k - 1)).norm();
-    return length;
-}
-
-// A 200 x 200 problem: start point (100, 199), finish along the top row.
-Problem problem_on(const ObstacleMap& map, double safety_width) {
-    return Problem{map, Segment{Vec2(100, 199), Vec2(100, 199)}, Segment{Vec2(0, 0), Vec2(199, 0)},
-                   safety_width};
-}
-
-// The rectangle's pixel centres as a polygon: L* on these bounds every free path from below.
-std::vector<Vec2> centres_of(const Rect& r) {
-    return {Vec2(r.x0, r.y0), Vec2(r.x1 - 1, r.y0), Vec2(r.x1 - 1, r.y1 - 1), Vec2(r.x0, r.y1 - 1)};
-}
 
 double optimum_of(const Problem& problem, const std::vector<Rect>& rects) {
     std::vector<std::vector<Vec2>> polygons;

@@ -39,9 +39,12 @@
 namespace hpso {
 
 struct CorridorConfig {
-    //! Cell side in pixels. Smaller cells open narrower gaps and cost more: the grid has
-    //! H W / cell^2 cells. 3 px keeps a 1 cm/px adult field's grid at about 18 000 cells.
-    int cell = 6;
+    //! Cell side in pixels. The grid has H W / cell^2 cells; smaller cells cost more but
+    //! open more of the gaps that are barely wider than the robot. On 1 000 generated
+    //! 1 cm/px fields the search took a median 0.98 / 0.55 / 0.37 / 0.29 ms at 3 / 4 / 5 /
+    //! 6 px, and only 6 px left a field more than 2 % above the reachable optimum
+    //! (BENCHMARKS.md).
+    int cell = 5;
     //! Stop after expanding this many cells without reaching the finish; 0: no limit.
     std::int64_t max_expansions = 0;
     //! Throws InvalidArgument naming the first bad field.
