@@ -42,6 +42,13 @@ def test_corridor_path_takes_the_narrow_gap_collision_free(
     assert "CorridorStats(found=True" in repr(stats)
 
 
+def test_shifted_grids_find_the_same_gap(walls_context: h.PlanningContext) -> None:
+    for offset in range(4):
+        path, stats = h.corridor_path(walls_context, h.CorridorConfig(cell=4, offset=offset))
+        assert path is not None and stats.length < 205.0
+        assert walls_context.evaluator.evaluate(path).collision_free
+
+
 def test_corridor_path_on_a_closed_field_returns_none() -> None:
     bitmap = np.zeros((120, 120), np.uint8)
     bitmap[50:60, :] = 1
@@ -56,6 +63,8 @@ def test_corridor_path_on_a_closed_field_returns_none() -> None:
         ({"cell": 0}, ValueError),
         ({"cell": 65}, ValueError),
         ({"max_expansions": -1}, ValueError),
+        ({"cell": 4, "offset": 4}, ValueError),
+        ({"offset": -1}, ValueError),
         ({"cell": "6"}, TypeError),
         ({"cell": 2.5}, TypeError),
     ],

@@ -17,14 +17,16 @@ void bind_corridor(py::module_& m) {
     py::class_<CorridorConfig>(m, "CorridorConfig",
                                "The corridor search's settings (not in the paper): Lazy Theta*\n"
                                "on a grid of cells that keep the safety radius.")
-        .def(py::init([](int cell, std::int64_t max_expansions) {
-                 CorridorConfig c{cell, max_expansions};
+        .def(py::init([](int cell, std::int64_t max_expansions, int offset) {
+                 CorridorConfig c{cell, max_expansions, offset};
                  c.validate();
                  return c;
              }),
-             py::kw_only(), "cell"_a = d.cell, "max_expansions"_a = d.max_expansions)
+             py::kw_only(), "cell"_a = d.cell, "max_expansions"_a = d.max_expansions,
+             "offset"_a = d.offset)
         .def_readwrite("cell", &CorridorConfig::cell, "cell side, pixels")
         .def_readwrite("max_expansions", &CorridorConfig::max_expansions, "0: no limit")
+        .def_readwrite("offset", &CorridorConfig::offset, "grid shift, pixels, in [0, cell)")
         .def("validate", &CorridorConfig::validate, "Raises ValueError naming the first bad field.");
 
     py::class_<CorridorStats>(m, "CorridorStats", "What one corridor search did.")

@@ -17,6 +17,9 @@ void CorridorConfig::validate() const {
         throw InvalidArgument("corridor.cell must be in [1, 64] pixels, got " +
                               std::to_string(cell));
     }
+    if (offset < 0 || offset >= cell) {
+        throw InvalidArgument("corridor.offset must be in [0, cell), got " + std::to_string(offset));
+    }
     if (max_expansions < 0) {
         throw InvalidArgument("corridor.max_expansions must be >= 0, got " +
                               std::to_string(max_expansions));
@@ -42,24 +45,25 @@ Vec2 nearest_on_segment(const Vec2& q, const Segment& s) {
 // vertices are checked on the distance map itself (line_of_sight).
 class ClearanceGrid {
    public:
-    ClearanceGrid(const FitnessEvaluator& evaluator, int cell)
-        : evaluator_(evaluator), cell_(cell), width_(evaluator.map().width()),
+    ClearanceGrid(const FitnessEvaluator& evaluator, int cell, int offset)
+        : evaluator_(evaluator), cell_(cell), offset_(offset), width_(evaluator.map().width()),
           height_(evaluator.map().height()), radius_(0.5 * evaluator.safety_width()),
           distance_(evaluator.map().distance()), segment_(2, 2) {
-        nx_ = (width_ + cell - 1) / cell;
-        ny_ = (height_ + cell - 1) / cell;
+        nx_ = (width_ + offset + cell - 1) / cell;
+        ny_ = (height_ + offset + cell - 1) / cell;
         vertex_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), -1);
         const int centre = (cell - 1) / 2;
         for (int iy = 0; iy < ny_; ++iy) {
             for (int ix = 0; ix < nx_; ++ix) {
-                const int x0 = ix * cell, y0 = iy * cell;
-                const int x1 = std::min(x0 + cell, width_), y1 = std::min(y0 + cell, height_);
+                const int cx = ix * cell - offset + centre, cy = iy * cell - offset + centre;
+                const int x0 = std::max(ix * cell - offset, 0), y0 = std::max(iy * cell - offset, 0);
+                const int x1 = std::min(ix * cell - offset + cell, width_);
+                const int y1 = std::min(iy * cell - offset + cell, height_);
                 std::int32_t best = -1;
-                const bool inside = x0 + centre < x1 && y0 + centre < y1;
-                const double centre_excess =
-                    inside ? clearance(x0 + centre, y0 + centre) - radius_ : 0.0;
+                const bool inside = cx >= 0 && cy >= 0 && cx < width_ && cy < height_;
+                const double centre_excess = inside ? clearance(cx, cy) - radius_ : 0.0;
                 if (inside && centre_excess > 0.0) {
-                    best = pixel(x0 + centre, y0 + centre);
+                    best = pixel(cx, cy);
                 } else if (!inside || centre_excess + cell > 0.0) {
                     // (No pixel of the cell lies farther than `cell` from its centre.)
                     float most = 0.0f;
@@ -100,7 +104,8 @@ class ClearanceGrid {
     [[nodiscard]] std::ptrdiff_t cell_of(const Vec2& p) const {
         const long x = pixel_round(p.x()), y = pixel_round(p.y());
         if (x < 0 || y < 0 || x >= width_ || y >= height_) return -1;
-        return static_cast<std::ptrdiff_t>(id(static_cast<int>(x / cell_), static_cast<int>(y / cell_)));
+        return static_cast<std::ptrdiff_t>(id(static_cast<int>((x + offset_) / cell_),
+                                              static_cast<int>((y + offset_) / cell_)));
     }
 
     // Whether the segment [a, b] (inside the map) is collision free under the fitness check:
@@ -157,7 +162,7 @@ class ClearanceGrid {
     }
 
     const FitnessEvaluator& evaluator_;
-    int cell_;
+    int cell_, offset_;
     int width_, height_;
     double radius_;
     const std::vector<float>& distance_;
@@ -176,6 +181,7 @@ class LazyThetaStar {
           goal_reach_(kSqrt2 * config.cell) {
         const std::size_t n = grid.size();
         g_.assign(n, kInf);
+        h_.assign(n, kInf);
         parent_.assign(n, -1);
         closed_.assign(n, 0);
         pos_.resize(n);
@@ -188,7 +194,7 @@ class LazyThetaStar {
             const auto [f, sid] = open_.back();
             open_.pop_back();
             const auto s = static_cast<std::size_t>(sid);
-            if (closed_[s] != 0 || f != g_[s] + heuristic(pos_[s])) continue;  // stale entry
+            if (closed_[s] != 0 || f != g_[s] + h_[s]) continue;  // stale entry
             set_vertex(s);
             if (g_[s] == kInf) continue;  // no expanded neighbour sees it: wait for another
             closed_[s] = 1;
@@ -201,6 +207,7 @@ class LazyThetaStar {
     }
 
    private:
+    // A*'s heuristic: the straight distance to the finish segment.
     [[nodiscard]] double heuristic(const Vec2& p) const {
         return (p - nearest_on_segment(p, problem_.finish)).norm();
     }
@@ -214,7 +221,7 @@ class LazyThetaStar {
     }
 
     void push(std::size_t s) {
-        open_.emplace_back(g_[s] + heuristic(pos_[s]), static_cast<std::int64_t>(s));
+        open_.emplace_back(g_[s] + h_[s], static_cast<std::int64_t>(s));
         std::push_heap(open_.begin(), open_.end(), std::greater<>());
     }
 
@@ -231,6 +238,7 @@ class LazyThetaStar {
             const auto s = static_cast<std::size_t>(id);
             if (!grid_.passable(grid_.ix_of(s), grid_.iy_of(s)) || parent_[s] >= 0) continue;
             pos_[s] = start.is_point() ? start.a : nearest_on_segment(grid_.vertex(s), start);
+            h_[s] = heuristic(pos_[s]);
             g_[s] = 0.0;
             parent_[s] = static_cast<std::int64_t>(s);
             push(s);
@@ -270,7 +278,10 @@ class LazyThetaStar {
                 if ((dx == 0 && dy == 0) || !grid_.passable(ix + dx, iy + dy)) continue;
                 const std::size_t q = grid_.id(ix + dx, iy + dy);
                 if (closed_[q] != 0) continue;
-                if (parent_[q] < 0) pos_[q] = grid_.vertex(q);
+                if (parent_[q] < 0) {
+                    pos_[q] = grid_.vertex(q);
+                    h_[q] = heuristic(pos_[q]);
+                }
                 const double cost = g_[p] + (pos_[p] - pos_[q]).norm();
                 if (cost < g_[q]) {
                     g_[q] = cost;
@@ -320,7 +331,7 @@ class LazyThetaStar {
     const CorridorConfig& cfg_;
     CorridorStats& stats_;
     double goal_reach_;
-    std::vector<double> g_;
+    std::vector<double> g_, h_;  // cost so far, heuristic (set when a cell is first reached)
     std::vector<std::int64_t> parent_;  // -1: not reached; a source is its own parent
     std::vector<std::uint8_t> closed_;
     std::vector<Vec2> pos_;
@@ -340,7 +351,7 @@ std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator, const
     CorridorStats local;
     CorridorStats& st = stats ? *stats : local;
     st = CorridorStats{};
-    ClearanceGrid grid(evaluator, config.cell);
+    ClearanceGrid grid(evaluator, config.cell, config.offset);
     st.grid_width = grid.nx();
     st.grid_height = grid.ny();
     st.passable_cells = grid.passable_count();

@@ -681,7 +681,7 @@ class CorridorConfig:
     The corridor search's settings (not in the paper): Lazy Theta*
     on a grid of cells that keep the safety radius.
     """
-    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 5, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 5, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0, offset: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def validate(self) -> None:
         """
@@ -702,6 +702,14 @@ class CorridorConfig:
         """
     @max_expansions.setter
     def max_expansions(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def offset(self) -> int:
+        """
+        grid shift, pixels, in [0, cell)
+        """
+    @offset.setter
+    def offset(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class CorridorStats:
     """

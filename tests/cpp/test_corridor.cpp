@@ -124,6 +124,8 @@ TEST_CASE("corridor search rejects bad configs and mismatched maps") {
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{0, 0}), InvalidArgument);
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{65, 0}), InvalidArgument);
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{4, -1}), InvalidArgument);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{4, 0, 4}), InvalidArgument);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{4, 0, -1}), InvalidArgument);
     const FitnessEvaluator other(map_with(100, 100, {}), 20.0);
     CHECK_THROWS_AS((void)corridor_path(other, problem), InvalidArgument);
     PlannerConfig config;
@@ -151,7 +153,8 @@ TEST_CASE("every corridor path on random block fields is collision free and no s
         for (int cell : {2, 3, 5, 8}) {
             CAPTURE(field);
             CAPTURE(cell);
-            const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0});
+            const int offset = field % cell;  // shifted grids keep the guarantee too
+            const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0, offset});
             if (!path) continue;
             ++found;
             CHECK(evaluator.collision_free(*path, ws));

@@ -47,6 +47,9 @@ struct CorridorConfig {
     int cell = 5;
     //! Stop after expanding this many cells without reaching the finish; 0: no limit.
     std::int64_t max_expansions = 0;
+    //! Pixels the grid is shifted by along both axes, in [0, cell): cell (ix, iy) holds the
+    //! pixels [ix cell - offset, (ix + 1) cell - offset) x [iy cell - offset, ...).
+    int offset = 0;
     //! Throws InvalidArgument naming the first bad field.
     void validate() const;
 };
