@@ -357,3 +357,29 @@ def test_optimum_lies_between_polygonal_bounds(seed: int) -> None:
         return
     assert lower - 1e-6 <= optimum.length <= upper + 1e-6, (lower, optimum.length, upper)
     assert upper - lower < 1.0  # pixels: the bounds are tight enough to mean much
+
+
+def test_map_shortest_path_on_a_generated_field_lies_between_the_polygon_bounds() -> None:
+    from hpso_cpp import api, generator
+
+    for seed, preset in ((3, "adult"), (4, "kid")):
+        field = generator.random_field(seed, preset=preset)
+        spec = _core.parse_field_spec(json.dumps(field.to_dict()))
+        problem = api.problem_from_field(field, 0.01)
+        on_map = _core.map_shortest_path(problem)
+        assert on_map.feasible
+        assert api.path_fitness(problem, np.asarray(on_map.points)).collision_free
+        low = _core.field_shortest_path(spec, 0.01, -_core.RASTER_COVER_BOUND).length
+        safe = _core.field_shortest_path(spec, 0.01, _core.RASTER_SAFE_MARGIN).length
+        assert low - 1e-6 <= on_map.length <= safe + 1.0
+
+
+def test_map_shortest_path_rejects_bad_input() -> None:
+    bitmap = np.zeros((60, 60), np.uint8)
+    problem = _core.Problem.with_default_segments(_core.ObstacleMap(bitmap), 10.0)
+    with pytest.raises(ValueError, match="point start"):
+        _core.map_shortest_path(problem)  # the default start is the bottom edge
+    with pytest.raises(TypeError):
+        _core.map_shortest_path("problem")  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        _core.map_shortest_path(problem, float("nan"))

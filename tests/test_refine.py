@@ -167,10 +167,22 @@ def test_cli_plan_on_a_field_json_knows_its_optimum(
     capsys.readouterr()
 
 
-def test_cli_optimal_needs_polygons(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    np.save(tmp_path / "map.npy", np.zeros((40, 30), np.uint8))
-    assert main(["plan", str(tmp_path / "map.npy"), "--method", "optimal"]) == 2
-    assert "needs the field's polygons" in capsys.readouterr().err
+def test_cli_optimal_on_a_bitmap_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bitmap = np.zeros((120, 100), np.uint8)
+    bitmap[50:60, 30:100] = 1
+    np.save(tmp_path / "map.npy", bitmap)
+    out = tmp_path / "optimal.json"
+    args = ["plan", str(tmp_path / "map.npy"), "--method", "optimal", "--safety-width", "0.2"]
+    assert main([*args, "--start", "60", "119", "--json", str(out)]) == 0
+    record = json.loads(out.read_text())
+    assert record["computed_on"] == "bitmap" and record["collision_free"]
+    assert record["optimal_length_px"] is None
+    # Round the wall's left end: longer than the straight 119 px drop.
+    assert 119.0 < record["length"] < 160.0
+    assert "the bitmap's obstacle outlines" in capsys.readouterr().out
+    # The bitmap's default start is its bottom edge, a segment: refused with a hint.
+    assert main(args) == 2
+    assert "needs a point start" in capsys.readouterr().err
     (tmp_path / "bad.json").write_text("[1, 2]")
     assert main(["plan", str(tmp_path / "bad.json")]) == 2
     assert "field description" in capsys.readouterr().err

@@ -94,15 +94,15 @@ def test_bad_arguments_fail_before_any_work(
         sweep.sweep_fields(progress=False, workers=1, **kwargs)  # type: ignore[arg-type]
 
 
-def test_the_raster_free_reference_is_reachable_and_not_below_l_star(
+def test_the_raster_optimum_is_reachable_and_bounds_the_plans(
     records: list[sweep.SweepRecord],
 ) -> None:
+    floor = 1 - 0.005  # the raster's pixel centres lie up to ~1 px inside the polygons
     for r in records:
-        # A polygon optimum at a margin >= 0 is no shorter than L*, and it exists on these
-        # generated fields (their S-wide corridor survives the raster by construction).
-        assert r.optimum_free >= r.optimum - 1e-9
-        assert r.optimum_free <= 1.2 * r.optimum
+        assert r.optimum_map >= floor * r.optimum
         if r.collision_free:
-            assert r.ratio_free == pytest.approx(r.length / r.optimum_free)
+            assert r.ratio_map == pytest.approx(r.length / r.optimum_map)
+            # No collision-free path is shorter than the raster's optimum, up to its margin.
+            assert r.ratio_map > 0.999
     for s in sweep.summarise(records):
-        assert s.ratio_free_max is not None and set(s.within_free) == set(sweep.RATIO_BOUNDS)
+        assert s.ratio_map_max is not None and set(s.within_map) == set(sweep.RATIO_BOUNDS)

@@ -129,6 +129,21 @@ void bind_optimal(py::module_& m) {
         "RASTER_SAFE_MARGIN makes its polyline collision free under the raster fitness;\n"
         "margin_px = -RASTER_COVER_BOUND gives a lower bound on the length of every path\n"
         "that is collision free under it.");
+    m.attr("MAP_OPTIMUM_MARGIN") = kMapOptimumMargin;
+    m.def(
+        "map_shortest_path",
+        [](const Problem& problem, double margin_px, double max_chord_error) {
+            const OptimalOptions options = options_with(max_chord_error);
+            py::gil_scoped_release release;
+            return map_shortest_path(problem, margin_px, options);
+        },
+        "problem"_a, "margin_px"_a = kMapOptimumMargin, py::kw_only(),
+        "max_chord_error"_a = OptimalOptions{}.max_chord_error,
+        "The shortest path on the problem's bitmap itself: the tangent graph on the outer\n"
+        "contours of its obstacles (polygons through their boundary pixel centres), clearance\n"
+        "safety_width / 2 + margin_px. With the default margin its polyline is collision free\n"
+        "under the fitness and within a few hundredths of a pixel of clearance of the raster's\n"
+        "own optimum. The start must be a point (ValueError otherwise).");
     m.def(
         "optimality_ratio",
         [](double length, const OptimalPath& optimum) { return optimality_ratio(length, optimum); },

@@ -14,6 +14,8 @@
 #include <string>
 #include <utility>
 
+#include <opencv2/imgproc.hpp>
+
 namespace hpso {
 
 namespace {
@@ -799,6 +801,42 @@ OptimalPath shortest_path(const FieldSpec& spec, double resolution, double margi
     return shortest_path(polygons, clamped(spec.start),
                          Segment{clamped(spec.finish.a), clamped(spec.finish.b)}, clearance, width,
                          height, options);
+}
+
+OptimalPath map_shortest_path(const Problem& problem, double margin_px,
+                              const OptimalOptions& options) {
+    problem.validate();
+    require_finite(margin_px, "margin_px");
+    if (!problem.start.is_point()) {
+        throw InvalidArgument("map_shortest_path needs a point start (start.a == start.b)");
+    }
+    const double clearance = 0.5 * problem.safety_width + margin_px;
+    if (!(clearance >= 0.0)) {
+        throw InvalidArgument("clearance safety_width / 2 + margin_px must be >= 0, got " +
+                              std::to_string(clearance) + " px");
+    }
+    const ObstacleMap& map = problem.map;
+    const std::vector<std::int32_t>& labels = map.labels();
+    cv::Mat mask(map.height(), map.width(), CV_8U);
+    for (int y = 0; y < map.height(); ++y) {
+        auto* row = mask.ptr<std::uint8_t>(y);
+        const std::size_t offset = static_cast<std::size_t>(y) * static_cast<std::size_t>(map.width());
+        for (int x = 0; x < map.width(); ++x) {
+            row[x] = labels[offset + static_cast<std::size_t>(x)] != 0 ? 1 : 0;
+        }
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    std::vector<std::vector<Vec2>> polygons;
+    polygons.reserve(contours.size());
+    for (const std::vector<cv::Point>& contour : contours) {
+        std::vector<Vec2>& polygon = polygons.emplace_back();
+        for (const cv::Point& p : contour) polygon.emplace_back(p.x, p.y);
+        // One or two pixels: a point or a segment, which shortest_path takes as 3 vertices.
+        while (polygon.size() < 3) polygon.push_back(polygon.back());
+    }
+    return shortest_path(polygons, problem.start.a, problem.finish, clearance, map.width(),
+                         map.height(), options);
 }
 
 double optimality_ratio(double path_length, const OptimalPath& optimum) {

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -1385,6 +1385,14 @@ def load_field_spec(path: os.PathLike | str | bytes) -> FieldSpec:
     Reads and validates a field JSON file as hpso_cpp.fields.field_from_dict does.
     Raises ValueError naming the bad key or the file.
     """
+def map_shortest_path(problem: Problem, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.1, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+    """
+    The shortest path on the problem's bitmap itself: the tangent graph on the outer
+    contours of its obstacles (polygons through their boundary pixel centres), clearance
+    safety_width / 2 + margin_px. With the default margin its polyline is collision free
+    under the fitness and within a few hundredths of a pixel of clearance of the raster's
+    own optimum. The start must be a point (ValueError otherwise).
+    """
 def optimality_ratio(length: typing.SupportsFloat | typing.SupportsIndex, optimum: OptimalPath) -> float:
     """
     length / L*: 1 for an optimal path. ValueError when the optimum is infeasible or the
@@ -1447,6 +1455,7 @@ def swarm_spread(positions: typing.Any) -> float:
     sigma(t): the sum over columns of the population standard deviation across rows of a
     float64 (M, K) array (M particles, K coordinates of their turning points).
     """
+MAP_OPTIMUM_MARGIN: float = 0.1
 RASTER_COVER_BOUND: float = 1.6
 RASTER_GROWTH_BOUND: float = 1.21
 RASTER_SAFE_MARGIN: float = 1.3

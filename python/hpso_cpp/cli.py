@@ -327,22 +327,26 @@ def _optimum_length(spec: Any | None, resolution: float) -> float | None:
 
 
 def _command_plan_optimal(args: argparse.Namespace) -> int:
-    """``hpso plan --method optimal``: the exact shortest path with clearance on the field's
-    polygons, at the raster's safe margin so that the swarm's own check passes it."""
+    """``hpso plan --method optimal``: the exact shortest path with clearance. On a field with
+    polygons (the built-in field, a field JSON) it is computed on the polygons at the raster's
+    safe margin, so that the swarm's own check passes it; on a bitmap map (an image, a ROS
+    map) on the outlines of the bitmap's obstacles."""
     from hpso_cpp.api import path_fitness
 
     problem, source = load_problem(args)
     resolution = problem.map.resolution
     spec = _field_spec(args)
-    if spec is None:
-        raise CliError(
-            "--method optimal needs the field's polygons: the built-in field or a field JSON, "
-            "without --start, --finish or --safety-width"
-        )
     started = time.perf_counter()
-    planned = _core.field_shortest_path(spec, resolution, _core.RASTER_SAFE_MARGIN)
+    if spec is not None:
+        planned = _core.field_shortest_path(spec, resolution, _core.RASTER_SAFE_MARGIN)
+        margin, where = _core.RASTER_SAFE_MARGIN, "the polygons"
+    else:
+        if not np.array_equal(problem.start.a, problem.start.b):
+            raise CliError("--method optimal needs a point start (--start X Y) on a bitmap map")
+        planned = _core.map_shortest_path(problem)
+        margin, where = _core.MAP_OPTIMUM_MARGIN, "the bitmap's obstacle outlines"
     wall_ms = (time.perf_counter() - started) * 1e3
-    optimum = _optimum_length(spec, resolution)
+    optimum = _optimum_length(spec, resolution) if spec is not None else None
     print(
         f"map: {source}: {problem.map.height} x {problem.map.width} px at {resolution:g} m/px, "
         f"w = {problem.safety_width:g} px"
@@ -353,18 +357,24 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
     path = np.asarray(planned.points)
     check = path_fitness(problem, path)
     verdict = "collision free" if check.collision_free else "touches obstacles"
-    ratio = planned.length / optimum if optimum else float("nan")
+    ratio = planned.length / optimum if optimum else None
+    against = (
+        f"L* = {optimum:.1f} px at margin 0, length / L* = {ratio:.4f}"
+        if optimum is not None and ratio is not None
+        else "no polygons, so no L*"
+    )
     print(
-        f"optimal: {verdict} under the swarm's check, D = {planned.length:.1f} px "
-        f"({planned.length * resolution:.2f} m) at margin {_core.RASTER_SAFE_MARGIN:g} px; "
-        f"L* = {optimum:.1f} px at margin 0, length / L* = {ratio:.4f}; {wall_ms:.2f} ms"
+        f"optimal on {where}: {verdict} under the swarm's check, D = {planned.length:.1f} px "
+        f"({planned.length * resolution:.2f} m) at margin {margin:g} px; {against}; "
+        f"{wall_ms:.2f} ms"
     )
     if args.json:
         record: dict[str, Any] = {
             "source": source,
             "method": "optimal",
             "safety_width_px": problem.safety_width,
-            "margin_px": _core.RASTER_SAFE_MARGIN,
+            "margin_px": margin,
+            "computed_on": "polygons" if spec is not None else "bitmap",
             "path": path.tolist(),
             "path_m": (path * resolution).tolist(),
             "length": planned.length,
@@ -390,7 +400,8 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
             problem,
             path,
             collision_free=check.collision_free,
-            title=f"optimal: D = {planned.length:.0f} px (L* = {optimum:.0f} px)",
+            title=f"optimal: D = {planned.length:.0f} px"
+            + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
             label="exact shortest path",
         )
         _save_figure(axes.figure, args.plot, args.dpi, "plan")
@@ -766,8 +777,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument(
         "--method",
         default="h-pso",
-        help=f"one of {methods}, or optimal (the exact shortest path; needs the built-in field "
-        "or a field JSON) (default h-pso)",
+        help=f"one of {methods}, or optimal (the exact shortest path: on the polygons of the "
+        "built-in field or a field JSON, else on the bitmap's obstacle outlines) (default h-pso)",
     )
     plan.add_argument("--seed", type=int, default=None, help="random seed (default: drawn)")
     plan.add_argument("--iterations", type=int, default=defaults.iterations, help="E per attempt")

@@ -10,11 +10,11 @@ its own collision-free verdict (the swarm's fitness check) and its length over L
 
 L* is computed on the polygons, while every planner here sees only their raster: where the
 shortest corridor is barely wider than the robot, the raster may close it, and no planner on
-the bitmap can then reach L*. So each field also gets a second reference, ``optimum_free``:
-the shortest of the polygon optima at clearance margins of 0 ... RASTER_SAFE_MARGIN pixels
-whose polyline the raster check finds collision free. It is a length known to be reachable on
-the raster (not the raster's optimum, which can be shorter still), and ``ratio_free`` tells a
-planner's own excess from the raster's.
+the bitmap can then reach L*. So each field also gets a second reference, ``optimum_map``:
+the shortest path on the raster itself (:func:`hpso_cpp._core.map_shortest_path`, the tangent
+graph on the obstacles' pixel outlines), collision free under the fitness and within a few
+hundredths of a pixel of clearance of the best any planner on the bitmap can do.
+``ratio_map`` tells a planner's own excess from the raster's.
 
 Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
 Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
@@ -55,9 +55,6 @@ __all__ = [
 
 #: Length / L* bounds whose shares the summary reports.
 RATIO_BOUNDS = (1.005, 1.02)
-
-#: Clearance margins (pixels above w / 2) tried for the raster-free reference, in order.
-FREE_REFERENCE_MARGINS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0, _core.RASTER_SAFE_MARGIN)
 
 
 @dataclass(frozen=True)
@@ -127,8 +124,8 @@ class SweepRecord:
     length: float
     optimum: float
     ratio: float  #: length / L*; NaN when the plan is not collision free
-    optimum_free: float  #: the raster-free reference (module docstring), pixels
-    ratio_free: float  #: length / optimum_free; NaN when the plan is not collision free
+    optimum_map: float  #: the raster's own optimum (module docstring), pixels
+    ratio_map: float  #: length / optimum_map; NaN when the plan is not collision free
     wall_ms: float
     first_free_ms: float  #: -1 when never
     refine_ms: float
@@ -157,8 +154,12 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     optimum = _core.field_shortest_path(spec, task.resolution)
     if not optimum.feasible:  # the generator guarantees a corridor; say so loudly if not
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no feasible optimum")
-    ctx = context(problem_from_field(field_, task.resolution))
-    optimum_free = _free_reference(spec, task.resolution, ctx.evaluator)
+    problem = problem_from_field(field_, task.resolution)
+    ctx = context(problem)
+    on_map = _core.map_shortest_path(problem)
+    if not on_map.feasible:
+        raise RuntimeError(f"{task.preset} field {task.field_seed} has no path on its raster")
+    optimum_map = float(on_map.length)
     records = []
     for variant in task.variants:
         config = variant.planner_config()
@@ -175,8 +176,8 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     length=float(result.length),
                     optimum=float(optimum.length),
                     ratio=float(result.length / optimum.length) if free else math.nan,
-                    optimum_free=optimum_free,
-                    ratio_free=float(result.length / optimum_free) if free else math.nan,
+                    optimum_map=optimum_map,
+                    ratio_map=float(result.length / optimum_map) if free else math.nan,
                     wall_ms=float(result.wall_ms),
                     first_free_ms=float(result.first_free_ms),
                     refine_ms=float(result.refine_ms),
@@ -186,17 +187,6 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                 )
             )
     return records
-
-
-def _free_reference(
-    spec: _core.FieldSpec, resolution: float, evaluator: _core.FitnessEvaluator
-) -> float:
-    """The shortest polygon optimum over FREE_REFERENCE_MARGINS that the raster finds free."""
-    for margin in FREE_REFERENCE_MARGINS:  # longer with every margin: the first free one wins
-        optimum = _core.field_shortest_path(spec, resolution, margin)
-        if optimum.feasible and evaluator.evaluate(np.asarray(optimum.points)).collision_free:
-            return float(optimum.length)
-    return math.nan
 
 
 def _check_int(value: object, name: str, low: int) -> int:
@@ -291,8 +281,8 @@ class VariantSummary:
     ratio_p90: float | None
     ratio_max: float | None
     within: dict[float, float]  #: share of collision-free plans with length / L* <= bound
-    ratio_free_max: float | None  #: max length / optimum_free
-    within_free: dict[float, float]  #: the same shares against optimum_free
+    ratio_map_max: float | None  #: max length / optimum_map
+    within_map: dict[float, float]  #: the same shares against optimum_map
     ms_median: float
     ms_p90: float
     first_free_ms_median: float | None
@@ -308,10 +298,7 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
     summaries = []
     for label, group in by_variant.items():
         ratios = np.array([r.ratio for r in group if r.collision_free], dtype=np.float64)
-        free_ratios = np.array(
-            [r.ratio_free for r in group if r.collision_free and not math.isnan(r.ratio_free)],
-            dtype=np.float64,
-        )
+        map_ratios = np.array([r.ratio_map for r in group if r.collision_free], dtype=np.float64)
         ms = np.array([r.wall_ms for r in group], dtype=np.float64)
         first = [r.first_free_ms for r in group if r.first_free_ms >= 0]
         have = ratios.size > 0
@@ -325,10 +312,9 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
                 ratio_p90=float(np.percentile(ratios, 90)) if have else None,
                 ratio_max=float(ratios.max()) if have else None,
                 within={b: float(np.mean(ratios <= b)) if have else 0.0 for b in RATIO_BOUNDS},
-                ratio_free_max=float(free_ratios.max()) if free_ratios.size else None,
-                within_free={
-                    b: float(np.mean(free_ratios <= b)) if free_ratios.size else 0.0
-                    for b in RATIO_BOUNDS
+                ratio_map_max=float(map_ratios.max()) if have else None,
+                within_map={
+                    b: float(np.mean(map_ratios <= b)) if have else 0.0 for b in RATIO_BOUNDS
                 },
                 ms_median=float(np.median(ms)),
                 ms_p90=float(np.percentile(ms, 90)),
@@ -349,7 +335,7 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
     bounds = " | ".join(f"<= {b:g} L*" for b in RATIO_BOUNDS)
     lines = [
         f"| variant | fields | plans | success | L/L* median | p90 | max | {bounds} | "
-        "max / L*free | <= 1.02 L*free | ms median | ms p90 | first free ms | refine ms | "
+        "max / L*map | <= 1.02 L*map | ms median | ms p90 | first free ms | refine ms | "
         "corridor ms |",
         "|---" * (14 + len(RATIO_BOUNDS)) + "|",
     ]
@@ -358,8 +344,8 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
         lines.append(
             f"| {s.variant} | {s.fields} | {s.plans} | {100 * s.success_rate:.1f} % | "
             f"{_fmt(s.ratio_median, '.4f')} | {_fmt(s.ratio_p90, '.4f')} | "
-            f"{_fmt(s.ratio_max, '.4f')} | {shares} | {_fmt(s.ratio_free_max, '.4f')} | "
-            f"{100 * s.within_free[1.02]:.1f} % | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
+            f"{_fmt(s.ratio_max, '.4f')} | {shares} | {_fmt(s.ratio_map_max, '.4f')} | "
+            f"{100 * s.within_map[1.02]:.1f} % | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
             f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} | "
             f"{s.corridor_ms_median:.2f} |"
         )

@@ -212,3 +212,57 @@ TEST_CASE("a corridor-seeded swarm starts collision free; without a corridor it 
     CHECK_FALSE(none.corridor_seeded);
     CHECK(none.corridor_path.rows() == 0);
 }
+
+TEST_CASE("the map's own optimum equals the pixel-centre polygons' and is collision free") {
+    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}, {10, 20, 30, 24}};
+    const Problem problem = problem_on(map_with(200, 200, blocks), 20.0);
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    FitnessWorkspace ws;
+    const OptimalPath on_map = map_shortest_path(problem, 0.0);
+    REQUIRE(on_map.feasible);
+    // Rectangles' outer contours are their corner pixel centres: the same polygons exactly.
+    CHECK(on_map.length == doctest::Approx(optimum_of(problem, blocks)).epsilon(1e-12));
+    const OptimalPath safe = map_shortest_path(problem);  // the default margin
+    REQUIRE(safe.feasible);
+    CHECK(evaluator.collision_free(safe.points, ws));
+    CHECK(safe.length >= on_map.length);
+    CHECK(safe.length <= on_map.length + 1.0);
+
+    // A segment start is refused; a closed map is infeasible, not an error.
+    Problem segment_start = problem;
+    segment_start.start = Segment{Vec2(50, 199), Vec2(150, 199)};
+    CHECK_THROWS_AS((void)map_shortest_path(segment_start), InvalidArgument);
+    CHECK_THROWS_AS((void)map_shortest_path(problem, -100.0), InvalidArgument);
+    const Problem closed = problem_on(map_with(200, 200, {{0, 95, 200, 105}}), 20.0);
+    CHECK_FALSE(map_shortest_path(closed).feasible);
+}
+
+TEST_CASE("no corridor path or refined plan beats the map's own optimum") {
+    Rng rng{11};
+    for (int field = 0; field < 20; ++field) {
+        std::vector<Rect> blocks;
+        for (int k = 0; k < 6; ++k) {
+            const int x = static_cast<int>(rng.uniform() * 170), y = 20 + static_cast<int>(rng.uniform() * 140);
+            const int wx = 3 + static_cast<int>(rng.uniform() * 60), wy = 3 + static_cast<int>(rng.uniform() * 12);
+            blocks.push_back({x, y, std::min(200, x + wx), std::min(180, y + wy)});
+        }
+        const PlanningContext context(problem_on(map_with(200, 200, blocks), 16.0));
+        const OptimalPath bound = map_shortest_path(context.problem(), 0.0);
+        PlannerConfig config;
+        config.record_history = false;
+        config.corridor_seed = true;
+        config.refine = true;
+        config.particles = 1;
+        config.iterations = 0;
+        config.max_restarts = 0;
+        const PlanResult r = plan(context, config, Method::HPso, 1);
+        CAPTURE(field);
+        CHECK(r.best.collision_free == bound.feasible);
+        if (!bound.feasible) continue;
+        FitnessWorkspace ws;
+        CHECK(context.evaluator().collision_free(map_shortest_path(context.problem()).points, ws));
+        CHECK(r.best.length >= bound.length - 0.05);  // the discs dip between pixel centres
+        CHECK(length_of(r.corridor_path) >= bound.length - 0.05);
+        CHECK(r.best.length <= 1.02 * bound.length);
+    }
+}

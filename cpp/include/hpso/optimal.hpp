@@ -59,6 +59,7 @@
 #include <vector>
 
 #include "hpso/field_spec.hpp"
+#include "hpso/problem.hpp"
 #include "hpso/types.hpp"
 
 namespace hpso {
@@ -127,6 +128,32 @@ struct OptimalPath {
 [[nodiscard]] OptimalPath shortest_path(const FieldSpec& spec, double resolution,
                                         double margin_px = 0.0,
                                         const OptimalOptions& options = {});
+
+//! Pixels above w / 2 at which map_shortest_path's polyline, its arcs cut by chords of the
+//! default error (0.05 px), stays collision free under the fitness check.
+inline constexpr double kMapOptimumMargin = 0.1;
+
+//! The shortest path on the bitmap itself, where no polygons are known (a camera's or a ROS
+//! map, a generated field's raster): the tangent graph of shortest_path on the outer contours
+//! of the map's obstacles (cv::findContours on 8-connected components), polygons through their
+//! boundary pixel centres. Such a polygon holds every pixel centre of its obstacle, so a path
+//! with clearance r from the polygons keeps r from every obstacle pixel centre; and its edges
+//! run between pixel centres at most sqrt 2 apart (or along straight runs of them), so it
+//! covers little more than the pixels' discs: between two diagonal neighbours the region a
+//! path must avoid grows by r - sqrt(r^2 - 1/2) pixels, under 0.021 px for r >= 12 px. With the
+//! clearance r = safety_width / 2 + `margin_px` and the default margin the result is
+//! collision free under the fitness and at most a few hundredths of a pixel of clearance
+//! longer than the raster's own optimum: the best any planner on this bitmap can do, where
+//! shortest_path on a field's polygons may pass gaps the raster has closed.
+//!
+//! The start must be a point (problem.start.a == problem.start.b). Infeasible, never throwing,
+//! as shortest_path is. Cost: the tangent graph over the contours' convex vertices, which
+//! staircase edges multiply: 10-25 ms on generated 1 cm/px fields (450-620 contour vertices).
+//! Throws InvalidArgument for a segment start, an invalid problem, a clearance below 0 or bad
+//! options.
+[[nodiscard]] OptimalPath map_shortest_path(const Problem& problem,
+                                            double margin_px = kMapOptimumMargin,
+                                            const OptimalOptions& options = {});
 
 //! path_length / L*: how much longer a path is than the optimum (1 = optimal; below 1 only
 //! for a path that violates the optimum's clearance). 1 when both are 0 and +inf when only
