@@ -432,17 +432,21 @@ def test_cli_table5_writes_everything_and_prints_the_table(
     assert "unknown row" in capsys.readouterr().err
 
 
-def test_the_refined_row_starts_from_the_faithful_runs() -> None:
-    """Same seeds, same map: the refined row's paths are the faithful row's, pulled taut."""
-    maps = ev.table5_maps(0, [], include_default=True)
-    result = ev.run_table5(
-        maps,
-        ev.select_rows("h-pso@1.0,h-pso+refine"),
+def _quick_default_field_run(rows: str) -> ev.Table5Result:
+    """Three seeds of the rows on the default field, 40 iterations, in this process."""
+    return ev.run_table5(
+        ev.table5_maps(0, [], include_default=True),
+        ev.select_rows(rows),
         runs=3,
         config_overrides={"iterations": 40},
         workers=1,
         progress=False,
     )
+
+
+def test_the_refined_row_starts_from_the_faithful_runs() -> None:
+    """Same seeds, same map: the refined row's paths are the faithful row's, pulled taut."""
+    result = _quick_default_field_run("h-pso@1.0,h-pso+refine")
     faithful = {r.seed: r for r in result.records if r.row == "h-pso w_B=1.0"}
     refined = {r.seed: r for r in result.records if r.row == "h-pso+refine w_B=1.0"}
     assert faithful.keys() == refined.keys() == {1, 2, 3}
@@ -457,15 +461,7 @@ def test_the_refined_row_starts_from_the_faithful_runs() -> None:
 
 
 def test_the_corridor_row_starts_collision_free_and_ends_near_the_optimum() -> None:
-    maps = ev.table5_maps(0, [], include_default=True)
-    result = ev.run_table5(
-        maps,
-        ev.select_rows("h-pso+corridor+refine"),
-        runs=3,
-        config_overrides={"iterations": 40},
-        workers=1,
-        progress=False,
-    )
+    result = _quick_default_field_run("h-pso+corridor+refine")
     assert len(result.records) == 3
     for record in result.records:
         assert record.row == "h-pso+corridor+refine w_B=1.0"

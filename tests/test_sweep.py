@@ -102,7 +102,13 @@ def test_the_raster_optimum_is_reachable_and_bounds_the_plans(
         assert r.optimum_map >= floor * r.optimum
         if r.collision_free:
             assert r.ratio_map == pytest.approx(r.length / r.optimum_map)
-            # No collision-free path is shorter than the raster's optimum, up to its margin.
-            assert r.ratio_map > 0.999
+            # L*map at the cover margin bounds every collision-free path from below.
+            assert r.ratio_map >= 1.0 - 1e-9
     for s in sweep.summarise(records):
         assert s.ratio_map_max is not None and set(s.within_map) == set(sweep.RATIO_BOUNDS)
+
+
+def test_map_cover_margin() -> None:
+    assert sweep.map_cover_margin(12.5) == pytest.approx(12.5 - math.sqrt(12.5**2 - 0.5))
+    assert 0.0 < sweep.map_cover_margin(20.0) < 0.02
+    assert sweep.map_cover_margin(0.5) == 0.5  # below 1/sqrt(2) the discs cover no edge

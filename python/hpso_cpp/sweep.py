@@ -12,9 +12,10 @@ L* is computed on the polygons, while every planner here sees only their raster:
 shortest corridor is barely wider than the robot, the raster may close it, and no planner on
 the bitmap can then reach L*. So each field also gets a second reference, ``optimum_map``:
 the shortest path on the raster itself (:func:`hpso_cpp._core.map_shortest_path`, the tangent
-graph on the obstacles' pixel outlines), collision free under the fitness and within a few
-hundredths of a pixel of clearance of the best any planner on the bitmap can do.
-``ratio_map`` tells a planner's own excess from the raster's.
+graph on the obstacles' pixel outlines) at the clearance :func:`map_cover_margin` below w / 2,
+which no path that is collision free on the raster can beat, while paths within a few
+hundredths of a pixel of it are collision free. ``ratio_map`` tells a planner's own excess
+from the raster's.
 
 Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
 Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
@@ -47,6 +48,7 @@ __all__ = [
     "SweepRecord",
     "Variant",
     "VariantSummary",
+    "map_cover_margin",
     "markdown",
     "summarise",
     "sweep_fields",
@@ -156,7 +158,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no feasible optimum")
     problem = problem_from_field(field_, task.resolution)
     ctx = context(problem)
-    on_map = _core.map_shortest_path(problem)
+    on_map = _core.map_shortest_path(problem, -map_cover_margin(0.5 * problem.safety_width))
     if not on_map.feasible:
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no path on its raster")
     optimum_map = float(on_map.length)
@@ -187,6 +189,17 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                 )
             )
     return records
+
+
+def map_cover_margin(radius: float) -> float:
+    """Pixels by which a path collision free on the raster may come closer than ``radius`` to
+    map_shortest_path's outline polygons: their edges join pixel centres up to sqrt 2 apart,
+    and between two such centres the discs of ``radius`` leave ``radius - sqrt(radius^2 -
+    1/2)`` of the edge's grown band uncovered (0.021 px at 12 px). Used as a negative margin,
+    it makes map_shortest_path a lower bound on every collision-free path."""
+    if radius * radius <= 0.5:
+        return radius
+    return radius - math.sqrt(radius * radius - 0.5) + 1e-9
 
 
 def _check_int(value: object, name: str, low: int) -> int:

@@ -29,6 +29,20 @@ double optimum_of(const Problem& problem, const std::vector<Rect>& rects) {
     return optimum.length;
 }
 
+// `count` blocks at random in rows 20-180 of a 200 x 200 map, at least `min_side` px a side,
+// up to `min_side + spread_x` wide and `min_side + spread_y` high.
+std::vector<Rect> random_blocks(Rng& rng, int count, int min_side, int spread_x, int spread_y) {
+    std::vector<Rect> blocks;
+    for (int k = 0; k < count; ++k) {
+        const int x = static_cast<int>(rng.uniform() * 170);
+        const int y = 20 + static_cast<int>(rng.uniform() * 140);
+        const int wx = min_side + static_cast<int>(rng.uniform() * spread_x);
+        const int wy = min_side + static_cast<int>(rng.uniform() * spread_y);
+        blocks.push_back({x, y, std::min(200, x + wx), std::min(180, y + wy)});
+    }
+    return blocks;
+}
+
 }  // namespace
 
 TEST_CASE("corridor search on an empty map: the straight drop to the finish line") {
@@ -137,12 +151,7 @@ TEST_CASE("every corridor path on random block fields is collision free and no s
     Rng rng{7};
     int found = 0;
     for (int field = 0; field < 40; ++field) {
-        std::vector<Rect> blocks;
-        for (int k = 0; k < 7; ++k) {
-            const int x = static_cast<int>(rng.uniform() * 170), y = 20 + static_cast<int>(rng.uniform() * 140);
-            const int wx = 4 + static_cast<int>(rng.uniform() * 50), wy = 4 + static_cast<int>(rng.uniform() * 20);
-            blocks.push_back({x, y, std::min(200, x + wx), std::min(180, y + wy)});
-        }
+        const std::vector<Rect> blocks = random_blocks(rng, 7, 4, 50, 20);
         const Problem problem = problem_on(map_with(200, 200, blocks), 16.0);
         const FitnessEvaluator evaluator(problem.map, problem.safety_width);
         FitnessWorkspace ws;
@@ -240,12 +249,7 @@ TEST_CASE("the map's own optimum equals the pixel-centre polygons' and is collis
 TEST_CASE("no corridor path or refined plan beats the map's own optimum") {
     Rng rng{11};
     for (int field = 0; field < 20; ++field) {
-        std::vector<Rect> blocks;
-        for (int k = 0; k < 6; ++k) {
-            const int x = static_cast<int>(rng.uniform() * 170), y = 20 + static_cast<int>(rng.uniform() * 140);
-            const int wx = 3 + static_cast<int>(rng.uniform() * 60), wy = 3 + static_cast<int>(rng.uniform() * 12);
-            blocks.push_back({x, y, std::min(200, x + wx), std::min(180, y + wy)});
-        }
+        const std::vector<Rect> blocks = random_blocks(rng, 6, 3, 60, 12);
         const PlanningContext context(problem_on(map_with(200, 200, blocks), 16.0));
         const OptimalPath bound = map_shortest_path(context.problem(), 0.0);
         PlannerConfig config;

@@ -41,8 +41,8 @@ namespace hpso {
 struct CorridorConfig {
     //! Cell side in pixels. The grid has H W / cell^2 cells; smaller cells cost more but
     //! open more of the gaps that are barely wider than the robot. On 1 000 generated
-    //! 1 cm/px fields the search took a median 0.98 / 0.55 / 0.37 / 0.29 ms at 3 / 4 / 5 /
-    //! 6 px, and only 6 px left a field more than 2 % above the reachable optimum
+    //! 1 cm/px fields the search took a median 0.83 / 0.50 / 0.35 / 0.27 ms at 3 / 4 / 5 /
+    //! 6 px and left 1 / 3 / 3 / 3 fields more than 2 % above the raster's optimum
     //! (BENCHMARKS.md).
     int cell = 5;
     //! Stop after expanding this many cells without reaching the finish; 0: no limit.
