@@ -431,6 +431,10 @@ def test_figures_draw_from_a_plan(default_context: h.PlanningContext) -> None:
     try:
         ax = plot.plot_plan(problem, result)
         assert len(ax.patches) == 1 and ax.get_xlim() == (-0.5, problem.map.width - 0.5)
+        assert ax.get_title().startswith("h-pso: ")
+        fast = h.PlannerConfig(corridor_seed=True, refine=True, particles=1, iterations=0)
+        staged = plot.plot_plan(problem, h.plan(default_context, fast, "h-pso", 1))
+        assert staged.get_title().startswith("h-pso+corridor+refine: found")
         row = plot.plot_convergence(problem, result)
         assert [a.get_title().split(":")[0] for a in row] == [
             "iteration 0",

@@ -10,6 +10,7 @@ import pytest
 
 pytest.importorskip("pybullet")
 
+from hpso_cpp import _core  # noqa: E402
 from hpso_cpp.cli import main  # noqa: E402
 from hpso_cpp.fields import Field, FieldObstacle  # noqa: E402
 from hpso_cpp.walking import (  # noqa: E402
@@ -177,15 +178,18 @@ def test_cli_validate_walks_the_refined_plan(tmp_path, capsys):
     target = tmp_path / "field.json"
     target.write_text(json.dumps(small_field(WALL).to_dict()))
     lengths = {}
-    for flags in ([], ["--refine", "--stall", "10"]):
+    for flags in ([], ["--refine", "--stall", "10"], ["--refine", "--stall", "10", "--corridor"]):
         out = tmp_path / f"validate{len(flags)}.json"
         argv = ["validate", str(target), "--trials", "1", "--workers", "1", "--seed", "2"]
         main([*argv, "--json", str(out), "--no-progress", "--min-success", "0", *flags])
         record = json.loads(out.read_text())
         assert record["plan"]["collision_free"]
-        lengths[bool(flags)] = record["plan"]["length"]
+        lengths[len(flags)] = record["plan"]["length"]
     capsys.readouterr()
-    assert lengths[True] < lengths[False]
+    assert lengths[3] < lengths[0]
+    spec = _core.parse_field_spec(target.read_text())
+    # Pixels; the corridor-seeded plan is within 1 % of the exact optimum.
+    assert lengths[4] <= 1.01 * _core.field_shortest_path(spec, 0.01).length
 
 
 def test_cli_validate_rejects_bitmaps(tmp_path, capsys):

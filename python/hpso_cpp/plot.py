@@ -203,13 +203,17 @@ def safety_band(path: Any, width: float, *, arc_points: int = 64) -> Path:
 
 def plot_plan(problem: _core.Problem, result: _core.PlanResult, ax: Axes | None = None) -> Axes:
     """The map with the plan's best path and its safety band (width w, in pixels); with the
-    refinement stage, the swarm's unrefined path too, dashed."""
+    refinement stage, the swarm's unrefined path too, dashed. The title names the stages that
+    are not in the paper (corridor search, refinement) when they ran."""
+    stages = ("+corridor" if result.corridor_stats.grid_width > 0 else "") + (
+        "+refine" if result.unrefined_path.shape[0] >= 2 else ""
+    )
     ax = plot_path(
         problem,
         np.asarray(result.path),
         collision_free=result.collision_free,
-        title=f"{result.method.label}: {result.status.label}, fitness {result.fitness:.2f}, "
-        f"D = {result.length:.0f} px",
+        title=f"{result.method.label}{stages}: {result.status.label}, fitness "
+        f"{result.fitness:.2f}, D = {result.length:.0f} px",
         ax=ax,
     )
     unrefined = np.asarray(result.unrefined_path)
