@@ -142,7 +142,9 @@ enum class PlanStatus {
 struct PlanResult {
     PlanStatus status = PlanStatus::NotFound;
     Method method = Method::HPso;
-    PathPoints path;       //!< the best path found, N x 2 pixels (any count >= 2 if refined)
+    //! The best path found, N x 2 pixels; any count >= 2 when refined, or when it is the
+    //! corridor search's path (too many vertices to seed a swarm that then found nothing).
+    PathPoints path;
     FitnessResult best;    //!< its fitness, T, D and collision freedom
     int iterations = 0;    //!< iterations run, summed over attempts
     int restarts = 0;      //!< fresh swarms used after the first
