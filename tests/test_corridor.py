@@ -49,6 +49,19 @@ def test_shifted_grids_find_the_same_gap(walls_context: h.PlanningContext) -> No
         assert walls_context.evaluator.evaluate(path).collision_free
 
 
+def test_the_automatic_cell_is_a_quarter_of_the_safety_radius(
+    walls_context: h.PlanningContext,
+) -> None:
+    assert h.CorridorConfig().cell == 0
+    assert _core.auto_cell(20.0) == 5 and _core.auto_cell(12.5) == 3
+    _, stats = h.corridor_path(walls_context)  # w = 20 px: radius 10, cell 3 (rounded 2.5)
+    assert stats.cell == _core.auto_cell(10.0) == 3
+    with pytest.raises(ValueError, match="offset"):
+        h.corridor_path(walls_context, h.CorridorConfig(offset=3))
+    with pytest.raises(ValueError):
+        _core.auto_cell(-1.0)
+
+
 def test_corridor_path_on_a_closed_field_returns_none() -> None:
     bitmap = np.zeros((120, 120), np.uint8)
     bitmap[50:60, :] = 1
@@ -60,7 +73,7 @@ def test_corridor_path_on_a_closed_field_returns_none() -> None:
 @pytest.mark.parametrize(
     ("settings", "error"),
     [
-        ({"cell": 0}, ValueError),
+        ({"cell": -1}, ValueError),
         ({"cell": 65}, ValueError),
         ({"max_expansions": -1}, ValueError),
         ({"cell": 4, "offset": 4}, ValueError),
@@ -78,7 +91,7 @@ def test_a_config_changed_after_construction_is_checked_by_the_planner(
     walls_context: h.PlanningContext,
 ) -> None:
     bad = h.CorridorConfig()
-    bad.cell = 0
+    bad.cell = -1
     with pytest.raises(ValueError, match="corridor.cell"):
         h.corridor_path(walls_context, bad)
     config = h.PlannerConfig(corridor_seed=True)
@@ -143,7 +156,7 @@ def test_sweep_variants_take_nested_configs_and_report_corridor_time() -> None:
     )
     assert variant.planner_config().corridor.cell == 4
     with pytest.raises(ValueError):
-        sweep.Variant("bad", "h-pso", {"corridor": {"cell": 0}}).planner_config()
+        sweep.Variant("bad", "h-pso", {"corridor": {"cell": -1}}).planner_config()
     records = sweep.sweep_fields(2, variants=(variant,), workers=1, progress=False)
     assert all(r.collision_free and r.corridor_ms > 0 for r in records)
     table = sweep.markdown(sweep.summarise(records))
@@ -157,9 +170,10 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     )
     record = json.loads(out.read_text())
     assert status == 0 and record["collision_free"]
-    assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 5
+    assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 0
+    assert record["corridor"]["cell"] == 5  # a quarter of the adult robot's 20 px
     assert record["corridor"]["seeded"]
     assert record["length_over_optimum"] < 1.005
     assert "corridor search (5 px cells)" in capsys.readouterr().out
-    assert main(["plan", "--corridor", "--corridor-cell", "0"]) == 2
+    assert main(["plan", "--corridor", "--corridor-cell", "-1"]) == 2
     assert "corridor.cell" in capsys.readouterr().err

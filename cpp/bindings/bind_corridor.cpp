@@ -24,13 +24,15 @@ void bind_corridor(py::module_& m) {
              }),
              py::kw_only(), "cell"_a = d.cell, "max_expansions"_a = d.max_expansions,
              "offset"_a = d.offset)
-        .def_readwrite("cell", &CorridorConfig::cell, "cell side, pixels")
+        .def_readwrite("cell", &CorridorConfig::cell,
+                       "cell side, pixels; 0: a quarter of the safety radius (auto_cell)")
         .def_readwrite("max_expansions", &CorridorConfig::max_expansions, "0: no limit")
         .def_readwrite("offset", &CorridorConfig::offset, "grid shift, pixels, in [0, cell)")
         .def("validate", &CorridorConfig::validate, "Raises ValueError naming the first bad field.");
 
     py::class_<CorridorStats>(m, "CorridorStats", "What one corridor search did.")
         .def_readonly("found", &CorridorStats::found)
+        .def_readonly("cell", &CorridorStats::cell, "the cell size used, pixels")
         .def_readonly("grid_width", &CorridorStats::grid_width, "cells")
         .def_readonly("grid_height", &CorridorStats::grid_height, "cells")
         .def_readonly("passable_cells", &CorridorStats::passable_cells)
@@ -41,7 +43,8 @@ void bind_corridor(py::module_& m) {
         .def_readonly("length", &CorridorStats::length, "pixels; 0 when nothing was found")
         .def("__repr__", [](const CorridorStats& s) {
             std::ostringstream os;
-            os << "CorridorStats(found=" << (s.found ? "True" : "False") << ", grid="
+            os << "CorridorStats(found=" << (s.found ? "True" : "False") << ", cell=" << s.cell
+               << ", grid="
                << s.grid_width << "x" << s.grid_height << ", passable_cells=" << s.passable_cells
                << ", expanded=" << s.expanded << ", sight_checks=" << s.sight_checks
                << ", length=" << s.length << ")";
@@ -51,6 +54,9 @@ void bind_corridor(py::module_& m) {
 
 // After bind_planner: corridor_path takes a PlanningContext.
 void bind_corridor_path(py::module_& m) {
+    m.def("auto_cell", &auto_cell, "safety_radius"_a,
+          "The corridor cell size (pixels) that CorridorConfig(cell=0) stands for:\n"
+          "max(1, round(safety_radius / 4)), at most 64.");
     m.def(
         "corridor_path",
         [](const PlanningContext& context, const CorridorConfig& config) {

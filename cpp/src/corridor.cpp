@@ -13,17 +13,22 @@
 namespace hpso {
 
 void CorridorConfig::validate() const {
-    if (cell < 1 || cell > 64) {
-        throw InvalidArgument("corridor.cell must be in [1, 64] pixels, got " +
+    if (cell < 0 || cell > 64) {
+        throw InvalidArgument("corridor.cell must be in [1, 64] pixels or 0 (auto), got " +
                               std::to_string(cell));
     }
-    if (offset < 0 || offset >= cell) {
+    if (offset < 0 || (cell > 0 && offset >= cell)) {
         throw InvalidArgument("corridor.offset must be in [0, cell), got " + std::to_string(offset));
     }
     if (max_expansions < 0) {
         throw InvalidArgument("corridor.max_expansions must be >= 0, got " +
                               std::to_string(max_expansions));
     }
+}
+
+int auto_cell(double safety_radius) {
+    require_non_negative(safety_radius, "safety_radius");
+    return static_cast<int>(std::clamp(std::lround(safety_radius / 4.0), 1L, 64L));
 }
 
 namespace {
@@ -351,12 +356,20 @@ std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator, const
     CorridorStats local;
     CorridorStats& st = stats ? *stats : local;
     st = CorridorStats{};
-    ClearanceGrid grid(evaluator, config.cell, config.offset);
+    CorridorConfig resolved = config;
+    if (resolved.cell == 0) resolved.cell = auto_cell(0.5 * evaluator.safety_width());
+    if (resolved.offset >= resolved.cell) {
+        throw InvalidArgument("corridor.offset must be in [0, cell), got " +
+                              std::to_string(resolved.offset) + " for a cell of " +
+                              std::to_string(resolved.cell) + " px");
+    }
+    st.cell = resolved.cell;
+    ClearanceGrid grid(evaluator, resolved.cell, resolved.offset);
     st.grid_width = grid.nx();
     st.grid_height = grid.ny();
     st.passable_cells = grid.passable_count();
     if (grid.size() == 0) return std::nullopt;
-    LazyThetaStar search(grid, problem, config, st);
+    LazyThetaStar search(grid, problem, resolved, st);
     const std::optional<std::vector<Vec2>> points = search.run();
     st.exact_checks = grid.exact_checks();
     if (!points) return std::nullopt;

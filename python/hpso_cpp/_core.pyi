@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -681,7 +681,7 @@ class CorridorConfig:
     The corridor search's settings (not in the paper): Lazy Theta*
     on a grid of cells that keep the safety radius.
     """
-    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 5, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0, offset: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 0, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0, offset: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def validate(self) -> None:
         """
@@ -690,7 +690,7 @@ class CorridorConfig:
     @property
     def cell(self) -> int:
         """
-        cell side, pixels
+        cell side, pixels; 0: a quarter of the safety radius (auto_cell)
         """
     @cell.setter
     def cell(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -717,6 +717,11 @@ class CorridorStats:
     """
     def __repr__(self) -> str:
         ...
+    @property
+    def cell(self) -> int:
+        """
+        the cell size used, pixels
+        """
     @property
     def exact_checks(self) -> int:
         """
@@ -1335,6 +1340,11 @@ def all_methods() -> list[Method]:
 def attraction_direction(finish: Segment, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
     """
     Unit direction of the finish line's attraction at point (regions A-D).
+    """
+def auto_cell(safety_radius: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    """
+    The corridor cell size (pixels) that CorridorConfig(cell=0) stands for:
+    max(1, round(safety_radius / 4)), at most 64.
     """
 def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_prev: typing.SupportsFloat | typing.SupportsIndex, sigma0: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
     """

@@ -422,7 +422,8 @@ def _add_corridor_arguments(parser: argparse.ArgumentParser) -> None:
         "--corridor-cell",
         type=int,
         default=_core.CorridorConfig().cell,
-        help="cell side of the corridor search, pixels (default %(default)s)",
+        help="cell side of the corridor search, pixels (default 0: a quarter of the robot's "
+        "safety radius, 5 px for the adult robot at 1 cm/px)",
     )
 
 
@@ -481,7 +482,7 @@ def _command_plan(args: argparse.Namespace) -> int:
         seeded = "seeded the swarm" if result.corridor_seeded else "too many vertices to seed"
         found = f"{search.length:.1f} px, {seeded}" if search.found else "no corridor on the grid"
         print(
-            f"  corridor search ({config.corridor.cell} px cells): {found}; "
+            f"  corridor search ({search.cell} px cells): {found}; "
             f"{search.expanded} cells expanded, {result.corridor_ms:.2f} ms"
         )
     if result.unrefined_path.shape[0] >= 2:

@@ -277,6 +277,7 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
         record["corridor"] = {
             "found": corridor.found,
             "seeded": result.corridor_seeded,
+            "cell": corridor.cell,
             "path": result.corridor_path.tolist(),
             "length": corridor.length,
             "corridor_ms": result.corridor_ms,

@@ -135,7 +135,17 @@ TEST_CASE("corridor search starts anywhere on a start segment and is determinist
 TEST_CASE("corridor search rejects bad configs and mismatched maps") {
     const Problem problem = problem_on(map_with(200, 200, {}), 20.0);
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);
-    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{0, 0}), InvalidArgument);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{-1, 0}), InvalidArgument);
+    // Cell 0 is the automatic size: a quarter of w / 2 = 10 px, rounded, so an offset of 3 is
+    // too large for it.
+    CorridorStats stats;
+    CHECK(corridor_path(evaluator, problem, CorridorConfig{0, 0}, &stats));
+    CHECK(stats.cell == 3);
+    CHECK(auto_cell(20.0) == 5);
+    CHECK(auto_cell(12.5) == 3);
+    CHECK(auto_cell(1.0) == 1);
+    CHECK(auto_cell(1e6) == 64);
+    CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{0, 0, 3}), InvalidArgument);
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{65, 0}), InvalidArgument);
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{4, -1}), InvalidArgument);
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{4, 0, 4}), InvalidArgument);
@@ -143,7 +153,7 @@ TEST_CASE("corridor search rejects bad configs and mismatched maps") {
     const FitnessEvaluator other(map_with(100, 100, {}), 20.0);
     CHECK_THROWS_AS((void)corridor_path(other, problem), InvalidArgument);
     PlannerConfig config;
-    config.corridor.cell = 0;
+    config.corridor.cell = -1;
     CHECK_THROWS_AS(config.validate(), InvalidArgument);
 }
 

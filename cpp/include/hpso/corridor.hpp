@@ -24,9 +24,10 @@
 //! diagonal, the heuristic being the straight distance to the finish segment, and the path is
 //! pulled taut over its own vertices at the end.
 //!
-//! One vertex per cell is the limit: a gap whose only clear pixels are not their cells' best
-//! can stay closed at one cell size and open at another (about 0.5 % of generated kid fields,
-//! BENCHMARKS.md). The refinement stage afterwards pulls the path taut against the obstacles.
+//! One vertex per cell is the limit: a gap barely wider than the robot can stay closed at one
+//! cell size or grid offset and open at another (2 of 1 000 generated fields at the automatic
+//! cell size, both slits open only within 0.3 px of w / 2; BENCHMARKS.md). The refinement
+//! stage afterwards pulls the path taut against the obstacles.
 #pragma once
 
 #include <cstdint>
@@ -39,23 +40,28 @@
 namespace hpso {
 
 struct CorridorConfig {
-    //! Cell side in pixels. The grid has H W / cell^2 cells; smaller cells cost more but
-    //! open more of the gaps that are barely wider than the robot. On 1 000 generated
-    //! 1 cm/px fields the search took a median 0.83 / 0.50 / 0.35 / 0.27 ms at 3 / 4 / 5 /
-    //! 6 px and left 1 / 3 / 3 / 3 fields more than 2 % above the raster's optimum
-    //! (BENCHMARKS.md).
-    int cell = 5;
+    //! Cell side in pixels; 0 (the default): a quarter of the safety radius w / 2, rounded
+    //! (5 px for the adult robot's 20 px at 1 cm/px, 3 px for the kid's 12.5 px; see
+    //! auto_cell). The grid has H W / cell^2 cells; smaller cells cost more but open more of
+    //! the gaps that are barely wider than the robot. On 1 000 generated 1 cm/px fields the
+    //! search took a median 0.70 / 0.43 / 0.30 / 0.23 ms at 3 / 4 / 5 / 6 px (BENCHMARKS.md).
+    int cell = 0;
     //! Stop after expanding this many cells without reaching the finish; 0: no limit.
     std::int64_t max_expansions = 0;
-    //! Pixels the grid is shifted by along both axes, in [0, cell): cell (ix, iy) holds the
-    //! pixels [ix cell - offset, (ix + 1) cell - offset) x [iy cell - offset, ...).
+    //! Pixels the grid is shifted by along both axes, in [0, cell) of the cell size used:
+    //! cell (ix, iy) holds the pixels [ix cell - offset, (ix + 1) cell - offset) x ...
     int offset = 0;
     //! Throws InvalidArgument naming the first bad field.
     void validate() const;
 };
 
+//! The cell size CorridorConfig::cell = 0 stands for: max(1, round(safety_radius / 4)), at
+//! most 64.
+[[nodiscard]] int auto_cell(double safety_radius);
+
 struct CorridorStats {
     bool found = false;
+    int cell = 0;  //!< the cell size used, pixels
     int grid_width = 0, grid_height = 0;  //!< cells
     std::int64_t passable_cells = 0;
     std::int64_t expanded = 0;    //!< cells taken from the queue
