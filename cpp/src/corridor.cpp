@@ -36,13 +36,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSqrt2 = 1.4142135623730951;
 
-Vec2 nearest_on_segment(const Vec2& q, const Segment& s) {
-    const Vec2 d = s.b - s.a;
-    const double len2 = d.squaredNorm();
-    if (len2 == 0.0) return s.a;
-    return s.a + std::clamp((q - s.a).dot(d) / len2, 0.0, 1.0) * d;
-}
-
 // Cells of `cell` x `cell` pixels, cell (ix, iy) holding the pixels [ix cell, (ix + 1) cell) x
 // [iy cell, (iy + 1) cell) of the map. Each passable cell has one vertex: its centre pixel when
 // that keeps the safety radius, else its pixel of most clearance (so that a gap narrower than
@@ -214,12 +207,12 @@ class LazyThetaStar {
    private:
     // A*'s heuristic: the straight distance to the finish segment.
     [[nodiscard]] double heuristic(const Vec2& p) const {
-        return (p - nearest_on_segment(p, problem_.finish)).norm();
+        return (p - problem_.finish.nearest(p)).norm();
     }
     // A cell next to the finish segment that sees its foot on it.
     [[nodiscard]] bool is_goal(std::size_t s) {
         const Vec2 c = grid_.vertex(s);
-        const Vec2 foot = nearest_on_segment(c, problem_.finish);
+        const Vec2 foot = problem_.finish.nearest(c);
         if ((c - foot).norm() > goal_reach_) return false;
         ++stats_.sight_checks;
         return grid_.line_of_sight(pos_[s], foot);
@@ -242,7 +235,7 @@ class LazyThetaStar {
             if (id < 0) continue;
             const auto s = static_cast<std::size_t>(id);
             if (!grid_.passable(grid_.ix_of(s), grid_.iy_of(s)) || parent_[s] >= 0) continue;
-            pos_[s] = start.is_point() ? start.a : nearest_on_segment(grid_.vertex(s), start);
+            pos_[s] = start.is_point() ? start.a : start.nearest(grid_.vertex(s));
             h_[s] = heuristic(pos_[s]);
             g_[s] = 0.0;
             parent_[s] = static_cast<std::int64_t>(s);
@@ -324,7 +317,7 @@ class LazyThetaStar {
             s = p;
         }
         std::reverse(points.begin(), points.end());
-        const Vec2 end = nearest_on_segment(grid_.vertex(goal), problem_.finish);
+        const Vec2 end = problem_.finish.nearest(grid_.vertex(goal));
         // is_goal checked the segment from the goal cell's vertex to this foot.
         if (end != points.back()) points.push_back(end);
         if (points.size() == 1) points.push_back(points.back());

@@ -34,13 +34,6 @@ double polyline_length(const std::vector<Vec2>& points) {
     return length;
 }
 
-// The point of segment [a, b] nearest to q.
-Vec2 nearest_on_segment(const Vec2& q, const Vec2& a, const Vec2& b) {
-    const Vec2 d = b - a;
-    const double len2 = d.squaredNorm();
-    if (len2 == 0.0) return a;
-    return a + std::clamp((q - a).dot(d) / len2, 0.0, 1.0) * d;
-}
 
 class Refiner {
    public:
@@ -128,16 +121,16 @@ class Refiner {
             if (k >= count) continue;  // vertices were dropped earlier in this sweep
             if (k == 0) {
                 if (problem_.start.is_point()) continue;
-                const Vec2 target = nearest_on_segment(points[1], problem_.start.a, problem_.start.b);
+                const Vec2 target = problem_.start.nearest(points[1]);
                 const Vec2 next = points[1];
                 move(points[0], target, [&](const Vec2& v) { return clear(v, next); }, false);
             } else if (k == count - 1) {
                 const Vec2 before = points[k - 1];
-                const Vec2 target = nearest_on_segment(before, problem_.finish.a, problem_.finish.b);
+                const Vec2 target = problem_.finish.nearest(before);
                 move(points[k], target, [&](const Vec2& v) { return clear(before, v); }, false);
             } else {
                 const Vec2 a = points[k - 1], b = points[k + 1];
-                const Vec2 target = nearest_on_segment(points[k], a, b);
+                const Vec2 target = Segment{a, b}.nearest(points[k]);
                 if (move(points[k], target, [&](const Vec2& v) { return clear(a, v) && clear(v, b); })) {
                     points.erase(points.begin() + static_cast<std::ptrdiff_t>(k));  // on the chord
                 }

@@ -26,6 +26,14 @@ struct Segment {
     //! The point a + t (b - a) for t in [0, 1].
     [[nodiscard]] Vec2 at(double t) const { return a + t * (b - a); }
     [[nodiscard]] double length() const { return (b - a).norm(); }
+    //! The point of the segment nearest q (a for a point segment).
+    [[nodiscard]] Vec2 nearest(const Vec2& q) const {
+        const Vec2 d = b - a;
+        const double len2 = d.squaredNorm();
+        if (len2 == 0.0) return a;
+        const double t = (q - a).dot(d) / len2;
+        return a + (t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t)) * d;
+    }
     [[nodiscard]] bool is_point() const { return a == b; }
 };
 
