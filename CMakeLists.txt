@@ -150,6 +150,11 @@ if(HPSO_BUILD_TESTS)
       set_tests_properties(bench_plan_${method} PROPERTIES
         PASS_REGULAR_EXPRESSION "\"field\": \"fira-adult-default\".*\"success_rate\"")
     endforeach()
+    # The corridor search seeding a swarm spread around it, then the refinement stage.
+    add_test(NAME bench_plan_corridor_spread
+             COMMAND hpso_bench plan --runs 3 --refine --stall 10 --corridor 5 --spread 5 --json)
+    set_tests_properties(bench_plan_corridor_spread PROPERTIES
+      PASS_REGULAR_EXPRESSION "\"success_rate\": 1.0000.*\"corridor_spread\": 5,")
     add_test(NAME bench_optimal COMMAND hpso_bench optimal --repeats 3 --json)
     set_tests_properties(bench_optimal PROPERTIES PASS_REGULAR_EXPRESSION "\"feasible\": true")
   endif()

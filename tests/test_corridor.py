@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +54,7 @@ def test_the_automatic_cell_is_a_quarter_of_the_safety_radius(
     walls_context: h.PlanningContext,
 ) -> None:
     assert h.CorridorConfig().cell == 0
-    assert _core.auto_cell(20.0) == 5 and _core.auto_cell(12.5) == 3
+    assert _core.auto_cell(20.0) == 6 and _core.auto_cell(12.5) == 4
     _, stats = h.corridor_path(walls_context)  # w = 20 px: radius 10, cell 3 (rounded 2.5)
     assert stats.cell == _core.auto_cell(10.0) == 3
     with pytest.raises(ValueError, match="offset"):
@@ -129,6 +130,38 @@ def test_seeded_plans_start_collision_free_and_record_the_search(
         np.testing.assert_array_equal(a.path, b.path)
 
 
+@pytest.mark.parametrize(
+    ("spread", "error"), [(-1.0, ValueError), (math.nan, ValueError), ("wide", TypeError)]
+)
+def test_corridor_spread_rejects_bad_values(spread: object, error: type) -> None:
+    with pytest.raises(error):
+        h.PlannerConfig(corridor_spread=spread)  # type: ignore[arg-type]
+    config = h.PlannerConfig(corridor_seed=True)
+    config.corridor_spread = -2.0
+    with pytest.raises(ValueError, match="corridor_spread"):
+        config.validate()
+
+
+def test_a_swarm_spread_around_the_corridor_plans_as_well_and_repeats(
+    walls_context: h.PlanningContext,
+) -> None:
+    settings = {"record_history": False, "corridor_seed": True, "refine": True}
+    random_start = h.PlannerConfig(stall_iterations=5, **settings)
+    around = h.PlannerConfig(stall_iterations=5, corridor_spread=4.0, **settings)
+    around.snapshot_iterations = [0]
+    for seed in (1, 2, 3):
+        result = h.plan(walls_context, around, "h-pso", seed)
+        assert result.collision_free and result.corridor_seeded
+        assert result.length <= h.plan(walls_context, random_start, "h-pso", seed).length + 0.5
+        start = np.asarray(result.snapshots[0]["paths"])
+        assert start.shape == (10, 8, 2)  # M x N x 2, whatever the refined path's length
+        assert np.abs(start[1:] - start[0]).max() <= 6 * 4.0
+    one = h.plan_batch(walls_context, [4, 5, 6], around, "h-pso", threads=1)
+    two = h.plan_batch(walls_context, [4, 5, 6], around, "h-pso", threads=2)
+    for a, b in zip(one, two, strict=True):
+        np.testing.assert_array_equal(a.path, b.path)
+
+
 def test_corridor_and_refinement_reach_the_optimum_on_generated_fields() -> None:
     alone = h.PlannerConfig(
         record_history=False,
@@ -171,9 +204,17 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     record = json.loads(out.read_text())
     assert status == 0 and record["collision_free"]
     assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 0
-    assert record["corridor"]["cell"] == 5  # a quarter of the adult robot's 20 px
+    assert record["corridor"]["cell"] == 6  # a third of the adult robot's 20 px, rounded down
     assert record["corridor"]["seeded"]
     assert record["length_over_optimum"] < 1.005
-    assert "corridor search (5 px cells)" in capsys.readouterr().out
+    assert "corridor search (6 px cells)" in capsys.readouterr().out
     assert main(["plan", "--corridor", "--corridor-cell", "-1"]) == 2
     assert "corridor.cell" in capsys.readouterr().err
+    assert main(["plan", "--corridor", "--corridor-spread", "-3"]) == 2
+    assert "corridor_spread" in capsys.readouterr().err
+    spread_out = tmp_path / "spread.json"
+    argv = ["plan", "--corridor", "--corridor-spread", "5", "--refine", "--stall", "5"]
+    assert main([*argv, "--json", str(spread_out)]) == 0
+    spread_record = json.loads(spread_out.read_text())
+    assert spread_record["config"]["corridor_spread"] == 5.0
+    assert spread_record["collision_free"] and spread_record["length_over_optimum"] < 1.005

@@ -104,11 +104,30 @@ def test_the_raster_optimum_is_reachable_and_bounds_the_plans(
             assert r.ratio_map == pytest.approx(r.length / r.optimum_map)
             # L*map at the cover margin bounds every collision-free path from below.
             assert r.ratio_map >= 1.0 - 1e-9
+            assert r.ratio_open == pytest.approx(r.length / r.optimum_open)
+        # Closing the gaps of exactly w can only lengthen the raster's optimum.
+        assert r.optimum_open >= r.optimum_map - 1e-6
     for s in sweep.summarise(records):
         assert s.ratio_map_max is not None and set(s.within_map) == set(sweep.RATIO_BOUNDS)
+        assert s.ratio_open_min is not None and s.ratio_open_max is not None
+        assert s.ratio_open_min <= s.ratio_open_max <= s.ratio_map_max + 1e-9
 
 
 def test_map_cover_margin() -> None:
     assert sweep.map_cover_margin(12.5) == pytest.approx(12.5 - math.sqrt(12.5**2 - 0.5))
     assert 0.0 < sweep.map_cover_margin(20.0) < 0.02
     assert sweep.map_cover_margin(0.5) == 0.5  # below 1/sqrt(2) the discs cover no edge
+
+
+def test_a_gap_of_exactly_w_counts_for_the_bound_but_not_for_the_open_optimum() -> None:
+    # Kid field 306: L* and L*map pass between two obstacles whose nearest pixel centres lie
+    # exactly 25 px = w apart, a gap the fitness check closes. The planner goes round; the
+    # open-gap optimum says that this is the raster's rule, not the planner's excess.
+    no_swarm = next(v for v in sweep.DEFAULT_VARIANTS if v.label.endswith("no swarm"))
+    (record,) = sweep.sweep_fields(
+        1, presets=("kid",), first_seed=306, variants=(no_swarm,), workers=1, progress=False
+    )
+    assert record.collision_free
+    assert record.optimum_open > 1.015 * record.optimum_map
+    assert record.ratio_map > 1.015
+    assert record.ratio_open < 1.002

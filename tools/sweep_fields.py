@@ -54,8 +54,8 @@ def main() -> None:
         label = f"H-PSO + refine, {args.restarts} restarts"
         variants.append(sweep.Variant(label, "h-pso", restarted))
     for cell in [int(c) for c in args.corridor_cells.split(",") if c.strip()]:
-        for base in variants[2:4]:
-            label = base.label.replace("corridor", f"corridor {cell} px", 1)
+        for base in variants[2:5]:
+            label = f"{base.label}, {cell} px cells"
             config = dict(base.config, corridor={"cell": cell})
             variants.append(sweep.Variant(label, "h-pso", config))
     started = time.perf_counter()

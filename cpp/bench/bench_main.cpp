@@ -70,6 +70,7 @@ struct Options {
     int stall = 0;                // plan: PlannerConfig::stall_iterations (0: run E)
     int candidates = 1;           // plan: PlannerConfig::refine_candidates
     int corridor = 0;             // plan: corridor search cell (PlannerConfig::corridor_seed); 0: off
+    double spread = 0.0;          // plan: PlannerConfig::corridor_spread (with --corridor)
     int generated = 0;     // plan: plan on this many generated maps instead of one
     int paths = 3000;
     int repeats = 15;
@@ -96,6 +97,7 @@ struct Options {
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
               << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
+              << "       [--spread PX]\n"
               << "       [--start X,Y] [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
@@ -137,6 +139,8 @@ Options parse(int argc, char** argv) {
                 o.candidates = std::stoi(value());
             } else if (arg == "--corridor") {
                 o.corridor = std::stoi(value());
+            } else if (arg == "--spread") {
+                o.spread = std::stod(value());
             } else if (arg == "--stall") {
                 o.stall = std::stoi(value());
             } else if (arg == "--generated") {
@@ -531,6 +535,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.refine_candidates = o.candidates;
     config.corridor_seed = o.corridor > 0;
     if (o.corridor > 0) config.corridor.cell = o.corridor;
+    config.corridor_spread = o.spread;
 
     // Every map gets its context (potential field) once; plans then reuse it.
     std::vector<hpso::PlanningContext> contexts;
@@ -606,7 +611,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             "\"fitness\": {\"mean\": %.4f, \"median\": %.4f, \"min\": %.4f}, "
             "\"free_length_px\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
             "\"evaluations_per_plan\": %.1f, \"refine\": %s, \"stall_iterations\": %d, "
-            "\"refine_ms\": {\"median\": %.4f, \"max\": %.4f}, \"corridor_cell\": %d, "
+            "\"refine_ms\": {\"median\": %.4f, \"max\": %.4f}, \"corridor_cell\": %d, \"corridor_spread\": %g, "
             "\"corridor_ms\": {\"median\": %.4f, \"max\": %.4f}, \"optimum_px\": %.3f, "
             "\"length_over_optimum\": {\"median\": %.5f, \"p90\": %.5f, \"max\": %.5f}, "
             "\"machine\": \"%s\"}\n",
@@ -617,7 +622,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
             mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
             lengths.median, lengths.p90, lengths.max, static_cast<double>(evaluations) / plans,
-            o.refine ? "true" : "false", o.stall, rm.median, rm.max, o.corridor, cm.median, cm.max, optimum_px, ratio.median,
+            o.refine ? "true" : "false", o.stall, rm.median, rm.max, o.corridor, o.spread, cm.median, cm.max, optimum_px, ratio.median,
             ratio.p90, ratio.max, machine().c_str());
     } else {
         std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
@@ -634,8 +639,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
                     100.0 * found / plans, 100.0 * single_attempt / plans, mean_fitness, f.median,
                     static_cast<double>(evaluations) / plans);
         if (o.corridor > 0) {
-            std::printf("  corridor search, ms: median %.3f, max %.3f (cell %d px)\n", cm.median,
-                        cm.max, o.corridor);
+            std::printf("  corridor search, ms: median %.3f, max %.3f (cell %d px, spread %g px)\n",
+                        cm.median, cm.max, o.corridor, o.spread);
         }
         if (o.refine) {
             std::printf("  refinement, ms:      median %.3f, max %.3f\n", rm.median, rm.max);

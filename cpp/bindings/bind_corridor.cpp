@@ -25,7 +25,7 @@ void bind_corridor(py::module_& m) {
              py::kw_only(), "cell"_a = d.cell, "max_expansions"_a = d.max_expansions,
              "offset"_a = d.offset)
         .def_readwrite("cell", &CorridorConfig::cell,
-                       "cell side, pixels; 0: a quarter of the safety radius (auto_cell)")
+                       "cell side, pixels; 0: a third of the safety radius (auto_cell)")
         .def_readwrite("max_expansions", &CorridorConfig::max_expansions, "0: no limit")
         .def_readwrite("offset", &CorridorConfig::offset, "grid shift, pixels, in [0, cell)")
         .def("validate", &CorridorConfig::validate, "Raises ValueError naming the first bad field.");
@@ -35,7 +35,10 @@ void bind_corridor(py::module_& m) {
         .def_readonly("cell", &CorridorStats::cell, "the cell size used, pixels")
         .def_readonly("grid_width", &CorridorStats::grid_width, "cells")
         .def_readonly("grid_height", &CorridorStats::grid_height, "cells")
-        .def_readonly("passable_cells", &CorridorStats::passable_cells)
+        .def_readonly("examined_cells", &CorridorStats::examined_cells,
+                      "cells the search looked at (vertices are placed on demand)")
+        .def_readonly("passable_cells", &CorridorStats::passable_cells,
+                      "examined cells that have a vertex")
         .def_readonly("expanded", &CorridorStats::expanded, "cells taken from the queue")
         .def_readonly("sight_checks", &CorridorStats::sight_checks)
         .def_readonly("exact_checks", &CorridorStats::exact_checks,
@@ -56,7 +59,7 @@ void bind_corridor(py::module_& m) {
 void bind_corridor_path(py::module_& m) {
     m.def("auto_cell", &auto_cell, "safety_radius"_a,
           "The corridor cell size (pixels) that CorridorConfig(cell=0) stands for:\n"
-          "max(1, round(safety_radius / 4)), at most 64.");
+          "max(1, floor(safety_radius / 3)), at most 64.");
     m.def(
         "corridor_path",
         [](const PlanningContext& context, const CorridorConfig& config) {

@@ -61,8 +61,8 @@ py::dict history_arrays(const PlanResult& r) {
 
 py::list snapshot_list(const PlanResult& r) {
     py::list out;
-    const auto vertices = static_cast<py::ssize_t>(r.path.rows());
     for (const SwarmSnapshot& s : r.snapshots) {
+        const auto vertices = static_cast<py::ssize_t>(s.vertices);
         const auto particles = static_cast<py::ssize_t>(s.paths.size()) / (2 * vertices);
         py::array_t<double> paths({particles, vertices, py::ssize_t{2}});
         std::copy(s.paths.begin(), s.paths.end(), paths.mutable_data());
@@ -144,7 +144,8 @@ void bind_planner(py::module_& m) {
                          double time_budget_ms, std::int64_t max_evaluations, bool record_history,
                          std::vector<int> snapshot_iterations, int stall_iterations, bool refine,
                          const RefineConfig& refinement, int refine_candidates,
-                         bool corridor_seed, const CorridorConfig& corridor) {
+                         bool corridor_seed, const CorridorConfig& corridor,
+                         double corridor_spread) {
                  PlannerConfig c;
                  c.particles = particles;
                  c.vertices = vertices;
@@ -166,6 +167,7 @@ void bind_planner(py::module_& m) {
                  c.refine_candidates = refine_candidates;
                  c.corridor_seed = corridor_seed;
                  c.corridor = corridor;
+                 c.corridor_spread = corridor_spread;
                  c.validate();
                  return c;
              }),
@@ -180,7 +182,8 @@ void bind_planner(py::module_& m) {
              "stall_iterations"_a = d.stall_iterations, "refine"_a = d.refine,
              py::arg_v("refinement", d.refinement, "RefineConfig()"),
              "refine_candidates"_a = d.refine_candidates, "corridor_seed"_a = d.corridor_seed,
-             py::arg_v("corridor", d.corridor, "CorridorConfig()"))
+             py::arg_v("corridor", d.corridor, "CorridorConfig()"),
+             "corridor_spread"_a = d.corridor_spread)
         .def_readwrite("particles", &PlannerConfig::particles, "M")
         .def_readwrite("vertices", &PlannerConfig::vertices, "N, start and end vertex included")
         .def_readwrite("iterations", &PlannerConfig::iterations, "E per attempt")
@@ -208,6 +211,9 @@ void bind_planner(py::module_& m) {
                        "not in paper: seed the first swarm with the corridor search's path\n"
                        "and refine that path too")
         .def_readwrite("corridor", &PlannerConfig::corridor)
+        .def_readwrite("corridor_spread", &PlannerConfig::corridor_spread,
+                       "not in paper: the other particles of the first swarm start this many\n"
+                       "pixels (standard deviation) around the corridor seed; 0: at random")
         .def("validate", &PlannerConfig::validate);
 
     py::class_<PlanningContext>(m, "PlanningContext",

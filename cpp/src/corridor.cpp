@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,7 +29,7 @@ void CorridorConfig::validate() const {
 
 int auto_cell(double safety_radius) {
     require_non_negative(safety_radius, "safety_radius");
-    return static_cast<int>(std::clamp(std::lround(safety_radius / 4.0), 1L, 64L));
+    return static_cast<int>(std::clamp(std::floor(safety_radius / 3.0), 1.0, 64.0));
 }
 
 namespace {
@@ -36,11 +37,35 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSqrt2 = 1.4142135623730951;
 
+// Integer offsets (dx, dy) with dx^2 + dy^2 <= reach^2, by squared length (ties in row
+// order). Built once per reach and thread, shared by the plans that thread runs.
+struct Offset {
+    int d2, dx, dy;
+};
+const std::vector<Offset>& offsets_within(int reach) {
+    thread_local std::map<int, std::vector<Offset>> cache;  // nodes never move
+    if (const auto found = cache.find(reach); found != cache.end()) return found->second;
+    std::vector<Offset> offsets;
+    for (int dy = -reach; dy <= reach; ++dy) {
+        for (int dx = -reach; dx <= reach; ++dx) {
+            const int d2 = dx * dx + dy * dy;
+            if (d2 <= reach * reach) offsets.push_back({d2, dx, dy});
+        }
+    }
+    std::sort(offsets.begin(), offsets.end(), [](const Offset& a, const Offset& b) {
+        return a.d2 != b.d2 ? a.d2 < b.d2 : (a.dy != b.dy ? a.dy < b.dy : a.dx < b.dx);
+    });
+    return cache.emplace(reach, std::move(offsets)).first->second;
+}
+
 // Cells of `cell` x `cell` pixels, cell (ix, iy) holding the pixels [ix cell, (ix + 1) cell) x
-// [iy cell, (iy + 1) cell) of the map. Each passable cell has one vertex: its centre pixel when
-// that keeps the safety radius, else its pixel of most clearance (so that a gap narrower than
-// a cell still opens), and none when no pixel of it keeps the radius. Segments between
-// vertices are checked on the distance map itself (line_of_sight).
+// [iy cell, (iy + 1) cell) of the map (shifted by `offset`). Each passable cell has one vertex,
+// placed when the search first looks at the cell: its centre pixel when that clears the safety
+// radius by more than kNarrow; else the point retract() finds on the medial axis between two
+// obstacles when that is clear and clearer than every pixel centre of the cell (in a gap
+// barely wider than the robot every pixel centre may miss the narrow band of clear points);
+// else its clearest pixel when that one is clear; none otherwise. Segments between vertices
+// are checked on the distance map itself (line_of_sight).
 class ClearanceGrid {
    public:
     ClearanceGrid(const FitnessEvaluator& evaluator, int cell, int offset)
@@ -49,55 +74,42 @@ class ClearanceGrid {
           distance_(evaluator.map().distance()), segment_(2, 2) {
         nx_ = (width_ + offset + cell - 1) / cell;
         ny_ = (height_ + offset + cell - 1) / cell;
-        vertex_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), -1);
-        const int centre = (cell - 1) / 2;
-        for (int iy = 0; iy < ny_; ++iy) {
-            for (int ix = 0; ix < nx_; ++ix) {
-                const int cx = ix * cell - offset + centre, cy = iy * cell - offset + centre;
-                const int x0 = std::max(ix * cell - offset, 0), y0 = std::max(iy * cell - offset, 0);
-                const int x1 = std::min(ix * cell - offset + cell, width_);
-                const int y1 = std::min(iy * cell - offset + cell, height_);
-                std::int32_t best = -1;
-                const bool inside = cx >= 0 && cy >= 0 && cx < width_ && cy < height_;
-                const double centre_excess = inside ? clearance(cx, cy) - radius_ : 0.0;
-                if (inside && centre_excess > 0.0) {
-                    best = pixel(cx, cy);
-                } else if (!inside || centre_excess + cell > 0.0) {
-                    // (No pixel of the cell lies farther than `cell` from its centre.)
-                    float most = 0.0f;
-                    for (int y = y0; y < y1; ++y) {
-                        for (int x = x0; x < x1; ++x) {
-                            const float d = distance_[static_cast<std::size_t>(pixel(x, y))];
-                            if (d > most) {
-                                most = d;
-                                best = pixel(x, y);
-                            }
-                        }
-                    }
-                    if (best >= 0 && static_cast<double>(most) <= radius_) best = -1;
-                }
-                vertex_[id(ix, iy)] = best;
-            }
+        const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+        state_.assign(n, kUnknown);
+        vertex_.resize(n);
+        // retract() looks for obstacle pixel centres up to radius + kNarrow + 4 cell diagonals away
+        // (two moves of at most a diagonal each, and the tie's own distance).
+        if (std::isfinite(radius_)) {
+            offsets_ = &offsets_within(static_cast<int>(std::ceil(radius_ + kNarrow + 4.0 * kSqrt2 * cell)) + 1);
         }
     }
 
     [[nodiscard]] int nx() const { return nx_; }
     [[nodiscard]] int ny() const { return ny_; }
-    [[nodiscard]] std::size_t size() const { return vertex_.size(); }
+    [[nodiscard]] std::size_t size() const { return state_.size(); }
     [[nodiscard]] std::size_t id(int ix, int iy) const {
         return static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) +
                static_cast<std::size_t>(ix);
     }
     [[nodiscard]] int ix_of(std::size_t id) const { return static_cast<int>(id % static_cast<std::size_t>(nx_)); }
     [[nodiscard]] int iy_of(std::size_t id) const { return static_cast<int>(id / static_cast<std::size_t>(nx_)); }
-    [[nodiscard]] bool passable(int ix, int iy) const {
-        return ix >= 0 && iy >= 0 && ix < nx_ && iy < ny_ && vertex_[id(ix, iy)] >= 0;
+    //! Whether the cell has a vertex (found on first call).
+    [[nodiscard]] bool passable(int ix, int iy) {
+        if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) return false;
+        const std::size_t s = id(ix, iy);
+        if (state_[s] == kUnknown) place_vertex(s);
+        return state_[s] == kPassable;
     }
+    //! Cells looked at so far that have a vertex.
     [[nodiscard]] std::int64_t passable_count() const {
-        return std::count_if(vertex_.begin(), vertex_.end(), [](std::int32_t v) { return v >= 0; });
+        return std::count(state_.begin(), state_.end(), kPassable);
+    }
+    //! Cells looked at so far.
+    [[nodiscard]] std::int64_t examined_count() const {
+        return static_cast<std::int64_t>(state_.size()) - std::count(state_.begin(), state_.end(), kUnknown);
     }
     //! The vertex of a passable cell.
-    [[nodiscard]] Vec2 vertex(std::size_t id) const { return position(vertex_[id]); }
+    [[nodiscard]] const Vec2& vertex(std::size_t id) const { return vertex_[id]; }
     // The cell holding the pixel nearest p, or -1 outside the map.
     [[nodiscard]] std::ptrdiff_t cell_of(const Vec2& p) const {
         const long x = pixel_round(p.x()), y = pixel_round(p.y());
@@ -135,6 +147,149 @@ class ClearanceGrid {
 
    private:
     static constexpr double kMinStep = 0.25;  // pixels: shorter steps hand over to the evaluator
+    // A cell whose clearest pixel clears the radius by at most this many pixels (or not at
+    // all) takes the point retract() finds, when that is clearer: near an obstacle and in a
+    // narrow gap, a vertex on the medial axis sees farther along it than a pixel centre.
+    static constexpr double kNarrow = 1.0;
+    static constexpr double kHalfDiagonal = 0.7071067811865476;
+    // A retracted vertex must clear the radius by this much (the fitness check counts an
+    // obstacle pixel centre at exactly w / 2).
+    static constexpr double kClearEpsilon = 1e-6;
+    static constexpr std::int8_t kUnknown = -1, kBlocked = 0, kPassable = 1;
+
+    struct Box {
+        double x0, y0, x1, y1;
+    };
+    struct Retracted {
+        Vec2 point;
+        double clearance;
+    };
+
+    void place_vertex(std::size_t s) {
+        state_[s] = kBlocked;
+        const int left = ix_of(s) * cell_ - offset_, top = iy_of(s) * cell_ - offset_;
+        const int x0 = std::max(left, 0), y0 = std::max(top, 0);
+        const int x1 = std::min(left + cell_, width_), y1 = std::min(top + cell_, height_);
+        if (x0 >= x1 || y0 >= y1) return;
+        const int centre = (cell_ - 1) / 2;
+        const int cx = left + centre, cy = top + centre;
+        if (cx >= x0 && cy >= y0 && cx < x1 && cy < y1 && clearance(cx, cy) > radius_ + kNarrow) {
+            vertex_[s] = Vec2(cx, cy);
+            state_[s] = kPassable;
+            return;
+        }
+        float most = -1.0f;
+        int bx = x0, by = y0;
+        for (int y = y0; y < y1; ++y) {
+            for (int x = x0; x < x1; ++x) {
+                const float d = distance_[static_cast<std::size_t>(pixel(x, y))];
+                if (d > most) {
+                    most = d;
+                    bx = x;
+                    by = y;
+                }
+            }
+        }
+        const double excess = static_cast<double>(most) - radius_;
+        // Every point of the cell lies within half a diagonal of one of its pixel centres.
+        if (excess <= -kHalfDiagonal) return;
+        if (excess <= kNarrow) {
+            // The cell's square, kept inside the map (path vertices must lie in it).
+            const Box box{std::max(x0 - 0.5, 0.0), std::max(y0 - 0.5, 0.0),
+                          std::min(x1 - 0.5, width_ - 1.0), std::min(y1 - 0.5, height_ - 1.0)};
+            const Retracted r = retract(bx, by, box);
+            if (r.clearance > radius_ + kClearEpsilon && r.clearance > static_cast<double>(most)) {
+                vertex_[s] = r.point;
+                state_[s] = kPassable;
+                return;
+            }
+        }
+        if (excess > 0.0) {
+            vertex_[s] = Vec2(bx, by);
+            state_[s] = kPassable;
+        }
+    }
+
+    // Moves the pixel centre (px, py) away from its nearest obstacle pixel centre c1, along
+    // the clearance's gradient, until a second one c2 is as near (the point is then on the
+    // medial axis, in a gap between two obstacles on its centre line) or the ray leaves the
+    // box. When c2 is c1's neighbour on the same obstacle's outline, the ray met the bisector
+    // of two pixels of one edge; the point then slides along that bisector, away from both,
+    // until a third centre is as near. Returns the point and its exact clearance.
+    [[nodiscard]] Retracted retract(int px, int py, const Box& box) const {
+        const Vec2 p0(px, py);
+        if (offsets_ == nullptr) return {p0, clearance(px, py)};
+        const double d0 = clearance(px, py);
+        const int k = static_cast<int>(std::lround(d0 * d0));
+        const auto first = std::lower_bound(offsets_->begin(), offsets_->end(), k,
+                                            [](const Offset& o, int d2) { return o.d2 < d2; });
+        const Offset* nearest = nullptr;
+        for (auto it = first; it != offsets_->end() && it->d2 == k; ++it) {
+            if (is_obstacle(px + it->dx, py + it->dy)) {
+                nearest = &*it;
+                break;
+            }
+        }
+        if (nearest == nullptr) return {p0, d0};
+        const Vec2 c1(px + nearest->dx, py + nearest->dy);
+        const double f0 = std::sqrt(static_cast<double>(k));
+        const Vec2 u = (p0 - c1) / f0;
+        // Phase 1: p(t) = p0 + t u keeps c1 nearest, f = f0 + t, until t reaches
+        // (|p0 - c|^2 - f0^2) / (2 (f0 - u.(p0 - c))) for some other obstacle centre c.
+        double t = exit_distance(p0, u, box);
+        const Offset* second = nullptr;
+        for (auto it = first; it != offsets_->end(); ++it) {
+            if (std::sqrt(static_cast<double>(it->d2)) > f0 + 2.0 * t) break;
+            if (&*it == nearest || !is_obstacle(px + it->dx, py + it->dy)) continue;
+            const Vec2 w(-it->dx, -it->dy);  // p0 - c
+            const double denominator = 2.0 * (f0 - u.dot(w));
+            if (denominator <= 1e-12) continue;
+            const double tc = static_cast<double>(it->d2 - k) / denominator;
+            if (tc < t) {
+                t = tc;
+                second = &*it;
+            }
+        }
+        const Vec2 p1 = p0 + t * u;
+        const double f1 = f0 + t;
+        if (second == nullptr) return {p1, f1};
+        const Vec2 c2(px + second->dx, py + second->dy);
+        if ((c2 - c1).squaredNorm() > 2.0) return {p1, f1};
+        // Phase 2 along the bisector of c1 and c2, away from their midpoint.
+        const Vec2 m = 0.5 * (c1 + c2);
+        Vec2 e(-(c2 - c1).y(), (c2 - c1).x());
+        e.normalize();
+        if (e.dot(p1 - m) < 0.0) e = -e;
+        double s = exit_distance(p1, e, box);
+        const double g1 = (p1 - c1).dot(e);  // f^2 grows as f1^2 + 2 s g1 + s^2
+        for (auto it = first; it != offsets_->end(); ++it) {
+            const double reach = std::sqrt(f1 * f1 + 2.0 * s * g1 + s * s) + s + (p1 - p0).norm();
+            if (std::sqrt(static_cast<double>(it->d2)) > reach) break;
+            if (&*it == nearest || &*it == second || !is_obstacle(px + it->dx, py + it->dy)) continue;
+            const Vec2 c(px + it->dx, py + it->dy);
+            const double denominator = 2.0 * e.dot(c - c1);
+            if (denominator <= 1e-12) continue;
+            const double sc = ((p1 - c).squaredNorm() - f1 * f1) / denominator;
+            if (sc < s) s = std::max(sc, 0.0);
+        }
+        const Vec2 p2 = p1 + s * e;
+        return {p2, (p2 - c1).norm()};
+    }
+
+    // How far the ray p + t u (|u| = 1, p inside the box) runs inside the box.
+    [[nodiscard]] static double exit_distance(const Vec2& p, const Vec2& u, const Box& box) {
+        double t = kInf;
+        if (u.x() > 0.0) t = std::min(t, (box.x1 - p.x()) / u.x());
+        if (u.x() < 0.0) t = std::min(t, (box.x0 - p.x()) / u.x());
+        if (u.y() > 0.0) t = std::min(t, (box.y1 - p.y()) / u.y());
+        if (u.y() < 0.0) t = std::min(t, (box.y0 - p.y()) / u.y());
+        return std::max(t == kInf ? 0.0 : t, 0.0);
+    }
+
+    [[nodiscard]] bool is_obstacle(int x, int y) const {
+        return x >= 0 && y >= 0 && x < width_ && y < height_ &&
+               distance_[static_cast<std::size_t>(pixel(x, y))] == 0.0f;
+    }
 
     // Bounds of a point's clearance beyond the safety radius, through its nearest pixel centre.
     struct Bounds {
@@ -155,9 +310,6 @@ class ClearanceGrid {
     }
 
     [[nodiscard]] std::int32_t pixel(int x, int y) const { return y * width_ + x; }
-    [[nodiscard]] Vec2 position(std::int32_t pixel) const {
-        return {static_cast<double>(pixel % width_), static_cast<double>(pixel / width_)};
-    }
 
     const FitnessEvaluator& evaluator_;
     int cell_, offset_;
@@ -168,7 +320,9 @@ class ClearanceGrid {
     PathPoints segment_;
     std::int64_t exact_checks_ = 0;
     int nx_ = 0, ny_ = 0;
-    std::vector<std::int32_t> vertex_;  // pixel index per cell; -1: not passable
+    std::vector<std::int8_t> state_;  // per cell: kUnknown until place_vertex
+    std::vector<Vec2> vertex_;        // per passable cell
+    const std::vector<Offset>* offsets_ = nullptr;  // for retract()
 };
 
 class LazyThetaStar {
@@ -360,10 +514,11 @@ std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator, const
     ClearanceGrid grid(evaluator, resolved.cell, resolved.offset);
     st.grid_width = grid.nx();
     st.grid_height = grid.ny();
-    st.passable_cells = grid.passable_count();
     if (grid.size() == 0) return std::nullopt;
     LazyThetaStar search(grid, problem, resolved, st);
     const std::optional<std::vector<Vec2>> points = search.run();
+    st.passable_cells = grid.passable_count();
+    st.examined_cells = grid.examined_count();
     st.exact_checks = grid.exact_checks();
     if (!points) return std::nullopt;
     PathPoints out(static_cast<Eigen::Index>(points->size()), 2);

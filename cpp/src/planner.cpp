@@ -127,6 +127,8 @@ void PlannerConfig::validate() const {
     require(max_restarts >= 0, "max_restarts must be >= 0, got " + std::to_string(max_restarts));
     require(stall_iterations >= 0,
             "stall_iterations must be >= 0, got " + std::to_string(stall_iterations));
+    require(std::isfinite(corridor_spread) && corridor_spread >= 0.0,
+            "corridor_spread must be finite and >= 0, got " + std::to_string(corridor_spread));
     refinement.validate();
     corridor.validate();
     require(refine_candidates >= 1,
@@ -251,12 +253,61 @@ class Encoding {
     std::vector<double> lower_, upper_;
 };
 
-// The path with exactly `vertices` vertices and the same shape: its longest segments halved
-// until the count is reached. Nothing when it already has more.
-std::optional<PathPoints> with_vertex_count(const PathPoints& path, int vertices) {
-    if (path.rows() > vertices) return std::nullopt;
+// Where the line through a and b, continued past b, meets the line through d and c, continued
+// past c; nothing when they are parallel or meet before b or c.
+std::optional<Vec2> corner_of(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+    const Vec2 u = b - a, v = c - d;
+    const double cross = u.x() * v.y() - u.y() * v.x();
+    if (std::abs(cross) < 1e-12 * u.norm() * v.norm()) return std::nullopt;
+    const Vec2 w = d - a;
+    const double s = (w.x() * v.y() - w.y() * v.x()) / cross;  // a + s u = d + t v
+    const double t = (w.x() * u.y() - w.y() * u.x()) / cross;
+    if (s < 1.0 || t < 1.0) return std::nullopt;
+    return Vec2(a + s * u);
+}
+
+// The path with exactly `vertices` vertices and about the same shape, collision free when
+// the path is. A shorter path gets its longest segments halved. A longer one (the corridor
+// search wraps an obstacle's corner in several short segments) loses vertices in pairs: two
+// neighbouring turning points b, c become the point where the segments before and after them
+// meet when continued, which lies outside the corner, if the new path stays collision free;
+// the pair that lengthens the path least goes first. Nothing when no such merge is left.
+std::optional<PathPoints> with_vertex_count(const PathPoints& path, int vertices,
+                                            const FitnessEvaluator& evaluator,
+                                            FitnessWorkspace& workspace) {
     std::vector<Vec2> points;
     for (Eigen::Index k = 0; k < path.rows(); ++k) points.emplace_back(path(k, 0), path(k, 1));
+    PathPoints piece(3, 2);
+    while (static_cast<int>(points.size()) > vertices) {
+        struct Merge {
+            double added;
+            std::size_t first;
+            Vec2 corner;
+        };
+        std::vector<Merge> merges;
+        for (std::size_t i = 1; i + 2 < points.size(); ++i) {
+            const Vec2 &a = points[i - 1], &b = points[i], &c = points[i + 1], &d = points[i + 2];
+            const std::optional<Vec2> x = corner_of(a, b, c, d);
+            if (!x || !evaluator.map().contains(*x)) continue;
+            const double added = (*x - a).norm() + (d - *x).norm() -
+                                 ((b - a).norm() + (c - b).norm() + (d - c).norm());
+            merges.push_back({added, i, *x});
+        }
+        std::sort(merges.begin(), merges.end(), [](const Merge& l, const Merge& r) {
+            return l.added != r.added ? l.added < r.added : l.first < r.first;
+        });
+        bool merged = false;
+        for (const Merge& m : merges) {
+            const Vec2 &a = points[m.first - 1], &d = points[m.first + 2];
+            piece << a.x(), a.y(), m.corner.x(), m.corner.y(), d.x(), d.y();
+            if (!evaluator.collision_free(piece, workspace)) continue;
+            points[m.first] = m.corner;
+            points.erase(points.begin() + static_cast<std::ptrdiff_t>(m.first) + 1);
+            merged = true;
+            break;
+        }
+        if (!merged) return std::nullopt;
+    }
     while (static_cast<int>(points.size()) < vertices) {
         std::size_t longest = 1;
         for (std::size_t k = 2; k < points.size(); ++k) {
@@ -365,7 +416,8 @@ class Engine {
                                                         cfg_.corridor, &result_.corridor_stats);
         if (found) {
             result_.corridor_path = std::move(*found);
-            if (const auto fitted = with_vertex_count(result_.corridor_path, N_)) {
+            if (const auto fitted = with_vertex_count(result_.corridor_path, N_,
+                                                        ctx_.evaluator(), workspace_)) {
                 corridor_seed_.assign(static_cast<std::size_t>(D_), 0.0);
                 enc_.encode(*fitted, corridor_seed_.data());
                 result_.corridor_seeded = true;
@@ -496,9 +548,19 @@ class Engine {
             local_best_fit_[static_cast<std::size_t>(i)] = -1.0;
             local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(-1.0, N_);
         }
-        // The other particles start as they would without the seed.
+        // Without a spread the other particles start as they would without the seed.
         if (attempt_ == 0 && !corridor_seed_.empty()) {
             std::copy(corridor_seed_.begin(), corridor_seed_.end(), x(0));
+            if (cfg_.corridor_spread > 0.0) {
+                for (int i = 1; i < M_; ++i) {
+                    double* xi = x(i);
+                    for (int k = 0; k < D_; ++k) {
+                        const double noisy = corridor_seed_[static_cast<std::size_t>(k)] +
+                                             cfg_.corridor_spread * gaussian(rng_);
+                        xi[k] = std::clamp(noisy, enc_.lower(k), enc_.upper(k));
+                    }
+                }
+            }
         }
         swarm_best_fit_ = -1.0;
         for (int i = 0; i < M_; ++i) evaluate(i);
@@ -562,7 +624,7 @@ class Engine {
         }
         const auto& wanted = cfg_.snapshot_iterations;
         if (std::find(wanted.begin(), wanted.end(), t) != wanted.end()) {
-            result_.snapshots.push_back(SwarmSnapshot{attempt, t, paths_});
+            result_.snapshots.push_back(SwarmSnapshot{attempt, t, N_, paths_});
         }
     }
 

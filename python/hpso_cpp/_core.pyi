@@ -690,7 +690,7 @@ class CorridorConfig:
     @property
     def cell(self) -> int:
         """
-        cell side, pixels; 0: a quarter of the safety radius (auto_cell)
+        cell side, pixels; 0: a third of the safety radius (auto_cell)
         """
     @cell.setter
     def cell(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -728,6 +728,11 @@ class CorridorStats:
         line-of-sight tests the fitness evaluator settled
         """
     @property
+    def examined_cells(self) -> int:
+        """
+        cells the search looked at (vertices are placed on demand)
+        """
+    @property
     def expanded(self) -> int:
         """
         cells taken from the queue
@@ -752,7 +757,9 @@ class CorridorStats:
         """
     @property
     def passable_cells(self) -> int:
-        ...
+        """
+        examined cells that have a vertex
+        """
     @property
     def sight_checks(self) -> int:
         ...
@@ -982,7 +989,7 @@ class PlannerConfig:
     pso: PsoParams
     record_history: bool
     refinement: RefineConfig
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ...) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def validate(self) -> None:
         ...
@@ -994,6 +1001,15 @@ class PlannerConfig:
         """
     @corridor_seed.setter
     def corridor_seed(self, arg0: bool) -> None:
+        ...
+    @property
+    def corridor_spread(self) -> float:
+        """
+        not in paper: the other particles of the first swarm start this many
+        pixels (standard deviation) around the corridor seed; 0: at random
+        """
+    @corridor_spread.setter
+    def corridor_spread(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def fixed_w_field(self) -> float:
@@ -1344,7 +1360,7 @@ def attraction_direction(finish: Segment, point: typing.Annotated[numpy.typing.A
 def auto_cell(safety_radius: typing.SupportsFloat | typing.SupportsIndex) -> int:
     """
     The corridor cell size (pixels) that CorridorConfig(cell=0) stands for:
-    max(1, round(safety_radius / 4)), at most 64.
+    max(1, floor(safety_radius / 3)), at most 64.
     """
 def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_prev: typing.SupportsFloat | typing.SupportsIndex, sigma0: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
     """

@@ -422,16 +422,26 @@ def _add_corridor_arguments(parser: argparse.ArgumentParser) -> None:
         "--corridor-cell",
         type=int,
         default=_core.CorridorConfig().cell,
-        help="cell side of the corridor search, pixels (default 0: a quarter of the robot's "
-        "safety radius, 5 px for the adult robot at 1 cm/px)",
+        help="cell side of the corridor search, pixels (default 0: a third of the robot's "
+        "safety radius, rounded down: 6 px for the adult robot at 1 cm/px, 4 px for the kid)",
+    )
+    parser.add_argument(
+        "--corridor-spread",
+        type=float,
+        default=_core.PlannerConfig().corridor_spread,
+        metavar="PX",
+        help="with --corridor, start the other particles this many pixels (standard "
+        "deviation) around the corridor's path instead of at random (default 0: at random)",
     )
 
 
 def _corridor_settings(args: argparse.Namespace) -> dict[str, Any]:
-    """PlannerConfig keywords of --corridor and --corridor-cell (ValueError for a bad cell)."""
+    """PlannerConfig keywords of --corridor, --corridor-cell and --corridor-spread (the
+    config's ValueError for a bad value)."""
     return {
         "corridor_seed": bool(args.corridor),
         "corridor": _core.CorridorConfig(cell=args.corridor_cell),
+        "corridor_spread": args.corridor_spread,
     }
 
 
@@ -519,6 +529,7 @@ def _command_plan(args: argparse.Namespace) -> int:
             "refine": config.refine,
             "corridor_seed": config.corridor_seed,
             "corridor_cell": config.corridor.cell,
+            "corridor_spread": config.corridor_spread,
         }
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(record, indent=2))

@@ -13,9 +13,16 @@ shortest corridor is barely wider than the robot, the raster may close it, and n
 the bitmap can then reach L*. So each field also gets a second reference, ``optimum_map``:
 the shortest path on the raster itself (:func:`hpso_cpp._core.map_shortest_path`, the tangent
 graph on the obstacles' pixel outlines) at the clearance :func:`map_cover_margin` below w / 2,
-which no path that is collision free on the raster can beat, while paths within a few
-hundredths of a pixel of it are collision free. ``ratio_map`` tells a planner's own excess
-from the raster's.
+which no path that is collision free on the raster can beat. ``ratio_map`` tells a planner's
+own excess from the raster's.
+
+That bound still passes gaps whose two sides' pixel centres lie exactly w apart, which the
+fitness check closes (it counts a pixel centre at exactly w / 2 as touching); with the kid
+robot's w = 25 px such ties are common (7-24-25 and 15-20-25 triangles). A third reference,
+``optimum_open``, is the same tangent graph at :data:`OPEN_GAP_MARGIN` above w / 2: the
+raster's optimum through the gaps the check leaves open. It is not a strict bound (a path may
+cut the few hundredths of a pixel the outline polygons add between pixel centres), so the
+summary gives its minimum ratio too.
 
 Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
 Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
@@ -45,6 +52,7 @@ from hpso_cpp import _core
 
 __all__ = [
     "DEFAULT_VARIANTS",
+    "OPEN_GAP_MARGIN",
     "SweepRecord",
     "Variant",
     "VariantSummary",
@@ -57,6 +65,10 @@ __all__ = [
 
 #: Length / L* bounds whose shares the summary reports.
 RATIO_BOUNDS = (1.005, 1.02)
+
+#: Pixels above w / 2 at which ``optimum_open`` is computed: enough to close a gap of exactly
+#: w between pixel centres, far below any gap a path could use.
+OPEN_GAP_MARGIN = 1e-4
 
 
 @dataclass(frozen=True)
@@ -95,9 +107,11 @@ class Variant:
 
 
 #: The paper's H-PSO (E = 300, 3 restarts); the same with the refinement stage after a
-#: swarm that has stalled for 10 iterations; that with the corridor search seeding the swarm;
-#: and the corridor search with the refinement stage alone (one particle, the corridor's, and
-#: no iterations). ``tools/sweep_fields.py`` adds other cell sizes.
+#: swarm that has stalled for 10 iterations; that with the corridor search seeding one
+#: particle (the others at random); that with the other particles 5 px (standard deviation)
+#: around the seed, so the swarm searches near the corridor; and the corridor search with
+#: the refinement stage alone (one particle, the corridor's, and no iterations).
+#: ``tools/sweep_fields.py`` adds other cell sizes.
 DEFAULT_VARIANTS: tuple[Variant, ...] = (
     Variant("H-PSO (paper)", "h-pso"),
     Variant("H-PSO + refine", "h-pso", {"refine": True, "stall_iterations": 10}),
@@ -105,6 +119,11 @@ DEFAULT_VARIANTS: tuple[Variant, ...] = (
         "H-PSO + corridor + refine",
         "h-pso",
         {"refine": True, "stall_iterations": 10, "corridor_seed": True},
+    ),
+    Variant(
+        "H-PSO around corridor + refine",
+        "h-pso",
+        {"refine": True, "stall_iterations": 10, "corridor_seed": True, "corridor_spread": 5.0},
     ),
     Variant(
         "corridor + refine, no swarm",
@@ -128,6 +147,8 @@ class SweepRecord:
     ratio: float  #: length / L*; NaN when the plan is not collision free
     optimum_map: float  #: the raster's own optimum (module docstring), pixels
     ratio_map: float  #: length / optimum_map; NaN when the plan is not collision free
+    optimum_open: float  #: the raster's optimum through open gaps (module docstring), pixels
+    ratio_open: float  #: length / optimum_open; NaN when the plan is not collision free
     wall_ms: float
     first_free_ms: float  #: -1 when never
     refine_ms: float
@@ -162,6 +183,10 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     if not on_map.feasible:
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no path on its raster")
     optimum_map = float(on_map.length)
+    open_gaps = _core.map_shortest_path(problem, OPEN_GAP_MARGIN)
+    if not open_gaps.feasible:
+        raise RuntimeError(f"{task.preset} field {task.field_seed} has no open gap on its raster")
+    optimum_open = float(open_gaps.length)
     records = []
     for variant in task.variants:
         config = variant.planner_config()
@@ -180,6 +205,8 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     ratio=float(result.length / optimum.length) if free else math.nan,
                     optimum_map=optimum_map,
                     ratio_map=float(result.length / optimum_map) if free else math.nan,
+                    optimum_open=optimum_open,
+                    ratio_open=float(result.length / optimum_open) if free else math.nan,
                     wall_ms=float(result.wall_ms),
                     first_free_ms=float(result.first_free_ms),
                     refine_ms=float(result.refine_ms),
@@ -296,6 +323,8 @@ class VariantSummary:
     within: dict[float, float]  #: share of collision-free plans with length / L* <= bound
     ratio_map_max: float | None  #: max length / optimum_map
     within_map: dict[float, float]  #: the same shares against optimum_map
+    ratio_open_min: float | None  #: min length / optimum_open (below 1: see the module doc)
+    ratio_open_max: float | None  #: max length / optimum_open
     ms_median: float
     ms_p90: float
     first_free_ms_median: float | None
@@ -312,6 +341,7 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
     for label, group in by_variant.items():
         ratios = np.array([r.ratio for r in group if r.collision_free], dtype=np.float64)
         map_ratios = np.array([r.ratio_map for r in group if r.collision_free], dtype=np.float64)
+        open_ratios = np.array([r.ratio_open for r in group if r.collision_free], dtype=np.float64)
         ms = np.array([r.wall_ms for r in group], dtype=np.float64)
         first = [r.first_free_ms for r in group if r.first_free_ms >= 0]
         have = ratios.size > 0
@@ -329,6 +359,8 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
                 within_map={
                     b: float(np.mean(map_ratios <= b)) if have else 0.0 for b in RATIO_BOUNDS
                 },
+                ratio_open_min=float(open_ratios.min()) if have else None,
+                ratio_open_max=float(open_ratios.max()) if have else None,
                 ms_median=float(np.median(ms)),
                 ms_p90=float(np.percentile(ms, 90)),
                 first_free_ms_median=float(np.median(first)) if first else None,
@@ -348,9 +380,9 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
     bounds = " | ".join(f"<= {b:g} L*" for b in RATIO_BOUNDS)
     lines = [
         f"| variant | fields | plans | success | L/L* median | p90 | max | {bounds} | "
-        "max / L*map | <= 1.02 L*map | ms median | ms p90 | first free ms | refine ms | "
-        "corridor ms |",
-        "|---" * (14 + len(RATIO_BOUNDS)) + "|",
+        "max / L*map | <= 1.02 L*map | min, max / L*open | ms median | ms p90 | first free ms | "
+        "refine ms | corridor ms |",
+        "|---" * (15 + len(RATIO_BOUNDS)) + "|",
     ]
     for s in summaries:
         shares = " | ".join(f"{100 * s.within[b]:.1f} %" for b in RATIO_BOUNDS)
@@ -358,7 +390,8 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
             f"| {s.variant} | {s.fields} | {s.plans} | {100 * s.success_rate:.1f} % | "
             f"{_fmt(s.ratio_median, '.4f')} | {_fmt(s.ratio_p90, '.4f')} | "
             f"{_fmt(s.ratio_max, '.4f')} | {shares} | {_fmt(s.ratio_map_max, '.4f')} | "
-            f"{100 * s.within_map[1.02]:.1f} % | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
+            f"{100 * s.within_map[1.02]:.1f} % | {_fmt(s.ratio_open_min, '.4f')}, "
+            f"{_fmt(s.ratio_open_max, '.4f')} | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
             f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} | "
             f"{s.corridor_ms_median:.2f} |"
         )

@@ -83,23 +83,31 @@ TEST_CASE("corridor search passes a block on its shorter side, near L*, collisio
 
 TEST_CASE("corridor search takes a gap barely wider than the robot, and not one narrower") {
     // A wall across the map with a gap on the direct line and a wide opening far to the left.
+    // With 20 free columns the wall's pixel centres lie 21 px apart: every pixel centre in the
+    // gap is exactly w / 2 from one side (touching, for the fitness check), and only points
+    // half a pixel off the centres are clear.
     const double w = 20.0;
-    for (const int gap : {23, 19}) {
-        CAPTURE(gap);
-        const int left = 100 - gap / 2, right = left + gap;  // free columns [left, right)
-        const std::vector<Rect> wall{{40, 95, left, 105}, {right, 95, 200, 105}};
-        const Problem problem = problem_on(map_with(200, 200, wall), w);
-        const FitnessEvaluator evaluator(problem.map, w);
-        FitnessWorkspace ws;
-        CorridorStats stats;
-        const auto path = corridor_path(evaluator, problem, CorridorConfig{6, 0}, &stats);
-        REQUIRE(path);
-        CHECK(evaluator.collision_free(*path, ws));
-        // Pixel centres of the two wall parts lie gap + 1 apart: passable when that exceeds w.
-        const bool through_gap = stats.length < 220.0;
-        CHECK(through_gap == (gap + 1 > w));
-        MESSAGE("gap " << gap << " px: " << stats.length << " px, " << stats.exact_checks
-                       << " exact checks");
+    for (const int gap : {23, 20, 19}) {
+        for (const int cell : {3, 6}) {
+            for (const int offset : {0, 1, 2}) {
+                CAPTURE(gap);
+                CAPTURE(cell);
+                CAPTURE(offset);
+                const int left = 100 - gap / 2, right = left + gap;  // free columns [left, right)
+                const std::vector<Rect> wall{{40, 95, left, 105}, {right, 95, 200, 105}};
+                const Problem problem = problem_on(map_with(200, 200, wall), w);
+                const FitnessEvaluator evaluator(problem.map, w);
+                FitnessWorkspace ws;
+                CorridorStats stats;
+                const auto path =
+                    corridor_path(evaluator, problem, CorridorConfig{cell, 0, offset}, &stats);
+                REQUIRE(path);
+                CHECK(evaluator.collision_free(*path, ws));
+                // Passable when the pixel centres on the two sides lie more than w apart.
+                const bool through_gap = stats.length < 220.0;
+                CHECK(through_gap == (gap + 1 > w));
+            }
+        }
     }
 }
 
@@ -141,8 +149,8 @@ TEST_CASE("corridor search rejects bad configs and mismatched maps") {
     CorridorStats stats;
     CHECK(corridor_path(evaluator, problem, CorridorConfig{0, 0}, &stats));
     CHECK(stats.cell == 3);
-    CHECK(auto_cell(20.0) == 5);
-    CHECK(auto_cell(12.5) == 3);
+    CHECK(auto_cell(20.0) == 6);
+    CHECK(auto_cell(12.5) == 4);
     CHECK(auto_cell(1.0) == 1);
     CHECK(auto_cell(1e6) == 64);
     CHECK_THROWS_AS((void)corridor_path(evaluator, problem, CorridorConfig{0, 0, 3}), InvalidArgument);
@@ -230,6 +238,73 @@ TEST_CASE("a corridor-seeded swarm starts collision free; without a corridor it 
     CHECK_FALSE(none.corridor_stats.found);
     CHECK_FALSE(none.corridor_seeded);
     CHECK(none.corridor_path.rows() == 0);
+}
+
+TEST_CASE("a corridor path with more vertices than N still seeds the swarm, collision free") {
+    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
+    const PlanningContext context(problem_on(map_with(200, 200, blocks), 20.0));
+    FitnessWorkspace ws;
+    {
+        const int vertices = 3;
+        PlannerConfig config;
+        config.record_history = false;
+        config.corridor_seed = true;
+        config.vertices = vertices;
+        config.iterations = 0;
+        config.snapshot_iterations = {0};
+        const PlanResult r = plan(context, config, Method::HPso, 1);
+        REQUIRE(r.corridor_path.rows() > vertices);  // the search wraps each block's corner
+        CHECK(r.corridor_seeded);
+        CHECK(r.first_free_iteration == 0);
+        // Particle 0 of the first swarm: the corridor path with its corners merged.
+        REQUIRE(r.snapshots.size() == 1);
+        const Eigen::Map<const PathPoints> seed(r.snapshots[0].paths.data(), vertices, 2);
+        CHECK(context.evaluator().collision_free(seed, ws));
+        CHECK(length_of(seed) >= r.corridor_stats.length - 1e-9);
+        CHECK(length_of(seed) <= 1.1 * r.corridor_stats.length);
+    }
+}
+
+TEST_CASE("a spread swarm starts around the corridor seed and plans as well, deterministically") {
+    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
+    const PlanningContext context(problem_on(map_with(200, 200, blocks), 20.0));
+    PlannerConfig config;
+    config.record_history = false;
+    config.corridor_seed = true;
+    config.refine = true;
+    config.stall_iterations = 5;
+    config.snapshot_iterations = {0};
+    const double optimum = optimum_of(context.problem(), blocks);
+    PlannerConfig spread = config;
+    spread.corridor_spread = 3.0;
+    FitnessWorkspace ws;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const PlanResult random_start = plan(context, config, Method::HPso, seed);
+        const PlanResult r = plan(context, spread, Method::HPso, seed);
+        REQUIRE(r.status == PlanStatus::Found);
+        REQUIRE(r.corridor_seeded);
+        CHECK(context.evaluator().collision_free(r.path, ws));
+        CHECK(r.best.length <= 1.005 * optimum);
+        CHECK(plan(context, spread, Method::HPso, seed).path == r.path);
+        // Iteration 0: particle 0 is the seed; the others lie within a few sigma of it
+        // (the box may clamp them closer), while without a spread they lie anywhere.
+        REQUIRE(r.snapshots.size() == 1);
+        CHECK(r.snapshots[0].vertices == config.vertices);
+        REQUIRE(random_start.snapshots.size() == 1);
+        const std::vector<double>& near = r.snapshots[0].paths;
+        const std::vector<double>& anywhere = random_start.snapshots[0].paths;
+        const std::size_t per_path = static_cast<std::size_t>(2 * config.vertices);
+        double farthest_spread = 0.0, farthest_random = 0.0;
+        for (std::size_t i = 1; i < static_cast<std::size_t>(config.particles); ++i) {
+            for (std::size_t k = 0; k < per_path; ++k) {
+                farthest_spread = std::max(farthest_spread, std::abs(near[i * per_path + k] - near[k]));
+                farthest_random = std::max(farthest_random, std::abs(anywhere[i * per_path + k] - anywhere[k]));
+            }
+        }
+        CHECK(farthest_spread > 0.0);
+        CHECK(farthest_spread <= 6.0 * spread.corridor_spread);
+        CHECK(farthest_random > 50.0);
+    }
 }
 
 TEST_CASE("the map's own optimum equals the pixel-centre polygons' and is collision free") {

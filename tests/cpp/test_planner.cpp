@@ -271,6 +271,8 @@ TEST_CASE("bad planner config is rejected with a message naming the field") {
     rejects([](PlannerConfig& c) { c.snapshot_iterations = {301}; }, "snapshot");
     rejects([](PlannerConfig& c) { c.ga.mutation_rate = 2; }, "mutation_rate");
     rejects([](PlannerConfig& c) { c.gsa.final_attractors = 0; }, "final_attractors");
+    rejects([](PlannerConfig& c) { c.corridor_spread = -1; }, "corridor_spread");
+    rejects([&](PlannerConfig& c) { c.corridor_spread = nan; }, "corridor_spread");
 }
 
 TEST_CASE("without history the PSO family scores lazily and still plans bit-identically") {

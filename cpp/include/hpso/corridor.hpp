@@ -7,10 +7,16 @@
 //! run before every plan. It reads only what the planner reads, the bitmap's distance map, so
 //! it works on a field seen by the robot's camera as well as on a generated one.
 //!
-//! The map is covered by square cells of `cell` pixels, each with at most one vertex: its centre
-//! pixel when that keeps more than w / 2 from every obstacle pixel centre (the fitness check's
-//! condition), else its pixel of most clearance when that one does (so that a gap narrower than
-//! a cell still opens), else none. Whether two vertices see each other is decided on the
+//! The map is covered by square cells of `cell` pixels, each with at most one vertex. In open
+//! space it is the cell's centre pixel. In a cell near an obstacle or inside a gap barely wider
+//! than the robot (no pixel centre keeps more than a pixel beyond w / 2), it is the point found
+//! by moving the cell's clearest pixel straight away from its nearest obstacle pixel centre
+//! until a second one is as near: a point on the medial axis, at sub-pixel precision, when
+//! that keeps more than w / 2 from every obstacle pixel centre (the fitness check's
+//! condition); else the clearest pixel when that one does; else none. A gap whose two sides'
+//! pixel centres lie 21 px apart for a 20 px robot, with every pixel centre in it exactly
+//! w / 2 from one side, opens this way. Vertices are placed when the search first looks at a
+//! cell. Whether two vertices see each other is decided on the
 //! distance map: sphere tracing (the distance to the nearest obstacle pixel centre is
 //! 1-Lipschitz) settles most of a segment, and the fitness evaluator checks exactly the rest
 //! that passes within about a pixel of w / 2. Every path returned is therefore collision free
@@ -24,10 +30,11 @@
 //! diagonal, the heuristic being the straight distance to the finish segment, and the path is
 //! pulled taut over its own vertices at the end.
 //!
-//! One vertex per cell is the limit: a gap barely wider than the robot can stay closed at one
-//! cell size or grid offset and open at another (2 of 1 000 generated fields at the automatic
-//! cell size, both slits open only within 0.3 px of w / 2; BENCHMARKS.md). The refinement
-//! stage afterwards pulls the path taut against the obstacles.
+//! One vertex per cell is still the limit: through a very narrow gap only a path nearly along
+//! its axis passes, and a coarse grid may offer none. On 1 000 generated fields at the
+//! automatic cell size the search with the refinement stage came within 1.4 % of the raster's
+//! optimum through the gaps the fitness check leaves open on every field (BENCHMARKS.md). The
+//! refinement stage afterwards pulls the path taut against the obstacles.
 #pragma once
 
 #include <cstdint>
@@ -40,11 +47,10 @@
 namespace hpso {
 
 struct CorridorConfig {
-    //! Cell side in pixels; 0 (the default): a quarter of the safety radius w / 2, rounded
-    //! (5 px for the adult robot's 20 px at 1 cm/px, 3 px for the kid's 12.5 px; see
+    //! Cell side in pixels; 0 (the default): a third of the safety radius w / 2, rounded down
+    //! (6 px for the adult robot's 20 px at 1 cm/px, 4 px for the kid's 12.5 px; see
     //! auto_cell). The grid has H W / cell^2 cells; smaller cells cost more but open more of
-    //! the gaps that are barely wider than the robot. On 1 000 generated 1 cm/px fields the
-    //! search took a median 0.70 / 0.43 / 0.30 / 0.23 ms at 3 / 4 / 5 / 6 px (BENCHMARKS.md).
+    //! the gaps that are barely wider than the robot (BENCHMARKS.md has sweeps over the size).
     int cell = 0;
     //! Stop after expanding this many cells without reaching the finish; 0: no limit.
     std::int64_t max_expansions = 0;
@@ -55,7 +61,7 @@ struct CorridorConfig {
     void validate() const;
 };
 
-//! The cell size CorridorConfig::cell = 0 stands for: max(1, round(safety_radius / 4)), at
+//! The cell size CorridorConfig::cell = 0 stands for: max(1, floor(safety_radius / 3)), at
 //! most 64.
 [[nodiscard]] int auto_cell(double safety_radius);
 
@@ -63,6 +69,9 @@ struct CorridorStats {
     bool found = false;
     int cell = 0;  //!< the cell size used, pixels
     int grid_width = 0, grid_height = 0;  //!< cells
+    //! Cells the search looked at (their vertices are placed on demand), and of those the
+    //! ones with a vertex.
+    std::int64_t examined_cells = 0;
     std::int64_t passable_cells = 0;
     std::int64_t expanded = 0;    //!< cells taken from the queue
     std::int64_t sight_checks = 0;  //!< line-of-sight tests between vertices

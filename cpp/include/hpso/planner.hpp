@@ -99,6 +99,10 @@ struct PlannerConfig {
     //! candidate of the refinement stage. Without an open corridor the plan goes on as usual.
     bool corridor_seed = false;
     CorridorConfig corridor;
+    //! not in paper: with a corridor seed, the other particles of the first swarm start at the
+    //! seed plus Gaussian noise of this standard deviation (pixels, per coordinate) instead of
+    //! at random, so the swarm searches around the corridor. 0: they start at random.
+    double corridor_spread = 0.0;
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
@@ -129,6 +133,7 @@ struct IterationStats {
 struct SwarmSnapshot {
     int restart = 0;
     int iteration = 0;
+    int vertices = 0;  //!< N of each path (PlanResult::path may have other than N)
     std::vector<double> paths;
 };
 
