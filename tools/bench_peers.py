@@ -52,8 +52,9 @@ def load() -> str:
 def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.PlannerConfig]]:
     """(label, method, config) of H-PSO at the paper's budget, with the refinement stage after
     the full E iterations, with it after a swarm stalled for 10 iterations (the sweep's
-    refined variant), that with the corridor search seeding the swarm, and the corridor
-    search with the refinement stage alone (one particle, no iterations)."""
+    refined variant), that with the corridor search seeding the swarm, that with the other
+    particles starting 5 px around the seed, and the corridor search with the refinement stage
+    alone (one particle, no iterations)."""
     paper = configured(overrides)
     refined = configured(overrides)
     refined.refine = True
@@ -64,6 +65,11 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
     seeded.refine = True
     seeded.stall_iterations = 10
     seeded.corridor_seed = True
+    around = configured(overrides)
+    around.refine = True
+    around.stall_iterations = 10
+    around.corridor_seed = True
+    around.corridor_spread = 5.0
     alone = configured(overrides)
     alone.refine = True
     alone.corridor_seed = True
@@ -75,6 +81,7 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
         ("h-pso-refined", "h-pso", refined),
         ("h-pso-refined-stall10", "h-pso", stalled),
         ("h-pso-corridor-refined-stall10", "h-pso", seeded),
+        ("h-pso-around-corridor-refined-stall10", "h-pso", around),
         ("corridor-refined", "h-pso", alone),
     ]
 
