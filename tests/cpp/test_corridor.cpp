@@ -43,6 +43,19 @@ std::vector<Rect> random_blocks(Rng& rng, int count, int min_side, int spread_x,
     return blocks;
 }
 
+// Two blocks to pass at their open ends on a 200 x 200 map (start at the bottom centre,
+// finish along the top row), and a corridor-seeded, refined H-PSO that stalls after 5.
+const std::vector<Rect> kTwoBlocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
+
+PlannerConfig seeded_config() {
+    PlannerConfig config;
+    config.record_history = false;
+    config.corridor_seed = true;
+    config.refine = true;
+    config.stall_iterations = 5;
+    return config;
+}
+
 }  // namespace
 
 TEST_CASE("corridor search on an empty map: the straight drop to the finish line") {
@@ -194,14 +207,9 @@ TEST_CASE("every corridor path on random block fields is collision free and no s
 }
 
 TEST_CASE("a corridor-seeded swarm starts collision free; without a corridor it plans as usual") {
-    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
-    const PlanningContext context(problem_on(map_with(200, 200, blocks), 20.0));
-    PlannerConfig config;
-    config.record_history = false;
-    config.corridor_seed = true;
-    config.refine = true;
-    config.stall_iterations = 5;
-    const double optimum = optimum_of(context.problem(), blocks);
+    const PlanningContext context(problem_on(map_with(200, 200, kTwoBlocks), 20.0));
+    PlannerConfig config = seeded_config();
+    const double optimum = optimum_of(context.problem(), kTwoBlocks);
     FitnessWorkspace ws;
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         const PlanResult r = plan(context, config, Method::HPso, seed);
@@ -241,8 +249,7 @@ TEST_CASE("a corridor-seeded swarm starts collision free; without a corridor it 
 }
 
 TEST_CASE("a corridor path with more vertices than N still seeds the swarm, collision free") {
-    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
-    const PlanningContext context(problem_on(map_with(200, 200, blocks), 20.0));
+    const PlanningContext context(problem_on(map_with(200, 200, kTwoBlocks), 20.0));
     FitnessWorkspace ws;
     {
         const int vertices = 3;
@@ -266,15 +273,10 @@ TEST_CASE("a corridor path with more vertices than N still seeds the swarm, coll
 }
 
 TEST_CASE("a spread swarm starts around the corridor seed and plans as well, deterministically") {
-    const std::vector<Rect> blocks{{40, 120, 130, 135}, {80, 50, 190, 65}};
-    const PlanningContext context(problem_on(map_with(200, 200, blocks), 20.0));
-    PlannerConfig config;
-    config.record_history = false;
-    config.corridor_seed = true;
-    config.refine = true;
-    config.stall_iterations = 5;
+    const PlanningContext context(problem_on(map_with(200, 200, kTwoBlocks), 20.0));
+    PlannerConfig config = seeded_config();
     config.snapshot_iterations = {0};
-    const double optimum = optimum_of(context.problem(), blocks);
+    const double optimum = optimum_of(context.problem(), kTwoBlocks);
     PlannerConfig spread = config;
     spread.corridor_spread = 3.0;
     FitnessWorkspace ws;
