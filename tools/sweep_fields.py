@@ -54,7 +54,7 @@ def main() -> None:
         label = f"H-PSO + refine, {args.restarts} restarts"
         variants.append(sweep.Variant(label, "h-pso", restarted))
     for cell in [int(c) for c in args.corridor_cells.split(",") if c.strip()]:
-        for base in variants[2:5]:
+        for base in variants[2:6]:
             label = f"{base.label}, {cell} px cells"
             config = dict(base.config, corridor={"cell": cell})
             variants.append(sweep.Variant(label, "h-pso", config))

@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
-#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,25 +36,33 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSqrt2 = 1.4142135623730951;
 
-// Integer offsets (dx, dy) with dx^2 + dy^2 <= reach^2, by squared length (ties in row
-// order). Built once per reach and thread, shared by the plans that thread runs.
+// Integer offsets (dx, dy) with dx^2 + dy^2 <= reach^2 at least, by squared length (ties in
+// row order). One table per thread, grown when a larger reach is asked for: the table of a
+// reach begins with that of every smaller one, and the scans stop by distance.
 struct Offset {
     int d2, dx, dy;
 };
+// retract() needs offsets up to the safety radius plus four cell diagonals; beyond this reach
+// (a robot of a few hundred pixels) the table would grow to megabytes, and the vertices stay
+// on pixel centres instead.
+constexpr int kMaxOffsetReach = 256;
+
 const std::vector<Offset>& offsets_within(int reach) {
-    thread_local std::map<int, std::vector<Offset>> cache;  // nodes never move
-    if (const auto found = cache.find(reach); found != cache.end()) return found->second;
-    std::vector<Offset> offsets;
+    thread_local std::vector<Offset> table;
+    thread_local int table_reach = -1;
+    if (reach <= table_reach) return table;
+    table.clear();
     for (int dy = -reach; dy <= reach; ++dy) {
         for (int dx = -reach; dx <= reach; ++dx) {
             const int d2 = dx * dx + dy * dy;
-            if (d2 <= reach * reach) offsets.push_back({d2, dx, dy});
+            if (d2 <= reach * reach) table.push_back({d2, dx, dy});
         }
     }
-    std::sort(offsets.begin(), offsets.end(), [](const Offset& a, const Offset& b) {
+    std::sort(table.begin(), table.end(), [](const Offset& a, const Offset& b) {
         return a.d2 != b.d2 ? a.d2 < b.d2 : (a.dy != b.dy ? a.dy < b.dy : a.dx < b.dx);
     });
-    return cache.emplace(reach, std::move(offsets)).first->second;
+    table_reach = reach;
+    return table;
 }
 
 // Cells of `cell` x `cell` pixels, cell (ix, iy) holding the pixels [ix cell, (ix + 1) cell) x
@@ -77,11 +84,10 @@ class ClearanceGrid {
         const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
         state_.assign(n, kUnknown);
         vertex_.resize(n);
-        // retract() looks for obstacle pixel centres up to radius + kNarrow + 4 cell diagonals away
-        // (two moves of at most a diagonal each, and the tie's own distance).
-        if (std::isfinite(radius_)) {
-            offsets_ = &offsets_within(static_cast<int>(std::ceil(radius_ + kNarrow + 4.0 * kSqrt2 * cell)) + 1);
-        }
+        // retract() looks for obstacle pixel centres up to radius + kNarrow + 4 cell diagonals
+        // away (two moves of at most a diagonal each, and the tie's own distance).
+        const double reach = std::ceil(radius_ + kNarrow + 4.0 * kSqrt2 * cell) + 1.0;
+        offset_reach_ = reach <= kMaxOffsetReach ? static_cast<int>(reach) : 0;
     }
 
     [[nodiscard]] int nx() const { return nx_; }
@@ -216,10 +222,11 @@ class ClearanceGrid {
     // box. When c2 is c1's neighbour on the same obstacle's outline, the ray met the bisector
     // of two pixels of one edge; the point then slides along that bisector, away from both,
     // until a third centre is as near. Returns the point and its exact clearance.
-    [[nodiscard]] Retracted retract(int px, int py, const Box& box) const {
+    [[nodiscard]] Retracted retract(int px, int py, const Box& box) {
         const Vec2 p0(px, py);
-        if (offsets_ == nullptr) return {p0, clearance(px, py)};
         const double d0 = clearance(px, py);
+        if (offset_reach_ == 0 || !(d0 > 0.0)) return {p0, d0};  // no table, or on an obstacle
+        if (offsets_ == nullptr) offsets_ = &offsets_within(offset_reach_);
         const int k = static_cast<int>(std::lround(d0 * d0));
         const auto first = std::lower_bound(offsets_->begin(), offsets_->end(), k,
                                             [](const Offset& o, int d2) { return o.d2 < d2; });
@@ -250,11 +257,11 @@ class ClearanceGrid {
                 second = &*it;
             }
         }
-        const Vec2 p1 = p0 + t * u;
-        const double f1 = f0 + t;
+        const Vec2 p1 = inside(p0 + t * u, box);
+        const double f1 = (p1 - c1).norm();
         if (second == nullptr) return {p1, f1};
         const Vec2 c2(px + second->dx, py + second->dy);
-        if ((c2 - c1).squaredNorm() > 2.0) return {p1, f1};
+        if ((c2 - c1).squaredNorm() > 2.0) return {p1, std::min(f1, (p1 - c2).norm())};
         // Phase 2 along the bisector of c1 and c2, away from their midpoint.
         const Vec2 m = 0.5 * (c1 + c2);
         Vec2 e(-(c2 - c1).y(), (c2 - c1).x());
@@ -272,8 +279,13 @@ class ClearanceGrid {
             const double sc = ((p1 - c).squaredNorm() - f1 * f1) / denominator;
             if (sc < s) s = std::max(sc, 0.0);
         }
-        const Vec2 p2 = p1 + s * e;
-        return {p2, (p2 - c1).norm()};
+        const Vec2 p2 = inside(p1 + s * e, box);
+        return {p2, std::min((p2 - c1).norm(), (p2 - c2).norm())};
+    }
+
+    // p moved into the box: a ray's exit point may land a rounding error outside it.
+    [[nodiscard]] static Vec2 inside(const Vec2& p, const Box& box) {
+        return {std::clamp(p.x(), box.x0, box.x1), std::clamp(p.y(), box.y0, box.y1)};
     }
 
     // How far the ray p + t u (|u| = 1, p inside the box) runs inside the box.
@@ -322,7 +334,8 @@ class ClearanceGrid {
     int nx_ = 0, ny_ = 0;
     std::vector<std::int8_t> state_;  // per cell: kUnknown until place_vertex
     std::vector<Vec2> vertex_;        // per passable cell
-    const std::vector<Offset>* offsets_ = nullptr;  // for retract()
+    int offset_reach_ = 0;  // of the offset table retract() needs; 0: too far, no retraction
+    const std::vector<Offset>* offsets_ = nullptr;  // that table, built on first use
 };
 
 class LazyThetaStar {

@@ -258,7 +258,7 @@ class Encoding {
 std::optional<Vec2> corner_of(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
     const Vec2 u = b - a, v = c - d;
     const double cross = u.x() * v.y() - u.y() * v.x();
-    if (std::abs(cross) < 1e-12 * u.norm() * v.norm()) return std::nullopt;
+    if (!(std::abs(cross) > 1e-12 * u.norm() * v.norm())) return std::nullopt;  // also u or v 0
     const Vec2 w = d - a;
     const double s = (w.x() * v.y() - w.y() * v.x()) / cross;  // a + s u = d + t v
     const double t = (w.x() * u.y() - w.y() * u.x()) / cross;

@@ -109,7 +109,8 @@ class Variant:
 #: The paper's H-PSO (E = 300, 3 restarts); the same with the refinement stage after a
 #: swarm that has stalled for 10 iterations; that with the corridor search seeding one
 #: particle (the others at random); that with the other particles 5 px (standard deviation)
-#: around the seed, so the swarm searches near the corridor; and the corridor search with
+#: around the seed, so the swarm searches near the corridor, stalling after 10 or after 5
+#: iterations; and the corridor search with
 #: the refinement stage alone (one particle, the corridor's, and no iterations).
 #: ``tools/sweep_fields.py`` adds other cell sizes.
 DEFAULT_VARIANTS: tuple[Variant, ...] = (
@@ -124,6 +125,11 @@ DEFAULT_VARIANTS: tuple[Variant, ...] = (
         "H-PSO around corridor + refine",
         "h-pso",
         {"refine": True, "stall_iterations": 10, "corridor_seed": True, "corridor_spread": 5.0},
+    ),
+    Variant(
+        "H-PSO around corridor + refine, stall 5",
+        "h-pso",
+        {"refine": True, "stall_iterations": 5, "corridor_seed": True, "corridor_spread": 5.0},
     ),
     Variant(
         "corridor + refine, no swarm",

@@ -153,6 +153,90 @@ TEST_CASE("corridor search starts anywhere on a start segment and is determinist
     CHECK(*again == *path);
 }
 
+TEST_CASE("corridor search opens a slanted gap between two discs when it is wider than w") {
+    // A wall across the map, broken only between two discs whose pixel centres come within
+    // `gap` of each other along a random slant; the robot is `leeway` narrower than the gap
+    // (open: the two sets of discs of radius w / 2 are disjoint) or wider (closed).
+    Rng rng{2024};
+    FitnessWorkspace ws;
+    int opened = 0, trials = 0;
+    for (int trial = 0; trial < 30; ++trial) {
+        const double ra = 12.0 + 8.0 * rng.uniform(), rb = 12.0 + 8.0 * rng.uniform();
+        const double slant = 0.8 * (rng.uniform() - 0.5);  // radians off the horizontal
+        const Vec2 mid(100.0 + rng.uniform() - 0.5, 100.0 + rng.uniform() - 0.5);
+        const Vec2 axis(std::cos(slant), std::sin(slant));
+        const double half = 13.0 + 4.0 * rng.uniform();  // half the centres' gap, roughly
+        const Vec2 ca = mid - (ra + half) * axis, cb = mid + (rb + half) * axis;
+        std::vector<std::uint8_t> bitmap(200 * 200, 0);
+        std::vector<Vec2> left, right;
+        for (int y = 0; y < 200; ++y) {
+            for (int x = 0; x < 200; ++x) {
+                const Vec2 p(x, y);
+                const bool in_a = (p - ca).norm() <= ra || (x <= ca.x() && std::abs(y - ca.y()) <= 4);
+                const bool in_b = (p - cb).norm() <= rb || (x >= cb.x() && std::abs(y - cb.y()) <= 4);
+                if (in_a) left.push_back(p);
+                if (in_b) right.push_back(p);
+                if (in_a || in_b) bitmap[static_cast<std::size_t>(y * 200 + x)] = 1;
+            }
+        }
+        double gap = 1e9;
+        for (const Vec2& a : left) {
+            if ((a - cb).norm() > rb + 2.0 * half + 40.0) continue;
+            for (const Vec2& b : right) gap = std::min(gap, (a - b).norm());
+        }
+        for (const double leeway : {0.3, -0.1}) {
+            CAPTURE(trial);
+            CAPTURE(leeway);
+            const double w = gap - leeway;
+            const Problem problem =
+                problem_on(ObstacleMap::from_vector(bitmap, 200, 200), w);
+            const FitnessEvaluator evaluator(problem.map, w);
+            const auto path = corridor_path(evaluator, problem);
+            if (leeway < 0) {
+                CHECK_FALSE(path);  // the only way is closed
+                continue;
+            }
+            ++trials;
+            if (path) {
+                ++opened;
+                CHECK(evaluator.collision_free(*path, ws));
+            }
+        }
+    }
+    // With vertices on pixel centres only, 23 of these 30 opened (27 at 1 px of leeway).
+    MESSAGE(opened << " of " << trials << " gaps 0.3 px wider than the robot opened");
+    CHECK(opened == trials);
+}
+
+TEST_CASE("corridor search copes with a robot a pixel wide and with one wider than the map") {
+    const std::vector<Rect> blocks{{40, 95, 88, 105}, {112, 95, 200, 105}, {20, 40, 60, 60}};
+    FitnessWorkspace ws;
+    for (const double w : {0.5, 1.0, 1.5}) {
+        CAPTURE(w);
+        const Problem problem = problem_on(map_with(200, 200, blocks), w);
+        const FitnessEvaluator evaluator(problem.map, w);
+        CorridorStats stats;
+        const auto path = corridor_path(evaluator, problem, CorridorConfig{}, &stats);
+        REQUIRE(path);
+        CHECK(stats.cell == 1);
+        CHECK(evaluator.collision_free(*path, ws));
+        CHECK(stats.length < 205.0);  // through the 24 px gap, nearly straight
+    }
+    // Wider than the map: every pixel is within w / 2 of an obstacle, and the radius is far
+    // beyond the sub-pixel vertices' offset table, which is not built.
+    const Problem wide = problem_on(map_with(200, 200, blocks), 2000.0);
+    const FitnessEvaluator wide_eval(wide.map, 2000.0);
+    CorridorStats stats;
+    CHECK_FALSE(corridor_path(wide_eval, wide, CorridorConfig{}, &stats));
+    CHECK(stats.cell == 64);
+    // No obstacle at all: the distance map is +inf and no cell needs a sub-pixel vertex.
+    const Problem open = problem_on(map_with(200, 200, {}), 40.0);
+    const FitnessEvaluator open_eval(open.map, 40.0);
+    const auto straight = corridor_path(open_eval, open, CorridorConfig{}, &stats);
+    REQUIRE(straight);
+    CHECK(stats.length == doctest::Approx(199.0).epsilon(0.01));
+}
+
 TEST_CASE("corridor search rejects bad configs and mismatched maps") {
     const Problem problem = problem_on(map_with(200, 200, {}), 20.0);
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);

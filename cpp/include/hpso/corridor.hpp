@@ -15,8 +15,9 @@
 //! that keeps more than w / 2 from every obstacle pixel centre (the fitness check's
 //! condition); else the clearest pixel when that one does; else none. A gap whose two sides'
 //! pixel centres lie 21 px apart for a 20 px robot, with every pixel centre in it exactly
-//! w / 2 from one side, opens this way. Vertices are placed when the search first looks at a
-//! cell. Whether two vertices see each other is decided on the
+//! w / 2 from one side, opens this way (for a radius plus four cell diagonals beyond 255 px
+//! the vertices stay on pixel centres). Vertices are placed when the search first looks at
+//! a cell. Whether two vertices see each other is decided on the
 //! distance map: sphere tracing (the distance to the nearest obstacle pixel centre is
 //! 1-Lipschitz) settles most of a segment, and the fitness evaluator checks exactly the rest
 //! that passes within about a pixel of w / 2. Every path returned is therefore collision free
