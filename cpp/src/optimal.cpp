@@ -30,7 +30,6 @@ constexpr double kAngleTolerance = 1e-9;
 // A polygon whose vertices all lie this close (pixels) to one line is that line segment.
 constexpr double kCollinearTolerance = 1e-9;
 
-double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vec2 unit_at(double angle) { return {std::cos(angle), std::sin(angle)}; }
 Vec2 rotated(const Vec2& v, double angle) {
     const double c = std::cos(angle), s = std::sin(angle);

@@ -256,12 +256,11 @@ class Encoding {
 // Where the line through a and b, continued past b, meets the line through d and c, continued
 // past c; nothing when they are parallel or meet before b or c.
 std::optional<Vec2> corner_of(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
-    const Vec2 u = b - a, v = c - d;
-    const double cross = u.x() * v.y() - u.y() * v.x();
-    if (!(std::abs(cross) > 1e-12 * u.norm() * v.norm())) return std::nullopt;  // also u or v 0
-    const Vec2 w = d - a;
-    const double s = (w.x() * v.y() - w.y() * v.x()) / cross;  // a + s u = d + t v
-    const double t = (w.x() * u.y() - w.y() * u.x()) / cross;
+    const Vec2 u = b - a, v = c - d, w = d - a;
+    const double turn = cross(u, v);
+    if (!(std::abs(turn) > 1e-12 * u.norm() * v.norm())) return std::nullopt;  // also u or v 0
+    const double s = cross(w, v) / turn;  // a + s u = d + t v
+    const double t = cross(w, u) / turn;
     if (s < 1.0 || t < 1.0) return std::nullopt;
     return Vec2(a + s * u);
 }
@@ -555,10 +554,10 @@ class Engine {
                 for (int i = 1; i < M_; ++i) {
                     double* xi = x(i);
                     for (int k = 0; k < D_; ++k) {
-                        const double noisy = corridor_seed_[static_cast<std::size_t>(k)] +
-                                             cfg_.corridor_spread * gaussian(rng_);
-                        xi[k] = std::clamp(noisy, enc_.lower(k), enc_.upper(k));
+                        xi[k] = corridor_seed_[static_cast<std::size_t>(k)] +
+                                cfg_.corridor_spread * gaussian(rng_);
                     }
+                    enc_.confine(xi, nullptr);
                 }
             }
         }

@@ -110,9 +110,8 @@ class Variant:
 #: swarm that has stalled for 10 iterations; that with the corridor search seeding one
 #: particle (the others at random); that with the other particles 5 px (standard deviation)
 #: around the seed, so the swarm searches near the corridor, stalling after 10 or after 5
-#: iterations; and the corridor search with
-#: the refinement stage alone (one particle, the corridor's, and no iterations).
-#: ``tools/sweep_fields.py`` adds other cell sizes.
+#: iterations; and the corridor search with the refinement stage alone (one particle, the
+#: corridor's, and no iterations). ``tools/sweep_fields.py`` adds other cell sizes.
 DEFAULT_VARIANTS: tuple[Variant, ...] = (
     Variant("H-PSO (paper)", "h-pso"),
     Variant("H-PSO + refine", "h-pso", {"refine": True, "stall_iterations": 10}),
@@ -185,14 +184,10 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no feasible optimum")
     problem = problem_from_field(field_, task.resolution)
     ctx = context(problem)
-    on_map = _core.map_shortest_path(problem, -map_cover_margin(0.5 * problem.safety_width))
-    if not on_map.feasible:
-        raise RuntimeError(f"{task.preset} field {task.field_seed} has no path on its raster")
-    optimum_map = float(on_map.length)
-    open_gaps = _core.map_shortest_path(problem, OPEN_GAP_MARGIN)
-    if not open_gaps.feasible:
-        raise RuntimeError(f"{task.preset} field {task.field_seed} has no open gap on its raster")
-    optimum_open = float(open_gaps.length)
+    optimum_map, optimum_open = (
+        _raster_optimum(problem, margin, task)
+        for margin in (-map_cover_margin(0.5 * problem.safety_width), OPEN_GAP_MARGIN)
+    )
     records = []
     for variant in task.variants:
         config = variant.planner_config()
@@ -222,6 +217,17 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                 )
             )
     return records
+
+
+def _raster_optimum(problem: _core.Problem, margin: float, task: _FieldTask) -> float:
+    """map_shortest_path's length at ``margin``; RuntimeError when the raster has no path."""
+    on_map = _core.map_shortest_path(problem, margin)
+    if not on_map.feasible:  # the generator guarantees a corridor wider than the robot
+        raise RuntimeError(
+            f"{task.preset} field {task.field_seed} has no path on its raster at margin "
+            f"{margin:g} px"
+        )
+    return float(on_map.length)
 
 
 def map_cover_margin(radius: float) -> float:

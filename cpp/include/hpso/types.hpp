@@ -44,6 +44,9 @@ class InvalidArgument : public std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
 
+//! The z component of the cross product of two plane vectors: positive when b turns left of a.
+inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
 //! The pixel index of a coordinate: std::lround (halves away from zero) for |v| < 2^52,
 //! without the library call (which the compiler cannot inline). Truncation is exact and so is
 //! the fraction left over, so the two always agree.
