@@ -338,9 +338,9 @@ def test_collision_free_runs_respect_the_optimum_and_the_clearance(
     infos = {info.name: info for info in pooled.maps}
     for info in infos.values():
         assert info.optimum_feasible
-        # L* at margin -1.5 px bounds every raster-feasible path from below; it is a little
-        # shorter than L* at margin 0 (the polygons reach up to ~1.4 px beyond the pixel
-        # centres the fitness tests), so collision-free ratios may dip just below 1.
+        # L* at margin -RASTER_COVER_BOUND bounds every raster-feasible path from below; it
+        # is a little shorter than L* at margin 0 (the polygons reach up to 1.6 px beyond the
+        # pixel centres the fitness tests), so collision-free ratios may dip just below 1.
         assert 0.9 < info.ratio_floor <= 1.0
     free = [r for r in pooled.records if r.collision_free]
     assert free, "the tiny evaluation should find some collision-free paths"

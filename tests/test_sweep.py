@@ -113,6 +113,53 @@ def test_the_raster_optimum_is_reachable_and_bounds_the_plans(
         assert s.ratio_open_min <= s.ratio_open_max <= s.ratio_map_max + 1e-9
 
 
+def test_the_polygon_bracket_holds_on_every_plan(records: list[sweep.SweepRecord]) -> None:
+    for r in records:
+        assert r.optimum_floor < r.optimum < r.optimum_safe
+        assert r.optimum_safe_free  # the safe margin's path is collision free on the raster
+        if r.collision_free:
+            assert r.ratio_floor == pytest.approx(r.length / r.optimum_floor)
+            assert r.ratio_floor >= 1.0 - 1e-9
+            assert r.ratio_safe == pytest.approx(r.length / r.optimum_safe)
+        else:
+            assert math.isnan(r.ratio_floor) and math.isnan(r.ratio_safe)
+    for s in sweep.summarise(records):
+        assert s.safe_free_fields == s.fields == 4
+        assert s.ratio_floor_min is not None and s.ratio_floor_min >= 1.0 - 1e-9
+        assert s.ratio_safe_median is not None and s.ratio_safe_max is not None
+        assert s.ratio_safe_median <= s.ratio_safe_max
+
+
+def test_variants_take_turns_at_planning_first() -> None:
+    # Three variants on fields 1-3 start with variants 1, 2, 0; the records keep variant order.
+    three = (*QUICK, sweep.Variant("few", "h-pso", {"iterations": 20}))
+    records = sweep.sweep_fields(3, variants=three, workers=1, progress=False)
+    assert [r.variant for r in records] == [v.label for v in three] * 3
+    # On field 1 "few" plans second; alone it plans first, with the same result.
+    alone = sweep.sweep_fields(1, first_seed=1, variants=three[2:], workers=1, progress=False)
+    assert records[2].variant == "few" and records[2].length == alone[0].length
+
+
+@pytest.mark.parametrize(
+    ("seed", "low", "high"),
+    [
+        (494, 0.95, 0.97),  # through a gap the raster opens, 0.7 mm narrower than the robot
+        (636, 1.05, 1.07),  # round a gap the raster closes, 5 mm wider than the robot
+    ],
+)
+def test_the_raster_decides_gaps_within_a_pixel_of_the_robot_width(
+    seed: int, low: float, high: float
+) -> None:
+    no_swarm = next(v for v in sweep.DEFAULT_VARIANTS if v.label.endswith("no swarm"))
+    (record,) = sweep.sweep_fields(
+        1, presets=("kid",), first_seed=seed, variants=(no_swarm,), workers=1, progress=False
+    )
+    assert record.collision_free
+    assert low < record.ratio < high  # against L*, the plan is far off either way
+    assert record.ratio_floor >= 1.0 and record.ratio_safe < 1.005  # inside the bracket
+    assert record.ratio_open < 1.002
+
+
 def test_map_cover_margin() -> None:
     assert sweep.map_cover_margin(12.5) == pytest.approx(12.5 - math.sqrt(12.5**2 - 0.5))
     assert 0.0 < sweep.map_cover_margin(20.0) < 0.02

@@ -71,6 +71,8 @@ def main() -> None:
     summaries = sweep.summarise(records)
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
     print(sweep.markdown(summaries))
+    safe_free, fields_run = summaries[0].safe_free_fields, summaries[0].fields
+    print(f"\nL*safe paths collision free on the raster: {safe_free} of {fields_run} fields")
     print(f"\n{len(records)} plans in {wall_s:.1f} s on {machine}, load {os.getloadavg()[0]:.2f}")
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)

@@ -365,9 +365,9 @@ class MapInfo:
     optimum_length : float
         L*, pixels: the shortest path with clearance w / 2 on the polygons (margin 0).
     optimum_floor : float
-        The same at margin -1.5 px: no path that is collision free on the raster is shorter
-        (optimal.hpp, "Raster margin"), so collision-free runs have length / L* at least
-        ``optimum_floor / optimum_length``, slightly below 1.
+        The same at margin -RASTER_COVER_BOUND (1.6 px): no path that is collision free on
+        the raster is shorter (optimal.hpp, "Raster margins"), so collision-free runs have
+        length / L* at least ``optimum_floor / optimum_length``, slightly below 1.
     optimum_points : list
         The L* path, [[x, y], ...] pixels.
     """
@@ -396,13 +396,16 @@ def _field_spec(field_json: str) -> Any:
 
 
 def map_info(eval_map: EvalMap) -> MapInfo:
-    """Rasterises ``eval_map`` and computes its L* (margin 0) and its floor (margin -1.5)."""
+    """Rasterises ``eval_map`` and computes its L* (margin 0) and its floor (margin
+    -RASTER_COVER_BOUND)."""
     from hpso_cpp.api import problem_from_field
 
     problem = problem_from_field(eval_map.field, eval_map.resolution)
     spec = _field_spec(eval_map.field_json())
     optimum = _optimal.field_shortest_path(spec, eval_map.resolution, margin_px=0.0)
-    floor = _optimal.field_shortest_path(spec, eval_map.resolution, margin_px=-1.5)
+    floor = _optimal.field_shortest_path(
+        spec, eval_map.resolution, margin_px=-_core.RASTER_COVER_BOUND
+    )
     return MapInfo(
         name=eval_map.name,
         preset=eval_map.preset,

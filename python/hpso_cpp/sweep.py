@@ -24,9 +24,22 @@ raster's optimum through the gaps the check leaves open. It is not a strict boun
 cut the few hundredths of a pixel the outline polygons add between pixel centres), so the
 summary gives its minimum ratio too.
 
+Neither raster reference is exact. Two more come from the polygons, at the margins within
+which the rasteriser is proven to place obstacle pixels (``hpso/optimal.hpp``, "Raster
+margins"): ``optimum_floor``, L* with clearance w / 2 - :data:`~hpso_cpp._core.RASTER_COVER_BOUND`,
+which no collision-free plan on the raster can beat, and ``optimum_safe``, L* with clearance
+w / 2 + :data:`~hpso_cpp._core.RASTER_SAFE_MARGIN`, whose path is collision free on the raster
+(the sweep checks it on every field, ``optimum_safe_free``), so a planner can always reach it.
+Every collision-free plan's L* ratio thus has a floor the raster sets, and ``ratio_safe``
+measures it against a path the planner could have found on its bitmap. Over 1 000 rule fields
+(BENCHMARKS.md) plans range from 0.958 L* (kid field 494, through a gap the raster opens,
+0.7 mm narrower than the robot) to 1.061 L* (kid field 636, round a gap it closes, 5 mm wider
+than the robot).
+
 Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
 Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
-while other workers run on the other cores.
+while other workers run on the other cores. The first plan on a field pays for its cold caches,
+so the variants take turns at going first: field ``i`` starts with variant ``i mod V``.
 
 Example::
 
@@ -154,6 +167,11 @@ class SweepRecord:
     ratio_map: float  #: length / optimum_map; NaN when the plan is not collision free
     optimum_open: float  #: the raster's optimum through open gaps (module docstring), pixels
     ratio_open: float  #: length / optimum_open; NaN when the plan is not collision free
+    optimum_floor: float  #: L* at clearance w / 2 - RASTER_COVER_BOUND, pixels
+    ratio_floor: float  #: length / optimum_floor (>= 1); NaN when not collision free
+    optimum_safe: float  #: L* at clearance w / 2 + RASTER_SAFE_MARGIN, pixels
+    optimum_safe_free: bool  #: whether that path is collision free on the raster
+    ratio_safe: float  #: length / optimum_safe; NaN when the plan is not collision free
     wall_ms: float
     first_free_ms: float  #: -1 when never
     refine_ms: float
@@ -174,7 +192,7 @@ class _FieldTask:
 def _run_field(task: _FieldTask) -> list[SweepRecord]:
     """Generates one field, computes L*, and plans on it with every variant and seed."""
     from hpso_cpp import generator
-    from hpso_cpp.api import problem_from_field
+    from hpso_cpp.api import path_fitness, problem_from_field
     from hpso_cpp.planning import context, plan
 
     field_ = generator.random_field(task.field_seed, preset=task.preset)
@@ -182,14 +200,24 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     optimum = _core.field_shortest_path(spec, task.resolution)
     if not optimum.feasible:  # the generator guarantees a corridor; say so loudly if not
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no feasible optimum")
+    floor, safe = (
+        _core.field_shortest_path(spec, task.resolution, margin)
+        for margin in (-_core.RASTER_COVER_BOUND, _core.RASTER_SAFE_MARGIN)
+    )
     problem = problem_from_field(field_, task.resolution)
+    if not safe.feasible:  # the S-wide corridor leaves far more room than the margin
+        raise RuntimeError(
+            f"{task.preset} field {task.field_seed} has no optimum at the raster's safe margin"
+        )
+    safe_free = bool(path_fitness(problem, safe.points).collision_free)
     ctx = context(problem)
     optimum_map, optimum_open = (
         _raster_optimum(problem, margin, task)
         for margin in (-map_cover_margin(0.5 * problem.safety_width), OPEN_GAP_MARGIN)
     )
     records = []
-    for variant in task.variants:
+    turn = task.field_seed % len(task.variants)
+    for variant in task.variants[turn:] + task.variants[:turn]:
         config = variant.planner_config()
         for seed in task.plan_seeds:
             result = plan(ctx, config, variant.method, seed)
@@ -208,6 +236,11 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     ratio_map=float(result.length / optimum_map) if free else math.nan,
                     optimum_open=optimum_open,
                     ratio_open=float(result.length / optimum_open) if free else math.nan,
+                    optimum_floor=float(floor.length),
+                    ratio_floor=float(result.length / floor.length) if free else math.nan,
+                    optimum_safe=float(safe.length),
+                    optimum_safe_free=safe_free,
+                    ratio_safe=float(result.length / safe.length) if free else math.nan,
                     wall_ms=float(result.wall_ms),
                     first_free_ms=float(result.first_free_ms),
                     refine_ms=float(result.refine_ms),
@@ -216,6 +249,8 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     restarts=int(result.restarts),
                 )
             )
+    order = {variant.label: k for k, variant in enumerate(task.variants)}
+    records.sort(key=lambda record: order[record.variant])  # stable: seeds stay in order
     return records
 
 
@@ -337,6 +372,10 @@ class VariantSummary:
     within_map: dict[float, float]  #: the same shares against optimum_map
     ratio_open_min: float | None  #: min length / optimum_open (below 1: see the module doc)
     ratio_open_max: float | None  #: max length / optimum_open
+    ratio_floor_min: float | None  #: min length / optimum_floor (>= 1 by the raster bound)
+    ratio_safe_median: float | None  #: median length / optimum_safe
+    ratio_safe_max: float | None  #: max length / optimum_safe
+    safe_free_fields: int  #: fields whose optimum_safe path is collision free on the raster
     ms_median: float
     ms_p90: float
     first_free_ms_median: float | None
@@ -354,6 +393,8 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
         ratios = np.array([r.ratio for r in group if r.collision_free], dtype=np.float64)
         map_ratios = np.array([r.ratio_map for r in group if r.collision_free], dtype=np.float64)
         open_ratios = np.array([r.ratio_open for r in group if r.collision_free], dtype=np.float64)
+        floor_ratios = np.array([r.ratio_floor for r in group if r.collision_free])
+        safe_ratios = np.array([r.ratio_safe for r in group if r.collision_free])
         ms = np.array([r.wall_ms for r in group], dtype=np.float64)
         first = [r.first_free_ms for r in group if r.first_free_ms >= 0]
         have = ratios.size > 0
@@ -373,6 +414,12 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
                 },
                 ratio_open_min=float(open_ratios.min()) if have else None,
                 ratio_open_max=float(open_ratios.max()) if have else None,
+                ratio_floor_min=float(floor_ratios.min()) if have else None,
+                ratio_safe_median=float(np.median(safe_ratios)) if have else None,
+                ratio_safe_max=float(safe_ratios.max()) if have else None,
+                safe_free_fields=len(
+                    {(r.preset, r.field_seed) for r in group if r.optimum_safe_free}
+                ),
                 ms_median=float(np.median(ms)),
                 ms_p90=float(np.percentile(ms, 90)),
                 first_free_ms_median=float(np.median(first)) if first else None,
@@ -392,17 +439,18 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
     bounds = " | ".join(f"<= {b:g} L*" for b in RATIO_BOUNDS)
     lines = [
         f"| variant | fields | plans | success | L/L* median | p90 | max | {bounds} | "
-        "max / L*map | <= 1.02 L*map | min, max / L*open | ms median | ms p90 | first free ms | "
-        "refine ms | corridor ms |",
-        "|---" * (15 + len(RATIO_BOUNDS)) + "|",
+        "min / L*floor | median, max / L*safe | max / L*map | min, max / L*open | ms median | "
+        "ms p90 | first free ms | refine ms | corridor ms |",
+        "|---" * (16 + len(RATIO_BOUNDS)) + "|",
     ]
     for s in summaries:
         shares = " | ".join(f"{100 * s.within[b]:.1f} %" for b in RATIO_BOUNDS)
         lines.append(
             f"| {s.variant} | {s.fields} | {s.plans} | {100 * s.success_rate:.1f} % | "
             f"{_fmt(s.ratio_median, '.4f')} | {_fmt(s.ratio_p90, '.4f')} | "
-            f"{_fmt(s.ratio_max, '.4f')} | {shares} | {_fmt(s.ratio_map_max, '.4f')} | "
-            f"{100 * s.within_map[1.02]:.1f} % | {_fmt(s.ratio_open_min, '.4f')}, "
+            f"{_fmt(s.ratio_max, '.4f')} | {shares} | {_fmt(s.ratio_floor_min, '.4f')} | "
+            f"{_fmt(s.ratio_safe_median, '.4f')}, {_fmt(s.ratio_safe_max, '.4f')} | "
+            f"{_fmt(s.ratio_map_max, '.4f')} | {_fmt(s.ratio_open_min, '.4f')}, "
             f"{_fmt(s.ratio_open_max, '.4f')} | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
             f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} | "
             f"{s.corridor_ms_median:.2f} |"
