@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hpso_cpp import sweep
+from hpso_cpp import _core, fields, generator, sweep
 
 QUICK = (
     sweep.Variant("paper", "h-pso", {"iterations": 60}),
@@ -120,6 +120,8 @@ def test_the_polygon_bracket_holds_on_every_plan(records: list[sweep.SweepRecord
         if r.collision_free:
             assert r.ratio_floor == pytest.approx(r.length / r.optimum_floor)
             assert r.ratio_floor >= 1.0 - 1e-9
+            # Collision free on the raster keeps more than w/2 - RASTER_COVER_BOUND.
+            assert r.clearance_margin > -_core.RASTER_COVER_BOUND
             assert r.ratio_safe == pytest.approx(r.length / r.optimum_safe)
         else:
             assert math.isnan(r.ratio_floor) and math.isnan(r.ratio_safe)
@@ -128,6 +130,8 @@ def test_the_polygon_bracket_holds_on_every_plan(records: list[sweep.SweepRecord
         assert s.ratio_floor_min is not None and s.ratio_floor_min >= 1.0 - 1e-9
         assert s.ratio_safe_median is not None and s.ratio_safe_max is not None
         assert s.ratio_safe_median <= s.ratio_safe_max
+        assert s.clearance_margin_min is not None and s.clearance_margin_median is not None
+        assert -_core.RASTER_COVER_BOUND < s.clearance_margin_min <= s.clearance_margin_median
 
 
 def test_variants_take_turns_at_planning_first() -> None:
@@ -178,3 +182,33 @@ def test_a_gap_of_exactly_w_counts_for_the_bound_but_not_for_the_open_optimum() 
     assert record.optimum_open > 1.015 * record.optimum_map
     assert record.ratio_map > 1.015
     assert record.ratio_open < 1.002
+
+
+def test_polygon_clearance_is_exact_on_a_hand_made_field() -> None:
+    # One 0.2 x 0.2 m block on a 3 x 3 m field; w = 0.4 m.
+    block = [[1.0, 1.0], [1.2, 1.0], [1.2, 1.2], [1.0, 1.2]]
+    field_ = fields.field_from_dict(
+        {
+            "name": "block",
+            "width": 3.0,
+            "height": 3.0,
+            "start": [0.5, 0.5],
+            "finish": [[0.0, 2.8], [3.0, 2.8]],
+            "safety_width": 0.4,
+            "obstacles": [{"kind": "wall", "polygon": block}],
+        }
+    )
+    clearance = generator.polygon_clearance
+    assert clearance(field_, [[0.5, 0.9], [1.5, 0.9]]) == pytest.approx(0.1)
+    assert clearance(field_, [[1.3, 1.3], [1.5, 1.5]]) == pytest.approx(math.sqrt(0.02))
+    assert clearance(field_, [[0.5, 1.1], [1.5, 1.1]]) == 0.0  # through the block
+    assert clearance(field_, [[1.1, 1.1]]) == 0.0  # a point inside
+    assert clearance(field_, [[1.1, 1.5]]) == pytest.approx(0.3)
+    # In pixels at 1 cm/px: 0.1 m clearance is 10 px short of w/2 = 20 px.
+    path_px = field_.to_pixels([[0.5, 0.9], [1.5, 0.9]], 0.01)
+    assert sweep.polygon_margin(field_, path_px, 0.01) == pytest.approx(-10.0)
+    empty = fields.field_from_dict(field_.to_dict() | {"obstacles": []})
+    assert clearance(empty, [[0.5, 0.9], [1.5, 0.9]]) == math.inf
+    for bad in ([], [1.0, 2.0], [[0.5, math.nan]], [[0.5, 0.9, 1.0]], [["a", "b"]]):
+        with pytest.raises(ValueError):
+            clearance(field_, bad)

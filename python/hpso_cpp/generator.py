@@ -48,6 +48,7 @@ __all__ = [
     "FieldPreset",
     "corridor_exists",
     "direct_line_blocked",
+    "polygon_clearance",
     "random_field",
     "without_kinds",
 ]
@@ -274,6 +275,40 @@ def _grow(geometry: Any, radius: float) -> Any:
     """
     inflated = radius / math.cos(0.75 * math.pi / (2 * BUFFER_QUAD_SEGS))
     return shapely.buffer(geometry, inflated, quad_segs=BUFFER_QUAD_SEGS)
+
+
+def polygon_clearance(field: Field, path_m: npt.ArrayLike) -> float:
+    """The smallest distance in metres from a polyline to the field's obstacle polygons.
+
+    Exact on the polygons (GEOS), not on a raster: the physical clearance of a planned path,
+    to compare with ``field.safety_width / 2``. 0 when the path touches or enters an
+    obstacle; infinity on a field without obstacles.
+
+    Parameters
+    ----------
+    path_m : array_like
+        Shape ``(K, 2)``, ``K >= 1``, the path's vertices ``(x, y)`` in metres (pixel
+        coordinates ``p`` convert as ``(p + 0.5) * resolution``, :meth:`Field.to_pixels`
+        inverted).
+
+    Raises
+    ------
+    ValueError
+        If ``path_m`` is not a non-empty ``(K, 2)`` array of finite numbers.
+    """
+    try:
+        points = np.asarray(path_m, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"path_m must be an array of numbers: {exc}") from exc
+    if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 1:
+        raise ValueError(f"path_m must have shape (K, 2) with K >= 1, got {points.shape}")
+    if not np.isfinite(points).all():
+        raise ValueError("path_m must be finite")
+    if not field.obstacles:
+        return math.inf
+    path = Point(points[0]) if points.shape[0] == 1 else LineString(points)
+    obstacles = shapely.union_all([_obstacle_geometry(o) for o in field.obstacles])
+    return float(shapely.distance(path, obstacles))
 
 
 def without_kinds(field: Field, kinds: Collection[str]) -> Field:

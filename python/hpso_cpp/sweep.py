@@ -34,7 +34,9 @@ Every collision-free plan's L* ratio thus has a floor the raster sets, and ``rat
 measures it against a path the planner could have found on its bitmap. Over 1 000 rule fields
 (BENCHMARKS.md) plans range from 0.958 L* (kid field 494, through a gap the raster opens,
 0.7 mm narrower than the robot) to 1.061 L* (kid field 636, round a gap it closes, 5 mm wider
-than the robot).
+than the robot). Each record also carries the plan's exact clearance on the polygons beyond
+w / 2 (``clearance_margin``, pixels, :func:`polygon_margin`): what the robot really keeps
+from the obstacles, above ``-RASTER_COVER_BOUND`` for every collision-free plan.
 
 Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
 Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
@@ -57,11 +59,15 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from hpso_cpp import _core
+
+if TYPE_CHECKING:
+    from hpso_cpp.fields import Field
 
 __all__ = [
     "DEFAULT_VARIANTS",
@@ -70,6 +76,7 @@ __all__ = [
     "Variant",
     "VariantSummary",
     "map_cover_margin",
+    "polygon_margin",
     "markdown",
     "summarise",
     "sweep_fields",
@@ -172,6 +179,7 @@ class SweepRecord:
     optimum_safe: float  #: L* at clearance w / 2 + RASTER_SAFE_MARGIN, pixels
     optimum_safe_free: bool  #: whether that path is collision free on the raster
     ratio_safe: float  #: length / optimum_safe; NaN when the plan is not collision free
+    clearance_margin: float  #: the path's clearance on the polygons minus w / 2, pixels
     wall_ms: float
     first_free_ms: float  #: -1 when never
     refine_ms: float
@@ -241,6 +249,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     optimum_safe=float(safe.length),
                     optimum_safe_free=safe_free,
                     ratio_safe=float(result.length / safe.length) if free else math.nan,
+                    clearance_margin=polygon_margin(field_, result.path, task.resolution),
                     wall_ms=float(result.wall_ms),
                     first_free_ms=float(result.first_free_ms),
                     refine_ms=float(result.refine_ms),
@@ -252,6 +261,17 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     order = {variant.label: k for k, variant in enumerate(task.variants)}
     records.sort(key=lambda record: order[record.variant])  # stable: seeds stay in order
     return records
+
+
+def polygon_margin(field_: Field, path_px: npt.ArrayLike, resolution: float) -> float:
+    """Pixels by which a path (pixel coordinates) clears the field's polygons beyond w / 2:
+    :func:`hpso_cpp.generator.polygon_clearance` less half the safety width. A path that is
+    collision free on the raster keeps this above ``-RASTER_COVER_BOUND``."""
+    from hpso_cpp.generator import polygon_clearance
+
+    path_m = (np.asarray(path_px, dtype=np.float64) + 0.5) * resolution
+    clearance = polygon_clearance(field_, path_m)
+    return (clearance - 0.5 * field_.safety_width) / resolution
 
 
 def _raster_optimum(problem: _core.Problem, margin: float, task: _FieldTask) -> float:
@@ -376,6 +396,8 @@ class VariantSummary:
     ratio_safe_median: float | None  #: median length / optimum_safe
     ratio_safe_max: float | None  #: max length / optimum_safe
     safe_free_fields: int  #: fields whose optimum_safe path is collision free on the raster
+    clearance_margin_min: float | None  #: min clearance_margin, pixels
+    clearance_margin_median: float | None  #: median clearance_margin, pixels
     ms_median: float
     ms_p90: float
     first_free_ms_median: float | None
@@ -395,6 +417,7 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
         open_ratios = np.array([r.ratio_open for r in group if r.collision_free], dtype=np.float64)
         floor_ratios = np.array([r.ratio_floor for r in group if r.collision_free])
         safe_ratios = np.array([r.ratio_safe for r in group if r.collision_free])
+        margins = np.array([r.clearance_margin for r in group if r.collision_free])
         ms = np.array([r.wall_ms for r in group], dtype=np.float64)
         first = [r.first_free_ms for r in group if r.first_free_ms >= 0]
         have = ratios.size > 0
@@ -420,6 +443,8 @@ def summarise(records: Sequence[SweepRecord]) -> list[VariantSummary]:
                 safe_free_fields=len(
                     {(r.preset, r.field_seed) for r in group if r.optimum_safe_free}
                 ),
+                clearance_margin_min=float(margins.min()) if have else None,
+                clearance_margin_median=float(np.median(margins)) if have else None,
                 ms_median=float(np.median(ms)),
                 ms_p90=float(np.percentile(ms, 90)),
                 first_free_ms_median=float(np.median(first)) if first else None,
@@ -439,9 +464,10 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
     bounds = " | ".join(f"<= {b:g} L*" for b in RATIO_BOUNDS)
     lines = [
         f"| variant | fields | plans | success | L/L* median | p90 | max | {bounds} | "
-        "min / L*floor | median, max / L*safe | max / L*map | min, max / L*open | ms median | "
-        "ms p90 | first free ms | refine ms | corridor ms |",
-        "|---" * (16 + len(RATIO_BOUNDS)) + "|",
+        "min / L*floor | median, max / L*safe | max / L*map | min, max / L*open | "
+        "clearance - w/2 min, median (px) | ms median | ms p90 | first free ms | refine ms | "
+        "corridor ms |",
+        "|---" * (17 + len(RATIO_BOUNDS)) + "|",
     ]
     for s in summaries:
         shares = " | ".join(f"{100 * s.within[b]:.1f} %" for b in RATIO_BOUNDS)
@@ -451,7 +477,8 @@ def markdown(summaries: Sequence[VariantSummary]) -> str:
             f"{_fmt(s.ratio_max, '.4f')} | {shares} | {_fmt(s.ratio_floor_min, '.4f')} | "
             f"{_fmt(s.ratio_safe_median, '.4f')}, {_fmt(s.ratio_safe_max, '.4f')} | "
             f"{_fmt(s.ratio_map_max, '.4f')} | {_fmt(s.ratio_open_min, '.4f')}, "
-            f"{_fmt(s.ratio_open_max, '.4f')} | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
+            f"{_fmt(s.ratio_open_max, '.4f')} | {_fmt(s.clearance_margin_min, '.2f')}, "
+            f"{_fmt(s.clearance_margin_median, '.2f')} | {s.ms_median:.2f} | {s.ms_p90:.2f} | "
             f"{_fmt(s.first_free_ms_median, '.2f')} | {s.refine_ms_median:.2f} | "
             f"{s.corridor_ms_median:.2f} |"
         )
