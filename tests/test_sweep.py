@@ -209,6 +209,8 @@ def test_polygon_clearance_is_exact_on_a_hand_made_field() -> None:
     assert sweep.polygon_margin(field_, path_px, 0.01) == pytest.approx(-10.0)
     empty = fields.field_from_dict(field_.to_dict() | {"obstacles": []})
     assert clearance(empty, [[0.5, 0.9], [1.5, 0.9]]) == math.inf
-    for bad in ([], [1.0, 2.0], [[0.5, math.nan]], [[0.5, 0.9, 1.0]], [["a", "b"]]):
+    for bad in ([], [1.0, 2.0], [[0.5, math.nan]], [[0.5, 0.9, 1.0]]):
         with pytest.raises(ValueError):
             clearance(field_, bad)
+    with pytest.raises(TypeError):
+        clearance(field_, [["a", "b"]])

@@ -37,7 +37,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
-from hpso_cpp._checks import real
+from hpso_cpp._checks import polyline, real
 from hpso_cpp.fields import CLASS_IDS, Field, FieldObstacle
 
 __all__ = [
@@ -293,17 +293,12 @@ def polygon_clearance(field: Field, path_m: npt.ArrayLike) -> float:
 
     Raises
     ------
+    TypeError
+        If ``path_m`` holds no numbers.
     ValueError
-        If ``path_m`` is not a non-empty ``(K, 2)`` array of finite numbers.
+        If it is not a non-empty ``(K, 2)`` array of finite values.
     """
-    try:
-        points = np.asarray(path_m, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"path_m must be an array of numbers: {exc}") from exc
-    if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 1:
-        raise ValueError(f"path_m must have shape (K, 2) with K >= 1, got {points.shape}")
-    if not np.isfinite(points).all():
-        raise ValueError("path_m must be finite")
+    points = polyline(path_m, "path_m", 1)
     if not field.obstacles:
         return math.inf
     path = Point(points[0]) if points.shape[0] == 1 else LineString(points)

@@ -45,7 +45,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from hpso_cpp._checks import positive
+from hpso_cpp._checks import polyline, positive
 from hpso_cpp.fields import Field
 from hpso_cpp.walking.follower import LOCALISATION_MODES, WalkResult, walk
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, gait_preset
@@ -180,18 +180,6 @@ class TrialResult:
     def to_json(self, include_walk: bool = False) -> str:
         """:meth:`to_dict` as a JSON string."""
         return json.dumps(self.to_dict(include_walk))
-
-
-def _check_path(path_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    try:
-        path = np.array(path_m, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise TypeError(f"path_m must be a (K, 2) array of numbers: {error}") from error
-    if path.ndim != 2 or path.shape[1] != 2 or path.shape[0] < 2:
-        raise ValueError(f"path_m must have shape (K, 2) with K >= 2, got {path.shape}")
-    if not np.isfinite(path).all():
-        raise ValueError("path_m must be finite")
-    return path
 
 
 class WalkingSession:
@@ -337,7 +325,7 @@ def run_trial(
     TypeError, ValueError
         On a bad path, preset, mode, seed or rate.
     """
-    path = _check_path(path_m)
+    path = polyline(path_m, "path_m", 2)
     tick_hz = positive(tick_hz, "tick_hz")
     if tick_hz < MIN_TICK_HZ:
         raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {tick_hz:g}")
