@@ -53,8 +53,8 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
     """(label, method, config) of H-PSO at the paper's budget, with the refinement stage after
     the full E iterations, with it after a swarm stalled for 10 iterations (the sweep's
     refined variant), that with the corridor search seeding the swarm, that with the other
-    particles starting 5 px around the seed, and the corridor search with the refinement stage
-    alone (one particle, no iterations)."""
+    particles starting 5 px around the seed (stalled after 10 or after 5 iterations), and the
+    corridor search with the refinement stage alone (one particle, no iterations)."""
     paper = configured(overrides)
     refined = configured(overrides)
     refined.refine = True
@@ -70,6 +70,11 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
     around.stall_iterations = 10
     around.corridor_seed = True
     around.corridor_spread = 5.0
+    around_stall5 = configured(overrides)
+    around_stall5.refine = True
+    around_stall5.stall_iterations = 5
+    around_stall5.corridor_seed = True
+    around_stall5.corridor_spread = 5.0
     alone = configured(overrides)
     alone.refine = True
     alone.corridor_seed = True
@@ -82,6 +87,7 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
         ("h-pso-refined-stall10", "h-pso", stalled),
         ("h-pso-corridor-refined-stall10", "h-pso", seeded),
         ("h-pso-around-corridor-refined-stall10", "h-pso", around),
+        ("h-pso-around-corridor-refined-stall5", "h-pso", around_stall5),
         ("corridor-refined", "h-pso", alone),
     ]
 
@@ -197,8 +203,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             skipped.append(eval_map.name)
             continue
         best = float(optimum.length)
-        # No path that is collision free on the raster is shorter than L* at margin -1.5 px.
-        floor = _core.field_shortest_path(spec, eval_map.resolution, margin_px=-1.5)
+        # No path that is collision free on the raster is shorter than L* at this margin.
+        floor = _core.field_shortest_path(
+            spec, eval_map.resolution, margin_px=-_core.RASTER_COVER_BOUND
+        )
         ctx = planning.context(problem)
         if not rates:
             rates = check_rates(problem)
@@ -386,8 +394,8 @@ def markdown(report: dict[str, Any]) -> str:
         )
     below = [r for r in report["runs"] if r["success"] and r["ratio"] < r["ratio_floor"] - 1e-9]
     lines.append(
-        f"Successful runs shorter than the raster bound (L* at margin -1.5 px; must be 0): "
-        f"{len(below)}."
+        "Successful runs shorter than the raster bound (L* at margin -RASTER_COVER_BOUND, "
+        f"{_core.RASTER_COVER_BOUND} px; must be 0): {len(below)}."
     )
     if report["skipped_infeasible"]:
         lines.append(f"Skipped (no feasible path): {', '.join(report['skipped_infeasible'])}.")
