@@ -113,6 +113,18 @@ def test_plan_writes_json_and_figures(tmp_path: Path, capsys: pytest.CaptureFixt
         assert record["length_over_optimum"] == pytest.approx(expected.length / optimum)
         assert record["length_over_optimum"] >= 0.99  # raster vs polygons: see optimal.hpp
     assert f"L* = {optimum:.1f} px" in printed
+    # The raster bracket around it, and the plan's clearance on the polygons.
+    floor = _core.field_shortest_path(spec, 0.01, -_core.RASTER_COVER_BOUND).length
+    safe = _core.field_shortest_path(spec, 0.01, _core.RASTER_SAFE_MARGIN).length
+    assert record["optimal_floor_px"] == pytest.approx(floor) and floor < optimum < safe
+    assert record["optimal_safe_px"] == pytest.approx(safe)
+    if record["collision_free"]:
+        assert record["length_over_safe"] == pytest.approx(expected.length / safe)
+        assert expected.length >= floor
+        assert record["polygon_clearance_margin_px"] > -_core.RASTER_COVER_BOUND
+    assert f"L*floor = {floor:.1f} px" in printed and f"L*safe = {safe:.1f} px" in printed
+    margin = record["polygon_clearance_margin_px"]
+    assert f"clearance on the polygons beyond w/2: {margin:+.2f} px" in printed
 
 
 def test_plan_convergence_snapshots_are_clipped_to_the_iterations() -> None:

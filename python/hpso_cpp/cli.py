@@ -308,14 +308,22 @@ def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
     print(f"{what}: {path}")
 
 
-def _field_spec(args: argparse.Namespace) -> Any | None:
-    """The core's FieldSpec of the map's field (built-in or a field JSON) when the plan runs on
-    it unchanged, else None: the exact optimum needs the field's polygons, which a bitmap does
-    not carry."""
+def _plan_field(args: argparse.Namespace) -> Field | None:
+    """The map's field (built-in or a field JSON) when the plan runs on it unchanged, else
+    None: the exact optimum needs the field's polygons, which a bitmap does not carry."""
     if args.start or args.finish or args.safety_width is not None:
         return None
-    field = load_field(args)
+    return load_field(args)
+
+
+def _spec_of(field: Field | None) -> Any | None:
+    """The core's FieldSpec of ``field``; None for None."""
     return None if field is None else _core.parse_field_spec(json.dumps(field.to_dict()))
+
+
+def _field_spec(args: argparse.Namespace) -> Any | None:
+    """The core's FieldSpec of :func:`_plan_field`'s field, or None."""
+    return _spec_of(_plan_field(args))
 
 
 def _optimum_length(spec: Any | None, resolution: float) -> float | None:
@@ -324,6 +332,32 @@ def _optimum_length(spec: Any | None, resolution: float) -> float | None:
         return None
     optimum = _core.field_shortest_path(spec, resolution)
     return float(optimum.length) if optimum.feasible else None
+
+
+def _raster_bracket(
+    field: Field, spec: Any, result: _core.PlanResult, resolution: float
+) -> dict[str, float | None]:
+    """L* at the raster's proven margins (optimal.hpp, "Raster margins"), the plan's length
+    over the reachable one, and the plan's clearance on the polygons beyond w / 2 (pixels;
+    None without a path)."""
+    from hpso_cpp.sweep import polygon_margin
+
+    floor, safe = (
+        _core.field_shortest_path(spec, resolution, margin)
+        for margin in (-_core.RASTER_COVER_BOUND, _core.RASTER_SAFE_MARGIN)
+    )
+    safe_length = float(safe.length) if safe.feasible else None
+    has_path = result.path.shape[0] >= 1
+    return {
+        "optimal_floor_px": float(floor.length) if floor.feasible else None,
+        "optimal_safe_px": safe_length,
+        "length_over_safe": (
+            result.length / safe_length if result.collision_free and safe_length else None
+        ),
+        "polygon_clearance_margin_px": (
+            polygon_margin(field, result.path, resolution) if has_path else None
+        ),
+    }
 
 
 def _command_plan_optimal(args: argparse.Namespace) -> int:
@@ -502,13 +536,28 @@ def _command_plan(args: argparse.Namespace) -> int:
             f"{stats.vertices_before} -> {stats.vertices_after} vertices, "
             f"{stats.segment_checks} segment checks, {result.refine_ms:.2f} ms"
         )
-    optimum = _optimum_length(_field_spec(args), resolution)
-    if optimum is not None:
+    field = _plan_field(args)
+    spec = _spec_of(field)
+    optimum = _optimum_length(spec, resolution)
+    references: dict[str, float | None] = {}
+    if field is not None and optimum is not None:
         ratio = result.length / optimum if result.collision_free else None
         print(
             f"  exact optimum L* = {optimum:.1f} px"
             + (f"; length / L* = {ratio:.4f}" if ratio is not None else "")
         )
+        references = _raster_bracket(field, spec, result, resolution)
+        floor, safe = references["optimal_floor_px"], references["optimal_safe_px"]
+        over_safe = references["length_over_safe"]
+        reachable = f"{safe:.1f} px (reachable)" if safe is not None else "none at that margin"
+        print(
+            f"  raster bracket: L*floor = {floor:.1f} px (no free plan is shorter), "
+            f"L*safe = {reachable}"
+            + (f"; length / L*safe = {over_safe:.4f}" if over_safe is not None else "")
+        )
+        margin = references["polygon_clearance_margin_px"]
+        if margin is not None:
+            print(f"  clearance on the polygons beyond w/2: {margin:+.2f} px")
     if args.json:
         record: dict[str, Any] = {"source": source, "safety_width_px": problem.safety_width}
         record.update(result_to_dict(result, resolution))
@@ -517,6 +566,7 @@ def _command_plan(args: argparse.Namespace) -> int:
             record["length_over_optimum"] = (
                 result.length / optimum if result.collision_free else None
             )
+            record.update(references)
         record["config"] = {
             "particles": config.particles,
             "vertices": config.vertices,
