@@ -177,3 +177,57 @@ def test_plan_bad_input_is_one_line_and_exit_2(
     assert err.startswith("hpso plan: error: ") and message in err
     assert err.count("\n") == 1
     assert not summary.exists()
+
+
+def _field_file(tmp_path: Path, name: str, obstacles: list[dict[str, object]]) -> Path:
+    """A 3 x 3 m field JSON for a 0.4 m robot, start at the bottom, finish line at the top."""
+    field = {
+        "name": name,
+        "width": 3.0,
+        "height": 3.0,
+        "start": [1.5, 0.3],
+        "finish": [[0.0, 2.7], [3.0, 2.7]],
+        "safety_width": 0.4,
+        "obstacles": obstacles,
+    }
+    path = tmp_path / f"{name}.json"
+    path.write_text(json.dumps(field))
+    return path
+
+
+def _strict_json(text: str) -> dict[str, object]:
+    def reject(constant: str) -> None:
+        raise AssertionError(f"not JSON: {constant}")
+
+    record: dict[str, object] = json.loads(text, parse_constant=reject)
+    return record
+
+
+def test_plan_on_a_field_without_obstacles_writes_strict_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    summary = tmp_path / "plan.json"
+    argv = ["plan", str(_field_file(tmp_path, "empty", [])), "--iterations", "20", "--seed", "1"]
+    assert main([*argv, "--json", str(summary)]) == 0
+    record = _strict_json(summary.read_text())  # infinite clearance is recorded as null
+    assert record["polygon_clearance_margin_px"] is None
+    assert record["optimal_floor_px"] == pytest.approx(record["optimal_length_px"])
+    assert "clearance on the polygons" not in capsys.readouterr().out
+
+
+def test_plan_through_a_gap_the_safe_margin_closes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A wall across the field with a gap 0.5 px wider than the robot: L* passes, L* at the
+    # raster's safe margin (w + 2.6 px) does not.
+    wall = [
+        {"kind": "wall", "polygon": [[0.0, 1.45], [1.3, 1.45], [1.3, 1.55], [0.0, 1.55]]},
+        {"kind": "wall", "polygon": [[1.705, 1.45], [3.0, 1.45], [3.0, 1.55], [1.705, 1.55]]},
+    ]
+    summary = tmp_path / "plan.json"
+    argv = ["plan", str(_field_file(tmp_path, "gap", wall)), "--iterations", "20", "--seed", "1"]
+    assert main([*argv, "--restarts", "0", "--json", str(summary)]) in (0, 1)
+    record = _strict_json(summary.read_text())
+    assert record["optimal_length_px"] is not None and record["optimal_safe_px"] is None
+    assert record["length_over_safe"] is None
+    assert "L*safe = none at that margin" in capsys.readouterr().out

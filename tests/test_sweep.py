@@ -25,6 +25,9 @@ def test_records_cover_every_field_variant_and_seed(records: list[sweep.SweepRec
     assert len(records) == 4 * 2 * 2
     assert [r.preset for r in records[::4]] == ["adult", "kid", "adult", "kid"]
     assert {r.field_seed for r in records} == {1, 2, 3, 4}
+    for k in range(0, len(records), 2):  # within a field and variant, seeds in order
+        assert [r.plan_seed for r in records[k : k + 2]] == [1, 2]
+        assert records[k].variant == records[k + 1].variant
     for r in records:
         assert r.optimum > 0
         if r.collision_free:
@@ -134,11 +137,28 @@ def test_the_polygon_bracket_holds_on_every_plan(records: list[sweep.SweepRecord
         assert -_core.RASTER_COVER_BOUND < s.clearance_margin_min <= s.clearance_margin_median
 
 
-def test_variants_take_turns_at_planning_first() -> None:
-    # Three variants on fields 1-3 start with variants 1, 2, 0; the records keep variant order.
+def test_variants_take_turns_at_planning_first(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Six fields alternate adult, kid; the turns advance once per pair, so each of the three
+    # variants goes first on one adult and one kid field. The records keep variant order.
+    from hpso_cpp import planning
+
     three = (*QUICK, sweep.Variant("few", "h-pso", {"iterations": 20}))
-    records = sweep.sweep_fields(3, variants=three, workers=1, progress=False)
-    assert [r.variant for r in records] == [v.label for v in three] * 3
+    label_of = {(60, False): "paper", (60, True): "refined", (20, False): "few"}
+    order: list[str] = []
+    real_plan = planning.plan
+
+    def logged(*args: object, **kwargs: object) -> object:
+        config = args[1]
+        order.append(label_of[(config.iterations, config.refine)])  # type: ignore[attr-defined]
+        return real_plan(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(planning, "plan", logged)
+    records = sweep.sweep_fields(6, variants=three, workers=1, progress=False)
+    firsts = order[::3]
+    assert firsts == ["paper", "paper", "refined", "refined", "few", "few"]
+    assert [r.variant for r in records] == [v.label for v in three] * 6
+    assert sorted(order[3:6]) == sorted(v.label for v in three)
+    monkeypatch.undo()
     # On field 1 "few" plans second; alone it plans first, with the same result.
     alone = sweep.sweep_fields(1, first_seed=1, variants=three[2:], workers=1, progress=False)
     assert records[2].variant == "few" and records[2].length == alone[0].length
@@ -206,7 +226,7 @@ def test_polygon_clearance_is_exact_on_a_hand_made_field() -> None:
     assert clearance(field_, [[1.1, 1.5]]) == pytest.approx(0.3)
     # In pixels at 1 cm/px: 0.1 m clearance is 10 px short of w/2 = 20 px.
     path_px = field_.to_pixels([[0.5, 0.9], [1.5, 0.9]], 0.01)
-    assert sweep.polygon_margin(field_, path_px, 0.01) == pytest.approx(-10.0)
+    assert generator.polygon_margin(field_, path_px, 0.01) == pytest.approx(-10.0)
     empty = fields.field_from_dict(field_.to_dict() | {"obstacles": []})
     assert clearance(empty, [[0.5, 0.9], [1.5, 0.9]]) == math.inf
     for bad in ([], [1.0, 2.0], [[0.5, math.nan]], [[0.5, 0.9, 1.0]]):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
@@ -340,22 +341,23 @@ def _raster_bracket(
     """L* at the raster's proven margins (optimal.hpp, "Raster margins"), the plan's length
     over the reachable one, and the plan's clearance on the polygons beyond w / 2 (pixels;
     None without a path)."""
-    from hpso_cpp.sweep import polygon_margin
+    from hpso_cpp.generator import polygon_margin
 
     floor, safe = (
         _core.field_shortest_path(spec, resolution, margin)
         for margin in (-_core.RASTER_COVER_BOUND, _core.RASTER_SAFE_MARGIN)
     )
     safe_length = float(safe.length) if safe.feasible else None
-    has_path = result.path.shape[0] >= 1
+    margin = polygon_margin(field, result.path, resolution) if result.path.shape[0] else None
     return {
         "optimal_floor_px": float(floor.length) if floor.feasible else None,
         "optimal_safe_px": safe_length,
         "length_over_safe": (
             result.length / safe_length if result.collision_free and safe_length else None
         ),
+        # None also on a field without obstacles (infinite clearance; JSON has no infinity).
         "polygon_clearance_margin_px": (
-            polygon_margin(field, result.path, resolution) if has_path else None
+            margin if margin is not None and math.isfinite(margin) else None
         ),
     }
 
@@ -549,10 +551,10 @@ def _command_plan(args: argparse.Namespace) -> int:
         references = _raster_bracket(field, spec, result, resolution)
         floor, safe = references["optimal_floor_px"], references["optimal_safe_px"]
         over_safe = references["length_over_safe"]
+        bound = f"{floor:.1f} px (no free plan is shorter)" if floor is not None else "none"
         reachable = f"{safe:.1f} px (reachable)" if safe is not None else "none at that margin"
         print(
-            f"  raster bracket: L*floor = {floor:.1f} px (no free plan is shorter), "
-            f"L*safe = {reachable}"
+            f"  raster bracket: L*floor = {bound}, L*safe = {reachable}"
             + (f"; length / L*safe = {over_safe:.4f}" if over_safe is not None else "")
         )
         margin = references["polygon_clearance_margin_px"]

@@ -49,6 +49,7 @@ __all__ = [
     "corridor_exists",
     "direct_line_blocked",
     "polygon_clearance",
+    "polygon_margin",
     "random_field",
     "without_kinds",
 ]
@@ -304,6 +305,18 @@ def polygon_clearance(field: Field, path_m: npt.ArrayLike) -> float:
     path = Point(points[0]) if points.shape[0] == 1 else LineString(points)
     obstacles = shapely.union_all([_obstacle_geometry(o) for o in field.obstacles])
     return float(shapely.distance(path, obstacles))
+
+
+def polygon_margin(field: Field, path_px: npt.ArrayLike, resolution: float) -> float:
+    """Pixels by which a path in pixel coordinates clears the field's polygons beyond w / 2:
+    :func:`polygon_clearance` less half the safety width, in pixels of ``resolution`` m/px.
+    A path that is collision free on the raster keeps this above ``-RASTER_COVER_BOUND``
+    (``hpso/optimal.hpp``, "Raster margins"). Infinity on a field without obstacles."""
+    res = real(resolution, "resolution")
+    if res <= 0.0:
+        raise ValueError(f"resolution must be positive, got {res!r}")
+    path_m = (polyline(path_px, "path_px", 1) + 0.5) * res
+    return (polygon_clearance(field, path_m) - 0.5 * field.safety_width) / res
 
 
 def without_kinds(field: Field, kinds: Collection[str]) -> Field:

@@ -35,13 +35,16 @@ measures it against a path the planner could have found on its bitmap. Over 1 00
 (BENCHMARKS.md) plans range from 0.958 L* (kid field 494, through a gap the raster opens,
 0.7 mm narrower than the robot) to 1.061 L* (kid field 636, round a gap it closes, 5 mm wider
 than the robot). Each record also carries the plan's exact clearance on the polygons beyond
-w / 2 (``clearance_margin``, pixels, :func:`polygon_margin`): what the robot really keeps
-from the obstacles, above ``-RASTER_COVER_BOUND`` for every collision-free plan.
+w / 2 (``clearance_margin``, pixels, :func:`hpso_cpp.generator.polygon_margin`): what the
+robot really keeps from the obstacles, above ``-RASTER_COVER_BOUND`` for every collision-free
+plan.
 
 Fields are generated and planned inside the workers, so a sweep ships only seeds to them.
 Plan times are the core's wall times (``PlanResult.wall_ms``), measured in a worker process
 while other workers run on the other cores. The first plan on a field pays for its cold caches,
-so the variants take turns at going first: field ``i`` starts with variant ``i mod V``.
+so the variants take turns at going first: with P presets and V variants, the field at
+position ``i`` of the sweep starts with variant ``(i // P) mod V``, so each variant goes
+first equally often on each preset.
 
 Example::
 
@@ -59,15 +62,11 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from hpso_cpp import _core
-
-if TYPE_CHECKING:
-    from hpso_cpp.fields import Field
 
 __all__ = [
     "DEFAULT_VARIANTS",
@@ -76,7 +75,6 @@ __all__ = [
     "Variant",
     "VariantSummary",
     "map_cover_margin",
-    "polygon_margin",
     "markdown",
     "summarise",
     "sweep_fields",
@@ -190,8 +188,10 @@ class SweepRecord:
 
 @dataclass(frozen=True)
 class _FieldTask:
+    index: int  #: the field's position in the sweep
     field_seed: int
     preset: str
+    presets_per_round: int
     resolution: float
     variants: tuple[Variant, ...]
     plan_seeds: tuple[int, ...]
@@ -201,6 +201,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     """Generates one field, computes L*, and plans on it with every variant and seed."""
     from hpso_cpp import generator
     from hpso_cpp.api import path_fitness, problem_from_field
+    from hpso_cpp.generator import polygon_margin
     from hpso_cpp.planning import context, plan
 
     field_ = generator.random_field(task.field_seed, preset=task.preset)
@@ -224,7 +225,9 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
         for margin in (-map_cover_margin(0.5 * problem.safety_width), OPEN_GAP_MARGIN)
     )
     records = []
-    turn = task.field_seed % len(task.variants)
+    # Fields alternate between the presets, so the turns advance once per round of presets:
+    # each variant goes first equally often on every preset.
+    turn = (task.index // task.presets_per_round) % len(task.variants)
     for variant in task.variants[turn:] + task.variants[:turn]:
         config = variant.planner_config()
         for seed in task.plan_seeds:
@@ -249,7 +252,9 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
                     optimum_safe=float(safe.length),
                     optimum_safe_free=safe_free,
                     ratio_safe=float(result.length / safe.length) if free else math.nan,
-                    clearance_margin=polygon_margin(field_, result.path, task.resolution),
+                    clearance_margin=polygon_margin(field_, result.path, task.resolution)
+                    if result.path.shape[0] >= 1
+                    else math.nan,
                     wall_ms=float(result.wall_ms),
                     first_free_ms=float(result.first_free_ms),
                     refine_ms=float(result.refine_ms),
@@ -261,17 +266,6 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     order = {variant.label: k for k, variant in enumerate(task.variants)}
     records.sort(key=lambda record: order[record.variant])  # stable: seeds stay in order
     return records
-
-
-def polygon_margin(field_: Field, path_px: npt.ArrayLike, resolution: float) -> float:
-    """Pixels by which a path (pixel coordinates) clears the field's polygons beyond w / 2:
-    :func:`hpso_cpp.generator.polygon_clearance` less half the safety width. A path that is
-    collision free on the raster keeps this above ``-RASTER_COVER_BOUND``."""
-    from hpso_cpp.generator import polygon_clearance
-
-    path_m = (np.asarray(path_px, dtype=np.float64) + 0.5) * resolution
-    clearance = polygon_clearance(field_, path_m)
-    return (clearance - 0.5 * field_.safety_width) / resolution
 
 
 def _raster_optimum(problem: _core.Problem, margin: float, task: _FieldTask) -> float:
@@ -369,7 +363,15 @@ def sweep_fields(
         raise ValueError(f"resolution must be positive, got {resolution}")
     seeds = tuple(range(1, plans_per_field + 1))
     tasks = [
-        _FieldTask(first_seed + i, presets[i % len(presets)], float(resolution), chosen, seeds)
+        _FieldTask(
+            i,
+            first_seed + i,
+            presets[i % len(presets)],
+            len(presets),
+            float(resolution),
+            chosen,
+            seeds,
+        )
         for i in range(count)
     ]
     outcomes = execute(_run_field, tasks, executor, workers, progress, label="sweep")
@@ -396,8 +398,8 @@ class VariantSummary:
     ratio_safe_median: float | None  #: median length / optimum_safe
     ratio_safe_max: float | None  #: max length / optimum_safe
     safe_free_fields: int  #: fields whose optimum_safe path is collision free on the raster
-    clearance_margin_min: float | None  #: min clearance_margin, pixels
-    clearance_margin_median: float | None  #: median clearance_margin, pixels
+    clearance_margin_min: float | None  #: min clearance_margin of collision-free plans, px
+    clearance_margin_median: float | None  #: their median clearance_margin, pixels
     ms_median: float
     ms_p90: float
     first_free_ms_median: float | None
