@@ -153,6 +153,28 @@ def test_a_problem_plans_like_its_context(easy: h.PlanningContext) -> None:
     assert_same_plan(h.plan(easy.problem, config, "pso-pfn", 8), h.plan(easy, config, "pso-pfn", 8))
 
 
+def test_a_lazy_context_computes_its_field_on_first_need(easy: h.PlanningContext) -> None:
+    lazy = planning.context(easy.problem, lazy_field=True)
+    assert lazy.lazy_field and not lazy.field_computed
+    assert not easy.lazy_field and easy.field_computed
+    corridor_only = h.PlannerConfig(
+        corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
+    )
+    assert_same_plan(
+        h.plan(lazy, corridor_only, "h-pso", 2), h.plan(easy, corridor_only, "h-pso", 2)
+    )
+    config = h.PlannerConfig(iterations=40)
+    assert_same_plan(h.plan(lazy, config, "pso-native", 2), h.plan(easy, config, "pso-native", 2))
+    assert not lazy.field_computed  # neither applies the field
+    assert_same_plan(h.plan(lazy, config, "h-pso", 2), h.plan(easy, config, "h-pso", 2))
+    assert lazy.field_computed
+    np.testing.assert_array_equal(lazy.field.net, easy.field.net)
+    # Reading the field computes it too.
+    other = planning.context(easy.problem, lazy_field=True)
+    np.testing.assert_array_equal(other.field.repulsion, easy.field.repulsion)
+    assert other.field_computed
+
+
 def test_method_by_enum_or_by_name(easy: h.PlanningContext) -> None:
     config = h.PlannerConfig(iterations=20)
     expected = h.plan(easy, config, h.Method.H_GSA, 5)
@@ -202,9 +224,10 @@ def test_plan_batch_builds_one_context_per_distinct_problem(
     built: list[h.Problem] = []
     build = planning.context
 
-    def counting(problem: h.Problem, *args: Any) -> h.PlanningContext:
+    def counting(problem: h.Problem, *args: Any, **kwargs: Any) -> h.PlanningContext:
         built.append(problem)
-        return build(problem, *args)
+        assert kwargs == {"lazy_field": True}
+        return build(problem, *args, **kwargs)
 
     monkeypatch.setattr(planning, "context", counting)
     one = h.make_problem(easy_bitmap(), safety_width=8.0)
@@ -367,6 +390,7 @@ def test_bad_values_raise_value_error(easy: h.PlanningContext, call: Any, messag
         (lambda c: h.plan_batch({c}, [1]), "problems must be a Problem, a PlanningContext"),
         (lambda c: h.plan_batch(c, [1], threads=1.0), "threads must be an int"),
         (lambda c: planning.context(c), "problem must be a Problem, got PlanningContext"),
+        (lambda c: planning.context(c.problem, lazy_field=1), "lazy_field must be a bool"),
         (lambda c: planning.result_to_dict(c), "result must be a PlanResult"),
     ],
 )

@@ -218,18 +218,34 @@ void bind_planner(py::module_& m) {
 
     py::class_<PlanningContext>(m, "PlanningContext",
                                 "A problem with its potential field and fitness evaluator,\n"
-                                "computed once and shared by any number of plans.")
+                                "computed once and shared by any number of plans. With\n"
+                                "lazy_field=True the field is computed by the first plan\n"
+                                "that needs it (or by reading `field`), not here.")
         .def(py::init([](const Problem& problem, const FieldConfig& field_config,
-                         const FitnessConfig& fitness_config) {
+                         const FitnessConfig& fitness_config, bool lazy_field) {
                  py::gil_scoped_release release;
-                 return std::make_unique<PlanningContext>(problem, field_config, fitness_config);
+                 return std::make_unique<PlanningContext>(
+                     problem, field_config, fitness_config,
+                     lazy_field ? FieldTiming::Lazy : FieldTiming::Eager);
              }),
              "problem"_a, py::arg_v("field_config", FieldConfig{}, "FieldConfig()"),
-             py::arg_v("fitness_config", FitnessConfig{}, "FitnessConfig()"))
+             py::arg_v("fitness_config", FitnessConfig{}, "FitnessConfig()"), py::kw_only(),
+             "lazy_field"_a = false)
         .def_property_readonly("problem", &PlanningContext::problem,
                                py::return_value_policy::reference_internal)
-        .def_property_readonly("field", &PlanningContext::field,
-                               py::return_value_policy::reference_internal)
+        .def_property_readonly(
+            "field",
+            [](const PlanningContext& c) -> const PotentialField& {
+                py::gil_scoped_release release;
+                return c.field();
+            },
+            py::return_value_policy::reference_internal,
+            "The potential field; a lazy context computes it on first access.")
+        .def_property_readonly("field_computed", &PlanningContext::field_computed,
+                               "Whether the potential field has been computed.")
+        .def_property_readonly(
+            "lazy_field",
+            [](const PlanningContext& c) { return c.field_timing() == FieldTiming::Lazy; })
         .def_property_readonly("field_config", &PlanningContext::field_config)
         .def_property_readonly("fitness_config",
                                [](const PlanningContext& c) { return c.evaluator().config(); })

@@ -143,12 +143,33 @@ void PlannerConfig::validate() const {
     }
 }
 
+struct PlanningContext::FieldSlot {
+    std::once_flag once;
+    std::atomic<bool> computed{false};
+    PotentialField field;
+};
+
 PlanningContext::PlanningContext(Problem problem, FieldConfig field_config,
-                                 FitnessConfig fitness_config)
+                                 FitnessConfig fitness_config, FieldTiming field_timing)
     : problem_((problem.validate(), std::move(problem))),
-      field_config_(field_config),
-      field_(compute_potential_field(problem_.map, problem_.finish, field_config_)),
-      evaluator_(problem_.map, problem_.safety_width, fitness_config) {}
+      field_config_((field_config.validate(), field_config)),
+      field_timing_(field_timing),
+      field_(std::make_shared<FieldSlot>()),
+      evaluator_(problem_.map, problem_.safety_width, fitness_config) {
+    if (field_timing_ == FieldTiming::Eager) (void)field();
+}
+
+const PotentialField& PlanningContext::field() const {
+    std::call_once(field_->once, [this] {
+        field_->field = compute_potential_field(problem_.map, problem_.finish, field_config_);
+        field_->computed.store(true, std::memory_order_release);
+    });
+    return field_->field;
+}
+
+bool PlanningContext::field_computed() const {
+    return field_->computed.load(std::memory_order_acquire);
+}
 
 Vec2 field_adjustment(const Vec2& q, const Vec2& next, const Vec2& s) {
     const Vec2 segment = next - q;  // L_{i,j}
@@ -827,7 +848,8 @@ PlanResult plan(const Problem& problem, const PlannerConfig& config, Method meth
                 std::uint64_t seed, const FieldConfig& field_config,
                 const FitnessConfig& fitness_config) {
     config.validate();  // before the field is computed
-    return plan(PlanningContext(problem, field_config, fitness_config), config, method, seed);
+    return plan(PlanningContext(problem, field_config, fitness_config, FieldTiming::Lazy), config,
+                method, seed);
 }
 
 std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const PlannerConfig& config,

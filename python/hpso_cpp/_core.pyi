@@ -1108,21 +1108,33 @@ class PlannerConfig:
 class PlanningContext:
     """
     A problem with its potential field and fitness evaluator,
-    computed once and shared by any number of plans.
+    computed once and shared by any number of plans. With
+    lazy_field=True the field is computed by the first plan
+    that needs it (or by reading `field`), not here.
     """
-    def __init__(self, problem: Problem, field_config: FieldConfig = ..., fitness_config: FitnessConfig = ...) -> None:
+    def __init__(self, problem: Problem, field_config: FieldConfig = ..., fitness_config: FitnessConfig = ..., *, lazy_field: bool = False) -> None:
         ...
     @property
     def evaluator(self) -> FitnessEvaluator:
         ...
     @property
     def field(self) -> PotentialField:
-        ...
+        """
+        The potential field; a lazy context computes it on first access.
+        """
+    @property
+    def field_computed(self) -> bool:
+        """
+        Whether the potential field has been computed.
+        """
     @property
     def field_config(self) -> FieldConfig:
         ...
     @property
     def fitness_config(self) -> FitnessConfig:
+        ...
+    @property
+    def lazy_field(self) -> bool:
         ...
     @property
     def problem(self) -> Problem:

@@ -26,13 +26,21 @@ def context(
     problem: _core.Problem,
     field_config: _core.FieldConfig | None = None,
     fitness_config: _core.FitnessConfig | None = None,
+    *,
+    lazy_field: bool = False,
 ) -> _core.PlanningContext:
     """Precomputes what plans on ``problem`` share: its potential field and fitness evaluator.
 
     Building a context computes the potential field over the whole map, which takes tens of
-    milliseconds (about 45-55 ms on the 450 x 350 px default field), more than one H-PSO
-    plan at the paper's budget (about 25-30 ms there). Build it once and pass it to every
+    milliseconds (about 25-55 ms on the 450 x 350 px default field), more than one H-PSO
+    plan at the paper's budget (about 10-30 ms there). Build it once and pass it to every
     :func:`plan` on the same problem; a context is immutable, so threads may share it.
+
+    With ``lazy_field=True`` the field is computed by the first plan that needs it (a
+    method that applies the field and runs iterations; its ``wall_ms`` then includes it) or
+    on the first read of ``context.field``, once, thread safe. Plans that never need it, the
+    native methods and the corridor search without iterations, skip it altogether; every
+    result is the same as with an eager context.
 
     Parameters
     ----------
@@ -42,6 +50,8 @@ def context(
         Potential-field constants; default ``FieldConfig()``.
     fitness_config
         Fitness constants (K_Bias, K_Clear, ...); default ``FitnessConfig()``.
+    lazy_field
+        Compute the potential field on first use instead of here.
 
     Raises
     ------
@@ -62,7 +72,9 @@ def context(
         raise TypeError(
             f"fitness_config must be a FitnessConfig, got {type(fitness_config).__name__}"
         )
-    return _core.PlanningContext(problem, field_config, fitness_config)
+    if not isinstance(lazy_field, bool):
+        raise TypeError(f"lazy_field must be a bool, got {type(lazy_field).__name__}")
+    return _core.PlanningContext(problem, field_config, fitness_config, lazy_field=lazy_field)
 
 
 def plan(
@@ -79,10 +91,10 @@ def plan(
     Parameters
     ----------
     problem
-        A :class:`PlanningContext`, or a :class:`Problem` from which one is built for this
-        call only. Building it computes the potential field (about 45-55 ms on the default
-        field, more than the plan itself), so for repeated plans on one problem build the
-        context once with :func:`context` and pass that.
+        A :class:`PlanningContext`, or a :class:`Problem` from which a lazy one is built
+        for this call only: when the plan needs the potential field it computes it (tens of
+        milliseconds on the default field, counted in ``wall_ms``), so for repeated plans on
+        one problem build the context once with :func:`context` and pass that.
     config
         Swarm size, path size, iterations, restarts, budgets; default ``PlannerConfig()``
         (the paper's Tables 2 and 4: M = 10, N = 8, E = 300).
@@ -140,7 +152,9 @@ def plan_batch(
         One :class:`Problem` or :class:`PlanningContext` planned on with every seed, or a
         sequence of them as long as ``seeds``. A context is built once per distinct
         :class:`Problem` object (by identity: two equal problems built separately get two
-        contexts), so repeating one object is cheap.
+        contexts), so repeating one object is cheap. Such contexts are lazy (see
+        :func:`context`): the first plan that needs a field computes it, inside its
+        ``wall_ms``, while plans on the same context wait for it.
     seeds
         One seed per plan (see :func:`plan`); ``None`` entries draw one each.
     config, method
@@ -333,4 +347,4 @@ def _as_context(
         raise TypeError(
             f"{name} must be a Problem or a PlanningContext, got {type(problem).__name__}"
         )
-    return context(problem, field_config, fitness_config)
+    return context(problem, field_config, fitness_config, lazy_field=True)

@@ -18,7 +18,7 @@ from typing import Any
 import pytest
 
 import hpso_cpp as h
-from hpso_cpp import planning
+from hpso_cpp import fields, planning
 
 SEEDS = list(range(1, 21))
 
@@ -42,6 +42,41 @@ def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
     """What plan() pays on every call when given a Problem instead of a context."""
     built = benchmark(planning.context, problem)
     assert built.problem.map.shape == problem.map.shape
+
+
+#: The two fast planners of BENCHMARKS.md: the corridor search and the refinement alone, and
+#: H-PSO around the corridor (stall 5).
+ONE_SHOT = {
+    "no-swarm": h.PlannerConfig(
+        corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
+    ),
+    "around-corridor": h.PlannerConfig(
+        corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
+    ),
+}
+
+
+@pytest.mark.parametrize("lazy", [False, True], ids=["eager-field", "lazy-field"])
+@pytest.mark.parametrize("planner", list(ONE_SHOT))
+def test_one_shot_from_a_bitmap(benchmark: Any, planner: str, lazy: bool) -> None:
+    """A new bitmap, one plan: the obstacle map's analysis, the context and the plan, as a
+    robot pays it on every fresh camera map. A lazy context skips the potential field when
+    the plan does not apply it."""
+    bitmap, _ = fields.default_field().rasterise(0.01)
+    reference = h.default_problem()
+    config = ONE_SHOT[planner]
+
+    def run() -> h.PlanResult:
+        problem = h.make_problem(
+            h.ObstacleMap(bitmap, 0.01),
+            start=reference.start,
+            finish=reference.finish,
+            safety_width=reference.safety_width,
+        )
+        return h.plan(planning.context(problem, lazy_field=lazy), config, "h-pso", 1)
+
+    result = benchmark(run)
+    assert result.collision_free
 
 
 def test_plan_one_by_one(

@@ -393,3 +393,44 @@ TEST_CASE("plan on a bare problem equals plan on its context") {
     bad.particles = 0;
     CHECK_THROWS_AS((void)plan(p, bad, Method::HPso, 4), InvalidArgument);
 }
+
+TEST_CASE("a lazy context computes its field only when a plan needs it, with the same results") {
+    const ObstacleMap map = map_with(200, 160, {{60, 90, 100, 110}});
+    const Problem p{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0};
+    const PlanningContext eager(p);
+    const PlanningContext lazy(p, {}, {}, FieldTiming::Lazy);
+    CHECK(eager.field_computed());
+    CHECK_FALSE(lazy.field_computed());
+    CHECK(lazy.field_timing() == FieldTiming::Lazy);
+
+    PlannerConfig corridor_only;  // the corridor search and the refinement, no iterations
+    corridor_only.corridor_seed = true;
+    corridor_only.refine = true;
+    corridor_only.particles = 1;
+    corridor_only.iterations = 0;
+    corridor_only.max_restarts = 0;
+    CHECK(same(plan(lazy, corridor_only, Method::HPso, 3), plan(eager, corridor_only, Method::HPso, 3)));
+    PlannerConfig native;
+    native.iterations = 40;
+    CHECK(same(plan(lazy, native, Method::PsoNative, 3), plan(eager, native, Method::PsoNative, 3)));
+    CHECK_FALSE(lazy.field_computed());  // neither applies the field
+
+    // Plans that need it on two threads at once: one computes it, both see the same field.
+    PlannerConfig cfg;
+    cfg.iterations = 40;
+    const PlanningContext shared(p, {}, {}, FieldTiming::Lazy);
+    const std::vector<PlanJob> jobs{{&shared, 1}, {&shared, 2}, {&shared, 3}, {&shared, 4}};
+    const auto on_lazy = plan_batch(jobs, cfg, Method::HPso, 2);
+    CHECK(shared.field_computed());
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+        CHECK(same(on_lazy[k], plan(eager, cfg, Method::HPso, jobs[k].seed)));
+    }
+    CHECK(shared.field().net.data == eager.field().net.data);
+    const PlanningContext copy = shared;  // copies share the computed field
+    CHECK(copy.field_computed());
+    CHECK(&copy.field() == &shared.field());
+
+    FieldConfig bad;
+    bad.tau = -1.0;  // validated at construction even when the field is not computed yet
+    CHECK_THROWS_AS(PlanningContext(p, bad, {}, FieldTiming::Lazy), InvalidArgument);
+}

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -182,22 +183,39 @@ struct PlanResult {
     std::vector<SwarmSnapshot> snapshots;
 };
 
+//! When a PlanningContext computes its potential field.
+enum class FieldTiming {
+    Eager,  //!< in the constructor: no plan's wall time ever includes it
+    //! not in paper: on first use, by the first plan that needs it (a method that applies
+    //! the field and runs iterations); thread safe. Plans that never need it (the native
+    //! methods, the corridor search without iterations) skip its tens of milliseconds.
+    Lazy,
+};
+
 //! What a plan needs of one problem, computed once: the validated problem, its potential
-//! field and a fitness evaluator. Immutable, so any number of threads may plan on it.
+//! field and a fitness evaluator. Immutable once the field exists, so any number of threads
+//! may plan on it; copies share the field.
 class PlanningContext {
    public:
     explicit PlanningContext(Problem problem, FieldConfig field_config = {},
-                             FitnessConfig fitness_config = {});
+                             FitnessConfig fitness_config = {},
+                             FieldTiming field_timing = FieldTiming::Eager);
 
     [[nodiscard]] const Problem& problem() const { return problem_; }
     [[nodiscard]] const FieldConfig& field_config() const { return field_config_; }
-    [[nodiscard]] const PotentialField& field() const { return field_; }
+    //! The potential field; a lazy context computes it here on the first call.
+    [[nodiscard]] const PotentialField& field() const;
+    //! Whether the field has been computed (always true for an eager context).
+    [[nodiscard]] bool field_computed() const;
+    [[nodiscard]] FieldTiming field_timing() const { return field_timing_; }
     [[nodiscard]] const FitnessEvaluator& evaluator() const { return evaluator_; }
 
    private:
+    struct FieldSlot;
     Problem problem_;
     FieldConfig field_config_;
-    PotentialField field_;
+    FieldTiming field_timing_;
+    std::shared_ptr<FieldSlot> field_;
     FitnessEvaluator evaluator_;
 };
 
@@ -211,8 +229,9 @@ class PlanningContext {
 [[nodiscard]] PlanResult plan(const PlanningContext& context, const PlannerConfig& config,
                               Method method, std::uint64_t seed);
 
-//! The same on a bare problem: builds its PlanningContext first (the potential field costs
-//! tens of milliseconds on a 4.5 m field at 1 cm/px), so prefer a context for repeated plans.
+//! The same on a bare problem: builds a lazy PlanningContext first (its potential field, when
+//! the plan needs it, costs tens of milliseconds on a 4.5 m field at 1 cm/px), so prefer a
+//! context for repeated plans.
 [[nodiscard]] PlanResult plan(const Problem& problem, const PlannerConfig& config, Method method,
                               std::uint64_t seed, const FieldConfig& field_config = {},
                               const FitnessConfig& fitness_config = {});
