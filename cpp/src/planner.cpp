@@ -840,6 +840,9 @@ class Engine {
 PlanResult plan(const PlanningContext& context, const PlannerConfig& config, Method method,
                 std::uint64_t seed) {
     config.validate();
+    // A lazy context computes its field here, outside the plan's clock and budgets, when
+    // this plan will apply it; after the first time this is one atomic load.
+    if (config.iterations > 0 && weighting_of(method) != Weighting::None) (void)context.field();
     Engine engine(context, config, method, seed);
     return engine.run();
 }

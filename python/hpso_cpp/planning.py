@@ -37,10 +37,11 @@ def context(
     :func:`plan` on the same problem; a context is immutable, so threads may share it.
 
     With ``lazy_field=True`` the field is computed by the first plan that needs it (a
-    method that applies the field and runs iterations; its ``wall_ms`` then includes it) or
-    on the first read of ``context.field``, once, thread safe. Plans that never need it, the
-    native methods and the corridor search without iterations, skip it altogether; every
-    result is the same as with an eager context.
+    method that applies the field and runs iterations), before that plan's clock starts, so
+    its ``wall_ms`` and budgets exclude it as with an eager context; or on the first read of
+    ``context.field``; once, thread safe. Plans that never need it, the native methods and
+    the corridor search without iterations, skip it altogether; every result is the same as
+    with an eager context.
 
     Parameters
     ----------
@@ -92,9 +93,10 @@ def plan(
     ----------
     problem
         A :class:`PlanningContext`, or a :class:`Problem` from which a lazy one is built
-        for this call only: when the plan needs the potential field it computes it (tens of
-        milliseconds on the default field, counted in ``wall_ms``), so for repeated plans on
-        one problem build the context once with :func:`context` and pass that.
+        for this call only: when the plan needs the potential field it computes it first
+        (tens of milliseconds on the default field, not counted in ``wall_ms``), so for
+        repeated plans on one problem build the context once with :func:`context` and pass
+        that.
     config
         Swarm size, path size, iterations, restarts, budgets; default ``PlannerConfig()``
         (the paper's Tables 2 and 4: M = 10, N = 8, E = 300).
@@ -153,8 +155,8 @@ def plan_batch(
         sequence of them as long as ``seeds``. A context is built once per distinct
         :class:`Problem` object (by identity: two equal problems built separately get two
         contexts), so repeating one object is cheap. Such contexts are lazy (see
-        :func:`context`): the first plan that needs a field computes it, inside its
-        ``wall_ms``, while plans on the same context wait for it.
+        :func:`context`): the first plan that needs a field computes it before its clock
+        starts, while plans on the same context wait for it.
     seeds
         One seed per plan (see :func:`plan`); ``None`` entries draw one each.
     config, method

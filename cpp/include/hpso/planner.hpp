@@ -187,8 +187,10 @@ struct PlanResult {
 enum class FieldTiming {
     Eager,  //!< in the constructor: no plan's wall time ever includes it
     //! not in paper: on first use, by the first plan that needs it (a method that applies
-    //! the field and runs iterations); thread safe. Plans that never need it (the native
-    //! methods, the corridor search without iterations) skip its tens of milliseconds.
+    //! the field and runs iterations), before that plan's clock starts, so its wall time
+    //! and budgets exclude it as with an eager context; thread safe. Plans that never need
+    //! it (the native methods, the corridor search without iterations) skip its tens of
+    //! milliseconds.
     Lazy,
 };
 
