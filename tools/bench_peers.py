@@ -55,40 +55,30 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
     refined variant), that with the corridor search seeding the swarm, that with the other
     particles starting 5 px around the seed (stalled after 10 or after 5 iterations), and the
     corridor search with the refinement stage alone (one particle, no iterations)."""
-    paper = configured(overrides)
-    refined = configured(overrides)
-    refined.refine = True
-    stalled = configured(overrides)
-    stalled.refine = True
-    stalled.stall_iterations = 10
-    seeded = configured(overrides)
-    seeded.refine = True
-    seeded.stall_iterations = 10
-    seeded.corridor_seed = True
-    around = configured(overrides)
-    around.refine = True
-    around.stall_iterations = 10
-    around.corridor_seed = True
-    around.corridor_spread = 5.0
-    around_stall5 = configured(overrides)
-    around_stall5.refine = True
-    around_stall5.stall_iterations = 5
-    around_stall5.corridor_seed = True
-    around_stall5.corridor_spread = 5.0
-    alone = configured(overrides)
-    alone.refine = True
-    alone.corridor_seed = True
-    alone.particles = 1
-    alone.iterations = 0
-    alone.max_restarts = 0
+
+    def variant(**settings: object) -> _core.PlannerConfig:
+        config = configured(overrides)
+        for name, value in settings.items():
+            setattr(config, name, value)
+        return config
+
+    around = {"refine": True, "corridor_seed": True, "corridor_spread": 5.0}
     return [
-        ("h-pso", "h-pso", paper),
-        ("h-pso-refined", "h-pso", refined),
-        ("h-pso-refined-stall10", "h-pso", stalled),
-        ("h-pso-corridor-refined-stall10", "h-pso", seeded),
-        ("h-pso-around-corridor-refined-stall10", "h-pso", around),
-        ("h-pso-around-corridor-refined-stall5", "h-pso", around_stall5),
-        ("corridor-refined", "h-pso", alone),
+        ("h-pso", "h-pso", variant()),
+        ("h-pso-refined", "h-pso", variant(refine=True)),
+        ("h-pso-refined-stall10", "h-pso", variant(refine=True, stall_iterations=10)),
+        (
+            "h-pso-corridor-refined-stall10",
+            "h-pso",
+            variant(refine=True, stall_iterations=10, corridor_seed=True),
+        ),
+        ("h-pso-around-corridor-refined-stall10", "h-pso", variant(**around, stall_iterations=10)),
+        ("h-pso-around-corridor-refined-stall5", "h-pso", variant(**around, stall_iterations=5)),
+        (
+            "corridor-refined",
+            "h-pso",
+            variant(refine=True, corridor_seed=True, particles=1, iterations=0, max_restarts=0),
+        ),
     ]
 
 
