@@ -342,11 +342,9 @@ def _raster_bracket(
     over the reachable one, and the plan's clearance on the polygons beyond w / 2 (pixels;
     None without a path)."""
     from hpso_cpp.generator import polygon_margin
+    from hpso_cpp.sweep import polygon_bracket
 
-    floor, safe = (
-        _core.field_shortest_path(spec, resolution, margin)
-        for margin in (-_core.RASTER_COVER_BOUND, _core.RASTER_SAFE_MARGIN)
-    )
+    floor, safe = polygon_bracket(spec, resolution)
     safe_length = float(safe.length) if safe.feasible else None
     margin = polygon_margin(field, result.path, resolution) if result.path.shape[0] else None
     return {

@@ -75,6 +75,7 @@ __all__ = [
     "Variant",
     "VariantSummary",
     "map_cover_margin",
+    "polygon_bracket",
     "markdown",
     "summarise",
     "sweep_fields",
@@ -209,10 +210,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     optimum = _core.field_shortest_path(spec, task.resolution)
     if not optimum.feasible:  # the generator guarantees a corridor; say so loudly if not
         raise RuntimeError(f"{task.preset} field {task.field_seed} has no feasible optimum")
-    floor, safe = (
-        _core.field_shortest_path(spec, task.resolution, margin)
-        for margin in (-_core.RASTER_COVER_BOUND, _core.RASTER_SAFE_MARGIN)
-    )
+    floor, safe = polygon_bracket(spec, task.resolution)
     problem = problem_from_field(field_, task.resolution)
     if not safe.feasible:  # the S-wide corridor leaves far more room than the margin
         raise RuntimeError(
@@ -266,6 +264,17 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     order = {variant.label: k for k, variant in enumerate(task.variants)}
     records.sort(key=lambda record: order[record.variant])  # stable: seeds stay in order
     return records
+
+
+def polygon_bracket(
+    spec: _core.FieldSpec, resolution: float
+) -> tuple[_core.OptimalPath, _core.OptimalPath]:
+    """L*floor and L*safe of a field (module docstring): the exact optimum on its polygons at
+    clearance w / 2 - RASTER_COVER_BOUND, which no plan collision free on its raster beats,
+    and at w / 2 + RASTER_SAFE_MARGIN, whose path is collision free on that raster."""
+    floor = _core.field_shortest_path(spec, resolution, -_core.RASTER_COVER_BOUND)
+    safe = _core.field_shortest_path(spec, resolution, _core.RASTER_SAFE_MARGIN)
+    return floor, safe
 
 
 def _raster_optimum(problem: _core.Problem, margin: float, task: _FieldTask) -> float:
