@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
-from hpso_cpp import _core, generator, planning, sweep
+from hpso_cpp import _core, generator, planning
 from hpso_cpp.cli import main
+from hpso_cpp.experiments import sweep
 
 
 def length(path: np.ndarray) -> float:
@@ -203,7 +204,7 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     )
     record = json.loads(out.read_text())
     assert status == 0 and record["collision_free"]
-    assert record["config"]["corridor_seed"] and record["config"]["corridor_cell"] == 0
+    assert record["config"]["corridor_seed"] and record["config"]["corridor"]["cell"] == 0
     assert record["corridor"]["cell"] == 6  # a third of the adult robot's 20 px, rounded down
     assert record["corridor"]["seeded"]
     assert record["length_over_optimum"] < 1.005

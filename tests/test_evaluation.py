@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
-from hpso_cpp import evaluation as ev
 from hpso_cpp.cli import main
+from hpso_cpp.experiments import table5 as ev
 
 # --------------------------------------------------------------------------------------------
 # curve metrics

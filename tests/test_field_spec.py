@@ -19,8 +19,8 @@ import pytest
 import hpso_cpp
 from conftest import mutated, set_key, set_obstacle
 from hpso_cpp import _core, fields
-from hpso_cpp.api import problem_from_field
 from hpso_cpp.fields import CLASS_IDS, Field, FieldObstacle
+from hpso_cpp.problems import make_problem, problem_from_field
 
 #: Resolutions checked, m/px; 2^-7 is exact in binary, so vertices can be put on the
 #: rounding ties of the fixed-point conversion (see tie_vertex).
@@ -215,12 +215,26 @@ def test_raster_equals_opencv(index: int, resolution: float) -> None:
     assert np.array_equal(bitmap, ours)
 
 
+def python_problem(field: Field, resolution: float) -> _core.Problem:
+    """The problem of a field built on the Python side: its raster, start and finish in pixels
+    clipped to the outermost pixel centres, and its safety width in pixels."""
+    bitmap, _ = field.rasterise(resolution)
+    height, width = bitmap.shape
+    upper = np.array([width - 1.0, height - 1.0])
+    return make_problem(
+        _core.ObstacleMap(bitmap, resolution),
+        start=np.clip(field.start_px(resolution), 0.0, upper),
+        finish=np.clip(field.finish_px(resolution), 0.0, upper),
+        safety_width=field.safety_width / resolution,
+    )
+
+
 @pytest.mark.parametrize("resolution", RESOLUTIONS)
 @pytest.mark.parametrize("index", range(RANDOM_FIELDS + 1))
 def test_problem_equals_python(index: int, resolution: float) -> None:
     field = fields.default_field() if index == 0 else random_field(index - 1)
     ours = _core.field_problem(spec_of(field), resolution)
-    theirs = problem_from_field(field, resolution)
+    theirs = python_problem(field, resolution)
     assert ours.map.shape == theirs.map.shape
     assert ours.map.resolution == theirs.map.resolution
     assert np.array_equal(ours.map.bitmap, theirs.map.bitmap)

@@ -18,18 +18,11 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 
 import hpso_cpp as h
-from hpso_cpp import generator
+from hpso_cpp import measures
 from hpso_cpp.cli import main
 from hpso_cpp.fields import CLASS_IDS, Field, FieldObstacle, field_from_dict
-from hpso_cpp.generator import (
-    PRESETS,
-    RASTER_MARGIN,
-    FieldPreset,
-    corridor_exists,
-    direct_line_blocked,
-    random_field,
-    without_kinds,
-)
+from hpso_cpp.generator import PRESETS, RASTER_MARGIN, FieldPreset, random_field
+from hpso_cpp.measures import corridor_exists, direct_line_blocked, without_kinds
 
 SEEDS = range(50)
 GATE_ONLY_SEEDS = range(25)
@@ -428,7 +421,7 @@ def test_grown_obstacles_contain_the_true_offset() -> None:
         for obstacle in field.obstacles:
             poly = polygon(obstacle)
             for radius in (0.2, 0.3):
-                grown = generator._grow(poly, radius)
+                grown = measures._grow(poly, radius)
                 assert grown.contains(poly)
                 assert shapely.distance(poly, grown.boundary) >= radius - 1e-12
                 # and not by much: no vertex of the grown outline is 0.1 mm too far out

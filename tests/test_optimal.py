@@ -360,15 +360,15 @@ def test_optimum_lies_between_polygonal_bounds(seed: int) -> None:
 
 
 def test_map_shortest_path_on_a_generated_field_lies_between_the_polygon_bounds() -> None:
-    from hpso_cpp import api, generator
+    from hpso_cpp import generator, problems
 
     for seed, preset in ((3, "adult"), (4, "kid")):
         field = generator.random_field(seed, preset=preset)
         spec = _core.parse_field_spec(json.dumps(field.to_dict()))
-        problem = api.problem_from_field(field, 0.01)
+        problem = problems.problem_from_field(field, 0.01)
         on_map = _core.map_shortest_path(problem)
         assert on_map.feasible
-        assert api.path_fitness(problem, np.asarray(on_map.points)).collision_free
+        assert problems.path_fitness(problem, np.asarray(on_map.points)).collision_free
         low = _core.field_shortest_path(spec, 0.01, -_core.RASTER_COVER_BOUND).length
         safe = _core.field_shortest_path(spec, 0.01, _core.RASTER_SAFE_MARGIN).length
         assert low - 1e-6 <= on_map.length <= safe + 1.0

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from hpso_cpp import _core, api, evaluation, peers
+from hpso_cpp import _core, measures, problems
+from hpso_cpp.experiments import peers
 
 WIDTH, HEIGHT = 120, 160
 SAFETY_WIDTH = 10.0  # r = 5 px
@@ -39,7 +40,7 @@ def easy_bitmap() -> np.ndarray:
 
 
 def easy_problem(bitmap: np.ndarray | None = None) -> _core.Problem:
-    return api.make_problem(
+    return problems.make_problem(
         easy_bitmap() if bitmap is None else bitmap,
         start=START,
         finish=FINISH,
@@ -84,7 +85,7 @@ def test_each_planner_finds_a_path_that_our_check_accepts(
     assert result.solved and result.exact and result.success
     assert result.planner == name and result.seed == 3
     problem = easy_problem()
-    verdict = api.path_fitness(problem, result.path)
+    verdict = problems.path_fitness(problem, result.path)
     assert verdict.collision_free and result.collision_free
     assert result.length == pytest.approx(verdict.length)
     assert result.state_checks + result.motion_checks > 0
@@ -111,7 +112,7 @@ def test_paths_keep_the_clearance_from_every_obstacle_pixel_centre(
     runs: dict[str, peers.PeerResult], name: str
 ) -> None:
     # Exact distance to the obstacle pixel centres, the fitness's convention: no tolerance.
-    clearance = evaluation.path_clearance(easy_bitmap(), runs[name].path)
+    clearance = measures.path_clearance(easy_bitmap(), runs[name].path)
     assert clearance > SAFETY_WIDTH / 2
 
 
@@ -170,9 +171,9 @@ def test_our_check_rejects_what_ompl_accepts_through_an_obstacle(
     result = peers.plan_ompl(problem, "rrt-connect", 20.0, 1, max_iterations=2000)
     assert result.solved and result.exact
     assert not result.collision_free and not result.success
-    assert not api.path_fitness(problem, result.path).collision_free
+    assert not problems.path_fitness(problem, result.path).collision_free
     straight = np.array([START, (START[0], FINISH[0][1])])
-    assert not api.path_fitness(problem, straight).collision_free
+    assert not problems.path_fitness(problem, straight).collision_free
 
 
 def test_the_checkers_follow_the_fitness_convention() -> None:
@@ -184,12 +185,12 @@ def test_the_checkers_follow_the_fitness_convention() -> None:
     vectorised = checks.points_free(xs, ys)
     for x, y, free in zip(xs, ys, vectorised):
         point = np.array([[x, y], [x, y]])
-        expected = api.path_fitness(problem, point).collision_free
+        expected = problems.path_fitness(problem, point).collision_free
         assert checks.point_free(float(x), float(y)) == expected == free
     for _ in range(300):
         x0, x1 = rng.uniform(0, WIDTH - 1, 2)
         y0, y1 = rng.uniform(40, 110, 2)
-        expected = api.path_fitness(problem, np.array([[x0, y0], [x1, y1]])).collision_free
+        expected = problems.path_fitness(problem, np.array([[x0, y0], [x1, y1]])).collision_free
         assert checks.segment_free(x0, y0, x1, y1) == expected
     assert not checks.point_free(-0.5, 10.0) and not checks.point_free(10.0, HEIGHT - 0.5)
 
@@ -279,9 +280,10 @@ def test_hpso_cpp_imports_without_ompl() -> None:
         sys.modules["ompl"] = None  # makes `import ompl` raise ImportError
         import hpso_cpp
         import numpy as np
-        from hpso_cpp import api, peers
+        from hpso_cpp import problems
+        from hpso_cpp.experiments import peers
         assert "rrt-connect" in peers.PLANNERS
-        problem = api.make_problem(np.zeros((20, 20), np.uint8), start=(10, 18),
+        problem = problems.make_problem(np.zeros((20, 20), np.uint8), start=(10, 18),
                                    finish=(10, 1), safety_width=2.0)
         try:
             peers.plan_ompl(problem, "bit-star", 0.1, 0)
@@ -299,7 +301,7 @@ def test_hpso_cpp_imports_without_ompl() -> None:
 
 
 def test_a_start_segment_gives_a_path_from_a_point_on_it(ompl: Any) -> None:
-    problem = api.make_problem(
+    problem = problems.make_problem(
         easy_bitmap(), start=((20.0, 150.0), (100.0, 150.0)), finish=FINISH, safety_width=10.0
     )
     result = peers.plan_ompl(problem, "rrt-connect", 20.0, 4, max_iterations=5000)

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from hpso_cpp import _core, fields, generator, sweep
+from hpso_cpp import _core, fields, measures
+from hpso_cpp.experiments import sweep
 
 QUICK = (
     sweep.Variant("paper", "h-pso", {"iterations": 60}),
@@ -185,9 +186,9 @@ def test_the_raster_decides_gaps_within_a_pixel_of_the_robot_width(
 
 
 def test_map_cover_margin() -> None:
-    assert sweep.map_cover_margin(12.5) == pytest.approx(12.5 - math.sqrt(12.5**2 - 0.5))
-    assert 0.0 < sweep.map_cover_margin(20.0) < 0.02
-    assert sweep.map_cover_margin(0.5) == 0.5  # below 1/sqrt(2) the discs cover no edge
+    assert measures.map_cover_margin(12.5) == pytest.approx(12.5 - math.sqrt(12.5**2 - 0.5))
+    assert 0.0 < measures.map_cover_margin(20.0) < 0.02
+    assert measures.map_cover_margin(0.5) == 0.5  # below 1/sqrt(2) the discs cover no edge
 
 
 def test_a_gap_of_exactly_w_counts_for_the_bound_but_not_for_the_open_optimum() -> None:
@@ -218,7 +219,7 @@ def test_polygon_clearance_is_exact_on_a_hand_made_field() -> None:
             "obstacles": [{"kind": "wall", "polygon": block}],
         }
     )
-    clearance = generator.polygon_clearance
+    clearance = measures.polygon_clearance
     assert clearance(field_, [[0.5, 0.9], [1.5, 0.9]]) == pytest.approx(0.1)
     assert clearance(field_, [[1.3, 1.3], [1.5, 1.5]]) == pytest.approx(math.sqrt(0.02))
     assert clearance(field_, [[0.5, 1.1], [1.5, 1.1]]) == 0.0  # through the block
@@ -226,7 +227,7 @@ def test_polygon_clearance_is_exact_on_a_hand_made_field() -> None:
     assert clearance(field_, [[1.1, 1.5]]) == pytest.approx(0.3)
     # In pixels at 1 cm/px: 0.1 m clearance is 10 px short of w/2 = 20 px.
     path_px = field_.to_pixels([[0.5, 0.9], [1.5, 0.9]], 0.01)
-    assert generator.polygon_margin(field_, path_px, 0.01) == pytest.approx(-10.0)
+    assert measures.polygon_margin(field_, path_px, 0.01) == pytest.approx(-10.0)
     empty = fields.field_from_dict(field_.to_dict() | {"obstacles": []})
     assert clearance(empty, [[0.5, 0.9], [1.5, 0.9]]) == math.inf
     for bad in ([], [1.0, 2.0], [[0.5, math.nan]], [[0.5, 0.9, 1.0]]):

@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from hpso_cpp.api import problem_from_field
+from hpso_cpp.problems import problem_from_field
 from hpso_cpp.fields import default_field
 from hpso_cpp.planning import plan
 from hpso_cpp.walking import BODY_HEIGHTS, FieldWorld, Humanoid, paths_to_field, run_batch

@@ -8,14 +8,12 @@ of BENCHMARKS.md).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
-from dataclasses import asdict
 from pathlib import Path
 
-from hpso_cpp import sweep
+from hpso_cpp.experiments import sweep
 
 
 def main() -> None:
@@ -45,19 +43,11 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
 
-    variants = list(sweep.DEFAULT_VARIANTS)
-    if args.candidates > 1:
-        refined = dict(variants[1].config, refine_candidates=args.candidates)
-        variants.append(sweep.Variant(f"H-PSO + refine x{args.candidates}", "h-pso", refined))
-    if args.restarts > 0:
-        restarted = dict(variants[1].config, max_restarts=args.restarts)
-        label = f"H-PSO + refine, {args.restarts} restarts"
-        variants.append(sweep.Variant(label, "h-pso", restarted))
-    for cell in [int(c) for c in args.corridor_cells.split(",") if c.strip()]:
-        for base in variants[2:6]:
-            label = f"{base.label}, {cell} px cells"
-            config = dict(base.config, corridor={"cell": cell})
-            variants.append(sweep.Variant(label, "h-pso", config))
+    cells = [int(c) for c in args.corridor_cells.split(",") if c.strip()]
+    variants = [
+        *sweep.DEFAULT_VARIANTS,
+        *sweep.extra_variants(args.candidates, args.restarts, cells),
+    ]
     started = time.perf_counter()
     records = sweep.sweep_fields(
         args.fields,
@@ -77,13 +67,7 @@ def main() -> None:
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
         sweep.write_csv(records, args.out / "records.csv")
-        summary = {
-            "variants": [asdict(v) for v in variants],
-            "summaries": [asdict(s) for s in summaries],
-            "wall_s": wall_s,
-            "machine": machine,
-        }
-        (args.out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+        sweep.write_summary(args.out / "summary.json", variants, summaries, wall_s, machine)
         print(f"records: {args.out / 'records.csv'}")
 
 

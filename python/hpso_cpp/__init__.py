@@ -62,7 +62,7 @@ if os.environ.get("HPSO_NO_CORE") != "1":
         )
         raise
 
-    from hpso_cpp.api import (
+    from hpso_cpp.problems import (
         batch_fitness,
         default_problem,
         make_problem,

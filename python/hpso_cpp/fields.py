@@ -7,7 +7,13 @@ so that pixel ``(col c, row r)``, centred at ``(x=c, y=r)``, covers the square
 ``[c * res, (c + 1) * res) x [r * res, (r + 1) * res)`` in metres.
 
 The package ships one adult-size field (:func:`default_field`); other fields round-trip through
-plain dictionaries (:func:`field_from_dict`, :meth:`Field.to_dict`) and hence JSON.
+plain dictionaries (:func:`field_from_dict`, :meth:`Field.to_dict`). Their one JSON form,
+:meth:`Field.to_json` (keys sorted), is what the compiled core reads (:meth:`Field.spec`, a
+:class:`~hpso_cpp._core.FieldSpec`) and what files and worker tasks carry
+(:func:`field_from_json`, :func:`load_field`).
+
+The safety width of a field is in metres (:attr:`Field.safety_width_m`); a planning problem's
+is in pixels (``Problem.safety_width``).
 """
 
 from __future__ import annotations
@@ -17,22 +23,37 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
+from os import PathLike
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
+from hpso_cpp import _checks
 from hpso_cpp._checks import positive, real
+
+if TYPE_CHECKING:
+    from hpso_cpp import _core
 
 __all__ = [
     "CLASS_IDS",
+    "DEFAULT_RESOLUTION",
+    "DEFAULT_SAFETY_WIDTH_M",
     "FIRA_COLOURS_BGR",
     "Field",
     "FieldObstacle",
     "default_field",
     "field_from_dict",
+    "field_from_json",
+    "load_field",
 ]
+
+#: Safety width of the adult-size robot, metres: the width of maps that carry none.
+DEFAULT_SAFETY_WIDTH_M = 0.40
+
+#: Metres per pixel of a rasterised field unless another resolution is asked for.
+DEFAULT_RESOLUTION = 0.01
 
 #: Class-map value of each obstacle kind; 0 means no obstacle.
 CLASS_IDS: Mapping[str, int] = MappingProxyType({"wall": 1, "gate": 2, "hole": 3})
@@ -70,18 +91,7 @@ def _point(value: object, name: str) -> tuple[float, float]:
 
 def _check_resolution(resolution: object) -> float:
     """Return a positive finite resolution (m/px) or raise."""
-    return positive(resolution, "resolution")
-
-
-def _check_seed(seed: object) -> int | None:
-    """Return a non-negative integer seed or None, or raise."""
-    if seed is None:
-        return None
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
-    if seed < 0:
-        raise ValueError(f"seed must be non-negative, got {seed}")
-    return int(seed)
+    return _checks.resolution(resolution)
 
 
 # --------------------------------------------------------------------------------------------
@@ -159,7 +169,7 @@ class Field:
     finish : tuple of tuple of float
         Endpoints ``((x0, y0), (x1, y1))`` of the finish line in metres.
     safety_width : float
-        Safety width of the robot in metres.
+        Safety width of the robot in metres (also :attr:`safety_width_m`).
     obstacles : tuple of FieldObstacle
         Obstacles in drawing order; where two overlap, the later one owns the class map.
 
@@ -225,6 +235,11 @@ class Field:
         object.__setattr__(self, "finish", finish)
         object.__setattr__(self, "safety_width", safety_width)
         object.__setattr__(self, "obstacles", obstacles)
+
+    @property
+    def safety_width_m(self) -> float:
+        """Safety width of the robot in metres (a problem's ``safety_width`` is pixels)."""
+        return self.safety_width
 
     # ----------------------------------------------------------------------------------------
     # geometry
@@ -315,7 +330,7 @@ class Field:
         from hpso_cpp import _core
 
         res = _check_resolution(resolution)
-        spec = _core.parse_field_spec(json.dumps(self.to_dict()))
+        spec = self.spec()
         class_map = np.asarray(_core.rasterise_field_classes(spec, res), dtype=np.uint8)
         bitmap = (class_map != 0).astype(np.uint8)
         return bitmap, class_map
@@ -361,7 +376,7 @@ class Field:
         gradient = real(illumination, "illumination")
         if not 0.0 <= gradient < 1.0:
             raise ValueError(f"illumination must be in [0, 1), got {gradient!r}")
-        checked_seed = _check_seed(seed)
+        checked_seed = _checks.seed(seed)
         _, class_map = self.rasterise(resolution)
         palette = np.zeros((256, 3), dtype=np.uint8)
         palette[0] = FIRA_COLOURS_BGR["carpet"]
@@ -400,6 +415,18 @@ class Field:
             "safety_width": self.safety_width,
             "obstacles": [obstacle.to_dict() for obstacle in self.obstacles],
         }
+
+    def to_json(self, indent: int | None = None) -> str:
+        """The field's JSON form (:meth:`to_dict`, keys sorted), which
+        :func:`field_from_json` and the compiled core read."""
+        return json.dumps(self.to_dict(), indent=indent, sort_keys=True)
+
+    def spec(self) -> _core.FieldSpec:
+        """The field as the compiled core holds it (``_core.parse_field_spec`` of
+        :meth:`to_json`), for ``_core.field_problem`` and ``_core.field_shortest_path``."""
+        from hpso_cpp import _core
+
+        return _core.parse_field_spec(self.to_json())
 
 
 # --------------------------------------------------------------------------------------------
@@ -488,3 +515,22 @@ def default_field() -> Field:
         resource = resource.joinpath(part)
     data = json.loads(resource.read_text(encoding="utf-8"))
     return field_from_dict(data)
+
+
+def field_from_json(text: str, source: str = "field JSON") -> Field:
+    """The field of a JSON text (:meth:`Field.to_json`); ValueError naming ``source`` when the
+    text is not JSON or not a field description."""
+    try:
+        description = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{source} is not valid JSON: {error}") from error
+    if not isinstance(description, dict):
+        raise ValueError(f"{source} must hold a field description (a JSON object)")
+    return field_from_dict(description)
+
+
+def load_field(path: str | PathLike[str]) -> Field:
+    """The field of a JSON file (``hpso field --save-field``); FileNotFoundError when there
+    is no such file, ValueError when it holds no field description."""
+    checked = _checks.existing_file(path, "field file")
+    return field_from_json(checked.read_text(), str(checked))

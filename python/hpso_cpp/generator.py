@@ -1,4 +1,4 @@
-"""Seeded random FIRA HuroCup obstacle-run fields, and exact corridor checks on polygons.
+"""Seeded random FIRA HuroCup obstacle-run fields.
 
 :func:`random_field` draws a field that follows the obstacle-run rules summarised in the
 project's ``FIRA_RULES.md``: at least five thin blue walls (straight or V-shaped), one red
@@ -20,44 +20,35 @@ every vertex is rounded to 0.1 mm (:data:`COORDINATE_DECIMALS`) before any check
 gives the same field on any machine (up to a double-rounding tie, which would need a
 coordinate to land exactly half-way between two 0.1 mm steps).
 
-The corridor checks (:func:`corridor_exists`) work on the polygons themselves with shapely,
-not on a raster.
+Every drawn field is checked with the exact corridor tests on its polygons
+(:func:`hpso_cpp.measures.corridor_exists`, :func:`hpso_cpp.measures.direct_line_blocked`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Collection, Mapping, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import shapely
 from shapely.geometry import LineString, Point, Polygon
 
-from hpso_cpp._checks import polyline, real
-from hpso_cpp.fields import CLASS_IDS, Field, FieldObstacle
+from hpso_cpp import _checks
+from hpso_cpp._checks import real
+from hpso_cpp.fields import DEFAULT_SAFETY_WIDTH_M, Field, FieldObstacle
+from hpso_cpp.measures import corridor_exists, direct_line_blocked
 
 __all__ = [
-    "BUFFER_QUAD_SEGS",
     "COORDINATE_DECIMALS",
     "PRESETS",
     "RASTER_MARGIN",
     "FieldPreset",
-    "corridor_exists",
-    "direct_line_blocked",
-    "polygon_clearance",
-    "polygon_margin",
+    "check_presets",
     "random_field",
-    "without_kinds",
 ]
-
-#: Segments per quarter circle of the round joins when obstacles are grown (shapely
-#: ``quad_segs``). At 64 the polygonal arcs deviate from true circles by less than 0.1 mm for
-#: the radii used here (0.2 - 0.3 m).
-BUFFER_QUAD_SEGS = 64
 
 #: Decimal places (metres) kept of every generated vertex: a 0.1 mm grid.
 COORDINATE_DECIMALS = 4
@@ -233,10 +224,21 @@ PRESETS: Mapping[str, FieldPreset] = MappingProxyType(
             end_zone=0.50,
             start_free_radius=0.25,
             corridor=0.60,
-            safety_width=0.40,
+            safety_width=DEFAULT_SAFETY_WIDTH_M,
         ),
     }
 )
+
+
+def check_presets(presets: Sequence[str]) -> tuple[str, ...]:
+    """The preset names as a tuple; ValueError for a bare string, an empty sequence or an
+    unknown name (the message lists the known ones)."""
+    if isinstance(presets, str) or not presets:
+        raise ValueError("presets must be a non-empty sequence of preset names")
+    for preset in presets:
+        if preset not in PRESETS:
+            raise ValueError(f"unknown preset {preset!r}; known: {', '.join(sorted(PRESETS))}")
+    return tuple(presets)
 
 
 def _resolve_preset(preset: object) -> FieldPreset:
@@ -248,243 +250,6 @@ def _resolve_preset(preset: object) -> FieldPreset:
     if preset not in PRESETS:
         raise ValueError(f"unknown preset {preset!r}; known: {', '.join(sorted(PRESETS))}")
     return PRESETS[preset]
-
-
-# --------------------------------------------------------------------------------------------
-# exact geometric checks
-
-
-def _obstacle_geometry(obstacle: FieldObstacle) -> Any:
-    """The obstacle as a shapely geometry; degenerate outlines keep their edges."""
-    polygon = Polygon(obstacle.polygon)
-    if polygon.is_valid and polygon.area > 0.0:
-        return polygon
-    ring = LineString(np.vstack([obstacle.polygon, obstacle.polygon[:1]]))
-    return shapely.union(shapely.make_valid(polygon), ring)
-
-
-def _grow(geometry: Any, radius: float) -> Any:
-    """Grow ``geometry`` by a polygonal disc that contains the true disc of ``radius``.
-
-    shapely (GEOS) approximates a round join by a chain whose vertices lie on the circle. It
-    splits an arc into ``round(angle / q)`` steps, ``q = pi / (2 * quad_segs)``, or keeps
-    only its chord when the arc is shorter than ``q / 2``, so no step exceeds ``1.5 q`` and
-    every chord stays at least ``radius * cos(0.75 q)`` from the centre. Buffering by
-    ``radius / cos(0.75 q)`` therefore yields a region that contains every point within
-    ``radius`` of the geometry: at most 0.1 mm more, at ``quad_segs = 64`` and radii up to
-    0.3 m.
-    """
-    inflated = radius / math.cos(0.75 * math.pi / (2 * BUFFER_QUAD_SEGS))
-    return shapely.buffer(geometry, inflated, quad_segs=BUFFER_QUAD_SEGS)
-
-
-def polygon_clearance(field: Field, path_m: npt.ArrayLike) -> float:
-    """The smallest distance in metres from a polyline to the field's obstacle polygons.
-
-    Exact on the polygons (GEOS), not on a raster: the physical clearance of a planned path,
-    to compare with ``field.safety_width / 2``. 0 when the path touches or enters an
-    obstacle; infinity on a field without obstacles.
-
-    Parameters
-    ----------
-    path_m : array_like
-        Shape ``(K, 2)``, ``K >= 1``, the path's vertices ``(x, y)`` in metres (pixel
-        coordinates ``p`` convert as ``(p + 0.5) * resolution``, :meth:`Field.to_pixels`
-        inverted).
-
-    Raises
-    ------
-    TypeError
-        If ``path_m`` holds no numbers.
-    ValueError
-        If it is not a non-empty ``(K, 2)`` array of finite values.
-    """
-    points = polyline(path_m, "path_m", 1)
-    if not field.obstacles:
-        return math.inf
-    path = Point(points[0]) if points.shape[0] == 1 else LineString(points)
-    obstacles = shapely.union_all([_obstacle_geometry(o) for o in field.obstacles])
-    return float(shapely.distance(path, obstacles))
-
-
-def polygon_margin(field: Field, path_px: npt.ArrayLike, resolution: float) -> float:
-    """Pixels by which a path in pixel coordinates clears the field's polygons beyond w / 2:
-    :func:`polygon_clearance` less half the safety width, in pixels of ``resolution`` m/px.
-    A path that is collision free on the raster keeps this above ``-RASTER_COVER_BOUND``
-    (``hpso/optimal.hpp``, "Raster margins"). Infinity on a field without obstacles."""
-    res = real(resolution, "resolution")
-    if res <= 0.0:
-        raise ValueError(f"resolution must be positive, got {res!r}")
-    path_m = (polyline(path_px, "path_px", 1) + 0.5) * res
-    return (polygon_clearance(field, path_m) - 0.5 * field.safety_width) / res
-
-
-def without_kinds(field: Field, kinds: Collection[str]) -> Field:
-    """Return a copy of ``field`` without the obstacles of the given kinds.
-
-    Parameters
-    ----------
-    field : Field
-        The field to copy.
-    kinds : collection of str
-        Obstacle kinds (keys of :data:`~hpso_cpp.fields.CLASS_IDS`) to leave out, e.g.
-        ``("gate",)`` for a robot that crawls under the gate.
-
-    Returns
-    -------
-    Field
-        Same name, size, start, finish and safety width; the remaining obstacles keep their
-        order.
-
-    Raises
-    ------
-    TypeError
-        If ``field`` is not a Field or ``kinds`` is a bare string.
-    ValueError
-        If a kind is unknown.
-    """
-    if not isinstance(field, Field):
-        raise TypeError(f"field must be a Field, got {type(field).__name__}")
-    dropped = _check_kinds(kinds)
-    return replace(field, obstacles=tuple(o for o in field.obstacles if o.kind not in dropped))
-
-
-def _check_kinds(kinds: object) -> frozenset[str]:
-    if isinstance(kinds, (str, bytes)) or not isinstance(kinds, Collection):
-        raise TypeError("kinds must be a collection of obstacle kinds such as ('gate',)")
-    result = frozenset(kinds)
-    unknown = sorted(str(k) for k in result - set(CLASS_IDS))
-    if unknown:
-        raise ValueError(f"unknown obstacle kind(s) {unknown}; known: {sorted(CLASS_IDS)}")
-    return result
-
-
-def corridor_exists(
-    field: Field,
-    width: float,
-    *,
-    side_clearance: float | None = None,
-    ignore_kinds: Collection[str] = (),
-) -> bool:
-    """Whether a disc of diameter ``width`` can travel from the start to the finish line.
-
-    The check is exact on the polygons up to the arc approximation below, not on a raster.
-    The disc's centre starts at the start point, may move anywhere inside the map whose
-    distance from both side lines (``x = 0`` and ``x = field.width``) is at least
-    ``side_clearance``, must keep a distance of at least ``width / 2`` from every obstacle,
-    and must reach a point of the finish line. In shapely terms: every obstacle is grown by
-    ``width / 2``, the union is subtracted from the strip
-    ``side_clearance <= x <= field.width - side_clearance``, ``0 <= y <= field.height``,
-    and the start point and the part of the finish line inside that strip must lie in the
-    same connected component of what is left. Discs touching an obstacle exactly count as
-    free (a measure-zero case).
-
-    The grown obstacles are polygons with :data:`BUFFER_QUAD_SEGS` segments per quarter
-    circle, enlarged so that they contain the exact grown obstacles (see the notes). A gap
-    that is wider than ``width`` by less than about 0.1 mm may therefore be judged closed,
-    never the other way round: the check is conservative, a ``True`` is always right.
-
-    Parameters
-    ----------
-    field : Field
-        The field; its obstacles are taken as polygons in metres.
-    width : float
-        Disc diameter in metres, e.g. the rules' S or the robot's safety width.
-    side_clearance : float or None, default None
-        Distance the disc's centre keeps from the side lines. ``None`` means ``width / 2``:
-        the whole disc stays between the side lines, as the rules demand. 0 lets the centre
-        run along the side lines, which is what a planner on a map that ends at the side
-        lines (with nothing beyond them) can do.
-    ignore_kinds : collection of str, default ()
-        Obstacle kinds to leave out, e.g. ``("gate",)`` for a robot that crawls under it.
-
-    Returns
-    -------
-    bool
-
-    Raises
-    ------
-    TypeError
-        If an argument has the wrong type.
-    ValueError
-        If ``width`` is not positive and finite, ``side_clearance`` is negative or not
-        finite, or a kind is unknown.
-
-    Notes
-    -----
-    Direction of the approximation: a polygon that contains the true disc makes the grown
-    obstacles larger, the free space smaller, and hence the answer conservative (a corridor
-    found exists; a corridor missed is narrower than ``width`` + 0.1 mm). The opposite choice,
-    shapely's default of vertices on the circle, would be optimistic by the same amount.
-    """
-    if not isinstance(field, Field):
-        raise TypeError(f"field must be a Field, got {type(field).__name__}")
-    diameter = real(width, "width")
-    if diameter <= 0.0:
-        raise ValueError(f"width must be positive, got {diameter!r}")
-    if side_clearance is None:
-        side = diameter / 2.0
-    else:
-        side = real(side_clearance, "side_clearance")
-        if side < 0.0:
-            raise ValueError(f"side_clearance must be non-negative, got {side!r}")
-    ignored = _check_kinds(ignore_kinds)
-
-    x_lo, x_hi = side, field.width - side
-    if x_lo >= x_hi:
-        return False
-    region = shapely.box(x_lo, 0.0, x_hi, field.height)
-    start = Point(field.start)
-    if not region.covers(start):
-        return False
-    finish = LineString(field.finish).intersection(region)
-    if finish.is_empty:
-        return False
-    obstacles = [_obstacle_geometry(o) for o in field.obstacles if o.kind not in ignored]
-    if not obstacles:
-        return True  # the strip is convex and holds both the start and part of the line
-    blocked = shapely.union_all([_grow(g, diameter / 2.0) for g in obstacles])
-    free = region.difference(blocked)
-    for part in shapely.get_parts(free):
-        if part.intersects(start):
-            return bool(part.intersects(finish))
-    return False
-
-
-def _direct_line(field: Field) -> Any:
-    """The segment from the start point to the nearest point of the finish line."""
-    start = np.asarray(field.start, dtype=np.float64)
-    a, b = (np.asarray(p, dtype=np.float64) for p in field.finish)
-    d = b - a
-    t = min(1.0, max(0.0, float((start - a) @ d) / float(d @ d)))
-    foot = a + t * d
-    return LineString([start, foot])
-
-
-def direct_line_blocked(field: Field) -> bool:
-    """Whether an obstacle touches the direct line from the start point to the finish line.
-
-    The direct line runs from the start point to the nearest point of the finish line (for
-    the FIRA layout, straight up). Any obstacle kind counts, the gate included; touching the
-    line counts.
-
-    Parameters
-    ----------
-    field : Field
-
-    Returns
-    -------
-    bool
-
-    Raises
-    ------
-    TypeError
-        If ``field`` is not a Field.
-    """
-    if not isinstance(field, Field):
-        raise TypeError(f"field must be a Field, got {type(field).__name__}")
-    line = _direct_line(field)
-    return any(bool(line.intersects(_obstacle_geometry(o))) for o in field.obstacles)
 
 
 # --------------------------------------------------------------------------------------------
@@ -762,14 +527,6 @@ def _attempt(
     return sorted(ordered, key=lambda o: rank[o.kind])
 
 
-def _check_seed(seed: object) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be an int, got {type(seed).__name__}")
-    if seed < 0:
-        raise ValueError(f"seed must be non-negative, got {seed}")
-    return int(seed)
-
-
 def _generate(seed: int, preset: FieldPreset, gate_only: bool, max_tries: int) -> tuple[Field, int]:
     """The field of ``seed`` and the number of attempts it took (1 = no retry)."""
     rng = np.random.default_rng(seed)
@@ -862,15 +619,12 @@ def random_field(
     RuntimeError
         If no draw passed the checks within ``max_tries``.
     """
-    checked_seed = _check_seed(seed)
+    checked_seed = _checks.required_seed(seed)
     resolved = _resolve_preset(preset)
     if not isinstance(gate_only, (bool, np.bool_)):
         raise TypeError(f"gate_only must be a bool, got {type(gate_only).__name__}")
-    if isinstance(max_tries, bool) or not isinstance(max_tries, (int, np.integer)):
-        raise TypeError(f"max_tries must be an int, got {type(max_tries).__name__}")
-    if max_tries < 1:
-        raise ValueError(f"max_tries must be positive, got {max_tries}")
-    field, _ = _generate(checked_seed, resolved, bool(gate_only), int(max_tries))
+    tries = _checks.count(max_tries, "max_tries", 1)
+    field, _ = _generate(checked_seed, resolved, bool(gate_only), tries)
     return field
 
 
@@ -879,4 +633,4 @@ def _attempt_counts(
 ) -> list[int]:
     """Attempts that each seed needed (for measuring the rejection rate; not public API)."""
     resolved = _resolve_preset(preset)
-    return [_generate(_check_seed(s), resolved, gate_only, 10_000)[1] for s in seeds]
+    return [_generate(_checks.required_seed(s), resolved, gate_only, 10_000)[1] for s in seeds]

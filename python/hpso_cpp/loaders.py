@@ -11,6 +11,8 @@ modified or aliased.
 
 from __future__ import annotations
 
+import csv
+import json
 import math
 import os
 from dataclasses import dataclass
@@ -22,7 +24,9 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
-__all__ = ["LoadedMap", "from_array", "load_image", "load_ros_map"]
+from hpso_cpp import _checks
+
+__all__ = ["LoadedMap", "from_array", "load_image", "load_path", "load_ros_map"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -78,12 +82,7 @@ class LoadedMap:
 
 def _check_resolution(resolution: object, name: str = "resolution") -> float:
     """Return ``resolution`` as a positive finite float or raise."""
-    if isinstance(resolution, bool) or not isinstance(resolution, (int, float, np.number)):
-        raise TypeError(f"{name} must be a real number, got {type(resolution).__name__}")
-    value = float(resolution)
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    return value
+    return _checks.resolution(resolution, name)
 
 
 def _check_threshold(threshold: object) -> float:
@@ -155,16 +154,6 @@ def from_array(array: npt.ArrayLike, resolution: float = 0.01) -> LoadedMap:
 # plain images
 
 
-def _existing_file(path: PathLike, what: str) -> Path:
-    """Return ``path`` as a :class:`Path` after checking that it names a regular file."""
-    p = Path(os.fspath(path))
-    if not p.exists():
-        raise FileNotFoundError(f"{what} not found: {str(p)!r}")
-    if not p.is_file():
-        raise ValueError(f"{what} is not a regular file: {str(p)!r}")
-    return p
-
-
 def load_image(
     path: PathLike,
     *,
@@ -204,7 +193,7 @@ def load_image(
     """
     res = _check_resolution(resolution)
     thr = _check_threshold(threshold)
-    file = _existing_file(path, "image file")
+    file = _checks.existing_file(path, "image file")
     grey = cv2.imread(str(file), cv2.IMREAD_GRAYSCALE)
     if grey is None:
         raise ValueError(f"image file could not be decoded by OpenCV: {str(file)!r}")
@@ -308,7 +297,7 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
         is an occupancy percentage, occupied when ``v / 100 >= occupied_thresh`` and free
         otherwise; values above 100 (such as 255, the unsigned form of -1) are unknown.
     """
-    yaml_file = _existing_file(yaml_path, "ROS map YAML file")
+    yaml_file = _checks.existing_file(yaml_path, "ROS map YAML file")
     try:
         meta = yaml.safe_load(yaml_file.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
@@ -380,3 +369,40 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
         unknown=np.ascontiguousarray(unknown, dtype=np.bool_),
         source=str(yaml_file),
     )
+
+
+# --------------------------------------------------------------------------------------------
+# paths
+
+
+def load_path(path_file: PathLike) -> npt.NDArray[np.float64]:
+    """The vertices ``(K, 2)`` (pixels) of a path file: JSON ``[[x, y], ...]`` or an object
+    with such a ``path`` (what ``hpso plan --json`` writes), or CSV rows ``x,y`` with an
+    optional header row.
+
+    Raises
+    ------
+    FileNotFoundError
+        When there is no such file.
+    ValueError
+        When it holds no list of ``[x, y]`` vertices.
+    """
+    path = _checks.existing_file(path_file, "path file")
+    text = path.read_text()
+    if path.suffix.lower() == ".json":
+        data: Any = json.loads(text)
+        if isinstance(data, dict):
+            if "path" not in data:
+                raise ValueError(f"{path}: a JSON object needs a 'path' key with [[x, y], ...]")
+            data = data["path"]
+        points = np.asarray(data, dtype=np.float64)
+    else:
+        rows = [row for row in csv.reader(text.splitlines()) if row and row[0].strip()]
+        try:
+            values = [[float(v) for v in row[:2]] for row in rows]
+        except ValueError:
+            values = [[float(v) for v in row[:2]] for row in rows[1:]]  # a header row
+        points = np.asarray(values, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"{path}: expected a list of [x, y] vertices, got shape {points.shape}")
+    return points

@@ -1,25 +1,31 @@
-"""Planning from Python: argument checks around the compiled planners, and JSON records.
+"""Planning from Python: argument checks around the compiled planners, and plain records.
 
 The compiled planners (:func:`hpso_cpp._core.plan`, :func:`hpso_cpp._core.plan_batch`) take a
 :class:`PlanningContext`, which holds a problem together with its potential field and fitness
 evaluator. The functions here also accept a bare :class:`Problem` and build the context, check
 every argument before any work starts, and turn results into plain dicts.
+
+:func:`config_to_dict` and :func:`config_from_dict` are the one conversion between the bound
+configuration structs (:class:`PlannerConfig`, :class:`FieldConfig`, ...) and plain dicts, for
+JSON records, for command-line overrides and for sending a configuration to a worker process.
+They read the structs' read-write properties, so a field added in C++ and bound is carried
+without a change here.
 """
 
 from __future__ import annotations
 
-import math
-import operator
-from collections.abc import Iterable, Sequence
-from typing import Any, SupportsIndex, Union
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, SupportsIndex, TypeVar, Union
 
-from hpso_cpp import _core
+from hpso_cpp import _checks, _core
 
 #: What the planning functions plan on: a problem, or a problem with its field precomputed.
 ProblemLike = Union[_core.Problem, _core.PlanningContext]
 
 #: The largest seed the planners take (seeds are unsigned 64-bit integers).
-MAX_SEED = 2**64 - 1
+MAX_SEED = _checks.SEED_LIMIT - 1
+
+_ConfigT = TypeVar("_ConfigT")
 
 
 def context(
@@ -303,10 +309,7 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
             "exact_checks": corridor.exact_checks,
         }
     if resolution is not None:
-        if isinstance(resolution, bool) or not isinstance(resolution, (int, float)):
-            raise TypeError(f"resolution must be a number, got {type(resolution).__name__}")
-        if not (math.isfinite(resolution) and resolution > 0):
-            raise ValueError(f"resolution must be a positive number (m/px), got {resolution}")
+        resolution = _checks.resolution(resolution)
         record["path_m"] = (path * resolution).tolist()
         record["length_m"] = result.length * resolution
     return record
@@ -322,14 +325,7 @@ def _as_config(config: _core.PlannerConfig | None) -> _core.PlannerConfig:
 
 
 def _as_seed(seed: object, name: str) -> int | None:
-    if seed is None:
-        return None
-    if isinstance(seed, bool) or not isinstance(seed, SupportsIndex):
-        raise TypeError(f"{name} must be an integer or None, got {type(seed).__name__}")
-    value = operator.index(seed)
-    if not 0 <= value <= MAX_SEED:
-        raise ValueError(f"{name} must be in [0, 2**64), got {value}")
-    return value
+    return _checks.seed(seed, name)
 
 
 def _as_context(
@@ -350,3 +346,126 @@ def _as_context(
             f"{name} must be a Problem or a PlanningContext, got {type(problem).__name__}"
         )
     return context(problem, field_config, fitness_config, lazy_field=True)
+
+
+# --------------------------------------------------------------------------------------------
+# configurations <-> dicts
+
+
+def config_fields(config_type: type) -> tuple[str, ...]:
+    """The read-write properties of a bound configuration struct, in name order."""
+    return tuple(
+        name
+        for name in sorted(dir(config_type))
+        if not name.startswith("_")
+        and isinstance(getattr(config_type, name, None), property)
+        and getattr(config_type, name).fset is not None
+    )
+
+
+def _is_config(value: object) -> bool:
+    return type(value).__module__ == _core.__name__ and bool(config_fields(type(value)))
+
+
+def _is_enum(value: object) -> bool:
+    return hasattr(type(value), "__members__") and hasattr(value, "name")
+
+
+def config_to_dict(config: object) -> dict[str, Any]:
+    """Every read-write field of a bound configuration struct as plain values: nested structs
+    as dicts, enums by name, sequences as lists; :func:`config_from_dict` inverts it.
+
+    Raises
+    ------
+    TypeError
+        If ``config`` is not a configuration struct of the core.
+    """
+    if not _is_config(config):
+        raise TypeError(f"config must be a configuration struct, got {type(config).__name__}")
+    record: dict[str, Any] = {}
+    for name in config_fields(type(config)):
+        value = getattr(config, name)
+        if _is_config(value):
+            record[name] = config_to_dict(value)
+        elif _is_enum(value):
+            record[name] = value.name
+        elif isinstance(value, (list, tuple)):
+            record[name] = list(value)
+        else:
+            record[name] = value
+    return record
+
+
+def config_from_dict(
+    config_type: type[_ConfigT],
+    values: Mapping[str, Any],
+    *,
+    base: _ConfigT | None = None,
+    validate: bool = True,
+) -> _ConfigT:
+    """A configuration struct with the fields of ``values`` set, the others from ``base``
+    (default: the struct's defaults). Nested structs are given as dicts of their own fields
+    (only the fields named change), enums by name or value; a whole number given as a float
+    fills an integer field.
+
+    Raises
+    ------
+    ValueError
+        For a key that names no field (the message names the key and the struct), a bad
+        enum name, or a value the struct's ``validate`` refuses.
+    TypeError
+        For a value of the wrong type.
+    """
+    if not isinstance(values, Mapping):
+        raise TypeError(
+            f"{config_type.__name__} values must be a mapping, got {type(values).__name__}"
+        )
+    config = config_type() if base is None else copy_config(base)
+    known = config_fields(config_type)
+    for name, value in values.items():
+        if name not in known:
+            raise ValueError(
+                f"unknown {config_type.__name__} field {name!r}; known: {', '.join(known)}"
+            )
+        current = getattr(config, name)
+        if _is_config(current):
+            value = config_from_dict(type(current), value, base=current, validate=False)
+        elif _is_enum(current) and isinstance(value, str):
+            members = type(current).__members__
+            if value.upper() not in members:
+                raise ValueError(
+                    f"{config_type.__name__}.{name} must be one of {', '.join(members)}"
+                )
+            value = members[value.upper()]
+        elif (
+            isinstance(current, int) and not isinstance(current, bool) and isinstance(value, float)
+        ):
+            if not value.is_integer():
+                raise ValueError(
+                    f"{config_type.__name__}.{name} must be a whole number, got {value!r}"
+                )
+            value = int(value)
+        setattr(config, name, value)
+    if validate and hasattr(config, "validate"):
+        config.validate()
+    return config
+
+
+def copy_config(config: _ConfigT) -> _ConfigT:
+    """An independent copy of a bound configuration struct."""
+    return config_from_dict(type(config), config_to_dict(config), validate=False)
+
+
+def nested(items: Mapping[str, Any]) -> dict[str, Any]:
+    """Dotted names made nested dicts: ``{"pso.inertia": 0.5}`` -> ``{"pso": {"inertia":
+    0.5}}``, the form :func:`config_from_dict` takes."""
+    result: dict[str, Any] = {}
+    for name, value in items.items():
+        *parents, leaf = name.split(".")
+        target = result
+        for part in parents:
+            target = target.setdefault(part, {})
+            if not isinstance(target, dict):
+                raise ValueError(f"{name!r} sets a field inside {part!r}, which is set whole")
+        target[leaf] = value
+    return result

@@ -3,6 +3,7 @@ none of them shows a window."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -18,6 +19,9 @@ if TYPE_CHECKING:
     from matplotlib.path import Path
 
     from hpso_cpp.analysis import FieldAnalysis
+    from hpso_cpp.experiments.table5 import MapInfo, Table5Result
+    from hpso_cpp.experiments.table5_metrics import RunRecord
+    from hpso_cpp.experiments.table5_rows import Row as Table5Row
 
 
 def _axes(ax: Axes | None, figsize: tuple[float, float] | None = None) -> Axes:
@@ -311,7 +315,7 @@ def plot_convergence(
     ValueError
         If the attempt has no snapshots, or ``ax_row`` has the wrong length.
     """
-    from hpso_cpp.api import batch_fitness
+    from hpso_cpp.problems import batch_fitness
 
     if not result.snapshots:
         raise ValueError("the result holds no snapshots; plan with config.snapshot_iterations")
@@ -475,3 +479,117 @@ def plan_figure(problem: _core.Problem, result: _core.PlanResult) -> Figure:
     fitness_ax = fig.add_subplot(grid[0, 1])
     plot_learning_curve(result, (fitness_ax, fig.add_subplot(grid[1, 1], sharex=fitness_ax)))
     return fig
+
+
+# --------------------------------------------------------------------------------------------
+# Table 5
+
+
+def table5_curves_figure(result: Table5Result) -> Figure:
+    """The run-averaged best fitness per iteration, one line per row (cf. the paper's
+    Fig. 18): one panel pooled over all maps, then one per map."""
+    import matplotlib.pyplot as plt
+
+    from hpso_cpp.experiments.table5_metrics import POOLED
+    from hpso_cpp.experiments.table5_report import map_title
+
+    names = [POOLED] + [m.name for m in result.maps]
+    columns = min(3, len(names))
+    rows = math.ceil(len(names) / columns)
+    fig, axes = plt.subplots(
+        rows,
+        columns,
+        figsize=(5.2 * columns, 3.8 * rows),
+        squeeze=False,
+        constrained_layout=True,
+    )
+    bias = _core.FitnessConfig().k_bias
+    titles = {POOLED: "all maps pooled"} | {m.name: map_title(m) for m in result.maps}
+    for ax, name in zip(axes.flat, names):
+        for row in result.rows:
+            curve = result.curves[(row.key, name)]
+            colour, style = _table5_row_style(row)
+            ax.plot(
+                np.arange(len(curve)),
+                curve,
+                color=colour,
+                linestyle=style,
+                linewidth=1.2,
+                label=row.key,
+            )
+        ax.axhline(bias, color="0.3", linestyle=":", linewidth=0.8)
+        ax.set_xscale("symlog", linthresh=10.0)
+        ax.set_xlim(left=0)
+        ax.set_ylim(0, 520)
+        ax.set_title(titles[name], fontsize=9)
+        ax.set_xlabel("iteration (linear to 10, log beyond)", fontsize=8)
+        ax.set_ylabel("run-averaged best fitness", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(names) :]:
+        ax.set_axis_off()
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    axes.flat[0].legend(handles, labels, fontsize=6, ncol=2, loc="lower right")
+    fig.suptitle("Learning curves (cf. the paper's Fig. 18); dotted: K_Bias", fontsize=10)
+    return fig
+
+
+def table5_paths_figure(
+    info: MapInfo,
+    problem: _core.Problem,
+    panels: Sequence[tuple[Table5Row, RunRecord, _core.PlanResult]],
+) -> Figure:
+    """One panel per (row, run record, replayed plan) on one Table 5 map, with the L* path
+    dashed (cf. the paper's Fig. 17)."""
+    import matplotlib.pyplot as plt
+
+    from hpso_cpp.experiments.table5_report import map_title
+
+    columns = min(4, max(len(panels), 1))
+    rows = max(1, math.ceil(len(panels) / columns))
+    aspect = info.height / max(info.width, 1)
+    fig, axes = plt.subplots(
+        rows,
+        columns,
+        figsize=(3.4 * columns, 3.4 * aspect * rows + 0.6),
+        squeeze=False,
+        constrained_layout=True,
+    )
+    optimum = np.asarray(info.optimum_points)
+    for ax, (row, record, result) in zip(axes.flat, panels):
+        plot_plan(problem, result, ax)
+        if len(optimum):
+            ax.plot(optimum[:, 0], optimum[:, 1], "k--", linewidth=1.0, label="L*")
+        ax.set_title(
+            f"{row.key}, seed {record.seed}\nfitness {record.fitness:.2f}, L/L* {record.ratio:.3f}",
+            fontsize=8,
+        )
+        ax.set_xticks([])
+        ax.set_yticks([])
+        legend = ax.get_legend()
+        if legend is not None:
+            legend.remove()
+    for ax in list(axes.flat)[len(panels) :]:
+        ax.set_axis_off()
+    fig.suptitle(
+        f"Best path of each method on {map_title(info)} (cf. the paper's Fig. 17); dashed: L*",
+        fontsize=10,
+    )
+    return fig
+
+
+def _table5_row_style(row: Table5Row) -> tuple[Any, str]:
+    import matplotlib
+
+    if row.refine:
+        return "black", "--" if row.corridor else "-"
+    if row.w_big is not None:
+        cmap = matplotlib.colormaps["Blues" if row.method == "h-pso" else "Reds"]
+        return cmap(0.35 + 0.6 * (row.w_big - 0.6) / 0.4), "-"
+    styles: dict[str, tuple[Any, str]] = {
+        "pso-pfn": ("tab:cyan", "--"),
+        "pso-native": ("tab:purple", ":"),
+        "gsa-pfn": ("tab:orange", "--"),
+        "gsa-native": ("tab:brown", ":"),
+        "ga-native": ("tab:green", "-."),
+    }
+    return styles[row.method]

@@ -401,7 +401,7 @@ def validate_plan(
     TypeError, ValueError
         On a bad field, planner name, count or option.
     """
-    from hpso_cpp.api import problem_from_field
+    from hpso_cpp.problems import problem_from_field
     from hpso_cpp.planning import as_method, plan
     from hpso_cpp.walking.trial import paths_to_field
 

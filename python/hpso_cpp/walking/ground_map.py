@@ -3,7 +3,7 @@
 Frame: the field raster (metres, x right, y down, origin at the top-left corner; cell
 ``(row, col)`` covers ``[col * res, (col + 1) * res) x [row * res, (row + 1) * res)``, the
 shape of :meth:`hpso_cpp.fields.Field.shape`), so :meth:`GroundMap.occupancy` goes straight
-into :func:`hpso_cpp.api.make_problem`.
+into :func:`hpso_cpp.problems.make_problem`.
 
 Rules.
 

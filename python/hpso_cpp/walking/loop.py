@@ -700,7 +700,7 @@ class _Planner:
     ) -> tuple[npt.NDArray[np.float64] | None, bool, bool, str]:
         """Plan from the believed position: (path in metres or None, collision free, shifted,
         note)."""
-        from hpso_cpp.api import make_problem
+        from hpso_cpp.problems import make_problem
         from hpso_cpp.planning import context, plan
         from hpso_cpp.walking.trial import paths_to_field
 

@@ -1,0 +1,185 @@
+"""Running many independent tasks: executors, the progress display and JSON-safe output.
+
+:func:`execute` runs ``function(task)`` for every task on any
+:class:`concurrent.futures.Executor` (a Dask client's ``client.get_executor()`` included), on
+a local process pool (:func:`process_pool`), or serially in this process, and returns the
+results in task order, whatever order they finish in. Results therefore never depend on the
+executor, only wall times do. :class:`ProgressBar` is the one progress display of the
+package, a line on stderr redrawn in place.
+
+The local pool forks on Linux before Python 3.12 and starts its workers from a fork server
+from 3.12 on (and spawns them on Windows and macOS): there, a script that runs tasks on it
+must do so under ``if __name__ == "__main__":``, as for any process pool.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any, TextIO, TypeVar
+
+__all__ = [
+    "ProgressBar",
+    "chunks",
+    "dask_executor",
+    "execute",
+    "executor_name",
+    "json_safe",
+    "process_pool",
+    "worker_count",
+]
+
+_TaskT = TypeVar("_TaskT")
+_ResultT = TypeVar("_ResultT")
+
+
+class ProgressBar:
+    """A one-line text progress bar, redrawn in place on a terminal.
+
+    Parameters
+    ----------
+    total : int
+        Number of items.
+    stream : text file, default sys.stderr
+    label : str
+        Text in front of the bar.
+    enabled : bool, default True
+        When False nothing is written.
+    """
+
+    def __init__(
+        self, total: int, stream: TextIO | None = None, label: str = "", enabled: bool = True
+    ) -> None:
+        self.total = max(0, int(total))
+        self.stream = sys.stderr if stream is None else stream
+        self.label = label
+        self.enabled = enabled
+        self.done = 0
+        self._started = time.perf_counter()
+
+    def update(self, count: int = 1, note: str = "") -> None:
+        """Advance by ``count`` items and redraw."""
+        self.done = min(self.total, self.done + count)
+        if not self.enabled:
+            return
+        width = 30
+        filled = 0 if self.total == 0 else int(width * self.done / self.total)
+        elapsed = time.perf_counter() - self._started
+        bar = "#" * filled + "-" * (width - filled)
+        self.stream.write(
+            f"\r{self.label}[{bar}] {self.done}/{self.total} {elapsed:5.1f} s {note}".rstrip()
+        )
+        if self.done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def process_pool(workers: int) -> concurrent.futures.ProcessPoolExecutor:
+    """A local pool of ``workers`` processes (0: one per core). From Python 3.12 on, where
+    forking a process that runs threads warns (and may deadlock), it starts them from a
+    fork server, as Python 3.14 does by default; before, with the platform's default."""
+    import multiprocessing
+
+    context = None
+    if sys.version_info >= (3, 12) and "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+    return concurrent.futures.ProcessPoolExecutor(workers or None, mp_context=context)
+
+
+def worker_count(workers: int, tasks: int) -> int:
+    """Processes to start for ``tasks`` tasks: ``workers``, 0 meaning one per core, and never
+    more than there are tasks (at least 1)."""
+    return max(1, min(tasks, workers or os.cpu_count() or 1))
+
+
+def executor_name(executor: concurrent.futures.Executor | None, workers: int) -> str:
+    """How :func:`execute` runs with these arguments, for a results file."""
+    if executor is not None:
+        return type(executor).__name__
+    return "serial" if workers == 1 else f"ProcessPoolExecutor({workers or os.cpu_count()})"
+
+
+def chunks(items: Sequence[_TaskT], parts: int) -> list[list[_TaskT]]:
+    """``items`` cut in order into pieces of equal size, about ``parts`` of them (at least
+    one item each)."""
+    size = max(1, math.ceil(len(items) / max(1, parts)))
+    return [list(items[start : start + size]) for start in range(0, len(items), size)]
+
+
+def execute(
+    function: Callable[[_TaskT], _ResultT],
+    tasks: Sequence[_TaskT],
+    executor: concurrent.futures.Executor | None = None,
+    workers: int = 0,
+    progress: bool = True,
+    label: str = "tasks",
+    *,
+    size: Callable[[_TaskT], int] | None = None,
+    on_done: Callable[[_ResultT], str] | None = None,
+) -> list[_ResultT]:
+    """``[function(task) for task in tasks]`` on ``executor`` (not shut down), or on a local
+    process pool of ``workers`` processes (0: one per core), or serially in this process when
+    ``workers == 1``, with a progress bar on stderr. A task's error is raised as soon as it
+    arrives. ``function`` must be picklable (a module-level function) for process pools.
+
+    Parameters
+    ----------
+    size
+        The progress a task stands for (default 1 each), e.g. the trials of a chunk.
+    on_done
+        Called in this process with each result as it arrives (in completion order); its
+        return value is shown after the bar.
+    """
+    weight = size if size is not None else _one
+    bar = ProgressBar(sum(weight(task) for task in tasks), label=label + " ", enabled=progress)
+    if executor is None and workers == 1:
+        outcomes = []
+        for task in tasks:
+            outcomes.append(function(task))
+            bar.update(weight(task), on_done(outcomes[-1]) if on_done is not None else "")
+        return outcomes
+    own = executor is None
+    pool = process_pool(workers) if executor is None else executor
+    try:
+        futures = {pool.submit(function, task): task for task in tasks}
+        for future in concurrent.futures.as_completed(futures):
+            result = future.result()  # re-raises a task's error at once
+            bar.update(weight(futures[future]), on_done(result) if on_done is not None else "")
+        return [future.result() for future in futures]
+    finally:
+        if own:
+            pool.shutdown(cancel_futures=True)
+
+
+def _one(task: object) -> int:
+    return 1
+
+
+def dask_executor(address: str) -> tuple[Any, concurrent.futures.Executor]:
+    """A Dask client connected to the scheduler at ``address`` and its executor; close the
+    client when done. ImportError with the install hint when dask.distributed is missing."""
+    try:
+        from dask import distributed
+    except ImportError as error:
+        raise ImportError(
+            "a Dask scheduler needs dask.distributed: pip install 'hpso_cpp[dask]'"
+        ) from error
+    dask_distributed: Any = distributed  # untyped
+    client = dask_distributed.Client(address)
+    return client, client.get_executor()
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with every infinite or NaN float (in dicts, lists and tuples) made None, as
+    JSON has no such numbers."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value

@@ -1,0 +1,324 @@
+"""``hpso field``, ``hpso score`` and ``hpso plan``: one map, one result, printed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hpso_cpp import _core
+
+if TYPE_CHECKING:
+    from hpso_cpp.fields import Field
+
+from hpso_cpp.commands.common import (
+    CliError,
+    _corridor_settings,
+    _field_config,
+    _random_field_problem,
+    _save_figure,
+    _write_json,
+    default_snapshot_iterations,
+    load_problem,
+    load_problem_and_field,
+)
+
+
+def _command_field(args: argparse.Namespace) -> int:
+    from hpso_cpp.analysis import analyse
+
+    if args.random is None:
+        if args.gate_only or args.preset is not None:
+            raise CliError("--preset and --gate-only need --random SEED")
+        if args.save_field and args.map is not None:
+            raise CliError("--save-field needs a field description: --random SEED or no map")
+        problem, source = load_problem(args)
+        field: Field | None = None
+    else:
+        if args.preset is None:
+            args.preset = "adult"
+        problem, source, field = _random_field_problem(args)
+    analysis = analyse(problem, _field_config(args))
+    summary = analysis.summary()
+    summary["source"] = source
+    if args.random is not None:
+        summary["generator"] = {
+            "seed": args.random,
+            "preset": args.preset,
+            "gate_only": args.gate_only,
+        }
+    m = problem.map
+    print(
+        f"map: {source}: {m.height} x {m.width} px at {m.resolution:g} m/px, "
+        f"{len(m.obstacles)} obstacles ({summary['obstacle_fraction']:.1%} of the pixels)"
+    )
+    for o in summary["obstacles"]:
+        cx, cy = o["centroid_px"]
+        print(
+            f"  obstacle {o['label']:>3}: area {o['area_px']:>7} px, centroid ({cx:7.1f}, "
+            f"{cy:7.1f}), q = {o['charge_q']:.3f}"
+        )
+    print(
+        f"potential field ({args.repulsion} repulsion): "
+        f"{summary['seconds']['potential_field'] * 1e3:.1f} ms"
+    )
+    if args.json:
+        _write_json(args.json, summary, "summary")
+    if args.save_field:
+        if field is None:
+            from hpso_cpp.fields import default_field
+
+            field = default_field()
+        _write_json(args.save_field, field.to_json(indent=2), "field description")
+    if args.out:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from hpso_cpp.plot import field_figure
+
+        fig = field_figure(analysis, step=args.quiver_step)
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(args.out, dpi=args.dpi)
+        print(f"figure: {args.out}")
+    return 0
+
+
+def _command_score(args: argparse.Namespace) -> int:
+    from hpso_cpp.loaders import load_path
+    from hpso_cpp.problems import path_fitness
+
+    problem, source = load_problem(args)
+    path = load_path(args.path_file)
+    result = path_fitness(problem, path)
+    record = {
+        "source": source,
+        "vertices": int(path.shape[0]),
+        "fitness": result.fitness,
+        "touch": result.touch,
+        "length_px": result.length,
+        "length_m": result.length * problem.map.resolution,
+        "collision_free": result.collision_free,
+        "safety_width_px": problem.safety_width,
+    }
+    if args.json:
+        print(json.dumps(record, indent=2))
+    else:
+        verdict = "collision free" if result.collision_free else "touches obstacles"
+        print(
+            f"{args.path_file} on {source}: {verdict}; fitness {result.fitness:.3f}, "
+            f"T = {result.touch:g}, D = {result.length:.1f} px "
+            f"({record['length_m']:.2f} m), w = {problem.safety_width:g} px"
+        )
+    return 0
+
+
+def _command_plan_optimal(args: argparse.Namespace) -> int:
+    """``hpso plan --method optimal``: the exact shortest path with clearance. On a field with
+    polygons (the built-in field, a field JSON) it is computed on the polygons at the raster's
+    safe margin, so that the swarm's own check passes it; on a bitmap map (an image, a ROS
+    map) on the outlines of the bitmap's obstacles."""
+    from hpso_cpp import measures
+    from hpso_cpp.problems import path_fitness
+
+    problem, source, field = load_problem_and_field(args)
+    resolution = problem.map.resolution
+    started = time.perf_counter()
+    planned, margin = measures.shortest_path(problem, field)
+    wall_ms = (time.perf_counter() - started) * 1e3
+    where = "the polygons" if field is not None else "the bitmap's obstacle outlines"
+    optimum = (
+        measures.feasible_length(measures.optimum(field.spec(), resolution)) if field else None
+    )
+    print(
+        f"map: {source}: {problem.map.height} x {problem.map.width} px at {resolution:g} m/px, "
+        f"w = {problem.safety_width:g} px"
+    )
+    if not planned.feasible:
+        print("optimal: no path keeps the clearance (infeasible)")
+        return 1
+    path = np.asarray(planned.points)
+    check = path_fitness(problem, path)
+    verdict = "collision free" if check.collision_free else "touches obstacles"
+    ratio = planned.length / optimum if optimum else None
+    against = (
+        f"L* = {optimum:.1f} px at margin 0, length / L* = {ratio:.4f}"
+        if optimum is not None and ratio is not None
+        else "no polygons, so no L*"
+    )
+    print(
+        f"optimal on {where}: {verdict} under the swarm's check, D = {planned.length:.1f} px "
+        f"({planned.length * resolution:.2f} m) at margin {margin:g} px; {against}; "
+        f"{wall_ms:.2f} ms"
+    )
+    if args.json:
+        record: dict[str, Any] = {
+            "source": source,
+            "method": "optimal",
+            "safety_width_px": problem.safety_width,
+            "margin_px": margin,
+            "computed_on": "polygons" if field is not None else "bitmap",
+            "path": path.tolist(),
+            "path_m": (path * resolution).tolist(),
+            "length": planned.length,
+            "length_m": planned.length * resolution,
+            "collision_free": check.collision_free,
+            "fitness": check.fitness,
+            "optimal_length_px": optimum,
+            "length_over_optimum": ratio,
+            "wall_ms": wall_ms,
+            "graph_nodes": planned.graph_nodes,
+            "graph_edges": planned.graph_edges,
+        }
+        _write_json(args.json, record, "result")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from hpso_cpp.plot import plot_path
+
+        axes = plot_path(
+            problem,
+            path,
+            collision_free=check.collision_free,
+            title=f"optimal: D = {planned.length:.0f} px"
+            + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
+            label="exact shortest path",
+        )
+        _save_figure(axes.figure, args.plot, args.dpi, "plan")
+    if args.convergence or args.curve:
+        print("--convergence and --curve need a swarm; the optimal planner has none")
+    return 0 if check.collision_free else 1
+
+
+def _plan_config(args: argparse.Namespace) -> _core.PlannerConfig:
+    """The PlannerConfig of ``hpso plan``'s options."""
+    config = _core.PlannerConfig(
+        particles=args.particles,
+        vertices=args.vertices,
+        iterations=args.iterations,
+        max_restarts=args.restarts,
+        time_budget_ms=args.time_budget_ms,
+        fuzzy=_core.FuzzyConfig(w_big=args.w_big),
+        stall_iterations=args.stall,
+        refine=args.refine,
+        **_corridor_settings(args),
+    )
+    if args.convergence:
+        config.snapshot_iterations = default_snapshot_iterations(config.iterations)
+    return config
+
+
+def _command_plan(args: argparse.Namespace) -> int:
+    from hpso_cpp import measures
+    from hpso_cpp.planning import as_method, config_to_dict, context, plan, result_to_dict
+
+    if args.method.strip().lower() == "optimal":
+        return _command_plan_optimal(args)
+    method = as_method(args.method)  # a bad name fails before the field is computed
+    config = _plan_config(args)
+    problem, source, field = load_problem_and_field(args)
+    started = time.perf_counter()
+    planning_context = context(problem, _field_config(args))
+    field_ms = (time.perf_counter() - started) * 1e3
+    result = plan(planning_context, config, method, args.seed)
+    resolution = problem.map.resolution
+    m = problem.map
+    print(
+        f"map: {source}: {m.height} x {m.width} px at {resolution:g} m/px, "
+        f"w = {problem.safety_width:g} px; potential field {field_ms:.1f} ms"
+    )
+    _print_plan(result, config, resolution)
+    references: dict[str, float | None] = {}
+    if field is not None:
+        references = measures.plan_references(field, field.spec(), result, resolution)
+        if references["optimal_length_px"] is None:  # no L*: no references at all
+            references = {}
+        else:
+            _print_references(references)
+    if args.json:
+        record: dict[str, Any] = {"source": source, "safety_width_px": problem.safety_width}
+        record.update(result_to_dict(result, resolution))
+        record.update(references)
+        record["config"] = config_to_dict(config) | {"repulsion": args.repulsion}
+        _write_json(args.json, record, "result")
+    if args.plot or args.convergence or args.curve:
+        _plan_figures(args, problem, result)
+    return 0 if result.collision_free else 1
+
+
+def _print_plan(result: _core.PlanResult, config: _core.PlannerConfig, resolution: float) -> None:
+    """The plan's verdict, counts and times, and those of the corridor search and the
+    refinement stage when they ran."""
+    verdict = "collision free" if result.collision_free else "touches obstacles"
+    print(
+        f"{result.method.label}: {result.status.label} ({verdict}), fitness "
+        f"{result.fitness:.3f}, T = {result.touch:g}, D = {result.length:.1f} px "
+        f"({result.length * resolution:.2f} m)"
+    )
+    print(
+        f"  {result.iterations} iterations, {result.restarts} "
+        f"restart{'' if result.restarts == 1 else 's'}, "
+        f"{result.evaluations} evaluations, {result.wall_ms:.1f} ms, seed {result.seed}"
+    )
+    if config.corridor_seed:
+        search = result.corridor_stats
+        seeded = "seeded the swarm" if result.corridor_seeded else "too many vertices to seed"
+        found = f"{search.length:.1f} px, {seeded}" if search.found else "no corridor on the grid"
+        print(
+            f"  corridor search ({search.cell} px cells): {found}; "
+            f"{search.expanded} cells expanded, {result.corridor_ms:.2f} ms"
+        )
+    if result.unrefined_path.shape[0] >= 2:
+        stats = result.refine_stats
+        print(
+            f"  refinement: {result.unrefined_length:.1f} px -> {result.length:.1f} px, "
+            f"{stats.vertices_before} -> {stats.vertices_after} vertices, "
+            f"{stats.segment_checks} segment checks, {result.refine_ms:.2f} ms"
+        )
+
+
+def _print_references(references: dict[str, float | None]) -> None:
+    """L*, the plan's ratio, the raster bracket and the clearance on the polygons
+    (:func:`hpso_cpp.measures.plan_references`)."""
+    optimum = references["optimal_length_px"]
+    ratio = references["length_over_optimum"]
+    print(
+        f"  exact optimum L* = {optimum or 0.0:.1f} px"
+        + (f"; length / L* = {ratio:.4f}" if ratio is not None else "")
+    )
+    floor, safe = references["optimal_floor_px"], references["optimal_safe_px"]
+    over_safe = references["length_over_safe"]
+    bound = f"{floor:.1f} px (no free plan is shorter)" if floor is not None else "none"
+    reachable = f"{safe:.1f} px (reachable)" if safe is not None else "none at that margin"
+    print(
+        f"  raster bracket: L*floor = {bound}, L*safe = {reachable}"
+        + (f"; length / L*safe = {over_safe:.4f}" if over_safe is not None else "")
+    )
+    margin = references["polygon_clearance_margin_px"]
+    if margin is not None:
+        print(f"  clearance on the polygons beyond w/2: {margin:+.2f} px")
+
+
+def _plan_figures(
+    args: argparse.Namespace, problem: _core.Problem, result: _core.PlanResult
+) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hpso_cpp.plot import plot_convergence, plot_learning_curve, plot_plan
+
+    if args.plot:
+        _save_figure(plot_plan(problem, result).figure, args.plot, args.dpi, "plan")
+    if args.convergence:
+        axes = plot_convergence(problem, result)
+        _save_figure(axes[0].figure, args.convergence, args.dpi, "convergence")
+    if args.curve:
+        fitness_ax, _ = plot_learning_curve(result)
+        _save_figure(fitness_ax.figure, args.curve, args.dpi, "learning curve")
+    plt.close("all")

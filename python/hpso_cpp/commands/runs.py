@@ -1,0 +1,184 @@
+"""``hpso table5`` and ``hpso validate``: many runs, their report printed."""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from hpso_cpp import _core
+
+if TYPE_CHECKING:
+    from hpso_cpp.fields import Field
+
+from hpso_cpp.commands.common import (
+    CliError,
+    _corridor_settings,
+    _write_json,
+    load_field,
+)
+
+
+def _command_table5(args: argparse.Namespace) -> int:
+    from hpso_cpp._runner import dask_executor
+    from hpso_cpp.experiments.table5 import run_table5, select_rows, table5_maps
+
+    rows = select_rows(args.rows)  # a bad name fails before any map is built
+    presets = [p.strip() for p in args.presets.split(",") if p.strip()]
+    try:
+        maps = table5_maps(
+            args.fields,
+            presets,
+            resolution=args.resolution,
+            include_default=not args.no_default_field,
+            first_seed=args.field_seed,
+        )
+    except RuntimeError as error:  # the generator gave up on a seed
+        raise CliError(str(error)) from error
+    overrides = {} if args.iterations is None else {"iterations": args.iterations}
+    client = None
+    executor = None
+    if args.dask_scheduler:
+        try:
+            client, executor = dask_executor(args.dask_scheduler)
+        except ImportError as error:
+            raise CliError(f"--dask-scheduler: {error}") from error
+    try:
+        result = run_table5(
+            maps,
+            rows,
+            runs=args.runs,
+            first_seed=args.seed,
+            max_restarts=args.restarts,
+            config_overrides=overrides,
+            executor=executor,
+            workers=args.workers,
+            progress=not args.no_progress,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    written = result.write_all(args.out, dpi=args.dpi)
+    print(result.markdown())
+    print(
+        f"{len(result.records)} runs ({len(rows)} rows x {len(maps)} maps x {args.runs} seeds) "
+        f"in {result.settings['wall_s']:.1f} s wall; wrote "
+        + ", ".join(str(path) for path in written.values())
+    )
+    return 0
+
+
+def _validation_field(args: argparse.Namespace) -> Field:
+    """The field ``hpso validate`` walks on: the built-in one or a field JSON. Bitmap maps are
+    rejected: the PyBullet world needs the obstacles' polygons and heights."""
+    field = load_field(args)
+    if field is None:
+        raise CliError(
+            "validate needs a field description with obstacle polygons (JSON, e.g. from "
+            "'hpso field --random SEED --save-field FILE'); bitmap maps are not supported"
+        )
+    return field
+
+
+def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str, seed: int) -> int:
+    """``hpso validate --vision``: the closed loop next to ground-truth-map validation."""
+    from hpso_cpp.walking.loop import LoopConfig
+    from hpso_cpp.walking.vision_batch import compare_validation
+
+    planner_config = _core.PlannerConfig(
+        refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+    )
+    mode = "oracle" if args.oracle else "camera"
+    loop = LoopConfig(  # the oracle refuses the camera's realism knobs (ValueError)
+        perception=mode,
+        replan_every=args.replan_every,
+        resolution=args.resolution,
+        planner=args.planner,
+        planner_config=planner_config,
+        localisation=args.localisation,
+        noise_sigma=args.noise,
+        lighting_gain=args.lighting,
+        pitch_error_deg=args.pitch_error,
+    )
+    side = compare_validation(
+        field,
+        [(f"{mode} loop", loop)],
+        args.trials,
+        preset=preset,
+        first_seed=seed,
+        planner=args.planner,
+        planner_config=planner_config,
+        localisation=args.localisation,
+        resolution=args.resolution,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    print(
+        f"field '{field.name}': {args.trials} trials from seed {seed} ({preset} humanoid, "
+        f"{args.localisation} localisation, kinematic); {mode} loop re-plans every "
+        f"{args.replan_every} steps"
+    )
+    print(side.table())
+    batch = side.loops[0][1]
+    print(batch.report())
+    if args.json:
+        _write_json(args.json, side.to_dict(), "result")
+    return 0 if batch.success_rate >= args.min_success else 1
+
+
+def _command_validate(args: argparse.Namespace) -> int:
+    from hpso_cpp.walking.batch import validate_plan
+
+    field = _validation_field(args)
+    preset = args.preset
+    if preset is None:
+        preset = "kid" if field.safety_width_m < 0.3 else "adult"
+    seed = args.seed if args.seed is not None else int(np.random.default_rng().integers(2**31))
+    if args.vision:
+        return _command_validate_vision(args, field, preset, seed)
+    validation = validate_plan(
+        field,
+        planner=args.planner,
+        config=_core.PlannerConfig(
+            refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+        ),
+        trials=args.trials,
+        preset=preset,
+        seed=seed,
+        localisation=args.localisation,
+        workers=args.workers,
+        resolution=args.resolution,
+        progress=not args.no_progress,
+    )
+    result = validation.plan
+    verdict = "collision free" if result.collision_free else "touches obstacles"
+    print(
+        f"field '{field.name}': {result.method.label} plan ({verdict}), "
+        f"{result.length * args.resolution:.2f} m, seed {seed}; walking {args.trials} trials "
+        f"({preset} humanoid, {args.localisation} localisation, kinematic)"
+    )
+    print(validation.batch.report())
+    if args.json:
+        _write_json(args.json, validation.to_dict(), "result")
+    if args.gif or args.frames:
+        from hpso_cpp.walking.render import render_trial
+        from hpso_cpp.walking.trial import WalkingSession
+
+        with WalkingSession(field, preset, visuals=True) as session:
+            written = render_trial(
+                session,
+                validation.path_m,
+                seed=seed,
+                localisation=args.localisation,
+                frames_dir=args.frames,
+                gif=args.gif,
+            )
+        for frame in written["frames"]:
+            print(f"frame: {frame}")
+        if written["gif"]:
+            print(
+                f"animation: {written['gif']} ({written['gif_frames']} frames, trial seed {seed})"
+            )
+    required = args.min_success
+    return 0 if result.collision_free and validation.batch.success_rate >= required else 1
