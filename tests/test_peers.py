@@ -1,4 +1,5 @@
-"""OMPL peers (hpso_cpp.peers): paths judged by our own fitness check, not by OMPL's verdict.
+"""OMPL peers (hpso_cpp.experiments.peers): paths judged by our own fitness check, not by
+OMPL's verdict.
 
 The easy field is a 120 x 160 px map with one block across the straight line from the start
 to the finish; runs are bounded by iterations (with a generous time limit) so that they are

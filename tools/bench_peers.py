@@ -3,10 +3,10 @@
 Every map is the built-in default field or a generated FIRA field (``random_field(seed,
 preset)``, adult and kid), rasterised at 1 cm per pixel; L* is the exact shortest path with
 clearance w / 2 on its polygons (``field_shortest_path``, margin 0). Each OMPL planner
-(:data:`hpso_cpp.peers.PLANNERS`) runs at every time budget with every seed; H-PSO runs with
-the paper's budget (``PlannerConfig()``) and the same seeds, and so does H-PSO with the
-refinement stage (after E iterations, and after a swarm stalled for 10). A run succeeds when
-the planner returned a path that ends on the finish line and that our fitness check finds
+(:data:`hpso_cpp.experiments.peers.PLANNERS`) runs at every time budget with every seed;
+H-PSO runs with the paper's budget (``PlannerConfig()``) and the same seeds, and so do the
+variants of :func:`hpso_cpp.experiments.peers_bench.hpso_variants`. A run succeeds when the
+planner returned a path that ends on the finish line and that our fitness check finds
 collision free (for OMPL also: OMPL calls it an exact solution).
 
 Printed (Markdown): success, median and maximum length / L* over the successful runs, the

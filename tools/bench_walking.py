@@ -17,63 +17,16 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
-import subprocess
 import time
 
 import numpy as np
 
-from hpso_cpp.problems import problem_from_field
+from hpso_cpp._runner import machine
 from hpso_cpp.fields import default_field
 from hpso_cpp.planning import plan
-from hpso_cpp.walking import BODY_HEIGHTS, FieldWorld, Humanoid, paths_to_field, run_batch
-
-
-def machine() -> str:
-    """CPU model, core count and the load average."""
-    model = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as info:
-            for line in info:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    load = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-    return f"{model}, {os.cpu_count()} cores; uptime: {load}"
-
-
-def physical_standing_time(height: float, limit: float = 5.0) -> float:
-    """Seconds until the body, simulated with gravity and no controller, has its pelvis below
-    half its standing height (``limit`` if it never does)."""
-    with FieldWorld(default_field(), visuals=False) as world:
-        p = world.p
-        body = Humanoid(world.client, height)  # collides with the floor here
-        body.pose([1.75, 4.2], -np.pi / 2, 0.0, 0.0)
-        start = p.getBasePositionAndOrientation(body.body_id, physicsClientId=world.client)[0][2]
-        for joint in body.joint_indices:  # switch the default velocity motors off
-            info = p.getJointInfo(body.body_id, joint, physicsClientId=world.client)
-            if info[2] == p.JOINT_SPHERICAL:
-                p.setJointMotorControlMultiDof(
-                    body.body_id, joint, p.POSITION_CONTROL, targetPosition=[0, 0, 0, 1],
-                    force=[0, 0, 0], physicsClientId=world.client,
-                )  # fmt: skip
-            else:
-                p.setJointMotorControl2(
-                    body.body_id, joint, p.VELOCITY_CONTROL, force=0,
-                    physicsClientId=world.client,
-                )  # fmt: skip
-        p.setGravity(0, 0, -9.81, physicsClientId=world.client)
-        dt = 1.0 / 240.0
-        p.setTimeStep(dt, physicsClientId=world.client)
-        steps = int(limit / dt)
-        for step in range(steps):
-            p.stepSimulation(physicsClientId=world.client)
-            z = p.getBasePositionAndOrientation(body.body_id, physicsClientId=world.client)[0][2]
-            if z < 0.5 * start:
-                return (step + 1) * dt
-        return limit
+from hpso_cpp.problems import problem_from_field
+from hpso_cpp.walking import BODY_HEIGHTS, paths_to_field, run_batch
+from hpso_cpp.walking.world import physical_standing_time
 
 
 def main() -> None:
@@ -134,7 +87,7 @@ def main() -> None:
         )
     print()
     for preset, height in BODY_HEIGHTS.items():
-        standing = physical_standing_time(height)
+        standing = physical_standing_time(field, height)
         print(
             f"Physically simulated {preset} body ({height} m), gravity, no controller: pelvis "
             f"below half its height after {standing:.2f} s."

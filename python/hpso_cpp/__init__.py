@@ -62,6 +62,7 @@ if os.environ.get("HPSO_NO_CORE") != "1":
         )
         raise
 
+    from hpso_cpp.planning import plan, plan_batch
     from hpso_cpp.problems import (
         batch_fitness,
         default_problem,
@@ -69,7 +70,6 @@ if os.environ.get("HPSO_NO_CORE") != "1":
         path_fitness,
         problem_from_field,
     )
-    from hpso_cpp.planning import plan, plan_batch
 
 __all__ = [
     "ColourClass",

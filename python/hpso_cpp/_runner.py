@@ -17,6 +17,8 @@ from __future__ import annotations
 import concurrent.futures
 import math
 import os
+import platform
+import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -29,6 +31,7 @@ __all__ = [
     "execute",
     "executor_name",
     "json_safe",
+    "machine",
     "process_pool",
     "worker_count",
 ]
@@ -183,3 +186,19 @@ def json_safe(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return [json_safe(v) for v in value]
     return value
+
+
+def machine() -> str:
+    """CPU model, core count and the output of ``uptime`` (the load), for benchmark reports."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+
+    load = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+    return f"{model}, {os.cpu_count()} cores; uptime: {load}"

@@ -261,8 +261,8 @@ def import_ompl() -> tuple[ModuleType, ModuleType, ModuleType]:
         from ompl import base, geometric, util
     except ImportError as error:
         raise ImportError(
-            "hpso_cpp.peers needs OMPL (the Open Motion Planning Library, PyPI 'ompl' 2.x); "
-            "install it with `pip install hpso_cpp[peers]` (or `pip install ompl`)"
+            "hpso_cpp.experiments.peers needs OMPL (the Open Motion Planning Library, PyPI "
+            "'ompl' 2.x); install it with `pip install hpso_cpp[peers]` (or `pip install ompl`)"
         ) from error
     return base, geometric, util
 
@@ -366,10 +366,6 @@ def plan_ompl(
     spacing = _check_number(goal_spacing, "goal_spacing")
     start_step = _check_number(start_spacing, "start_spacing")
     if max_iterations is not None:
-        if isinstance(max_iterations, bool) or not isinstance(max_iterations, int):
-            raise TypeError(
-                f"max_iterations must be an int or None, got {type(max_iterations).__name__}"
-            )
         _checks.count(max_iterations, "max_iterations", 1)
     if not isinstance(simplify, bool):
         raise TypeError(f"simplify must be a bool, got {type(simplify).__name__}")
@@ -384,29 +380,7 @@ def plan_ompl(
     start_points = _valid_points(plain_problem.start, start_step, checks)
 
     def result(**values: Any) -> PeerResult:
-        defaults: dict[str, Any] = {
-            "planner": name,
-            "seed": checked_seed,
-            "time_budget_s": budget,
-            "path": np.zeros((0, 2)),
-            "solved": False,
-            "exact": False,
-            "collision_free": False,
-            "on_finish": False,
-            "length": math.nan,
-            "ratio": math.nan,
-            "ompl_cost": math.inf,
-            "solve_ms": 0.0,
-            "iterations": counter.iterations,
-            "state_checks": counter.states,
-            "motion_checks": counter.motions,
-            "checks_per_second": 0.0,
-            "check_ms": counter.seconds * 1e3,
-            "optimum_length": optimum_length,
-        }
-        defaults.update(values)
-        defaults["wall_ms"] = (time.perf_counter() - started) * 1e3
-        return PeerResult(**defaults)
+        return _peer_result(name, checked_seed, budget, optimum_length, counter, started, values)
 
     if not goal_points or not start_points:
         return result()
@@ -442,6 +416,42 @@ def plan_ompl(
         check_ms=counter.seconds * 1e3,
         trace=tuple(outcome.trace),
     )
+
+
+def _peer_result(
+    planner: str,
+    seed: int,
+    budget: float,
+    optimum_length: float,
+    counter: _Counter,
+    started: float,
+    values: dict[str, Any],
+) -> PeerResult:
+    """A PeerResult of ``values``, unsolved where they say nothing, with the run's counts and
+    its wall time since ``started``."""
+    defaults: dict[str, Any] = {
+        "planner": planner,
+        "seed": seed,
+        "time_budget_s": budget,
+        "path": np.zeros((0, 2)),
+        "solved": False,
+        "exact": False,
+        "collision_free": False,
+        "on_finish": False,
+        "length": math.nan,
+        "ratio": math.nan,
+        "ompl_cost": math.inf,
+        "solve_ms": 0.0,
+        "iterations": counter.iterations,
+        "state_checks": counter.states,
+        "motion_checks": counter.motions,
+        "checks_per_second": 0.0,
+        "check_ms": counter.seconds * 1e3,
+        "optimum_length": optimum_length,
+    }
+    defaults.update(values)
+    defaults["wall_ms"] = (time.perf_counter() - started) * 1e3
+    return PeerResult(**defaults)
 
 
 def _problem_and_evaluator(problem: object) -> tuple[_core.Problem, _core.FitnessEvaluator]:

@@ -14,67 +14,25 @@ a batch with several workers should do so under ``if __name__ == "__main__":``.
 
 from __future__ import annotations
 
+import functools
 import math
-import os
-import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TextIO
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
-from hpso_cpp import _core
+from hpso_cpp import _checks, _core
+from hpso_cpp._runner import ProgressBar, chunks, execute, worker_count
 from hpso_cpp.fields import Field, field_from_dict
 from hpso_cpp.walking.gait import GaitPreset, gait_preset
 from hpso_cpp.walking.humanoid import BODY_HEIGHTS
 from hpso_cpp.walking.trial import MIN_TICK_HZ, TrialResult, WalkingSession, run_trial
 
 __all__ = ["BatchResult", "ProgressBar", "Validation", "run_batch", "validate_plan"]
-
-
-class ProgressBar:
-    """A one-line text progress bar, redrawn in place on a terminal.
-
-    Parameters
-    ----------
-    total : int
-        Number of items.
-    stream : text file, default sys.stderr
-    label : str
-        Text in front of the bar.
-    enabled : bool, default True
-        When False nothing is written.
-    """
-
-    def __init__(
-        self, total: int, stream: TextIO | None = None, label: str = "", enabled: bool = True
-    ) -> None:
-        self.total = max(0, int(total))
-        self.stream = sys.stderr if stream is None else stream
-        self.label = label
-        self.enabled = enabled
-        self.done = 0
-        self._started = time.perf_counter()
-
-    def update(self, count: int = 1, note: str = "") -> None:
-        """Advance by ``count`` items and redraw."""
-        self.done = min(self.total, self.done + count)
-        if not self.enabled:
-            return
-        width = 30
-        filled = 0 if self.total == 0 else int(width * self.done / self.total)
-        elapsed = time.perf_counter() - self._started
-        bar = "#" * filled + "-" * (width - filled)
-        self.stream.write(
-            f"\r{self.label}[{bar}] {self.done}/{self.total} {elapsed:5.1f} s {note}".rstrip()
-        )
-        if self.done >= self.total:
-            self.stream.write("\n")
-        self.stream.flush()
 
 
 @dataclass(frozen=True)
@@ -202,23 +160,6 @@ def _worker_trials(
     return [run_trial(_SESSION, path, seed=seed, **options) for seed in seeds]
 
 
-def _process_pool(workers: int) -> ProcessPoolExecutor:
-    """A pool of ``workers`` processes: forked before Python 3.12, started from a fork server
-    from 3.12 on (forking a process that runs threads warns there), as
-    :mod:`hpso_cpp.evaluation` does."""
-    import multiprocessing
-
-    context = None
-    if sys.version_info >= (3, 12) and "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=context)
-
-
-def _chunks(items: list[int], size: int) -> Iterator[list[int]]:
-    for start in range(0, len(items), size):
-        yield items[start : start + size]
-
-
 def run_batch(
     field: Field,
     path_m: npt.ArrayLike,
@@ -267,13 +208,9 @@ def run_batch(
     """
     if not isinstance(field, Field):
         raise TypeError(f"field must be a Field, got {type(field).__name__}")
-    for name, value in (("trials", trials), ("first_seed", first_seed), ("workers", workers)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-        if value < 0:
-            raise ValueError(f"{name} must be non-negative, got {value}")
-    if trials == 0:
-        raise ValueError("trials must be at least 1")
+    count_trials = _checks.count(trials, "trials", 1)
+    start_seed = _checks.count(first_seed, "first_seed")
+    count_workers = _checks.count(workers, "workers")
     chosen = gait_preset(preset)
     path = np.array(path_m, dtype=np.float64)
     options: dict[str, Any] = {
@@ -281,38 +218,57 @@ def run_batch(
         "tick_hz": tick_hz,
         "clearance_hz": clearance_hz,
     }
-    seeds = list(range(int(first_seed), int(first_seed) + int(trials)))
-    cores = os.cpu_count() or 1
-    count = min(int(trials), cores if workers == 0 else int(workers))
-    bar = ProgressBar(len(seeds), label="walking trials ", enabled=progress)
-    results: list[TrialResult] = []
+    run_trial_checks(path, options)
+    seeds = list(range(start_seed, start_seed + count_trials))
+    count = worker_count(count_workers, count_trials)
     started = time.perf_counter()
+    label = "walking trials"
+    if count <= 1:
+        with WalkingSession(field, chosen) as session:
+            serial = functools.partial(_session_trials, session, path, options)
+            results = run_trials(serial, seeds, 1, label, progress, on_result)
+    else:
+        task = functools.partial(_worker_trials, field.to_dict(), chosen, path, options=options)
+        results = run_trials(task, seeds, count, label, progress, on_result)
+    return BatchResult(tuple(results), time.perf_counter() - started, count)
 
-    def collect(batch: Iterable[TrialResult]) -> None:
+
+_TrialT = TypeVar("_TrialT")
+
+
+def run_trials(
+    task: Callable[[list[int]], list[_TrialT]],
+    seeds: list[int],
+    workers: int,
+    label: str,
+    progress: bool,
+    on_result: Callable[[_TrialT], None] | None,
+) -> list[_TrialT]:
+    """``task`` on chunks of ``seeds`` (about four per worker) on ``workers`` processes (in
+    this process for 1), with a progress bar counting trials and successes; the trials (with
+    ``seed`` and ``success`` attributes) in seed order. ``on_result`` sees each trial as it
+    arrives."""
+    done: list[Any] = []
+
+    def collect(batch: list[_TrialT]) -> str:
         for result in batch:
-            results.append(result)
+            done.append(result)
             if on_result is not None:
                 on_result(result)
-        ok = sum(r.success for r in results)
-        bar.update(len(results) - bar.done, f"{ok} ok")
+        return f"{sum(bool(r.success) for r in done)} ok"
 
-    if count <= 1:
-        run_trial_checks(path, options)
-        with WalkingSession(field, chosen) as session:
-            for seed in seeds:
-                collect([run_trial(session, path, seed=seed, **options)])
-    else:
-        run_trial_checks(path, options)
-        chunk = max(1, math.ceil(len(seeds) / (count * 4)))
-        with _process_pool(count) as pool:
-            futures = [
-                pool.submit(_worker_trials, field.to_dict(), chosen, path, part, options)
-                for part in _chunks(seeds, chunk)
-            ]
-            for future in as_completed(futures):
-                collect(future.result())
-    results.sort(key=lambda r: r.seed)
-    return BatchResult(tuple(results), time.perf_counter() - started, max(count, 1))
+    parts = chunks(seeds, workers * 4) if workers > 1 else [[seed] for seed in seeds]
+    execute(task, parts, None, workers, progress, label, size=len, on_done=collect)
+    return sorted(done, key=lambda r: int(r.seed))
+
+
+def _session_trials(
+    session: WalkingSession,
+    path: npt.NDArray[np.float64],
+    options: dict[str, Any],
+    seeds: list[int],
+) -> list[TrialResult]:
+    return [run_trial(session, path, seed=seed, **options) for seed in seeds]
 
 
 def run_trial_checks(path: npt.NDArray[np.float64], options: dict[str, Any]) -> None:
@@ -401,8 +357,8 @@ def validate_plan(
     TypeError, ValueError
         On a bad field, planner name, count or option.
     """
-    from hpso_cpp.problems import problem_from_field
     from hpso_cpp.planning import as_method, plan
+    from hpso_cpp.problems import problem_from_field
     from hpso_cpp.walking.trial import paths_to_field
 
     if not isinstance(field, Field):

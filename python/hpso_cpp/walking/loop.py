@@ -8,18 +8,9 @@ ground in front of it folded into a ground map; from the map's occupancy it plan
 ground the robot has not seen counts as free, so the first plan usually runs straight at the
 finish line and later plans bend around what comes into view.
 
-Perception has two modes:
-
-``"oracle"`` (:class:`OraclePerception`)
-    Perfect perception: every map cell inside the camera's view footprint on the ground (from
-    the true pose) takes the true field's occupancy. This is the ground-truth comparison for
-    the camera mode: it has the same field of view, blind zone and memory, but no image, no
-    segmentation and no projection error.
-``"camera"`` (:class:`CameraPerception`)
-    The robot's head camera rendered by PyBullet, segmented and projected to the ground by
-    :mod:`hpso_cpp.walking.camera`, :mod:`hpso_cpp.walking.perception` and
-    :mod:`hpso_cpp.walking.ground_map`, with the seeded realism knobs (image noise, lighting
-    gain, camera pitch error).
+Perception has two modes (:mod:`hpso_cpp.walking.loop_views` describes them): ``"oracle"``
+(:class:`OraclePerception`), perfect perception inside the camera's view footprint, and
+``"camera"`` (:class:`CameraPerception`), the head camera's picture segmented and projected.
 
 When to re-plan (:class:`LoopConfig`): every ``replan_every`` steps (skipped while the map
 has not changed since the last plan, unless ``skip_unchanged`` is off), and after a map change
@@ -31,8 +22,8 @@ the finish line or beyond it; the follower then walks the last path across the l
 The map's edges count as obstacles for planning (its outermost cells are set), since a body
 centre that leaves the map ends the trial. On the rule fields the start point lies closer to
 the bottom edge than half a safety width, so the first plan usually starts a few centimetres
-further up (a shifted start, below). Without the bottom edge, camera-mode plans detoured
-behind the start and left the map there (4 of 10 trials on the default field).
+further up (a shifted start, below); the bottom edge keeps plans from detouring behind the
+start point.
 
 Starting inside an obstacle's clearance. When the believed position lies closer than half the
 safety width to a mapped obstacle (the robot walked into a clearance that was unseen when the
@@ -64,19 +55,24 @@ import math
 import time
 from dataclasses import dataclass
 from dataclasses import field as dataclass_field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from hpso_cpp import _core
+from hpso_cpp import _checks, _core
 from hpso_cpp._checks import real
 from hpso_cpp.fields import Field
-from hpso_cpp.walking.camera import CAMERA_HEIGHT_FRACTION, CameraConfig, HeadCamera
 from hpso_cpp.walking.follower import LOCALISATION_MODES, PathFollower, WalkResult
 from hpso_cpp.walking.gait import DeadReckoning, Gait, GaitPreset, Pose2D, StepOutcome
-from hpso_cpp.walking.ground_map import GroundMap
-from hpso_cpp.walking.perception import PerceptionConfig, perceive
+from hpso_cpp.walking.loop_views import (
+    CameraPerception,
+    OraclePerception,
+    ViewGeometry,
+    _make_perception,
+    _Perception,
+    view_footprint,
+)
 from hpso_cpp.walking.trial import (
     MIN_TICK_HZ,
     TIME_LIMIT,
@@ -117,14 +113,6 @@ ADOPT_RATIO = 0.9
 
 # --------------------------------------------------------------------------------------------
 # configuration
-
-
-def _int_at_least(value: object, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if value < low:
-        raise ValueError(f"{name} must be at least {low}, got {value}")
-    return int(value)
 
 
 def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
@@ -188,7 +176,7 @@ class LoopConfig:
 
     def __post_init__(self) -> None:
         _choice(self.perception, "perception", PERCEPTION_MODES)
-        _int_at_least(self.replan_every, "replan_every", 0)
+        _checks.count(self.replan_every, "replan_every", 0)
         _choice(self.on_change, "on_change", ON_CHANGE_MODES)
         if not isinstance(self.skip_unchanged, bool):
             raise TypeError(
@@ -236,262 +224,6 @@ class LoopConfig:
 def planner_seed(trial_seed: int, plan_index: int) -> int:
     """Planner seed of plan ``plan_index`` (0 for the first) of a trial."""
     return int(trial_seed) * PLANS_PER_SEED + int(plan_index)
-
-
-# --------------------------------------------------------------------------------------------
-# view footprint and the oracle
-
-
-@dataclass(frozen=True)
-class ViewGeometry:
-    """Pinhole camera on the head, for the footprint of the oracle perception.
-
-    Attributes
-    ----------
-    width, height : int
-        Image size in pixels (only the aspect ratio matters here).
-    fov_deg : float
-        Vertical field of view, degrees (PyBullet's convention).
-    height_m : float
-        Camera height above the floor, metres.
-    pitch_deg : float
-        Downward tilt of the optical axis below the horizontal, degrees.
-    far : float
-        Farthest ground distance from the camera that is mapped, metres (the range
-        ring of :class:`hpso_cpp.walking.perception.PerceptionConfig`).
-    forward_m : float
-        Camera position in front of the body centre, metres.
-    """
-
-    width: int = 320
-    height: int = 240
-    fov_deg: float = 60.0
-    height_m: float = 1.2
-    pitch_deg: float = 35.0
-    far: float = 4.0
-    forward_m: float = CameraConfig.forward_m
-
-    def __post_init__(self) -> None:
-        for name in ("width", "height"):
-            _int_at_least(getattr(self, name), name, 1)
-        for name in ("fov_deg", "height_m", "far"):
-            if real(getattr(self, name), name) <= 0.0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
-        if not self.fov_deg < 180.0:
-            raise ValueError(f"fov_deg must be below 180, got {self.fov_deg}")
-        if not -90.0 < real(self.pitch_deg, "pitch_deg") < 90.0:
-            raise ValueError(f"pitch_deg must lie in (-90, 90), got {self.pitch_deg}")
-        real(self.forward_m, "forward_m")
-
-
-def view_footprint(
-    pose: Pose2D, geometry: ViewGeometry, samples: int = 16
-) -> npt.NDArray[np.float64]:
-    """The ground polygon a camera sees from ``pose`` (field metres), clipped to ``far``.
-
-    The image border is sampled at ``samples`` points per edge; each ray that meets the floor
-    within ``geometry.far`` of the camera's foot point gives its floor point, any other ray the
-    point at ``far`` in its horizontal direction.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``(M, 2)`` polygon vertices, field frame (x right, y down).
-    """
-    if not isinstance(pose, Pose2D):
-        raise TypeError(f"pose must be a Pose2D, got {type(pose).__name__}")
-    if not isinstance(geometry, ViewGeometry):
-        raise TypeError(f"geometry must be a ViewGeometry, got {type(geometry).__name__}")
-    c, s = math.cos(pose.heading), math.sin(pose.heading)
-    pitch = math.radians(geometry.pitch_deg)
-    tan_v = math.tan(math.radians(geometry.fov_deg) / 2.0)
-    tan_h = tan_v * geometry.width / geometry.height
-    # Field frame with z up: forward d, the robot's right r (y is down), up z.
-    d = np.array([c, s, 0.0])
-    r = np.array([-s, c, 0.0])
-    z = np.array([0.0, 0.0, 1.0])
-    axis = math.cos(pitch) * d - math.sin(pitch) * z
-    up = math.sin(pitch) * d + math.cos(pitch) * z
-    t = np.linspace(-1.0, 1.0, samples)
-    ones = np.ones(samples)
-    # border in order: bottom edge left to right, right edge up, top edge right to left, left down
-    a = np.concatenate([t, ones, -t, -ones])
-    b = np.concatenate([-ones, t, ones, -t])
-    rays = axis[None, :] + a[:, None] * tan_h * r[None, :] + b[:, None] * tan_v * up[None, :]
-    eye = np.array([pose.x + geometry.forward_m * c, pose.y + geometry.forward_m * s])
-    horizontal = np.hypot(rays[:, 0], rays[:, 1])
-    down = -rays[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        reach = np.where(down > 1e-9, geometry.height_m * horizontal / down, np.inf)
-    reach = np.minimum(reach, geometry.far)
-    unit = rays[:, :2] / np.maximum(horizontal, 1e-12)[:, None]
-    points: npt.NDArray[np.float64] = eye[None, :] + reach[:, None] * unit
-    return points
-
-
-class _Perception(Protocol):
-    """What the loop needs from a perception mode."""
-
-    render_ms: float
-    vision_ms: float
-    frames: int
-
-    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool: ...
-
-    def occupancy(self) -> npt.NDArray[np.uint8]: ...
-
-    def iou(self) -> float: ...
-
-
-def _iou(mapped: npt.NDArray[np.uint8], truth: npt.NDArray[np.uint8]) -> float:
-    a, b = mapped != 0, truth != 0
-    union = int(np.count_nonzero(a | b))
-    return 1.0 if union == 0 else int(np.count_nonzero(a & b)) / union
-
-
-class OraclePerception:
-    """Perfect perception: the true occupancy inside the view footprint, remembered.
-
-    Parameters
-    ----------
-    field : Field
-    resolution : float
-        Metres per map cell.
-    geometry : ViewGeometry
-        The camera whose footprint is mapped.
-
-    Attributes
-    ----------
-    render_ms, vision_ms : float
-        Accumulated time: 0 for rendering (there is no image), the footprint fill for vision.
-    frames : int
-        Observations made.
-    """
-
-    def __init__(self, field: Field, resolution: float, geometry: ViewGeometry) -> None:
-        if not isinstance(field, Field):
-            raise TypeError(f"field must be a Field, got {type(field).__name__}")
-        if not isinstance(geometry, ViewGeometry):
-            raise TypeError(f"geometry must be a ViewGeometry, got {type(geometry).__name__}")
-        self.field = field
-        self.resolution = float(resolution)
-        self.geometry = geometry
-        self._truth, _ = field.rasterise(self.resolution)
-        self._seen = np.zeros(self._truth.shape, dtype=np.uint8)
-        self._occupancy = np.zeros(self._truth.shape, dtype=np.uint8)
-        self.render_ms = 0.0
-        self.vision_ms = 0.0
-        self.frames = 0
-
-    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool:
-        """Map the footprint seen from the true pose; True when the occupancy changed."""
-        import cv2
-
-        started = time.perf_counter()
-        polygon = view_footprint(true_pose, self.geometry)
-        pixels = np.round(self.field.to_pixels(polygon, self.resolution)).astype(np.int32)
-        cv2.fillPoly(self._seen, [pixels.reshape(-1, 1, 2)], 1)
-        occupancy = self._truth & self._seen
-        changed = not np.array_equal(occupancy, self._occupancy)
-        self._occupancy = occupancy
-        self.frames += 1
-        self.vision_ms += (time.perf_counter() - started) * 1e3
-        return changed
-
-    def occupancy(self) -> npt.NDArray[np.uint8]:
-        """Mapped occupancy ``(H, W)`` (1 obstacle, 0 free or unseen); a copy."""
-        return self._occupancy.copy()
-
-    def seen(self) -> npt.NDArray[np.bool_]:
-        """Cells seen at least once ``(H, W)``."""
-        seen: npt.NDArray[np.bool_] = self._seen != 0
-        return seen
-
-    def iou(self) -> float:
-        """Intersection over union of mapped and true obstacle cells (1 with neither)."""
-        return _iou(self._occupancy, self._truth)
-
-
-class CameraPerception:
-    """The rendered head camera, segmentation, ground projection and the ground map.
-
-    Built on :mod:`hpso_cpp.walking.camera`, :mod:`hpso_cpp.walking.perception` and
-    :mod:`hpso_cpp.walking.ground_map`; the image is rendered from the true pose and
-    projected with the believed one.
-
-    Parameters
-    ----------
-    session : WalkingSession
-        A session built with ``visuals=True`` (the camera sees carpet and lines).
-    resolution : float
-        Metres per map cell.
-    camera : CameraConfig or None
-        None: the defaults with the camera at 93 % of the body height, ``pitch_error_deg``
-        and the TinyRenderer.
-    noise_sigma, lighting_gain, pitch_error_deg : float
-        Realism knobs.
-    rng : numpy.random.Generator
-        The perception's random stream.
-    """
-
-    def __init__(
-        self,
-        session: WalkingSession,
-        resolution: float,
-        camera: Any,
-        noise_sigma: float,
-        lighting_gain: float,
-        pitch_error_deg: float,
-        rng: np.random.Generator,
-    ) -> None:
-        if camera is None:
-            # TinyRenderer by default: at 320 x 240 it is faster than EGL on a CPU-only
-            # machine (BENCHMARKS.md); CameraConfig.renderer chooses.
-            camera = CameraConfig(
-                height_m=CAMERA_HEIGHT_FRACTION * session.humanoid.height,
-                pitch_error_deg=pitch_error_deg,
-                renderer="tiny",
-            )
-        elif pitch_error_deg != 0.0:
-            camera = dataclasses.replace(camera, pitch_error_deg=pitch_error_deg)
-        self.session = session
-        self.camera = HeadCamera(session, camera)
-        self.config = PerceptionConfig(noise_sigma=noise_sigma, lighting_gain=lighting_gain)
-        self._perceive = perceive
-        field = session.field
-        self.map = GroundMap(field.width, field.height, resolution=resolution)
-        self.rng = rng
-        self.render_ms = 0.0
-        self.vision_ms = 0.0
-        self.frames = 0
-
-    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool:
-        """Pose the body standing at the true pose, render from there, perceive with the
-        believed pose and update the map."""
-        started = time.perf_counter()
-        humanoid = self.session.humanoid
-        humanoid.pose(
-            (true_pose.x, true_pose.y),
-            true_pose.heading,
-            humanoid.cycle.step_start_phase,
-            float(humanoid.amplitudes([0.0])[0]),
-        )
-        frame = self.camera.render(true_pose)
-        rendered = time.perf_counter()
-        observation = self._perceive(frame, believed_pose, self.config, self.rng)
-        changed = bool(self.map.update(observation))
-        self.render_ms += (rendered - started) * 1e3
-        self.vision_ms += (time.perf_counter() - rendered) * 1e3
-        self.frames += 1
-        return changed
-
-    def occupancy(self) -> npt.NDArray[np.uint8]:
-        """The ground map's occupancy ``(H, W)``."""
-        return np.asarray(self.map.occupancy(), dtype=np.uint8)
-
-    def iou(self) -> float:
-        """The ground map's IoU against the true field."""
-        return float(self.map.iou(self.session.field))
 
 
 # --------------------------------------------------------------------------------------------
@@ -700,8 +432,8 @@ class _Planner:
     ) -> tuple[npt.NDArray[np.float64] | None, bool, bool, str]:
         """Plan from the believed position: (path in metres or None, collision free, shifted,
         note)."""
-        from hpso_cpp.problems import make_problem
         from hpso_cpp.planning import context, plan
+        from hpso_cpp.problems import make_problem
         from hpso_cpp.walking.trial import paths_to_field
 
         start, shifted = self.free_start(believed_m)
@@ -769,40 +501,6 @@ def _initial_heading(field: Field) -> float:
 # the trial
 
 
-def _default_geometry(session: WalkingSession, camera: Any) -> ViewGeometry:
-    if isinstance(camera, ViewGeometry):
-        return camera
-    return ViewGeometry(height_m=CAMERA_HEIGHT_FRACTION * session.humanoid.height)
-
-
-def _make_perception(
-    session: WalkingSession, config: LoopConfig, seed: int
-) -> OraclePerception | CameraPerception:
-    if config.perception == "oracle":
-        return OraclePerception(
-            session.field, config.resolution, _default_geometry(session, config.camera)
-        )
-    return CameraPerception(
-        session,
-        config.resolution,
-        config.camera,
-        float(config.noise_sigma),
-        float(config.lighting_gain),
-        float(config.pitch_error_deg),
-        np.random.default_rng([seed, 1]),
-    )
-
-
-def _check_seed(seed: object) -> int:
-    if seed is None:
-        return int(np.random.default_rng().integers(2**31))
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
-    if not 0 <= int(seed) < 2**64 // PLANS_PER_SEED:
-        raise ValueError(f"seed must lie in [0, {2**64 // PLANS_PER_SEED}), got {seed}")
-    return int(seed)
-
-
 def run_loop_trial(
     field: Field | WalkingSession,
     config: LoopConfig | None = None,
@@ -838,13 +536,43 @@ def run_loop_trial(
         config = LoopConfig()
     if not isinstance(config, LoopConfig):
         raise TypeError(f"config must be a LoopConfig, got {type(config).__name__}")
-    trial_seed = _check_seed(seed)
+    trial_seed = _checks.draw_seed(seed, limit=2**64 // PLANS_PER_SEED)
     if isinstance(field, WalkingSession):
         return _loop(field, config, trial_seed)
     if not isinstance(field, Field):
         raise TypeError(f"field must be a Field or WalkingSession, got {type(field).__name__}")
     with WalkingSession(field, preset, visuals=config.perception == "camera") as session:
         return _loop(session, config, trial_seed)
+
+
+def _trigger(config: LoopConfig, steps_on_path: int, dirty: bool, changed: bool) -> str | None:
+    """Why to re-plan after a step: ``'periodic'``, ``'map_changed'``, ``'check'`` (the map
+    changed: re-plan if the current path is now blocked) or None."""
+    if (
+        config.replan_every
+        and steps_on_path >= config.replan_every
+        and (dirty or not config.skip_unchanged)
+    ):
+        return "periodic"
+    if changed and config.on_change == "any":
+        return "map_changed"
+    if changed and config.on_change == "blocked":
+        return "check"
+    return None
+
+
+def _check_trial(session: WalkingSession, config: LoopConfig, walk: WalkResult) -> TrialResult:
+    """The walk replayed and checked as a trial (what the robot's body touched, and when)."""
+    motion = motion_from_walk(session, walk, config.tick_hz, config.time_limit)
+    return check_walk(
+        session,
+        motion,
+        seed=walk.seed,
+        localisation=config.localisation,
+        tick_hz=config.tick_hz,
+        clearance_hz=config.clearance_hz,
+        time_limit=config.time_limit,
+    )
 
 
 def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrialResult:
@@ -934,40 +662,22 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
         here = believed()
         if _signed_to_finish(field, np.array([here.x, here.y])) <= stop_margin:
             continue
-        trigger = None
-        if (
-            config.replan_every
-            and steps_on_path >= config.replan_every
-            and (dirty or not config.skip_unchanged)
-        ):
-            trigger = "periodic"
-        elif changed and config.on_change == "any":
-            trigger = "map_changed"
-        elif changed and config.on_change == "blocked" and current is not None:
+        trigger = _trigger(config, steps_on_path, dirty, changed)
+        if trigger == "check" and current is not None:
             checked = time.perf_counter()
             planner.update_map(perception.occupancy())
             progress = follower.tracked_progress or 0.0
-            if planner.blocked(current, max(progress, skip_arc)):
-                trigger = "blocked"
+            blocked = planner.blocked(current, max(progress, skip_arc))
+            trigger = "blocked" if blocked else None
             planning_ms += (time.perf_counter() - checked) * 1e3
-        if trigger is not None:
+        if trigger is not None and trigger != "check":
             replan(len(outcomes), trigger)
             steps_on_path = 0
             dirty = False
 
     started = time.perf_counter()
     fall = outcomes[-1].fall if outcomes else None
-    walk_result = WalkResult(tuple(outcomes), finished, fall, seed, start)
-    motion = motion_from_walk(session, walk_result, config.tick_hz, config.time_limit)
-    trial = check_walk(
-        session,
-        motion,
-        seed=seed,
-        localisation=config.localisation,
-        tick_hz=config.tick_hz,
-        clearance_hz=config.clearance_hz,
-        time_limit=config.time_limit,
-    )
+    trial = _check_trial(session, config, WalkResult(tuple(outcomes), finished, fall, seed, start))
     walking_ms += (time.perf_counter() - started) * 1e3
     return VisionTrialResult(
         trial=trial,

@@ -289,30 +289,9 @@ def perceive(
     ValueError
         If noise is asked for without a generator.
     """
-    if not isinstance(frame, Frame):
-        raise TypeError(f"frame must be a Frame, got {type(frame).__name__}")
-    if not isinstance(believed_pose, Pose2D):
-        raise TypeError(f"believed_pose must be a Pose2D, got {type(believed_pose).__name__}")
-    config = PerceptionConfig() if config is None else config
-    if not isinstance(config, PerceptionConfig):
-        raise TypeError(f"config must be a PerceptionConfig, got {type(config).__name__}")
-    if rng is not None and not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
-    if config.noise_sigma > 0.0 and rng is None:
-        raise ValueError("noise_sigma > 0 needs a seeded rng (np.random.default_rng(seed))")
+    config = _checked(frame, believed_pose, config, rng)
     start = time.perf_counter()
-    image = prepare_image(frame.rgb, config, rng or np.random.default_rng(0))
-    result = _core.segment_colours(image, config.segmentation)
-    class_map = np.asarray(result.class_map).astype(np.int16)
-    blocked = np.zeros(class_map.shape, dtype=bool)
-    if config.mask_body and frame.body_mask.any():
-        grown = frame.body_mask.copy()
-        grown[1:] |= frame.body_mask[:-1]
-        grown[:-1] |= frame.body_mask[1:]
-        grown[:, 1:] |= frame.body_mask[:, :-1]
-        grown[:, :-1] |= frame.body_mask[:, 1:]
-        blocked = grown
-        class_map[blocked] = -1  # a class of its own: runs end at the body
+    class_map = _class_map(frame, config, rng)
     segment_ms = 1e3 * (time.perf_counter() - start)
 
     start = time.perf_counter()
@@ -400,6 +379,41 @@ def perceive(
         segment_ms=segment_ms,
         ipm_ms=ipm_ms,
     )
+
+
+def _checked(frame: object, believed_pose: object, config: object, rng: object) -> PerceptionConfig:
+    """The configuration of :func:`perceive` (default ``PerceptionConfig()``) after checking
+    every argument."""
+    if not isinstance(frame, Frame):
+        raise TypeError(f"frame must be a Frame, got {type(frame).__name__}")
+    if not isinstance(believed_pose, Pose2D):
+        raise TypeError(f"believed_pose must be a Pose2D, got {type(believed_pose).__name__}")
+    config = PerceptionConfig() if config is None else config
+    if not isinstance(config, PerceptionConfig):
+        raise TypeError(f"config must be a PerceptionConfig, got {type(config).__name__}")
+    if rng is not None and not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+    if config.noise_sigma > 0.0 and rng is None:
+        raise ValueError("noise_sigma > 0 needs a seeded rng (np.random.default_rng(seed))")
+    return config
+
+
+def _class_map(
+    frame: Frame, config: PerceptionConfig, rng: np.random.Generator | None
+) -> npt.NDArray[np.int16]:
+    """The frame's colour classes (int16), the robot's own body (grown by a pixel) as -1 when
+    masked, so that runs end at the body."""
+    image = prepare_image(frame.rgb, config, rng or np.random.default_rng(0))
+    result = _core.segment_colours(image, config.segmentation)
+    class_map = np.asarray(result.class_map).astype(np.int16)
+    if config.mask_body and frame.body_mask.any():
+        grown = frame.body_mask.copy()
+        grown[1:] |= frame.body_mask[:-1]
+        grown[:-1] |= frame.body_mask[1:]
+        grown[:, 1:] |= frame.body_mask[:, :-1]
+        grown[:, :-1] |= frame.body_mask[:, 1:]
+        class_map[grown] = -1
+    return class_map
 
 
 def _clip_to_ring(

@@ -34,6 +34,7 @@ its last segment by that overshoot, so a plan that stops short of the line fails
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import asdict, dataclass
@@ -489,29 +490,9 @@ def _run(
     walked = motion.walked
     max_steps = motion.max_steps
 
-    def finished(reason: str, detail: str, time: float, **extra: Any) -> TrialResult:
-        values: dict[str, Any] = {
-            "min_clearance": None,
-            "clearance_samples": 0,
-            "contact": None,
-            "ticks": 0,
-            "ticks_queried": 0,
-            "feet": np.full((2, 2), np.nan),
-        }
-        values.update(extra)
-        return TrialResult(
-            success=reason == "success",
-            reason=reason,
-            detail=detail,
-            seed=result.seed,
-            preset=preset.name,
-            localisation=localisation,
-            time=time,
-            steps=len(outcomes),
-            tick_hz=tick_hz,
-            walked=walked,
-            **values,
-        )
+    finished = functools.partial(
+        _trial_result, result.seed, preset.name, localisation, len(outcomes), tick_hz, walked
+    )
 
     if not outcomes:
         return finished("no_steps", "the follower made no step", 0.0)
@@ -525,10 +506,6 @@ def _run(
     clearance_every = max(1, int(round(tick_hz / clearance_hz)))
     closest_tick = int(np.argmin(nearest)) if count else -1
 
-    p = session.world.p
-    client = session.world.client
-    body = humanoid.body_id
-    world = session.world
     min_clearance: float | None = None
     samples = 0
     queried = 0
@@ -557,20 +534,8 @@ def _run(
         humanoid.apply(poses, tick)
         if near_contact:
             queried += 1
-            p.performCollisionDetection(physicsClientId=client)
-            for point in p.getContactPoints(bodyA=body, physicsClientId=client):
-                obstacle = world.obstacle_of(point[2])
-                if obstacle is None or point[8] > 0.0:
-                    continue
-                where = point[5]
-                contact = Contact(
-                    time=float(trajectory.times[tick]),
-                    link=session.link_names.get(point[3], str(point[3])),
-                    obstacle=obstacle.label,
-                    kind=obstacle.kind,
-                    depth=-float(point[8]),
-                    position=(float(where[0]), -float(where[1]), float(where[2])),
-                )
+            contact = _contact(session, float(trajectory.times[tick]))
+            if contact is not None:
                 return finished(
                     "contact",
                     f"{contact.link} touched {contact.obstacle} at t = {contact.time:.2f} s "
@@ -583,21 +548,9 @@ def _run(
                     ticks_queried=queried,
                 )
         if near_clearance:
-            # The pelvis sits on the centre, so the body is at most nearest[tick] from the
-            # closest obstacle and at least distances - reach from each: only obstacles with
-            # distances - reach <= min(nearest, cap) can hold the clearance.
-            bound = min(float(nearest[tick]), CLEARANCE_CAP) + reach
-            gaps = [
-                point[8]
-                for index in np.nonzero(distances[tick] <= bound)[0]
-                for body_id in session.bodies_of[int(index)]
-                for point in p.getClosestPoints(
-                    body, body_id, CLEARANCE_CAP, physicsClientId=client
-                )
-            ]
             samples += 1
-            if gaps:
-                gap = max(0.0, float(min(gaps)))
+            gap = _gap(session, distances[tick], float(nearest[tick]), reach)
+            if gap is not None:
                 min_clearance = gap if min_clearance is None else min(min_clearance, gap)
 
     humanoid.apply(poses, count - 1)
@@ -622,20 +575,91 @@ def _run(
     if len(outcomes) * preset.step_period > time_limit + 1e-9 or (
         not result.finished and len(outcomes) >= max_steps
     ):
-        return finished(
-            "timeout", f"not finished within {time_limit:g} s of simulated time", end_time, **common
-        )
-    across = _in_end_zone(field, feet_field.reshape(-1, 2), feet)
-    if not across:
-        return finished(
-            "not_across",
-            f"the walk ended at t = {end_time:.2f} s without both feet in the end zone",
-            end_time,
-            **common,
-        )
-    return finished(
-        "success", f"both feet in the end zone at t = {end_time:.2f} s", end_time, **common
+        detail = f"not finished within {time_limit:g} s of simulated time"
+        return finished("timeout", detail, end_time, **common)
+    if not _in_end_zone(field, feet_field.reshape(-1, 2), feet):
+        detail = f"the walk ended at t = {end_time:.2f} s without both feet in the end zone"
+        return finished("not_across", detail, end_time, **common)
+    detail = f"both feet in the end zone at t = {end_time:.2f} s"
+    return finished("success", detail, end_time, **common)
+
+
+def _trial_result(
+    seed: int,
+    preset: str,
+    localisation: str,
+    steps: int,
+    tick_hz: float,
+    walked: Any,
+    reason: str,
+    detail: str,
+    time: float,
+    **extra: Any,
+) -> TrialResult:
+    """A trial's result: its verdict and what was measured until then (``extra``)."""
+    values: dict[str, Any] = {
+        "min_clearance": None,
+        "clearance_samples": 0,
+        "contact": None,
+        "ticks": 0,
+        "ticks_queried": 0,
+        "feet": np.full((2, 2), np.nan),
+    }
+    values.update(extra)
+    return TrialResult(
+        success=reason == "success",
+        reason=reason,
+        detail=detail,
+        seed=seed,
+        preset=preset,
+        localisation=localisation,
+        time=time,
+        steps=steps,
+        tick_hz=tick_hz,
+        walked=walked,
+        **values,
     )
+
+
+def _contact(session: WalkingSession, time: float) -> Contact | None:
+    """The first contact of the posed body with an obstacle (penetration, not a touch at a
+    distance), or None."""
+    world = session.world
+    p, client = world.p, world.client
+    p.performCollisionDetection(physicsClientId=client)
+    for point in p.getContactPoints(bodyA=session.humanoid.body_id, physicsClientId=client):
+        obstacle = world.obstacle_of(point[2])
+        if obstacle is None or point[8] > 0.0:
+            continue
+        where = point[5]
+        return Contact(
+            time=time,
+            link=session.link_names.get(point[3], str(point[3])),
+            obstacle=obstacle.label,
+            kind=obstacle.kind,
+            depth=-float(point[8]),
+            position=(float(where[0]), -float(where[1]), float(where[2])),
+        )
+    return None
+
+
+def _gap(
+    session: WalkingSession, distances: npt.NDArray[np.float64], nearest: float, reach: float
+) -> float | None:
+    """The posed body's clearance (metres, at most CLEARANCE_CAP) from the obstacles that may
+    hold it, None when none is within the cap. The pelvis sits on the centre, so the body is
+    at most ``nearest`` from the closest obstacle and at least ``distances - reach`` from
+    each: only obstacles with ``distances - reach <= min(nearest, cap)`` can hold it."""
+    world = session.world
+    p, client, body = world.p, world.client, session.humanoid.body_id
+    bound = min(nearest, CLEARANCE_CAP) + reach
+    gaps = [
+        point[8]
+        for index in np.nonzero(distances <= bound)[0]
+        for body_id in session.bodies_of[int(index)]
+        for point in p.getClosestPoints(body, body_id, CLEARANCE_CAP, physicsClientId=client)
+    ]
+    return max(0.0, float(min(gaps))) if gaps else None
 
 
 def _in_end_zone(

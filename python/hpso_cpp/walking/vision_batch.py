@@ -19,8 +19,7 @@ As for :mod:`hpso_cpp.walking.batch`, a script that runs several workers should 
 from __future__ import annotations
 
 import dataclasses
-import math
-import os
+import functools
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -29,16 +28,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from hpso_cpp import _core
+from hpso_cpp import _checks, _core
+from hpso_cpp._runner import worker_count
 from hpso_cpp.fields import Field, field_from_dict
-from hpso_cpp.walking.batch import (
-    BatchResult,
-    ProgressBar,
-    Validation,
-    _chunks,
-    _process_pool,
-    validate_plan,
-)
+from hpso_cpp.planning import config_from_dict, config_to_dict
+from hpso_cpp.walking.batch import BatchResult, Validation, run_trials, validate_plan
 from hpso_cpp.walking.gait import GaitPreset, gait_preset
 from hpso_cpp.walking.loop import LoopConfig, VisionTrialResult, run_loop_trial
 from hpso_cpp.walking.trial import WalkingSession
@@ -53,22 +47,6 @@ __all__ = [
 
 #: The parts of a trial's wall time, in the order of the reports.
 TIME_PARTS = ("render", "vision", "planning", "walking")
-
-# PlannerConfig (a pybind11 class) does not pickle: workers get its plain fields instead.
-_PLANNER_FIELDS = (
-    "particles",
-    "vertices",
-    "iterations",
-    "velocity_limit",
-    "fixed_w_field",
-    "max_restarts",
-    "time_budget_ms",
-    "max_evaluations",
-    "record_history",
-    "stall_iterations",
-    "refine",
-    "refine_candidates",
-)
 
 
 def _stats(values: npt.NDArray[np.float64]) -> dict[str, float] | None:
@@ -197,18 +175,19 @@ _SESSION_KEY: tuple[str, str, bool] | None = None
 
 
 def _portable(config: LoopConfig) -> tuple[LoopConfig, dict[str, Any] | None]:
-    """The config without its PlannerConfig, and that config's fields (for pickling)."""
+    """The config without its PlannerConfig (a bound struct, which does not pickle), and that
+    config as a dict (:func:`hpso_cpp.planning.config_to_dict`)."""
     planner = config.planner_config
     if planner is None:
         return config, None
-    fields = {name: getattr(planner, name) for name in _PLANNER_FIELDS}
-    return dataclasses.replace(config, planner_config=None), fields
+    return dataclasses.replace(config, planner_config=None), config_to_dict(planner)
 
 
 def _restore(config: LoopConfig, fields: dict[str, Any] | None) -> LoopConfig:
     if fields is None:
         return config
-    return dataclasses.replace(config, planner_config=_core.PlannerConfig(**fields))
+    planner = config_from_dict(_core.PlannerConfig, fields)
+    return dataclasses.replace(config, planner_config=planner)
 
 
 def _session_for(field: Field, preset: GaitPreset, visuals: bool) -> WalkingSession:
@@ -233,14 +212,6 @@ def _worker_trials(
     session = _session_for(field_from_dict(field_dict), preset, config.perception == "camera")
     restored = _restore(config, planner_fields)
     return [run_loop_trial(session, restored, seed=seed) for seed in seeds]
-
-
-def _check_count(value: object, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if value < 0:
-        raise ValueError(f"{name} must be non-negative, got {value}")
-    return int(value)
 
 
 def run_vision_batch(
@@ -283,50 +254,33 @@ def run_vision_batch(
     """
     if not isinstance(field, Field):
         raise TypeError(f"field must be a Field, got {type(field).__name__}")
-    count_trials = _check_count(trials, "trials")
-    start_seed = _check_count(first_seed, "first_seed")
-    count_workers = _check_count(workers, "workers")
-    if count_trials == 0:
-        raise ValueError("trials must be at least 1")
+    count_trials = _checks.count(trials, "trials", 1)
+    start_seed = _checks.count(first_seed, "first_seed")
+    count_workers = _checks.count(workers, "workers")
     if config is None:
         config = LoopConfig()
     if not isinstance(config, LoopConfig):
         raise TypeError(f"config must be a LoopConfig, got {type(config).__name__}")
     chosen = gait_preset(preset)
     seeds = list(range(start_seed, start_seed + count_trials))
-    cores = os.cpu_count() or 1
-    count = min(count_trials, cores if count_workers == 0 else count_workers)
-    label = f"{config.perception} loop trials "
-    bar = ProgressBar(len(seeds), label=label, enabled=progress)
-    results: list[VisionTrialResult] = []
+    count = worker_count(count_workers, count_trials)
+    label = f"{config.perception} loop trials"
     started = time.perf_counter()
-
-    def collect(batch: Iterable[VisionTrialResult]) -> None:
-        for result in batch:
-            results.append(result)
-            if on_result is not None:
-                on_result(result)
-        ok = sum(r.success for r in results)
-        bar.update(len(results) - bar.done, f"{ok} ok")
-
     if count <= 1:
         with WalkingSession(field, chosen, visuals=config.perception == "camera") as session:
-            for seed in seeds:
-                collect([run_loop_trial(session, config, seed=seed)])
+            serial = functools.partial(_session_trials, session, config)
+            results = run_trials(serial, seeds, 1, label, progress, on_result)
     else:
         portable, planner_fields = _portable(config)
-        chunk = max(1, math.ceil(len(seeds) / (count * 4)))
-        with _process_pool(count) as pool:
-            futures = [
-                pool.submit(_worker_trials, field.to_dict(), chosen, portable, planner_fields, part)
-                for part in _chunks(seeds, chunk)
-            ]
-            from concurrent.futures import as_completed
+        task = functools.partial(_worker_trials, field.to_dict(), chosen, portable, planner_fields)
+        results = run_trials(task, seeds, count, label, progress, on_result)
+    return VisionBatchResult(tuple(results), time.perf_counter() - started, count, config)
 
-            for future in as_completed(futures):
-                collect(future.result())
-    results.sort(key=lambda r: r.seed)
-    return VisionBatchResult(tuple(results), time.perf_counter() - started, max(count, 1), config)
+
+def _session_trials(
+    session: WalkingSession, config: LoopConfig, seeds: list[int]
+) -> list[VisionTrialResult]:
+    return [run_loop_trial(session, config, seed=seed) for seed in seeds]
 
 
 # --------------------------------------------------------------------------------------------

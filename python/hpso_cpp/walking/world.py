@@ -458,3 +458,38 @@ class FieldWorld:
         white = [0.95, 0.95, 0.95, 1.0]
         self._visual_box(mid, length / 2, _LINE_WIDTH / 2, white, z=2 * _MARK_HEIGHT, yaw=-angle)
         self._visual_box(start, 0.04, 0.04, white, z=2 * _MARK_HEIGHT)
+
+
+def physical_standing_time(field: Field, height: float, limit: float = 5.0) -> float:
+    """Seconds until the body, simulated with gravity and no controller, has its pelvis below
+    half its standing height (``limit`` if it never does), standing near the start of
+    ``field`` (what makes the walking validator kinematic, ``tools/bench_walking.py``)."""
+    from hpso_cpp.walking.humanoid import Humanoid
+
+    with FieldWorld(field, visuals=False) as world:
+        p = world.p
+        body = Humanoid(world.client, height)  # collides with the floor here
+        body.pose([field.start[0], field.start[1] - 0.2], -np.pi / 2, 0.0, 0.0)
+        start = p.getBasePositionAndOrientation(body.body_id, physicsClientId=world.client)[0][2]
+        for joint in body.joint_indices:  # switch the default velocity motors off
+            info = p.getJointInfo(body.body_id, joint, physicsClientId=world.client)
+            if info[2] == p.JOINT_SPHERICAL:
+                p.setJointMotorControlMultiDof(
+                    body.body_id, joint, p.POSITION_CONTROL, targetPosition=[0, 0, 0, 1],
+                    force=[0, 0, 0], physicsClientId=world.client,
+                )  # fmt: skip
+            else:
+                p.setJointMotorControl2(
+                    body.body_id, joint, p.VELOCITY_CONTROL, force=0,
+                    physicsClientId=world.client,
+                )  # fmt: skip
+        p.setGravity(0, 0, -9.81, physicsClientId=world.client)
+        dt = 1.0 / 240.0
+        p.setTimeStep(dt, physicsClientId=world.client)
+        steps = int(limit / dt)
+        for step in range(steps):
+            p.stepSimulation(physicsClientId=world.client)
+            z = p.getBasePositionAndOrientation(body.body_id, physicsClientId=world.client)[0][2]
+            if z < 0.5 * start:
+                return (step + 1) * dt
+        return limit
