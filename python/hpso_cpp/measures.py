@@ -273,7 +273,7 @@ def polygon_clearance(field: Field, path_m: npt.ArrayLike) -> float:
     """The smallest distance in metres from a polyline to the field's obstacle polygons.
 
     Exact on the polygons (GEOS), not on a raster: the physical clearance of a planned path,
-    to compare with ``field.safety_width / 2``. 0 when the path touches or enters an
+    to compare with ``field.safety_width_m / 2``. 0 when the path touches or enters an
     obstacle; infinity on a field without obstacles.
 
     Parameters
@@ -307,7 +307,7 @@ def polygon_margin(field: Field, path_px: npt.ArrayLike, resolution: float) -> f
     if res <= 0.0:
         raise ValueError(f"resolution must be positive, got {res!r}")
     path_m = (polyline(path_px, "path_px", 1) + 0.5) * res
-    return (polygon_clearance(field, path_m) - 0.5 * field.safety_width) / res
+    return (polygon_clearance(field, path_m) - 0.5 * field.safety_width_m) / res
 
 
 def without_kinds(field: Field, kinds: Collection[str]) -> Field:

@@ -235,10 +235,11 @@ def _command_plan(args: argparse.Namespace) -> int:
     references: dict[str, float | None] = {}
     if field is not None:
         references = measures.plan_references(field, field.spec(), result, resolution)
-        if references["optimal_length_px"] is None:  # no L*: no references at all
+        optimum = references["optimal_length_px"]
+        if optimum is None:  # no L*: no references at all
             references = {}
         else:
-            _print_references(references)
+            _print_references(optimum, references)
     if args.json:
         record: dict[str, Any] = {"source": source, "safety_width_px": problem.safety_width}
         record.update(result_to_dict(result, resolution))
@@ -281,13 +282,12 @@ def _print_plan(result: _core.PlanResult, config: _core.PlannerConfig, resolutio
         )
 
 
-def _print_references(references: dict[str, float | None]) -> None:
+def _print_references(optimum: float, references: dict[str, float | None]) -> None:
     """L*, the plan's ratio, the raster bracket and the clearance on the polygons
     (:func:`hpso_cpp.measures.plan_references`)."""
-    optimum = references["optimal_length_px"]
     ratio = references["length_over_optimum"]
     print(
-        f"  exact optimum L* = {optimum or 0.0:.1f} px"
+        f"  exact optimum L* = {optimum:.1f} px"
         + (f"; length / L* = {ratio:.4f}" if ratio is not None else "")
     )
     floor, safe = references["optimal_floor_px"], references["optimal_safe_px"]

@@ -101,6 +101,7 @@ from hpso_cpp.experiments.peers_ompl import (
     OMPL_CLASSES,
     _Checks,
     _Counter,
+    _Ends,
     _FinishDistance,
     _run_ompl,
     _Search,
@@ -385,9 +386,8 @@ def plan_ompl(
     if not goal_points or not start_points:
         return result()
     search = _Search(name, budget, max_iterations, simplify, extension)
-    outcome = _run_ompl(
-        ompl, search, checks, counter, finish, tolerance, start_points, goal_points, checked_seed
-    )
+    ends = _Ends(finish, tolerance, start_points, goal_points)
+    outcome = _run_ompl(ompl, search, checks, counter, ends, checked_seed)
     if not outcome.solved:
         return result(solve_ms=outcome.solve_ms, checks_per_second=_rate(counter, outcome.solve_ms))
     path = outcome.path

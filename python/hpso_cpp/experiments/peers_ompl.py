@@ -223,14 +223,18 @@ def _space_information(ob: Any, checks: _Checks, counter: _Counter) -> Any:
     return si
 
 
-def _problem_definition(
-    ob: Any,
-    si: Any,
-    finish: _FinishDistance,
-    tolerance: float,
-    start_points: Sequence[tuple[float, float]],
-    goal_points: Sequence[tuple[float, float]],
-) -> tuple[Any, Any, Any, list[Any]]:
+@dataclass(frozen=True)
+class _Ends:
+    """Where a search starts and what counts as the goal: the start states, the goal samples
+    on the finish line, and how far from the line (px) a state still reaches it."""
+
+    finish: _FinishDistance
+    tolerance: float
+    start_points: Sequence[tuple[float, float]]
+    goal_points: Sequence[tuple[float, float]]
+
+
+def _problem_definition(ob: Any, si: Any, ends: _Ends) -> tuple[Any, Any, Any, list[Any]]:
     """OMPL's problem: the start states, the finish line as a sampleable goal region and
     the path length as the objective; also the goal, the objective and the states (which
     must outlive the search)."""
@@ -238,24 +242,24 @@ def _problem_definition(
     class FinishLine(ob.GoalSampleableRegion):  # type: ignore[misc]
         def __init__(self, information: Any) -> None:
             super().__init__(information)
-            self.setThreshold(tolerance)
+            self.setThreshold(ends.tolerance)
             self.next_sample = 0
 
         def distanceGoal(self, state: Any) -> float:  # noqa: N802
-            return finish(state[0], state[1])[0]
+            return ends.finish(state[0], state[1])[0]
 
         def sampleGoal(self, state: Any) -> None:  # noqa: N802
-            x, y = goal_points[self.next_sample % len(goal_points)]
+            x, y = ends.goal_points[self.next_sample % len(ends.goal_points)]
             self.next_sample += 1
             state[0] = x
             state[1] = y
 
         def maxSampleCount(self) -> int:  # noqa: N802
-            return len(goal_points)
+            return len(ends.goal_points)
 
     pdef = ob.ProblemDefinition(si)
     start_states = []
-    for x, y in start_points:
+    for x, y in ends.start_points:
         state = si.allocState()
         state[0] = x
         state[1] = y
@@ -273,10 +277,7 @@ def _run_ompl(
     search: _Search,
     checks: _Checks,
     counter: _Counter,
-    finish: _FinishDistance,
-    tolerance: float,
-    start_points: Sequence[tuple[float, float]],
-    goal_points: Sequence[tuple[float, float]],
+    ends: _Ends,
     seed: int,
 ) -> _Outcome:
     """Seeds OMPL, builds its problem and searches; RuntimeError when a callback failed."""
@@ -287,9 +288,7 @@ def _run_ompl(
         ou.RNG.setSeed(seed + 1)
         ou.setLogLevel(ou.LOG_ERROR)
         si = _space_information(ob, checks, counter)
-        pdef, goal, objective, _states = _problem_definition(
-            ob, si, finish, tolerance, start_points, goal_points
-        )
+        pdef, goal, objective, _states = _problem_definition(ob, si, ends)
         outcome = _search(og, ob, si, pdef, goal, objective, search, counter)
     finally:
         ou.setLogLevel(previous_level)

@@ -43,6 +43,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from hpso_cpp import _checks
 from hpso_cpp._checks import non_negative, real
 
 __all__ = [
@@ -80,17 +81,6 @@ def wrap_angle(angle: float) -> float:
     """
     wrapped = math.remainder(float(angle), _TWO_PI)  # in [-pi, pi]
     return math.pi if wrapped <= -math.pi else wrapped
-
-
-def _check_seed(seed: object) -> int:
-    """Return a non-negative int seed, or draw one when ``seed`` is None."""
-    if seed is None:
-        return int(np.random.default_rng().integers(0, 2**63 - 1))
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
-    if seed < 0:
-        raise ValueError(f"seed must be non-negative, got {seed}")
-    return int(seed)
 
 
 # --------------------------------------------------------------------------------------------
@@ -520,7 +510,7 @@ class Gait:
 
     def __init__(self, preset: GaitPreset | str, seed: int | None) -> None:
         self.preset = gait_preset(preset)
-        self.seed = _check_seed(seed)
+        self.seed = _checks.draw_seed(seed)
         self._rng = np.random.default_rng(self.seed)
         drift = self._rng.standard_normal(2)
         self.drift_heading = float(drift[0]) * self.preset.drift_heading_std

@@ -362,7 +362,7 @@ class _Planner:
     def __init__(self, field: Field, config: LoopConfig) -> None:
         self.field = field
         self.resolution = float(config.resolution)
-        self.safety_px = field.safety_width / self.resolution
+        self.safety_px = field.safety_width_m / self.resolution
         self.half_px = 0.5 * self.safety_px
         self.config = config
         rows, cols = field.shape(self.resolution)
@@ -635,7 +635,7 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
     finished = False
     steps_on_path = 0
     dirty = False  # the map changed since the last plan
-    stop_margin = 0.5 * field.safety_width
+    stop_margin = 0.5 * field.safety_width_m
     while follower is not None and len(outcomes) < max_steps:
         started = time.perf_counter()
         estimate = believed()
