@@ -563,7 +563,7 @@ def run_table5(
     workers
         Processes of the default pool; 0: one per core.
     progress
-        Show a progress bar on stderr (tqdm when installed, else a counter).
+        Show a progress bar on stderr (:class:`hpso_cpp._runner.ProgressBar`).
 
     Raises
     ------

@@ -4,7 +4,7 @@
 :func:`hpso_cpp.walking.trial.run_trial` (kinematic: see that module), spread over worker
 processes that each build one :class:`~hpso_cpp.walking.trial.WalkingSession` and reuse it,
 and reports the success rate, the failure reasons, the distribution of the minimum clearance
-and the time to finish. A small progress bar is written to stderr (no tqdm needed).
+and the time to finish, with a progress bar on stderr (:class:`hpso_cpp._runner.ProgressBar`).
 
 The trials of a seed do not depend on the number of workers or on their order: every trial
 draws its randomness from its own seed only. As for any process pool that may spawn its
