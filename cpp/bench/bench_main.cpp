@@ -4,8 +4,9 @@
 //                      [--vertices N] [--width W] [--paths K] [--kind random|straight]
 //                      [--repeats R] [--seed S] [--json]
 //   hpso_bench field   [--size HxW] [--pgm FILE | --field default|PATH.json] [--resolution M]
-//                      [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S]
-//                      [--json]
+//                      [--map walls|noise|rooms|specks] [--obstacles K] [--density P]
+//                      [--room S] [--form boundary|centroid] [--repeats R]
+//                      [--reference-repeats R] [--seed S] [--json]
 //   hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R] [--json]
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
@@ -25,7 +26,14 @@
 // run without per-iteration history unless --history is given (history scores every path
 // exactly; without it the PSO family skips exact scores that cannot matter). Without
 // either, plan runs on the default field and fitness and field on a generated FIRA-like map
-// (thin walls scaled to --size). Pixel coordinates and widths are in pixels. Times are
+// (thin walls scaled to --size). field --map picks the generated map: walls (--obstacles K
+// thin walls, the default), noise (each pixel an obstacle with probability --density P,
+// default 0.1, like MovingAI's random512-10-0), rooms (a grid of 1 px walls every --room S
+// px, default 8, each wall with a door at a random place, like MovingAI's 8room maps) or
+// specks (--obstacles K single pixels at random places). field times the potential field,
+// the planning context (field and fitness evaluator) and, --reference-repeats times (default
+// min(R, 5); 0: never), the reference implementation beside it, and counts the floats in
+// which the two differ. Pixel coordinates and widths are in pixels. Times are
 // wall-clock per operation; the report gives the median, p90 and max over the repeats.
 #include <algorithm>
 #include <chrono>
@@ -75,6 +83,10 @@ struct Options {
     int paths = 3000;
     int repeats = 15;
     int obstacles = 8;
+    std::string map_kind = "walls";  // field --map: walls, noise, rooms or specks
+    double density = 0.1;            // field --map noise: obstacle probability per pixel
+    int room = 8;                    // field --map rooms: the room grid's pitch in px
+    int reference_repeats = -1;      // field: reference runs; -1: min(repeats, 5)
     std::string form = "boundary";
     std::uint64_t seed = 1;
     bool json = false;
@@ -160,6 +172,14 @@ Options parse(int argc, char** argv) {
                 o.repeats = std::stoi(value());
             } else if (arg == "--obstacles") {
                 o.obstacles = std::stoi(value());
+            } else if (arg == "--map") {
+                o.map_kind = value();
+            } else if (arg == "--density") {
+                o.density = std::stod(value());
+            } else if (arg == "--room") {
+                o.room = std::stoi(value());
+            } else if (arg == "--reference-repeats") {
+                o.reference_repeats = std::stoi(value());
             } else if (arg == "--form") {
                 o.form = value();
             } else if (arg == "--seed") {
@@ -200,9 +220,13 @@ Options parse(int argc, char** argv) {
     }
     if (o.height < 1 || o.width < 1 || o.vertices < 2 || o.paths < 1 || o.repeats < 1 ||
         o.obstacles < 0 || (o.form != "boundary" && o.form != "centroid") ||
-        (o.kind != "random" && o.kind != "straight")) {
+        (o.kind != "random" && o.kind != "straight") ||
+        (o.map_kind != "walls" && o.map_kind != "noise" && o.map_kind != "rooms" &&
+         o.map_kind != "specks") ||
+        !(o.density >= 0.0 && o.density <= 1.0) || o.room < 2) {
         usage("option out of range");
     }
+    if (o.reference_repeats < 0) o.reference_repeats = std::min(o.repeats, 5);
     if (!(o.resolution > 0.0) || !std::isfinite(o.resolution)) usage("--resolution must be > 0");
     if (!o.pgm.empty() && !o.field.empty()) usage("--pgm and --field exclude each other");
     if (o.generated < 0) usage("--generated takes a count >= 0");
@@ -237,6 +261,43 @@ hpso::ObstacleMap generated_map(const Options& o) {
         for (int y = y0; y < std::min(o.height, y0 + h); ++y) {
             for (int x = x0; x < std::min(o.width, x0 + w); ++x) {
                 bitmap[static_cast<std::size_t>(y) * o.width + x] = 1;
+            }
+        }
+    }
+    return hpso::ObstacleMap::from_vector(std::move(bitmap), o.height, o.width);
+}
+
+// The maps of the field benchmark (--map): see the header comment.
+hpso::ObstacleMap bench_map(const Options& o) {
+    if (o.map_kind == "walls") return generated_map(o);
+    const auto w = static_cast<std::size_t>(o.width);
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(o.height) * w, 0);
+    Rng rng{o.seed};
+    auto pick = [&](int n) { return static_cast<int>(rng.uniform() * n); };
+    if (o.map_kind == "noise") {
+        for (auto& v : bitmap) v = rng.uniform() < o.density ? 1 : 0;
+    } else if (o.map_kind == "specks") {
+        for (int k = 0; k < o.obstacles; ++k) {
+            bitmap[static_cast<std::size_t>(pick(o.height)) * w + static_cast<std::size_t>(pick(o.width))] = 1;
+        }
+    } else {  // rooms: walls on every S-th row and column, a door of S / 2 px in each wall
+        const int s = o.room;
+        for (int y = 0; y < o.height; ++y) {
+            for (int x = 0; x < o.width; ++x) {
+                if (y % s == 0 || x % s == 0) bitmap[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] = 1;
+            }
+        }
+        const int door = std::max(1, s / 2);
+        for (int y = 0; y < o.height; y += s) {
+            for (int x = 0; x < o.width; x += s) {
+                const int along = 1 + pick(s - door);  // the top wall's door, then the left's
+                for (int d = 0; d < door && x + along + d < o.width; ++d) {
+                    bitmap[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x + along + d)] = 0;
+                }
+                const int down = 1 + pick(s - door);
+                for (int d = 0; d < door && y + down + d < o.height; ++d) {
+                    bitmap[static_cast<std::size_t>(y + down + d) * w + static_cast<std::size_t>(x)] = 0;
+                }
             }
         }
     }
@@ -470,41 +531,86 @@ int bench_optimal(const Options& o, const hpso::FieldSpec& spec) {
 }
 
 int bench_field(const Options& o, const hpso::ObstacleMap& map) {
+    using hpso::Vec2;
     hpso::FieldConfig config;
     config.repulsion =
         o.form == "centroid" ? hpso::RepulsionForm::Centroid : hpso::RepulsionForm::Boundary;
-    const hpso::Segment finish{hpso::Vec2(0.0, 0.0), hpso::Vec2(map.width() - 1.0, 0.0)};
-    std::vector<double> ms, map_ms;
+    const double w1 = map.width() - 1.0, h1 = map.height() - 1.0;
+    const Vec2 start = o.start[0] < 0 ? Vec2(0.5 * w1, h1) : Vec2(o.start[0], o.start[1]);
+    const hpso::Segment finish =
+        o.finish[0] < 0 ? hpso::Segment{Vec2(0.0, 0.0), Vec2(w1, 0.0)}
+                        : hpso::Segment{Vec2(o.finish[0], o.finish[1]), Vec2(o.finish[2], o.finish[3])};
+    const hpso::Problem problem{map, hpso::Segment{start, start}, finish, o.safety_width};
+    auto ms_since = [](Clock::time_point t0) {
+        return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    };
+    std::vector<double> ms, context_ms, reference_ms, map_ms;
     double checksum = 0;
+    hpso::PotentialField field;
+    // Interleaved, so that the machine's load changes hit every measurement alike.
     for (int r = 0; r < o.repeats; ++r) {
-        const auto t0 = Clock::now();
-        const auto field = hpso::compute_potential_field(map, finish, config);
-        const auto t1 = Clock::now();
+        auto t0 = Clock::now();
+        field = hpso::compute_potential_field(map, finish, config);
+        ms.push_back(ms_since(t0));
         checksum += field.net.data[field.net.data.size() / 2];
-        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        const auto t2 = Clock::now();
+        t0 = Clock::now();
+        const hpso::PlanningContext context(problem, config);
+        context_ms.push_back(ms_since(t0));
+        checksum += context.field().net.data[0];
+        t0 = Clock::now();
         const hpso::ObstacleMap again(map.data(), map.height(), map.width(), map.row_stride(),
                                       map.resolution());
-        const auto t3 = Clock::now();
+        map_ms.push_back(ms_since(t0));
         checksum += static_cast<double>(again.obstacle_pixels());
-        map_ms.push_back(std::chrono::duration<double, std::milli>(t3 - t2).count());
     }
-    const Stats s = stats(ms), m = stats(map_ms);
+    std::size_t differing = 0;
+    for (int r = 0; r < o.reference_repeats; ++r) {
+        const auto t0 = Clock::now();
+        const auto reference = hpso::detail::compute_potential_field_reference(map, finish, config);
+        reference_ms.push_back(ms_since(t0));
+        if (r > 0) continue;
+        for (const auto* pair : {&field.attraction, &field.repulsion, &field.net}) {
+            const hpso::VectorField& ref = pair == &field.attraction ? reference.attraction
+                                           : pair == &field.repulsion ? reference.repulsion
+                                                                      : reference.net;
+            for (std::size_t i = 0; i < ref.data.size(); ++i) {
+                if (std::memcmp(&ref.data[i], &pair->data[i], sizeof(float)) != 0) ++differing;
+            }
+        }
+    }
+    const Stats s = stats(ms), c = stats(context_ms), m = stats(map_ms);
+    const Stats ref = reference_ms.empty() ? Stats{} : stats(reference_ms);
     const double pixels = static_cast<double>(map.height()) * map.width();
+    const std::string kind = o.pgm.empty() && o.field.empty() ? o.map_kind : "file";
     if (o.json) {
         std::printf(
-            "{\"bench\": \"field\", \"height\": %d, \"width\": %d, \"obstacles\": %zu, "
-            "\"form\": \"%s\", \"repeats\": %d, \"field_ms\": {\"median\": %.3f, \"p90\": %.3f, "
-            "\"max\": %.3f}, \"map_analysis_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "{\"bench\": \"field\", \"map\": \"%s\", \"height\": %d, \"width\": %d, "
+            "\"obstacles\": %zu, \"obstacle_pixels\": %lld, \"form\": \"%s\", \"repeats\": %d, "
+            "\"field_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "\"context_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "\"map_analysis_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "\"reference_repeats\": %d, \"reference_ms\": {\"median\": %.3f, \"p90\": %.3f, "
+            "\"max\": %.3f}, \"floats_differing_from_reference\": %lld, "
             "\"ns_per_pixel\": %.2f, \"machine\": \"%s\", \"checksum\": %.6g}\n",
-            map.height(), map.width(), map.obstacles().size(), o.form.c_str(), o.repeats,
-            s.median, s.p90, s.max, m.median, m.p90, m.max, s.median * 1e6 / pixels,
-            machine().c_str(), checksum);
+            kind.c_str(), map.height(), map.width(), map.obstacles().size(),
+            static_cast<long long>(map.obstacle_pixels()), o.form.c_str(), o.repeats, s.median,
+            s.p90, s.max, c.median, c.p90, c.max, m.median, m.p90, m.max, o.reference_repeats,
+            ref.median, ref.p90, ref.max,
+            o.reference_repeats > 0 ? static_cast<long long>(differing) : -1LL,
+            s.median * 1e6 / pixels, machine().c_str(), checksum);
     } else {
-        std::printf("potential field (%s) on %d x %d px, %zu obstacles, %d repeats\n",
-                    o.form.c_str(), map.height(), map.width(), map.obstacles().size(), o.repeats);
+        std::printf("potential field (%s) on %d x %d px (%s), %zu obstacles, %d repeats\n",
+                    o.form.c_str(), map.height(), map.width(), kind.c_str(),
+                    map.obstacles().size(), o.repeats);
         std::printf("  field:        median %.2f ms, p90 %.2f ms, max %.2f ms (%.1f ns/px)\n",
                     s.median, s.p90, s.max, s.median * 1e6 / pixels);
+        std::printf("  context:      median %.2f ms, p90 %.2f ms, max %.2f ms "
+                    "(field and fitness evaluator)\n", c.median, c.p90, c.max);
+        if (o.reference_repeats > 0) {
+            std::printf("  reference:    median %.2f ms, p90 %.2f ms, max %.2f ms over %d runs; "
+                        "%zu floats differ\n", ref.median, ref.p90, ref.max, o.reference_repeats,
+                        differing);
+        }
         std::printf("  map analysis: median %.2f ms, p90 %.2f ms, max %.2f ms "
                     "(components, distance map, row counts)\n", m.median, m.p90, m.max);
         std::printf("  machine: %s\n", machine().c_str());
@@ -696,7 +802,9 @@ int main(int argc, char** argv) {
             }
             return bench_plan(o, maps);
         }
-        const hpso::ObstacleMap map = o.pgm.empty() ? generated_map(o) : image_map(o.pgm);
+        const hpso::ObstacleMap map = !o.pgm.empty() ? image_map(o.pgm)
+                                      : o.command == "field" ? bench_map(o)
+                                                             : generated_map(o);
         if (o.command == "plan") return bench_plan(o, {PlanMap{map, o.pgm}});
         return o.command == "fitness" ? bench_fitness(o, map) : bench_field(o, map);
     } catch (const std::exception& e) {

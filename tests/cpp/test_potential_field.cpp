@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "helpers.hpp"
 #include "hpso/potential_field.hpp"
@@ -110,4 +111,178 @@ TEST_CASE("bad field parameters are rejected") {
     c.k_decay = NAN;
     CHECK_THROWS_WITH_AS((void)repulsion_field(map, c), doctest::Contains("k_decay"),
                          InvalidArgument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The fast field against the reference implementation (detail::*_reference), bit for bit.
+
+namespace {
+
+// Seeded maps of the kinds the planner meets and of the scaling benchmarks: thin walls,
+// rectangles of any size, random noise (isolated pixels and small clusters), room walls
+// with doors, and single-pixel specks; sizes from a few pixels up.
+// Uniform in [lo, hi) from the test generator.
+double uniform(hpso::test::Rng& rng, double lo, double hi) { return lo + (hi - lo) * rng.uniform(); }
+
+ObstacleMap seeded_map(std::uint64_t seed) {
+    hpso::test::Rng rng{seed};
+    const int kind = static_cast<int>(uniform(rng, 0.0, 5.0));
+    const int height = 8 + static_cast<int>(uniform(rng, 0.0, 150.0));
+    const int width = 8 + static_cast<int>(uniform(rng, 0.0, 150.0));
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * width), 0);
+    auto set = [&](int x, int y) {
+        if (x >= 0 && y >= 0 && x < width && y < height) bitmap[static_cast<std::size_t>(y * width + x)] = 1;
+    };
+    auto pick = [&](int n) { return static_cast<int>(uniform(rng, 0.0, n)); };
+    if (kind == 0 || kind == 1) {  // walls (thin) or rectangles (any size)
+        const int count = 1 + pick(kind == 0 ? 9 : 4);
+        for (int i = 0; i < count; ++i) {
+            const int x0 = pick(width), y0 = pick(height);
+            const bool horizontal = uniform(rng, 0.0, 1.0) < 0.5;
+            const int a = 1 + pick(kind == 0 ? 5 : 40), b = 1 + pick(60);
+            const int w = horizontal ? b : a, h = horizontal ? a : b;
+            for (int y = y0; y < y0 + h; ++y) for (int x = x0; x < x0 + w; ++x) set(x, y);
+        }
+    } else if (kind == 2) {  // random noise, 1-20 % of the pixels
+        const double p = uniform(rng, 0.01, 0.2);
+        for (int y = 0; y < height; ++y) for (int x = 0; x < width; ++x) if (uniform(rng, 0.0, 1.0) < p) set(x, y);
+    } else if (kind == 3) {  // rooms: a wall grid with a door per wall
+        const int room = 8 + pick(24);
+        for (int y = 0; y < height; ++y) for (int x = 0; x < width; ++x) {
+            if (x % room == 0 || y % room == 0) set(x, y);
+        }
+        for (int y = 0; y < height; y += room) for (int x = 0; x < width; x += room) {
+            const int door = 1 + pick(room - 2), len = 1 + pick(room / 2);
+            for (int d = 0; d < len; ++d) {
+                if (x + door + d < width && x + door + d < x + room) bitmap[static_cast<std::size_t>(y * width + x + door + d)] = 0;
+                if (y + door + d < height && y + door + d < y + room) bitmap[static_cast<std::size_t>((y + door + d) * width + x)] = 0;
+            }
+        }
+    } else {  // single-pixel specks on a coarse lattice with jitter, and one blob
+        for (int y = 1; y < height; y += 3) for (int x = 1; x < width; x += 3) {
+            if (uniform(rng, 0.0, 1.0) < 0.5) set(x + pick(2), y + pick(2));
+        }
+        const int cx = pick(width), cy = pick(height), r = 1 + pick(12);
+        for (int y = cy - r; y <= cy + r; ++y) for (int x = cx - r; x <= cx + r; ++x) {
+            if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) set(x, y);
+        }
+    }
+    return ObstacleMap::from_vector(std::move(bitmap), height, width);
+}
+
+FieldConfig seeded_config(std::uint64_t seed) {
+    hpso::test::Rng rng{seed ^ 0x9e3779b97f4a7c15ULL};
+    FieldConfig c;
+    if (seed % 4 == 0) return c;  // the defaults
+    c.tau = uniform(rng, 1.0, 40.0);
+    c.k_decay = seed % 7 == 1 ? 0.0 : uniform(rng, 0.2, 3.0);
+    c.k_region = uniform(rng, 20.0, 3000.0);
+    c.q_robot = uniform(rng, 0.5, 2.0);
+    c.q_line = uniform(rng, 0.0, 0.5);
+    c.cutoff = seed % 5 == 2 ? 0.0 : std::pow(10.0, uniform(rng, -6.0, -1.0));
+    return c;
+}
+
+Segment seeded_finish(std::uint64_t seed, const ObstacleMap& map) {
+    hpso::test::Rng rng{seed + 17};
+    const Vec2 a(uniform(rng, 0.0, map.width() - 1.0), uniform(rng, -5.0, 5.0));
+    const Vec2 b = seed % 6 == 3 ? a : Vec2(uniform(rng, 0.0, map.width() - 1.0), uniform(rng, 0.0, map.height() - 1.0));
+    return {a, b};
+}
+
+// Counts the floats of two fields that differ in any bit.
+std::size_t differing(const VectorField& a, const VectorField& b) {
+    REQUIRE(a.data.size() == b.data.size());
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < a.data.size(); ++i) {
+        if (std::memcmp(&a.data[i], &b.data[i], sizeof(float)) != 0) ++count;
+    }
+    return count;
+}
+
+}  // namespace
+
+TEST_CASE("the fast field equals the reference bit for bit on seeded maps") {
+    std::size_t pixels = 0, obstacles = 0;
+    for (std::uint64_t seed = 1; seed <= 160; ++seed) {
+        const ObstacleMap map = seeded_map(seed);
+        FieldConfig config = seeded_config(seed);
+        const Segment finish = seeded_finish(seed, map);
+        for (const RepulsionForm form : {RepulsionForm::Boundary, RepulsionForm::Centroid}) {
+            if (form == RepulsionForm::Centroid && seed % 3 != 0) continue;  // slow reference
+            config.repulsion = form;
+            CAPTURE(seed);
+            CAPTURE(static_cast<int>(form));
+            const PotentialField fast = compute_potential_field(map, finish, config);
+            const PotentialField ref = detail::compute_potential_field_reference(map, finish, config);
+            CHECK(differing(fast.attraction, ref.attraction) == 0);
+            CHECK(differing(fast.repulsion, ref.repulsion) == 0);
+            CHECK(differing(fast.net, ref.net) == 0);
+        }
+        pixels += static_cast<std::size_t>(map.height() * map.width());
+        obstacles += map.obstacles().size();
+    }
+    MESSAGE("compared " << pixels << " pixels, " << obstacles << " obstacles");
+    CHECK(obstacles > 2000);  // the seeded maps do reach the many-component regime
+}
+
+TEST_CASE("the fast field is the same on any number of threads") {
+    // Maps big enough for several bands of rows; walls and rooms keep the reference quick.
+    for (const std::uint64_t seed : {4ull, 9ull, 23ull}) {
+        hpso::test::Rng rng{seed};
+        const int height = 300 + static_cast<int>(uniform(rng, 0.0, 200.0));
+        const int width = 300 + static_cast<int>(uniform(rng, 0.0, 200.0));
+        std::vector<hpso::test::Rect> rects;
+        for (int i = 0; i < 12; ++i) {
+            const int x0 = static_cast<int>(uniform(rng, 0.0, width - 1.0));
+            const int y0 = static_cast<int>(uniform(rng, 0.0, height - 1.0));
+            const int w = 1 + static_cast<int>(uniform(rng, 0.0, 80.0));
+            const int h = 1 + static_cast<int>(uniform(rng, 0.0, i % 2 == 0 ? 6.0 : 80.0));
+            rects.push_back({x0, y0, std::min(width, x0 + w), std::min(height, y0 + h)});
+        }
+        const ObstacleMap map = map_with(height, width, rects);
+        FieldConfig config = seeded_config(seed);
+        const Segment finish = seeded_finish(seed, map);
+        CAPTURE(seed);
+        const PotentialField ref = detail::compute_potential_field_reference(map, finish, config);
+        for (const int threads : {1, 2, 3, 8}) {
+            CAPTURE(threads);
+            const PotentialField fast =
+                detail::compute_potential_field_on_threads(map, finish, config, threads);
+            CHECK(differing(fast.repulsion, ref.repulsion) == 0);
+            CHECK(differing(fast.net, ref.net) == 0);
+        }
+        CHECK(differing(compute_potential_field(map, finish, config).net, ref.net) == 0);
+    }
+}
+
+TEST_CASE("the fast field keeps the reference's signed zeros and edge cases") {
+    // q_L = 0: no attraction (the reference stores +0, not -0); a point finish; a map full
+    // of obstacle; an empty map; a single pixel.
+    FieldConfig no_line;
+    no_line.q_line = 0.0;
+    const Segment point{Vec2(3.0, 2.0), Vec2(3.0, 2.0)};
+    const Segment line{Vec2(0.0, 0.0), Vec2(9.0, 0.0)};
+    struct Case {
+        ObstacleMap map;
+        Segment finish;
+        FieldConfig config;
+    };
+    const std::vector<Case> cases = {
+        {map_with(40, 30, {{5, 5, 9, 20}}), line, no_line},
+        {map_with(40, 30, {{5, 5, 9, 20}}), point, FieldConfig{}},
+        {map_with(12, 10, {{0, 0, 10, 12}}), line, FieldConfig{}},
+        {map_with(12, 10, {}), line, FieldConfig{}},
+        {map_with(1, 1, {{0, 0, 1, 1}}), point, FieldConfig{}},
+        {map_with(1, 1, {}), point, no_line},
+    };
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+        CAPTURE(i);
+        const PotentialField fast = compute_potential_field(cases[i].map, cases[i].finish, cases[i].config);
+        const PotentialField ref =
+            detail::compute_potential_field_reference(cases[i].map, cases[i].finish, cases[i].config);
+        CHECK(differing(fast.attraction, ref.attraction) == 0);
+        CHECK(differing(fast.repulsion, ref.repulsion) == 0);
+        CHECK(differing(fast.net, ref.net) == 0);
+    }
 }

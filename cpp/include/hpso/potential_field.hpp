@@ -81,4 +81,24 @@ struct PotentialField {
                                                      const Segment& finish,
                                                      const FieldConfig& config = {});
 
+namespace detail {
+//! The straightforward implementations the fast ones above must reproduce, kept for the
+//! tests and benchmarks: obstacle by obstacle, a feature transform over each whole influence
+//! region and eq. 5's decay tabulated per call. Same results, bit for bit.
+[[nodiscard]] VectorField repulsion_field_reference(const ObstacleMap& map,
+                                                    const FieldConfig& config);
+[[nodiscard]] VectorField attraction_field_reference(int height, int width,
+                                                     const Segment& finish,
+                                                     const FieldConfig& config);
+[[nodiscard]] PotentialField compute_potential_field_reference(const ObstacleMap& map,
+                                                               const Segment& finish,
+                                                               const FieldConfig& config = {});
+//! compute_potential_field on `threads` bands of rows (0: as many as it chooses itself); the
+//! result is the same for every count.
+[[nodiscard]] PotentialField compute_potential_field_on_threads(const ObstacleMap& map,
+                                                                const Segment& finish,
+                                                                const FieldConfig& config,
+                                                                int threads);
+}  // namespace detail
+
 }  // namespace hpso
