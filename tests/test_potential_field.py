@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
+from hpso_cpp import _core
 from conftest import random_map
 
 # No cutoff; tau and K_Decay small enough that both branches of eq. 5 occur on small maps.
@@ -474,3 +475,90 @@ def test_field_arrays_are_read_only() -> None:
     field = h.compute_potential_field(h.ObstacleMap(bitmap), top_edge(10))
     for array in (field.net, field.attraction, field.repulsion):
         assert not array.flags.writeable
+
+
+# --------------------------------------------------------------------------------------------
+# The fast field against the per-obstacle reference implementation, bit for bit
+
+
+def seeded_bitmap(seed: int) -> np.ndarray:
+    """Walls and rectangles, random noise, a room grid with doors, or specks (by seed)."""
+    rng = np.random.default_rng(seed)
+    height, width = int(rng.integers(6, 140)), int(rng.integers(6, 140))
+    kind = seed % 4
+    if kind == 0:
+        return random_map(rng, height, width, rects=int(rng.integers(1, 12)))
+    if kind == 1:
+        return (rng.random((height, width)) < rng.uniform(0.02, 0.2)).astype(np.uint8)
+    if kind == 2:
+        room = int(rng.integers(6, 20))
+        bitmap = np.zeros((height, width), dtype=np.uint8)
+        bitmap[::room, :] = 1
+        bitmap[:, ::room] = 1
+        for y in range(0, height, room):
+            for x in range(0, width, room):
+                door = int(rng.integers(1, room - 1))
+                bitmap[y, x + door : x + door + room // 3] = 0
+                bitmap[y + door : y + door + room // 3, x] = 0
+        return bitmap
+    bitmap = np.zeros((height, width), dtype=np.uint8)
+    bitmap[rng.integers(0, height, 60), rng.integers(0, width, 60)] = 1
+    return bitmap
+
+
+def seeded_config(seed: int, form: h.RepulsionForm) -> h.FieldConfig:
+    rng = np.random.default_rng(seed + 1000)
+    if seed % 3 == 0:
+        return h.FieldConfig(repulsion=form)
+    return h.FieldConfig(
+        k_region=float(rng.uniform(20.0, 3000.0)),
+        tau=float(rng.uniform(1.0, 40.0)),
+        k_decay=0.0 if seed % 7 == 1 else float(rng.uniform(0.2, 3.0)),
+        q_robot=float(rng.uniform(0.5, 2.0)),
+        q_line=float(rng.choice([0.0, rng.uniform(0.01, 0.5)])),
+        repulsion=form,
+        cutoff=0.0 if seed % 5 == 2 else float(10.0 ** rng.uniform(-6.0, -1.0)),
+    )
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("form", [h.RepulsionForm.BOUNDARY, h.RepulsionForm.CENTROID])
+def test_fast_field_equals_the_reference_bit_for_bit(form: h.RepulsionForm) -> None:
+    """Attraction, repulsion and net field on seeded maps of every kind and random configs."""
+    seeds = range(60) if form == h.RepulsionForm.BOUNDARY else range(0, 60, 4)
+    components = 0
+    for seed in seeds:
+        bitmap = seeded_bitmap(seed)
+        rng = np.random.default_rng(seed + 7)
+        height, width = bitmap.shape
+        a = (float(rng.uniform(0, width - 1)), float(rng.uniform(-3, 3)))
+        b = (
+            a
+            if seed % 5 == 3
+            else (float(rng.uniform(0, width - 1)), float(rng.uniform(0, height)))
+        )
+        obstacle_map = h.ObstacleMap(bitmap)
+        finish = h.Segment(a, b)
+        config = seeded_config(seed, form)
+        fast = h.compute_potential_field(obstacle_map, finish, config)
+        reference = _core.compute_potential_field_reference(obstacle_map, finish, config)
+        for name in ("attraction", "repulsion", "net"):
+            assert same_bits(getattr(fast, name), getattr(reference, name)), (seed, name)
+        components += len(obstacle_map.obstacles)
+    assert components > (500 if form == h.RepulsionForm.BOUNDARY else 100)  # many kinds met
+
+
+def test_fast_field_equals_the_reference_on_the_default_and_generated_fields() -> None:
+    """The fields the planners and the sweeps use: the default field and FIRA rule fields."""
+    from hpso_cpp import generator
+
+    problems = [h.default_problem()]
+    problems += [h.problem_from_field(generator.random_field(seed, "adult")) for seed in (3, 11)]
+    for problem in problems:
+        fast = h.compute_potential_field(problem.map, problem.finish)
+        reference = _core.compute_potential_field_reference(problem.map, problem.finish)
+        assert same_bits(fast.net, reference.net)
+        assert same_bits(fast.repulsion, reference.repulsion)

@@ -89,6 +89,18 @@ void bind_field(py::module_& m) {
         "map"_a, "finish"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
         "The potential field of `map` with the finish segment `finish` (pixels).");
     m.def(
+        "compute_potential_field_reference",
+        [](const ObstacleMap& map, const Segment& finish, const FieldConfig& config) {
+            require_finite_point(finish.a, "finish.a");
+            require_finite_point(finish.b, "finish.b");
+            py::gil_scoped_release release;
+            return detail::compute_potential_field_reference(map, finish, config);
+        },
+        "map"_a, "finish"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
+        "The same field from the straightforward per-obstacle implementation (a feature\n"
+        "transform over each whole influence region), kept as the tests' and benchmarks'\n"
+        "reference: equal bit for bit, many times slower.");
+    m.def(
         "repulsion",
         [](const Vec2& r, double charge, const FieldConfig& config) {
             require_finite_point(r, "offset");

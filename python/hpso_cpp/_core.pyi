@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -1382,6 +1382,12 @@ def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_p
 def compute_potential_field(map: ObstacleMap, finish: Segment, config: FieldConfig = ...) -> PotentialField:
     """
     The potential field of `map` with the finish segment `finish` (pixels).
+    """
+def compute_potential_field_reference(map: ObstacleMap, finish: Segment, config: FieldConfig = ...) -> PotentialField:
+    """
+    The same field from the straightforward per-obstacle implementation (a feature
+    transform over each whole influence region), kept as the tests' and benchmarks'
+    reference: equal bit for bit, many times slower.
     """
 def corridor_path(context: PlanningContext, config: CorridorConfig = ...) -> tuple[typing.Any, CorridorStats]:
     """
