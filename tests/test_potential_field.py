@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
-from hpso_cpp import _core
 from conftest import random_map
+from hpso_cpp import _core
 
 # No cutoff; tau and K_Decay small enough that both branches of eq. 5 occur on small maps.
 SHAPE = {"tau": 8.0, "k_decay": 1.3, "q_robot": 1.2, "k_region": 1000.0, "cutoff": 0.0}
