@@ -94,7 +94,10 @@ def problem_on(bitmap: np.ndarray) -> h.Problem:
 
 
 def skip_large_unless_measuring(request: pytest.FixtureRequest, name: str) -> None:
-    if name in LARGE and request.config.getoption("benchmark_disable"):
+    measuring = request.config.getoption("benchmark_enable") or not request.config.getoption(
+        "benchmark_disable"
+    )
+    if name in LARGE and not measuring:
         pytest.skip("large map: measured with --benchmark-enable only")
 
 
