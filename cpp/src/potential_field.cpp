@@ -1,8 +1,11 @@
 // Potential field navigation, paper section 2.
 //
-// Repulsion (eqs. 1-5) is accumulated obstacle by obstacle over each obstacle's influence
-// region only, so the cost is the sum of the regions' areas (at most pixels x obstacles).
-// Attraction (section 2.2) and normalisation (eq. 6) are one pass over the pixels.
+// Repulsion (eqs. 1-5) is summed over each obstacle's influence region only, so the cost is
+// the sum of the regions' areas (at most pixels x obstacles). The boundary form sweeps the
+// map row by row (BoundarySweep); the centroid form and the reference implementation of
+// both (detail::*_reference) go obstacle by obstacle. Attraction (section 2.2) and
+// normalisation (eq. 6) are one pass over the pixels. The fast paths reproduce the
+// reference's floats bit for bit, on any number of threads.
 #include "hpso/potential_field.hpp"
 
 #include <algorithm>
@@ -11,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <optional>
 #include <iterator>
@@ -826,7 +830,13 @@ void for_row_bands(int height, int width, Work work, int threads = 0) {
             if (!failure) failure = std::current_exception();
         }
     };
-    for (int t = 1; t < threads; ++t) pool.emplace_back(band, t);
+    for (int t = 1; t < threads; ++t) {
+        try {
+            pool.emplace_back(band, t);
+        } catch (const std::system_error&) {
+            band(t);  // no thread to be had: this band here, with the same result
+        }
+    }
     band(0);
     for (std::thread& th : pool) th.join();
     if (failure) std::rethrow_exception(failure);

@@ -31,9 +31,9 @@ def context(
 ) -> _core.PlanningContext:
     """Precomputes what plans on ``problem`` share: its potential field and fitness evaluator.
 
-    Building a context computes the potential field over the whole map, which takes tens of
-    milliseconds (about 25-55 ms on the 450 x 350 px default field), more than one H-PSO
-    plan at the paper's budget (about 10-30 ms there). Build it once and pass it to every
+    Building a context computes the potential field over the whole map, which takes
+    milliseconds (about 10-25 ms on the 450 x 350 px default field on a loaded 2-core host,
+    BENCHMARKS.md), more than one H-PSO plan at the paper's budget there. Build it once and pass it to every
     :func:`plan` on the same problem; a context is immutable, so threads may share it.
 
     With ``lazy_field=True`` the field is computed by the first plan that needs it (a
@@ -94,7 +94,7 @@ def plan(
     problem
         A :class:`PlanningContext`, or a :class:`Problem` from which a lazy one is built
         for this call only: when the plan needs the potential field it computes it first
-        (tens of milliseconds on the default field, not counted in ``wall_ms``), so for
+        (milliseconds on the default field, not counted in ``wall_ms``), so for
         repeated plans on one problem build the context once with :func:`context` and pass
         that.
     config

@@ -60,9 +60,10 @@ struct VectorField {
 };
 
 //! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel. Cost: for every
-//! obstacle, the pixels of its influence region (clipped to the map), so at worst
-//! pixels x obstacles; the boundary form adds an exact feature transform (nearest obstacle
-//! pixel) per region, linear in its area.
+//! obstacle, the pixels within its influence radius (clipped to the map), so at worst
+//! pixels x obstacles; the boundary form adds, per row an obstacle reaches, work linear in
+//! the obstacle's bounding-box width (its exact nearest pixel), and runs on bands of rows
+//! on several threads (the same floats for any count).
 [[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config);
 
 //! q_R q_L times the attraction direction, per pixel.
