@@ -33,8 +33,9 @@ def context(
 
     Building a context computes the potential field over the whole map, which takes
     milliseconds (about 10-25 ms on the 450 x 350 px default field on a loaded 2-core host,
-    BENCHMARKS.md), more than one H-PSO plan at the paper's budget there. Build it once and pass it to every
-    :func:`plan` on the same problem; a context is immutable, so threads may share it.
+    BENCHMARKS.md), more than one H-PSO plan at the paper's budget there. Build it once and
+    pass it to every :func:`plan` on the same problem; a context is immutable, so threads
+    may share it.
 
     With ``lazy_field=True`` the field is computed by the first plan that needs it (a
     method that applies the field and runs iterations), before that plan's clock starts, so
