@@ -60,9 +60,10 @@ struct VectorField {
 };
 
 //! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel. Cost: for every
-//! obstacle, the pixels of its influence region (clipped to the map), so at worst
-//! pixels x obstacles; the boundary form adds an exact feature transform (nearest obstacle
-//! pixel) per region, linear in its area.
+//! obstacle, the pixels within its influence radius (clipped to the map), so at worst
+//! pixels x obstacles; the boundary form adds, per row an obstacle reaches, work linear in
+//! the obstacle's bounding-box width (its exact nearest pixel), and runs on bands of rows
+//! on several threads (the same floats for any count).
 [[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config);
 
 //! q_R q_L times the attraction direction, per pixel.
@@ -80,5 +81,25 @@ struct PotentialField {
 [[nodiscard]] PotentialField compute_potential_field(const ObstacleMap& map,
                                                      const Segment& finish,
                                                      const FieldConfig& config = {});
+
+namespace detail {
+//! The straightforward implementations the fast ones above must reproduce, kept for the
+//! tests and benchmarks: obstacle by obstacle, a feature transform over each whole influence
+//! region and eq. 5's decay tabulated per call. Same results, bit for bit.
+[[nodiscard]] VectorField repulsion_field_reference(const ObstacleMap& map,
+                                                    const FieldConfig& config);
+[[nodiscard]] VectorField attraction_field_reference(int height, int width,
+                                                     const Segment& finish,
+                                                     const FieldConfig& config);
+[[nodiscard]] PotentialField compute_potential_field_reference(const ObstacleMap& map,
+                                                               const Segment& finish,
+                                                               const FieldConfig& config = {});
+//! compute_potential_field on `threads` bands of rows (0: as many as it chooses itself); the
+//! result is the same for every count.
+[[nodiscard]] PotentialField compute_potential_field_on_threads(const ObstacleMap& map,
+                                                                const Segment& finish,
+                                                                const FieldConfig& config,
+                                                                int threads);
+}  // namespace detail
 
 }  // namespace hpso
