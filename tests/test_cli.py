@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -101,7 +102,7 @@ def test_plan_writes_json_and_figures(tmp_path: Path, capsys: pytest.CaptureFixt
     assert record["fitness"] == expected.fitness
     np.testing.assert_array_equal(record["path"], expected.path)
     assert record["length_m"] == pytest.approx(expected.length * problem.map.resolution)
-    assert record["config"]["iterations"] == 60
+    assert record["planner_config"]["iterations"] == 60
     assert len(record["history"]["best_fitness"]) == (expected.restarts + 1) * 61
     printed = capsys.readouterr().out
     assert f"fitness {expected.fitness:.3f}" in printed and "seed 1" in printed
@@ -124,7 +125,118 @@ def test_plan_writes_json_and_figures(tmp_path: Path, capsys: pytest.CaptureFixt
         assert record["polygon_clearance_margin_px"] > -_core.RASTER_COVER_BOUND
     assert f"L*floor = {floor:.1f} px" in printed and f"L*safe = {safe:.1f} px" in printed
     margin = record["polygon_clearance_margin_px"]
-    assert f"clearance on the polygons beyond w/2: {margin:+.2f} px" in printed
+    line = f"clearance from the field's polygons beyond w/2: {margin:+.2f} px"
+    # Printed only when the plan comes closer to a polygon than w/2, with the reason.
+    assert (line in printed) == (margin < 0)
+    if margin < 0 and record["collision_free"]:
+        assert f"{_core.RASTER_COVER_BOUND:g} px the raster allows" in printed
+
+
+def test_plan_json_records_version_command_and_every_config(tmp_path: Path) -> None:
+    from hpso_cpp.planning import config_from_dict
+    from hpso_cpp.provenance import package_version
+
+    target = tmp_path / "plan.json"
+    argv = ["plan", "--seed", "5", "--iterations", "40", "--refine", "--stall", "7"]
+    argv += ["--repulsion", "centroid", "--json", str(target)]
+    main(argv)
+    record = json.loads(target.read_text())
+    provenance = record["provenance"]
+    assert provenance["hpso_cpp_version"] == package_version() == h.__version__
+    assert provenance["command_line"] == ["hpso", *argv] and provenance["seed"] == 5
+    commit = provenance["git_commit"]
+    assert commit is None or len(commit.split("-")[0]) == 40
+    planner = config_from_dict(h.PlannerConfig, record["planner_config"])
+    field_config = config_from_dict(h.FieldConfig, record["field_config"])
+    fitness = config_from_dict(h.FitnessConfig, record["fitness_config"])
+    assert planner.iterations == 40 and planner.refine and planner.stall_iterations == 7
+    assert field_config.repulsion == h.RepulsionForm.CENTROID
+    # The recorded configs replan the same path.
+    from hpso_cpp.planning import context as planning_context
+
+    context = planning_context(h.default_problem(), field_config, fitness)
+    again = h.plan(context, planner, record["method"], record["seed"])
+    np.testing.assert_array_equal(again.path, np.asarray(record["path"]))
+    assert again.fitness == record["fitness"]
+
+
+def test_plan_config_file_round_trip_and_overrides(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hpso_cpp.commands.config_file import read_config_file
+
+    assert main(["plan", "--iterations", "33", "--w-big", "0.7", "--print-config"]) == 0
+    printed = capsys.readouterr().out
+    config_file = tmp_path / "plan.toml"
+    config_file.write_text(printed)
+    values = read_config_file(config_file)
+    assert values["planner"]["iterations"] == 33 and values["planner"]["fuzzy"]["w_big"] == 0.7
+    # The file's settings, printed back unchanged, then a flag overriding one of them.
+    assert main(["plan", "--config", str(config_file), "--print-config"]) == 0
+    assert capsys.readouterr().out == printed
+    assert main(["plan", "--config", str(config_file), "--particles", "4", "--print-config"]) == 0
+    overridden = capsys.readouterr().out
+    assert "particles = 4" in overridden and "iterations = 33" in overridden
+    assert main(["plan", "--config", str(config_file), "--print-config", "json"]) == 0
+    as_json = json.loads(capsys.readouterr().out)
+    assert as_json["planner"]["iterations"] == 33 and as_json["method"] == "h-pso"
+    json_file = tmp_path / "plan.json"
+    json_file.write_text(json.dumps(as_json | {"seed": 2}))
+    target = tmp_path / "out.json"
+    main(["plan", "--config", str(json_file), "--json", str(target)])
+    record = json.loads(target.read_text())
+    assert record["seed"] == 2 and record["planner_config"]["iterations"] == 33
+    # Unknown keys are refused by name, at the top and inside a table.
+    bad = tmp_path / "bad.toml"
+    bad.write_text("methd = 'h-pso'\n")
+    assert main(["plan", "--config", str(bad)]) == 2
+    assert "unknown key 'methd'" in capsys.readouterr().err
+    bad.write_text("[planner]\niteratons = 3\n")
+    assert main(["plan", "--config", str(bad)]) == 2
+    assert "'iteratons'" in capsys.readouterr().err
+    assert main(["plan", "--config", str(tmp_path / "missing.toml")]) == 2
+
+
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    found = {}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            found.update(action.choices)
+    return found
+
+
+def test_every_option_of_every_command_has_a_help_text() -> None:
+    from hpso_cpp.cli import build_parser
+
+    parser = build_parser()
+    commands = _subparsers(parser)
+    assert {"field", "score", "plan", "table5", "validate"} <= set(commands)
+    for name, subparser in commands.items():
+        for action in subparser._actions:
+            if isinstance(action, argparse._HelpAction):
+                continue
+            where = f"hpso {name} {'/'.join(action.option_strings) or action.dest}"
+            assert action.help and action.help.strip(), f"{where} has no help text"
+        text = subparser.format_help()
+        assert "(default:" in text, f"hpso {name} --help shows no defaults"
+
+
+def test_help_shows_defaults_and_one_vocabulary(capsys: pytest.CaptureFixture[str]) -> None:
+    from hpso_cpp.cli import build_parser
+
+    commands = _subparsers(build_parser())
+    plan_help = " ".join(commands["plan"].format_help().split())
+    assert "--iterations ITERATIONS E per attempt (default: 300)" in plan_help
+    validate_help = " ".join(commands["validate"].format_help().split())
+    assert "--method METHOD, --planner METHOD" in validate_help
+    corridor = next(a for a in commands["validate"]._actions if "--corridor" in a.option_strings)
+    for option in ("--iterations", "--particles", "--restarts"):  # validate has none of them
+        assert option not in corridor.help
+    with pytest.raises(SystemExit) as stopped:
+        build_parser().parse_args(["--version"])
+    assert stopped.value.code == 0 and capsys.readouterr().out.startswith("hpso ")
+    args = build_parser().parse_args(["validate", "--planner", "pso-pfn"])
+    assert args.method == "pso-pfn"
 
 
 def test_plan_convergence_snapshots_are_clipped_to_the_iterations() -> None:

@@ -204,7 +204,8 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     )
     record = json.loads(out.read_text())
     assert status == 0 and record["collision_free"]
-    assert record["config"]["corridor_seed"] and record["config"]["corridor"]["cell"] == 0
+    planner_config = record["planner_config"]
+    assert planner_config["corridor_seed"] and planner_config["corridor"]["cell"] == 0
     assert record["corridor"]["cell"] == 6  # a third of the adult robot's 20 px, rounded down
     assert record["corridor"]["seeded"]
     assert record["length_over_optimum"] < 1.005
@@ -217,5 +218,5 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     argv = ["plan", "--corridor", "--corridor-spread", "5", "--refine", "--stall", "5"]
     assert main([*argv, "--json", str(spread_out)]) == 0
     spread_record = json.loads(spread_out.read_text())
-    assert spread_record["config"]["corridor_spread"] == 5.0
+    assert spread_record["planner_config"]["corridor_spread"] == 5.0
     assert spread_record["collision_free"] and spread_record["length_over_optimum"] < 1.005

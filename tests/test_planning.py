@@ -454,7 +454,13 @@ def test_figures_draw_from_a_plan(default_context: h.PlanningContext) -> None:
     result = h.plan(default_context, config, "h-pso", 1)
     try:
         ax = plot.plot_plan(problem, result)
-        assert len(ax.patches) == 1 and ax.get_xlim() == (-0.5, problem.map.width - 0.5)
+        width_m = problem.map.width * problem.map.resolution
+        assert len(ax.patches) == 1 and ax.get_xlim() == (0.0, width_m)
+        assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)"
+        assert ax.get_ylim()[1] > ax.get_ylim()[0]  # y up in metres
+        pixels = plot.plot_plan(problem, result, units="px")
+        assert pixels.get_xlim() == (-0.5, problem.map.width - 0.5)
+        assert pixels.get_ylim()[0] > pixels.get_ylim()[1]  # y down in pixels
         assert ax.get_title().startswith("h-pso: ")
         fast = h.PlannerConfig(corridor_seed=True, refine=True, particles=1, iterations=0)
         staged = plot.plot_plan(problem, h.plan(default_context, fast, "h-pso", 1))

@@ -139,7 +139,7 @@ def test_cli_plan_refine_and_optimal(tmp_path: Path, capsys: pytest.CaptureFixtu
     status = main(["plan", "--seed", "1", "--refine", "--stall", "10", "--json", str(summary)])
     record = json.loads(summary.read_text())
     assert status == 0 and record["collision_free"]
-    assert record["config"]["refine"] and record["config"]["stall_iterations"] == 10
+    assert record["planner_config"]["refine"] and record["planner_config"]["stall_iterations"] == 10
     assert record["length"] <= record["refinement"]["unrefined_length"]
     assert "refinement:" in capsys.readouterr().out
 

@@ -219,17 +219,25 @@ def test_odometry_localisation_drifts_from_the_truth(wall_session):
     assert not np.allclose(final_truth, final_odometry, atol=1e-3)
 
 
-def test_progress_bar_draws_to_its_stream():
+def test_progress_bar_is_tqdm_and_silent_off_a_terminal():
     import io
 
-    from hpso_cpp.walking import ProgressBar
+    from hpso_cpp._runner import progress_bar
 
-    stream = io.StringIO()
-    bar = ProgressBar(4, stream=stream, label="x ")
-    for _ in range(4):
-        bar.update(1, "ok")
-    text = stream.getvalue()
-    assert text.count("\r") == 4 and "4/4" in text and text.endswith("\n")
-    quiet = io.StringIO()
-    ProgressBar(2, stream=quiet, enabled=False).update(2)
-    assert quiet.getvalue() == ""
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    terminal = Terminal()
+    with progress_bar(4, label="x", stream=terminal) as bar:
+        for _ in range(4):
+            bar.update(1)
+    assert "4/4" in terminal.getvalue() and "x" in terminal.getvalue()
+    log = io.StringIO()  # not a terminal: nothing, and so no carriage return in a log
+    with progress_bar(4, label="x", stream=log) as bar:
+        bar.update(4)
+    assert log.getvalue() == ""
+    disabled = Terminal()
+    with progress_bar(2, stream=disabled, enabled=False) as bar:
+        bar.update(2)
+    assert disabled.getvalue() == ""

@@ -4,8 +4,8 @@
 :class:`concurrent.futures.Executor` (a Dask client's ``client.get_executor()`` included), on
 a local process pool (:func:`process_pool`), or serially in this process, and returns the
 results in task order, whatever order they finish in. Results therefore never depend on the
-executor, only wall times do. :class:`ProgressBar` is the one progress display of the
-package, a line on stderr redrawn in place.
+executor, only wall times do. :func:`progress_bar` (tqdm) is the one progress display of the
+package, drawn on stderr when it is a terminal and silent otherwise.
 
 The local pool forks on Linux before Python 3.12 and starts its workers from a fork server
 from 3.12 on (and spawns them on Windows and macOS): there, a script that runs tasks on it
@@ -15,17 +15,18 @@ must do so under ``if __name__ == "__main__":``, as for any process pool.
 from __future__ import annotations
 
 import concurrent.futures
+import logging
 import math
 import os
 import platform
 import subprocess
 import sys
-import time
 from collections.abc import Callable, Sequence
 from typing import Any, TextIO, TypeVar
 
+import tqdm
+
 __all__ = [
-    "ProgressBar",
     "chunks",
     "dask_executor",
     "execute",
@@ -33,52 +34,43 @@ __all__ = [
     "json_safe",
     "machine",
     "process_pool",
+    "progress_bar",
     "worker_count",
 ]
+
+_log = logging.getLogger(__name__)
 
 _TaskT = TypeVar("_TaskT")
 _ResultT = TypeVar("_ResultT")
 
 
-class ProgressBar:
-    """A one-line text progress bar, redrawn in place on a terminal.
+def progress_bar(
+    total: int, label: str = "", enabled: bool = True, stream: TextIO | None = None
+) -> tqdm.tqdm[Any]:
+    """The package's progress bar: a :class:`tqdm.tqdm` of ``total`` items on ``stream``
+    (default stderr), drawn only when ``enabled`` and the stream is a terminal, so that a
+    log file never receives carriage returns.
 
     Parameters
     ----------
     total : int
         Number of items.
-    stream : text file, default sys.stderr
     label : str
         Text in front of the bar.
     enabled : bool, default True
-        When False nothing is written.
+        When False nothing is drawn.
+    stream : text file, default sys.stderr
     """
-
-    def __init__(
-        self, total: int, stream: TextIO | None = None, label: str = "", enabled: bool = True
-    ) -> None:
-        self.total = max(0, int(total))
-        self.stream = sys.stderr if stream is None else stream
-        self.label = label
-        self.enabled = enabled
-        self.done = 0
-        self._started = time.perf_counter()
-
-    def update(self, count: int = 1, note: str = "") -> None:
-        """Advance by ``count`` items and redraw."""
-        self.done = min(self.total, self.done + count)
-        if not self.enabled:
-            return
-        width = 30
-        filled = 0 if self.total == 0 else int(width * self.done / self.total)
-        elapsed = time.perf_counter() - self._started
-        bar = "#" * filled + "-" * (width - filled)
-        self.stream.write(
-            f"\r{self.label}[{bar}] {self.done}/{self.total} {elapsed:5.1f} s {note}".rstrip()
-        )
-        if self.done >= self.total:
-            self.stream.write("\n")
-        self.stream.flush()
+    out = sys.stderr if stream is None else stream
+    terminal = bool(getattr(out, "isatty", lambda: False)())
+    return tqdm.tqdm(
+        total=max(0, int(total)),
+        desc=label.strip() or None,
+        file=out,
+        disable=not (enabled and terminal),
+        dynamic_ncols=True,
+        leave=True,
+    )
 
 
 def process_pool(workers: int) -> concurrent.futures.ProcessPoolExecutor:
@@ -126,8 +118,9 @@ def execute(
 ) -> list[_ResultT]:
     """``[function(task) for task in tasks]`` on ``executor`` (not shut down), or on a local
     process pool of ``workers`` processes (0: one per core), or serially in this process when
-    ``workers == 1``, with a progress bar on stderr. A task's error is raised as soon as it
-    arrives. ``function`` must be picklable (a module-level function) for process pools.
+    ``workers == 1``, with a progress bar on stderr (:func:`progress_bar`). A task's error is
+    raised as soon as it arrives. ``function`` must be picklable (a module-level function)
+    for process pools.
 
     Parameters
     ----------
@@ -138,24 +131,33 @@ def execute(
         return value is shown after the bar.
     """
     weight = size if size is not None else _one
-    bar = ProgressBar(sum(weight(task) for task in tasks), label=label + " ", enabled=progress)
-    if executor is None and workers == 1:
-        outcomes = []
-        for task in tasks:
-            outcomes.append(function(task))
-            bar.update(weight(task), on_done(outcomes[-1]) if on_done is not None else "")
-        return outcomes
-    own = executor is None
-    pool = process_pool(workers) if executor is None else executor
-    try:
-        futures = {pool.submit(function, task): task for task in tasks}
-        for future in concurrent.futures.as_completed(futures):
-            result = future.result()  # re-raises a task's error at once
-            bar.update(weight(futures[future]), on_done(result) if on_done is not None else "")
-        return [future.result() for future in futures]
-    finally:
-        if own:
-            pool.shutdown(cancel_futures=True)
+    bar = progress_bar(sum(weight(task) for task in tasks), label=label, enabled=progress)
+
+    def advance(task: _TaskT, result: _ResultT) -> None:
+        note = on_done(result) if on_done is not None else ""
+        if note:
+            bar.set_postfix_str(note, refresh=False)
+        bar.update(weight(task))
+
+    _log.info("%s: %d tasks, %s", label, len(tasks), executor_name(executor, workers))
+    with bar:
+        if executor is None and workers == 1:
+            outcomes = []
+            for task in tasks:
+                outcomes.append(function(task))
+                advance(task, outcomes[-1])
+            return outcomes
+        own = executor is None
+        pool = process_pool(workers) if executor is None else executor
+        try:
+            futures = {pool.submit(function, task): task for task in tasks}
+            for future in concurrent.futures.as_completed(futures):
+                result = future.result()  # re-raises a task's error at once
+                advance(futures[future], result)
+            return [future.result() for future in futures]
+        finally:
+            if own:
+                pool.shutdown(cancel_futures=True)
 
 
 def _one(task: object) -> int:

@@ -8,6 +8,7 @@ The commands themselves are in :mod:`hpso_cpp.commands`; the argument tables are
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from collections.abc import Sequence
 
@@ -25,6 +26,7 @@ from hpso_cpp.commands.runs import _command_table5, _command_validate
 
 __all__ = [
     "CliError",
+    "HelpFormatter",
     "build_parser",
     "default_snapshot_iterations",
     "load_field",
@@ -33,23 +35,71 @@ __all__ = [
 ]
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows each option's default after its help, unless the help already says it, or the
+    default is None or False (an option that is off unless given)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if (
+            "%(default)" in text
+            or "(default" in text
+            or action.default is None
+            or action.default is False
+            or action.default is argparse.SUPPRESS
+            or not action.option_strings
+        ):
+            return text
+        return text + " (default: %(default)s)"
+
+
+def _version() -> str:
+    from hpso_cpp.provenance import git_commit, package_version
+
+    commit = git_commit()
+    return f"hpso {package_version()}" + (f" (git {commit})" if commit else "")
+
+
+def _add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    """--quiet and --verbose: how much the command logs on stderr."""
+    loudness = parser.add_mutually_exclusive_group()
+    loudness.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="log only errors and show no progress bars",
+    )
+    loudness.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="log diagnostics (timings, settings, worker counts) on stderr",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="hpso", description="H-PSO path planning for humanoid obstacle runs."
+        prog="hpso",
+        description="H-PSO path planning for humanoid obstacle runs.",
+        formatter_class=HelpFormatter,
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument(
+        "--version", action="version", version=_version(), help="print the version and exit"
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     field = sub.add_parser(
         "field",
+        formatter_class=HelpFormatter,
         help="analyse a field: obstacles, distance map, potential "
         "field; writes a figure and a summary",
     )
     _add_map_arguments(field)
     field.add_argument("--out", default=None, help="figure file (PNG, PDF, ...)")
     field.add_argument("--json", default=None, help="write the summary as JSON to this file")
-    field.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
+    _add_repulsion_argument(field)
     field.add_argument("--quiver-step", type=int, default=15, help="pixels between arrows")
-    field.add_argument("--dpi", type=int, default=110)
+    _add_dpi_argument(field)
     field.add_argument(
         "--random",
         type=int,
@@ -61,7 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--preset",
         choices=("adult", "kid"),
         default=None,
-        help="size class of the --random field (default adult)",
+        help="size class of the --random field (default: adult)",
     )
     field.add_argument(
         "--gate-only",
@@ -76,19 +126,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     field.set_defaults(handler=_command_field)
 
+    field.add_argument(
+        "--pixels",
+        action="store_true",
+        help="figure axes in pixels, y down as in the image (default: metres, y up)",
+    )
+    _add_output_arguments(field)
+
     score = sub.add_parser(
         "score",
+        formatter_class=HelpFormatter,
         help="score a path (JSON [[x, y], ...] or CSV x,y rows, pixels) with the planner's fitness",
     )
-    score.add_argument("path_file")
+    score.add_argument("path_file", help="the path: JSON [[x, y], ...] or CSV rows x,y, in pixels")
     _add_map_arguments(score)
     score.add_argument("--json", action="store_true", help="print the result as JSON")
+    _add_output_arguments(score)
     score.set_defaults(handler=_command_score)
 
     defaults = _core.PlannerConfig()
     methods = ", ".join(m.label for m in _core.all_methods())
     plan = sub.add_parser(
         "plan",
+        formatter_class=HelpFormatter,
         help="plan a path with H-PSO or a baseline; prints a summary, writes JSON and figures "
         "(exit status 1 when the best path is not collision free)",
     )
@@ -97,9 +157,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--method",
         default="h-pso",
         help=f"one of {methods}, or optimal (the exact shortest path: on the polygons of the "
-        "built-in field or a field JSON, else on the bitmap's obstacle outlines) (default h-pso)",
+        "built-in field or a field JSON, else on the bitmap's obstacle outlines)",
     )
-    plan.add_argument("--seed", type=int, default=None, help="random seed (default: drawn)")
+    plan.add_argument(
+        "--seed", type=int, default=None, help="random seed (default: drawn below 2**31, printed)"
+    )
     plan.add_argument("--iterations", type=int, default=defaults.iterations, help="E per attempt")
     plan.add_argument("--particles", type=int, default=defaults.particles, help="M")
     plan.add_argument(
@@ -115,11 +177,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--w-big", type=float, default=defaults.fuzzy.w_big, help="the fuzzy output w_B"
     )
     plan.add_argument(
-        "--time-budget-ms", type=float, default=defaults.time_budget_ms, help="0: none"
+        "--time-budget-ms",
+        type=float,
+        default=defaults.time_budget_ms,
+        help="wall-time budget of the plan in milliseconds (0: none)",
     )
     plan.add_argument(
         "--refine",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
+        default=defaults.refine,
         help="not in the paper: pull the best path taut with the refinement stage",
     )
     plan.add_argument(
@@ -127,10 +193,25 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=defaults.stall_iterations,
         help="not in the paper: end an attempt once its collision-free best has not improved "
-        "for this many iterations (default 0: run all E)",
+        "for this many iterations (0: run all E)",
     )
-    _add_corridor_arguments(plan)
-    plan.add_argument("--repulsion", choices=("boundary", "centroid"), default="boundary")
+    _add_corridor_arguments(plan, plan_options=True)
+    _add_repulsion_argument(plan)
+    plan.add_argument(
+        "--config",
+        default=None,
+        metavar="FILE",
+        help="read the settings from a TOML file (.json: JSON) as --print-config writes it; "
+        "options given on the command line override it",
+    )
+    plan.add_argument(
+        "--print-config",
+        nargs="?",
+        const="toml",
+        choices=("toml", "json"),
+        default=None,
+        help="print the effective settings (file, then options) as TOML or JSON and exit",
+    )
     plan.add_argument("--json", default=None, help="write the result as JSON to this file")
     plan.add_argument("--plot", default=None, help="figure of the path and its safety band")
     plan.add_argument(
@@ -139,11 +220,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="figure of the swarm at iterations 0, 5, 20 and E",
     )
     plan.add_argument("--curve", default=None, help="figure of fitness and W_field per iteration")
-    plan.add_argument("--dpi", type=int, default=110)
+    plan.add_argument(
+        "--pixels",
+        action="store_true",
+        help="figure axes in pixels, y down as in the image (default: metres, y up)",
+    )
+    _add_dpi_argument(plan)
+    _add_output_arguments(plan)
     plan.set_defaults(handler=_command_plan)
 
     table5 = sub.add_parser(
         "table5",
+        formatter_class=HelpFormatter,
         help="reproduce the paper's Table 5: every planner, many seeded runs per map, on the "
         "default field and generated FIRA fields; writes CSV, JSON, Markdown and figures",
     )
@@ -168,7 +256,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--restarts", type=int, default=0, help="fresh swarms allowed after the first (paper: 0)"
     )
     table5.add_argument(
-        "--iterations", type=int, default=None, help=f"E (default {defaults.iterations})"
+        "--iterations", type=int, default=None, help=f"E (default: {defaults.iterations})"
     )
     table5.add_argument("--seed", type=int, default=1, help="first planner seed")
     table5.add_argument("--field-seed", type=int, default=1, help="seed of the first field")
@@ -181,11 +269,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="run the tasks on a Dask cluster (e.g. tcp://host:8786) instead of local processes",
     )
     table5.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    table5.add_argument("--dpi", type=int, default=110)
+    _add_dpi_argument(table5)
+    _add_output_arguments(table5)
     table5.set_defaults(handler=_command_table5)
 
     validate = sub.add_parser(
         "validate",
+        formatter_class=HelpFormatter,
         help="plan on a field and walk the path with a kinematic PyBullet humanoid in seeded "
         "trials (exit status 1 when the plan touches obstacles or fewer trials than "
         "--min-success succeed)",
@@ -196,20 +286,27 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="field JSON (hpso field --save-field); default: the built-in FIRA adult field",
     )
-    validate.add_argument("--planner", default="h-pso", help=f"one of {methods} (default h-pso)")
+    validate.add_argument(
+        "--method",
+        "--planner",
+        dest="method",
+        default="h-pso",
+        help=f"planner of the walked path, one of {methods} (--planner: the same)",
+    )
     validate.add_argument(
         "--refine",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
+        default=defaults.refine,
         help="not in the paper: walk the plan pulled taut by the refinement stage",
     )
     validate.add_argument(
         "--stall",
         type=int,
-        default=0,
+        default=defaults.stall_iterations,
         help="not in the paper: end a planner attempt after this many iterations without "
         "improvement (0: run all E)",
     )
-    _add_corridor_arguments(validate)
+    _add_corridor_arguments(validate, plan_options=False)
     validate.add_argument("--trials", type=int, default=100, help="walking trials (seeds)")
     validate.add_argument(
         "--localisation", choices=("truth", "odometry"), default="truth",
@@ -217,7 +314,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     validate.add_argument(
         "--seed", type=int, default=None,
-        help="planner seed and first trial seed (default: drawn and printed)",
+        help="planner seed and first trial seed (default: drawn below 2**31, printed)",
     )  # fmt: skip
     validate.add_argument(
         "--preset", choices=("adult", "kid"), default=None,
@@ -229,7 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--resolution", type=float, default=0.01, help="planning m/px")
     validate.add_argument(
         "--min-success", type=float, default=1.0,
-        help="success rate below which the exit status is 1 (default 1.0: every trial)",
+        help="success rate below which the exit status is 1 (1.0: every trial)",
     )  # fmt: skip
     validate.add_argument("--json", default=None, help="write plan, summary and trials as JSON")
     validate.add_argument("--gif", default=None, help="animated GIF of the first trial")
@@ -240,6 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="overhead/oblique/head PNGs of the first trial",
     )
     validate.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    _add_output_arguments(validate)
     vision = validate.add_argument_group(
         "closed loop (--vision): see, map, re-plan and walk, next to ground-truth validation"
     )
@@ -249,7 +347,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     vision.add_argument(
         "--replan-every", type=int, default=5, metavar="K",
-        help="re-plan every K steps (0: only when a map change blocks the path; default 5)",
+        help="re-plan every K steps (0: only when a map change blocks the path)",
     )  # fmt: skip
     vision.add_argument("--noise", type=float, default=0.0, help="image noise sigma, grey levels")
     vision.add_argument("--lighting", type=float, default=1.0, help="lighting gain (1: none)")
@@ -264,11 +362,60 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_repulsion_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--repulsion",
+        choices=("boundary", "centroid"),
+        default=_core.FieldConfig().repulsion.name.lower(),
+        help="how obstacles push in the potential field: from the nearest boundary point, or "
+        "from each obstacle's centroid (the paper's eq. 5)",
+    )
+
+
+def _add_dpi_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--dpi", type=int, default=110, help="resolution of the figures, dots per inch"
+    )
+
+
+def given_options(argv: Sequence[str]) -> set[str]:
+    """The argparse dests of the options ``argv`` gives explicitly (defaults left out), so
+    that a config file fills only the others."""
+    parser = build_parser()
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for subparser in action.choices.values():
+                for sub_action in subparser._actions:
+                    sub_action.default = argparse.SUPPRESS
+    return set(vars(parser.parse_args(argv)))
+
+
+def configure_logging(quiet: bool, verbose: bool) -> None:
+    """The package's log on stderr: warnings by default, errors only with --quiet,
+    diagnostics with --verbose."""
+    level = logging.ERROR if quiet else logging.DEBUG if verbose else logging.WARNING
+    logger = logging.getLogger("hpso_cpp")
+    logger.setLevel(level)
+    if not any(getattr(h, "_hpso_cli", False) for h in logger.handlers):
+        handler = logging.StreamHandler()
+        handler.setFormatter(logging.Formatter("hpso: %(levelname)s: %(message)s"))
+        handler._hpso_cli = True  # type: ignore[attr-defined]
+        logger.addHandler(handler)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; returns the exit status (0 ok, 1 no collision-free path found by
     ``plan`` or ``validate``, or fewer walking trials than ``--min-success`` succeeded, 2 bad
     input)."""
-    args = build_parser().parse_args(argv)
+    from hpso_cpp.provenance import set_command_line
+
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(arguments)
+    set_command_line(["hpso", *arguments])
+    args.given = given_options(arguments)
+    configure_logging(args.quiet, args.verbose)
+    if args.quiet and hasattr(args, "no_progress"):
+        args.no_progress = True
     try:
         return int(args.handler(args))
     except (CliError, ValueError, TypeError, FileNotFoundError) as error:

@@ -112,7 +112,8 @@ def plan(
         ``-`` do not matter).
     seed
         Seed of the planner's random numbers, an integer in [0, 2**64). ``None`` draws one
-        from the operating system; ``result.seed`` holds it either way, and planning again
+        below 2**31 from the operating system (:func:`hpso_cpp._checks.draw_seed`, as every
+        command does); ``result.seed`` holds it either way, and planning again
         with it gives a bit-identical result (wall times aside, and unless a time budget
         stopped the search).
     field_config, fitness_config
@@ -134,7 +135,7 @@ def plan(
     """
     checked_config = _as_config(config)
     checked_method = as_method(method)
-    checked_seed = _as_seed(seed, "seed")
+    checked_seed = _checks.draw_seed(seed, "seed")
     planning_context = _as_context(problem, field_config, fitness_config, "problem")
     return _core.plan(planning_context, checked_config, checked_method, checked_seed)
 

@@ -1,9 +1,17 @@
 """Figures (matplotlib, the ``plot`` extra). Functions take ``ax=None`` and return the Axes;
-none of them shows a window."""
+none of them shows a window.
+
+Maps are drawn in metres with y up (``units="m"``, the default: x to the right and y up from
+the map's lower-left corner, the frame of a ROS map) or in the problem's pixels with y down as
+in the image (``units="px"``). Planning always works in pixels; only the drawing converts. The
+colours (:data:`COLOURS`) come from the Okabe-Ito palette, which stays distinct under the
+common colour-vision deficiencies; each obstacle kind has its own, named in the legend.
+"""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -22,6 +30,95 @@ if TYPE_CHECKING:
     from hpso_cpp.experiments.table5 import MapInfo, Table5Result
     from hpso_cpp.experiments.table5_metrics import RunRecord
     from hpso_cpp.experiments.table5_rows import Row as Table5Row
+    from hpso_cpp.fields import Field
+
+#: The colours of the figures (Okabe-Ito, colour-blind safe), by what they show.
+COLOURS: dict[str, str] = {
+    "start": "#009E73",  # bluish green
+    "finish": "#D55E00",  # vermillion
+    "path": "#0072B2",  # blue: the best (final, refined when refined) path
+    "path_touching": "#CC79A7",  # reddish purple: a best path that touches obstacles
+    "unrefined": "#000000",  # black, dashed: the swarm's path before refinement
+    "swarm": "#56B4E9",  # sky blue: every particle's path
+    "optimum": "#000000",  # black, dotted: L*
+    "wall": "#4D4D4D",  # dark grey
+    "gate": "#E69F00",  # orange
+    "hole": "#F0E442",  # yellow
+    "unknown": "#BBBBBB",  # light grey
+    "obstacle": "#7F7F7F",  # grey: an obstacle of a bitmap, whose kind is not known
+}
+
+#: Obstacle kinds in a class map (:func:`obstacle_classes`): value -> name.
+OBSTACLE_KINDS: dict[int, str] = {1: "wall", 2: "gate", 3: "hole", 4: "unknown", 5: "obstacle"}
+
+#: Obstacles are numbered on the map only when there are at most this many.
+MAX_OBSTACLE_LABELS = 12
+
+UNITS = ("m", "px")
+
+
+@dataclass(frozen=True)
+class MapFrame:
+    """Where a problem's pixels go in a figure: metres with y up (``units="m"``) or pixels
+    with y down (``units="px"``). A pixel (x, y), its centre at integer coordinates, lies at
+    ``((x + 0.5) r, (H - 0.5 - y) r)`` metres for r m/px and a map H pixels high."""
+
+    units: str
+    resolution: float
+    width: int
+    height: int
+
+    @classmethod
+    def of(cls, problem: _core.Problem, units: str = "m") -> MapFrame:
+        if units not in UNITS:
+            raise ValueError(f"units must be one of {UNITS}, got {units!r}")
+        m = problem.map
+        return cls(units, float(m.resolution), int(m.width), int(m.height))
+
+    @property
+    def scale(self) -> float:
+        """Figure units per pixel (for lengths)."""
+        return self.resolution if self.units == "m" else 1.0
+
+    @property
+    def unit(self) -> str:
+        return "m" if self.units == "m" else "px"
+
+    def points(self, pixels: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """(..., 2) pixel coordinates in figure units."""
+        p = np.asarray(pixels, dtype=np.float64)
+        if self.units == "px":
+            return p
+        out = np.empty_like(p)
+        out[..., 0] = (p[..., 0] + 0.5) * self.resolution
+        out[..., 1] = (self.height - 0.5 - p[..., 1]) * self.resolution
+        return out
+
+    def vectors(self, u: npt.ArrayLike, v: npt.ArrayLike) -> tuple[Any, Any]:
+        """Vector components in pixel axes turned to figure axes (y flipped in metres)."""
+        return (np.asarray(u), -np.asarray(v)) if self.units == "m" else (u, v)
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """imshow's extent (left, right, bottom, top) for an image in row order."""
+        if self.units == "px":
+            return (-0.5, self.width - 0.5, self.height - 0.5, -0.5)
+        return (0.0, self.width * self.resolution, 0.0, self.height * self.resolution)
+
+    def decorate(self, ax: Axes, *, labels: bool = True) -> None:
+        """Limits, equal aspect and the axis labels with units."""
+        left, right, bottom, top = self.extent
+        ax.set_xlim(left, right)
+        ax.set_ylim(bottom, top)
+        ax.set_aspect("equal")
+        if labels:
+            if self.units == "m":
+                ax.set_xlabel("x (m)", fontsize=8)
+                ax.set_ylabel("y (m)", fontsize=8)
+            else:
+                ax.set_xlabel("x (px)", fontsize=8)
+                ax.set_ylabel("y (px, down)", fontsize=8)
+        ax.tick_params(labelsize=7)
 
 
 def _axes(ax: Axes | None, figsize: tuple[float, float] | None = None) -> Axes:
@@ -34,51 +131,168 @@ def _axes(ax: Axes | None, figsize: tuple[float, float] | None = None) -> Axes:
 
 
 def _map_figsize(problem: _core.Problem, width: float) -> tuple[float, float]:
-    """A figure size ``width`` inches wide with the map's aspect ratio (plus a title line)."""
-    return width, width * problem.map.height / max(problem.map.width, 1) + 0.6
+    """A figure size ``width`` inches wide with the map's aspect ratio (plus a title line
+    and the axis labels)."""
+    return width, (width - 0.8) * problem.map.height / max(problem.map.width, 1) + 1.0
 
 
-def _draw_segments(ax: Axes, problem: _core.Problem) -> None:
-    for segment, colour, label in (
-        (problem.start, "tab:green", "start"),
-        (problem.finish, "tab:red", "finish"),
+def _draw_segments(ax: Axes, problem: _core.Problem, frame: MapFrame) -> None:
+    for segment, key, label in (
+        (problem.start, "start", "start"),
+        (problem.finish, "finish", "finish line"),
     ):
-        a, b = np.asarray(segment.a), np.asarray(segment.b)
+        a, b = frame.points(np.asarray(segment.a)), frame.points(np.asarray(segment.b))
+        colour = COLOURS[key]
         if np.array_equal(a, b):
             ax.plot(a[0], a[1], "o", color=colour, markersize=7, label=label)
         else:
-            ax.plot([a[0], b[0]], [a[1], b[1]], "-", color=colour, linewidth=2.5, label=label)
+            ax.plot([a[0], b[0]], [a[1], b[1]], "-", color=colour, linewidth=3.0, label=label)
 
 
-def plot_obstacles(problem: _core.Problem, ax: Axes | None = None) -> Axes:
-    """The map with each obstacle in its own colour, centroids, start and finish."""
-    ax = _axes(ax)
-    labels = np.asarray(problem.map.labels)
+def obstacle_classes(
+    problem: _core.Problem,
+    field: Field | None = None,
+    unknown: npt.ArrayLike | None = None,
+) -> npt.NDArray[np.uint8]:
+    """The kind of every obstacle pixel (:data:`OBSTACLE_KINDS`): 0 free, 1 wall, 2 gate,
+    3 hole (from ``field``'s polygons, rasterised at the problem's resolution), 4 unknown
+    (the cells ``unknown`` marks, e.g. a ROS map's), 5 an obstacle of unknown kind.
+
+    Raises
+    ------
+    ValueError
+        If the field's or the unknown mask's raster does not match the problem's map.
+    """
+    bitmap = np.asarray(problem.map.bitmap) != 0
+    classes = np.where(bitmap, 5, 0).astype(np.uint8)
+    if field is not None:
+        kinds = np.asarray(_core.rasterise_field_classes(field.spec(), problem.map.resolution))
+        if kinds.shape != bitmap.shape:
+            raise ValueError(f"the field rasterises to {kinds.shape}, the map is {bitmap.shape}")
+        classes = np.where(bitmap & (kinds > 0), kinds, classes).astype(np.uint8)
+    if unknown is not None:
+        mask = np.asarray(unknown, dtype=bool)
+        if mask.shape != bitmap.shape:
+            raise ValueError(f"the unknown mask is {mask.shape}, the map is {bitmap.shape}")
+        classes[mask & bitmap] = 4
+    return classes
+
+
+def _class_image(classes: npt.NDArray[np.uint8]) -> npt.NDArray[np.float64]:
+    from matplotlib.colors import to_rgba
+
+    image = np.ones((*classes.shape, 4), dtype=np.float64)
+    for value, name in OBSTACLE_KINDS.items():
+        image[classes == value] = to_rgba(COLOURS[name])
+    return image
+
+
+def _kind_handles(classes: npt.NDArray[np.uint8]) -> list[Any]:
+    from matplotlib.patches import Patch
+
+    present = set(np.unique(classes).tolist())
+    return [
+        Patch(facecolor=COLOURS[name], edgecolor="0.3", linewidth=0.5, label=name)
+        for value, name in OBSTACLE_KINDS.items()
+        if value in present
+    ]
+
+
+def _legend(ax: Axes, extra: Sequence[Any] = (), **kwargs: Any) -> None:
+    """One legend below the map: the lines' labels and the obstacle kinds' patches."""
+    handles, labels = ax.get_legend_handles_labels()
+    handles = [*handles, *extra]
+    options: dict[str, Any] = {
+        "loc": "upper center",
+        "bbox_to_anchor": (0.5, -0.1),
+        "fontsize": 7,
+        "ncol": 3,
+        "frameon": False,
+    }
+    options.update(kwargs)
+    ax.legend(handles=handles, **options)
+
+
+def plot_obstacles(
+    problem: _core.Problem,
+    ax: Axes | None = None,
+    *,
+    classes: npt.ArrayLike | None = None,
+    units: str = "m",
+    numbers: bool | None = None,
+    legend: bool = True,
+) -> Axes:
+    """The map with each obstacle coloured by its kind, start and finish, and a legend.
+
+    Parameters
+    ----------
+    classes
+        The kind of each pixel (:func:`obstacle_classes`); default: every obstacle of unknown
+        kind.
+    units
+        ``"m"`` (metres, y up) or ``"px"`` (pixels, y down).
+    numbers
+        Number each obstacle at one of its own pixels; default: only when there are at most
+        :data:`MAX_OBSTACLE_LABELS`.
+    legend
+        Draw the legend (below the map).
+    """
+    frame = MapFrame.of(problem, units)
+    ax = _axes(ax, _map_figsize(problem, 5.5))
+    kinds = obstacle_classes(problem) if classes is None else np.asarray(classes, np.uint8)
+    ax.imshow(_class_image(kinds), extent=frame.extent, interpolation="nearest")
     count = len(problem.map.obstacles)
-    shown = np.ma.masked_where(labels == 0, labels)
-    ax.imshow(np.ones_like(labels), cmap="gray", vmin=0, vmax=1)
-    ax.imshow(shown, cmap="tab20", vmin=1, vmax=max(count, 1), interpolation="nearest")
-    for o in problem.map.obstacles:
-        x, y = o.centroid
-        ax.plot(x, y, "k+", markersize=6)
-        ax.annotate(str(o.label), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
-    _draw_segments(ax, problem)
-    ax.set_title(f"obstacles ({count})")
-    ax.legend(loc="lower right", fontsize=7)
+    if numbers is None:
+        numbers = count <= MAX_OBSTACLE_LABELS
+    if numbers:
+        labels = np.asarray(problem.map.labels)
+        for o in problem.map.obstacles:
+            ys, xs = np.nonzero(labels == o.label)
+            if len(xs) == 0:
+                continue
+            cx, cy = o.centroid
+            k = int(np.argmin((xs - cx) ** 2 + (ys - cy) ** 2))  # a pixel of the obstacle
+            x, y = frame.points(np.array([xs[k], ys[k]], dtype=np.float64))
+            ax.annotate(
+                str(o.label), (x, y), fontsize=7, ha="center", va="center",
+                bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "alpha": 0.8,
+                      "linewidth": 0},
+            )  # fmt: skip
+    _draw_segments(ax, problem, frame)
+    frame.decorate(ax)
+    ax.set_title(
+        f"obstacles ({count})" + ("" if numbers or count == 0 else ", too many to number"),
+        fontsize=10,
+    )
+    ax._hpso_kinds = _kind_handles(kinds)  # type: ignore[attr-defined]
+    if legend:
+        _legend(ax, ax._hpso_kinds)  # type: ignore[attr-defined]
     return ax
 
 
-def plot_distance(problem: _core.Problem, ax: Axes | None = None) -> Axes:
+def plot_distance(problem: _core.Problem, ax: Axes | None = None, *, units: str = "m") -> Axes:
     """The distance map with the safety half-width w / 2 contoured."""
+    frame = MapFrame.of(problem, units)
     ax = _axes(ax)
     distance = np.asarray(problem.map.distance, dtype=np.float64)
-    finite = np.where(np.isfinite(distance), distance, np.nan)
-    image = ax.imshow(finite, cmap="magma")
-    ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.02, label="px")
+    finite = np.where(np.isfinite(distance), distance, np.nan) * frame.scale
+    image = ax.imshow(finite, cmap="magma", extent=frame.extent)
+    ax.figure.colorbar(
+        image, ax=ax, fraction=0.046, pad=0.02, label=f"distance to an obstacle ({frame.unit})"
+    )
     if np.isfinite(distance).any() and problem.safety_width > 0:
-        ax.contour(finite, levels=[problem.safety_width / 2], colors="cyan", linewidths=0.8)
-    _draw_segments(ax, problem)
-    ax.set_title("distance to obstacles (cyan: w/2)")
+        ax.contour(
+            finite,
+            levels=[problem.safety_width / 2 * frame.scale],
+            colors="cyan",
+            linewidths=0.8,
+            extent=frame.extent,
+            origin="upper",
+        )
+    _draw_segments(ax, problem, frame)
+    frame.decorate(ax)
+    ax.set_title("distance to obstacles (cyan: w/2)", fontsize=10)
+    ax.legend(loc="lower right", fontsize=7)
     return ax
 
 
@@ -90,12 +304,17 @@ def plot_vector_field(
     step: int = 15,
     title: str = "",
     normalise: bool = False,
+    units: str = "m",
 ) -> Axes:
-    """A quiver plot of an (H, W, 2) vector field every ``step`` pixels over the map."""
+    """A quiver plot of an (H, W, 2) vector field (pixel axes) every ``step`` pixels over the
+    map; arrows of the raw field are coloured by their magnitude."""
+    frame = MapFrame.of(problem, units)
     ax = _axes(ax)
     field = np.asarray(vectors, dtype=np.float64)
     bitmap = np.asarray(problem.map.bitmap)
-    ax.imshow(bitmap != 0, cmap="Greys", vmin=0, vmax=1.5, interpolation="nearest")
+    ax.imshow(
+        bitmap != 0, cmap="Greys", vmin=0, vmax=1.5, interpolation="nearest", extent=frame.extent
+    )
     ys, xs = np.mgrid[step // 2 : bitmap.shape[0] : step, step // 2 : bitmap.shape[1] : step]
     u, v = field[ys, xs, 0], field[ys, xs, 1]
     magnitude = np.hypot(u, v)
@@ -105,28 +324,37 @@ def plot_vector_field(
                 np.where(magnitude > 0, u / magnitude, 0),
                 np.where(magnitude > 0, v / magnitude, 0),
             )
-    # y grows downwards in the image, as in the field's pixel coordinates.
-    colour: dict[str, Any] = {"color": "tab:blue"} if normalise else {"cmap": "viridis"}
-    ax.quiver(
-        xs,
-        ys,
+    u, v = frame.vectors(u, v)
+    anchors = frame.points(np.stack([xs, ys], axis=-1).astype(np.float64))
+    colour: dict[str, Any] = {"color": COLOURS["path"]} if normalise else {"cmap": "viridis"}
+    arrows = ax.quiver(
+        anchors[..., 0],
+        anchors[..., 1],
         u,
         v,
         *([] if normalise else [magnitude]),
         angles="xy",
         scale_units="xy",
-        scale=1.0 / (0.8 * step) if normalise else None,
+        scale=1.0 / (0.8 * step * frame.scale) if normalise else None,
         width=0.003,
         **colour,
     )
-    _draw_segments(ax, problem)
-    ax.set_xlim(-0.5, bitmap.shape[1] - 0.5)
-    ax.set_ylim(bitmap.shape[0] - 0.5, -0.5)
-    ax.set_title(title)
+    if not normalise:
+        ax.figure.colorbar(arrows, ax=ax, fraction=0.046, pad=0.02, label="magnitude")
+    _draw_segments(ax, problem, frame)
+    frame.decorate(ax)
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="lower right", fontsize=7)
     return ax
 
 
-def field_figure(analysis: FieldAnalysis, *, step: int = 15) -> Figure:
+def field_figure(
+    analysis: FieldAnalysis,
+    *,
+    step: int = 15,
+    units: str = "m",
+    classes: npt.ArrayLike | None = None,
+) -> Figure:
     """Four panels: obstacles, distance map, repulsion (cf. the paper's Fig. 3) and the net
     field (cf. Fig. 7)."""
     import matplotlib.pyplot as plt
@@ -134,27 +362,31 @@ def field_figure(analysis: FieldAnalysis, *, step: int = 15) -> Figure:
     problem = analysis.problem
     height, width = problem.map.height, problem.map.width
     aspect = height / max(width, 1)
-    fig, axes = plt.subplots(2, 2, figsize=(11, 11 * aspect), constrained_layout=True)
-    plot_obstacles(problem, axes[0, 0])
-    plot_distance(problem, axes[0, 1])
+    fig, axes = plt.subplots(2, 2, figsize=(11, 9.6 * aspect + 1.0), constrained_layout=True)
+    obstacles = plot_obstacles(problem, axes[0, 0], classes=classes, units=units, legend=False)
+    _legend(obstacles, obstacles._hpso_kinds, ncol=4)  # type: ignore[attr-defined]
+    plot_distance(problem, axes[0, 1], units=units)
     plot_vector_field(
         problem,
         analysis.potential.repulsion,
         axes[1, 0],
         step=step,
         title="repulsion (sum of eq. 5)",
+        units=units,
     )
     plot_vector_field(
         problem,
         analysis.potential.net,
         axes[1, 1],
         step=step,
-        title="net field F_net (eq. 6)",
+        title="net field F_net (eq. 6), direction only",
         normalise=True,
+        units=units,
     )
     m = problem.map
     fig.suptitle(
-        f"{height} x {width} px at {m.resolution * 100:g} cm/px, "
+        f"{height} x {width} px at {m.resolution * 100:g} cm/px "
+        f"({width * m.resolution:g} x {height * m.resolution:g} m), "
         f"{len(m.obstacles)} obstacles, w = {problem.safety_width:g} px"
     )
     return fig
@@ -165,19 +397,19 @@ def field_figure(analysis: FieldAnalysis, *, step: int = 15) -> Figure:
 
 
 def safety_band(path: Any, width: float, *, arc_points: int = 64) -> Path:
-    """The safety region of a polyline as one matplotlib Path in data (pixel) units.
+    """The safety region of a polyline as one matplotlib Path in data units.
 
     The region is every point within ``width / 2`` of the polyline: a disc around each vertex
     and a rectangle along each segment. All pieces wind the same way, so matplotlib's
     non-zero fill draws their union once, with an even translucency where they overlap.
-    Being in data units, the band keeps its width in pixels at any figure size or zoom.
+    Being in data units, the band keeps its width at any figure size or zoom.
 
     Parameters
     ----------
     path
-        Vertices, float ``(N, 2)`` pixels.
+        Vertices, float ``(N, 2)``, in the units of the axes (pixels or metres).
     width
-        The full band width w in pixels (the problem's safety width), > 0.
+        The full band width w in the same units, > 0.
     arc_points
         Corners of each disc's polygon (its vertices lie on the circle).
     """
@@ -205,32 +437,48 @@ def safety_band(path: Any, width: float, *, arc_points: int = 64) -> Path:
     )
 
 
-def plot_plan(problem: _core.Problem, result: _core.PlanResult, ax: Axes | None = None) -> Axes:
-    """The map with the plan's best path and its safety band (width w, in pixels); with the
-    refinement stage, the swarm's unrefined path too, dashed. The title names the stages that
-    are not in the paper (corridor search, refinement) when they ran."""
+def plot_plan(
+    problem: _core.Problem,
+    result: _core.PlanResult,
+    ax: Axes | None = None,
+    *,
+    classes: npt.ArrayLike | None = None,
+    units: str = "m",
+    legend: bool = True,
+) -> Axes:
+    """The map with the plan's best path and its safety band (width w); with the refinement
+    stage, the swarm's path before refinement too, black and dashed. The title names the
+    stages that are not in the paper (corridor search, refinement) when they ran."""
     stages = ("+corridor" if result.corridor_stats.grid_width > 0 else "") + (
         "+refine" if result.unrefined_path.shape[0] >= 2 else ""
     )
+    unrefined = np.asarray(result.unrefined_path)
+    refined = len(unrefined) >= 2
     ax = plot_path(
         problem,
         np.asarray(result.path),
         collision_free=result.collision_free,
         title=f"{result.method.label}{stages}: {result.status.label}, fitness "
         f"{result.fitness:.2f}, D = {result.length:.0f} px",
+        label="best path, refined" if refined else "best path",
         ax=ax,
+        classes=classes,
+        units=units,
+        legend=False,
     )
-    unrefined = np.asarray(result.unrefined_path)
-    if len(unrefined) >= 2:
+    if refined:
+        frame = MapFrame.of(problem, units)
+        points = frame.points(unrefined)
         ax.plot(
-            unrefined[:, 0],
-            unrefined[:, 1],
+            points[:, 0],
+            points[:, 1],
             "--",
-            color="0.35",
+            color=COLOURS["unrefined"],
             linewidth=1.0,
-            label=f"before refinement ({result.unrefined_length:.0f} px)",
+            label=f"swarm's path before refinement ({result.unrefined_length:.0f} px)",
         )
-        ax.legend(loc="lower right", fontsize=7)
+    if legend:
+        _legend(ax, ax._hpso_kinds)  # type: ignore[attr-defined]
     return ax
 
 
@@ -242,22 +490,29 @@ def plot_path(
     title: str,
     label: str = "best path",
     ax: Axes | None = None,
+    classes: npt.ArrayLike | None = None,
+    units: str = "m",
+    legend: bool = True,
 ) -> Axes:
     """The map with one path (pixels, (N, 2)) and its safety band, blue when collision free
-    and orange when not."""
+    and reddish purple when not."""
     from matplotlib.patches import PathPatch
 
-    points = np.asarray(path, dtype=np.float64)
-    ax = plot_obstacles(problem, _axes(ax, _map_figsize(problem, 5.5)))
-    colour = "tab:blue" if collision_free else "tab:orange"
+    frame = MapFrame.of(problem, units)
+    points = frame.points(np.asarray(path, dtype=np.float64))
+    ax = plot_obstacles(
+        problem, _axes(ax, _map_figsize(problem, 5.5)), classes=classes, units=units,
+        legend=False,
+    )  # fmt: skip
+    colour = COLOURS["path" if collision_free else "path_touching"]
     width = problem.safety_width
     if width > 0:
         band = PathPatch(
-            safety_band(points, width),
+            safety_band(points, width * frame.scale),
             facecolor=colour,
             edgecolor="none",
             alpha=0.25,
-            label=f"safety band (w = {width:g} px)",
+            label=f"safety band (w = {width * frame.scale:g} {frame.unit})",
         )
         ax.add_patch(band)
     ax.plot(
@@ -267,12 +522,12 @@ def plot_path(
         color=colour,
         linewidth=1.5,
         markersize=3.5,
-        label=label,
+        label=label + ("" if collision_free else " (touches obstacles)"),
     )
-    ax.set_xlim(-0.5, problem.map.width - 0.5)
-    ax.set_ylim(problem.map.height - 0.5, -0.5)
+    frame.decorate(ax)
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="lower right", fontsize=7)
+    if legend:
+        _legend(ax, ax._hpso_kinds)  # type: ignore[attr-defined]
     return ax
 
 
@@ -292,6 +547,8 @@ def plot_convergence(
     *,
     restart: int | None = None,
     fitness_config: _core.FitnessConfig | None = None,
+    classes: npt.ArrayLike | None = None,
+    units: str = "m",
 ) -> list[Axes]:
     """The whole swarm's paths at each snapshot iteration of one attempt, one panel each
     (cf. the paper's Fig. 16): every particle thin, the best path of that iteration thick.
@@ -309,6 +566,8 @@ def plot_convergence(
     fitness_config
         The fitness constants of the plan, to pick each iteration's best path (default
         ``FitnessConfig()``).
+    classes, units
+        As for :func:`plot_obstacles`.
 
     Raises
     ------
@@ -323,14 +582,15 @@ def plot_convergence(
     snapshots = [s for s in result.snapshots if s["restart"] == attempt]
     if not snapshots:
         raise ValueError(f"the result holds no snapshots of attempt (restart) {attempt}")
+    frame = MapFrame.of(problem, units)
     if ax_row is None:
         import matplotlib.pyplot as plt
 
         panel_width, panel_height = _map_figsize(problem, 3.2)
-        _, axes = plt.subplots(
+        fig, axes = plt.subplots(
             1,
             len(snapshots),
-            figsize=(panel_width * len(snapshots), panel_height),
+            figsize=(panel_width * len(snapshots), panel_height + 0.5),
             constrained_layout=True,
             squeeze=False,
         )
@@ -340,40 +600,54 @@ def plot_convergence(
             f"ax_row needs {len(snapshots)} Axes (one per snapshot), got {len(ax_row)}"
         )
 
-    bitmap = np.asarray(problem.map.bitmap) != 0
-    for ax, snapshot in zip(ax_row, snapshots):
+    kinds = obstacle_classes(problem) if classes is None else np.asarray(classes, np.uint8)
+    image = _class_image(kinds)
+    for k_ax, (ax, snapshot) in enumerate(zip(ax_row, snapshots)):
         paths = np.asarray(snapshot["paths"])
         scores = batch_fitness(problem, paths, config=fitness_config)
         best = int(np.argmax(scores["fitness"]))
-        ax.imshow(bitmap, cmap="Greys", vmin=0, vmax=1.5, interpolation="nearest")
-        _draw_segments(ax, problem)
-        for k, swarm_path in enumerate(paths):
+        ax.imshow(image, extent=frame.extent, interpolation="nearest")
+        _draw_segments(ax, problem, frame)
+        shown = frame.points(paths)
+        for k, swarm_path in enumerate(shown):
             ax.plot(
                 swarm_path[:, 0],
                 swarm_path[:, 1],
                 "-",
-                color="tab:blue",
+                color=COLOURS["swarm"],
                 linewidth=0.7,
-                alpha=0.6,
-                label="swarm" if k == 0 else None,
+                alpha=0.7,
+                label="every particle's path" if k == 0 else None,
             )
         ax.plot(
-            paths[best, :, 0],
-            paths[best, :, 1],
+            shown[best, :, 0],
+            shown[best, :, 1],
             "-",
-            color="tab:red",
-            linewidth=2.0,
-            label="best of the iteration",
+            color=COLOURS["path"],
+            linewidth=2.2,
+            label="best path of the iteration",
         )
-        ax.set_xlim(-0.5, problem.map.width - 0.5)
-        ax.set_ylim(problem.map.height - 0.5, -0.5)
-        ax.set_xticks([])
-        ax.set_yticks([])
+        frame.decorate(ax)
+        if k_ax > 0:
+            ax.set_ylabel("")
         free = int(np.count_nonzero(scores["collision_free"]))
-        ax.set_title(f"iteration {snapshot['iteration']}: {free}/{len(paths)} free", fontsize=9)
-    ax_row[0].legend(loc="lower right", fontsize=6)
+        ax.set_title(
+            f"iteration {snapshot['iteration']}: {free}/{len(paths)} paths collision free",
+            fontsize=9,
+        )
+    handles, labels = ax_row[0].get_legend_handles_labels()
+    figure = ax_row[0].figure
+    figure.legend(
+        handles=[*handles, *_kind_handles(kinds)],
+        loc="outside lower center",
+        ncol=4 + len(_kind_handles(kinds)),
+        fontsize=7,
+        frameon=False,
+    )
+    title = f"{result.method.label}: the swarm converging"
     if attempt > 0:
-        ax_row[0].figure.suptitle(f"{result.method.label}, attempt {attempt + 1}", fontsize=10)
+        title += f", attempt {attempt + 1}"
+    figure.suptitle(title, fontsize=10)
     return list(ax_row)
 
 
@@ -434,21 +708,25 @@ def plot_learning_curve(
     bias = _core.FitnessConfig().k_bias if k_bias is None else k_bias
     x = _iterations_run(history)
 
-    fitness_ax.plot(x, history["best_fitness"], color="tab:blue", linewidth=1.6, label="best")
-    fitness_ax.plot(x, history["mean_fitness"], color="tab:orange", linewidth=0.9, label="mean")
+    fitness_ax.plot(
+        x, history["best_fitness"], color=COLOURS["path"], linewidth=1.6, label="best of the swarm"
+    )
+    fitness_ax.plot(
+        x, history["mean_fitness"], color=COLOURS["gate"], linewidth=0.9, label="swarm mean"
+    )
     fitness_ax.axhline(
-        bias, color="tab:red", linestyle=":", linewidth=1.0, label=f"K_Bias = {bias:g}"
+        bias, color="black", linestyle=":", linewidth=1.0, label=f"K_Bias = {bias:g}"
     )
     initial = np.asarray(history["iteration"]) == 0
     # An attempt's initial swarm took no step, so it has no W_field: leave a gap there.
     weight = np.where(initial, np.nan, np.asarray(history["w_field"], dtype=np.float64))
-    weight_ax.plot(x, weight, color="tab:green", linewidth=0.8)
+    weight_ax.plot(x, weight, color=COLOURS["start"], linewidth=0.8)
     restarts = x[initial & (np.asarray(history["restart"]) > 0)]
     for ax in (fitness_ax, weight_ax):
         for k, position in enumerate(restarts):
             label = "restart" if ax is fitness_ax and k == 0 else None
             ax.axvline(position, color="0.4", linestyle="--", linewidth=0.8, label=label)
-    fitness_ax.set_ylabel("fitness")
+    fitness_ax.set_ylabel("fitness (above K_Bias: collision free)", fontsize=8)
     top = max(float(np.max(history["best_fitness"])), bias)
     fitness_ax.set_ylim(0, 1.2 * top)  # headroom for the legend
     fitness_ax.legend(loc="upper left", ncol=4, fontsize=7)
@@ -457,7 +735,7 @@ def plot_learning_curve(
         f"{result.restarts} restart{'' if result.restarts == 1 else 's'}",
         fontsize=10,
     )
-    weight_ax.set_ylabel("W_field")
+    weight_ax.set_ylabel("W_field (fuzzy weight)", fontsize=8)
     weight_ax.set_ylim(-0.05, 1.05)
     weight_ax.set_xlabel("iterations run (all attempts)")
     return fitness_ax, weight_ax
@@ -484,52 +762,81 @@ def plan_figure(problem: _core.Problem, result: _core.PlanResult) -> Figure:
 # --------------------------------------------------------------------------------------------
 # Table 5
 
+#: The families of Table 5's rows, one panel each in :func:`table5_curves_figure`.
+TABLE5_FAMILIES: dict[str, str] = {
+    "h-pso": "H-PSO, one line per w_B",
+    "h-gsa": "H-GSA, one line per w_B",
+    "pso": "PSO (potential-field and native fitness)",
+    "gsa": "GSA (potential-field and native fitness)",
+    "ga": "GA",
+    "stages": "H-PSO with stages not in the paper",
+}
+
+
+def table5_family(row: Table5Row) -> str:
+    """The family (:data:`TABLE5_FAMILIES`) of a Table 5 row."""
+    if row.refine or row.corridor:
+        return "stages"
+    if row.method in ("h-pso", "h-gsa"):
+        return row.method
+    return row.method.split("-")[0]
+
 
 def table5_curves_figure(result: Table5Result) -> Figure:
-    """The run-averaged best fitness per iteration, one line per row (cf. the paper's
-    Fig. 18): one panel pooled over all maps, then one per map."""
+    """The run-averaged best fitness per iteration over all maps (cf. the paper's Fig. 18),
+    one panel per family of rows (:data:`TABLE5_FAMILIES`), each row in its own colour and
+    line style, the other families faint grey behind for comparison."""
     import matplotlib.pyplot as plt
 
     from hpso_cpp.experiments.table5_metrics import POOLED
-    from hpso_cpp.experiments.table5_report import map_title
 
-    names = [POOLED] + [m.name for m in result.maps]
-    columns = min(3, len(names))
-    rows = math.ceil(len(names) / columns)
+    families = [f for f in TABLE5_FAMILIES if any(table5_family(r) == f for r in result.rows)]
+    columns = min(3, len(families))
+    rows = math.ceil(len(families) / columns)
     fig, axes = plt.subplots(
         rows,
         columns,
-        figsize=(5.2 * columns, 3.8 * rows),
+        figsize=(5.0 * columns, 3.9 * rows),
         squeeze=False,
+        sharey=True,
         constrained_layout=True,
     )
     bias = _core.FitnessConfig().k_bias
-    titles = {POOLED: "all maps pooled"} | {m.name: map_title(m) for m in result.maps}
-    for ax, name in zip(axes.flat, names):
+    palette = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"]
+    styles = ["-", "--", "-.", ":"]
+    for ax, family in zip(axes.flat, families):
+        members = [r for r in result.rows if table5_family(r) == family]
         for row in result.rows:
-            curve = result.curves[(row.key, name)]
-            colour, style = _table5_row_style(row)
+            if table5_family(row) != family:
+                curve = result.curves[(row.key, POOLED)]
+                ax.plot(np.arange(len(curve)), curve, color="0.85", linewidth=0.8, zorder=1)
+        for k, row in enumerate(members):
+            curve = result.curves[(row.key, POOLED)]
             ax.plot(
                 np.arange(len(curve)),
                 curve,
-                color=colour,
-                linestyle=style,
-                linewidth=1.2,
+                color=palette[k % len(palette)],
+                linestyle=styles[k % len(styles)],
+                linewidth=1.5,
                 label=row.key,
+                zorder=2,
             )
-        ax.axhline(bias, color="0.3", linestyle=":", linewidth=0.8)
+        ax.axhline(bias, color="black", linestyle=":", linewidth=0.8, label=f"K_Bias = {bias:g}")
         ax.set_xscale("symlog", linthresh=10.0)
         ax.set_xlim(left=0)
         ax.set_ylim(0, 520)
-        ax.set_title(titles[name], fontsize=9)
+        ax.set_title(TABLE5_FAMILIES[family], fontsize=9)
         ax.set_xlabel("iteration (linear to 10, log beyond)", fontsize=8)
-        ax.set_ylabel("run-averaged best fitness", fontsize=8)
+        ax.set_ylabel("best fitness, mean of all runs", fontsize=8)
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(names) :]:
+        ax.legend(fontsize=7, loc="lower right", framealpha=0.9)
+    for ax in list(axes.flat)[len(families) :]:
         ax.set_axis_off()
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    axes.flat[0].legend(handles, labels, fontsize=6, ncol=2, loc="lower right")
-    fig.suptitle("Learning curves (cf. the paper's Fig. 18); dotted: K_Bias", fontsize=10)
+    fig.suptitle(
+        f"Learning curves over {len(result.maps)} maps (cf. the paper's Fig. 18); grey: the "
+        "other families",
+        fontsize=10,
+    )
     return fig
 
 
@@ -537,9 +844,11 @@ def table5_paths_figure(
     info: MapInfo,
     problem: _core.Problem,
     panels: Sequence[tuple[Table5Row, RunRecord, _core.PlanResult]],
+    *,
+    units: str = "m",
 ) -> Figure:
     """One panel per (row, run record, replayed plan) on one Table 5 map, with the L* path
-    dashed (cf. the paper's Fig. 17)."""
+    dotted (cf. the paper's Fig. 17), and one legend for all panels."""
     import matplotlib.pyplot as plt
 
     from hpso_cpp.experiments.table5_report import map_title
@@ -550,46 +859,39 @@ def table5_paths_figure(
     fig, axes = plt.subplots(
         rows,
         columns,
-        figsize=(3.4 * columns, 3.4 * aspect * rows + 0.6),
+        figsize=(3.4 * columns, 3.2 * aspect * rows + 1.4),
         squeeze=False,
+        sharex=True,
+        sharey=True,
         constrained_layout=True,
     )
-    optimum = np.asarray(info.optimum_points)
-    for ax, (row, record, result) in zip(axes.flat, panels):
-        plot_plan(problem, result, ax)
-        if len(optimum):
-            ax.plot(optimum[:, 0], optimum[:, 1], "k--", linewidth=1.0, label="L*")
+    frame = MapFrame.of(problem, units)
+    optimum = frame.points(np.asarray(info.optimum_points)) if len(info.optimum_points) else None
+    kinds = obstacle_classes(problem)
+    entries: dict[str, Any] = {}
+    for index, (ax, (row, record, result)) in enumerate(zip(axes.flat, panels)):
+        plot_plan(problem, result, ax, classes=kinds, units=units, legend=False)
+        if optimum is not None:
+            ax.plot(
+                optimum[:, 0], optimum[:, 1], ":", color=COLOURS["optimum"], linewidth=1.2,
+                label="L* (exact shortest path)",
+            )  # fmt: skip
         ax.set_title(
             f"{row.key}, seed {record.seed}\nfitness {record.fitness:.2f}, L/L* {record.ratio:.3f}",
             fontsize=8,
         )
-        ax.set_xticks([])
-        ax.set_yticks([])
-        legend = ax.get_legend()
-        if legend is not None:
-            legend.remove()
+        if index % columns:
+            ax.set_ylabel("")
+        if index < len(panels) - columns:
+            ax.set_xlabel("")
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(label.split(" (")[0], handle)
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_axis_off()
+    handles = list(entries.values()) + _kind_handles(kinds)
+    labels = list(entries) + [h.get_label() for h in _kind_handles(kinds)]
+    fig.legend(handles, labels, loc="outside lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle(
-        f"Best path of each method on {map_title(info)} (cf. the paper's Fig. 17); dashed: L*",
-        fontsize=10,
+        f"Best path of each method on {map_title(info)} (cf. the paper's Fig. 17)", fontsize=10
     )
     return fig
-
-
-def _table5_row_style(row: Table5Row) -> tuple[Any, str]:
-    import matplotlib
-
-    if row.refine:
-        return "black", "--" if row.corridor else "-"
-    if row.w_big is not None:
-        cmap = matplotlib.colormaps["Blues" if row.method == "h-pso" else "Reds"]
-        return cmap(0.35 + 0.6 * (row.w_big - 0.6) / 0.4), "-"
-    styles: dict[str, tuple[Any, str]] = {
-        "pso-pfn": ("tab:cyan", "--"),
-        "pso-native": ("tab:purple", ":"),
-        "gsa-pfn": ("tab:orange", "--"),
-        "gsa-native": ("tab:brown", ":"),
-        "ga-native": ("tab:green", "-."),
-    }
-    return styles[row.method]

@@ -153,19 +153,28 @@ def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
     print(f"{what}: {path}")
 
 
-def _add_corridor_arguments(parser: argparse.ArgumentParser) -> None:
+def _add_corridor_arguments(parser: argparse.ArgumentParser, *, plan_options: bool) -> None:
+    """--corridor, --corridor-cell and --corridor-spread; ``plan_options``: the parser also
+    has --iterations, --particles and --restarts (``hpso plan``), which the help names."""
+    alone = (
+        "; with --iterations 0 --particles 1 --restarts 0 --refine the search and the "
+        "refinement plan alone"
+        if plan_options
+        else ""
+    )
     parser.add_argument(
         "--corridor",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
+        default=_core.PlannerConfig().corridor_seed,
         help="not in the paper: seed the swarm with the corridor search (a global grid search "
-        "on the distance map) and refine its path as well; with --iterations 0 --particles 1 "
-        "--restarts 0 --refine the search and the refinement plan alone",
+        f"on the distance map) and refine its path as well{alone}",
     )
     parser.add_argument(
         "--corridor-cell",
         type=int,
         default=_core.CorridorConfig().cell,
-        help="cell side of the corridor search, pixels (default 0: a third of the robot's "
+        metavar="PX",
+        help="cell side of the corridor search, pixels (0: a third of the robot's "
         "safety radius, rounded down: 6 px for the adult robot at 1 cm/px, 4 px for the kid)",
     )
     parser.add_argument(
@@ -174,7 +183,7 @@ def _add_corridor_arguments(parser: argparse.ArgumentParser) -> None:
         default=_core.PlannerConfig().corridor_spread,
         metavar="PX",
         help="with --corridor, start the other particles this many pixels (standard "
-        "deviation) around the corridor's path instead of at random (default 0: at random)",
+        "deviation) around the corridor's path instead of at random (0: at random)",
     )
 
 
@@ -193,3 +202,23 @@ def _write_json(path: str, record: Any, what: str) -> None:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text(record if isinstance(record, str) else json.dumps(record, indent=2))
     print(f"{what}: {path}")
+
+
+def _obstacle_classes(args: argparse.Namespace, problem: _core.Problem) -> Any:
+    """The kind of each obstacle pixel for the figures (:func:`hpso_cpp.plot.obstacle_classes`):
+    walls, gates and holes from the field behind the map (the built-in field, a field JSON,
+    ``--random``), a ROS map's unknown cells, and an obstacle of unknown kind elsewhere."""
+    from hpso_cpp.plot import obstacle_classes
+
+    field = getattr(args, "_figure_field", None)
+    if field is None:
+        field = load_field(args)
+    unknown = None
+    if args.map is not None and Path(args.map).suffix.lower() in (".yaml", ".yml"):
+        from hpso_cpp.loaders import load_ros_map
+
+        unknown = load_ros_map(args.map, unknown_is_obstacle=True).unknown
+    try:
+        return obstacle_classes(problem, field, unknown)
+    except ValueError:  # a raster of another size (e.g. a --resolution the field lacks)
+        return obstacle_classes(problem)

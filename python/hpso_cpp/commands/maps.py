@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,8 +18,8 @@ if TYPE_CHECKING:
 
 from hpso_cpp.commands.common import (
     CliError,
-    _corridor_settings,
     _field_config,
+    _obstacle_classes,
     _random_field_problem,
     _save_figure,
     _write_json,
@@ -26,6 +27,8 @@ from hpso_cpp.commands.common import (
     load_problem,
     load_problem_and_field,
 )
+
+_log = logging.getLogger(__name__)
 
 
 def _command_field(args: argparse.Namespace) -> int:
@@ -80,7 +83,13 @@ def _command_field(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         from hpso_cpp.plot import field_figure
 
-        fig = field_figure(analysis, step=args.quiver_step)
+        args._figure_field = field
+        fig = field_figure(
+            analysis,
+            step=args.quiver_step,
+            units="px" if args.pixels else "m",
+            classes=_obstacle_classes(args, problem),
+        )
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(args.out, dpi=args.dpi)
         print(f"figure: {args.out}")
@@ -187,6 +196,8 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
             title=f"optimal: D = {planned.length:.0f} px"
             + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
             label="exact shortest path",
+            units="px" if args.pixels else "m",
+            classes=_obstacle_classes(args, problem),
         )
         _save_figure(axes.figure, args.plot, args.dpi, "plan")
     if args.convergence or args.curve:
@@ -194,37 +205,30 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
     return 0 if check.collision_free else 1
 
 
-def _plan_config(args: argparse.Namespace) -> _core.PlannerConfig:
-    """The PlannerConfig of ``hpso plan``'s options."""
-    config = _core.PlannerConfig(
-        particles=args.particles,
-        vertices=args.vertices,
-        iterations=args.iterations,
-        max_restarts=args.restarts,
-        time_budget_ms=args.time_budget_ms,
-        fuzzy=_core.FuzzyConfig(w_big=args.w_big),
-        stall_iterations=args.stall,
-        refine=args.refine,
-        **_corridor_settings(args),
-    )
+def _command_plan(args: argparse.Namespace) -> int:
+    from hpso_cpp import _checks, measures
+    from hpso_cpp.commands.config_file import plan_settings, settings_to_dict, to_toml
+    from hpso_cpp.planning import as_method, config_to_dict, context, result_to_dict
+    from hpso_cpp.provenance import provenance
+
+    settings = plan_settings(args, getattr(args, "given", None) if args.config else None)
+    if args.print_config:
+        values = settings_to_dict(settings)
+        print(to_toml(values) if args.print_config == "toml" else json.dumps(values, indent=2))
+        return 0
+    if settings.method.strip().lower() == "optimal":
+        return _command_plan_optimal(args)
+    method = as_method(settings.method)  # a bad name fails before the field is computed
+    config = settings.planner
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)
-    return config
-
-
-def _command_plan(args: argparse.Namespace) -> int:
-    from hpso_cpp import measures
-    from hpso_cpp.planning import as_method, config_to_dict, context, plan, result_to_dict
-
-    if args.method.strip().lower() == "optimal":
-        return _command_plan_optimal(args)
-    method = as_method(args.method)  # a bad name fails before the field is computed
-    config = _plan_config(args)
+    seed = _checks.draw_seed(settings.seed)
     problem, source, field = load_problem_and_field(args)
     started = time.perf_counter()
-    planning_context = context(problem, _field_config(args))
+    planning_context = context(problem, settings.field, settings.fitness)
     field_ms = (time.perf_counter() - started) * 1e3
-    result = plan(planning_context, config, method, args.seed)
+    _log.info("potential field and fitness evaluator: %.1f ms", field_ms)
+    result = _plan_reporting(planning_context, config, method, seed)
     resolution = problem.map.resolution
     m = problem.map
     print(
@@ -239,16 +243,50 @@ def _command_plan(args: argparse.Namespace) -> int:
         if optimum is None:  # no L*: no references at all
             references = {}
         else:
-            _print_references(optimum, references)
+            _print_references(optimum, references, result.collision_free, args.verbose)
     if args.json:
-        record: dict[str, Any] = {"source": source, "safety_width_px": problem.safety_width}
+        record: dict[str, Any] = {
+            "provenance": provenance(seed),
+            "source": source,
+            "safety_width_px": problem.safety_width,
+        }
         record.update(result_to_dict(result, resolution))
         record.update(references)
-        record["config"] = config_to_dict(config) | {"repulsion": args.repulsion}
+        record["planner_config"] = config_to_dict(config)
+        record["field_config"] = config_to_dict(settings.field)
+        record["fitness_config"] = config_to_dict(settings.fitness)
         _write_json(args.json, record, "result")
     if args.plot or args.convergence or args.curve:
-        _plan_figures(args, problem, result)
+        _plan_figures(args, problem, result, settings.fitness)
     return 0 if result.collision_free else 1
+
+
+#: A plan whose iteration budget is above this logs that it runs, and how long it took.
+LONG_PLAN_ITERATIONS = 5000
+
+
+def _plan_reporting(
+    planning_context: _core.PlanningContext,
+    config: _core.PlannerConfig,
+    method: _core.Method,
+    seed: int,
+) -> _core.PlanResult:
+    """:func:`hpso_cpp.planning.plan`, with a line on stderr before a long plan: the core
+    offers no progress callback, so the budget is announced and the time logged instead of
+    a bar."""
+    from hpso_cpp.planning import plan
+
+    budget = config.iterations * (config.max_restarts + 1)
+    if budget > LONG_PLAN_ITERATIONS:
+        _log.warning(
+            "planning: up to %d iterations (%d per attempt, %d attempts) of %d particles; "
+            "the core reports no progress while it runs",
+            budget, config.iterations, config.max_restarts + 1, config.particles,
+        )  # fmt: skip
+    started = time.perf_counter()
+    result = plan(planning_context, config, method, seed)
+    _log.info("planned %d iterations in %.2f s", result.iterations, time.perf_counter() - started)
+    return result
 
 
 def _print_plan(result: _core.PlanResult, config: _core.PlannerConfig, resolution: float) -> None:
@@ -282,9 +320,15 @@ def _print_plan(result: _core.PlanResult, config: _core.PlannerConfig, resolutio
         )
 
 
-def _print_references(optimum: float, references: dict[str, float | None]) -> None:
+def _print_references(
+    optimum: float,
+    references: dict[str, float | None],
+    collision_free: bool,
+    verbose: bool = False,
+) -> None:
     """L*, the plan's ratio, the raster bracket and the clearance on the polygons
-    (:func:`hpso_cpp.measures.plan_references`)."""
+    (:func:`hpso_cpp.measures.plan_references`); the clearance only when it is negative or
+    ``verbose``, in words (:func:`_clearance_line`)."""
     ratio = references["length_over_optimum"]
     print(
         f"  exact optimum L* = {optimum:.1f} px"
@@ -299,12 +343,35 @@ def _print_references(optimum: float, references: dict[str, float | None]) -> No
         + (f"; length / L*safe = {over_safe:.4f}" if over_safe is not None else "")
     )
     margin = references["polygon_clearance_margin_px"]
-    if margin is not None:
-        print(f"  clearance on the polygons beyond w/2: {margin:+.2f} px")
+    if margin is not None and (verbose or margin < 0):
+        print(_clearance_line(margin, collision_free))
+
+
+def _clearance_line(margin: float, collision_free: bool) -> str:
+    """The plan's clearance from the true polygons beyond w/2, explained: the swarm checks
+    its paths on the raster, whose obstacle pixels may fall short of a polygon's edge by up
+    to ``RASTER_COVER_BOUND`` pixels, so a path clean on the raster may pass that much closer
+    to the polygon than w/2."""
+    bound = _core.RASTER_COVER_BOUND
+    line = f"  clearance from the field's polygons beyond w/2: {margin:+.2f} px"
+    if margin >= 0:
+        return line + " (the safety band clears the true obstacles)"
+    if not collision_free:
+        return line + " (the plan touches obstacles on the raster too)"
+    within = "within" if margin >= -bound else "beyond"
+    return (
+        f"{line}, {within} the {bound:g} px the raster allows:\n"
+        f"    the plan is checked on the raster, whose obstacle pixels may stop up to {bound:g} "
+        f"px short of a polygon's edge,\n    so a path clear on the raster may come that much "
+        "closer to the true polygons than w/2"
+    )
 
 
 def _plan_figures(
-    args: argparse.Namespace, problem: _core.Problem, result: _core.PlanResult
+    args: argparse.Namespace,
+    problem: _core.Problem,
+    result: _core.PlanResult,
+    fitness_config: _core.FitnessConfig,
 ) -> None:
     import matplotlib
 
@@ -313,12 +380,17 @@ def _plan_figures(
 
     from hpso_cpp.plot import plot_convergence, plot_learning_curve, plot_plan
 
+    units = "px" if args.pixels else "m"
+    classes = _obstacle_classes(args, problem)
     if args.plot:
-        _save_figure(plot_plan(problem, result).figure, args.plot, args.dpi, "plan")
+        axes = plot_plan(problem, result, classes=classes, units=units)
+        _save_figure(axes.figure, args.plot, args.dpi, "plan")
     if args.convergence:
-        axes = plot_convergence(problem, result)
-        _save_figure(axes[0].figure, args.convergence, args.dpi, "convergence")
+        axes_row = plot_convergence(
+            problem, result, fitness_config=fitness_config, classes=classes, units=units
+        )
+        _save_figure(axes_row[0].figure, args.convergence, args.dpi, "convergence")
     if args.curve:
-        fitness_ax, _ = plot_learning_curve(result)
+        fitness_ax, _ = plot_learning_curve(result, k_bias=fitness_config.k_bias)
         _save_figure(fitness_ax.figure, args.curve, args.dpi, "learning curve")
     plt.close("all")

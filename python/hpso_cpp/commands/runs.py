@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from hpso_cpp import _core
+from hpso_cpp import _checks, _core
 
 if TYPE_CHECKING:
     from hpso_cpp.fields import Field
@@ -81,8 +79,22 @@ def _validation_field(args: argparse.Namespace) -> Field:
     return field
 
 
+def _run_record(seed: int, planner_config: _core.PlannerConfig) -> dict[str, Any]:
+    """The provenance and the planner's configuration in full, for a validation's JSON."""
+    from hpso_cpp.planning import config_to_dict
+    from hpso_cpp.provenance import provenance
+
+    return {
+        "provenance": provenance(seed),
+        "planner_config": config_to_dict(planner_config),
+        "field_config": config_to_dict(_core.FieldConfig()),
+        "fitness_config": config_to_dict(_core.FitnessConfig()),
+    }
+
+
 def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str, seed: int) -> int:
     """``hpso validate --vision``: the closed loop next to ground-truth-map validation."""
+    from hpso_cpp.provenance import plain
     from hpso_cpp.walking.loop import LoopConfig
     from hpso_cpp.walking.vision_batch import compare_validation
 
@@ -94,7 +106,7 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
         perception=mode,
         replan_every=args.replan_every,
         resolution=args.resolution,
-        planner=args.planner,
+        planner=args.method,
         planner_config=planner_config,
         localisation=args.localisation,
         noise_sigma=args.noise,
@@ -107,7 +119,7 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
         args.trials,
         preset=preset,
         first_seed=seed,
-        planner=args.planner,
+        planner=args.method,
         planner_config=planner_config,
         localisation=args.localisation,
         resolution=args.resolution,
@@ -123,7 +135,8 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
     batch = side.loops[0][1]
     print(batch.report())
     if args.json:
-        _write_json(args.json, side.to_dict(), "result")
+        record = _run_record(seed, planner_config) | {"loop_config": plain(loop)}
+        _write_json(args.json, record | side.to_dict(), "result")
     return 0 if batch.success_rate >= args.min_success else 1
 
 
@@ -134,15 +147,16 @@ def _command_validate(args: argparse.Namespace) -> int:
     preset = args.preset
     if preset is None:
         preset = "kid" if field.safety_width_m < 0.3 else "adult"
-    seed = args.seed if args.seed is not None else int(np.random.default_rng().integers(2**31))
+    seed = _checks.draw_seed(args.seed)
     if args.vision:
         return _command_validate_vision(args, field, preset, seed)
+    planner_config = _core.PlannerConfig(
+        refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+    )
     validation = validate_plan(
         field,
-        planner=args.planner,
-        config=_core.PlannerConfig(
-            refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
-        ),
+        planner=args.method,
+        config=planner_config,
         trials=args.trials,
         preset=preset,
         seed=seed,
@@ -160,7 +174,7 @@ def _command_validate(args: argparse.Namespace) -> int:
     )
     print(validation.batch.report())
     if args.json:
-        _write_json(args.json, validation.to_dict(), "result")
+        _write_json(args.json, _run_record(seed, planner_config) | validation.to_dict(), "result")
     if args.gif or args.frames:
         from hpso_cpp.walking.render import render_trial
         from hpso_cpp.walking.trial import WalkingSession

@@ -273,9 +273,7 @@ def _check_number(value: object, name: str, *, positive: bool = True) -> float:
 
 
 def _check_seed(seed: object) -> int:
-    if seed is None:
-        return int(_core.random_seed()) % (MAX_SEED + 1)
-    return _checks.required_seed(seed, limit=MAX_SEED + 1)
+    return _checks.draw_seed(seed, limit=MAX_SEED + 1)
 
 
 def _optimum_length(optimum: object) -> float:

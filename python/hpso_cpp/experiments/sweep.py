@@ -496,9 +496,16 @@ def write_summary(
     wall_s: float,
     machine: str,
 ) -> None:
-    """The variants, their summaries, the wall time and the machine as JSON."""
+    """The variants (each with its PlannerConfig in full), their summaries, the wall time,
+    the machine and the provenance (:func:`hpso_cpp.provenance.provenance`) as JSON."""
+    from hpso_cpp.planning import config_to_dict
+    from hpso_cpp.provenance import provenance
+
     summary = {
-        "variants": [asdict(v) for v in variants],
+        "provenance": provenance(),
+        "variants": [
+            asdict(v) | {"planner_config": config_to_dict(v.planner_config())} for v in variants
+        ],
         "summaries": [asdict(s) for s in summaries],
         "wall_s": wall_s,
         "machine": machine,

@@ -563,7 +563,7 @@ def run_table5(
     workers
         Processes of the default pool; 0: one per core.
     progress
-        Show a progress bar on stderr (:class:`hpso_cpp._runner.ProgressBar`).
+        Show a progress bar on stderr (:func:`hpso_cpp._runner.progress_bar`).
 
     Raises
     ------
@@ -621,7 +621,14 @@ def run_table5(
             key = (row.key, name)
             metrics[key] = summarise(row.key, name, by_key.get(key, []), curves[key])
 
+    from hpso_cpp.planning import config_to_dict
+    from hpso_cpp.provenance import provenance
+
     settings: dict[str, Any] = {
+        "provenance": provenance(first_seed),
+        "planner_config": config_to_dict(config),
+        "fitness_config": config_to_dict(_core.FitnessConfig()),
+        "field_config": config_to_dict(_core.FieldConfig()),
         "runs": runs,
         "first_seed": first_seed,
         "max_restarts": max_restarts,

@@ -11,7 +11,7 @@ checked for contacts with the obstacles; it is not simulated physically, so bala
 checked (falls are drawn by the gait model).
 """
 
-from hpso_cpp.walking.batch import BatchResult, ProgressBar, Validation, run_batch, validate_plan
+from hpso_cpp.walking.batch import BatchResult, Validation, run_batch, validate_plan
 from hpso_cpp.walking.camera import CameraConfig, CameraPose, Frame, HeadCamera
 from hpso_cpp.walking.follower import (
     LOCALISATION_MODES,
@@ -97,7 +97,6 @@ __all__ = [
     "PerceptionConfig",
     "PathFollower",
     "Pose2D",
-    "ProgressBar",
     "StepCommand",
     "StepOutcome",
     "TrialMotion",

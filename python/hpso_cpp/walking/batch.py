@@ -4,7 +4,7 @@
 :func:`hpso_cpp.walking.trial.run_trial` (kinematic: see that module), spread over worker
 processes that each build one :class:`~hpso_cpp.walking.trial.WalkingSession` and reuse it,
 and reports the success rate, the failure reasons, the distribution of the minimum clearance
-and the time to finish, with a progress bar on stderr (:class:`hpso_cpp._runner.ProgressBar`).
+and the time to finish, with a progress bar on stderr (:func:`hpso_cpp._runner.progress_bar`).
 
 The trials of a seed do not depend on the number of workers or on their order: every trial
 draws its randomness from its own seed only. As for any process pool that may spawn its
@@ -26,13 +26,13 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp import _checks, _core
-from hpso_cpp._runner import ProgressBar, chunks, execute, worker_count
+from hpso_cpp._runner import chunks, execute, worker_count
 from hpso_cpp.fields import Field, field_from_dict
 from hpso_cpp.walking.gait import GaitPreset, gait_preset
 from hpso_cpp.walking.humanoid import BODY_HEIGHTS
 from hpso_cpp.walking.trial import MIN_TICK_HZ, TrialResult, WalkingSession, run_trial
 
-__all__ = ["BatchResult", "ProgressBar", "Validation", "run_batch", "validate_plan"]
+__all__ = ["BatchResult", "Validation", "run_batch", "validate_plan"]
 
 
 @dataclass(frozen=True)
