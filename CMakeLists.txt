@@ -113,7 +113,7 @@ if(HPSO_BUILD_BENCH)
     target_compile_definitions(hpso_bench PRIVATE HPSO_BENCH_PNG)
   endif()
   target_compile_definitions(hpso_bench PRIVATE
-    HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}")
+    HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}" HPSO_VERSION="${PROJECT_VERSION}")
   if(SKBUILD)
     # Shipped inside the package so `python -m hpso_cpp bench` can find it.
     install(TARGETS hpso_bench RUNTIME DESTINATION hpso_cpp/bin)
@@ -155,6 +155,11 @@ if(HPSO_BUILD_TESTS)
              COMMAND hpso_bench plan --runs 3 --refine --stall 10 --corridor 5 --spread 5 --json)
     set_tests_properties(bench_plan_corridor_spread PROPERTIES
       PASS_REGULAR_EXPRESSION "\"success_rate\": 1.0000.*\"corridor_spread\": 5,")
+    add_test(NAME bench_version COMMAND hpso_bench --version)
+    set_tests_properties(bench_version PROPERTIES
+      PASS_REGULAR_EXPRESSION "^hpso_bench ${PROJECT_VERSION}")
+    add_test(NAME bench_help COMMAND hpso_bench --help)
+    set_tests_properties(bench_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: hpso_bench")
     add_test(NAME bench_optimal COMMAND hpso_bench optimal --repeats 3 --json)
     set_tests_properties(bench_optimal PROPERTIES PASS_REGULAR_EXPRESSION "\"feasible\": true")
   endif()

@@ -52,5 +52,26 @@ def test_gif_of_a_trial(session, tmp_path):
     assert len(written["frames"]) == 3
     with PIL_Image.open(written["gif"]) as gif:
         assert gif.n_frames == written["gif_frames"] >= 3
+        shown_ms = 0
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            shown_ms += gif.info["duration"]
+    # The animation runs in real time: it lasts as long as the walk (plus the last frame).
+    assert written["walk_seconds"] > 0
+    assert abs(shown_ms / 1000 - written["gif_seconds"]) < 0.05 * gif.n_frames
+    assert written["walk_seconds"] <= written["gif_seconds"] <= written["walk_seconds"] + 2.0
     with pytest.raises(ValueError):
         write_gif([], tmp_path / "empty.gif")
+
+
+def test_frames_carry_a_legend_and_a_clock(session):
+    from hpso_cpp.walking.render import annotate
+
+    plain = render_frame(session, "overhead", width=240, height=180)
+    marked = annotate(plain.copy(), 12.5)
+    changed = np.any(marked != plain, axis=2)
+    assert changed[:40, :100].mean() > 0.2  # the legend box, upper left
+    assert changed[:30, -90:].mean() > 0.2  # the clock, upper right
+    assert not changed[100:, 60:180].any()  # the rest of the picture is untouched
+    small = render_frame(session, "overhead", width=64, height=48)
+    np.testing.assert_array_equal(annotate(small.copy(), 1.0), small)

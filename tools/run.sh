@@ -14,7 +14,7 @@ mkdir -p "$out"
 .venv/bin/hpso field --out "$out/field.png" --json "$out/field_summary.json"
 .venv/bin/hpso plan --method h-pso --seed 1 --json "$out/plan.json" --plot "$out/plan.png" \
   --convergence "$out/convergence.png" --curve "$out/learning_curve.png"
-.venv/bin/hpso validate --planner h-pso --seed 1 --trials 20 --no-progress \
+.venv/bin/hpso validate --method h-pso --seed 1 --trials 20 --no-progress \
   --json "$out/validate.json" --frames "$out/walk" --gif "$out/walk.gif"
 .venv/bin/hpso plan --corridor --refine --iterations 0 --particles 1 --restarts 0 --seed 1 \
   --json "$out/plan_corridor.json" --plot "$out/plan_corridor.png"

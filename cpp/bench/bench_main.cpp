@@ -87,9 +87,12 @@ struct Options {
     double finish[4] = {-1, -1, -1, -1};  // default: the top edge
 };
 
-[[noreturn]] void usage(const std::string& error) {
-    std::cerr << "hpso_bench: " << error << "\n"
-              << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE | --field default|PATH.json]\n"
+#ifndef HPSO_VERSION
+#define HPSO_VERSION "unknown"
+#endif
+
+void print_usage(std::ostream& out) {
+    out << "usage: hpso_bench fitness|field [--size HxW] [--pgm FILE | --field default|PATH.json]\n"
               << "       [--resolution M] [--vertices N] [--width PX] [--paths K] [--kind random|straight]\n"
               << "       [--obstacles K] [--form boundary|centroid] [--repeats R] [--seed S] [--json]\n"
               << "       hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R]\n"
@@ -102,7 +105,13 @@ struct Options {
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
               << "       width apply unless --start, --finish or --width is given. plan uses the default\n"
-              << "       field when neither --pgm nor --field is given; fitness and field a generated map.\n";
+              << "       field when neither --pgm nor --field is given; fitness and field a generated map.\n"
+              << "       hpso_bench --help | --version\n";
+}
+
+[[noreturn]] void usage(const std::string& error) {
+    std::cerr << "hpso_bench: " << error << "\n";
+    print_usage(std::cerr);
     std::exit(2);
 }
 
@@ -110,6 +119,15 @@ Options parse(int argc, char** argv) {
     if (argc < 2) usage("missing command");
     Options o;
     o.command = argv[1];
+    if (o.command == "--help" || o.command == "-h") {
+        std::cout << "hpso_bench " << HPSO_VERSION << ": benchmarks of the H-PSO core\n";
+        print_usage(std::cout);
+        std::exit(0);
+    }
+    if (o.command == "--version") {
+        std::cout << "hpso_bench " << HPSO_VERSION << "\n";
+        std::exit(0);
+    }
     if (o.command != "fitness" && o.command != "field" && o.command != "plan" &&
         o.command != "optimal") {
         usage("unknown command " + o.command);

@@ -846,6 +846,7 @@ def table5_paths_figure(
     panels: Sequence[tuple[Table5Row, RunRecord, _core.PlanResult]],
     *,
     units: str = "m",
+    classes: npt.ArrayLike | None = None,
 ) -> Figure:
     """One panel per (row, run record, replayed plan) on one Table 5 map, with the L* path
     dotted (cf. the paper's Fig. 17), and one legend for all panels."""
@@ -861,13 +862,11 @@ def table5_paths_figure(
         columns,
         figsize=(3.4 * columns, 3.2 * aspect * rows + 1.4),
         squeeze=False,
-        sharex=True,
-        sharey=True,
         constrained_layout=True,
     )
     frame = MapFrame.of(problem, units)
     optimum = frame.points(np.asarray(info.optimum_points)) if len(info.optimum_points) else None
-    kinds = obstacle_classes(problem)
+    kinds = obstacle_classes(problem) if classes is None else np.asarray(classes, np.uint8)
     entries: dict[str, Any] = {}
     for index, (ax, (row, record, result)) in enumerate(zip(axes.flat, panels)):
         plot_plan(problem, result, ax, classes=kinds, units=units, legend=False)
@@ -882,10 +881,10 @@ def table5_paths_figure(
         )
         if index % columns:
             ax.set_ylabel("")
-        if index < len(panels) - columns:
-            ax.set_xlabel("")
         for handle, label in zip(*ax.get_legend_handles_labels()):
-            entries.setdefault(label.split(" (")[0], handle)
+            # one entry per kind of line: numbers in parentheses differ between panels
+            key = label if "touches" in label else label.split(" (")[0]
+            entries.setdefault(key, handle)
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_axis_off()
     handles = list(entries.values()) + _kind_handles(kinds)

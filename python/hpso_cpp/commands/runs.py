@@ -192,7 +192,9 @@ def _command_validate(args: argparse.Namespace) -> int:
             print(f"frame: {frame}")
         if written["gif"]:
             print(
-                f"animation: {written['gif']} ({written['gif_frames']} frames, trial seed {seed})"
+                f"animation: {written['gif']} ({written['gif_frames']} frames, "
+                f"{written['gif_seconds']:.1f} s for a {written['walk_seconds']:.1f} s walk, "
+                f"trial seed {seed})"
             )
     required = args.min_success
     return 0 if result.collision_free and validation.batch.success_rate >= required else 1

@@ -486,7 +486,12 @@ class Table5Result:
             if np.asarray(result.path).tolist() != [list(p) for p in record.path]:
                 raise RuntimeError(f"replaying {row.key} seed {record.seed} gave another path")
             panels.append((row, record, result))
-        return table5_paths_figure(info, prepared.problem, panels)
+        from hpso_cpp.fields import field_from_json
+        from hpso_cpp.plot import obstacle_classes
+
+        field = field_from_json(self.settings["map_fields"][info.name])
+        classes = obstacle_classes(prepared.problem, field)
+        return table5_paths_figure(info, prepared.problem, panels, classes=classes)
 
     def _map(self, name: str) -> MapInfo:
         for info in self.maps:

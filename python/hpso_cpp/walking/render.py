@@ -4,8 +4,10 @@ Frames come from PyBullet's software renderer (``ER_TINY_RENDERER`` through
 ``getCameraImage``, so no display or GPU is needed). The planned path (white) and the walked
 path (magenta, the body centre at each step) are projected with the camera's own view and
 projection matrices and drawn into the image with OpenCV, because the software renderer does
-not draw PyBullet's debug lines. :func:`write_gif` stores frames as an animated GIF with
-Pillow (which matplotlib brings along).
+not draw PyBullet's debug lines; :func:`annotate` adds a legend of the two and the simulated
+time. :func:`write_gif` stores frames as an animated GIF with Pillow (which matplotlib brings
+along); :func:`render_trial` plays it in real time, one frame per ``gif_seconds_per_frame``
+of the walk, so the animation lasts as long as the walk.
 
 The body is posed exactly as in the trial (:func:`hpso_cpp.walking.trial.trial_motion`), so
 the pictures show the checked motion; the validator behind them is kinematic.
@@ -28,7 +30,7 @@ from hpso_cpp.walking.trial import (
     trial_motion,
 )
 
-__all__ = ["CAMERAS", "render_frame", "render_trial", "write_gif"]
+__all__ = ["CAMERAS", "annotate", "render_frame", "render_trial", "write_gif"]
 
 #: Camera names :func:`render_frame` knows.
 CAMERAS = ("overhead", "oblique", "head")
@@ -67,7 +69,9 @@ def _camera(
         eye_height = 0.92 * session.humanoid.height
         forward = (math.cos(heading), -math.sin(heading))  # field heading to world direction
         eye = [x + 0.08 * forward[0], -y + 0.08 * forward[1], eye_height]
-        target = [x + 1.0 * forward[0], -y + 1.0 * forward[1], eye_height - 0.55]
+        # Looking down by about 40 degrees: the upper edge of the 70 degree view stays below
+        # the horizon, so the picture shows the field, not the empty sky.
+        target = [x + 1.0 * forward[0], -y + 1.0 * forward[1], eye_height - 0.85]
         view = p.computeViewMatrix(
             eye, target, [0.0, 0.0, 1.0], physicsClientId=session.world.client
         )
@@ -191,8 +195,53 @@ def render_frame(
     return image
 
 
-def write_gif(frames: Sequence[npt.NDArray[np.uint8]], path: str | Path, fps: float = 8.0) -> Path:
-    """Write RGB frames as a looping animated GIF (Pillow); returns the path."""
+def annotate(image: npt.NDArray[np.uint8], time_s: float | None = None) -> npt.NDArray[np.uint8]:
+    """``image`` (RGB, changed in place and returned) with a legend of the planned (white)
+    and walked (magenta) paths in the upper left corner and, when given, the simulated time
+    in the upper right. Images narrower than 120 pixels are left as they are."""
+    import cv2
+
+    height, width = image.shape[:2]
+    if width < 120:
+        return image
+    scale = max(0.35, min(width, 2 * height) / 900.0)
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    line_height = int(round(26 * scale)) + 4
+    entries = (("planned path", _PLANNED_BGR), ("walked path", _WALKED_BGR))
+    box_width = int(round(180 * scale)) + 12
+    overlay = image.copy()
+    cv2.rectangle(overlay, (4, 4), (4 + box_width, 8 + line_height * len(entries)), (0, 0, 0), -1)
+    image[:] = cv2.addWeighted(overlay, 0.55, image, 0.45, 0)
+    sample = int(30 * scale) + 6
+    for k, (text, colour) in enumerate(entries):
+        y = 4 + line_height * (k + 1) - 4
+        mid = y - line_height // 3
+        cv2.line(image, (10, mid), (10 + sample, mid), colour, 2, cv2.LINE_AA)
+        cv2.putText(image, text, (16 + sample, y), font, scale, (255, 255, 255), 1, cv2.LINE_AA)
+    if time_s is not None:
+        clock = f"t = {time_s:5.1f} s"
+        (text_width, text_height), _ = cv2.getTextSize(clock, font, scale, 1)
+        overlay = image.copy()
+        cv2.rectangle(
+            overlay, (width - text_width - 12, 4), (width - 4, 12 + text_height), (0, 0, 0), -1
+        )
+        image[:] = cv2.addWeighted(overlay, 0.55, image, 0.45, 0)
+        cv2.putText(
+            image, clock, (width - text_width - 8, 8 + text_height), font, scale,
+            (255, 255, 255), 1, cv2.LINE_AA,
+        )  # fmt: skip
+    return image
+
+
+def write_gif(
+    frames: Sequence[npt.NDArray[np.uint8]],
+    path: str | Path,
+    fps: float = 8.0,
+    *,
+    durations_ms: Sequence[float] | None = None,
+) -> Path:
+    """Write RGB frames as a looping animated GIF (Pillow), ``fps`` frames per second or, when
+    given, each frame shown for its own duration in milliseconds; returns the path."""
     from PIL import Image
 
     if len(frames) == 0:
@@ -202,11 +251,17 @@ def write_gif(frames: Sequence[npt.NDArray[np.uint8]], path: str | Path, fps: fl
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     images = [Image.fromarray(frame) for frame in frames]
+    if durations_ms is None:
+        duration: int | list[int] = max(20, int(round(1000.0 / fps)))
+    else:
+        if len(durations_ms) != len(frames):
+            raise ValueError(f"{len(durations_ms)} durations for {len(frames)} frames")
+        duration = [max(20, int(round(d))) for d in durations_ms]
     images[0].save(
         out,
         save_all=True,
         append_images=images[1:],
-        duration=max(20, int(round(1000.0 / fps))),
+        duration=duration,
         loop=0,
         optimize=False,
     )
@@ -222,8 +277,7 @@ def render_trial(
     frames_dir: str | Path | None = None,
     gif: str | Path | None = None,
     gif_camera: str = "oblique",
-    gif_fps: float = 8.0,
-    gif_seconds_per_frame: float = 1.0,
+    gif_seconds_per_frame: float = 0.5,
     size: tuple[int, int] = (480, 360),
     gif_size: tuple[int, int] = (320, 240),
 ) -> dict[str, Any]:
@@ -231,19 +285,26 @@ def render_trial(
 
     ``frames_dir`` receives ``overhead.png``, ``oblique.png`` and ``head.png`` of the final
     pose (head: the pose half way through the walk) with the planned and walked paths drawn
-    in; ``gif`` an animation with one frame every ``gif_seconds_per_frame`` simulated
-    seconds, the walked path drawn up to the current step.
+    in, a legend and the clock; ``gif`` an animation with one frame every
+    ``gif_seconds_per_frame`` simulated seconds, each shown for that long (the animation
+    runs in real time and lasts as long as the walk), the walked path drawn up to the
+    current step.
 
     Returns
     -------
     dict
-        ``{"frames": [paths], "gif": path or None, "gif_frames": count}``.
+        ``{"frames": [paths], "gif": path or None, "gif_frames": count, "gif_seconds":
+        duration of the animation, "walk_seconds": simulated time of the walk}``.
     """
     from PIL import Image
 
     path = np.array(path_m, dtype=np.float64)
     motion = trial_motion(session, path, seed, localisation, MIN_TICK_HZ, TIME_LIMIT)
-    written: dict[str, Any] = {"frames": [], "gif": None, "gif_frames": 0}
+    if not (math.isfinite(gif_seconds_per_frame) and gif_seconds_per_frame > 0):
+        raise ValueError(f"gif_seconds_per_frame must be positive, got {gif_seconds_per_frame}")
+    written: dict[str, Any] = {
+        "frames": [], "gif": None, "gif_frames": 0, "gif_seconds": 0.0, "walk_seconds": 0.0,
+    }  # fmt: skip
     if motion.count == 0:
         return written
     humanoid = session.humanoid
@@ -269,6 +330,7 @@ def render_trial(
                 session, camera, width=size[0], height=size[1], planned=path,
                 walked=walked[: int(traj.steps[tick]) + 2], body=body,
             )  # fmt: skip
+            annotate(image, tick / MIN_TICK_HZ)
             target = out / f"{camera}.png"
             Image.fromarray(image).save(target)
             written["frames"].append(str(target))
@@ -280,13 +342,17 @@ def render_trial(
         frames = []
         for tick in ticks:
             body = pose_at(tick)
-            frames.append(
-                render_frame(
-                    session, gif_camera, width=gif_size[0], height=gif_size[1], planned=path,
-                    walked=np.vstack([walked[: int(traj.steps[tick]) + 1], [body[:2]]]),
-                    body=body,
-                )
+            image = render_frame(
+                session, gif_camera, width=gif_size[0], height=gif_size[1], planned=path,
+                walked=np.vstack([walked[: int(traj.steps[tick]) + 1], [body[:2]]]),
+                body=body,
             )  # fmt: skip
-        written["gif"] = str(write_gif(frames, gif, gif_fps))
+            frames.append(annotate(image, tick / MIN_TICK_HZ))
+        # Each frame lasts until the next one's simulated time; the last one a frame's worth.
+        times = np.array(ticks, dtype=np.float64) / MIN_TICK_HZ
+        durations = np.append(np.diff(times), gif_seconds_per_frame) * 1000.0
+        written["gif"] = str(write_gif(frames, gif, durations_ms=durations.tolist()))
         written["gif_frames"] = len(frames)
+        written["gif_seconds"] = float(durations.sum() / 1000.0)
+    written["walk_seconds"] = float((motion.count - 1) / MIN_TICK_HZ)
     return written
