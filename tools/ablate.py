@@ -16,11 +16,14 @@ import time
 
 import numpy as np
 
+from hpso_cpp.cli import HelpFormatter
 from hpso_cpp.experiments import ablation
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("--seeds", type=int, default=60, help="plans per field and variant")
     parser.add_argument("--fields", type=int, default=12, help="generated fields")
     parser.add_argument("--threads", type=int, default=2)

@@ -27,11 +27,14 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from hpso_cpp.cli import HelpFormatter
 from hpso_cpp.experiments import peers, peers_bench
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("--fields", type=int, default=5, help="generated fields per preset")
     parser.add_argument("--presets", nargs="+", default=["adult", "kid"])
     parser.add_argument("--first-seed", type=int, default=1, help="seed of the first field")

@@ -12,6 +12,8 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+from hpso_cpp.cli import HelpFormatter
+
 METHODS = ("h-pso", "pso-pfn", "pso-native", "h-gsa", "gsa-pfn", "gsa-native", "ga-native")
 #: The paper's Table 5: success rate (%) and run time of 100 runs (s) on its own map.
 PAPER = {
@@ -33,7 +35,9 @@ def bench(binary: Path, *args: str, command: str = "plan") -> dict[str, Any]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("--bench", type=Path, default=Path("build/dev/hpso_bench"))
     parser.add_argument("--runs", type=int, default=200)
     args = parser.parse_args()

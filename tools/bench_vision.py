@@ -24,13 +24,16 @@ import sys
 from pathlib import Path
 
 from hpso_cpp import _core
+from hpso_cpp.cli import HelpFormatter
 from hpso_cpp.fields import default_field, field_from_dict
 from hpso_cpp.walking.loop import LoopConfig
 from hpso_cpp.walking.vision_batch import compare_validation
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("field", nargs="?", default=None, help="field JSON (default: built-in)")
     parser.add_argument("--trials", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0, help="first trial seed")

@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 from hpso_cpp._runner import machine
+from hpso_cpp.cli import HelpFormatter
 from hpso_cpp.fields import default_field
 from hpso_cpp.planning import plan
 from hpso_cpp.problems import problem_from_field
@@ -30,7 +31,9 @@ from hpso_cpp.walking.world import physical_standing_time
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("--trials", type=int, default=100)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--localisation", default="truth", choices=("truth", "odometry"))

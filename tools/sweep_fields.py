@@ -13,11 +13,14 @@ import platform
 import time
 from pathlib import Path
 
+from hpso_cpp.cli import HelpFormatter
 from hpso_cpp.experiments import sweep
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("--fields", type=int, default=1000, help="generated fields")
     parser.add_argument("--plans", type=int, default=1, help="plans per variant and field")
     parser.add_argument("--first-seed", type=int, default=1, help="seed of the first field")
@@ -67,7 +70,10 @@ def main() -> None:
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
         sweep.write_csv(records, args.out / "records.csv")
-        sweep.write_summary(args.out / "summary.json", variants, summaries, wall_s, machine)
+        sweep.write_summary(
+            args.out / "summary.json", variants, summaries, wall_s, machine,
+            first_seed=args.first_seed,
+        )  # fmt: skip
         print(f"records: {args.out / 'records.csv'}")
 
 

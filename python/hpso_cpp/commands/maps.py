@@ -70,7 +70,14 @@ def _command_field(args: argparse.Namespace) -> int:
         f"{summary['seconds']['potential_field'] * 1e3:.1f} ms"
     )
     if args.json:
-        _write_json(args.json, summary, "summary")
+        from hpso_cpp.planning import config_to_dict
+        from hpso_cpp.provenance import provenance
+
+        record = {
+            "provenance": provenance(args.random),
+            "field_config": config_to_dict(_field_config(args)),
+        }
+        _write_json(args.json, record | summary, "summary")
     if args.save_field:
         if field is None:
             from hpso_cpp.fields import default_field

@@ -495,14 +495,17 @@ def write_summary(
     summaries: Sequence[VariantSummary],
     wall_s: float,
     machine: str,
+    *,
+    first_seed: int | None = None,
 ) -> None:
     """The variants (each with its PlannerConfig in full), their summaries, the wall time,
-    the machine and the provenance (:func:`hpso_cpp.provenance.provenance`) as JSON."""
+    the machine and the provenance (:func:`hpso_cpp.provenance.provenance`, with the seed
+    of the first field) as JSON."""
     from hpso_cpp.planning import config_to_dict
     from hpso_cpp.provenance import provenance
 
     summary = {
-        "provenance": provenance(),
+        "provenance": provenance(first_seed),
         "variants": [
             asdict(v) | {"planner_config": config_to_dict(v.planner_config())} for v in variants
         ],
