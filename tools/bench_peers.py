@@ -23,6 +23,7 @@ results because OMPL's time budgets make its results depend on it.
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -55,6 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--paths", action="store_true", help="keep OMPL's paths in the JSON")
     parser.add_argument("--out", type=Path, help="folder for peers.json, peers_runs.csv, .md")
     args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")  # a line per map
     if args.quick:
         args.fields, args.seeds = min(args.fields, 2), min(args.seeds, 2)
     for planner in args.planners:

@@ -171,7 +171,10 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         f"{wall_ms:.2f} ms"
     )
     if args.json:
+        from hpso_cpp.provenance import provenance
+
         record: dict[str, Any] = {
+            "provenance": provenance(),
             "source": source,
             "method": "optimal",
             "safety_width_px": problem.safety_width,

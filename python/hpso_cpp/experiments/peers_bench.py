@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import json
+import logging
 import math
 import os
 import platform
@@ -32,6 +33,8 @@ from hpso_cpp.experiments import peers, peers_ompl
 from hpso_cpp.experiments.peers_ompl import _FinishDistance
 from hpso_cpp.experiments.table5 import EvalMap, table5_maps
 from hpso_cpp.problems import problem_from_field
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "DEFAULT_BUDGETS",
@@ -189,7 +192,9 @@ def run(
     started = time.perf_counter()
     variants = hpso_variants(hpso_set)
     rates: dict[str, float] = {}
-    for index, eval_map in enumerate(maps):
+    bar = _runner.progress_bar(len(maps), "peers")
+    for eval_map in maps:
+        bar.update(1)
         problem = problem_from_field(eval_map.field, eval_map.resolution)
         optimum = measures.optimum(eval_map.field.spec(), eval_map.resolution)
         if not optimum.feasible:
@@ -200,12 +205,15 @@ def run(
         common = _map_common(eval_map, optimum)
         records += _hpso_records(problem, optimum, variants, seeds, common)
         records += _ompl_records(problem, optimum, planners, budgets, seeds, common, keep_paths)
-        print(
-            f"[{index + 1}/{len(maps)}] {eval_map.name}: L* = {common['optimum']:.1f} px "
-            f"({time.perf_counter() - started:.0f} s)",
-            file=sys.stderr,
-        )
+        _log.info(
+            "%s: L* = %.1f px (%.0f s)",
+            eval_map.name, common["optimum"], time.perf_counter() - started,
+        )  # fmt: skip
+    bar.close()
+    from hpso_cpp.provenance import provenance
+
     return {
+        "provenance": provenance(first_seed),
         "machine": {
             "platform": platform.platform(),
             "processor": platform.processor() or platform.machine(),
