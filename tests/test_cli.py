@@ -343,3 +343,68 @@ def test_plan_through_a_gap_the_safe_margin_closes(
     assert record["optimal_length_px"] is not None and record["optimal_safe_px"] is None
     assert record["length_over_safe"] is None
     assert "L*safe = none at that margin" in capsys.readouterr().out
+
+
+def test_drawn_seeds_have_one_width_everywhere(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from hpso_cpp import _checks, planning
+    from hpso_cpp.experiments import peers
+
+    target = tmp_path / "plan.json"
+    main(["plan", "--iterations", "5", "--json", str(target)])
+    record = json.loads(target.read_text())
+    assert 0 <= record["seed"] < 2**31 and record["provenance"]["seed"] == record["seed"]
+    result = planning.plan(h.default_problem(), h.PlannerConfig(iterations=1))
+    assert 0 <= result.seed < 2**31
+    assert 0 <= peers._check_seed(None) < 2**31
+    drawn: list[int] = []
+    real = _checks.draw_seed
+
+    def spy(value: object, *args: object, **kwargs: object) -> int:
+        drawn.append(real(value, *args, **kwargs))  # type: ignore[arg-type]
+        return drawn[-1]
+
+    # validate draws its seed through the same function (stopped before any walking).
+    monkeypatch.setattr(_checks, "draw_seed", spy)
+    bitmap = tmp_path / "map.npy"
+    np.save(bitmap, np.zeros((20, 20), dtype=np.uint8))
+    field_file = tmp_path / "field.json"
+    field_file.write_text(json.dumps(fields.default_field().to_dict()))
+    assert main(["validate", str(field_file), "--trials", "0"]) == 2  # trials must be >= 1
+    assert drawn and all(0 <= seed < 2**31 for seed in drawn)
+
+
+def test_quiet_and_verbose_set_the_log_level(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import logging
+
+    argv = ["plan", "--seed", "1", "--iterations", "2000", "--restarts", "3", "--stall", "1"]
+    main([*argv, "--verbose"])
+    err = capsys.readouterr().err
+    assert logging.getLogger("hpso_cpp").level == logging.DEBUG
+    assert "no progress while it runs" in err and "planned" in err and "\r" not in err
+    main([*argv, "--quiet"])
+    assert logging.getLogger("hpso_cpp").level == logging.ERROR
+    assert capsys.readouterr().err == ""
+    main(argv)
+    err = capsys.readouterr().err
+    assert "no progress while it runs" in err and "planned" not in err  # warnings only
+
+
+def test_git_commit_is_none_outside_a_checkout(monkeypatch: pytest.MonkeyPatch) -> None:
+    import subprocess
+
+    from hpso_cpp import provenance
+
+    def failing(*args: object, **kwargs: object) -> None:
+        raise FileNotFoundError("git")
+
+    provenance.git_commit.cache_clear()
+    monkeypatch.setattr(subprocess, "run", failing)
+    try:
+        assert provenance.git_commit() is None
+        assert provenance.provenance(3)["git_commit"] is None
+    finally:
+        provenance.git_commit.cache_clear()

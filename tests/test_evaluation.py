@@ -428,6 +428,9 @@ def test_cli_table5_writes_everything_and_prints_the_table(
     assert "8 runs" not in printed and "4 runs (1 rows x 2 maps x 2 seeds)" in printed
     for name in ("results.csv", "results.json", "table5.md", "learning_curves.png", "paths.png"):
         assert (out / name).stat().st_size > 0
+    settings = json.loads((out / "results.json").read_text())["settings"]
+    assert settings["provenance"]["command_line"] == ["hpso", *argv, "--dpi", "40"]
+    assert settings["provenance"]["seed"] == 1 and settings["planner_config"]["iterations"] == 20
     assert main(["table5", "--rows", "nonsense", "--out", str(out)]) == 2
     assert "unknown row" in capsys.readouterr().err
 

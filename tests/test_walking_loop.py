@@ -244,4 +244,7 @@ def test_cli_validate_vision_writes_its_json(tmp_path, capsys):
     assert [t["trial"]["seed"] for t in loop["trials"]] == [1, 2]
     assert [t["seed"] for t in record["ground_truth"]["trials"]] == [1, 2]
     assert status == (0 if loop["summary"]["success_rate"] >= 1.0 else 1)
+    assert record["provenance"]["seed"] == 1 and "--vision" in record["provenance"]["command_line"]
+    assert record["loop_config"]["perception"] == "oracle"
+    assert record["loop_config"]["planner_config"] == record["planner_config"]
     assert main(["validate", str(field_file), "--vision", "--oracle", "--noise", "2"]) == 2

@@ -170,6 +170,9 @@ def test_cli_validate_writes_json(tmp_path, capsys):
     record = json.loads(out.read_text())
     assert record["walking"]["trials"] == 2
     assert len(record["trials"]) == 2
+    provenance = record["provenance"]
+    assert provenance["seed"] == 3 and provenance["command_line"][1] == "validate"
+    assert record["planner_config"]["iterations"] == 300 and "repulsion" in record["field_config"]
     assert code == (0 if record["plan"]["collision_free"] else 1)
     assert "trials succeeded" in printed
 

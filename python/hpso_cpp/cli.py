@@ -11,6 +11,7 @@ import argparse
 import logging
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from hpso_cpp import _core
 from hpso_cpp.commands.common import (
@@ -390,17 +391,33 @@ def given_options(argv: Sequence[str]) -> set[str]:
     return set(vars(parser.parse_args(argv)))
 
 
+class _StderrHandler(logging.StreamHandler):  # type: ignore[type-arg]
+    """Writes to whatever ``sys.stderr`` is at the time of each record (a test's capture,
+    a redirected stream), not to the stream of the moment it was made."""
+
+    def __init__(self) -> None:
+        super().__init__(sys.stderr)
+
+    @property
+    def stream(self) -> Any:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value: Any) -> None:
+        pass
+
+
 def configure_logging(quiet: bool, verbose: bool) -> None:
     """The package's log on stderr: warnings by default, errors only with --quiet,
     diagnostics with --verbose."""
     level = logging.ERROR if quiet else logging.DEBUG if verbose else logging.WARNING
     logger = logging.getLogger("hpso_cpp")
     logger.setLevel(level)
-    if not any(getattr(h, "_hpso_cli", False) for h in logger.handlers):
-        handler = logging.StreamHandler()
+    if not any(isinstance(handler, _StderrHandler) for handler in logger.handlers):
+        handler = _StderrHandler()
         handler.setFormatter(logging.Formatter("hpso: %(levelname)s: %(message)s"))
-        handler._hpso_cli = True  # type: ignore[attr-defined]
         logger.addHandler(handler)
+        logger.propagate = False  # printed once, whatever the root logger does
 
 
 def main(argv: Sequence[str] | None = None) -> int:
