@@ -23,15 +23,19 @@ results because OMPL's time budgets make its results depend on it.
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from hpso_cpp.cli import HelpFormatter
 from hpso_cpp.experiments import peers, peers_bench
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
     parser.add_argument("--fields", type=int, default=5, help="generated fields per preset")
     parser.add_argument("--presets", nargs="+", default=["adult", "kid"])
     parser.add_argument("--first-seed", type=int, default=1, help="seed of the first field")
@@ -52,6 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--paths", action="store_true", help="keep OMPL's paths in the JSON")
     parser.add_argument("--out", type=Path, help="folder for peers.json, peers_runs.csv, .md")
     args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")  # a line per map
     if args.quick:
         args.fields, args.seeds = min(args.fields, 2), min(args.seeds, 2)
     for planner in args.planners:
