@@ -13,6 +13,7 @@
 #include <optional>
 #include <system_error>
 #include <thread>
+#include <utility>
 
 namespace hpso {
 
@@ -84,11 +85,32 @@ inline void add_disc(const Vec2& c, double r2, double y, double& lo, double& hi)
     }
 }
 
-// Squared distance from q to the segment p0 + t d, t in [0, 1].
-inline double distance2_to_segment(const Vec2& q, const Vec2& p0, const Vec2& d, double len2) {
-    const Vec2 e = q - p0;
-    const double t = len2 > 0.0 ? std::clamp(e.dot(d) / len2, 0.0, 1.0) : 0.0;
-    return (e - t * d).squaredNorm();
+// Whether q lies within r (r2 = r^2) of the segment p0 + t d, t in [0, 1], len2 = |d|^2,
+// boundary included: the test that defines the safety region. Written without a division
+// (the sign of the projection, then the squared cross product against r^2 |d|^2), so that it
+// is exact whenever the products are, as with small integer or dyadic coordinates: a pixel
+// centre on a segment is then found even at r = 0.
+inline bool within_segment(const Vec2& q, const Vec2& p0, const Vec2& d, double len2,
+                           double r2) {
+    const double ex = q.x() - p0.x(), ey = q.y() - p0.y();
+    const double dot = ex * d.x() + ey * d.y();
+    if (dot <= 0.0) return ex * ex + ey * ey <= r2;
+    if (dot >= len2) {
+        const double fx = ex - d.x(), fy = ey - d.y();
+        return fx * fx + fy * fy <= r2;
+    }
+    // Along an axis the distance is a coordinate difference, exact for any coordinates, so
+    // that the parts of an axis-parallel segment (such as a map edge) agree with it exactly.
+    if (d.x() == 0.0) return ex * ex <= r2;
+    if (d.y() == 0.0) return ey * ey <= r2;
+    const double c = ex * d.y() - ey * d.x();
+    return c * c <= r2 * len2;
+}
+
+// An index bound computed in floating point, clamped to [lo, hi] before the cast, so that a
+// huge safety radius or an infinite chord cannot overflow the int.
+inline int clamped_index(double v, int lo, int hi) {
+    return v <= lo ? lo : v >= hi ? hi : static_cast<int>(v);
 }
 
 }  // namespace
@@ -98,22 +120,54 @@ namespace {
 // Half the diagonal of a pixel, plus a margin for the float32 distance map: a point q is
 // at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
 constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
+// The shortest stretch the sphere tracing certifies clear; nearer to an obstacle the path
+// is counted exactly instead.
+constexpr double kMinCertifiedStep = 1e-3;
+// Pixels added to each side of a counted part's bounding box, so that rounding in the part's
+// end points cannot drop a row or column that holds a pixel of the region.
+constexpr double kBoxSlack = 1e-6;
+// A row span's end this close to a pixel centre (relative to the coordinates' size) is
+// settled by within_segment instead of by the rounded end.
+constexpr double kSpanSlack = 1e-9;
 
 using Capsule = FitnessWorkspace::Capsule;
 using RowSpan = FitnessWorkspace::RowSpan;
 
-Capsule make_capsule(const Vec2& p0, const Vec2& p1, double r, int height, int width) {
+// The capsule of the segment p0 -> p1 that counts the part a -> b of it: rows and columns
+// come from the part, the geometry of each row's span from the whole segment (its pixels
+// within r are all in the region, so counting them there is exact whichever part covers them).
+Capsule make_capsule(const Vec2& p0, const Vec2& p1, const Vec2& a, const Vec2& b, double r,
+                     int height, int width) {
     Capsule c;
     c.p0 = p0;
     c.p1 = p1;
     c.d = p1 - p0;
     c.len2 = c.d.squaredNorm();
     c.len = std::sqrt(c.len2);
-    c.row_lo = std::max(0, static_cast<int>(std::ceil(std::min(p0.y(), p1.y()) - r)));
-    c.row_hi = std::min(height - 1, static_cast<int>(std::floor(std::max(p0.y(), p1.y()) + r)));
-    c.col_lo = std::max(0, static_cast<int>(std::ceil(std::min(p0.x(), p1.x()) - r)));
-    c.col_hi = std::min(width - 1, static_cast<int>(std::floor(std::max(p0.x(), p1.x()) + r)));
+    const double reach = r + kBoxSlack;
+    c.row_lo = clamped_index(std::ceil(std::min(a.y(), b.y()) - reach), 0, height);
+    c.row_hi = clamped_index(std::floor(std::max(a.y(), b.y()) + reach), -1, height - 1);
+    c.col_lo = clamped_index(std::ceil(std::min(a.x(), b.x()) - reach), 0, width);
+    c.col_hi = clamped_index(std::floor(std::max(a.x(), b.x()) + reach), -1, width - 1);
     return c;
+}
+
+// The first pixel column at or right of the span's left end `lo` (rounded, so within
+// kSpanSlack of a pixel centre that centre is tested exactly), and likewise the last one at
+// or left of `hi`.
+inline long span_first(const Capsule& c, double r2, double y, double lo) {
+    const double k = std::nearbyint(lo);
+    if (std::abs(lo - k) <= kSpanSlack * (1.0 + std::abs(lo))) {
+        return static_cast<long>(k) + (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
+    }
+    return static_cast<long>(std::ceil(lo));
+}
+inline long span_last(const Capsule& c, double r2, double y, double hi) {
+    const double k = std::nearbyint(hi);
+    if (std::abs(hi - k) <= kSpanSlack * (1.0 + std::abs(hi))) {
+        return static_cast<long>(k) - (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
+    }
+    return static_cast<long>(std::floor(hi));
 }
 
 // The columns [c0, c1] of row y inside the capsule; false when the row misses it.
@@ -136,13 +190,21 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
         } else {
             hit = dy * ey >= 0.0 && dy * ey <= c.len2;
         }
-        if (dy != 0.0) {
+        if (dx == 0.0) {  // |dy e_x| <= r |dy|, without the rounding of |d| / dy
+            a_lo = std::max(a_lo, -r);
+            a_hi = std::min(a_hi, r);
+        } else if (dy != 0.0) {
             double u0 = (dx * ey - r * c.len) / dy, u1 = (dx * ey + r * c.len) / dy;
             if (u0 > u1) std::swap(u0, u1);
             a_lo = std::max(a_lo, u0);
             a_hi = std::min(a_hi, u1);
         } else {
-            hit = hit && std::abs(dx * ey) <= r * c.len;
+            hit = hit && std::abs(ey) <= r;  // |dx e_y| <= r |dx|, exactly
+        }
+        // An interval empty only by rounding (a_lo a hair above a_hi, as at r = 0) is kept
+        // as a point, which span_first and span_last then test exactly.
+        if (hit && a_lo > a_hi && a_lo - a_hi <= kSpanSlack * (1.0 + std::abs(a_lo))) {
+            a_lo = a_hi = 0.5 * (a_lo + a_hi);
         }
         if (hit && a_lo <= a_hi) {
             lo = std::min(lo, c.p0.x() + a_lo);
@@ -150,9 +212,13 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
         }
     }
     if (!(lo <= hi)) return false;
-    c0 = std::max(0, static_cast<int>(std::ceil(lo)));
-    c1 = std::min(width - 1, static_cast<int>(std::floor(hi)));
-    return c0 <= c1;
+    if (hi < -1.0 || lo > width) return false;  // off the map (and safe to round below)
+    const long first = lo < -1.0 ? 0 : std::max(0L, span_first(c, r2, y, lo));
+    const long last = hi > width ? width - 1L : std::min(width - 1L, span_last(c, r2, y, hi));
+    if (first > last) return false;
+    c0 = static_cast<int>(first);
+    c1 = static_cast<int>(last);
+    return true;
 }
 
 }  // namespace
@@ -189,7 +255,9 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
         const Vec2 d = p1 - p0;
         const double len = d.norm();
         if (len == 0.0) {
-            if (clearance_bound(p0) <= r) ws.capsules_.push_back(make_capsule(p0, p0, r, H, W));
+            if (clearance_bound(p0) <= r) {
+                ws.capsules_.push_back(make_capsule(p0, p0, p0, p0, r, H, W));
+            }
             continue;
         }
         // An uncertified run stays open across certified gaps shorter than 2 r: the gap's
@@ -198,15 +266,16 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
         const double max_gap = 2.0 * r;
         double t = 0.0, run_start = -1.0, run_end = -1.0;
         auto close_run = [&](double end) {
-            ws.capsules_.push_back(make_capsule(p0 + (run_start / len) * d, p0 + (end / len) * d, r, H, W));
+            ws.capsules_.push_back(make_capsule(p0, p1, p0 + (run_start / len) * d,
+                                                p0 + (end / len) * d, r, H, W));
             run_start = run_end = -1.0;
         };
         while (t < len) {
             const Vec2 q = p0 + (t / len) * d;
             const double free_reach = clearance_bound(q) - r;
-            if (free_reach > 0.0) {
+            if (free_reach >= kMinCertifiedStep) {
                 if (run_start >= 0.0 && run_end < 0.0) run_end = t;
-                t += std::max(free_reach, 1e-3);
+                t += free_reach;
             } else {
                 if (any_touch_decides && free_reach + 2.0 * kPixelSlack <= 0.0) return 1;
                 if (run_start >= 0.0 && run_end >= 0.0) {
@@ -275,30 +344,108 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     return count;
 }
 
-double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path) const {
+bool FitnessEvaluator::any_vertex_on_obstacle(const Eigen::Ref<const PathPoints>& path) const {
+    for (Eigen::Index i = 0; i < path.rows(); ++i) {
+        if (map_.occupied(static_cast<int>(pixel_round(path(i, 0))),
+                          static_cast<int>(pixel_round(path(i, 1))))) {
+            return true;
+        }
+    }
+    return false;
+}
+
+double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path,
+                                      FitnessWorkspace& ws) const {
     // Eq. 16: a vertex whose pixel is an obstacle weighs vertex_weight instead of 1. Each
     // pixel counts once, so vertices sharing a pixel count once too.
-    const double r2 = radius_ * radius_;
-    double extra = 0.0;
+    using VertexPixel = FitnessWorkspace::VertexPixel;
+    auto& pixels = ws.vertex_pixels_;
+    pixels.clear();
     const Eigen::Index n = path.rows();
     for (Eigen::Index i = 0; i < n; ++i) {
         const long px = pixel_round(path(i, 0)), py = pixel_round(path(i, 1));
-        if (!map_.occupied(static_cast<int>(px), static_cast<int>(py))) continue;
-        bool seen = false;
-        for (Eigen::Index k = 0; k < i && !seen; ++k) {
-            seen = pixel_round(path(k, 0)) == px && pixel_round(path(k, 1)) == py;
-        }
-        if (seen) continue;
-        // Usually the pixel is in the region already (counted 1 there); with w / 2 below
-        // half a pixel it may not be.
+        if (map_.occupied(static_cast<int>(px), static_cast<int>(py))) pixels.push_back({px, py, i});
+    }
+    if (pixels.empty()) return 0.0;
+    // Vertices sharing a pixel become neighbours, in path order.
+    std::sort(pixels.begin(), pixels.end(), [](const VertexPixel& p, const VertexPixel& q) {
+        return p.y != q.y ? p.y < q.y : p.x != q.x ? p.x < q.x : p.index < q.index;
+    });
+    const double r2 = radius_ * radius_;
+    auto near_segment = [&](const Vec2& centre, Eigen::Index j) {  // segment j -> j + 1
+        const Vec2 p0 = path.row(j).transpose();
+        const Vec2 d = path.row(j + 1).transpose() - p0;
+        return within_segment(centre, p0, d, d.squaredNorm(), r2);
+    };
+    // Pass 1: each distinct pixel, settled by the segments at its own vertices where they
+    // reach it. `undecided` keeps the others (row-major keys, ascending).
+    const std::int64_t W = map_.width();
+    std::vector<std::int64_t> undecided;
+    double extra = 0.0;
+    std::size_t k = 0;
+    while (k < pixels.size()) {
+        const long px = pixels[k].x, py = pixels[k].y;
         const Vec2 centre(static_cast<double>(px), static_cast<double>(py));
+        // Usually the pixel is in the region already (counted 1 there): always when
+        // w / 2 >= sqrt(1/2), since the pixel's centre is that close to its vertex. With w / 2
+        // below that it may not be.
         bool in_region = false;
-        for (Eigen::Index j = 0; j + 1 < n && !in_region; ++j) {
-            const Vec2 p0 = path.row(j).transpose();
-            const Vec2 d = path.row(j + 1).transpose() - p0;
-            in_region = distance2_to_segment(centre, p0, d, d.squaredNorm()) <= r2;
+        std::size_t next = k;
+        for (; next < pixels.size() && pixels[next].x == px && pixels[next].y == py; ++next) {
+            const Eigen::Index i = pixels[next].index;
+            in_region = in_region || (i > 0 && near_segment(centre, i - 1)) ||
+                        (i + 1 < n && near_segment(centre, i));
         }
-        extra += config_.vertex_weight - (in_region ? 1.0 : 0.0);
+        extra += config_.vertex_weight;
+        if (in_region) {
+            extra -= 1.0;
+        } else {
+            undecided.push_back(static_cast<std::int64_t>(py) * W + px);
+        }
+        k = next;
+    }
+    if (undecided.empty()) return extra;
+    // Pass 2: the other segments. Few pixels or segments: each pixel against each segment.
+    const auto segments = static_cast<std::size_t>(n - 1);
+    if (undecided.size() * segments <= 4096) {
+        for (const std::int64_t key : undecided) {
+            const Vec2 centre(static_cast<double>(key % W), static_cast<double>(key / W));
+            for (Eigen::Index j = 0; j + 1 < n; ++j) {
+                if (near_segment(centre, j)) {
+                    extra -= 1.0;
+                    break;
+                }
+            }
+        }
+        return extra;
+    }
+    // Many: each segment visits the rows of its capsule and marks the undecided pixels of
+    // its span on each (found by binary search, marked ones skipped through `skip`, a
+    // disjoint-set forest), so the cost is the rows the path spans plus a logarithm per row.
+    std::vector<std::size_t> skip(undecided.size() + 1);
+    for (std::size_t i = 0; i < skip.size(); ++i) skip[i] = i;
+    auto first_unmarked = [&](std::size_t i) {
+        std::size_t root = i;
+        while (skip[root] != root) root = skip[root];
+        while (skip[i] != root) i = std::exchange(skip[i], root);
+        return root;
+    };
+    const int H = map_.height();
+    for (Eigen::Index j = 0; j + 1 < n; ++j) {
+        const Vec2 p0 = path.row(j).transpose(), p1 = path.row(j + 1).transpose();
+        const Capsule c = make_capsule(p0, p1, p0, p1, radius_, H, map_.width());
+        for (int y = c.row_lo; y <= c.row_hi; ++y) {
+            int c0 = 0, c1 = 0;
+            if (!capsule_row_span(c, radius_, static_cast<double>(y), map_.width(), c0, c1)) continue;
+            const std::int64_t lo = y * W + c0, hi = y * W + c1;
+            auto i = static_cast<std::size_t>(
+                std::lower_bound(undecided.begin(), undecided.end(), lo) - undecided.begin());
+            for (i = first_unmarked(i); i < undecided.size() && undecided[i] <= hi;
+                 i = first_unmarked(i)) {
+                extra -= 1.0;
+                skip[i] = i + 1;
+            }
+        }
     }
     return extra;
 }
@@ -328,7 +475,7 @@ double path_length(const Eigen::Ref<const PathPoints>& path) {
 
 FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
                                                    FitnessWorkspace& ws) const {
-    const double touch = static_cast<double>(count_region_obstacles(path, ws)) + vertex_extra(path);
+    const double touch = static_cast<double>(count_region_obstacles(path, ws)) + vertex_extra(path, ws);
     return score(touch, path_length(path), static_cast<int>(path.rows()));  // eq. 15
 }
 
@@ -367,7 +514,7 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
     check_path(path);
     const int n = static_cast<int>(path.rows());
     const double length = path_length(path);
-    const double extra = vertex_extra(path);
+    const double extra = vertex_extra(path, ws);
     // The bounds are compared with a margin, so rounding in them can only cost an exact
     // evaluation, never change the answer: the final comparison is on the exact fitness.
     constexpr double kMargin = 1e-9;
@@ -394,7 +541,7 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
 bool FitnessEvaluator::collision_free(const Eigen::Ref<const PathPoints>& path,
                                       FitnessWorkspace& ws) const {
     check_path(path);
-    return vertex_extra(path) == 0.0 && count_region_obstacles_up_to(path, ws, 0) == 0;
+    return !any_vertex_on_obstacle(path) && count_region_obstacles_up_to(path, ws, 0) == 0;
 }
 
 FitnessResult FitnessEvaluator::evaluate(const Eigen::Ref<const PathPoints>& path,

@@ -143,3 +143,101 @@ TEST_CASE("fitness config keeps eq. 17's ordering: touching never outscores K_Bi
     c.vertex_weight = 1.0;
     CHECK_NOTHROW(c.validate());
 }
+
+namespace {
+
+// Brute force in the division-free form (exact for integer coordinates): the reference for
+// the zero and denormal widths, where the form above rounds pixel centres off the path.
+double exact_touch(const ObstacleMap& map, const PathPoints& path, double w) {
+    const double r2 = 0.25 * w * w;
+    double touch = 0.0;
+    for (int y = 0; y < map.height(); ++y) {
+        for (int x = 0; x < map.width(); ++x) {
+            bool in_region = false;
+            for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
+                const double ex = x - path(j, 0), ey = y - path(j, 1);
+                const double dx = path(j + 1, 0) - path(j, 0), dy = path(j + 1, 1) - path(j, 1);
+                const double dot = ex * dx + ey * dy, len2 = dx * dx + dy * dy;
+                const double c = ex * dy - ey * dx;
+                in_region = in_region ||
+                            (dot <= 0.0   ? ex * ex + ey * ey <= r2
+                             : dot >= len2 ? (ex - dx) * (ex - dx) + (ey - dy) * (ey - dy) <= r2
+                                           : c * c <= r2 * len2);
+            }
+            bool vertex = false;
+            for (Eigen::Index i = 0; i < path.rows(); ++i) {
+                vertex = vertex || (pixel_round(path(i, 0)) == x && pixel_round(path(i, 1)) == y);
+            }
+            if (map.occupied(x, y) && (in_region || vertex)) touch += vertex ? 1000.0 : 1.0;
+        }
+    }
+    return touch;
+}
+
+}  // namespace
+
+TEST_CASE("a huge safety width covers the whole map instead of wrapping around") {
+    const ObstacleMap map = map_with(40, 30, {{0, 20, 30, 21}});  // a full-width wall
+    const PathPoints through = path_of({{15.0, 39.0}, {15.0, 0.0}});
+    for (const double w : {4.2e9, 4.4e9, 1e12, 1e200, 1.7e308}) {
+        const FitnessEvaluator eval(map, w);
+        CHECK(eval.evaluate(through).touch == 30.0);
+        FitnessWorkspace ws;
+        CHECK_FALSE(eval.collision_free(through, ws));
+    }
+}
+
+TEST_CASE("at width 0 or denormal, a pixel centre on the path is in the region") {
+    const PathPoints diagonal = path_of({{0.0, 30.0}, {30.0, 0.0}});
+    for (int k = 1; k < 30; ++k) {
+        const ObstacleMap map = map_with(35, 37, {{k, 30 - k, k + 1, 31 - k}});
+        for (const double w : {0.0, 5e-324, 1e-310}) {
+            const FitnessEvaluator eval(map, w);
+            CHECK(eval.evaluate(diagonal).touch == 1.0);
+            FitnessWorkspace ws;
+            CHECK_FALSE(eval.collision_free(diagonal, ws));
+        }
+    }
+}
+
+TEST_CASE("integer paths at widths 0, denormal and quarter pixels match the exact count") {
+    Rng rng{2026};
+    for (int m = 0; m < 200; ++m) {
+        const int h = 3 + static_cast<int>(rng.uniform() * 25);
+        const int w = 3 + static_cast<int>(rng.uniform() * 25);
+        std::vector<hpso::test::Rect> pixels;
+        for (int k = 0; k < h * w / 4; ++k) {
+            const int x = static_cast<int>(rng.uniform() * w), y = static_cast<int>(rng.uniform() * h);
+            pixels.push_back({x, y, x + 1, y + 1});
+        }
+        const ObstacleMap map = map_with(h, w, pixels);
+        const double choice = rng.uniform();
+        const double width = choice < 0.3   ? 0.0
+                             : choice < 0.5 ? 5e-324
+                                            : std::floor(rng.uniform() * 24.0) / 4.0;
+        const FitnessEvaluator eval(map, width);
+        const int n = 2 + static_cast<int>(rng.uniform() * 7);
+        PathPoints path(n, 2);
+        for (int i = 0; i < n; ++i) {
+            path.row(i) << std::floor(rng.uniform() * w), std::floor(rng.uniform() * h);
+        }
+        CHECK(eval.evaluate(path).touch == exact_touch(map, path, width));
+    }
+}
+
+TEST_CASE("many vertices on obstacle pixels, shared pixels counted once, match the brute force") {
+    Rng rng{99};
+    for (int m = 0; m < 40; ++m) {
+        const ObstacleMap map = map_with(30, 40, {{5, 5, 35, 25}});
+        const double width = m % 2 == 0 ? rng.uniform() * 1.4 : rng.uniform() * 10.0;
+        const FitnessEvaluator eval(map, width);
+        const int n = 50 + static_cast<int>(rng.uniform() * 200);
+        PathPoints path(n, 2);
+        for (int i = 0; i < n; ++i) {
+            // clustered, so that vertices share pixels
+            path.row(i) << 5.0 + std::floor(rng.uniform() * 8.0) + 0.3 * rng.uniform(),
+                5.0 + std::floor(rng.uniform() * 8.0) + 0.3 * rng.uniform();
+        }
+        CHECK(eval.evaluate(path).touch == brute_force_touch(map, path, width));
+    }
+}

@@ -52,22 +52,29 @@ class FitnessWorkspace {
    public:
     FitnessWorkspace() = default;
 
-    //! Implementation detail: a segment grown by the safety radius, and its rows.
+    //! Implementation detail: a path segment grown by the safety radius (p0, p1, d, len2,
+    //! len: the whole segment), and the rows and columns of its part left to count.
     struct Capsule {
         Vec2 p0, p1, d;
         double len2 = 0.0, len = 0.0;
         int row_lo = 0, row_hi = -1;
-        int col_lo = 0, col_hi = -1;  // the columns its bounding box covers
+        int col_lo = 0, col_hi = -1;  // the columns that part's bounding box covers
     };
     //! Implementation detail: the columns [first, last] of one capsule on one row.
     struct RowSpan {
         int row, first, last;
+    };
+    //! Implementation detail: the pixel of vertex `index` when it is an obstacle pixel.
+    struct VertexPixel {
+        long x, y;
+        Eigen::Index index;
     };
 
    private:
     friend class FitnessEvaluator;
     std::vector<Capsule> capsules_;  // the parts of the path not certified clear
     std::vector<RowSpan> row_spans_;
+    std::vector<VertexPixel> vertex_pixels_;  // the vertices on obstacle pixels
 };
 
 //! Scores paths on one map for one safety width. Holds references to the map's shared
@@ -125,8 +132,15 @@ class FitnessEvaluator {
     [[nodiscard]] std::int64_t count_region_obstacles_up_to(
         const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& workspace,
         std::int64_t limit) const;
-    //! T's extra weight of the vertices on obstacle pixels (eq. 16).
-    [[nodiscard]] double vertex_extra(const Eigen::Ref<const PathPoints>& path) const;
+    //! T's extra weight of the vertices on obstacle pixels (eq. 16). Near-linear in the
+    //! vertices: the pixels are deduplicated by sorting, and the segments at a pixel's own
+    //! vertices settle whether it lies in the safety region (always when w / 2 >= sqrt(1/2));
+    //! the pixels they leave undecided are found by one pass of every segment over the rows
+    //! of its capsule.
+    [[nodiscard]] double vertex_extra(const Eigen::Ref<const PathPoints>& path,
+                                      FitnessWorkspace& workspace) const;
+    //! Whether any vertex lies on an obstacle pixel (vertex_extra() > 0 or T counts it).
+    [[nodiscard]] bool any_vertex_on_obstacle(const Eigen::Ref<const PathPoints>& path) const;
     //! Eq. 17 from T and D.
     [[nodiscard]] FitnessResult score(double touch, double length, int vertices) const;
     void check_path(const Eigen::Ref<const PathPoints>& path) const;

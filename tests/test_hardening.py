@@ -1,0 +1,172 @@
+"""Regression tests of the hardening work (issue 17): inputs that gave silently wrong answers,
+truncated sizes or raw errors, each with its reproducer, and seeded property tests against
+independent numpy recounts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hpso_cpp as h
+
+# --------------------------------------------------------------------------------------------
+# An independent count of T (eq. 15-16): every pixel centre against every segment.
+
+
+def exact_touch(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> float:
+    """T of the path: obstacle pixels whose centres lie within w / 2 of the polyline (boundary
+    included), each once, and 1000 instead of 1 for a vertex's own obstacle pixel.
+
+    Division free (the projection's sign, then cross^2 <= r^2 |d|^2), so exact for integer or
+    dyadic coordinates and a w / 2 whose square is exact. A denormal w / 2 squares to 0 here,
+    which is exact for integer coordinates: a nonzero cross product is then at least 1, far
+    above r^2 |d|^2.
+    """
+    height, width = bitmap.shape
+    ys, xs = np.mgrid[0:height, 0:width]
+    qx, qy = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
+    r2 = (safety_width / 2.0) ** 2
+    inside = np.zeros(qx.shape, dtype=bool)
+    for p0, p1 in zip(path[:-1], path[1:]):
+        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
+        ex, ey = qx - p0[0], qy - p0[1]
+        len2 = dx * dx + dy * dy
+        dot = ex * dx + ey * dy
+        cross = ex * dy - ey * dx
+        near_start = ex * ex + ey * ey <= r2
+        near_end = (ex - dx) ** 2 + (ey - dy) ** 2 <= r2
+        near_middle = cross * cross <= r2 * len2
+        inside |= np.where(dot <= 0, near_start, np.where(dot >= len2, near_end, near_middle))
+    obstacle = bitmap.ravel() != 0
+    touch = float(np.count_nonzero(inside & obstacle))
+    # A vertex's pixel: round half away from zero, as the core does.
+    vertex_pixels = {
+        (int(np.sign(x) * np.floor(abs(x) + 0.5)), int(np.sign(y) * np.floor(abs(y) + 0.5)))
+        for x, y in path
+    }
+    for px, py in vertex_pixels:
+        if bitmap[py, px]:
+            touch += 1000.0 - (1.0 if inside[py * width + px] else 0.0)
+    return touch
+
+
+def _score(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> h.FitnessResult:
+    problem = h.make_problem(
+        bitmap,
+        start=tuple(path[0]),
+        finish=(tuple(path[-1]), tuple(path[-1])),
+        safety_width=safety_width,
+    )
+    return h.path_fitness(problem, path)
+
+
+# --------------------------------------------------------------------------------------------
+# 1. A huge safety width must not wrap around.
+
+
+@pytest.mark.parametrize("safety_width", [4.2e9, 4.4e9, 1e12, 1e200, 1.7e308])
+def test_huge_safety_width_still_counts_a_full_width_wall(safety_width: float) -> None:
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20, :] = 1
+    path = np.array([[15.0, 39.0], [15.0, 0.0]])
+    result = _score(bitmap, path, safety_width)
+    assert not result.collision_free
+    assert result.touch == 30.0  # the whole wall
+
+
+def test_huge_safety_width_plans_no_path_through_a_wall() -> None:
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20, :] = 1
+    problem = h.make_problem(bitmap, safety_width=4.4e9)
+    result = h.plan(h.PlanningContext(problem), h.PlannerConfig(iterations=5), "h-pso", seed=1)
+    assert result.status != h.PlanStatus.FOUND
+    assert result.touch > 0
+
+
+def test_cli_score_with_a_huge_safety_width_is_not_collision_free(
+    tmp_path: pytest.TempPathFactory, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+    from pathlib import Path
+
+    from hpso_cpp.cli import main
+
+    problem = h.default_problem()
+    height, width = problem.map.shape
+    through = [[width / 2.0, height - 1.0], [width / 2.0, 0.0]]
+    path_file = Path(str(tmp_path)) / "through.json"
+    path_file.write_text(json.dumps({"path": through}))
+    assert main(["score", str(path_file), "--safety-width", "1e8", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["collision_free"] is False
+    assert record["touch"] == problem.map.obstacle_pixels  # the region is the whole map
+
+
+# --------------------------------------------------------------------------------------------
+# 3. Safety width 0 or denormal: a pixel centre on the path is in the region.
+
+
+@pytest.mark.parametrize("safety_width", [0.0, 5e-324, 1e-310, 2.2250738585072014e-308])
+def test_zero_width_path_through_a_pixel_centre_touches(safety_width: float) -> None:
+    bitmap = np.zeros((35, 37), np.uint8)
+    bitmap[29, 1] = 1
+    path = np.array([[0.0, 30.0], [30.0, 0.0]])
+    result = _score(bitmap, path, safety_width)
+    assert not result.collision_free
+    assert result.touch == 1.0 == exact_touch(bitmap, path, safety_width)
+
+
+def test_zero_width_every_pixel_on_a_diagonal_is_found() -> None:
+    for k in range(1, 30):
+        bitmap = np.zeros((35, 37), np.uint8)
+        bitmap[30 - k, k] = 1
+        result = _score(bitmap, np.array([[0.0, 30.0], [30.0, 0.0]]), 0.0)
+        assert result.touch == 1.0, k
+
+
+def _random_case(
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """A small random map, a path with integer or quarter-pixel vertices (so that pixel
+    centres lie exactly on segments and at exactly w / 2 from them) and a width among 0,
+    denormals and multiples of 1/4 (whose halves square exactly)."""
+    height, width = int(rng.integers(3, 30)), int(rng.integers(3, 30))
+    bitmap = (rng.random((height, width)) < rng.uniform(0.05, 0.6)).astype(np.uint8)
+    n = int(rng.integers(2, 9))
+    step = float(rng.choice([1.0, 0.5, 0.25]))
+    xs = np.round(rng.uniform(0, width - 1, n) / step) * step
+    ys = np.round(rng.uniform(0, height - 1, n) / step) * step
+    path = np.column_stack([np.clip(xs, 0, width - 1), np.clip(ys, 0, height - 1)])
+    if n > 2 and rng.random() < 0.3:
+        path[1] = path[0]  # a zero-length segment
+    choice = rng.random()
+    if choice < 0.3:
+        safety_width = 0.0
+    elif choice < 0.5:
+        safety_width = float(rng.choice([5e-324, 1e-320, 1e-310, 2.2250738585072014e-308]))
+    else:
+        safety_width = float(rng.integers(1, 24)) / 4.0
+    return bitmap, path, safety_width
+
+
+def test_touch_equals_an_exact_brute_force_count_on_seeded_cases() -> None:
+    rng = np.random.default_rng(17)
+    for case in range(600):
+        bitmap, path, safety_width = _random_case(rng)
+        result = _score(bitmap, path, safety_width)
+        expected = exact_touch(bitmap, path, safety_width)
+        assert result.touch == expected, (case, path.tolist(), safety_width)
+        assert result.collision_free == (expected == 0.0)
+
+
+def test_touch_equals_a_brute_force_count_on_generic_float_cases() -> None:
+    """Random real coordinates and widths: ties have probability 0, so float64 suffices."""
+    rng = np.random.default_rng(18)
+    for case in range(300):
+        height, width = int(rng.integers(3, 40)), int(rng.integers(3, 40))
+        bitmap = (rng.random((height, width)) < rng.uniform(0.02, 0.4)).astype(np.uint8)
+        n = int(rng.integers(2, 12))
+        path = np.column_stack([rng.uniform(0, width - 1, n), rng.uniform(0, height - 1, n)])
+        safety_width = float(rng.choice([rng.uniform(0, 1.5), rng.uniform(0, 12)]))
+        result = _score(bitmap, path, safety_width)
+        assert result.touch == exact_touch(bitmap, path, safety_width), case
