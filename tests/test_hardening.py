@@ -170,3 +170,166 @@ def test_touch_equals_a_brute_force_count_on_generic_float_cases() -> None:
         safety_width = float(rng.choice([rng.uniform(0, 1.5), rng.uniform(0, 12)]))
         result = _score(bitmap, path, safety_width)
         assert result.touch == exact_touch(bitmap, path, safety_width), case
+
+
+# --------------------------------------------------------------------------------------------
+# 2. Sizes of 2^31 or more are refused on the 64-bit shape, before any copy or narrowing cast.
+
+
+def _huge_view(shape: tuple[int, ...], dtype: type = np.uint8) -> np.ndarray:
+    """A view of one byte claiming `shape`: nothing of that size is ever allocated."""
+    return np.lib.stride_tricks.as_strided(np.zeros(1, dtype), shape, (0,) * len(shape))
+
+
+@pytest.mark.parametrize(
+    "shape", [(1, 2**32 + 10), (2**32 + 10, 1), (1, 2**31 + 3), (2**31 + 3, 1), (2**16, 2**16)]
+)
+@pytest.mark.parametrize("dtype", [np.uint8, np.bool_])
+def test_obstacle_map_refuses_huge_shapes_before_copying(
+    shape: tuple[int, int], dtype: type
+) -> None:
+    view = _huge_view(shape, dtype)  # not contiguous: a copy would allocate all of it
+    with pytest.raises(ValueError, match=r"bitmap of \d+ x \d+ pixels.*above the limit of 67108864"):
+        h.ObstacleMap(view)
+    with pytest.raises(ValueError, match=r"kMaxMapPixels"):
+        h.make_problem(view)
+
+
+@pytest.mark.parametrize("shape", [(2**32 + 3, 1, 3), (1, 2**31 + 3, 3), (2**14, 2**14, 3)])
+def test_segment_colours_refuses_huge_shapes_before_copying(shape: tuple[int, int, int]) -> None:
+    with pytest.raises(ValueError, match=r"image of \d+ x \d+ pixels.*above the limit"):
+        h.segment_colours(_huge_view(shape))
+
+
+def test_segment_colours_checks_the_channels_before_copying() -> None:
+    with pytest.raises(ValueError, match=r"image must have shape \(H, W, 3\), got 4294967296"):
+        h.segment_colours(_huge_view((2, 2, 2**32)))
+
+
+def test_a_map_at_the_limit_is_still_accepted() -> None:
+    obstacle_map = h.ObstacleMap(np.zeros((1, 2**16), np.uint8))
+    assert obstacle_map.shape == (1, 2**16)
+
+
+def test_batch_fitness_refuses_more_vertices_than_the_limit() -> None:
+    problem = h.make_problem(np.zeros((10, 10), np.uint8))
+    paths = np.broadcast_to(np.zeros(2), (1, 2**20 + 1, 2))
+    with pytest.raises(ValueError, match=r"vertex count N is 1048577, above the limit of 1048576"):
+        h.batch_fitness(problem, paths)
+
+
+# --------------------------------------------------------------------------------------------
+# 5. Field charges or a finish line that would give NaN or infinite fields are refused up
+# front, naming the parameter; so are swarm coefficients that overflow.
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "named"),
+    [
+        ("k_region", 1e-300, "k_region"),
+        ("k_region", 1e-25, "k_region"),
+        ("q_robot", 1e300, "q_robot"),
+        ("q_line", 1e300, "q_line"),
+    ],
+)
+def test_field_config_refuses_overflowing_charges(field: str, value: float, named: str) -> None:
+    config = h.FieldConfig()
+    with pytest.raises(ValueError, match=rf"{named}.*above the limit of 1e\+30"):
+        setattr(config, field, value)
+        config.validate()
+    with pytest.raises(ValueError, match=named):
+        h.FieldConfig(**{field: value})
+
+
+def test_field_config_charges_below_the_limit_give_a_finite_field() -> None:
+    problem = h.default_problem()
+    for kwargs in ({"k_region": 1e-15}, {"q_robot": 1e20}, {"q_line": 1e25}, {"q_robot": 1e-300}):
+        field = h.compute_potential_field(problem.map, problem.finish, h.FieldConfig(**kwargs))
+        for part in (field.net, field.attraction, field.repulsion):
+            assert np.isfinite(np.asarray(part)).all(), kwargs
+
+
+@pytest.mark.parametrize("far", [1e200, -1e13, 1e13])
+def test_a_far_finish_line_is_refused(far: float) -> None:
+    problem = h.default_problem()
+    with pytest.raises(ValueError, match=r"\|finish\.b\.x\|.*kMaxFieldCoordinate"):
+        h.compute_potential_field(problem.map, h.Segment((0.0, 0.0), (far, 0.0)))
+
+
+def test_a_finish_line_far_outside_the_map_still_gives_a_finite_field() -> None:
+    problem = h.default_problem()
+    field = h.compute_potential_field(problem.map, h.Segment((0.0, -1e11), (1e11, -1e11)))
+    assert np.isfinite(np.asarray(field.net)).all()
+
+
+@pytest.mark.parametrize("name", ["inertia", "cognitive", "social"])
+def test_pso_coefficients_that_overflow_are_refused(name: str) -> None:
+    values = {"inertia": 0.4, "cognitive": 2.0, "social": 2.0, name: 1e307}
+    config = h.PlannerConfig()
+    config.pso = h.PsoParams(values["inertia"], values["cognitive"], values["social"])
+    with pytest.raises(ValueError, match=rf"pso\.{name} is 1e\+307, above the limit of 1000000"):
+        config.validate()
+
+
+def test_huge_pso_coefficients_no_longer_reach_a_non_finite_vertex() -> None:
+    config = h.PlannerConfig(iterations=5)
+    config.pso = h.PsoParams(1e307, 1e307, 1e307)
+    with pytest.raises(ValueError, match=r"pso\.inertia"):
+        h.plan(h.default_problem(), config, "h-pso", seed=1)
+    config.pso = h.PsoParams(1e6, 1e6, 1e6)  # at the limit: the velocity clamp keeps it finite
+    result = h.plan(h.default_problem(), config, "h-pso", seed=1)
+    assert np.isfinite(result.path).all()
+
+
+# --------------------------------------------------------------------------------------------
+# 10. The resource policy: sizes that would exhaust memory are refused up front.
+
+
+def test_refine_path_refuses_a_sample_spacing_that_exhausts_memory() -> None:
+    problem = h.make_problem(np.zeros((60, 40), np.uint8), start=(20.0, 59.0), safety_width=4.0)
+    context = h.PlanningContext(problem)
+    path = np.array([[20.0, 59.0], [5.0, 30.0], [20.0, 0.0]])
+    config = h.RefineConfig()
+    config.sample_spacing = 1e-6
+    with pytest.raises(
+        ValueError,
+        match=r"refinement's samples .*refine\.sample_spacing 1e-06 px.*above the limit of "
+        r"4194304 \(kMaxRefineSamples in hpso/limits\.hpp; use a larger refine\.sample_spacing",
+    ):
+        h.refine_path(context, path, config)
+    config.sample_spacing = 1e-4  # about 650 000 samples: within the limit
+    refined, stats = h.refine_path(context, path, config)
+    assert stats.refined
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"vertices": 2**30 + 1}, r"vertices \(N\) is 1073741825, above the limit of 1048576"),
+        (
+            {"particles": 43_920_703, "iterations": 5, "record_history": False},
+            r"particles x vertices \(M x N = 43920703 x 8\) is 351365624.*kMaxSwarmPoints",
+        ),
+        (
+            {"iterations": 10**9, "time_budget_ms": 5},
+            r"history rows .* is 4000000004, above the limit of 4194304 \(kMaxHistoryRows.*"
+            r"record_history=False",
+        ),
+        (
+            {"iterations": 3000, "snapshot_iterations": list(range(3001)), "particles": 1000},
+            r"snapshot points .*kMaxSnapshotPoints",
+        ),
+    ],
+)
+def test_planner_config_refuses_memory_beyond_the_limits(
+    kwargs: dict[str, object], message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        h.PlannerConfig(**kwargs).validate()  # type: ignore[arg-type]
+
+
+def test_a_long_budgeted_plan_without_history_is_still_accepted() -> None:
+    config = h.PlannerConfig(iterations=10**9, time_budget_ms=5, record_history=False)
+    config.validate()
+    result = h.plan(h.default_problem(), config, "h-pso", seed=1)
+    assert result.status == h.PlanStatus.BUDGET

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "hpso/limits.hpp"
 #include "hpso/fitness.hpp"
 
 namespace py = pybind11;
@@ -74,6 +75,7 @@ void bind_fitness(py::module_& m) {
                 }
                 if (threads < 0) throw py::value_error("threads must be >= 0");
                 const auto count = static_cast<std::size_t>(batch.shape(0));
+                hpso::require_path_vertices(batch.shape(1), "paths' vertex count N");
                 const auto vertices = static_cast<int>(batch.shape(1));
                 std::vector<FitnessResult> results;
                 {

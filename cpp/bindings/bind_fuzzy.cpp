@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "hpso/limits.hpp"
 #include "hpso/fuzzy.hpp"
 
 namespace py = pybind11;
@@ -89,6 +90,12 @@ void bind_fuzzy(py::module_& m) {
                 throw py::value_error("positions must be 2-D (particles, coordinates), got shape " +
                                       shape_string(array));
             }
+            hpso::require_within_limit(static_cast<double>(array.shape(0)), hpso::kMaxSwarmPoints,
+                                       "positions' particle count", "kMaxSwarmPoints",
+                                       "use fewer particles");
+            hpso::require_within_limit(static_cast<double>(array.shape(1)),
+                                       2 * hpso::kMaxPathVertices, "positions' coordinate count",
+                                       "kMaxPathVertices", "use fewer vertices");
             return swarm_spread(array.data(), static_cast<int>(array.shape(0)),
                                 static_cast<int>(array.shape(1)));
         },

@@ -25,6 +25,7 @@ ObstacleMap map_from_array(const py::array& bitmap, double resolution) {
         throw py::value_error("bitmap must not be empty, got shape (" + std::to_string(height) +
                               ", " + std::to_string(width) + ")");
     }
+    // as_byte_array checked the size against kMaxMapPixels, so the casts below are exact.
     const auto* data = static_cast<const std::uint8_t*>(bytes.data());
     auto owner = keep_alive(bytes);
     py::gil_scoped_release release;
@@ -210,13 +211,12 @@ void bind_map(py::module_& m) {
     m.def(
         "segment_colours",
         [](const py::array& image, const SegmentationConfig& config) {
-            py::array bytes = as_byte_array(image, "image", 3);
-            if (bytes.shape(2) != 3) {
-                throw py::value_error("image must have shape (H, W, 3) (BGR), got " +
-                                      std::to_string(bytes.shape(2)) + " channels");
+            py::array bytes = as_byte_array(image, "image", 3, /*channels=*/3);
+            if (bytes.shape(0) < 1 || bytes.shape(1) < 1) {
+                throw py::value_error("image must not be empty");
             }
+            // as_byte_array checked the size against kMaxMapPixels, so the casts are exact.
             const auto h = static_cast<int>(bytes.shape(0)), w = static_cast<int>(bytes.shape(1));
-            if (h < 1 || w < 1) throw py::value_error("image must not be empty");
             const auto* data = static_cast<const std::uint8_t*>(bytes.data());
             py::gil_scoped_release release;
             return segment_colours(data, h, w, 3 * static_cast<std::ptrdiff_t>(w), config);

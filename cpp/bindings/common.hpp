@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "hpso/limits.hpp"
+
 namespace hpso::bindings {
 
 namespace py = pybind11;
@@ -25,8 +27,10 @@ inline std::shared_ptr<const void> keep_alive(py::object object) {
 
 // `array` as a C-contiguous array of bytes: the same object when it already is one
 // (uint8 or bool), else a contiguous copy. Raises TypeError for other dtypes and
-// ValueError for the wrong number of dimensions, naming `name`.
-inline py::array as_byte_array(const py::array& array, const std::string& name, int ndim) {
+// ValueError for the wrong number of dimensions, for more than `channels` entries along a
+// third axis (when channels > 0) or for an image beyond hpso::kMaxMapPixels, naming `name`.
+inline py::array as_byte_array(const py::array& array, const std::string& name, int ndim,
+                               py::ssize_t channels = 0) {
     const auto kind = array.dtype().kind();
     const bool bytes = (kind == 'u' && array.itemsize() == 1) || kind == 'b';
     if (!bytes) {
@@ -36,6 +40,15 @@ inline py::array as_byte_array(const py::array& array, const std::string& name, 
     if (array.ndim() != ndim) {
         throw py::value_error(name + " must be " + std::to_string(ndim) + "-D, got " +
                               std::to_string(array.ndim()) + "-D");
+    }
+    // Sizes are checked here, on the 64-bit shape, before a copy or a cast to int: a view
+    // of a tiny buffer (np.broadcast_to) may claim any size.
+    if (array.shape(0) > 0 && array.shape(1) > 0) {
+        hpso::require_map_size(array.shape(0), array.shape(1), name);
+    }
+    if (channels > 0 && array.shape(2) != channels) {
+        throw py::value_error(name + " must have shape (H, W, " + std::to_string(channels) +
+                              "), got " + std::to_string(array.shape(2)) + " channels");
     }
     constexpr int contiguous = py::array::c_style;
     if ((array.flags() & contiguous) && kind == 'u') return array;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "components.hpp"
+#include "hpso/limits.hpp"
 
 namespace hpso {
 
@@ -56,17 +57,9 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
                          std::ptrdiff_t row_stride, double resolution,
                          std::shared_ptr<const void> owner) {
     if (data == nullptr) throw InvalidArgument("bitmap: null buffer");
-    if (height < 1 || width < 1) {
-        throw InvalidArgument("bitmap must have at least one row and one column, got " +
-                              std::to_string(height) + " x " + std::to_string(width));
-    }
+    require_map_size(height, width, "bitmap");
     if (row_stride < width) throw InvalidArgument("bitmap: row stride shorter than a row");
     require_non_negative(resolution, "resolution", /*strict=*/true);
-    // Counts are int32 (and OpenCV indexes with int): 2^31 pixels, e.g. 46 000 x 46 000.
-    if (static_cast<std::int64_t>(height) * width >= (std::int64_t{1} << 31) - (height + width + 1)) {
-        throw InvalidArgument("bitmap of " + std::to_string(height) + " x " +
-                              std::to_string(width) + " pixels is too large (2^31 at most)");
-    }
 
     auto d = std::make_shared<Data>();
     d->data = data;
@@ -109,7 +102,7 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     d->obstacle_pixels = total;
 
     // Summed-area table over the prefix counts; int32 holds it since the map was checked
-    // to have fewer than 2^31 pixels.
+    // to have at most kMaxMapPixels pixels (static_assert in limits.hpp).
     const auto stride = static_cast<std::size_t>(width + 1);
     d->integral.assign(static_cast<std::size_t>(height + 1) * stride, 0);
     for (int r = 0; r < height; ++r) {

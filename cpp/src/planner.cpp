@@ -18,6 +18,7 @@
 #include <system_error>
 #include <thread>
 
+#include "hpso/limits.hpp"
 #include "hpso/random.hpp"
 
 namespace hpso {
@@ -141,6 +142,12 @@ void PlannerConfig::validate() const {
         require(it >= 0 && it <= iterations, "snapshot iteration " + std::to_string(it) +
                                                  " is outside [0, iterations]");
     }
+    require_plan_resources(particles, vertices, iterations, max_restarts, record_history,
+                           static_cast<std::int64_t>(snapshot_iterations.size()));
+    require_swarm_coefficient(pso.inertia, "pso.inertia");
+    require_swarm_coefficient(pso.cognitive, "pso.cognitive");
+    require_swarm_coefficient(pso.social, "pso.social");
+    require_swarm_coefficient(gsa.g0, "gsa.g0");
 }
 
 struct PlanningContext::FieldSlot {

@@ -10,6 +10,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "hpso/limits.hpp"
+
 namespace hpso {
 
 void FieldConfig::validate() const {
@@ -19,6 +21,7 @@ void FieldConfig::validate() const {
     require_non_negative(q_robot, "q_robot");
     require_non_negative(q_line, "q_line");
     require_non_negative(cutoff, "cutoff");
+    require_field_magnitudes(q_robot, q_line, k_region);
 }
 
 Vec2 repulsion(const Vec2& r, double charge, const FieldConfig& config) {
@@ -302,6 +305,7 @@ VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
 VectorField attraction_field(int height, int width, const Segment& finish,
                              const FieldConfig& config) {
     config.validate();
+    require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     VectorField f = zero_field(height, width);
     const double magnitude = config.q_robot * config.q_line;

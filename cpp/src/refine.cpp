@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "hpso/limits.hpp"
+
 namespace hpso {
 
 void RefineConfig::validate() const {
@@ -21,6 +23,7 @@ void RefineConfig::validate() const {
             "refine.max_vertices must be >= 2, got " + std::to_string(max_vertices));
     require_non_negative(split_angle, "refine.split_angle", /*strict=*/true);
     require_non_negative(min_gain, "refine.min_gain");
+    require_path_vertices(max_vertices, "refine.max_vertices");
 }
 
 namespace {
@@ -280,6 +283,7 @@ PathPoints refine_path(const FitnessEvaluator& evaluator, const Problem& problem
     for (Eigen::Index k = 0; k < path.rows(); ++k) points.emplace_back(path(k, 0), path(k, 1));
     st.length_before = polyline_length(points);
     if (free) {
+        require_refine_samples(st.length_before, path.rows() - 1, config.sample_spacing);
         Refiner refiner(evaluator, problem, config, workspace, st);
         std::vector<Vec2> refined = refiner.run(points);
         PathPoints out(static_cast<Eigen::Index>(refined.size()), 2);

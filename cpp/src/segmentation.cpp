@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "components.hpp"
+#include "hpso/limits.hpp"
 #include "hpso/types.hpp"
 
 namespace hpso {
@@ -63,6 +64,7 @@ SegmentationResult segment_colours(const std::uint8_t* bgr, int height, int widt
     config.validate();
     if (bgr == nullptr) throw InvalidArgument("image: null buffer");
     if (height < 1 || width < 1) throw InvalidArgument("image must not be empty");
+    require_map_size(height, width, "image");
     if (row_stride < 3 * static_cast<std::ptrdiff_t>(width)) {
         throw InvalidArgument("image: row stride shorter than a row");
     }
