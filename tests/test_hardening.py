@@ -173,6 +173,32 @@ def test_touch_equals_a_brute_force_count_on_generic_float_cases() -> None:
 
 
 # --------------------------------------------------------------------------------------------
+# 4. map_shortest_path at w <= 1 px: its feasible paths are collision free under the fitness.
+
+
+def test_map_shortest_path_at_small_widths_is_collision_free() -> None:
+    from hpso_cpp import _core
+
+    rng = np.random.default_rng(4)
+    feasible = 0
+    for case in range(150):
+        height, width = int(rng.integers(12, 40)), int(rng.integers(12, 40))
+        bitmap = (rng.random((height, width)) < rng.uniform(0.03, 0.25)).astype(np.uint8)
+        start = (float(rng.integers(0, width)), float(height - 1))
+        bitmap[height - 1, int(start[0])] = 0
+        safety_width = float(rng.choice([0.0, 5e-324, rng.uniform(0.0, 1.0), 1.0]))
+        problem = h.make_problem(bitmap, start=start, safety_width=safety_width)
+        optimum = _core.map_shortest_path(problem)
+        if not optimum.feasible:
+            continue
+        feasible += 1
+        result = h.path_fitness(problem, optimum.points)
+        assert result.collision_free, (case, safety_width, result.touch)
+        assert result.touch == exact_touch(bitmap, np.asarray(optimum.points), safety_width)
+    assert feasible >= 50
+
+
+# --------------------------------------------------------------------------------------------
 # 2. Sizes of 2^31 or more are refused on the 64-bit shape, before any copy or narrowing cast.
 
 

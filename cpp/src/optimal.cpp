@@ -809,11 +809,14 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
     if (!problem.start.is_point()) {
         throw InvalidArgument("map_shortest_path needs a point start (start.a == start.b)");
     }
-    const double clearance = 0.5 * problem.safety_width + margin_px;
+    double clearance = 0.5 * problem.safety_width + margin_px;
     if (!(clearance >= 0.0)) {
         throw InvalidArgument("clearance safety_width / 2 + margin_px must be >= 0, got " +
                               std::to_string(clearance) + " px");
     }
+    // A vertex within sqrt(1/2) of an obstacle pixel centre may round onto that pixel, which
+    // the fitness counts whatever w is; so a path meant to be collision free keeps that far.
+    if (margin_px >= 0.0) clearance = std::max(clearance, kMapVertexClearance);
     const ObstacleMap& map = problem.map;
     const std::vector<std::int32_t>& labels = map.labels();
     cv::Mat mask(map.height(), map.width(), CV_8U);

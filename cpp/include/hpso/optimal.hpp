@@ -132,6 +132,9 @@ struct OptimalPath {
 //! Pixels above w / 2 at which map_shortest_path's polyline, its arcs cut by chords of the
 //! default error (0.05 px), stays collision free under the fitness check.
 inline constexpr double kMapOptimumMargin = 0.1;
+//! The least clearance (pixels) of map_shortest_path with a margin >= 0: half a pixel's
+//! diagonal and the distance tolerance, so that no vertex rounds onto an obstacle pixel.
+inline constexpr double kMapVertexClearance = 0.70710678118654757 + 1e-6;
 
 //! The shortest path on the bitmap itself, where no polygons are known (a camera's or a ROS
 //! map, a generated field's raster): the tangent graph of shortest_path on the outer contours
@@ -144,7 +147,10 @@ inline constexpr double kMapOptimumMargin = 0.1;
 //! clearance r = safety_width / 2 + `margin_px` and the default margin the result is
 //! collision free under the fitness and at most a few hundredths of a pixel of clearance
 //! longer than the raster's own optimum: the best any planner on this bitmap can do, where
-//! shortest_path on a field's polygons may pass gaps the raster has closed.
+//! shortest_path on a field's polygons may pass gaps the raster has closed. With a margin
+//! >= 0 the clearance is at least kMapVertexClearance (for w / 2 below about 0.6 px), since
+//! the fitness counts a vertex's own obstacle pixel whatever w is; a negative margin asks for
+//! a bound below w / 2 and gets exactly w / 2 + margin_px.
 //!
 //! The start must be a point (problem.start.a == problem.start.b). Infeasible, never throwing,
 //! as shortest_path is. Cost: the tangent graph over the contours' convex vertices, which
