@@ -308,6 +308,115 @@ def test_huge_pso_coefficients_no_longer_reach_a_non_finite_vertex() -> None:
 
 
 # --------------------------------------------------------------------------------------------
+# 7. path_clearance reads the map's snapshot, as the planner and the fitness do.
+
+
+def test_path_clearance_ignores_writes_after_the_map_was_built() -> None:
+    from hpso_cpp import evaluation
+
+    bitmap = np.zeros((40, 40), np.uint8)
+    bitmap[20, 5] = 1
+    obstacle_map = h.ObstacleMap(bitmap)  # views bitmap without copying
+    path = np.array([[30.0, 39.0], [30.0, 0.0]])
+    before = evaluation.path_clearance(obstacle_map, path)
+    bitmap[20, 30] = 1  # a write the map does not see
+    after = evaluation.path_clearance(obstacle_map, path)
+    assert before == after == 25.0
+    problem = h.make_problem(obstacle_map, start=(30.0, 39.0), finish=(30.0, 0.0), safety_width=2)
+    assert h.path_fitness(problem, path).collision_free  # the fitness agrees
+    assert evaluation.path_clearance(bitmap, path) == 0.0  # the array itself is read as it is
+
+
+# --------------------------------------------------------------------------------------------
+# 8. load_ros_map's thresholds and resolution; the CLI's --min-success and --resolution.
+
+
+def _ros_map(tmp_path: pytest.TempPathFactory, **meta: object) -> str:
+    from pathlib import Path
+
+    import cv2
+
+    folder = Path(str(tmp_path))
+    image = np.full((8, 10), 254, np.uint8)
+    image[2:4, 3:6] = 0
+    cv2.imwrite(str(folder / "map.pgm"), image)
+    fields = {
+        "image": "map.pgm",
+        "resolution": 0.05,
+        "origin": [0.0, 0.0, 0.0],
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+        "negate": 0,
+    }
+    fields.update(meta)
+    lines = [f"{key}: {value}" for key, value in fields.items()]
+    (folder / "map.yaml").write_text("\n".join(lines) + "\n")
+    return str(folder / "map.yaml")
+
+
+def test_load_ros_map_accepts_the_usual_thresholds(tmp_path: pytest.TempPathFactory) -> None:
+    from hpso_cpp import loaders
+
+    loaded = loaders.load_ros_map(_ros_map(tmp_path))
+    assert int(loaded.bitmap.sum()) == 6
+
+
+@pytest.mark.parametrize(
+    ("meta", "message"),
+    [
+        ({"occupied_thresh": 0.196, "free_thresh": 0.65}, r"'free_thresh' \(0.65\) must be below"),
+        ({"occupied_thresh": 0.5, "free_thresh": 0.5}, r"'free_thresh' \(0.5\) must be below"),
+        ({"free_thresh": -0.1}, r"'free_thresh' is a probability.*\[0, 1\], got -0.1"),
+        ({"occupied_thresh": 1.5}, r"'occupied_thresh' is a probability.*\[0, 1\], got 1.5"),
+        ({"resolution": "1.0e-320"}, r"'resolution' must be at least 1e-09 m/px, got 9.99989e-321"),
+        ({"resolution": 0.0}, r"'resolution' must be at least 1e-09 m/px, got 0"),
+    ],
+)
+def test_load_ros_map_refuses_bad_thresholds_and_resolutions(
+    tmp_path: pytest.TempPathFactory, meta: dict[str, object], message: str
+) -> None:
+    from hpso_cpp import loaders
+
+    with pytest.raises(ValueError, match=message):
+        loaders.load_ros_map(_ros_map(tmp_path, **meta))
+
+
+def test_cli_validate_refuses_a_nan_min_success(capsys: pytest.CaptureFixture[str]) -> None:
+    from hpso_cpp.cli import main
+
+    for value in ("nan", "-0.5", "1.5"):
+        assert main(["validate", "--min-success", value]) == 2
+        assert "--min-success must be a success rate in [0, 1]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("suffix", [".png", ".npy"])
+@pytest.mark.parametrize("resolution", ["0", "-0.01"])
+def test_cli_field_refuses_a_zero_resolution_on_images_and_arrays(
+    tmp_path: pytest.TempPathFactory,
+    capsys: pytest.CaptureFixture[str],
+    suffix: str,
+    resolution: str,
+) -> None:
+    from pathlib import Path
+
+    import cv2
+
+    from hpso_cpp.cli import main
+
+    bitmap = np.zeros((30, 20), np.uint8)
+    bitmap[10:12, 5:15] = 1
+    map_file = Path(str(tmp_path)) / f"map{suffix}"
+    if suffix == ".npy":
+        np.save(map_file, bitmap)
+    else:
+        cv2.imwrite(str(map_file), np.where(bitmap != 0, 0, 255).astype(np.uint8))
+    out = Path(str(tmp_path)) / "out.png"
+    assert main(["field", str(map_file), "--resolution", resolution, "--out", str(out)]) == 2
+    assert "resolution" in capsys.readouterr().err
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------------------------
 # 10. The resource policy: sizes that would exhaust memory are refused up front.
 
 

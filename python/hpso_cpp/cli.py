@@ -131,10 +131,13 @@ def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
         if not path.is_file():
             raise FileNotFoundError(f"map file not found: {path}")
         loaded = loaders.from_array(
-            np.load(path, allow_pickle=False), resolution=args.resolution or 0.01
+            np.load(path, allow_pickle=False),
+            resolution=0.01 if args.resolution is None else args.resolution,
         )
     else:
-        loaded = loaders.load_image(path, resolution=args.resolution or 0.01)
+        loaded = loaders.load_image(
+            path, resolution=0.01 if args.resolution is None else args.resolution
+        )
     resolution = loaded.resolution
     width_m = args.safety_width if args.safety_width is not None else DEFAULT_SAFETY_WIDTH_M
     obstacle_map = _core.ObstacleMap(loaded.bitmap, resolution)
@@ -720,6 +723,8 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
 def _command_validate(args: argparse.Namespace) -> int:
     from hpso_cpp.walking.batch import validate_plan
 
+    if not 0.0 <= args.min_success <= 1.0:  # NaN included
+        raise CliError(f"--min-success must be a success rate in [0, 1], got {args.min_success}")
     field = _validation_field(args)
     preset = args.preset
     if preset is None:

@@ -436,8 +436,13 @@ def _as_path(path: npt.ArrayLike) -> npt.NDArray[np.float64]:
 
 
 def obstacle_centres(obstacles: _core.ObstacleMap | npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """The centres (x, y) of the obstacle pixels of a map or a bitmap (nonzero: obstacle)."""
-    bitmap = np.asarray(obstacles.bitmap if isinstance(obstacles, _core.ObstacleMap) else obstacles)
+    """The centres (x, y) of the obstacle pixels of a map or a bitmap (nonzero: obstacle).
+
+    For an :class:`ObstacleMap` these are the obstacles it derived at construction (its
+    ``labels``), which the planner and the fitness use, not the viewed buffer, which the
+    caller may have written to since.
+    """
+    bitmap = np.asarray(obstacles.labels if isinstance(obstacles, _core.ObstacleMap) else obstacles)
     if bitmap.ndim != 2:
         raise ValueError(f"bitmap must be 2-D, got shape {bitmap.shape}")
     rows, cols = np.nonzero(bitmap)

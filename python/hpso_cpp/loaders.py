@@ -22,11 +22,15 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
-__all__ = ["LoadedMap", "from_array", "load_image", "load_ros_map"]
+__all__ = ["MIN_ROS_RESOLUTION", "LoadedMap", "from_array", "load_image", "load_ros_map"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
 _ROS_MODES = ("trinary", "scale", "raw")
+
+#: The finest resolution load_ros_map accepts, metres per pixel: finer ones (down to
+#: denormals such as 1e-320) turn every distance in metres into infinity.
+MIN_ROS_RESOLUTION = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -320,8 +324,11 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
     if not isinstance(image_name, str) or not image_name:
         raise ValueError(f"ROS map YAML {str(yaml_file)!r}: 'image' must be a non-empty string")
     resolution = _yaml_number(_require(meta, "resolution", yaml_file), "resolution", yaml_file)
-    if resolution <= 0.0:
-        raise ValueError(f"ROS map YAML {str(yaml_file)!r}: 'resolution' must be positive")
+    if not resolution >= MIN_ROS_RESOLUTION:
+        raise ValueError(
+            f"ROS map YAML {str(yaml_file)!r}: 'resolution' must be at least "
+            f"{MIN_ROS_RESOLUTION:g} m/px, got {resolution:g}"
+        )
     origin_raw = _require(meta, "origin", yaml_file)
     if not isinstance(origin_raw, (list, tuple)) or len(origin_raw) != 3:
         raise ValueError(
@@ -333,6 +340,17 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
         _require(meta, "occupied_thresh", yaml_file), "occupied_thresh", yaml_file
     )
     free_thresh = _yaml_number(_require(meta, "free_thresh", yaml_file), "free_thresh", yaml_file)
+    for key, value in (("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh)):
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(
+                f"ROS map YAML {str(yaml_file)!r}: {key!r} is a probability and must lie in "
+                f"[0, 1], got {value:g}"
+            )
+    if not free_thresh < occupied_thresh:
+        raise ValueError(
+            f"ROS map YAML {str(yaml_file)!r}: 'free_thresh' ({free_thresh:g}) must be below "
+            f"'occupied_thresh' ({occupied_thresh:g}); between them a cell is unknown"
+        )
     negate_raw = meta.get("negate", 0)
     if negate_raw not in (0, 1):  # also admits False / True
         raise ValueError(
