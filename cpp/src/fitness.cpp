@@ -154,20 +154,20 @@ Capsule make_capsule(const Vec2& p0, const Vec2& p1, const Vec2& a, const Vec2& 
 
 // The first pixel column at or right of the span's left end `lo` (rounded, so within
 // kSpanSlack of a pixel centre that centre is tested exactly), and likewise the last one at
-// or left of `hi`.
+// or left of `hi`. One ceil or floor each, as a plain rounding would take.
 inline long span_first(const Capsule& c, double r2, double y, double lo) {
-    const double k = std::nearbyint(lo);
-    if (std::abs(lo - k) <= kSpanSlack * (1.0 + std::abs(lo))) {
-        return static_cast<long>(k) + (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
-    }
-    return static_cast<long>(std::ceil(lo));
+    const double up = std::ceil(lo);
+    const double gap = up - lo, slack = kSpanSlack * (1.0 + std::abs(lo));
+    if (gap > slack && gap < 1.0 - slack) return static_cast<long>(up);
+    const double k = gap <= slack ? up : up - 1.0;  // the pixel centre within the slack
+    return static_cast<long>(k) + (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
 }
 inline long span_last(const Capsule& c, double r2, double y, double hi) {
-    const double k = std::nearbyint(hi);
-    if (std::abs(hi - k) <= kSpanSlack * (1.0 + std::abs(hi))) {
-        return static_cast<long>(k) - (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
-    }
-    return static_cast<long>(std::floor(hi));
+    const double down = std::floor(hi);
+    const double gap = hi - down, slack = kSpanSlack * (1.0 + std::abs(hi));
+    if (gap > slack && gap < 1.0 - slack) return static_cast<long>(down);
+    const double k = gap <= slack ? down : down + 1.0;
+    return static_cast<long>(k) - (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
 }
 
 // The columns [c0, c1] of row y inside the capsule; false when the row misses it.

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "helpers.hpp"
+#include "hpso/limits.hpp"
 #include "hpso/problem.hpp"
 #include "hpso/segmentation.hpp"
 
@@ -98,4 +99,16 @@ TEST_CASE("segmentation separates FIRA colours and labels obstacles like the map
     CHECK(s.mask[0] == 0);
     CHECK(s.class_map[static_cast<std::size_t>(22 * w + 40)] ==
           static_cast<std::uint8_t>(ObstacleClass::Gate));
+}
+
+TEST_CASE("maps and images beyond kMaxMapPixels are refused before anything is read") {
+    const std::uint8_t byte = 0;  // never read: the size check comes first
+    CHECK_THROWS_WITH_AS(ObstacleMap(&byte, 1, 1 << 27, 1 << 27, 0.01),
+                         doctest::Contains("above the limit of 67108864 (kMaxMapPixels"),
+                         InvalidArgument);
+    CHECK_THROWS_AS(ObstacleMap(&byte, 1 << 14, 1 << 14, 1 << 14, 0.01), InvalidArgument);
+    CHECK_THROWS_AS((void)segment_colours(&byte, 1 << 14, 1 << 14, 3 << 14), InvalidArgument);
+    CHECK_THROWS_WITH_AS(require_map_size(std::int64_t{1} << 32, 10, "bitmap"),
+                         doctest::Contains("bitmap of 4294967296 x 10 pixels"), InvalidArgument);
+    CHECK_NOTHROW(require_map_size(1, std::int64_t{1} << 26, "bitmap"));
 }

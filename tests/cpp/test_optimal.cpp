@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hpso/field_spec.hpp"
+#include "hpso/fitness.hpp"
 #include "hpso/optimal.hpp"
 #include "hpso/random.hpp"
 
@@ -359,4 +360,28 @@ TEST_CASE("optimal: the default field") {
     CHECK(optimality_ratio(p.length, p) == 1.0);
     CHECK_THROWS_AS((void)shortest_path(spec, 0.01, -30.0), InvalidArgument);
     CHECK_THROWS_AS((void)shortest_path(spec, 0.0), InvalidArgument);
+}
+
+TEST_CASE("map_shortest_path at w <= 1 px: no vertex on an obstacle pixel, collision free") {
+    SplitMix64 rng{4};
+    int feasible = 0;
+    for (int m = 0; m < 120; ++m) {
+        const int h = 12 + static_cast<int>(rng.uniform() * 20), w = 12 + static_cast<int>(rng.uniform() * 20);
+        std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(h * w), 0);
+        for (auto& b : bitmap) b = rng.uniform() < 0.15 ? 1 : 0;
+        const int sx = static_cast<int>(rng.uniform() * w);
+        bitmap[static_cast<std::size_t>((h - 1) * w + sx)] = 0;
+        const double widths[4] = {0.0, 5e-324, 0.6, 1.0};
+        const double width = widths[m % 4];
+        const ObstacleMap map = ObstacleMap::from_vector(bitmap, h, w);
+        const Problem problem{map, Segment{Vec2(sx, h - 1), Vec2(sx, h - 1)},
+                              Segment{Vec2(0, 0), Vec2(w - 1, 0)}, width};
+        const OptimalPath optimum = map_shortest_path(problem);
+        if (!optimum.feasible) continue;
+        ++feasible;
+        CHECK(optimum.clearance >= kMapVertexClearance);
+        const FitnessEvaluator evaluator(map, width);
+        CHECK(evaluator.evaluate(optimum.points).collision_free);
+    }
+    CHECK(feasible >= 30);
 }

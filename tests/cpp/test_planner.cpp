@@ -434,3 +434,27 @@ TEST_CASE("a lazy context computes its field only when a plan needs it, with the
     bad.tau = -1.0;  // validated at construction even when the field is not computed yet
     CHECK_THROWS_AS(PlanningContext(p, bad, {}, FieldTiming::Lazy), InvalidArgument);
 }
+
+TEST_CASE("configs whose memory or arithmetic would blow up are refused by validate()") {
+    auto refused = [](const PlannerConfig& c, const char* text) {
+        CHECK_THROWS_WITH_AS(c.validate(), doctest::Contains(text), InvalidArgument);
+    };
+    PlannerConfig c;
+    c.vertices = (1 << 30) + 1;
+    refused(c, "vertices (N) is 1073741825, above the limit of 1048576 (kMaxPathVertices");
+    c = PlannerConfig{};
+    c.particles = 43'920'703;
+    c.record_history = false;
+    refused(c, "kMaxSwarmPoints");
+    c = PlannerConfig{};
+    c.iterations = 1'000'000'000;
+    refused(c, "kMaxHistoryRows");
+    c.record_history = false;
+    CHECK_NOTHROW(c.validate());
+    c = PlannerConfig{};
+    c.pso = PsoParams{1e307, 1e307, 1e307};
+    refused(c, "pso.inertia is 1e+307");
+    c = PlannerConfig{};
+    c.gsa.g0 = 1e300;
+    refused(c, "gsa.g0");
+}

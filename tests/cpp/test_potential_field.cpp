@@ -111,3 +111,29 @@ TEST_CASE("bad field parameters are rejected") {
     CHECK_THROWS_WITH_AS((void)repulsion_field(map, c), doctest::Contains("k_decay"),
                          InvalidArgument);
 }
+
+TEST_CASE("charges and finish lines that would overflow the float32 field are refused") {
+    auto refused = [](FieldConfig c, const char* name) {
+        CHECK_THROWS_WITH_AS(c.validate(), doctest::Contains(name), InvalidArgument);
+    };
+    FieldConfig c;
+    c.k_region = 1e-300;
+    refused(c, "k_region");
+    c = FieldConfig{};
+    c.q_robot = 1e300;
+    refused(c, "q_robot");
+    c = FieldConfig{};
+    c.q_line = 1e300;
+    refused(c, "q_line");
+    const ObstacleMap map = map_with(40, 30, {{5, 10, 25, 14}});
+    CHECK_THROWS_WITH_AS(
+        (void)compute_potential_field(map, Segment{Vec2(0, 0), Vec2(1e200, 0)}),
+        doctest::Contains("finish.b.x"), InvalidArgument);
+    // Just within the limits, every vector stays finite.
+    c = FieldConfig{};
+    c.q_robot = 1e20;
+    c.k_region = 1.0;
+    const PotentialField field = compute_potential_field(map, Segment{Vec2(0, 0), Vec2(1e11, 0)}, c);
+    for (const float v : field.net.data) CHECK(std::isfinite(v));
+    for (const float v : field.repulsion.data) CHECK(std::isfinite(v));
+}

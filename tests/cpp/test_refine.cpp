@@ -194,3 +194,18 @@ TEST_CASE("more refinement candidates never give a longer plan") {
     many.refine_candidates = 0;
     CHECK_THROWS_AS(many.validate(), InvalidArgument);
 }
+
+TEST_CASE("a sample spacing that would exhaust memory is refused up front") {
+    const Problem problem = problem_on(map_with(200, 200, {}), 10.0);
+    const FitnessEvaluator evaluator(problem.map, problem.safety_width);
+    FitnessWorkspace ws;
+    RefineConfig config;
+    config.sample_spacing = 1e-6;
+    CHECK_THROWS_WITH_AS(
+        (void)refine_path(evaluator, problem, points({{100, 199}, {30, 100}, {100, 0}}), config, ws),
+        doctest::Contains("kMaxRefineSamples"), InvalidArgument);
+    config = RefineConfig{};
+    config.max_vertices = (1 << 30);
+    CHECK_THROWS_WITH_AS(config.validate(), doctest::Contains("refine.max_vertices"),
+                         InvalidArgument);
+}
