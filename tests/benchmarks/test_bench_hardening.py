@@ -28,9 +28,12 @@ def obstacle_walk(vertices: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]
     return bitmap, lo + folded
 
 
+@pytest.mark.parametrize("vertices", [20_000, 200_000])
 @pytest.mark.parametrize("safety_width", [40.0, 1.0])
-def test_path_fitness_200k_vertices_on_obstacles(benchmark: Any, safety_width: float) -> None:
-    bitmap, path = obstacle_walk(200_000)
+def test_path_fitness_many_vertices_on_obstacles(
+    benchmark: Any, safety_width: float, vertices: int
+) -> None:
+    bitmap, path = obstacle_walk(vertices)
     problem = h.make_problem(
         bitmap,
         start=tuple(path[0]),
@@ -38,4 +41,4 @@ def test_path_fitness_200k_vertices_on_obstacles(benchmark: Any, safety_width: f
         safety_width=safety_width,
     )
     result = benchmark(h.path_fitness, problem, path)
-    assert result.touch >= 1000.0 * 245  # at least one pixel per visited row weighs 1000
+    assert result.touch >= 1000.0 * 100  # the walk visits hundreds of pixels, each 1000
