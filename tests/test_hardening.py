@@ -215,7 +215,9 @@ def test_obstacle_map_refuses_huge_shapes_before_copying(
     shape: tuple[int, int], dtype: type
 ) -> None:
     view = _huge_view(shape, dtype)  # not contiguous: a copy would allocate all of it
-    with pytest.raises(ValueError, match=r"bitmap of \d+ x \d+ pixels.*above the limit of 67108864"):
+    with pytest.raises(
+        ValueError, match=r"bitmap of \d+ x \d+ pixels.*above the limit of 67108864"
+    ):
         h.ObstacleMap(view)
     with pytest.raises(ValueError, match=r"kMaxMapPixels"):
         h.make_problem(view)

@@ -340,11 +340,11 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
         _require(meta, "occupied_thresh", yaml_file), "occupied_thresh", yaml_file
     )
     free_thresh = _yaml_number(_require(meta, "free_thresh", yaml_file), "free_thresh", yaml_file)
-    for key, value in (("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh)):
-        if not 0.0 <= value <= 1.0:
+    for key, threshold in (("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh)):
+        if not 0.0 <= threshold <= 1.0:
             raise ValueError(
                 f"ROS map YAML {str(yaml_file)!r}: {key!r} is a probability and must lie in "
-                f"[0, 1], got {value:g}"
+                f"[0, 1], got {threshold:g}"
             )
     if not free_thresh < occupied_thresh:
         raise ValueError(
