@@ -364,7 +364,9 @@ double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path,
     const Eigen::Index n = path.rows();
     for (Eigen::Index i = 0; i < n; ++i) {
         const long px = pixel_round(path(i, 0)), py = pixel_round(path(i, 1));
-        if (map_.occupied(static_cast<int>(px), static_cast<int>(py))) pixels.push_back({px, py, i});
+        if (map_.occupied(static_cast<int>(px), static_cast<int>(py))) {
+            pixels.push_back({px, py, i});
+        }
     }
     if (pixels.empty()) return 0.0;
     // Vertices sharing a pixel become neighbours, in path order.
@@ -436,7 +438,9 @@ double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path,
         const Capsule c = make_capsule(p0, p1, p0, p1, radius_, H, map_.width());
         for (int y = c.row_lo; y <= c.row_hi; ++y) {
             int c0 = 0, c1 = 0;
-            if (!capsule_row_span(c, radius_, static_cast<double>(y), map_.width(), c0, c1)) continue;
+            if (!capsule_row_span(c, radius_, static_cast<double>(y), map_.width(), c0, c1)) {
+                continue;
+            }
             const std::int64_t lo = y * W + c0, hi = y * W + c1;
             auto i = static_cast<std::size_t>(
                 std::lower_bound(undecided.begin(), undecided.end(), lo) - undecided.begin());
@@ -475,7 +479,8 @@ double path_length(const Eigen::Ref<const PathPoints>& path) {
 
 FitnessResult FitnessEvaluator::evaluate_unchecked(const Eigen::Ref<const PathPoints>& path,
                                                    FitnessWorkspace& ws) const {
-    const double touch = static_cast<double>(count_region_obstacles(path, ws)) + vertex_extra(path, ws);
+    const double touch =
+        static_cast<double>(count_region_obstacles(path, ws)) + vertex_extra(path, ws);
     return score(touch, path_length(path), static_cast<int>(path.rows()));  // eq. 15
 }
 

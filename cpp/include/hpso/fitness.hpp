@@ -2,7 +2,8 @@
 //! Path fitness (paper section 3.4, eqs. 15-17, as read in PAPER_NOTES.md).
 //!
 //! T sums t(x, y) over the safety region: the pixels whose centres lie within w / 2 of the
-//! polyline, each counted once, plus the pixels of the vertices. t = 1 for an obstacle
+//! polyline (at exactly w / 2 included, also for w = 0), each counted once, plus the pixels
+//! of the vertices. t = 1 for an obstacle
 //! pixel, 1000 instead for a vertex's pixel that is an obstacle, 0 otherwise. D is the
 //! path length. fitness = K_Touch exp(-T^2 / 2 sigma^2) if T > 0, else
 //! K_Bias + K_Clear exp(-D^2 / 2 sigma^2), with sigma = 800 (N - 1) / 3.

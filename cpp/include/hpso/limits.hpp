@@ -100,8 +100,8 @@ inline void require_at_most(double value, double limit, std::string_view what,
 inline void require_map_size(std::int64_t height, std::int64_t width, std::string_view name) {
     const std::string size = std::to_string(height) + " x " + std::to_string(width);
     if (height < 1 || width < 1) {
-        throw InvalidArgument(std::string(name) + " must have at least one row and one column, got " +
-                              size);
+        throw InvalidArgument(std::string(name) +
+                              " must have at least one row and one column, got " + size);
     }
     require_within_limit(static_cast<double>(height) * static_cast<double>(width), kMaxMapPixels,
                          std::string(name) + " of " + size + " pixels: its pixel count",
