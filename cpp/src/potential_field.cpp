@@ -20,6 +20,8 @@
 #include <iterator>
 #include <opencv2/imgproc.hpp>
 
+#include "hpso/limits.hpp"
+
 namespace hpso {
 
 void FieldConfig::validate() const {
@@ -29,6 +31,7 @@ void FieldConfig::validate() const {
     require_non_negative(q_robot, "q_robot");
     require_non_negative(q_line, "q_line");
     require_non_negative(cutoff, "cutoff");
+    require_field_magnitudes(q_robot, q_line, k_region);
 }
 
 Vec2 repulsion(const Vec2& r, double charge, const FieldConfig& config) {
@@ -859,6 +862,7 @@ VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
 VectorField attraction_field(int height, int width, const Segment& finish,
                              const FieldConfig& config) {
     config.validate();
+    require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     VectorField f = zero_field(height, width);
     for_row_bands(height, width, [&](int y0, int y1) { fill_attraction(f, finish, config, y0, y1); });
@@ -875,6 +879,7 @@ namespace detail {
 PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const Segment& finish,
                                                   const FieldConfig& config, int threads) {
     config.validate();
+    require_field_finish(finish);
     const int height = map.height(), width = map.width();
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     PotentialField field;
@@ -922,6 +927,7 @@ VectorField repulsion_field_reference(const ObstacleMap& map, const FieldConfig&
 VectorField attraction_field_reference(int height, int width, const Segment& finish,
                                        const FieldConfig& config) {
     config.validate();
+    require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     VectorField f = zero_field(height, width);
     const double magnitude = config.q_robot * config.q_line;

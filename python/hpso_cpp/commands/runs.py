@@ -143,6 +143,8 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
 def _command_validate(args: argparse.Namespace) -> int:
     from hpso_cpp.walking.batch import validate_plan
 
+    if not 0.0 <= args.min_success <= 1.0:  # NaN included
+        raise CliError(f"--min-success must be a success rate in [0, 1], got {args.min_success}")
     field = _validation_field(args)
     preset = args.preset
     if preset is None:

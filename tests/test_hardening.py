@@ -1,0 +1,472 @@
+"""Regression tests of the hardening work (issue 17): inputs that gave silently wrong answers,
+truncated sizes or raw errors, each with its reproducer, and seeded property tests against
+independent numpy recounts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hpso_cpp as h
+
+# --------------------------------------------------------------------------------------------
+# An independent count of T (eq. 15-16): every pixel centre against every segment.
+
+
+def exact_touch(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> float:
+    """T of the path: obstacle pixels whose centres lie within w / 2 of the polyline (boundary
+    included), each once, and 1000 instead of 1 for a vertex's own obstacle pixel.
+
+    Division free (the projection's sign, then cross^2 <= r^2 |d|^2), so exact for integer or
+    dyadic coordinates and a w / 2 whose square is exact. A denormal w / 2 squares to 0 here,
+    which is exact for integer coordinates: a nonzero cross product is then at least 1, far
+    above r^2 |d|^2.
+    """
+    height, width = bitmap.shape
+    ys, xs = np.mgrid[0:height, 0:width]
+    qx, qy = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
+    r2 = (safety_width / 2.0) ** 2
+    inside = np.zeros(qx.shape, dtype=bool)
+    for p0, p1 in zip(path[:-1], path[1:]):
+        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
+        ex, ey = qx - p0[0], qy - p0[1]
+        len2 = dx * dx + dy * dy
+        dot = ex * dx + ey * dy
+        cross = ex * dy - ey * dx
+        near_start = ex * ex + ey * ey <= r2
+        near_end = (ex - dx) ** 2 + (ey - dy) ** 2 <= r2
+        near_middle = cross * cross <= r2 * len2
+        inside |= np.where(dot <= 0, near_start, np.where(dot >= len2, near_end, near_middle))
+    obstacle = bitmap.ravel() != 0
+    touch = float(np.count_nonzero(inside & obstacle))
+    # A vertex's pixel: round half away from zero, as the core does.
+    vertex_pixels = {
+        (int(np.sign(x) * np.floor(abs(x) + 0.5)), int(np.sign(y) * np.floor(abs(y) + 0.5)))
+        for x, y in path
+    }
+    for px, py in vertex_pixels:
+        if bitmap[py, px]:
+            touch += 1000.0 - (1.0 if inside[py * width + px] else 0.0)
+    return touch
+
+
+def _score(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> h.FitnessResult:
+    problem = h.make_problem(
+        bitmap,
+        start=tuple(path[0]),
+        finish=(tuple(path[-1]), tuple(path[-1])),
+        safety_width=safety_width,
+    )
+    return h.path_fitness(problem, path)
+
+
+# --------------------------------------------------------------------------------------------
+# 1. A huge safety width must not wrap around.
+
+
+@pytest.mark.parametrize("safety_width", [4.2e9, 4.4e9, 1e12, 1e200, 1.7e308])
+def test_huge_safety_width_still_counts_a_full_width_wall(safety_width: float) -> None:
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20, :] = 1
+    path = np.array([[15.0, 39.0], [15.0, 0.0]])
+    result = _score(bitmap, path, safety_width)
+    assert not result.collision_free
+    assert result.touch == 30.0  # the whole wall
+
+
+def test_huge_safety_width_plans_no_path_through_a_wall() -> None:
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20, :] = 1
+    problem = h.make_problem(bitmap, safety_width=4.4e9)
+    result = h.plan(h.PlanningContext(problem), h.PlannerConfig(iterations=5), "h-pso", seed=1)
+    assert result.status != h.PlanStatus.FOUND
+    assert result.touch > 0
+
+
+def test_cli_score_with_a_huge_safety_width_is_not_collision_free(
+    tmp_path: pytest.TempPathFactory, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+    from pathlib import Path
+
+    from hpso_cpp.cli import main
+
+    problem = h.default_problem()
+    height, width = problem.map.shape
+    through = [[width / 2.0, height - 1.0], [width / 2.0, 0.0]]
+    path_file = Path(str(tmp_path)) / "through.json"
+    path_file.write_text(json.dumps({"path": through}))
+    assert main(["score", str(path_file), "--safety-width", "1e8", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["collision_free"] is False
+    assert record["touch"] == problem.map.obstacle_pixels  # the region is the whole map
+
+
+# --------------------------------------------------------------------------------------------
+# 3. Safety width 0 or denormal: a pixel centre on the path is in the region.
+
+
+@pytest.mark.parametrize("safety_width", [0.0, 5e-324, 1e-310, 2.2250738585072014e-308])
+def test_zero_width_path_through_a_pixel_centre_touches(safety_width: float) -> None:
+    bitmap = np.zeros((35, 37), np.uint8)
+    bitmap[29, 1] = 1
+    path = np.array([[0.0, 30.0], [30.0, 0.0]])
+    result = _score(bitmap, path, safety_width)
+    assert not result.collision_free
+    assert result.touch == 1.0 == exact_touch(bitmap, path, safety_width)
+
+
+def test_zero_width_every_pixel_on_a_diagonal_is_found() -> None:
+    for k in range(1, 30):
+        bitmap = np.zeros((35, 37), np.uint8)
+        bitmap[30 - k, k] = 1
+        result = _score(bitmap, np.array([[0.0, 30.0], [30.0, 0.0]]), 0.0)
+        assert result.touch == 1.0, k
+
+
+def _random_case(
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """A small random map, a path with integer or quarter-pixel vertices (so that pixel
+    centres lie exactly on segments and at exactly w / 2 from them) and a width among 0,
+    denormals and multiples of 1/4 (whose halves square exactly)."""
+    height, width = int(rng.integers(3, 30)), int(rng.integers(3, 30))
+    bitmap = (rng.random((height, width)) < rng.uniform(0.05, 0.6)).astype(np.uint8)
+    n = int(rng.integers(2, 9))
+    step = float(rng.choice([1.0, 0.5, 0.25]))
+    xs = np.round(rng.uniform(0, width - 1, n) / step) * step
+    ys = np.round(rng.uniform(0, height - 1, n) / step) * step
+    path = np.column_stack([np.clip(xs, 0, width - 1), np.clip(ys, 0, height - 1)])
+    if n > 2 and rng.random() < 0.3:
+        path[1] = path[0]  # a zero-length segment
+    choice = rng.random()
+    if choice < 0.3:
+        safety_width = 0.0
+    elif choice < 0.5:
+        safety_width = float(rng.choice([5e-324, 1e-320, 1e-310, 2.2250738585072014e-308]))
+    else:
+        safety_width = float(rng.integers(1, 24)) / 4.0
+    return bitmap, path, safety_width
+
+
+def test_touch_equals_an_exact_brute_force_count_on_seeded_cases() -> None:
+    rng = np.random.default_rng(17)
+    for case in range(600):
+        bitmap, path, safety_width = _random_case(rng)
+        result = _score(bitmap, path, safety_width)
+        expected = exact_touch(bitmap, path, safety_width)
+        assert result.touch == expected, (case, path.tolist(), safety_width)
+        assert result.collision_free == (expected == 0.0)
+
+
+def test_touch_equals_a_brute_force_count_on_generic_float_cases() -> None:
+    """Random real coordinates and widths: ties have probability 0, so float64 suffices."""
+    rng = np.random.default_rng(18)
+    for case in range(300):
+        height, width = int(rng.integers(3, 40)), int(rng.integers(3, 40))
+        bitmap = (rng.random((height, width)) < rng.uniform(0.02, 0.4)).astype(np.uint8)
+        n = int(rng.integers(2, 12))
+        path = np.column_stack([rng.uniform(0, width - 1, n), rng.uniform(0, height - 1, n)])
+        safety_width = float(rng.choice([rng.uniform(0, 1.5), rng.uniform(0, 12)]))
+        result = _score(bitmap, path, safety_width)
+        assert result.touch == exact_touch(bitmap, path, safety_width), case
+
+
+# --------------------------------------------------------------------------------------------
+# 4. map_shortest_path at w <= 1 px: its feasible paths are collision free under the fitness.
+
+
+def test_map_shortest_path_at_small_widths_is_collision_free() -> None:
+    from hpso_cpp import _core
+
+    rng = np.random.default_rng(4)
+    feasible = 0
+    for case in range(150):
+        height, width = int(rng.integers(12, 40)), int(rng.integers(12, 40))
+        bitmap = (rng.random((height, width)) < rng.uniform(0.03, 0.25)).astype(np.uint8)
+        start = (float(rng.integers(0, width)), float(height - 1))
+        bitmap[height - 1, int(start[0])] = 0
+        safety_width = float(rng.choice([0.0, 5e-324, rng.uniform(0.0, 1.0), 1.0]))
+        problem = h.make_problem(bitmap, start=start, safety_width=safety_width)
+        optimum = _core.map_shortest_path(problem)
+        if not optimum.feasible:
+            continue
+        feasible += 1
+        result = h.path_fitness(problem, optimum.points)
+        assert result.collision_free, (case, safety_width, result.touch)
+        assert result.touch == exact_touch(bitmap, np.asarray(optimum.points), safety_width)
+    assert feasible >= 50
+
+
+# --------------------------------------------------------------------------------------------
+# 2. Sizes of 2^31 or more are refused on the 64-bit shape, before any copy or narrowing cast.
+
+
+def _huge_view(shape: tuple[int, ...], dtype: type = np.uint8) -> np.ndarray:
+    """A view of one byte claiming `shape`: nothing of that size is ever allocated."""
+    return np.lib.stride_tricks.as_strided(np.zeros(1, dtype), shape, (0,) * len(shape))
+
+
+@pytest.mark.parametrize(
+    "shape", [(1, 2**32 + 10), (2**32 + 10, 1), (1, 2**31 + 3), (2**31 + 3, 1), (2**16, 2**16)]
+)
+@pytest.mark.parametrize("dtype", [np.uint8, np.bool_])
+def test_obstacle_map_refuses_huge_shapes_before_copying(
+    shape: tuple[int, int], dtype: type
+) -> None:
+    view = _huge_view(shape, dtype)  # not contiguous: a copy would allocate all of it
+    with pytest.raises(
+        ValueError, match=r"bitmap of \d+ x \d+ pixels.*above the limit of 67108864"
+    ):
+        h.ObstacleMap(view)
+    with pytest.raises(ValueError, match=r"kMaxMapPixels"):
+        h.make_problem(view)
+
+
+@pytest.mark.parametrize("shape", [(2**32 + 3, 1, 3), (1, 2**31 + 3, 3), (2**14, 2**14, 3)])
+def test_segment_colours_refuses_huge_shapes_before_copying(shape: tuple[int, int, int]) -> None:
+    with pytest.raises(ValueError, match=r"image of \d+ x \d+ pixels.*above the limit"):
+        h.segment_colours(_huge_view(shape))
+
+
+def test_segment_colours_checks_the_channels_before_copying() -> None:
+    with pytest.raises(ValueError, match=r"image must have shape \(H, W, 3\), got 4294967296"):
+        h.segment_colours(_huge_view((2, 2, 2**32)))
+
+
+def test_a_map_at_the_limit_is_still_accepted() -> None:
+    obstacle_map = h.ObstacleMap(np.zeros((1, 2**16), np.uint8))
+    assert obstacle_map.shape == (1, 2**16)
+
+
+def test_batch_fitness_refuses_more_vertices_than_the_limit() -> None:
+    problem = h.make_problem(np.zeros((10, 10), np.uint8))
+    paths = np.broadcast_to(np.zeros(2), (1, 2**20 + 1, 2))
+    with pytest.raises(ValueError, match=r"vertex count N is 1048577, above the limit of 1048576"):
+        h.batch_fitness(problem, paths)
+
+
+# --------------------------------------------------------------------------------------------
+# 5. Field charges or a finish line that would give NaN or infinite fields are refused up
+# front, naming the parameter; so are swarm coefficients that overflow.
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "named"),
+    [
+        ("k_region", 1e-300, "k_region"),
+        ("k_region", 1e-25, "k_region"),
+        ("q_robot", 1e300, "q_robot"),
+        ("q_line", 1e300, "q_line"),
+    ],
+)
+def test_field_config_refuses_overflowing_charges(field: str, value: float, named: str) -> None:
+    config = h.FieldConfig()
+    with pytest.raises(ValueError, match=rf"{named}.*above the limit of 1e\+30"):
+        setattr(config, field, value)
+        config.validate()
+    with pytest.raises(ValueError, match=named):
+        h.FieldConfig(**{field: value})
+
+
+def test_field_config_charges_below_the_limit_give_a_finite_field() -> None:
+    problem = h.default_problem()
+    for kwargs in ({"k_region": 1e-15}, {"q_robot": 1e20}, {"q_line": 1e25}, {"q_robot": 1e-300}):
+        field = h.compute_potential_field(problem.map, problem.finish, h.FieldConfig(**kwargs))
+        for part in (field.net, field.attraction, field.repulsion):
+            assert np.isfinite(np.asarray(part)).all(), kwargs
+
+
+@pytest.mark.parametrize("far", [1e200, -1e13, 1e13])
+def test_a_far_finish_line_is_refused(far: float) -> None:
+    problem = h.default_problem()
+    with pytest.raises(ValueError, match=r"\|finish\.b\.x\|.*kMaxFieldCoordinate"):
+        h.compute_potential_field(problem.map, h.Segment((0.0, 0.0), (far, 0.0)))
+
+
+def test_a_finish_line_far_outside_the_map_still_gives_a_finite_field() -> None:
+    problem = h.default_problem()
+    field = h.compute_potential_field(problem.map, h.Segment((0.0, -1e11), (1e11, -1e11)))
+    assert np.isfinite(np.asarray(field.net)).all()
+
+
+@pytest.mark.parametrize("name", ["inertia", "cognitive", "social"])
+def test_pso_coefficients_that_overflow_are_refused(name: str) -> None:
+    values = {"inertia": 0.4, "cognitive": 2.0, "social": 2.0, name: 1e307}
+    config = h.PlannerConfig()
+    config.pso = h.PsoParams(values["inertia"], values["cognitive"], values["social"])
+    with pytest.raises(ValueError, match=rf"pso\.{name} is 1e\+307, above the limit of 1000000"):
+        config.validate()
+
+
+def test_huge_pso_coefficients_no_longer_reach_a_non_finite_vertex() -> None:
+    config = h.PlannerConfig(iterations=5)
+    config.pso = h.PsoParams(1e307, 1e307, 1e307)
+    with pytest.raises(ValueError, match=r"pso\.inertia"):
+        h.plan(h.default_problem(), config, "h-pso", seed=1)
+    config.pso = h.PsoParams(1e6, 1e6, 1e6)  # at the limit: the velocity clamp keeps it finite
+    result = h.plan(h.default_problem(), config, "h-pso", seed=1)
+    assert np.isfinite(result.path).all()
+
+
+# --------------------------------------------------------------------------------------------
+# 7. path_clearance reads the map's snapshot, as the planner and the fitness do.
+
+
+def test_path_clearance_ignores_writes_after_the_map_was_built() -> None:
+    from hpso_cpp import evaluation
+
+    bitmap = np.zeros((40, 40), np.uint8)
+    bitmap[20, 5] = 1
+    obstacle_map = h.ObstacleMap(bitmap)  # views bitmap without copying
+    path = np.array([[30.0, 39.0], [30.0, 0.0]])
+    before = evaluation.path_clearance(obstacle_map, path)
+    bitmap[20, 30] = 1  # a write the map does not see
+    after = evaluation.path_clearance(obstacle_map, path)
+    assert before == after == 25.0
+    problem = h.make_problem(obstacle_map, start=(30.0, 39.0), finish=(30.0, 0.0), safety_width=2)
+    assert h.path_fitness(problem, path).collision_free  # the fitness agrees
+    assert evaluation.path_clearance(bitmap, path) == 0.0  # the array itself is read as it is
+
+
+# --------------------------------------------------------------------------------------------
+# 8. load_ros_map's thresholds and resolution; the CLI's --min-success and --resolution.
+
+
+def _ros_map(tmp_path: pytest.TempPathFactory, **meta: object) -> str:
+    from pathlib import Path
+
+    import cv2
+
+    folder = Path(str(tmp_path))
+    image = np.full((8, 10), 254, np.uint8)
+    image[2:4, 3:6] = 0
+    cv2.imwrite(str(folder / "map.pgm"), image)
+    fields = {
+        "image": "map.pgm",
+        "resolution": 0.05,
+        "origin": [0.0, 0.0, 0.0],
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+        "negate": 0,
+    }
+    fields.update(meta)
+    lines = [f"{key}: {value}" for key, value in fields.items()]
+    (folder / "map.yaml").write_text("\n".join(lines) + "\n")
+    return str(folder / "map.yaml")
+
+
+def test_load_ros_map_accepts_the_usual_thresholds(tmp_path: pytest.TempPathFactory) -> None:
+    from hpso_cpp import loaders
+
+    loaded = loaders.load_ros_map(_ros_map(tmp_path))
+    assert int(loaded.bitmap.sum()) == 6
+
+
+@pytest.mark.parametrize(
+    ("meta", "message"),
+    [
+        ({"occupied_thresh": 0.196, "free_thresh": 0.65}, r"'free_thresh' \(0.65\) must be below"),
+        ({"occupied_thresh": 0.5, "free_thresh": 0.5}, r"'free_thresh' \(0.5\) must be below"),
+        ({"free_thresh": -0.1}, r"'free_thresh' is a probability.*\[0, 1\], got -0.1"),
+        ({"occupied_thresh": 1.5}, r"'occupied_thresh' is a probability.*\[0, 1\], got 1.5"),
+        ({"resolution": "1.0e-320"}, r"'resolution' must be at least 1e-09 m/px, got 9.99989e-321"),
+        ({"resolution": 0.0}, r"'resolution' must be at least 1e-09 m/px, got 0"),
+    ],
+)
+def test_load_ros_map_refuses_bad_thresholds_and_resolutions(
+    tmp_path: pytest.TempPathFactory, meta: dict[str, object], message: str
+) -> None:
+    from hpso_cpp import loaders
+
+    with pytest.raises(ValueError, match=message):
+        loaders.load_ros_map(_ros_map(tmp_path, **meta))
+
+
+def test_cli_validate_refuses_a_nan_min_success(capsys: pytest.CaptureFixture[str]) -> None:
+    from hpso_cpp.cli import main
+
+    for value in ("nan", "-0.5", "1.5"):
+        assert main(["validate", "--min-success", value]) == 2
+        assert "--min-success must be a success rate in [0, 1]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("suffix", [".png", ".npy"])
+@pytest.mark.parametrize("resolution", ["0", "-0.01"])
+def test_cli_field_refuses_a_zero_resolution_on_images_and_arrays(
+    tmp_path: pytest.TempPathFactory,
+    capsys: pytest.CaptureFixture[str],
+    suffix: str,
+    resolution: str,
+) -> None:
+    from pathlib import Path
+
+    import cv2
+
+    from hpso_cpp.cli import main
+
+    bitmap = np.zeros((30, 20), np.uint8)
+    bitmap[10:12, 5:15] = 1
+    map_file = Path(str(tmp_path)) / f"map{suffix}"
+    if suffix == ".npy":
+        np.save(map_file, bitmap)
+    else:
+        cv2.imwrite(str(map_file), np.where(bitmap != 0, 0, 255).astype(np.uint8))
+    out = Path(str(tmp_path)) / "out.png"
+    assert main(["field", str(map_file), "--resolution", resolution, "--out", str(out)]) == 2
+    assert "resolution" in capsys.readouterr().err
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------------------------
+# 10. The resource policy: sizes that would exhaust memory are refused up front.
+
+
+def test_refine_path_refuses_a_sample_spacing_that_exhausts_memory() -> None:
+    problem = h.make_problem(np.zeros((60, 40), np.uint8), start=(20.0, 59.0), safety_width=4.0)
+    context = h.PlanningContext(problem)
+    path = np.array([[20.0, 59.0], [5.0, 30.0], [20.0, 0.0]])
+    config = h.RefineConfig()
+    config.sample_spacing = 1e-6
+    with pytest.raises(
+        ValueError,
+        match=r"refinement's samples .*refine\.sample_spacing 1e-06 px.*above the limit of "
+        r"4194304 \(kMaxRefineSamples in hpso/limits\.hpp; use a larger refine\.sample_spacing",
+    ):
+        h.refine_path(context, path, config)
+    config.sample_spacing = 1e-4  # about 650 000 samples: within the limit
+    refined, stats = h.refine_path(context, path, config)
+    assert stats.refined
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"vertices": 2**30 + 1}, r"vertices \(N\) is 1073741825, above the limit of 1048576"),
+        (
+            {"particles": 43_920_703, "iterations": 5, "record_history": False},
+            r"particles x vertices \(M x N = 43920703 x 8\) is 351365624.*kMaxSwarmPoints",
+        ),
+        (
+            {"iterations": 10**9, "time_budget_ms": 5},
+            r"history rows .* is 4000000004, above the limit of 4194304 \(kMaxHistoryRows.*"
+            r"record_history=False",
+        ),
+        (
+            {"iterations": 3000, "snapshot_iterations": list(range(3001)), "particles": 1000},
+            r"snapshot points .*kMaxSnapshotPoints",
+        ),
+    ],
+)
+def test_planner_config_refuses_memory_beyond_the_limits(
+    kwargs: dict[str, object], message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        h.PlannerConfig(**kwargs).validate()  # type: ignore[arg-type]
+
+
+def test_a_long_budgeted_plan_without_history_is_still_accepted() -> None:
+    config = h.PlannerConfig(iterations=10**9, time_budget_ms=5, record_history=False)
+    config.validate()
+    result = h.plan(h.default_problem(), config, "h-pso", seed=1)
+    assert result.status == h.PlanStatus.BUDGET
