@@ -71,6 +71,10 @@ add_library(hpso_core STATIC
   cpp/src/problem.cpp
   cpp/src/fuzzy.cpp
   cpp/src/planner.cpp
+  cpp/src/swarm.cpp
+  cpp/src/pso.cpp
+  cpp/src/gsa.cpp
+  cpp/src/ga.cpp
   cpp/src/field_spec.cpp
   cpp/src/optimal.cpp
   cpp/src/refine.cpp

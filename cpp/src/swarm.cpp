@@ -1,0 +1,430 @@
+// The swarm engine's shared part (swarm.hpp): encoding, evaluations and bests, the field
+// term and its weighting, restarts, budgets, the corridor seed and the refinement stage.
+#include "swarm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace hpso::detail {
+
+Family family_of(Method m) {
+    switch (m) {
+        case Method::PsoNative:
+        case Method::PsoPfn:
+        case Method::HPso: return Family::Pso;
+        case Method::GsaNative:
+        case Method::GsaPfn:
+        case Method::HGsa: return Family::Gsa;
+        case Method::GaNative: break;
+    }
+    return Family::Ga;
+}
+
+Weighting weighting_of(Method m) {
+    switch (m) {
+        case Method::PsoPfn:
+        case Method::GsaPfn: return Weighting::Fixed;
+        case Method::HPso:
+        case Method::HGsa: return Weighting::Fuzzy;
+        default: return Weighting::None;
+    }
+}
+
+namespace {
+
+// Where the line through a and b, continued past b, meets the line through d and c, continued
+// past c; nothing when they are parallel or meet before b or c.
+std::optional<Vec2> corner_of(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+    const Vec2 u = b - a, v = c - d, w = d - a;
+    const double turn = cross(u, v);
+    if (!(std::abs(turn) > 1e-12 * u.norm() * v.norm())) return std::nullopt;  // also u or v 0
+    const double s = cross(w, v) / turn;  // a + s u = d + t v
+    const double t = cross(w, u) / turn;
+    if (s < 1.0 || t < 1.0) return std::nullopt;
+    return Vec2(a + s * u);
+}
+
+// The path with exactly `vertices` vertices and about the same shape, collision free when
+// the path is. A shorter path gets its longest segments halved. A longer one (the corridor
+// search wraps an obstacle's corner in several short segments) loses vertices in pairs: two
+// neighbouring turning points b, c become the point where the segments before and after them
+// meet when continued, which lies outside the corner, if the new path stays collision free;
+// the pair that lengthens the path least goes first. Nothing when no such merge is left.
+std::optional<PathPoints> with_vertex_count(const PathPoints& path, int vertices,
+                                            const FitnessEvaluator& evaluator,
+                                            FitnessWorkspace& workspace) {
+    std::vector<Vec2> points;
+    for (Eigen::Index k = 0; k < path.rows(); ++k) points.emplace_back(path(k, 0), path(k, 1));
+    PathPoints piece(3, 2);
+    while (static_cast<int>(points.size()) > vertices) {
+        struct Merge {
+            double added;
+            std::size_t first;
+            Vec2 corner;
+        };
+        std::vector<Merge> merges;
+        for (std::size_t i = 1; i + 2 < points.size(); ++i) {
+            const Vec2 &a = points[i - 1], &b = points[i], &c = points[i + 1], &d = points[i + 2];
+            const std::optional<Vec2> x = corner_of(a, b, c, d);
+            if (!x || !evaluator.map().contains(*x)) continue;
+            const double added = (*x - a).norm() + (d - *x).norm() -
+                                 ((b - a).norm() + (c - b).norm() + (d - c).norm());
+            merges.push_back({added, i, *x});
+        }
+        std::sort(merges.begin(), merges.end(), [](const Merge& l, const Merge& r) {
+            return l.added != r.added ? l.added < r.added : l.first < r.first;
+        });
+        bool merged = false;
+        for (const Merge& m : merges) {
+            const Vec2 &a = points[m.first - 1], &d = points[m.first + 2];
+            piece << a.x(), a.y(), m.corner.x(), m.corner.y(), d.x(), d.y();
+            if (!evaluator.collision_free(piece, workspace)) continue;
+            points[m.first] = m.corner;
+            points.erase(points.begin() + static_cast<std::ptrdiff_t>(m.first) + 1);
+            merged = true;
+            break;
+        }
+        if (!merged) return std::nullopt;
+    }
+    while (static_cast<int>(points.size()) < vertices) {
+        std::size_t longest = 1;
+        for (std::size_t k = 2; k < points.size(); ++k) {
+            if ((points[k] - points[k - 1]).squaredNorm() >
+                (points[longest] - points[longest - 1]).squaredNorm()) {
+                longest = k;
+            }
+        }
+        const Vec2 middle = 0.5 * (points[longest] + points[longest - 1]);
+        points.insert(points.begin() + static_cast<std::ptrdiff_t>(longest), middle);
+    }
+    PathPoints out(vertices, 2);
+    for (int k = 0; k < vertices; ++k) {
+        out(k, 0) = points[static_cast<std::size_t>(k)].x();
+        out(k, 1) = points[static_cast<std::size_t>(k)].y();
+    }
+    return out;
+}
+
+}  // namespace
+
+Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method method,
+             std::uint64_t seed)
+    : ctx_(context),
+      cfg_(config),
+      family_(family_of(method)),
+      weighting_(weighting_of(method)),
+      enc_(context.problem(), config.vertices),
+      M_(config.particles),
+      N_(config.vertices),
+      D_(enc_.dims()),
+      // GSA's masses and GA's tournaments rank every particle, and the history averages
+      // them, so those need every fitness exactly.
+      lazy_(family_ == Family::Pso && !config.record_history) {
+    rng_.state = seed;
+    result_.seed = seed;
+    result_.method = method;
+    const auto md = static_cast<std::size_t>(M_) * static_cast<std::size_t>(D_);
+    x_.assign(md, 0.0);
+    v_.assign(md, 0.0);
+    next_.assign(md, 0.0);
+    local_best_.assign(md, 0.0);
+    paths_.assign(static_cast<std::size_t>(M_) * static_cast<std::size_t>(2 * N_), 0.0);
+    fitness_.assign(static_cast<std::size_t>(M_), FitnessResult{});
+    local_best_fit_.assign(static_cast<std::size_t>(M_), -1.0);
+    local_best_bound_.assign(static_cast<std::size_t>(M_), FitnessThreshold{});
+    swarm_best_.assign(static_cast<std::size_t>(D_), 0.0);
+    best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
+    alpha_.assign(static_cast<std::size_t>(D_), 0.0);
+    order_.resize(static_cast<std::size_t>(M_));
+    mass_.assign(static_cast<std::size_t>(M_), 0.0);
+    scratch_.assign(static_cast<std::size_t>(D_), 0.0);
+    const auto elites = static_cast<std::size_t>(cfg_.ga.elites);
+    elite_fit_.assign(elites, FitnessResult{});
+    elite_paths_.assign(elites * 2 * static_cast<std::size_t>(N_), 0.0);
+    if (cfg_.record_history) {
+        result_.history.reserve(static_cast<std::size_t>(cfg_.iterations) + 1);
+    }
+    result_.snapshots.reserve(cfg_.snapshot_iterations.size());
+}
+
+PlanResult Swarm::run() {
+    start_time_ = Clock::now();
+    if (cfg_.corridor_seed) search_corridor();
+    bool stopped = false;
+    for (int attempt = 0; attempt <= cfg_.max_restarts; ++attempt) {
+        stopped = !run_attempt(attempt);
+        if (stopped || best_.collision_free) break;
+    }
+    result_.best = best_;
+    result_.path = PathPoints(N_, 2);
+    std::copy(best_path_.begin(), best_path_.end(), result_.path.data());
+    if (cfg_.refine) {
+        refine_best();
+    } else if (!best_.collision_free && result_.corridor_path.rows() >= 2) {
+        // The corridor search's path was too long to seed the swarm, which found nothing.
+        result_.path = result_.corridor_path;
+        result_.best = ctx_.evaluator().evaluate(result_.path, workspace_);
+    }
+    result_.wall_ms = elapsed_ms(start_time_);
+    if (stopped) {
+        result_.status = PlanStatus::Budget;
+    } else {
+        result_.status = result_.best.collision_free ? PlanStatus::Found : PlanStatus::NotFound;
+    }
+    return std::move(result_);
+}
+
+void Swarm::search_corridor() {
+    const auto corridor_start = Clock::now();
+    std::optional<PathPoints> found = corridor_path(ctx_.evaluator(), ctx_.problem(),
+                                                    cfg_.corridor, &result_.corridor_stats);
+    if (found) {
+        result_.corridor_path = std::move(*found);
+        if (const auto fitted = with_vertex_count(result_.corridor_path, N_,
+                                                    ctx_.evaluator(), workspace_)) {
+            corridor_seed_.assign(static_cast<std::size_t>(D_), 0.0);
+            enc_.encode(*fitted, corridor_seed_.data());
+            result_.corridor_seeded = true;
+        }
+    }
+    result_.corridor_ms = elapsed_ms(corridor_start);
+}
+
+void Swarm::refine_best() {
+    const auto refine_start = Clock::now();
+    result_.unrefined_path = result_.path;
+    result_.unrefined = result_.best;
+    const FitnessEvaluator& evaluator = ctx_.evaluator();
+    if (!result_.best.collision_free && result_.corridor_path.rows() >= 2) {
+        // The swarm found nothing but the corridor search did (its path had too many
+        // vertices to seed the swarm): that path is the one to refine.
+        result_.unrefined_path = result_.corridor_path;
+        result_.unrefined = evaluator.evaluate(result_.unrefined_path, workspace_);
+        result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
+                                   cfg_.refinement, workspace_, &result_.refine_stats);
+        result_.refine_candidates = 1;
+        result_.best = evaluator.evaluate(result_.path, workspace_);
+    } else if (result_.best.collision_free) {
+        result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
+                                   cfg_.refinement, workspace_, &result_.refine_stats);
+        int tried = 1;
+        // Other corridors: the particles' collision-free bests, best first.
+        const double k_bias = evaluator.config().k_bias;
+        sort_order_descending(
+            [&](int i) { return local_best_fit_[static_cast<std::size_t>(i)]; });
+        PathPoints candidate(N_, 2);
+        for (int rank = 0; rank < M_ && tried < cfg_.refine_candidates; ++rank) {
+            const int i = order_[static_cast<std::size_t>(rank)];
+            if (local_best_fit_[static_cast<std::size_t>(i)] <= k_bias) break;
+            enc_.decode(local_best(i), candidate.data());
+            if (candidate == result_.unrefined_path) continue;
+            ++tried;
+            refine_candidate(candidate);
+        }
+        // The corridor search's own path, unless the swarm's best is still its seed.
+        if (result_.corridor_path.rows() >= 2) {
+            bool seed_is_best = false;
+            if (result_.corridor_seeded) {
+                enc_.decode(corridor_seed_.data(), candidate.data());
+                seed_is_best = candidate == result_.unrefined_path;
+            }
+            if (!seed_is_best) {
+                ++tried;
+                refine_candidate(result_.corridor_path);
+            }
+        }
+        result_.refine_candidates = tried;
+        result_.best = evaluator.evaluate(result_.path, workspace_);
+    }
+    result_.refine_ms = elapsed_ms(refine_start);
+}
+
+// Refines one more collision-free path and keeps it when it ends up shorter.
+void Swarm::refine_candidate(const PathPoints& candidate) {
+    RefineStats stats;
+    PathPoints refined = refine_path(ctx_.evaluator(), ctx_.problem(), candidate,
+                                     cfg_.refinement, workspace_, &stats);
+    result_.refine_stats.segment_checks += stats.segment_checks;
+    if (stats.refined && stats.length_after < result_.refine_stats.length_after) {
+        const std::int64_t checks = result_.refine_stats.segment_checks;
+        result_.refine_stats = stats;
+        result_.refine_stats.segment_checks = checks;
+        result_.path = std::move(refined);
+    }
+}
+
+// Would the next `count` evaluations break a budget? Checked between iterations.
+bool Swarm::budget_left(std::int64_t count) const {
+    if (cfg_.max_evaluations > 0 && result_.evaluations + count > cfg_.max_evaluations) {
+        return false;
+    }
+    return !(cfg_.time_budget_ms > 0.0 && elapsed_ms(start_time_) >= cfg_.time_budget_ms);
+}
+
+// Scores particle i (decoding its path first) and updates the bests.
+void Swarm::evaluate(int i) {
+    double* p = path(i);
+    enc_.decode(x(i), p);
+    const Eigen::Map<const PathPoints> view(p, N_, 2);
+    ++result_.evaluations;
+    if (lazy_) {
+        // Only a path that beats the particle's own best changes anything (the particle's
+        // best bounds the swarm's and the plan's from below), so other paths need not be
+        // scored exactly. The plan stays bit-identical to exact scoring.
+        const auto better = ctx_.evaluator().evaluate_if_above(
+            view, local_best_bound_[static_cast<std::size_t>(i)], workspace_);
+        if (!better) return;
+        fit(i) = *better;
+    } else {
+        fit(i) = ctx_.evaluator().evaluate(view, workspace_);
+    }
+    const FitnessResult& f = fit(i);
+    if (f.collision_free && result_.first_free_iteration < 0) {
+        result_.first_free_restart = attempt_;
+        result_.first_free_iteration = iteration_;
+        result_.first_free_ms = elapsed_ms(start_time_);
+    }
+    if (f.fitness > local_best_fit_[static_cast<std::size_t>(i)]) {
+        local_best_fit_[static_cast<std::size_t>(i)] = f.fitness;
+        if (lazy_) local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(f.fitness, N_);
+        std::copy(x(i), x(i) + D_, local_best(i));
+    }
+    if (f.fitness > swarm_best_fit_) {
+        swarm_best_fit_ = f.fitness;
+        std::copy(x(i), x(i) + D_, swarm_best_.begin());
+    }
+    if (!have_best_ || f.fitness > best_.fitness) {
+        have_best_ = true;
+        best_ = f;
+        result_.best_restart = attempt_;
+        result_.best_iteration = iteration_;
+        std::copy(p, p + 2 * N_, best_path_.begin());
+    }
+}
+
+void Swarm::initialise() {
+    for (int i = 0; i < M_; ++i) {
+        double* xi = x(i);
+        for (int k = 0; k < D_; ++k) {
+            xi[k] = enc_.lower(k) + rng_.uniform() * (enc_.upper(k) - enc_.lower(k));
+        }
+        std::fill(v(i), v(i) + D_, 0.0);
+        local_best_fit_[static_cast<std::size_t>(i)] = -1.0;
+        local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(-1.0, N_);
+    }
+    // Without a spread the other particles start as they would without the seed.
+    if (attempt_ == 0 && !corridor_seed_.empty()) {
+        std::copy(corridor_seed_.begin(), corridor_seed_.end(), x(0));
+        if (cfg_.corridor_spread > 0.0) {
+            for (int i = 1; i < M_; ++i) {
+                double* xi = x(i);
+                for (int k = 0; k < D_; ++k) {
+                    xi[k] = corridor_seed_[static_cast<std::size_t>(k)] +
+                            cfg_.corridor_spread * gaussian(rng_);
+                }
+                enc_.confine(xi, nullptr);
+            }
+        }
+    }
+    swarm_best_fit_ = -1.0;
+    for (int i = 0; i < M_; ++i) evaluate(i);
+}
+
+// Returns false when a budget stopped the attempt.
+bool Swarm::run_attempt(int attempt) {
+    // The first swarm is always scored, so that even a spent budget returns a real path.
+    if (attempt > 0 && !budget_left(M_)) return false;
+    attempt_ = attempt;
+    iteration_ = 0;
+    result_.restarts = attempt;
+    initialise();
+    const double sigma0 = swarm_spread(x_.data(), M_, D_);
+    double sigma = sigma0, sigma_prev = sigma0;
+    record(attempt, 0, sigma0, 0.0, 0.0);
+    const std::int64_t per_iteration = family_ == Family::Ga ? M_ - cfg_.ga.elites : M_;
+    double last_best = best_.fitness;
+    int since_improvement = 0;
+    for (int t = 1; t <= cfg_.iterations; ++t) {
+        if (!budget_left(per_iteration)) return false;
+        if (cfg_.stall_iterations > 0 && best_.collision_free) {
+            since_improvement = best_.fitness > last_best ? 0 : since_improvement + 1;
+            last_best = best_.fitness;
+            if (since_improvement > cfg_.stall_iterations) break;
+        }
+        iteration_ = t;
+        double w_field = 0.0;
+        if (weighting_ == Weighting::Fixed) {
+            w_field = cfg_.fixed_w_field;
+        } else if (weighting_ == Weighting::Fuzzy) {
+            const FuzzyInputs in = behaviour_inputs(sigma, sigma_prev, sigma0);
+            w_field = fuzzy_w_field(in.sigma_ratio, in.sigma_dot_ratio, cfg_.fuzzy);
+        }
+        switch (family_) {
+            case Family::Pso: step_pso(w_field); break;
+            case Family::Gsa: step_gsa(w_field, t); break;
+            case Family::Ga: step_ga(); break;
+        }
+        ++result_.iterations;
+        sigma_prev = sigma;
+        sigma = swarm_spread(x_.data(), M_, D_);
+        record(attempt, t, sigma, sigma - sigma_prev, w_field);
+    }
+    return true;
+}
+
+void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_field) {
+    if (cfg_.record_history) {
+        double mean = 0.0;
+        for (int i = 0; i < M_; ++i) mean += fit(i).fitness;
+        IterationStats s;
+        s.restart = attempt;
+        s.iteration = t;
+        s.best_fitness = best_.fitness;
+        s.mean_fitness = mean / M_;
+        s.sigma = sigma;
+        s.sigma_dot = sigma_dot;
+        s.w_field = w_field;
+        result_.history.push_back(s);
+    }
+    const auto& wanted = cfg_.snapshot_iterations;
+    if (std::find(wanted.begin(), wanted.end(), t) != wanted.end()) {
+        result_.snapshots.push_back(SwarmSnapshot{attempt, t, N_, paths_});
+    }
+}
+
+// alpha_pot of eqs. 12-13 for particle i into alpha_ (coordinates of its D-vector). The
+// start vertex gets none; the end vertex keeps the component along the finish line.
+void Swarm::field_term(int i) {
+    const double* p = path(i);
+    const VectorField& net = ctx_.field().net;
+    std::fill(alpha_.begin(), alpha_.end(), 0.0);
+    for (int j = 0; j + 1 < N_; ++j) {
+        const Vec2 q(p[2 * j], p[2 * j + 1]);
+        const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
+        const Vec2 move = field_adjustment(q, next, net.sample(q));
+        if (j + 2 < N_) {  // vertex j + 1 is a turning point
+            alpha_[static_cast<std::size_t>(2 * j + 1)] = move.x();
+            alpha_[static_cast<std::size_t>(2 * j + 2)] = move.y();
+        } else {
+            alpha_.back() = move.dot(enc_.finish_direction());
+        }
+    }
+}
+
+// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box.
+void Swarm::apply(int i, const double* alpha_method, double w_field) {
+    if (w_field > 0.0) field_term(i);
+    double* xi = x(i);
+    double* vi = v(i);
+    const double limit = cfg_.velocity_limit;
+    for (int k = 0; k < D_; ++k) {
+        double vk = (1.0 - w_field) * alpha_method[k];
+        if (w_field > 0.0) vk += w_field * alpha_[static_cast<std::size_t>(k)];
+        vi[k] = std::clamp(vk, -limit, limit);
+        xi[k] += vi[k];
+    }
+    enc_.confine(xi, vi);
+}
+
+}  // namespace hpso::detail

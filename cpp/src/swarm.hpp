@@ -1,0 +1,206 @@
+// Internal: the swarm engine every method of Table 3 runs on (planner.hpp has the encoding).
+//
+// One plan runs attempts of E iterations each. An attempt draws a fresh random swarm,
+// evaluates it (iteration 0) and then steps it E times with the method's update rule; after
+// every step all changed particles are evaluated and the bests updated. An attempt that ends
+// without a collision-free path is followed by another, up to max_restarts. All buffers are
+// sized before the first evaluation, so the iteration loop allocates nothing (history and
+// snapshots aside, which are reserved up front for the first attempt).
+//
+// swarm.cpp holds what every method shares: the encoding, the field term and its mixing
+// with the method's move (eqs. 10, 12-14), the fuzzy weighting, evaluations and bests,
+// restarts, budgets, the corridor seed and the refinement candidates. Each family's update
+// rule lives in its own file: pso.cpp (eqs. 7, 11), gsa.cpp, ga.cpp.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "hpso/planner.hpp"
+#include "hpso/random.hpp"
+
+namespace hpso::detail {
+
+//! The method's update rule.
+enum class Family { Pso, Gsa, Ga };
+//! How the field term is weighted: not at all (native), W_field fixed (PFN), fuzzy (hybrid).
+enum class Weighting { None, Fixed, Fuzzy };
+
+[[nodiscard]] Family family_of(Method m);
+[[nodiscard]] Weighting weighting_of(Method m);
+
+using Clock = std::chrono::steady_clock;
+
+inline double elapsed_ms(Clock::time_point since) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+// Particle coordinates <-> path vertices. Coordinate 0 is the start vertex's arc length along
+// the start segment, coordinates 1 ... D - 2 the turning points' (x, y), the last one the end
+// vertex's arc length along the finish segment.
+class Encoding {
+   public:
+    Encoding(const Problem& problem, int vertices)
+        : start_(problem.start), finish_(problem.finish), vertices_(vertices),
+          dims_(2 * (vertices - 2) + 2) {
+        start_len_ = start_.length();
+        finish_len_ = finish_.length();
+        start_dir_ = start_len_ > 0.0 ? Vec2((start_.b - start_.a) / start_len_) : Vec2::Zero();
+        finish_dir_ =
+            finish_len_ > 0.0 ? Vec2((finish_.b - finish_.a) / finish_len_) : Vec2::Zero();
+        lower_.assign(static_cast<std::size_t>(dims_), 0.0);
+        upper_.assign(static_cast<std::size_t>(dims_), 0.0);
+        for (int k = 1; k + 1 < dims_; k += 2) {
+            upper_[static_cast<std::size_t>(k)] = problem.map.width() - 1.0;
+            upper_[static_cast<std::size_t>(k + 1)] = problem.map.height() - 1.0;
+        }
+        upper_.front() = start_len_;
+        upper_.back() = finish_len_;
+        max_x_ = problem.map.width() - 1.0;
+        max_y_ = problem.map.height() - 1.0;
+    }
+
+    [[nodiscard]] int dims() const { return dims_; }
+    [[nodiscard]] int vertices() const { return vertices_; }
+    [[nodiscard]] double lower(int k) const { return lower_[static_cast<std::size_t>(k)]; }
+    [[nodiscard]] double upper(int k) const { return upper_[static_cast<std::size_t>(k)]; }
+    [[nodiscard]] const Vec2& finish_direction() const { return finish_dir_; }
+
+    // Vertices (x, y) interleaved into `path` (2 N doubles).
+    void decode(const double* x, double* path) const {
+        const Vec2 s = start_.a + x[0] * start_dir_;
+        const Vec2 f = finish_.a + x[dims_ - 1] * finish_dir_;
+        path[0] = s.x();
+        path[1] = s.y();
+        for (int k = 1; k + 1 < dims_; ++k) path[k + 1] = x[k];
+        path[2 * vertices_ - 2] = f.x();
+        path[2 * vertices_ - 1] = f.y();
+        // Rounding may leave a sliding vertex a hair outside the map; pull it back in.
+        clamp_to_map(path[0], path[1]);
+        clamp_to_map(path[2 * vertices_ - 2], path[2 * vertices_ - 1]);
+    }
+
+    // The coordinates of a path of N vertices whose ends lie on the start and finish segments.
+    void encode(const Eigen::Ref<const PathPoints>& path, double* x) const {
+        const Eigen::Index last = path.rows() - 1;
+        x[0] = std::clamp((Vec2(path(0, 0), path(0, 1)) - start_.a).dot(start_dir_), 0.0, start_len_);
+        for (Eigen::Index k = 1; k < last; ++k) {
+            x[2 * k - 1] = path(k, 0);
+            x[2 * k] = path(k, 1);
+        }
+        x[dims_ - 1] = std::clamp((Vec2(path(last, 0), path(last, 1)) - finish_.a).dot(finish_dir_),
+                                  0.0, finish_len_);
+    }
+
+    // Moves x into its box; a coordinate stopped by a wall loses its velocity there.
+    void confine(double* x, double* v) const {
+        for (int k = 0; k < dims_; ++k) {
+            const auto i = static_cast<std::size_t>(k);
+            if (x[k] < lower_[i]) {
+                x[k] = lower_[i];
+                if (v) v[k] = 0.0;
+            } else if (x[k] > upper_[i]) {
+                x[k] = upper_[i];
+                if (v) v[k] = 0.0;
+            }
+        }
+    }
+
+   private:
+    void clamp_to_map(double& x, double& y) const {
+        x = std::clamp(x, 0.0, max_x_);
+        y = std::clamp(y, 0.0, max_y_);
+    }
+
+    Segment start_, finish_;
+    int vertices_, dims_;
+    double start_len_ = 0.0, finish_len_ = 0.0;
+    double max_x_ = 0.0, max_y_ = 0.0;
+    Vec2 start_dir_, finish_dir_;
+    std::vector<double> lower_, upper_;
+};
+
+// Gaussian N(0, 1) by Box-Muller from the portable generator.
+inline double gaussian(SplitMix64& rng) {
+    const double u1 = 1.0 - rng.uniform();  // (0, 1]
+    const double u2 = rng.uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+// One plan: construct, then run() once.
+class Swarm {
+   public:
+    Swarm(const PlanningContext& context, const PlannerConfig& config, Method method,
+          std::uint64_t seed);
+
+    PlanResult run();
+
+   private:
+    double* x(int i) { return x_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
+    double* v(int i) { return v_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
+    double* path(int i) { return paths_.data() + static_cast<std::ptrdiff_t>(i) * 2 * N_; }
+    double* local_best(int i) { return local_best_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
+    FitnessResult& fit(int i) { return fitness_[static_cast<std::size_t>(i)]; }
+
+    // swarm.cpp: what every method shares.
+    void search_corridor();
+    void refine_best();
+    void refine_candidate(const PathPoints& candidate);
+    [[nodiscard]] bool budget_left(std::int64_t count) const;
+    void evaluate(int i);
+    void initialise();
+    bool run_attempt(int attempt);
+    void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
+    void field_term(int i);
+    void apply(int i, const double* alpha_method, double w_field);
+
+    // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp.
+    void step_pso(double w_field);
+    void step_gsa(double w_field, int t);
+    void step_ga();
+    int tournament();
+
+    // order_ = particle indices by falling key, ties in index order. An insertion sort: M is
+    // small, and std::stable_sort would allocate a buffer every iteration.
+    template <class Key>
+    void sort_order_descending(Key key) {
+        for (int i = 0; i < M_; ++i) {
+            const double k = key(i);
+            int j = i;
+            for (; j > 0 && key(order_[static_cast<std::size_t>(j - 1)]) < k; --j) {
+                order_[static_cast<std::size_t>(j)] = order_[static_cast<std::size_t>(j - 1)];
+            }
+            order_[static_cast<std::size_t>(j)] = i;
+        }
+    }
+
+    const PlanningContext& ctx_;
+    const PlannerConfig& cfg_;
+    Family family_;
+    Weighting weighting_;
+    Encoding enc_;
+    int M_, N_, D_;
+    bool lazy_;
+    SplitMix64 rng_;
+    FitnessWorkspace workspace_;
+    std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;
+    // GSA's masses; D scratch coordinates (GSA's acceleration, GA's spare child); GA's elites.
+    std::vector<double> mass_, scratch_, elite_paths_;
+    std::vector<double> corridor_seed_;  // D coordinates; empty: no seed
+    std::vector<FitnessResult> fitness_, elite_fit_;
+    std::vector<double> local_best_fit_;
+    std::vector<FitnessThreshold> local_best_bound_;
+    std::vector<int> order_;
+    double swarm_best_fit_ = -1.0;
+    FitnessResult best_;
+    bool have_best_ = false;
+    int attempt_ = 0, iteration_ = 0;  // where the evaluations being made belong
+    Clock::time_point start_time_;
+    PlanResult result_;
+};
+
+}  // namespace hpso::detail
