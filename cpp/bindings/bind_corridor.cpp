@@ -63,13 +63,13 @@ void bind_corridor_path(py::module_& m) {
     m.def(
         "corridor_path",
         [](const PlanningContext& context, const CorridorConfig& config) {
-            CorridorStats stats;
-            std::optional<PathPoints> path;
+            CorridorOutcome outcome;
             {
                 py::gil_scoped_release release;
-                path = corridor_path(context.evaluator(), context.problem(), config, &stats);
+                outcome = corridor_path(context.evaluator(), context.problem(), config);
             }
-            return py::make_tuple(path ? py::cast(*path) : py::none(), stats);
+            return py::make_tuple(outcome.path ? py::cast(*outcome.path) : py::none(),
+                                  outcome.stats);
         },
         "context"_a, py::arg_v("config", CorridorConfig{}, "CorridorConfig()"),
         "The corridor search on its own: (path (K, 2) in pixels or None, CorridorStats) on the\n"

@@ -63,15 +63,14 @@ void bind_refine_path(py::module_& m) {
         [](const PlanningContext& context, const py::handle& path, const RefineConfig& config) {
             auto points = as_points(path, "path");
             const Eigen::Map<const PathPoints> view(points.data(), points.shape(0), 2);
-            RefineStats stats;
-            PathPoints refined;
+            RefineOutcome outcome;
             {
                 FitnessWorkspace workspace;
                 py::gil_scoped_release release;
-                refined = refine_path(context.evaluator(), context.problem(), view, config,
-                                      workspace, &stats);
+                outcome = refine_path(context.evaluator(), context.problem(), view, config,
+                                      workspace);
             }
-            return py::make_tuple(refined, stats);
+            return py::make_tuple(std::move(outcome.path), outcome.stats);
         },
         "context"_a, "path"_a, py::arg_v("config", RefineConfig{}, "RefineConfig()"),
         "The refinement stage on its own: (refined path (K, 2), RefineStats) for a path\n"

@@ -505,17 +505,16 @@ class LazyThetaStar {
 
 }  // namespace
 
-std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator, const Problem& problem,
-                                        const CorridorConfig& config, CorridorStats* stats) {
+CorridorOutcome corridor_path(const FitnessEvaluator& evaluator, const Problem& problem,
+                              const CorridorConfig& config) {
     config.validate();
     problem.validate();
     const ObstacleMap& map = evaluator.map();
     if (map.width() != problem.map.width() || map.height() != problem.map.height()) {
         throw InvalidArgument("corridor_path: the evaluator's map and the problem's differ in size");
     }
-    CorridorStats local;
-    CorridorStats& st = stats ? *stats : local;
-    st = CorridorStats{};
+    CorridorOutcome outcome;
+    CorridorStats& st = outcome.stats;
     CorridorConfig resolved = config;
     if (resolved.cell == 0) resolved.cell = auto_cell(0.5 * evaluator.safety_width());
     if (resolved.offset >= resolved.cell) {
@@ -527,13 +526,13 @@ std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator, const
     ClearanceGrid grid(evaluator, resolved.cell, resolved.offset);
     st.grid_width = grid.nx();
     st.grid_height = grid.ny();
-    if (grid.size() == 0) return std::nullopt;
+    if (grid.size() == 0) return outcome;
     LazyThetaStar search(grid, problem, resolved, st);
     const std::optional<std::vector<Vec2>> points = search.run();
     st.passable_cells = grid.passable_count();
     st.examined_cells = grid.examined_count();
     st.exact_checks = grid.exact_checks();
-    if (!points) return std::nullopt;
+    if (!points) return outcome;
     PathPoints out(static_cast<Eigen::Index>(points->size()), 2);
     for (std::size_t k = 0; k < points->size(); ++k) {
         out(static_cast<Eigen::Index>(k), 0) = (*points)[k].x();
@@ -541,7 +540,8 @@ std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator, const
         if (k > 0) st.length += ((*points)[k] - (*points)[k - 1]).norm();
     }
     st.found = true;
-    return out;
+    outcome.path = std::move(out);
+    return outcome;
 }
 
 }  // namespace hpso

@@ -265,13 +265,12 @@ class Refiner {
 
 }  // namespace
 
-PathPoints refine_path(const FitnessEvaluator& evaluator, const Problem& problem,
-                       const Eigen::Ref<const PathPoints>& path, const RefineConfig& config,
-                       FitnessWorkspace& workspace, RefineStats* stats) {
+RefineOutcome refine_path(const FitnessEvaluator& evaluator, const Problem& problem,
+                          const Eigen::Ref<const PathPoints>& path, const RefineConfig& config,
+                          FitnessWorkspace& workspace) {
     config.validate();
-    RefineStats local;
-    RefineStats& st = stats ? *stats : local;
-    st = RefineStats{};
+    RefineOutcome outcome;
+    RefineStats& st = outcome.stats;
     st.vertices_before = static_cast<int>(path.rows());
     // Also rejects paths of fewer than 2 vertices, off the map or not finite.
     const bool free = evaluator.collision_free(path, workspace);
@@ -295,12 +294,14 @@ PathPoints refine_path(const FitnessEvaluator& evaluator, const Problem& problem
             st.refined = true;
             st.length_after = length;
             st.vertices_after = static_cast<int>(out.rows());
-            return out;
+            outcome.path = std::move(out);
+            return outcome;
         }
     }
     st.length_after = st.length_before;
     st.vertices_after = st.vertices_before;
-    return PathPoints(path);
+    outcome.path = PathPoints(path);
+    return outcome;
 }
 
 }  // namespace hpso

@@ -177,10 +177,10 @@ PlanResult Swarm::run() {
 
 void Swarm::search_corridor() {
     const auto corridor_start = Clock::now();
-    std::optional<PathPoints> found = corridor_path(ctx_.evaluator(), ctx_.problem(),
-                                                    cfg_.corridor, &result_.corridor_stats);
-    if (found) {
-        result_.corridor_path = std::move(*found);
+    CorridorOutcome found = corridor_path(ctx_.evaluator(), ctx_.problem(), cfg_.corridor);
+    result_.corridor_stats = found.stats;
+    if (found.path) {
+        result_.corridor_path = std::move(*found.path);
         if (const auto fitted = with_vertex_count(result_.corridor_path, N_,
                                                     ctx_.evaluator(), workspace_)) {
             corridor_seed_.assign(static_cast<std::size_t>(D_), 0.0);
@@ -201,13 +201,17 @@ void Swarm::refine_best() {
         // vertices to seed the swarm): that path is the one to refine.
         result_.unrefined_path = result_.corridor_path;
         result_.unrefined = evaluator.evaluate(result_.unrefined_path, workspace_);
-        result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
-                                   cfg_.refinement, workspace_, &result_.refine_stats);
+        RefineOutcome refined = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
+                                            cfg_.refinement, workspace_);
+        result_.path = std::move(refined.path);
+        result_.refine_stats = refined.stats;
         result_.refine_candidates = 1;
         result_.best = evaluator.evaluate(result_.path, workspace_);
     } else if (result_.best.collision_free) {
-        result_.path = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
-                                   cfg_.refinement, workspace_, &result_.refine_stats);
+        RefineOutcome refined = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,
+                                            cfg_.refinement, workspace_);
+        result_.path = std::move(refined.path);
+        result_.refine_stats = refined.stats;
         int tried = 1;
         // Other corridors: the particles' collision-free bests, best first.
         const double k_bias = evaluator.config().k_bias;
@@ -242,15 +246,15 @@ void Swarm::refine_best() {
 
 // Refines one more collision-free path and keeps it when it ends up shorter.
 void Swarm::refine_candidate(const PathPoints& candidate) {
-    RefineStats stats;
-    PathPoints refined = refine_path(ctx_.evaluator(), ctx_.problem(), candidate,
-                                     cfg_.refinement, workspace_, &stats);
+    RefineOutcome refined =
+        refine_path(ctx_.evaluator(), ctx_.problem(), candidate, cfg_.refinement, workspace_);
+    const RefineStats& stats = refined.stats;
     result_.refine_stats.segment_checks += stats.segment_checks;
     if (stats.refined && stats.length_after < result_.refine_stats.length_after) {
         const std::int64_t checks = result_.refine_stats.segment_checks;
         result_.refine_stats = stats;
         result_.refine_stats.segment_checks = checks;
-        result_.path = std::move(refined);
+        result_.path = std::move(refined.path);
     }
 }
 

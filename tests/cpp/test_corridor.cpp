@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "helpers.hpp"
@@ -18,6 +19,12 @@ using hpso::test::Rect;
 using hpso::test::Rng;
 
 namespace {
+
+// The outcome's path, its statistics copied to `stats`: for tests that look at both.
+std::optional<PathPoints> keep_stats(CorridorStats& stats, CorridorOutcome outcome) {
+    stats = outcome.stats;
+    return std::move(outcome.path);
+}
 
 double optimum_of(const Problem& problem, const std::vector<Rect>& rects) {
     std::vector<std::vector<Vec2>> polygons;
@@ -62,7 +69,7 @@ TEST_CASE("corridor search on an empty map: the straight drop to the finish line
     const Problem problem = problem_on(map_with(200, 200, {}), 20.0);
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);
     CorridorStats stats;
-    const auto path = corridor_path(evaluator, problem, CorridorConfig{}, &stats);
+    const auto path = keep_stats(stats, corridor_path(evaluator, problem, CorridorConfig{}));
     REQUIRE(path);
     CHECK(stats.found);
     CHECK(path->rows() == 2);
@@ -81,7 +88,7 @@ TEST_CASE("corridor search passes a block on its shorter side, near L*, collisio
     const double optimum = optimum_of(problem, blocks);
     for (int cell : {1, 2, 4, 6, 10}) {
         CAPTURE(cell);
-        const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0});
+        const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0}).path;
         REQUIRE(path);
         CHECK(evaluator.collision_free(*path, ws));
         for (Eigen::Index k = 0; k < path->rows(); ++k) CHECK((*path)(k, 0) >= 100.0);  // right side
@@ -89,7 +96,7 @@ TEST_CASE("corridor search passes a block on its shorter side, near L*, collisio
         CHECK(length >= optimum - 1e-6);
         CHECK(length <= 1.03 * optimum);
         // The refinement stage pulls it the rest of the way.
-        const PathPoints refined = refine_path(evaluator, problem, *path, RefineConfig{}, ws);
+        const PathPoints refined = refine_path(evaluator, problem, *path, RefineConfig{}, ws).path;
         CHECK(length_of(refined) <= 1.005 * optimum);
     }
 }
@@ -113,7 +120,7 @@ TEST_CASE("corridor search takes a gap barely wider than the robot, and not one 
                 FitnessWorkspace ws;
                 CorridorStats stats;
                 const auto path =
-                    corridor_path(evaluator, problem, CorridorConfig{cell, 0, offset}, &stats);
+                    keep_stats(stats, corridor_path(evaluator, problem, CorridorConfig{cell, 0, offset}));
                 REQUIRE(path);
                 CHECK(evaluator.collision_free(*path, ws));
                 // Passable when the pixel centres on the two sides lie more than w apart.
@@ -128,14 +135,14 @@ TEST_CASE("corridor search reports nothing when the field is closed, and honours
     const Problem problem = problem_on(map_with(200, 200, {{0, 95, 200, 105}}), 20.0);
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);
     CorridorStats stats;
-    CHECK_FALSE(corridor_path(evaluator, problem, CorridorConfig{}, &stats));
+    CHECK_FALSE(keep_stats(stats, corridor_path(evaluator, problem, CorridorConfig{})));
     CHECK_FALSE(stats.found);
     CHECK(stats.expanded > 0);
     CHECK(stats.length == 0.0);
 
     const Problem open = problem_on(map_with(200, 200, {{60, 80, 120, 120}}), 20.0);
     const FitnessEvaluator open_eval(open.map, open.safety_width);
-    CHECK_FALSE(corridor_path(open_eval, open, CorridorConfig{2, 5}, &stats));
+    CHECK_FALSE(keep_stats(stats, corridor_path(open_eval, open, CorridorConfig{2, 5})));
     CHECK(stats.expanded == 5);
 }
 
@@ -144,11 +151,11 @@ TEST_CASE("corridor search starts anywhere on a start segment and is determinist
     problem.start = Segment{Vec2(20, 199), Vec2(180, 199)};
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);
     FitnessWorkspace ws;
-    const auto path = corridor_path(evaluator, problem);
+    const auto path = corridor_path(evaluator, problem).path;
     REQUIRE(path);
     CHECK((*path)(0, 1) == doctest::Approx(199.0));
     CHECK(evaluator.collision_free(*path, ws));
-    const auto again = corridor_path(evaluator, problem);
+    const auto again = corridor_path(evaluator, problem).path;
     REQUIRE(again);
     CHECK(*again == *path);
 }
@@ -191,7 +198,7 @@ TEST_CASE("corridor search opens a slanted gap between two discs when it is wide
             const Problem problem =
                 problem_on(ObstacleMap::from_vector(bitmap, 200, 200), w);
             const FitnessEvaluator evaluator(problem.map, w);
-            const auto path = corridor_path(evaluator, problem);
+            const auto path = corridor_path(evaluator, problem).path;
             if (leeway < 0) {
                 CHECK_FALSE(path);  // the only way is closed
                 continue;
@@ -216,7 +223,7 @@ TEST_CASE("corridor search copes with a robot a pixel wide and with one wider th
         const Problem problem = problem_on(map_with(200, 200, blocks), w);
         const FitnessEvaluator evaluator(problem.map, w);
         CorridorStats stats;
-        const auto path = corridor_path(evaluator, problem, CorridorConfig{}, &stats);
+        const auto path = keep_stats(stats, corridor_path(evaluator, problem, CorridorConfig{}));
         REQUIRE(path);
         CHECK(stats.cell == 1);
         CHECK(evaluator.collision_free(*path, ws));
@@ -227,12 +234,12 @@ TEST_CASE("corridor search copes with a robot a pixel wide and with one wider th
     const Problem wide = problem_on(map_with(200, 200, blocks), 2000.0);
     const FitnessEvaluator wide_eval(wide.map, 2000.0);
     CorridorStats stats;
-    CHECK_FALSE(corridor_path(wide_eval, wide, CorridorConfig{}, &stats));
+    CHECK_FALSE(keep_stats(stats, corridor_path(wide_eval, wide, CorridorConfig{})));
     CHECK(stats.cell == 64);
     // No obstacle at all: the distance map is +inf and no cell needs a sub-pixel vertex.
     const Problem open = problem_on(map_with(200, 200, {}), 40.0);
     const FitnessEvaluator open_eval(open.map, 40.0);
-    const auto straight = corridor_path(open_eval, open, CorridorConfig{}, &stats);
+    const auto straight = keep_stats(stats, corridor_path(open_eval, open, CorridorConfig{}));
     REQUIRE(straight);
     CHECK(stats.length == doctest::Approx(199.0).epsilon(0.01));
 }
@@ -244,7 +251,7 @@ TEST_CASE("corridor search rejects bad configs and mismatched maps") {
     // Cell 0 is the automatic size: a quarter of w / 2 = 10 px, rounded, so an offset of 3 is
     // too large for it.
     CorridorStats stats;
-    CHECK(corridor_path(evaluator, problem, CorridorConfig{0, 0}, &stats));
+    CHECK(keep_stats(stats, corridor_path(evaluator, problem, CorridorConfig{0, 0})));
     CHECK(stats.cell == 3);
     CHECK(auto_cell(20.0) == 6);
     CHECK(auto_cell(12.5) == 4);
@@ -278,7 +285,7 @@ TEST_CASE("every corridor path on random block fields is collision free and no s
             CAPTURE(field);
             CAPTURE(cell);
             const int offset = field % cell;  // shifted grids keep the guarantee too
-            const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0, offset});
+            const auto path = corridor_path(evaluator, problem, CorridorConfig{cell, 0, offset}).path;
             if (!path) continue;
             ++found;
             CHECK(evaluator.collision_free(*path, ws));

@@ -35,8 +35,7 @@ TEST_CASE("refinement straightens a zigzag on an empty map into the perpendicula
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);
     FitnessWorkspace ws;
     const PathPoints zigzag = points({{100, 199}, {40, 150}, {160, 100}, {30, 50}, {120, 0}});
-    RefineStats stats;
-    const PathPoints refined = refine_path(evaluator, problem, zigzag, RefineConfig{}, ws, &stats);
+    const auto [refined, stats] = refine_path(evaluator, problem, zigzag, RefineConfig{}, ws);
     CHECK(stats.refined);
     CHECK(refined.rows() == 2);
     CHECK(length_of(refined) == doctest::Approx(199.0).epsilon(1e-4));
@@ -56,8 +55,7 @@ TEST_CASE("refinement wraps an obstacle to within 0.5 % of the exact optimum, co
     const PathPoints rough =
         points({{100, 199}, {150, 160}, {170, 120}, {160, 70}, {140, 30}, {150, 0}});
     REQUIRE(evaluator.collision_free(rough, ws));
-    RefineStats stats;
-    const PathPoints refined = refine_path(evaluator, problem, rough, RefineConfig{}, ws, &stats);
+    const auto [refined, stats] = refine_path(evaluator, problem, rough, RefineConfig{}, ws);
     REQUIRE(stats.refined);
     CHECK(evaluator.collision_free(refined, ws));
     CHECK(evaluator.evaluate(refined, ws).collision_free);
@@ -78,8 +76,7 @@ TEST_CASE("refinement returns a colliding path unchanged and never a longer one"
     const FitnessEvaluator evaluator(problem.map, problem.safety_width);
     FitnessWorkspace ws;
     const PathPoints through = points({{100, 199}, {100, 100}, {100, 0}});
-    RefineStats stats;
-    const PathPoints same = refine_path(evaluator, problem, through, RefineConfig{}, ws, &stats);
+    const auto [same, stats] = refine_path(evaluator, problem, through, RefineConfig{}, ws);
     CHECK_FALSE(stats.refined);
     CHECK(same == through);
     CHECK(stats.length_after == stats.length_before);
@@ -88,8 +85,8 @@ TEST_CASE("refinement returns a colliding path unchanged and never a longer one"
     const PathPoints taut = points({{100, 199}, {100, 199}, {150, 0}});
     const Problem open = problem_on(map_with(200, 200, {}), 20.0);
     const FitnessEvaluator free_eval(open.map, 20.0);
-    const PathPoints out = refine_path(free_eval, open, taut, RefineConfig{}, ws, &stats);
-    CHECK(length_of(out) <= length_of(taut) + 1e-12);
+    const RefineOutcome out = refine_path(free_eval, open, taut, RefineConfig{}, ws);
+    CHECK(length_of(out.path) <= length_of(taut) + 1e-12);
 }
 
 TEST_CASE("refinement slides a start segment's vertex too") {
@@ -98,7 +95,7 @@ TEST_CASE("refinement slides a start segment's vertex too") {
     const FitnessEvaluator evaluator(problem.map, 20.0);
     FitnessWorkspace ws;
     const PathPoints slanted = points({{20, 199}, {180, 0}});
-    const PathPoints refined = refine_path(evaluator, problem, slanted, RefineConfig{}, ws);
+    const PathPoints refined = refine_path(evaluator, problem, slanted, RefineConfig{}, ws).path;
     CHECK(length_of(refined) == doctest::Approx(199.0).epsilon(1e-3));
 }
 

@@ -80,14 +80,20 @@ struct CorridorStats {
     double length = 0.0;          //!< of the path returned, pixels; 0 when none
 };
 
-//! A collision-free path (first vertex on the start segment, last on the finish segment, any
-//! number of vertices >= 2) through the corridor the grid search finds shortest, or nothing
-//! when no corridor is open on the grid (which does not prove that none exists, see above) or
-//! the expansion budget ran out. `evaluator` gives the map and the safety width; its map must
-//! have the problem's size. Deterministic. Throws InvalidArgument for a bad config or problem.
-[[nodiscard]] std::optional<PathPoints> corridor_path(const FitnessEvaluator& evaluator,
-                                                      const Problem& problem,
-                                                      const CorridorConfig& config = {},
-                                                      CorridorStats* stats = nullptr);
+//! What corridor_path returns: the path, when one was found, and what the search did.
+struct CorridorOutcome {
+    //! A collision-free path (first vertex on the start segment, last on the finish segment,
+    //! any number of vertices >= 2); nothing when no corridor is open on the grid (which does
+    //! not prove that none exists, see above) or the expansion budget ran out.
+    std::optional<PathPoints> path;
+    CorridorStats stats;
+};
+
+//! The grid search for the corridor it finds shortest. `evaluator` gives the map and the
+//! safety width; its map must have the problem's size. Deterministic. Throws InvalidArgument
+//! for a bad config or problem.
+[[nodiscard]] CorridorOutcome corridor_path(const FitnessEvaluator& evaluator,
+                                            const Problem& problem,
+                                            const CorridorConfig& config = {});
 
 }  // namespace hpso

@@ -52,14 +52,20 @@ struct RefineStats {
     std::int64_t segment_checks = 0;  //!< collision checks made
 };
 
-//! The refined path (any number of vertices >= 2, first on the start segment, last on the
-//! finish segment) for `path` on `problem`, checked with `evaluator` (built for that problem's
-//! map and safety width). A path that is not collision free comes back unchanged with
+//! What refine_path returns: the path and what the refinement did.
+struct RefineOutcome {
+    //! The refined path (any number of vertices >= 2, first on the start segment, last on the
+    //! finish segment), or the input unchanged when stats.refined is false.
+    PathPoints path;
+    RefineStats stats;
+};
+
+//! Refines `path` on `problem`, checked with `evaluator` (built for that problem's map and
+//! safety width). A path that is not collision free comes back unchanged with
 //! stats.refined == false. Throws InvalidArgument for a bad config, or for a path of fewer
 //! than 2 vertices or with vertices off the map or not finite.
-[[nodiscard]] PathPoints refine_path(const FitnessEvaluator& evaluator, const Problem& problem,
-                                     const Eigen::Ref<const PathPoints>& path,
-                                     const RefineConfig& config, FitnessWorkspace& workspace,
-                                     RefineStats* stats = nullptr);
+[[nodiscard]] RefineOutcome refine_path(const FitnessEvaluator& evaluator, const Problem& problem,
+                                        const Eigen::Ref<const PathPoints>& path,
+                                        const RefineConfig& config, FitnessWorkspace& workspace);
 
 }  // namespace hpso
