@@ -79,6 +79,7 @@ add_library(hpso_core STATIC
   cpp/src/optimal.cpp
   cpp/src/refine.cpp
   cpp/src/corridor.cpp
+  cpp/src/describe.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -140,6 +141,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_optimal.cpp
     tests/cpp/test_refine.cpp
     tests/cpp/test_corridor.cpp
+    tests/cpp/test_describe.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   target_compile_definitions(hpso_cpp_tests PRIVATE

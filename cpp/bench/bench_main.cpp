@@ -470,7 +470,7 @@ int bench_optimal(const Options& o, const hpso::FieldSpec& spec) {
 }
 
 int bench_field(const Options& o, const hpso::ObstacleMap& map) {
-    hpso::FieldConfig config;
+    hpso::PotentialFieldConfig config;
     config.repulsion =
         o.form == "centroid" ? hpso::RepulsionForm::Centroid : hpso::RepulsionForm::Boundary;
     const hpso::Segment finish{hpso::Vec2(0.0, 0.0), hpso::Vec2(map.width() - 1.0, 0.0)};

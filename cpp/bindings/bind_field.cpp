@@ -2,14 +2,15 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include <sstream>
-
 #include "common.hpp"
 #include "hpso/potential_field.hpp"
+#include "reflect.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::Arguments;
+using hpso::bindings::bind_config;
 using hpso::bindings::readonly_view;
 using hpso::bindings::require_finite_point;
 
@@ -27,37 +28,10 @@ void bind_field(py::module_& m) {
         .value("CENTROID", RepulsionForm::Centroid, "Eq. 1: from the obstacle's centroid.")
         .value("BOUNDARY", RepulsionForm::Boundary, "From the obstacle's nearest pixel.");
 
-    const FieldConfig defaults;
-    py::class_<FieldConfig>(m, "FieldConfig", "Potential field parameters (pixels).")
-        .def(py::init([](double k_region, double tau, double k_decay, double q_robot,
-                         double q_line, RepulsionForm repulsion, double cutoff) {
-                 FieldConfig c{k_region, tau, k_decay, q_robot, q_line, repulsion, cutoff};
-                 c.validate();
-                 return c;
-             }),
-             "k_region"_a = defaults.k_region, "tau"_a = defaults.tau,
-             "k_decay"_a = defaults.k_decay, "q_robot"_a = defaults.q_robot,
-             "q_line"_a = defaults.q_line,
-             py::arg_v("repulsion", defaults.repulsion, "RepulsionForm.BOUNDARY"),
-             "cutoff"_a = defaults.cutoff)
-        .def_readwrite("k_region", &FieldConfig::k_region, "K_Region, px^2 (Table 4).")
-        .def_readwrite("tau", &FieldConfig::tau, "Safety distance tau, px (Table 4).")
-        .def_readwrite("k_decay", &FieldConfig::k_decay, "K_Decay (eq. 5).")
-        .def_readwrite("q_robot", &FieldConfig::q_robot, "Robot charge q_R.")
-        .def_readwrite("q_line", &FieldConfig::q_line, "Finish line charge q_L.")
-        .def_readwrite("repulsion", &FieldConfig::repulsion)
-        .def_readwrite("cutoff", &FieldConfig::cutoff,
-                       "Repulsion below cutoff * q_R * q_L is dropped (0 keeps all).")
-        .def("validate", &FieldConfig::validate)
-        .def("__repr__", [](const FieldConfig& c) {
-            std::ostringstream os;
-            os << "FieldConfig(k_region=" << c.k_region << ", tau=" << c.tau
-               << ", k_decay=" << c.k_decay << ", q_robot=" << c.q_robot
-               << ", q_line=" << c.q_line << ", repulsion="
-               << (c.repulsion == RepulsionForm::Centroid ? "CENTROID" : "BOUNDARY")
-               << ", cutoff=" << c.cutoff << ")";
-            return os.str();
-        });
+    bind_config<PotentialFieldConfig>(m, "Potential field parameters (pixels).",
+                                      Arguments::Positional);
+    // The former name, kept for one release (deprecated): the same class.
+    m.attr("FieldConfig") = m.attr("PotentialFieldConfig");
 
     py::class_<PotentialField>(m, "PotentialField",
                                "Attraction, repulsion and net unit field, each float32 (H, W, 2)\n"
@@ -80,23 +54,23 @@ void bind_field(py::module_& m) {
 
     m.def(
         "compute_potential_field",
-        [](const ObstacleMap& map, const Segment& finish, const FieldConfig& config) {
+        [](const ObstacleMap& map, const Segment& finish, const PotentialFieldConfig& config) {
             require_finite_point(finish.a, "finish.a");
             require_finite_point(finish.b, "finish.b");
             py::gil_scoped_release release;
             return compute_potential_field(map, finish, config);
         },
-        "map"_a, "finish"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
+        "map"_a, "finish"_a, py::arg_v("config", PotentialFieldConfig{}, "PotentialFieldConfig()"),
         "The potential field of `map` with the finish segment `finish` (pixels).");
     m.def(
         "repulsion",
-        [](const Vec2& r, double charge, const FieldConfig& config) {
+        [](const Vec2& r, double charge, const PotentialFieldConfig& config) {
             require_finite_point(r, "offset");
             require_non_negative(charge, "charge");
             config.validate();
             return repulsion(r, charge, config);
         },
-        "offset"_a, "charge"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
+        "offset"_a, "charge"_a, py::arg_v("config", PotentialFieldConfig{}, "PotentialFieldConfig()"),
         "Eq. 5: repulsion of an obstacle of charge q_I at offset robot - obstacle.");
     m.def(
         "attraction_direction",
@@ -110,11 +84,11 @@ void bind_field(py::module_& m) {
         "Unit direction of the finish line's attraction at point (regions A-D).");
     m.def(
         "influence_radius",
-        [](double charge, const FieldConfig& config) {
+        [](double charge, const PotentialFieldConfig& config) {
             require_non_negative(charge, "charge");
             config.validate();
             return influence_radius(charge, config);
         },
-        "charge"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
+        "charge"_a, py::arg_v("config", PotentialFieldConfig{}, "PotentialFieldConfig()"),
         "Distance (px) beyond which an obstacle of charge q_I is below the cutoff.");
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "hpso/describe.hpp"
 #include "hpso/field_spec.hpp"
 
 namespace py = pybind11;
@@ -53,10 +54,7 @@ void bind_field_spec(py::module_& m) {
         .def_property_readonly(
             "class_id", [](const FieldObstacle& o) { return field_class_id(o.kind); },
             "Class-map value: 1 wall, 2 gate, 3 hole.")
-        .def("__repr__", [](const FieldObstacle& o) {
-            return "FieldObstacle(kind='" + o.kind + "', " + std::to_string(o.polygon.size()) +
-                   " vertices)";
-        });
+        .def("__repr__", [](const FieldObstacle& o) { return to_string(o); });
 
     py::class_<FieldSpec>(m, "FieldSpec",
                           "A field description in metres as the C++ core reads it from JSON\n"
@@ -80,12 +78,7 @@ void bind_field_spec(py::module_& m) {
                 return py::tuple(py::cast(s.obstacles));
             },
             "Obstacles in drawing order (a tuple of FieldObstacle copies).")
-        .def("__repr__", [](const FieldSpec& s) {
-            std::ostringstream os;
-            os << "FieldSpec(name='" << s.name << "', " << s.width << " x " << s.height
-               << " m, " << s.obstacles.size() << " obstacles)";
-            return os.str();
-        });
+        .def("__repr__", [](const FieldSpec& s) { return to_string(s); });
 
     m.def(
         "load_field_spec",

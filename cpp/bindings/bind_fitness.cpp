@@ -2,48 +2,23 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include <sstream>
-
 #include "common.hpp"
 #include "hpso/fitness.hpp"
+#include "reflect.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::Arguments;
 using hpso::bindings::as_points;
+using hpso::bindings::bind_config;
+using hpso::bindings::bind_result;
 
 void bind_fitness(py::module_& m) {
-    const FitnessConfig defaults;
-    py::class_<FitnessConfig>(m, "FitnessConfig", "Fitness parameters (eqs. 15-17, Table 4).")
-        .def(py::init([](double k_touch, double k_clear, double k_bias, double vertex_weight,
-                         double sigma_per_segment) {
-                 FitnessConfig c{k_touch, k_clear, k_bias, vertex_weight, sigma_per_segment};
-                 c.validate();
-                 return c;
-             }),
-             "k_touch"_a = defaults.k_touch, "k_clear"_a = defaults.k_clear,
-             "k_bias"_a = defaults.k_bias, "vertex_weight"_a = defaults.vertex_weight,
-             "sigma_per_segment"_a = defaults.sigma_per_segment)
-        .def_readwrite("k_touch", &FitnessConfig::k_touch)
-        .def_readwrite("k_clear", &FitnessConfig::k_clear)
-        .def_readwrite("k_bias", &FitnessConfig::k_bias)
-        .def_readwrite("vertex_weight", &FitnessConfig::vertex_weight)
-        .def_readwrite("sigma_per_segment", &FitnessConfig::sigma_per_segment)
-        .def("sigma", &FitnessConfig::sigma, "vertices"_a, "sigma = sigma_per_segment (N - 1).")
-        .def("validate", &FitnessConfig::validate);
-
-    py::class_<FitnessResult>(m, "FitnessResult")
-        .def_readonly("fitness", &FitnessResult::fitness)
-        .def_readonly("touch", &FitnessResult::touch, "T (eq. 15).")
-        .def_readonly("length", &FitnessResult::length, "D, pixels.")
-        .def_readonly("collision_free", &FitnessResult::collision_free)
-        .def("__repr__", [](const FitnessResult& r) {
-            std::ostringstream os;
-            os << "FitnessResult(fitness=" << r.fitness << ", touch=" << r.touch
-               << ", length=" << r.length << ", collision_free=" << (r.collision_free ? "True" : "False")
-               << ")";
-            return os.str();
-        });
+    bind_config<FitnessConfig>(m, "Fitness parameters (eqs. 15-17, Table 4).",
+                               Arguments::Positional)
+        .def("sigma", &FitnessConfig::sigma, "vertices"_a, "sigma = sigma_per_segment (N - 1).");
+    bind_result<FitnessResult>(m, "Fitness, T, D and collision freedom of one path.");
 
     py::class_<FitnessEvaluator>(m, "FitnessEvaluator",
                                  "Scores paths (N, 2) on one map for one safety width (pixels).")

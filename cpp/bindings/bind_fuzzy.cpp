@@ -2,63 +2,25 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include <sstream>
-
 #include "common.hpp"
 #include "hpso/fuzzy.hpp"
+#include "reflect.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::Arguments;
+using hpso::bindings::bind_config;
 using hpso::bindings::shape_string;
 
 void bind_fuzzy(py::module_& m) {
-    const FuzzyConfig defaults;
-    py::class_<FuzzyConfig>(m, "FuzzyConfig",
-                            "Fuzzy controller: output singleton w_B and membership breakpoints\n"
-                            "(inputs sigma(t) / sigma(0) and sigma_dot(t) / sigma(t-1)).")
-        .def(py::init([](double w_big, double sigma_small, double sigma_medium, double sigma_big,
-                         double sigma_dot_negative, double sigma_dot_zero,
-                         double sigma_dot_positive) {
-                 FuzzyConfig c{w_big,
-                               sigma_small,
-                               sigma_medium,
-                               sigma_big,
-                               sigma_dot_negative,
-                               sigma_dot_zero,
-                               sigma_dot_positive};
-                 c.validate();
-                 return c;
-             }),
-             "w_big"_a = defaults.w_big, "sigma_small"_a = defaults.sigma_small,
-             "sigma_medium"_a = defaults.sigma_medium, "sigma_big"_a = defaults.sigma_big,
-             "sigma_dot_negative"_a = defaults.sigma_dot_negative,
-             "sigma_dot_zero"_a = defaults.sigma_dot_zero,
-             "sigma_dot_positive"_a = defaults.sigma_dot_positive)
-        .def_readwrite("w_big", &FuzzyConfig::w_big, "w_B in [0.5, 1] (Table 4; 1.0 recommended).")
-        .def_readwrite("sigma_small", &FuzzyConfig::sigma_small,
-                       "sigma ratio where S ends being 1.")
-        .def_readwrite("sigma_medium", &FuzzyConfig::sigma_medium, "sigma ratio where M peaks.")
-        .def_readwrite("sigma_big", &FuzzyConfig::sigma_big, "sigma ratio where B becomes 1.")
-        .def_readwrite("sigma_dot_negative", &FuzzyConfig::sigma_dot_negative,
-                       "sigma_dot ratio where N ends being 1.")
-        .def_readwrite("sigma_dot_zero", &FuzzyConfig::sigma_dot_zero,
-                       "sigma_dot ratio where Z peaks.")
-        .def_readwrite("sigma_dot_positive", &FuzzyConfig::sigma_dot_positive,
-                       "sigma_dot ratio where P becomes 1.")
+    bind_config<FuzzyConfig>(m,
+                             "Fuzzy controller: output singleton w_B and membership breakpoints\n"
+                             "(inputs sigma(t) / sigma(0) and sigma_dot(t) / sigma(t-1)).",
+                             Arguments::Positional)
         .def_property_readonly("w_small", &FuzzyConfig::w_small, "w_S = 1 - w_B.")
         .def_property_readonly_static(
-            "w_medium", [](py::object) { return FuzzyConfig::w_medium; }, "w_M = 0.5.")
-        .def("validate", &FuzzyConfig::validate)
-        .def("__repr__", [](const FuzzyConfig& c) {
-            std::ostringstream os;
-            os << "FuzzyConfig(w_big=" << c.w_big << ", sigma_small=" << c.sigma_small
-               << ", sigma_medium=" << c.sigma_medium << ", sigma_big=" << c.sigma_big
-               << ", sigma_dot_negative=" << c.sigma_dot_negative
-               << ", sigma_dot_zero=" << c.sigma_dot_zero
-               << ", sigma_dot_positive=" << c.sigma_dot_positive << ")";
-            return os.str();
-        });
+            "w_medium", [](py::object) { return FuzzyConfig::w_medium; }, "w_M = 0.5.");
 
     m.def(
         "fuzzy_memberships",

@@ -2,9 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include <sstream>
-
 #include "common.hpp"
+#include "hpso/describe.hpp"
 #include "hpso/map.hpp"
 #include "hpso/problem.hpp"
 #include "hpso/segmentation.hpp"
@@ -34,13 +33,6 @@ ObstacleMap map_from_array(const py::array& bitmap, double resolution) {
 
 Segment segment_from(const Vec2& a, const std::optional<Vec2>& b) { return {a, b.value_or(a)}; }
 
-std::string segment_repr(const Segment& s) {
-    std::ostringstream os;
-    os << "Segment(a=(" << s.a.x() << ", " << s.a.y() << "), b=(" << s.b.x() << ", " << s.b.y()
-       << "))";
-    return os.str();
-}
-
 }  // namespace
 
 void bind_map(py::module_& m) {
@@ -53,12 +45,7 @@ void bind_map(py::module_& m) {
         .def_property_readonly(
             "bbox", [](const Obstacle& o) { return py::make_tuple(o.x, o.y, o.width, o.height); },
             "Bounding box (x, y, width, height) in pixels.")
-        .def("__repr__", [](const Obstacle& o) {
-            std::ostringstream os;
-            os << "Obstacle(label=" << o.label << ", area=" << o.area << ", centroid=("
-               << o.centroid.x() << ", " << o.centroid.y() << "))";
-            return os.str();
-        });
+        .def("__repr__", [](const Obstacle& value) { return to_string(value); });
 
     py::class_<ObstacleMap>(m, "ObstacleMap",
                             "An obstacle bitmap (0 free, nonzero obstacle) with its connected\n"
@@ -101,12 +88,7 @@ void bind_map(py::module_& m) {
             "0 on obstacles, inf everywhere when there is no obstacle.")
         .def("occupied", &ObstacleMap::occupied, "x"_a, "y"_a,
              "True when pixel (x, y) is inside the map and an obstacle.")
-        .def("__repr__", [](const ObstacleMap& map) {
-            std::ostringstream os;
-            os << "ObstacleMap(" << map.height() << " x " << map.width() << " px, "
-               << map.resolution() << " m/px, " << map.obstacles().size() << " obstacles)";
-            return os.str();
-        });
+        .def("__repr__", [](const ObstacleMap& value) { return to_string(value); });
 
     py::class_<Segment>(m, "Segment", "A straight segment from a to b in pixels; b = a is a point.")
         .def(py::init(&segment_from), "a"_a, "b"_a = py::none())
@@ -114,7 +96,7 @@ void bind_map(py::module_& m) {
         .def_readwrite("b", &Segment::b)
         .def_property_readonly("length", &Segment::length)
         .def("at", &Segment::at, "t"_a, "The point a + t (b - a).")
-        .def("__repr__", &segment_repr);
+        .def("__repr__", [](const Segment& value) { return to_string(value); });
 
     py::class_<Problem>(m, "Problem",
                         "A planning problem in pixels: map, start segment, finish segment and\n"
@@ -137,14 +119,11 @@ void bind_map(py::module_& m) {
         .def_readonly("map", &Problem::map)
         .def_readonly("start", &Problem::start)
         .def_readonly("finish", &Problem::finish)
-        .def_readonly("safety_width", &Problem::safety_width)
-        .def("__repr__", [](const Problem& p) {
-            std::ostringstream os;
-            os << "Problem(map=" << p.map.height() << "x" << p.map.width()
-               << ", start=" << segment_repr(p.start) << ", finish=" << segment_repr(p.finish)
-               << ", safety_width=" << p.safety_width << ")";
-            return os.str();
-        });
+        .def_readonly("safety_width_px", &Problem::safety_width,
+                      "The robot's safety width w, pixels.")
+        .def_readonly("safety_width", &Problem::safety_width,
+                      "The same as safety_width_px (the name it had first).")
+        .def("__repr__", [](const Problem& value) { return to_string(value); });
 
     py::enum_<ObstacleClass>(m, "ObstacleClass", "FIRA obstacle classes.")
         .value("NONE", ObstacleClass::None)
@@ -164,12 +143,7 @@ void bind_map(py::module_& m) {
         .def_readwrite("s_hi", &HsvRange::s_hi)
         .def_readwrite("v_lo", &HsvRange::v_lo)
         .def_readwrite("v_hi", &HsvRange::v_hi)
-        .def("__repr__", [](const HsvRange& r) {
-            std::ostringstream os;
-            os << "HsvRange(h=" << r.h_lo << ".." << r.h_hi << ", s=" << r.s_lo << ".." << r.s_hi
-               << ", v=" << r.v_lo << ".." << r.v_hi << ")";
-            return os.str();
-        });
+        .def("__repr__", [](const HsvRange& value) { return to_string(value); });
 
     py::class_<ColourClass>(m, "ColourClass", "An obstacle class and the HSV boxes selecting it.")
         .def(py::init([](ObstacleClass id, std::vector<HsvRange> ranges) {

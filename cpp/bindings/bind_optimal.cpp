@@ -2,11 +2,11 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "common.hpp"
+#include "hpso/describe.hpp"
 #include "hpso/optimal.hpp"
 
 namespace py = pybind11;
@@ -84,12 +84,7 @@ void bind_optimal(py::module_& m) {
         .def_readonly("clearance", &OptimalPath::clearance, "r as computed, pixels.")
         .def_readonly("graph_nodes", &OptimalPath::graph_nodes)
         .def_readonly("graph_edges", &OptimalPath::graph_edges)
-        .def("__repr__", [](const OptimalPath& p) {
-            std::ostringstream os;
-            os << "OptimalPath(feasible=" << (p.feasible ? "True" : "False")
-               << ", length=" << p.length << ", " << p.points.rows() << " points)";
-            return os.str();
-        });
+        .def("__repr__", [](const OptimalPath& p) { return to_string(p); });
 
     // The raster margins of optimal.hpp, pixels.
     m.attr("RASTER_GROWTH_BOUND") = kRasterGrowthBound;

@@ -3,14 +3,17 @@
 #include <pybind11/stl.h>
 
 #include <optional>
-#include <sstream>
 
 #include "common.hpp"
+#include "hpso/describe.hpp"
 #include "hpso/planner.hpp"
+#include "reflect.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::Arguments;
+using hpso::bindings::bind_config;
 
 namespace {
 
@@ -97,138 +100,30 @@ void bind_planner(py::module_& m) {
         .value("BUDGET", PlanStatus::Budget, "A time or evaluation budget stopped the search.")
         .def_property_readonly("label", [](PlanStatus s) { return status_name(s); });
 
-    const PsoParams pso;
-    py::class_<PsoParams>(m, "PsoParams", "PSO coefficients (eqs. 7, 11; Table 2).")
-        .def(py::init([](double inertia, double cognitive, double social) {
-                 return PsoParams{inertia, cognitive, social};
-             }),
-             "inertia"_a = pso.inertia, "cognitive"_a = pso.cognitive, "social"_a = pso.social)
-        .def_readwrite("inertia", &PsoParams::inertia, "w")
-        .def_readwrite("cognitive", &PsoParams::cognitive, "c1")
-        .def_readwrite("social", &PsoParams::social, "c2");
-
-    const GsaParams gsa;
-    py::class_<GsaParams>(m, "GsaParams", "GSA parameters: G(t) = G0 exp(-alpha t / E).")
-        .def(py::init([](double g0, double alpha, int final_attractors, double epsilon) {
-                 return GsaParams{g0, alpha, final_attractors, epsilon};
-             }),
-             "g0"_a = gsa.g0, "alpha"_a = gsa.alpha, "final_attractors"_a = gsa.final_attractors,
-             "epsilon"_a = gsa.epsilon)
-        .def_readwrite("g0", &GsaParams::g0)
-        .def_readwrite("alpha", &GsaParams::alpha)
-        .def_readwrite("final_attractors", &GsaParams::final_attractors)
-        .def_readwrite("epsilon", &GsaParams::epsilon);
-
-    const GaParams ga;
-    py::class_<GaParams>(m, "GaParams", "Real-coded GA parameters (rates from Table 2).")
-        .def(py::init([](double mutation_rate, double crossover_rate, double mutation_scale,
-                         int tournament, int elites) {
-                 return GaParams{mutation_rate, crossover_rate, mutation_scale, tournament, elites};
-             }),
-             "mutation_rate"_a = ga.mutation_rate, "crossover_rate"_a = ga.crossover_rate,
-             "mutation_scale"_a = ga.mutation_scale, "tournament"_a = ga.tournament,
-             "elites"_a = ga.elites)
-        .def_readwrite("mutation_rate", &GaParams::mutation_rate)
-        .def_readwrite("crossover_rate", &GaParams::crossover_rate)
-        .def_readwrite("mutation_scale", &GaParams::mutation_scale)
-        .def_readwrite("tournament", &GaParams::tournament)
-        .def_readwrite("elites", &GaParams::elites);
-
-    const PlannerConfig d;
-    py::class_<PlannerConfig>(m, "PlannerConfig",
-                              "Swarm size, path size, iterations, coefficients, restarts and\n"
-                              "budgets. Defaults are the paper's Tables 2 and 4.")
-        .def(py::init([](int particles, int vertices, int iterations, double velocity_limit,
-                         double fixed_w_field, const FuzzyConfig& fuzzy, const PsoParams& pso,
-                         const GsaParams& gsa, const GaParams& ga, int max_restarts,
-                         double time_budget_ms, std::int64_t max_evaluations, bool record_history,
-                         std::vector<int> snapshot_iterations, int stall_iterations, bool refine,
-                         const RefineConfig& refinement, int refine_candidates,
-                         bool corridor_seed, const CorridorConfig& corridor,
-                         double corridor_spread) {
-                 PlannerConfig c;
-                 c.particles = particles;
-                 c.vertices = vertices;
-                 c.iterations = iterations;
-                 c.velocity_limit = velocity_limit;
-                 c.fixed_w_field = fixed_w_field;
-                 c.fuzzy = fuzzy;
-                 c.pso = pso;
-                 c.gsa = gsa;
-                 c.ga = ga;
-                 c.max_restarts = max_restarts;
-                 c.time_budget_ms = time_budget_ms;
-                 c.max_evaluations = max_evaluations;
-                 c.record_history = record_history;
-                 c.snapshot_iterations = std::move(snapshot_iterations);
-                 c.stall_iterations = stall_iterations;
-                 c.refine = refine;
-                 c.refinement = refinement;
-                 c.refine_candidates = refine_candidates;
-                 c.corridor_seed = corridor_seed;
-                 c.corridor = corridor;
-                 c.corridor_spread = corridor_spread;
-                 c.validate();
-                 return c;
-             }),
-             py::kw_only(), "particles"_a = d.particles, "vertices"_a = d.vertices,
-             "iterations"_a = d.iterations, "velocity_limit"_a = d.velocity_limit,
-             "fixed_w_field"_a = d.fixed_w_field,
-             py::arg_v("fuzzy", d.fuzzy, "FuzzyConfig()"), py::arg_v("pso", d.pso, "PsoParams()"),
-             py::arg_v("gsa", d.gsa, "GsaParams()"), py::arg_v("ga", d.ga, "GaParams()"),
-             "max_restarts"_a = d.max_restarts, "time_budget_ms"_a = d.time_budget_ms,
-             "max_evaluations"_a = d.max_evaluations, "record_history"_a = d.record_history,
-             "snapshot_iterations"_a = d.snapshot_iterations,
-             "stall_iterations"_a = d.stall_iterations, "refine"_a = d.refine,
-             py::arg_v("refinement", d.refinement, "RefineConfig()"),
-             "refine_candidates"_a = d.refine_candidates, "corridor_seed"_a = d.corridor_seed,
-             py::arg_v("corridor", d.corridor, "CorridorConfig()"),
-             "corridor_spread"_a = d.corridor_spread)
-        .def_readwrite("particles", &PlannerConfig::particles, "M")
-        .def_readwrite("vertices", &PlannerConfig::vertices, "N, start and end vertex included")
-        .def_readwrite("iterations", &PlannerConfig::iterations, "E per attempt")
-        .def_readwrite("velocity_limit", &PlannerConfig::velocity_limit, "pixels per coordinate")
-        .def_readwrite("fixed_w_field", &PlannerConfig::fixed_w_field, "W_field of the PFN methods")
-        .def_readwrite("fuzzy", &PlannerConfig::fuzzy)
-        .def_readwrite("pso", &PlannerConfig::pso)
-        .def_readwrite("gsa", &PlannerConfig::gsa)
-        .def_readwrite("ga", &PlannerConfig::ga)
-        .def_readwrite("max_restarts", &PlannerConfig::max_restarts)
-        .def_readwrite("time_budget_ms", &PlannerConfig::time_budget_ms, "0: no time budget")
-        .def_readwrite("max_evaluations", &PlannerConfig::max_evaluations, "0: no budget")
-        .def_readwrite("record_history", &PlannerConfig::record_history)
-        .def_readwrite("snapshot_iterations", &PlannerConfig::snapshot_iterations)
-        .def_readwrite("stall_iterations", &PlannerConfig::stall_iterations,
-                       "not in paper: end an attempt once its collision-free best has not\n"
-                       "improved for this many iterations; 0: run all E")
-        .def_readwrite("refine", &PlannerConfig::refine,
-                       "not in paper: apply the refinement stage to the best path")
-        .def_readwrite("refinement", &PlannerConfig::refinement)
-        .def_readwrite("refine_candidates", &PlannerConfig::refine_candidates,
-                       "not in paper: collision-free paths refined (the best, then particles'\n"
-                       "bests); the shortest result is kept")
-        .def_readwrite("corridor_seed", &PlannerConfig::corridor_seed,
-                       "not in paper: seed the first swarm with the corridor search's path\n"
-                       "and refine that path too")
-        .def_readwrite("corridor", &PlannerConfig::corridor)
-        .def_readwrite("corridor_spread", &PlannerConfig::corridor_spread,
-                       "not in paper: the other particles of the first swarm start this many\n"
-                       "pixels (standard deviation) around the corridor seed; 0: at random")
-        .def("validate", &PlannerConfig::validate);
+    bind_config<PsoParams>(m, "PSO coefficients (eqs. 7, 11; Table 2).", Arguments::Positional);
+    bind_config<GsaParams>(m, "GSA parameters: G(t) = G0 exp(-alpha t / E).",
+                           Arguments::Positional);
+    bind_config<GaParams>(m, "Real-coded GA parameters (rates from Table 2).",
+                          Arguments::Positional);
+    bind_config<PlannerConfig>(m,
+                               "Swarm size, path size, iterations, coefficients, restarts and\n"
+                               "budgets. Defaults are the paper's Tables 2 and 4.",
+                               Arguments::KeywordOnly);
 
     py::class_<PlanningContext>(m, "PlanningContext",
                                 "A problem with its potential field and fitness evaluator,\n"
                                 "computed once and shared by any number of plans. With\n"
                                 "lazy_field=True the field is computed by the first plan\n"
                                 "that needs it (or by reading `field`), not here.")
-        .def(py::init([](const Problem& problem, const FieldConfig& field_config,
+        .def(py::init([](const Problem& problem, const PotentialFieldConfig& field_config,
                          const FitnessConfig& fitness_config, bool lazy_field) {
                  py::gil_scoped_release release;
                  return std::make_unique<PlanningContext>(
                      problem, field_config, fitness_config,
                      lazy_field ? FieldTiming::Lazy : FieldTiming::Eager);
              }),
-             "problem"_a, py::arg_v("field_config", FieldConfig{}, "FieldConfig()"),
+             "problem"_a,
+             py::arg_v("field_config", PotentialFieldConfig{}, "PotentialFieldConfig()"),
              py::arg_v("fitness_config", FitnessConfig{}, "FitnessConfig()"), py::kw_only(),
              "lazy_field"_a = false)
         .def_property_readonly("problem", &PlanningContext::problem,
@@ -297,15 +192,7 @@ void bind_planner(py::module_& m) {
                                "mean_fitness, sigma, sigma_dot, w_field.")
         .def_property_readonly("snapshots", &snapshot_list,
                                "List of dicts restart, iteration, paths (M, N, 2).")
-        .def("__repr__", [](const PlanResult& r) {
-            std::ostringstream os;
-            os << "PlanResult(method=" << method_name(r.method) << ", status="
-               << status_name(r.status) << ", fitness=" << r.best.fitness
-               << ", length=" << r.best.length << ", iterations=" << r.iterations
-               << ", restarts=" << r.restarts << ", wall_ms=" << r.wall_ms << ", seed=" << r.seed
-               << ")";
-            return os.str();
-        });
+        .def("__repr__", [](const PlanResult& r) { return to_string(r); });
 
     m.def(
         "plan",

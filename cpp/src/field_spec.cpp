@@ -3,12 +3,11 @@
 // either side must be made to both.
 //
 // The polygon fill is our own, not cv::fillPoly: the Python package draws with the OpenCV of
-// its pip wheel, whose fillPoly rule changed in OpenCV 4.7 (fill edges follow the rounded
-// outline) and 4.11 (spans stay inside the outline), while Debian 12 ships OpenCV 4.6. Linking
-// the system's fillPoly would give a raster that differs from Python's by a few edge pixels.
-// fill_polygon below implements the current rule (LINE_8 outline plus scanline spans), so the
-// C++ raster no longer depends on the system's OpenCV; tests/test_field_spec.py checks it
-// pixel for pixel against cv2.fillPoly on random fields.
+// its pip wheel and the C++ core links the system's, and the two versions fill the edge
+// pixels of a polygon differently. fill_polygon below implements the rule of the wheel's
+// OpenCV (LINE_8 outline plus scanline spans inside it), so both sides give the same raster
+// whatever OpenCV the core is linked with; tests/test_field_spec.py checks it pixel for pixel
+// against cv2.fillPoly on random fields.
 #include "hpso/field_spec.hpp"
 
 #include <algorithm>

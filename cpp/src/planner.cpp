@@ -116,7 +116,7 @@ struct PlanningContext::FieldSlot {
     PotentialField field;
 };
 
-PlanningContext::PlanningContext(Problem problem, FieldConfig field_config,
+PlanningContext::PlanningContext(Problem problem, PotentialFieldConfig field_config,
                                  FitnessConfig fitness_config, FieldTiming field_timing)
     : problem_((problem.validate(), std::move(problem))),
       field_config_((field_config.validate(), field_config)),
@@ -162,7 +162,7 @@ PlanResult plan(const PlanningContext& context, const PlannerConfig& config, Met
 }
 
 PlanResult plan(const Problem& problem, const PlannerConfig& config, Method method,
-                std::uint64_t seed, const FieldConfig& field_config,
+                std::uint64_t seed, const PotentialFieldConfig& field_config,
                 const FitnessConfig& fitness_config) {
     config.validate();  // before the field is computed
     return plan(PlanningContext(problem, field_config, fitness_config, FieldTiming::Lazy), config,

@@ -162,7 +162,8 @@ PlanResult Swarm::run() {
     if (cfg_.refine) {
         refine_best();
     } else if (!best_.collision_free && result_.corridor_path.rows() >= 2) {
-        // The corridor search's path was too long to seed the swarm, which found nothing.
+        // The corridor search's path has too many vertices to seed the swarm, and the swarm
+        // found nothing: that path is the plan.
         result_.path = result_.corridor_path;
         result_.best = ctx_.evaluator().evaluate(result_.path, workspace_);
     }

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -141,7 +141,14 @@ class Problem:
         ...
     @property
     def safety_width(self) -> float:
-        ...
+        """
+        The same as safety_width_px (the name it had first).
+        """
+    @property
+    def safety_width_px(self) -> float:
+        """
+        The robot's safety width w, pixels.
+        """
     @property
     def start(self) -> Segment:
         ...
@@ -357,21 +364,47 @@ class RepulsionForm:
     @property
     def value(self) -> int:
         ...
-class FieldConfig:
+class PotentialFieldConfig:
     """
     Potential field parameters (pixels).
     """
-    repulsion: RepulsionForm
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> PotentialFieldConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> PotentialFieldConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> PotentialFieldConfig:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
         ...
     def __repr__(self) -> str:
         ...
-    def validate(self) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first bad field.
+        """
     @property
     def cutoff(self) -> float:
         """
-        Repulsion below cutoff * q_R * q_L is dropped (0 keeps all).
+        repulsion below cutoff * q_R * q_L is dropped (0 keeps all)
         """
     @cutoff.setter
     def cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -379,7 +412,7 @@ class FieldConfig:
     @property
     def k_decay(self) -> float:
         """
-        K_Decay (eq. 5).
+        K_Decay (eq. 5)
         """
     @k_decay.setter
     def k_decay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -387,7 +420,7 @@ class FieldConfig:
     @property
     def k_region(self) -> float:
         """
-        K_Region, px^2 (Table 4).
+        K_Region, px^2 (Table 4)
         """
     @k_region.setter
     def k_region(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -395,7 +428,7 @@ class FieldConfig:
     @property
     def q_line(self) -> float:
         """
-        Finish line charge q_L.
+        finish line charge q_L
         """
     @q_line.setter
     def q_line(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -403,15 +436,23 @@ class FieldConfig:
     @property
     def q_robot(self) -> float:
         """
-        Robot charge q_R.
+        robot charge q_R
         """
     @q_robot.setter
     def q_robot(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def repulsion(self) -> RepulsionForm:
+        """
+        where repulsion is measured from
+        """
+    @repulsion.setter
+    def repulsion(self, arg0: RepulsionForm) -> None:
+        ...
+    @property
     def tau(self) -> float:
         """
-        Safety distance tau, px (Table 4).
+        safety distance tau, px (Table 4)
         """
     @tau.setter
     def tau(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -440,62 +481,112 @@ class FitnessConfig:
     """
     Fitness parameters (eqs. 15-17, Table 4).
     """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> FitnessConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> FitnessConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> FitnessConfig:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, k_touch: typing.SupportsFloat | typing.SupportsIndex = 100.0, k_clear: typing.SupportsFloat | typing.SupportsIndex = 100.0, k_bias: typing.SupportsFloat | typing.SupportsIndex = 400.0, vertex_weight: typing.SupportsFloat | typing.SupportsIndex = 1000.0, sigma_per_segment: typing.SupportsFloat | typing.SupportsIndex = 266.6666666666667) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def sigma(self, vertices: typing.SupportsInt | typing.SupportsIndex) -> float:
         """
         sigma = sigma_per_segment (N - 1).
         """
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     def validate(self) -> None:
-        ...
+        """
+        Raises ValueError naming the first bad field.
+        """
     @property
     def k_bias(self) -> float:
-        ...
+        """
+        K_Bias (Table 4)
+        """
     @k_bias.setter
     def k_bias(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def k_clear(self) -> float:
-        ...
+        """
+        K_Clear (Table 4)
+        """
     @k_clear.setter
     def k_clear(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def k_touch(self) -> float:
-        ...
+        """
+        K_Touch (Table 4)
+        """
     @k_touch.setter
     def k_touch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sigma_per_segment(self) -> float:
-        ...
+        """
+        sigma = sigma_per_segment (N - 1)
+        """
     @sigma_per_segment.setter
     def sigma_per_segment(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def vertex_weight(self) -> float:
-        ...
+        """
+        t of a vertex pixel on an obstacle (eq. 16)
+        """
     @vertex_weight.setter
     def vertex_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class FitnessResult:
+    """
+    Fitness, T, D and collision freedom of one path.
+    """
     def __repr__(self) -> str:
         ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name.
+        """
     @property
     def collision_free(self) -> bool:
-        ...
+        """
+        T == 0
+        """
     @property
     def fitness(self) -> float:
-        ...
+        """
+        eq. 17
+        """
     @property
     def length(self) -> float:
         """
-        D, pixels.
+        D, pixels
         """
     @property
     def touch(self) -> float:
         """
-        T (eq. 15).
+        T (eq. 15)
         """
 class FitnessEvaluator:
     """
@@ -524,17 +615,44 @@ class FuzzyConfig:
     Fuzzy controller: output singleton w_B and membership breakpoints
     (inputs sigma(t) / sigma(0) and sigma_dot(t) / sigma(t-1)).
     """
+    __hash__: typing.ClassVar[None] = None
     w_medium: typing.ClassVar[float] = 0.5
+    @staticmethod
+    def from_dict(d: dict) -> FuzzyConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> FuzzyConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> FuzzyConfig:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, w_big: typing.SupportsFloat | typing.SupportsIndex = 1.0, sigma_small: typing.SupportsFloat | typing.SupportsIndex = 0.1, sigma_medium: typing.SupportsFloat | typing.SupportsIndex = 0.4, sigma_big: typing.SupportsFloat | typing.SupportsIndex = 0.7, sigma_dot_negative: typing.SupportsFloat | typing.SupportsIndex = -0.5, sigma_dot_zero: typing.SupportsFloat | typing.SupportsIndex = 0.0, sigma_dot_positive: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
         ...
     def __repr__(self) -> str:
         ...
-    def validate(self) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first bad field.
+        """
     @property
     def sigma_big(self) -> float:
         """
-        sigma ratio where B becomes 1.
+        sigma ratio where B becomes 1
         """
     @sigma_big.setter
     def sigma_big(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -542,7 +660,7 @@ class FuzzyConfig:
     @property
     def sigma_dot_negative(self) -> float:
         """
-        sigma_dot ratio where N ends being 1.
+        sigma_dot ratio where N ends being 1
         """
     @sigma_dot_negative.setter
     def sigma_dot_negative(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -550,7 +668,7 @@ class FuzzyConfig:
     @property
     def sigma_dot_positive(self) -> float:
         """
-        sigma_dot ratio where P becomes 1.
+        sigma_dot ratio where P becomes 1
         """
     @sigma_dot_positive.setter
     def sigma_dot_positive(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -558,7 +676,7 @@ class FuzzyConfig:
     @property
     def sigma_dot_zero(self) -> float:
         """
-        sigma_dot ratio where Z peaks.
+        sigma_dot ratio where Z peaks
         """
     @sigma_dot_zero.setter
     def sigma_dot_zero(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -566,7 +684,7 @@ class FuzzyConfig:
     @property
     def sigma_medium(self) -> float:
         """
-        sigma ratio where M peaks.
+        sigma ratio where M peaks
         """
     @sigma_medium.setter
     def sigma_medium(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -574,7 +692,7 @@ class FuzzyConfig:
     @property
     def sigma_small(self) -> float:
         """
-        sigma ratio where S ends being 1.
+        sigma ratio where S ends being 1
         """
     @sigma_small.setter
     def sigma_small(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -582,7 +700,7 @@ class FuzzyConfig:
     @property
     def w_big(self) -> float:
         """
-        w_B in [0.5, 1] (Table 4; 1.0 recommended).
+        w_B in [0.5, 1] (Table 4; 1.0 recommended)
         """
     @w_big.setter
     def w_big(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -597,34 +715,67 @@ class RefineConfig:
     The refinement stage's settings (not in the paper): string
     pulling, vertex pulling and corner splitting.
     """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> RefineConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> RefineConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> RefineConfig:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, sample_spacing: typing.SupportsFloat | typing.SupportsIndex = 4.0, max_rounds: typing.SupportsInt | typing.SupportsIndex = 12, bisection_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_vertices: typing.SupportsInt | typing.SupportsIndex = 32, split_angle: typing.SupportsFloat | typing.SupportsIndex = 0.1, min_gain: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     def validate(self) -> None:
         """
         Raises ValueError naming the first bad field.
         """
     @property
     def bisection_steps(self) -> int:
-        ...
+        """
+        halvings of a blocked move
+        """
     @bisection_steps.setter
     def bisection_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_rounds(self) -> int:
-        ...
+        """
+        rounds of vertex pulling and corner splitting
+        """
     @max_rounds.setter
     def max_rounds(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_vertices(self) -> int:
-        ...
+        """
+        corner splitting stops at this many
+        """
     @max_vertices.setter
     def max_vertices(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def min_gain(self) -> float:
         """
-        pixels per round
+        pixels; a round gaining less ends it
         """
     @min_gain.setter
     def min_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -632,7 +783,7 @@ class RefineConfig:
     @property
     def sample_spacing(self) -> float:
         """
-        pixels
+        pixels between string pulling's samples
         """
     @sample_spacing.setter
     def sample_spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -640,7 +791,7 @@ class RefineConfig:
     @property
     def split_angle(self) -> float:
         """
-        radians
+        radians; sharper turning points are split
         """
     @split_angle.setter
     def split_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -651,6 +802,10 @@ class RefineStats:
     """
     def __repr__(self) -> str:
         ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name.
+        """
     @property
     def length_after(self) -> float:
         """
@@ -663,13 +818,19 @@ class RefineStats:
         """
     @property
     def refined(self) -> bool:
-        ...
+        """
+        False when the input came back as it was
+        """
     @property
     def rounds(self) -> int:
-        ...
+        """
+        rounds of vertex pulling run
+        """
     @property
     def segment_checks(self) -> int:
-        ...
+        """
+        collision checks made
+        """
     @property
     def vertices_after(self) -> int:
         ...
@@ -681,8 +842,35 @@ class CorridorConfig:
     The corridor search's settings (not in the paper): Lazy Theta*
     on a grid of cells that keep the safety radius.
     """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> CorridorConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> CorridorConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> CorridorConfig:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, cell: typing.SupportsInt | typing.SupportsIndex = 0, max_expansions: typing.SupportsInt | typing.SupportsIndex = 0, offset: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     def validate(self) -> None:
         """
         Raises ValueError naming the first bad field.
@@ -717,6 +905,10 @@ class CorridorStats:
     """
     def __repr__(self) -> str:
         ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name.
+        """
     @property
     def cell(self) -> int:
         """
@@ -762,7 +954,9 @@ class CorridorStats:
         """
     @property
     def sight_checks(self) -> int:
-        ...
+        """
+        line-of-sight tests between vertices
+        """
 class Method:
     """
     The planners of the paper's Table 3.
@@ -885,8 +1079,35 @@ class PsoParams:
     """
     PSO coefficients (eqs. 7, 11; Table 2).
     """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> PsoParams:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> PsoParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> PsoParams:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, inertia: typing.SupportsFloat | typing.SupportsIndex = 0.4, cognitive: typing.SupportsFloat | typing.SupportsIndex = 2.0, social: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     @property
     def cognitive(self) -> float:
         """
@@ -915,29 +1136,64 @@ class GsaParams:
     """
     GSA parameters: G(t) = G0 exp(-alpha t / E).
     """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> GsaParams:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> GsaParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> GsaParams:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, g0: typing.SupportsFloat | typing.SupportsIndex = 400.0, alpha: typing.SupportsFloat | typing.SupportsIndex = 8.0, final_attractors: typing.SupportsInt | typing.SupportsIndex = 1, epsilon: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     @property
     def alpha(self) -> float:
-        ...
+        """
+        the attenuation alpha (Table 2)
+        """
     @alpha.setter
     def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def epsilon(self) -> float:
-        ...
+        """
+        keeps the force finite when agents coincide
+        """
     @epsilon.setter
     def epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def final_attractors(self) -> int:
-        ...
+        """
+        the K heaviest agents attract, K falling from M to this
+        """
     @final_attractors.setter
     def final_attractors(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def g0(self) -> float:
-        ...
+        """
+        G0 (Table 2)
+        """
     @g0.setter
     def g0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -945,35 +1201,72 @@ class GaParams:
     """
     Real-coded GA parameters (rates from Table 2).
     """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> GaParams:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> GaParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> GaParams:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, mutation_rate: typing.SupportsFloat | typing.SupportsIndex = 0.1, crossover_rate: typing.SupportsFloat | typing.SupportsIndex = 0.3, mutation_scale: typing.SupportsFloat | typing.SupportsIndex = 120.0, tournament: typing.SupportsInt | typing.SupportsIndex = 2, elites: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     @property
     def crossover_rate(self) -> float:
-        ...
+        """
+        per pair of parents (Table 2)
+        """
     @crossover_rate.setter
     def crossover_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def elites(self) -> int:
-        ...
+        """
+        best paths copied unchanged each generation
+        """
     @elites.setter
     def elites(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def mutation_rate(self) -> float:
-        ...
+        """
+        per coordinate (Table 2)
+        """
     @mutation_rate.setter
     def mutation_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mutation_scale(self) -> float:
-        ...
+        """
+        standard deviation of a mutation, pixels
+        """
     @mutation_scale.setter
     def mutation_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def tournament(self) -> int:
-        ...
+        """
+        parents win a tournament of this many
+        """
     @tournament.setter
     def tournament(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
@@ -982,16 +1275,46 @@ class PlannerConfig:
     Swarm size, path size, iterations, coefficients, restarts and
     budgets. Defaults are the paper's Tables 2 and 4.
     """
-    corridor: CorridorConfig
-    fuzzy: FuzzyConfig
-    ga: GaParams
-    gsa: GsaParams
-    pso: PsoParams
-    record_history: bool
-    refinement: RefineConfig
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> PlannerConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> PlannerConfig:
         ...
+    def __deepcopy__(self, memo: dict) -> PlannerConfig:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     def validate(self) -> None:
+        """
+        Raises ValueError naming the first bad field.
+        """
+    @property
+    def corridor(self) -> CorridorConfig:
+        """
+        the corridor search's settings
+        """
+    @corridor.setter
+    def corridor(self, arg0: CorridorConfig) -> None:
         ...
     @property
     def corridor_seed(self) -> bool:
@@ -1020,6 +1343,30 @@ class PlannerConfig:
     def fixed_w_field(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def fuzzy(self) -> FuzzyConfig:
+        """
+        the hybrids' fuzzy controller
+        """
+    @fuzzy.setter
+    def fuzzy(self, arg0: FuzzyConfig) -> None:
+        ...
+    @property
+    def ga(self) -> GaParams:
+        """
+        GA parameters
+        """
+    @ga.setter
+    def ga(self, arg0: GaParams) -> None:
+        ...
+    @property
+    def gsa(self) -> GsaParams:
+        """
+        GSA parameters
+        """
+    @gsa.setter
+    def gsa(self, arg0: GsaParams) -> None:
+        ...
+    @property
     def iterations(self) -> int:
         """
         E per attempt
@@ -1037,7 +1384,9 @@ class PlannerConfig:
         ...
     @property
     def max_restarts(self) -> int:
-        ...
+        """
+        fresh swarms after a first attempt without a free path
+        """
     @max_restarts.setter
     def max_restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
@@ -1048,6 +1397,22 @@ class PlannerConfig:
         """
     @particles.setter
     def particles(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pso(self) -> PsoParams:
+        """
+        PSO coefficients
+        """
+    @pso.setter
+    def pso(self, arg0: PsoParams) -> None:
+        ...
+    @property
+    def record_history(self) -> bool:
+        """
+        keep per-iteration statistics
+        """
+    @record_history.setter
+    def record_history(self, arg0: bool) -> None:
         ...
     @property
     def refine(self) -> bool:
@@ -1067,8 +1432,18 @@ class PlannerConfig:
     def refine_candidates(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def snapshot_iterations(self) -> list[int]:
+    def refinement(self) -> RefineConfig:
+        """
+        the refinement stage's settings
+        """
+    @refinement.setter
+    def refinement(self, arg0: RefineConfig) -> None:
         ...
+    @property
+    def snapshot_iterations(self) -> list[int]:
+        """
+        iterations at which every path is kept
+        """
     @snapshot_iterations.setter
     def snapshot_iterations(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
         ...
@@ -1112,7 +1487,7 @@ class PlanningContext:
     lazy_field=True the field is computed by the first plan
     that needs it (or by reading `field`), not here.
     """
-    def __init__(self, problem: Problem, field_config: FieldConfig = ..., fitness_config: FitnessConfig = ..., *, lazy_field: bool = False) -> None:
+    def __init__(self, problem: Problem, field_config: PotentialFieldConfig = ..., fitness_config: FitnessConfig = ..., *, lazy_field: bool = False) -> None:
         ...
     @property
     def evaluator(self) -> FitnessEvaluator:
@@ -1128,7 +1503,7 @@ class PlanningContext:
         Whether the potential field has been computed.
         """
     @property
-    def field_config(self) -> FieldConfig:
+    def field_config(self) -> PotentialFieldConfig:
         ...
     @property
     def fitness_config(self) -> FitnessConfig:
@@ -1379,7 +1754,7 @@ def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_p
     (sigma / sigma0, (sigma - sigma_prev) / sigma_prev) with eq. 9; each is 0 when its
     denominator is 0.
     """
-def compute_potential_field(map: ObstacleMap, finish: Segment, config: FieldConfig = ...) -> PotentialField:
+def compute_potential_field(map: ObstacleMap, finish: Segment, config: PotentialFieldConfig = ...) -> PotentialField:
     """
     The potential field of `map` with the finish segment `finish` (pixels).
     """
@@ -1414,7 +1789,7 @@ def fuzzy_w_field(sigma_ratio: typing.Annotated[numpy.typing.ArrayLike, numpy.fl
     W_field from Table 1 (min inference, weighted-average defuzzification), in
     [w_S, w_B]. Broadcasts over array inputs.
     """
-def influence_radius(charge: typing.SupportsFloat | typing.SupportsIndex, config: FieldConfig = ...) -> float:
+def influence_radius(charge: typing.SupportsFloat | typing.SupportsIndex, config: PotentialFieldConfig = ...) -> float:
     """
     Distance (px) beyond which an obstacle of charge q_I is below the cutoff.
     """
@@ -1472,7 +1847,7 @@ def refine_path(context: PlanningContext, path: typing.Any, config: RefineConfig
     (N, 2) in pixels on the context's problem. A path that is not collision free comes
     back unchanged with stats.refined False. The input array is not modified.
     """
-def repulsion(offset: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], charge: typing.SupportsFloat | typing.SupportsIndex, config: FieldConfig = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+def repulsion(offset: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], charge: typing.SupportsFloat | typing.SupportsIndex, config: PotentialFieldConfig = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
     """
     Eq. 5: repulsion of an obstacle of charge q_I at offset robot - obstacle.
     """
@@ -1497,3 +1872,4 @@ MAP_OPTIMUM_MARGIN: float = 0.1
 RASTER_COVER_BOUND: float = 1.6
 RASTER_GROWTH_BOUND: float = 1.21
 RASTER_SAFE_MARGIN: float = 1.3
+FieldConfig = PotentialFieldConfig

@@ -71,7 +71,7 @@ TEST_CASE("planner defaults are the paper's Tables 2 and 4") {
     CHECK(c.gsa.alpha == 8.0);
     CHECK(c.ga.mutation_rate == 0.1);
     CHECK(c.ga.crossover_rate == 0.3);
-    const FieldConfig f;
+    const PotentialFieldConfig f;
     CHECK(f.k_region == 2500.0);
     CHECK(f.tau == 35.0);
     CHECK_NOTHROW(c.validate());
@@ -430,7 +430,7 @@ TEST_CASE("a lazy context computes its field only when a plan needs it, with the
     CHECK(copy.field_computed());
     CHECK(&copy.field() == &shared.field());
 
-    FieldConfig bad;
+    PotentialFieldConfig bad;
     bad.tau = -1.0;  // validated at construction even when the field is not computed yet
     CHECK_THROWS_AS(PlanningContext(p, bad, {}, FieldTiming::Lazy), InvalidArgument);
 }

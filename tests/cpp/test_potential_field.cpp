@@ -9,7 +9,7 @@ using namespace hpso;
 using hpso::test::map_with;
 
 TEST_CASE("eq. 5: constant inside tau, exponential decay beyond") {
-    FieldConfig c;
+    PotentialFieldConfig c;
     c.tau = 10.0;
     c.k_decay = 2.0;
     c.q_robot = 1.5;
@@ -41,7 +41,7 @@ TEST_CASE("attraction: orthogonal in regions A and B, radial in C and D") {
 
 TEST_CASE("centroid form sums eq. 5 over a square obstacle's centroid") {
     const ObstacleMap map = map_with(60, 60, {{20, 20, 30, 30}});  // centroid (24.5, 24.5)
-    FieldConfig c;
+    PotentialFieldConfig c;
     c.repulsion = RepulsionForm::Centroid;
     c.cutoff = 0.0;
     const VectorField f = repulsion_field(map, c);
@@ -56,7 +56,7 @@ TEST_CASE("centroid form sums eq. 5 over a square obstacle's centroid") {
 
 TEST_CASE("boundary form measures from the nearest obstacle pixel") {
     const ObstacleMap map = map_with(80, 80, {{30, 30, 50, 33}});  // a thin wall
-    FieldConfig c;
+    PotentialFieldConfig c;
     c.cutoff = 0.0;
     const VectorField f = repulsion_field(map, c);
     const double q = 60.0 / c.k_region;
@@ -75,7 +75,7 @@ TEST_CASE("boundary form measures from the nearest obstacle pixel") {
 }
 
 TEST_CASE("cutoff bounds the influence region") {
-    FieldConfig c;
+    PotentialFieldConfig c;
     const double q = 0.1;
     const double radius = influence_radius(q, c);
     CHECK(repulsion(Vec2(radius, 0.0), q, c).norm() ==
@@ -103,10 +103,10 @@ TEST_CASE("net field is unit length and points to the finish far from obstacles"
 
 TEST_CASE("bad field parameters are rejected") {
     const ObstacleMap map = map_with(10, 10, {{2, 2, 4, 4}});
-    FieldConfig c;
+    PotentialFieldConfig c;
     c.tau = -1.0;
     CHECK_THROWS_WITH_AS((void)repulsion_field(map, c), doctest::Contains("tau"), InvalidArgument);
-    c = FieldConfig{};
+    c = PotentialFieldConfig{};
     c.k_decay = NAN;
     CHECK_THROWS_WITH_AS((void)repulsion_field(map, c), doctest::Contains("k_decay"),
                          InvalidArgument);

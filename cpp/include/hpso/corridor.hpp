@@ -2,9 +2,8 @@
 //! The corridor search (not in the paper): a global any-angle path on a coarse clearance grid.
 //!
 //! The swarm and the refinement stage are local: they improve a path inside the corridor the
-//! first collision-free particle happened to find, and on about 40 % of generated fields that
-//! corridor is not the shortest one. This stage picks the corridor globally and fast enough to
-//! run before every plan. It reads only what the planner reads, the bitmap's distance map, so
+//! first collision-free particle happened to find, which is often not the shortest one. This
+//! stage picks the corridor globally and fast enough to run before every plan. It reads only what the planner reads, the bitmap's distance map, so
 //! it works on a field seen by the robot's camera as well as on a generated one.
 //!
 //! The map is covered by square cells of `cell` pixels, each with at most one vertex. In open
@@ -31,11 +30,10 @@
 //! diagonal, the heuristic being the straight distance to the finish segment, and the path is
 //! pulled taut over its own vertices at the end.
 //!
-//! One vertex per cell is still the limit: through a very narrow gap only a path nearly along
-//! its axis passes, and a coarse grid may offer none. On 1 000 generated fields at the
-//! automatic cell size the search with the refinement stage came within 1.4 % of the raster's
-//! optimum through the gaps the fitness check leaves open on every field (BENCHMARKS.md). The
-//! refinement stage afterwards pulls the path taut against the obstacles.
+//! One vertex per cell is the limit: through a very narrow gap only a path nearly along its
+//! axis passes, and a coarse grid may offer none. The refinement stage afterwards pulls the
+//! path taut against the obstacles (BENCHMARKS.md compares the result with the raster's
+//! optimum on generated fields).
 #pragma once
 
 #include <cstdint>
@@ -51,7 +49,7 @@ struct CorridorConfig {
     //! Cell side in pixels; 0 (the default): a third of the safety radius w / 2, rounded down
     //! (6 px for the adult robot's 20 px at 1 cm/px, 4 px for the kid's 12.5 px; see
     //! auto_cell). The grid has H W / cell^2 cells; smaller cells cost more but open more of
-    //! the gaps that are barely wider than the robot (BENCHMARKS.md has sweeps over the size).
+    //! the gaps that are barely wider than the robot.
     int cell = 0;
     //! Stop after expanding this many cells without reaching the finish; 0: no limit.
     std::int64_t max_expansions = 0;

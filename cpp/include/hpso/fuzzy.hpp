@@ -35,10 +35,10 @@ struct FuzzyConfig {
     // not in paper (Fig. 11 has no numbers): sigma_dot_ratio is the relative change of the
     // spread per iteration. A swarm that halves its spread in one iteration is fully
     // contracting (N), one that grows it by half fully expanding (P); a steady spread is Z.
-    // N + Z + P = 1. A converged swarm's spread jitters by 20-30 % per iteration, so
-    // narrower terms make W_field flip between its extremes; on the default field and 12
-    // generated ones, +-0.5 found a collision-free path in a single attempt in about 80 % of
-    // runs against about 70 % with +-0.05 (BENCHMARKS.md, tools/ablate.py).
+    // N + Z + P = 1. A converged swarm's spread jitters by a sizeable fraction per
+    // iteration, so narrower terms would make W_field flip between its extremes from one
+    // iteration to the next; terms this wide let it follow the swarm's trend (tools/ablate.py
+    // compares widths; BENCHMARKS.md has its figures).
     double sigma_dot_negative = -0.5;  //!< N is 1 at and below this
     double sigma_dot_zero = 0.0;       //!< Z peaks here
     double sigma_dot_positive = 0.5;   //!< P is 1 at and above this

@@ -51,8 +51,8 @@
 //! Cost: with n convex vertices and e polygon edges, O(n^2 e) for the graph (each of the
 //! 4 bitangents of a pair of circles is tested against the cones first, then against the
 //! polygons whose bounding boxes it comes near), O(g log g) for Dijkstra on its g edges.
-//! Measured: 0.2-0.5 ms on the default field and on fields of 8 random walls and blocks
-//! (100-200 nodes), 1.7 ms for 8 polygons of 12 vertices (320 nodes).
+//! A field of a few walls and blocks gives a graph of a few hundred nodes (BENCHMARKS.md has
+//! the times).
 #pragma once
 
 #include <limits>
@@ -148,7 +148,7 @@ inline constexpr double kMapOptimumMargin = 0.1;
 //!
 //! The start must be a point (problem.start.a == problem.start.b). Infeasible, never throwing,
 //! as shortest_path is. Cost: the tangent graph over the contours' convex vertices, which
-//! staircase edges multiply: 10-25 ms on generated 1 cm/px fields (450-620 contour vertices).
+//! staircase edges multiply (hundreds of contour vertices on a generated 1 cm/px field).
 //! Throws InvalidArgument for a segment start, an invalid problem, a clearance below 0 or bad
 //! options.
 [[nodiscard]] OptimalPath map_shortest_path(const Problem& problem,

@@ -60,10 +60,10 @@ struct GsaParams {
 struct GaParams {
     double mutation_rate = 0.1;   //!< per coordinate, Table 2
     double crossover_rate = 0.3;  //!< per pair of parents, Table 2
-    //! not in paper: a mutation adds Gaussian noise of this standard deviation (pixels).
-    //! A third of the default field's width: with 20 px the GA found a free path in one
-    //! attempt in 50 % of runs on generated fields (15 % on the default field), with 120 px
-    //! in 96 % (40 %) (tools/ablate.py, BENCHMARKS.md).
+    //! not in paper: a mutation adds Gaussian noise of this standard deviation (pixels), a
+    //! third of the default field's width: steps that large let a mutation carry a path
+    //! across an obstacle into another corridor, which small steps rarely do (the ablation of
+    //! tools/ablate.py compares scales; BENCHMARKS.md has its figures).
     double mutation_scale = 120.0;
     int tournament = 2;  //!< not in paper: parents win a tournament of this many
     int elites = 1;      //!< not in paper: the best paths copied unchanged each generation
@@ -199,12 +199,12 @@ enum class FieldTiming {
 //! may plan on it; copies share the field.
 class PlanningContext {
    public:
-    explicit PlanningContext(Problem problem, FieldConfig field_config = {},
+    explicit PlanningContext(Problem problem, PotentialFieldConfig field_config = {},
                              FitnessConfig fitness_config = {},
                              FieldTiming field_timing = FieldTiming::Eager);
 
     [[nodiscard]] const Problem& problem() const { return problem_; }
-    [[nodiscard]] const FieldConfig& field_config() const { return field_config_; }
+    [[nodiscard]] const PotentialFieldConfig& field_config() const { return field_config_; }
     //! The potential field; a lazy context computes it here on the first call.
     [[nodiscard]] const PotentialField& field() const;
     //! Whether the field has been computed (always true for an eager context).
@@ -215,7 +215,7 @@ class PlanningContext {
    private:
     struct FieldSlot;
     Problem problem_;
-    FieldConfig field_config_;
+    PotentialFieldConfig field_config_;
     FieldTiming field_timing_;
     std::shared_ptr<FieldSlot> field_;
     FitnessEvaluator evaluator_;
@@ -235,7 +235,7 @@ class PlanningContext {
 //! the plan needs it, costs tens of milliseconds on a 4.5 m field at 1 cm/px), so prefer a
 //! context for repeated plans.
 [[nodiscard]] PlanResult plan(const Problem& problem, const PlannerConfig& config, Method method,
-                              std::uint64_t seed, const FieldConfig& field_config = {},
+                              std::uint64_t seed, const PotentialFieldConfig& field_config = {},
                               const FitnessConfig& fitness_config = {});
 
 //! One plan of a batch.

@@ -16,7 +16,8 @@ enum class RepulsionForm {
     Boundary,  //!< not in paper: distance and direction from the obstacle's nearest pixel
 };
 
-struct FieldConfig {
+//! The potential field's parameters (named apart from FieldSpec, the FIRA field's layout).
+struct PotentialFieldConfig {
     double k_region = 2500.0;  //!< K_Region in px^2, Table 4; q_I = A_I / K_Region (eq. 4)
     double tau = 35.0;         //!< safety distance tau in px, Table 4 (eq. 5)
     double k_decay = 1.0;      //!< K_Decay (eq. 5); not in paper: its value is not given
@@ -30,10 +31,12 @@ struct FieldConfig {
 
     void validate() const;  //!< throws InvalidArgument naming the bad field
 };
+//! The former name of PotentialFieldConfig, kept for one release (deprecated).
+using FieldConfig = PotentialFieldConfig;
 
 //! Repulsion of one obstacle on a robot at offset r = robot - obstacle point (eqs. 2-5).
 //! `charge` is q_I; returns 0 at r = 0.
-[[nodiscard]] Vec2 repulsion(const Vec2& r, double charge, const FieldConfig& config);
+[[nodiscard]] Vec2 repulsion(const Vec2& r, double charge, const PotentialFieldConfig& config);
 
 //! Unit direction of the finish line's attraction at p (section 2.2): orthogonal to the
 //! line between the normals through its endpoints (regions A, B), towards the nearer
@@ -42,7 +45,7 @@ struct FieldConfig {
 
 //! The distance beyond which an obstacle of charge q_I exerts less than the cutoff
 //! (+inf when config.cutoff == 0 or k_decay == 0; 0 when even its peak q_R q_I is below).
-[[nodiscard]] double influence_radius(double charge, const FieldConfig& config);
+[[nodiscard]] double influence_radius(double charge, const PotentialFieldConfig& config);
 
 //! An H x W field of 2-D vectors, row-major, (x, y) interleaved: value(x, y) is at
 //! data[2 * (y * W + x)]. Float32 to halve memory; the planner only needs directions.
@@ -63,11 +66,11 @@ struct VectorField {
 //! obstacle, the pixels of its influence region (clipped to the map), so at worst
 //! pixels x obstacles; the boundary form adds an exact feature transform (nearest obstacle
 //! pixel) per region, linear in its area.
-[[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config);
+[[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const PotentialFieldConfig& config);
 
 //! q_R q_L times the attraction direction, per pixel.
 [[nodiscard]] VectorField attraction_field(int height, int width, const Segment& finish,
-                                           const FieldConfig& config);
+                                           const PotentialFieldConfig& config);
 
 //! Attraction, repulsion and their normalised sum F_net (eq. 6).
 struct PotentialField {
@@ -79,6 +82,6 @@ struct PotentialField {
 //! Computes the whole field once per map and finish line.
 [[nodiscard]] PotentialField compute_potential_field(const ObstacleMap& map,
                                                      const Segment& finish,
-                                                     const FieldConfig& config = {});
+                                                     const PotentialFieldConfig& config = {});
 
 }  // namespace hpso

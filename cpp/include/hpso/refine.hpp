@@ -3,7 +3,7 @@
 //!
 //! The swarm finds a path in the right corridor, but with E = 300 iterations and 8 vertices its
 //! turning points settle a few pixels off the obstacles and its segments zigzag, so it runs
-//! 10-15 % longer than the shortest path with clearance. This stage shortens it locally,
+//! longer than the shortest path with clearance. This stage shortens it locally,
 //! keeping it collision free under the same fitness check the swarm uses
 //! (FitnessEvaluator::collision_free), in three steps:
 //!
@@ -43,8 +43,8 @@ struct RefineConfig {
 };
 
 struct RefineStats {
-    //! false when the input came back as it was: it was not collision free, or (never seen,
-    //! but checked) the refined path failed the final check.
+    //! false when the input comes back as it is: it is not collision free, or (a safeguard)
+    //! the refined path fails the final check.
     bool refined = false;
     double length_before = 0.0, length_after = 0.0;  //!< pixels
     int vertices_before = 0, vertices_after = 0;
