@@ -94,13 +94,23 @@ def _bench() -> dict[str, Any]:
     if not BENCH.is_file():
         return {}
     runs = {f"plan-{m}": ["--method", m, "--runs", "3", "--iterations", "40"] for m in METHODS}
-    runs["plan-corridor"] = ["--runs", "3", "--refine", "--stall", "10", "--corridor", "5",
-                             "--spread", "5"]
+    runs["plan-corridor"] = [
+        "--runs",
+        "3",
+        "--refine",
+        "--stall",
+        "10",
+        "--corridor",
+        "5",
+        "--spread",
+        "5",
+    ]
     runs["plan-generated"] = ["--generated", "4", "--runs", "2", "--refine", "--stall", "5"]
     out: dict[str, Any] = {}
     for name, args in runs.items():
-        text = subprocess.run([str(BENCH), "plan", *args, "--json"], check=True,
-                              capture_output=True, text=True).stdout
+        text = subprocess.run(
+            [str(BENCH), "plan", *args, "--json"], check=True, capture_output=True, text=True
+        ).stdout
         data = json.loads(text)
         out[name] = {k: v for k, v in data.items() if not any(t in k for t in TIME_KEYS)}
     return out
@@ -121,7 +131,9 @@ def collect() -> dict[str, Any]:
         out[f"{pname}/refine_path"] = [_digest(refined), stats.segment_checks, stats.rounds]
         corridor, cstats = h.corridor_path(context)
         out[f"{pname}/corridor_path"] = [
-            None if corridor is None else _digest(corridor), cstats.expanded, cstats.sight_checks
+            None if corridor is None else _digest(corridor),
+            cstats.expanded,
+            cstats.sight_checks,
         ]
     out["bench"] = _bench()
     return out
