@@ -61,14 +61,17 @@ struct GaParams {
     double mutation_rate = 0.1;   //!< per coordinate, Table 2
     double crossover_rate = 0.3;  //!< per pair of parents, Table 2
     //! not in paper: a mutation adds Gaussian noise of this standard deviation (pixels), a
-    //! third of the default field's width: steps that large let a mutation carry a path
-    //! across an obstacle into another corridor, which small steps rarely do (the ablation of
-    //! tools/ablate.py compares scales; BENCHMARKS.md has its figures).
+    //! third of the default field's width, so that a mutated vertex can land beyond an
+    //! obstacle; with much smaller steps the GA found a free path in one attempt far less
+    //! often (tools/ablate.py compares scales; BENCHMARKS.md has the figures).
     double mutation_scale = 120.0;
     int tournament = 2;  //!< not in paper: parents win a tournament of this many
     int elites = 1;      //!< not in paper: the best paths copied unchanged each generation
 };
 
+//! Everything a plan is configured by. Its members are listed once more, by name, in
+//! describe.hpp (to_string, equality, the Python class and its dict form): a new member goes
+//! there too, which tests/test_configs.py checks.
 struct PlannerConfig {
     int particles = 10;    //!< M, Table 4
     int vertices = 8;      //!< N including start and end vertex, Table 4 / PAPER_NOTES.md
