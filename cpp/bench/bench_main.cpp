@@ -550,7 +550,7 @@ int bench_optimal(const Options& o, const hpso::FieldSpec& spec) {
 
 int bench_field(const Options& o, const hpso::ObstacleMap& map) {
     using hpso::Vec2;
-    hpso::FieldConfig config;
+    hpso::PotentialFieldConfig config;
     config.repulsion =
         o.form == "centroid" ? hpso::RepulsionForm::Centroid : hpso::RepulsionForm::Boundary;
     const double w1 = map.width() - 1.0, h1 = map.height() - 1.0;

@@ -3,7 +3,7 @@
 //!
 //! The swarm finds a path in the right corridor, but with E = 300 iterations and 8 vertices its
 //! turning points settle a few pixels off the obstacles and its segments zigzag, so it runs
-//! 10-15 % longer than the shortest path with clearance. This stage shortens it locally,
+//! longer than the shortest path with clearance. This stage shortens it locally,
 //! keeping it collision free under the same fitness check the swarm uses
 //! (FitnessEvaluator::collision_free), in three steps:
 //!
@@ -43,8 +43,8 @@ struct RefineConfig {
 };
 
 struct RefineStats {
-    //! false when the input came back as it was: it was not collision free, or (never seen,
-    //! but checked) the refined path failed the final check.
+    //! false when the input comes back as it is: it is not collision free, or (a safeguard)
+    //! the refined path fails the final check.
     bool refined = false;
     double length_before = 0.0, length_after = 0.0;  //!< pixels
     int vertices_before = 0, vertices_after = 0;
@@ -52,14 +52,20 @@ struct RefineStats {
     std::int64_t segment_checks = 0;  //!< collision checks made
 };
 
-//! The refined path (any number of vertices >= 2, first on the start segment, last on the
-//! finish segment) for `path` on `problem`, checked with `evaluator` (built for that problem's
-//! map and safety width). A path that is not collision free comes back unchanged with
+//! What refine_path returns: the path and what the refinement did.
+struct RefineOutcome {
+    //! The refined path (any number of vertices >= 2, first on the start segment, last on the
+    //! finish segment), or the input unchanged when stats.refined is false.
+    PathPoints path;
+    RefineStats stats;
+};
+
+//! Refines `path` on `problem`, checked with `evaluator` (built for that problem's map and
+//! safety width). A path that is not collision free comes back unchanged with
 //! stats.refined == false. Throws InvalidArgument for a bad config, or for a path of fewer
 //! than 2 vertices or with vertices off the map or not finite.
-[[nodiscard]] PathPoints refine_path(const FitnessEvaluator& evaluator, const Problem& problem,
-                                     const Eigen::Ref<const PathPoints>& path,
-                                     const RefineConfig& config, FitnessWorkspace& workspace,
-                                     RefineStats* stats = nullptr);
+[[nodiscard]] RefineOutcome refine_path(const FitnessEvaluator& evaluator, const Problem& problem,
+                                        const Eigen::Ref<const PathPoints>& path,
+                                        const RefineConfig& config, FitnessWorkspace& workspace);
 
 }  // namespace hpso
