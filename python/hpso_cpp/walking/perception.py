@@ -55,6 +55,7 @@ All points are field coordinates in metres (x right, y down, origin top-left).
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -230,7 +231,10 @@ def _runs(
     return bottom, top_of[bottom, column], column
 
 
+@functools.lru_cache(maxsize=8)
 def _visible_polygon(camera: CameraPose, low: float, high: float) -> npt.NDArray[np.float64]:
+    """The ground in view (cached: a camera that does not move relative to its frame, as the
+    robot-frame navigator's, gives the same polygon every frame; the result is read-only)."""
     import shapely
 
     width, height = camera.config.width, camera.config.height
@@ -254,9 +258,13 @@ def _visible_polygon(camera: CameraPose, low: float, high: float) -> npt.NDArray
     polygons = [g for g in getattr(visible, "geoms", [visible]) if g.geom_type == "Polygon"]
     polygons = [g for g in polygons if not g.is_empty]
     if not polygons:
-        return np.zeros((0, 2))
+        empty = np.zeros((0, 2))
+        empty.flags.writeable = False
+        return empty
     largest = max(polygons, key=lambda g: g.area)
-    return np.asarray(largest.exterior.coords, dtype=np.float64)[:-1]
+    result = np.asarray(largest.exterior.coords, dtype=np.float64)[:-1]
+    result.flags.writeable = False
+    return result
 
 
 def perceive(

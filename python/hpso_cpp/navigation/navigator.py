@@ -1,0 +1,875 @@
+"""The navigator: head camera, IMU yaw and odometry in, gait commands out, all robot frame.
+
+Frames and units: see :mod:`hpso_cpp.navigation.camera` (x forward, y left, z up, metres,
+radians counter-clockwise). On every control tick :meth:`Navigator.tick` takes
+
+- ``bgr``: the head camera's picture (``uint8 (H, W, 3)``, OpenCV order, the size of the
+  :class:`~hpso_cpp.navigation.camera.CameraModel`);
+- ``imu_yaw``: the IMU's integrated yaw, radians (any fixed zero; only changes count, and the
+  yaw held at the first tick is the finish direction);
+- ``odometry``: ``(forward, left, turn)`` of the motion since the previous tick, in the robot
+  frame of the previous tick (metres, metres, radians; the turn is used only without an IMU);
+- ``timestamp``: seconds, increasing;
+
+and optionally the IMU's pitch and roll (radians, nose down and left side up positive) and the
+head's pan and tilt. It returns a :class:`Command` and a :class:`TickDebug`.
+
+What it does: the frame is segmented and projected to the floor
+(:func:`~hpso_cpp.navigation.camera.observe`) and folded into the robot-centred
+:class:`~hpso_cpp.navigation.local_map.LocalMap`, moved by each odometry increment first. The
+white finish line is fitted to the white floor pixels and tracked through the same motion;
+until it is seen, the goal is the far edge of the local map in the finish direction (the yaw
+held since the first tick). The plan is made in the local map by the compiled core (any
+planner name with its PlannerConfig; :func:`hpso_cpp.api.make_problem`,
+:func:`hpso_cpp.planning.context`, :func:`hpso_cpp.planning.plan`) every ``replan_every``
+ticks and at once when the map blocks the current path (the core's
+:class:`FitnessEvaluator` decides). The plan is followed with
+:class:`hpso_cpp.walking.follower.PathFollower` in the navigator's odometry frame (the start
+pose of the plan composed with the increments since: a few steps of dead reckoning only).
+
+Commands: ``"walk"`` (a step within the preset's limits), ``"turn_in_place"``, ``"back_off"``
+(a short step backwards when the robot stands inside an obstacle's clearance with nowhere
+free to plan from), ``"stop"``. :attr:`Command.reason` says why (``"finished"``,
+``"no_way"``, ``"bad_image"``, ``"no_plan"``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from hpso_cpp import _core
+from hpso_cpp._checks import real
+from hpso_cpp.navigation.camera import CameraModel, observe
+from hpso_cpp.navigation.local_map import GridGeometry, LocalMap, LocalMapConfig, rotate
+from hpso_cpp.walking.follower import PathFollower, default_overshoot
+from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset, wrap_angle
+from hpso_cpp.walking.perception import PerceptionConfig
+
+__all__ = [
+    "COMMAND_KINDS",
+    "DEFAULT_SAFETY_WIDTHS",
+    "Command",
+    "Navigator",
+    "NavigatorConfig",
+    "TickDebug",
+    "default_planner_config",
+    "fit_line",
+]
+
+#: What a command asks the gait to do.
+COMMAND_KINDS = ("walk", "turn_in_place", "back_off", "stop")
+#: Robot width the planner keeps clear (metres) per preset: the FIRA fields' safety widths.
+DEFAULT_SAFETY_WIDTHS = {"adult": 0.40, "kid": 0.25}
+_BLOCK_TOLERANCE_PX = 1.0
+#: A periodic re-plan replaces a clear current path only when it is shorter than this fraction
+#: of what remains of it (plans of new seeds do not flip between detours of the same length).
+ADOPT_RATIO = 0.9
+#: Added to the follower's default overshoot: the finish line's estimate is a few centimetres
+#: off, and stopping short of the end zone fails the run.
+_OVERSHOOT_MARGIN = 0.04
+
+
+def _length(path: npt.NDArray[np.float64]) -> float:
+    return float(np.hypot(*np.diff(path, axis=0).T).sum()) if len(path) > 1 else 0.0
+
+
+def default_planner_config() -> _core.PlannerConfig:
+    """The headline planner of BENCHMARKS.md (with ``"h-pso"``)."""
+    return _core.PlannerConfig(
+        corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
+    )
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    """How the navigator maps, re-plans and stops.
+
+    Attributes
+    ----------
+    local_map : LocalMapConfig
+    perception : PerceptionConfig
+        Segmentation and projection (range ring, slanted-side filter).
+    replan_every : int
+        Re-plan after this many ticks on one path (and at once when it is blocked).
+    no_way_plans : int
+        Consecutive plans without a collision-free path before the navigator stops with
+        ``"no_way"``.
+    finish_min_points : int
+        White floor points a frame needs for a finish-line fit.
+    finish_min_length : float
+        Smallest extent of those points along the fitted line, metres.
+    finish_max_width : float
+        Largest standard deviation across the line, metres.
+    finish_blend : float
+        Weight of a new fit against the tracked line, in (0, 1].
+    overshoot : float or None
+        How far past the finish line the robot walks before it stops, metres; None: the
+        follower's default for the preset plus 4 cm.
+    goal_distance : float
+        Until the finish line is seen (or while it lies farther), the goal is the line across
+        the finish direction this far ahead, metres (at most 0.8 of the distance to the map's
+        edge in that direction).
+    goal_scales : tuple of float
+        When no corridor leads to the goal, the goal lines at these fractions of the distance
+        are tried in turn (the robot approaches as far as it can); with none open the plan
+        fails (after ``no_way_plans`` such plans: ``"no_way"``).
+    boundary_min_length : float
+        A straight run of yellow floor points (class 3) at least this long is a field side
+        line: it is drawn across the whole local map as a boundary, metres.
+    dark_level, bright_level, min_contrast : float
+        A frame whose mean level (over pixels and channels) lies below ``dark_level`` or above
+        ``bright_level``, or whose largest per-channel standard deviation lies below
+        ``min_contrast``, is not used (the robot stops).
+    """
+
+    local_map: LocalMapConfig = field(default_factory=LocalMapConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    replan_every: int = 5
+    no_way_plans: int = 3
+    finish_min_points: int = 40
+    finish_min_length: float = 0.4
+    finish_max_width: float = 0.06
+    finish_blend: float = 0.5
+    overshoot: float | None = None
+    goal_distance: float = 2.5
+    goal_scales: tuple[float, ...] = (1.0, 0.6, 0.35)
+    boundary_min_length: float = 1.0
+    dark_level: float = 20.0
+    bright_level: float = 235.0
+    min_contrast: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.local_map, LocalMapConfig):
+            raise TypeError("local_map must be a LocalMapConfig")
+        if not isinstance(self.perception, PerceptionConfig):
+            raise TypeError("perception must be a PerceptionConfig")
+        for name in ("replan_every", "no_way_plans", "finish_min_points"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name} must be an int >= 1, got {value!r}")
+        if not 0.0 < real(self.finish_blend, "finish_blend") <= 1.0:
+            raise ValueError("finish_blend must lie in (0, 1]")
+        if real(self.goal_distance, "goal_distance") <= 0.0:
+            raise ValueError("goal_distance must be positive")
+        scales = tuple(real(v, "goal_scales") for v in self.goal_scales)
+        if not scales or not all(0.0 < v <= 1.0 for v in scales):
+            raise ValueError("goal_scales must be fractions in (0, 1], at least one")
+        object.__setattr__(self, "goal_scales", scales)
+        for name in ("finish_min_length", "finish_max_width", "boundary_min_length"):
+            if real(getattr(self, name), name) <= 0.0:
+                raise ValueError(f"{name} must be positive")
+        if self.overshoot is not None and real(self.overshoot, "overshoot") < 0.0:
+            raise ValueError("overshoot must be non-negative")
+
+
+@dataclass(frozen=True)
+class Command:
+    """The next gait command, robot frame.
+
+    Attributes
+    ----------
+    kind : {"walk", "turn_in_place", "back_off", "stop"}
+    forward, lateral : float
+        Step displacement, metres (lateral to the left).
+    turn : float
+        Heading change, radians, counter-clockwise.
+    reason : str
+        Why a stop (``"finished"``, ``"no_way"``, ``"bad_image"``, ``"no_plan"``), or empty.
+    """
+
+    kind: str
+    forward: float = 0.0
+    lateral: float = 0.0
+    turn: float = 0.0
+    reason: str = ""
+
+    def step(self) -> StepCommand:
+        """As a :class:`~hpso_cpp.walking.gait.StepCommand` (whose side and turn point to the
+        right: the field frame has y down)."""
+        return StepCommand(self.forward, -self.lateral, -self.turn)
+
+
+@dataclass(frozen=True)
+class TickDebug:
+    """What the navigator knew and did on one tick (robot frame, metres).
+
+    Attributes
+    ----------
+    occupancy : numpy.ndarray
+        The local map's raster (``uint8 (rows, cols)``, 1 obstacle).
+    geometry : GridGeometry
+        Where that raster lies in the robot frame.
+    plan : numpy.ndarray or None
+        The current path ``(K, 2)``, robot frame.
+    finish : numpy.ndarray or None
+        The tracked finish line as two points ``(2, 2)`` (clipped to the map), robot frame.
+    goal : numpy.ndarray or None
+        The goal segment of the last plan ``(2, 2)``, robot frame.
+    replan : str
+        Why a plan was made this tick (``"initial"``, ``"periodic"``, ``"blocked"``,
+        ``"no_path"``), or empty.
+    note : str
+        What came of it (a kept path, no collision-free path, ...).
+    perception_ms, map_ms, plan_ms : float
+        Wall time of the parts of this tick.
+    points : int
+        Obstacle points in the local map.
+    """
+
+    occupancy: npt.NDArray[np.uint8]
+    geometry: GridGeometry
+    plan: npt.NDArray[np.float64] | None
+    finish: npt.NDArray[np.float64] | None
+    goal: npt.NDArray[np.float64] | None
+    replan: str
+    note: str
+    perception_ms: float
+    map_ms: float
+    plan_ms: float
+    points: int
+
+    @property
+    def total_ms(self) -> float:
+        """Perception, map and plan time together."""
+        return self.perception_ms + self.map_ms + self.plan_ms
+
+
+def fit_line(
+    points: npt.NDArray[np.float64], min_points: int, min_length: float, max_width: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None:
+    """A straight line through floor points: (unit normal, centroid), or None when there are
+    fewer than ``min_points`` on it, they extend less than ``min_length`` along it or their
+    standard deviation across it exceeds ``max_width`` (metres). When the points do not form
+    one line (another white mark in view), the longest straight run found by a Hough
+    transform on a 2 cm raster of them is fitted instead."""
+    fit = _pca_line(points, min_points, min_length, max_width)
+    if fit is not None or len(points) < max(min_points, 3):
+        return fit
+    import cv2
+
+    cell = 0.02
+    low = points.min(axis=0)
+    px = np.floor((points - low) / cell).astype(np.int64)
+    size = px.max(axis=0) + 1
+    if size[0] * size[1] > 4_000_000:
+        return None
+    image = np.zeros((int(size[1]), int(size[0])), dtype=np.uint8)
+    image[px[:, 1], px[:, 0]] = 255
+    length = max(2.0, min_length / cell)
+    found = cv2.HoughLinesP(
+        image, 1.0, math.pi / 360.0, threshold=int(length / 2), minLineLength=length, maxLineGap=5
+    )
+    if found is None:
+        return None
+    segments = found.reshape(-1, 4).astype(np.float64)
+    if len(segments) == 0:
+        return None
+    longest = segments[int(np.argmax(np.hypot(segments[:, 2] - segments[:, 0], segments[:, 3] - segments[:, 1])))]
+    a = low + (longest[:2] + 0.5) * cell
+    b = low + (longest[2:] + 0.5) * cell
+    along = (b - a) / max(float(np.hypot(*(b - a))), 1e-12)
+    normal = np.array([-along[1], along[0]])
+    inliers = points[np.abs((points - a) @ normal) <= max_width]
+    return _pca_line(inliers, min_points, min_length, max_width)
+
+
+def _pca_line(
+    points: npt.NDArray[np.float64], min_points: int, min_length: float, max_width: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None:
+    if len(points) < max(min_points, 3):
+        return None
+    centre = points.mean(axis=0)
+    values, vectors = np.linalg.eigh(np.cov((points - centre).T))
+    along = vectors[:, 1]
+    extent = float(np.ptp((points - centre) @ along))
+    if extent < min_length or math.sqrt(max(float(values[0]), 0.0)) > max_width:
+        return None
+    return vectors[:, 0].copy(), centre
+
+
+def _clip_line(
+    point: npt.NDArray[np.float64], direction: npt.NDArray[np.float64], low: Any, high: Any
+) -> npt.NDArray[np.float64] | None:
+    """The part of the line ``point + t direction`` inside the box ``low .. high``."""
+    t0, t1 = -np.inf, np.inf
+    for axis in range(2):
+        if abs(direction[axis]) < 1e-12:
+            if not low[axis] <= point[axis] <= high[axis]:
+                return None
+            continue
+        a = (low[axis] - point[axis]) / direction[axis]
+        b = (high[axis] - point[axis]) / direction[axis]
+        t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
+    if not t1 > t0:
+        return None
+    return np.array([point + t0 * direction, point + t1 * direction])
+
+
+def _ray_exit(direction: npt.NDArray[np.float64], low: Any, high: Any) -> float:
+    """Distance from the origin along ``direction`` (unit) to the box's edge."""
+    best = np.inf
+    for axis in range(2):
+        if direction[axis] > 1e-12:
+            best = min(best, high[axis] / direction[axis])
+        elif direction[axis] < -1e-12:
+            best = min(best, low[axis] / direction[axis])
+    return float(best)
+
+
+class Navigator:
+    """Navigate the obstacle run from the head camera, in the robot's own frame.
+
+    Parameters
+    ----------
+    robot : str or GaitPreset, default "adult"
+        Step limits, step period and foot size (``"kid"``, ``"adult"`` or a
+        :class:`~hpso_cpp.walking.gait.GaitPreset` with explicit figures).
+    camera : CameraModel, optional
+        Default ``CameraModel()`` (320 x 240, 60 degrees, 1.116 m, pitched 35 degrees down).
+    planner : str, default "h-pso"
+        Any planner name of :func:`hpso_cpp.planning.as_method`.
+    planner_config : PlannerConfig, optional
+        Default :func:`default_planner_config`.
+    safety_width : float, optional
+        Width the planner keeps clear, metres; default :data:`DEFAULT_SAFETY_WIDTHS` of the
+        preset's name (0.40 m otherwise).
+    config : NavigatorConfig, optional
+    seed : int, default 0
+        Plan ``i`` uses planner seed ``seed * 1000 + i``.
+    """
+
+    def __init__(
+        self,
+        robot: str | GaitPreset = "adult",
+        camera: CameraModel | None = None,
+        planner: str = "h-pso",
+        planner_config: _core.PlannerConfig | None = None,
+        safety_width: float | None = None,
+        config: NavigatorConfig | None = None,
+        seed: int = 0,
+    ) -> None:
+        from hpso_cpp.planning import as_method
+
+        self.preset = gait_preset(robot)
+        self.camera = CameraModel() if camera is None else camera
+        if not isinstance(self.camera, CameraModel):
+            raise TypeError(f"camera must be a CameraModel, got {type(self.camera).__name__}")
+        as_method(planner)
+        self.planner = planner
+        self.planner_config = default_planner_config() if planner_config is None else planner_config
+        if not isinstance(self.planner_config, _core.PlannerConfig):
+            raise TypeError("planner_config must be a PlannerConfig")
+        if safety_width is None:
+            safety_width = DEFAULT_SAFETY_WIDTHS.get(self.preset.name, 0.40)
+        if real(safety_width, "safety_width") <= 0.0:
+            raise ValueError(f"safety_width must be positive, got {safety_width}")
+        self.safety_width = float(safety_width)
+        self.config = NavigatorConfig() if config is None else config
+        if not isinstance(self.config, NavigatorConfig):
+            raise TypeError(f"config must be a NavigatorConfig, got {type(self.config).__name__}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+        self.seed = int(seed)
+        self.overshoot = (
+            default_overshoot(self.preset) + _OVERSHOOT_MARGIN
+            if self.config.overshoot is None
+            else self.config.overshoot
+        )
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the map, the plan and the finish line (a new run)."""
+        self.map = LocalMap(self.config.local_map)
+        self.plans = 0
+        self._yaw: float | None = None
+        self._finish_yaw = 0.0
+        self._time: float | None = None
+        self._pose = np.zeros(3)  # odometry frame: x, y (left), yaw (ccw)
+        self._path: npt.NDArray[np.float64] | None = None  # odometry frame
+        self._follower: PathFollower | None = None
+        self._since_plan = 0
+        self._failed_plans = 0
+        self._skip_arc = 0.0
+        self._finish: tuple[npt.NDArray[np.float64], float] | None = None  # normal, offset
+        self._goal: npt.NDArray[np.float64] | None = None
+        self._no_way = False
+        # field side lines: unit normal (from the robot towards the line), offset, walked and
+        # time when last seen
+        self._boundaries: list[tuple[npt.NDArray[np.float64], float, float, float]] = []
+
+    # ---------------------------------------------------------------------------------------
+    # frames
+
+    @property
+    def finish_seen(self) -> bool:
+        """A finish line is tracked."""
+        return self._finish is not None
+
+    @property
+    def finish_direction(self) -> float:
+        """Bearing of the finish direction in the robot frame, radians."""
+        return wrap_angle(self._finish_yaw - (self._yaw or 0.0))
+
+    def finish_line(self) -> npt.NDArray[np.float64] | None:
+        """The tracked finish line clipped to the local map ``(2, 2)``, robot frame."""
+        if self._finish is None:
+            return None
+        normal, offset = self._finish
+        g = self.map.geometry
+        low = g.to_robot(np.array([0.0, g.rows - 1.0]))
+        high = g.to_robot(np.array([g.cols - 1.0, 0.0]))
+        return _clip_line(normal * offset, np.array([-normal[1], normal[0]]), low, high)
+
+    def _robot_to_odom(self, points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        out: npt.NDArray[np.float64] = rotate(points, self._pose[2]) + self._pose[:2]
+        return out
+
+    def _odom_to_robot(self, points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        return rotate(points - self._pose[:2], -self._pose[2])
+
+    @staticmethod
+    def _flip(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """y-left to the follower's y-down convention (and back)."""
+        out = np.array(points, dtype=np.float64, copy=True)
+        out[..., 1] = -out[..., 1]
+        return out
+
+    # ---------------------------------------------------------------------------------------
+    # the tick
+
+    def tick(
+        self,
+        bgr: npt.ArrayLike,
+        imu_yaw: float | None,
+        odometry: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        timestamp: float = 0.0,
+        *,
+        imu_pitch: float | None = None,
+        imu_roll: float | None = None,
+        head_yaw: float = 0.0,
+        head_pitch: float = 0.0,
+    ) -> tuple[Command, TickDebug]:
+        """One control tick (see the module notes for the inputs' units and frames)."""
+        image = self._check_image(bgr)
+        now = real(timestamp, "timestamp")
+        if self._time is not None and now < self._time:
+            raise ValueError(f"timestamp must not decrease ({now} < {self._time})")
+        forward, left, turn = (real(v, "odometry") for v in odometry)
+        yaw = None if imu_yaw is None else real(imu_yaw, "imu_yaw")
+        extra_pitch = math.degrees(real(head_pitch, "head_pitch"))
+        if imu_pitch is not None:
+            extra_pitch += math.degrees(real(imu_pitch, "imu_pitch"))
+        if imu_roll is not None:
+            real(imu_roll, "imu_roll")  # accepted; the projection assumes a level camera
+
+        started = time.perf_counter()
+        if self._time is None:
+            self._yaw = 0.0 if yaw is None else yaw
+            self._finish_yaw = self._yaw
+        else:
+            assert self._yaw is not None
+            if yaw is not None:
+                turn = wrap_angle(yaw - self._yaw)
+                self._yaw = yaw
+            else:
+                self._yaw += turn
+            self._move(forward, left, turn)
+        self._time = now
+
+        if image is None:
+            return self._stop("bad_image", "", 0.0, started)
+        view = observe(
+            image,
+            self.camera,
+            self.config.perception,
+            head_yaw=real(head_yaw, "head_yaw"),
+            extra_pitch_deg=extra_pitch,
+            sample_spacing=self.config.local_map.resolution,
+        )
+        mapped = time.perf_counter()
+        self.map.add(view.points, view.classes, view.visible, now)
+        self._track_finish(view.finish_points)
+        self._track_boundaries(view.points[view.classes == 3], now)
+        occupancy = self.map.raster()
+        self._draw_boundaries(occupancy)
+        framed = occupancy.copy()
+        framed[[0, -1], :] = 1
+        framed[:, [0, -1]] = 1
+        obstacle_map = _core.ObstacleMap(framed, self.config.local_map.resolution)
+        map_ms = (time.perf_counter() - mapped) * 1e3
+        perception_ms = view.ms
+
+        planning = time.perf_counter()
+        beyond = self._beyond_finish()
+        if beyond is not None and beyond >= self.overshoot:
+            return self._stop("finished", "", perception_ms, started, occupancy, map_ms)
+        near_finish = beyond is not None and beyond > -0.5 * self.safety_width
+        trigger = ""
+        note = ""
+        if not near_finish or self._follower is None:
+            if self._follower is None:
+                trigger = "initial" if self.plans == 0 else "no_path"
+            elif self._since_plan >= self.config.replan_every:
+                trigger = "periodic"
+            elif self._blocked(obstacle_map):
+                trigger = "blocked"
+        if trigger:
+            note = self._replan(obstacle_map, trigger)
+        plan_ms = (time.perf_counter() - planning) * 1e3
+        if self._no_way:
+            return self._stop("no_way", trigger, perception_ms, started, occupancy, map_ms, note)
+        if self._follower is None:
+            if note == "no free cell":
+                command = Command("back_off", self.preset.limits.forward_min * 0.5)
+            else:
+                return self._stop("no_plan", trigger, perception_ms, started, occupancy, map_ms, note)
+        else:
+            step = self._follower.command(self._follower_pose())
+            self._since_plan += 1
+            if self._follower.finished:
+                # the path's end is reached: plan again from here on the next tick
+                self._follower = None
+                command = Command("stop", reason="no_plan")
+            elif step.in_place:
+                command = Command("turn_in_place", 0.0, 0.0, -step.turn)
+            else:
+                command = Command("walk", step.forward, -step.side, -step.turn)
+        debug = self._debug(occupancy, trigger, note, perception_ms, map_ms, plan_ms)
+        return command, debug
+
+    # ---------------------------------------------------------------------------------------
+    # parts of the tick
+
+    def _check_image(self, bgr: npt.ArrayLike) -> npt.NDArray[np.uint8] | None:
+        image = np.asarray(bgr)
+        shape = (self.camera.height, self.camera.width, 3)
+        if image.dtype != np.uint8:
+            raise TypeError(f"bgr must be a uint8 array, got {image.dtype}")
+        if image.shape != shape:
+            raise ValueError(f"bgr must have shape {shape}, got {image.shape}")
+        import cv2
+
+        image = np.ascontiguousarray(image)
+        means, deviations = cv2.meanStdDev(image)  # per channel
+        mean, spread = float(means.mean()), float(deviations.max())
+        c = self.config
+        if mean < c.dark_level or mean > c.bright_level or spread < c.min_contrast:
+            return None
+        return image
+
+    def _move(self, forward: float, left: float, turn: float) -> None:
+        self.map.move(forward, left, turn)
+        c, s = math.cos(self._pose[2]), math.sin(self._pose[2])
+        self._pose = np.array(
+            [
+                self._pose[0] + c * forward - s * left,
+                self._pose[1] + s * forward + c * left,
+                wrap_angle(self._pose[2] + turn),
+            ]
+        )
+        shift = np.array([forward, left])
+        if self._finish is not None:
+            normal, offset = self._finish
+            offset = offset - float(normal @ shift)
+            self._finish = (rotate(normal[None, :], -turn)[0], offset)
+        self._boundaries = [
+            (rotate(n[None, :], -turn)[0], d - float(n @ shift), walked, at)
+            for n, d, walked, at in self._boundaries
+        ]
+
+    def _track_finish(self, points: npt.NDArray[np.float64]) -> None:
+        c = self.config
+        fit = fit_line(points, c.finish_min_points, c.finish_min_length, c.finish_max_width)
+        if fit is None:
+            return
+        normal, centre = fit
+        heading = self.finish_direction
+        towards = np.array([math.cos(heading), math.sin(heading)])
+        if float(normal @ towards) < 0.0:
+            normal = -normal
+        if float(normal @ towards) < math.cos(math.radians(50.0)):
+            return  # not across the finish direction: some other white line
+        offset = float(normal @ centre)
+        if self._finish is None:
+            self._finish = (normal, offset)
+            return
+        old_normal, old_offset = self._finish
+        a = c.finish_blend
+        blended = (1.0 - a) * old_normal + a * normal
+        blended /= float(np.hypot(*blended))
+        self._finish = (blended, (1.0 - a) * old_offset + a * offset)
+
+    def boundary_lines(self) -> list[npt.NDArray[np.float64]]:
+        """The tracked side lines, each clipped to the local map ``(2, 2)``, robot frame."""
+        g = self.map.geometry
+        low = g.to_robot(np.array([0.0, g.rows - 1.0]))
+        high = g.to_robot(np.array([g.cols - 1.0, 0.0]))
+        lines = []
+        for normal, offset, _, _ in self._boundaries:
+            clipped = _clip_line(normal * offset, np.array([-normal[1], normal[0]]), low, high)
+            if clipped is not None:
+                lines.append(clipped)
+        return lines
+
+    def _track_boundaries(self, points: npt.NDArray[np.float64], now: float) -> None:
+        import cv2
+
+        c = self.config
+        memory = c.local_map
+        self._boundaries = [
+            b
+            for b in self._boundaries
+            if self.map.walked - b[2] <= memory.memory_m and now - b[3] <= memory.memory_s
+        ]
+        g = self.map.geometry
+        length_px = c.boundary_min_length / g.resolution
+        if len(points) < length_px / 2:
+            return
+        image = np.zeros((g.rows, g.cols), dtype=np.uint8)
+        px = np.round(g.to_grid(points)).astype(np.int64)
+        inside = (px[:, 0] >= 0) & (px[:, 0] < g.cols) & (px[:, 1] >= 0) & (px[:, 1] < g.rows)
+        image[px[inside, 1], px[inside, 0]] = 255
+        found = cv2.HoughLinesP(
+            image,
+            1.0,
+            math.pi / 360.0,
+            threshold=int(length_px / 2),
+            minLineLength=length_px,
+            maxLineGap=max(2.0, 0.1 / g.resolution),
+        )
+        if found is None:
+            return
+        for x0, y0, x1, y1 in found.reshape(-1, 4):
+            a, b = g.to_robot(np.array([[x0, y0], [x1, y1]], dtype=np.float64))
+            along = (b - a) / max(float(np.hypot(*(b - a))), 1e-12)
+            normal = np.array([-along[1], along[0]])
+            offset = float(normal @ a)
+            if offset < 0.0:
+                normal, offset = -normal, -offset
+            for i, (n, d, _, _) in enumerate(self._boundaries):
+                if float(n @ normal) > math.cos(math.radians(8.0)) and abs(d - offset) < 0.15:
+                    merged = 0.5 * (n + normal)
+                    merged /= float(np.hypot(*merged))
+                    self._boundaries[i] = (merged, 0.5 * (d + offset), self.map.walked, now)
+                    break
+            else:
+                self._boundaries.append((normal, offset, self.map.walked, now))
+
+    def _draw_boundaries(self, occupancy: npt.NDArray[np.uint8]) -> None:
+        import cv2
+
+        g = self.map.geometry
+        for line in self.boundary_lines():
+            ends = np.round(g.to_grid(line)).astype(np.int32)
+            cv2.line(occupancy, tuple(int(v) for v in ends[0]), tuple(int(v) for v in ends[1]), 1, 1)
+
+    def _beyond_finish(self) -> float | None:
+        """How far the robot stands beyond the tracked finish line (negative: before it)."""
+        if self._finish is None:
+            return None
+        return -self._finish[1]
+
+    def _follower_pose(self) -> Pose2D:
+        return Pose2D(float(self._pose[0]), float(-self._pose[1]), float(-self._pose[2]))
+
+    def _current_robot_path(self) -> npt.NDArray[np.float64] | None:
+        if self._path is None:
+            return None
+        return self._odom_to_robot(self._path)
+
+    def _remaining(self, path: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """The part of ``path`` (robot frame) from the follower's progress on."""
+        assert self._follower is not None
+        arc = max(self._follower.tracked_progress or 0.0, self._skip_arc)
+        lengths = np.hypot(*np.diff(path, axis=0).T)
+        arcs = np.concatenate([[0.0], np.cumsum(lengths)])
+        if arc >= arcs[-1]:
+            return path[-1:]
+        k = int(np.searchsorted(arcs, arc, side="right")) - 1
+        point = path[k] + (arc - arcs[k]) / max(lengths[k], 1e-12) * (path[k + 1] - path[k])
+        return np.vstack([point[None, :], path[k + 1 :]])
+
+    def _blocked(self, obstacle_map: _core.ObstacleMap) -> bool:
+        path = self._current_robot_path()
+        if path is None or self._follower is None:
+            return False
+        rest = self._remaining(path)
+        if len(rest) < 2:
+            return False
+        g = self.map.geometry
+        px = np.clip(g.to_grid(rest), 0.0, g.upper)
+        safety_px = self.safety_width / g.resolution
+        evaluator = _core.FitnessEvaluator(obstacle_map, max(safety_px - 2 * _BLOCK_TOLERANCE_PX, 0.5))
+        return not evaluator.evaluate(px).collision_free
+
+    def _goal_segment(self, scale: float = 1.0) -> npt.NDArray[np.float64]:
+        """The goal of the next plan, robot frame ``(2, 2)``: the tracked finish line (with
+        the overshoot beyond it) when it fits on the map, else the line across the finish
+        direction ``scale * goal_distance`` ahead (nearer when the map's edge in that
+        direction is nearer), clipped to the map."""
+        g = self.map.geometry
+        low = g.to_robot(np.array([1.0, g.rows - 2.0]))
+        high = g.to_robot(np.array([g.cols - 2.0, 1.0]))
+        line = self.finish_line()
+        margin = 0.5 * self.safety_width + 2 * g.resolution
+        if line is not None:
+            assert self._finish is not None
+            normal, offset = self._finish
+            ahead = _ray_exit(normal, low, high) - margin
+            if offset + self.overshoot <= min(ahead, scale * self.config.goal_distance):
+                # the line and the overshoot beyond it fit on the map
+                point = normal * (offset + self.overshoot)
+                segment = _clip_line(point, np.array([-normal[1], normal[0]]), low + margin, high - margin)
+                if segment is not None:
+                    return segment
+            direction = normal
+        else:
+            heading = self.finish_direction
+            direction = np.array([math.cos(heading), math.sin(heading)])
+        exit_distance = _ray_exit(direction, low, high) - margin
+        reach = scale * min(self.config.goal_distance, 0.8 * exit_distance)
+        point = direction * max(reach, 0.0)
+        segment = _clip_line(point, np.array([-direction[1], direction[0]]), low + margin, high - margin)
+        if segment is None:
+            return np.array([point, point])
+        return segment
+
+    def _free_start(
+        self, obstacle_map: _core.ObstacleMap, start: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64] | None, bool]:
+        distance = np.asarray(obstacle_map.distance)
+        half = 0.5 * self.safety_width / self.map.geometry.resolution
+        col, row = (int(v) for v in np.round(start))
+        if distance[row, col] >= half:
+            return start, False
+        rows, cols = np.nonzero(distance >= half + 1.0)
+        if len(rows) == 0:
+            return None, True
+        nearest = int(np.argmin((cols - start[0]) ** 2 + (rows - start[1]) ** 2))
+        return np.array([float(cols[nearest]), float(rows[nearest])]), True
+
+    def _replan(self, obstacle_map: _core.ObstacleMap, trigger: str) -> str:
+        from hpso_cpp.api import make_problem
+        from hpso_cpp.planning import context, plan
+
+        g = self.map.geometry
+        origin = g.to_grid(np.zeros(2))
+        start, shifted = self._free_start(obstacle_map, origin)
+        self._since_plan = 0
+        if start is None:
+            self._follower, self._path = None, None
+            return "no free cell"
+        safety_px = self.safety_width / g.resolution
+        found = None
+        for scale in self.config.goal_scales:
+            goal = self._goal_segment(scale)
+            goal_px = np.clip(g.to_grid(goal), 0.0, g.upper)
+            problem = make_problem(
+                obstacle_map,
+                start=start,
+                finish=goal_px,
+                safety_width=safety_px,
+                resolution=g.resolution,
+            )
+            planning_context = context(problem, lazy_field=True)
+            found, _ = _core.corridor_path(planning_context)
+            if found is not None:
+                break
+        self._goal = goal
+        pixels: npt.NDArray[np.float64] | None = None
+        note = ""
+        if found is not None:
+            seed = self.seed * 1000 + self.plans
+            self.plans += 1
+            result = plan(planning_context, self.planner_config, self.planner, seed)
+            pixels = np.asarray(result.path, dtype=np.float64)
+            if not result.collision_free:
+                # the corridor search's path is collision free
+                pixels = np.asarray(found, dtype=np.float64)
+                note = "the corridor path (the plan touches obstacles)"
+        current = self._current_robot_path()
+        clear = current is not None and self._follower is not None and not self._blocked(obstacle_map)
+        if pixels is None or len(pixels) < 2:
+            self._failed_plans += 1
+            if self._failed_plans >= self.config.no_way_plans:
+                self._no_way = True
+            if clear:
+                return "no corridor open; the current path is clear"
+            self._follower, self._path = None, None
+            return "no corridor open"
+        self._failed_plans = 0
+        self._no_way = False
+        path = g.to_robot(pixels)
+        if shifted:
+            path = np.vstack([np.zeros((1, 2)), path])
+        else:
+            path[0] = 0.0
+        keep = np.concatenate([[True], np.hypot(*np.diff(path, axis=0).T) > 1e-9])
+        path = path[keep]
+        if len(path) < 2:
+            if clear:
+                return "the plan has no length; the current path is clear"
+            self._follower, self._path = None, None
+            return "the plan has no length"
+        if clear and trigger == "periodic" and current is not None:
+            remaining = self._remaining(current)
+            if _length(path) >= ADOPT_RATIO * (float(np.hypot(*remaining[0])) + _length(remaining)):
+                return "kept: the current path is clear and not much longer"
+        odom_path = self._robot_to_odom(path)
+        finish = None
+        line = self.finish_line()
+        if line is not None:
+            finish_odom = self._flip(self._robot_to_odom(line))
+            finish = ((finish_odom[0, 0], finish_odom[0, 1]), (finish_odom[1, 0], finish_odom[1, 1]))
+        self._follower = PathFollower(
+            self._flip(odom_path), self.preset, finish=finish, overshoot=self.overshoot
+        )
+        self._path = odom_path
+        self._skip_arc = float(np.hypot(*(path[1] - path[0]))) if shifted else 0.0
+        return note
+
+    def _debug(
+        self,
+        occupancy: npt.NDArray[np.uint8],
+        trigger: str,
+        note: str,
+        perception_ms: float,
+        map_ms: float,
+        plan_ms: float,
+    ) -> TickDebug:
+        return TickDebug(
+            occupancy=occupancy,
+            geometry=self.map.geometry,
+            plan=self._current_robot_path(),
+            finish=self.finish_line(),
+            goal=self._goal,
+            replan=trigger,
+            note=note,
+            perception_ms=perception_ms,
+            map_ms=map_ms,
+            plan_ms=plan_ms,
+            points=len(self.map.points),
+        )
+
+    def _stop(
+        self,
+        reason: str,
+        trigger: str,
+        perception_ms: float,
+        started: float,
+        occupancy: npt.NDArray[np.uint8] | None = None,
+        map_ms: float = 0.0,
+        note: str = "",
+    ) -> tuple[Command, TickDebug]:
+        if occupancy is None:
+            occupancy = self.map.raster()
+        elapsed = (time.perf_counter() - started) * 1e3
+        plan_ms = max(0.0, elapsed - perception_ms - map_ms)
+        debug = self._debug(occupancy, trigger, note or reason, perception_ms, map_ms, plan_ms)
+        return Command("stop", reason=reason), debug
