@@ -725,6 +725,10 @@ def _command_validate(args: argparse.Namespace) -> int:
     if preset is None:
         preset = "kid" if field.safety_width < 0.3 else "adult"
     seed = args.seed if args.seed is not None else int(np.random.default_rng().integers(2**31))
+    if args.vision and args.navigator:
+        from hpso_cpp.walking.navigator_cli import validate_navigator
+
+        return validate_navigator(args, field, preset, seed)
     if args.vision:
         return _command_validate_vision(args, field, preset, seed)
     validation = validate_plan(
@@ -1003,6 +1007,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--oracle", action="store_true",
         help="perfect perception: the true field inside the camera's view footprint",
     )  # fmt: skip
+    from hpso_cpp.walking.navigator_cli import add_navigator_arguments
+
+    add_navigator_arguments(vision)
     validate.set_defaults(handler=_command_validate)
     return parser
 

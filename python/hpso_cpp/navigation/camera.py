@@ -237,12 +237,19 @@ def observe(
     )
     observation = perceive(frame, pose, perception, None)
     samples, sample_classes = _segment_samples(observation, sample_spacing)
-    points = np.vstack([observation.contacts, samples])
-    classes = np.concatenate([observation.classes, sample_classes]).astype(np.uint8)
+    # A wall or gate that runs out of the image's bottom edge stands in the blind zone, nearer
+    # than that edge's floor point: mark the edge's floor point (the robot must not walk on).
+    assert observation.class_map is not None
+    bottom = observation.class_map[-1]
+    solid = np.nonzero((bottom == 1) | (bottom == 2))[0]
+    du, dv = frame.sample_offset
+    edge, edge_hit = camera.intersect(solid + du, np.full(len(solid), model.height + dv - 0.5), 0.0)
+    edge, edge_classes = edge[edge_hit], bottom[solid][edge_hit].astype(np.uint8)
+    points = np.vstack([observation.contacts, samples, edge])
+    classes = np.concatenate([observation.classes, sample_classes, edge_classes]).astype(np.uint8)
 
     white = finish_mask(bgr, finish_level, finish_spread) & ~mask
     rows, cols = np.nonzero(white[:, ::2])  # every other column: enough for a line fit
-    du, dv = frame.sample_offset
     floor, hit = camera.intersect(cols * 2 + du, rows + dv, 0.0)
     floor = floor[hit]
     if len(floor):

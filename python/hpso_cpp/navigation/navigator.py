@@ -67,9 +67,6 @@ COMMAND_KINDS = ("walk", "turn_in_place", "back_off", "stop")
 #: Robot width the planner keeps clear (metres) per preset: the FIRA fields' safety widths.
 DEFAULT_SAFETY_WIDTHS = {"adult": 0.40, "kid": 0.25}
 _BLOCK_TOLERANCE_PX = 1.0
-#: A periodic re-plan replaces a clear current path only when it is shorter than this fraction
-#: of what remains of it (plans of new seeds do not flip between detours of the same length).
-ADOPT_RATIO = 0.9
 #: Added to the follower's default overshoot: the finish line's estimate is a few centimetres
 #: off, and stopping short of the end zone fails the run.
 _OVERSHOOT_MARGIN = 0.04
@@ -111,6 +108,15 @@ class NavigatorConfig:
     overshoot : float or None
         How far past the finish line the robot walks before it stops, metres; None: the
         follower's default for the preset plus 4 cm.
+    margin_m : float
+        Added to each side of the safety width for planning and for the blocked check
+        (the map's cells, the odometry between plans and the follower's tracking error),
+        metres.
+    adopt_ratio : float or None
+        A periodic plan replaces a clear current path only when it is shorter than this
+        fraction of what remains of that path; None: always (the new plan is made on the
+        newest map from where the robot stands, while the current one has been followed by
+        odometry since it was made).
     goal_distance : float
         Until the finish line is seen (or while it lies farther), the goal is the line across
         the finish direction this far ahead, metres (at most 0.8 of the distance to the map's
@@ -137,6 +143,8 @@ class NavigatorConfig:
     finish_max_width: float = 0.06
     finish_blend: float = 0.5
     overshoot: float | None = None
+    margin_m: float = 0.04
+    adopt_ratio: float | None = None
     goal_distance: float = 2.5
     goal_scales: tuple[float, ...] = (1.0, 0.6, 0.35)
     boundary_min_length: float = 1.0
@@ -155,6 +163,10 @@ class NavigatorConfig:
                 raise ValueError(f"{name} must be an int >= 1, got {value!r}")
         if not 0.0 < real(self.finish_blend, "finish_blend") <= 1.0:
             raise ValueError("finish_blend must lie in (0, 1]")
+        if self.adopt_ratio is not None and not 0.0 < real(self.adopt_ratio, "adopt_ratio") <= 1.0:
+            raise ValueError("adopt_ratio must lie in (0, 1] or be None")
+        if real(self.margin_m, "margin_m") < 0.0:
+            raise ValueError("margin_m must be non-negative")
         if real(self.goal_distance, "goal_distance") <= 0.0:
             raise ValueError("goal_distance must be positive")
         scales = tuple(real(v, "goal_scales") for v in self.goal_scales)
@@ -383,6 +395,11 @@ class Navigator:
         )
         self.reset()
 
+    @property
+    def plan_width(self) -> float:
+        """The width the planner keeps clear: the safety width plus ``margin_m`` per side."""
+        return self.safety_width + 2.0 * self.config.margin_m
+
     def reset(self) -> None:
         """Forget the map, the plan and the finish line (a new run)."""
         self.map = LocalMap(self.config.local_map)
@@ -509,7 +526,7 @@ class Navigator:
         beyond = self._beyond_finish()
         if beyond is not None and beyond >= self.overshoot:
             return self._stop("finished", "", perception_ms, started, occupancy, map_ms)
-        near_finish = beyond is not None and beyond > -0.5 * self.safety_width
+        near_finish = beyond is not None and beyond > -0.5 * self.plan_width
         trigger = ""
         note = ""
         if not near_finish or self._follower is None:
@@ -704,7 +721,7 @@ class Navigator:
             return False
         g = self.map.geometry
         px = np.clip(g.to_grid(rest), 0.0, g.upper)
-        safety_px = self.safety_width / g.resolution
+        safety_px = self.plan_width / g.resolution
         evaluator = _core.FitnessEvaluator(obstacle_map, max(safety_px - 2 * _BLOCK_TOLERANCE_PX, 0.5))
         return not evaluator.evaluate(px).collision_free
 
@@ -717,7 +734,7 @@ class Navigator:
         low = g.to_robot(np.array([1.0, g.rows - 2.0]))
         high = g.to_robot(np.array([g.cols - 2.0, 1.0]))
         line = self.finish_line()
-        margin = 0.5 * self.safety_width + 2 * g.resolution
+        margin = 0.5 * self.plan_width + 2 * g.resolution
         if line is not None:
             assert self._finish is not None
             normal, offset = self._finish
@@ -744,7 +761,7 @@ class Navigator:
         self, obstacle_map: _core.ObstacleMap, start: npt.NDArray[np.float64]
     ) -> tuple[npt.NDArray[np.float64] | None, bool]:
         distance = np.asarray(obstacle_map.distance)
-        half = 0.5 * self.safety_width / self.map.geometry.resolution
+        half = 0.5 * self.plan_width / self.map.geometry.resolution
         col, row = (int(v) for v in np.round(start))
         if distance[row, col] >= half:
             return start, False
@@ -765,7 +782,7 @@ class Navigator:
         if start is None:
             self._follower, self._path = None, None
             return "no free cell"
-        safety_px = self.safety_width / g.resolution
+        safety_px = self.plan_width / g.resolution
         found = None
         for scale in self.config.goal_scales:
             goal = self._goal_segment(scale)
@@ -817,9 +834,15 @@ class Navigator:
                 return "the plan has no length; the current path is clear"
             self._follower, self._path = None, None
             return "the plan has no length"
-        if clear and trigger == "periodic" and current is not None:
+        if (
+            clear
+            and trigger == "periodic"
+            and current is not None
+            and self.config.adopt_ratio is not None
+        ):
             remaining = self._remaining(current)
-            if _length(path) >= ADOPT_RATIO * (float(np.hypot(*remaining[0])) + _length(remaining)):
+            kept_length = float(np.hypot(*remaining[0])) + _length(remaining)
+            if _length(path) >= self.config.adopt_ratio * kept_length:
                 return "kept: the current path is clear and not much longer"
         odom_path = self._robot_to_odom(path)
         finish = None

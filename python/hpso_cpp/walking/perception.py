@@ -183,6 +183,8 @@ class Observation:
         Wall and gate contacts dropped by the slanted-side filter.
     segment_ms, ipm_ms : float
         Wall time of the image preparation and segmentation, and of the projection, ms.
+    class_map : numpy.ndarray or None
+        ``int16 (H, W)`` class per pixel (0 floor, class ids, -1 the robot's body).
     """
 
     contacts: npt.NDArray[np.float64]
@@ -194,6 +196,7 @@ class Observation:
     rejected: int
     segment_ms: float
     ipm_ms: float
+    class_map: npt.NDArray[np.int16] | None = field(default=None, repr=False)
 
     @property
     def total_ms(self) -> float:
@@ -407,6 +410,7 @@ def perceive(
         rejected=rejected,
         segment_ms=segment_ms,
         ipm_ms=ipm_ms,
+        class_map=class_map,
     )
 
 
