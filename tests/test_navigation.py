@@ -300,9 +300,7 @@ def test_a_trial_replays_bit_identically_from_its_seed() -> None:
 
 
 def test_the_finish_is_crossed_by_heading_when_the_line_is_never_seen(empty_session) -> None:
-    blind = NavigatorConfig(
-        local_map=LocalMapConfig(resolution=0.03), finish_min_points=10**9
-    )
+    blind = NavigatorConfig(local_map=LocalMapConfig(resolution=0.03), finish_min_points=10**9)
     # with image noise: a noise-free render of the plain floor beyond the field is a constant
     # image, which the navigator takes for a failed camera (and stops)
     config = _quick(navigator=blind, noise_sigma=8.0, lighting_gain=0.8)

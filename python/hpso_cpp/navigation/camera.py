@@ -165,7 +165,9 @@ def _segment_samples(
     return a + t[:, None] * (b - a), observation.segment_classes[owner]
 
 
-def finish_mask(bgr: npt.NDArray[np.uint8], min_level: int, max_spread: int) -> npt.NDArray[np.bool_]:
+def finish_mask(
+    bgr: npt.NDArray[np.uint8], min_level: int, max_spread: int
+) -> npt.NDArray[np.bool_]:
     """Pixels of the white finish line: every channel at least ``min_level`` and the channels
     within ``max_spread`` of each other, cleaned by a 1 x 3 opening."""
     import cv2
@@ -174,13 +176,11 @@ def finish_mask(bgr: npt.NDArray[np.uint8], min_level: int, max_spread: int) -> 
     low = cv2.min(cv2.min(blue, green), red)
     high = cv2.max(cv2.max(blue, green), red)
     spread = cv2.subtract(high, low)
-    mask = cv2.bitwise_and(
-        cv2.compare(low, min_level, cv2.CMP_GE), cv2.compare(spread, max_spread, cv2.CMP_LE)
-    )
+    mask = ((low >= min_level) & (spread <= max_spread)).astype(np.uint8)
     # a 1 x 3 opening: removes isolated noise pixels but keeps a line one or two rows thin
     # (the 5 cm line is about 1.5 rows high 3 m ahead)
-    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, 3), np.uint8))
-    result: npt.NDArray[np.bool_] = mask != 0
+    opened = np.asarray(cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, 3), np.uint8)))
+    result: npt.NDArray[np.bool_] = opened != 0
     return result
 
 

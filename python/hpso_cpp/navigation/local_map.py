@@ -106,7 +106,9 @@ class GridGeometry:
 def rotate(points: npt.NDArray[np.float64], angle: float) -> npt.NDArray[np.float64]:
     """Rotate ``(N, 2)`` points counter-clockwise by ``angle`` radians."""
     c, s = np.cos(angle), np.sin(angle)
-    return np.column_stack([c * points[:, 0] - s * points[:, 1], s * points[:, 0] + c * points[:, 1]])
+    return np.column_stack(
+        [c * points[:, 0] - s * points[:, 1], s * points[:, 0] + c * points[:, 1]]
+    )
 
 
 class LocalMap:
@@ -171,8 +173,8 @@ class LocalMap:
                         & (new_px[:, 1] < g.rows)
                     )
                     seen[new_px[inside, 1], new_px[inside, 0]] = 1
-                    seen = cv2.dilate(seen, np.ones((3, 3), np.uint8))
-                    confirmed = seen[px[stale, 1], px[stale, 0]] != 0
+                    grown = np.asarray(cv2.dilate(seen, np.ones((3, 3), np.uint8)))
+                    confirmed = grown[px[stale, 1], px[stale, 0]] != 0
                     index = np.nonzero(stale)[0]
                     keep[index[~confirmed]] = False
         keep &= (now - self.seen_at) <= c.memory_s
@@ -180,9 +182,7 @@ class LocalMap:
         all_points = np.vstack([self.points[keep], points.reshape(-1, 2)])
         all_classes = np.concatenate([self.classes[keep], classes.astype(np.uint8)])
         all_at = np.concatenate([self.seen_at[keep], np.full(len(points), float(now))])
-        all_walked = np.concatenate(
-            [self.seen_walked[keep], np.full(len(points), self.walked)]
-        )
+        all_walked = np.concatenate([self.seen_walked[keep], np.full(len(points), self.walked)])
         if len(all_points):
             keys = self._cell_keys(all_points, c.merge_m)
             # the newest point of each cell: the last occurrence (new points come last)

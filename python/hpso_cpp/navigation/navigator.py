@@ -282,7 +282,9 @@ def fit_line(
     segments = found.reshape(-1, 4).astype(np.float64)
     if len(segments) == 0:
         return None
-    longest = segments[int(np.argmax(np.hypot(segments[:, 2] - segments[:, 0], segments[:, 3] - segments[:, 1])))]
+    longest = segments[
+        int(np.argmax(np.hypot(segments[:, 2] - segments[:, 0], segments[:, 3] - segments[:, 1])))
+    ]
     a = low + (longest[:2] + 0.5) * cell
     b = low + (longest[2:] + 0.5) * cell
     along = (b - a) / max(float(np.hypot(*(b - a))), 1e-12)
@@ -545,7 +547,9 @@ class Navigator:
             if note == "no free cell":
                 command = Command("back_off", self.preset.limits.forward_min * 0.5)
             else:
-                return self._stop("no_plan", trigger, perception_ms, started, occupancy, map_ms, note)
+                return self._stop(
+                    "no_plan", trigger, perception_ms, started, occupancy, map_ms, note
+                )
         else:
             step = self._follower.command(self._follower_pose())
             self._since_plan += 1
@@ -684,7 +688,9 @@ class Navigator:
         g = self.map.geometry
         for line in self.boundary_lines():
             ends = np.round(g.to_grid(line)).astype(np.int32)
-            cv2.line(occupancy, tuple(int(v) for v in ends[0]), tuple(int(v) for v in ends[1]), 1, 1)
+            cv2.line(
+                occupancy, tuple(int(v) for v in ends[0]), tuple(int(v) for v in ends[1]), 1, 1
+            )
 
     def _beyond_finish(self) -> float | None:
         """How far the robot stands beyond the tracked finish line (negative: before it)."""
@@ -722,7 +728,9 @@ class Navigator:
         g = self.map.geometry
         px = np.clip(g.to_grid(rest), 0.0, g.upper)
         safety_px = self.plan_width / g.resolution
-        evaluator = _core.FitnessEvaluator(obstacle_map, max(safety_px - 2 * _BLOCK_TOLERANCE_PX, 0.5))
+        evaluator = _core.FitnessEvaluator(
+            obstacle_map, max(safety_px - 2 * _BLOCK_TOLERANCE_PX, 0.5)
+        )
         return not evaluator.evaluate(px).collision_free
 
     def _goal_segment(self, scale: float = 1.0) -> npt.NDArray[np.float64]:
@@ -742,7 +750,9 @@ class Navigator:
             if offset + self.overshoot <= min(ahead, scale * self.config.goal_distance):
                 # the line and the overshoot beyond it fit on the map
                 point = normal * (offset + self.overshoot)
-                segment = _clip_line(point, np.array([-normal[1], normal[0]]), low + margin, high - margin)
+                segment = _clip_line(
+                    point, np.array([-normal[1], normal[0]]), low + margin, high - margin
+                )
                 if segment is not None:
                     return segment
             direction = normal
@@ -752,7 +762,9 @@ class Navigator:
         exit_distance = _ray_exit(direction, low, high) - margin
         reach = scale * min(self.config.goal_distance, 0.8 * exit_distance)
         point = direction * max(reach, 0.0)
-        segment = _clip_line(point, np.array([-direction[1], direction[0]]), low + margin, high - margin)
+        segment = _clip_line(
+            point, np.array([-direction[1], direction[0]]), low + margin, high - margin
+        )
         if segment is None:
             return np.array([point, point])
         return segment
@@ -811,7 +823,9 @@ class Navigator:
                 pixels = np.asarray(found, dtype=np.float64)
                 note = "the corridor path (the plan touches obstacles)"
         current = self._current_robot_path()
-        clear = current is not None and self._follower is not None and not self._blocked(obstacle_map)
+        clear = (
+            current is not None and self._follower is not None and not self._blocked(obstacle_map)
+        )
         if pixels is None or len(pixels) < 2:
             self._failed_plans += 1
             if self._failed_plans >= self.config.no_way_plans:
@@ -849,7 +863,10 @@ class Navigator:
         line = self.finish_line()
         if line is not None:
             finish_odom = self._flip(self._robot_to_odom(line))
-            finish = ((finish_odom[0, 0], finish_odom[0, 1]), (finish_odom[1, 0], finish_odom[1, 1]))
+            finish = (
+                (finish_odom[0, 0], finish_odom[0, 1]),
+                (finish_odom[1, 0], finish_odom[1, 1]),
+            )
         self._follower = PathFollower(
             self._flip(odom_path), self.preset, finish=finish, overshoot=self.overshoot
         )

@@ -44,7 +44,7 @@ BATCH_MODES = ("navigator", "global-odometry", "global-truth")
 class FieldTrial:
     """One trial of one mode on one field."""
 
-    field: str
+    field_name: str
     preset: str
     seed: int
     success: bool
@@ -108,7 +108,9 @@ class ModeResult:
         }
 
 
-def rule_fields(count_per_preset: int, *, gate_only: bool = False, first_seed: int = 1) -> list[tuple[Field, str]]:
+def rule_fields(
+    count_per_preset: int, *, gate_only: bool = False, first_seed: int = 1
+) -> list[tuple[Field, str]]:
     """Generated rule fields: ``count_per_preset`` kid then adult fields of seeds
     ``first_seed ..``, each with its preset name."""
     from hpso_cpp.generator import random_field
@@ -191,6 +193,7 @@ def run_field_batch(
     workers: int = 0,
     progress: bool = True,
     first_seed: int = 0,
+    seeds: Sequence[int] | None = None,
 ) -> list[ModeResult]:
     """One trial per field and mode (trial seed ``first_seed`` + field index); see the module
     notes.
@@ -212,12 +215,18 @@ def run_field_batch(
         A progress bar per mode on stderr.
     first_seed : int
         Trial seed of the first field (the others follow in order).
+    seeds : sequence of int, optional
+        One trial seed per field instead (``first_seed`` is then not used).
     """
     for mode in modes:
         if mode not in BATCH_MODES:
             raise ValueError(f"mode must be one of {BATCH_MODES}, got {mode!r}")
     if not fields:
         raise ValueError("fields must name at least one field")
+    if seeds is None:
+        seeds = [first_seed + index for index in range(len(fields))]
+    if len(seeds) != len(fields):
+        raise ValueError("seeds must hold one seed per field")
     count = (os.cpu_count() or 1) if workers == 0 else int(workers)
     if count < 1:
         raise ValueError("workers must be at least 0")
@@ -228,7 +237,7 @@ def run_field_batch(
                 mode,
                 the_field.to_dict(),
                 preset,
-                first_seed + index,
+                int(seeds[index]),
                 expect_no_way,
                 float(noise_sigma),
                 float(lighting_gain),
@@ -254,7 +263,8 @@ def run_field_batch(
                     bar.update(1, f"{sum(t.success for t in done)} ok")
         done.sort(key=lambda t: t.seed)
         results.append(
-            ModeResult(mode, tuple(done), time.perf_counter() - started, max(1, min(count, len(jobs))))
+            ModeResult(
+                mode, tuple(done), time.perf_counter() - started, max(1, min(count, len(jobs)))
+            )
         )
     return results
-

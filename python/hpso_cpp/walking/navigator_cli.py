@@ -32,6 +32,10 @@ def add_navigator_arguments(group: argparse._ArgumentGroup) -> None:
         help="with --navigator: comma-separated modes (navigator, global-odometry, global-truth)",
     )  # fmt: skip
     group.add_argument(
+        "--compare-every", type=int, default=1, metavar="K",
+        help="with --navigator: run the global-map modes on every K-th field only (default 1)",
+    )  # fmt: skip
+    group.add_argument(
         "--no-imu", action="store_true",
         help="with --navigator: the navigator reads the true yaw instead of the modelled gyro",
     )  # fmt: skip
@@ -40,9 +44,17 @@ def add_navigator_arguments(group: argparse._ArgumentGroup) -> None:
 def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed: int) -> int:
     """Run the batch, print one line per mode, write JSON, frames and a GIF when asked."""
     from hpso_cpp.generator import random_field
-    from hpso_cpp.walking.navigator_batch import rule_fields, run_field_batch
+    from hpso_cpp.walking.navigator_batch import (
+        BATCH_MODES,
+        ModeResult,
+        rule_fields,
+        run_field_batch,
+    )
 
     modes = [m.strip() for m in str(args.modes).split(",") if m.strip()]
+    unknown = [m for m in modes if m not in BATCH_MODES]
+    if unknown or not modes:
+        raise ValueError(f"--modes must name some of {', '.join(BATCH_MODES)}, got {args.modes!r}")
     if args.rule_fields < 0 or args.gate_only < 0 or args.trials < 0:
         raise ValueError("--trials, --rule-fields and --gate-only must be non-negative")
     fields = [(field, preset)] * args.trials + rule_fields(args.rule_fields)
@@ -61,10 +73,20 @@ def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed
         f"{'true yaw' if args.no_imu else 'IMU model'}"
     )
     record: dict[str, object] = {}
-    results = run_field_batch(fields, modes, first_seed=seed, **knobs) if fields else []  # type: ignore[arg-type]
-    for result in results:
-        print(result.line())
-        record[result.mode] = result.to_dict()
+    results = []
+
+    def report(result: ModeResult, key: str) -> None:
+        print(result.line(), flush=True)
+        record[key] = result.to_dict()
+        results.append(result)
+        if args.json:  # after every mode: a long run keeps what it finished
+            Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+            Path(args.json).write_text(json.dumps(record, indent=2))
+
+    ordered = [m for m in modes if m == "navigator"] + [m for m in modes if m != "navigator"]
+    if fields and "navigator" in ordered:
+        (first,) = run_field_batch(fields, ["navigator"], first_seed=seed, **knobs)
+        report(first, "navigator")
     if args.gate_only:
         half = args.gate_only // 2
         gates = [(random_field(s, "kid", gate_only=True), "kid") for s in range(1, half + 1)]
@@ -72,11 +94,23 @@ def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed
             (random_field(s, "adult", gate_only=True), "adult")
             for s in range(1, args.gate_only - half + 1)
         ]
-        (gate,) = run_field_batch(gates, ["navigator"], expect_no_way=True, first_seed=seed, **knobs)  # type: ignore[arg-type]
-        gate = type(gate)("navigator (gate-only, no way)", gate.trials, gate.wall_s, gate.workers)
-        print(gate.line())
-        record["gate_only"] = gate.to_dict()
-        results.append(gate)
+        (gate,) = run_field_batch(
+            gates, ["navigator"], expect_no_way=True, first_seed=seed, **knobs
+        )
+        report(
+            ModeResult("navigator (gate-only: no way)", gate.trials, gate.wall_s, gate.workers),
+            "gate_only",
+        )
+    if args.compare_every < 1:
+        raise ValueError("--compare-every must be at least 1")
+    for mode in ordered:
+        if mode != "navigator" and fields:
+            # the same fields and trial seeds as the navigator's, every K-th of them
+            picked = list(range(0, len(fields), args.compare_every))
+            (other,) = run_field_batch(
+                [fields[i] for i in picked], [mode], seeds=[seed + i for i in picked], **knobs
+            )
+            report(other, mode)
     if args.frames or args.gif:
         from hpso_cpp.walking.navigator_loop import NavigatorTrialConfig, run_navigator_trial
         from hpso_cpp.walking.navigator_render import write_trial_pictures
@@ -94,8 +128,6 @@ def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed
         )
         print(f"pictures of seed {seed} ({shown.reason}): {len(files)} files")
     if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(record, indent=2))
         print(f"result: {args.json}")
     total = sum(len(r.trials) for r in results if r.mode.startswith("navigator"))
     ok = sum(r.succeeded for r in results if r.mode.startswith("navigator"))

@@ -9,8 +9,9 @@ gait's noise and drift are what the odometry does not know) and the time. The na
 command is executed by :class:`~hpso_cpp.walking.gait.Gait`. The true pose and the true field
 serve only the referee: the walk ends when the body centre enters an obstacle or leaves the
 map, when the body centre is half a foot and half the last step plus 2 cm past the finish
-line (both heels are across; the feet are checked after the walk), when the navigator stops with ``"finished"`` or has
-reported ``"no_way"`` on ``no_way_ticks`` ticks in a row, or at the time limit; then
+line (both heels are across; the feet are checked after the walk), when the navigator stops
+with ``"finished"`` or has reported ``"no_way"`` on ``no_way_ticks`` ticks in a row, or at
+the time limit; then
 :func:`~hpso_cpp.walking.trial.check_walk` checks contacts, falls, the time limit and the end
 zone on the whole walk.
 
@@ -214,7 +215,9 @@ def run_navigator_trial(
         return _trial(session, config, trial_seed)
 
 
-def _trial(session: WalkingSession, config: NavigatorTrialConfig, seed: int) -> NavigatorTrialResult:
+def _trial(
+    session: WalkingSession, config: NavigatorTrialConfig, seed: int
+) -> NavigatorTrialResult:
     field = session.field
     preset = session.preset
     humanoid = session.humanoid

@@ -70,8 +70,8 @@ def tick_picture(
             cv2.polylines(view, [part.reshape(-1, 1, 2)], False, _FINISH, 2)
 
     g = debug.geometry
-    panel = np.where(debug.occupancy.T[::-1, :] != 0, 255, 40).astype(np.uint8)
-    panel = cv2.cvtColor(panel, cv2.COLOR_GRAY2BGR)
+    grey = np.where(debug.occupancy.T[::-1, :] != 0, 255, 40).astype(np.uint8)
+    panel = np.ascontiguousarray(cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR), dtype=np.uint8)
 
     def to_panel(points: npt.NDArray[np.float64]) -> npt.NDArray[np.int32]:
         px = g.to_grid(points)  # (forward column, right row)
@@ -87,8 +87,8 @@ def tick_picture(
     centre = to_panel(np.zeros((1, 2)))[0, 0]
     cv2.circle(panel, (int(centre[0]), int(centre[1])), 4, (0, 0, 255), -1)
     scale = view.shape[0] / panel.shape[0]
-    panel = cv2.resize(panel, (max(1, int(round(panel.shape[1] * scale))), view.shape[0]))
-    picture = np.hstack([view, panel])
+    size = (max(1, int(round(panel.shape[1] * scale))), view.shape[0])
+    picture = np.hstack([view, np.asarray(cv2.resize(panel, size), dtype=np.uint8)])
     text = debug.replan or ""
     if debug.note:
         text = f"{text} {debug.note}".strip()
