@@ -317,3 +317,35 @@ def test_the_referee_catches_a_clipped_wall() -> None:
     field = small_field(wall, safety_width=0.04)
     result = run_navigator_trial(field, _quick(imu=None), preset="adult", seed=1)
     assert result.reason == "contact", result.trial.detail
+
+
+def test_a_wall_across_the_field_gives_no_way_without_a_touch() -> None:
+    field = small_field(box("wall", 0.0, 1.5, 2.0, 1.55))
+    config = _quick(noise_sigma=8.0, lighting_gain=0.8)
+    result = run_navigator_trial(field, config, preset="adult", seed=2)
+    assert result.status == "no_way"
+    assert result.trial.contact is None and result.reason != "contact"
+
+
+def test_cli_validate_navigator(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    from hpso_cpp.cli import main
+
+    path = tmp_path / "field.json"
+    path.write_text(json.dumps(small_field().to_dict()))
+    out = tmp_path / "nav.json"
+    gif = tmp_path / "view.gif"
+    status = main(
+        [
+            "validate", str(path), "--vision", "--navigator", "--trials", "1",
+            "--modes", "navigator", "--workers", "1", "--no-progress", "--seed", "4",
+            "--noise", "8", "--json", str(out), "--gif", str(gif), "--min-success", "0",
+        ]
+    )  # fmt: skip
+    printed = capsys.readouterr().out
+    assert status == 0
+    assert "navigator: " in printed and "/1 trials succeeded" in printed
+    assert json.loads(out.read_text())["navigator"]["trials"][0]["seed"] == 4
+    assert gif.stat().st_size > 0
+    assert main(["validate", "--vision", "--navigator", "--modes", "bogus"]) == 2

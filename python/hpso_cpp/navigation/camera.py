@@ -133,6 +133,9 @@ class FrameView:
         The camera used (in the y-right frame of :func:`observe`).
     ms : float
         Wall time of the whole perception, milliseconds.
+    blind : numpy.ndarray
+        ``(B, 2)`` floor points between the robot and a wall or gate that runs out of the
+        image's bottom edge: blocked now, not remembered (the obstacle is somewhere on them).
     """
 
     points: npt.NDArray[np.float64]
@@ -141,6 +144,7 @@ class FrameView:
     finish_points: npt.NDArray[np.float64]
     camera: CameraPose
     ms: float
+    blind: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
 
 
 def _to_robot(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -194,6 +198,7 @@ def observe(
     sample_spacing: float = 0.02,
     finish_level: int = 150,
     finish_spread: int = 60,
+    near_limit_m: float = 0.15,
 ) -> FrameView:
     """Segment one BGR frame and project it to the floor, robot frame.
 
@@ -213,6 +218,9 @@ def observe(
         Spacing of the points sampled along obstacle segments, metres.
     finish_level, finish_spread : int
         White-pixel thresholds of :func:`finish_mask`.
+    near_limit_m : float
+        Blind-zone marks (walls and gates running out of the image's bottom edge) stop this
+        far from the body centre, metres.
     """
     import time
 
@@ -237,14 +245,32 @@ def observe(
     )
     observation = perceive(frame, pose, perception, None)
     samples, sample_classes = _segment_samples(observation, sample_spacing)
-    # A wall or gate that runs out of the image's bottom edge stands in the blind zone, nearer
-    # than that edge's floor point: mark the edge's floor point (the robot must not walk on).
+    # A wall or gate that runs out of the image's bottom edge stands in the blind zone, between
+    # the robot and that edge's floor point: the edge's floor point is an obstacle point, and
+    # the floor along those columns' rays from the edge back to ``near_limit_m`` from the body
+    # centre is blocked for this frame (``FrameView.blind``).
     assert observation.class_map is not None
-    bottom = observation.class_map[-1]
-    solid = np.nonzero((bottom == 1) | (bottom == 2))[0]
+    rows = observation.class_map[-4:]
+    bottom = rows[-1]
+    solid_rows = ((rows == 1) | (rows == 2)).all(axis=0) & (rows == bottom).all(axis=0)
+    # runs at least 5 columns wide (a 1-D opening): image noise never marks the blind zone
+    run = np.convolve(solid_rows.astype(np.int32), np.ones(5, np.int32), "same") == 5
+    solid_rows = np.convolve(run.astype(np.int32), np.ones(5, np.int32), "same") > 0
+    solid = np.nonzero(solid_rows)[0][::2]
     du, dv = frame.sample_offset
     edge, edge_hit = camera.intersect(solid + du, np.full(len(solid), model.height + dv - 0.5), 0.0)
     edge, edge_classes = edge[edge_hit], bottom[solid][edge_hit].astype(np.uint8)
+    blind = np.zeros((0, 2))
+    if len(edge):
+        foot = np.array([camera.position[0], -camera.position[1]])
+        reach = np.hypot(*(edge - foot).T)
+        steps = np.arange(0.0, float(reach.max()) + sample_spacing, sample_spacing)
+        along = (edge - foot) / np.maximum(reach, 1e-9)[:, None]
+        ray = foot[None, None, :] + steps[None, :, None] * along[:, None, :]
+        inside = (steps[None, :] <= reach[:, None]) & (
+            np.hypot(*ray.transpose(2, 0, 1)) >= near_limit_m
+        )
+        blind = ray[inside]
     points = np.vstack([observation.contacts, samples, edge])
     classes = np.concatenate([observation.classes, sample_classes, edge_classes]).astype(np.uint8)
 
@@ -262,6 +288,7 @@ def observe(
         finish_points=_to_robot(floor),
         camera=camera,
         ms=(time.perf_counter() - started) * 1e3,
+        blind=_to_robot(blind),
     )
 
 

@@ -112,6 +112,10 @@ class NavigatorConfig:
         Added to each side of the safety width for planning and for the blocked check
         (the map's cells, the odometry between plans and the follower's tracking error),
         metres.
+    block_blind_zone : bool
+        Also block, for the current frame, the floor between the robot and a wall or gate
+        that runs out of the image's bottom edge (:attr:`FrameView.blind`; off by default:
+        it makes the robot turn away from walls it could pass).
     adopt_ratio : float or None
         A periodic plan replaces a clear current path only when it is shorter than this
         fraction of what remains of that path; None: always (the new plan is made on the
@@ -144,6 +148,7 @@ class NavigatorConfig:
     finish_blend: float = 0.5
     overshoot: float | None = None
     margin_m: float = 0.04
+    block_blind_zone: bool = False
     adopt_ratio: float | None = None
     goal_distance: float = 2.5
     goal_scales: tuple[float, ...] = (1.0, 0.6, 0.35)
@@ -517,6 +522,8 @@ class Navigator:
         self._track_boundaries(view.points[view.classes == 3], now)
         occupancy = self.map.raster()
         self._draw_boundaries(occupancy)
+        if self.config.block_blind_zone:
+            self._draw_points(occupancy, view.blind)
         framed = occupancy.copy()
         framed[[0, -1], :] = 1
         framed[:, [0, -1]] = 1
@@ -681,6 +688,14 @@ class Navigator:
                     break
             else:
                 self._boundaries.append((normal, offset, self.map.walked, now))
+
+    def _draw_points(
+        self, occupancy: npt.NDArray[np.uint8], points: npt.NDArray[np.float64]
+    ) -> None:
+        g = self.map.geometry
+        px = np.round(g.to_grid(points)).astype(np.int64)
+        inside = (px[:, 0] >= 0) & (px[:, 0] < g.cols) & (px[:, 1] >= 0) & (px[:, 1] < g.rows)
+        occupancy[px[inside, 1], px[inside, 0]] = 1
 
     def _draw_boundaries(self, occupancy: npt.NDArray[np.uint8]) -> None:
         import cv2
@@ -859,17 +874,9 @@ class Navigator:
             if _length(path) >= self.config.adopt_ratio * kept_length:
                 return "kept: the current path is clear and not much longer"
         odom_path = self._robot_to_odom(path)
-        finish = None
-        line = self.finish_line()
-        if line is not None:
-            finish_odom = self._flip(self._robot_to_odom(line))
-            finish = (
-                (finish_odom[0, 0], finish_odom[0, 1]),
-                (finish_odom[1, 0], finish_odom[1, 1]),
-            )
-        self._follower = PathFollower(
-            self._flip(odom_path), self.preset, finish=finish, overshoot=self.overshoot
-        )
+        # the follower walks the planned path only (no extension past its end: the plan's
+        # goal already lies beyond the finish line when the line is on the map)
+        self._follower = PathFollower(self._flip(odom_path), self.preset, overshoot=0.0)
         self._path = odom_path
         self._skip_arc = float(np.hypot(*(path[1] - path[0]))) if shifted else 0.0
         return note
