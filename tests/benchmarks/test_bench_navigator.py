@@ -67,3 +67,25 @@ def test_navigator_tick(benchmark: Any, recording: tuple[list[Any], Any]) -> Non
         benchmark.extra_info["p99_ms"] = float(np.percentile(data, 99))
         benchmark.extra_info["median_ms"] = float(np.median(data))
         benchmark.extra_info["ticks"] = len(ticks)
+
+
+def test_segmentation_baseline(benchmark: Any, recording: tuple[list[Any], Any]) -> None:
+    """The core's colour segmentation of the same frames: the baseline that shows the
+    machine's load next to the tick (BENCHMARKS.md gives it for an idle machine)."""
+    from hpso_cpp import _core
+
+    ticks, _ = recording
+    config = _core.SegmentationConfig()
+    state = {"index": 0}
+
+    def setup() -> tuple[tuple[Any, ...], dict[str, Any]]:
+        bgr = ticks[state["index"] % len(ticks)][0]
+        state["index"] += 1
+        return (bgr,), {}
+
+    benchmark.pedantic(
+        lambda bgr: _core.segment_colours(bgr, config),
+        setup=setup,
+        rounds=len(ticks) * REPLAYS,
+        iterations=1,
+    )

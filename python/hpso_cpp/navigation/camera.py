@@ -250,9 +250,11 @@ def observe(
     # the floor along those columns' rays from the edge back to ``near_limit_m`` from the body
     # centre is blocked for this frame (``FrameView.blind``).
     assert observation.class_map is not None
-    rows = observation.class_map[-4:]
-    bottom = rows[-1]
-    solid_rows = ((rows == 1) | (rows == 2)).all(axis=0) & (rows == bottom).all(axis=0)
+    last_rows = observation.class_map[-4:]
+    bottom = last_rows[-1]
+    solid_rows = ((last_rows == 1) | (last_rows == 2)).all(axis=0) & (last_rows == bottom).all(
+        axis=0
+    )
     # runs at least 5 columns wide (a 1-D opening): image noise never marks the blind zone
     run = np.convolve(solid_rows.astype(np.int32), np.ones(5, np.int32), "same") == 5
     solid_rows = np.convolve(run.astype(np.int32), np.ones(5, np.int32), "same") > 0

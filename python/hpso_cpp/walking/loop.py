@@ -649,11 +649,6 @@ class _Planner:
         self.occupancy = framed
         self.obstacle_map = _core.ObstacleMap(framed, self.resolution)
         self._clearance = np.asarray(self.obstacle_map.distance)
-        # blocked(): a path is blocked when an obstacle pixel lies within half a safety width
-        # less the tolerance of it (the core's exact capsule test)
-        self._block_check = _core.FitnessEvaluator(
-            self.obstacle_map, max(self.safety_px - 2.0 * _BLOCK_TOLERANCE_PX, 0.5)
-        )
 
     @property
     def clearance(self) -> npt.NDArray[np.float32]:
@@ -664,21 +659,27 @@ class _Planner:
         return np.clip(self.field.to_pixels(point_m, self.resolution), 0.0, self.upper)
 
     def blocked(self, path_m: npt.NDArray[np.float64], from_arc: float) -> bool:
-        """The path, from arc length ``from_arc`` (metres) on, enters a clearance (asked of
-        the core's fitness evaluator on the current map)."""
-        lengths = np.hypot(*np.diff(path_m, axis=0).T)
-        arcs = np.concatenate([[0.0], np.cumsum(lengths)])
-        if from_arc >= arcs[-1]:
-            rest = path_m[-1:]
-        else:
-            k = int(np.searchsorted(arcs, from_arc, side="right")) - 1
-            t = (from_arc - arcs[k]) / max(float(lengths[k]), 1e-12)
-            point = path_m[k] + t * (path_m[k + 1] - path_m[k])
-            rest = np.vstack([point[None, :], path_m[k + 1 :]])
-        if len(rest) < 2:
-            rest = np.vstack([rest, rest])
-        px = self.to_px(rest)
-        return not bool(self._block_check.evaluate(px).collision_free)
+        """The path, from arc length ``from_arc`` (metres) on, enters a clearance: a sample
+        every half cell along it lies where the core's distance map (:meth:`update_map`) is
+        below half the safety width less the tolerance."""
+        step = 0.5 * self.resolution
+        points: list[npt.NDArray[np.float64]] = []
+        arc = 0.0
+        for a, b in zip(path_m[:-1], path_m[1:]):
+            length = float(np.hypot(*(b - a)))
+            if length <= 0.0:
+                continue
+            t = np.arange(0.0, length, step)
+            keep = arc + t >= from_arc
+            points.append(a + (t[keep, None] / length) * (b - a))
+            arc += length
+        points.append(path_m[-1:])
+        samples = np.vstack(points)
+        if len(samples) == 0:
+            return False
+        px = np.round(self.to_px(samples)).astype(np.int64)
+        values = self.clearance[px[:, 1], px[:, 0]]
+        return bool(np.any(values < self.half_px - _BLOCK_TOLERANCE_PX))
 
     def free_start(
         self, believed_m: npt.NDArray[np.float64]
@@ -707,7 +708,7 @@ class _Planner:
         if start is None:
             return None, False, True, "no map cell outside every clearance"
         problem = make_problem(
-            self.occupancy,
+            self.obstacle_map,
             start=start,
             finish=self.finish_px,
             safety_width=self.safety_px,
