@@ -314,19 +314,19 @@ def test_huge_pso_coefficients_no_longer_reach_a_non_finite_vertex() -> None:
 
 
 def test_path_clearance_ignores_writes_after_the_map_was_built() -> None:
-    from hpso_cpp import evaluation
+    from hpso_cpp import measures
 
     bitmap = np.zeros((40, 40), np.uint8)
     bitmap[20, 5] = 1
     obstacle_map = h.ObstacleMap(bitmap)  # views bitmap without copying
     path = np.array([[30.0, 39.0], [30.0, 0.0]])
-    before = evaluation.path_clearance(obstacle_map, path)
+    before = measures.path_clearance(obstacle_map, path)
     bitmap[20, 30] = 1  # a write the map does not see
-    after = evaluation.path_clearance(obstacle_map, path)
+    after = measures.path_clearance(obstacle_map, path)
     assert before == after == 25.0
     problem = h.make_problem(obstacle_map, start=(30.0, 39.0), finish=(30.0, 0.0), safety_width=2)
     assert h.path_fitness(problem, path).collision_free  # the fitness agrees
-    assert evaluation.path_clearance(bitmap, path) == 0.0  # the array itself is read as it is
+    assert measures.path_clearance(bitmap, path) == 0.0  # the array itself is read as it is
 
 
 # --------------------------------------------------------------------------------------------

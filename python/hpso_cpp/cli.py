@@ -359,6 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--oracle", action="store_true",
         help="perfect perception: the true field inside the camera's view footprint",
     )  # fmt: skip
+    from hpso_cpp.walking.navigator_cli import add_navigator_arguments
+
+    add_navigator_arguments(vision)
     validate.set_defaults(handler=_command_validate)
     return parser
 

@@ -150,6 +150,10 @@ def _command_validate(args: argparse.Namespace) -> int:
     if preset is None:
         preset = "kid" if field.safety_width_m < 0.3 else "adult"
     seed = _checks.draw_seed(args.seed)
+    if args.vision and args.navigator:
+        from hpso_cpp.walking.navigator_cli import validate_navigator
+
+        return validate_navigator(args, field, preset, seed)
     if args.vision:
         return _command_validate_vision(args, field, preset, seed)
     planner_config = _core.PlannerConfig(

@@ -373,16 +373,14 @@ class _Planner:
 
     def update_map(self, occupancy: npt.NDArray[np.uint8]) -> None:
         """Remember the occupancy with the map's outermost cells set (the robot must stay on
-        the map, so the planner keeps half a safety width from its edges too) and its
-        distance-to-obstacle map (pixels)."""
-        import cv2
-
+        the map, so the planner keeps half a safety width from its edges too) as the core's
+        :class:`ObstacleMap`, whose distance map (pixels) is the clearance."""
         framed = np.array(occupancy, dtype=np.uint8, copy=True)
         framed[[0, -1], :] = 1
         framed[:, [0, -1]] = 1
         self.occupancy = framed
-        free = (framed == 0).astype(np.uint8)
-        self._clearance = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        self.obstacle_map = _core.ObstacleMap(framed, self.resolution)
+        self._clearance = np.asarray(self.obstacle_map.distance)
 
     @property
     def clearance(self) -> npt.NDArray[np.float32]:
@@ -393,7 +391,9 @@ class _Planner:
         return np.clip(self.field.to_pixels(point_m, self.resolution), 0.0, self.upper)
 
     def blocked(self, path_m: npt.NDArray[np.float64], from_arc: float) -> bool:
-        """The path, from arc length ``from_arc`` (metres) on, enters a clearance."""
+        """The path, from arc length ``from_arc`` (metres) on, enters a clearance: a sample
+        every half cell along it lies where the core's distance map (:meth:`update_map`) is
+        below half the safety width less the tolerance."""
         step = 0.5 * self.resolution
         points: list[npt.NDArray[np.float64]] = []
         arc = 0.0
@@ -440,7 +440,7 @@ class _Planner:
         if start is None:
             return None, False, True, "no map cell outside every clearance"
         problem = make_problem(
-            self.occupancy,
+            self.obstacle_map,
             start=start,
             finish=self.finish_px,
             safety_width=self.safety_px,
