@@ -17,7 +17,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, NamedTuple, Union
 
 import cv2
 import numpy as np
@@ -260,55 +260,20 @@ def _grey_level(image: npt.NDArray[Any], image_file: Path) -> tuple[npt.NDArray[
     return values, full_scale
 
 
-def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> LoadedMap:
-    """Read a ROS ``map_server`` map (YAML metadata plus PGM/PNG image).
+class _RosMetadata(NamedTuple):
+    """The keys of a ROS map YAML file, checked."""
 
-    Parameters
-    ----------
-    yaml_path : str or os.PathLike
-        The map's YAML file. Required keys: ``image`` (relative to the YAML file's folder
-        unless absolute), ``resolution``, ``origin`` (``[x, y, yaw]``), ``occupied_thresh``
-        and ``free_thresh``. Optional: ``negate`` (0/1 or boolean, default 0) and ``mode``
-        (``trinary`` (default), ``scale`` or ``raw``). Other keys are ignored.
-    unknown_is_obstacle : bool, default True
-        Whether cells classified unknown are marked as obstacles in ``bitmap``.
+    image_name: str
+    resolution: float
+    origin: tuple[float, float, float]
+    occupied_thresh: float
+    free_thresh: float
+    negate: bool
+    mode: str
 
-    Returns
-    -------
-    LoadedMap
-        ``bitmap`` in image row order (row 0 = top of the image), ``unknown`` the boolean
-        mask of unknown cells, ``origin`` and ``resolution`` as in the YAML file and
-        ``source`` the YAML path.
 
-    Raises
-    ------
-    FileNotFoundError
-        If the YAML file is missing, or the image it refers to is missing; the latter
-        message names both the image path and the YAML file.
-    ValueError
-        If the YAML cannot be parsed, lacks a required key, holds an invalid value, or the
-        image cannot be decoded.
-
-    Notes
-    -----
-    The classification follows ``map_server``. Let ``g`` be a pixel's grey value (for
-    colour images the mean of the colour channels; an alpha channel is ignored) and ``F``
-    the full scale (255 for 8-bit, 65535 for 16-bit images). The occupancy probability is
-    ``p = (F - g) / F`` when ``negate`` is 0 and ``p = g / F`` otherwise.
-
-    ``trinary``
-        ``p > occupied_thresh`` is occupied, ``p < free_thresh`` is free, anything else
-        unknown.
-    ``scale``
-        Occupied and free as in ``trinary``. ``map_server`` keeps the values in between as
-        graded costs; a binary bitmap cannot, so they are treated as unknown and this mode
-        gives the same result as ``trinary`` here.
-    ``raw``
-        The value ``v = round(255 * g / F)`` is used directly, without ``negate``: ``0 .. 100``
-        is an occupancy percentage, occupied when ``v / 100 >= occupied_thresh`` and free
-        otherwise; values above 100 (such as 255, the unsigned form of -1) are unknown.
-    """
-    yaml_file = _checks.existing_file(yaml_path, "ROS map YAML file")
+def _ros_metadata(yaml_file: Path) -> _RosMetadata:
+    """The checked keys of the ROS map YAML ``yaml_file`` (see :func:`load_ros_map`)."""
     try:
         meta = yaml.safe_load(yaml_file.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
@@ -359,7 +324,14 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
             f"ROS map YAML {str(yaml_file)!r}: 'mode' must be one of {_ROS_MODES}, got {mode!r}"
         )
     mode = mode.lower()
+    return _RosMetadata(
+        image_name, resolution, (ox, oy, oyaw), occupied_thresh, free_thresh, negate, mode
+    )
 
+
+def _ros_image(image_name: str, yaml_file: Path) -> tuple[npt.NDArray[np.float64], float]:
+    """The grey levels and full scale of the image ``image_name`` of the ROS map YAML
+    ``yaml_file`` (relative to its folder unless absolute)."""
     image_file = Path(image_name)
     if not image_file.is_absolute():
         image_file = yaml_file.parent / image_file
@@ -375,13 +347,68 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
             "could not be decoded by OpenCV"
         )
     grey, full_scale = _grey_level(image, image_file)
+    return grey, full_scale
 
-    if mode == "raw":
+
+def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> LoadedMap:
+    """Read a ROS ``map_server`` map (YAML metadata plus PGM/PNG image).
+
+    Parameters
+    ----------
+    yaml_path : str or os.PathLike
+        The map's YAML file. Required keys: ``image`` (relative to the YAML file's folder
+        unless absolute), ``resolution``, ``origin`` (``[x, y, yaw]``), ``occupied_thresh``
+        and ``free_thresh``. Optional: ``negate`` (0/1 or boolean, default 0) and ``mode``
+        (``trinary`` (default), ``scale`` or ``raw``). Other keys are ignored.
+    unknown_is_obstacle : bool, default True
+        Whether cells classified unknown are marked as obstacles in ``bitmap``.
+
+    Returns
+    -------
+    LoadedMap
+        ``bitmap`` in image row order (row 0 = top of the image), ``unknown`` the boolean
+        mask of unknown cells, ``origin`` and ``resolution`` as in the YAML file and
+        ``source`` the YAML path.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the YAML file is missing, or the image it refers to is missing; the latter
+        message names both the image path and the YAML file.
+    ValueError
+        If the YAML cannot be parsed, lacks a required key, holds an invalid value, or the
+        image cannot be decoded.
+
+    Notes
+    -----
+    The classification follows ``map_server``. Let ``g`` be a pixel's grey value (for
+    colour images the mean of the colour channels; an alpha channel is ignored) and ``F``
+    the full scale (255 for 8-bit, 65535 for 16-bit images). The occupancy probability is
+    ``p = (F - g) / F`` when ``negate`` is 0 and ``p = g / F`` otherwise.
+
+    ``trinary``
+        ``p > occupied_thresh`` is occupied, ``p < free_thresh`` is free, anything else
+        unknown.
+    ``scale``
+        Occupied and free as in ``trinary``. ``map_server`` keeps the values in between as
+        graded costs; a binary bitmap cannot, so they are treated as unknown and this mode
+        gives the same result as ``trinary`` here.
+    ``raw``
+        The value ``v = round(255 * g / F)`` is used directly, without ``negate``: ``0 .. 100``
+        is an occupancy percentage, occupied when ``v / 100 >= occupied_thresh`` and free
+        otherwise; values above 100 (such as 255, the unsigned form of -1) are unknown.
+    """
+    yaml_file = _checks.existing_file(yaml_path, "ROS map YAML file")
+    meta = _ros_metadata(yaml_file)
+    grey, full_scale = _ros_image(meta.image_name, yaml_file)
+    occupied_thresh, free_thresh = meta.occupied_thresh, meta.free_thresh
+
+    if meta.mode == "raw":
         value = np.rint(grey * (255.0 / full_scale))
         unknown = value > 100.0
         occupied = ~unknown & (value / 100.0 >= occupied_thresh)
     else:  # trinary and scale classify alike on a binary bitmap
-        p = grey / full_scale if negate else (full_scale - grey) / full_scale
+        p = grey / full_scale if meta.negate else (full_scale - grey) / full_scale
         occupied = p > occupied_thresh
         free = p < free_thresh
         unknown = ~occupied & ~free
@@ -389,8 +416,8 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
     obstacle = occupied | unknown if unknown_is_obstacle else occupied
     return LoadedMap(
         bitmap=_to_bitmap(obstacle),
-        resolution=resolution,
-        origin=(ox, oy, oyaw),
+        resolution=meta.resolution,
+        origin=meta.origin,
         unknown=np.ascontiguousarray(unknown, dtype=np.bool_),
         source=str(yaml_file),
     )

@@ -529,6 +529,34 @@ def _check_overrides(overrides: Mapping[str, Number] | None) -> tuple[tuple[str,
     return items
 
 
+def _aggregate(
+    chosen_rows: Sequence[Row], names: Sequence[str], outcomes: Sequence[TaskResult]
+) -> tuple[
+    list[RunRecord], dict[tuple[str, str], npt.NDArray[np.float64]], dict[tuple[str, str], Metrics]
+]:
+    """The run records, the mean curves and the metrics keyed by (row, map) of the tasks'
+    outcomes (sorted by row, then map), each map and all maps pooled."""
+    records = [record for outcome in outcomes for record in outcome.records]
+    curves: dict[tuple[str, str], npt.NDArray[np.float64]] = {}
+    metrics: dict[tuple[str, str], Metrics] = {}
+    for outcome in outcomes:
+        row, name = chosen_rows[outcome.row_index], names[outcome.map_index]
+        curves[(row.key, name)] = np.asarray(outcome.curve, dtype=np.float64)
+    for row in chosen_rows:
+        per_map = [curves[(row.key, name)] for name in names]
+        # every map contributes `runs` runs, so the pooled mean is the mean of map means
+        curves[(row.key, POOLED)] = mean_curve(per_map)
+    by_key: dict[tuple[str, str], list[RunRecord]] = {}
+    for record in records:
+        by_key.setdefault((record.row, record.map), []).append(record)
+        by_key.setdefault((record.row, POOLED), []).append(record)
+    for row in chosen_rows:
+        for name in [POOLED, *names]:
+            key = (row.key, name)
+            metrics[key] = summarise(row.key, name, by_key.get(key, []), curves[key])
+    return records, curves, metrics
+
+
 def run_table5(
     maps: Sequence[EvalMap] | None = None,
     rows: Sequence[Row] | str = ALL_ROWS,
@@ -607,24 +635,7 @@ def run_table5(
     outcomes = _runner.execute(run_task, tasks, executor, workers, progress, "table5")
     outcomes.sort(key=lambda o: (o.row_index, o.map_index))
 
-    records = [record for outcome in outcomes for record in outcome.records]
-    curves: dict[tuple[str, str], npt.NDArray[np.float64]] = {}
-    metrics: dict[tuple[str, str], Metrics] = {}
-    for outcome in outcomes:
-        row, name = chosen_rows[outcome.row_index], eval_maps[outcome.map_index].name
-        curves[(row.key, name)] = np.asarray(outcome.curve, dtype=np.float64)
-    for row in chosen_rows:
-        per_map = [curves[(row.key, m.name)] for m in eval_maps]
-        # every map contributes `runs` runs, so the pooled mean is the mean of map means
-        curves[(row.key, POOLED)] = mean_curve(per_map)
-    by_key: dict[tuple[str, str], list[RunRecord]] = {}
-    for record in records:
-        by_key.setdefault((record.row, record.map), []).append(record)
-        by_key.setdefault((record.row, POOLED), []).append(record)
-    for row in chosen_rows:
-        for name in [POOLED, *names]:
-            key = (row.key, name)
-            metrics[key] = summarise(row.key, name, by_key.get(key, []), curves[key])
+    records, curves, metrics = _aggregate(chosen_rows, names, outcomes)
 
     from hpso_cpp.planning import config_to_dict
     from hpso_cpp.provenance import provenance

@@ -215,6 +215,22 @@ def run_navigator_trial(
         return _trial(session, config, trial_seed)
 
 
+def _walk_end(session: WalkingSession, pose: Pose2D, last_forward: float) -> str | None:
+    """Why the walk ends with the robot at ``pose`` after a step of ``last_forward`` metres
+    (``left_field``, ``contact`` or ``crossed``), or None while it goes on."""
+    field, preset = session.field, session.preset
+    if not (0.0 <= pose.x <= field.width and 0.0 <= pose.y <= field.height):
+        return "left_field"
+    centre = np.array([[pose.x, pose.y]])
+    if field.obstacles and float(session.centre_distances(centre).min()) <= 0.0:
+        return "contact"
+    # both heels past the line: half a foot and half the last step behind the centre
+    past = 0.5 * preset.foot_length + 0.5 * abs(last_forward) + 0.02
+    if _signed_to_finish(field, centre[0]) <= -past:
+        return "crossed"
+    return None
+
+
 def _trial(
     session: WalkingSession, config: NavigatorTrialConfig, seed: int
 ) -> NavigatorTrialResult:
@@ -299,17 +315,9 @@ def _trial(
             if gyro is not None:
                 gyro.update(-(true_pose.heading - before.heading), preset.step_period)
             odometry = (step.forward, -step.side, -step.turn)
-            if not (0.0 <= true_pose.x <= field.width and 0.0 <= true_pose.y <= field.height):
-                status = "left_field"
-                break
-            centre = np.array([[true_pose.x, true_pose.y]])
-            if field.obstacles and float(session.centre_distances(centre).min()) <= 0.0:
-                status = "contact"
-                break
-            # both heels past the line: half a foot and half the last step behind the centre
-            past = 0.5 * preset.foot_length + 0.5 * abs(outcome.executed.forward) + 0.02
-            if _signed_to_finish(field, centre[0]) <= -past:
-                status = "crossed"
+            stopped = _walk_end(session, true_pose, outcome.executed.forward)
+            if stopped is not None:
+                status = stopped
                 break
             frame = picture(true_pose)
 

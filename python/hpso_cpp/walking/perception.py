@@ -369,14 +369,9 @@ def perceive(
     segment_classes = np.concatenate([solid_classes, hole_classes]).astype(np.uint8)
 
     low, high = config.min_range_m, config.max_range_m
-    distance = camera.ground_distance(contacts)
-    in_range = (distance >= low) & (distance <= high)
-    contacts, classes = contacts[in_range], classes[in_range]
-    near_end = camera.ground_distance(segments[:, 0])
-    far_end = camera.ground_distance(segments[:, 1])
-    seg_keep = (np.minimum(near_end, far_end) <= high) & (np.maximum(near_end, far_end) >= low)
-    segments, segment_classes = segments[seg_keep], segment_classes[seg_keep]
-    segments = _clip_to_ring(segments, camera, low, high)
+    contacts, classes, segments, segment_classes = _within_range(
+        camera, low, high, contacts, classes, segments, segment_classes
+    )
     visible = _visible_polygon(camera, low, high)
     ipm_ms = 1e3 * (time.perf_counter() - start)
     return Observation(
@@ -391,6 +386,29 @@ def perceive(
         ipm_ms=ipm_ms,
         class_map=class_map,
     )
+
+
+def _within_range(
+    camera: CameraPose,
+    low: float,
+    high: float,
+    contacts: npt.NDArray[np.float64],
+    classes: npt.NDArray[np.uint8],
+    segments: npt.NDArray[np.float64],
+    segment_classes: npt.NDArray[np.uint8],
+) -> tuple[
+    npt.NDArray[np.float64], npt.NDArray[np.uint8], npt.NDArray[np.float64], npt.NDArray[np.uint8]
+]:
+    """The contacts whose ground distance from the camera lies in ``[low, high]`` and the
+    segments reaching into that ring, clipped to it, each with its classes."""
+    distance = camera.ground_distance(contacts)
+    in_range = (distance >= low) & (distance <= high)
+    contacts, classes = contacts[in_range], classes[in_range]
+    near_end = camera.ground_distance(segments[:, 0])
+    far_end = camera.ground_distance(segments[:, 1])
+    seg_keep = (np.minimum(near_end, far_end) <= high) & (np.maximum(near_end, far_end) >= low)
+    segments, segment_classes = segments[seg_keep], segment_classes[seg_keep]
+    return contacts, classes, _clip_to_ring(segments, camera, low, high), segment_classes
 
 
 def _checked(frame: object, believed_pose: object, config: object, rng: object) -> PerceptionConfig:
