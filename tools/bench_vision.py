@@ -89,15 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print(side.table())
     print()
-    for label, batch in side.loops:
-        summary = batch.summary()
-        per_plan = summary["planning_ms_per_plan"]
-        print(f"{label}: {batch.report()}")
-        if per_plan is not None:
-            print(
-                f"  planning per call: median {per_plan['median']:.0f} ms, "
-                f"p95 {per_plan['p95']:.0f} ms"
-            )
+    if side.loops:
+        print(side.loop_reports())
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
     print(
         f"\nmachine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "

@@ -343,6 +343,19 @@ class SideBySide:
             )
         return rows
 
+    def loop_reports(self) -> str:
+        """Each loop's :meth:`VisionBatchResult.report` and its planning time per call."""
+        lines = []
+        for label, batch in self.loops:
+            per_plan = batch.summary()["planning_ms_per_plan"]
+            lines.append(f"{label}: {batch.report()}")
+            if per_plan is not None:
+                lines.append(
+                    f"  planning per call: median {per_plan['median']:.0f} ms, "
+                    f"p95 {per_plan['p95']:.0f} ms"
+                )
+        return "\n".join(lines)
+
     def table(self) -> str:
         """A Markdown table of :meth:`rows`."""
         header = (
