@@ -34,10 +34,10 @@ def test_planner_config_round_trips_every_field() -> None:
     assert set(record["pso"]) == set(planning.config_fields(_core.PsoParams))
 
 
-def test_enums_go_by_name() -> None:
+def test_enums_go_by_label() -> None:
     config = _core.FieldConfig(repulsion=_core.RepulsionForm.CENTROID)
     record = planning.config_to_dict(config)
-    assert record["repulsion"] == "CENTROID"
+    assert record["repulsion"] == "centroid"  # the label of the core's to_dict
     back = planning.config_from_dict(_core.FieldConfig, record)
     assert back.repulsion == _core.RepulsionForm.CENTROID
     with pytest.raises(ValueError, match="repulsion must be one of"):

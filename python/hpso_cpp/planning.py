@@ -14,6 +14,7 @@ without a change here.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, SupportsIndex, TypeVar, Union
 
@@ -374,27 +375,18 @@ def _is_enum(value: object) -> bool:
 
 
 def config_to_dict(config: object) -> dict[str, Any]:
-    """Every read-write field of a bound configuration struct as plain values: nested structs
-    as dicts, enums by name, sequences as lists; :func:`config_from_dict` inverts it.
+    """Every field of a bound configuration struct as plain values (the struct's own
+    ``to_dict``: nested structs as dicts, enums by label, in declaration order);
+    :func:`config_from_dict` inverts it.
 
     Raises
     ------
     TypeError
         If ``config`` is not a configuration struct of the core.
     """
-    if not _is_config(config):
+    if not _is_config(config) or not hasattr(config, "to_dict"):
         raise TypeError(f"config must be a configuration struct, got {type(config).__name__}")
-    record: dict[str, Any] = {}
-    for name in config_fields(type(config)):
-        value = getattr(config, name)
-        if _is_config(value):
-            record[name] = config_to_dict(value)
-        elif _is_enum(value):
-            record[name] = value.name
-        elif isinstance(value, (list, tuple)):
-            record[name] = list(value)
-        else:
-            record[name] = value
+    record: dict[str, Any] = config.to_dict()
     return record
 
 
@@ -455,7 +447,7 @@ def config_from_dict(
 
 def copy_config(config: _ConfigT) -> _ConfigT:
     """An independent copy of a bound configuration struct."""
-    return config_from_dict(type(config), config_to_dict(config), validate=False)
+    return copy.deepcopy(config)
 
 
 def nested(items: Mapping[str, Any]) -> dict[str, Any]:
