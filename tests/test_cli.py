@@ -55,6 +55,8 @@ def test_score_json_and_csv_agree_with_the_api(
         assert record["fitness"] == pytest.approx(expected.fitness)
         assert record["touch"] == expected.touch
         assert record["collision_free"] == expected.collision_free
+        assert record["provenance"]["hpso_cpp_version"] == h.__version__
+        assert record["fitness_config"] == h.FitnessConfig().to_dict()
 
 
 def test_errors_are_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

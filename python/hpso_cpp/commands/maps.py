@@ -105,12 +105,16 @@ def _command_field(args: argparse.Namespace) -> int:
 
 def _command_score(args: argparse.Namespace) -> int:
     from hpso_cpp.loaders import load_path
+    from hpso_cpp.planning import config_to_dict
     from hpso_cpp.problems import path_fitness
+    from hpso_cpp.provenance import provenance
 
     problem, source = load_problem(args)
     path = load_path(args.path_file)
     result = path_fitness(problem, path)
     record = {
+        "provenance": provenance(),
+        "fitness_config": config_to_dict(_core.FitnessConfig()),
         "source": source,
         "vertices": int(path.shape[0]),
         "fitness": result.fitness,
