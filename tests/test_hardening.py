@@ -4,6 +4,8 @@ independent numpy recounts."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -470,3 +472,32 @@ def test_a_long_budgeted_plan_without_history_is_still_accepted() -> None:
     config.validate()
     result = h.plan(h.default_problem(), config, "h-pso", seed=1)
     assert result.status == h.PlanStatus.BUDGET
+
+
+# --------------------------------------------------------------------------------------------
+# 9. the closed loop's worker processes receive the whole PlannerConfig.
+
+
+def test_vision_batch_workers_receive_every_planner_field() -> None:
+    import pickle
+
+    from hpso_cpp.walking.loop import LoopConfig
+    from hpso_cpp.walking.vision_batch import _portable, _restore
+
+    planner = h.PlannerConfig(
+        corridor_seed=True,
+        corridor_spread=5.0,
+        refine=True,
+        stall_iterations=5,
+        corridor=h.CorridorConfig(cell=3),
+        fuzzy=h.FuzzyConfig(w_big=0.7),
+        pso=h.PsoParams(0.5, 1.5, 2.5),
+        refinement=h.RefineConfig(sample_spacing=0.75),
+    )
+    config = LoopConfig(planner_config=planner)
+    portable, fields = _portable(config)
+    # what a worker process gets: both parts pickled, then put together again
+    restored = _restore(*pickle.loads(pickle.dumps((portable, fields))))
+    assert restored.planner_config == planner
+    assert restored.planner_config is not planner
+    assert restored == dataclasses.replace(config, planner_config=restored.planner_config)
