@@ -410,3 +410,38 @@ def test_git_commit_is_none_outside_a_checkout(monkeypatch: pytest.MonkeyPatch) 
         assert provenance.provenance(3)["git_commit"] is None
     finally:
         provenance.git_commit.cache_clear()
+
+
+def test_output_paths_that_are_folders_and_zero_steps_give_one_line_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["field", "--json", str(tmp_path)]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith("hpso field: error:") and "Traceback" not in error
+    with pytest.raises(SystemExit) as exit_info:
+        main(["field", "--quiver-step", "0", "--out", str(tmp_path / "f.png")])
+    assert exit_info.value.code == 2
+    assert "must be at least 1" in capsys.readouterr().err
+
+
+def test_a_closed_standard_output_ends_quietly() -> None:
+    import subprocess
+    import sys
+
+    script = (
+        "import sys\n"
+        "from hpso_cpp.cli import main\n"
+        "sys.stdout.close = lambda: None\n"
+        "class Closed:\n"
+        "    def write(self, text):\n"
+        "        raise BrokenPipeError(32, 'Broken pipe')\n"
+        "    def flush(self):\n"
+        "        pass\n"
+        "    def fileno(self):\n"
+        "        return sys.__stdout__.fileno()\n"
+        "sys.stdout = Closed()\n"
+        "raise SystemExit(main(['field']))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 1
+    assert "Traceback" not in done.stderr

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -99,7 +100,9 @@ def build_parser() -> argparse.ArgumentParser:
     field.add_argument("--out", default=None, help="figure file (PNG, PDF, ...)")
     field.add_argument("--json", default=None, help="write the summary as JSON to this file")
     _add_repulsion_argument(field)
-    field.add_argument("--quiver-step", type=int, default=15, help="pixels between arrows")
+    field.add_argument(
+        "--quiver-step", type=_positive_int, default=15, help="pixels between arrows (>= 1)"
+    )
     _add_dpi_argument(field)
     field.add_argument(
         "--random",
@@ -438,9 +441,36 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.no_progress = True
     try:
         return int(args.handler(args))
-    except (CliError, ValueError, TypeError, FileNotFoundError) as error:
+    except BrokenPipeError:
+        # The reader of standard output went away (`hpso field | head`): say nothing more,
+        # and keep Python's own flush at exit from raising again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+    except KeyboardInterrupt:
+        print(f"hpso {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except MemoryError:
+        print(
+            f"hpso {args.command}: error: not enough memory for this request "
+            "(fewer iterations, particles or a smaller map)",
+            file=sys.stderr,
+        )
+        return 2
+    except (CliError, ValueError, TypeError, OSError) as error:
         print(f"hpso {args.command}: error: {error}", file=sys.stderr)
         return 2
+
+
+def _positive_int(text: str) -> int:
+    """An argparse type: a whole number of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
 
 
 if __name__ == "__main__":  # pragma: no cover
