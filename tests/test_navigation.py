@@ -327,6 +327,54 @@ def test_a_wall_across_the_field_gives_no_way_without_a_touch() -> None:
     assert result.trial.contact is None and result.reason != "contact"
 
 
+def _wall_map(nav: Navigator, gap_m: float | None) -> object:
+    """The navigator's planning map with a wall 0.5 m ahead across the whole map, open in a
+    gap ``gap_m`` wide straight ahead (None: closed), as the tick frames it."""
+    from hpso_cpp import _core
+
+    g = nav.map.geometry
+    occupancy = np.zeros((g.rows, g.cols), dtype=np.uint8)
+    col = int(round(g.to_grid(np.array([0.5, 0.0]))[0]))
+    occupancy[:, col : col + 3] = 1
+    if gap_m is not None:
+        ends = g.to_grid(np.array([[0.5, gap_m / 2], [0.5, -gap_m / 2]]))
+        high, low = (int(round(v)) for v in ends[:, 1])
+        occupancy[high + 1 : low, col : col + 3] = 0
+    occupancy[[0, -1], :] = 1
+    occupancy[:, [0, -1]] = 1
+    return _core.ObstacleMap(occupancy, g.resolution)
+
+
+def test_a_gap_open_only_at_the_plain_safety_width_is_planned_through() -> None:
+    # kid: safety width 0.25 m, planning width 0.33 m; a 0.29 m gap is open only without
+    # the margin
+    nav = Navigator("kid")
+    assert nav.plan_widths() == pytest.approx((0.33, 0.25))
+    note = nav._replan(_wall_map(nav, 0.29), "initial")
+    assert "narrower width 0.25" in note
+    path = nav._current_robot_path()
+    assert path is not None and path[-1, 0] > 0.6  # through the wall's gap
+    at_wall = path[np.argmin(np.abs(path[:, 0] - 0.5))]
+    assert abs(at_wall[1]) < 0.1
+    # without the second try the same map has no corridor
+    strict = Navigator("kid", config=NavigatorConfig(fallback_margin_m=None))
+    assert strict.plan_widths() == pytest.approx((0.33,))
+    assert strict._replan(_wall_map(strict, 0.29), "initial") == "no corridor open"
+
+
+def test_a_closed_wall_still_gives_no_way_with_the_narrower_try() -> None:
+    nav = Navigator("kid")
+    closed = _wall_map(nav, None)
+    for _ in range(nav.config.no_way_plans):
+        assert nav._replan(closed, "no_path") == "no corridor open"
+    assert nav._no_way
+    # a gap narrower than the plain safety width stays closed too
+    narrow = Navigator("kid")
+    assert narrow._replan(_wall_map(narrow, 0.20), "initial") == "no corridor open"
+    with pytest.raises(ValueError, match="fallback_margin_m"):
+        NavigatorConfig(fallback_margin_m=0.05)
+
+
 def test_cli_validate_navigator(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     import json
 

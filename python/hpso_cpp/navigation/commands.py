@@ -56,6 +56,13 @@ class NavigatorConfig:
         Added to each side of the safety width for planning and for the blocked check
         (the map's cells, the odometry between plans and the follower's tracking error),
         metres.
+    fallback_margin_m : float or None
+        When no corridor of the planning width opens to any goal line, the goal lines are
+        tried again with the safety width plus this margin per side (at most ``margin_m``)
+        before the plan counts as failed: the margin is a few map cells, and on a field whose
+        gaps are only a little wider than the safety width the mapping error can close them
+        at the full margin. The path found so is checked for blocking at its own width.
+        None: no second try.
     block_blind_zone : bool
         Also block, for the current frame, the floor between the robot and a wall or gate
         that runs out of the image's bottom edge (:attr:`FrameView.blind`; off by default:
@@ -92,6 +99,7 @@ class NavigatorConfig:
     finish_blend: float = 0.5
     overshoot: float | None = None
     margin_m: float = 0.04
+    fallback_margin_m: float | None = 0.0
     block_blind_zone: bool = False
     adopt_ratio: float | None = None
     goal_distance: float = 2.5
@@ -116,6 +124,10 @@ class NavigatorConfig:
             raise ValueError("adopt_ratio must lie in (0, 1] or be None")
         if real(self.margin_m, "margin_m") < 0.0:
             raise ValueError("margin_m must be non-negative")
+        if self.fallback_margin_m is not None and not (
+            0.0 <= real(self.fallback_margin_m, "fallback_margin_m") <= self.margin_m
+        ):
+            raise ValueError("fallback_margin_m must lie in [0, margin_m] or be None")
         if real(self.goal_distance, "goal_distance") <= 0.0:
             raise ValueError("goal_distance must be positive")
         scales = tuple(real(v, "goal_scales") for v in self.goal_scales)

@@ -148,6 +148,15 @@ class Navigator:
         """The width the planner keeps clear: the safety width plus ``margin_m`` per side."""
         return self.safety_width + 2.0 * self.config.margin_m
 
+    def plan_widths(self) -> tuple[float, ...]:
+        """The widths a plan tries in turn: :attr:`plan_width`, then the safety width plus
+        ``fallback_margin_m`` per side when that is set (and narrower)."""
+        widths = [self.plan_width]
+        fallback = self.config.fallback_margin_m
+        if fallback is not None and fallback < self.config.margin_m:
+            widths.append(self.safety_width + 2.0 * fallback)
+        return tuple(widths)
+
     def reset(self) -> None:
         """Forget the map, the plan and the finish line (a new run)."""
         self.map = LocalMap(self.config.local_map)
@@ -157,6 +166,7 @@ class Navigator:
         self._time: float | None = None
         self._pose = np.zeros(3)  # odometry frame: x, y (left), yaw (ccw)
         self._path: npt.NDArray[np.float64] | None = None  # odometry frame
+        self._path_width = self.plan_width  # the width the current path was planned with
         self._follower: PathFollower | None = None
         self._since_plan = 0
         self._failed_plans = 0
@@ -483,7 +493,7 @@ class Navigator:
             return False
         g = self.map.geometry
         px = np.clip(g.to_grid(rest), 0.0, g.upper)
-        safety_px = self.plan_width / g.resolution
+        safety_px = self._path_width / g.resolution
         evaluator = _core.FitnessEvaluator(
             obstacle_map, max(safety_px - 2 * _BLOCK_TOLERANCE_PX, 0.5)
         )
@@ -550,20 +560,24 @@ class Navigator:
         if start is None:
             self._follower, self._path = None, None
             return "no free cell"
-        safety_px = self.plan_width / g.resolution
         found = None
-        for scale in self.config.goal_scales:
-            goal = self._goal_segment(scale)
-            goal_px = np.clip(g.to_grid(goal), 0.0, g.upper)
-            problem = make_problem(
-                obstacle_map,
-                start=start,
-                finish=goal_px,
-                safety_width=safety_px,
-                resolution=g.resolution,
-            )
-            planning_context = context(problem, lazy_field=True)
-            found, _ = _core.corridor_path(planning_context)
+        width = self.plan_width
+        for width in self.plan_widths():
+            safety_px = width / g.resolution
+            for scale in self.config.goal_scales:
+                goal = self._goal_segment(scale)
+                goal_px = np.clip(g.to_grid(goal), 0.0, g.upper)
+                problem = make_problem(
+                    obstacle_map,
+                    start=start,
+                    finish=goal_px,
+                    safety_width=safety_px,
+                    resolution=g.resolution,
+                )
+                planning_context = context(problem, lazy_field=True)
+                found, _ = _core.corridor_path(planning_context)
+                if found is not None:
+                    break
             if found is not None:
                 break
         self._goal = goal
@@ -592,6 +606,8 @@ class Navigator:
             return "no corridor open"
         self._failed_plans = 0
         self._no_way = False
+        if width < self.plan_width:
+            note = (note + "; " if note else "") + f"planned at the narrower width {width:.2f} m"
         path = g.to_robot(pixels)
         if shifted:
             path = np.vstack([np.zeros((1, 2)), path])
@@ -619,6 +635,7 @@ class Navigator:
         # goal already lies beyond the finish line when the line is on the map)
         self._follower = PathFollower(self._flip(odom_path), self.preset, overshoot=0.0)
         self._path = odom_path
+        self._path_width = width
         self._skip_arc = float(np.hypot(*(path[1] - path[0]))) if shifted else 0.0
         return note
 
