@@ -124,32 +124,3 @@ def test_potential_field_on(
     else:
         field = benchmark(compute, problem.map, problem.finish)
     assert np.asarray(field.net).shape == (*problem.map.shape, 2)
-
-
-#: The headline planner and the paper's H-PSO (its defaults and budget).
-PLANNERS = {
-    "headline": h.PlannerConfig(
-        corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
-    ),
-    "paper": h.PlannerConfig(),
-}
-
-
-@pytest.mark.parametrize("planner", list(PLANNERS))
-def test_one_plan_from_a_fresh_bitmap(benchmark: Any, planner: str) -> None:
-    """A new bitmap of the default field to a path: map analysis, context (the field), plan."""
-    bitmap = default_bitmap()
-    reference = h.default_problem()
-    config = PLANNERS[planner]
-
-    def run() -> h.PlanResult:
-        problem = h.make_problem(
-            h.ObstacleMap(bitmap, 0.01),
-            start=reference.start,
-            finish=reference.finish,
-            safety_width=reference.safety_width,
-        )
-        return h.plan(planning.context(problem), config, "h-pso", 1)
-
-    result = benchmark(run)
-    assert result.collision_free

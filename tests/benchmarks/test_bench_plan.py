@@ -45,7 +45,8 @@ def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
 
 
 #: The two fast planners of BENCHMARKS.md: the corridor search and the refinement alone, and
-#: H-PSO around the corridor (stall 5).
+#: H-PSO around the corridor (stall 5, the headline planner); and the paper's H-PSO (its
+#: defaults and budget).
 ONE_SHOT = {
     "no-swarm": h.PlannerConfig(
         corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
@@ -53,6 +54,7 @@ ONE_SHOT = {
     "around-corridor": h.PlannerConfig(
         corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
     ),
+    "paper": h.PlannerConfig(),
 }
 
 
