@@ -195,13 +195,6 @@ def test_cli_validate_walks_the_refined_plan(tmp_path, capsys):
     assert lengths[4] <= 1.01 * _core.field_shortest_path(spec, 0.01).length
 
 
-def test_cli_validate_rejects_bitmaps(tmp_path, capsys):
-    bitmap = tmp_path / "map.npy"
-    np.save(bitmap, np.zeros((10, 10), dtype=np.uint8))
-    assert main(["validate", str(bitmap), "--trials", "1"]) == 2
-    assert "polygons" in capsys.readouterr().err
-
-
 def test_broad_phase_changes_nothing_but_the_work(wall_session):
     for x in (0.9 - 0.07, 0.55):
         path = [START, (x, 2.4), (x, 0.4)]

@@ -161,7 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--method",
         default="h-pso",
         help=f"one of {methods}, or optimal (the exact shortest path: on the polygons of the "
-        "built-in field or a field JSON, else on the bitmap's obstacle outlines)",
+        "built-in field or a field JSON, else on the bitmap's obstacle outlines), or an OMPL "
+        "planner (the peers extra): rrt-connect, rrt-star, informed-rrt-star, bit-star",
     )
     plan.add_argument(
         "--seed", type=int, default=None, help="random seed (default: drawn below 2**31, printed)"
@@ -185,6 +186,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=defaults.time_budget_ms,
         help="wall-time budget of the plan in milliseconds (0: none)",
+    )
+    plan.add_argument(
+        "--time-budget",
+        type=float,
+        default=None,
+        metavar="S",
+        help="the OMPL methods' wall-time budget in seconds (default: 1)",
     )
     plan.add_argument(
         "--refine",
@@ -280,22 +288,18 @@ def build_parser() -> argparse.ArgumentParser:
     validate = sub.add_parser(
         "validate",
         formatter_class=HelpFormatter,
-        help="plan on a field and walk the path with a kinematic PyBullet humanoid in seeded "
-        "trials (exit status 1 when the plan touches obstacles or fewer trials than "
-        "--min-success succeed)",
+        help="plan on a map and walk the path with a kinematic PyBullet humanoid in seeded "
+        "trials, among a field's obstacle polygons or a bitmap's obstacles as boxes (exit "
+        "status 1 when the plan touches obstacles or fewer trials than --min-success succeed)",
     )
-    validate.add_argument(
-        "map",
-        nargs="?",
-        default=None,
-        help="field JSON (hpso field --save-field); default: the built-in FIRA adult field",
-    )
+    _add_map_arguments(validate)
     validate.add_argument(
         "--method",
         "--planner",
         dest="method",
         default="h-pso",
-        help=f"planner of the walked path, one of {methods} (--planner: the same)",
+        help=f"planner of the walked path, one of {methods}, or optimal (the exact shortest "
+        "path) (--planner: the same)",
     )
     validate.add_argument(
         "--refine",
@@ -327,7 +331,6 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument(
         "--workers", type=int, default=0, help="processes; 0: one per core, 1: no pool"
     )
-    validate.add_argument("--resolution", type=float, default=0.01, help="planning m/px")
     validate.add_argument(
         "--min-success", type=float, default=1.0,
         help="success rate below which the exit status is 1 (1.0: every trial)",

@@ -17,6 +17,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from collections.abc import Sequence
 from typing import Any, NamedTuple, Union
 
 import cv2
@@ -27,9 +28,11 @@ import yaml
 from hpso_cpp import _checks
 
 __all__ = [
+    "COLOUR_PALETTES",
     "MIN_ROS_RESOLUTION",
     "LoadedMap",
     "from_array",
+    "load_colour_image",
     "load_image",
     "load_path",
     "load_ros_map",
@@ -63,6 +66,11 @@ class LoadedMap:
         only); ``None`` for sources without an unknown state.
     source : str
         Path of the file the map was read from, or ``"array"``.
+    classes : numpy.ndarray or None
+        ``uint8`` array of shape ``(H, W)``: the obstacle kind the colour segmentation gave
+        each pixel (0 none, then :data:`~hpso_cpp.fields.CLASS_IDS`: 1 wall, 2 gate, 3 hole),
+        kinds left out of ``bitmap`` included (:func:`load_colour_image` only); ``None``
+        for other sources.
 
     Notes
     -----
@@ -75,6 +83,7 @@ class LoadedMap:
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     unknown: npt.NDArray[np.bool_] | None = None
     source: str = "array"
+    classes: npt.NDArray[np.uint8] | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -210,6 +219,81 @@ def load_image(
         raise ValueError(f"image file could not be decoded by OpenCV: {str(file)!r}")
     obstacle = grey < thr if obstacle_dark else grey >= thr
     return LoadedMap(bitmap=_to_bitmap(obstacle), resolution=res, source=str(file))
+
+
+#: Colour palettes :func:`load_colour_image` segments by: ``fira`` is the FIRA field's
+#: (blue walls, red gate, yellow hole on green carpet, the colours of
+#: :meth:`~hpso_cpp.fields.Field.render_bgr`), the compiled core's default HSV boxes.
+COLOUR_PALETTES = ("fira",)
+
+
+def load_colour_image(
+    path: PathLike,
+    *,
+    resolution: float = 0.01,
+    colours: str = "fira",
+    ignore_kinds: Sequence[str] = (),
+) -> LoadedMap:
+    """Read a top-down colour image as an occupancy map by segmenting its colours.
+
+    The compiled core's HSV segmentation (:func:`hpso_cpp._core.segment_colours`) gives each
+    pixel an obstacle kind; every segmented pixel is an obstacle unless its kind is in
+    ``ignore_kinds`` (``("gate",)`` for a robot that crawls under the gate). The
+    segmentation's morphological clean-up (meant for camera images) is off: every pixel of
+    an obstacle colour counts, so a thin wall or a sharp corner is never erased, and the
+    render of a field reads back as exactly its raster.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Any image format OpenCV can decode, read as 8-bit BGR.
+    resolution : float, default 0.01
+        Metres per pixel; positive and finite.
+    colours : str, default "fira"
+        The palette (:data:`COLOUR_PALETTES`).
+    ignore_kinds : sequence of str, default ()
+        Obstacle kinds (keys of :data:`~hpso_cpp.fields.CLASS_IDS`) left free in ``bitmap``.
+
+    Returns
+    -------
+    LoadedMap
+        With ``classes`` the kind of every pixel (ignored kinds included), ``origin=(0, 0, 0)``,
+        ``unknown=None`` and ``source`` set to ``str(path)``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If the file cannot be decoded, the palette or a kind is unknown, or ``resolution``
+        is not positive and finite.
+    """
+    from hpso_cpp import _core
+    from hpso_cpp.fields import CLASS_IDS
+
+    res = _check_resolution(resolution)
+    if colours not in COLOUR_PALETTES:
+        raise ValueError(f"colours must be one of {COLOUR_PALETTES}, got {colours!r}")
+    if isinstance(ignore_kinds, str):
+        raise TypeError("ignore_kinds must be a sequence of kinds such as ('gate',)")
+    unknown_kinds = sorted(set(ignore_kinds) - set(CLASS_IDS))
+    if unknown_kinds:
+        raise ValueError(f"unknown obstacle kind(s) {unknown_kinds}; known: {sorted(CLASS_IDS)}")
+    file = _checks.existing_file(path, "image file")
+    image = cv2.imread(str(file), cv2.IMREAD_COLOR)
+    if image is None:
+        raise ValueError(f"image file could not be decoded by OpenCV: {str(file)!r}")
+    config = _core.SegmentationConfig()
+    config.open_radius = 0  # no clean-up: an opening would erase thin walls and sharp tips
+    config.close_radius = 0
+    segmented = _core.segment_colours(np.ascontiguousarray(image), config)
+    classes = np.ascontiguousarray(segmented.class_map, dtype=np.uint8)
+    obstacle = np.asarray(segmented.mask) != 0
+    for kind in ignore_kinds:
+        obstacle &= classes != CLASS_IDS[kind]
+    return LoadedMap(
+        bitmap=_to_bitmap(obstacle), resolution=res, source=str(file), classes=classes
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -23,6 +23,7 @@ from hpso_cpp.fields import DEFAULT_RESOLUTION, DEFAULT_SAFETY_WIDTH_M, Field
 
 __all__ = [
     "DEFAULT_SAFETY_WIDTH_PX",
+    "GATE_POLICIES",
     "as_segment",
     "batch_fitness",
     "default_problem",
@@ -33,6 +34,9 @@ __all__ = [
 ]
 
 ArrayLike = npt.ArrayLike
+
+#: What the gate is to the planner: an obstacle, or (``crawl``) a bar the robot passes under.
+GATE_POLICIES = ("obstacle", "crawl")
 
 #: Default safety width in pixels: the adult robot's width at the default resolution.
 DEFAULT_SAFETY_WIDTH_PX = DEFAULT_SAFETY_WIDTH_M / DEFAULT_RESOLUTION
@@ -134,6 +138,8 @@ def load_problem(
     start: ArrayLike | _core.Segment | None = None,
     finish: ArrayLike | _core.Segment | None = None,
     unknown_free: bool = False,
+    colours: str | None = None,
+    gate: str = "obstacle",
 ) -> tuple[_core.Problem, Field | None]:
     """The problem of a map file and the field behind it (None for a bitmap).
 
@@ -151,18 +157,49 @@ def load_problem(
         Pixels, as for :func:`make_problem`; default the field's, else the map's edges.
     unknown_free
         ROS maps: unknown cells are free (default: obstacles).
+    colours
+        Images: segment the image by this colour palette
+        (:func:`~hpso_cpp.loaders.load_colour_image`, e.g. ``"fira"``) instead of
+        thresholding its grey level.
+    gate
+        :data:`GATE_POLICIES`: ``"obstacle"`` (default), or ``"crawl"``: the robot crawls
+        under the gate, so the gate is no obstacle to plan around (fields and colour images).
+
+    Raises
+    ------
+    ValueError
+        For a gate policy other than these, ``crawl`` on a map without obstacle kinds (a
+        grey image, a ROS map, ``.npy``), or ``colours`` on a map that is not an image.
     """
     from hpso_cpp import fields, loaders
 
+    if gate not in GATE_POLICIES:
+        raise ValueError(f"gate must be one of {GATE_POLICIES}, got {gate!r}")
+    passable = ("gate",) if gate == "crawl" else ()
     res = DEFAULT_RESOLUTION if resolution is None else resolution
     path = None if map_path is None else Path(map_path)
-    if path is None or path.suffix.lower() == ".json":
+    suffix = "" if path is None else path.suffix.lower()
+    if colours is not None and (path is None or suffix in (".json", ".yaml", ".yml", ".npy")):
+        raise ValueError("colours segments a colour image; this map is not one")
+    if passable and colours is None and path is not None and suffix != ".json":
+        raise ValueError(
+            "gate 'crawl' needs obstacle kinds: a field (JSON or built-in) or a colour image "
+            "read with colours"
+        )
+    if path is None or suffix == ".json":
         field = fields.default_field() if path is None else fields.load_field(path)
+        if passable:
+            from hpso_cpp.measures import without_kinds
+
+            field = without_kinds(field, passable)
         return problem_from_field(
             field, res, start=start, finish=finish, safety_width_m=safety_width_m
         ), field
-    suffix = path.suffix.lower()
-    if suffix in (".yaml", ".yml"):
+    if colours is not None:
+        loaded = loaders.load_colour_image(
+            path, resolution=res, colours=colours, ignore_kinds=passable
+        )
+    elif suffix in (".yaml", ".yml"):
         loaded = loaders.load_ros_map(path, unknown_is_obstacle=not unknown_free)
     elif suffix == ".npy":
         checked = _checks.existing_file(path, "map file")

@@ -11,6 +11,8 @@ import numpy as np
 
 from hpso_cpp import _core
 from hpso_cpp.fields import DEFAULT_SAFETY_WIDTH_M
+from hpso_cpp.loaders import COLOUR_PALETTES
+from hpso_cpp.problems import GATE_POLICIES
 
 if TYPE_CHECKING:
     from hpso_cpp.fields import Field
@@ -59,6 +61,20 @@ def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="ROS maps: treat unknown cells as free (default: obstacles)",
     )
+    parser.add_argument(
+        "--colours",
+        choices=COLOUR_PALETTES,
+        default=None,
+        help="images: a top-down colour view, segmented by this palette into walls, gates "
+        "and holes (default: the grey level, dark is obstacle)",
+    )
+    parser.add_argument(
+        "--gate",
+        choices=GATE_POLICIES,
+        default="obstacle",
+        help="field JSON, built-in field, --colours images: the gate is an obstacle, or the "
+        "robot crawls under it (crawl: no obstacle to plan around)",
+    )
 
 
 def _segment_argument(values: list[float] | None, name: str) -> np.ndarray | None:
@@ -102,13 +118,23 @@ def load_problem_and_field(args: argparse.Namespace) -> tuple[_core.Problem, str
         start=_segment_argument(args.start, "start"),
         finish=_segment_argument(args.finish, "finish"),
         unknown_free=args.unknown_free,
+        colours=args.colours,
+        gate=args.gate,
     )
     if field is None:
-        return problem, str(args.map), None
+        return problem, _bitmap_source(args), None
     unchanged = not (args.start or args.finish or args.safety_width is not None)
     if args.map is None:
         return problem, f"built-in field '{field.name}'", field if unchanged else None
     return problem, f"{args.map} (field '{field.name}')", field if unchanged else None
+
+
+def _bitmap_source(args: argparse.Namespace) -> str:
+    """How the command names a bitmap map: its file, and the colour palette and gate policy
+    it was read with."""
+    if args.colours is None:
+        return str(args.map)
+    return f"{args.map} (colours {args.colours}, gate {args.gate})"
 
 
 def _random_field_problem(args: argparse.Namespace) -> tuple[_core.Problem, str, Field]:
@@ -218,7 +244,34 @@ def _obstacle_classes(args: argparse.Namespace, problem: _core.Problem) -> Any:
         from hpso_cpp.loaders import load_ros_map
 
         unknown = load_ros_map(args.map, unknown_is_obstacle=True).unknown
+    kinds = None
+    if getattr(args, "colours", None) is not None:
+        from hpso_cpp.loaders import load_colour_image
+
+        resolution = problem.map.resolution
+        kinds = load_colour_image(args.map, resolution=resolution, colours=args.colours).classes
     try:
-        return obstacle_classes(problem, field, unknown)
+        return obstacle_classes(problem, field, unknown, kinds)
     except ValueError:  # a raster of another size (e.g. a --resolution the field lacks)
         return obstacle_classes(problem)
+
+
+def _obstacle_kinds(args: argparse.Namespace, problem: _core.Problem) -> dict[str, Any]:
+    """The obstacles of the map by kind (each obstacle the kind of most of its pixels, from
+    :func:`_obstacle_classes`) and the gate policy, for the JSON of a plan."""
+    from hpso_cpp.plot.maps import OBSTACLE_KINDS
+
+    labels = np.asarray(problem.map.labels, dtype=np.int64)
+    classes = np.asarray(_obstacle_classes(args, problem), dtype=np.int64)
+    count = len(problem.map.obstacles)
+    votes = np.bincount(
+        (labels * 8 + classes).ravel(), minlength=(count + 1) * 8
+    ).reshape(count + 1, 8)
+    majority = votes[1:, 1:].argmax(axis=1) + 1
+    kinds = [OBSTACLE_KINDS.get(int(k), "obstacle") for k in majority]
+    return {
+        "gate": getattr(args, "gate", "obstacle"),
+        "colours": getattr(args, "colours", None),
+        "obstacle_kinds": kinds,
+        "obstacle_kind_counts": {kind: kinds.count(kind) for kind in sorted(set(kinds))},
+    }

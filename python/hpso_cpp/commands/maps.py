@@ -20,6 +20,7 @@ from hpso_cpp.commands.common import (
     CliError,
     _field_config,
     _obstacle_classes,
+    _obstacle_kinds,
     _random_field_problem,
     _save_figure,
     _write_json,
@@ -27,6 +28,7 @@ from hpso_cpp.commands.common import (
     load_problem,
     load_problem_and_field,
 )
+from hpso_cpp.commands.peers_plan import check_time_budget, command_plan_ompl, ompl_method
 
 _log = logging.getLogger(__name__)
 
@@ -196,6 +198,7 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
             "graph_nodes": planned.graph_nodes,
             "graph_edges": planned.graph_edges,
         }
+        record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
     if args.plot:
         import matplotlib
@@ -230,8 +233,12 @@ def _command_plan(args: argparse.Namespace) -> int:
         values = settings_to_dict(settings)
         print(to_toml(values) if args.print_config == "toml" else json.dumps(values, indent=2))
         return 0
+    planner = ompl_method(settings.method)
+    check_time_budget(args, planner)
     if settings.method.strip().lower() == "optimal":
         return _command_plan_optimal(args)
+    if planner is not None:
+        return command_plan_ompl(args, planner, settings.seed)
     method = as_method(settings.method)  # a bad name fails before the field is computed
     config = settings.planner
     if args.convergence:
@@ -269,6 +276,7 @@ def _command_plan(args: argparse.Namespace) -> int:
         record["planner_config"] = config_to_dict(config)
         record["field_config"] = config_to_dict(settings.field)
         record["fitness_config"] = config_to_dict(settings.fitness)
+        record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
     if args.plot or args.convergence or args.curve:
         _plan_figures(args, problem, result, settings.fitness)

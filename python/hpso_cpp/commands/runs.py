@@ -6,6 +6,7 @@ import argparse
 from typing import TYPE_CHECKING, Any
 
 from hpso_cpp import _checks, _core
+from hpso_cpp.fields import DEFAULT_RESOLUTION
 
 if TYPE_CHECKING:
     from hpso_cpp.fields import Field
@@ -65,18 +66,6 @@ def _command_table5(args: argparse.Namespace) -> int:
         + ", ".join(str(path) for path in written.values())
     )
     return 0
-
-
-def _validation_field(args: argparse.Namespace) -> Field:
-    """The field ``hpso validate`` walks on: the built-in one or a field JSON. Bitmap maps are
-    rejected: the PyBullet world needs the obstacles' polygons and heights."""
-    field = load_field(args)
-    if field is None:
-        raise CliError(
-            "validate needs a field description with obstacle polygons (JSON, e.g. from "
-            "'hpso field --random SEED --save-field FILE'); bitmap maps are not supported"
-        )
-    return field
 
 
 def _run_record(seed: int, planner_config: _core.PlannerConfig) -> dict[str, Any]:
@@ -140,12 +129,74 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
     return 0 if batch.success_rate >= args.min_success else 1
 
 
+def render_first_trial(
+    args: argparse.Namespace, field: Field, preset: str, path_m: Any, seed: int
+) -> None:
+    """``--gif`` and ``--frames``: the pictures of the first trial (seed ``seed``) of the
+    path ``path_m`` (field metres), when asked for."""
+    if not (args.gif or args.frames):
+        return
+    from hpso_cpp.walking.render import render_trial
+    from hpso_cpp.walking.trial import WalkingSession
+
+    with WalkingSession(field, preset, visuals=True) as session:
+        written = render_trial(
+            session,
+            path_m,
+            seed=seed,
+            localisation=args.localisation,
+            frames_dir=args.frames,
+            gif=args.gif,
+        )
+    for frame in written["frames"]:
+        print(f"frame: {frame}")
+    if written["gif"]:
+        print(
+            f"animation: {written['gif']} ({written['gif_frames']} frames, "
+            f"{written['gif_seconds']:.1f} s for a {written['walk_seconds']:.1f} s walk, "
+            f"trial seed {seed})"
+        )
+
+
+def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
+    """Refuses what ``hpso validate`` cannot do rather than ignore it: the camera loop
+    renders no pictures, the walking humanoid does not crawl, and the camera loop and a
+    field's own start, finish and width are the field's alone."""
+    if args.vision and not args.navigator and (args.gif or args.frames):
+        raise CliError(
+            "--vision renders no pictures of the camera loop; --gif and --frames work "
+            "without --vision (the walked plan) or with --vision --navigator"
+        )
+    if args.gate == "crawl":
+        raise CliError(
+            "--gate crawl: the walking humanoid does not crawl, and the world's gate is a "
+            "solid bar; validate with the gate as an obstacle"
+        )
+    if not on_field and args.vision:
+        raise CliError(
+            "--vision needs a field description (JSON or the built-in field): the camera "
+            "loop renders the field's obstacle kinds"
+        )
+    if on_field and (args.start or args.finish or args.safety_width is not None):
+        raise CliError(
+            "a field carries its own start, finish and safety width; --start, --finish "
+            "and --safety-width are for bitmap maps"
+        )
+
+
 def _command_validate(args: argparse.Namespace) -> int:
     from hpso_cpp.walking.batch import validate_plan
 
     if not 0.0 <= args.min_success <= 1.0:  # NaN included
         raise CliError(f"--min-success must be a success rate in [0, 1], got {args.min_success}")
-    field = _validation_field(args)
+    field = load_field(args)
+    _check_validate_options(args, field is not None)
+    if field is None or args.method.strip().lower() == "optimal":
+        from hpso_cpp.commands.validate_map import command_validate_map
+
+        return command_validate_map(args, _checks.draw_seed(args.seed))
+    if args.resolution is None:
+        args.resolution = DEFAULT_RESOLUTION
     preset = args.preset
     if preset is None:
         preset = "kid" if field.safety_width_m < 0.3 else "adult"
@@ -181,26 +232,6 @@ def _command_validate(args: argparse.Namespace) -> int:
     print(validation.batch.report())
     if args.json:
         _write_json(args.json, _run_record(seed, planner_config) | validation.to_dict(), "result")
-    if args.gif or args.frames:
-        from hpso_cpp.walking.render import render_trial
-        from hpso_cpp.walking.trial import WalkingSession
-
-        with WalkingSession(field, preset, visuals=True) as session:
-            written = render_trial(
-                session,
-                validation.path_m,
-                seed=seed,
-                localisation=args.localisation,
-                frames_dir=args.frames,
-                gif=args.gif,
-            )
-        for frame in written["frames"]:
-            print(f"frame: {frame}")
-        if written["gif"]:
-            print(
-                f"animation: {written['gif']} ({written['gif_frames']} frames, "
-                f"{written['gif_seconds']:.1f} s for a {written['walk_seconds']:.1f} s walk, "
-                f"trial seed {seed})"
-            )
+    render_first_trial(args, field, preset, validation.path_m, seed)
     required = args.min_success
     return 0 if result.collision_free and validation.batch.success_rate >= required else 1

@@ -143,23 +143,32 @@ def obstacle_classes(
     problem: _core.Problem,
     field: Field | None = None,
     unknown: npt.ArrayLike | None = None,
+    kinds: npt.ArrayLike | None = None,
 ) -> npt.NDArray[np.uint8]:
     """The kind of every obstacle pixel (:data:`OBSTACLE_KINDS`): 0 free, 1 wall, 2 gate,
-    3 hole (from ``field``'s polygons, rasterised at the problem's resolution), 4 unknown
+    3 hole (from ``field``'s polygons, rasterised at the problem's resolution, or from
+    ``kinds``, a raster of those ids such as a colour image's segmentation), 4 unknown
     (the cells ``unknown`` marks, e.g. a ROS map's), 5 an obstacle of unknown kind.
 
     Raises
     ------
     ValueError
-        If the field's or the unknown mask's raster does not match the problem's map.
+        If the field's, the kinds' or the unknown mask's raster does not match the
+        problem's map.
     """
     bitmap = np.asarray(problem.map.bitmap) != 0
     classes = np.where(bitmap, 5, 0).astype(np.uint8)
     if field is not None:
-        kinds = np.asarray(_core.rasterise_field_classes(field.spec(), problem.map.resolution))
-        if kinds.shape != bitmap.shape:
-            raise ValueError(f"the field rasterises to {kinds.shape}, the map is {bitmap.shape}")
-        classes = np.where(bitmap & (kinds > 0), kinds, classes).astype(np.uint8)
+        drawn = np.asarray(_core.rasterise_field_classes(field.spec(), problem.map.resolution))
+        if drawn.shape != bitmap.shape:
+            raise ValueError(f"the field rasterises to {drawn.shape}, the map is {bitmap.shape}")
+        classes = np.where(bitmap & (drawn > 0), drawn, classes).astype(np.uint8)
+    if kinds is not None:
+        raster = np.asarray(kinds, dtype=np.uint8)
+        if raster.shape != bitmap.shape:
+            raise ValueError(f"the kinds raster is {raster.shape}, the map is {bitmap.shape}")
+        known = bitmap & (raster > 0) & (raster <= 3)
+        classes = np.where(known, raster, classes).astype(np.uint8)
     if unknown is not None:
         mask = np.asarray(unknown, dtype=bool)
         if mask.shape != bitmap.shape:

@@ -1,0 +1,135 @@
+"""``hpso validate MAP`` on any map, and ``--planner optimal``: plan on the map's own raster,
+then walk the path in a PyBullet world of the map's obstacles (a field's polygons, or a
+bitmap's obstacle pixels merged into boxes, :mod:`hpso_cpp.walking.map_field`)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from hpso_cpp import _core
+
+if TYPE_CHECKING:
+    from hpso_cpp.fields import Field
+
+from hpso_cpp.commands.common import (
+    CliError,
+    _corridor_settings,
+    _obstacle_classes,
+    _write_json,
+    load_problem_and_field,
+)
+
+
+def walked_metres(points_px: npt.ArrayLike, resolution: float) -> npt.NDArray[np.float64]:
+    """Pixels of the planning raster to the metres of the walking world (field metres, the
+    map's top-left corner at the origin, y down): the one conversion between the plan and
+    the walk."""
+    from hpso_cpp.walking.trial import paths_to_field
+
+    return paths_to_field(points_px, resolution)
+
+
+def _plan(
+    args: argparse.Namespace,
+    problem: _core.Problem,
+    field: Field | None,
+    config: _core.PlannerConfig,
+    seed: int,
+) -> tuple[npt.NDArray[np.float64], bool, dict[str, Any]]:
+    """The path (pixels), whether the swarm's check passes it, and its JSON record: the exact
+    optimum for ``optimal`` (on the field's polygons, else the bitmap's outlines), else the
+    named planner."""
+    from hpso_cpp import measures
+    from hpso_cpp.planning import as_method, plan, result_to_dict
+    from hpso_cpp.problems import path_fitness
+
+    resolution = problem.map.resolution
+    if args.method.strip().lower() != "optimal":
+        result = plan(problem, config, as_method(args.method), seed)
+        return np.asarray(result.path), bool(result.collision_free), result_to_dict(
+            result, resolution
+        )
+    started = time.perf_counter()
+    planned, margin = measures.shortest_path(problem, field)
+    wall_ms = (time.perf_counter() - started) * 1e3
+    if not planned.feasible:
+        raise CliError("optimal: no path keeps the clearance on this map (infeasible)")
+    path = np.asarray(planned.points)
+    check = path_fitness(problem, path)
+    record = {
+        "method": "optimal",
+        "computed_on": "polygons" if field is not None else "bitmap",
+        "margin_px": margin,
+        "path": path.tolist(),
+        "length": planned.length,
+        "length_m": planned.length * resolution,
+        "collision_free": bool(check.collision_free),
+        "wall_ms": wall_ms,
+    }
+    return path, bool(check.collision_free), record
+
+
+def command_validate_map(args: argparse.Namespace, seed: int) -> int:
+    """Plans on the map (``--method``, ``optimal`` included) and walks the path in
+    ``--trials`` seeded trials; exit status 1 when the plan touches obstacles or fewer
+    trials than ``--min-success`` succeed."""
+    from hpso_cpp.commands.runs import _run_record, render_first_trial
+    from hpso_cpp.walking.batch import run_batch
+    from hpso_cpp.walking.humanoid import BODY_HEIGHTS
+    from hpso_cpp.walking.map_field import field_from_problem
+
+    config = _core.PlannerConfig(
+        refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+    )
+    problem, source, field = load_problem_and_field(args)
+    resolution = problem.map.resolution
+    path, collision_free, plan_record = _plan(args, problem, field, config, seed)
+    if field is None:
+        field = field_from_problem(
+            problem, path, name=source, kinds=_obstacle_classes(args, problem)
+        )
+        world = f"a world of {len(field.obstacles)} boxes merged from the obstacle pixels"
+    else:
+        world = f"the field's {len(field.obstacles)} obstacle polygons"
+    preset = args.preset or ("kid" if field.safety_width_m < 0.3 else "adult")
+    path_m = walked_metres(path, resolution)
+    batch = run_batch(
+        field,
+        path_m,
+        args.trials,
+        preset=preset,
+        first_seed=seed,
+        localisation=args.localisation,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    verdict = "collision free" if collision_free else "touches obstacles"
+    length_m = float(np.sum(np.hypot(*np.diff(path_m, axis=0).T)))
+    print(
+        f"{source}: {plan_record['method']} plan ({verdict}), {length_m:.2f} m, seed {seed}; "
+        f"walking {args.trials} trials ({preset} humanoid, {args.localisation} localisation, "
+        f"kinematic) in {world}"
+    )
+    print(batch.report())
+    if args.json:
+        record = _run_record(seed, config) | {
+            "source": source,
+            "field": field.name,
+            "world_obstacles": len(field.obstacles),
+            "preset": preset,
+            "localisation": args.localisation,
+            "validator": "kinematic (posed humanoid, contact queries; no balance simulation)",
+            "body_height_m": BODY_HEIGHTS.get(preset),
+            "plan": plan_record,
+            "path_m": path_m.tolist(),
+            "walking": batch.summary(),
+            "trials": [t.to_dict() for t in batch.trials],
+        }
+        _write_json(args.json, record, "result")
+    render_first_trial(args, field, preset, path_m, seed)
+    return 0 if collision_free and batch.success_rate >= args.min_success else 1

@@ -1,0 +1,147 @@
+"""``hpso validate MAP`` on bitmaps (images, ROS maps) with their obstacles as boxes, and
+``--planner optimal``; the refusals of options validate cannot honour."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hpso_cpp import _core, fields
+from hpso_cpp.cli import main
+from hpso_cpp.problems import load_problem, make_problem
+from hpso_cpp.walking.map_field import field_from_problem, merge_boxes
+
+from conftest import random_map
+
+
+def _paint(boxes: list[tuple[int, int, int, int, int]], shape: tuple[int, int]) -> np.ndarray:
+    painted = np.zeros(shape, dtype=np.int64)
+    for col0, row0, col1, row1, value in boxes:
+        assert np.all(painted[row0:row1, col0:col1] == 0)  # disjoint
+        painted[row0:row1, col0:col1] = value
+    return painted
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_boxes_cover_the_obstacle_pixels_exactly(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    kinds = random_map(rng, 60, 90, rects=10).astype(np.int64)
+    kinds[kinds != 0] = rng.integers(1, 4, size=int(np.count_nonzero(kinds)))
+    kinds[:20] = np.where(random_map(rng, 20, 90) != 0, 2, 0)  # a band of one kind
+    boxes = merge_boxes(kinds)
+    assert np.array_equal(_paint(boxes, kinds.shape), kinds)
+
+
+def test_boxes_are_few_on_a_ros_map(shared_dir: Path) -> None:
+    problem, _ = load_problem(shared_dir / "data/ros_maps/turtlebot3/map.yaml")
+    bitmap = np.asarray(problem.map.bitmap)
+    boxes = merge_boxes(bitmap)
+    runs = int(np.count_nonzero(np.diff(bitmap.astype(np.int8), axis=1) == 1) + bitmap[:, 0].sum())
+    assert np.array_equal(_paint(boxes, bitmap.shape) != 0, bitmap != 0)
+    assert len(boxes) < runs / 2  # rows merged: well under one box per pixel run
+
+
+def test_the_field_of_a_bitmap_problem_is_in_field_metres() -> None:
+    bitmap = np.zeros((50, 40), dtype=np.uint8)
+    bitmap[20:25, 5:30] = 1
+    problem = make_problem(
+        bitmap, (20.0, 45.0), (20.0, 3.0), safety_width=10.0, resolution=0.02
+    )
+    path = np.array([[20.0, 45.0], [35.0, 22.0], [20.0, 3.0]])
+    field = field_from_problem(problem, path, name="test")
+    assert (field.width, field.height) == pytest.approx((0.8, 1.0))
+    assert field.safety_width_m == pytest.approx(0.2)
+    assert field.start == pytest.approx((20.5 * 0.02, 45.5 * 0.02))
+    (wall,) = field.obstacles
+    assert wall.kind == "wall"
+    assert wall.polygon.min(axis=0) == pytest.approx((0.1, 0.4))
+    assert wall.polygon.max(axis=0) == pytest.approx((0.6, 0.5))
+    (a, b) = np.asarray(field.finish)
+    assert np.hypot(*(b - a)) == pytest.approx(0.2)  # a point finish: a line one width long
+    assert (a + b) / 2 == pytest.approx((20.5 * 0.02, 3.5 * 0.02))
+
+
+def _corridor_png(tmp_path: Path) -> Path:
+    """A 2 m x 3 m PNG (1 cm/px): one wall across the middle with a gap on the left."""
+    import cv2
+
+    image = np.full((300, 200), 255, np.uint8)
+    image[150:155, 80:200] = 0
+    path = tmp_path / "corridor.png"
+    cv2.imwrite(str(path), image)
+    return path
+
+
+ENDS = ["--start", "100", "280", "--finish", "0", "40", "199", "40"]
+
+
+@pytest.mark.parametrize("planner", ["optimal", "h-pso"])
+def test_validate_walks_a_plan_on_a_png(
+    tmp_path: Path, planner: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("pybullet")
+    out = tmp_path / "validate.json"
+    argv = ["validate", str(_corridor_png(tmp_path)), *ENDS, "--planner", planner]
+    argv += ["--trials", "2", "--workers", "1", "--seed", "3", "--no-progress"]
+    code = main([*argv, "--json", str(out)])
+    printed = capsys.readouterr().out
+    record = json.loads(out.read_text())
+    assert "boxes merged from the obstacle pixels" in printed
+    assert record["plan"]["method"] == planner and record["plan"]["collision_free"]
+    assert record["world_obstacles"] == 1
+    assert record["walking"]["trials"] == 2
+    assert code == (0 if record["walking"]["success_rate"] == 1.0 else 1)
+    assert record["walking"]["success_rate"] == 1.0
+
+
+def test_validate_a_ros_map(shared_dir: Path, tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    out = tmp_path / "validate.json"
+    yaml = shared_dir / "data/ros_maps/turtlebot3/map.yaml"
+    # Pixels of the map (0.05 m/px): across the arena, between its pillars.
+    argv = ["validate", str(yaml), "--start", "200", "220", "--finish", "200", "150"]
+    # The kid's reach (0.09 m) and half a 5 cm cell's diagonal fit in the half width 0.15 m.
+    argv += ["--corridor", "--refine", "--safety-width", "0.3", "--preset", "kid"]
+    argv += ["--trials", "2"]
+    code = main([*argv, "--workers", "1", "--seed", "1", "--no-progress", "--json", str(out)])
+    record = json.loads(out.read_text())
+    assert record["plan"]["collision_free"] and record["preset"] == "kid"
+    assert 50 < record["world_obstacles"] < 300  # 147 456 pixels, a few hundred boxes
+    assert record["walking"]["success_rate"] == 1.0 and code == 0
+
+
+def test_validate_optimal_on_a_field(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    out = tmp_path / "validate.json"
+    argv = ["validate", "--planner", "optimal", "--trials", "1", "--workers", "1"]
+    code = main([*argv, "--seed", "2", "--no-progress", "--json", str(out)])
+    record = json.loads(out.read_text())
+    assert record["plan"]["computed_on"] == "polygons" and record["plan"]["collision_free"]
+    optimum = _core.field_shortest_path(fields.default_field().spec(), 0.01).length
+    assert record["plan"]["length"] >= optimum - 1e-6  # at the raster's safe margin
+    assert code == (0 if record["walking"]["success_rate"] == 1.0 else 1)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--vision", "--gif", "x.gif"], "--vision renders no pictures"),
+        (["--vision", "--frames", "frames"], "--vision renders no pictures"),
+        (["--gate", "crawl"], "does not crawl"),
+        (["--start", "100", "400"], "a field carries its own start"),
+    ],
+)
+def test_validate_refuses_what_it_cannot_honour(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["validate", *argv, "--trials", "1"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_vision_needs_a_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["validate", str(_corridor_png(tmp_path)), *ENDS, "--vision", "--trials", "1"]
+    assert main(argv) == 2
+    assert "--vision needs a field description" in capsys.readouterr().err
