@@ -18,9 +18,13 @@ def test_rrt_connect_plans_the_default_field_with_its_status(
     pytest.importorskip("ompl")
     out = tmp_path / "plan.json"
     argv = ["plan", "--method", "rrt-connect", "--time-budget", "2", "--seed", "3"]
+    figure = tmp_path / "plan.png"
+    argv += ["--plot", str(figure), "--dpi", "40", "--curve", str(tmp_path / "curve.png")]
     assert main([*argv, "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "rrt-connect: exact solution (collision free, ends on the finish line)" in printed
+    assert figure.stat().st_size > 5_000 and not (tmp_path / "curve.png").exists()
+    assert "--curve need a swarm; the rrt-connect planner has none" in printed
     record = json.loads(out.read_text())
     assert record["method"] == "rrt-connect" and record["status"] == "exact"
     assert record["exact"] and record["solved"] and record["time_budget_s"] == 2.0

@@ -97,15 +97,15 @@ def test_validate_walks_a_plan_on_a_png(
     assert record["walking"]["success_rate"] == 1.0
 
 
-def test_validate_a_ros_map(shared_dir: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("planner", [["--planner", "optimal"], ["--corridor", "--refine"]])
+def test_validate_a_ros_map(shared_dir: Path, tmp_path: Path, planner: list[str]) -> None:
     pytest.importorskip("pybullet")
     out = tmp_path / "validate.json"
     yaml = shared_dir / "data/ros_maps/turtlebot3/map.yaml"
-    # Pixels of the map (0.05 m/px): across the arena, between its pillars.
+    # Pixels of the map (0.05 m/px): across the walled arena, between its pillars.
     argv = ["validate", str(yaml), "--start", "200", "220", "--finish", "200", "150"]
     # The kid's reach (0.09 m) and half a 5 cm cell's diagonal fit in the half width 0.15 m.
-    argv += ["--corridor", "--refine", "--safety-width", "0.3", "--preset", "kid"]
-    argv += ["--trials", "2"]
+    argv += [*planner, "--safety-width", "0.3", "--preset", "kid", "--trials", "2"]
     code = main([*argv, "--workers", "1", "--seed", "1", "--no-progress", "--json", str(out)])
     record = json.loads(out.read_text())
     assert record["plan"]["collision_free"] and record["preset"] == "kid"
@@ -145,3 +145,18 @@ def test_vision_needs_a_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     argv = ["validate", str(_corridor_png(tmp_path)), *ENDS, "--vision", "--trials", "1"]
     assert main(argv) == 2
     assert "--vision needs a field description" in capsys.readouterr().err
+
+
+def test_plan_optimal_inside_walls_around_the_map(tmp_path: Path) -> None:
+    import cv2
+
+    image = np.full((120, 120), 255, np.uint8)
+    image[:4], image[-4:], image[:, :4], image[:, -4:] = 0, 0, 0, 0  # one obstacle all round
+    image[55:65, 30:90] = 0
+    cv2.imwrite(str(tmp_path / "walled.png"), image)
+    out = tmp_path / "plan.json"
+    argv = ["plan", str(tmp_path / "walled.png"), "--method", "optimal", "--start", "60", "100"]
+    argv += ["--finish", "60", "20", "--safety-width", "0.1", "--json", str(out)]
+    assert main(argv) == 0
+    record = json.loads(out.read_text())
+    assert record["collision_free"] and 80.0 < record["length"] < 120.0

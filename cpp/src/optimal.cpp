@@ -686,6 +686,47 @@ PathPoints polyline(const TangentGraph& graph, const Route& route, double chord_
     return out;
 }
 
+// The outer contours of an obstacle mask (0/1, CV_8U) split so that none encloses free space:
+// a contour around a hole would fill it, and a start inside (a ROS map's walled arena, a frame
+// around the field) would have no way out. A part that encloses a hole is cut in two at the
+// column c of one of the hole's free pixels, the left part keeping the columns <= c and the
+// right part the columns >= c: both keep column c, so the pieces overlap and open no gap, and
+// in each the hole's pixel at c borders a column the part has emptied, so the hole is open.
+// Each cut narrows both parts strictly (c lies inside the part's columns), so the loop ends.
+std::vector<std::vector<cv::Point>> hole_free_outlines(const cv::Mat& mask) {
+    std::vector<std::vector<cv::Point>> outlines;
+    std::vector<cv::Mat> parts{mask.clone()};
+    while (!parts.empty()) {
+        cv::Mat part = std::move(parts.back());
+        parts.pop_back();
+        std::vector<std::vector<cv::Point>> contours;
+        std::vector<cv::Vec4i> hierarchy;
+        cv::findContours(part, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+        int cut = -1;
+        for (std::size_t i = 0; i < contours.size() && cut < 0; ++i) {
+            if (hierarchy[i][3] < 0) continue;  // an outer contour, not a hole's
+            cv::Mat inside = cv::Mat::zeros(part.size(), CV_8U);
+            cv::drawContours(inside, contours, static_cast<int>(i), cv::Scalar(1), cv::FILLED);
+            inside.setTo(0, part);  // the hole's free pixels
+            std::vector<cv::Point> free;
+            cv::findNonZero(inside, free);
+            if (!free.empty()) cut = free.front().x;
+        }
+        if (cut < 0) {
+            for (std::size_t i = 0; i < contours.size(); ++i) {
+                if (hierarchy[i][3] < 0) outlines.push_back(std::move(contours[i]));
+            }
+            continue;
+        }
+        cv::Mat left = part.clone(), right = part;
+        left.colRange(cut + 1, left.cols).setTo(0);
+        right.colRange(0, cut).setTo(0);
+        parts.push_back(std::move(left));
+        parts.push_back(std::move(right));
+    }
+    return outlines;
+}
+
 }  // namespace
 
 void OptimalOptions::validate() const {
@@ -827,8 +868,7 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
             row[x] = labels[offset + static_cast<std::size_t>(x)] != 0 ? 1 : 0;
         }
     }
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    const std::vector<std::vector<cv::Point>> contours = hole_free_outlines(mask);
     std::vector<std::vector<Vec2>> polygons;
     polygons.reserve(contours.size());
     for (const std::vector<cv::Point>& contour : contours) {

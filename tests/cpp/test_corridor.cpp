@@ -424,6 +424,43 @@ TEST_CASE("the map's own optimum equals the pixel-centre polygons' and is collis
     CHECK_FALSE(map_shortest_path(closed).feasible);
 }
 
+TEST_CASE("map_shortest_path finds its way out of an obstacle that encloses the start") {
+    // Walls 8 px thick all round (one obstacle around the free space, as a ROS map's arena
+    // is) and a block; the same walls with their corners cut away enclose nothing, and the
+    // corners lie far from the way round the block, so the two optima are the same path.
+    const std::vector<Rect> block{{60, 95, 140, 110}};
+    std::vector<Rect> framed = block, bars = block;
+    for (const Rect& r : {Rect{0, 0, 200, 8}, Rect{0, 192, 200, 200}, Rect{0, 0, 8, 200},
+                          Rect{192, 0, 200, 200}}) {
+        framed.push_back(r);
+    }
+    for (const Rect& r : {Rect{20, 0, 180, 8}, Rect{20, 192, 180, 200}, Rect{0, 20, 8, 180},
+                          Rect{192, 20, 200, 180}}) {
+        bars.push_back(r);
+    }
+    const auto problem = [](const std::vector<Rect>& rects) {
+        return Problem{map_with(200, 200, rects), Segment{Vec2(100, 170), Vec2(100, 170)},
+                       Segment{Vec2(30, 30), Vec2(170, 30)}, 20.0};
+    };
+    const OptimalPath open = map_shortest_path(problem(bars));
+    const OptimalPath closed = map_shortest_path(problem(framed));
+    REQUIRE(open.feasible);
+    REQUIRE(closed.feasible);
+    CHECK(closed.length == doctest::Approx(open.length).epsilon(1e-9));
+    const Problem inside = problem(framed);
+    const FitnessEvaluator evaluator(inside.map, inside.safety_width);
+    FitnessWorkspace ws;
+    CHECK(evaluator.collision_free(closed.points, ws));
+
+    // A ring inside the frame around the start, with no way out: still infeasible.
+    std::vector<Rect> ringed = framed;
+    for (const Rect& r : {Rect{70, 140, 130, 146}, Rect{70, 186, 130, 192},
+                          Rect{70, 140, 76, 192}, Rect{124, 140, 130, 192}}) {
+        ringed.push_back(r);
+    }
+    CHECK_FALSE(map_shortest_path(problem(ringed)).feasible);
+}
+
 TEST_CASE("no corridor path or refined plan beats the map's own optimum") {
     Rng rng{11};
     for (int field = 0; field < 20; ++field) {

@@ -179,6 +179,39 @@ def _save_figure(figure: Any, path: str, dpi: int, what: str) -> None:
     print(f"{what}: {path}")
 
 
+def _single_path_figures(
+    args: argparse.Namespace,
+    problem: _core.Problem,
+    path: Any,
+    *,
+    collision_free: bool,
+    title: str,
+    label: str,
+    planner: str,
+) -> None:
+    """The figures of a planner without a swarm (the optimal planner, OMPL's): ``--plot``, the
+    map with the path and its safety band; ``--convergence`` and ``--curve`` said to need a
+    swarm."""
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from hpso_cpp.plot import plot_path
+
+        axes = plot_path(
+            problem,
+            path,
+            collision_free=collision_free,
+            title=title,
+            label=label,
+            units="px" if args.pixels else "m",
+            classes=_obstacle_classes(args, problem),
+        )
+        _save_figure(axes.figure, args.plot, args.dpi, "plan")
+    if args.convergence or args.curve:
+        print(f"--convergence and --curve need a swarm; the {planner} planner has none")
+
+
 def _add_corridor_arguments(parser: argparse.ArgumentParser, *, plan_options: bool) -> None:
     """--corridor, --corridor-cell and --corridor-spread; ``plan_options``: the parser also
     has --iterations, --particles and --restarts (``hpso plan``), which the help names."""

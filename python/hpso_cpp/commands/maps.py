@@ -23,6 +23,7 @@ from hpso_cpp.commands.common import (
     _obstacle_kinds,
     _random_field_problem,
     _save_figure,
+    _single_path_figures,
     _write_json,
     default_snapshot_iterations,
     load_problem,
@@ -200,25 +201,16 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         }
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
-    if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        from hpso_cpp.plot import plot_path
-
-        axes = plot_path(
-            problem,
-            path,
-            collision_free=check.collision_free,
-            title=f"optimal: D = {planned.length:.0f} px"
-            + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
-            label="exact shortest path",
-            units="px" if args.pixels else "m",
-            classes=_obstacle_classes(args, problem),
-        )
-        _save_figure(axes.figure, args.plot, args.dpi, "plan")
-    if args.convergence or args.curve:
-        print("--convergence and --curve need a swarm; the optimal planner has none")
+    _single_path_figures(
+        args,
+        problem,
+        path,
+        collision_free=check.collision_free,
+        title=f"optimal: D = {planned.length:.0f} px"
+        + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
+        label="exact shortest path",
+        planner="optimal",
+    )
     return 0 if check.collision_free else 1
 
 

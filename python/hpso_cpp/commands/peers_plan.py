@@ -12,9 +12,8 @@ import numpy as np
 from hpso_cpp import _checks
 from hpso_cpp.commands.common import (
     CliError,
-    _obstacle_classes,
     _obstacle_kinds,
-    _save_figure,
+    _single_path_figures,
     _write_json,
     load_problem_and_field,
 )
@@ -107,22 +106,14 @@ def command_plan_ompl(args: argparse.Namespace, planner: str, seed: int | None) 
         record["length_m"] = result.length * resolution if result.solved else None
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
-    if args.plot and result.solved:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        from hpso_cpp.plot import plot_path
-
-        axes = plot_path(
+    if result.solved:
+        _single_path_figures(
+            args,
             problem,
             result.path,
             collision_free=result.collision_free,
             title=f"{planner} ({status}): D = {result.length:.0f} px",
             label=f"{planner} path",
-            units="px" if args.pixels else "m",
-            classes=_obstacle_classes(args, problem),
+            planner=planner,
         )
-        _save_figure(axes.figure, args.plot, args.dpi, "plan")
-    if args.convergence or args.curve:
-        print("--convergence and --curve need a swarm; the OMPL planners have none")
     return 0 if result.success else 1

@@ -25,15 +25,6 @@ from hpso_cpp.commands.common import (
 )
 
 
-def walked_metres(points_px: npt.ArrayLike, resolution: float) -> npt.NDArray[np.float64]:
-    """Pixels of the planning raster to the metres of the walking world (field metres, the
-    map's top-left corner at the origin, y down): the one conversion between the plan and
-    the walk."""
-    from hpso_cpp.walking.trial import paths_to_field
-
-    return paths_to_field(points_px, resolution)
-
-
 def _plan(
     args: argparse.Namespace,
     problem: _core.Problem,
@@ -82,6 +73,7 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     from hpso_cpp.walking.batch import run_batch
     from hpso_cpp.walking.humanoid import BODY_HEIGHTS
     from hpso_cpp.walking.map_field import field_from_problem
+    from hpso_cpp.walking.trial import paths_to_field
 
     config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
@@ -97,7 +89,7 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     else:
         world = f"the field's {len(field.obstacles)} obstacle polygons"
     preset = args.preset or ("kid" if field.safety_width_m < 0.3 else "adult")
-    path_m = walked_metres(path, resolution)
+    path_m = paths_to_field(path, resolution)
     batch = run_batch(
         field,
         path_m,

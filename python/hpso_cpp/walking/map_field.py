@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from hpso_cpp import _core
 from hpso_cpp.fields import Field, FieldObstacle
+from hpso_cpp.walking.trial import paths_to_field
 
 __all__ = ["field_from_problem", "merge_boxes"]
 
@@ -127,7 +128,7 @@ def field_from_problem(
         corners = [(col0, row0), (col1, row0), (col1, row1), (col0, row1)]
         polygon = np.array(corners, dtype=np.float64) * res
         obstacles.append(FieldObstacle(("wall", "gate", "hole")[value - 1], polygon))
-    start = (path[0] + 0.5) * res
+    start = paths_to_field(path[0], res)
     finish = _finish_line(problem, path, res)
     return Field(
         name=name,
@@ -145,8 +146,8 @@ def _finish_line(
 ) -> tuple[tuple[float, float], tuple[float, float]]:
     """The problem's finish segment in metres; a point finish becomes a line through it,
     across the path's last segment, one safety width long, kept inside the map."""
-    a = (np.asarray(problem.finish.a, dtype=np.float64).ravel() + 0.5) * res
-    b = (np.asarray(problem.finish.b, dtype=np.float64).ravel() + 0.5) * res
+    a = paths_to_field(np.asarray(problem.finish.a, dtype=np.float64).ravel(), res)
+    b = paths_to_field(np.asarray(problem.finish.b, dtype=np.float64).ravel(), res)
     if float(np.hypot(*(b - a))) > 1e-9:
         return (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
     direction = path[-1] - path[-2]
