@@ -383,3 +383,156 @@ def test_bench_plans_on_the_default_field() -> None:
     assert report["field"] == "fira-adult-default"
     assert (report["height"], report["width"]) == problem.map.shape
     assert report["safety_width"] == problem.safety_width
+
+
+# --------------------------------------------------------------------------------------------
+# One schema, one verdict: hpso_cpp.fields and the core accept exactly the same descriptions.
+
+#: Values that are not coordinates, or are at the edge of being one.
+SCHEMA_PROBES: tuple[Any, ...] = (
+    False,
+    True,
+    "1.5",
+    "",
+    None,
+    [],
+    {},
+    [1.0],
+    [1.0, 2.0],
+    0,
+    1,
+    -1.0,
+    1.5,
+    2**70,
+    1e-320,
+    "wall",
+    "hole",
+)
+
+
+def leaf_paths(value: Any, path: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    """Every key path into a parsed JSON value, the containers' own paths included."""
+    found = [path] if path else []
+    if isinstance(value, dict):
+        for key, item in value.items():
+            found += leaf_paths(item, path + (key,))
+    elif isinstance(value, list):
+        for index, item in enumerate(value):
+            found += leaf_paths(item, path + (index,))
+    return found
+
+
+def replaced(d: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    copy = json.loads(json.dumps(d))
+    target = copy
+    for key in path[:-1]:
+        target = target[key]
+    target[path[-1]] = value
+    return copy
+
+
+def verdicts(text: str) -> tuple[Field | None, _core.FieldSpec | None]:
+    """What Python's field_from_dict (on the parsed text) and the core's parser make of it."""
+    try:
+        parsed = json.loads(text)
+        python: Field | None = fields.field_from_dict(parsed)
+    except (TypeError, ValueError):
+        python = None
+    try:
+        core: _core.FieldSpec | None = _core.parse_field_spec(text)
+    except ValueError:
+        core = None
+    return python, core
+
+
+def assert_one_verdict(text: str) -> None:
+    python, core = verdicts(text)
+    assert (python is None) == (core is None), (text[:300], python, core)
+    if python is not None and core is not None:
+        assert_same_description(core, python)
+    # field_from_json takes the core's verdict
+    if core is None:
+        with pytest.raises(ValueError, match="field JSON: "):
+            fields.field_from_json(text)
+    else:
+        assert fields.field_from_json(text) == python
+
+
+@pytest.mark.parametrize(
+    ("path", "value"),
+    [
+        (("obstacles", 0, "polygon", 0, 0), False),
+        (("obstacles", 0, "polygon", 0, 0), True),
+        (("obstacles", 0, "polygon", 0, 0), "1.5"),
+        (("obstacles", 0, "polygon", 2, 1), "1.5"),
+        (("obstacles", 3, "polygon", 1, 1), False),
+        (("obstacles", 0, "polygon", 0), ["1.5", "2.5"]),
+        (("obstacles", 0, "polygon", 0), [True, False]),
+        (("start", 0), "1.5"),
+        (("finish", 1, 0), True),
+    ],
+)
+def test_bool_or_string_coordinates_are_refused_by_both_parsers(
+    path: tuple[Any, ...], value: Any
+) -> None:
+    d = replaced(fields.default_field().to_dict(), path, value)
+    with pytest.raises(TypeError, match=r"must be a real number, got (bool|str)"):
+        fields.field_from_dict(d)
+    with pytest.raises(ValueError, match=r"must be a real number"):
+        fields.field_from_json(json.dumps(d))
+    with pytest.raises(ValueError):
+        _core.parse_field_spec(json.dumps(d))
+    assert_one_verdict(json.dumps(d))
+
+
+def test_polygon_arrays_of_bools_or_strings_are_refused() -> None:
+    for polygon in (np.ones((3, 2), bool), np.full((3, 2), "1.5")):
+        with pytest.raises(TypeError, match=r"polygon must hold real numbers"):
+            FieldObstacle("wall", polygon)
+    assert FieldObstacle("wall", np.ones((3, 2), np.int16)).polygon.dtype == np.float64
+
+
+def test_every_key_of_the_default_field_gets_one_verdict() -> None:
+    """Each probe value at each key path of the default field's description."""
+    base = fields.default_field().to_dict()
+    for path in leaf_paths(base):
+        for value in SCHEMA_PROBES:
+            assert_one_verdict(json.dumps(replaced(base, path, value)))
+
+
+def test_generated_descriptions_get_one_verdict() -> None:
+    from hypothesis import given
+    from hypothesis import strategies as st
+
+    base = fields.default_field().to_dict()
+    paths = leaf_paths(base)
+    json_values = st.recursive(
+        st.none()
+        | st.booleans()
+        | st.integers(-(2**80), 2**80)
+        | st.floats(allow_nan=True, allow_infinity=True)
+        | st.text(max_size=4)
+        | st.sampled_from(["wall", "gate", "hole", "1.5", "nan"]),
+        lambda children: (
+            st.lists(children, max_size=4)
+            | st.dictionaries(st.sampled_from(["kind", "polygon", "x"]), children, max_size=3)
+        ),
+        max_leaves=8,
+    )
+    edits = st.lists(st.tuples(st.sampled_from(paths), json_values), min_size=1, max_size=3)
+
+    @given(edits=edits, drop=st.sampled_from([None, "name", "start", "obstacles", "extra"]))
+    def check(edits: list[tuple[tuple[Any, ...], Any]], drop: str | None) -> None:
+        d = base
+        for path, value in edits:
+            try:
+                d = replaced(d, path, value)
+            except (KeyError, IndexError, TypeError):
+                continue  # an earlier edit replaced a container on this path
+        if drop == "extra":
+            d = {**d, "extra": 1}
+        elif drop is not None:
+            d = {k: v for k, v in d.items() if k != drop}
+        assert_one_verdict(json.dumps(d))
+
+    check()

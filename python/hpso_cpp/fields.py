@@ -89,6 +89,26 @@ def _point(value: object, name: str) -> tuple[float, float]:
     return (real(value[0], f"{name}[0]"), real(value[1], f"{name}[1]"))
 
 
+def _polygon(value: object) -> npt.NDArray[np.float64]:
+    """A float64 (K, 2) copy of a polygon whose coordinates are all real numbers.
+
+    The same schema as the compiled core's field JSON reader: a bool or a string is not a
+    coordinate, although numpy would convert ``True`` or ``"1.5"``.
+    """
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "iuf":
+            raise TypeError(f"polygon must hold real numbers, got dtype {value.dtype}")
+        poly = np.array(value, dtype=np.float64)  # always a copy
+    elif isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise TypeError(f"polygon must be a K x 2 array of numbers, got {type(value).__name__}")
+    else:
+        poly = np.array([_point(v, f"polygon[{k}]") for k, v in enumerate(value)], np.float64)
+        poly = poly.reshape(len(value), 2)
+    if poly.ndim != 2 or poly.shape[1] != 2:
+        raise ValueError(f"polygon must have shape (K, 2), got {poly.shape}")
+    return poly
+
+
 def _check_resolution(resolution: object) -> float:
     """Return a positive finite resolution (m/px) or raise."""
     return _checks.resolution(resolution)
@@ -123,12 +143,7 @@ class FieldObstacle:
             raise TypeError(f"kind must be a str, got {type(self.kind).__name__}")
         if self.kind not in CLASS_IDS:
             raise ValueError(f"kind must be one of {sorted(CLASS_IDS)}, got {self.kind!r}")
-        try:
-            poly = np.array(self.polygon, dtype=np.float64)  # always a copy
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"polygon must be a K x 2 array of numbers: {exc}") from exc
-        if poly.ndim != 2 or poly.shape[1] != 2:
-            raise ValueError(f"polygon must have shape (K, 2), got {poly.shape}")
+        poly = _polygon(self.polygon)
         if poly.shape[0] < 3:
             raise ValueError(f"polygon must have at least 3 vertices, got {poly.shape[0]}")
         if not np.isfinite(poly).all():
@@ -518,15 +533,22 @@ def default_field() -> Field:
 
 
 def field_from_json(text: str, source: str = "field JSON") -> Field:
-    """The field of a JSON text (:meth:`Field.to_json`); ValueError naming ``source`` when the
-    text is not JSON or not a field description."""
+    """The field of a JSON text (:meth:`Field.to_json`); ValueError naming ``source`` and the
+    offending key when the text is not JSON or not a field description.
+
+    The verdict is the compiled core's (``_core.parse_field_spec``), so that a text the
+    package accepts here is one the core accepts too; :func:`field_from_dict` applies the
+    same schema to the parsed object.
+    """
+    from hpso_cpp import _core
+
+    if not isinstance(text, str):
+        raise TypeError(f"{source} must be a str, got {type(text).__name__}")
     try:
-        description = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise ValueError(f"{source} is not valid JSON: {error}") from error
-    if not isinstance(description, dict):
-        raise ValueError(f"{source} must hold a field description (a JSON object)")
-    return field_from_dict(description)
+        _core.parse_field_spec(text)
+    except ValueError as error:
+        raise ValueError(f"{source}: {error}") from error
+    return field_from_dict(json.loads(text))
 
 
 def load_field(path: str | PathLike[str]) -> Field:

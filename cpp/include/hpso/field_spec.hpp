@@ -54,8 +54,9 @@ struct FieldSpec {
 //! missing or unknown, a value of the wrong JSON type, a non-finite number, a size that is
 //! not positive, a point or polygon of the wrong length, fewer than 3 vertices, an unknown
 //! kind, equal finish endpoints, a point or vertex outside the map. The message names the
-//! offending key, e.g. "obstacles[2].polygon[1][0]". Stricter than Python in two respects:
-//! coordinates must be JSON numbers (numpy would also take "1.5" or true in a polygon), and
+//! offending key, e.g. "obstacles[2].polygon[1][0]". Python's fields.field_from_json takes
+//! its verdict from this function, and field_from_dict applies the same schema to a parsed
+//! object (a coordinate is a number, never a bool or a string). One difference in wording:
 //! NaN, Infinity and numbers beyond double range are malformed JSON here (Python's json reads
 //! them and field_from_dict then rejects them as not finite), so that message names the
 //! position in the text rather than the key.
