@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -140,6 +141,8 @@ def test_bad_images_stop_and_never_walk(level: str) -> None:
     model = navigator.camera
     good = _textured(np.random.default_rng(1), model)
     command, _ = navigator.tick(good, 0.0, (0.0, 0.0, 0.0), 0.0)
+    assert command.kind == "look"  # the floor ahead of the feet first
+    command, _ = navigator.tick(good, 0.0, (0.0, 0.0, 0.0), 0.3, head_pitch=command.head_pitch)
     assert command.kind == "walk"  # an empty green field: walk towards the finish
     value = {"blank": 128, "black": 0, "white": 255}[level]
     bad = np.full((model.height, model.width, 3), value, dtype=np.uint8)
@@ -149,6 +152,39 @@ def test_bad_images_stop_and_never_walk(level: str) -> None:
         assert command.forward == 0.0 and command.lateral == 0.0
         assert command.reason == "bad_image"
         assert debug.note == "bad_image"
+
+
+def test_the_navigator_looks_down_before_the_first_step_and_after_turning() -> None:
+    navigator = Navigator("adult")
+    rng = np.random.default_rng(3)
+    model = navigator.camera
+    tilt = math.radians(navigator.config.look_down_deg or 0.0)
+    assert tilt > 0.0
+    command, debug = navigator.tick(_textured(rng, model), 0.0)
+    assert command.kind == "look" and command.head_pitch == pytest.approx(tilt)
+    assert (command.forward, command.lateral, command.turn) == (0.0, 0.0, 0.0)
+    assert "look down" in debug.note
+    command, _ = navigator.tick(_textured(rng, model), 0.0, timestamp=0.6, head_pitch=tilt)
+    assert command.kind == "walk" and command.head_pitch == 0.0
+    # a level frame does not count as a look: with the IMU turned by 90 degrees the robot
+    # turns in place back towards the finish, then looks down again before it walks on
+    yaw, kinds = math.pi / 2, []
+    odometry = (command.forward, command.lateral, 0.0)
+    for tick in range(2, 12):
+        command, _ = navigator.tick(_textured(rng, model), yaw, odometry, 0.6 * tick)
+        kinds.append(command.kind)
+        if command.kind != "turn_in_place":
+            break
+        yaw += command.turn
+        odometry = (0.0, 0.0, command.turn)
+    assert kinds[0] == "turn_in_place" and kinds[-1] == "look", kinds
+    # never, when switched off
+    quiet = Navigator("adult", config=NavigatorConfig(look_down_deg=None))
+    assert quiet.tick(_textured(rng, model), 0.0)[0].kind == "walk"
+    with pytest.raises(ValueError, match="look_down_deg"):
+        NavigatorConfig(look_down_deg=95.0)
+    with pytest.raises(ValueError, match="look_turn_deg"):
+        NavigatorConfig(look_turn_deg=0.0)
 
 
 def test_bad_input_raises_clear_errors() -> None:
@@ -317,6 +353,21 @@ def test_the_referee_catches_a_clipped_wall() -> None:
     field = small_field(wall, safety_width=0.04)
     result = run_navigator_trial(field, _quick(imu=None), preset="adult", seed=1)
     assert result.reason == "contact", result.trial.detail
+
+
+def test_a_wall_in_the_blind_zone_at_the_start_is_seen_by_looking_down() -> None:
+    # 0.35-0.40 m ahead of the start: below the image's bottom edge at the mounting pitch
+    # (the adult camera's floor view begins about 0.6 m ahead), so a level frame never shows it
+    field = small_field(box("wall", 0.85, 2.40, 1.35, 2.45))
+    looking = _quick(noise_sigma=8.0, lighting_gain=0.8, keep_ticks=True)
+    with WalkingSession(field, "adult", visuals=True) as session:
+        first = run_navigator_trial(session, looking, seed=3)
+        level = NavigatorConfig(local_map=LocalMapConfig(resolution=0.03), look_down_deg=None)
+        blind = run_navigator_trial(session, replace(looking, navigator=level), seed=3)
+    assert first.debug[0].debug.note.startswith("look down")
+    assert first.debug[1].head_pitch > 0.0 and first.debug[1].true_pose == first.debug[0].true_pose
+    assert first.success, first.trial.detail
+    assert blind.reason == "contact", blind.trial.detail
 
 
 def test_a_wall_across_the_field_gives_no_way_without_a_touch() -> None:

@@ -15,7 +15,7 @@ from hpso_cpp.walking.gait import StepCommand
 from hpso_cpp.walking.perception import PerceptionConfig
 
 #: What a command asks the gait to do.
-COMMAND_KINDS = ("walk", "turn_in_place", "back_off", "stop")
+COMMAND_KINDS = ("walk", "turn_in_place", "back_off", "look", "stop")
 #: Robot width the planner keeps clear (metres) per preset: the FIRA fields' safety widths.
 DEFAULT_SAFETY_WIDTHS = {"adult": 0.40, "kid": 0.25}
 
@@ -63,6 +63,18 @@ class NavigatorConfig:
         gaps are only a little wider than the safety width the mapping error can close them
         at the full margin. The path found so is checked for blocking at its own width.
         None: no second try.
+    look_down_deg : float or None
+        Before the first step, and before walking on after turning in place by at least
+        ``look_turn_deg`` (since the last look or the last ``blind_reach`` metres walked),
+        the navigator stands for one tick and asks for a frame with the head tilted this far
+        below its mounting pitch (a ``"look"`` command with :attr:`Command.head_pitch`): the
+        floor in front of the feet lies below the image's bottom edge at the mounting pitch
+        (the camera's blind zone, about 0.6 m deep for the adult camera), and an obstacle
+        standing there would otherwise never be seen. Degrees; choose a tilt at which the
+        floor just ahead of the feet is in view (20 degrees shows it from about 0.25 m for
+        the default adult and kid cameras). None: never.
+    look_turn_deg : float
+        Turning in place by this much since the last look makes a new look due, degrees.
     block_blind_zone : bool
         Also block, for the current frame, the floor between the robot and a wall or gate
         that runs out of the image's bottom edge (:attr:`FrameView.blind`; off by default:
@@ -100,6 +112,8 @@ class NavigatorConfig:
     overshoot: float | None = None
     margin_m: float = 0.04
     fallback_margin_m: float | None = 0.0
+    look_down_deg: float | None = 20.0
+    look_turn_deg: float = 45.0
     block_blind_zone: bool = False
     adopt_ratio: float | None = None
     goal_distance: float = 2.5
@@ -139,6 +153,11 @@ class NavigatorConfig:
                 raise ValueError(f"{name} must be positive")
         if self.overshoot is not None and real(self.overshoot, "overshoot") < 0.0:
             raise ValueError("overshoot must be non-negative")
+        look = self.look_down_deg
+        if look is not None and not 0.0 < real(look, "look_down_deg") < 90.0:
+            raise ValueError("look_down_deg must lie in (0, 90) degrees or be None")
+        if real(self.look_turn_deg, "look_turn_deg") <= 0.0:
+            raise ValueError("look_turn_deg must be positive")
 
 
 @dataclass(frozen=True)
@@ -147,13 +166,18 @@ class Command:
 
     Attributes
     ----------
-    kind : {"walk", "turn_in_place", "back_off", "stop"}
+    kind : {"walk", "turn_in_place", "back_off", "look", "stop"}
+        ``"look"``: stand still and take the next frame with the head tilted by
+        :attr:`head_pitch` (pass that tilt as the next tick's ``head_pitch``).
     forward, lateral : float
         Step displacement, metres (lateral to the left).
     turn : float
         Heading change, radians, counter-clockwise.
     reason : str
         Why a stop (``"finished"``, ``"no_way"``, ``"bad_image"``, ``"no_plan"``), or empty.
+    head_pitch : float
+        The head's tilt below its mounting pitch wanted for the next frame, radians (down
+        positive; 0: the mounting pitch).
     """
 
     kind: str
@@ -161,6 +185,7 @@ class Command:
     lateral: float = 0.0
     turn: float = 0.0
     reason: str = ""
+    head_pitch: float = 0.0
 
     def step(self) -> StepCommand:
         """As a :class:`~hpso_cpp.walking.gait.StepCommand` (whose side and turn point to the

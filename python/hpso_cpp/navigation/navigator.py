@@ -29,7 +29,10 @@ pose of the plan composed with the increments since: a few steps of dead reckoni
 
 Commands: ``"walk"`` (a step within the preset's limits), ``"turn_in_place"``, ``"back_off"``
 (a short step backwards when the robot stands inside an obstacle's clearance with nowhere
-free to plan from), ``"stop"``. :attr:`Command.reason` says why (``"finished"``,
+free to plan from), ``"look"`` (stand and take the next frame with the head tilted down by
+:attr:`Command.head_pitch`: before the first step and after turning in place, the floor just
+ahead of the feet lies in the camera's blind zone; :attr:`NavigatorConfig.look_down_deg`),
+``"stop"``. :attr:`Command.reason` says why (``"finished"``,
 ``"no_way"``, ``"bad_image"``, ``"no_plan"``).
 
 The configuration and what a tick returns (:class:`NavigatorConfig`, :class:`Command`,
@@ -39,6 +42,7 @@ boundaries and the finish in :mod:`hpso_cpp.navigation.lines`; both are re-expor
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -174,6 +178,11 @@ class Navigator:
         self._finish: tuple[npt.NDArray[np.float64], float] | None = None  # normal, offset
         self._goal: npt.NDArray[np.float64] | None = None
         self._no_way = False
+        # in-place turning since the floor ahead of the feet was last in view (the start counts
+        # as unseen), and the distance walked since the last in-place turn
+        self._unseen_turn = math.inf
+        self._walked_since_turn = 0.0
+        self._last_kind = ""
         # field side lines: unit normal (from the robot towards the line), offset, walked and
         # time when last seen
         self._boundaries: list[tuple[npt.NDArray[np.float64], float, float, float]] = []
@@ -229,8 +238,11 @@ class Navigator:
         imu_roll: float | None = None,
         head_yaw: float = 0.0,
         head_pitch: float = 0.0,
+        self_mask: npt.ArrayLike | None = None,
     ) -> tuple[Command, TickDebug]:
-        """One control tick (see the module notes for the inputs' units and frames)."""
+        """One control tick (see the module notes for the inputs' units and frames;
+        ``self_mask``, optional, replaces the camera model's mask of the robot's own body for
+        this frame, e.g. with the head tilted)."""
         image = self._check_image(bgr)
         now = real(timestamp, "timestamp")
         if self._time is not None and now < self._time:
@@ -255,13 +267,19 @@ class Navigator:
             else:
                 self._yaw += turn
             self._move(forward, left, turn)
+            self._count_unseen(forward, left, turn)
         self._time = now
 
         if image is None:
             return self._stop("bad_image", "", 0.0, started)
+        camera = self.camera
+        if self_mask is not None:
+            camera = dataclasses.replace(camera, self_mask=np.asarray(self_mask))
+        if self._looking_down(real(head_pitch, "head_pitch")):
+            self._unseen_turn = 0.0
         view = observe(
             image,
-            self.camera,
+            camera,
             self.config.perception,
             head_yaw=real(head_yaw, "head_yaw"),
             extra_pitch_deg=extra_pitch,
@@ -319,11 +337,47 @@ class Navigator:
                 command = Command("turn_in_place", 0.0, 0.0, -step.turn)
             else:
                 command = Command("walk", step.forward, -step.side, -step.turn)
+        if command.kind == "walk" and self._look_due(real(head_pitch, "head_pitch")):
+            assert self.config.look_down_deg is not None
+            command = Command("look", head_pitch=math.radians(self.config.look_down_deg))
+            note = (note + "; " if note else "") + "look down: the floor ahead of the feet"
+        self._last_kind = command.kind
         debug = self._debug(occupancy, trigger, note, perception_ms, map_ms, plan_ms)
         return command, debug
 
     # ---------------------------------------------------------------------------------------
     # parts of the tick
+
+    @property
+    def blind_reach(self) -> float:
+        """How far ahead of the body centre the floor at the image's bottom edge lies at the
+        mounting pitch (the depth of the camera's blind zone), metres."""
+        c = self.camera
+        down = math.radians(c.pitch_deg + 0.5 * c.fov_deg)
+        if down >= 0.5 * math.pi:
+            return c.forward_m
+        return c.forward_m + c.height_m / math.tan(down)
+
+    def _looking_down(self, head_pitch: float) -> bool:
+        look = self.config.look_down_deg
+        return look is not None and head_pitch >= math.radians(look) - 1e-6
+
+    def _look_due(self, head_pitch: float) -> bool:
+        """A look down is due before the next walking step (see
+        :attr:`NavigatorConfig.look_down_deg`)."""
+        if self.config.look_down_deg is None or self._looking_down(head_pitch):
+            return False
+        return self._unseen_turn >= math.radians(self.config.look_turn_deg)
+
+    def _count_unseen(self, forward: float, left: float, turn: float) -> None:
+        if self._last_kind == "turn_in_place":
+            self._unseen_turn += abs(turn)
+            self._walked_since_turn = 0.0
+        else:
+            self._walked_since_turn += math.hypot(forward, left)
+            if self._walked_since_turn >= self.blind_reach:
+                # the floor now ahead of the feet was in view from farther back
+                self._unseen_turn = 0.0
 
     def _check_image(self, bgr: npt.ArrayLike) -> npt.NDArray[np.uint8] | None:
         image = np.asarray(bgr)

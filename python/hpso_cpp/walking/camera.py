@@ -626,18 +626,29 @@ class HeadCamera:
     ) -> None:
         self.close()
 
-    def camera_pose(self, pose: Pose2D, *, true_pitch: bool = True) -> CameraPose:
-        """The camera placement on a robot pose, with the true or the believed pitch."""
-        pitch = self.config.pitch_deg + (self.config.pitch_error_deg if true_pitch else 0.0)
+    def camera_pose(
+        self, pose: Pose2D, *, true_pitch: bool = True, head_pitch_deg: float = 0.0
+    ) -> CameraPose:
+        """The camera placement on a robot pose, with the true or the believed pitch (the
+        head tilted down by ``head_pitch_deg`` beyond the mounting pitch)."""
+        pitch = self.config.pitch_deg + real(head_pitch_deg, "head_pitch_deg")
+        if true_pitch:
+            pitch += self.config.pitch_error_deg
+        if not -90.0 < pitch < 90.0:
+            raise ValueError(
+                f"the camera's pitch with the head's tilt must lie in (-90, 90), got {pitch}"
+            )
         return CameraPose.from_pose(self.config, pose, pitch)
 
-    def render(self, pose: Pose2D) -> Frame:
+    def render(self, pose: Pose2D, head_pitch_deg: float = 0.0) -> Frame:
         """Render the world as it is posed now, seen from the camera on ``pose``.
 
         Parameters
         ----------
         pose : Pose2D
             The robot's *true* pose (field frame, metres and radians).
+        head_pitch_deg : float
+            The head's tilt below the mounting pitch, degrees (down positive).
 
         Returns
         -------
@@ -645,8 +656,8 @@ class HeadCamera:
         """
         if not isinstance(pose, Pose2D):
             raise TypeError(f"pose must be a Pose2D, got {type(pose).__name__}")
-        true_camera = self.camera_pose(pose, true_pitch=True)
-        believed = self.camera_pose(pose, true_pitch=False)
+        true_camera = self.camera_pose(pose, true_pitch=True, head_pitch_deg=head_pitch_deg)
+        believed = self.camera_pose(pose, true_pitch=False, head_pitch_deg=head_pitch_deg)
         view, projection = true_camera.matrices(self.p)
         width, height = self.config.width, self.config.height
         p = self.p

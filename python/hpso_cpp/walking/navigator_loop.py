@@ -6,7 +6,9 @@ noise, lighting gain; the camera's true pitch differs from the believed one by
 ``pitch_error_deg``), reads the seeded yaw gyro (:mod:`hpso_cpp.walking.imu`) and passes the
 navigator the image, the IMU yaw, the odometry increment (the last *commanded* step: the
 gait's noise and drift are what the odometry does not know) and the time. The navigator's
-command is executed by :class:`~hpso_cpp.walking.gait.Gait`. The true pose and the true field
+command is executed by :class:`~hpso_cpp.walking.gait.Gait`; on a ``"look"`` command the
+robot stands and the next frame is rendered with the head tilted down by the command's
+``head_pitch`` (and passed with that tilt and the body's mask in that view). The true pose and the true field
 serve only the referee: the walk ends when the body centre enters an obstacle or leaves the
 map, when the body centre is half a foot and half the last step plus 2 cm past the finish
 line (both heels are across; the feet are checked after the walk), when the navigator stops
@@ -54,7 +56,8 @@ __all__ = ["NavigatorTrialConfig", "NavigatorTrialResult", "TickRecord", "run_na
 
 @dataclass(frozen=True)
 class TickRecord:
-    """One tick of a trial: the navigator's inputs, its debug record and the true pose."""
+    """One tick of a trial: the navigator's inputs (with the head's tilt, radians), its debug
+    record and the true pose."""
 
     debug: TickDebug
     bgr: npt.NDArray[np.uint8] = field(repr=False)
@@ -62,6 +65,7 @@ class TickRecord:
     imu_yaw: float
     odometry: tuple[float, float, float]
     timestamp: float
+    head_pitch: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -260,14 +264,14 @@ def _trial(
     odometry = (0.0, 0.0, 0.0)
     with HeadCamera(session, camera_config) as camera:
 
-        def picture(pose: Pose2D) -> Any:
+        def picture(pose: Pose2D, head_pitch: float = 0.0) -> Any:
             humanoid.pose(
                 (pose.x, pose.y),
                 pose.heading,
                 humanoid.cycle.step_start_phase,
                 float(humanoid.amplitudes([0.0])[0]),
             )
-            return camera.render(pose)
+            return camera.render(pose, math.degrees(head_pitch))
 
         first = picture(true_pose)
         model = CameraModel.from_config(camera.config, self_mask=first.body_mask)
@@ -281,16 +285,24 @@ def _trial(
             seed=seed,
         )
         frame = first
+        head_pitch = 0.0
         while True:
             render_ms += frame.render_ms
             bgr = prepare_image(frame.rgb, image_knobs, image_rng)
             yaw = -true_pose.heading if gyro is None else gyro.yaw
             now = len(outcomes) * preset.step_period
             started = time.perf_counter()
-            command, debug = navigator.tick(bgr, yaw, odometry, now)
+            command, debug = navigator.tick(
+                bgr,
+                yaw,
+                odometry,
+                now,
+                head_pitch=head_pitch,
+                self_mask=frame.body_mask if head_pitch else None,
+            )
             tick_ms.append((time.perf_counter() - started) * 1e3)
             if config.keep_ticks:
-                kept.append(TickRecord(debug, bgr, true_pose, yaw, odometry, now))
+                kept.append(TickRecord(debug, bgr, true_pose, yaw, odometry, now, head_pitch))
             if command.kind == "stop" and command.reason == "finished":
                 status = "finished"
                 break
@@ -301,8 +313,9 @@ def _trial(
             if len(outcomes) >= max_steps:
                 status = "timeout"
                 break
-            step = STAND_STILL if command.kind == "stop" else command.step()
-            if command.kind == "stop":
+            standing = command.kind in ("stop", "look")
+            step = STAND_STILL if standing else command.step()
+            if standing:
                 outcome = StepOutcome(step, STAND_STILL, true_pose, true_pose, None)
             else:
                 outcome = gait.step(true_pose, step)
@@ -319,7 +332,8 @@ def _trial(
             if stopped is not None:
                 status = stopped
                 break
-            frame = picture(true_pose)
+            head_pitch = command.head_pitch
+            frame = picture(true_pose, head_pitch)
 
     fall = outcomes[-1].fall if outcomes else None
     finished = status in ("finished", "crossed", "no_way")

@@ -10,6 +10,7 @@ height. Drawing uses OpenCV; :func:`write_trial_pictures` writes PNGs and an ani
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -54,13 +55,14 @@ def _project(camera: CameraPose, points: npt.NDArray[np.float64]) -> list[npt.ND
 
 
 def tick_picture(
-    debug: TickDebug, bgr: npt.NDArray[np.uint8], model: CameraModel
+    debug: TickDebug, bgr: npt.NDArray[np.uint8], model: CameraModel, head_pitch: float = 0.0
 ) -> npt.NDArray[np.uint8]:
-    """The annotated view and the local map side by side (BGR)."""
+    """The annotated view (taken with the head tilted down by ``head_pitch`` radians) and the
+    local map side by side (BGR)."""
     import cv2
 
     view = np.ascontiguousarray(bgr.copy())
-    config = model.config()
+    config = model.config(math.degrees(head_pitch))
     camera = CameraPose.from_pose(config, Pose2D(0.0, 0.0, 0.0), config.pitch_deg)
     if debug.plan is not None:
         for part in _project(camera, debug.plan):
@@ -113,7 +115,7 @@ def write_trial_pictures(
 
     if every < 1:
         raise ValueError("every must be at least 1")
-    pictures = [tick_picture(t.debug, t.bgr, model) for t in ticks[::every]]
+    pictures = [tick_picture(t.debug, t.bgr, model, t.head_pitch) for t in ticks[::every]]
     written: list[Path] = []
     if frames_dir is not None:
         folder = Path(frames_dir)
