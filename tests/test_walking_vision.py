@@ -141,6 +141,22 @@ def test_pitch_error_shifts_the_contacts() -> None:
     assert y - np.median(walls[:, 1]) > 0.1  # y decreases away from the robot
 
 
+def test_a_head_tilt_renders_as_the_camera_pitched_that_much_further() -> None:
+    field, _ = wall_at(1.0)
+    with FieldWorld(field, visuals=False) as world:
+        tilted = HeadCamera(world, CameraConfig(renderer="tiny", pitch_error_deg=1.0))
+        pitched = HeadCamera(
+            world, CameraConfig(renderer="tiny", pitch_deg=55.0, pitch_error_deg=1.0)
+        )
+        frame, same = tilted.render(ROBOT, 20.0), pitched.render(ROBOT)
+        assert np.array_equal(frame.rgb, same.rgb)
+        assert frame.true_camera.pitch == pytest.approx(math.radians(56.0))
+        assert frame.believed_camera.pitch == pytest.approx(math.radians(55.0))
+        assert not np.array_equal(frame.rgb, tilted.render(ROBOT).rgb)
+        with pytest.raises(ValueError, match="tilt"):
+            tilted.render(ROBOT, 60.0)
+
+
 # --------------------------------------------------------------------------------------------
 # ground map
 
