@@ -1,12 +1,12 @@
 """Compute per control tick of :class:`hpso_cpp.navigation.Navigator` (pytest-benchmark).
 
-The frames, IMU readings and odometry increments of one simulated trial on the default field
-(adult humanoid, 320 x 240, image noise sigma 8, lighting gain 0.8, camera pitch 1 degree off,
-the IMU model) are recorded once; each benchmark round is the next tick of a fresh navigator
-replaying them in order (segmentation, projection, local-map update, and the plan when one is
-due). The median is pytest-benchmark's; the 99th percentile of the same rounds is stored in
-``extra_info["p99_ms"]``. Off in the normal suite (each body runs once as a smoke test);
-measure on one core with
+The frames, IMU readings, odometry increments and head tilts of one simulated trial on the
+default field (adult humanoid, 320 x 240, image noise sigma 8, lighting gain 0.8, camera pitch
+1 degree off, the IMU model) are recorded once; each benchmark round is the next tick of a
+fresh navigator replaying them in order (segmentation, projection, local-map update, and the
+plan when one is due). The median is pytest-benchmark's; the 99th percentile of the same
+rounds is stored in ``extra_info["p99_ms"]``. Off in the normal suite (each body runs once as
+a smoke test); measure on one core with
 
     taskset -c 0 .venv/bin/python -m pytest tests/benchmarks/test_bench_navigator.py \\
         --benchmark-enable --benchmark-columns=median,iqr,rounds
@@ -37,7 +37,7 @@ def recording() -> tuple[list[Any], Any]:
         noise_sigma=8.0, lighting_gain=0.8, pitch_error_deg=1.0, keep_ticks=True
     )
     result = run_navigator_trial(default_field(), config, preset="adult", seed=0)
-    ticks = [(t.bgr, t.imu_yaw, t.odometry, t.timestamp) for t in result.debug]
+    ticks = [(t.bgr, t.imu_yaw, t.odometry, t.timestamp, t.head_pitch) for t in result.debug]
     return ticks, result.camera
 
 
@@ -53,11 +53,11 @@ def test_navigator_tick(benchmark: Any, recording: tuple[list[Any], Any]) -> Non
         if index == 0:
             state["navigator"] = Navigator("adult", camera, safety_width=0.40, seed=0)
         state["index"] += 1
-        bgr, yaw, odometry, timestamp = ticks[index]
-        return (bgr, yaw, odometry, timestamp), {}
+        bgr, yaw, odometry, timestamp, head_pitch = ticks[index]
+        return (bgr, yaw, odometry, timestamp), {"head_pitch": head_pitch}
 
-    def tick(bgr: Any, yaw: float, odometry: Any, timestamp: float) -> Any:
-        return state["navigator"].tick(bgr, yaw, odometry, timestamp)
+    def tick(bgr: Any, yaw: float, odometry: Any, timestamp: float, head_pitch: float) -> Any:
+        return state["navigator"].tick(bgr, yaw, odometry, timestamp, head_pitch=head_pitch)
 
     rounds = len(ticks) * REPLAYS
     benchmark.pedantic(tick, setup=setup, rounds=rounds, iterations=1, warmup_rounds=0)
