@@ -8,14 +8,13 @@ navigator the image, the IMU yaw, the odometry increment (the last *commanded* s
 gait's noise and drift are what the odometry does not know) and the time. The navigator's
 command is executed by :class:`~hpso_cpp.walking.gait.Gait`; on a ``"look"`` command the
 robot stands and the next frame is rendered with the head tilted down by the command's
-``head_pitch`` (and passed with that tilt and the body's mask in that view). The true pose and the true field
-serve only the referee: the walk ends when the body centre enters an obstacle or leaves the
-map, when the body centre is half a foot and half the last step plus 2 cm past the finish
-line (both heels are across; the feet are checked after the walk), when the navigator stops
-with ``"finished"`` or has reported ``"no_way"`` on ``no_way_ticks`` ticks in a row, or at
-the time limit; then
-:func:`~hpso_cpp.walking.trial.check_walk` checks contacts, falls, the time limit and the end
-zone on the whole walk.
+``head_pitch`` (and passed with that tilt and the body's mask in that view). The true pose
+and the true field serve only the referee: the walk ends when the body centre enters an
+obstacle or leaves the map, when the body centre is half a foot and half the last step plus
+2 cm past the finish line (both heels are across; the feet are checked after the walk), when
+the navigator stops with ``"finished"`` or has reported ``"no_way"`` on ``no_way_ticks`` ticks
+in a row, or at the time limit; then :func:`~hpso_cpp.walking.trial.check_walk` checks
+contacts, falls, the time limit and the end zone on the whole walk.
 
 Randomness: the gait draws from the trial seed, the image noise from
 ``default_rng([seed, 1])``, the IMU from ``default_rng([seed, 2])``, plan ``i`` from
