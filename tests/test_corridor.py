@@ -220,3 +220,34 @@ def test_cli_plan_with_the_corridor(tmp_path: Path, capsys: pytest.CaptureFixtur
     spread_record = json.loads(spread_out.read_text())
     assert spread_record["planner_config"]["corridor_spread"] == 5.0
     assert spread_record["collision_free"] and spread_record["length_over_optimum"] < 1.005
+
+
+@pytest.fixture(scope="module")
+def zigzag_context() -> h.PlanningContext:
+    """200 x 200 px, w = 10 px: a wall open only at the right, then one open only at the left;
+    start (100, 199), finish the top row. Three vertices cannot follow that corridor."""
+    bitmap = np.zeros((200, 200), np.uint8)
+    bitmap[130:140, 0:165] = 1
+    bitmap[60:70, 35:200] = 1
+    problem = h.make_problem(bitmap, start=(100, 199), finish=((0, 0), (199, 0)), safety_width=10)
+    return planning.context(problem)
+
+
+@pytest.mark.parametrize("refine", [True, False])
+def test_a_corridor_path_too_long_for_the_swarm_is_the_plan_at_once(
+    zigzag_context: h.PlanningContext, refine: bool
+) -> None:
+    config = h.PlannerConfig(
+        vertices=3, record_history=False, corridor_seed=True, refine=refine, stall_iterations=5
+    )
+    for seed in (1, 2):
+        result = h.plan(zigzag_context, config, "h-pso", seed)
+        assert result.corridor_path.shape[0] > 3 and not result.corridor_seeded
+        assert result.collision_free and result.status == h.PlanStatus.FOUND
+        assert (result.iterations, result.evaluations, result.restarts) == (0, 0, 0)
+        if refine:
+            assert result.unrefined_path.shape == result.corridor_path.shape
+            assert result.length <= length(result.corridor_path) + 1e-9
+        else:
+            np.testing.assert_array_equal(result.path, result.corridor_path)
+        assert h.path_fitness(zigzag_context.problem, result.path).collision_free

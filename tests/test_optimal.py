@@ -383,3 +383,57 @@ def test_map_shortest_path_rejects_bad_input() -> None:
         _core.map_shortest_path("problem")  # type: ignore[arg-type]
     with pytest.raises(ValueError):
         _core.map_shortest_path(problem, float("nan"))
+
+
+def _wall_with_gap_problem(width: float) -> _core.Problem:
+    """100 x 100 px, a 1 px wall across row 30 whose obstacle pixel centres leave a 20 px gap
+    (x = 40 to x = 60); start (50, 99), finish the top row."""
+    bitmap = np.zeros((100, 100), np.uint8)
+    bitmap[30, :41] = 1
+    bitmap[30, 60:] = 1
+    return hpso_cpp.make_problem(
+        bitmap, start=(50, 99), finish=((0, 0), (99, 0)), safety_width=width
+    )
+
+
+@pytest.mark.parametrize(("width", "feasible"), [(19.0, True), (20.0, True), (20.5, False)])
+def test_map_shortest_path_passes_a_gap_exactly_as_wide_as_the_robot(
+    width: float, feasible: bool
+) -> None:
+    # The free-pixel check that answers closed maps at once must not close a gap the exact
+    # graph passes, down to a path grazing both sides.
+    result = _core.map_shortest_path(_wall_with_gap_problem(width), 0.0)
+    assert result.feasible == feasible
+    if feasible:
+        assert result.length == pytest.approx(99.0, abs=1e-6)
+
+
+def test_map_shortest_path_answers_a_closed_noise_map_at_once() -> None:
+    # 10 % random noise, w = 40 px: no way through. The tangent graph of its 7 000 outlines
+    # would take minutes; the free pixels settle it.
+    rng = np.random.default_rng(10)
+    bitmap = (rng.random((300, 300)) < 0.10).astype(np.uint8)
+    problem = hpso_cpp.make_problem(
+        bitmap, start=(150, 299), finish=((0, 0), (299, 0)), safety_width=40
+    )
+    result = _core.map_shortest_path(problem)
+    assert not result.feasible and result.points.shape == (0, 2)
+    assert result.clearance == pytest.approx(20.1)
+
+
+def test_map_shortest_path_refuses_outlines_beyond_its_limit() -> None:
+    rng = np.random.default_rng(3)
+    bitmap = (rng.random((40, 40)) < 0.03).astype(np.uint8)
+    problem = hpso_cpp.make_problem(
+        bitmap, start=(20, 39), finish=((0, 0), (39, 0)), safety_width=1
+    )
+    with pytest.raises(ValueError, match=r"max_outline_vertices = 10\b.*raise"):
+        _core.map_shortest_path(problem, max_outline_vertices=10)
+    outlines = r"40 x 40 px map has \d+ obstacle outlines.*max_outlines = 5\b"
+    with pytest.raises(ValueError, match=outlines):
+        _core.map_shortest_path(problem, max_outlines=5)
+    assert _core.map_shortest_path(problem).feasible  # the default limit is far above
+    assert _core.map_shortest_path(problem, max_outlines=0, max_outline_vertices=0).feasible
+    for limit in ("max_outlines", "max_outline_vertices"):
+        with pytest.raises(ValueError, match=limit):
+            _core.map_shortest_path(problem, **{limit: -1})

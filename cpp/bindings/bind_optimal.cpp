@@ -127,18 +127,27 @@ void bind_optimal(py::module_& m) {
     m.attr("MAP_OPTIMUM_MARGIN") = kMapOptimumMargin;
     m.def(
         "map_shortest_path",
-        [](const Problem& problem, double margin_px, double max_chord_error) {
-            const OptimalOptions options = options_with(max_chord_error);
+        [](const Problem& problem, double margin_px, double max_chord_error, int max_outlines,
+           int max_outline_vertices) {
+            OptimalOptions options = options_with(max_chord_error);
+            options.max_outlines = max_outlines;
+            options.max_outline_vertices = max_outline_vertices;
+            options.validate();
             py::gil_scoped_release release;
             return map_shortest_path(problem, margin_px, options);
         },
         "problem"_a, "margin_px"_a = kMapOptimumMargin, py::kw_only(),
         "max_chord_error"_a = OptimalOptions{}.max_chord_error,
+        "max_outlines"_a = OptimalOptions{}.max_outlines,
+        "max_outline_vertices"_a = OptimalOptions{}.max_outline_vertices,
         "The shortest path on the problem's bitmap itself: the tangent graph on the outer\n"
         "contours of its obstacles (polygons through their boundary pixel centres), clearance\n"
         "safety_width / 2 + margin_px. With the default margin its polyline is collision free\n"
         "under the fitness and within a few hundredths of a pixel of clearance of the raster's\n"
-        "own optimum. The start must be a point (ValueError otherwise).");
+        "own optimum. The start must be a point (ValueError otherwise). Infeasible at once\n"
+        "when the free pixels do not connect start and finish; ValueError naming the limit\n"
+        "when the map has more obstacle outlines than max_outlines or more outline vertices\n"
+        "than max_outline_vertices (0: no limit; see OptimalOptions for the times).");
     m.def(
         "optimality_ratio",
         [](double length, const OptimalPath& optimum) { return optimality_ratio(length, optimum); },

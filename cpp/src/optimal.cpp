@@ -648,6 +648,47 @@ std::vector<Vec2> finish_corners(const TangentGraph& graph, const Segment& finis
     return corners;
 }
 
+// Whether the pixels a free curve could pass through connect the start with the finish: a
+// necessary condition for map_shortest_path's graph to hold a path, settled in one pass over
+// the pixels. The outline polygons hold every obstacle pixel centre, so a point q of a free
+// curve (clearance r from the polygons, up to kOptimalTolerance) is r away from those centres
+// too, and its pixel round(q), at most sqrt(1/2) from q, keeps r - sqrt(1/2) (the distance
+// map's float32 rounding allowed for). A continuous curve passes through 8-connected pixels,
+// and the one ending on the finish ends in a pixel within sqrt(1/2) of it.
+bool free_pixels_connect(const ObstacleMap& map, const Vec2& start, const Segment& finish,
+                         double r) {
+    const int W = map.width(), H = map.height();
+    constexpr double kHalfDiagonal = 0.70710678118654757;
+    const auto threshold =
+        static_cast<float>(r - kOptimalTolerance - kHalfDiagonal - 1e-3 * (1.0 + r));
+    const std::vector<float>& distance = map.distance();
+    const auto index = [W](int x, int y) {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
+               static_cast<std::size_t>(x);
+    };
+    const auto sx = static_cast<int>(std::clamp(std::floor(start.x() + 0.5), 0.0, W - 1.0));
+    const auto sy = static_cast<int>(std::clamp(std::floor(start.y() + 0.5), 0.0, H - 1.0));
+    if (!(distance[index(sx, sy)] >= threshold)) return false;
+    const double reach2 = (kHalfDiagonal + 1e-6) * (kHalfDiagonal + 1e-6);
+    std::vector<std::uint8_t> seen(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0);
+    std::vector<std::pair<int, int>> stack{{sx, sy}};
+    seen[index(sx, sy)] = 1;
+    while (!stack.empty()) {
+        const auto [x, y] = stack.back();
+        stack.pop_back();
+        if (point_segment_distance2(Vec2(x, y), finish.a, finish.b) <= reach2) return true;
+        for (int ny = std::max(0, y - 1); ny <= std::min(H - 1, y + 1); ++ny) {
+            for (int nx = std::max(0, x - 1); nx <= std::min(W - 1, x + 1); ++nx) {
+                const std::size_t k = index(nx, ny);
+                if (seen[k] || !(distance[k] >= threshold)) continue;
+                seen[k] = 1;
+                stack.emplace_back(nx, ny);
+            }
+        }
+    }
+    return false;
+}
+
 void check_point(const Vec2& p, const std::string& name) {
     require_finite(p.x(), name + ".x");
     require_finite(p.y(), name + ".y");
@@ -690,6 +731,13 @@ PathPoints polyline(const TangentGraph& graph, const Route& route, double chord_
 
 void OptimalOptions::validate() const {
     require_non_negative(max_chord_error, "max_chord_error", /*strict=*/true);
+    if (max_outlines < 0) {
+        throw InvalidArgument("max_outlines must be >= 0, got " + std::to_string(max_outlines));
+    }
+    if (max_outline_vertices < 0) {
+        throw InvalidArgument("max_outline_vertices must be >= 0, got " +
+                              std::to_string(max_outline_vertices));
+    }
 }
 
 OptimalPath shortest_path(const std::vector<std::vector<Vec2>>& obstacles_px, const Vec2& start,
@@ -818,6 +866,12 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
     // the fitness counts whatever w is; so a path meant to be collision free keeps that far.
     if (margin_px >= 0.0) clearance = std::max(clearance, kMapVertexClearance);
     const ObstacleMap& map = problem.map;
+    OptimalPath infeasible;
+    infeasible.points.resize(0, 2);
+    infeasible.clearance = std::max(clearance, kOptimalMinClearance);
+    if (!free_pixels_connect(map, problem.start.a, problem.finish, infeasible.clearance)) {
+        return infeasible;
+    }
     const std::vector<std::int32_t>& labels = map.labels();
     cv::Mat mask(map.height(), map.width(), CV_8U);
     for (int y = 0; y < map.height(); ++y) {
@@ -831,11 +885,30 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
     std::vector<std::vector<Vec2>> polygons;
     polygons.reserve(contours.size());
+    std::size_t outline_vertices = 0;
     for (const std::vector<cv::Point>& contour : contours) {
         std::vector<Vec2>& polygon = polygons.emplace_back();
         for (const cv::Point& p : contour) polygon.emplace_back(p.x, p.y);
         // One or two pixels: a point or a segment, which shortest_path takes as 3 vertices.
         while (polygon.size() < 3) polygon.push_back(polygon.back());
+        outline_vertices += contour.size();
+    }
+    const std::string size = "map_shortest_path: this " + std::to_string(map.height()) + " x " +
+                             std::to_string(map.width()) + " px map has " +
+                             std::to_string(contours.size()) + " obstacle outlines with " +
+                             std::to_string(outline_vertices) + " vertices, above the limit ";
+    const std::string raise =
+        " (the tangent graph's cost grows with about the square of each); raise it, or pass 0 "
+        "for no limit, to compute it anyway";
+    if (options.max_outlines > 0 &&
+        contours.size() > static_cast<std::size_t>(options.max_outlines)) {
+        throw InvalidArgument(size + "max_outlines = " + std::to_string(options.max_outlines) +
+                              raise);
+    }
+    if (options.max_outline_vertices > 0 &&
+        outline_vertices > static_cast<std::size_t>(options.max_outline_vertices)) {
+        throw InvalidArgument(size + "max_outline_vertices = " +
+                              std::to_string(options.max_outline_vertices) + raise);
     }
     return shortest_path(polygons, problem.start.a, problem.finish, clearance, map.width(),
                          map.height(), options);

@@ -151,8 +151,13 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
 PlanResult Swarm::run() {
     start_time_ = Clock::now();
     if (cfg_.corridor_seed) search_corridor();
+    // A corridor path too long for N vertices is collision free, but no particle can hold
+    // it: the swarm would start without it and, on maps where N vertices cannot follow the
+    // corridor, spend every attempt on touching paths before that path is returned anyway.
+    // So it is the plan at once.
+    const bool corridor_is_plan = result_.corridor_path.rows() >= 2 && !result_.corridor_seeded;
     bool stopped = false;
-    for (int attempt = 0; attempt <= cfg_.max_restarts; ++attempt) {
+    for (int attempt = 0; attempt <= cfg_.max_restarts && !corridor_is_plan; ++attempt) {
         stopped = !run_attempt(attempt);
         if (stopped || best_.collision_free) break;
     }
@@ -162,8 +167,8 @@ PlanResult Swarm::run() {
     if (cfg_.refine) {
         refine_best();
     } else if (!best_.collision_free && result_.corridor_path.rows() >= 2) {
-        // The corridor search's path has too many vertices to seed the swarm, and the swarm
-        // found nothing: that path is the plan.
+        // The corridor search's path has too many vertices to seed the swarm: that path is
+        // the plan.
         result_.path = result_.corridor_path;
         result_.best = ctx_.evaluator().evaluate(result_.path, workspace_);
     }
@@ -198,8 +203,8 @@ void Swarm::refine_best() {
     result_.unrefined = result_.best;
     const FitnessEvaluator& evaluator = ctx_.evaluator();
     if (!result_.best.collision_free && result_.corridor_path.rows() >= 2) {
-        // The swarm found nothing but the corridor search did (its path had too many
-        // vertices to seed the swarm): that path is the one to refine.
+        // The corridor search's path had too many vertices to seed the swarm (which then
+        // did not run), or the swarm found nothing: that path is the one to refine.
         result_.unrefined_path = result_.corridor_path;
         result_.unrefined = evaluator.evaluate(result_.unrefined_path, workspace_);
         RefineOutcome refined = refine_path(evaluator, ctx_.problem(), result_.unrefined_path,

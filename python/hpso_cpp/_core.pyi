@@ -1804,13 +1804,16 @@ def load_field_spec(path: os.PathLike | str | bytes) -> FieldSpec:
     Reads and validates a field JSON file as hpso_cpp.fields.field_from_dict does.
     Raises ValueError naming the bad key or the file.
     """
-def map_shortest_path(problem: Problem, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.1, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+def map_shortest_path(problem: Problem, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.1, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05, max_outlines: typing.SupportsInt | typing.SupportsIndex = 400, max_outline_vertices: typing.SupportsInt | typing.SupportsIndex = 3000) -> OptimalPath:
     """
     The shortest path on the problem's bitmap itself: the tangent graph on the outer
     contours of its obstacles (polygons through their boundary pixel centres), clearance
     safety_width / 2 + margin_px. With the default margin its polyline is collision free
     under the fitness and within a few hundredths of a pixel of clearance of the raster's
-    own optimum. The start must be a point (ValueError otherwise).
+    own optimum. The start must be a point (ValueError otherwise). Infeasible at once
+    when the free pixels do not connect start and finish; ValueError naming the limit
+    when the map has more obstacle outlines than max_outlines or more outline vertices
+    than max_outline_vertices (0: no limit; see OptimalOptions for the times).
     """
 def optimality_ratio(length: typing.SupportsFloat | typing.SupportsIndex, optimum: OptimalPath) -> float:
     """

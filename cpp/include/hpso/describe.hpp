@@ -193,7 +193,11 @@ struct Describe<OptimalOptions> {
     static constexpr const char* name = "OptimalOptions";
     static constexpr auto members() {
         return std::make_tuple(HPSO_MEMBER(OptimalOptions, max_chord_error,
-                                           "largest arc-to-chord distance, pixels"));
+                                           "largest arc-to-chord distance, pixels"),
+                               HPSO_MEMBER(OptimalOptions, max_outlines,
+                                           "map_shortest_path's outline limit; 0: none"),
+                               HPSO_MEMBER(OptimalOptions, max_outline_vertices,
+                                           "map_shortest_path's vertex limit; 0: none"));
     }
 };
 

@@ -83,6 +83,14 @@ struct OptimalOptions {
     //! OptimalPath::points. The chords cut inside the arc, so the polyline's clearance is
     //! at least r - max_chord_error. Must be > 0.
     double max_chord_error = 0.05;
+    //! map_shortest_path refuses (InvalidArgument naming the limit) a map with more obstacle
+    //! outlines (8-connected components) or more outline vertices than these, before it
+    //! builds the tangent graph, whose cost grows with about the square of each: 300 single-
+    //! pixel specks take about 0.7 s, 1 000 about 7 s; a generated field's 8 walls of 400-650
+    //! vertices 15-60 ms. 0: no limit. A map on which the free pixels alone show that no path
+    //! exists is answered (infeasible) whatever its size.
+    int max_outlines = 400;
+    int max_outline_vertices = 3000;
 
     void validate() const;  //!< throws InvalidArgument naming the bad field
 };
@@ -153,10 +161,12 @@ inline constexpr double kMapVertexClearance = 0.70710678118654757 + 1e-6;
 //! a bound below w / 2 and gets exactly w / 2 + margin_px.
 //!
 //! The start must be a point (problem.start.a == problem.start.b). Infeasible, never throwing,
-//! as shortest_path is. Cost: the tangent graph over the contours' convex vertices, which
+//! as shortest_path is; first, in one pass over the pixels, when the pixels a free curve could
+//! pass through (distance map >= r - sqrt(1/2)) do not connect the start with the finish. Cost: the tangent graph over the contours' convex vertices, which
 //! staircase edges multiply (hundreds of contour vertices on a generated 1 cm/px field).
-//! Throws InvalidArgument for a segment start, an invalid problem, a clearance below 0 or bad
-//! options.
+//! Throws InvalidArgument for a segment start, an invalid problem, a clearance below 0, bad
+//! options, or more outlines or outline vertices than options.max_outlines and
+//! options.max_outline_vertices allow.
 [[nodiscard]] OptimalPath map_shortest_path(const Problem& problem,
                                             double margin_px = kMapOptimumMargin,
                                             const OptimalOptions& options = {});

@@ -100,7 +100,9 @@ struct PlannerConfig {
     //! not in paper: before the first swarm, search the corridor globally (corridor.hpp). Its
     //! path replaces the first particle's random start when it fits the N vertices, so the
     //! swarm starts collision free in the corridor the grid ranks shortest, and it is also a
-    //! candidate of the refinement stage. Without an open corridor the plan goes on as usual.
+    //! candidate of the refinement stage. When it does not fit (N vertices cannot follow it
+    //! without touching an obstacle) no swarm runs: that path, refined with `refine`, is the
+    //! plan, with 0 iterations. Without an open corridor the plan goes on as usual.
     bool corridor_seed = false;
     CorridorConfig corridor;
     //! not in paper: with a corridor seed, the other particles of the first swarm start at the
@@ -152,7 +154,7 @@ struct PlanResult {
     PlanStatus status = PlanStatus::NotFound;
     Method method = Method::HPso;
     //! The best path found, N x 2 pixels; any count >= 2 when refined, or when it is the
-    //! corridor search's path (too many vertices to seed a swarm that then found nothing).
+    //! corridor search's path (too many vertices to seed the swarm).
     PathPoints path;
     FitnessResult best;    //!< its fitness, T, D and collision freedom
     int iterations = 0;    //!< iterations run, summed over attempts
@@ -170,7 +172,7 @@ struct PlanResult {
     double refine_ms = 0.0;
     //! With PlannerConfig::corridor_seed: the corridor search's path (empty when it found
     //! none), its statistics and time, and whether it seeded the first swarm (it does when
-    //! it has at most N vertices).
+    //! N vertices can follow it; otherwise it is the plan and no swarm ran).
     PathPoints corridor_path;
     CorridorStats corridor_stats;
     double corridor_ms = 0.0;

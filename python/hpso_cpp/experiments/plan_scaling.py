@@ -1,0 +1,261 @@
+"""How the planning context, the plans and the exact optimum grow with the map
+(``tools/bench_plan_scaling.py``, the scaling table of BENCHMARKS.md).
+
+:func:`measure` times, on generated maps, the planning context (potential field and fitness
+evaluator), one plan of the paper's H-PSO and one of the headline planner (their own
+``wall_ms``, which excludes the context) and ``map_shortest_path`` (the optimum on the
+bitmap; refused above its size limit, which the table says). The maps: 8 thin walls on square
+maps of side 100 to 4000 px, 1 to 40 000 single-pixel specks on 1000 x 1000 px, and the two
+512 x 512 maps of the MovingAI kinds (10 % random noise, a room grid with a door in every
+wall). Every map asks for a path from the middle of the bottom row to the top row with a
+safety width of 40 px. :func:`markdown` tabulates the medians with the growth exponent of each
+series (the least-squares slope of log(time) over log(pixels) or log(components)) and names
+the potential field measured: the last commit that changed ``cpp/src/potential_field.cpp``.
+"""
+
+from __future__ import annotations
+
+import functools
+import platform
+import statistics
+import subprocess
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from hpso_cpp import _core, planning
+from hpso_cpp.experiments.field_scaling import slope
+from hpso_cpp.problems import make_problem
+
+SIDES = (100, 200, 450, 1000, 2000, 4000)
+SPECKS = (1, 10, 100, 1000, 10_000, 40_000)
+SAFETY_WIDTH_PX = 40.0
+
+Bitmap = npt.NDArray[np.uint8]
+
+
+def walls_bitmap(side: int, walls: int = 8, seed: int = 2000) -> Bitmap:
+    """Thin walls of 5 cm x 40-80 cm of a 4.5 m field, scaled to a ``side`` x ``side`` map."""
+    rng = np.random.default_rng(seed)
+    bitmap = np.zeros((side, side), dtype=np.uint8)
+    scale = side / 450.0
+    for _ in range(walls):
+        length, thick = int((40 + 40 * rng.random()) * scale), max(1, int(5 * scale))
+        w, h = (length, thick) if rng.random() < 0.7 else (thick, length)
+        x0 = int(rng.integers(0, max(1, side - w)))
+        y0 = int((0.15 + 0.7 * rng.random()) * (side - h))
+        bitmap[y0 : y0 + h, x0 : x0 + w] = 1
+    return bitmap
+
+
+def specks_bitmap(specks: int, side: int = 1000, seed: int = 40) -> Bitmap:
+    """``specks`` single obstacle pixels at random places (some coincide or touch)."""
+    rng = np.random.default_rng(seed)
+    bitmap = np.zeros((side, side), dtype=np.uint8)
+    bitmap[rng.integers(0, side, specks), rng.integers(0, side, specks)] = 1
+    return bitmap
+
+
+def noise_bitmap(side: int = 512, density: float = 0.10, seed: int = 10) -> Bitmap:
+    """Each pixel an obstacle with probability ``density`` (like MovingAI's random512-10-0)."""
+    rng = np.random.default_rng(seed)
+    return (rng.random((side, side)) < density).astype(np.uint8)
+
+
+def rooms_bitmap(side: int = 512, room: int = 64, seed: int = 8) -> Bitmap:
+    """1 px walls every ``room`` px with a door of ``room / 2`` px in each wall, and a tenth
+    of a percent of random specks (like MovingAI's 8room maps: 8 x 8 rooms of 64 px)."""
+    rng = np.random.default_rng(seed)
+    bitmap = np.zeros((side, side), dtype=np.uint8)
+    bitmap[::room, :] = 1
+    bitmap[:, ::room] = 1
+    door = room // 2
+    for y in range(0, side, room):
+        for x in range(0, side, room):
+            along, down = rng.integers(1, room - door + 1, 2)
+            bitmap[y, x + along : x + along + door] = 0
+            bitmap[y + down : y + down + door, x] = 0
+    specks = side * side // 1000
+    bitmap[rng.integers(0, side, specks), rng.integers(0, side, specks)] = 1
+    return bitmap
+
+
+def problem_on(bitmap: Bitmap) -> _core.Problem:
+    """From the bottom row to the top row, safety width 40 px. The start is the pixel of the
+    bottom row's middle half farthest from obstacles (the leftmost of equals)."""
+    height, width = bitmap.shape
+    obstacles = _core.ObstacleMap(bitmap)
+    bottom = np.asarray(obstacles.distance)[height - 1, width // 4 : width - width // 4]
+    start = (float(width // 4 + int(np.argmax(bottom))), float(height - 1))
+    return make_problem(
+        obstacles,
+        start=start,
+        finish=((0.0, 0.0), (width - 1.0, 0.0)),
+        safety_width=SAFETY_WIDTH_PX,
+    )
+
+
+def headline_config() -> _core.PlannerConfig:
+    """The headline planner of BENCHMARKS.md, without per-iteration history."""
+    return _core.PlannerConfig(
+        corridor_seed=True,
+        corridor_spread=5.0,
+        refine=True,
+        stall_iterations=5,
+        record_history=False,
+    )
+
+
+def paper_config() -> _core.PlannerConfig:
+    """The paper's H-PSO (M = 10, N = 8, E = 300, up to 3 restarts), without history."""
+    return _core.PlannerConfig(record_history=False)
+
+
+@dataclass
+class Row:
+    """The medians (ms) of one map; ``optimum_ms`` is None when the optimum was refused."""
+
+    kind: str
+    height: int
+    width: int
+    components: int
+    context_ms: float
+    paper_ms: float
+    paper_found: str
+    headline_ms: float
+    headline_found: str
+    optimum_ms: float | None
+    optimum: str
+    extra: dict[str, str] = field(default_factory=dict)
+
+
+def _median_ms(run: Callable[[], object], repeats: int) -> tuple[float, object]:
+    times, last = [], None
+    for _ in range(repeats):
+        started = time.perf_counter()
+        last = run()
+        times.append((time.perf_counter() - started) * 1e3)
+    return statistics.median(times), last
+
+
+def _plans(
+    context: _core.PlanningContext, config: _core.PlannerConfig, seeds: int
+) -> tuple[float, str]:
+    results = [planning.plan(context, config, "h-pso", seed) for seed in range(1, seeds + 1)]
+    found = sum(r.collision_free for r in results)
+    return statistics.median(r.wall_ms for r in results), f"{found}/{seeds}"
+
+
+def measure_map(kind: str, bitmap: Bitmap, repeats: int, seeds: int) -> Row:
+    """One row: the context ``repeats`` times, ``seeds`` plans per planner, the optimum."""
+    problem = problem_on(bitmap)
+    context_ms, built = _median_ms(lambda: planning.context(problem), repeats)
+    assert isinstance(built, _core.PlanningContext)
+    paper_ms, paper_found = _plans(built, paper_config(), seeds)
+    headline_ms, headline_found = _plans(built, headline_config(), seeds)
+    try:
+        optimum_ms, optimal = _median_ms(lambda: _core.map_shortest_path(problem), repeats)
+    except ValueError as refusal:
+        optimum_ms, verdict = None, "refused: " + str(refusal).split(", above", 1)[0][-40:]
+    else:
+        assert isinstance(optimal, _core.OptimalPath)
+        verdict = f"{optimal.length:.0f} px" if optimal.feasible else "infeasible"
+    return Row(
+        kind=kind,
+        height=problem.map.height,
+        width=problem.map.width,
+        components=len(problem.map.obstacles),
+        context_ms=context_ms,
+        paper_ms=paper_ms,
+        paper_found=paper_found,
+        headline_ms=headline_ms,
+        headline_found=headline_found,
+        optimum_ms=optimum_ms,
+        optimum=verdict,
+    )
+
+
+def maps() -> list[tuple[str, Callable[[], Bitmap]]]:
+    """(series, generator) of every map of the table, in its order."""
+    out: list[tuple[str, Callable[[], Bitmap]]] = []
+    for side in SIDES:
+        out.append(("walls", functools.partial(walls_bitmap, side)))
+    for count in SPECKS:
+        out.append(("specks", functools.partial(specks_bitmap, count)))
+    out.append(("noise 10 %", noise_bitmap))
+    out.append(("rooms 64", rooms_bitmap))
+    return out
+
+
+def measure(repeats: int = 3, seeds: int = 5) -> list[Row]:
+    """Every map of :func:`maps`, in order."""
+    return [measure_map(kind, make(), repeats, seeds) for kind, make in maps()]
+
+
+def field_version(source: Path | None = None) -> str:
+    """The last commit that changed ``cpp/src/potential_field.cpp`` (hash, date, subject), or
+    ``"unknown"`` outside a git checkout."""
+    root = source or Path(__file__).resolve().parents[3]
+    try:
+        out = subprocess.run(
+            ["git", "log", "-1", "--format=%h %cs %s", "--", "cpp/src/potential_field.cpp"],
+            cwd=root,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return out[:100] or "unknown"
+
+
+def _exponent(rows: list[Row], x: Callable[[Row], float], y: Callable[[Row], float | None]) -> str:
+    points = [(x(r), v) for r in rows if (v := y(r)) is not None and v > 0.0]
+    if len(points) < 2:
+        return "n/a"
+    return f"{slope([p for p, _ in points], [v for _, v in points]):.2f}"
+
+
+def markdown(rows: list[Row]) -> str:
+    """The table of :func:`measure`'s rows, the growth exponents, the field and the machine."""
+    lines = [
+        "| map | pixels | components | context ms | H-PSO (paper) ms | found | "
+        "headline ms | found | optimum ms | optimum |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        optimum_ms = "-" if r.optimum_ms is None else f"{r.optimum_ms:.1f}"
+        lines.append(
+            f"| {r.kind} {r.height} x {r.width} | {r.height * r.width:,} | {r.components:,} | "
+            f"{r.context_ms:.1f} | {r.paper_ms:.2f} | {r.paper_found} | {r.headline_ms:.2f} | "
+            f"{r.headline_found} | {optimum_ms} | {r.optimum} |"
+        )
+    walls = [r for r in rows if r.kind == "walls"]
+    specks = [r for r in rows if r.kind == "specks"]
+    lines.append("")
+    for label, get in (
+        ("context", lambda r: r.context_ms),
+        ("H-PSO (paper)", lambda r: r.paper_ms),
+        ("headline", lambda r: r.headline_ms),
+        ("optimum", lambda r: r.optimum_ms),
+    ):
+        lines.append(
+            f"- {label}: time ~ pixels^{_exponent(walls, lambda r: r.height * r.width, get)} "
+            f"(8 walls), ~ components^{_exponent(specks, lambda r: r.components, get)} "
+            "(specks on 1000 x 1000)"
+        )
+    lines.append(f"- potential field measured: {field_version()}")
+    lines.append(f"- machine: {platform.processor() or platform.machine()}, {_load()}")
+    return "\n".join(lines)
+
+
+def _load() -> str:
+    try:
+        with open("/proc/loadavg", encoding="ascii") as f:
+            return "load average " + " ".join(f.read().split()[:3])
+    except OSError:
+        return "load unknown"
