@@ -9,12 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import random_map
 from hpso_cpp import _core, fields
 from hpso_cpp.cli import main
 from hpso_cpp.problems import load_problem, make_problem
 from hpso_cpp.walking.map_field import field_from_problem, merge_boxes
-
-from conftest import random_map
 
 
 def _paint(boxes: list[tuple[int, int, int, int, int]], shape: tuple[int, int]) -> np.ndarray:
@@ -47,9 +46,7 @@ def test_boxes_are_few_on_a_ros_map(shared_dir: Path) -> None:
 def test_the_field_of_a_bitmap_problem_is_in_field_metres() -> None:
     bitmap = np.zeros((50, 40), dtype=np.uint8)
     bitmap[20:25, 5:30] = 1
-    problem = make_problem(
-        bitmap, (20.0, 45.0), (20.0, 3.0), safety_width=10.0, resolution=0.02
-    )
+    problem = make_problem(bitmap, (20.0, 45.0), (20.0, 3.0), safety_width=10.0, resolution=0.02)
     path = np.array([[20.0, 45.0], [35.0, 22.0], [20.0, 3.0]])
     field = field_from_problem(problem, path, name="test")
     assert (field.width, field.height) == pytest.approx((0.8, 1.0))

@@ -15,9 +15,9 @@ import csv
 import json
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from collections.abc import Sequence
 from typing import Any, NamedTuple, Union
 
 import cv2
@@ -291,9 +291,7 @@ def load_colour_image(
     obstacle = np.asarray(segmented.mask) != 0
     for kind in ignore_kinds:
         obstacle &= classes != CLASS_IDS[kind]
-    return LoadedMap(
-        bitmap=_to_bitmap(obstacle), resolution=res, source=str(file), classes=classes
-    )
+    return LoadedMap(bitmap=_to_bitmap(obstacle), resolution=res, source=str(file), classes=classes)
 
 
 # --------------------------------------------------------------------------------------------

@@ -297,9 +297,8 @@ def _obstacle_kinds(args: argparse.Namespace, problem: _core.Problem) -> dict[st
     labels = np.asarray(problem.map.labels, dtype=np.int64)
     classes = np.asarray(_obstacle_classes(args, problem), dtype=np.int64)
     count = len(problem.map.obstacles)
-    votes = np.bincount(
-        (labels * 8 + classes).ravel(), minlength=(count + 1) * 8
-    ).reshape(count + 1, 8)
+    cells = (labels * 8 + classes).ravel()  # (obstacle, kind) of every pixel, 8 kinds
+    votes = np.bincount(cells, minlength=(count + 1) * 8).reshape(count + 1, 8)
     majority = votes[1:, 1:].argmax(axis=1) + 1
     kinds = [OBSTACLE_KINDS.get(int(k), "obstacle") for k in majority]
     return {

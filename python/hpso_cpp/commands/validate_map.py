@@ -42,8 +42,10 @@ def _plan(
     resolution = problem.map.resolution
     if args.method.strip().lower() != "optimal":
         result = plan(problem, config, as_method(args.method), seed)
-        return np.asarray(result.path), bool(result.collision_free), result_to_dict(
-            result, resolution
+        return (
+            np.asarray(result.path),
+            bool(result.collision_free),
+            result_to_dict(result, resolution),
         )
     started = time.perf_counter()
     planned, margin = measures.shortest_path(problem, field)

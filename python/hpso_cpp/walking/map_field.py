@@ -70,9 +70,7 @@ def merge_boxes(kinds: npt.ArrayLike) -> list[tuple[int, int, int, int, int]]:
             starts = np.concatenate(([0], edges))
             ends = np.concatenate((edges, [width]))
             values = line[starts]
-            runs = {
-                (int(a), int(b), int(v)) for a, b, v in zip(starts, ends, values) if v != 0
-            }
+            runs = {(int(a), int(b), int(v)) for a, b, v in zip(starts, ends, values) if v != 0}
         for key in [key for key in open_boxes if key not in runs]:
             col0, col1, value = key
             boxes.append((col0, open_boxes.pop(key), col1, row, value))
@@ -160,4 +158,3 @@ def _finish_line(
     p = np.clip(a - half * across, 0.0, limit)
     q = np.clip(a + half * across, 0.0, limit)
     return (float(p[0]), float(p[1])), (float(q[0]), float(q[1]))
-
