@@ -686,14 +686,31 @@ PathPoints polyline(const TangentGraph& graph, const Route& route, double chord_
     return out;
 }
 
-// The outer contours of an obstacle mask (0/1, CV_8U) split so that none encloses free space:
-// a contour around a hole would fill it, and a start inside (a ROS map's walled arena, a frame
-// around the field) would have no way out. A part that encloses a hole is cut in two at the
-// column c of one of the hole's free pixels, the left part keeping the columns <= c and the
-// right part the columns >= c: both keep column c, so the pieces overlap and open no gap, and
-// in each the hole's pixel at c borders a column the part has emptied, so the hole is open.
-// Each cut narrows both parts strictly (c lies inside the part's columns), so the loop ends.
-std::vector<std::vector<cv::Point>> hole_free_outlines(const cv::Mat& mask) {
+// Whether the pixel nearest `p` is set in `image` (CV_8U); false outside it.
+bool pixel_set(const cv::Mat& image, const Vec2& p) {
+    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+    return x >= 0 && y >= 0 && x < image.cols && y < image.rows && image.at<std::uint8_t>(y, x) != 0;
+}
+
+// The outer contours of an obstacle mask (0/1, CV_8U), split so that none encloses the start
+// or a point of the finish: the contour around a hole fills it, so a start inside (a ROS map's
+// walled arena, a frame around the field) would have no way out. Holes that hold neither stay
+// filled: no path from the start enters them. A part that encloses such a hole is cut in two
+// at the column c of one of the hole's free pixels, the left part keeping the columns <= c and
+// the right part the columns >= c: both keep column c, so the pieces overlap and open no gap,
+// and in each the hole's pixel at c borders a column the part has emptied, so the hole is
+// open. Each cut narrows both parts strictly (c lies inside the part's columns), so it ends.
+std::vector<std::vector<cv::Point>> outlines_around(const cv::Mat& mask, const Vec2& start,
+                                                   const Segment& finish) {
+    const double finish_length = (finish.b - finish.a).norm();
+    const int finish_samples = std::max(1, static_cast<int>(std::ceil(2.0 * finish_length)));
+    const auto holds_an_end = [&](const cv::Mat& hole) {
+        if (pixel_set(hole, start)) return true;
+        for (int k = 0; k <= finish_samples; ++k) {
+            if (pixel_set(hole, finish.at(static_cast<double>(k) / finish_samples))) return true;
+        }
+        return false;
+    };
     std::vector<std::vector<cv::Point>> outlines;
     std::vector<cv::Mat> parts{mask.clone()};
     while (!parts.empty()) {
@@ -705,12 +722,13 @@ std::vector<std::vector<cv::Point>> hole_free_outlines(const cv::Mat& mask) {
         int cut = -1;
         for (std::size_t i = 0; i < contours.size() && cut < 0; ++i) {
             if (hierarchy[i][3] < 0) continue;  // an outer contour, not a hole's
-            cv::Mat inside = cv::Mat::zeros(part.size(), CV_8U);
-            cv::drawContours(inside, contours, static_cast<int>(i), cv::Scalar(1), cv::FILLED);
-            inside.setTo(0, part);  // the hole's free pixels
+            cv::Mat hole = cv::Mat::zeros(part.size(), CV_8U);
+            cv::drawContours(hole, contours, static_cast<int>(i), cv::Scalar(1), cv::FILLED);
+            hole.setTo(0, part);  // the hole's free pixels
+            if (!holds_an_end(hole)) continue;
             std::vector<cv::Point> free;
-            cv::findNonZero(inside, free);
-            if (!free.empty()) cut = free.front().x;
+            cv::findNonZero(hole, free);
+            cut = free.front().x;
         }
         if (cut < 0) {
             for (std::size_t i = 0; i < contours.size(); ++i) {
@@ -868,7 +886,8 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
             row[x] = labels[offset + static_cast<std::size_t>(x)] != 0 ? 1 : 0;
         }
     }
-    const std::vector<std::vector<cv::Point>> contours = hole_free_outlines(mask);
+    const std::vector<std::vector<cv::Point>> contours =
+        outlines_around(mask, problem.start.a, problem.finish);
     std::vector<std::vector<Vec2>> polygons;
     polygons.reserve(contours.size());
     for (const std::vector<cv::Point>& contour : contours) {

@@ -139,9 +139,9 @@ inline constexpr double kMapVertexClearance = 0.70710678118654757 + 1e-6;
 //! The shortest path on the bitmap itself, where no polygons are known (a camera's or a ROS
 //! map, a generated field's raster): the tangent graph of shortest_path on the outer contours
 //! of the map's obstacles (cv::findContours on 8-connected components), polygons through their
-//! boundary pixel centres. An obstacle that encloses free space (the walls around a ROS map's
-//! arena) is first cut into overlapping parts that enclose none, so that its contour does not
-//! fill the space inside. Such a polygon holds every pixel centre of its obstacle, so a path
+//! boundary pixel centres. An obstacle that encloses the start or the finish (the walls around a
+//! ROS map's arena) is first cut into overlapping parts that enclose neither, so that its
+//! contour does not fill the space the path runs in. Such a polygon holds every pixel centre of its obstacle, so a path
 //! with clearance r from the polygons keeps r from every obstacle pixel centre; and its edges
 //! run between pixel centres at most sqrt 2 apart (or along straight runs of them), so it
 //! covers little more than the pixels' discs: between two diagonal neighbours the region a
