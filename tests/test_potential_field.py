@@ -509,8 +509,9 @@ def seeded_bitmap(seed: int) -> np.ndarray:
 def seeded_config(seed: int, form: h.RepulsionForm) -> h.FieldConfig:
     rng = np.random.default_rng(seed + 1000)
     if seed % 3 == 0:
-        return h.FieldConfig(repulsion=form)
+        return h.FieldConfig(repulsion=form, exact=True)
     return h.FieldConfig(
+        exact=True,
         k_region=float(rng.uniform(20.0, 3000.0)),
         tau=float(rng.uniform(1.0, 40.0)),
         k_decay=0.0 if seed % 7 == 1 else float(rng.uniform(0.2, 3.0)),
@@ -562,3 +563,20 @@ def test_fast_field_equals_the_reference_on_the_default_and_generated_fields() -
         reference = _core.compute_potential_field_reference(problem.map, problem.finish)
         assert same_bits(fast.net, reference.net)
         assert same_bits(fast.repulsion, reference.repulsion)
+
+
+def test_many_small_obstacles_take_the_coarse_far_field_unless_exact_is_asked() -> None:
+    """A noise map: the default field approximates, within the C++ tests' tolerance."""
+    rng = np.random.default_rng(5)
+    bitmap = (rng.random((120, 140)) < 0.1).astype(np.uint8)
+    obstacle_map = h.ObstacleMap(bitmap)
+    finish = h.Segment((0.0, 0.0), (139.0, 0.0))
+    reference = _core.compute_potential_field_reference(obstacle_map, finish, h.FieldConfig())
+    exact = h.compute_potential_field(obstacle_map, finish, h.FieldConfig(exact=True))
+    assert same_bits(exact.repulsion, reference.repulsion)
+    coarse = h.compute_potential_field(obstacle_map, finish)
+    assert not same_bits(coarse.repulsion, reference.repulsion)
+    error = np.linalg.norm(coarse.repulsion - reference.repulsion, axis=2) / (1.0 * 0.1)
+    assert float(error.max()) <= 0.06
+    cos = np.clip(np.sum(coarse.net * reference.net, axis=2), -1.0, 1.0)
+    assert float(np.degrees(np.arccos(cos)).mean()) <= 0.4

@@ -548,6 +548,42 @@ int bench_optimal(const Options& o, const hpso::FieldSpec& spec) {
     return 0;
 }
 
+// How far a field is from the reference: the repulsion's error |dR| in units of q_R q_L (the
+// attraction's magnitude), and the angle between the net directions, over the pixels.
+struct FieldError {
+    double repulsion_max = 0, repulsion_p99 = 0, angle_max = 0, angle_p99 = 0, angle_mean = 0;
+};
+
+FieldError field_error(const hpso::PotentialField& field, const hpso::PotentialField& reference,
+                       const hpso::PotentialFieldConfig& config) {
+    const double unit = config.q_robot * config.q_line > 0 ? config.q_robot * config.q_line : 1.0;
+    std::vector<double> dr, angle;
+    const std::size_t n = field.net.data.size() / 2;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& a = field.repulsion.data;
+        const auto& b = reference.repulsion.data;
+        dr.push_back(std::hypot(double{a[2 * i]} - b[2 * i], double{a[2 * i + 1]} - b[2 * i + 1]) / unit);
+        const auto& p = field.net.data;
+        const auto& q = reference.net.data;
+        const double cross = double{p[2 * i]} * q[2 * i + 1] - double{p[2 * i + 1]} * q[2 * i];
+        const double dot = double{p[2 * i]} * q[2 * i] + double{p[2 * i + 1]} * q[2 * i + 1];
+        angle.push_back(std::abs(std::atan2(cross, dot)) * 180.0 / 3.14159265358979323846);
+    }
+    FieldError e;
+    if (n == 0) return e;
+    const Stats r = stats(dr), a = stats(angle);
+    std::sort(dr.begin(), dr.end());
+    std::sort(angle.begin(), angle.end());
+    e.repulsion_max = r.max;
+    e.repulsion_p99 = dr[std::min(n - 1, static_cast<std::size_t>(0.99 * static_cast<double>(n)))];
+    e.angle_max = a.max;
+    e.angle_p99 = angle[std::min(n - 1, static_cast<std::size_t>(0.99 * static_cast<double>(n)))];
+    double sum = 0;
+    for (const double v : angle) sum += v;
+    e.angle_mean = sum / static_cast<double>(n);
+    return e;
+}
+
 int bench_field(const Options& o, const hpso::ObstacleMap& map) {
     using hpso::Vec2;
     hpso::PotentialFieldConfig config;
@@ -562,15 +598,24 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
     auto ms_since = [](Clock::time_point t0) {
         return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     };
-    std::vector<double> ms, context_ms, reference_ms, map_ms;
+    std::vector<double> ms, exact_ms, context_ms, reference_ms, map_ms;
     double checksum = 0;
     hpso::PotentialField field;
+    hpso::PotentialFieldConfig exact_config = config;
+    exact_config.exact = true;
+    const int exact_repeats = o.reference_repeats > 0 ? std::max(o.reference_repeats, std::min(o.repeats, 5)) : 0;
     // Interleaved, so that the machine's load changes hit every measurement alike.
     for (int r = 0; r < o.repeats; ++r) {
         auto t0 = Clock::now();
         field = hpso::compute_potential_field(map, finish, config);
         ms.push_back(ms_since(t0));
         checksum += field.net.data[field.net.data.size() / 2];
+        if (r < exact_repeats) {
+            t0 = Clock::now();
+            const auto exact = hpso::compute_potential_field(map, finish, exact_config);
+            exact_ms.push_back(ms_since(t0));
+            checksum += exact.net.data[0];
+        }
         t0 = Clock::now();
         const hpso::PlanningContext context(problem, config);
         context_ms.push_back(ms_since(t0));
@@ -582,11 +627,13 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
         checksum += static_cast<double>(again.obstacle_pixels());
     }
     std::size_t differing = 0;
+    FieldError error;
     for (int r = 0; r < o.reference_repeats; ++r) {
         const auto t0 = Clock::now();
         const auto reference = hpso::detail::compute_potential_field_reference(map, finish, config);
         reference_ms.push_back(ms_since(t0));
         if (r > 0) continue;
+        error = field_error(field, reference, config);
         for (const auto* pair : {&field.attraction, &field.repulsion, &field.net}) {
             const hpso::VectorField& ref = pair == &field.attraction ? reference.attraction
                                            : pair == &field.repulsion ? reference.repulsion
@@ -597,6 +644,7 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
         }
     }
     const Stats s = stats(ms), c = stats(context_ms), m = stats(map_ms);
+    const Stats e = exact_ms.empty() ? Stats{} : stats(exact_ms);
     const Stats ref = reference_ms.empty() ? Stats{} : stats(reference_ms);
     const double pixels = static_cast<double>(map.height()) * map.width();
     const std::string kind = o.pgm.empty() && o.field.empty() ? o.map_kind : "file";
@@ -605,6 +653,9 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
             "{\"bench\": \"field\", \"map\": \"%s\", \"height\": %d, \"width\": %d, "
             "\"obstacles\": %zu, \"obstacle_pixels\": %lld, \"form\": \"%s\", \"repeats\": %d, "
             "\"field_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "\"exact_repeats\": %d, \"exact_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
+            "\"repulsion_error\": {\"max\": %.3g, \"p99\": %.3g}, "
+            "\"net_angle_deg\": {\"max\": %.3g, \"p99\": %.3g, \"mean\": %.3g}, "
             "\"context_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
             "\"map_analysis_ms\": {\"median\": %.3f, \"p90\": %.3f, \"max\": %.3f}, "
             "\"reference_repeats\": %d, \"reference_ms\": {\"median\": %.3f, \"p90\": %.3f, "
@@ -612,7 +663,8 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
             "\"ns_per_pixel\": %.2f, \"machine\": \"%s\", \"checksum\": %.6g}\n",
             kind.c_str(), map.height(), map.width(), map.obstacles().size(),
             static_cast<long long>(map.obstacle_pixels()), o.form.c_str(), o.repeats, s.median,
-            s.p90, s.max, c.median, c.p90, c.max, m.median, m.p90, m.max, o.reference_repeats,
+            s.p90, s.max, exact_repeats, e.median, e.p90, e.max, error.repulsion_max,
+            error.repulsion_p99, error.angle_max, error.angle_p99, error.angle_mean, c.median, c.p90, c.max, m.median, m.p90, m.max, o.reference_repeats,
             ref.median, ref.p90, ref.max,
             o.reference_repeats > 0 ? static_cast<long long>(differing) : -1LL,
             s.median * 1e6 / pixels, machine().c_str(), checksum);
@@ -624,10 +676,18 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
                     s.median, s.p90, s.max, s.median * 1e6 / pixels);
         std::printf("  context:      median %.2f ms, p90 %.2f ms, max %.2f ms "
                     "(field and fitness evaluator)\n", c.median, c.p90, c.max);
+        if (exact_repeats > 0) {
+            std::printf("  exact:        median %.2f ms, p90 %.2f ms, max %.2f ms over %d runs "
+                        "(exact = true)\n", e.median, e.p90, e.max, exact_repeats);
+        }
         if (o.reference_repeats > 0) {
             std::printf("  reference:    median %.2f ms, p90 %.2f ms, max %.2f ms over %d runs; "
                         "%zu floats differ\n", ref.median, ref.p90, ref.max, o.reference_repeats,
                         differing);
+            std::printf("  error:        repulsion max %.3g, p99 %.3g (units of q_R q_L); net "
+                        "direction max %.3g deg, p99 %.3g deg, mean %.3g deg\n",
+                        error.repulsion_max, error.repulsion_p99, error.angle_max,
+                        error.angle_p99, error.angle_mean);
         }
         std::printf("  map analysis: median %.2f ms, p90 %.2f ms, max %.2f ms "
                     "(components, distance map, row counts)\n", m.median, m.p90, m.max);

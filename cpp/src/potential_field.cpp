@@ -1,23 +1,29 @@
 // Potential field navigation, paper section 2.
 //
-// Repulsion (eqs. 1-5) is summed over each obstacle's influence region only, so the cost is
-// the sum of the regions' areas (at most pixels x obstacles). The boundary form sweeps the
+// Repulsion (eqs. 1-5) is summed over each obstacle's influence region only, so the exact cost
+// is the sum of the regions' areas (at most pixels x obstacles). The boundary form sweeps the
 // map row by row (BoundarySweep); the centroid form and the reference implementation of
-// both (detail::*_reference) go obstacle by obstacle. Attraction (section 2.2) and
-// normalisation (eq. 6) are one pass over the pixels. The fast paths reproduce the
-// reference's floats bit for bit, on any number of threads.
+// both (detail::*_reference) go obstacle by obstacle. These reproduce the reference's floats
+// bit for bit, on any number of threads. When that sum would visit many times the map's
+// pixels, the small obstacles' far field is summed on coarser grids instead
+// (CoarseFarField), within a stated tolerance. Attraction (section 2.2) and normalisation
+// (eq. 6) are one pass over the pixels.
 #include "hpso/potential_field.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <exception>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <system_error>
 #include <thread>
-#include <optional>
-#include <iterator>
+#include <unordered_map>
+#include <utility>
 #include <opencv2/imgproc.hpp>
 
 #include "hpso/limits.hpp"
@@ -307,6 +313,39 @@ void add_inside_push(VectorField& f, const ObstacleMap& map, const Obstacle& o, 
     }
 }
 
+// The push inside obstacle o as add_inside_push adds it, for the pixels of its bounding box:
+// two floats per pixel, row-major over the box, NaN where it adds none.
+void inside_pushes(const ObstacleMap& map, const Obstacle& o, double charge,
+                   const FieldConfig& config, FeatureTransform& nearest, float* push) {
+    const auto nb = static_cast<std::size_t>(o.width);
+    std::fill(push, push + 2 * nb * static_cast<std::size_t>(o.height),
+              std::numeric_limits<float>::quiet_NaN());
+    const int W = map.width();
+    const std::int32_t* labels = map.labels().data();
+    auto label_at = [&](int x, int y) { return labels[static_cast<std::ptrdiff_t>(y) * W + x]; };
+    const cv::Rect inner = grown_region(cv::Rect(o.x, o.y, o.width, o.height), 1.0, map.height(), W);
+    bool any_free = false;
+    nearest.compute(inner.width, inner.height, [&](int x, int y) {
+        const bool free = label_at(inner.x + x, inner.y + y) != o.label;
+        any_free = any_free || free;
+        return free;
+    });
+    if (!any_free) return;
+    for (int y = 0; y < inner.height; ++y) {
+        for (int x = 0; x < inner.width; ++x) {
+            if (label_at(inner.x + x, inner.y + y) != o.label) continue;
+            const Vec2 out(nearest.nearest_x(x, y) - x, nearest.nearest_y(x, y) - y);
+            const double n = out.norm();
+            if (!(n > 0.0)) continue;
+            const Vec2 v = (config.q_robot * charge / n) * out;
+            const std::size_t at = 2 * (static_cast<std::size_t>(inner.y + y - o.y) * nb +
+                                        static_cast<std::size_t>(inner.x + x - o.x));
+            push[at] = static_cast<float>(v.x());
+            push[at + 1] = static_cast<float>(v.y());
+        }
+    }
+}
+
 // Eq. 5's h(d) / d for the boundary form by offset (|dx|, |dy|): the same doubles as
 // DecayTable's entries for d^2 = dx^2 + dy^2, laid out so that a run of pixels in one row reads
 // one row of this table in order; entries beyond `limit2` are never read and left 0. The
@@ -391,12 +430,18 @@ class BoundarySweep {
         std::vector<std::size_t> active, merged;
     };
 
-    BoundarySweep(const ObstacleMap& map, const FieldConfig& config) : map_(map), config_(config) {
+    //! The obstacles whose flag in `skip` (by index in map.obstacles(), empty: none) is set
+    //! are left out.
+    BoundarySweep(const ObstacleMap& map, const FieldConfig& config,
+                  const std::vector<std::uint8_t>& skip = {})
+        : map_(map), config_(config) {
         double largest_radius = 0.0;
-        for (const Obstacle& o : map.obstacles()) {
-            const double charge = static_cast<double>(o.area) / config.k_region;  // eq. 4
+        const auto& all = map.obstacles();
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            if (!skip.empty() && skip[i] != 0) continue;
+            const double charge = static_cast<double>(all[i].area) / config.k_region;  // eq. 4
             largest_radius = std::max(largest_radius, influence_radius(charge, config));
-            prepare(o, charge);
+            prepare(all[i], charge);
         }
         const double size =
             DecayTable::size_for(largest_radius, std::hypot(map.width(), map.height()));
@@ -490,33 +535,9 @@ class BoundarySweep {
             flat_.push_back(static_cast<std::uint8_t>(
                 row[0] >= 0 && std::all_of(row, row + b.bw, [&](int r) { return r == row[0]; })));
         }
-        // The push inside the obstacle, as add_inside_push adds it.
         b.push = pushes_.size();
-        pushes_.resize(b.push + 2 * nb * static_cast<std::size_t>(b.bh),
-                       std::numeric_limits<float>::quiet_NaN());
-        const cv::Rect inner = grown_region(box, 1.0, map_.height(), map_.width());
-        bool any_free = false;
-        inner_.compute(inner.width, inner.height, [&](int x, int y) {
-            const bool free = label_at(inner.x + x, inner.y + y) != o.label;
-            any_free = any_free || free;
-            return free;
-        });
-        if (any_free) {
-            float* push = pushes_.data() + b.push;
-            for (int y = 0; y < inner.height; ++y) {
-                for (int x = 0; x < inner.width; ++x) {
-                    if (label_at(inner.x + x, inner.y + y) != o.label) continue;
-                    const Vec2 out(inner_.nearest_x(x, y) - x, inner_.nearest_y(x, y) - y);
-                    const double n = out.norm();
-                    if (!(n > 0.0)) continue;
-                    const Vec2 v = (config_.q_robot * charge / n) * out;
-                    const std::size_t at = 2 * (static_cast<std::size_t>(inner.y + y - o.y) * nb +
-                                                static_cast<std::size_t>(inner.x + x - o.x));
-                    push[at] = static_cast<float>(v.x());
-                    push[at + 1] = static_cast<float>(v.y());
-                }
-            }
-        }
+        pushes_.resize(b.push + 2 * nb * static_cast<std::size_t>(b.bh));
+        inside_pushes(map_, o, charge, config_, inner_, pushes_.data() + b.push);
         obstacles_.push_back(b);
     }
 
@@ -719,6 +740,385 @@ class BoundarySweep {
 };
 
 
+// The far field of many small obstacles on coarser grids (not in paper; FieldConfig::exact
+// false). Each small obstacle's repulsion is split by the distance d from its bounding box
+// with weights that sum to 1 (hats in log2(d / kNearReach)): level 0, the pixels, alone up to
+// kNearReach px and fading out by twice that; level l (spacing 2^l px) centred on
+// kNearReach 2^l px; the last level taking everything beyond kNearReach 2^kCoarseLevels px.
+// A level's nodes sum the exact value times its weight; every pixel then adds its level-0
+// terms (the reference's values where the weight is 1) and the bilinear interpolation of
+// each grid. An obstacle's value varies on the scale of d and a grid's spacing is at most
+// d / (kNearReach / 2), so the interpolation error is a few per cent of the local value; the
+// cutoff's step at the influence radius is smoothed over one spacing of the last grid.
+//
+// Obstacles of one shape (the same pixels relative to their box corner, and for level l the
+// same corner modulo 2^l) have the same weighted values relative to their corner, so each
+// such class computes them once (a stencil) and adds the stencil for each member: the noise
+// and room maps hold a few hundred shapes among thousands of obstacles. Classes, and the
+// members within one, go in a fixed order, so every node and pixel sums in the same order on
+// any number of threads.
+constexpr int kCoarseLevels = 3;             // grids of 2, 4 and 8 px spacing
+constexpr double kNearReach = 3.0;           // px from the box where level 0 has weight 1
+constexpr int kSmallSide = 16;               // boundary form: box sides of a small obstacle
+constexpr double kExactVisitsPerPixel = 24;  // the exact sum beyond this: coarse far field
+
+class CoarseFarField {
+   public:
+    //! Builds the far field of the obstacles flagged in `small` (by index in map.obstacles()).
+    CoarseFarField(const ObstacleMap& map, const FieldConfig& config,
+                   const std::vector<std::uint8_t>& small)
+        : map_(map), config_(config) {
+        // Weights by integer squared distance from the box, up to where the last level has 1.
+        const double top = kNearReach * (1 << kCoarseLevels);
+        weight_size_ = static_cast<std::size_t>(std::ceil(top * top)) + 1;
+        weights_.assign(static_cast<std::size_t>(kCoarseLevels + 1) * weight_size_, 0.0);
+        for (std::size_t d2 = 0; d2 < weight_size_; ++d2) {
+            const double t = d2 == 0 ? -1.0 : 0.5 * std::log2(static_cast<double>(d2)) - std::log2(kNearReach);
+            for (int l = 0; l <= kCoarseLevels; ++l) {
+                double w = std::max(0.0, 1.0 - std::abs(t - l));
+                if (l == 0 && t <= 0.0) w = 1.0;
+                if (l == kCoarseLevels && t >= l) w = 1.0;
+                weights_[static_cast<std::size_t>(l) * weight_size_ + d2] = w;
+            }
+        }
+        collect(small);
+        for (int l = 0; l <= kCoarseLevels; ++l) classify(l);
+        for (int l = 1; l <= kCoarseLevels; ++l) {
+            const int c = 1 << l;
+            Grid g;
+            g.rows = (map.height() - 1) / c + 2;
+            g.cols = (map.width() - 1) / c + 2;
+            g.values.assign(2 * static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols), 0.0);
+            grids_.push_back(std::move(g));
+        }
+    }
+
+    [[nodiscard]] bool empty() const { return sources_.empty(); }
+    [[nodiscard]] int grid_rows(int level) const { return grids_[static_cast<std::size_t>(level - 1)].rows; }
+    [[nodiscard]] int grid_cols(int level) const { return grids_[static_cast<std::size_t>(level - 1)].cols; }
+
+    //! Sums node rows [i0, i1) of level `level` (1 ... kCoarseLevels); disjoint bands are
+    //! independent.
+    void accumulate(int level, int i0, int i1) {
+        Grid& g = grids_[static_cast<std::size_t>(level - 1)];
+        const int c = 1 << level;
+        const double* w = weights_.data() + static_cast<std::size_t>(level) * weight_size_;
+        const bool last = level == kCoarseLevels;
+        const double outer = kNearReach * (1 << (level + 1));  // weight 0 beyond (not last)
+        const double inner = kNearReach * (1 << (level - 1));  // weight 0 within
+        const double diagonal = std::hypot(map_.width(), map_.height()) + c;
+        std::vector<double> stencil;
+        std::vector<int> extent;
+        for_classes(level, [&](const std::size_t* members, std::size_t count) {
+            const Source& p = sources_[members[0]];
+            const double reach = std::min(last ? p.radius : outer, diagonal);
+            const int r = static_cast<int>(std::ceil(reach));
+            const int rx = p.x0 - c * floor_div(p.x0, c), ry = p.y0 - c * floor_div(p.y0, c);
+            // Node offsets from the corner's node that the reach touches.
+            const int ra = ceil_div(ry - r, c), rb = floor_div(ry + (p.y1 - p.y0) + r, c);
+            const int ca = ceil_div(rx - r, c), cb = floor_div(rx + (p.x1 - p.x0) + r, c);
+            int na = rb + 1, nb = ra - 1;  // the offsets some member needs in this band
+            for (std::size_t m = 0; m < count; ++m) {
+                const int bi = floor_div(sources_[members[m]].y0, c);
+                na = std::min(na, std::max(ra, i0 - bi));
+                nb = std::max(nb, std::min(rb, i1 - 1 - bi));
+            }
+            if (na > nb) return;
+            const int width = cb - ca + 1;
+            stencil.assign(2 * static_cast<std::size_t>(nb - na + 1) * static_cast<std::size_t>(width), 0.0);
+            const int pi = floor_div(p.y0, c), pj = floor_div(p.x0, c);
+            const double reach2 = reach * reach, inner2 = inner * inner;
+            bool any = false;
+            // Per stencil row, the columns [first, last] (offsets from ca) holding a value.
+            extent.assign(2 * static_cast<std::size_t>(nb - na + 1), 0);
+            for (int ri = na; ri <= nb; ++ri) {
+                int* span = extent.data() + 2 * (ri - na);
+                span[0] = width;
+                span[1] = -1;
+                const int y = (pi + ri) * c;
+                const std::int64_t ey = y < p.y0 ? p.y0 - y : (y > p.y1 ? y - p.y1 : 0);
+                double* row = stencil.data() + 2 * static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width);
+                for (int rj = ca; rj <= cb; ++rj) {
+                    const int x = (pj + rj) * c;
+                    const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
+                    const std::int64_t d2 = ex * ex + ey * ey;
+                    if (static_cast<double>(d2) <= inner2 || static_cast<double>(d2) > reach2) continue;
+                    const double weight = static_cast<std::size_t>(d2) < weight_size_ ? w[d2] : (last ? 1.0 : 0.0);
+                    if (weight == 0.0) continue;
+                    const Vec2 v = value(p, x, y);
+                    row[2 * (rj - ca)] = weight * v.x();
+                    row[2 * (rj - ca) + 1] = weight * v.y();
+                    span[0] = std::min(span[0], rj - ca);
+                    span[1] = rj - ca;
+                    any = true;
+                }
+            }
+            if (!any) return;
+            for (std::size_t m = 0; m < count; ++m) {
+                const Source& s = sources_[members[m]];
+                const int bi = floor_div(s.y0, c), bj = floor_div(s.x0, c);
+                for (int ri = std::max(na, i0 - bi); ri <= std::min(nb, i1 - 1 - bi); ++ri) {
+                    if (bi + ri < 0 || bi + ri >= g.rows) continue;
+                    const int* span = extent.data() + 2 * (ri - na);
+                    const int ja = std::max(0, bj + ca + span[0]);
+                    const int jb = std::min(g.cols - 1, bj + ca + span[1]);
+                    if (ja > jb) continue;
+                    const double* from = stencil.data() + 2 * (static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width) +
+                                                               static_cast<std::size_t>(ja - bj - ca));
+                    double* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
+                                                        static_cast<std::size_t>(ja));
+                    const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
+                    for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
+                }
+            }
+        });
+    }
+
+    //! Adds rows [y0, y1) of the small obstacles' repulsion to f: level 0 class by class,
+    //! then the grids' interpolation (all levels accumulated first).
+    void add_rows(VectorField& f, int y0, int y1) const {
+        const int W = map_.width();
+        const double* w0 = weights_.data();
+        const int reach = static_cast<int>(std::ceil(2.0 * kNearReach));
+        std::vector<float> stencil;
+        for_classes(0, [&](const std::size_t* members, std::size_t count) {
+            const Source& p = sources_[members[0]];
+            const int bw = p.x1 - p.x0 + 1, bh = p.y1 - p.y0 + 1;
+            int na = bh + reach, nb = -reach - 1;  // the row offsets some member needs
+            for (std::size_t m = 0; m < count; ++m) {
+                const int sy = sources_[members[m]].y0;
+                na = std::min(na, std::max(-reach, y0 - sy));
+                nb = std::max(nb, std::min(bh - 1 + reach, y1 - 1 - sy));
+            }
+            if (na > nb) return;
+            const int width = bw + 2 * reach;
+            stencil.assign(2 * static_cast<std::size_t>(nb - na + 1) * static_cast<std::size_t>(width), 0.0f);
+            for (int dy = na; dy <= nb; ++dy) {
+                const std::int64_t ey = dy < 0 ? -dy : (dy >= bh ? dy - bh + 1 : 0);
+                float* row = stencil.data() + 2 * static_cast<std::size_t>(dy - na) * static_cast<std::size_t>(width);
+                for (int dx = -reach; dx < bw + reach; ++dx) {
+                    const std::int64_t ex = dx < 0 ? -dx : (dx >= bw ? dx - bw + 1 : 0);
+                    const auto d2 = static_cast<std::size_t>(ex * ex + ey * ey);
+                    if (d2 >= weight_size_ || w0[d2] == 0.0) continue;
+                    float* out = row + 2 * (dx + reach);
+                    if (ex == 0 && ey == 0 && config_.repulsion == RepulsionForm::Boundary &&
+                        p.mask[static_cast<std::size_t>(dy * bw + dx)] != 0) {
+                        const std::size_t at = p.push + 2 * static_cast<std::size_t>(dy * bw + dx);
+                        if (!std::isnan(pushes_[at])) {
+                            out[0] = pushes_[at];
+                            out[1] = pushes_[at + 1];
+                        }
+                        continue;
+                    }
+                    const Vec2 v = value(p, p.x0 + dx, p.y0 + dy);
+                    out[0] = static_cast<float>(w0[d2] == 1.0 ? v.x() : w0[d2] * v.x());
+                    out[1] = static_cast<float>(w0[d2] == 1.0 ? v.y() : w0[d2] * v.y());
+                }
+            }
+            for (std::size_t m = 0; m < count; ++m) {
+                const Source& s = sources_[members[m]];
+                const int xa = std::max(0, s.x0 - reach), xb = std::min(W - 1, s.x0 + bw - 1 + reach);
+                for (int dy = std::max(na, y0 - s.y0); dy <= std::min(nb, y1 - 1 - s.y0); ++dy) {
+                    const float* from = stencil.data() + 2 * (static_cast<std::size_t>(dy - na) * static_cast<std::size_t>(width) +
+                                                              static_cast<std::size_t>(xa - (s.x0 - reach)));
+                    float* to = f.data.data() + 2 * (static_cast<std::ptrdiff_t>(s.y0 + dy) * W + xa);
+                    const std::size_t n = 2 * static_cast<std::size_t>(xb - xa + 1);
+                    for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
+                }
+            }
+        });
+        interpolate(f, y0, y1);
+    }
+
+   private:
+    struct Source {
+        std::int32_t label = 0;
+        int shape = 0;  // equal for obstacles with equal values relative to their corner
+        double charge = 0.0, strength = 0.0, radius = 0.0, radius2 = 0.0;
+        Vec2 centroid = Vec2::Zero();
+        int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
+        std::vector<std::uint8_t> mask;      // own pixels over the box (boundary form)
+        std::size_t edge = 0, edge_end = 0;  // its pixels that can be nearest (boundary form)
+        std::size_t push = 0;                // its inside pushes over the box (boundary form)
+    };
+    struct Grid {
+        int rows = 0, cols = 0;
+        std::vector<double> values;  // (x, y) per node, node (i, j) at pixel (j 2^l, i 2^l)
+    };
+
+    static int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+    static int ceil_div(int a, int b) { return -floor_div(-a, b); }
+
+    void collect(const std::vector<std::uint8_t>& small) {
+        const int W = map_.width(), H = map_.height();
+        const std::int32_t* labels = map_.labels().data();
+        auto label_at = [&](int x, int y) { return labels[static_cast<std::ptrdiff_t>(y) * W + x]; };
+        double largest_radius = 0.0;
+        FeatureTransform inner;
+        struct Hash {
+            std::size_t operator()(const std::vector<std::int64_t>& key) const {
+                std::uint64_t h = 1469598103934665603ULL;
+                for (const std::int64_t v : key) h = (h ^ static_cast<std::uint64_t>(v)) * 1099511628211ULL;
+                return static_cast<std::size_t>(h);
+            }
+        };
+        std::unordered_map<std::vector<std::int64_t>, int, Hash> shapes;
+        const auto& all = map_.obstacles();
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            if (small[i] == 0) continue;
+            const Obstacle& o = all[i];
+            const double charge = static_cast<double>(o.area) / config_.k_region;  // eq. 4
+            const double radius = influence_radius(charge, config_);
+            if (radius == 0.0) continue;  // weaker than the cutoff everywhere, inside too
+            largest_radius = std::max(largest_radius, radius);
+            Source s;
+            s.label = o.label;
+            s.charge = charge;
+            s.strength = config_.q_robot * charge;
+            s.radius = radius;
+            s.radius2 = radius * radius;
+            s.centroid = o.centroid;
+            std::vector<std::int64_t> key;
+            if (config_.repulsion == RepulsionForm::Centroid) {
+                // Distances for the weights from the pixel the reference grows its region from.
+                s.x0 = s.x1 = static_cast<int>(std::floor(o.centroid.x()));
+                s.y0 = s.y1 = static_cast<int>(std::floor(o.centroid.y()));
+                const double fx = o.centroid.x() - s.x0, fy = o.centroid.y() - s.y0;
+                std::int64_t bx = 0, by = 0;
+                std::memcpy(&bx, &fx, sizeof bx);
+                std::memcpy(&by, &fy, sizeof by);
+                key = {o.area, bx, by};
+            } else {
+                s.x0 = o.x;
+                s.y0 = o.y;
+                s.x1 = o.x + o.width - 1;
+                s.y1 = o.y + o.height - 1;
+                s.mask.assign(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), 0);
+                // The pixels that can be nearest from outside: those with a 4-neighbour in
+                // the map that is not the obstacle's (a step towards any outside point from
+                // another obstacle pixel would come closer), in scan order.
+                s.edge = edge_.size();
+                for (int y = s.y0; y <= s.y1; ++y) {
+                    for (int x = s.x0; x <= s.x1; ++x) {
+                        if (label_at(x, y) != o.label) continue;
+                        s.mask[static_cast<std::size_t>((y - s.y0) * o.width + (x - s.x0))] = 1;
+                        const bool edge = (x > 0 && label_at(x - 1, y) != o.label) ||
+                                          (x + 1 < W && label_at(x + 1, y) != o.label) ||
+                                          (y > 0 && label_at(x, y - 1) != o.label) ||
+                                          (y + 1 < H && label_at(x, y + 1) != o.label);
+                        if (edge) edge_.push_back({x - s.x0, y - s.y0});
+                    }
+                }
+                s.edge_end = edge_.size();
+                s.push = pushes_.size();
+                pushes_.resize(s.push + 2 * s.mask.size());
+                inside_pushes(map_, o, charge, config_, inner, pushes_.data() + s.push);
+                // The inside push sees the map's edge: obstacles next to it are their own shape.
+                const bool inside = o.x > 0 && o.y > 0 && o.x + o.width < W && o.y + o.height < H;
+                key = {o.width, o.height, inside ? 0 : static_cast<std::int64_t>(o.label)};
+                key.insert(key.end(), s.mask.begin(), s.mask.end());
+            }
+            s.shape = shapes.emplace(std::move(key), static_cast<int>(shapes.size())).first->second;
+            sources_.push_back(std::move(s));
+        }
+        decay_.emplace(config_, largest_radius, std::hypot(W, H));
+    }
+
+    // Level l's classes: sources sorted by shape, then corner modulo 2^l, then label.
+    void classify(int level) {
+        const int c = 1 << level;
+        std::vector<std::pair<std::uint64_t, std::size_t>> keyed(sources_.size());
+        for (std::size_t i = 0; i < sources_.size(); ++i) {
+            const Source& s = sources_[i];
+            const auto rx = static_cast<std::uint64_t>(s.x0 - c * floor_div(s.x0, c));
+            const auto ry = static_cast<std::uint64_t>(s.y0 - c * floor_div(s.y0, c));
+            keyed[i] = {(static_cast<std::uint64_t>(s.shape) << 16) | (rx << 8) | ry, i};
+        }
+        std::sort(keyed.begin(), keyed.end());
+        std::vector<std::size_t> order(keyed.size()), starts;
+        for (std::size_t k = 0; k < keyed.size(); ++k) {
+            order[k] = keyed[k].second;
+            if (k == 0 || keyed[k].first != keyed[k - 1].first) starts.push_back(k);
+        }
+        starts.push_back(order.size());
+        orders_.push_back(std::move(order));
+        class_starts_.push_back(std::move(starts));
+    }
+
+    template <class Visit>
+    void for_classes(int level, Visit visit) const {
+        const auto& order = orders_[static_cast<std::size_t>(level)];
+        const auto& starts = class_starts_[static_cast<std::size_t>(level)];
+        for (std::size_t k = 0; k + 1 < starts.size(); ++k) {
+            visit(order.data() + starts[k], starts[k + 1] - starts[k]);
+        }
+    }
+
+    void interpolate(VectorField& f, int y0, int y1) const {
+        const int W = map_.width();
+        for (int y = y0; y < y1; ++y) {
+            float* out = f.data.data() + 2 * static_cast<std::ptrdiff_t>(y) * W;
+            for (int x = 0; x < W; ++x) {
+                double sx = 0.0, sy = 0.0;
+                for (int l = 1; l <= kCoarseLevels; ++l) {
+                    const Grid& g = grids_[static_cast<std::size_t>(l - 1)];
+                    const int c = 1 << l;
+                    const int i = y >> l, j = x >> l;
+                    const double fy = static_cast<double>(y - i * c) / c, fx = static_cast<double>(x - j * c) / c;
+                    const double* a = g.values.data() + 2 * (static_cast<std::size_t>(i) * static_cast<std::size_t>(g.cols) + static_cast<std::size_t>(j));
+                    const double* b = a + 2 * static_cast<std::size_t>(g.cols);
+                    const double w00 = (1.0 - fy) * (1.0 - fx), w01 = (1.0 - fy) * fx;
+                    const double w10 = fy * (1.0 - fx), w11 = fy * fx;
+                    sx += w00 * a[0] + w01 * a[2] + w10 * b[0] + w11 * b[2];
+                    sy += w00 * a[1] + w01 * a[3] + w10 * b[1] + w11 * b[3];
+                }
+                out[2 * x] += static_cast<float>(sx);
+                out[2 * x + 1] += static_cast<float>(sy);
+            }
+        }
+    }
+
+    // The repulsion of s at pixel (x, y) outside it, as the reference computes it: from the
+    // nearest obstacle pixel (ties to the lower column, then row, as its feature transform
+    // breaks them) or from the centroid.
+    [[nodiscard]] Vec2 value(const Source& s, int x, int y) const {
+        if (config_.repulsion == RepulsionForm::Centroid) {
+            const Vec2 r = Vec2(x, y) - s.centroid;  // eq. 1
+            return r.norm() <= s.radius ? repulsion(r, s.charge, config_) : Vec2::Zero();
+        }
+        std::int64_t best = std::numeric_limits<std::int64_t>::max();
+        int bx = 0, by = 0;
+        const int rx = x - s.x0, ry = y - s.y0;
+        for (std::size_t k = s.edge; k < s.edge_end; ++k) {
+            const std::int64_t dx = rx - edge_[k][0], dy = ry - edge_[k][1];
+            const std::int64_t d2 = dx * dx + dy * dy;
+            if (d2 < best || (d2 == best && (edge_[k][0] < bx || (edge_[k][0] == bx && edge_[k][1] < by)))) {
+                best = d2;
+                bx = edge_[k][0];
+                by = edge_[k][1];
+            }
+        }
+        const double d2 = static_cast<double>(best);
+        if (best == 0 || d2 > s.radius2) return Vec2::Zero();
+        const Vec2 r(rx - bx, ry - by);
+        if (decay_->usable() && d2 < static_cast<double>(decay_->size())) {
+            return (s.strength * (*decay_)[static_cast<std::size_t>(best)]) * r;
+        }
+        return repulsion(r, s.charge, config_);
+    }
+
+    const ObstacleMap& map_;
+    const FieldConfig& config_;
+    std::vector<Source> sources_;
+    std::vector<std::array<int, 2>> edge_;  // relative to the source's corner
+    std::vector<float> pushes_;
+    std::optional<DecayTable> decay_;
+    std::size_t weight_size_ = 0;
+    std::vector<double> weights_;  // (kCoarseLevels + 1) rows of weight_size_ entries
+    std::vector<std::vector<std::size_t>> orders_, class_starts_;  // per level
+    std::vector<Grid> grids_;
+};
+
 // GCC turns the branches of a loop into vector selects only if floating-point comparisons
 // may be assumed not to trap; the values computed are the same either way.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -808,15 +1208,17 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
 // Runs work(y0, y1) on bands of rows, on as many threads as the machine has cores (at most
 // 8, and one per 64 Ki pixels); the bands never share a pixel.
 // `threads` > 0 fixes the count (the tests use it to show that it does not matter).
-template <class Work>
-void for_row_bands(int height, int width, Work work, int threads = 0) {
+int band_count(int height, int width, int threads) {
+    if (threads > 0) return threads;
     const double pixels = static_cast<double>(height) * width;
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    if (threads <= 0) {
-        threads = static_cast<int>(std::clamp(std::floor(pixels / 65536.0), 1.0,
-                                              static_cast<double>(std::min(cores, 8u))));
-    }
-    threads = std::min(threads, std::max(1, height));
+    return static_cast<int>(std::clamp(std::floor(pixels / 65536.0), 1.0,
+                                       static_cast<double>(std::min(cores, 8u))));
+}
+
+template <class Work>
+void for_row_bands(int height, int width, Work work, int threads = 0) {
+    threads = std::min(band_count(height, width, threads), std::max(1, height));
     if (threads <= 1) {
         work(0, height);
         return;
@@ -845,17 +1247,82 @@ void for_row_bands(int height, int width, Work work, int threads = 0) {
     if (failure) std::rethrow_exception(failure);
 }
 
+
+// The repulsion as repulsion_field computes it: the exact part (the boundary form's row sweep
+// over the obstacles not left to the coarse far field, or the centroid form's per-obstacle
+// sum) plus the coarse far field of the small obstacles.
+class Repulsion {
+   public:
+    Repulsion(const ObstacleMap& map, const FieldConfig& config, std::optional<bool> coarse) {
+        const auto& all = map.obstacles();
+        std::vector<std::uint8_t> small(all.size(), 0);
+        if (coarse.value_or(!config.exact && exact_visits(map, config) >
+                                                 kExactVisitsPerPixel * map.height() * map.width())) {
+            for (std::size_t i = 0; i < all.size(); ++i) {
+                small[i] = static_cast<std::uint8_t>(config.repulsion == RepulsionForm::Centroid ||
+                                                     (all[i].width <= kSmallSide && all[i].height <= kSmallSide));
+            }
+            far_.emplace(map, config, small);
+            if (far_->empty()) far_.reset();
+        }
+        if (config.repulsion == RepulsionForm::Boundary) {
+            sweep_.emplace(map, config, small);
+        } else if (!far_) {
+            centroid_ = true;
+        }
+    }
+
+    //! The part that is not computed by rows: the centroid form's exact sum, or the far
+    //! field's grids; then add_rows adds the rest.
+    void prepare(VectorField& f, const ObstacleMap& map, const FieldConfig& config, int bands) {
+        if (centroid_) f = detail::repulsion_field_reference(map, config);
+        if (!far_) return;
+        for (int l = 1; l <= kCoarseLevels; ++l) {
+            for_row_bands(far_->grid_rows(l), far_->grid_cols(l),
+                          [&](int i0, int i1) { far_->accumulate(l, i0, i1); }, bands);
+        }
+    }
+
+    //! Adds rows [y0, y1); independent for disjoint bands.
+    void add_rows(VectorField& f, int y0, int y1) const {
+        if (sweep_) {
+            BoundarySweep::Scratch scratch;
+            sweep_->add_rows(f, y0, y1, scratch);
+        }
+        if (far_) far_->add_rows(f, y0, y1);
+    }
+
+   private:
+    // The pixels the exact sum visits: the influence regions, clipped to the map.
+    static double exact_visits(const ObstacleMap& map, const FieldConfig& config) {
+        double visits = 0.0;
+        for (const Obstacle& o : map.obstacles()) {
+            const double radius = influence_radius(static_cast<double>(o.area) / config.k_region, config);
+            if (radius == 0.0) continue;
+            const cv::Rect box = config.repulsion == RepulsionForm::Centroid
+                                     ? cv::Rect(static_cast<int>(std::floor(o.centroid.x())),
+                                                static_cast<int>(std::floor(o.centroid.y())), 1, 1)
+                                     : cv::Rect(o.x, o.y, o.width, o.height);
+            visits += static_cast<double>(grown_region(box, radius, map.height(), map.width()).area());
+        }
+        return visits;
+    }
+
+    std::optional<BoundarySweep> sweep_;
+    std::optional<CoarseFarField> far_;
+    bool centroid_ = false;
+};
+
 }  // namespace
 
 VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
     config.validate();
-    if (config.repulsion == RepulsionForm::Centroid) return detail::repulsion_field_reference(map, config);
     VectorField f = zero_field(map.height(), map.width());
-    const BoundarySweep sweep(map, config);
-    for_row_bands(map.height(), map.width(), [&](int y0, int y1) {
-        BoundarySweep::Scratch scratch;
-        sweep.add_rows(f, y0, y1, scratch);
-    });
+    const int bands = band_count(map.height(), map.width(), 0);
+    Repulsion repulsion(map, config, std::nullopt);
+    repulsion.prepare(f, map, config, bands);
+    for_row_bands(map.height(), map.width(),
+                  [&](int y0, int y1) { repulsion.add_rows(f, y0, y1); }, bands);
     return f;
 }
 
@@ -877,29 +1344,24 @@ PotentialField compute_potential_field(const ObstacleMap& map, const Segment& fi
 namespace detail {
 
 PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const Segment& finish,
-                                                  const FieldConfig& config, int threads) {
+                                                  const FieldConfig& config, int threads,
+                                                  std::optional<bool> coarse) {
     config.validate();
     require_field_finish(finish);
     const int height = map.height(), width = map.width();
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     PotentialField field;
     field.attraction = zero_field(height, width);
+    field.repulsion = zero_field(height, width);
     field.net = zero_field(height, width);
-    std::optional<BoundarySweep> sweep;
-    if (config.repulsion == RepulsionForm::Centroid) {
-        field.repulsion = detail::repulsion_field_reference(map, config);
-    } else {
-        field.repulsion = zero_field(height, width);
-        sweep.emplace(map, config);
-    }
+    const int bands = band_count(height, width, threads);
+    Repulsion repulsion(map, config, coarse);
+    repulsion.prepare(field.repulsion, map, config, bands);
     for_row_bands(height, width, [&](int y0, int y1) {
         fill_attraction(field.attraction, finish, config, y0, y1);
-        if (sweep) {
-            BoundarySweep::Scratch scratch;
-            sweep->add_rows(field.repulsion, y0, y1, scratch);
-        }
+        repulsion.add_rows(field.repulsion, y0, y1);
         normalise(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
-    }, threads);
+    }, bands);
     return field;
 }
 

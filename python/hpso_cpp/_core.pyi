@@ -386,7 +386,7 @@ class PotentialFieldConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001, exact: bool = False) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -408,6 +408,14 @@ class PotentialFieldConfig:
         """
     @cutoff.setter
     def cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def exact(self) -> bool:
+        """
+        true: no coarse-grid far field on maps with many obstacles
+        """
+    @exact.setter
+    def exact(self, arg0: bool) -> None:
         ...
     @property
     def k_decay(self) -> float:

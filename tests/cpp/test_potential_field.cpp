@@ -1,7 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "helpers.hpp"
 #include "hpso/potential_field.hpp"
@@ -203,10 +205,11 @@ std::size_t differing(const VectorField& a, const VectorField& b) {
 }  // namespace
 
 TEST_CASE("the fast field equals the reference bit for bit on seeded maps") {
-    std::size_t pixels = 0, obstacles = 0;
+    std::size_t pixels = 0, obstacles = 0, exact_by_default = 0;
     for (std::uint64_t seed = 1; seed <= 160; ++seed) {
         const ObstacleMap map = seeded_map(seed);
         FieldConfig config = seeded_config(seed);
+        config.exact = true;
         const Segment finish = seeded_finish(seed, map);
         for (const RepulsionForm form : {RepulsionForm::Boundary, RepulsionForm::Centroid}) {
             if (form == RepulsionForm::Centroid && seed % 3 != 0) continue;  // slow reference
@@ -218,12 +221,20 @@ TEST_CASE("the fast field equals the reference bit for bit on seeded maps") {
             CHECK(differing(fast.attraction, ref.attraction) == 0);
             CHECK(differing(fast.repulsion, ref.repulsion) == 0);
             CHECK(differing(fast.net, ref.net) == 0);
+            // A few obstacles (walls, rectangles): exact without asking too.
+            if (map.obstacles().size() <= 10) {
+                FieldConfig automatic = config;
+                automatic.exact = false;
+                CHECK(differing(compute_potential_field(map, finish, automatic).net, ref.net) == 0);
+                ++exact_by_default;
+            }
         }
         pixels += static_cast<std::size_t>(map.height() * map.width());
         obstacles += map.obstacles().size();
     }
     MESSAGE("compared " << pixels << " pixels, " << obstacles << " obstacles");
     CHECK(obstacles > 2000);  // the seeded maps do reach the many-component regime
+    CHECK(exact_by_default > 40);
 }
 
 TEST_CASE("the fast field is the same on any number of threads") {
@@ -311,4 +322,126 @@ TEST_CASE("charges and finish lines that would overflow the float32 field are re
     const PotentialField field = compute_potential_field(map, Segment{Vec2(0, 0), Vec2(1e11, 0)}, c);
     for (const float v : field.net.data) CHECK(std::isfinite(v));
     for (const float v : field.repulsion.data) CHECK(std::isfinite(v));
+}
+
+// The coarse far field of many small obstacles (FieldConfig::exact false) against the
+// reference: its stated tolerance, on seeded noise, room and speck maps.
+
+namespace {
+
+struct FieldDeviation {
+    double repulsion_max = 0, repulsion_p99 = 0;  // |dR| in units of q_R q_L
+    double angle_p99 = 0, angle_mean = 0;         // net direction, degrees
+};
+
+FieldDeviation deviation(const PotentialField& a, const PotentialField& b, const FieldConfig& c) {
+    std::vector<double> dr, angle;
+    const std::size_t n = a.net.data.size() / 2;
+    for (std::size_t i = 0; i < n; ++i) {
+        dr.push_back(std::hypot(double{a.repulsion.data[2 * i]} - b.repulsion.data[2 * i],
+                                double{a.repulsion.data[2 * i + 1]} - b.repulsion.data[2 * i + 1]) /
+                     (c.q_robot * c.q_line));
+        const double cross = double{a.net.data[2 * i]} * b.net.data[2 * i + 1] -
+                             double{a.net.data[2 * i + 1]} * b.net.data[2 * i];
+        const double dot = double{a.net.data[2 * i]} * b.net.data[2 * i] +
+                           double{a.net.data[2 * i + 1]} * b.net.data[2 * i + 1];
+        angle.push_back(std::abs(std::atan2(cross, dot)) * 57.29577951308232);
+    }
+    std::sort(dr.begin(), dr.end());
+    std::sort(angle.begin(), angle.end());
+    FieldDeviation d;
+    d.repulsion_max = dr.back();
+    d.repulsion_p99 = dr[n * 99 / 100];
+    d.angle_p99 = angle[n * 99 / 100];
+    for (const double v : angle) d.angle_mean += v / static_cast<double>(n);
+    return d;
+}
+
+// Noise of 5-15 %, rooms of 8-16 px with doors, or specks, 100-180 px on a side.
+ObstacleMap many_obstacles_map(std::uint64_t seed) {
+    hpso::test::Rng rng{seed * 7919};
+    const int kind = static_cast<int>(seed % 3);
+    const int height = 100 + static_cast<int>(uniform(rng, 0.0, 80.0));
+    const int width = 100 + static_cast<int>(uniform(rng, 0.0, 80.0));
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * width), 0);
+    auto at = [&](int x, int y) -> std::uint8_t& { return bitmap[static_cast<std::size_t>(y * width + x)]; };
+    if (kind == 0) {
+        const double p = uniform(rng, 0.05, 0.15);
+        for (auto& v : bitmap) v = uniform(rng, 0.0, 1.0) < p ? 1 : 0;
+    } else if (kind == 1) {
+        const int room = 8 + static_cast<int>(uniform(rng, 0.0, 9.0));
+        for (int y = 0; y < height; ++y) for (int x = 0; x < width; ++x) at(x, y) = (x % room == 0 || y % room == 0) ? 1 : 0;
+        for (int y = 0; y < height; y += room) for (int x = 0; x < width; x += room) {
+            const int door = 1 + static_cast<int>(uniform(rng, 0.0, room / 2.0));
+            for (int d = 0; d < room / 2; ++d) {
+                if (x + door + d < width) at(x + door + d, y) = 0;
+                if (y + door + d < height) at(x, y + door + d) = 0;
+            }
+        }
+    } else {
+        for (int k = 0; k < height * width / 40; ++k) {
+            at(static_cast<int>(uniform(rng, 0.0, width)), static_cast<int>(uniform(rng, 0.0, height))) = 1;
+        }
+    }
+    return ObstacleMap::from_vector(std::move(bitmap), height, width);
+}
+
+}  // namespace
+
+TEST_CASE("the coarse far field stays within its stated tolerance of the reference") {
+    // Tolerance (BENCHMARKS.md, "Potential field"), at the default cutoff 1e-3: the repulsion
+    // within 0.06 q_R q_L of the reference at every pixel and 0.035 at 99 % of them, the net
+    // direction within 3 degrees at 99 % of the pixels and 0.4 degrees on average. Most of it
+    // is the cutoff's step (cutoff q_R q_L per obstacle) smoothed by the coarsest grid, so
+    // at cutoff 1e-2 the bounds are 0.12, 0.07, 10 and 1.2 degrees.
+    for (std::uint64_t seed = 1; seed <= 9; ++seed) {
+        const ObstacleMap map = many_obstacles_map(seed);
+        FieldConfig config;
+        if (seed % 3 == 1) config.cutoff = 1e-2;
+        if (seed % 4 == 2) {
+            config.tau = 20.0;
+            config.k_decay = 2.0;
+        }
+        config.repulsion = seed == 5 ? RepulsionForm::Centroid : RepulsionForm::Boundary;
+        const Segment finish{Vec2(0.0, 0.0), Vec2(map.width() - 1.0, 0.0)};
+        CAPTURE(seed);
+        const PotentialField coarse = detail::compute_potential_field_on_threads(map, finish, config, 0, true);
+        const PotentialField ref = detail::compute_potential_field_reference(map, finish, config);
+        CHECK(differing(coarse.attraction, ref.attraction) == 0);
+        const FieldDeviation d = deviation(coarse, ref, config);
+        MESSAGE("seed " << seed << ": " << map.obstacles().size() << " obstacles, |dR| max "
+                        << d.repulsion_max << " p99 " << d.repulsion_p99 << ", angle p99 "
+                        << d.angle_p99 << " mean " << d.angle_mean);
+        const bool coarse_cutoff = config.cutoff > 1e-3;
+        CHECK(d.repulsion_max <= (coarse_cutoff ? 0.12 : 0.06));
+        CHECK(d.repulsion_p99 <= (coarse_cutoff ? 0.07 : 0.035));
+        CHECK(d.angle_p99 <= (coarse_cutoff ? 10.0 : 3.0));
+        CHECK(d.angle_mean <= (coarse_cutoff ? 1.2 : 0.4));
+        CHECK(d.repulsion_p99 > 0.0);  // the comparison does see the approximation
+    }
+}
+
+TEST_CASE("the coarse far field is the same on any number of threads, and only on many obstacles") {
+    for (const std::uint64_t seed : {1ull, 2ull, 3ull}) {
+        const ObstacleMap map = many_obstacles_map(seed);
+        FieldConfig config;
+        const Segment finish{Vec2(0.0, 0.0), Vec2(map.width() - 1.0, 0.0)};
+        CAPTURE(seed);
+        const PotentialField one = detail::compute_potential_field_on_threads(map, finish, config, 1, true);
+        for (const int threads : {2, 3, 8}) {
+            CAPTURE(threads);
+            const PotentialField more =
+                detail::compute_potential_field_on_threads(map, finish, config, threads, true);
+            CHECK(differing(one.repulsion, more.repulsion) == 0);
+            CHECK(differing(one.net, more.net) == 0);
+        }
+        // These maps' exact sum visits their pixels more than 24 times: coarse by default,
+        // unless exact is asked for.
+        CHECK(differing(compute_potential_field(map, finish, config).net, one.net) == 0);
+        config.exact = true;
+        const PotentialField exact = compute_potential_field(map, finish, config);
+        CHECK(differing(exact.net, detail::compute_potential_field_reference(map, finish, config).net) == 0);
+        CHECK(differing(exact.net, one.net) > 0);
+        CHECK(differing(repulsion_field(map, config), exact.repulsion) == 0);
+    }
 }

@@ -171,7 +171,9 @@ struct Describe<PotentialFieldConfig> {
             HPSO_MEMBER(PotentialFieldConfig, q_line, "finish line charge q_L"),
             HPSO_MEMBER(PotentialFieldConfig, repulsion, "where repulsion is measured from"),
             HPSO_MEMBER(PotentialFieldConfig, cutoff,
-                        "repulsion below cutoff * q_R * q_L is dropped (0 keeps all)"));
+                        "repulsion below cutoff * q_R * q_L is dropped (0 keeps all)"),
+            HPSO_MEMBER(PotentialFieldConfig, exact,
+                        "true: no coarse-grid far field on maps with many obstacles"));
     }
 };
 

@@ -3,6 +3,7 @@
 //! finish line attracts it, and the normalised sum gives a unit direction per pixel.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "hpso/map.hpp"
@@ -28,6 +29,11 @@ struct PotentialFieldConfig {
     //! not in paper: repulsion weaker than cutoff * q_R * q_L is dropped, which bounds each
     //! obstacle's influence region (eq. 5 decays but never reaches 0). 0 keeps all of it.
     double cutoff = 1e-3;
+    //! not in paper: false (the default) lets a map whose exact sum would visit more than
+    //! 24 times its pixels (many obstacles) sum the far part of its small obstacles'
+    //! repulsion on coarser grids (see repulsion_field); true always sums every obstacle at
+    //! every pixel of its influence region (detail::repulsion_field_reference's floats).
+    bool exact = false;
 
     void validate() const;  //!< throws InvalidArgument naming the bad field
 };
@@ -62,11 +68,22 @@ struct VectorField {
     [[nodiscard]] Vec2 sample(const Vec2& p) const;
 };
 
-//! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel. Cost: for every
-//! obstacle, the pixels within its influence radius (clipped to the map), so at worst
+//! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel, on bands of rows on
+//! several threads (the same floats for any count).
+//!
+//! Exact (config.exact, or a map whose influence regions cover it fewer than 24 times): for
+//! every obstacle, the pixels within its influence radius (clipped to the map), so at worst
 //! pixels x obstacles; the boundary form adds, per row an obstacle reaches, work linear in
-//! the obstacle's bounding-box width (its exact nearest pixel), and runs on bands of rows
-//! on several threads (the same floats for any count).
+//! the obstacle's bounding-box width (its exact nearest pixel). Floats as the reference's.
+//!
+//! Otherwise the small obstacles (the centroid form: all; the boundary form: bounding box
+//! at most 16 px on each side) are split by the distance d from their box with weights that
+//! sum to 1: up to 3 px exactly at the pixels, fading out by 6 px; the rest on grids of 2, 4
+//! and 8 px spacing (each obstacle's exact value times the weight at the nodes, the 8 px
+//! grid taking all beyond 24 px), read back by bilinear interpolation. The cost is then
+//! about 10^3 evaluations per small obstacle plus a few operations per pixel; the values
+//! differ from the exact ones by the interpolation error (tests/cpp/test_potential_field.cpp
+//! states the tolerance).
 [[nodiscard]] VectorField repulsion_field(const ObstacleMap& map, const PotentialFieldConfig& config);
 
 //! q_R q_L times the attraction direction, per pixel.
@@ -98,11 +115,14 @@ namespace detail {
                                                                const Segment& finish,
                                                                const FieldConfig& config = {});
 //! compute_potential_field on `threads` bands of rows (0: as many as it chooses itself); the
-//! result is the same for every count.
+//! result is the same for every count. `coarse` forces the coarse-grid far field of the
+//! small obstacles on (true) or off (false) whatever the map; unset: as repulsion_field
+//! decides.
 [[nodiscard]] PotentialField compute_potential_field_on_threads(const ObstacleMap& map,
                                                                 const Segment& finish,
                                                                 const FieldConfig& config,
-                                                                int threads);
+                                                                int threads,
+                                                                std::optional<bool> coarse = {});
 }  // namespace detail
 
 }  // namespace hpso
