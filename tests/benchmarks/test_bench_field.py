@@ -10,9 +10,11 @@ The maps are generated here, of the kinds of the scaling targets: the default fi
 (450 x 350 px, 8 walls), random noise 512 x 512 with 10 % obstacle pixels (like MovingAI's
 random512-10-0), a 512 x 512 room grid with a door in every wall (like MovingAI's 8room
 maps), 8 walls on 2000 x 2000 px and 40 000 single-pixel specks on 1000 x 1000 px. Each is
-timed with the fast field (``compute_potential_field``), with the whole planning context
-(field and fitness evaluator) and, as the same run's baseline, with the per-obstacle
-reference implementation (``_core.compute_potential_field_reference``, equal bit for bit).
+timed with the field (``compute_potential_field``: on the noise, room and speck maps the
+coarse far field of their small obstacles), with the exact sum (``FieldConfig(exact=True)``,
+the same run's baseline for the field), with the whole planning context (field and fitness
+evaluator) and with the per-obstacle reference implementation
+(``_core.compute_potential_field_reference``, equal bit for bit to the exact sum).
 """
 
 from __future__ import annotations
@@ -102,7 +104,7 @@ def skip_large_unless_measuring(request: pytest.FixtureRequest, name: str) -> No
 
 
 @pytest.mark.parametrize("name", list(MAPS))
-@pytest.mark.parametrize("implementation", ["fast", "context", "reference"])
+@pytest.mark.parametrize("implementation", ["fast", "exact", "context", "reference"])
 def test_potential_field_on(
     benchmark: Any, request: pytest.FixtureRequest, name: str, implementation: str
 ) -> None:
@@ -112,6 +114,11 @@ def test_potential_field_on(
     if implementation == "context":
         built = benchmark(planning.context, problem)
         assert built.field_computed
+        return
+    if implementation == "exact":
+        exact = h.FieldConfig(exact=True)
+        field = benchmark(h.compute_potential_field, problem.map, problem.finish, exact)
+        assert np.asarray(field.net).shape == (*problem.map.shape, 2)
         return
     compute = (
         h.compute_potential_field
