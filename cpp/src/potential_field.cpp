@@ -783,6 +783,17 @@ class CoarseFarField {
         }
         collect(small);
         for (int l = 0; l <= kCoarseLevels; ++l) classify(l);
+        if (config.repulsion == RepulsionForm::Boundary) {
+            // The inside pushes, for the one obstacle of each shape whose stencil level 0 uses.
+            FeatureTransform inner;
+            for_classes(0, [&](const std::size_t* members, std::size_t) {
+                Source& p = sources_[members[0]];
+                const Obstacle& o = map.obstacles()[p.obstacle];
+                p.push = pushes_.size();
+                pushes_.resize(p.push + 2 * p.mask.size());
+                inside_pushes(map, o, p.charge, config, inner, pushes_.data() + p.push);
+            });
+        }
         for (int l = 1; l <= kCoarseLevels; ++l) {
             const int c = 1 << l;
             Grid g;
@@ -819,7 +830,7 @@ class CoarseFarField {
             const int ca = ceil_div(rx - r, c), cb = floor_div(rx + (p.x1 - p.x0) + r, c);
             int na = rb + 1, nb = ra - 1;  // the offsets some member needs in this band
             for (std::size_t m = 0; m < count; ++m) {
-                const int bi = floor_div(sources_[members[m]].y0, c);
+                const int bi = floor_div(corners_[members[m]][1], c);
                 na = std::min(na, std::max(ra, i0 - bi));
                 nb = std::max(nb, std::min(rb, i1 - 1 - bi));
             }
@@ -855,8 +866,8 @@ class CoarseFarField {
             }
             if (!any) return;
             for (std::size_t m = 0; m < count; ++m) {
-                const Source& s = sources_[members[m]];
-                const int bi = floor_div(s.y0, c), bj = floor_div(s.x0, c);
+                const auto& corner = corners_[members[m]];
+                const int bi = floor_div(corner[1], c), bj = floor_div(corner[0], c);
                 for (int ri = std::max(na, i0 - bi); ri <= std::min(nb, i1 - 1 - bi); ++ri) {
                     if (bi + ri < 0 || bi + ri >= g.rows) continue;
                     const int* span = extent.data() + 2 * (ri - na);
@@ -886,7 +897,7 @@ class CoarseFarField {
             const int bw = p.x1 - p.x0 + 1, bh = p.y1 - p.y0 + 1;
             int na = bh + reach, nb = -reach - 1;  // the row offsets some member needs
             for (std::size_t m = 0; m < count; ++m) {
-                const int sy = sources_[members[m]].y0;
+                const int sy = corners_[members[m]][1];
                 na = std::min(na, std::max(-reach, y0 - sy));
                 nb = std::max(nb, std::min(bh - 1 + reach, y1 - 1 - sy));
             }
@@ -916,12 +927,12 @@ class CoarseFarField {
                 }
             }
             for (std::size_t m = 0; m < count; ++m) {
-                const Source& s = sources_[members[m]];
-                const int xa = std::max(0, s.x0 - reach), xb = std::min(W - 1, s.x0 + bw - 1 + reach);
-                for (int dy = std::max(na, y0 - s.y0); dy <= std::min(nb, y1 - 1 - s.y0); ++dy) {
+                const int sx = corners_[members[m]][0], sy = corners_[members[m]][1];
+                const int xa = std::max(0, sx - reach), xb = std::min(W - 1, sx + bw - 1 + reach);
+                for (int dy = std::max(na, y0 - sy); dy <= std::min(nb, y1 - 1 - sy); ++dy) {
                     const float* from = stencil.data() + 2 * (static_cast<std::size_t>(dy - na) * static_cast<std::size_t>(width) +
-                                                              static_cast<std::size_t>(xa - (s.x0 - reach)));
-                    float* to = f.data.data() + 2 * (static_cast<std::ptrdiff_t>(s.y0 + dy) * W + xa);
+                                                              static_cast<std::size_t>(xa - (sx - reach)));
+                    float* to = f.data.data() + 2 * (static_cast<std::ptrdiff_t>(sy + dy) * W + xa);
                     const std::size_t n = 2 * static_cast<std::size_t>(xb - xa + 1);
                     for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
                 }
@@ -939,7 +950,8 @@ class CoarseFarField {
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
         std::vector<std::uint8_t> mask;      // own pixels over the box (boundary form)
         std::size_t edge = 0, edge_end = 0;  // its pixels that can be nearest (boundary form)
-        std::size_t push = 0;                // its inside pushes over the box (boundary form)
+        std::size_t push = 0;      // its inside pushes over the box (boundary form, class firsts)
+        std::size_t obstacle = 0;  // index in map.obstacles()
     };
     struct Grid {
         int rows = 0, cols = 0;
@@ -1010,15 +1022,14 @@ class CoarseFarField {
                     }
                 }
                 s.edge_end = edge_.size();
-                s.push = pushes_.size();
-                pushes_.resize(s.push + 2 * s.mask.size());
-                inside_pushes(map_, o, charge, config_, inner, pushes_.data() + s.push);
+                s.obstacle = i;
                 // The inside push sees the map's edge: obstacles next to it are their own shape.
                 const bool inside = o.x > 0 && o.y > 0 && o.x + o.width < W && o.y + o.height < H;
                 key = {o.width, o.height, inside ? 0 : static_cast<std::int64_t>(o.label)};
                 key.insert(key.end(), s.mask.begin(), s.mask.end());
             }
             s.shape = shapes.emplace(std::move(key), static_cast<int>(shapes.size())).first->second;
+            corners_.push_back({s.x0, s.y0});
             sources_.push_back(std::move(s));
         }
         decay_.emplace(config_, largest_radius, std::hypot(W, H));
@@ -1110,6 +1121,7 @@ class CoarseFarField {
     const ObstacleMap& map_;
     const FieldConfig& config_;
     std::vector<Source> sources_;
+    std::vector<std::array<int, 2>> corners_;  // (x0, y0) of each source, compact
     std::vector<std::array<int, 2>> edge_;  // relative to the source's corner
     std::vector<float> pushes_;
     std::optional<DecayTable> decay_;
