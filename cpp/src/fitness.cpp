@@ -295,8 +295,8 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
 
     // 2. Per capsule: the rows on which its bounding box holds obstacle pixels (blocks of
     //    rows holding none are skipped with the map's summed-area table, single rows with
-    //    the row's prefix counts), and on those the capsule's span. A capsule that alone
-    //    covers more than `limit` obstacle pixels settles the answer.
+    //    the row's prefix counts), and on those the capsule's span. As soon as one capsule
+    //    alone covers more than `limit` obstacle pixels the answer is settled.
     constexpr int kBlock = 8;
     auto& spans = ws.row_spans_;
     spans.clear();
@@ -313,11 +313,11 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
                 int c0 = 0, c1 = 0;
                 if (capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
                     own += row[c1 + 1] - row[c0];
+                    if (own > limit) return own;  // the rest can only add to it
                     spans.push_back({y, c0, c1});
                 }
             }
         }
-        if (own > limit) return own;
     }
 
     // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1).
@@ -519,12 +519,18 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
     check_path(path);
     const int n = static_cast<int>(path.rows());
     const double length = path_length(path);
-    const double extra = vertex_extra(path, ws);
     // The bounds are compared with a margin, so rounding in them can only cost an exact
     // evaluation, never change the answer: the final comparison is on the exact fitness.
     constexpr double kMargin = 1e-9;
-    const bool may_be_free =
-        extra == 0.0 && length * length <= bound.max_free_length2 * (1.0 + kMargin) + kMargin;
+    const bool short_enough =
+        length * length <= bound.max_free_length2 * (1.0 + kMargin) + kMargin;
+    // A touching path has T >= 1: when that cannot beat the threshold either, the length
+    // alone rules the path out, before any lookup.
+    if (!short_enough && !(1.0 <= bound.max_touch * (1.0 + kMargin) + kMargin)) {
+        return std::nullopt;
+    }
+    const double extra = vertex_extra(path, ws);
+    const bool may_be_free = extra == 0.0 && short_enough;
     const double least_touch = std::max(extra, 1.0);
     const bool touch_may_beat = least_touch <= bound.max_touch * (1.0 + kMargin) + kMargin;
     if (!may_be_free && !touch_may_beat) return std::nullopt;

@@ -154,8 +154,11 @@ PlanResult Swarm::run() {
     // A corridor path too long for N vertices is collision free, but no particle can hold
     // it: the swarm would start without it and, on maps where N vertices cannot follow the
     // corridor, spend every attempt on touching paths before that path is returned anyway.
-    // So it is the plan at once.
-    const bool corridor_is_plan = result_.corridor_path.rows() >= 2 && !result_.corridor_seeded;
+    // So it is the plan at once, when it is collision free under the fitness (the grid's
+    // guarantee can fail for a robot only a few pixels wide; the swarm then runs as usual).
+    const bool corridor_is_plan = result_.corridor_path.rows() >= 2 &&
+                                  !result_.corridor_seeded &&
+                                  ctx_.evaluator().collision_free(result_.corridor_path, workspace_);
     bool stopped = false;
     for (int attempt = 0; attempt <= cfg_.max_restarts && !corridor_is_plan; ++attempt) {
         stopped = !run_attempt(attempt);

@@ -7,15 +7,19 @@ evaluator), one plan of the paper's H-PSO and one of the headline planner (their
 bitmap; refused above its size limit, which the table says). The maps: 8 thin walls on square
 maps of side 100 to 4000 px, 1 to 40 000 single-pixel specks on 1000 x 1000 px, and the two
 512 x 512 maps of the MovingAI kinds (10 % random noise, a room grid with a door in every
-wall). Every map asks for a path from the middle of the bottom row to the top row with a
-safety width of 40 px. :func:`markdown` tabulates the medians with the growth exponent of each
-series (the least-squares slope of log(time) over log(pixels) or log(components)) and names
-the potential field measured: the last commit that changed ``cpp/src/potential_field.cpp``.
+wall). Every map asks for a path from the bottom row to the top row, with the default field's
+safety width of 40 px scaled with the wall maps' side (the same field on a finer raster), 40 px
+on the specks and the noise, 20 px in the rooms (whose doors are 32 px wide).
+
+:func:`markdown` tabulates the medians with the growth exponent of each series (the
+least-squares slope of log(time) over log(pixels) or log(components)) and names the potential
+field measured: the last commit that changed ``cpp/src/potential_field.cpp``.
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import platform
 import statistics
 import subprocess
@@ -33,6 +37,7 @@ from hpso_cpp.problems import make_problem
 
 SIDES = (100, 200, 450, 1000, 2000, 4000)
 SPECKS = (1, 10, 100, 1000, 10_000, 40_000)
+#: The default field's safety width on its 450 px wide raster, pixels.
 SAFETY_WIDTH_PX = 40.0
 
 Bitmap = npt.NDArray[np.uint8]
@@ -84,9 +89,9 @@ def rooms_bitmap(side: int = 512, room: int = 64, seed: int = 8) -> Bitmap:
     return bitmap
 
 
-def problem_on(bitmap: Bitmap) -> _core.Problem:
-    """From the bottom row to the top row, safety width 40 px. The start is the pixel of the
-    bottom row's middle half farthest from obstacles (the leftmost of equals)."""
+def problem_on(bitmap: Bitmap, safety_width: float = SAFETY_WIDTH_PX) -> _core.Problem:
+    """From the bottom row to the top row. The start is the pixel of the bottom row's middle
+    half farthest from obstacles (the leftmost of equals)."""
     height, width = bitmap.shape
     obstacles = _core.ObstacleMap(bitmap)
     bottom = np.asarray(obstacles.distance)[height - 1, width // 4 : width - width // 4]
@@ -95,7 +100,7 @@ def problem_on(bitmap: Bitmap) -> _core.Problem:
         obstacles,
         start=start,
         finish=((0.0, 0.0), (width - 1.0, 0.0)),
-        safety_width=SAFETY_WIDTH_PX,
+        safety_width=safety_width,
     )
 
 
@@ -120,6 +125,7 @@ class Row:
     """The medians (ms) of one map; ``optimum_ms`` is None when the optimum was refused."""
 
     kind: str
+    safety_width: float
     height: int
     width: int
     components: int
@@ -150,9 +156,9 @@ def _plans(
     return statistics.median(r.wall_ms for r in results), f"{found}/{seeds}"
 
 
-def measure_map(kind: str, bitmap: Bitmap, repeats: int, seeds: int) -> Row:
+def measure_map(kind: str, bitmap: Bitmap, safety_width: float, repeats: int, seeds: int) -> Row:
     """One row: the context ``repeats`` times, ``seeds`` plans per planner, the optimum."""
-    problem = problem_on(bitmap)
+    problem = problem_on(bitmap, safety_width)
     context_ms, built = _median_ms(lambda: planning.context(problem), repeats)
     assert isinstance(built, _core.PlanningContext)
     paper_ms, paper_found = _plans(built, paper_config(), seeds)
@@ -166,6 +172,7 @@ def measure_map(kind: str, bitmap: Bitmap, repeats: int, seeds: int) -> Row:
         verdict = f"{optimal.length:.0f} px" if optimal.feasible else "infeasible"
     return Row(
         kind=kind,
+        safety_width=safety_width,
         height=problem.map.height,
         width=problem.map.width,
         components=len(problem.map.obstacles),
@@ -179,21 +186,22 @@ def measure_map(kind: str, bitmap: Bitmap, repeats: int, seeds: int) -> Row:
     )
 
 
-def maps() -> list[tuple[str, Callable[[], Bitmap]]]:
-    """(series, generator) of every map of the table, in its order."""
-    out: list[tuple[str, Callable[[], Bitmap]]] = []
+def maps() -> list[tuple[str, Callable[[], Bitmap], float]]:
+    """(series, generator, safety width in pixels) of every map of the table, in its order."""
+    out: list[tuple[str, Callable[[], Bitmap], float]] = []
     for side in SIDES:
-        out.append(("walls", functools.partial(walls_bitmap, side)))
+        width = round(SAFETY_WIDTH_PX * side / 450.0, 1)
+        out.append(("walls", functools.partial(walls_bitmap, side), width))
     for count in SPECKS:
-        out.append(("specks", functools.partial(specks_bitmap, count)))
-    out.append(("noise 10 %", noise_bitmap))
-    out.append(("rooms 64", rooms_bitmap))
+        out.append(("specks", functools.partial(specks_bitmap, count), SAFETY_WIDTH_PX))
+    out.append(("noise 10 %", noise_bitmap, SAFETY_WIDTH_PX))
+    out.append(("rooms 64", rooms_bitmap, 20.0))
     return out
 
 
 def measure(repeats: int = 3, seeds: int = 5) -> list[Row]:
     """Every map of :func:`maps`, in order."""
-    return [measure_map(kind, make(), repeats, seeds) for kind, make in maps()]
+    return [measure_map(kind, make(), width, repeats, seeds) for kind, make, width in maps()]
 
 
 def field_version(source: Path | None = None) -> str:
@@ -223,14 +231,15 @@ def _exponent(rows: list[Row], x: Callable[[Row], float], y: Callable[[Row], flo
 def markdown(rows: list[Row]) -> str:
     """The table of :func:`measure`'s rows, the growth exponents, the field and the machine."""
     lines = [
-        "| map | pixels | components | context ms | H-PSO (paper) ms | found | "
+        "| map | w px | pixels | components | context ms | H-PSO (paper) ms | found | "
         "headline ms | found | optimum ms | optimum |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         optimum_ms = "-" if r.optimum_ms is None else f"{r.optimum_ms:.1f}"
         lines.append(
-            f"| {r.kind} {r.height} x {r.width} | {r.height * r.width:,} | {r.components:,} | "
+            f"| {r.kind} {r.height} x {r.width} | {r.safety_width:g} | {r.height * r.width:,} | "
+            f"{r.components:,} | "
             f"{r.context_ms:.1f} | {r.paper_ms:.2f} | {r.paper_found} | {r.headline_ms:.2f} | "
             f"{r.headline_found} | {optimum_ms} | {r.optimum} |"
         )
@@ -249,8 +258,19 @@ def markdown(rows: list[Row]) -> str:
             "(specks on 1000 x 1000)"
         )
     lines.append(f"- potential field measured: {field_version()}")
-    lines.append(f"- machine: {platform.processor() or platform.machine()}, {_load()}")
+    lines.append(f"- machine: {_cpu()}, {os.cpu_count()} cores, {_load()}")
     return "\n".join(lines)
+
+
+def _cpu() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.machine()
 
 
 def _load() -> str:

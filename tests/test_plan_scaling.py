@@ -1,0 +1,39 @@
+"""The plan scaling experiment (tools/bench_plan_scaling.py) on small maps."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hpso_cpp.experiments import plan_scaling
+
+
+def test_generated_maps_have_the_kinds_statistics() -> None:
+    noise = plan_scaling.noise_bitmap(side=200)
+    assert abs(noise.mean() - 0.10) < 0.01
+    rooms = plan_scaling.rooms_bitmap(side=256)
+    assert rooms.shape == (256, 256) and rooms[64, :].mean() < 1.0  # every wall has a door
+    specks = plan_scaling.specks_bitmap(50, side=100)
+    assert 40 <= int(specks.sum()) <= 50
+    walls = plan_scaling.walls_bitmap(450)
+    assert walls.any() and not walls[-1].any()  # the start row is clear
+    problem = plan_scaling.problem_on(walls, 20.0)
+    assert problem.safety_width == 20.0 and problem.start.a[1] == 449.0
+
+
+def test_rows_and_table_name_the_field_and_the_growth() -> None:
+    rows = [
+        plan_scaling.measure_map("walls", plan_scaling.walls_bitmap(side), side / 45.0, 1, 1)
+        for side in (100, 200)
+    ]
+    rows += [
+        plan_scaling.measure_map("specks", plan_scaling.specks_bitmap(n, side=150), 10.0, 1, 1)
+        for n in (1, 10)
+    ]
+    assert all(r.context_ms > 0.0 and r.paper_ms > 0.0 for r in rows)
+    assert all(r.optimum_ms is not None and r.optimum.endswith("px") for r in rows)
+    assert [r.components for r in rows[2:]] == [1, 10]
+    table = plan_scaling.markdown(rows)
+    assert table.count("\n| walls ") == 2 and table.count("\n| specks ") == 2
+    assert "- context: time ~ pixels^" in table and "components^" in table
+    assert "- potential field measured: " in table
+    assert np.isfinite([r.headline_ms for r in rows]).all()
