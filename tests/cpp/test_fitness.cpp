@@ -241,3 +241,55 @@ TEST_CASE("many vertices on obstacle pixels, shared pixels counted once, match t
         CHECK(eval.evaluate(path).touch == brute_force_touch(map, path, width));
     }
 }
+
+TEST_CASE("evaluate_if_above and collision_free agree with evaluate at every threshold") {
+    // Paths of few obstacles and short paths: the length bound, the touch bound and the
+    // counts that stop early all decide some of these.
+    Rng rng{777};
+    int decided = 0, scored = 0;
+    FitnessWorkspace ws;
+    for (int m = 0; m < 20; ++m) {
+        const int h = 40 + static_cast<int>(rng.uniform() * 60);
+        const int w = 40 + static_cast<int>(rng.uniform() * 60);
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 3; ++k) {
+            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
+            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 10)),
+                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 10))});
+        }
+        const ObstacleMap map = map_with(h, w, rects);
+        const FitnessEvaluator eval(map, 1.0 + rng.uniform() * 8.0);
+        std::vector<FitnessResult> exact;
+        std::vector<PathPoints> paths;
+        for (int p = 0; p < 12; ++p) {
+            PathPoints path(4, 2);
+            for (int i = 0; i < 4; ++i) path.row(i) << rng.uniform() * (w - 1), rng.uniform() * (h - 1);
+            paths.push_back(path);
+            exact.push_back(eval.evaluate(path));
+        }
+        // Thresholds: every path's own fitness (just below, at, just above), and -1.
+        std::vector<double> thresholds{-1.0};
+        for (const FitnessResult& r : exact) {
+            for (const double t : {r.fitness - 1e-9, r.fitness, r.fitness + 1e-9}) thresholds.push_back(t);
+        }
+        for (std::size_t p = 0; p < paths.size(); ++p) {
+            CHECK(eval.collision_free(paths[p], ws) == exact[p].collision_free);
+            for (const double t : thresholds) {
+                const auto lazy = eval.evaluate_if_above(paths[p], eval.threshold(t, 4), ws);
+                CAPTURE(m);
+                CAPTURE(p);
+                CAPTURE(t);
+                REQUIRE(lazy.has_value() == (exact[p].fitness > t));
+                if (lazy) {
+                    CHECK(lazy->fitness == exact[p].fitness);
+                    CHECK(lazy->touch == exact[p].touch);
+                    ++scored;
+                } else {
+                    ++decided;
+                }
+            }
+        }
+    }
+    CHECK(scored > 100);
+    CHECK(decided > 100);
+}

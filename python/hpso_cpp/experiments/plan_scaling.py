@@ -200,7 +200,9 @@ def maps() -> list[tuple[str, Callable[[], Bitmap], float]]:
 
 
 def measure(repeats: int = 3, seeds: int = 5) -> list[Row]:
-    """Every map of :func:`maps`, in order."""
+    """Every map of :func:`maps`, in order, after one untimed row on a small map (so that no
+    row pays for first calls into the libraries)."""
+    measure_map("warm-up", walls_bitmap(100), 8.9, 1, 1)
     return [measure_map(kind, make(), width, repeats, seeds) for kind, make, width in maps()]
 
 
