@@ -1,0 +1,1 @@
+"""Walking under physics: a ZMP preview-control biped in PyBullet."""

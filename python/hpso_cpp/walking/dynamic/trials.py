@@ -1,0 +1,180 @@
+"""Walking trials under physics: a straight walk and a turn, with seeded noise, summarised.
+
+:func:`walk_steps` walks a list of body steps (:mod:`.footsteps`) from standing and returns a
+:class:`WalkSummary`: whether the body fell, how far it got, the touchdown errors and the
+real-time factor. The module also runs as a script that prints one line per seed::
+
+    python -m hpso_cpp.walking.dynamic.trials --size adult --walk straight --seeds 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from hpso_cpp.walking.dynamic.biped import biped_size
+from hpso_cpp.walking.dynamic.footsteps import feet_from_steps, straight_steps, turn_steps
+from hpso_cpp.walking.dynamic.walker import ControllerConfig, Walker, WalkNoise
+from hpso_cpp.walking.gait import GAIT_PRESETS, Pose2D, StepCommand
+
+__all__ = ["SETTLE_TIME", "WalkSummary", "walk_steps", "main"]
+
+#: Seconds the body stands before the first step (the contacts settle).
+SETTLE_TIME = 1.0
+
+
+@dataclass(frozen=True)
+class WalkSummary:
+    """The outcome of one walk.
+
+    Attributes
+    ----------
+    seed : int
+        Noise seed.
+    fell : bool
+        Whether the body fell.
+    fall_time : float or None
+        Simulated time of the fall, seconds.
+    steps_planned, steps_landed : int
+        Footsteps in the plan and touchdowns recorded.
+    end_error : float
+        Distance between the pelvis at the end and the planned final body position, metres.
+    heading_error : float
+        Absolute final torso heading error, radians.
+    median_position_error, median_yaw_error : float
+        Median world-frame touchdown errors (metres, radians).
+    median_step_error, median_step_yaw_error : float
+        Median errors of each step relative to its actual support foot.
+    sim_time, wall_time : float
+        Simulated and wall-clock seconds of the walk (standing included).
+    """
+
+    seed: int
+    fell: bool
+    fall_time: float | None
+    steps_planned: int
+    steps_landed: int
+    end_error: float
+    heading_error: float
+    median_position_error: float
+    median_yaw_error: float
+    median_step_error: float
+    median_step_yaw_error: float
+    sim_time: float
+    wall_time: float
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return self.sim_time / self.wall_time if self.wall_time > 0 else math.inf
+
+
+def walk_steps(
+    steps: list[StepCommand],
+    size: str = "adult",
+    seed: int = 0,
+    noise: WalkNoise | None = None,
+    config: ControllerConfig | None = None,
+) -> WalkSummary:
+    """Walk body steps from standing at the origin facing +x and summarise the walk.
+
+    Parameters
+    ----------
+    steps : list of StepCommand
+        Body steps (:func:`.footsteps.straight_steps`, :func:`.footsteps.turn_steps`, ...).
+    size : str
+        Body size class, also the gait preset that sets the foot separation.
+    seed : int
+        Noise seed (used when ``noise`` is None).
+    noise : WalkNoise, optional
+        Disturbances; default :class:`WalkNoise` with ``seed``.
+    config : ControllerConfig, optional
+        Controller settings.
+    """
+    noise = noise if noise is not None else WalkNoise(seed=seed)
+    separation = biped_size(size).hip_width
+    start = Pose2D(0.0, 0.0, 0.0)
+    feet = feet_from_steps(start, steps, separation)
+    end = start
+    for cmd in steps:
+        end = end.compose(cmd)
+    t0 = time.perf_counter()
+    with Walker(size, (0.0, 0.0, 0.0), noise, config) as walker:
+        walker.run(SETTLE_TIME)
+        log = walker.log
+        if not log.fell:
+            log = walker.walk(feet)
+        wall = time.perf_counter() - t0
+        pos, rot = walker.body.base_pose()
+    heading = math.atan2(rot[1, 0], rot[0, 0])
+    tds = log.touchdowns
+
+    def med(values: list[float]) -> float:
+        return float(np.median(values)) if values else math.nan
+
+    return WalkSummary(
+        seed=noise.seed,
+        fell=log.fell,
+        fall_time=log.fall_time,
+        steps_planned=len(feet),
+        steps_landed=len(tds),
+        end_error=float(math.hypot(pos[0] - end.x, pos[1] - end.y)),
+        heading_error=abs(math.remainder(heading - end.heading, 2 * math.pi)),
+        median_position_error=med([t.position_error for t in tds]),
+        median_yaw_error=med([t.yaw_error for t in tds]),
+        median_step_error=med([t.step_error for t in tds]),
+        median_step_yaw_error=med([t.step_yaw_error for t in tds]),
+        sim_time=log.sim_time,
+        wall_time=wall,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print one line per seed and a median line (the script entry point)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="adult", choices=sorted(GAIT_PRESETS))
+    parser.add_argument("--walk", default="straight", choices=("straight", "turn"))
+    parser.add_argument("--distance", type=float, default=3.0, help="metres walked")
+    parser.add_argument("--angle", type=float, default=90.0, help="turn, degrees (--walk turn)")
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--no-stabiliser", action="store_true")
+    args = parser.parse_args(argv)
+    preset = GAIT_PRESETS[args.size]
+    if args.walk == "straight":
+        steps = straight_steps(args.distance, preset)
+    else:
+        steps = turn_steps(math.radians(args.angle), args.distance, preset)
+    config = ControllerConfig(stabiliser=not args.no_stabiliser)
+    rows = []
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
+        s = walk_steps(steps, args.size, seed, config=config)
+        rows.append(s)
+        print(
+            f"seed {seed}: fell={s.fell} fall_time={s.fall_time} landed={s.steps_landed}/"
+            f"{s.steps_planned} end_error={s.end_error:.3f} m "
+            f"heading_error={math.degrees(s.heading_error):.1f} deg "
+            f"touchdown={s.median_position_error:.3f} m/{math.degrees(s.median_yaw_error):.1f} deg "
+            f"step={s.median_step_error:.3f} m/{math.degrees(s.median_step_yaw_error):.1f} deg "
+            f"rtf={s.real_time_factor:.2f}",
+            flush=True,
+        )
+    standing = sum(not s.fell for s in rows)
+    step_yaw = math.degrees(float(np.nanmedian([s.median_step_yaw_error for s in rows])))
+    print(
+        f"{args.size} {args.walk}: {standing}/{len(rows)} without a fall; medians "
+        f"end_error={np.median([s.end_error for s in rows]):.3f} m "
+        f"touchdown={np.nanmedian([s.median_position_error for s in rows]):.3f} m "
+        f"step={np.nanmedian([s.median_step_error for s in rows]):.3f} m "
+        f"step_yaw={step_yaw:.1f} deg "
+        f"rtf={np.median([s.real_time_factor for s in rows]):.2f}"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

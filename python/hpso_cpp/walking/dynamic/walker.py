@@ -1,0 +1,531 @@
+"""The walking controller: preview-control CoM pattern, leg IK, stabiliser, PyBullet loop.
+
+Each control period the :class:`Walker`
+
+1. advances the preview servo (:mod:`.preview`) on the ZMP reference of the footstep pattern
+   (:mod:`.pattern`) to get the reference CoM;
+2. places the pelvis so that the body's CoM follows that reference (the pelvis-to-CoM offset
+   is measured on the body in its current posture), at a constant height, its yaw halfway
+   between the feet;
+3. corrects the pelvis from the IMU: torso roll and pitch rates and angles are fed back into
+   the pelvis attitude and the measured CoM error into its position (the stabiliser);
+4. solves both legs in closed form (:func:`.biped.leg_ik`) and sends the joint targets to
+   PyBullet's position motors, with seeded joint tracking noise.
+
+The body runs in its own PyBullet client in DIRECT mode. Every random choice comes from the
+``seed`` of :class:`WalkNoise`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from hpso_cpp._checks import non_negative, positive
+from hpso_cpp.walking.dynamic.biped import (
+    BipedBody,
+    BipedSize,
+    biped_size,
+    leg_ik,
+    rot_x,
+    rot_y,
+    rot_z,
+)
+from hpso_cpp.walking.dynamic.pattern import Footstep, StepTiming, WalkPattern, wrap
+from hpso_cpp.walking.dynamic.preview import PreviewController, preview_gains
+
+__all__ = [
+    "FALL_TILT",
+    "ControllerConfig",
+    "Touchdown",
+    "WalkNoise",
+    "Walker",
+    "WalkLog",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Torso tilt (radians from vertical) beyond which the body counts as fallen.
+FALL_TILT = math.radians(45.0)
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Settings of the controller; defaults scale with the body.
+
+    Attributes
+    ----------
+    sim_dt : float
+        Physics time step, seconds.
+    control_substeps : int
+        Physics steps per control period.
+    leg_bend : float
+        Hip-to-ankle distance while walking as a fraction of the straight leg.
+    period_scale : float
+        Step period in units of the pendulum time ``sqrt(z_c / g)``.
+    double_support_ratio : float
+        Fraction of each step spent in double support.
+    step_height_ratio : float
+        Swing height as a fraction of the leg length.
+    stabiliser : bool
+        Whether the IMU stabiliser is on.
+    attitude_gain, rate_gain : float
+        Stabiliser gains: the pelvis attitude target follows this fraction of the measured
+        torso roll and pitch (rad/rad) and of their rates (rad per rad/s), so that the
+        support ankle yields to a torso tilt instead of pressing the sole onto an edge.
+    com_gain : float
+        Stabiliser gain on the measured CoM error (fraction fed back into the pelvis).
+    position_gain, velocity_gain : float
+        Gains of PyBullet's joint position motors of a supporting leg (compliant, so that a
+        sole settles flat on the ground).
+    swing_position_gain, swing_velocity_gain : float
+        Gains of the swinging leg (stiff, so that the foot lands where it is sent).
+    spinning_friction : float
+        Torsional friction of each sole contact, in units of the foot width (PyBullet's
+        ``spinningFriction`` is this times the foot width).
+    """
+
+    sim_dt: float = 1.0 / 400.0
+    control_substeps: int = 2
+    leg_bend: float = 0.90
+    period_scale: float = 1.9
+    double_support_ratio: float = 0.2
+    step_height_ratio: float = 0.09
+    stabiliser: bool = True
+    attitude_gain: float = 0.3
+    rate_gain: float = 0.0
+    com_gain: float = 0.0
+    position_gain: float = 0.05
+    velocity_gain: float = 0.5
+    swing_position_gain: float = 0.05
+    swing_velocity_gain: float = 0.5
+    spinning_friction: float = 0.3
+
+    def __post_init__(self) -> None:
+        positive(self.sim_dt, "sim_dt")
+        if not isinstance(self.control_substeps, int) or self.control_substeps < 1:
+            raise ValueError(
+                f"control_substeps must be a positive int, got {self.control_substeps!r}"
+            )
+        for name in ("com_gain",):
+            non_negative(getattr(self, name), name)
+
+    @property
+    def control_dt(self) -> float:
+        """Control period, seconds."""
+        return self.sim_dt * self.control_substeps
+
+
+@dataclass(frozen=True)
+class WalkNoise:
+    """Seeded disturbances of one walk.
+
+    Attributes
+    ----------
+    seed : int
+        Seed of the trial's random stream.
+    joint_std : float
+        Standard deviation of the joint tracking noise added to every target, radians.
+    joint_bias_std : float
+        Standard deviation of a constant per-joint offset (calibration error), radians.
+    friction_range : tuple of float
+        Ground friction coefficient drawn uniformly in this range.
+    timing_std : float
+        Relative standard deviation of the step period, drawn once per walk.
+    """
+
+    seed: int = 0
+    joint_std: float = 0.005
+    joint_bias_std: float = 0.005
+    friction_range: tuple[float, float] = (0.7, 1.0)
+    timing_std: float = 0.03
+
+
+@dataclass(frozen=True)
+class Touchdown:
+    """Where a swing foot landed compared with its footstep.
+
+    Attributes
+    ----------
+    index : int
+        Footstep index.
+    target : Footstep
+        The footstep commanded.
+    position_error : float
+        Horizontal distance between the landed ankle centre and the footstep, metres
+        (world frame: includes every earlier slip of the body).
+    yaw_error : float
+        Absolute heading error of the landed foot, radians (world frame).
+    step_error : float
+        Error of the step itself: distance between the landed foot's pose relative to the
+        support foot's actual pose and the planned relative pose, metres.
+    step_yaw_error : float
+        Absolute error of the heading change from the support foot to the landed foot,
+        radians.
+    """
+
+    index: int
+    target: Footstep
+    position_error: float
+    yaw_error: float
+    step_error: float
+    step_yaw_error: float
+
+
+@dataclass
+class WalkLog:
+    """What one walk recorded.
+
+    Attributes
+    ----------
+    fell : bool
+        Whether the body fell.
+    fall_time : float or None
+        Simulated time of the fall, seconds.
+    sim_time : float
+        Simulated time at the end.
+    touchdowns : list of Touchdown
+        One per landed footstep.
+    zmp : list of tuple
+        ``(t, zmp_x, zmp_y, inside)`` the measured ZMP (centre of pressure of the ground
+        contacts) and whether it lay inside the support polygon, per control tick with a
+        contact.
+    base : list of tuple
+        ``(t, x, y, yaw)`` true pelvis pose per control tick.
+    """
+
+    fell: bool = False
+    fall_time: float | None = None
+    sim_time: float = 0.0
+    touchdowns: list[Touchdown] = field(default_factory=list)
+    zmp: list[tuple[float, float, float, bool]] = field(default_factory=list)
+    base: list[tuple[float, float, float, float]] = field(default_factory=list)
+
+
+def _yaw_of(rot: FloatArray) -> float:
+    return math.atan2(rot[1, 0], rot[0, 0])
+
+
+def _convex_contains(points: FloatArray, query: FloatArray, margin: float) -> bool:
+    """Whether ``query`` lies inside the convex hull of ``points`` grown by ``margin``."""
+    pts = np.unique(np.round(points, 9), axis=0)
+    if pts.shape[0] < 3:
+        return False
+    # monotone chain hull
+    order = np.lexsort((pts[:, 1], pts[:, 0]))
+    pts = pts[order]
+
+    def cross(o: FloatArray, a: FloatArray, b: FloatArray) -> float:
+        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+    lower: list[FloatArray] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list[FloatArray] = []
+    for p in pts[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    hull = lower[:-1] + upper[:-1]
+    if len(hull) < 3:
+        return False
+    for a, b in zip(hull, hull[1:] + hull[:1], strict=True):
+        edge = b - a
+        length = float(np.hypot(edge[0], edge[1]))
+        if length == 0.0:
+            continue
+        if cross(a, b, query) / length < -margin:
+            return False
+    return True
+
+
+class Walker:
+    """A biped standing in a PyBullet world, walked by preview control.
+
+    Parameters
+    ----------
+    size : BipedSize or str
+        Body size class.
+    start : tuple of float
+        ``(x, y, yaw)`` of the start pose on the ground (world frame, metres, radians).
+    noise : WalkNoise
+        Seeded disturbances.
+    config : ControllerConfig
+        Controller settings.
+    client : int or None
+        A PyBullet client to build in (its ground and obstacles already loaded); None
+        connects a new DIRECT client with a flat ground plane and owns it.
+    """
+
+    def __init__(
+        self,
+        size: BipedSize | str = "adult",
+        start: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        noise: WalkNoise | None = None,
+        config: ControllerConfig | None = None,
+        client: int | None = None,
+    ) -> None:
+        import pybullet as pb
+
+        self._pb: Any = pb
+        self.size = biped_size(size)
+        self.noise = noise if noise is not None else WalkNoise()
+        self.config = config if config is not None else ControllerConfig()
+        self.rng = np.random.default_rng(self.noise.seed)
+        cfg = self.config
+        if client is None:
+            self.client = pb.connect(pb.DIRECT)
+            self._owns_client = True
+            plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=self.client)
+            self.ground_id: int = pb.createMultiBody(0.0, plane, physicsClientId=self.client)
+        else:
+            self.client = client
+            self._owns_client = False
+            self.ground_id = -1
+        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=self.client)
+        pb.setTimeStep(cfg.sim_dt, physicsClientId=self.client)
+        sz = self.size
+        x0, y0, yaw0 = (float(v) for v in start)
+        self.pelvis_height = sz.ankle_height + cfg.leg_bend * sz.leg_length + sz.hip_drop
+        lift = sz.trunk_size[2] * 0.45
+        self.body = BipedBody(self.client, sz, (x0, y0, self.pelvis_height + lift), yaw0)
+        friction = float(self.rng.uniform(*self.noise.friction_range))
+        self.friction = friction
+        for link in (-1, *self.body.all_joints):
+            pb.changeDynamics(
+                self.body.body_id, link, lateralFriction=friction, physicsClientId=self.client
+            )
+        # a sole's pressure spreads over an area: torsional friction about the contact normal
+        for link in self.body.foot_links.values():
+            pb.changeDynamics(
+                self.body.body_id,
+                link,
+                spinningFriction=cfg.spinning_friction * sz.foot_width,
+                physicsClientId=self.client,
+            )
+        if self.ground_id >= 0:
+            pb.changeDynamics(self.ground_id, -1, lateralFriction=1.0, physicsClientId=self.client)
+        self.joint_bias = self.rng.normal(0.0, self.noise.joint_bias_std, 12)
+        half = sz.hip_width / 2.0
+        cos0, sin0 = math.cos(yaw0), math.sin(yaw0)
+        self.feet_now = {
+            "left": Footstep(x0 - sin0 * half, y0 + cos0 * half, yaw0, "left"),
+            "right": Footstep(x0 + sin0 * half, y0 - cos0 * half, yaw0, "right"),
+        }
+        self.time = 0.0
+        self.log = WalkLog()
+        self.base_lift = lift
+        # posture, then the CoM offset and the pendulum height
+        self._pelvis_xy = np.array([x0, y0])
+        self._pelvis_yaw = yaw0
+        targets = self._solve_legs(self._pelvis_xy, yaw0, self._stand_targets(), np.eye(3))
+        self.body.reset_joints(targets)
+        self.body.set_joint_targets(targets)
+        self._targets_prev = targets
+        com = self.body.centre_of_mass()
+        base_pos, _ = self.body.base_pose()
+        self.com_height = float(com[2])
+        self.com_offset = rot_z(-yaw0)[:2, :2] @ (com[:2] - base_pos[:2])
+        self.gains = preview_gains(cfg.control_dt, self.com_height)
+        self.preview = PreviewController(self.gains, com[:2])
+        pendulum = math.sqrt(self.com_height / 9.81)
+        period = (
+            cfg.period_scale
+            * pendulum
+            * (1.0 + self.noise.timing_std * float(self.rng.standard_normal()))
+        )
+        self.timing = StepTiming(
+            period=period,
+            double_support=cfg.double_support_ratio * period,
+            step_height=cfg.step_height_ratio * sz.leg_length,
+        )
+        self.pattern: WalkPattern | None = None
+        self._last_step = 1
+        self._tilt_prev = np.zeros(2)
+
+    # ----------------------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client if this walker created it."""
+        if self._owns_client:
+            self._pb.disconnect(self.client)
+            self._owns_client = False
+
+    def __enter__(self) -> Walker:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _stand_targets(self) -> dict[str, tuple[float, float, float, float]]:
+        return {s: (f.x, f.y, 0.0, f.yaw) for s, f in self.feet_now.items()}
+
+    def _solve_legs(
+        self,
+        pelvis_xy: FloatArray,
+        pelvis_yaw: float,
+        feet: dict[str, tuple[float, float, float, float]],
+        tilt: FloatArray,
+    ) -> FloatArray:
+        sz = self.size
+        rot_body = rot_z(pelvis_yaw) @ tilt
+        base = np.array([pelvis_xy[0], pelvis_xy[1], self.pelvis_height + self.base_lift])
+        out = np.empty(12)
+        for k, side in enumerate(("left", "right")):
+            fx, fy, fz, fyaw = feet[side]
+            hip = base + rot_body @ self.body.hip_offset(side)
+            ankle = np.array([fx, fy, sz.ankle_height + fz])
+            out[6 * k : 6 * k + 6] = leg_ik(hip, rot_body, ankle, rot_z(fyaw), sz.thigh, sz.shank)
+        return out
+
+    def fallen(self) -> bool:
+        """Whether the torso has tilted beyond :data:`FALL_TILT` or dropped to the ground."""
+        pos, rot = self.body.base_pose()
+        tilt = math.acos(max(-1.0, min(1.0, rot[2, 2])))
+        return tilt > FALL_TILT or pos[2] < 0.5 * (self.pelvis_height + self.base_lift)
+
+    def measured_zmp(self) -> tuple[FloatArray, FloatArray] | None:
+        """Centre of pressure of the feet's ground contacts and the contact points, or None."""
+        pb = self._pb
+        points = []
+        forces = []
+        for side in ("left", "right"):
+            for c in pb.getContactPoints(
+                bodyA=self.body.body_id,
+                linkIndexA=self.body.foot_links[side],
+                physicsClientId=self.client,
+            ):
+                if c[2] == self.body.body_id:
+                    continue
+                points.append(c[5][:2])
+                forces.append(c[9])
+        if not points:
+            return None
+        pts = np.array(points)
+        f = np.array(forces)
+        if f.sum() <= 0.0:
+            return None
+        return (f[:, None] * pts).sum(axis=0) / f.sum(), pts
+
+    # ----------------------------------------------------------------------------------------
+
+    def start_walk(self, feet: list[Footstep], delay: float = 0.3) -> WalkPattern:
+        """Begin walking ``feet`` (the footsteps after the two standing feet) after ``delay`` s.
+
+        The first footstep's side swings first; the standing foot of the other side supports.
+        """
+        if not feet:
+            raise ValueError("feet must hold at least one footstep")
+        first_swing = feet[0].side
+        support = "right" if first_swing == "left" else "left"
+        stand = [self.feet_now[first_swing], self.feet_now[support]]
+        self.pattern = WalkPattern(stand + list(feet), self.timing, self.time + delay)
+        self._last_step = 1
+        return self.pattern
+
+    def tick(self) -> None:
+        """Advance one control period."""
+        pb = self._pb
+        cfg = self.config
+        dt = cfg.control_dt
+        t = self.time
+        pattern = self.pattern
+        if pattern is not None:
+            horizon = np.arange(self.gains.horizon + 1) * dt + t
+            ref = pattern.zmp_reference(horizon)
+            swing = pattern.swing_state(t)
+            feet = swing.feet
+            support = swing.support
+            self._note_steps(pattern, swing.step)
+        else:
+            centre = 0.5 * (self.feet_now["left"].xy + self.feet_now["right"].xy)
+            ref = np.repeat(centre[None, :], self.gains.horizon + 1, axis=0)
+            feet = self._stand_targets()
+            support = None
+        com_ref = self.preview.step(ref)
+        yaw = wrap(feet["left"][3] + 0.5 * wrap(feet["right"][3] - feet["left"][3]))
+        com = self.body.centre_of_mass()
+        base_pos, _ = self.body.base_pose()
+        pelvis_xy = com_ref - (com[:2] - base_pos[:2])
+        tilt = np.eye(3)
+        if cfg.stabiliser:
+            _, rot = self.body.base_pose()
+            local = rot_z(-yaw) @ rot
+            roll = math.atan2(local[2, 1], local[2, 2])
+            pitch = math.atan2(-local[2, 0], math.hypot(local[2, 1], local[2, 2]))
+            now = np.array([roll, pitch])
+            rate = (now - self._tilt_prev) / dt
+            self._tilt_prev = now
+            corr = cfg.attitude_gain * now + cfg.rate_gain * rate
+            tilt = rot_x(float(corr[0])) @ rot_y(float(corr[1]))
+            pelvis_xy = pelvis_xy + cfg.com_gain * (com_ref - com[:2])
+        targets = self._solve_legs(pelvis_xy, yaw, feet, tilt)
+        velocities = (targets - self._targets_prev) / dt
+        self._targets_prev = targets
+        commanded = targets + self.joint_bias + self.rng.normal(0.0, self.noise.joint_std, 12)
+        kp = np.full(12, cfg.position_gain)
+        kd = np.full(12, cfg.velocity_gain)
+        if support is not None:
+            k = 0 if support == "right" else 6  # the swinging leg
+            kp[k : k + 6] = cfg.swing_position_gain
+            kd[k : k + 6] = cfg.swing_velocity_gain
+        self.body.set_joint_targets(commanded, velocities, kp, kd)
+        for _ in range(cfg.control_substeps):
+            pb.stepSimulation(physicsClientId=self.client)
+        self.time = t + dt
+        self.log.sim_time = self.time
+        pos, rot = self.body.base_pose()
+        self.log.base.append((self.time, float(pos[0]), float(pos[1]), _yaw_of(rot)))
+        zmp = self.measured_zmp()
+        if zmp is not None:
+            inside = _convex_contains(zmp[1], zmp[0], 1e-3)
+            self.log.zmp.append((self.time, float(zmp[0][0]), float(zmp[0][1]), inside))
+
+    def _note_steps(self, pattern: WalkPattern, step: int) -> None:
+        """Record the touchdown of every step that ended since the last tick."""
+        while self._last_step < step:
+            j = self._last_step
+            if j >= 2:
+                target = pattern.feet[j]
+                support = pattern.feet[j - 1]
+                pos, rot = self.body.foot_pose(target.side)
+                sup_pos, sup_rot = self.body.foot_pose(support.side)
+                err = float(np.hypot(pos[0] - target.x, pos[1] - target.y))
+                yaw_err = abs(wrap(_yaw_of(rot) - target.yaw))
+                sup_yaw = _yaw_of(sup_rot)
+                actual_rel = rot_z(-sup_yaw)[:2, :2] @ (pos[:2] - sup_pos[:2])
+                planned_rel = rot_z(-support.yaw)[:2, :2] @ (target.xy - support.xy)
+                step_err = float(np.linalg.norm(actual_rel - planned_rel))
+                step_yaw_err = abs(
+                    wrap(wrap(_yaw_of(rot) - sup_yaw) - wrap(target.yaw - support.yaw))
+                )
+                self.log.touchdowns.append(
+                    Touchdown(j, target, err, yaw_err, step_err, step_yaw_err)
+                )
+                self.feet_now[target.side] = target
+            self._last_step = j + 1
+
+    def run(self, duration: float, on_tick: Callable[[Walker], None] | None = None) -> WalkLog:
+        """Tick for ``duration`` simulated seconds or until the body falls."""
+        n = int(round(duration / self.config.control_dt))
+        for _ in range(n):
+            self.tick()
+            if on_tick is not None:
+                on_tick(self)
+            if self.fallen():
+                self.log.fell = True
+                self.log.fall_time = self.time
+                break
+        return self.log
+
+    def walk(self, feet: list[Footstep], settle: float = 0.5) -> WalkLog:
+        """Walk ``feet`` from standing and stand ``settle`` seconds after the last step."""
+        pattern = self.start_walk(feet)
+        return self.run(pattern.end_time - self.time + settle)
