@@ -341,6 +341,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="overhead/oblique/head PNGs of the first trial",
     )
     validate.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    validate.add_argument(
+        "--dynamics", choices=("kinematic", "physics"), default="kinematic",
+        help="kinematic: the posed humanoid (quick check); physics: a ZMP preview-control "
+        "biped in PyBullet that has to keep its balance (trials run one after another)",
+    )  # fmt: skip
     _add_output_arguments(validate)
     vision = validate.add_argument_group(
         "closed loop (--vision): see, map, re-plan and walk, next to ground-truth validation"

@@ -140,6 +140,32 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
     return 0 if batch.success_rate >= args.min_success else 1
 
 
+def _command_validate_physics(
+    args: argparse.Namespace, field: Field, preset: str, seed: int
+) -> int:
+    """``hpso validate --dynamics physics``: the plan walked by the balancing biped."""
+    from hpso_cpp.walking.dynamic.field_trial import validate_physics
+
+    planner_config = _core.PlannerConfig(
+        refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
+    )
+    validation = validate_physics(
+        field,
+        planner=args.method,
+        config=planner_config,
+        trials=args.trials,
+        preset=preset,
+        seed=seed,
+        resolution=args.resolution,
+    )
+    print(
+        f"field '{field.name}': {validation.planner} plan, seed {seed}; walking {args.trials} "
+        f"trials ({preset} biped, physics, ZMP preview control)"
+    )
+    print(validation.report())
+    return 0 if validation.success_rate >= args.min_success else 1
+
+
 def _command_validate(args: argparse.Namespace) -> int:
     from hpso_cpp.walking.batch import validate_plan
 
@@ -156,6 +182,8 @@ def _command_validate(args: argparse.Namespace) -> int:
         return validate_navigator(args, field, preset, seed)
     if args.vision:
         return _command_validate_vision(args, field, preset, seed)
+    if args.dynamics == "physics":
+        return _command_validate_physics(args, field, preset, seed)
     planner_config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
     )

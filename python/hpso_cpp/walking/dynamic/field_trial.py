@@ -1,0 +1,312 @@
+"""A planned path walked under physics on a FIRA field, judged by the obstacle-run referee.
+
+:func:`run_physics_trial` builds the field's obstacles in PyBullet
+(:class:`hpso_cpp.walking.world.FieldWorld`), stands the biped on the start at the path's
+first heading, turns the path into footsteps within the gait limits
+(:func:`.footsteps.path_steps`, turning in place above the preset's heading threshold) and
+walks them with the preview-control walker. The footsteps are planned once, open loop.
+
+The referee checks at :data:`REFEREE_HZ` per simulated second:
+
+* a contact between any link of the body and any obstacle (PyBullet contact points after the
+  physics step) ends the trial with ``"contact"`` and names the link and the obstacle;
+* the pelvis leaving the map ends it with ``"left field"``;
+* a fall (:meth:`.walker.Walker.fallen`) ends it with ``"fall"``;
+* both feet on the ground beyond the finish line, inside the end zone, end it with
+  ``"finished"`` (success);
+* the rules' time limit (:data:`hpso_cpp.walking.trial.TIME_LIMIT`) ends it with
+  ``"time limit"``; the footsteps running out first ends it with ``"stopped short"``.
+
+Frames: the field is in metres with y down; the world uses ``X = x, Y = -y`` and a field
+heading ``theta`` is the world yaw ``-theta`` (:func:`hpso_cpp.walking.world.field_to_world`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from hpso_cpp import _core
+from hpso_cpp._checks import polyline
+from hpso_cpp.fields import Field
+from hpso_cpp.walking.dynamic.footsteps import feet_from_steps, path_steps
+from hpso_cpp.walking.dynamic.walker import ControllerConfig, Walker, WalkNoise
+from hpso_cpp.walking.gait import GaitPreset, Pose2D, gait_preset
+from hpso_cpp.walking.trial import TIME_LIMIT, _in_end_zone
+from hpso_cpp.walking.world import FieldWorld, field_to_world
+
+__all__ = [
+    "REFEREE_HZ",
+    "PhysicsTrialResult",
+    "PhysicsValidation",
+    "run_physics_trial",
+    "validate_physics",
+]
+
+#: Referee checks per simulated second.
+REFEREE_HZ = 30.0
+
+
+@dataclass(frozen=True)
+class PhysicsTrialResult:
+    """The outcome of one walk of a path under physics.
+
+    Attributes
+    ----------
+    seed : int
+        Noise seed.
+    success : bool
+        True when the body finished without a fall, a contact or leaving the field.
+    reason : str
+        ``"finished"``, ``"contact"``, ``"fall"``, ``"left field"``, ``"time limit"`` or
+        ``"stopped short"``.
+    detail : str
+        For a contact, ``"<link> touched <obstacle>"``; else a short note.
+    sim_time : float
+        Simulated seconds until the trial ended.
+    wall_time : float
+        Wall-clock seconds of the trial.
+    steps : int
+        Footsteps planned.
+    in_place_steps : int
+        Of those, steps that only turn.
+    cross_track_median, cross_track_max : float
+        Distance of the pelvis from the path (field metres), median and largest over the
+        referee ticks.
+    """
+
+    seed: int
+    success: bool
+    reason: str
+    detail: str
+    sim_time: float
+    wall_time: float
+    steps: int
+    in_place_steps: int
+    cross_track_median: float
+    cross_track_max: float
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return self.sim_time / self.wall_time if self.wall_time > 0 else math.inf
+
+
+def _extended(path: npt.NDArray[np.float64], extra: float) -> npt.NDArray[np.float64]:
+    """The path with its last segment prolonged by ``extra`` metres."""
+    d = path[-1] - path[-2]
+    length = float(np.hypot(d[0], d[1]))
+    if length == 0.0:
+        return path
+    return np.vstack((path, path[-1] + d / length * extra))
+
+
+def run_physics_trial(
+    field: Field,
+    path: npt.ArrayLike,
+    preset: GaitPreset | str = "adult",
+    seed: int = 0,
+    config: ControllerConfig | None = None,
+    time_limit: float = TIME_LIMIT,
+) -> PhysicsTrialResult:
+    """Walk ``path`` (field metres, from the start) under physics and referee the walk.
+
+    Parameters
+    ----------
+    field : Field
+        The field with its obstacles, start and finish line.
+    path : array_like
+        ``(N, 2)`` path in field metres, ``N >= 2``; the first vertex is the start.
+    preset : GaitPreset or str
+        Gait limits and the body size class (``"adult"`` or ``"kid"``).
+    seed : int
+        Seed of the walk's noise (joint tracking, ground friction, step timing).
+    config : ControllerConfig, optional
+        Controller settings.
+    time_limit : float
+        Simulated seconds allowed.
+    """
+    if not isinstance(field, Field):
+        raise TypeError(f"field must be a Field, got {type(field).__name__}")
+    pts = polyline(path, "path", 2)
+    chosen = gait_preset(preset)
+    world_path = field_to_world(pts)
+    first = world_path[1] - world_path[0]
+    start = Pose2D(world_path[0][0], world_path[0][1], math.atan2(first[1], first[0]))
+    walk_path = _extended(world_path, chosen.foot_length + 0.05)
+    steps = path_steps(walk_path, start, chosen)
+    started = time.perf_counter()
+    line = shapely.LineString(pts)
+    offsets: list[float] = []
+    reason, detail = "stopped short", "the footsteps ran out before the finish"
+    with FieldWorld(field, visuals=False) as world:
+        walker = Walker(
+            chosen.name,
+            (start.x, start.y, start.heading),
+            WalkNoise(seed=seed),
+            config,
+            client=world.client,
+        )
+        feet = feet_from_steps(start, steps, walker.size.hip_width)
+        obstacles = world.obstacle_ids
+        every = max(1, int(round(1.0 / (REFEREE_HZ * walker.config.control_dt))))
+        walker.run(1.0)
+        pattern = walker.start_walk(feet)
+        end_time = min(pattern.end_time + 1.0, time_limit)
+        tick = 0
+        while True:
+            walker.tick()
+            tick += 1
+            if walker.time >= time_limit:
+                reason, detail = "time limit", f"{time_limit:.0f} s"
+                break
+            if walker.fallen():
+                reason, detail = "fall", f"at {walker.time:.2f} s"
+                break
+            if tick % every:
+                if walker.time >= end_time:
+                    break
+                continue
+            base, _ = walker.body.base_pose()
+            fx, fy = float(base[0]), -float(base[1])
+            offsets.append(float(line.distance(shapely.Point(fx, fy))))
+            if not (0.0 <= fx <= field.width and 0.0 <= fy <= field.height):
+                reason, detail = "left field", f"pelvis at ({fx:.2f}, {fy:.2f}) m"
+                break
+            touched = _first_contact(walker, world, obstacles)
+            if touched is not None:
+                reason, detail = "contact", touched
+                break
+            if _finished(walker, field):
+                reason, detail = "finished", f"at {walker.time:.2f} s"
+                break
+            if walker.time >= end_time:
+                break
+        sim_time = walker.time
+        walker.close()
+    return PhysicsTrialResult(
+        seed=seed,
+        success=reason == "finished",
+        reason=reason,
+        detail=detail,
+        sim_time=sim_time,
+        wall_time=time.perf_counter() - started,
+        steps=len(steps),
+        in_place_steps=sum(s.in_place for s in steps),
+        cross_track_median=float(np.median(offsets)) if offsets else math.nan,
+        cross_track_max=float(np.max(offsets)) if offsets else math.nan,
+    )
+
+
+def _first_contact(walker: Walker, world: FieldWorld, obstacles: tuple[int, ...]) -> str | None:
+    """``"<link> touched <obstacle>"`` for the first body link touching an obstacle, or None."""
+    p = world.p
+    for body_id in obstacles:
+        points = p.getContactPoints(
+            bodyA=walker.body.body_id, bodyB=body_id, physicsClientId=world.client
+        )
+        if points:
+            link = int(points[0][3])
+            name = "trunk" if link < 0 else walker.body.link_names[link]
+            obstacle = world.obstacle_of(body_id)
+            label = obstacle.label if obstacle is not None else f"body {body_id}"
+            return f"{name} touched {label}"
+    return None
+
+
+def _finished(walker: Walker, field: Field) -> bool:
+    """Both feet on the ground beyond the finish line and inside the end zone."""
+    sz = walker.size
+    corners = []
+    centres = []
+    for side in ("left", "right"):
+        ankle, rot = walker.body.foot_pose(side)
+        if ankle[2] > sz.ankle_height + 0.01 * sz.scale:
+            return False
+        centres.append((ankle[0], -ankle[1]))
+        for dx in (-sz.foot_length / 2, sz.foot_length / 2):
+            for dy in (-sz.foot_width / 2, sz.foot_width / 2):
+                corner = ankle + rot @ np.array([dx, dy, 0.0])
+                corners.append((corner[0], -corner[1]))
+    return _in_end_zone(field, np.array(corners), np.array(centres))
+
+
+@dataclass(frozen=True)
+class PhysicsValidation:
+    """A plan on a field and its walks under physics.
+
+    Attributes
+    ----------
+    field : Field
+        The field.
+    path_m : numpy.ndarray
+        The planned path, field metres.
+    planner : str
+        Planner name.
+    trials : list of PhysicsTrialResult
+        One per seed.
+    """
+
+    field: Field
+    path_m: npt.NDArray[np.float64]
+    planner: str
+    trials: list[PhysicsTrialResult]
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of trials that finished."""
+        return sum(t.success for t in self.trials) / len(self.trials) if self.trials else 0.0
+
+    def report(self) -> str:
+        """One line per trial and a summary line with medians."""
+        lines = [
+            f"seed {t.seed}: {t.reason} ({t.detail}); {t.steps} footsteps "
+            f"({t.in_place_steps} turning in place), cross-track median "
+            f"{t.cross_track_median * 100:.1f} cm, max {t.cross_track_max * 100:.1f} cm, "
+            f"{t.sim_time:.1f} s simulated, real-time factor {t.real_time_factor:.2f}"
+            for t in self.trials
+        ]
+        reasons: dict[str, int] = {}
+        for t in self.trials:
+            reasons[t.reason] = reasons.get(t.reason, 0) + 1
+        finished = [t.sim_time for t in self.trials if t.success]
+        lines.append(
+            f"{sum(t.success for t in self.trials)}/{len(self.trials)} finished "
+            f"({', '.join(f'{k} {v}' for k, v in sorted(reasons.items()))}); median time "
+            f"{np.median(finished) if finished else math.nan:.1f} s, median cross-track "
+            f"{np.median([t.cross_track_median for t in self.trials]) * 100:.1f} cm, median "
+            f"real-time factor {np.median([t.real_time_factor for t in self.trials]):.2f}"
+        )
+        return "\n".join(lines)
+
+
+def validate_physics(
+    field: Field,
+    *,
+    planner: str = "h-pso",
+    config: _core.PlannerConfig | None = None,
+    trials: int = 5,
+    preset: str = "adult",
+    seed: int = 0,
+    resolution: float = 0.01,
+) -> PhysicsValidation:
+    """Plan a path on ``field`` (planner seed ``seed``) and walk it under physics in
+    ``trials`` seeded trials (seeds ``seed .. seed + trials - 1``), one after another."""
+    from hpso_cpp.planning import as_method, plan
+    from hpso_cpp.problems import problem_from_field
+    from hpso_cpp.walking.trial import paths_to_field
+
+    if not isinstance(field, Field):
+        raise TypeError(f"field must be a Field, got {type(field).__name__}")
+    if not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials must be a positive int, got {trials!r}")
+    method = as_method(planner)
+    result = plan(problem_from_field(field, resolution), config, method, seed)
+    path_m = paths_to_field(np.asarray(result.path), resolution)
+    runs = [run_physics_trial(field, path_m, preset, seed + k) for k in range(trials)]
+    return PhysicsValidation(field, path_m, method.label, runs)

@@ -1,0 +1,30 @@
+"""Paths walked under physics on a field, judged by the referee."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+from hpso_cpp.fields import default_field  # noqa: E402
+from hpso_cpp.walking.dynamic.field_trial import run_physics_trial  # noqa: E402
+
+
+def test_a_path_through_a_wall_fails_with_a_contact_naming_the_link_and_the_wall() -> None:
+    field = default_field()
+    # straight up from the start: the V-shaped wall in front of the start is in the way
+    path = np.array([field.start, (field.start[0], 0.2)])
+    result = run_physics_trial(field, path, "adult", seed=0, time_limit=12.0)
+    assert not result.success
+    assert result.reason == "contact"
+    assert "touched wall" in result.detail
+    assert result.detail.split(" touched ")[0] != ""
+
+
+def test_bad_arguments_are_refused() -> None:
+    field = default_field()
+    with pytest.raises(ValueError, match="path"):
+        run_physics_trial(field, np.zeros((1, 2)))
+    with pytest.raises(TypeError, match="field"):
+        run_physics_trial("field", np.zeros((2, 2)))  # type: ignore[arg-type]
