@@ -21,6 +21,9 @@ def test_adult_walks_one_metre_straight_and_places_its_feet() -> None:
     assert summary.median_step_error <= 0.02
     assert summary.median_step_yaw_error <= math.radians(5.0)
     assert summary.end_error <= 0.10
+    # leg odometry and the IMU: the estimate stays near the true pose over a metre
+    assert summary.estimate_error <= 0.05
+    assert summary.estimate_yaw_error <= math.radians(3.0)
 
 
 def test_a_seed_replays_exactly() -> None:

@@ -4,7 +4,9 @@
 (:class:`hpso_cpp.walking.world.FieldWorld`), stands the biped on the start at the path's
 first heading, turns the path into footsteps within the gait limits
 (:func:`.footsteps.path_steps`, turning in place above the preset's heading threshold) and
-walks them with the preview-control walker. The footsteps are planned once, open loop.
+walks them with the preview-control walker. After every touchdown a follower re-plans the
+footsteps not yet begun from the pose estimated by leg odometry and the IMU (not the true
+pose).
 
 The referee checks at :data:`REFEREE_HZ` per simulated second:
 
@@ -35,8 +37,9 @@ from hpso_cpp import _core
 from hpso_cpp._checks import polyline
 from hpso_cpp.fields import Field
 from hpso_cpp.walking.dynamic.footsteps import feet_from_steps, path_steps
+from hpso_cpp.walking.dynamic.pattern import Footstep
 from hpso_cpp.walking.dynamic.walker import ControllerConfig, Walker, WalkNoise
-from hpso_cpp.walking.gait import GaitPreset, Pose2D, gait_preset
+from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset
 from hpso_cpp.walking.trial import TIME_LIMIT, _in_end_zone
 from hpso_cpp.walking.world import FieldWorld, field_to_world
 
@@ -113,6 +116,7 @@ def run_physics_trial(
     seed: int = 0,
     config: ControllerConfig | None = None,
     time_limit: float = TIME_LIMIT,
+    follow: bool = True,
 ) -> PhysicsTrialResult:
     """Walk ``path`` (field metres, from the start) under physics and referee the walk.
 
@@ -130,6 +134,9 @@ def run_physics_trial(
         Controller settings.
     time_limit : float
         Simulated seconds allowed.
+    follow : bool
+        Re-plan the footsteps not yet begun after every touchdown from the estimated pose
+        (:func:`_replan`); False walks the first footstep plan open loop.
     """
     if not isinstance(field, Field):
         raise TypeError(f"field must be a Field, got {type(field).__name__}")
@@ -159,9 +166,14 @@ def run_physics_trial(
         pattern = walker.start_walk(feet)
         end_time = min(pattern.end_time + 1.0, time_limit)
         tick = 0
+        landed = 0
         while True:
             walker.tick()
             tick += 1
+            if follow and len(walker.log.touchdowns) > landed:
+                landed = len(walker.log.touchdowns)
+                _replan(walker, walk_path, chosen)
+                end_time = min(walker.pattern.end_time + 1.0, time_limit)  # type: ignore[union-attr]
             if walker.time >= time_limit:
                 reason, detail = "time limit", f"{time_limit:.0f} s"
                 break
@@ -201,6 +213,44 @@ def run_physics_trial(
         cross_track_median=float(np.median(offsets)) if offsets else math.nan,
         cross_track_max=float(np.max(offsets)) if offsets else math.nan,
     )
+
+
+def _replan(walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset) -> None:
+    """The follower: re-plan the footsteps after the one just landed from the estimated pose.
+
+    The landed foot's pose is estimated by leg odometry and the IMU
+    (:meth:`Walker.estimated_body` and the per-foot estimates); the body steps along
+    ``path`` are planned from the estimated body pose, and the new footsteps are expressed
+    relative to the landed foot's *planned* pose, the frame in which the controller places
+    its feet, so that the walk corrects what the estimate says went wrong.
+    """
+    pattern = walker.pattern
+    if pattern is None:
+        return
+    j = pattern.step_index(walker.time) - 1  # the step that just ended
+    if j < 2 or j >= len(pattern.feet) - 1:
+        return
+    landed = pattern.feet[j]
+    ex, ey, eyaw = walker.foot_estimates[landed.side]
+    half = walker.size.hip_width / 2.0
+    toward_body = -half if landed.side == "left" else half
+    estimated_foot = Pose2D(ex, ey, eyaw)
+    body = estimated_foot.compose(StepCommand(0.0, toward_body, 0.0))
+    try:
+        steps = path_steps(path, body, preset)
+    except ValueError:
+        return
+    if not steps:
+        return
+    swing = "right" if landed.side == "left" else "left"
+    new_feet = feet_from_steps(body, steps, walker.size.hip_width, first=swing)
+    planned_foot = Pose2D(landed.x, landed.y, landed.yaw)
+    mapped = []
+    for foot in new_feet:
+        rel = estimated_foot.between(Pose2D(foot.x, foot.y, foot.yaw))
+        pose = planned_foot.compose(rel)
+        mapped.append(Footstep(pose.x, pose.y, pose.heading, foot.side))
+    pattern.replace_from(j + 1, mapped)
 
 
 def _first_contact(walker: Walker, world: FieldWorld, obstacles: tuple[int, ...]) -> str | None:

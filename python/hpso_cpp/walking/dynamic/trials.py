@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -51,6 +51,9 @@ class WalkSummary:
         Median errors of each step relative to its actual support foot.
     sim_time, wall_time : float
         Simulated and wall-clock seconds of the walk (standing included).
+    estimate_error, estimate_yaw_error : float
+        Distance and heading difference between the body pose estimated by leg odometry and
+        the IMU (:meth:`Walker.estimated_body`) and the true pose between the feet at the end.
     """
 
     seed: int
@@ -66,6 +69,8 @@ class WalkSummary:
     median_step_yaw_error: float
     sim_time: float
     wall_time: float
+    estimate_error: float
+    estimate_yaw_error: float
 
     @property
     def real_time_factor(self) -> float:
@@ -110,6 +115,12 @@ def walk_steps(
             log = walker.walk(feet)
         wall = time.perf_counter() - t0
         pos, rot = walker.body.base_pose()
+        ex, ey, eyaw = walker.estimated_body()
+        soles = [walker.body.foot_pose(side) for side in ("left", "right")]
+        true_xy = 0.5 * (soles[0][0][:2] + soles[1][0][:2])
+        true_yaw = math.atan2(
+            soles[0][1][1, 0] + soles[1][1][1, 0], soles[0][1][0, 0] + soles[1][1][0, 0]
+        )
     heading = math.atan2(rot[1, 0], rot[0, 0])
     tds = log.touchdowns
 
@@ -130,6 +141,8 @@ def walk_steps(
         median_step_yaw_error=med([t.step_yaw_error for t in tds]),
         sim_time=log.sim_time,
         wall_time=wall,
+        estimate_error=float(math.hypot(ex - true_xy[0], ey - true_xy[1])),
+        estimate_yaw_error=abs(math.remainder(eyaw - true_yaw, 2 * math.pi)),
     )
 
 
@@ -149,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         steps = straight_steps(args.distance, preset)
     else:
         steps = turn_steps(math.radians(args.angle), args.distance, preset)
-    config = ControllerConfig(stabiliser=not args.no_stabiliser)
+    config = replace(ControllerConfig.for_size(args.size), stabiliser=not args.no_stabiliser)
     rows = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
         s = walk_steps(steps, args.size, seed, config=config)
@@ -160,6 +173,7 @@ def main(argv: list[str] | None = None) -> int:
             f"heading_error={math.degrees(s.heading_error):.1f} deg "
             f"touchdown={s.median_position_error:.3f} m/{math.degrees(s.median_yaw_error):.1f} deg "
             f"step={s.median_step_error:.3f} m/{math.degrees(s.median_step_yaw_error):.1f} deg "
+            f"estimate={s.estimate_error:.3f} m/{math.degrees(s.estimate_yaw_error):.1f} deg "
             f"rtf={s.real_time_factor:.2f}",
             flush=True,
         )

@@ -120,6 +120,15 @@ class ControllerConfig:
         """Control period, seconds."""
         return self.sim_dt * self.control_substeps
 
+    @classmethod
+    def for_size(cls, size: BipedSize | str) -> ControllerConfig:
+        """The default settings for a body size: a body below 0.6 of the adult's scale gets
+        half the physics step (1/800 s, four per control period), as the kid body needs to
+        keep its contacts from rocking."""
+        if biped_size(size).scale < 0.6:
+            return cls(sim_dt=1.0 / 800.0, control_substeps=4)
+        return cls()
+
 
 @dataclass(frozen=True)
 class WalkNoise:
@@ -137,6 +146,9 @@ class WalkNoise:
         Ground friction coefficient drawn uniformly in this range.
     timing_std : float
         Relative standard deviation of the step period, drawn once per walk.
+    gyro_drift_std : float
+        Standard deviation of the IMU's yaw-rate bias, rad/s, drawn once per walk from its
+        own stream (``default_rng([seed, 1])``) so that the other draws do not move.
     """
 
     seed: int = 0
@@ -144,6 +156,7 @@ class WalkNoise:
     joint_bias_std: float = 0.005
     friction_range: tuple[float, float] = (0.7, 1.0)
     timing_std: float = 0.03
+    gyro_drift_std: float = 0.002
 
 
 @dataclass(frozen=True)
@@ -257,8 +270,8 @@ class Walker:
         ``(x, y, yaw)`` of the start pose on the ground (world frame, metres, radians).
     noise : WalkNoise
         Seeded disturbances.
-    config : ControllerConfig
-        Controller settings.
+    config : ControllerConfig, optional
+        Controller settings; default :meth:`ControllerConfig.for_size`.
     client : int or None
         A PyBullet client to build in (its ground and obstacles already loaded); None
         connects a new DIRECT client with a flat ground plane and owns it.
@@ -277,7 +290,7 @@ class Walker:
         self._pb: Any = pb
         self.size = biped_size(size)
         self.noise = noise if noise is not None else WalkNoise()
-        self.config = config if config is not None else ControllerConfig()
+        self.config = config if config is not None else ControllerConfig.for_size(self.size)
         self.rng = np.random.default_rng(self.noise.seed)
         cfg = self.config
         if client is None:
@@ -349,6 +362,12 @@ class Walker:
         self.pattern: WalkPattern | None = None
         self._last_step = 1
         self._tilt_prev = np.zeros(2)
+        imu_rng = np.random.default_rng([self.noise.seed, 1])
+        self.gyro_bias = float(imu_rng.normal(0.0, self.noise.gyro_drift_std))
+        #: Estimated pose ``(x, y, yaw)`` of each planted foot: leg odometry and IMU yaw.
+        self.foot_estimates: dict[str, tuple[float, float, float]] = {
+            f.side: (f.x, f.y, f.yaw) for f in self.feet_now.values()
+        }
 
     # ----------------------------------------------------------------------------------------
 
@@ -510,7 +529,35 @@ class Walker:
                     Touchdown(j, target, err, yaw_err, step_err, step_yaw_err)
                 )
                 self.feet_now[target.side] = target
+                self._estimate_landing(support.side, target.side)
             self._last_step = j + 1
+
+    def imu_yaw(self) -> float:
+        """The IMU's heading: the true torso yaw plus the integrated gyro bias."""
+        _, rot = self.body.base_pose()
+        return wrap(_yaw_of(rot) + self.gyro_bias * self.time)
+
+    def _estimate_landing(self, support: str, landed: str) -> None:
+        """Leg odometry: the landed foot's pose from the support foot's estimate.
+
+        The offset between the feet comes from the leg kinematics (their relative pose
+        depends only on the joint angles); the landed foot's yaw is the IMU heading plus its
+        kinematic yaw relative to the torso. A support foot that slipped is not seen.
+        """
+        sx, sy, syaw = self.foot_estimates[support]
+        sup_pos, sup_rot = self.body.foot_pose(support)
+        pos, rot = self.body.foot_pose(landed)
+        _, base_rot = self.body.base_pose()
+        rel = rot_z(-_yaw_of(sup_rot))[:2, :2] @ (pos[:2] - sup_pos[:2])
+        xy = np.array([sx, sy]) + rot_z(syaw)[:2, :2] @ rel
+        yaw = wrap(self.imu_yaw() + wrap(_yaw_of(rot) - _yaw_of(base_rot)))
+        self.foot_estimates[landed] = (float(xy[0]), float(xy[1]), yaw)
+
+    def estimated_body(self) -> tuple[float, float, float]:
+        """Estimated body pose ``(x, y, yaw)``: midway between the estimated feet."""
+        lx, ly, lyaw = self.foot_estimates["left"]
+        rx, ry, ryaw = self.foot_estimates["right"]
+        return 0.5 * (lx + rx), 0.5 * (ly + ry), wrap(lyaw + 0.5 * wrap(ryaw - lyaw))
 
     def run(self, duration: float, on_tick: Callable[[Walker], None] | None = None) -> WalkLog:
         """Tick for ``duration`` simulated seconds or until the body falls."""
