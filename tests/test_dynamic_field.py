@@ -28,3 +28,13 @@ def test_bad_arguments_are_refused() -> None:
         run_physics_trial(field, np.zeros((1, 2)))
     with pytest.raises(TypeError, match="field"):
         run_physics_trial("field", np.zeros((2, 2)))  # type: ignore[arg-type]
+
+
+def test_validate_takes_the_dynamics_option() -> None:
+    from hpso_cpp.cli import build_parser
+
+    args = build_parser().parse_args(["validate", "--dynamics", "physics", "--trials", "2"])
+    assert args.dynamics == "physics"
+    assert build_parser().parse_args(["validate"]).dynamics == "kinematic"
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["validate", "--dynamics", "torque"])
