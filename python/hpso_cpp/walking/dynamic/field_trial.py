@@ -40,7 +40,7 @@ from hpso_cpp.walking.dynamic.footsteps import feet_from_steps, path_steps
 from hpso_cpp.walking.dynamic.pattern import Footstep
 from hpso_cpp.walking.dynamic.walker import ControllerConfig, Walker, WalkNoise
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset
-from hpso_cpp.walking.trial import TIME_LIMIT, _in_end_zone
+from hpso_cpp.walking.trial import FINISH_TOLERANCE, TIME_LIMIT, _in_end_zone
 from hpso_cpp.walking.world import FieldWorld, field_to_world
 
 __all__ = [
@@ -53,6 +53,9 @@ __all__ = [
 
 #: Referee checks per simulated second.
 REFEREE_HZ = 30.0
+#: How far (metres) the body aims past the finish line beyond half a foot length: room for
+#: the estimate to be that much ahead of the true pose.
+_PAST_LINE = 0.12
 
 
 @dataclass(frozen=True)
@@ -100,13 +103,29 @@ class PhysicsTrialResult:
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.inf
 
 
-def _extended(path: npt.NDArray[np.float64], extra: float) -> npt.NDArray[np.float64]:
-    """The path with its last segment prolonged by ``extra`` metres."""
+def _into_end_zone(
+    field: Field, path: npt.NDArray[np.float64], extra: float
+) -> npt.NDArray[np.float64]:
+    """The path (field metres) walked ``extra`` metres past its end.
+
+    A path ending on the finish line continues perpendicular to the line into the end zone
+    (the feet then stand side by side along the line); any other path is prolonged along its
+    last segment.
+    """
+    a = np.asarray(field.finish[0], dtype=np.float64)
+    b = np.asarray(field.finish[1], dtype=np.float64)
+    finish = shapely.LineString([a, b])
+    end = path[-1]
+    if finish.distance(shapely.Point(float(end[0]), float(end[1]))) <= FINISH_TOLERANCE:
+        normal = np.array([-(b - a)[1], (b - a)[0]]) / float(np.hypot(*(b - a)))
+        if float(normal @ (np.asarray(field.start) - a)) > 0.0:
+            normal = -normal
+        return np.vstack((path, end + normal * extra))
     d = path[-1] - path[-2]
     length = float(np.hypot(d[0], d[1]))
     if length == 0.0:
         return path
-    return np.vstack((path, path[-1] + d / length * extra))
+    return np.vstack((path, end + d / length * extra))
 
 
 def run_physics_trial(
@@ -145,7 +164,7 @@ def run_physics_trial(
     world_path = field_to_world(pts)
     first = world_path[1] - world_path[0]
     start = Pose2D(world_path[0][0], world_path[0][1], math.atan2(first[1], first[0]))
-    walk_path = _extended(world_path, chosen.foot_length + 0.05)
+    walk_path = field_to_world(_into_end_zone(field, pts, chosen.foot_length / 2 + _PAST_LINE))
     steps = path_steps(walk_path, start, chosen)
     started = time.perf_counter()
     line = shapely.LineString(pts)
@@ -222,7 +241,8 @@ def _replan(walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset) -
     (:meth:`Walker.estimated_body` and the per-foot estimates); the body steps along
     ``path`` are planned from the estimated body pose, and the new footsteps are expressed
     relative to the landed foot's *planned* pose, the frame in which the controller places
-    its feet, so that the walk corrects what the estimate says went wrong.
+    its feet, so that the walk corrects what the estimate says went wrong. At the goal the
+    plan is only the step that brings the feet together.
     """
     pattern = walker.pattern
     if pattern is None:
@@ -239,8 +259,6 @@ def _replan(walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset) -
     try:
         steps = path_steps(path, body, preset)
     except ValueError:
-        return
-    if not steps:
         return
     swing = "right" if landed.side == "left" else "left"
     new_feet = feet_from_steps(body, steps, walker.size.hip_width, first=swing)
