@@ -141,14 +141,15 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
 
 
 def _command_validate_physics(
-    args: argparse.Namespace, field: Field, preset: str, seed: int
+    args: argparse.Namespace,
+    field: Field,
+    preset: str,
+    seed: int,
+    planner_config: _core.PlannerConfig,
 ) -> int:
     """``hpso validate --dynamics physics``: the plan walked by the balancing biped."""
     from hpso_cpp.walking.dynamic.field_trial import validate_physics
 
-    planner_config = _core.PlannerConfig(
-        refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
-    )
     validation = validate_physics(
         field,
         planner=args.method,
@@ -182,11 +183,11 @@ def _command_validate(args: argparse.Namespace) -> int:
         return validate_navigator(args, field, preset, seed)
     if args.vision:
         return _command_validate_vision(args, field, preset, seed)
-    if args.dynamics == "physics":
-        return _command_validate_physics(args, field, preset, seed)
     planner_config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
     )
+    if args.dynamics == "physics":
+        return _command_validate_physics(args, field, preset, seed, planner_config)
     validation = validate_plan(
         field,
         planner=args.method,
