@@ -55,7 +55,7 @@ __all__ = [
 REFEREE_HZ = 30.0
 #: How far (metres) the body aims past the finish line beyond half a foot length: room for
 #: the estimate to be that much ahead of the true pose.
-_PAST_LINE = 0.12
+_PAST_LINE = 0.2
 
 
 @dataclass(frozen=True)
