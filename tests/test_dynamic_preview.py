@@ -131,3 +131,18 @@ def test_pattern_rejects_same_side_twice() -> None:
         StepTiming(0.5, 0.5, 0.05)
     with pytest.raises(ValueError, match="side"):
         Footstep(0.0, 0.0, 0.0, "middle")
+
+
+def test_controller_and_noise_settings_refuse_bad_values() -> None:
+    from hpso_cpp.walking.dynamic.walker import ControllerConfig, WalkNoise
+
+    with pytest.raises(ValueError, match="leg_bend"):
+        ControllerConfig(leg_bend=1.2)
+    with pytest.raises(ValueError, match="position_gain"):
+        ControllerConfig(position_gain=-1.0)
+    with pytest.raises(ValueError, match="double_support_ratio"):
+        ControllerConfig(double_support_ratio=1.0)
+    with pytest.raises(ValueError, match="friction_range"):
+        WalkNoise(friction_range=(1.0, 0.5))
+    with pytest.raises(ValueError, match="seed"):
+        WalkNoise(seed=-1)

@@ -112,8 +112,23 @@ class ControllerConfig:
             raise ValueError(
                 f"control_substeps must be a positive int, got {self.control_substeps!r}"
             )
-        for name in ("com_gain",):
+        for name in (
+            "com_gain",
+            "position_gain",
+            "velocity_gain",
+            "swing_position_gain",
+            "swing_velocity_gain",
+            "spinning_friction",
+            "step_height_ratio",
+        ):
             non_negative(getattr(self, name), name)
+        positive(self.period_scale, "period_scale")
+        if not 0.0 < self.leg_bend < 1.0:
+            raise ValueError(f"leg_bend must be in (0, 1), got {self.leg_bend!r}")
+        if not 0.0 <= self.double_support_ratio < 1.0:
+            raise ValueError(
+                f"double_support_ratio must be in [0, 1), got {self.double_support_ratio!r}"
+            )
 
     @property
     def control_dt(self) -> float:
@@ -157,6 +172,15 @@ class WalkNoise:
     friction_range: tuple[float, float] = (0.7, 1.0)
     timing_std: float = 0.03
     gyro_drift_std: float = 0.002
+
+    def __post_init__(self) -> None:
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative int, got {self.seed!r}")
+        for name in ("joint_std", "joint_bias_std", "timing_std", "gyro_drift_std"):
+            non_negative(getattr(self, name), name)
+        low, high = self.friction_range
+        if not 0.0 < non_negative(low, "friction_range") <= non_negative(high, "friction_range"):
+            raise ValueError(f"friction_range must be 0 < low <= high, got {self.friction_range!r}")
 
 
 @dataclass(frozen=True)
