@@ -182,6 +182,38 @@ def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
             "a field carries its own start, finish and safety width; --start, --finish "
             "and --safety-width are for bitmap maps"
         )
+    if args.dynamics == "physics" and (not on_field or args.vision):
+        raise CliError(
+            "--dynamics physics walks a plan on a field description (JSON or the built-in "
+            "field), without --vision"
+        )
+
+
+def _command_validate_physics(
+    args: argparse.Namespace,
+    field: Field,
+    preset: str,
+    seed: int,
+    planner_config: _core.PlannerConfig,
+) -> int:
+    """``hpso validate --dynamics physics``: the plan walked by the balancing biped."""
+    from hpso_cpp.walking.dynamic.field_trial import validate_physics
+
+    validation = validate_physics(
+        field,
+        planner=args.method,
+        config=planner_config,
+        trials=args.trials,
+        preset=preset,
+        seed=seed,
+        resolution=args.resolution,
+    )
+    print(
+        f"field '{field.name}': {validation.planner} plan, seed {seed}; walking {args.trials} "
+        f"trials ({preset} biped, physics, ZMP preview control)"
+    )
+    print(validation.report())
+    return 0 if validation.success_rate >= args.min_success else 1
 
 
 def _command_validate(args: argparse.Namespace) -> int:
@@ -210,6 +242,8 @@ def _command_validate(args: argparse.Namespace) -> int:
     planner_config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
     )
+    if args.dynamics == "physics":
+        return _command_validate_physics(args, field, preset, seed, planner_config)
     validation = validate_plan(
         field,
         planner=args.method,
