@@ -23,7 +23,7 @@ def bitmap() -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def obstacle_map(bitmap: np.ndarray) -> h.ObstacleMap:
-    return h.ObstacleMap(bitmap)
+    return h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
 
 
 @pytest.fixture(scope="module")
@@ -42,30 +42,30 @@ def image() -> np.ndarray:
 @pytest.mark.parametrize("dtype", [np.float64, np.int32, np.uint16, np.int8])
 def test_map_rejects_other_dtypes(dtype: Any) -> None:
     with pytest.raises(TypeError, match=r"bitmap must have dtype uint8"):
-        h.ObstacleMap(np.zeros((4, 4), dtype=dtype))
+        h.ObstacleMap(np.zeros((4, 4), dtype=dtype), edge=h.MapEdge.FREE)
 
 
 @pytest.mark.parametrize("shape", [(5,), (2, 3, 4), ()])
 def test_map_rejects_wrong_dimensions(shape: tuple[int, ...]) -> None:
     with pytest.raises(ValueError, match=r"bitmap must be 2-D, got \d-D"):
-        h.ObstacleMap(np.zeros(shape, dtype=np.uint8))
+        h.ObstacleMap(np.zeros(shape, dtype=np.uint8), edge=h.MapEdge.FREE)
 
 
 @pytest.mark.parametrize("shape", [(0, 5), (5, 0), (0, 0)])
 def test_map_rejects_empty_arrays(shape: tuple[int, int]) -> None:
     with pytest.raises(ValueError, match=r"bitmap must not be empty"):
-        h.ObstacleMap(np.zeros(shape, dtype=np.uint8))
+        h.ObstacleMap(np.zeros(shape, dtype=np.uint8), edge=h.MapEdge.FREE)
 
 
 @pytest.mark.parametrize("resolution", [0.0, -1.0, NAN, INF, -INF])
 def test_map_rejects_bad_resolution(bitmap: np.ndarray, resolution: float) -> None:
     with pytest.raises(ValueError, match=r"resolution must be"):
-        h.ObstacleMap(bitmap, resolution)
+        h.ObstacleMap(bitmap, resolution, edge=h.MapEdge.FREE)
 
 
 def test_make_problem_rejects_bad_resolution(bitmap: np.ndarray) -> None:
     with pytest.raises(ValueError, match=r"resolution must be"):
-        h.make_problem(bitmap, resolution=0.0)
+        h.make_problem(bitmap, resolution=0.0, edge="free")
 
 
 # --------------------------------------------------------------------------------------------
@@ -99,13 +99,13 @@ def test_make_problem_rejects_bad_values(
     bitmap: np.ndarray, kwargs: dict[str, Any], pattern: str
 ) -> None:
     with pytest.raises(ValueError, match=pattern):
-        h.make_problem(bitmap, **kwargs)
+        h.make_problem(bitmap, **kwargs, edge="free")
 
 
 @pytest.mark.parametrize("start", ["ab", ["a", "b"], [None, object()]])
 def test_make_problem_rejects_non_numbers(bitmap: np.ndarray, start: Any) -> None:
     with pytest.raises(TypeError, match=r"start must be a point"):
-        h.make_problem(bitmap, start=start)
+        h.make_problem(bitmap, start=start, edge="free")
 
 
 def test_problem_validates_on_construction(obstacle_map: h.ObstacleMap) -> None:
@@ -353,7 +353,9 @@ def test_huge_close_radius_is_a_value_error() -> None:
 
 
 def test_interpreter_still_works(bitmap: np.ndarray) -> None:
-    problem = h.make_problem(bitmap, safety_width=2.0)
+    problem = h.make_problem(bitmap, safety_width=2.0, edge="free")
     result = h.path_fitness(problem, [[20.0, 19.0], [20.0, 0.0]])
     assert result.collision_free and result.length == pytest.approx(19.0)
-    assert h.ObstacleMap(np.ones((1, 1), dtype=np.uint8)).obstacles[0].area == 1
+    assert (
+        h.ObstacleMap(np.ones((1, 1), dtype=np.uint8), edge=h.MapEdge.FREE).obstacles[0].area == 1
+    )

@@ -16,7 +16,7 @@ def test_numpy_fitness_equals_the_core_on_random_paths() -> None:
     for _ in range(20):
         bitmap = random_map(rng, int(rng.integers(30, 70)), int(rng.integers(30, 70)), rects=6)
         height, width = bitmap.shape
-        problem = h.make_problem(bitmap, safety_width=float(rng.uniform(2.0, 14.0)))
+        problem = h.make_problem(bitmap, safety_width=float(rng.uniform(2.0, 14.0)), edge="free")
         for _ in range(8):
             n = int(rng.integers(2, 9))
             path = np.stack([rng.uniform(0, width - 1, n), rng.uniform(0, height - 1, n)], 1)
@@ -41,7 +41,7 @@ def test_numpy_pso_native_finds_a_path_on_an_easy_map() -> None:
     assert plan.path[-1][1] == pytest.approx(2.0)
     again = numpy_pso_native(bitmap, start, finish, 8.0, iterations=40, seed=3)
     assert np.array_equal(plan.path, again.path)
-    problem = h.make_problem(bitmap, start=start[0], finish=finish, safety_width=8.0)
+    problem = h.make_problem(bitmap, start=start[0], finish=finish, safety_width=8.0, edge="free")
     assert h.path_fitness(problem, plan.path).fitness == pytest.approx(plan.score.fitness)
 
 

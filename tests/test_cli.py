@@ -11,7 +11,7 @@ import pytest
 
 import hpso_cpp as h
 from hpso_cpp import _core, fields
-from hpso_cpp.cli import main
+from hpso_cpp.cli import EXIT_NO_WAY, main
 
 
 def test_field_writes_figure_and_summary(
@@ -257,6 +257,7 @@ def test_plan_on_a_map_file_draws_a_seed(
     np.save(tmp_path / "map.npy", bitmap)
     summary = tmp_path / "plan.json"
     argv = ["plan", str(tmp_path / "map.npy"), "--safety-width", "0.05", "--iterations", "30"]
+    argv += ["--start", "0.25", "0.05", "--goal", "0.25", "0.55"]  # metres, y up
     status = main([*argv, "--method", "pso-native", "--json", str(summary)])
     record = json.loads(summary.read_text())
     assert status == (0 if record["collision_free"] else 1)  # the drawn seed decides
@@ -265,11 +266,22 @@ def test_plan_on_a_map_file_draws_a_seed(
     assert isinstance(record["seed"], int) and f"seed {record['seed']}" in capsys.readouterr().out
 
 
-def test_plan_exits_1_when_no_free_path_exists(tmp_path: Path) -> None:
+def test_plan_exits_3_at_once_when_no_free_path_can_exist(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     bitmap = np.zeros((40, 30), np.uint8)
     bitmap[20:22, :] = 1
     np.save(tmp_path / "wall.npy", bitmap)
-    assert main(["plan", str(tmp_path / "wall.npy"), "--iterations", "10", "--seed", "2"]) == 1
+    argv = ["plan", str(tmp_path / "wall.npy"), "--iterations", "100000", "--seed", "2"]
+    argv += ["--safety-width", "0.04", "--start", "0.15", "0.05", "--goal", "0.15", "0.35"]
+    assert main(argv) == EXIT_NO_WAY == 3
+    captured = capsys.readouterr()
+    assert "no way: no collision-free path joins the start (0.150, 0.050) m" in captured.err
+    assert "h-pso:" not in captured.out  # refused before planning
+    # A gap in the wall opens a way: the request passes and the planner runs.
+    bitmap[20:22, 10:18] = 0
+    np.save(tmp_path / "wall.npy", bitmap)
+    assert main([*argv[:3], "10", *argv[4:]]) in (0, 1)
 
 
 @pytest.mark.parametrize(

@@ -151,7 +151,7 @@ def test_clearance_of_a_known_path_on_a_known_map() -> None:
     # One vertex: distance to a point. An empty map: infinite.
     assert ev.path_clearance(bitmap, [(23.0, 14.0)]) == pytest.approx(5.0)
     assert ev.path_clearance(np.zeros((5, 5), np.uint8), [(0.0, 0.0), (4.0, 4.0)]) == math.inf
-    obstacle_map = h.ObstacleMap(bitmap, 0.01)
+    obstacle_map = h.ObstacleMap(bitmap, 0.01, edge=h.MapEdge.FREE)
     assert ev.path_clearance(obstacle_map, path) == ev.path_clearance(bitmap, path)
 
 
@@ -162,7 +162,7 @@ def test_clearance_agrees_with_the_distance_map_and_decides_collision_freedom(
 
     for _ in range(5):
         bitmap = random_map(rng, 90, 70, rects=5)
-        problem = h.make_problem(bitmap, safety_width=12.0)
+        problem = h.make_problem(bitmap, safety_width=12.0, edge="free")
         distance = np.asarray(problem.map.distance, dtype=np.float64)
         for _ in range(20):
             path = rng.uniform([0, 0], [69, 89], size=(5, 2))

@@ -92,10 +92,10 @@ def test_constants() -> None:
 
 
 def test_default_field_dimensions(field: Field) -> None:
-    assert (field.width, field.height) == (3.5, 4.5)
-    assert field.shape(RES) == (450, 350)
-    assert field.shape(0.02) == (225, 175)
-    assert field.shape(0.03) == (150, 117)  # 116.67 rounds to 117
+    assert (field.width, field.height) == (3.5, 4.65)
+    assert field.shape(RES) == (465, 350)
+    assert field.shape(0.02) == (233, 175)  # 232.5 rounds up
+    assert field.shape(0.03) == (155, 117)  # 116.67 rounds to 117
     assert field.finish == ((0.0, 0.4), (3.5, 0.4))
     assert field.start == (1.75, 4.4)
     assert field.safety_width == 0.4
@@ -279,7 +279,7 @@ def test_bad_resolution(field: Field, resolution: float) -> None:
 
 def test_rasterise_types(raster: tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8]]) -> None:
     bitmap, class_map = raster
-    assert bitmap.shape == class_map.shape == (450, 350)
+    assert bitmap.shape == class_map.shape == (465, 350)
     assert bitmap.dtype == class_map.dtype == np.uint8
     assert bitmap.flags.c_contiguous and class_map.flags.c_contiguous
     np.testing.assert_array_equal(bitmap, (class_map != 0).astype(np.uint8))
@@ -331,7 +331,7 @@ def test_rasterise_coarse_resolution_keeps_thin_walls(field: Field) -> None:
 def test_render_colours(field: Field) -> None:
     image = field.render_bgr(RES)
     _, class_map = field.rasterise(RES)
-    assert image.shape == (450, 350, 3) and image.dtype == np.uint8
+    assert image.shape == (465, 350, 3) and image.dtype == np.uint8
     assert image.flags.c_contiguous
     np.testing.assert_array_equal(image[class_map == 0][0], FIRA_COLOURS_BGR["carpet"])
     assert (image[class_map == 0] == FIRA_COLOURS_BGR["carpet"]).all()
@@ -368,7 +368,7 @@ def test_render_noise_is_seeded(field: Field) -> None:
 
 def test_render_noise_without_seed(field: Field) -> None:
     image = field.render_bgr(0.05, noise_sigma=3.0)
-    assert image.shape == (90, 70, 3) and image.dtype == np.uint8
+    assert image.shape == (93, 70, 3) and image.dtype == np.uint8
 
 
 def test_render_noise_clips() -> None:
@@ -439,7 +439,7 @@ def test_field_accepts_integer_and_list_input() -> None:
         (set_key("width", float("inf")), "width"),
         (set_key("height", -4.5), "height"),
         (set_key("safety_width", 0.0), "safety_width"),
-        (set_key("start", [1.75, 4.6]), "start"),
+        (set_key("start", [1.75, 4.7]), "start"),
         (set_key("start", [1.75]), "start"),
         (set_key("finish", [[0.0, 0.4]]), "finish"),
         (set_key("finish", [[0.0, 0.4], [0.0, 0.4]]), "finish"),

@@ -27,7 +27,7 @@ def test_matches_brute_force_on_random_maps(rng: np.random.Generator) -> None:
     for _ in range(40):
         height, width = int(rng.integers(15, 90)), int(rng.integers(15, 90))
         bitmap = random_map(rng, height, width)
-        problem = h.make_problem(bitmap)
+        problem = h.make_problem(bitmap, edge="free")
         for _ in range(8):
             vertices = int(rng.integers(2, 10))
             safety_width = float(rng.uniform(0.0, 15.0))
@@ -53,7 +53,7 @@ def test_matches_brute_force_on_random_maps(rng: np.random.Generator) -> None:
 def test_fitness_above_k_bias_iff_collision_free(rng: np.random.Generator) -> None:
     bitmap = np.zeros((60, 60), dtype=np.uint8)
     bitmap[25:35, 20:40] = 1
-    problem = h.make_problem(bitmap, safety_width=6.0)
+    problem = h.make_problem(bitmap, safety_width=6.0, edge="free")
     paths = np.stack([random_path(rng, 60, 60, 3) for _ in range(300)])
     out = h.batch_fitness(problem, paths)
     assert out["collision_free"].any() and not out["collision_free"].all()
@@ -62,7 +62,7 @@ def test_fitness_above_k_bias_iff_collision_free(rng: np.random.Generator) -> No
 
 def test_batch_equals_single_on_any_thread_count(rng: np.random.Generator) -> None:
     bitmap = random_map(rng, 120, 100, rects=12)
-    problem = h.make_problem(bitmap, safety_width=9.0)
+    problem = h.make_problem(bitmap, safety_width=9.0, edge="free")
     paths = np.stack([random_path(rng, 120, 100, 8) for _ in range(500)])
     one = h.batch_fitness(problem, paths, threads=1)
     two = h.batch_fitness(problem, paths, threads=2)
@@ -77,7 +77,7 @@ def test_batch_equals_single_on_any_thread_count(rng: np.random.Generator) -> No
 def test_hand_computed_wall_overlap() -> None:
     bitmap = np.zeros((100, 100), dtype=np.uint8)
     bitmap[:, 70:80] = 1
-    problem = h.make_problem(bitmap, safety_width=10.0)
+    problem = h.make_problem(bitmap, safety_width=10.0, edge="free")
     # The band around x = 66 reaches x <= 71: columns 70 and 71 of every row, once each
     # although the path revisits the rows.
     path = [[66, 99], [66, 20], [66, 60], [66, 0]]
@@ -99,7 +99,7 @@ def test_paper_constants_are_the_defaults() -> None:
 def test_evaluator_keeps_the_map_alive() -> None:
     bitmap = np.zeros((30, 30), dtype=np.uint8)
     bitmap[10:20, 10:20] = 1
-    evaluator = h.FitnessEvaluator(h.ObstacleMap(bitmap), 2.0)
+    evaluator = h.FitnessEvaluator(h.ObstacleMap(bitmap, edge=h.MapEdge.FREE), 2.0)
     del bitmap
     import gc
 

@@ -44,7 +44,7 @@ def rect(x0: float, y0: float, x1: float, y1: float, kind: str = "wall") -> Fiel
 
 
 def adult_field(*obstacles: FieldObstacle) -> Field:
-    """An empty adult-size field (3.5 x 4.6 m, start (1.75, 4.5), finish at y = 0.5)."""
+    """An empty adult-size field (3.5 x 4.75 m, start (1.75, 4.5), finish at y = 0.5)."""
     p = PRESETS["adult"]
     return Field("hand-made", p.width, p.height, p.start, p.finish, p.safety_width, obstacles)
 
@@ -91,7 +91,9 @@ def test_presets_follow_the_rules_table() -> None:
         assert preset.wall_count[0] >= 5
         assert preset.wall_length[0] >= 0.40 and preset.v_arm_length[0] >= 0.40
         assert preset.gate_length[0] >= 0.50
-        assert preset.height == pytest.approx(preset.end_zone + preset.length + 0.10)
+        # Behind the start the map holds the start's free disc C, so the robot stands inside.
+        assert preset.behind_start == preset.start_free_radius > preset.safety_width / 2
+        assert preset.height == pytest.approx(preset.end_zone + preset.length + preset.behind_start)
 
 
 @pytest.mark.parametrize(
@@ -272,11 +274,12 @@ def test_generated_fields_are_pinned() -> None:
     assert digests == PINNED_DIGESTS
 
 
-#: sha256 of the sorted-key JSON of seed 0's fields.
+#: sha256 of the sorted-key JSON of seed 0's fields (their obstacles are those drawn with
+#: 0.10 m behind the start; only the map's height grew with behind_start = C).
 PINNED_DIGESTS = {
-    ("adult", False): "2046a87e5195d91e84cd4ca62628cd9d51fbcea630143644749e2037e9d54378",
-    ("kid", False): "bdedcf9d93612839412332d7704a07fb0ca9ee050169f76531f069f03e73220f",
-    ("adult", True): "020dbaa0ce24396f16c980b16059c84060057434b6839a7a635ea4b525f5c204",
+    ("adult", False): "7f22317f62186430f35d7c811eca9e46316c6166a53caa4e1011c25cf26ff2f2",
+    ("kid", False): "bb3b6ca612a616a52537978a2843211b863861cfa39b69f111a9fb76514b6c6b",
+    ("adult", True): "13561c25556c13f31563a5cd0a28d18844ae60b4fbe77380af910eb9bd9fd1c2",
 }
 
 

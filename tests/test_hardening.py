@@ -58,6 +58,7 @@ def _score(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> h.Fitne
         start=tuple(path[0]),
         finish=(tuple(path[-1]), tuple(path[-1])),
         safety_width=safety_width,
+        edge="free",
     )
     return h.path_fitness(problem, path)
 
@@ -79,7 +80,7 @@ def test_huge_safety_width_still_counts_a_full_width_wall(safety_width: float) -
 def test_huge_safety_width_plans_no_path_through_a_wall() -> None:
     bitmap = np.zeros((40, 30), np.uint8)
     bitmap[20, :] = 1
-    problem = h.make_problem(bitmap, safety_width=4.4e9)
+    problem = h.make_problem(bitmap, safety_width=4.4e9, edge="free")
     result = h.plan(h.PlanningContext(problem), h.PlannerConfig(iterations=5), "h-pso", seed=1)
     assert result.status != h.PlanStatus.FOUND
     assert result.touch > 0
@@ -98,10 +99,15 @@ def test_cli_score_with_a_huge_safety_width_is_not_collision_free(
     through = [[width / 2.0, height - 1.0], [width / 2.0, 0.0]]
     path_file = Path(str(tmp_path)) / "through.json"
     path_file.write_text(json.dumps({"path": through}))
-    assert main(["score", str(path_file), "--safety-width", "1e8", "--json"]) == 0
+    argv = ["score", str(path_file), "--safety-width", "1e8", "--json", "--edge", "free"]
+    assert main(argv) == 0
     record = json.loads(capsys.readouterr().out)
     assert record["collision_free"] is False
     assert record["touch"] == problem.map.obstacle_pixels  # the region is the whole map
+    # Beyond an obstacle edge the region also covers the ring the fitness frames the map by.
+    assert main(argv[:-2]) == 0
+    framed = json.loads(capsys.readouterr().out)
+    assert framed["touch"] > record["touch"] + 2 * (height + width)
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,7 +195,7 @@ def test_map_shortest_path_at_small_widths_is_collision_free() -> None:
         start = (float(rng.integers(0, width)), float(height - 1))
         bitmap[height - 1, int(start[0])] = 0
         safety_width = float(rng.choice([0.0, 5e-324, rng.uniform(0.0, 1.0), 1.0]))
-        problem = h.make_problem(bitmap, start=start, safety_width=safety_width)
+        problem = h.make_problem(bitmap, start=start, safety_width=safety_width, edge="free")
         optimum = _core.map_shortest_path(problem)
         if not optimum.feasible:
             continue
@@ -220,9 +226,9 @@ def test_obstacle_map_refuses_huge_shapes_before_copying(
     with pytest.raises(
         ValueError, match=r"bitmap of \d+ x \d+ pixels.*above the limit of 67108864"
     ):
-        h.ObstacleMap(view)
+        h.ObstacleMap(view, edge=h.MapEdge.FREE)
     with pytest.raises(ValueError, match=r"kMaxMapPixels"):
-        h.make_problem(view)
+        h.make_problem(view, edge="free")
 
 
 @pytest.mark.parametrize("shape", [(2**32 + 3, 1, 3), (1, 2**31 + 3, 3), (2**14, 2**14, 3)])
@@ -237,12 +243,12 @@ def test_segment_colours_checks_the_channels_before_copying() -> None:
 
 
 def test_a_map_at_the_limit_is_still_accepted() -> None:
-    obstacle_map = h.ObstacleMap(np.zeros((1, 2**16), np.uint8))
+    obstacle_map = h.ObstacleMap(np.zeros((1, 2**16), np.uint8), edge=h.MapEdge.FREE)
     assert obstacle_map.shape == (1, 2**16)
 
 
 def test_batch_fitness_refuses_more_vertices_than_the_limit() -> None:
-    problem = h.make_problem(np.zeros((10, 10), np.uint8))
+    problem = h.make_problem(np.zeros((10, 10), np.uint8), edge="free")
     paths = np.broadcast_to(np.zeros(2), (1, 2**20 + 1, 2))
     with pytest.raises(ValueError, match=r"vertex count N is 1048577, above the limit of 1048576"):
         h.batch_fitness(problem, paths)
@@ -320,13 +326,15 @@ def test_path_clearance_ignores_writes_after_the_map_was_built() -> None:
 
     bitmap = np.zeros((40, 40), np.uint8)
     bitmap[20, 5] = 1
-    obstacle_map = h.ObstacleMap(bitmap)  # views bitmap without copying
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)  # views bitmap without copying
     path = np.array([[30.0, 39.0], [30.0, 0.0]])
     before = measures.path_clearance(obstacle_map, path)
     bitmap[20, 30] = 1  # a write the map does not see
     after = measures.path_clearance(obstacle_map, path)
     assert before == after == 25.0
-    problem = h.make_problem(obstacle_map, start=(30.0, 39.0), finish=(30.0, 0.0), safety_width=2)
+    problem = h.make_problem(
+        obstacle_map, start=(30.0, 39.0), finish=(30.0, 0.0), safety_width=2, edge="free"
+    )
     assert h.path_fitness(problem, path).collision_free  # the fitness agrees
     assert measures.path_clearance(bitmap, path) == 0.0  # the array itself is read as it is
 
@@ -425,7 +433,9 @@ def test_cli_field_refuses_a_zero_resolution_on_images_and_arrays(
 
 
 def test_refine_path_refuses_a_sample_spacing_that_exhausts_memory() -> None:
-    problem = h.make_problem(np.zeros((60, 40), np.uint8), start=(20.0, 59.0), safety_width=4.0)
+    problem = h.make_problem(
+        np.zeros((60, 40), np.uint8), start=(20.0, 59.0), safety_width=4.0, edge="free"
+    )
     context = h.PlanningContext(problem)
     path = np.array([[20.0, 59.0], [5.0, 30.0], [20.0, 0.0]])
     config = h.RefineConfig()

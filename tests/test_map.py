@@ -45,7 +45,7 @@ def test_components_match_opencv() -> None:
     """Labels, areas, centroids and boxes equal cv2's 8-connected components."""
     checked_obstacles = 0
     for bitmap in seeded_maps(150, seed=101):
-        obstacle_map = h.ObstacleMap(bitmap, 0.01)
+        obstacle_map = h.ObstacleMap(bitmap, 0.01, edge=h.MapEdge.FREE)
         count, labels, stats, centroids = cv2.connectedComponentsWithStats(
             (bitmap != 0).astype(np.uint8), connectivity=8, ltype=cv2.CV_32S
         )
@@ -72,7 +72,7 @@ def test_components_diagonal_touch_is_one_obstacle() -> None:
     bitmap = np.zeros((5, 6), dtype=np.uint8)
     bitmap[0, 0] = bitmap[1, 1] = bitmap[2, 2] = 1  # one diagonal chain
     bitmap[4, 5] = 1  # a separate pixel
-    obstacle_map = h.ObstacleMap(bitmap)
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
     assert [o.area for o in obstacle_map.obstacles] == [3, 1]
     np.testing.assert_allclose(obstacle_map.obstacles[0].centroid, [1.0, 1.0])
     np.testing.assert_allclose(obstacle_map.obstacles[1].centroid, [5.0, 4.0])
@@ -85,7 +85,7 @@ def test_distance_matches_opencv() -> None:
     for bitmap in seeded_maps(120, seed=202):
         if not bitmap.any():
             continue
-        distance = h.ObstacleMap(bitmap).distance
+        distance = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE).distance
         assert distance.dtype == np.float32
         np.testing.assert_allclose(distance, opencv_distance(bitmap), rtol=0, atol=1e-3)
         assert np.all(distance[bitmap != 0] == 0.0)
@@ -98,7 +98,7 @@ def test_distance_matches_brute_force_on_small_maps() -> None:
     for bitmap in seeded_maps(60, seed=303, max_side=30):
         if not bitmap.any():
             continue
-        distance = h.ObstacleMap(bitmap).distance
+        distance = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE).distance
         np.testing.assert_allclose(distance, brute_force_distance(bitmap), rtol=1e-6, atol=1e-4)
 
 
@@ -106,7 +106,7 @@ def test_distance_hand_computed() -> None:
     """One obstacle pixel at (x=1, y=2): distance is the Euclidean norm of the offset."""
     bitmap = np.zeros((4, 5), dtype=np.uint8)
     bitmap[2, 1] = 1
-    distance = h.ObstacleMap(bitmap).distance
+    distance = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE).distance
     assert distance[2, 1] == 0.0
     assert distance[2, 4] == pytest.approx(3.0, abs=1e-3)
     assert distance[0, 0] == pytest.approx(np.sqrt(5.0), abs=1e-3)
@@ -114,7 +114,7 @@ def test_distance_hand_computed() -> None:
 
 
 def test_map_without_obstacles_is_inf_everywhere() -> None:
-    obstacle_map = h.ObstacleMap(np.zeros((7, 9), dtype=np.uint8))
+    obstacle_map = h.ObstacleMap(np.zeros((7, 9), dtype=np.uint8), edge=h.MapEdge.FREE)
     assert obstacle_map.obstacles == []
     assert obstacle_map.obstacle_pixels == 0
     assert np.all(np.isposinf(obstacle_map.distance))
@@ -124,7 +124,7 @@ def test_map_without_obstacles_is_inf_everywhere() -> None:
 def test_properties_and_occupied() -> None:
     rng = np.random.default_rng(404)
     bitmap = random_map(rng, 23, 31)
-    obstacle_map = h.ObstacleMap(bitmap, 0.02)
+    obstacle_map = h.ObstacleMap(bitmap, 0.02, edge=h.MapEdge.FREE)
     assert obstacle_map.shape == (23, 31)
     assert (obstacle_map.height, obstacle_map.width) == (23, 31)
     assert obstacle_map.resolution == 0.02
@@ -137,7 +137,7 @@ def test_properties_and_occupied() -> None:
 def test_contiguous_uint8_is_not_copied() -> None:
     bitmap = np.zeros((12, 17), dtype=np.uint8)
     bitmap[3:6, 4:9] = 1
-    obstacle_map = h.ObstacleMap(bitmap)
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
     assert np.shares_memory(obstacle_map.bitmap, bitmap)
     np.testing.assert_array_equal(obstacle_map.bitmap, bitmap)
 
@@ -160,8 +160,8 @@ def test_other_layouts_equal_a_contiguous_copy(
     base = random_map(rng, 40, 50, rects=10) * np.uint8(3)
     view = make_view(base)
     before = view.copy()
-    reference = h.ObstacleMap(np.ascontiguousarray(view, dtype=np.uint8))
-    obstacle_map = h.ObstacleMap(view)
+    reference = h.ObstacleMap(np.ascontiguousarray(view, dtype=np.uint8), edge=h.MapEdge.FREE)
+    obstacle_map = h.ObstacleMap(view, edge=h.MapEdge.FREE)
     assert obstacle_map.shape == view.shape
     np.testing.assert_array_equal(obstacle_map.bitmap != 0, view != 0)
     np.testing.assert_array_equal(obstacle_map.labels, reference.labels)
@@ -173,7 +173,7 @@ def test_other_layouts_equal_a_contiguous_copy(
 def test_bool_bitmap_becomes_zero_one() -> None:
     bitmap = np.zeros((6, 6), dtype=bool)
     bitmap[1:3, 2:5] = True
-    obstacle_map = h.ObstacleMap(bitmap)
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
     assert obstacle_map.bitmap.dtype == np.uint8
     np.testing.assert_array_equal(obstacle_map.bitmap, bitmap.astype(np.uint8))
     assert obstacle_map.obstacles[0].area == 6
@@ -182,7 +182,7 @@ def test_bool_bitmap_becomes_zero_one() -> None:
 def test_returned_arrays_are_read_only() -> None:
     bitmap = np.zeros((8, 8), dtype=np.uint8)
     bitmap[2:4, 2:4] = 1
-    obstacle_map = h.ObstacleMap(bitmap)
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
     for array in (obstacle_map.bitmap, obstacle_map.labels, obstacle_map.distance):
         assert not array.flags.writeable
         with pytest.raises(ValueError, match="read-only"):
@@ -194,7 +194,7 @@ def test_user_array_is_never_modified() -> None:
     rng = np.random.default_rng(606)
     bitmap = random_map(rng, 30, 30) * rng.integers(1, 256, size=(30, 30)).astype(np.uint8)
     before = bitmap.copy()
-    obstacle_map = h.ObstacleMap(bitmap)
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
     _ = (obstacle_map.labels, obstacle_map.distance, obstacle_map.obstacles)
     h.compute_potential_field(obstacle_map, h.Segment([0.0, 0.0], [29.0, 0.0]))
     np.testing.assert_array_equal(bitmap, before)
@@ -203,7 +203,7 @@ def test_user_array_is_never_modified() -> None:
 
 @pytest.mark.parametrize("value", [0, 1, 255])
 def test_one_by_one_maps(value: int) -> None:
-    obstacle_map = h.ObstacleMap(np.full((1, 1), value, dtype=np.uint8))
+    obstacle_map = h.ObstacleMap(np.full((1, 1), value, dtype=np.uint8), edge=h.MapEdge.FREE)
     assert obstacle_map.shape == (1, 1)
     if value:
         assert len(obstacle_map.obstacles) == 1
@@ -220,7 +220,7 @@ def test_map_keeps_the_buffer_alive() -> None:
     rng = np.random.default_rng(707)
     bitmap = random_map(rng, 64, 48) * np.uint8(9)
     expected = bitmap.copy()
-    obstacle_map = h.ObstacleMap(bitmap)
+    obstacle_map = h.ObstacleMap(bitmap, edge=h.MapEdge.FREE)
     del bitmap
     gc.collect()
     np.testing.assert_array_equal(obstacle_map.bitmap, expected)
@@ -231,8 +231,8 @@ def test_map_keeps_the_buffer_alive() -> None:
 def test_views_keep_the_map_alive() -> None:
     bitmap = np.zeros((20, 20), dtype=np.uint8)
     bitmap[5:10, 5:10] = 1
-    labels = h.ObstacleMap(bitmap.copy()).labels
-    distance = h.ObstacleMap(bitmap.copy()).distance
+    labels = h.ObstacleMap(bitmap.copy(), edge=h.MapEdge.FREE).labels
+    distance = h.ObstacleMap(bitmap.copy(), edge=h.MapEdge.FREE).distance
     gc.collect()
     np.testing.assert_array_equal(labels, bitmap.astype(np.int32))
     np.testing.assert_allclose(distance, opencv_distance(bitmap), atol=1e-3)
@@ -240,12 +240,16 @@ def test_views_keep_the_map_alive() -> None:
 
 def test_writes_to_the_viewed_array_do_not_change_the_map() -> None:
     bitmap = np.zeros((60, 40), np.uint8)
-    problem = h.make_problem(bitmap, start=(20, 59), finish=((0, 0), (39, 0)), safety_width=6)
+    problem = h.make_problem(
+        bitmap, start=(20, 59), finish=((0, 0), (39, 0)), safety_width=6, edge="free"
+    )
     path = np.array([[20.0, 59.0], [20.0, 30.0], [20.0, 0.0]])
     before = h.path_fitness(problem, path)
     bitmap[25:35, 10:30] = 1  # a wall across the path, after the map was built
     after = h.path_fitness(problem, path)
     assert (after.fitness, after.touch) == (before.fitness, before.touch)
     assert problem.map.obstacle_pixels == 0
-    rebuilt = h.make_problem(bitmap, start=(20, 59), finish=((0, 0), (39, 0)), safety_width=6)
+    rebuilt = h.make_problem(
+        bitmap, start=(20, 59), finish=((0, 0), (39, 0)), safety_width=6, edge="free"
+    )
     assert h.path_fitness(rebuilt, path).touch > 0

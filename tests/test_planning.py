@@ -13,6 +13,7 @@ import pytest
 import hpso_cpp as h
 from conftest import brute_force_touch, random_map, reference_fitness
 from hpso_cpp import _core, planning
+from hpso_cpp.frames import MapFrame
 
 METHODS = [method.label for method in _core.all_methods()]
 K_BIAS = h.FitnessConfig().k_bias
@@ -34,12 +35,12 @@ def blocked_bitmap() -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def easy() -> h.PlanningContext:
-    return planning.context(h.make_problem(easy_bitmap(), safety_width=8.0))
+    return planning.context(h.make_problem(easy_bitmap(), safety_width=8.0, edge="free"))
 
 
 @pytest.fixture(scope="module")
 def blocked() -> h.PlanningContext:
-    return planning.context(h.make_problem(blocked_bitmap(), safety_width=4.0))
+    return planning.context(h.make_problem(blocked_bitmap(), safety_width=4.0, edge="free"))
 
 
 @pytest.fixture(scope="module")
@@ -230,8 +231,8 @@ def test_plan_batch_builds_one_context_per_distinct_problem(
         return build(problem, *args, **kwargs)
 
     monkeypatch.setattr(planning, "context", counting)
-    one = h.make_problem(easy_bitmap(), safety_width=8.0)
-    other = h.make_problem(easy_bitmap(), safety_width=6.0)
+    one = h.make_problem(easy_bitmap(), safety_width=8.0, edge="free")
+    other = h.make_problem(easy_bitmap(), safety_width=6.0, edge="free")
     config = h.PlannerConfig(iterations=5)
     h.plan_batch([one, other, one, one, other], range(5), config)
     assert built == [one, other]
@@ -256,7 +257,9 @@ def test_properties_on_random_maps() -> None:
         finish = rng.uniform(0, 1, (2, 2)) * corner
         if case % 5 == 0:
             start = start[0]  # a point start, as on the FIRA field
-        problem = h.make_problem(bitmap, start, finish, safety_width=float(rng.uniform(0.0, 10.0)))
+        problem = h.make_problem(
+            bitmap, start, finish, safety_width=float(rng.uniform(0.0, 10.0)), edge="free"
+        )
         iterations = int(rng.integers(5, 40))
         snapshot_iterations = [0, iterations // 2, iterations]
         config = h.PlannerConfig(
@@ -363,7 +366,6 @@ def test_fuzzy_w_big_outside_its_range_raises(easy: h.PlanningContext, w_big: fl
             lambda c: h.plan_batch([c.problem, c], [1, 2], fitness_config=h.FitnessConfig()),
             r"problems\[1\] is a PlanningContext",
         ),
-        (lambda c: planning.result_to_dict(h.plan(c, seed=1), resolution=0.0), "resolution"),
     ],
 )
 def test_bad_values_raise_value_error(easy: h.PlanningContext, call: Any, message: str) -> None:
@@ -405,16 +407,20 @@ def test_wrong_types_raise_type_error(easy: h.PlanningContext, call: Any, messag
 
 def test_result_to_dict_is_json_ready(easy: h.PlanningContext) -> None:
     result = h.plan(easy, h.PlannerConfig(iterations=30), "h-pso", 9)
-    resolution = easy.problem.map.resolution
-    record = planning.result_to_dict(result, resolution)
+    frame = MapFrame.of_map(easy.problem.map)
+    resolution = frame.resolution
+    record = planning.result_to_dict(result, frame)
     text = json.dumps(record, allow_nan=False)
     back = json.loads(text)
     assert back["method"] == "h-pso" and back["status"] == "found"
     assert back["seed"] == 9 and back["restarts"] == result.restarts
     assert back["fitness"] == result.fitness and back["collision_free"] is True
     np.testing.assert_array_equal(back["path"], result.path)
-    np.testing.assert_array_equal(back["path_m"], result.path * resolution)
+    np.testing.assert_array_equal(back["path_m"], frame.to_world(result.path))
     assert back["length_m"] == result.length * resolution
+    assert back["frame"]["origin"] == [0.0, 0.0, 0.0] and back["frame"]["frame_id"] == "map"
+    with pytest.raises(TypeError, match="frame must be a MapFrame"):
+        planning.result_to_dict(result, resolution)  # type: ignore[arg-type]
     assert set(back["history"]) == set(result.history)
     for key, values in result.history.items():
         np.testing.assert_array_equal(back["history"][key], values)

@@ -18,7 +18,9 @@ def block_context() -> h.PlanningContext:
     """200 x 200 px, one block left of centre, w = 30 px, start (100, 199), finish the top."""
     bitmap = np.zeros((200, 200), np.uint8)
     bitmap[80:120, 60:120] = 1
-    problem = h.make_problem(bitmap, start=(100, 199), finish=((0, 0), (199, 0)), safety_width=30)
+    problem = h.make_problem(
+        bitmap, start=(100, 199), finish=((0, 0), (199, 0)), safety_width=30, edge="free"
+    )
     return planning.context(problem)
 
 
@@ -173,6 +175,7 @@ def test_cli_optimal_on_a_bitmap_map(tmp_path: Path, capsys: pytest.CaptureFixtu
     np.save(tmp_path / "map.npy", bitmap)
     out = tmp_path / "optimal.json"
     args = ["plan", str(tmp_path / "map.npy"), "--method", "optimal", "--safety-width", "0.2"]
+    args += ["--pixels", "--edge", "free", "--finish", "0", "0", "99", "0"]
     assert main([*args, "--start", "60", "119", "--json", str(out)]) == 0
     record = json.loads(out.read_text())
     assert record["computed_on"] == "bitmap" and record["collision_free"]
@@ -180,9 +183,12 @@ def test_cli_optimal_on_a_bitmap_map(tmp_path: Path, capsys: pytest.CaptureFixtu
     # Round the wall's left end: longer than the straight 119 px drop.
     assert 119.0 < record["length"] < 160.0
     assert "the bitmap's obstacle outlines" in capsys.readouterr().out
-    # The bitmap's default start is its bottom edge, a segment: refused with a hint.
-    assert main(args) == 2
+    # A start segment along the bottom edge: refused with a hint.
+    assert main([*args, "--start", "0", "119", "99", "119"]) == 2
     assert "needs a point start" in capsys.readouterr().err
+    # A bitmap has no start and goal of its own.
+    assert main(args[:6]) == 2
+    assert "give --start X Y and --goal X Y" in capsys.readouterr().err
     (tmp_path / "bad.json").write_text("[1, 2]")
     assert main(["plan", str(tmp_path / "bad.json")]) == 2
     assert "field description" in capsys.readouterr().err

@@ -1,4 +1,6 @@
 // Bindings of the map, the problem and colour segmentation.
+#include <array>
+
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -17,7 +19,9 @@ using hpso::bindings::readonly_view;
 
 namespace {
 
-ObstacleMap map_from_array(const py::array& bitmap, double resolution) {
+ObstacleMap map_from_array(const py::array& bitmap, double resolution, MapEdge edge,
+                           const std::array<double, 3>& origin) {
+    const MapOrigin placed{origin[0], origin[1], origin[2]};
     py::array bytes = as_byte_array(bitmap, "bitmap", 2);
     const auto height = bytes.shape(0), width = bytes.shape(1);
     if (height < 1 || width < 1) {
@@ -29,7 +33,8 @@ ObstacleMap map_from_array(const py::array& bitmap, double resolution) {
     auto owner = keep_alive(bytes);
     py::gil_scoped_release release;
     return ObstacleMap(data, static_cast<int>(height), static_cast<int>(width),
-                       static_cast<std::ptrdiff_t>(width), resolution, std::move(owner));
+                       static_cast<std::ptrdiff_t>(width), resolution, std::move(owner), edge)
+        .with_origin(placed);
 }
 
 Segment segment_from(const Vec2& a, const std::optional<Vec2>& b) { return {a, b.value_or(a)}; }
@@ -48,6 +53,11 @@ void bind_map(py::module_& m) {
             "Bounding box (x, y, width, height) in pixels.")
         .def("__repr__", [](const Obstacle& value) { return to_string(value); });
 
+    py::enum_<MapEdge>(m, "MapEdge", "What lies beyond a map's edge.")
+        .value("OBSTACLE", MapEdge::Obstacle,
+               "A ring of obstacles: safety regions may not reach past the edge.")
+        .value("FREE", MapEdge::Free, "Nothing: only a path's vertices stay in the map.");
+
     py::class_<ObstacleMap>(m, "ObstacleMap",
                             "An obstacle bitmap (0 free, nonzero obstacle) with its connected\n"
                             "components (8-connected) and Euclidean distance map.\n\n"
@@ -55,13 +65,34 @@ void bind_map(py::module_& m) {
                             "alive by the map; do not modify it afterwards (the derived data\n"
                             "would go stale). Other layouts and bool arrays are copied.")
         .def(py::init(&map_from_array), "bitmap"_a, "resolution"_a = 0.01,
-             "bitmap: uint8 or bool array (H, W); resolution: metres per pixel.")
+             py::arg_v("edge", MapEdge::Obstacle, "MapEdge.OBSTACLE"), "origin"_a = std::array<double, 3>{0.0, 0.0, 0.0},
+             "bitmap: uint8 or bool array (H, W); resolution: metres per pixel; edge: what\n"
+             "lies beyond the map's edge (an obstacle unless MapEdge.FREE); origin: (x, y,\n"
+             "yaw) of the lower-left corner of the lower-left cell in the world frame (ROS\n"
+             "map_server), carried for hpso_cpp.frames.")
         .def_property_readonly("height", &ObstacleMap::height)
         .def_property_readonly("width", &ObstacleMap::width)
         .def_property_readonly("shape", [](const ObstacleMap& map) {
             return py::make_tuple(map.height(), map.width());
         })
         .def_property_readonly("resolution", &ObstacleMap::resolution, "Metres per pixel.")
+        .def_property_readonly("edge", &ObstacleMap::edge, "What lies beyond the map's edge.")
+        .def("with_edge", &ObstacleMap::with_edge, "edge"_a,
+             "A map of the same obstacles with another rule beyond the edge.",
+             py::call_guard<py::gil_scoped_release>())
+        .def_property_readonly(
+            "origin",
+            [](const ObstacleMap& map) {
+                const MapOrigin& o = map.origin();
+                return py::make_tuple(o.x, o.y, o.yaw);
+            },
+            "(x, y, yaw): the world pose of the lower-left corner of the lower-left cell.")
+        .def(
+            "with_origin",
+            [](const ObstacleMap& map, const std::array<double, 3>& origin) {
+                return map.with_origin({origin[0], origin[1], origin[2]});
+            },
+            "origin"_a, "The same map (data shared) placed at origin (x, y, yaw).")
         .def_property_readonly("obstacles", &ObstacleMap::obstacles,
                                "Obstacles in label order.")
         .def_property_readonly("obstacle_pixels", &ObstacleMap::obstacle_pixels)
@@ -86,7 +117,8 @@ void bind_map(py::module_& m) {
                 return readonly_view(map.distance().data(), {map.height(), map.width()}, self);
             },
             "Euclidean distance in pixels to the nearest obstacle pixel, float32 (H, W);\n"
-            "0 on obstacles, inf everywhere when there is no obstacle.")
+            "0 on obstacles. With edge OBSTACLE the pixel centres just beyond the edge count\n"
+            "as obstacles; with FREE a map without obstacles is inf everywhere.")
         .def("occupied", &ObstacleMap::occupied, "x"_a, "y"_a,
              "True when pixel (x, y) is inside the map and an obstacle.")
         .def("__repr__", [](const ObstacleMap& value) { return to_string(value); });

@@ -94,36 +94,39 @@ void bind_optimal(py::module_& m) {
     m.def(
         "shortest_path",
         [](const py::handle& obstacles, const py::handle& start, const py::handle& finish,
-           double clearance, int width, int height, double max_chord_error) {
+           double clearance, int width, int height, double max_chord_error, double inset) {
             const auto polygons = as_polygons(obstacles);
             const Vec2 start_point = as_point(start, "start");
             const Segment finish_segment = as_finish(finish);
             const OptimalOptions options = options_with(max_chord_error);
             py::gil_scoped_release release;
             return shortest_path(polygons, start_point, finish_segment, clearance, width, height,
-                                 options);
+                                 options, inset);
         },
         "obstacles"_a, "start"_a, "finish"_a, "clearance"_a, "width"_a, "height"_a,
-        py::kw_only(), "max_chord_error"_a = OptimalOptions{}.max_chord_error,
+        py::kw_only(), "max_chord_error"_a = OptimalOptions{}.max_chord_error, "inset"_a = 0.0,
         "The shortest path from `start` (x, y) to `finish` (a point or a segment (2, 2)) that\n"
         "keeps `clearance` pixels from every polygon of `obstacles` (a sequence of (K, 2)\n"
-        "arrays, K >= 3, pixels) and stays in [0, width - 1] x [0, height - 1]. Computed\n"
+        "arrays, K >= 3, pixels) and stays in [inset, width - 1 - inset] x [inset,\n"
+        "height - 1 - inset]. Computed\n"
         "exactly on the polygons with the GIL released. Infeasible (never raises) when no\n"
         "path exists; ValueError or TypeError for bad input.");
     m.def(
         "field_shortest_path",
-        [](const FieldSpec& spec, double resolution, double margin_px, double max_chord_error) {
+        [](const FieldSpec& spec, double resolution, double margin_px, double max_chord_error,
+           MapEdge edge) {
             const OptimalOptions options = options_with(max_chord_error);
             py::gil_scoped_release release;
-            return shortest_path(spec, resolution, margin_px, options);
+            return shortest_path(spec, resolution, margin_px, options, edge);
         },
         "spec"_a, "resolution"_a = 0.01, "margin_px"_a = 0.0, py::kw_only(),
-        "max_chord_error"_a = OptimalOptions{}.max_chord_error,
+        "max_chord_error"_a = OptimalOptions{}.max_chord_error, py::arg_v("edge", MapEdge::Obstacle, "MapEdge.OBSTACLE"),
         "The shortest path on a FieldSpec in the pixels of field_problem(spec, resolution),\n"
         "with clearance safety_width / 2 + margin_px on the exact polygons. margin_px =\n"
         "RASTER_SAFE_MARGIN makes its polyline collision free under the raster fitness;\n"
         "margin_px = -RASTER_COVER_BOUND gives a lower bound on the length of every path\n"
-        "that is collision free under it.");
+        "that is collision free under it. edge: with MapEdge.OBSTACLE (the default) the\n"
+        "robot's disc stays inside the map's area, as the raster's fitness demands.");
     m.attr("MAP_OPTIMUM_MARGIN") = kMapOptimumMargin;
     m.def(
         "map_shortest_path",

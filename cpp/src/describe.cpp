@@ -98,7 +98,8 @@ std::string to_string(const Problem& p) {
 std::string to_string(const ObstacleMap& map) {
     return "ObstacleMap(" + value_text(map.height()) + " x " + value_text(map.width()) + " px, " +
            value_text(map.resolution()) + " m/px, " +
-           std::to_string(map.obstacles().size()) + " obstacles)";
+           std::to_string(map.obstacles().size()) + " obstacles, beyond the edge " +
+           (map.edge() == MapEdge::Obstacle ? "obstacle" : "free") + ")";
 }
 
 std::string to_string(const Obstacle& o) {

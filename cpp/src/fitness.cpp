@@ -6,6 +6,7 @@
 // come from the map's per-row prefix counts in O(1). So one evaluation costs
 // O(rows spanned x segments) and touches no pixel outside the region's rows.
 #include "hpso/fitness.hpp"
+#include "hpso/limits.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,10 +37,37 @@ void FitnessConfig::validate() const {
     }
 }
 
+namespace {
+
+// The map framed by `frame` pixels of obstacles on every side, with nothing beyond.
+ObstacleMap framed_map(const ObstacleMap& map, int frame) {
+    const std::int64_t height = map.height() + 2 * std::int64_t{frame};
+    const std::int64_t width = map.width() + 2 * std::int64_t{frame};
+    require_map_size(height, width, "the map framed by the safety radius beyond its edge");
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * width), 1);
+    const std::vector<std::int32_t>& labels = map.labels();
+    for (int y = 0; y < map.height(); ++y) {
+        std::uint8_t* row = bitmap.data() + (y + frame) * width + frame;
+        const std::int32_t* source = labels.data() + static_cast<std::ptrdiff_t>(y) * map.width();
+        for (int x = 0; x < map.width(); ++x) row[x] = source[x] != 0 ? 1 : 0;
+    }
+    return ObstacleMap::from_vector(std::move(bitmap), static_cast<int>(height),
+                                    static_cast<int>(width), map.resolution(), MapEdge::Free);
+}
+
+}  // namespace
+
 FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config)
-    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config) {
+    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config), framed_(map_) {
     require_non_negative(safety_width, "safety_width");
     config_.validate();
+    if (map_.edge() == MapEdge::Obstacle) {
+        // Two pixels beyond r, so that the slack of the counting's bounding boxes stays
+        // inside; at most kMaxEdgeFrame (a region reaching farther touches anyway, and T
+        // then counts the pixels beyond the edge that far out).
+        frame_ = static_cast<int>(std::min(std::ceil(radius_) + 2.0, double{kMaxEdgeFrame}));
+        framed_ = framed_map(map_, frame_);
+    }
 }
 
 void FitnessEvaluator::check_path(const Eigen::Ref<const PathPoints>& path) const {
@@ -230,9 +258,17 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
 
 std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& ws, std::int64_t limit) const {
-    const int H = map_.height(), W = map_.width();
+    if (frame_ == 0) return count_on(map_, path, ws, limit);
+    ws.shifted_ = path.array() + static_cast<double>(frame_);
+    return count_on(framed_, ws.shifted_, ws, limit);
+}
+
+std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
+                                        const Eigen::Ref<const PathPoints>& path,
+                                        FitnessWorkspace& ws, std::int64_t limit) const {
+    const int H = counted.height(), W = counted.width();
     const double r = radius_;
-    const float* distance = map_.distance().data();
+    const float* distance = counted.distance().data();
     // Any pixel within half a pixel per axis of q gives a valid bound, so q is rounded the
     // cheap way (q lies in the map, so q + 0.5 > 0 and truncation is floor).
     auto clearance_bound = [&](const Vec2& q) {
@@ -300,13 +336,13 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     constexpr int kBlock = 8;
     auto& spans = ws.row_spans_;
     spans.clear();
-    const std::int32_t* prefix = map_.row_prefix().data();
+    const std::int32_t* prefix = counted.row_prefix().data();
     for (const Capsule& c : ws.capsules_) {
         if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) continue;
         std::int64_t own = 0;
         for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
             const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
-            if (map_.count_in(y0, y1, c.col_lo, c.col_hi) == 0) continue;
+            if (counted.count_in(y0, y1, c.col_lo, c.col_hi) == 0) continue;
             for (int y = y0; y <= y1; ++y) {
                 const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
                 if (row[c.col_hi + 1] == row[c.col_lo]) continue;

@@ -2,6 +2,7 @@
 // Euclidean distance map (cv::distanceTransform, exact) and per-row prefix counts.
 #include "hpso/map.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -55,7 +56,7 @@ std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels) {
 
 ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
                          std::ptrdiff_t row_stride, double resolution,
-                         std::shared_ptr<const void> owner) {
+                         std::shared_ptr<const void> owner, MapEdge edge) {
     if (data == nullptr) throw InvalidArgument("bitmap: null buffer");
     require_map_size(height, width, "bitmap");
     if (row_stride < width) throw InvalidArgument("bitmap: row stride shorter than a row");
@@ -67,6 +68,7 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     d->width = width;
     d->row_stride = row_stride;
     d->resolution = resolution;
+    d->edge = edge;
     d->owner = std::move(owner);
 
     const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
@@ -81,7 +83,17 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     d->labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
 
     d->distance.resize(pixels);
-    if (d->obstacles.empty()) {
+    if (edge == MapEdge::Obstacle) {
+        // The nearest pixel centre beyond the edge always lies in the ring one pixel wide
+        // around the map, so the transform of the map framed by that ring is exact.
+        cv::Mat framed;
+        cv::copyMakeBorder(binary, framed, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+        cv::bitwise_not(framed, framed);
+        cv::Mat dist;
+        cv::distanceTransform(framed, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+        cv::Mat inner(height, width, CV_32F, d->distance.data());
+        dist(cv::Rect(1, 1, width, height)).copyTo(inner);
+    } else if (d->obstacles.empty()) {
         std::fill(d->distance.begin(), d->distance.end(), std::numeric_limits<float>::infinity());
     } else {
         cv::Mat free_pixels;
@@ -114,15 +126,34 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     d_ = std::move(d);
 }
 
+ObstacleMap ObstacleMap::with_edge(MapEdge edge) const {
+    if (edge == d_->edge) return *this;
+    // From the labels, not the viewed buffer, which the caller may have written to since.
+    std::vector<std::uint8_t> bitmap(d_->labels.size());
+    std::transform(d_->labels.begin(), d_->labels.end(), bitmap.begin(),
+                   [](std::int32_t label) { return static_cast<std::uint8_t>(label != 0); });
+    return from_vector(std::move(bitmap), d_->height, d_->width, d_->resolution, edge)
+        .with_origin(origin_);
+}
+
+ObstacleMap ObstacleMap::with_origin(const MapOrigin& origin) const {
+    require_finite(origin.x, "origin x");
+    require_finite(origin.y, "origin y");
+    require_finite(origin.yaw, "origin yaw");
+    ObstacleMap placed = *this;
+    placed.origin_ = origin;
+    return placed;
+}
+
 ObstacleMap ObstacleMap::from_vector(std::vector<std::uint8_t> bitmap, int height, int width,
-                                     double resolution) {
+                                     double resolution, MapEdge edge) {
     if (height < 1 || width < 1 ||
         bitmap.size() != static_cast<std::size_t>(height) * static_cast<std::size_t>(width)) {
         throw InvalidArgument("bitmap size does not match height x width");
     }
     auto owned = std::make_shared<std::vector<std::uint8_t>>(std::move(bitmap));
     const std::uint8_t* data = owned->data();
-    return ObstacleMap(data, height, width, width, resolution, std::move(owned));
+    return ObstacleMap(data, height, width, width, resolution, std::move(owned), edge);
 }
 
 }  // namespace hpso

@@ -225,8 +225,14 @@ struct Node {
 // The scene: polygons, circles, the rectangle, the clearance; checks and the graph.
 class TangentGraph {
    public:
-    TangentGraph(std::vector<Polygon> polygons, double radius, int width, int height)
-        : polygons_(std::move(polygons)), r_(radius), right_(width - 1.0), bottom_(height - 1.0) {
+    TangentGraph(std::vector<Polygon> polygons, double radius, int width, int height,
+                 double inset)
+        : polygons_(std::move(polygons)),
+          r_(radius),
+          left_(inset),
+          top_(inset),
+          right_(width - 1.0 - inset),
+          bottom_(height - 1.0 - inset) {
         const double threshold = r_ - kOptimalTolerance;
         threshold2_ = threshold * threshold;
         threshold_ = threshold;
@@ -238,7 +244,7 @@ class TangentGraph {
     }
 
     [[nodiscard]] bool in_rectangle(const Vec2& p) const {
-        return p.x() >= -kOptimalTolerance && p.y() >= -kOptimalTolerance &&
+        return p.x() >= left_ - kOptimalTolerance && p.y() >= top_ - kOptimalTolerance &&
                p.x() <= right_ + kOptimalTolerance && p.y() <= bottom_ + kOptimalTolerance;
     }
 
@@ -290,6 +296,10 @@ class TangentGraph {
     [[nodiscard]] const std::vector<Circle>& circles() const { return circles_; }
     [[nodiscard]] const std::vector<Polygon>& polygons() const { return polygons_; }
     [[nodiscard]] double radius() const { return r_; }
+    [[nodiscard]] double left() const { return left_; }
+    [[nodiscard]] double top() const { return top_; }
+    [[nodiscard]] double right() const { return right_; }
+    [[nodiscard]] double bottom() const { return bottom_; }
 
     // ---- the graph -----------------------------------------------------------------------
 
@@ -537,19 +547,20 @@ class TangentGraph {
     std::vector<Polygon> polygons_;
     std::vector<Circle> circles_;
     double r_;
-    double right_, bottom_;
+    double left_, top_, right_, bottom_;
     double threshold_ = 0.0, threshold2_ = 0.0;
     std::vector<Node> nodes_;
     std::vector<std::vector<Edge>> adjacency_;
     int edges_ = 0;
 };
 
-// The part of `finish` inside [0, right] x [0, bottom] (Liang-Barsky), or nothing.
-bool clip_to_rectangle(Segment& finish, double right, double bottom) {
+// The part of `finish` inside the graph's rectangle (Liang-Barsky), or nothing.
+bool clip_to_rectangle(Segment& finish, const TangentGraph& graph) {
     double t0 = 0.0, t1 = 1.0;
     const Vec2 d = finish.b - finish.a;
     const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
-    const double q[4] = {finish.a.x(), right - finish.a.x(), finish.a.y(), bottom - finish.a.y()};
+    const double q[4] = {finish.a.x() - graph.left(), graph.right() - finish.a.x(),
+                         finish.a.y() - graph.top(), graph.bottom() - finish.a.y()};
     for (int k = 0; k < 4; ++k) {
         if (p[k] == 0.0) {
             if (q[k] < 0.0) return false;
@@ -655,15 +666,15 @@ void check_point(const Vec2& p, const std::string& name) {
 
 // The polyline of the route: arcs sampled so that no chord strays farther than
 // `chord_error` from its arc.
-PathPoints polyline(const TangentGraph& graph, const Route& route, double chord_error,
-                    double right, double bottom) {
+PathPoints polyline(const TangentGraph& graph, const Route& route, double chord_error) {
     const double r = graph.radius();
     // A chord through angle `step` lies r (1 - cos(step / 2)) inside its arc.
     const double step =
         chord_error >= r ? kPi / 2.0 : std::min(kPi / 2.0, 2.0 * std::acos(1.0 - chord_error / r));
     std::vector<Vec2> points;
     const auto append = [&](const Vec2& p) {
-        const Vec2 q(std::clamp(p.x(), 0.0, right), std::clamp(p.y(), 0.0, bottom));
+        const Vec2 q(std::clamp(p.x(), graph.left(), graph.right()),
+                     std::clamp(p.y(), graph.top(), graph.bottom()));
         if (points.empty() || (q - points.back()).norm() > 1e-9) points.push_back(q);
     };
     for (const auto& [index, edge] : route) {
@@ -694,9 +705,10 @@ void OptimalOptions::validate() const {
 
 OptimalPath shortest_path(const std::vector<std::vector<Vec2>>& obstacles_px, const Vec2& start,
                           const Segment& finish, double clearance, int width, int height,
-                          const OptimalOptions& options) {
+                          const OptimalOptions& options, double inset) {
     options.validate();
     require_non_negative(clearance, "clearance");
+    require_non_negative(inset, "inset");
     if (width < 1 || height < 1) {
         throw InvalidArgument("map size must be at least 1 x 1 pixels, got " +
                               std::to_string(width) + " x " + std::to_string(height));
@@ -723,10 +735,10 @@ OptimalPath shortest_path(const std::vector<std::vector<Vec2>>& obstacles_px, co
     result.points.resize(0, 2);
     const double r = std::max(clearance, kOptimalMinClearance);
     result.clearance = r;
-    const double right = width - 1.0, bottom = height - 1.0;
-    TangentGraph graph(std::move(polygons), r, width, height);
+    TangentGraph graph(std::move(polygons), r, width, height, inset);
     Segment target = finish;
-    if (!graph.point_clear(start) || !clip_to_rectangle(target, right, bottom)) return result;
+    if (!(2.0 * inset <= width - 1.0 && 2.0 * inset <= height - 1.0)) return result;
+    if (!graph.point_clear(start) || !clip_to_rectangle(target, graph)) return result;
 
     const int source = graph.add_node(start, -1, 0.0, false);
     const int circle_count = static_cast<int>(graph.circles().size());
@@ -758,12 +770,12 @@ OptimalPath shortest_path(const std::vector<std::vector<Vec2>>& obstacles_px, co
     if (route.empty()) return result;
     result.feasible = true;
     result.length = length;
-    result.points = polyline(graph, route, options.max_chord_error, right, bottom);
+    result.points = polyline(graph, route, options.max_chord_error);
     return result;
 }
 
 OptimalPath shortest_path(const FieldSpec& spec, double resolution, double margin_px,
-                          const OptimalOptions& options) {
+                          const OptimalOptions& options, MapEdge edge) {
     validate_field_spec(spec);
     require_non_negative(resolution, "resolution", /*strict=*/true);
     require_finite(margin_px, "margin_px");
@@ -797,9 +809,12 @@ OptimalPath shortest_path(const FieldSpec& spec, double resolution, double margi
         const Vec2 p = field_to_pixels(metres, resolution);
         return Vec2(std::clamp(p.x(), 0.0, upper.x()), std::clamp(p.y(), 0.0, upper.y()));
     };
+    // Beyond the edge an obstacle: the robot's disc stays inside the map's area, whose
+    // border runs half a pixel outside the outermost pixel centres.
+    const double inset = edge == MapEdge::Obstacle ? std::max(0.0, clearance - 0.5) : 0.0;
     return shortest_path(polygons, clamped(spec.start),
                          Segment{clamped(spec.finish.a), clamped(spec.finish.b)}, clearance, width,
-                         height, options);
+                         height, options, inset);
 }
 
 OptimalPath map_shortest_path(const Problem& problem, double margin_px,
@@ -837,8 +852,11 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
         // One or two pixels: a point or a segment, which shortest_path takes as 3 vertices.
         while (polygon.size() < 3) polygon.push_back(polygon.back());
     }
+    // Beyond the edge an obstacle: the clearance holds from the pixel centres just beyond it.
+    const double inset =
+        map.edge() == MapEdge::Obstacle ? std::max(0.0, clearance - 1.0) : 0.0;
     return shortest_path(polygons, problem.start.a, problem.finish, clearance, map.width(),
-                         map.height(), options);
+                         map.height(), options, inset);
 }
 
 double optimality_ratio(double path_length, const OptimalPath& optimum) {

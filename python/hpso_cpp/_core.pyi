@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -35,6 +35,53 @@ class Obstacle:
         """
         Label in ObstacleMap.labels (1-based).
         """
+class MapEdge:
+    """
+    What lies beyond a map's edge.
+    
+    Members:
+    
+      OBSTACLE : A ring of obstacles: safety regions may not reach past the edge.
+    
+      FREE : Nothing: only a path's vertices stay in the map.
+    """
+    FREE: typing.ClassVar[MapEdge]
+    OBSTACLE: typing.ClassVar[MapEdge]
+    __members__: typing.ClassVar[dict[str, MapEdge]]
+    @typing.overload
+    def __eq__(self, other: MapEdge) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: MapEdge) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class ObstacleMap:
     """
     An obstacle bitmap (0 free, nonzero obstacle) with its connected
@@ -44,15 +91,26 @@ class ObstacleMap:
     alive by the map; do not modify it afterwards (the derived data
     would go stale). Other layouts and bool arrays are copied.
     """
-    def __init__(self, bitmap: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> None:
+    def __init__(self, bitmap: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, edge: MapEdge = ..., origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"] = [0.0, 0.0, 0.0]) -> None:
         """
-        bitmap: uint8 or bool array (H, W); resolution: metres per pixel.
+        bitmap: uint8 or bool array (H, W); resolution: metres per pixel; edge: what
+        lies beyond the map's edge (an obstacle unless MapEdge.FREE); origin: (x, y,
+        yaw) of the lower-left corner of the lower-left cell in the world frame (ROS
+        map_server), carried for hpso_cpp.frames.
         """
     def __repr__(self) -> str:
         ...
     def occupied(self, x: typing.SupportsInt | typing.SupportsIndex, y: typing.SupportsInt | typing.SupportsIndex) -> bool:
         """
         True when pixel (x, y) is inside the map and an obstacle.
+        """
+    def with_edge(self, edge: MapEdge) -> ObstacleMap:
+        """
+        A map of the same obstacles with another rule beyond the edge.
+        """
+    def with_origin(self, origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> ObstacleMap:
+        """
+        The same map (data shared) placed at origin (x, y, yaw).
         """
     @property
     def bitmap(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
@@ -63,7 +121,13 @@ class ObstacleMap:
     def distance(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
         Euclidean distance in pixels to the nearest obstacle pixel, float32 (H, W);
-        0 on obstacles, inf everywhere when there is no obstacle.
+        0 on obstacles. With edge OBSTACLE the pixel centres just beyond the edge count
+        as obstacles; with FREE a map without obstacles is inf everywhere.
+        """
+    @property
+    def edge(self) -> MapEdge:
+        """
+        What lies beyond the map's edge.
         """
     @property
     def height(self) -> int:
@@ -80,6 +144,11 @@ class ObstacleMap:
     def obstacles(self) -> list[Obstacle]:
         """
         Obstacles in label order.
+        """
+    @property
+    def origin(self) -> tuple[float, float, float]:
+        """
+        (x, y, yaw): the world pose of the lower-left corner of the lower-left cell.
         """
     @property
     def resolution(self) -> float:
@@ -1778,13 +1847,14 @@ def field_problem(spec: FieldSpec, resolution: typing.SupportsFloat | typing.Sup
     """
     The planning problem of a field in pixels, as hpso_cpp.api.problem_from_field.
     """
-def field_shortest_path(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+def field_shortest_path(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05, edge: MapEdge = ...) -> OptimalPath:
     """
     The shortest path on a FieldSpec in the pixels of field_problem(spec, resolution),
     with clearance safety_width / 2 + margin_px on the exact polygons. margin_px =
     RASTER_SAFE_MARGIN makes its polyline collision free under the raster fitness;
     margin_px = -RASTER_COVER_BOUND gives a lower bound on the length of every path
-    that is collision free under it.
+    that is collision free under it. edge: with MapEdge.OBSTACLE (the default) the
+    robot's disc stays inside the map's area, as the raster's fitness demands.
     """
 def fuzzy_memberships(sigma_ratio: typing.SupportsFloat | typing.SupportsIndex, sigma_dot_ratio: typing.SupportsFloat | typing.SupportsIndex, config: FuzzyConfig = ...) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """
@@ -1861,11 +1931,12 @@ def segment_colours(image: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], c
     """
     Segments a BGR image (uint8 (H, W, 3)) into obstacle classes by HSV ranges.
     """
-def shortest_path(obstacles: typing.Any, start: typing.Any, finish: typing.Any, clearance: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+def shortest_path(obstacles: typing.Any, start: typing.Any, finish: typing.Any, clearance: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05, inset: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OptimalPath:
     """
     The shortest path from `start` (x, y) to `finish` (a point or a segment (2, 2)) that
     keeps `clearance` pixels from every polygon of `obstacles` (a sequence of (K, 2)
-    arrays, K >= 3, pixels) and stays in [0, width - 1] x [0, height - 1]. Computed
+    arrays, K >= 3, pixels) and stays in [inset, width - 1 - inset] x [inset,
+    height - 1 - inset]. Computed
     exactly on the polygons with the GIL released. Infeasible (never raises) when no
     path exists; ValueError or TypeError for bad input.
     """

@@ -27,6 +27,7 @@ from hpso_cpp.commands.maps import _command_field, _command_plan, _command_score
 from hpso_cpp.commands.runs import _command_table5, _command_validate
 
 __all__ = [
+    "EXIT_NO_WAY",
     "CliError",
     "HelpFormatter",
     "build_parser",
@@ -35,6 +36,11 @@ __all__ = [
     "load_problem",
     "main",
 ]
+
+
+#: Exit status of a request no path can satisfy (reachability.NoWay): start and goal lie in
+#: parts of the free space that the robot's safety width cannot join.
+EXIT_NO_WAY = 3
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -129,12 +135,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the field description (the --random field, else the built-in one)",
     )
     field.set_defaults(handler=_command_field)
-
-    field.add_argument(
-        "--pixels",
-        action="store_true",
-        help="figure axes in pixels, y down as in the image (default: metres, y up)",
-    )
     _add_output_arguments(field)
 
     score = sub.add_parser(
@@ -154,7 +154,8 @@ def build_parser() -> argparse.ArgumentParser:
         "plan",
         formatter_class=HelpFormatter,
         help="plan a path with H-PSO or a baseline; prints a summary, writes JSON and figures "
-        "(exit status 1 when the best path is not collision free)",
+        "(exit status 1 when the best path is not collision free, 2 for bad input such as a "
+        "start on an obstacle, 3 when no path can exist: 'no way')",
     )
     _add_map_arguments(plan)
     plan.add_argument(
@@ -224,11 +225,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="figure of the swarm at iterations 0, 5, 20 and E",
     )
     plan.add_argument("--curve", default=None, help="figure of fitness and W_field per iteration")
-    plan.add_argument(
-        "--pixels",
-        action="store_true",
-        help="figure axes in pixels, y down as in the image (default: metres, y up)",
-    )
     _add_dpi_argument(plan)
     _add_output_arguments(plan)
     plan.set_defaults(handler=_command_plan)
@@ -429,8 +425,9 @@ def configure_logging(quiet: bool, verbose: bool) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; returns the exit status (0 ok, 1 no collision-free path found by
     ``plan`` or ``validate``, or fewer walking trials than ``--min-success`` succeeded, 2 bad
-    input)."""
+    input, 3 no collision-free path can exist: :data:`EXIT_NO_WAY`)."""
     from hpso_cpp.provenance import set_command_line
+    from hpso_cpp.reachability import NoWay
 
     arguments = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(arguments)
@@ -447,6 +444,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 1
+    except NoWay as error:
+        print(f"hpso {args.command}: no way: {error}", file=sys.stderr)
+        return EXIT_NO_WAY
     except KeyboardInterrupt:
         print(f"hpso {args.command}: interrupted", file=sys.stderr)
         return 130

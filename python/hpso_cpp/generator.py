@@ -11,8 +11,10 @@ Layout (the same conventions as the shipped default field, :func:`hpso_cpp.field
 metres, origin at the top-left corner of the map, x across the field and y down. The map is
 W wide; the finish line spans the full width at ``y = B`` with the end zone ``0 <= y < B``
 above it; the start point lies at ``(W / 2, B + L)``, L below the finish line, and the map
-ends ``behind_start`` (0.10 m) below the start point. The side lines are ``x = 0`` and
-``x = W``. Every obstacle lies between the finish line and the start point.
+ends ``behind_start`` (C, the obstacle-free radius around the start) below the start point,
+so that the robot standing there keeps its half width inside the map, whose edge the planner
+treats as an obstacle (a robot that leaves the field fails its run). The side lines are
+``x = 0`` and ``x = W``. Every obstacle lies between the finish line and the start point.
 
 All randomness comes from ``numpy.random.default_rng(seed)`` and is drawn in a fixed order;
 trigonometry uses Python's :mod:`math` on scalars rather than numpy's vectorised kernels, and
@@ -110,7 +112,9 @@ class FieldPreset:
         Robot width w stored as the field's ``safety_width`` (the planner keeps w / 2 from
         obstacles), metres; smaller than S.
     behind_start : float
-        Map margin below the start point, metres (0.10 as in the default field).
+        Map margin below the start point, metres; None (the default) takes
+        ``start_free_radius``, the free disc around the start point, which holds the robot's
+        half width.
     wall_count : tuple of int
         Inclusive range of the number of walls (the rules demand at least 5).
     wall_thickness : float
@@ -141,7 +145,7 @@ class FieldPreset:
     start_free_radius: float
     corridor: float
     safety_width: float
-    behind_start: float = 0.10
+    behind_start: float | None = None
     wall_count: tuple[int, int] = (5, 7)
     wall_thickness: float = 0.05
     wall_length: tuple[float, float] = (0.40, 0.80)
@@ -168,6 +172,8 @@ class FieldPreset:
         ):
             if real(getattr(self, key), key) <= 0.0:
                 raise ValueError(f"{key} must be positive, got {getattr(self, key)!r}")
+        if self.behind_start is None:
+            object.__setattr__(self, "behind_start", self.start_free_radius)
         if real(self.behind_start, "behind_start") < 0.0:
             raise ValueError(f"behind_start must be non-negative, got {self.behind_start!r}")
         probability = real(self.v_wall_probability, "v_wall_probability")
@@ -189,7 +195,8 @@ class FieldPreset:
     @property
     def height(self) -> float:
         """Map height in metres: end zone, start-to-finish length and the margin behind."""
-        return self.end_zone + self.length + self.behind_start
+        behind = self.start_free_radius if self.behind_start is None else self.behind_start
+        return self.end_zone + self.length + behind
 
     @property
     def start(self) -> tuple[float, float]:

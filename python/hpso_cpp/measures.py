@@ -163,13 +163,29 @@ def obstacle_centres(obstacles: _core.ObstacleMap | npt.ArrayLike) -> npt.NDArra
 
     For an :class:`ObstacleMap` these are the obstacles it derived at construction (its
     ``labels``), which the planner and the fitness use, not the viewed buffer, which the
-    caller may have written to since.
+    caller may have written to since; when its edge is an obstacle, also the ring of pixel
+    centres just beyond the edge (columns -1 and W, rows -1 and H), the nearest of the
+    obstacles beyond it to any point of the map.
     """
     bitmap = np.asarray(obstacles.labels if isinstance(obstacles, _core.ObstacleMap) else obstacles)
     if bitmap.ndim != 2:
         raise ValueError(f"bitmap must be 2-D, got shape {bitmap.shape}")
     rows, cols = np.nonzero(bitmap)
-    return np.column_stack([cols, rows]).astype(np.float64)
+    centres = np.column_stack([cols, rows]).astype(np.float64)
+    if isinstance(obstacles, _core.ObstacleMap) and obstacles.edge == _core.MapEdge.OBSTACLE:
+        height, width = bitmap.shape
+        across = np.arange(-1.0, width + 1.0)
+        down = np.arange(0.0, height)
+        ring = np.concatenate(
+            [
+                np.column_stack([across, np.full_like(across, -1.0)]),
+                np.column_stack([across, np.full_like(across, float(height))]),
+                np.column_stack([np.full_like(down, -1.0), down]),
+                np.column_stack([np.full_like(down, float(width)), down]),
+            ]
+        )
+        centres = np.concatenate([centres, ring])
+    return centres
 
 
 def path_clearance(obstacles: _core.ObstacleMap | npt.ArrayLike, path: npt.ArrayLike) -> float:
@@ -182,7 +198,8 @@ def path_clearance(obstacles: _core.ObstacleMap | npt.ArrayLike, path: npt.Array
     fitness counts the obstacle pixels whose centres lie within w / 2 of the path, so a
     path is collision free exactly when its clearance exceeds w / 2 (for w / 2 of at least
     0.71 px; below that a vertex's own obstacle pixel may lie outside the region and still
-    count). Pixels outside the map are not obstacles.
+    count). Pixels beyond the map's edge count as the map's edge rule says
+    (:func:`obstacle_centres`).
 
     Parameters
     ----------

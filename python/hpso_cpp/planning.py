@@ -19,6 +19,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, SupportsIndex, TypeVar, Union
 
 from hpso_cpp import _checks, _core
+from hpso_cpp.frames import MapFrame
 
 #: What the planning functions plan on: a problem, or a problem with its field precomputed.
 ProblemLike = Union[_core.Problem, _core.PlanningContext]
@@ -235,16 +236,18 @@ def as_method(method: str | _core.Method) -> _core.Method:
     return _core.parse_method(method.strip().lower().replace("_", "-"))
 
 
-def result_to_dict(result: _core.PlanResult, resolution: float | None = None) -> dict[str, Any]:
+def result_to_dict(result: _core.PlanResult, frame: MapFrame | None = None) -> dict[str, Any]:
     """A JSON-ready record of a plan: labels, numbers, the path and the history as lists.
 
     Parameters
     ----------
     result
         The plan's result.
-    resolution
-        Metres per pixel (``problem.map.resolution``). When given, the record also holds the
-        path and its length in metres (``path_m``, ``length_m``).
+    frame
+        The map's world frame (:class:`hpso_cpp.frames.MapFrame`, e.g.
+        ``MapFrame.of_map(problem.map)``). When given, the record also holds the path in
+        metres in that frame (``path_m``), its length in metres (``length_m``) and the
+        frame's description (``frame``).
 
     Returns
     -------
@@ -263,8 +266,7 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
     ------
     TypeError
         If ``result`` is not a PlanResult.
-    ValueError
-        If ``resolution`` is not a positive finite number.
+        If ``frame`` is neither None nor a MapFrame.
     """
     if not isinstance(result, _core.PlanResult):
         raise TypeError(f"result must be a PlanResult, got {type(result).__name__}")
@@ -311,10 +313,12 @@ def result_to_dict(result: _core.PlanResult, resolution: float | None = None) ->
             "sight_checks": corridor.sight_checks,
             "exact_checks": corridor.exact_checks,
         }
-    if resolution is not None:
-        resolution = _checks.resolution(resolution)
-        record["path_m"] = (path * resolution).tolist()
-        record["length_m"] = result.length * resolution
+    if frame is not None:
+        if not isinstance(frame, MapFrame):
+            raise TypeError(f"frame must be a MapFrame, got {type(frame).__name__}")
+        record["path_m"] = frame.to_world(path).tolist()
+        record["length_m"] = result.length * frame.resolution
+        record["frame"] = frame.to_dict()
     return record
 
 

@@ -11,31 +11,78 @@ JSON, a ROS map, an image or a ``.npy`` bitmap).
 
 from __future__ import annotations
 
+import math
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp import _checks, _core
 from hpso_cpp.fields import DEFAULT_RESOLUTION, DEFAULT_SAFETY_WIDTH_M, Field
+from hpso_cpp.frames import MapFrame
 
 __all__ = [
     "DEFAULT_SAFETY_WIDTH_PX",
+    "EDGES",
+    "MapProblem",
+    "as_edge",
     "as_segment",
     "batch_fitness",
     "default_problem",
+    "load_map_problem",
     "load_problem",
     "make_problem",
     "path_fitness",
     "problem_from_field",
+    "with_edge",
+    "with_endpoints",
 ]
 
 ArrayLike = npt.ArrayLike
 
 #: Default safety width in pixels: the adult robot's width at the default resolution.
 DEFAULT_SAFETY_WIDTH_PX = DEFAULT_SAFETY_WIDTH_M / DEFAULT_RESOLUTION
+
+#: The rules for what lies beyond a map's edge, by name (the first is the default).
+EDGES = {"obstacle": _core.MapEdge.OBSTACLE, "free": _core.MapEdge.FREE}
+
+
+def as_edge(value: str | _core.MapEdge) -> _core.MapEdge:
+    """A :class:`~hpso_cpp._core.MapEdge` from itself or its name, ``"obstacle"`` or ``"free"``."""
+    if isinstance(value, _core.MapEdge):
+        return value
+    if not isinstance(value, str):
+        raise TypeError(f"edge must be 'obstacle', 'free' or a MapEdge, got {type(value).__name__}")
+    if value.strip().lower() not in EDGES:
+        raise ValueError(f"edge must be one of {', '.join(EDGES)}, got {value!r}")
+    return EDGES[value.strip().lower()]
+
+
+def with_edge(problem: _core.Problem, edge: str | _core.MapEdge) -> _core.Problem:
+    """The problem on the same obstacles with ``edge`` beyond the map's edge."""
+    rule = as_edge(edge)
+    if problem.map.edge == rule:
+        return problem
+    return _core.Problem(problem.map.with_edge(rule), problem.start, problem.finish,
+                         problem.safety_width)  # fmt: skip
+
+
+def with_endpoints(
+    problem: _core.Problem,
+    start: ArrayLike | _core.Segment | None = None,
+    finish: ArrayLike | _core.Segment | None = None,
+) -> _core.Problem:
+    """The problem with another start and/or finish (pixels); None keeps the problem's."""
+    if start is None and finish is None:
+        return problem
+    return make_problem(
+        problem.map,
+        problem.start if start is None else start,
+        problem.finish if finish is None else finish,
+        safety_width=problem.safety_width,
+    )
 
 
 def as_segment(value: ArrayLike | _core.Segment, name: str) -> _core.Segment:
@@ -69,6 +116,7 @@ def make_problem(
     *,
     safety_width: float = DEFAULT_SAFETY_WIDTH_PX,
     resolution: float = DEFAULT_RESOLUTION,
+    edge: str | _core.MapEdge = "obstacle",
 ) -> _core.Problem:
     """Builds a validated planning problem, all in pixels.
 
@@ -77,17 +125,33 @@ def make_problem(
     obstacle_map
         An :class:`ObstacleMap`, or a 2-D uint8/bool array (0 free, nonzero obstacle).
     start, finish
-        A point ``(x, y)`` or a segment ``((x0, y0), (x1, y1))``. Defaults: the bottom edge
-        of the map for the start, the top edge for the finish.
+        A point ``(x, y)`` or a segment ``((x0, y0), (x1, y1))``. Defaults: a segment across
+        the map at the bottom for the start, at the top for the finish: on the outermost
+        pixel rows when nothing lies beyond the map's edge, else ``floor(w / 2) + 1`` pixels
+        inside them, the nearest rows a robot of width w can stand on.
     safety_width
         Robot width w in pixels; the safety region reaches w / 2 from the path.
     resolution
         Metres per pixel, used only when ``obstacle_map`` is an array.
+    edge
+        What lies beyond the map's edge (``"obstacle"`` or ``"free"``), used only when
+        ``obstacle_map`` is an array; an ObstacleMap carries its own.
     """
     if not isinstance(obstacle_map, _core.ObstacleMap):
         array = obstacle_map if isinstance(obstacle_map, np.ndarray) else np.asarray(obstacle_map)
-        obstacle_map = _core.ObstacleMap(array, resolution)
+        obstacle_map = _core.ObstacleMap(array, resolution, as_edge(edge))
+    width = _checks.real(safety_width, "safety_width")
     defaults = _core.Problem.with_default_segments(obstacle_map, 0.0)
+    if obstacle_map.edge == _core.MapEdge.OBSTACLE and (start is None or finish is None):
+        right, bottom = obstacle_map.width - 1.0, obstacle_map.height - 1.0
+        inset = math.floor(0.5 * width) + 1.0 if math.isfinite(width) and width >= 0 else 0.0
+        dx, dy = min(inset, 0.5 * right), min(inset, 0.5 * bottom)
+        defaults = _core.Problem(
+            obstacle_map,
+            _core.Segment((dx, bottom - dy), (right - dx, bottom - dy)),
+            _core.Segment((dx, dy), (right - dx, dy)),
+            0.0,
+        )
     return _core.Problem(
         obstacle_map,
         defaults.start if start is None else as_segment(start, "start"),
@@ -126,6 +190,75 @@ def problem_from_field(
     )
 
 
+class MapProblem(NamedTuple):
+    """A map file's problem with what the commands need besides: the field behind it (None
+    for a bitmap), its world frame and the cells its source declared unknown (ROS maps)."""
+
+    problem: _core.Problem
+    field: Field | None
+    frame: MapFrame
+    unknown: npt.NDArray[np.bool_] | None
+
+
+def load_map_problem(
+    map_path: str | PathLike[str] | None,
+    *,
+    resolution: float | None = None,
+    safety_width_m: float | None = None,
+    margin_m: float = 0.0,
+    unknown_free: bool = False,
+    edge: str | _core.MapEdge = "obstacle",
+) -> MapProblem:
+    """The problem of a map file (start and finish: the field's, else the map's bottom and
+    top edges), its field, world frame and unknown cells.
+
+    Parameters
+    ----------
+    map_path, resolution, unknown_free
+        As for :func:`load_problem`.
+    safety_width_m
+        Robot width in metres; default the field's, else :data:`DEFAULT_SAFETY_WIDTH_M`.
+    margin_m
+        Safety margin in metres kept on each side beyond the robot's half width: the
+        problem's safety width is ``safety_width_m + 2 margin_m``. A bitmap shows an obstacle
+        only where it covers pixel centres, so a tip or edge thinner than a pixel can reach
+        up to about a pixel past the obstacle pixels; a margin of a pixel or more covers it.
+    edge
+        What lies beyond the map's edge: ``"obstacle"`` (default: a FIRA robot that leaves
+        the field fails its run) or ``"free"``.
+    """
+    from hpso_cpp import fields, loaders
+
+    margin = _checks.real(margin_m, "margin_m")
+    if margin < 0.0:
+        raise ValueError(f"margin_m must be >= 0, got {margin:g}")
+    rule = as_edge(edge)
+    res = DEFAULT_RESOLUTION if resolution is None else resolution
+    path = None if map_path is None else Path(map_path)
+    if path is None or path.suffix.lower() == ".json":
+        field = fields.default_field() if path is None else fields.load_field(path)
+        width_m = field.safety_width_m if safety_width_m is None else safety_width_m
+        width_m = _checks.real(width_m, "safety_width_m") + 2.0 * margin
+        problem = problem_from_field(
+            field, res, safety_width_m=None if width_m == field.safety_width_m else width_m
+        )
+        problem = with_edge(problem, rule)
+        return MapProblem(problem, field, MapFrame.of_map(problem.map), None)
+    suffix = path.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        loaded = loaders.load_ros_map(path, unknown_is_obstacle=not unknown_free)
+    elif suffix == ".npy":
+        checked = _checks.existing_file(path, "map file")
+        loaded = loaders.from_array(np.load(checked, allow_pickle=False), resolution=res)
+    else:
+        loaded = loaders.load_image(path, resolution=res)
+    width_m = DEFAULT_SAFETY_WIDTH_M if safety_width_m is None else safety_width_m
+    width_m = _checks.real(width_m, "safety_width_m") + 2.0 * margin
+    obstacle_map = _core.ObstacleMap(loaded.bitmap, loaded.resolution, rule, loaded.origin)
+    problem = make_problem(obstacle_map, safety_width=width_m / loaded.resolution)
+    return MapProblem(problem, None, MapFrame.of_map(obstacle_map), loaded.unknown)
+
+
 def load_problem(
     map_path: str | PathLike[str] | None,
     *,
@@ -134,6 +267,8 @@ def load_problem(
     start: ArrayLike | _core.Segment | None = None,
     finish: ArrayLike | _core.Segment | None = None,
     unknown_free: bool = False,
+    margin_m: float = 0.0,
+    edge: str | _core.MapEdge = "obstacle",
 ) -> tuple[_core.Problem, Field | None]:
     """The problem of a map file and the field behind it (None for a bitmap).
 
@@ -151,28 +286,18 @@ def load_problem(
         Pixels, as for :func:`make_problem`; default the field's, else the map's edges.
     unknown_free
         ROS maps: unknown cells are free (default: obstacles).
+    margin_m, edge
+        As for :func:`load_map_problem`.
     """
-    from hpso_cpp import fields, loaders
-
-    res = DEFAULT_RESOLUTION if resolution is None else resolution
-    path = None if map_path is None else Path(map_path)
-    if path is None or path.suffix.lower() == ".json":
-        field = fields.default_field() if path is None else fields.load_field(path)
-        return problem_from_field(
-            field, res, start=start, finish=finish, safety_width_m=safety_width_m
-        ), field
-    suffix = path.suffix.lower()
-    if suffix in (".yaml", ".yml"):
-        loaded = loaders.load_ros_map(path, unknown_is_obstacle=not unknown_free)
-    elif suffix == ".npy":
-        checked = _checks.existing_file(path, "map file")
-        loaded = loaders.from_array(np.load(checked, allow_pickle=False), resolution=res)
-    else:
-        loaded = loaders.load_image(path, resolution=res)
-    width_m = DEFAULT_SAFETY_WIDTH_M if safety_width_m is None else safety_width_m
-    obstacle_map = _core.ObstacleMap(loaded.bitmap, loaded.resolution)
-    safety_width = _checks.real(width_m, "safety_width_m") / loaded.resolution
-    return make_problem(obstacle_map, start, finish, safety_width=safety_width), None
+    loaded = load_map_problem(
+        map_path,
+        resolution=resolution,
+        safety_width_m=safety_width_m,
+        margin_m=margin_m,
+        unknown_free=unknown_free,
+        edge=edge,
+    )
+    return with_endpoints(loaded.problem, start, finish), loaded.field
 
 
 def default_problem(resolution: float = DEFAULT_RESOLUTION) -> _core.Problem:

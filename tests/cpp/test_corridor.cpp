@@ -196,7 +196,7 @@ TEST_CASE("corridor search opens a slanted gap between two discs when it is wide
             CAPTURE(leeway);
             const double w = gap - leeway;
             const Problem problem =
-                problem_on(ObstacleMap::from_vector(bitmap, 200, 200), w);
+                problem_on(ObstacleMap::from_vector(bitmap, 200, 200, 0.01, MapEdge::Free), w);
             const FitnessEvaluator evaluator(problem.map, w);
             const auto path = corridor_path(evaluator, problem).path;
             if (leeway < 0) {

@@ -51,7 +51,7 @@ TEST_CASE("field spec: parses the default field shipped with the package") {
     const FieldSpec spec = load_field_spec(HPSO_DEFAULT_FIELD_JSON);
     CHECK(spec.name == "fira-adult-default");
     CHECK(spec.width == 3.5);
-    CHECK(spec.height == 4.5);
+    CHECK(spec.height == 4.65);
     CHECK(spec.start == Vec2(1.75, 4.4));
     CHECK(spec.finish.a == Vec2(0.0, 0.4));
     CHECK(spec.finish.b == Vec2(3.5, 0.4));
@@ -65,7 +65,7 @@ TEST_CASE("field spec: parses the default field shipped with the package") {
     CHECK(spec.obstacles[5].polygon.size() == 7);
 
     const FieldRaster raster = rasterise_classes(spec, 0.01);
-    CHECK(raster.height == 450);
+    CHECK(raster.height == 465);
     CHECK(raster.width == 350);
     std::int64_t per_class[4] = {0, 0, 0, 0};
     for (std::uint8_t c : raster.classes) {
@@ -77,7 +77,7 @@ TEST_CASE("field spec: parses the default field shipped with the package") {
     CHECK(per_class[3] > 0);
 
     const Problem problem = to_problem(spec, 0.01);
-    CHECK(problem.map.height() == 450);
+    CHECK(problem.map.height() == 465);
     CHECK(problem.map.width() == 350);
     CHECK(problem.map.obstacle_pixels() == per_class[1] + per_class[2] + per_class[3]);
     CHECK(problem.start.is_point());

@@ -241,3 +241,37 @@ TEST_CASE("many vertices on obstacle pixels, shared pixels counted once, match t
         CHECK(eval.evaluate(path).touch == brute_force_touch(map, path, width));
     }
 }
+
+TEST_CASE("with the edge an obstacle T counts the pixels beyond the edge as a brute force does") {
+    // The brute force on the map framed by obstacles, path shifted by the frame: the same T.
+    Rng rng{99};
+    for (int trial = 0; trial < 40; ++trial) {
+        const int h = 30 + static_cast<int>(rng.uniform() * 20), w = 30 + static_cast<int>(rng.uniform() * 20);
+        const double safety = 1.0 + rng.uniform() * 12.0;
+        const int frame = static_cast<int>(std::ceil(safety / 2.0)) + 1;
+        const ObstacleMap map = map_with(h, w, {{w / 3, h / 3, w / 3 + 4, h / 3 + 3}}, MapEdge::Obstacle);
+        std::vector<hpso::test::Rect> rects = {{frame + w / 3, frame + h / 3, frame + w / 3 + 4, frame + h / 3 + 3},
+                                   {0, 0, w + 2 * frame, frame},
+                                   {0, frame + h, w + 2 * frame, h + 2 * frame},
+                                   {0, 0, frame, h + 2 * frame},
+                                   {frame + w, 0, w + 2 * frame, h + 2 * frame}};
+        const ObstacleMap reference = map_with(h + 2 * frame, w + 2 * frame, rects);
+        PathPoints path(4, 2);
+        for (int i = 0; i < 4; ++i) {
+            path(i, 0) = rng.uniform() * (w - 1);
+            path(i, 1) = rng.uniform() * (h - 1);
+        }
+        const PathPoints shifted = path.array() + frame;
+        const FitnessEvaluator eval(map, safety);
+        CHECK(eval.evaluate(path).touch == brute_force_touch(reference, shifted, safety));
+    }
+    // A path along the middle of an empty map is clear; one within w / 2 of the edge is not.
+    const ObstacleMap empty = map_with(40, 40, {}, MapEdge::Obstacle);
+    const FitnessEvaluator eval(empty, 10.0);
+    CHECK(eval.evaluate(path_of({{20, 39}, {20, 0}})).touch > 0.0);
+    CHECK(eval.evaluate(path_of({{20, 34}, {20, 5}})).collision_free);
+    CHECK_FALSE(eval.evaluate(path_of({{20, 34}, {3, 5}})).collision_free);
+    CHECK(FitnessEvaluator(empty.with_edge(MapEdge::Free), 10.0)
+              .evaluate(path_of({{20, 39}, {20, 0}}))
+              .collision_free);
+}

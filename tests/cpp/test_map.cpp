@@ -84,7 +84,7 @@ TEST_CASE("segmentation separates FIRA colours and labels obstacles like the map
     paint(30, 20, 55, 26, 30, 30, 200);  // gate
     paint(8, 25, 20, 35, 30, 220, 230);  // hole
     const SegmentationResult s = segment_colours(bgr.data(), h, w, w * 3);
-    const ObstacleMap map = ObstacleMap::from_vector(s.mask, h, w);
+    const ObstacleMap map = ObstacleMap::from_vector(s.mask, h, w, 0.01, MapEdge::Free);
     REQUIRE(map.obstacles().size() == 3);
     REQUIRE(s.obstacle_classes.size() == 3);
     for (std::size_t i = 0; i < 3; ++i) {
@@ -111,4 +111,28 @@ TEST_CASE("maps and images beyond kMaxMapPixels are refused before anything is r
     CHECK_THROWS_WITH_AS(require_map_size(std::int64_t{1} << 32, 10, "bitmap"),
                          doctest::Contains("bitmap of 4294967296 x 10 pixels"), InvalidArgument);
     CHECK_NOTHROW(require_map_size(1, std::int64_t{1} << 26, "bitmap"));
+}
+
+TEST_CASE("with the edge an obstacle the distance map measures to the pixels beyond the edge") {
+    const ObstacleMap framed = map_with(20, 30, {{20, 5, 22, 7}}, MapEdge::Obstacle);
+    const ObstacleMap open = framed.with_edge(MapEdge::Free);
+    CHECK(framed.edge() == MapEdge::Obstacle);
+    CHECK(open.edge() == MapEdge::Free);
+    const auto& d = framed.distance();
+    const auto& e = open.distance();
+    for (int y = 0; y < 20; ++y) {
+        for (int x = 0; x < 30; ++x) {
+            const double edge = std::min({x + 1, y + 1, 30 - x, 20 - y});
+            const auto i = static_cast<std::size_t>(y * 30 + x);
+            CHECK(d[i] == doctest::Approx(std::min<double>(edge, e[i])).epsilon(1e-4));
+        }
+    }
+    // No obstacle at all: the edge alone, never infinite.
+    CHECK(map_with(3, 4, {}, MapEdge::Obstacle).distance()[5] == doctest::Approx(2.0));
+    // The origin is carried, shared data and all, and checked.
+    const ObstacleMap placed = framed.with_origin({-1.5, 2.0, 0.25});
+    CHECK(placed.origin().x == -1.5);
+    CHECK(placed.distance().data() == framed.distance().data());
+    CHECK(framed.with_edge(MapEdge::Free).with_edge(MapEdge::Obstacle).obstacles().size() == 1);
+    CHECK_THROWS_AS((void)framed.with_origin({NAN, 0.0, 0.0}), InvalidArgument);
 }

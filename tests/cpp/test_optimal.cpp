@@ -373,7 +373,7 @@ TEST_CASE("map_shortest_path at w <= 1 px: no vertex on an obstacle pixel, colli
         bitmap[static_cast<std::size_t>((h - 1) * w + sx)] = 0;
         const double widths[4] = {0.0, 5e-324, 0.6, 1.0};
         const double width = widths[m % 4];
-        const ObstacleMap map = ObstacleMap::from_vector(bitmap, h, w);
+        const ObstacleMap map = ObstacleMap::from_vector(bitmap, h, w, 0.01, MapEdge::Free);
         const Problem problem{map, Segment{Vec2(sx, h - 1), Vec2(sx, h - 1)},
                               Segment{Vec2(0, 0), Vec2(w - 1, 0)}, width};
         const OptimalPath optimum = map_shortest_path(problem);
@@ -384,4 +384,36 @@ TEST_CASE("map_shortest_path at w <= 1 px: no vertex on an obstacle pixel, colli
         CHECK(evaluator.evaluate(optimum.points).collision_free);
     }
     CHECK(feasible >= 30);
+}
+
+TEST_CASE("with the edge an obstacle the optimum keeps its clearance from the edge") {
+    // An empty 100 x 100 map, start near the left edge, finish the top row: the curve stays
+    // clearance - 1 px inside the outermost pixel centres and is collision free.
+    const ObstacleMap map = ObstacleMap::from_vector(std::vector<std::uint8_t>(100 * 100, 0), 100,
+                                                     100, 0.01, MapEdge::Obstacle);
+    const Problem problem{map, Segment{Vec2(50, 80), Vec2(50, 80)},
+                          Segment{Vec2(0, 0), Vec2(99, 0)}, 20.0};
+    const OptimalPath edge = map_shortest_path(problem);
+    REQUIRE_FALSE(edge.feasible);  // the finish row lies within w / 2 of the edge
+    const Problem inside{map, Segment{Vec2(50, 80), Vec2(50, 80)},
+                         Segment{Vec2(0, 20), Vec2(99, 20)}, 20.0};
+    const OptimalPath clear = map_shortest_path(inside);
+    REQUIRE(clear.feasible);
+    CHECK(clear.length == doctest::Approx(60.0));
+    const FitnessEvaluator eval(map, 20.0);
+    CHECK(eval.evaluate(clear.points).collision_free);
+    // A start within w / 2 of the edge has no path; with the edge free it has one.
+    const Problem near_edge{map, Segment{Vec2(5, 80), Vec2(5, 80)},
+                            Segment{Vec2(0, 20), Vec2(99, 20)}, 20.0};
+    CHECK_FALSE(map_shortest_path(near_edge).feasible);
+    const Problem open{map.with_edge(MapEdge::Free), near_edge.start, near_edge.finish, 20.0};
+    CHECK(map_shortest_path(open).feasible);
+    // The polygon form: the inset rectangle confines the curve.
+    const OptimalPath boxed = shortest_path({}, Vec2(50, 80), Segment{Vec2(0, 20), Vec2(99, 20)},
+                                            5.0, 100, 100, OptimalOptions{}, 15.0);
+    REQUIRE(boxed.feasible);
+    CHECK(boxed.length == doctest::Approx(60.0));
+    CHECK_FALSE(shortest_path({}, Vec2(10, 80), Segment{Vec2(0, 20), Vec2(99, 20)}, 5.0, 100, 100,
+                              OptimalOptions{}, 15.0)
+                    .feasible);
 }

@@ -7,7 +7,8 @@
 //! pixel, 1000 instead for a vertex's pixel that is an obstacle, 0 otherwise. D is the
 //! path length. fitness = K_Touch exp(-T^2 / 2 sigma^2) if T > 0, else
 //! K_Bias + K_Clear exp(-D^2 / 2 sigma^2), with sigma = 800 (N - 1) / 3.
-//! Pixels of the safety region outside the map are not obstacles.
+//! Pixels of the safety region beyond the map's edge are obstacles when the map's edge is
+//! MapEdge::Obstacle (the default), else they are not.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +19,9 @@
 #include "hpso/types.hpp"
 
 namespace hpso {
+
+//! The widest ring (pixels) of obstacles beyond a map's edge that the fitness counts.
+inline constexpr int kMaxEdgeFrame = 1024;
 
 struct FitnessConfig {
     double k_touch = 100.0;  //!< K_Touch, Table 4
@@ -76,6 +80,7 @@ class FitnessWorkspace {
     std::vector<Capsule> capsules_;  // the parts of the path not certified clear
     std::vector<RowSpan> row_spans_;
     std::vector<VertexPixel> vertex_pixels_;  // the vertices on obstacle pixels
+    PathPoints shifted_;  // the path in the pixels of the framed map (MapEdge::Obstacle)
 };
 
 //! Scores paths on one map for one safety width. Holds references to the map's shared
@@ -133,6 +138,10 @@ class FitnessEvaluator {
     [[nodiscard]] std::int64_t count_region_obstacles_up_to(
         const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& workspace,
         std::int64_t limit) const;
+    //! The same on `counted`, which is map_ or framed_ (the path then in framed_'s pixels).
+    [[nodiscard]] std::int64_t count_on(const ObstacleMap& counted,
+                                        const Eigen::Ref<const PathPoints>& path,
+                                        FitnessWorkspace& workspace, std::int64_t limit) const;
     //! T's extra weight of the vertices on obstacle pixels (eq. 16). Near-linear in the
     //! vertices: the pixels are deduplicated by sorting, and the segments at a pixel's own
     //! vertices settle whether it lies in the safety region (always when w / 2 >= sqrt(1/2));
@@ -150,6 +159,11 @@ class FitnessEvaluator {
     ObstacleMap map_;
     double radius_;
     FitnessConfig config_;
+    //! With MapEdge::Obstacle: the map framed by a ring of obstacle pixels frame_ wide, which
+    //! holds every pixel beyond the edge that a safety region can reach (frame_ > r), so
+    //! that they are counted as any obstacle pixel; frame_ == 0 and framed_ == map_ otherwise.
+    int frame_ = 0;
+    ObstacleMap framed_;
 };
 
 }  // namespace hpso

@@ -19,6 +19,19 @@ struct Obstacle {
     int width = 0, height = 0;       //!< bounding box size in pixels
 };
 
+//! What lies beyond the map's edge. Obstacle: a ring of obstacle pixels surrounds the map, so
+//! that a robot's safety region may not reach past the edge (a FIRA robot that leaves the
+//! field fails its run); the distance map measures to it and the fitness counts its pixels.
+//! Free: nothing lies beyond the edge (only the path's vertices are confined to the map).
+enum class MapEdge { Obstacle, Free };
+
+//! Where a map lies in its world frame (the ROS map_server convention): the pose of the
+//! lower-left corner of the lower-left cell, metres and radians, x right and y up. The core
+//! computes in pixels and only carries it, for the conversions of frames.py.
+struct MapOrigin {
+    double x = 0.0, y = 0.0, yaw = 0.0;
+};
+
 //! An immutable H x W obstacle bitmap (0 free, nonzero obstacle) with what the planner
 //! derives from it once: connected components, a distance map and per-row obstacle counts.
 //!
@@ -31,15 +44,23 @@ class ObstacleMap {
     //! Views `height` x `width` bytes at `data` (rows contiguous, `row_stride` bytes apart).
     //! Throws InvalidArgument on an empty map, a null buffer or a non-positive resolution.
     ObstacleMap(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
-                double resolution, std::shared_ptr<const void> owner = nullptr);
+                double resolution, std::shared_ptr<const void> owner = nullptr,
+                MapEdge edge = MapEdge::Obstacle);
 
     //! A map that owns a copy of `bitmap` (row-major, height * width bytes).
     static ObstacleMap from_vector(std::vector<std::uint8_t> bitmap, int height, int width,
-                                   double resolution = 0.01);
+                                   double resolution = 0.01, MapEdge edge = MapEdge::Obstacle);
+
+    //! A map of the same obstacles with another rule beyond the edge.
+    [[nodiscard]] ObstacleMap with_edge(MapEdge edge) const;
+    //! The same map (data shared) placed at `origin`; throws InvalidArgument if not finite.
+    [[nodiscard]] ObstacleMap with_origin(const MapOrigin& origin) const;
+    [[nodiscard]] const MapOrigin& origin() const { return origin_; }
 
     [[nodiscard]] int height() const { return d_->height; }
     [[nodiscard]] int width() const { return d_->width; }
     [[nodiscard]] double resolution() const { return d_->resolution; }  //!< metres per pixel
+    [[nodiscard]] MapEdge edge() const { return d_->edge; }  //!< what lies beyond the edge
 
     [[nodiscard]] const std::uint8_t* data() const { return d_->data; }
     [[nodiscard]] std::ptrdiff_t row_stride() const { return d_->row_stride; }
@@ -62,7 +83,9 @@ class ObstacleMap {
     //! H x W labels, row-major: 0 free, k for pixels of obstacles()[k - 1].
     [[nodiscard]] const std::vector<std::int32_t>& labels() const { return d_->labels; }
     //! H x W Euclidean distance (pixels) from each pixel centre to the nearest obstacle pixel
-    //! centre: 0 on obstacles, +inf everywhere when the map has no obstacle.
+    //! centre: 0 on obstacles. With MapEdge::Obstacle the pixel centres just beyond the edge
+    //! (column -1 and W, row -1 and H) count as obstacles; with MapEdge::Free a map without
+    //! obstacles is +inf everywhere.
     [[nodiscard]] const std::vector<float>& distance() const { return d_->distance; }
     //! H x (W + 1) prefix counts: row_prefix()[r * (W + 1) + c] = obstacle pixels of row r
     //! in columns [0, c). Lets the fitness count a row interval in O(1).
@@ -86,6 +109,7 @@ class ObstacleMap {
         int height = 0, width = 0;
         std::ptrdiff_t row_stride = 0;
         double resolution = 0.01;
+        MapEdge edge = MapEdge::Obstacle;
         std::shared_ptr<const void> owner;
         std::vector<Obstacle> obstacles;
         std::vector<std::int32_t> labels;
@@ -95,6 +119,7 @@ class ObstacleMap {
         std::int64_t obstacle_pixels = 0;
     };
     std::shared_ptr<const Data> d_;
+    MapOrigin origin_;
 };
 
 }  // namespace hpso

@@ -4,8 +4,10 @@
 //! The swarm planners score paths on the raster; this computes, on the obstacle polygons
 //! themselves, the shortest curve from the start point to the finish segment that keeps
 //! distance >= r from every obstacle polygon (filled) and stays inside the map rectangle
-//! [0, W - 1] x [0, H - 1], all in pixels. The robot's disc may leave the map: only the curve
-//! is confined, as only the path's vertices are in the fitness (outside pixels are free).
+//! [0, W - 1] x [0, H - 1], all in pixels, or a rectangle inset from it: with the map's edge an
+//! obstacle (MapEdge::Obstacle) the curve keeps its clearance from the edge too, as the
+//! fitness counts the pixels beyond the edge; with MapEdge::Free only the curve is confined,
+//! and the robot's disc may leave the map.
 //!
 //! Method: a tangent visibility graph. Growing a polygon by a disc of radius r rounds each
 //! convex vertex v into an arc of the circle of radius r around v, spanning v's exterior
@@ -59,6 +61,7 @@
 #include <vector>
 
 #include "hpso/field_spec.hpp"
+#include "hpso/map.hpp"
 #include "hpso/problem.hpp"
 #include "hpso/types.hpp"
 
@@ -104,30 +107,35 @@ struct OptimalPath {
 
 //! The shortest path from `start` to `finish` keeping `clearance` r (pixels) from every
 //! polygon of `obstacles_px` (pixel coordinates, each >= 3 vertices, closed implicitly) and
-//! lying in [0, width - 1] x [0, height - 1].
+//! lying in [inset, width - 1 - inset] x [inset, height - 1 - inset] (infeasible when that
+//! rectangle is empty).
 //!
 //! `finish` may be a point (a == b); the part of it outside the rectangle is cut off. Returns
 //! feasible == false, never throws, when the start lies outside the rectangle or closer than
 //! r to an obstacle, when no part of the finish is inside the rectangle and clear, and when no
 //! path exists. Throws InvalidArgument for bad input only: non-finite coordinates, a negative
-//! or non-finite clearance, a polygon of fewer than 3 vertices, width or height < 1, or bad
-//! options.
+//! or non-finite clearance or inset, a polygon of fewer than 3 vertices, width or height < 1,
+//! or bad options.
 [[nodiscard]] OptimalPath shortest_path(const std::vector<std::vector<Vec2>>& obstacles_px,
                                         const Vec2& start, const Segment& finish,
                                         double clearance, int width, int height,
-                                        const OptimalOptions& options = {});
+                                        const OptimalOptions& options = {}, double inset = 0.0);
 
 //! The shortest path on the field `spec` at `resolution` m/px, in the pixels of
 //! to_problem(spec, resolution): polygons converted by field_to_pixels (exactly, without the
 //! raster's snapping), the map size of rasterise_classes, start and finish clamped to the map
 //! as to_problem clamps them, and clearance safety_width / (2 resolution) + `margin_px`.
+//! With `edge` MapEdge::Obstacle the robot's disc of that clearance stays inside the map's
+//! area (the rectangle's border half a pixel beyond the outermost pixel centres), the rule
+//! of the raster's fitness.
 //! A negative margin is allowed: -kRasterCoverBound gives a lower bound on the length of
 //! every path that is collision free under the raster fitness.
 //! Throws InvalidArgument for an invalid spec or resolution (as rasterise_classes does) and
 //! when the clearance r + margin_px is negative.
 [[nodiscard]] OptimalPath shortest_path(const FieldSpec& spec, double resolution,
                                         double margin_px = 0.0,
-                                        const OptimalOptions& options = {});
+                                        const OptimalOptions& options = {},
+                                        MapEdge edge = MapEdge::Obstacle);
 
 //! Pixels above w / 2 at which map_shortest_path's polyline, its arcs cut by chords of the
 //! default error (0.05 px), stays collision free under the fitness check.
@@ -152,6 +160,8 @@ inline constexpr double kMapVertexClearance = 0.70710678118654757 + 1e-6;
 //! the fitness counts a vertex's own obstacle pixel whatever w is; a negative margin asks for
 //! a bound below w / 2 and gets exactly w / 2 + margin_px.
 //!
+//! With the map's edge an obstacle the clearance holds from the pixel centres just beyond the
+//! edge as well (the curve keeps clearance - 1 px inside the outermost pixel centres).
 //! The start must be a point (problem.start.a == problem.start.b). Infeasible, never throwing,
 //! as shortest_path is. Cost: the tangent graph over the contours' convex vertices, which
 //! staircase edges multiply (hundreds of contour vertices on a generated 1 cm/px field).

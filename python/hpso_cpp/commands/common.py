@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -13,7 +13,10 @@ from hpso_cpp import _core
 from hpso_cpp.fields import DEFAULT_SAFETY_WIDTH_M
 
 if TYPE_CHECKING:
+    import numpy.typing as npt
+
     from hpso_cpp.fields import Field
+    from hpso_cpp.frames import MapFrame
 
 
 class CliError(Exception):
@@ -44,20 +47,54 @@ def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
         "--start",
         type=float,
         nargs="+",
-        metavar="PX",
-        help="start point X Y or segment X0 Y0 X1 Y1, pixels",
+        metavar="X",
+        help="start point X Y (or segment X0 Y0 X1 Y1), metres in the map's frame (pixels with "
+        "--pixels); required for maps other than FIRA fields",
     )
-    parser.add_argument(
+    goal = parser.add_mutually_exclusive_group()
+    goal.add_argument(
+        "--goal",
+        type=float,
+        nargs=2,
+        metavar="X",
+        help="goal point X Y, metres in the map's frame (pixels with --pixels)",
+    )
+    goal.add_argument(
         "--finish",
         type=float,
         nargs="+",
-        metavar="PX",
-        help="finish point X Y or segment X0 Y0 X1 Y1, pixels",
+        metavar="X",
+        help="finish segment X0 Y0 X1 Y1 (or point X Y), metres in the map's frame (pixels "
+        "with --pixels); default for FIRA fields: their finish line",
+    )
+    parser.add_argument(
+        "--pixels",
+        action="store_true",
+        help="--start, --goal and --finish in pixels (column, row from the top) and figure "
+        "axes in pixels, y down (default: metres in the map's world frame, y up: a ROS map's "
+        "YAML origin, else the lower-left corner of the map)",
     )
     parser.add_argument(
         "--unknown-free",
         action="store_true",
         help="ROS maps: treat unknown cells as free (default: obstacles)",
+    )
+    parser.add_argument(
+        "--edge",
+        choices=("obstacle", "free"),
+        default="obstacle",
+        help="what lies beyond the map's edge: an obstacle (the robot's safety band may not "
+        "cross it; a FIRA robot that leaves the field fails its run) or free space",
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=0.0,
+        metavar="M",
+        help="safety margin in metres kept beyond the robot's half width on each side: a "
+        "bitmap marks an obstacle only where it covers pixel centres, so a tip or edge thinner "
+        "than a pixel may reach about a pixel past the obstacle pixels (one pixel or more covers "
+        "it)",
     )
 
 
@@ -91,24 +128,81 @@ def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
 
 def load_problem_and_field(args: argparse.Namespace) -> tuple[_core.Problem, str, Field | None]:
     """:func:`load_problem` and the field the plan runs on unchanged (the built-in field or a
-    field JSON without --start, --finish or --safety-width), else None: L* needs the field's
-    polygons, which a bitmap does not carry."""
-    from hpso_cpp.problems import load_problem as load
+    field JSON without --start, --finish, --safety-width, --margin or --edge free), else None:
+    L* needs the field's polygons, which a bitmap does not carry."""
+    request = load_request(args)
+    return request.problem, request.source, request.field
 
-    problem, field = load(
+
+class Request(NamedTuple):
+    """What the map arguments name: the problem (start and finish from the options, else the
+    field's), where it came from, the field it runs on unchanged (see
+    :func:`load_problem_and_field`), the world frame and a ROS map's unknown cells."""
+
+    problem: _core.Problem
+    source: str
+    field: Field | None
+    frame: MapFrame
+    unknown: npt.NDArray[np.bool_] | None
+    goal_name: str
+
+
+def _endpoint(values: list[float] | None, name: str, frame: MapFrame, pixels: bool) -> Any:
+    """The --start/--goal/--finish numbers as a pixel point or segment (None if not given);
+    RequestError (hpso_cpp.reachability) when they lie off the map."""
+    from hpso_cpp.reachability import check_on_map
+
+    points = _segment_argument(values, name)
+    if points is None:
+        return None
+    points = points if pixels else frame.to_pixels(points)
+    check_on_map(name, points, frame)
+    return points
+
+
+def load_request(args: argparse.Namespace, *, need_endpoints: bool = False) -> Request:
+    """The problem and frame of the map arguments, start and goal converted from metres in
+    the map's frame (pixels with --pixels). ``need_endpoints``: a map other than a FIRA field
+    needs --start and --goal (or --finish), a CliError otherwise."""
+    from hpso_cpp.problems import load_map_problem, with_endpoints
+
+    loaded = load_map_problem(
         args.map,
         resolution=args.resolution,
         safety_width_m=args.safety_width,
-        start=_segment_argument(args.start, "start"),
-        finish=_segment_argument(args.finish, "finish"),
+        margin_m=args.margin,
         unknown_free=args.unknown_free,
+        edge=args.edge,
     )
+    goal_values = args.goal if args.goal is not None else args.finish
+    if need_endpoints and loaded.field is None and (args.start is None or goal_values is None):
+        raise CliError(
+            f"{args.map} is not a FIRA field: give --start X Y and --goal X Y (or --finish "
+            "X0 Y0 X1 Y1), metres in the map's frame"
+        )
+    pixels = bool(getattr(args, "pixels", False))
+    problem = with_endpoints(
+        loaded.problem,
+        _endpoint(args.start, "start", loaded.frame, pixels),
+        _endpoint(goal_values, "goal" if args.goal is not None else "finish", loaded.frame, pixels),
+    )
+    field = loaded.field
+    goal_name = "goal" if args.goal is not None or field is None else "finish"
     if field is None:
-        return problem, str(args.map), None
-    unchanged = not (args.start or args.finish or args.safety_width is not None)
-    if args.map is None:
-        return problem, f"built-in field '{field.name}'", field if unchanged else None
-    return problem, f"{args.map} (field '{field.name}')", field if unchanged else None
+        return Request(problem, str(args.map), None, loaded.frame, loaded.unknown, goal_name)
+    unchanged = not (
+        args.start
+        or goal_values
+        or args.safety_width is not None
+        or args.margin
+        or args.edge != "obstacle"
+    )
+    where = (
+        f"built-in field '{field.name}'"
+        if args.map is None
+        else f"{args.map} (field '{field.name}')"
+    )
+    return Request(problem, where, field if unchanged else None, loaded.frame, None, goal_name)
 
 
 def _random_field_problem(args: argparse.Namespace) -> tuple[_core.Problem, str, Field]:
@@ -123,13 +217,22 @@ def _random_field_problem(args: argparse.Namespace) -> tuple[_core.Problem, str,
         field = random_field(args.random, args.preset, gate_only=args.gate_only)
     except RuntimeError as error:
         raise CliError(str(error)) from error
+    from hpso_cpp.frames import MapFrame
+    from hpso_cpp.problems import with_edge
+
+    resolution = 0.01 if args.resolution is None else args.resolution
+    frame = MapFrame.of_field(field, resolution)
+    pixels = bool(getattr(args, "pixels", False))
+    goal_values = args.goal if args.goal is not None else args.finish
+    width_m = field.safety_width_m if args.safety_width is None else args.safety_width
     problem = problem_from_field(
         field,
-        0.01 if args.resolution is None else args.resolution,
-        start=_segment_argument(args.start, "start"),
-        finish=_segment_argument(args.finish, "finish"),
-        safety_width_m=args.safety_width,
+        resolution,
+        start=_endpoint(args.start, "start", frame, pixels),
+        finish=_endpoint(goal_values, "finish", frame, pixels),
+        safety_width_m=width_m + 2.0 * args.margin if args.margin else args.safety_width,
     )
+    problem = with_edge(problem, args.edge)
     return problem, f"random field '{field.name}'", field
 
 

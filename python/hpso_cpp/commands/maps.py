@@ -14,6 +14,7 @@ import numpy as np
 from hpso_cpp import _core
 
 if TYPE_CHECKING:
+    from hpso_cpp.commands.common import Request
     from hpso_cpp.fields import Field
 
 from hpso_cpp.commands.common import (
@@ -25,7 +26,7 @@ from hpso_cpp.commands.common import (
     _write_json,
     default_snapshot_iterations,
     load_problem,
-    load_problem_and_field,
+    load_request,
 )
 
 _log = logging.getLogger(__name__)
@@ -144,7 +145,8 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
     from hpso_cpp import measures
     from hpso_cpp.problems import path_fitness
 
-    problem, source, field = load_problem_and_field(args)
+    request = _checked_request(args)
+    problem, source, field = request.problem, request.source, request.field
     resolution = problem.map.resolution
     started = time.perf_counter()
     planned, margin = measures.shortest_path(problem, field)
@@ -158,7 +160,11 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         f"w = {problem.safety_width:g} px"
     )
     if not planned.feasible:
-        print("optimal: no path keeps the clearance (infeasible)")
+        print(
+            f"optimal on {where}: no path keeps the clearance w/2 = "
+            f"{0.5 * problem.safety_width * resolution:.3f} m (+ {margin:g} px) from the "
+            "obstacles (infeasible)"
+        )
         return 1
     path = np.asarray(planned.points)
     check = path_fitness(problem, path)
@@ -185,9 +191,10 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
             "margin_px": margin,
             "computed_on": "polygons" if field is not None else "bitmap",
             "path": path.tolist(),
-            "path_m": (path * resolution).tolist(),
+            "path_m": request.frame.to_world(path).tolist(),
             "length": planned.length,
             "length_m": planned.length * resolution,
+            "frame": request.frame.to_dict(),
             "collision_free": check.collision_free,
             "fitness": check.fitness,
             "optimal_length_px": optimum,
@@ -237,7 +244,8 @@ def _command_plan(args: argparse.Namespace) -> int:
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)
     seed = _checks.draw_seed(settings.seed)
-    problem, source, field = load_problem_and_field(args)
+    request = _checked_request(args)
+    problem, source, field = request.problem, request.source, request.field
     started = time.perf_counter()
     planning_context = context(problem, settings.field, settings.fitness)
     field_ms = (time.perf_counter() - started) * 1e3
@@ -264,7 +272,7 @@ def _command_plan(args: argparse.Namespace) -> int:
             "source": source,
             "safety_width_px": problem.safety_width,
         }
-        record.update(result_to_dict(result, resolution))
+        record.update(result_to_dict(result, request.frame))
         record.update(references)
         record["planner_config"] = config_to_dict(config)
         record["field_config"] = config_to_dict(settings.field)
@@ -273,6 +281,35 @@ def _command_plan(args: argparse.Namespace) -> int:
     if args.plot or args.convergence or args.curve:
         _plan_figures(args, problem, result, settings.fitness)
     return 0 if result.collision_free else 1
+
+
+def _checked_request(args: argparse.Namespace) -> Request:
+    """The request of ``hpso plan``, its start and goal checked before any planning
+    (:func:`hpso_cpp.reachability.check_request`: RequestError, a ValueError, for a start or
+    goal off the map or too close to an obstacle; NoWay when no path can exist), and a line
+    naming them in metres."""
+    from hpso_cpp.reachability import check_request
+
+    request = load_request(args, need_endpoints=True)
+    started = time.perf_counter()
+    check_request(
+        request.problem, request.frame, unknown=request.unknown, goal_name=request.goal_name
+    )
+    _log.info("request checked in %.1f ms", (time.perf_counter() - started) * 1e3)
+    problem, frame = request.problem, request.frame
+    start = frame.to_world(problem.start.a)
+    a, b = frame.to_world(problem.finish.a), frame.to_world(problem.finish.b)
+    goal = (
+        f"({a[0]:.3f}, {a[1]:.3f})"
+        if np.array_equal(a, b)
+        else f"({a[0]:.3f}, {a[1]:.3f}) .. ({b[0]:.3f}, {b[1]:.3f})"
+    )
+    print(
+        f"frame '{frame.frame_id}' (origin {tuple(round(v, 4) for v in frame.origin)}): start "
+        f"({start[0]:.3f}, {start[1]:.3f}) m, {request.goal_name} {goal} m; beyond the edge: "
+        f"{args.edge}"
+    )
+    return request
 
 
 #: A plan whose iteration budget is above this logs that it runs, and how long it took.

@@ -34,6 +34,7 @@ def wall_field(seed: int, height: int = 450, width: int = 350, walls: int = 8) -
         start=(width / 2.0, height - 10.0),
         finish=((0.0, 40.0), (width - 1.0, 40.0)),
         safety_width=DEFAULT_SAFETY_WIDTH_PX,
+        edge="free",  # the start lies 10 px from the edge, as in the recorded runs
     )
 
 

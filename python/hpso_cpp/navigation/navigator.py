@@ -278,7 +278,9 @@ class Navigator:
         framed = occupancy.copy()
         framed[[0, -1], :] = 1
         framed[:, [0, -1]] = 1
-        obstacle_map = _core.ObstacleMap(framed, self.config.local_map.resolution)
+        obstacle_map = _core.ObstacleMap(
+            framed, self.config.local_map.resolution, _core.MapEdge.FREE
+        )  # framed above
         map_ms = (time.perf_counter() - mapped) * 1e3
         perception_ms = view.ms
 

@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp import _core
+from hpso_cpp.frames import MapFrame as WorldFrame
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -49,21 +50,30 @@ UNITS = ("m", "px")
 
 @dataclass(frozen=True)
 class MapFrame:
-    """Where a problem's pixels go in a figure: metres with y up (``units="m"``) or pixels
-    with y down (``units="px"``). A pixel (x, y), its centre at integer coordinates, lies at
-    ``((x + 0.5) r, (H - 0.5 - y) r)`` metres for r m/px and a map H pixels high."""
+    """Where a problem's pixels go in a figure: metres in the map's world frame with y up
+    (``units="m"``, the conversion of :class:`hpso_cpp.frames.MapFrame`, the map's origin
+    included) or pixels with y down (``units="px"``). A map rotated by its origin's yaw is
+    drawn in its own axes, placed at the origin's x and y (an image cannot be turned)."""
 
     units: str
     resolution: float
     width: int
     height: int
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @classmethod
     def of(cls, problem: _core.Problem, units: str = "m") -> MapFrame:
         if units not in UNITS:
             raise ValueError(f"units must be one of {UNITS}, got {units!r}")
         m = problem.map
-        return cls(units, float(m.resolution), int(m.width), int(m.height))
+        x, y, yaw = m.origin
+        return cls(units, float(m.resolution), int(m.width), int(m.height), (x, y, yaw))
+
+    @property
+    def world(self) -> WorldFrame:
+        """The world frame the figure draws in (the yaw left out)."""
+        x, y, _ = self.origin
+        return WorldFrame(self.resolution, self.height, self.width, (x, y, 0.0))
 
     @property
     def scale(self) -> float:
@@ -79,10 +89,7 @@ class MapFrame:
         p = np.asarray(pixels, dtype=np.float64)
         if self.units == "px":
             return p
-        out = np.empty_like(p)
-        out[..., 0] = (p[..., 0] + 0.5) * self.resolution
-        out[..., 1] = (self.height - 0.5 - p[..., 1]) * self.resolution
-        return out
+        return self.world.to_world(p)
 
     def vectors(self, u: npt.ArrayLike, v: npt.ArrayLike) -> tuple[Any, Any]:
         """Vector components in pixel axes turned to figure axes (y flipped in metres)."""
@@ -93,7 +100,8 @@ class MapFrame:
         """imshow's extent (left, right, bottom, top) for an image in row order."""
         if self.units == "px":
             return (-0.5, self.width - 0.5, self.height - 0.5, -0.5)
-        return (0.0, self.width * self.resolution, 0.0, self.height * self.resolution)
+        left, right, bottom, top = self.world.bounds()
+        return (left, right, bottom, top)
 
     def decorate(self, ax: Axes, *, labels: bool = True) -> None:
         """Limits, equal aspect and the axis labels with units."""
@@ -103,8 +111,9 @@ class MapFrame:
         ax.set_aspect("equal")
         if labels:
             if self.units == "m":
-                ax.set_xlabel("x (m)", fontsize=8)
-                ax.set_ylabel("y (m)", fontsize=8)
+                along = " along the map" if self.origin[2] != 0.0 else ""
+                ax.set_xlabel(f"x{along} (m)", fontsize=8)
+                ax.set_ylabel(f"y{along} (m)", fontsize=8)
             else:
                 ax.set_xlabel("x (px)", fontsize=8)
                 ax.set_ylabel("y (px, down)", fontsize=8)

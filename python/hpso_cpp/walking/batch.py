@@ -316,16 +316,20 @@ class Validation:
 
     def to_dict(self, include_trials: bool = True) -> dict[str, Any]:
         """JSON-ready record: plan, walking summary and (optionally) every trial."""
+        from hpso_cpp.frames import MapFrame
         from hpso_cpp.planning import result_to_dict
 
+        frame = MapFrame.of_field(self.field, self.resolution)
         record: dict[str, Any] = {
             "field": self.field.name,
             "preset": self.preset,
             "localisation": self.localisation,
             "validator": "kinematic (posed humanoid, contact queries; no balance simulation)",
             "body_height_m": BODY_HEIGHTS.get(self.preset),
-            "plan": result_to_dict(self.plan, self.resolution),
-            "path_m": self.path_m.tolist(),
+            "plan": result_to_dict(self.plan, frame),
+            "path_m": frame.field_to_world(self.path_m).tolist(),
+            "path_field_m": self.path_m.tolist(),
+            "frame": frame.to_dict(),
             "walking": self.batch.summary(),
         }
         if include_trials:

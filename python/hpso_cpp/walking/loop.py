@@ -379,7 +379,7 @@ class _Planner:
         framed[[0, -1], :] = 1
         framed[:, [0, -1]] = 1
         self.occupancy = framed
-        self.obstacle_map = _core.ObstacleMap(framed, self.resolution)
+        self.obstacle_map = _core.ObstacleMap(framed, self.resolution, _core.MapEdge.FREE)
         self._clearance = np.asarray(self.obstacle_map.distance)
 
     @property
