@@ -276,7 +276,7 @@ BAD_DESCRIPTIONS = [
     (set_key("width", True), "width"),
     (set_key("safety_width", 0.0), "safety_width"),
     (set_key("name", 3), "name"),
-    (set_key("start", [1.75, 4.6]), "start"),
+    (set_key("start", [1.75, 4.7]), "start"),
     (set_key("start", [1.75]), "start"),
     (set_key("start", [1.75, None]), "start[1]"),
     (set_key("finish", [[0.0, 0.4]]), "finish"),

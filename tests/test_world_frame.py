@@ -16,8 +16,10 @@ import yaml
 import hpso_cpp as h
 from hpso_cpp import _core, planning, problems
 from hpso_cpp.cli import EXIT_NO_WAY, main
+from hpso_cpp.experiments import world_maps
 from hpso_cpp.fields import default_field
 from hpso_cpp.frames import MapFrame
+from hpso_cpp.problems import MapProblem
 from hpso_cpp.reachability import NoWay, RequestError, check_request
 
 DATA = Path(__file__).parent / "data"
@@ -27,25 +29,11 @@ WALLS_PNG = DATA / "walls_to_border.png"
 #: The headline planner of the benchmarks.
 HEADLINE = h.PlannerConfig(corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5)
 
-#: Start and goal pairs in metres (the maps' world frames), chosen in free space.
-ROS_PAIRS: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
-    "turtlebot3/map.yaml": [((2.28, 0.53), (-2.42, 0.03)), ((-0.62, -1.67), (2.03, -0.82)),
-                            ((-1.92, 0.98), (-1.53, -1.38))],
-    "nav2/tb3_sandbox.yaml": [((-2.32, 0.28), (2.23, -0.62)), ((-1.78, 1.28), (-0.62, -1.78)),
-                              ((-1.57, 1.08), (-1.22, -1.53))],
-    "nav2/depot.yaml": [((29.68, 1.62), (0.82, 12.52)), ((29.48, 12.12), (13.28, 7.43)),
-                        ((4.62, 4.38), (20.42, 13.73))],
-}  # fmt: skip
-PNG_PAIRS = [((3.5, 0.4), (0.5, 2.6)), ((1.3, 0.3), (3.7, 2.7))]
+ROS_PAIRS, PNG_PAIRS = world_maps.ROS_PAIRS, world_maps.PNG_PAIRS
 
 
-def _request(
-    path: Path, start: tuple[float, float], goal: tuple[float, float]
-) -> problems.MapProblem:
-    loaded = problems.load_map_problem(path)
-    frame = loaded.frame
-    problem = problems.with_endpoints(loaded.problem, frame.to_pixels(start), frame.to_pixels(goal))
-    return loaded._replace(problem=problem)
+def _request(path: Path, start: tuple[float, float], goal: tuple[float, float]) -> MapProblem:
+    return world_maps.request(path, start, goal)
 
 
 # --------------------------------------------------------------------------------------------

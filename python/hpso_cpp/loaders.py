@@ -55,9 +55,10 @@ class LoadedMap:
     resolution : float
         Size of one pixel in metres (m/px).
     origin : tuple of float
-        ROS origin ``(x, y, yaw)`` of the lower-left pixel in the ROS world frame; ``(0, 0, 0)``
-        for maps that do not come from a ROS YAML file. It is metadata only: ``bitmap`` keeps
-        image row order (row 0 is the top of the image).
+        ROS origin ``(x, y, yaw)`` of the lower-left corner of the lower-left pixel in the
+        world frame; ``(0, 0, 0)`` for maps that do not come from a ROS YAML file. ``bitmap``
+        keeps image row order (row 0 is the top of the image); :class:`hpso_cpp.frames.MapFrame`
+        converts between its pixels and the world frame.
     unknown : numpy.ndarray or None
         ``bool`` array of shape ``(H, W)`` marking cells the source declared unknown (ROS maps
         only); ``None`` for sources without an unknown state.

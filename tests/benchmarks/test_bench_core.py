@@ -88,5 +88,7 @@ def test_fitness_numpy_brute_force_baseline(benchmark: Any, problem: h.Problem) 
     def run() -> float:
         return sum(brute_force_touch(bitmap, p, problem.safety_width) for p in paths)
 
-    expected = sum(h.path_fitness(problem, p).touch for p in paths)
+    # The brute force counts the map's own pixels: compare with nothing beyond its edge.
+    unframed = h.problems.with_edge(problem, "free")
+    expected = sum(h.path_fitness(unframed, p).touch for p in paths)
     assert benchmark(run) == expected
