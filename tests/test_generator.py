@@ -44,7 +44,7 @@ def rect(x0: float, y0: float, x1: float, y1: float, kind: str = "wall") -> Fiel
 
 
 def adult_field(*obstacles: FieldObstacle) -> Field:
-    """An empty adult-size field (3.5 x 4.75 m, start (1.75, 4.5), finish at y = 0.5)."""
+    """An empty adult-size field (3.5 x 4.8 m, start (1.75, 4.5), finish at y = 0.5)."""
     p = PRESETS["adult"]
     return Field("hand-made", p.width, p.height, p.start, p.finish, p.safety_width, obstacles)
 
@@ -91,8 +91,9 @@ def test_presets_follow_the_rules_table() -> None:
         assert preset.wall_count[0] >= 5
         assert preset.wall_length[0] >= 0.40 and preset.v_arm_length[0] >= 0.40
         assert preset.gate_length[0] >= 0.50
-        # Behind the start the map holds the start's free disc C, so the robot stands inside.
-        assert preset.behind_start == preset.start_free_radius > preset.safety_width / 2
+        # Behind the start the map holds the start's free disc C and the disc of diameter S.
+        behind = max(preset.start_free_radius, preset.corridor / 2)
+        assert preset.behind_start == behind > preset.safety_width / 2
         assert preset.height == pytest.approx(preset.end_zone + preset.length + preset.behind_start)
 
 
@@ -274,12 +275,11 @@ def test_generated_fields_are_pinned() -> None:
     assert digests == PINNED_DIGESTS
 
 
-#: sha256 of the sorted-key JSON of seed 0's fields (their obstacles are those drawn with
-#: 0.10 m behind the start; only the map's height grew with behind_start = C).
+#: sha256 of the sorted-key JSON of seed 0's fields.
 PINNED_DIGESTS = {
-    ("adult", False): "7f22317f62186430f35d7c811eca9e46316c6166a53caa4e1011c25cf26ff2f2",
-    ("kid", False): "bb3b6ca612a616a52537978a2843211b863861cfa39b69f111a9fb76514b6c6b",
-    ("adult", True): "13561c25556c13f31563a5cd0a28d18844ae60b4fbe77380af910eb9bd9fd1c2",
+    ("adult", False): "85455e706cf146dd948de4ca3a0b5ccda620f5e04c6ba3dfdae9142fa9634857",
+    ("kid", False): "507d0892c9454b3d8278ae46a5dbfa553f046f273cd16070502bc49b68075678",
+    ("adult", True): "94e1f999f4d2724ede1374c1b31c4e3f4d88005e756eb1fb1a75af59cee100b4",
 }
 
 
@@ -384,7 +384,9 @@ def test_side_clearance_zero_lets_the_centre_run_along_the_side(gap: float, expe
 def test_corridor_simple_cases() -> None:
     assert corridor_exists(adult_field(), S)
     assert not corridor_exists(adult_field(), 3.5)  # no room between the side lines
-    assert corridor_exists(adult_field(), 3.4)
+    # 0.30 m of map behind the start point: a disc up to 0.60 m wide fits there, no wider.
+    assert corridor_exists(adult_field(), 0.60)
+    assert not corridor_exists(adult_field(), 0.61)
     # a wall across the whole field
     assert not corridor_exists(adult_field(rect(0.0, 2.0, 3.5, 2.05)), 0.01)
     # the start disc touches a wall: the disc cannot even start

@@ -11,9 +11,10 @@ Layout (the same conventions as the shipped default field, :func:`hpso_cpp.field
 metres, origin at the top-left corner of the map, x across the field and y down. The map is
 W wide; the finish line spans the full width at ``y = B`` with the end zone ``0 <= y < B``
 above it; the start point lies at ``(W / 2, B + L)``, L below the finish line, and the map
-ends ``behind_start`` (C, the obstacle-free radius around the start) below the start point,
-so that the robot standing there keeps its half width inside the map, whose edge the planner
-treats as an obstacle (a robot that leaves the field fails its run). The side lines are
+ends ``behind_start`` (the larger of C, the obstacle-free radius around the start, and S / 2)
+below the start point, so that the rules' disc of diameter S, and the robot, fit on the map
+at the start point: the planner treats the map's edge as an obstacle (a robot that leaves
+the field fails its run). The side lines are
 ``x = 0`` and ``x = W``. Every obstacle lies between the finish line and the start point.
 
 All randomness comes from ``numpy.random.default_rng(seed)`` and is drawn in a fixed order;
@@ -112,9 +113,9 @@ class FieldPreset:
         Robot width w stored as the field's ``safety_width`` (the planner keeps w / 2 from
         obstacles), metres; smaller than S.
     behind_start : float
-        Map margin below the start point, metres; None (the default) takes
-        ``start_free_radius``, the free disc around the start point, which holds the robot's
-        half width.
+        Map margin below the start point, metres; None (the default) takes the larger of
+        ``start_free_radius`` and ``corridor / 2``, so that the disc of diameter S that must
+        reach the finish fits on the map at the start point.
     wall_count : tuple of int
         Inclusive range of the number of walls (the rules demand at least 5).
     wall_thickness : float
@@ -173,7 +174,7 @@ class FieldPreset:
             if real(getattr(self, key), key) <= 0.0:
                 raise ValueError(f"{key} must be positive, got {getattr(self, key)!r}")
         if self.behind_start is None:
-            object.__setattr__(self, "behind_start", self.start_free_radius)
+            object.__setattr__(self, "behind_start", self._default_behind_start())
         if real(self.behind_start, "behind_start") < 0.0:
             raise ValueError(f"behind_start must be non-negative, got {self.behind_start!r}")
         probability = real(self.v_wall_probability, "v_wall_probability")
@@ -195,8 +196,11 @@ class FieldPreset:
     @property
     def height(self) -> float:
         """Map height in metres: end zone, start-to-finish length and the margin behind."""
-        behind = self.start_free_radius if self.behind_start is None else self.behind_start
+        behind = self._default_behind_start() if self.behind_start is None else self.behind_start
         return self.end_zone + self.length + behind
+
+    def _default_behind_start(self) -> float:
+        return max(self.start_free_radius, self.corridor / 2.0)
 
     @property
     def start(self) -> tuple[float, float]:

@@ -383,11 +383,12 @@ def corridor_exists(
 
     The check is exact on the polygons up to the arc approximation below, not on a raster.
     The disc's centre starts at the start point, may move anywhere inside the map whose
-    distance from both side lines (``x = 0`` and ``x = field.width``) is at least
-    ``side_clearance``, must keep a distance of at least ``width / 2`` from every obstacle,
-    and must reach a point of the finish line. In shapely terms: every obstacle is grown by
-    ``width / 2``, the union is subtracted from the strip
-    ``side_clearance <= x <= field.width - side_clearance``, ``0 <= y <= field.height``,
+    distance from the map's edges (the side lines ``x = 0`` and ``x = field.width``, and
+    ``y = 0`` and ``y = field.height``) is at least ``side_clearance``, must keep a distance
+    of at least ``width / 2`` from every obstacle, and must reach a point of the finish line.
+    In shapely terms: every obstacle is grown by ``width / 2``, the union is subtracted from
+    the rectangle ``side_clearance <= x <= field.width - side_clearance``, ``side_clearance
+    <= y <= field.height - side_clearance``,
     and the start point and the part of the finish line inside that strip must lie in the
     same connected component of what is left. Discs touching an obstacle exactly count as
     free (a measure-zero case).
@@ -404,10 +405,10 @@ def corridor_exists(
     width : float
         Disc diameter in metres, e.g. the rules' S or the robot's safety width.
     side_clearance : float or None, default None
-        Distance the disc's centre keeps from the side lines. ``None`` means ``width / 2``:
-        the whole disc stays between the side lines, as the rules demand. 0 lets the centre
-        run along the side lines, which is what a planner on a map that ends at the side
-        lines (with nothing beyond them) can do.
+        Distance the disc's centre keeps from the map's edges. ``None`` means ``width / 2``:
+        the whole disc stays on the map, as the rules demand of the side lines and as a
+        planner that treats the map's edge as an obstacle demands of all four. 0 lets the
+        centre run along the edges (nothing beyond them).
     ignore_kinds : collection of str, default ()
         Obstacle kinds to leave out, e.g. ``("gate",)`` for a robot that crawls under it.
 
@@ -446,7 +447,12 @@ def corridor_exists(
     x_lo, x_hi = side, field.width - side
     if x_lo >= x_hi:
         return False
-    region = shapely.box(x_lo, 0.0, x_hi, field.height)
+    # The map's top and bottom edges bound the disc as the side lines do: beyond them lies
+    # no field, and a planner treats the map's edge as an obstacle.
+    y_lo, y_hi = side, field.height - side
+    if y_lo >= y_hi:
+        return False
+    region = shapely.box(x_lo, y_lo, x_hi, y_hi)
     start = Point(field.start)
     if not region.covers(start):
         return False
