@@ -22,7 +22,8 @@
 // from the field too, as in api.problem_from_field, unless --start, --finish or --width is
 // given. --image (or --pgm) names a binary PGM (P5) or a PNG (when built with libpng), read
 // with dark pixels (< 128) as obstacles. plan --generated K plans on K generated maps (map
-// seeds S + 1000 ...) with R runs each, start at the bottom centre, finish the top edge. Plans
+// seeds S + 1000 ...) with R runs each, start at the bottom centre, finish across the top
+// (floor(w / 2) + 1 px inside the map's edge, which is an obstacle). Plans
 // run without per-iteration history unless --history is given (history scores every path
 // exactly; without it the PSO family skips exact scores that cannot matter). Without
 // either, plan runs on the default field and fitness and field on a generated FIRA-like map
@@ -667,9 +668,15 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     contexts.reserve(maps.size());
     for (const PlanMap& m : maps) {
         const double w1 = m.map.width() - 1.0, h1 = m.map.height() - 1.0;
-        const Vec2 start = o.start[0] < 0 ? Vec2(0.5 * w1, h1) : Vec2(o.start[0], o.start[1]);
+        // With the map's edge an obstacle the defaults keep floor(w / 2) + 1 px from it, the
+        // nearest rows a robot of width w stands on (as hpso_cpp.problems.make_problem).
+        const double inset = m.map.edge() == hpso::MapEdge::Obstacle
+                                 ? std::min(std::floor(0.5 * o.safety_width) + 1.0, 0.5 * h1)
+                                 : 0.0;
+        const Vec2 start =
+            o.start[0] < 0 ? Vec2(0.5 * w1, h1 - inset) : Vec2(o.start[0], o.start[1]);
         const hpso::Segment finish = o.finish[0] < 0
-                                         ? hpso::Segment{Vec2(0.0, 0.0), Vec2(w1, 0.0)}
+                                         ? hpso::Segment{Vec2(inset, inset), Vec2(w1 - inset, inset)}
                                          : hpso::Segment{Vec2(o.finish[0], o.finish[1]),
                                                          Vec2(o.finish[2], o.finish[3])};
         const auto t0 = Clock::now();
