@@ -15,13 +15,13 @@ from hpso_cpp import _core
 
 if TYPE_CHECKING:
     from hpso_cpp.fields import Field
+    from hpso_cpp.frames import MapFrame
 
 from hpso_cpp.commands.common import (
     CliError,
     _corridor_settings,
     _obstacle_classes,
     _write_json,
-    load_problem_and_field,
 )
 
 
@@ -29,6 +29,7 @@ def _plan(
     args: argparse.Namespace,
     problem: _core.Problem,
     field: Field | None,
+    frame: MapFrame,
     config: _core.PlannerConfig,
     seed: int,
 ) -> tuple[npt.NDArray[np.float64], bool, dict[str, Any]]:
@@ -45,7 +46,7 @@ def _plan(
         return (
             np.asarray(result.path),
             bool(result.collision_free),
-            result_to_dict(result, resolution),
+            result_to_dict(result, frame),
         )
     started = time.perf_counter()
     planned, margin = measures.shortest_path(problem, field)
@@ -59,6 +60,8 @@ def _plan(
         "computed_on": "polygons" if field is not None else "bitmap",
         "margin_px": margin,
         "path": path.tolist(),
+        "path_m": frame.to_world(path).tolist(),
+        "frame": frame.to_dict(),
         "length": planned.length,
         "length_m": planned.length * resolution,
         "collision_free": bool(check.collision_free),
@@ -80,9 +83,12 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
     )
-    problem, source, field = load_problem_and_field(args)
+    from hpso_cpp.commands.maps import checked_request
+
+    request = checked_request(args)
+    problem, source, field = request.problem, request.source, request.field
     resolution = problem.map.resolution
-    path, collision_free, plan_record = _plan(args, problem, field, config, seed)
+    path, collision_free, plan_record = _plan(args, problem, field, request.frame, config, seed)
     if field is None:
         field = field_from_problem(
             problem, path, name=source, kinds=_obstacle_classes(args, problem)
@@ -120,7 +126,9 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
             "validator": "kinematic (posed humanoid, contact queries; no balance simulation)",
             "body_height_m": BODY_HEIGHTS.get(preset),
             "plan": plan_record,
-            "path_m": path_m.tolist(),
+            "path_m": request.frame.to_world(path).tolist(),
+            "frame": request.frame.to_dict(),
+            "path_field_m": path_m.tolist(),  # the simulated world: origin at the lower-left corner
             "walking": batch.summary(),
             "trials": [t.to_dict() for t in batch.trials],
         }
