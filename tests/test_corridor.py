@@ -236,7 +236,9 @@ def zigzag_context() -> h.PlanningContext:
     bitmap = np.zeros((200, 200), np.uint8)
     bitmap[130:140, 0:165] = 1
     bitmap[60:70, 35:200] = 1
-    problem = h.make_problem(bitmap, start=(100, 199), finish=((0, 0), (199, 0)), safety_width=10)
+    problem = h.make_problem(
+        bitmap, start=(100, 199), finish=((0, 0), (199, 0)), safety_width=10, edge="free"
+    )
     return planning.context(problem)
 
 

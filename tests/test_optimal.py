@@ -392,7 +392,7 @@ def _wall_with_gap_problem(width: float) -> _core.Problem:
     bitmap[30, :41] = 1
     bitmap[30, 60:] = 1
     return hpso_cpp.make_problem(
-        bitmap, start=(50, 99), finish=((0, 0), (99, 0)), safety_width=width
+        bitmap, start=(50, 99), finish=((0, 0), (99, 0)), safety_width=width, edge="free"
     )
 
 
@@ -414,7 +414,7 @@ def test_map_shortest_path_answers_a_closed_noise_map_at_once() -> None:
     rng = np.random.default_rng(10)
     bitmap = (rng.random((300, 300)) < 0.10).astype(np.uint8)
     problem = hpso_cpp.make_problem(
-        bitmap, start=(150, 299), finish=((0, 0), (299, 0)), safety_width=40
+        bitmap, start=(150, 299), finish=((0, 0), (299, 0)), safety_width=40, edge="free"
     )
     result = _core.map_shortest_path(problem)
     assert not result.feasible and result.points.shape == (0, 2)
@@ -425,7 +425,7 @@ def test_map_shortest_path_refuses_outlines_beyond_its_limit() -> None:
     rng = np.random.default_rng(3)
     bitmap = (rng.random((40, 40)) < 0.03).astype(np.uint8)
     problem = hpso_cpp.make_problem(
-        bitmap, start=(20, 39), finish=((0, 0), (39, 0)), safety_width=1
+        bitmap, start=(20, 39), finish=((0, 0), (39, 0)), safety_width=1, edge="free"
     )
     with pytest.raises(ValueError, match=r"max_outline_vertices = 10\b.*raise"):
         _core.map_shortest_path(problem, max_outline_vertices=10)

@@ -18,6 +18,8 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "hpso/planner.hpp"
@@ -52,16 +54,29 @@ class Encoding {
         start_dir_ = start_len_ > 0.0 ? Vec2((start_.b - start_.a) / start_len_) : Vec2::Zero();
         finish_dir_ =
             finish_len_ > 0.0 ? Vec2((finish_.b - finish_.a) / finish_len_) : Vec2::Zero();
+        max_x_ = problem.map.width() - 1.0;
+        max_y_ = problem.map.height() - 1.0;
+        // With the edge an obstacle, a robot centre closer than w/2 to the outermost pixel
+        // centres touches it, so the turning points live in the map inset by w/2 (its middle
+        // line when the map is narrower than the robot). The sliding ends keep the part of
+        // their segment inside that box, or the whole segment when none of it is.
+        const double inset = problem.map.edge() == MapEdge::Obstacle
+                                 ? std::max(0.0, problem.safety_width / 2.0)
+                                 : 0.0;
+        const Vec2 box_lo(std::min(inset, max_x_ / 2.0), std::min(inset, max_y_ / 2.0));
+        const Vec2 box_hi(max_x_ - box_lo.x(), max_y_ - box_lo.y());
         lower_.assign(static_cast<std::size_t>(dims_), 0.0);
         upper_.assign(static_cast<std::size_t>(dims_), 0.0);
         for (int k = 1; k + 1 < dims_; k += 2) {
-            upper_[static_cast<std::size_t>(k)] = problem.map.width() - 1.0;
-            upper_[static_cast<std::size_t>(k + 1)] = problem.map.height() - 1.0;
+            lower_[static_cast<std::size_t>(k)] = box_lo.x();
+            lower_[static_cast<std::size_t>(k + 1)] = box_lo.y();
+            upper_[static_cast<std::size_t>(k)] = box_hi.x();
+            upper_[static_cast<std::size_t>(k + 1)] = box_hi.y();
         }
-        upper_.front() = start_len_;
-        upper_.back() = finish_len_;
-        max_x_ = problem.map.width() - 1.0;
-        max_y_ = problem.map.height() - 1.0;
+        std::tie(lower_.front(), upper_.front()) =
+            inside_box(start_, start_dir_, start_len_, box_lo, box_hi);
+        std::tie(lower_.back(), upper_.back()) =
+            inside_box(finish_, finish_dir_, finish_len_, box_lo, box_hi);
     }
 
     [[nodiscard]] int dims() const { return dims_; }
@@ -87,13 +102,14 @@ class Encoding {
     // The coordinates of a path of N vertices whose ends lie on the start and finish segments.
     void encode(const Eigen::Ref<const PathPoints>& path, double* x) const {
         const Eigen::Index last = path.rows() - 1;
-        x[0] = std::clamp((Vec2(path(0, 0), path(0, 1)) - start_.a).dot(start_dir_), 0.0, start_len_);
+        x[0] = std::clamp((Vec2(path(0, 0), path(0, 1)) - start_.a).dot(start_dir_), lower_.front(),
+                          upper_.front());
         for (Eigen::Index k = 1; k < last; ++k) {
             x[2 * k - 1] = path(k, 0);
             x[2 * k] = path(k, 1);
         }
         x[dims_ - 1] = std::clamp((Vec2(path(last, 0), path(last, 1)) - finish_.a).dot(finish_dir_),
-                                  0.0, finish_len_);
+                                  lower_.back(), upper_.back());
     }
 
     // Moves x into its box; a coordinate stopped by a wall loses its velocity there.
@@ -111,6 +127,26 @@ class Encoding {
     }
 
    private:
+    // The arc-length interval of `segment` (direction `dir`, length `length`) inside the box
+    // [lo, hi]; [0, length] when the segment misses the box.
+    static std::pair<double, double> inside_box(const Segment& segment, const Vec2& dir,
+                                                double length, const Vec2& lo, const Vec2& hi) {
+        double t0 = 0.0, t1 = length;
+        for (int axis = 0; axis < 2; ++axis) {
+            const double a = segment.a[axis], d = dir[axis];
+            if (d == 0.0) {
+                if (a < lo[axis] || a > hi[axis]) return {0.0, length};
+                continue;
+            }
+            double enter = (lo[axis] - a) / d, leave = (hi[axis] - a) / d;
+            if (enter > leave) std::swap(enter, leave);
+            t0 = std::max(t0, enter);
+            t1 = std::min(t1, leave);
+        }
+        if (!(t0 <= t1)) return {0.0, length};
+        return {t0, t1};
+    }
+
     void clamp_to_map(double& x, double& y) const {
         x = std::clamp(x, 0.0, max_x_);
         y = std::clamp(y, 0.0, max_y_);

@@ -90,8 +90,9 @@ def rooms_bitmap(side: int = 512, room: int = 64, seed: int = 8) -> Bitmap:
 
 
 def problem_on(bitmap: Bitmap, safety_width: float = SAFETY_WIDTH_PX) -> _core.Problem:
-    """From the bottom row to the top row. The start is the pixel of the bottom row's middle
-    half farthest from obstacles (the leftmost of equals)."""
+    """From the bottom row to the top row, beyond the edge free (start and finish lie on the
+    edge rows). The start is the pixel of the bottom row's middle half farthest from obstacles
+    (the leftmost of equals)."""
     height, width = bitmap.shape
     obstacles = _core.ObstacleMap(bitmap)
     bottom = np.asarray(obstacles.distance)[height - 1, width // 4 : width - width // 4]
@@ -101,6 +102,7 @@ def problem_on(bitmap: Bitmap, safety_width: float = SAFETY_WIDTH_PX) -> _core.P
         start=start,
         finish=((0.0, 0.0), (width - 1.0, 0.0)),
         safety_width=safety_width,
+        edge="free",
     )
 
 
