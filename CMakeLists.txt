@@ -80,6 +80,7 @@ add_library(hpso_core STATIC
   cpp/src/refine.cpp
   cpp/src/corridor.cpp
   cpp/src/describe.cpp
+  cpp/src/interrupt.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC
@@ -142,6 +143,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_refine.cpp
     tests/cpp/test_corridor.cpp
     tests/cpp/test_describe.cpp
+    tests/cpp/test_interrupt.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   target_compile_definitions(hpso_cpp_tests PRIVATE

@@ -386,13 +386,12 @@ def test_quiet_and_verbose_set_the_log_level(
     main([*argv, "--verbose"])
     err = capsys.readouterr().err
     assert logging.getLogger("hpso_cpp").level == logging.DEBUG
-    assert "no progress while it runs" in err and "planned" in err and "\r" not in err
+    assert "planning: up to 8000 iterations" in err and "planned" in err and "\r" not in err
     main([*argv, "--quiet"])
     assert logging.getLogger("hpso_cpp").level == logging.ERROR
     assert capsys.readouterr().err == ""
     main(argv)
-    err = capsys.readouterr().err
-    assert "no progress while it runs" in err and "planned" not in err  # warnings only
+    assert capsys.readouterr().err == ""  # warnings only, and no bar off a terminal
 
 
 def test_git_commit_is_none_outside_a_checkout(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -44,6 +44,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,6 +55,7 @@
 
 #include "hpso/field_spec.hpp"
 #include "hpso/fitness.hpp"
+#include "hpso/interrupt.hpp"
 #include "hpso/optimal.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/potential_field.hpp"
@@ -90,6 +92,7 @@ struct Options {
     std::string form = "boundary";
     std::uint64_t seed = 1;
     bool json = false;
+    bool poll = false;  // --poll: run under an interrupt scope that never stops (its cost)
     std::string kind = "random";  // paths: random zigzags or near-straight runs
     // plan
     std::string method = "h-pso";
@@ -118,6 +121,8 @@ void print_usage(std::ostream& out) {
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
               << "       width apply unless --start, --finish or --width is given. plan uses the default\n"
               << "       field when neither --pgm nor --field is given; fitness and field a generated map.\n"
+              << "       --poll: everything under an interrupt scope whose poll never stops (to\n"
+              << "       measure what the interruption points cost)\n"
               << "       hpso_bench --help | --version\n";
 }
 
@@ -227,6 +232,8 @@ Options parse(int argc, char** argv) {
                                 &o.finish[2], &o.finish[3]) != 4) {
                     usage("--finish takes X0,Y0,X1,Y1");
                 }
+            } else if (arg == "--poll") {
+                o.poll = true;
             } else if (arg == "--json") {
                 o.json = true;
             } else {
@@ -782,6 +789,8 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
 
 int main(int argc, char** argv) {
     Options o = parse(argc, argv);
+    std::optional<hpso::InterruptScope> scope;
+    if (o.poll) scope.emplace([](const hpso::PlanProgress*) { return false; });
     try {
         if (!o.field.empty()) {
             const hpso::FieldSpec spec = hpso::load_field_spec(

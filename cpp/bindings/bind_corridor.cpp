@@ -6,10 +6,12 @@
 #include "hpso/corridor.hpp"
 #include "hpso/planner.hpp"
 #include "reflect.hpp"
+#include "interruptible.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
 using namespace hpso;
+using hpso::bindings::interruptible;
 using hpso::bindings::Arguments;
 using hpso::bindings::bind_config;
 using hpso::bindings::bind_result;
@@ -30,11 +32,8 @@ void bind_corridor_path(py::module_& m) {
     m.def(
         "corridor_path",
         [](const PlanningContext& context, const CorridorConfig& config) {
-            CorridorOutcome outcome;
-            {
-                py::gil_scoped_release release;
-                outcome = corridor_path(context.evaluator(), context.problem(), config);
-            }
+            CorridorOutcome outcome = interruptible(
+                [&] { return corridor_path(context.evaluator(), context.problem(), config); });
             return py::make_tuple(outcome.path ? py::cast(*outcome.path) : py::none(),
                                   outcome.stats);
         },

@@ -5,10 +5,12 @@
 #include "common.hpp"
 #include "hpso/potential_field.hpp"
 #include "reflect.hpp"
+#include "interruptible.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::interruptible;
 using hpso::bindings::Arguments;
 using hpso::bindings::bind_config;
 using hpso::bindings::readonly_view;
@@ -57,8 +59,7 @@ void bind_field(py::module_& m) {
         [](const ObstacleMap& map, const Segment& finish, const PotentialFieldConfig& config) {
             require_finite_point(finish.a, "finish.a");
             require_finite_point(finish.b, "finish.b");
-            py::gil_scoped_release release;
-            return compute_potential_field(map, finish, config);
+            return interruptible([&] { return compute_potential_field(map, finish, config); });
         },
         "map"_a, "finish"_a, py::arg_v("config", PotentialFieldConfig{}, "PotentialFieldConfig()"),
         "The potential field of `map` with the finish segment `finish` (pixels).");
@@ -67,8 +68,8 @@ void bind_field(py::module_& m) {
         [](const ObstacleMap& map, const Segment& finish, const FieldConfig& config) {
             require_finite_point(finish.a, "finish.a");
             require_finite_point(finish.b, "finish.b");
-            py::gil_scoped_release release;
-            return detail::compute_potential_field_reference(map, finish, config);
+            return interruptible(
+                [&] { return detail::compute_potential_field_reference(map, finish, config); });
         },
         "map"_a, "finish"_a, py::arg_v("config", FieldConfig{}, "FieldConfig()"),
         "The same field from the straightforward per-obstacle implementation (a feature\n"

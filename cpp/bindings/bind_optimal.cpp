@@ -6,12 +6,14 @@
 #include <vector>
 
 #include "common.hpp"
+#include "interruptible.hpp"
 #include "hpso/describe.hpp"
 #include "hpso/optimal.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::interruptible;
 using hpso::bindings::as_points;
 
 namespace {
@@ -99,9 +101,10 @@ void bind_optimal(py::module_& m) {
             const Vec2 start_point = as_point(start, "start");
             const Segment finish_segment = as_finish(finish);
             const OptimalOptions options = options_with(max_chord_error);
-            py::gil_scoped_release release;
-            return shortest_path(polygons, start_point, finish_segment, clearance, width, height,
-                                 options);
+            return interruptible([&] {
+                return shortest_path(polygons, start_point, finish_segment, clearance, width,
+                                     height, options);
+            });
         },
         "obstacles"_a, "start"_a, "finish"_a, "clearance"_a, "width"_a, "height"_a,
         py::kw_only(), "max_chord_error"_a = OptimalOptions{}.max_chord_error,
@@ -114,8 +117,7 @@ void bind_optimal(py::module_& m) {
         "field_shortest_path",
         [](const FieldSpec& spec, double resolution, double margin_px, double max_chord_error) {
             const OptimalOptions options = options_with(max_chord_error);
-            py::gil_scoped_release release;
-            return shortest_path(spec, resolution, margin_px, options);
+            return interruptible([&] { return shortest_path(spec, resolution, margin_px, options); });
         },
         "spec"_a, "resolution"_a = 0.01, "margin_px"_a = 0.0, py::kw_only(),
         "max_chord_error"_a = OptimalOptions{}.max_chord_error,
@@ -129,8 +131,7 @@ void bind_optimal(py::module_& m) {
         "map_shortest_path",
         [](const Problem& problem, double margin_px, double max_chord_error) {
             const OptimalOptions options = options_with(max_chord_error);
-            py::gil_scoped_release release;
-            return map_shortest_path(problem, margin_px, options);
+            return interruptible([&] { return map_shortest_path(problem, margin_px, options); });
         },
         "problem"_a, "margin_px"_a = kMapOptimumMargin, py::kw_only(),
         "max_chord_error"_a = OptimalOptions{}.max_chord_error,

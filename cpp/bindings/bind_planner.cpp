@@ -6,12 +6,15 @@
 
 #include "common.hpp"
 #include "hpso/describe.hpp"
+#include "hpso/interrupt.hpp"
 #include "hpso/planner.hpp"
 #include "reflect.hpp"
+#include "interruptible.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::interruptible;
 using hpso::bindings::Arguments;
 using hpso::bindings::bind_config;
 
@@ -117,10 +120,11 @@ void bind_planner(py::module_& m) {
                                 "that needs it (or by reading `field`), not here.")
         .def(py::init([](const Problem& problem, const PotentialFieldConfig& field_config,
                          const FitnessConfig& fitness_config, bool lazy_field) {
-                 py::gil_scoped_release release;
-                 return std::make_unique<PlanningContext>(
-                     problem, field_config, fitness_config,
-                     lazy_field ? FieldTiming::Lazy : FieldTiming::Eager);
+                 return interruptible([&] {
+                     return std::make_unique<PlanningContext>(
+                         problem, field_config, fitness_config,
+                         lazy_field ? FieldTiming::Lazy : FieldTiming::Eager);
+                 });
              }),
              "problem"_a,
              py::arg_v("field_config", PotentialFieldConfig{}, "PotentialFieldConfig()"),
@@ -131,8 +135,7 @@ void bind_planner(py::module_& m) {
         .def_property_readonly(
             "field",
             [](const PlanningContext& c) -> const PotentialField& {
-                py::gil_scoped_release release;
-                return c.field();
+                return *interruptible([&] { return &c.field(); });
             },
             py::return_value_policy::reference_internal,
             "The potential field; a lazy context computes it on first access.")
@@ -146,6 +149,24 @@ void bind_planner(py::module_& m) {
                                [](const PlanningContext& c) { return c.evaluator().config(); })
         .def_property_readonly("evaluator", &PlanningContext::evaluator,
                                py::return_value_policy::reference_internal);
+
+    py::class_<PlanProgress>(m, "PlanProgress",
+                             "How far a plan got, as plan(progress=...) hears it.")
+        .def_readonly("attempt", &PlanProgress::attempt, "0: the first swarm")
+        .def_readonly("iteration", &PlanProgress::iteration,
+                      "Iterations done in this attempt (0: the initial swarm).")
+        .def_readonly("iterations", &PlanProgress::iterations, "E, per attempt")
+        .def_readonly("max_attempts", &PlanProgress::max_attempts, "max_restarts + 1")
+        .def_readonly("evaluations", &PlanProgress::evaluations)
+        .def_readonly("best_fitness", &PlanProgress::best_fitness)
+        .def_readonly("collision_free", &PlanProgress::collision_free,
+                      "Whether the best path so far is collision free.")
+        .def("__repr__", [](const PlanProgress& p) {
+            return "PlanProgress(attempt=" + std::to_string(p.attempt) +
+                   ", iteration=" + std::to_string(p.iteration) + " of " +
+                   std::to_string(p.iterations) + ", evaluations=" +
+                   std::to_string(p.evaluations) + ")";
+        });
 
     py::class_<PlanResult>(m, "PlanResult", "The outcome of one plan.")
         .def_readonly("status", &PlanResult::status)
@@ -197,14 +218,17 @@ void bind_planner(py::module_& m) {
     m.def(
         "plan",
         [](const PlanningContext& context, const PlannerConfig& config, const py::handle& method,
-           std::optional<py::int_> seed) {
+           std::optional<py::int_> seed, const py::object& progress) {
             const Method which = to_method(method);
             const std::uint64_t s = to_seed(seed);
-            py::gil_scoped_release release;
-            return plan(context, config, which, s);
+            return interruptible([&] { return plan(context, config, which, s); }, progress);
         },
-        "context"_a, "config"_a, "method"_a, "seed"_a = py::none(),
-        "Plans on the context with the GIL released. seed=None draws one (see result.seed).");
+        "context"_a, "config"_a, "method"_a, "seed"_a = py::none(), py::kw_only(),
+        "progress"_a = py::none(),
+        "Plans on the context with the GIL released. seed=None draws one (see result.seed).\n"
+        "progress: None, or called with a PlanProgress about every 10 ms while the swarm\n"
+        "iterates (under the GIL; an exception it raises stops the plan and is raised).\n"
+        "Ctrl-C raises KeyboardInterrupt within milliseconds.");
 
     m.def(
         "plan_batch",
@@ -224,8 +248,7 @@ void bind_planner(py::module_& m) {
                 if (contexts[k] == nullptr) throw py::type_error("contexts must not hold None");
                 jobs.push_back({contexts[k], to_seed(seeds[k])});
             }
-            py::gil_scoped_release release;
-            return plan_batch(jobs, config, which, threads);
+            return interruptible([&] { return plan_batch(jobs, config, which, threads); });
         },
         "contexts"_a, "seeds"_a, "config"_a, "method"_a, "threads"_a = 0,
         "Runs plans (contexts[k], seeds[k]) on up to `threads` threads inside C++\n"

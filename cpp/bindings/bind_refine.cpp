@@ -5,12 +5,14 @@
 
 #include "common.hpp"
 #include "reflect.hpp"
+#include "interruptible.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/refine.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
 using namespace hpso;
+using hpso::bindings::interruptible;
 using hpso::bindings::Arguments;
 using hpso::bindings::as_points;
 using hpso::bindings::bind_config;
@@ -31,13 +33,11 @@ void bind_refine_path(py::module_& m) {
         [](const PlanningContext& context, const py::handle& path, const RefineConfig& config) {
             auto points = as_points(path, "path");
             const Eigen::Map<const PathPoints> view(points.data(), points.shape(0), 2);
-            RefineOutcome outcome;
-            {
-                FitnessWorkspace workspace;
-                py::gil_scoped_release release;
-                outcome = refine_path(context.evaluator(), context.problem(), view, config,
-                                      workspace);
-            }
+            FitnessWorkspace workspace;
+            RefineOutcome outcome = interruptible([&] {
+                return refine_path(context.evaluator(), context.problem(), view, config,
+                                   workspace);
+            });
             return py::make_tuple(std::move(outcome.path), outcome.stats);
         },
         "context"_a, "path"_a, py::arg_v("config", RefineConfig{}, "RefineConfig()"),

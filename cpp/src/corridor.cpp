@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "hpso/interrupt.hpp"
+
 namespace hpso {
 
 void CorridorConfig::validate() const {
@@ -354,7 +356,9 @@ class LazyThetaStar {
 
     std::optional<std::vector<Vec2>> run() {
         seed_sources();
+        std::uint32_t pops = 0;
         while (!open_.empty()) {
+            if ((++pops & 1023) == 0) interruption_point();
             std::pop_heap(open_.begin(), open_.end(), std::greater<>());
             const auto [f, sid] = open_.back();
             open_.pop_back();

@@ -16,6 +16,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "hpso/interrupt.hpp"
+
 namespace hpso {
 
 namespace {
@@ -403,6 +405,7 @@ class TangentGraph {
     // Arcs between consecutive tangent points of every circle.
     void connect_arcs() {
         for (std::size_t index = 0; index < circles_.size(); ++index) {
+            interruption_point();
             Circle& circle = circles_[index];
             std::vector<int>& nodes = circle.nodes;
             std::stable_sort(nodes.begin(), nodes.end(), [&](int a, int b) {
@@ -439,7 +442,9 @@ class TangentGraph {
         distance[static_cast<std::size_t>(source)] = 0.0;
         queue.push({0.0, source});
         int reached = -1;
+        std::uint32_t pops = 0;
         while (!queue.empty()) {
+            if ((++pops & 1023) == 0) interruption_point();
             const auto [d, u] = queue.top();
             queue.pop();
             if (d > distance[static_cast<std::size_t>(u)]) continue;
@@ -747,7 +752,10 @@ OptimalPath shortest_path(const std::vector<std::vector<Vec2>>& obstacles_px, co
     for (int c = 0; c < circle_count; ++c) {
         graph.connect_point_to_circle(source, c);
         if (!target.is_point()) graph.connect_circle_to_finish(c, target);
-        for (int other = c + 1; other < circle_count; ++other) graph.connect_circles(c, other);
+        for (int other = c + 1; other < circle_count; ++other) {
+            if ((other & 63) == 0) interruption_point();
+            graph.connect_circles(c, other);
+        }
     }
     graph.connect_arcs();
 

@@ -11,6 +11,7 @@
 #include <system_error>
 #include <thread>
 
+#include "hpso/interrupt.hpp"
 #include "hpso/limits.hpp"
 #include "hpso/random.hpp"
 #include "swarm.hpp"
@@ -193,6 +194,8 @@ std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const Plann
     std::atomic<std::size_t> next{0};
     std::exception_ptr failure;
     std::mutex failure_mutex;
+    // The calling thread polls its interrupt scope; a failure or an interrupt stops all.
+    InterruptRelay relay;
     auto work = [&]() {
         for (std::size_t k = next++; k < jobs.size(); k = next++) {
             try {
@@ -201,19 +204,25 @@ std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const Plann
                 const std::lock_guard<std::mutex> lock(failure_mutex);
                 if (!failure) failure = std::current_exception();
                 next = jobs.size();
+                relay.stop();
             }
         }
     };
     std::vector<std::thread> pool;
     pool.reserve(workers - 1);
     try {
-        for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
+        for (std::size_t t = 1; t < workers; ++t) {
+            pool.emplace_back([&] {
+                const InterruptRelay::WorkerScope scope(relay);
+                work();
+            });
+        }
     } catch (const std::system_error&) {
         // Fewer threads than asked for: the jobs are shared through `next`, so the threads
         // that did start (and this one) still run them all.
     }
     work();
-    for (auto& thread : pool) thread.join();
+    relay.join(pool);
     if (failure) std::rethrow_exception(failure);
     return results;
 }

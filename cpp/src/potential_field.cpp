@@ -20,6 +20,7 @@
 #include <iterator>
 #include <opencv2/imgproc.hpp>
 
+#include "hpso/interrupt.hpp"
 #include "hpso/limits.hpp"
 
 namespace hpso {
@@ -394,6 +395,7 @@ class BoundarySweep {
     BoundarySweep(const ObstacleMap& map, const FieldConfig& config) : map_(map), config_(config) {
         double largest_radius = 0.0;
         for (const Obstacle& o : map.obstacles()) {
+            interruption_point();
             const double charge = static_cast<double>(o.area) / config.k_region;  // eq. 4
             largest_radius = std::max(largest_radius, influence_radius(charge, config));
             prepare(o, charge);
@@ -817,31 +819,44 @@ void for_row_bands(int height, int width, Work work, int threads = 0) {
                                               static_cast<double>(std::min(cores, 8u))));
     }
     threads = std::min(threads, std::max(1, height));
+    // Each band runs in pieces of about 64 Ki pixels with an interruption point before each.
+    const int piece = std::max(1, 65536 / std::max(1, width));
+    auto rows = [&](int y0, int y1) {
+        for (int y = y0; y < y1; y += piece) {
+            interruption_point();
+            work(y, std::min(y1, y + piece));
+        }
+    };
     if (threads <= 1) {
-        work(0, height);
+        rows(0, height);
         return;
     }
     std::vector<std::thread> pool;
     std::exception_ptr failure;
     std::mutex failure_mutex;
+    InterruptRelay relay;
     auto band = [&](int t) {
         try {
-            work(static_cast<int>(static_cast<std::int64_t>(height) * t / threads),
+            rows(static_cast<int>(static_cast<std::int64_t>(height) * t / threads),
                  static_cast<int>(static_cast<std::int64_t>(height) * (t + 1) / threads));
         } catch (...) {
             const std::lock_guard<std::mutex> lock(failure_mutex);
             if (!failure) failure = std::current_exception();
+            relay.stop();
         }
     };
     for (int t = 1; t < threads; ++t) {
         try {
-            pool.emplace_back(band, t);
+            pool.emplace_back([&band, &relay, t] {
+                const InterruptRelay::WorkerScope scope(relay);
+                band(t);
+            });
         } catch (const std::system_error&) {
             band(t);  // no thread to be had: this band here, with the same result
         }
     }
     band(0);
-    for (std::thread& th : pool) th.join();
+    relay.join(pool);
     if (failure) std::rethrow_exception(failure);
 }
 
@@ -914,6 +929,7 @@ VectorField repulsion_field_reference(const ObstacleMap& map, const FieldConfig&
     }
     const DecayTable decay(config, largest_radius, std::hypot(map.width(), map.height()));
     for (const Obstacle& o : map.obstacles()) {
+        interruption_point();
         const double charge = static_cast<double>(o.area) / config.k_region;  // eq. 4
         if (config.repulsion == RepulsionForm::Centroid) {
             add_centroid_repulsion(f, o, charge, config);

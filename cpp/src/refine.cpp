@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hpso/interrupt.hpp"
 #include "hpso/limits.hpp"
 
 namespace hpso {
@@ -66,7 +67,7 @@ class Refiner {
     }
 
     bool clear(const Vec2& a, const Vec2& b) {
-        ++stats_.segment_checks;
+        if ((++stats_.segment_checks & 255) == 0) interruption_point();
         segment_(0, 0) = a.x();
         segment_(0, 1) = a.y();
         segment_(1, 0) = b.x();

@@ -272,7 +272,7 @@ void Swarm::evaluate(int i) {
     double* p = path(i);
     enc_.decode(x(i), p);
     const Eigen::Map<const PathPoints> view(p, N_, 2);
-    ++result_.evaluations;
+    if ((++result_.evaluations & 4095) == 0) interruption_point();  // for very large swarms
     if (lazy_) {
         // Only a path that beats the particle's own best changes anything (the particle's
         // best bounds the swarm's and the plan's from below), so other paths need not be
@@ -352,6 +352,7 @@ bool Swarm::run_attempt(int attempt) {
     int since_improvement = 0;
     for (int t = 1; t <= cfg_.iterations; ++t) {
         if (!budget_left(per_iteration)) return false;
+        interruption_point(progress(t - 1));
         if (cfg_.stall_iterations > 0 && best_.collision_free) {
             since_improvement = best_.fitness > last_best ? 0 : since_improvement + 1;
             last_best = best_.fitness;
@@ -376,6 +377,18 @@ bool Swarm::run_attempt(int attempt) {
         record(attempt, t, sigma, sigma - sigma_prev, w_field);
     }
     return true;
+}
+
+// Where the plan is, for the interrupt scope's poll (interrupt.hpp).
+const PlanProgress* Swarm::progress(int t) {
+    progress_.attempt = attempt_;
+    progress_.iteration = t;
+    progress_.iterations = cfg_.iterations;
+    progress_.max_attempts = cfg_.max_restarts + 1;
+    progress_.evaluations = result_.evaluations;
+    progress_.best_fitness = best_.fitness;
+    progress_.collision_free = best_.collision_free;
+    return &progress_;
 }
 
 void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_field) {

@@ -20,6 +20,7 @@
 #include <optional>
 #include <vector>
 
+#include "hpso/interrupt.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/random.hpp"
 
@@ -155,6 +156,7 @@ class Swarm {
     void initialise();
     bool run_attempt(int attempt);
     void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
+    const PlanProgress* progress(int t);
     void field_term(int i);
     void apply(int i, const double* alpha_method, double w_field);
 
@@ -200,6 +202,7 @@ class Swarm {
     bool have_best_ = false;
     int attempt_ = 0, iteration_ = 0;  // where the evaluations being made belong
     Clock::time_point start_time_;
+    PlanProgress progress_;
     PlanResult result_;
 };
 

@@ -149,12 +149,22 @@ def execute(
             return outcomes
         own = executor is None
         pool = process_pool(workers) if executor is None else executor
+        futures: dict[concurrent.futures.Future[_ResultT], _TaskT] = {}
         try:
-            futures = {pool.submit(function, task): task for task in tasks}
+            for task in tasks:
+                futures[pool.submit(function, task)] = task
             for future in concurrent.futures.as_completed(futures):
                 result = future.result()  # re-raises a task's error at once
                 advance(futures[future], result)
             return [future.result() for future in futures]
+        except KeyboardInterrupt:
+            # Ctrl-C: nothing queued starts, and our own workers stop where they are.
+            if own:
+                _stop_workers(pool)
+            else:
+                for future in futures:
+                    future.cancel()
+            raise
         finally:
             if own:
                 pool.shutdown(cancel_futures=True)
@@ -162,6 +172,22 @@ def execute(
 
 def _one(task: object) -> int:
     return 1
+
+
+def _stop_workers(pool: concurrent.futures.Executor) -> None:
+    """Cancels what a local pool has queued and ends its worker processes at once (their
+    running tasks are lost). The pool's own thread cancels the queue: a future cancelled from
+    here could be failed again by it when the workers end, which Python 3.11 refuses."""
+    terminate = getattr(pool, "terminate_workers", None)  # Python 3.14 on
+    if callable(terminate):
+        terminate()
+        return
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown drops it
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5.0)
 
 
 def dask_executor(address: str) -> tuple[Any, concurrent.futures.Executor]:

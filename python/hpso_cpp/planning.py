@@ -15,7 +15,7 @@ without a change here.
 from __future__ import annotations
 
 import copy
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, SupportsIndex, TypeVar, Union
 
 from hpso_cpp import _checks, _core
@@ -94,8 +94,10 @@ def plan(
     *,
     field_config: _core.FieldConfig | None = None,
     fitness_config: _core.FitnessConfig | None = None,
+    progress: Callable[[_core.PlanProgress], object] | None = None,
 ) -> _core.PlanResult:
-    """Plans one path with ``method``; the GIL is released while the planner runs.
+    """Plans one path with ``method``; the GIL is released while the planner runs, and
+    Ctrl-C stops it within milliseconds (KeyboardInterrupt).
 
     Parameters
     ----------
@@ -120,6 +122,10 @@ def plan(
         stopped the search).
     field_config, fitness_config
         Used only to build the context when ``problem`` is a :class:`Problem`.
+    progress
+        Called with a :class:`PlanProgress` (attempt, iteration, evaluations, best fitness)
+        about every 10 ms while the swarm iterates, in this thread; an exception it raises
+        stops the plan and is raised here.
 
     Returns
     -------
@@ -139,7 +145,11 @@ def plan(
     checked_method = as_method(method)
     checked_seed = _checks.draw_seed(seed, "seed")
     planning_context = _as_context(problem, field_config, fitness_config, "problem")
-    return _core.plan(planning_context, checked_config, checked_method, checked_seed)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable or None, got {type(progress).__name__}")
+    return _core.plan(
+        planning_context, checked_config, checked_method, checked_seed, progress=progress
+    )
 
 
 def plan_batch(

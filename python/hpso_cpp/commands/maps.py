@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hpso_cpp import _core
+from hpso_cpp import _core, _runner
 
 if TYPE_CHECKING:
     from hpso_cpp.fields import Field
@@ -275,7 +275,7 @@ def _command_plan(args: argparse.Namespace) -> int:
     return 0 if result.collision_free else 1
 
 
-#: A plan whose iteration budget is above this logs that it runs, and how long it took.
+#: A plan whose iteration budget is above this shows a progress bar (on a terminal).
 LONG_PLAN_ITERATIONS = 5000
 
 
@@ -285,20 +285,27 @@ def _plan_reporting(
     method: _core.Method,
     seed: int,
 ) -> _core.PlanResult:
-    """:func:`hpso_cpp.planning.plan`, with a line on stderr before a long plan: the core
-    offers no progress callback, so the budget is announced and the time logged instead of
-    a bar."""
+    """:func:`hpso_cpp.planning.plan`; a long plan draws a progress bar of its iterations on
+    stderr when that is a terminal (fed by the core's progress callback) and logs its
+    budget and time."""
     from hpso_cpp.planning import plan
 
     budget = config.iterations * (config.max_restarts + 1)
-    if budget > LONG_PLAN_ITERATIONS:
-        _log.warning(
-            "planning: up to %d iterations (%d per attempt, %d attempts) of %d particles; "
-            "the core reports no progress while it runs",
-            budget, config.iterations, config.max_restarts + 1, config.particles,
-        )  # fmt: skip
+    if budget <= LONG_PLAN_ITERATIONS:
+        return plan(planning_context, config, method, seed)
+    _log.info(
+        "planning: up to %d iterations (%d per attempt, %d attempts) of %d particles",
+        budget, config.iterations, config.max_restarts + 1, config.particles,
+    )  # fmt: skip
     started = time.perf_counter()
-    result = plan(planning_context, config, method, seed)
+    quiet = logging.getLogger("hpso_cpp").getEffectiveLevel() > logging.WARNING
+    with _runner.progress_bar(budget, label="plan", enabled=not quiet) as bar:
+
+        def advance(where: _core.PlanProgress) -> None:
+            bar.update(where.attempt * where.iterations + where.iteration - bar.n)
+
+        report = None if bar.disable else advance
+        result = plan(planning_context, config, method, seed, progress=report)
     _log.info("planned %d iterations in %.2f s", result.iterations, time.perf_counter() - started)
     return result
 
