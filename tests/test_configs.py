@@ -32,6 +32,9 @@ CONFIGS: list[type[Any]] = [
     _core.CorridorConfig,
     _core.PotentialFieldConfig,
     _core.FitnessConfig,
+    _core.SegmentationConfig,
+    _core.ColourClass,
+    _core.HsvRange,
 ]
 RESULTS: list[type[Any]] = [_core.FitnessResult, _core.RefineStats, _core.CorridorStats]
 
@@ -195,7 +198,12 @@ def _declared_members(struct: str) -> list[str]:
     names: list[str] = []
     for statement in body.split(";"):
         statement = " ".join(statement.split())
-        if not statement or "(" in statement or statement.startswith(("static", "using")):
+        # A function has "(" before any "="; a member may call one for its default.
+        if (
+            not statement
+            or "(" in statement.split("=")[0]
+            or statement.startswith(("static", "using"))
+        ):
             continue
         declarators = statement.split(",")
         first = declarators[0].split("=")[0].split()
@@ -217,3 +225,32 @@ def test_member_lists_match_the_structs(cls: type[Any]) -> None:
             _core.CorridorStats: result.corridor_stats,
         }[cls]
     assert list(instance.to_dict()) == _declared_members(cls.__name__)
+
+
+def test_segmentation_config_round_trips_its_colour_classes() -> None:
+    config = _core.SegmentationConfig(open_radius=2, min_area=5)
+    config.classes = [
+        _core.ColourClass(_core.ObstacleClass.HOLE, [_core.HsvRange(20, 35, 100, 255, 100, 255)])
+    ]
+    as_dict = config.to_dict()
+    assert as_dict["classes"] == [
+        {
+            "id": "hole",
+            "ranges": [
+                {"h_lo": 20, "h_hi": 35, "s_lo": 100, "s_hi": 255, "v_lo": 100, "v_hi": 255}
+            ],
+        }
+    ]
+    again = _core.SegmentationConfig.from_dict(json.loads(json.dumps(as_dict)))
+    assert again == config and again != _core.SegmentationConfig()
+    assert pickle.loads(pickle.dumps(config)) == config
+    assert "HsvRange(h_lo=20, h_hi=35" in repr(config)
+    changed = copy.deepcopy(config)
+    changed.classes = [_core.ColourClass(_core.ObstacleClass.HOLE, [_core.HsvRange(20, 36)])]
+    assert changed != config
+    with pytest.raises(ValueError, match=r"ranges\[0\] has no field 'h_low'"):
+        _core.SegmentationConfig.from_dict({"classes": [{"id": "wall", "ranges": [{"h_low": 1}]}]})
+    with pytest.raises(TypeError, match=r"classes\[0\]"):
+        _core.SegmentationConfig.from_dict({"classes": [3]})
+    with pytest.raises(ValueError, match="open_radius"):
+        _core.SegmentationConfig.from_dict({"open_radius": -1})

@@ -7,11 +7,14 @@
 #include "hpso/map.hpp"
 #include "hpso/problem.hpp"
 #include "hpso/segmentation.hpp"
+#include "reflect.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 using namespace hpso;
+using hpso::bindings::Arguments;
 using hpso::bindings::as_byte_array;
+using hpso::bindings::bind_config;
 using hpso::bindings::keep_alive;
 using hpso::bindings::readonly_view;
 
@@ -132,37 +135,14 @@ void bind_map(py::module_& m) {
         .value("GATE", ObstacleClass::Gate)
         .value("HOLE", ObstacleClass::Hole);
 
-    py::class_<HsvRange>(m, "HsvRange", "An inclusive box in OpenCV HSV (H 0-179, S, V 0-255).")
-        .def(py::init<>())
-        .def(py::init([](int h_lo, int h_hi, int s_lo, int s_hi, int v_lo, int v_hi) {
-                 return HsvRange{h_lo, h_hi, s_lo, s_hi, v_lo, v_hi};
-             }),
-             "h_lo"_a, "h_hi"_a, "s_lo"_a, "s_hi"_a, "v_lo"_a, "v_hi"_a)
-        .def_readwrite("h_lo", &HsvRange::h_lo)
-        .def_readwrite("h_hi", &HsvRange::h_hi)
-        .def_readwrite("s_lo", &HsvRange::s_lo)
-        .def_readwrite("s_hi", &HsvRange::s_hi)
-        .def_readwrite("v_lo", &HsvRange::v_lo)
-        .def_readwrite("v_hi", &HsvRange::v_hi)
-        .def("__repr__", [](const HsvRange& value) { return to_string(value); });
-
-    py::class_<ColourClass>(m, "ColourClass", "An obstacle class and the HSV boxes selecting it.")
-        .def(py::init([](ObstacleClass id, std::vector<HsvRange> ranges) {
-                 return ColourClass{id, std::move(ranges)};
-             }),
-             "id"_a, "ranges"_a)
-        .def_readwrite("id", &ColourClass::id)
-        .def_readwrite("ranges", &ColourClass::ranges);
-
-    py::class_<SegmentationConfig>(m, "SegmentationConfig",
-                                   "Colour classes (checked in order) and clean-up radii.")
-        .def(py::init<>())
-        .def_readwrite("classes", &SegmentationConfig::classes)
-        .def_readwrite("open_radius", &SegmentationConfig::open_radius)
-        .def_readwrite("close_radius", &SegmentationConfig::close_radius)
-        .def_readwrite("min_area", &SegmentationConfig::min_area)
-        .def("validate", &SegmentationConfig::validate)
-        .def_static("fira_colours", &SegmentationConfig::fira_colours);
+    bind_config<HsvRange>(m, "An inclusive box in OpenCV HSV (H 0-179, S, V 0-255).",
+                          Arguments::Positional);
+    bind_config<ColourClass>(m, "An obstacle class and the HSV boxes selecting it.",
+                             Arguments::Positional);
+    bind_config<SegmentationConfig>(m, "Colour classes (checked in order) and clean-up radii.",
+                                    Arguments::KeywordOnly)
+        .def_static("fira_colours", &SegmentationConfig::fira_colours,
+                    "The default classes: blue walls, red gate, yellow hole.");
 
     py::class_<SegmentationResult>(m, "SegmentationResult")
         .def_property_readonly(

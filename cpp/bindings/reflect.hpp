@@ -40,6 +40,10 @@ template <class M>
 py::object to_python(const M& value) {
     if constexpr (is_described_v<M>) {
         return to_dict(value);
+    } else if constexpr (is_described_list_v<M>) {
+        py::list out;
+        for (const auto& item : value) out.append(to_dict(item));
+        return std::move(out);
     } else if constexpr (std::is_enum_v<M>) {
         return py::str(enum_label(value));
     } else {
@@ -94,12 +98,17 @@ M from_python(const py::handle& value, const std::string& where) {
         }
         return value.cast<M>();
     } else {
-        static_assert(std::is_same_v<M, std::vector<int>>, "no conversion for this member type");
-        if (!PyList_Check(raw) && !PyTuple_Check(raw)) wrong_type(where, "a list of ints", value);
+        static_assert(std::is_same_v<M, std::vector<int>> || is_described_list_v<M>,
+                      "no conversion for this member type");
+        using Item = typename M::value_type;
+        if (!PyList_Check(raw) && !PyTuple_Check(raw)) {
+            wrong_type(where, is_described_list_v<M> ? "a list of dicts or configs" : "a list of ints",
+                       value);
+        }
         M out;
         const auto items = py::reinterpret_borrow<py::sequence>(value);
         for (std::size_t k = 0; k < items.size(); ++k) {
-            out.push_back(from_python<int>(items[k], where + "[" + std::to_string(k) + "]"));
+            out.push_back(from_python<Item>(items[k], where + "[" + std::to_string(k) + "]"));
         }
         return out;
     }
@@ -149,6 +158,9 @@ py::arg_v argument(const T& defaults) {
     const M& value = defaults.*member.pointer;
     if constexpr (is_described_v<M>) {
         return py::arg_v(member.name, value, keep_text(std::string(Describe<M>::name) + "()"));
+    } else if constexpr (is_described_list_v<M>) {
+        return py::arg_v(member.name, value,
+                         keep_text(std::string(Describe<T>::name) + "()." + member.name));
     } else if constexpr (std::is_enum_v<M>) {
         std::string label = enum_label(value);
         for (char& c : label) c = static_cast<char>(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);

@@ -106,11 +106,9 @@ std::string to_string(const Obstacle& o) {
            ", centroid=" + value_text(o.centroid) + ")";
 }
 
-std::string to_string(const HsvRange& r) {
-    return "HsvRange(h=" + value_text(r.h_lo) + ".." + value_text(r.h_hi) +
-           ", s=" + value_text(r.s_lo) + ".." + value_text(r.s_hi) + ", v=" + value_text(r.v_lo) +
-           ".." + value_text(r.v_hi) + ")";
-}
+std::string to_string(const HsvRange& value) { return describe(value); }
+std::string to_string(const ColourClass& value) { return describe(value); }
+std::string to_string(const SegmentationConfig& value) { return describe(value); }
 
 std::string to_string(const FieldObstacle& o) {
     return "FieldObstacle(kind=" + value_text(o.kind) + ", " +

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -209,47 +209,80 @@ class HsvRange:
     """
     An inclusive box in OpenCV HSV (H 0-179, S, V 0-255).
     """
-    @typing.overload
-    def __init__(self) -> None:
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> HsvRange:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> HsvRange:
         ...
-    @typing.overload
-    def __init__(self, h_lo: typing.SupportsInt | typing.SupportsIndex, h_hi: typing.SupportsInt | typing.SupportsIndex, s_lo: typing.SupportsInt | typing.SupportsIndex, s_hi: typing.SupportsInt | typing.SupportsIndex, v_lo: typing.SupportsInt | typing.SupportsIndex, v_hi: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __deepcopy__(self, memo: dict) -> HsvRange:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, h_lo: typing.SupportsInt | typing.SupportsIndex = 0, h_hi: typing.SupportsInt | typing.SupportsIndex = 179, s_lo: typing.SupportsInt | typing.SupportsIndex = 0, s_hi: typing.SupportsInt | typing.SupportsIndex = 255, v_lo: typing.SupportsInt | typing.SupportsIndex = 0, v_hi: typing.SupportsInt | typing.SupportsIndex = 255) -> None:
         ...
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     @property
     def h_hi(self) -> int:
-        ...
+        """
+        hue, 0-179
+        """
     @h_hi.setter
     def h_hi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def h_lo(self) -> int:
-        ...
+        """
+        hue, 0-179
+        """
     @h_lo.setter
     def h_lo(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def s_hi(self) -> int:
-        ...
+        """
+        saturation, 0-255
+        """
     @s_hi.setter
     def s_hi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def s_lo(self) -> int:
-        ...
+        """
+        saturation, 0-255
+        """
     @s_lo.setter
     def s_lo(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def v_hi(self) -> int:
-        ...
+        """
+        value, 0-255
+        """
     @v_hi.setter
     def v_hi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def v_lo(self) -> int:
-        ...
+        """
+        value, 0-255
+        """
     @v_lo.setter
     def v_lo(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
@@ -257,12 +290,48 @@ class ColourClass:
     """
     An obstacle class and the HSV boxes selecting it.
     """
-    id: ObstacleClass
-    def __init__(self, id: ObstacleClass, ranges: collections.abc.Sequence[HsvRange]) -> None:
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> ColourClass:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> ColourClass:
+        ...
+    def __deepcopy__(self, memo: dict) -> ColourClass:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, id: ObstacleClass = ..., ranges: collections.abc.Sequence[HsvRange] = ...) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
+    @property
+    def id(self) -> ObstacleClass:
+        """
+        the obstacle class
+        """
+    @id.setter
+    def id(self, arg0: ObstacleClass) -> None:
         ...
     @property
     def ranges(self) -> list[HsvRange]:
-        ...
+        """
+        HSV boxes, any one selects
+        """
     @ranges.setter
     def ranges(self, arg0: collections.abc.Sequence[HsvRange]) -> None:
         ...
@@ -270,34 +339,73 @@ class SegmentationConfig:
     """
     Colour classes (checked in order) and clean-up radii.
     """
+    __hash__: typing.ClassVar[None] = None
     @staticmethod
     def fira_colours() -> list[ColourClass]:
+        """
+        The default classes: blue walls, red gate, yellow hole.
+        """
+    @staticmethod
+    def from_dict(d: dict) -> SegmentationConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> SegmentationConfig:
         ...
-    def __init__(self) -> None:
+    def __deepcopy__(self, memo: dict) -> SegmentationConfig:
         ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, classes: collections.abc.Sequence[ColourClass] = ..., open_radius: typing.SupportsInt | typing.SupportsIndex = 1, close_radius: typing.SupportsInt | typing.SupportsIndex = 2, min_area: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     def validate(self) -> None:
-        ...
+        """
+        Raises ValueError naming the first bad field.
+        """
     @property
     def classes(self) -> list[ColourClass]:
-        ...
+        """
+        colour classes, checked in order
+        """
     @classes.setter
     def classes(self, arg0: collections.abc.Sequence[ColourClass]) -> None:
         ...
     @property
     def close_radius(self) -> int:
-        ...
+        """
+        closing radius, pixels, 0-100; 0: none
+        """
     @close_radius.setter
     def close_radius(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def min_area(self) -> int:
-        ...
+        """
+        smaller components are dropped, pixels; 0 keeps all
+        """
     @min_area.setter
     def min_area(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def open_radius(self) -> int:
-        ...
+        """
+        opening radius, pixels, 0-100; 0: none
+        """
     @open_radius.setter
     def open_radius(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
@@ -1514,6 +1622,43 @@ class PlanningContext:
     @property
     def problem(self) -> Problem:
         ...
+class PlanProgress:
+    """
+    How far a plan got, as plan(progress=...) hears it.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def attempt(self) -> int:
+        """
+        0: the first swarm
+        """
+    @property
+    def best_fitness(self) -> float:
+        ...
+    @property
+    def collision_free(self) -> bool:
+        """
+        Whether the best path so far is collision free.
+        """
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def iteration(self) -> int:
+        """
+        Iterations done in this attempt (0: the initial swarm).
+        """
+    @property
+    def iterations(self) -> int:
+        """
+        E, per attempt
+        """
+    @property
+    def max_attempts(self) -> int:
+        """
+        max_restarts + 1
+        """
 class PlanResult:
     """
     The outcome of one plan.
@@ -1825,9 +1970,12 @@ def parse_method(name: str) -> Method:
     """
     The Method called 'h-pso', 'pso-pfn', ...
     """
-def plan(context: PlanningContext, config: PlannerConfig, method: typing.Any, seed: int | None = None) -> PlanResult:
+def plan(context: PlanningContext, config: PlannerConfig, method: typing.Any, seed: int | None = None, *, progress: typing.Any = None) -> PlanResult:
     """
     Plans on the context with the GIL released. seed=None draws one (see result.seed).
+    progress: None, or called with a PlanProgress about every 10 ms while the swarm
+    iterates (under the GIL; an exception it raises stops the plan and is raised).
+    Ctrl-C raises KeyboardInterrupt within milliseconds.
     """
 def plan_batch(contexts: collections.abc.Sequence[PlanningContext], seeds: collections.abc.Sequence[int | None], config: PlannerConfig, method: typing.Any, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[PlanResult]:
     """

@@ -19,6 +19,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from hpso_cpp._config_dict import ConfigDict
+
 __all__ = [
     "command_line",
     "configs_to_dicts",
@@ -92,6 +94,8 @@ def plain(value: Any) -> Any:
         return value
     if _is_config(value):
         return config_to_dict(value)
+    if isinstance(value, ConfigDict):
+        return value.to_dict()
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if _is_enum(value):

@@ -14,6 +14,7 @@
 //! True / False and enums as `RepulsionForm.BOUNDARY`.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <tuple>
@@ -80,7 +81,53 @@ struct EnumLabels<RepulsionForm> {
     };
 };
 
+template <>
+struct EnumLabels<ObstacleClass> {
+    static constexpr const char* name = "ObstacleClass";
+    static constexpr std::pair<ObstacleClass, const char*> values[] = {
+        {ObstacleClass::None, "none"},
+        {ObstacleClass::Wall, "wall"},
+        {ObstacleClass::Gate, "gate"},
+        {ObstacleClass::Hole, "hole"},
+    };
+};
+
 // ---- configs -----------------------------------------------------------------------------
+
+template <>
+struct Describe<HsvRange> {
+    static constexpr const char* name = "HsvRange";
+    static constexpr auto members() {
+        return std::make_tuple(HPSO_MEMBER(HsvRange, h_lo, "hue, 0-179"),
+                               HPSO_MEMBER(HsvRange, h_hi, "hue, 0-179"),
+                               HPSO_MEMBER(HsvRange, s_lo, "saturation, 0-255"),
+                               HPSO_MEMBER(HsvRange, s_hi, "saturation, 0-255"),
+                               HPSO_MEMBER(HsvRange, v_lo, "value, 0-255"),
+                               HPSO_MEMBER(HsvRange, v_hi, "value, 0-255"));
+    }
+};
+
+template <>
+struct Describe<ColourClass> {
+    static constexpr const char* name = "ColourClass";
+    static constexpr auto members() {
+        return std::make_tuple(HPSO_MEMBER(ColourClass, id, "the obstacle class"),
+                               HPSO_MEMBER(ColourClass, ranges, "HSV boxes, any one selects"));
+    }
+};
+
+template <>
+struct Describe<SegmentationConfig> {
+    static constexpr const char* name = "SegmentationConfig";
+    static constexpr auto members() {
+        using C = SegmentationConfig;
+        return std::make_tuple(
+            HPSO_MEMBER(C, classes, "colour classes, checked in order"),
+            HPSO_MEMBER(C, open_radius, "opening radius, pixels, 0-100; 0: none"),
+            HPSO_MEMBER(C, close_radius, "closing radius, pixels, 0-100; 0: none"),
+            HPSO_MEMBER(C, min_area, "smaller components are dropped, pixels; 0 keeps all"));
+    }
+};
 
 template <>
 struct Describe<PsoParams> {
@@ -305,16 +352,29 @@ constexpr void for_each_member(F&& f) {
     std::apply([&](const auto&... member) { (f(member), ...); }, Describe<T>::members());
 }
 
+//! Whether M is a std::vector of described structs (a list of configs).
+template <class M>
+struct is_described_list : std::false_type {};
+template <class E>
+struct is_described_list<std::vector<E>> : std::bool_constant<is_described_v<E>> {};
+template <class M>
+inline constexpr bool is_described_list_v = is_described_list<M>::value;
+
 //! Whether every listed member of a and b compares equal (described members recursively).
 template <class T>
 [[nodiscard]] bool members_equal(const T& a, const T& b) {
     bool equal = true;
     for_each_member<T>([&](const auto& member) {
         using M = typename std::decay_t<decltype(member)>::Type;
+        const M &x = a.*member.pointer, &y = b.*member.pointer;
         if constexpr (is_described_v<M>) {
-            equal = equal && members_equal(a.*member.pointer, b.*member.pointer);
+            equal = equal && members_equal(x, y);
+        } else if constexpr (is_described_list_v<M>) {
+            equal = equal && x.size() == y.size() &&
+                    std::equal(x.begin(), x.end(), y.begin(),
+                               [](const auto& l, const auto& r) { return members_equal(l, r); });
         } else {
-            equal = equal && a.*member.pointer == b.*member.pointer;
+            equal = equal && x == y;
         }
     });
     return equal;
@@ -365,6 +425,10 @@ template <class T>
         const M& field = value.*member.pointer;
         if constexpr (is_described_v<M>) {
             out += describe(field);
+        } else if constexpr (is_described_list_v<M>) {
+            out += "[";
+            for (std::size_t k = 0; k < field.size(); ++k) out += (k ? ", " : "") + describe(field[k]);
+            out += "]";
         } else if constexpr (std::is_enum_v<M>) {
             std::string label = enum_label(field);
             for (char& c : label) c = static_cast<char>(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);
@@ -402,6 +466,8 @@ template <class T>
 [[nodiscard]] std::string to_string(const ObstacleMap& value);
 [[nodiscard]] std::string to_string(const Obstacle& value);
 [[nodiscard]] std::string to_string(const HsvRange& value);
+[[nodiscard]] std::string to_string(const ColourClass& value);
+[[nodiscard]] std::string to_string(const SegmentationConfig& value);
 [[nodiscard]] std::string to_string(const FieldObstacle& value);
 [[nodiscard]] std::string to_string(const FieldSpec& value);
 

@@ -10,6 +10,7 @@ import numpy.typing as npt
 
 from hpso_cpp import _core
 from hpso_cpp._checks import real
+from hpso_cpp._config_dict import ConfigDict
 from hpso_cpp.navigation.local_map import GridGeometry, LocalMapConfig
 from hpso_cpp.walking.gait import StepCommand
 from hpso_cpp.walking.perception import PerceptionConfig
@@ -28,7 +29,7 @@ def default_planner_config() -> _core.PlannerConfig:
 
 
 @dataclass(frozen=True)
-class NavigatorConfig:
+class NavigatorConfig(ConfigDict):
     """How the navigator maps, re-plans and stops.
 
     Attributes

@@ -24,12 +24,13 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp._checks import positive
+from hpso_cpp._config_dict import ConfigDict
 
 __all__ = ["GridGeometry", "LocalMap", "LocalMapConfig"]
 
 
 @dataclass(frozen=True)
-class LocalMapConfig:
+class LocalMapConfig(ConfigDict):
     """Extent, resolution and memory of the local map.
 
     Attributes

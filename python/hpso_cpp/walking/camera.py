@@ -45,6 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp._checks import real
+from hpso_cpp._config_dict import ConfigDict
 from hpso_cpp.walking.gait import Pose2D
 from hpso_cpp.walking.humanoid import BODY_HEIGHTS
 from hpso_cpp.walking.world import FieldWorld, quiet_native_output
@@ -82,7 +83,7 @@ CAMERA_HEIGHT_FRACTION = 0.93
 
 
 @dataclass(frozen=True)
-class CameraConfig:
+class CameraConfig(ConfigDict):
     """Head camera parameters.
 
     Attributes

@@ -37,6 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hpso_cpp._checks import non_negative, real
+from hpso_cpp._config_dict import ConfigDict
 
 from .gait import (
     STAND_STILL,
@@ -69,7 +70,7 @@ LOCALISATION_MODES = ("truth", "odometry")
 
 
 @dataclass(frozen=True)
-class FollowerConfig:
+class FollowerConfig(ConfigDict):
     """Tuning of :class:`PathFollower`.
 
     Attributes

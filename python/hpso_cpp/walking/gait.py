@@ -45,6 +45,7 @@ import numpy as np
 
 from hpso_cpp import _checks
 from hpso_cpp._checks import non_negative, real
+from hpso_cpp._config_dict import ConfigDict
 
 __all__ = [
     "GAIT_PRESETS",
@@ -197,7 +198,7 @@ class Pose2D:
 
 
 @dataclass(frozen=True)
-class GaitLimits:
+class GaitLimits(ConfigDict):
     """Hard limits of one step; a command beyond them makes the robot fall.
 
     Attributes
@@ -293,7 +294,7 @@ class GaitLimits:
 
 
 @dataclass(frozen=True)
-class GaitPreset:
+class GaitPreset(ConfigDict):
     """Everything the gait and the follower need to know about one robot size class.
 
     Use :func:`dataclasses.replace` to derive a variant, e.g.

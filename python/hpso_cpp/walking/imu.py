@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hpso_cpp._checks import non_negative, real
+from hpso_cpp._config_dict import ConfigDict
 
 __all__ = ["BMI088_BIAS_DEG_PER_HOUR", "BMI088_NOISE_DENSITY", "ImuConfig", "YawGyro"]
 
@@ -34,7 +35,7 @@ BMI088_BIAS_DEG_PER_HOUR = 2.0
 
 
 @dataclass(frozen=True)
-class ImuConfig:
+class ImuConfig(ConfigDict):
     """Error model of the yaw gyro.
 
     Attributes

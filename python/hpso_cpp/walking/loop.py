@@ -62,7 +62,9 @@ import numpy.typing as npt
 
 from hpso_cpp import _checks, _core
 from hpso_cpp._checks import real
+from hpso_cpp._config_dict import ConfigDict
 from hpso_cpp.fields import Field
+from hpso_cpp.walking.camera import CameraConfig
 from hpso_cpp.walking.follower import LOCALISATION_MODES, PathFollower, WalkResult
 from hpso_cpp.walking.gait import DeadReckoning, Gait, GaitPreset, Pose2D, StepOutcome
 from hpso_cpp.walking.loop_views import (
@@ -124,7 +126,7 @@ def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
 
 
 @dataclass(frozen=True)
-class LoopConfig:
+class LoopConfig(ConfigDict):
     """How a closed-loop trial sees, re-plans and walks.
 
     Attributes
@@ -166,7 +168,7 @@ class LoopConfig:
     planner: str = "h-pso"
     planner_config: _core.PlannerConfig | None = None
     localisation: str = "truth"
-    camera: Any = None
+    camera: Any = dataclass_field(default=None, metadata={"configs": (CameraConfig, ViewGeometry)})
     noise_sigma: float = 0.0
     lighting_gain: float = 1.0
     pitch_error_deg: float = 0.0

@@ -26,6 +26,7 @@ import numpy.typing as npt
 
 from hpso_cpp import _checks
 from hpso_cpp._checks import real
+from hpso_cpp._config_dict import ConfigDict
 from hpso_cpp.fields import Field
 from hpso_cpp.walking.camera import CAMERA_HEIGHT_FRACTION, CameraConfig, HeadCamera
 from hpso_cpp.walking.gait import Pose2D
@@ -40,7 +41,7 @@ __all__ = ["CameraPerception", "OraclePerception", "ViewGeometry", "view_footpri
 
 
 @dataclass(frozen=True)
-class ViewGeometry:
+class ViewGeometry(ConfigDict):
     """Pinhole camera on the head, for the footprint of the oracle perception.
 
     Attributes

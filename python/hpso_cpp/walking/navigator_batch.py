@@ -135,20 +135,36 @@ class _Job:
     imu: bool
 
 
-def _run_job(job: _Job) -> FieldTrial:
+def mode_config(
+    mode: str, noise_sigma: float, lighting_gain: float, pitch_error_deg: float, imu: bool
+) -> NavigatorTrialConfig | LoopConfig:
+    """The trial config a mode of :func:`run_field_batch` runs with (for its results too)."""
     from hpso_cpp.navigation import default_planner_config
     from hpso_cpp.walking.imu import ImuConfig
 
+    if mode.startswith("navigator"):
+        return NavigatorTrialConfig(
+            noise_sigma=noise_sigma,
+            lighting_gain=lighting_gain,
+            pitch_error_deg=pitch_error_deg,
+            imu=ImuConfig() if imu else None,
+        )
+    return LoopConfig(
+        perception="camera",
+        planner_config=default_planner_config(),
+        localisation="odometry" if mode == "global-odometry" else "truth",
+        noise_sigma=noise_sigma,
+        lighting_gain=lighting_gain,
+        pitch_error_deg=pitch_error_deg,
+    )
+
+
+def _run_job(job: _Job) -> FieldTrial:
     started = time.perf_counter()
     the_field = field_from_dict(job.field)
+    config = mode_config(job.mode, job.noise_sigma, job.lighting_gain, job.pitch_error_deg, job.imu)
     with WalkingSession(the_field, job.preset, visuals=True) as session:
-        if job.mode == "navigator":
-            config = NavigatorTrialConfig(
-                noise_sigma=job.noise_sigma,
-                lighting_gain=job.lighting_gain,
-                pitch_error_deg=job.pitch_error_deg,
-                imu=ImuConfig() if job.imu else None,
-            )
+        if isinstance(config, NavigatorTrialConfig):
             result = run_navigator_trial(session, config, seed=job.seed)
             trial = result.trial
             status = result.status
@@ -158,15 +174,7 @@ def _run_job(job: _Job) -> FieldTrial:
             else:
                 success = trial.success
         else:
-            loop = LoopConfig(
-                perception="camera",
-                planner_config=default_planner_config(),
-                localisation="odometry" if job.mode == "global-odometry" else "truth",
-                noise_sigma=job.noise_sigma,
-                lighting_gain=job.lighting_gain,
-                pitch_error_deg=job.pitch_error_deg,
-            )
-            trial = run_loop_trial(session, loop, seed=job.seed).trial
+            trial = run_loop_trial(session, config, seed=job.seed).trial
             status, ticks, success = "", (), trial.success
     return FieldTrial(
         the_field.name,

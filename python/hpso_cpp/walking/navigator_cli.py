@@ -47,6 +47,7 @@ def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed
     from hpso_cpp.walking.navigator_batch import (
         BATCH_MODES,
         ModeResult,
+        mode_config,
         rule_fields,
         run_field_batch,
     )
@@ -58,11 +59,12 @@ def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed
     if args.rule_fields < 0 or args.gate_only < 0 or args.trials < 0:
         raise ValueError("--trials, --rule-fields and --gate-only must be non-negative")
     fields = [(field, preset)] * args.trials + rule_fields(args.rule_fields)
+    imu = not args.no_imu
     knobs = {
         "noise_sigma": args.noise,
         "lighting_gain": args.lighting,
         "pitch_error_deg": args.pitch_error,
-        "imu": not args.no_imu,
+        "imu": imu,
         "workers": args.workers,
         "progress": not args.no_progress,
     }
@@ -77,7 +79,8 @@ def validate_navigator(args: argparse.Namespace, field: Field, preset: str, seed
 
     def report(result: ModeResult, key: str) -> None:
         print(result.line(), flush=True)
-        record[key] = result.to_dict()
+        config = mode_config(result.mode, args.noise, args.lighting, args.pitch_error, imu)
+        record[key] = result.to_dict() | {"config": config.to_dict()}
         results.append(result)
         if args.json:  # after every mode: a long run keeps what it finished
             Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -32,6 +32,7 @@ import numpy.typing as npt
 
 from hpso_cpp import _checks, _core
 from hpso_cpp._checks import real
+from hpso_cpp._config_dict import ConfigDict
 from hpso_cpp.fields import Field
 from hpso_cpp.navigation import CameraModel, Navigator, NavigatorConfig, TickDebug
 from hpso_cpp.walking.camera import CAMERA_HEIGHT_FRACTION, CameraConfig, HeadCamera
@@ -65,7 +66,7 @@ class TickRecord:
 
 
 @dataclass(frozen=True)
-class NavigatorTrialConfig:
+class NavigatorTrialConfig(ConfigDict):
     """Settings of a navigator trial.
 
     Attributes

@@ -66,6 +66,7 @@ import numpy.typing as npt
 
 from hpso_cpp import _core
 from hpso_cpp._checks import real
+from hpso_cpp._config_dict import ConfigDict
 from hpso_cpp.fields import CLASS_IDS
 from hpso_cpp.walking.camera import CameraPose, Frame
 from hpso_cpp.walking.gait import Pose2D
@@ -84,7 +85,7 @@ def _default_segmentation() -> _core.SegmentationConfig:
 
 
 @dataclass(frozen=True)
-class PerceptionConfig:
+class PerceptionConfig(ConfigDict):
     """Parameters of :func:`perceive`.
 
     Attributes
