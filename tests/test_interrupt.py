@@ -170,16 +170,53 @@ def test_cli_validate_with_a_pool_exits_130_soon_after_sigint(tmp_path: Path) ->
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     command = [sys.executable, "-m", "hpso_cpp", "validate", "--trials", "200", "--workers", "2"]
     child = subprocess.Popen(
-        command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    time.sleep(6.0)  # imports, the first chunks under way
-    assert child.poll() is None, child.communicate()
-    sent = time.perf_counter()
-    child.send_signal(signal.SIGINT)
+        [*command, "--verbose"], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    assert child.stderr is not None
+    lines: list[str] = []
+    started = threading.Event()
+
+    def read() -> None:
+        assert child.stderr is not None
+        for line in child.stderr:
+            lines.append(line)
+            if " tasks, ProcessPoolExecutor" in line:  # the pool's chunks are queued
+                started.set()
+
+    reader = threading.Thread(target=read)
+    reader.start()
     try:
-        _, err = child.communicate(timeout=30)
+        assert started.wait(timeout=180), "".join(lines)
+        time.sleep(1.0)
+        sent = time.perf_counter()
+        child.send_signal(signal.SIGINT)
+        child.wait(timeout=60)
+        stopped = time.perf_counter()
     finally:
         child.kill()
-    assert child.returncode == 130, err
-    assert "interrupted" in err
-    assert time.perf_counter() - sent < BOUND_S
+        reader.join()
+        child.stderr.close()
+    assert child.returncode == 130, "".join(lines)
+    assert any("interrupted" in line for line in lines)
+    assert stopped - sent < BOUND_S
+
+
+def test_hpso_plan_shows_a_progress_bar_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+
+    from hpso_cpp.cli import main
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    main(["plan", "--seed", "1", "--iterations", "20000", "--restarts", "0", "--stall", "0"])
+    shown = terminal.getvalue()
+    assert "plan:" in shown and "/20000" in shown and "\r" in shown
+    counts = [
+        int(part.split("/20000")[0].split()[-1]) for part in shown.split("\r") if "/20000" in part
+    ]
+    assert len(counts) >= 2 and counts == sorted(counts)  # it moved while the plan ran

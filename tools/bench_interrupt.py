@@ -13,9 +13,9 @@ from __future__ import annotations
 import argparse
 import os
 import random
-import signal
 import statistics
-import threading
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -27,27 +27,28 @@ from hpso_cpp import _core, _runner
 
 
 def latency(call: Callable[[], Any], delay: float) -> float:
-    """Seconds from SIGINT (sent `delay` s into `call`) to the KeyboardInterrupt."""
-    sent: list[float] = []
-
-    def fire() -> None:
-        time.sleep(delay)
-        sent.append(time.perf_counter())
-        os.kill(os.getpid(), signal.SIGINT)
-
-    thread = threading.Thread(target=fire)
-    thread.start()
+    """Seconds from SIGINT (sent `delay` s into `call` by another process, as a terminal's
+    Ctrl-C would be) to the KeyboardInterrupt in this one."""
+    sender = subprocess.Popen(
+        [
+            sys.executable, "-c",
+            "import os, sys, time; time.sleep(float(sys.argv[1])); t = time.perf_counter(); "
+            "os.kill(int(sys.argv[2]), 2); print(t)",
+            str(delay), str(os.getpid()),
+        ],
+        stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
     try:
         call()
         time.sleep(60.0)  # a call that ended first: the signal lands here
         raise RuntimeError("no KeyboardInterrupt")
     except KeyboardInterrupt:
-        stopped = time.perf_counter()
-    finally:
-        thread.join()
-    if not sent:
-        raise RuntimeError("the call ended before the signal")
-    return stopped - sent[0]
+        stopped = time.perf_counter()  # CLOCK_MONOTONIC: the same clock in both processes
+    out, _ = sender.communicate()
+    sent = float(out)
+    if stopped < sent:
+        raise RuntimeError("the interrupt came before the signal")
+    return stopped - sent
 
 
 def _squares(count: int, size: int = 1000) -> h.Problem:
@@ -96,7 +97,7 @@ def main() -> None:
     rng = random.Random(args.seed)
     print(f"machine: {_runner.machine()}")
     for name, call in calls().items():
-        times = [latency(call, rng.uniform(0.3, 0.8)) for _ in range(args.repeats)]
+        times = [latency(call, rng.uniform(0.5, 1.0)) for _ in range(args.repeats)]
         print(
             f"{name}: signal to KeyboardInterrupt median {statistics.median(times) * 1e3:.1f} ms,"
             f" max {max(times) * 1e3:.1f} ms ({args.repeats} signals)"
