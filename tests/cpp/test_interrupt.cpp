@@ -7,9 +7,11 @@
 
 #include "helpers.hpp"
 #include "hpso/interrupt.hpp"
+#include "hpso/corridor.hpp"
 #include "hpso/optimal.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/potential_field.hpp"
+#include "hpso/refine.hpp"
 
 using namespace hpso;
 using hpso::test::map_with;
@@ -161,4 +163,29 @@ TEST_CASE("without a scope an interruption point does nothing; scopes nest") {
         CHECK_THROWS_AS(interruption_point(), Interrupted);
     }
     interruption_point();
+}
+
+TEST_CASE("the corridor search and the refinement stop") {
+    // Two walls from alternate sides: the way between them is an S.
+    const ObstacleMap map = map_with(600, 600, {{100, 200, 600, 220}, {0, 380, 500, 400}});
+    const Problem problem{map, Segment{Vec2(300, 599), Vec2(300, 599)},
+                          Segment{Vec2(0, 0), Vec2(599, 0)}, 10.0};
+    const PlanningContext context(problem);
+    CorridorConfig corridor;
+    corridor.cell = 1;  // every pixel a cell: thousands of expansions
+    const auto found = corridor_path(context.evaluator(), problem, corridor);
+    REQUIRE(found.path.has_value());
+    const RefineConfig refinement;  // about a thousand collision checks on this path
+    {
+        CountingPoll counting{1};
+        const InterruptScope scope(counting.poll(), 0.0);
+        CHECK_THROWS_AS((void)corridor_path(context.evaluator(), problem, corridor), Interrupted);
+        FitnessWorkspace workspace;
+        CHECK_THROWS_AS(
+            (void)refine_path(context.evaluator(), problem, *found.path, refinement, workspace),
+            Interrupted);
+    }
+    FitnessWorkspace workspace;  // without a scope it runs to its end
+    CHECK(refine_path(context.evaluator(), problem, *found.path, refinement, workspace)
+              .stats.segment_checks > 256);
 }
