@@ -220,3 +220,20 @@ def test_hpso_plan_shows_a_progress_bar_on_a_terminal(monkeypatch: pytest.Monkey
         int(part.split("/20000")[0].split()[-1]) for part in shown.split("\r") if "/20000" in part
     ]
     assert len(counts) >= 2 and counts == sorted(counts)  # it moved while the plan ran
+
+
+def test_plans_on_other_threads_match_and_hear_progress() -> None:
+    import concurrent.futures
+
+    context = h.PlanningContext(h.default_problem())
+    config = _core.PlannerConfig(iterations=3000, record_history=False, max_restarts=0)
+    here = h.plan(context, config, seed=5)
+    seen: list[int] = []
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        quiet = pool.submit(h.plan, context, config, "h-pso", 5)
+        heard = pool.submit(
+            lambda: h.plan(context, config, seed=5, progress=lambda p: seen.append(p.iteration))
+        )
+        for result in (quiet.result(), heard.result()):
+            np.testing.assert_array_equal(result.path, here.path)
+    assert seen
