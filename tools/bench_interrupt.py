@@ -38,13 +38,17 @@ def latency(call: Callable[[], Any], delay: float) -> float:
         ],
         stdout=subprocess.PIPE, text=True,
     )  # fmt: skip
+    returned = False
     try:
         call()
-        time.sleep(60.0)  # a call that ended first: the signal lands here
+        returned = True
+        time.sleep(60.0)  # the signal lands here
         raise RuntimeError("no KeyboardInterrupt")
     except KeyboardInterrupt:
         stopped = time.perf_counter()  # CLOCK_MONOTONIC: the same clock in both processes
     out, _ = sender.communicate()
+    if returned:
+        raise RuntimeError("the call ended before the signal")
     sent = float(out)
     if stopped < sent:
         raise RuntimeError("the interrupt came before the signal")
@@ -97,7 +101,9 @@ def main() -> None:
     rng = random.Random(args.seed)
     print(f"machine: {_runner.machine()}")
     for name, call in calls().items():
-        times = [latency(call, rng.uniform(0.5, 1.0)) for _ in range(args.repeats)]
+        # The field takes a third of a second on a quiet machine; the rest seconds or more.
+        latest = 0.25 if name.startswith("compute_potential_field") else 0.4
+        times = [latency(call, rng.uniform(0.05, latest)) for _ in range(args.repeats)]
         print(
             f"{name}: signal to KeyboardInterrupt median {statistics.median(times) * 1e3:.1f} ms,"
             f" max {max(times) * 1e3:.1f} ms ({args.repeats} signals)"
