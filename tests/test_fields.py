@@ -429,7 +429,7 @@ def test_field_accepts_integer_and_list_input() -> None:
     [
         (set_obstacle("kind", "tree"), "kind"),
         (set_obstacle("polygon", [[1.0, 1.0], [1.2, 1.0]]), "at least 3"),
-        (set_obstacle("polygon", [[1.0, 1.0, 0.0]] * 3), "shape"),
+        (set_obstacle("polygon", [[1.0, 1.0, 0.0]] * 3), r"polygon\[0\] must have exactly 2"),
         (set_obstacle("polygon", [[1.0, 1.0], [1.2, float("nan")], [1.0, 1.2]]), "finite"),
         (set_obstacle("polygon", [[1.0, 1.0], [3.6, 1.0], [1.0, 1.2]]), "outside"),
         (set_obstacle("polygon", [[1.0, -0.1], [1.2, 1.0], [1.0, 1.2]]), "outside"),

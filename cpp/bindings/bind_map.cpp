@@ -4,6 +4,7 @@
 
 #include "common.hpp"
 #include "hpso/describe.hpp"
+#include "hpso/limits.hpp"
 #include "hpso/map.hpp"
 #include "hpso/problem.hpp"
 #include "hpso/segmentation.hpp"
@@ -37,6 +38,14 @@ Segment segment_from(const Vec2& a, const std::optional<Vec2>& b) { return {a, b
 }  // namespace
 
 void bind_map(py::module_& m) {
+    // The resource policy's limits (hpso/limits.hpp), so that Python checks and messages
+    // quote the same figures.
+    m.attr("MAX_MAP_PIXELS") = kMaxMapPixels;
+    m.attr("MAX_PATH_VERTICES") = kMaxPathVertices;
+    m.attr("MAX_SWARM_POINTS") = kMaxSwarmPoints;
+    m.attr("MAX_HISTORY_ROWS") = kMaxHistoryRows;
+    m.attr("MAX_SNAPSHOT_POINTS") = kMaxSnapshotPoints;
+    m.attr("MAX_REFINE_SAMPLES") = kMaxRefineSamples;
     py::class_<Obstacle>(m, "Obstacle", "One 8-connected obstacle of an ObstacleMap.")
         .def_readonly("label", &Obstacle::label, "Label in ObstacleMap.labels (1-based).")
         .def_readonly("area", &Obstacle::area, "A_I: pixel count (eq. 4).")

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <deque>
+#include <limits>
 #include <string>
 #include <tuple>
 #include <type_traits>
@@ -19,6 +20,32 @@
 namespace hpso::bindings {
 
 namespace py = pybind11;
+
+// Any Python object passed where an integer member is expected; from_python checks it. Its
+// caster takes every object and shows as an int in signatures and stubs.
+struct IntArgument {
+    py::object value;
+};
+
+}  // namespace hpso::bindings
+
+namespace pybind11::detail {
+template <>
+struct type_caster<hpso::bindings::IntArgument> {
+    PYBIND11_TYPE_CASTER(hpso::bindings::IntArgument,
+                         io_name("typing.SupportsInt | typing.SupportsIndex", "int"));
+    bool load(handle source, bool) {
+        value.value = reinterpret_borrow<object>(source);
+        return true;
+    }
+    static handle cast(const hpso::bindings::IntArgument& argument, return_value_policy,
+                       handle) {
+        return argument.value.inc_ref();
+    }
+};
+}  // namespace pybind11::detail
+
+namespace hpso::bindings {
 
 // Whether the keyword constructor also takes its arguments by position.
 enum class Arguments { Positional, KeywordOnly };
@@ -86,7 +113,10 @@ M from_python(const py::handle& value, const std::string& where) {
         try {
             return value.cast<M>();
         } catch (const py::cast_error&) {
-            throw py::value_error(where + " is out of range: " + std::string(py::repr(value)));
+            throw py::value_error(where + " must be an integer in [" +
+                                  std::to_string(std::numeric_limits<M>::min()) + ", " +
+                                  std::to_string(std::numeric_limits<M>::max()) + "], got " +
+                                  std::string(py::repr(value)));
         }
     } else if constexpr (std::is_floating_point_v<M>) {
         if (PyBool_Check(raw) || !(PyFloat_Check(raw) || PyIndex_Check(raw))) {
@@ -140,6 +170,23 @@ inline const char* keep_text(std::string text) {
     return texts.emplace_back(std::move(text)).c_str();
 }
 
+// An integer member (not bool) crosses the binding as a Python int and is converted by
+// from_python, so that a value beyond the member's range raises ValueError naming the field
+// instead of pybind11's overload listing; other members keep their own type.
+template <class M>
+inline constexpr bool is_int_member_v = std::is_integral_v<M> && !std::is_same_v<M, bool>;
+template <class M>
+using ArgumentType = std::conditional_t<is_int_member_v<M>, IntArgument, M>;
+
+template <class M>
+M from_argument(ArgumentType<M> value, const std::string& where) {
+    if constexpr (is_int_member_v<M>) {
+        return from_python<M>(value.value, where);
+    } else {
+        return value;
+    }
+}
+
 // The constructor argument of member I, its default taken from `defaults`.
 template <class T, std::size_t I>
 py::arg_v argument(const T& defaults) {
@@ -162,10 +209,14 @@ py::arg_v argument(const T& defaults) {
 template <class T, std::size_t... I>
 void define_constructor(py::class_<T>& cls, Arguments arguments, std::index_sequence<I...>) {
     using Members = decltype(Describe<T>::members());
-    auto make = [](typename std::tuple_element_t<I, Members>::Type... values) {
+    auto make = [](ArgumentType<typename std::tuple_element_t<I, Members>::Type>... values) {
         constexpr auto members = Describe<T>::members();
         T out{};
-        ((out.*(std::get<I>(members).pointer) = std::move(values)), ...);
+        ((out.*(std::get<I>(members).pointer) =
+              from_argument<typename std::tuple_element_t<I, Members>::Type>(
+                  std::move(values),
+                  std::string(Describe<T>::name) + "." + std::get<I>(members).name)),
+         ...);
         if constexpr (has_validate<T>::value) out.validate();
         return out;
     };
@@ -183,9 +234,22 @@ py::class_<T> bind_config(py::module_& m, const char* doc, Arguments arguments) 
     py::class_<T> cls(m, Describe<T>::name, doc);
     constexpr std::size_t count = std::tuple_size_v<decltype(Describe<T>::members())>;
     define_constructor(cls, arguments, std::make_index_sequence<count>{});
-    for_each_member<T>(
-        [&](const auto& member) { cls.def_readwrite(member.name, member.pointer, member.doc); });
     const std::string name = Describe<T>::name;
+    for_each_member<T>([&](const auto& member) {
+        using M = typename std::decay_t<decltype(member)>::Type;
+        if constexpr (is_int_member_v<M>) {
+            const auto pointer = member.pointer;
+            const std::string where = name + "." + member.name;
+            cls.def_property(
+                member.name, [pointer](const T& self) { return self.*pointer; },
+                [pointer, where](T& self, const IntArgument& value) {
+                    self.*pointer = from_python<M>(value.value, where);
+                },
+                member.doc);
+        } else {
+            cls.def_readwrite(member.name, member.pointer, member.doc);
+        }
+    });
     cls.def("__repr__", [](const T& value) { return to_string(value); })
         .def(
             "__eq__",

@@ -125,6 +125,15 @@ def existing_file(path: str | PathLike[str], what: str) -> Path:
     return checked
 
 
+def float_array(value: npt.ArrayLike, name: str) -> npt.NDArray[np.float64]:
+    """``value`` as a float64 array (no copy when it is one already); TypeError naming
+    ``name`` when numpy cannot read it as numbers (a ragged list, strings)."""
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"{name} must be an array of numbers: {error}") from error
+
+
 def polyline(value: npt.ArrayLike, name: str, min_points: int) -> npt.NDArray[np.float64]:
     """Return ``value`` as a new ``(K, 2)`` float64 array of finite numbers with ``K >=
     min_points``: TypeError when it holds no numbers, ValueError for its shape or NaN/inf."""

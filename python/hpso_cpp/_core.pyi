@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -754,7 +754,7 @@ class RefineConfig:
         halvings of a blocked move
         """
     @bisection_steps.setter
-    def bisection_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def bisection_steps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_rounds(self) -> int:
@@ -762,7 +762,7 @@ class RefineConfig:
         rounds of vertex pulling and corner splitting
         """
     @max_rounds.setter
-    def max_rounds(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_rounds(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_vertices(self) -> int:
@@ -770,7 +770,7 @@ class RefineConfig:
         corner splitting stops at this many
         """
     @max_vertices.setter
-    def max_vertices(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_vertices(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def min_gain(self) -> float:
@@ -881,7 +881,7 @@ class CorridorConfig:
         cell side, pixels; 0: a third of the safety radius (auto_cell)
         """
     @cell.setter
-    def cell(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def cell(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_expansions(self) -> int:
@@ -889,7 +889,7 @@ class CorridorConfig:
         0: no limit
         """
     @max_expansions.setter
-    def max_expansions(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_expansions(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def offset(self) -> int:
@@ -897,7 +897,7 @@ class CorridorConfig:
         grid shift, pixels, in [0, cell)
         """
     @offset.setter
-    def offset(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def offset(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class CorridorStats:
     """
@@ -1187,7 +1187,7 @@ class GsaParams:
         the K heaviest agents attract, K falling from M to this
         """
     @final_attractors.setter
-    def final_attractors(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def final_attractors(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def g0(self) -> float:
@@ -1244,7 +1244,7 @@ class GaParams:
         best paths copied unchanged each generation
         """
     @elites.setter
-    def elites(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def elites(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def mutation_rate(self) -> float:
@@ -1268,7 +1268,7 @@ class GaParams:
         parents win a tournament of this many
         """
     @tournament.setter
-    def tournament(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def tournament(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class PlannerConfig:
     """
@@ -1372,7 +1372,7 @@ class PlannerConfig:
         E per attempt
         """
     @iterations.setter
-    def iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_evaluations(self) -> int:
@@ -1380,7 +1380,7 @@ class PlannerConfig:
         0: no budget
         """
     @max_evaluations.setter
-    def max_evaluations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_evaluations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_restarts(self) -> int:
@@ -1388,7 +1388,7 @@ class PlannerConfig:
         fresh swarms after a first attempt without a free path
         """
     @max_restarts.setter
-    def max_restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_restarts(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def particles(self) -> int:
@@ -1396,7 +1396,7 @@ class PlannerConfig:
         M
         """
     @particles.setter
-    def particles(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def particles(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def pso(self) -> PsoParams:
@@ -1429,7 +1429,7 @@ class PlannerConfig:
         bests); the shortest result is kept
         """
     @refine_candidates.setter
-    def refine_candidates(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def refine_candidates(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def refinement(self) -> RefineConfig:
@@ -1454,7 +1454,7 @@ class PlannerConfig:
         improved for this many iterations; 0: run all E
         """
     @stall_iterations.setter
-    def stall_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def stall_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_budget_ms(self) -> float:
@@ -1478,7 +1478,7 @@ class PlannerConfig:
         N, start and end vertex included
         """
     @vertices.setter
-    def vertices(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def vertices(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class PlanningContext:
     """
@@ -1875,6 +1875,12 @@ def swarm_spread(positions: typing.Any) -> float:
     float64 (M, K) array (M particles, K coordinates of their turning points).
     """
 MAP_OPTIMUM_MARGIN: float = 0.1
+MAX_HISTORY_ROWS: int = 4194304
+MAX_MAP_PIXELS: int = 67108864
+MAX_PATH_VERTICES: int = 1048576
+MAX_REFINE_SAMPLES: int = 4194304
+MAX_SNAPSHOT_POINTS: int = 16777216
+MAX_SWARM_POINTS: int = 4194304
 RASTER_COVER_BOUND: float = 1.6
 RASTER_GROWTH_BOUND: float = 1.21
 RASTER_SAFE_MARGIN: float = 1.3

@@ -164,9 +164,19 @@ def _one(task: object) -> int:
     return 1
 
 
-def dask_executor(address: str) -> tuple[Any, concurrent.futures.Executor]:
+#: Seconds dask_executor waits for a scheduler to answer.
+DASK_CONNECT_TIMEOUT_S = 5.0
+
+
+def dask_executor(
+    address: str, timeout_s: float | None = None
+) -> tuple[Any, concurrent.futures.Executor]:
     """A Dask client connected to the scheduler at ``address`` and its executor; close the
-    client when done. ImportError with the install hint when dask.distributed is missing."""
+    client when done. ImportError with the install hint when dask.distributed is missing;
+    OSError naming the address when no scheduler answers within ``timeout_s`` seconds
+    (default :data:`DASK_CONNECT_TIMEOUT_S`)."""
+    if timeout_s is None:
+        timeout_s = DASK_CONNECT_TIMEOUT_S
     try:
         from dask import distributed
     except ImportError as error:
@@ -174,7 +184,12 @@ def dask_executor(address: str) -> tuple[Any, concurrent.futures.Executor]:
             "a Dask scheduler needs dask.distributed: pip install 'hpso_cpp[dask]'"
         ) from error
     dask_distributed: Any = distributed  # untyped
-    client = dask_distributed.Client(address)
+    try:
+        client = dask_distributed.Client(address, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError) as error:
+        raise OSError(
+            f"no Dask scheduler answered at {address!r} within {timeout_s:g} s ({error})"
+        ) from error
     return client, client.get_executor()
 
 

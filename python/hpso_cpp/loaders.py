@@ -11,10 +11,14 @@ modified or aliased.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
 import os
+import struct
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple, Union
@@ -162,6 +166,101 @@ def from_array(array: npt.ArrayLike, resolution: float = 0.01) -> LoadedMap:
 
 
 # --------------------------------------------------------------------------------------------
+# decoding image files
+
+
+def _pnm_size(head: bytes) -> tuple[int, int] | None:
+    """(height, width) from a PBM/PGM/PPM header (P1-P6), comments allowed."""
+    tokens: list[bytes] = []
+    for line in head[2:].split(b"\n"):
+        tokens += line.split(b"#", 1)[0].split()
+        if len(tokens) >= 2:
+            break
+    if len(tokens) < 2 or not (tokens[0].isdigit() and tokens[1].isdigit()):
+        return None
+    return int(tokens[1]), int(tokens[0])
+
+
+def _jpeg_size(head: bytes) -> tuple[int, int] | None:
+    """(height, width) from the first start-of-frame marker within ``head``."""
+    at = 2
+    while at + 9 <= len(head) and head[at] == 0xFF:
+        marker = head[at + 1]
+        if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+            height, width = struct.unpack(">HH", head[at + 5 : at + 9])
+            return height, width
+        at += 2 + struct.unpack(">H", head[at + 2 : at + 4])[0]
+    return None
+
+
+def image_header_size(file: Path) -> tuple[int, int] | None:
+    """The (height, width) an image file's header declares, read without decoding it: PNG,
+    PBM/PGM/PPM, BMP and JPEG; None for another format or a header that cannot be read."""
+    with open(file, "rb") as stream:
+        head = stream.read(1 << 16)
+    if head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR":
+        width, height = struct.unpack(">II", head[16:24])
+        return height, width
+    if len(head) >= 2 and head[:1] == b"P" and head[1:2] in b"123456":
+        return _pnm_size(head)
+    if head[:2] == b"BM" and len(head) >= 26:
+        width, height = struct.unpack("<ii", head[18:26])
+        return abs(height), abs(width)
+    if head[:2] == b"\xff\xd8":
+        return _jpeg_size(head)
+    return None
+
+
+@contextlib.contextmanager
+def _quiet_decoder() -> Iterator[list[str]]:
+    """OpenCV's log silenced and the process's stderr (where libpng and libtiff print)
+    captured while the block runs; the list yields the captured text afterwards."""
+    captured: list[str] = []
+    level = cv2.utils.logging.getLogLevel()
+    cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+    with tempfile.TemporaryFile() as sink:
+        saved = os.dup(2)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            cv2.utils.logging.setLogLevel(level)
+            sink.seek(0)
+            captured.append(sink.read().decode("utf-8", "replace").strip())
+
+
+def read_image(file: Path, flags: int, what: str) -> npt.NDArray[Any]:
+    """The image file decoded by OpenCV with ``flags``, after checking the size its header
+    declares against the map limit (``_core.MAX_MAP_PIXELS``); ValueError starting with
+    ``what`` when the size is beyond the limit or the file cannot be decoded, with the
+    decoder's own message. Nothing is printed."""
+    from hpso_cpp import _core
+
+    size = image_header_size(file)
+    if size is not None and size[0] * size[1] > _core.MAX_MAP_PIXELS:
+        raise ValueError(
+            f"{what} declares {size[0]} x {size[1]} pixels, above the map limit of "
+            f"{_core.MAX_MAP_PIXELS} pixels (kMaxMapPixels in hpso/limits.hpp; use a smaller "
+            "image, or raise the limit and rebuild)"
+        )
+    image: npt.NDArray[Any] | None = None
+    reason = ""
+    with _quiet_decoder() as messages:
+        try:
+            image = cv2.imread(str(file), flags)
+        except cv2.error as error:
+            reason = str(error).strip()
+    detail = "; ".join(text for text in [*messages, reason] if text)
+    if image is None:
+        raise ValueError(
+            f"{what} could not be decoded by OpenCV" + (f" ({detail})" if detail else "")
+        )
+    return image
+
+
+# --------------------------------------------------------------------------------------------
 # plain images
 
 
@@ -205,9 +304,7 @@ def load_image(
     res = _check_resolution(resolution)
     thr = _check_threshold(threshold)
     file = _checks.existing_file(path, "image file")
-    grey = cv2.imread(str(file), cv2.IMREAD_GRAYSCALE)
-    if grey is None:
-        raise ValueError(f"image file could not be decoded by OpenCV: {str(file)!r}")
+    grey = read_image(file, cv2.IMREAD_GRAYSCALE, f"image file {str(file)!r}")
     obstacle = grey < thr if obstacle_dark else grey >= thr
     return LoadedMap(bitmap=_to_bitmap(obstacle), resolution=res, source=str(file))
 
@@ -340,12 +437,11 @@ def _ros_image(image_name: str, yaml_file: Path) -> tuple[npt.NDArray[np.float64
             f"map image {str(image_file)!r} referred to by ROS map YAML {str(yaml_file)!r} "
             "does not exist"
         )
-    image = cv2.imread(str(image_file), cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise ValueError(
-            f"map image {str(image_file)!r} referred to by ROS map YAML {str(yaml_file)!r} "
-            "could not be decoded by OpenCV"
-        )
+    image = read_image(
+        image_file,
+        cv2.IMREAD_UNCHANGED,
+        f"map image {str(image_file)!r} referred to by ROS map YAML {str(yaml_file)!r}",
+    )
     grey, full_scale = _grey_level(image, image_file)
     return grey, full_scale
 

@@ -194,7 +194,7 @@ def path_fitness(
     problem: _core.Problem, path: ArrayLike, config: _core.FitnessConfig | None = None
 ) -> _core.FitnessResult:
     """Scores one path ``(N, 2)`` (pixels) on the problem's map with its safety width."""
-    return _evaluator(problem, config).evaluate(np.asarray(path, dtype=np.float64))
+    return _evaluator(problem, config).evaluate(_checks.float_array(path, "path"))
 
 
 def batch_fitness(

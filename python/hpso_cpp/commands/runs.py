@@ -40,7 +40,7 @@ def _command_table5(args: argparse.Namespace) -> int:
     if args.dask_scheduler:
         try:
             client, executor = dask_executor(args.dask_scheduler)
-        except ImportError as error:
+        except (ImportError, OSError) as error:
             raise CliError(f"--dask-scheduler: {error}") from error
     try:
         result = run_table5(
