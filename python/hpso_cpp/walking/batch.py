@@ -15,7 +15,6 @@ a batch with several workers should do so under ``if __name__ == "__main__":``.
 from __future__ import annotations
 
 import functools
-import math
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -30,7 +29,14 @@ from hpso_cpp._runner import chunks, execute, worker_count
 from hpso_cpp.fields import Field, field_from_dict
 from hpso_cpp.walking.gait import GaitPreset, gait_preset
 from hpso_cpp.walking.humanoid import BODY_HEIGHTS
-from hpso_cpp.walking.trial import MIN_TICK_HZ, TrialResult, WalkingSession, run_trial
+from hpso_cpp.walking.trial import (
+    MIN_TICK_HZ,
+    TIME_LIMIT,
+    TrialResult,
+    WalkingSession,
+    check_tick_rate,
+    run_trial,
+)
 
 __all__ = ["BatchResult", "Validation", "run_batch", "validate_plan"]
 
@@ -281,8 +287,7 @@ def run_trial_checks(path: npt.NDArray[np.float64], options: dict[str, Any]) -> 
         raise ValueError(
             f"localisation must be one of {LOCALISATION_MODES}, got {options['localisation']!r}"
         )
-    if not (math.isfinite(options["tick_hz"]) and options["tick_hz"] >= MIN_TICK_HZ):
-        raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}")
+    check_tick_rate(options["tick_hz"], TIME_LIMIT)
 
 
 @dataclass(frozen=True)

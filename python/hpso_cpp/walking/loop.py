@@ -78,6 +78,7 @@ from hpso_cpp.walking.trial import (
     TIME_LIMIT,
     TrialResult,
     WalkingSession,
+    check_tick_rate,
     check_walk,
     motion_from_walk,
 )
@@ -186,8 +187,7 @@ class LoopConfig:
         for name in ("resolution", "time_limit", "tick_hz", "clearance_hz"):
             if real(getattr(self, name), name) <= 0.0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
-        if self.tick_hz < MIN_TICK_HZ:
-            raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {self.tick_hz:g}")
+        check_tick_rate(self.tick_hz, self.time_limit)
         if self.clearance_hz > self.tick_hz:
             raise ValueError("clearance_hz must not exceed tick_hz")
         if self.replan_every == 0 and self.on_change == "never":

@@ -45,6 +45,7 @@ from hpso_cpp.walking.trial import (
     TIME_LIMIT,
     TrialResult,
     WalkingSession,
+    check_tick_rate,
     check_walk,
     motion_from_walk,
 )
@@ -100,6 +101,7 @@ class NavigatorTrialConfig:
     time_limit: float = TIME_LIMIT
 
     def __post_init__(self) -> None:
+        check_tick_rate(self.tick_hz, self.time_limit)
         if not isinstance(self.navigator, NavigatorConfig):
             raise TypeError("navigator must be a NavigatorConfig")
         if real(self.noise_sigma, "noise_sigma") < 0.0:

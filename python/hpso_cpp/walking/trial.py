@@ -57,11 +57,14 @@ __all__ = [
     "CLEARANCE_CAP",
     "FINISH_TOLERANCE",
     "MIN_TICK_HZ",
+    "MAX_TICK_HZ",
+    "MAX_TRIAL_TICKS",
     "TIME_LIMIT",
     "Contact",
     "TrialMotion",
     "TrialResult",
     "WalkingSession",
+    "check_tick_rate",
     "check_walk",
     "motion_from_walk",
     "paths_to_field",
@@ -74,6 +77,12 @@ __all__ = [
 TIME_LIMIT = 180.0
 #: Lowest contact-check rate allowed, ticks per simulated second.
 MIN_TICK_HZ = 30.0
+#: Highest contact-check rate allowed, ticks per simulated second (the resource policy; 33
+#: times the default, beyond any use of a kinematic check).
+MAX_TICK_HZ = 1000.0
+#: Most ticks one trial may hold, tick_hz x time_limit: the body trajectory and the poses
+#: keep about 200 bytes per tick, so this bounds a trial near 200 MB.
+MAX_TRIAL_TICKS = 1 << 20
 #: Clearances larger than this (metres) are not measured exactly (reported as "at least").
 CLEARANCE_CAP = 0.5
 #: A path whose last vertex lies within this distance (metres) of the finish line ends on it.
@@ -327,13 +336,10 @@ def run_trial(
         On a bad path, preset, mode, seed or rate.
     """
     path = polyline(path_m, "path_m", 2)
-    tick_hz = positive(tick_hz, "tick_hz")
-    if tick_hz < MIN_TICK_HZ:
-        raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {tick_hz:g}")
+    tick_hz, time_limit = check_tick_rate(tick_hz, time_limit)
     clearance_hz = positive(clearance_hz, "clearance_hz")
     if clearance_hz > tick_hz:
         raise ValueError("clearance_hz must not exceed tick_hz")
-    time_limit = positive(time_limit, "time_limit")
     if localisation not in LOCALISATION_MODES:
         raise ValueError(f"localisation must be one of {LOCALISATION_MODES}, got {localisation!r}")
     if isinstance(field, WalkingSession):
@@ -344,6 +350,30 @@ def run_trial(
         return _run(
             session, path, seed, localisation, tick_hz, clearance_hz, time_limit, broad_phase
         )
+
+
+def check_tick_rate(tick_hz: object, time_limit: object) -> tuple[float, float]:
+    """``(tick_hz, time_limit)`` as floats, checked against the resource policy:
+    :data:`MIN_TICK_HZ` <= tick_hz <= :data:`MAX_TICK_HZ` and at most
+    :data:`MAX_TRIAL_TICKS` ticks in the time limit. TypeError or ValueError naming the
+    argument, the limit and how to raise it."""
+    rate = positive(tick_hz, "tick_hz")
+    limit = positive(time_limit, "time_limit")
+    if rate < MIN_TICK_HZ:
+        raise ValueError(f"tick_hz must be at least {MIN_TICK_HZ:g}, got {rate:g}")
+    where = "hpso_cpp/walking/trial.py, or raise it there"
+    if rate > MAX_TICK_HZ:
+        raise ValueError(
+            f"tick_hz is {rate:g}, above the limit of {MAX_TICK_HZ:g} ticks per simulated "
+            f"second (MAX_TICK_HZ in {where}; use a lower tick_hz)"
+        )
+    if rate * limit > MAX_TRIAL_TICKS:
+        raise ValueError(
+            f"tick_hz x time_limit ({rate:g} x {limit:g} s, the ticks of one trial) is "
+            f"{rate * limit:g}, above the limit of {MAX_TRIAL_TICKS} (MAX_TRIAL_TICKS in "
+            f"{where}; use a lower tick_hz or time_limit)"
+        )
+    return rate, limit
 
 
 @dataclass(frozen=True, eq=False)
