@@ -3,11 +3,30 @@
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+
+try:
+    from hypothesis import HealthCheck, settings
+except ImportError:  # the property tests skip themselves
+    pass
+else:
+    # "ci" (the default): derandomised, so that a run is repeatable, with each test's own
+    # example count; "fuzz" (tools/fuzz.sh): fresh random examples, many more of them.
+    settings.register_profile(
+        "ci", derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    )
+    settings.register_profile(
+        "fuzz",
+        max_examples=int(os.environ.get("HPSO_FUZZ_EXAMPLES", "5000")),
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    )
+    settings.load_profile(os.environ.get("HPSO_HYPOTHESIS_PROFILE", "ci"))
 
 #: The read-only shared folder next to the checkout (absent in a user's fresh clone).
 SHARED = Path(__file__).resolve().parents[2] / "shared"
@@ -43,6 +62,45 @@ def brute_force_touch(bitmap: np.ndarray, path: np.ndarray, safety_width: float)
     for x, y in vertex_pixels:
         if bitmap[y, x]:
             touch += 1000.0 - (1.0 if in_region[y * width + x] else 0.0)
+    return touch
+
+
+def exact_touch(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> float:
+    """T of the path: obstacle pixels whose centres lie within w / 2 of the polyline (boundary
+    included), each once, and 1000 instead of 1 for a vertex's own obstacle pixel.
+
+    Division free (the projection's sign, then cross^2 <= r^2 |d|^2), so exact for integer or
+    dyadic coordinates and a w / 2 whose square is exact. A denormal w / 2 squares to 0 here,
+    which is exact for integer coordinates: a nonzero cross product is then at least 1, far
+    above r^2 |d|^2.
+    """
+    height, width = bitmap.shape
+    ys, xs = np.mgrid[0:height, 0:width]
+    qx, qy = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
+    half = safety_width / 2.0
+    r2 = half * half  # infinite for the widest widths, where ** would raise OverflowError
+    inside = np.zeros(qx.shape, dtype=bool)
+    for p0, p1 in zip(path[:-1], path[1:]):
+        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
+        ex, ey = qx - p0[0], qy - p0[1]
+        len2 = dx * dx + dy * dy
+        dot = ex * dx + ey * dy
+        cross = ex * dy - ey * dx
+        near_start = ex * ex + ey * ey <= r2
+        near_end = (ex - dx) ** 2 + (ey - dy) ** 2 <= r2
+        # unused where len2 == 0 (dot is 0 there), and inf * 0 would be NaN
+        near_middle = cross * cross <= r2 * len2 if len2 > 0 else np.zeros_like(near_start)
+        inside |= np.where(dot <= 0, near_start, np.where(dot >= len2, near_end, near_middle))
+    obstacle = bitmap.ravel() != 0
+    touch = float(np.count_nonzero(inside & obstacle))
+    # A vertex's pixel: round half away from zero, as the core does.
+    vertex_pixels = {
+        (int(np.sign(x) * np.floor(abs(x) + 0.5)), int(np.sign(y) * np.floor(abs(y) + 0.5)))
+        for x, y in path
+    }
+    for px, py in vertex_pixels:
+        if bitmap[py, px]:
+            touch += 1000.0 - (1.0 if inside[py * width + px] else 0.0)
     return touch
 
 

@@ -10,46 +10,7 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
-
-# --------------------------------------------------------------------------------------------
-# An independent count of T (eq. 15-16): every pixel centre against every segment.
-
-
-def exact_touch(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> float:
-    """T of the path: obstacle pixels whose centres lie within w / 2 of the polyline (boundary
-    included), each once, and 1000 instead of 1 for a vertex's own obstacle pixel.
-
-    Division free (the projection's sign, then cross^2 <= r^2 |d|^2), so exact for integer or
-    dyadic coordinates and a w / 2 whose square is exact. A denormal w / 2 squares to 0 here,
-    which is exact for integer coordinates: a nonzero cross product is then at least 1, far
-    above r^2 |d|^2.
-    """
-    height, width = bitmap.shape
-    ys, xs = np.mgrid[0:height, 0:width]
-    qx, qy = xs.ravel().astype(np.float64), ys.ravel().astype(np.float64)
-    r2 = (safety_width / 2.0) ** 2
-    inside = np.zeros(qx.shape, dtype=bool)
-    for p0, p1 in zip(path[:-1], path[1:]):
-        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
-        ex, ey = qx - p0[0], qy - p0[1]
-        len2 = dx * dx + dy * dy
-        dot = ex * dx + ey * dy
-        cross = ex * dy - ey * dx
-        near_start = ex * ex + ey * ey <= r2
-        near_end = (ex - dx) ** 2 + (ey - dy) ** 2 <= r2
-        near_middle = cross * cross <= r2 * len2
-        inside |= np.where(dot <= 0, near_start, np.where(dot >= len2, near_end, near_middle))
-    obstacle = bitmap.ravel() != 0
-    touch = float(np.count_nonzero(inside & obstacle))
-    # A vertex's pixel: round half away from zero, as the core does.
-    vertex_pixels = {
-        (int(np.sign(x) * np.floor(abs(x) + 0.5)), int(np.sign(y) * np.floor(abs(y) + 0.5)))
-        for x, y in path
-    }
-    for px, py in vertex_pixels:
-        if bitmap[py, px]:
-            touch += 1000.0 - (1.0 if inside[py * width + px] else 0.0)
-    return touch
+from conftest import exact_touch
 
 
 def _score(bitmap: np.ndarray, path: np.ndarray, safety_width: float) -> h.FitnessResult:
@@ -501,3 +462,184 @@ def test_vision_batch_workers_receive_every_planner_field() -> None:
     assert restored.planner_config == planner
     assert restored.planner_config is not planner
     assert restored == dataclasses.replace(config, planner_config=restored.planner_config)
+
+
+# --------------------------------------------------------------------------------------------
+# 12. The CLI ends with one message, never a traceback or a library's log lines.
+
+
+def _cli(args: list[str], capfd: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    """main(args)'s exit status and everything written on file descriptor 2."""
+    from hpso_cpp.cli import main
+
+    status = main(args)
+    err = capfd.readouterr().err
+    assert "Traceback" not in err
+    return status, err
+
+
+def _only_the_message(err: str, command: str) -> str:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"hpso {command}: error: "), err
+    return lines[0]
+
+
+def _write_huge_headers(folder: object) -> list[str]:
+    """Image files whose headers declare 100000 x 100000 pixels, each a few bytes long."""
+    import struct
+    import zlib
+    from pathlib import Path
+
+    base = Path(str(folder))
+    (base / "huge.pgm").write_bytes(b"P5\n# a comment\n100000 100000\n255\n" + bytes(100))
+    ihdr = struct.pack(">IIBBBBB", 100000, 100000, 8, 0, 0, 0, 0)
+    chunk = b"IHDR" + ihdr
+    png = b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + chunk
+    (base / "huge.png").write_bytes(png + struct.pack(">I", zlib.crc32(chunk)) + bytes(100))
+    bmp = b"BM" + bytes(16) + struct.pack("<ii", 100000, -100000) + bytes(100)
+    (base / "huge.bmp").write_bytes(bmp)
+    return [str(base / name) for name in ("huge.pgm", "huge.png", "huge.bmp")]
+
+
+def test_image_header_sizes_are_read_without_decoding(tmp_path: pytest.TempPathFactory) -> None:
+    from pathlib import Path
+
+    from hpso_cpp import loaders
+
+    for file in _write_huge_headers(tmp_path):
+        assert loaders.image_header_size(Path(file)) == (100000, 100000)
+        with pytest.raises(ValueError, match=r"declares 100000 x 100000 pixels.*kMaxMapPixels"):
+            loaders.load_image(file)
+
+
+def test_cli_refuses_an_image_header_beyond_the_map_limit(
+    tmp_path: pytest.TempPathFactory, capfd: pytest.CaptureFixture[str]
+) -> None:
+    from pathlib import Path
+
+    files = _write_huge_headers(tmp_path)
+    out = str(Path(str(tmp_path)) / "out.png")
+    for file in files:
+        status, err = _cli(["field", file, "--out", out], capfd)
+        assert status == 2
+        assert "declares 100000 x 100000 pixels, above the map limit" in _only_the_message(
+            err, "field"
+        )
+    yaml_file = Path(str(tmp_path)) / "map.yaml"
+    yaml_file.write_text(
+        "image: huge.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\nnegate: 0\n"
+    )
+    status, err = _cli(["field", str(yaml_file), "--out", out], capfd)
+    assert status == 2
+    assert "referred to by ROS map YAML" in _only_the_message(err, "field")
+
+
+@pytest.mark.parametrize("damage", ["data", "truncated", "header"])
+def test_cli_a_corrupt_png_gives_one_line_without_decoder_logs(
+    tmp_path: pytest.TempPathFactory, capfd: pytest.CaptureFixture[str], damage: str
+) -> None:
+    from pathlib import Path
+
+    import cv2
+
+    folder = Path(str(tmp_path))
+    image = np.full((50, 40), 255, np.uint8)
+    image[10:20, 5:30] = 0
+    cv2.imwrite(str(folder / "ok.png"), image)
+    data = (folder / "ok.png").read_bytes()
+    broken = {
+        "data": data[:60] + bytes(40) + data[100:],
+        "truncated": data[: len(data) // 2],
+        "header": data[:8] + bytes(30) + data[38:],
+    }[damage]
+    (folder / "bad.png").write_bytes(broken)
+    status, err = _cli(["field", str(folder / "bad.png"), "--out", str(folder / "o.png")], capfd)
+    assert status == 2
+    line = _only_the_message(err, "field")
+    assert "could not be decoded by OpenCV" in line
+    assert "[ WARN" not in err and "[ERROR" not in err
+
+
+def test_cli_a_fine_resolution_names_the_map_limit(
+    tmp_path: pytest.TempPathFactory, capfd: pytest.CaptureFixture[str]
+) -> None:
+    from pathlib import Path
+
+    out = str(Path(str(tmp_path)) / "out.png")
+    status, err = _cli(["field", "--resolution", "0.0001", "--out", out], capfd)
+    assert status == 2
+    assert "above the limit of 67108864 (kMaxMapPixels" in _only_the_message(err, "field")
+
+
+@pytest.mark.parametrize("option", ["--iterations", "--particles", "--vertices", "--restarts"])
+@pytest.mark.parametrize("value", ["3000000000", "-3000000000", str(10**30)])
+def test_cli_integers_beyond_int32_name_the_option_without_a_signature_dump(
+    capfd: pytest.CaptureFixture[str], option: str, value: str
+) -> None:
+    status, err = _cli(["plan", option, value], capfd)
+    assert status == 2
+    line = _only_the_message(err, "plan")
+    assert "must be an integer in [-2147483648, 2147483647], got" in line
+    assert "incompatible function arguments" not in err
+
+
+def test_config_integers_out_of_range_raise_value_error_naming_the_field() -> None:
+    with pytest.raises(ValueError, match=r"PlannerConfig\.iterations must be an integer in"):
+        h.PlannerConfig(iterations=2**31)
+    config = h.PlannerConfig()
+    with pytest.raises(ValueError, match=r"PlannerConfig\.particles must be an integer in"):
+        config.particles = -(2**40)
+    with pytest.raises(TypeError, match=r"PlannerConfig\.vertices must be an int, got float"):
+        config.vertices = 8.0  # type: ignore[assignment]
+    with pytest.raises(TypeError, match=r"CorridorConfig\.cell must be an int, got str"):
+        h.CorridorConfig(cell="3")  # type: ignore[arg-type]
+    config.particles = np.int64(12)  # numpy integers still count as ints
+    assert config == h.PlannerConfig(particles=np.int32(12))
+
+
+def test_cli_an_unreachable_dask_scheduler_fails_fast_with_a_message(
+    capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import time
+
+    pytest.importorskip("distributed")
+    from hpso_cpp import _runner
+
+    monkeypatch.setattr(_runner, "DASK_CONNECT_TIMEOUT_S", 1.0)
+    started = time.perf_counter()
+    status, err = _cli(
+        ["table5", "--runs", "1", "--fields", "0", "--dask-scheduler", "tcp://127.0.0.1:9"], capfd
+    )
+    assert time.perf_counter() - started < 15.0
+    assert status == 2
+    line = _only_the_message(err, "table5")
+    assert "--dask-scheduler: no Dask scheduler answered at 'tcp://127.0.0.1:9' within 1 s" in line
+
+
+# --------------------------------------------------------------------------------------------
+# The walking tick rate is part of the resource policy.
+
+
+@pytest.mark.parametrize(
+    ("tick_hz", "time_limit", "message"),
+    [
+        (1e6, 180.0, r"tick_hz is 1e\+06, above the limit of 1000 .*MAX_TICK_HZ in "),
+        (1000.0, 1e5, r"tick_hz x time_limit .* above the limit of 1048576 \(MAX_TRIAL_TICKS"),
+        (10.0, 180.0, r"tick_hz must be at least 30"),
+    ],
+)
+def test_walking_tick_rates_beyond_the_limits_are_refused_up_front(
+    tick_hz: float, time_limit: float, message: str
+) -> None:
+    pytest.importorskip("pybullet")
+    from hpso_cpp import fields
+    from hpso_cpp.walking.loop import LoopConfig
+    from hpso_cpp.walking.trial import run_trial
+
+    field = fields.default_field()
+    path = np.array([field.start, (field.start[0], 0.2)])
+    with pytest.raises(ValueError, match=message):
+        run_trial(field, path, tick_hz=tick_hz, time_limit=time_limit)
+    with pytest.raises(ValueError, match=message):
+        LoopConfig(tick_hz=tick_hz, time_limit=time_limit)
