@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The C++ unit tests and the Python suite against an ASan + UBSan build of the core.
 # Python itself is not instrumented, so libasan (and libstdc++, which it must precede)
-# are preloaded and leak detection is off.
+# are preloaded and leak detection is off. pybullet (the sim extra) runs under the preloaded
+# sanitizer too, so the walking, vision and navigation tests are part of the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
@@ -21,7 +22,7 @@ venv=build/asan-venv
   -Ccmake.define.HPSO_BUILD_TESTS=ON -Ccmake.build-type=RelWithDebInfo \
   "-Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
   -Ccmake.define.CMAKE_UNITY_BUILD=ON -Ccmake.define.CMAKE_UNITY_BUILD_BATCH_SIZE=6 \
-  ".[test,plot]" 2> >(grep -v '^WARNING: Location' >&2)
+  ".[test,plot,sim]" 2> >(grep -v '^WARNING: Location' >&2)
 
 ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan-py --no-tests=error --output-on-failure --timeout 600 2>&1 | tail -n 3

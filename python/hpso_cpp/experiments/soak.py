@@ -84,15 +84,16 @@ def _small_map(seed: int, height: int = 60, width: int = 40) -> np.ndarray:
 
 
 def plans_phase(plans: int, batch: int = 1000) -> PhaseReport:
-    """``plans`` H-PSO plans (10 particles, 8 vertices, 30 iterations) on one 60 x 40 map, by
-    plan_batch in batches of ``batch`` on one shared context."""
+    """``plans`` H-PSO plans (10 particles, 8 vertices, 10 iterations, history recorded) on
+    one 60 x 40 map, by plan_batch in batches of ``batch`` on one shared context, one thread
+    per core."""
     problem = make_problem(_small_map(1), start=(20.0, 59.0), safety_width=3.0)
     context = _core.PlanningContext(problem)
-    config = _core.PlannerConfig(iterations=30, record_history=False)
+    config = _core.PlannerConfig(iterations=10)
     rounds = max(1, plans // batch)
 
     def call(k: int) -> None:
-        plan_batch(context, range(k * batch, (k + 1) * batch), config, "h-pso", threads=1)
+        plan_batch(context, range(k * batch, (k + 1) * batch), config, "h-pso")
 
     return run_phase("plans (plan_batch of 1 000, one context)", rounds, batch, call)
 
