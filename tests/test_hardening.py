@@ -643,3 +643,16 @@ def test_walking_tick_rates_beyond_the_limits_are_refused_up_front(
         run_trial(field, path, tick_hz=tick_hz, time_limit=time_limit)
     with pytest.raises(ValueError, match=message):
         LoopConfig(tick_hz=tick_hz, time_limit=time_limit)
+
+
+def test_a_field_raster_beyond_the_map_limit_is_refused_before_allocating() -> None:
+    import resource
+
+    from hpso_cpp import fields
+
+    field = fields.default_field()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with pytest.raises(ValueError, match=r"field raster of 45000 x 35000 px.*kMaxMapPixels"):
+        field.rasterise(0.0001)
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert grown_mb < 100  # the 1.5 GB raster was never allocated

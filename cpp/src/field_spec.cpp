@@ -9,6 +9,7 @@
 // whatever OpenCV the core is linked with; tests/test_field_spec.py checks it pixel for pixel
 // against cv2.fillPoly on random fields.
 #include "hpso/field_spec.hpp"
+#include "hpso/limits.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -454,6 +455,12 @@ FieldRaster rasterise_classes(const FieldSpec& spec, double resolution) {
     if (!(rows >= 1.0) || !(cols >= 1.0)) {
         fail("resolution " + number_text(resolution) + " m/px is too coarse for the map");
     }
+    // The resource policy first, on doubles (rows x cols may exceed any integer type).
+    require_within_limit(rows * cols, kMaxMapPixels,
+                         "the field raster of " + number_text(rows) + " x " + number_text(cols) +
+                             " px at resolution " + number_text(resolution) +
+                             " m/px: its pixel count",
+                         "kMaxMapPixels", "use a coarser resolution");
     // Vertices lie within the map, so |fixed point| <= (size + 1) * 2^shift; the pixel count
     // must fit an int for ObstacleMap.
     constexpr double kIntMax = static_cast<double>(std::numeric_limits<std::int32_t>::max());
