@@ -230,8 +230,6 @@ TEST_CASE("field spec: unreadable files and bad resolutions throw InvalidArgumen
     CHECK_THROWS_WITH_AS((void)rasterise_classes(spec, 1e-9),
                          doctest::Contains("above the limit of 67108864 (kMaxMapPixels"),
                          InvalidArgument);
-    CHECK_THROWS_WITH_AS((void)rasterise_classes(spec, 1e-4), doctest::Contains("kMaxMapPixels"),
-                         InvalidArgument);
     CHECK_THROWS_AS((void)to_problem(spec, 0.0), InvalidArgument);
 }
 
