@@ -10,7 +10,8 @@ import pytest
 
 import hpso_cpp as h
 from hpso_cpp import fields
-from hpso_cpp.cli import main
+from hpso_cpp.cli import EXIT_NO_WAY, main
+from hpso_cpp.frames import MapFrame
 from hpso_cpp.loaders import load_colour_image
 from hpso_cpp.problems import load_problem, problem_from_field
 
@@ -25,10 +26,12 @@ def _render(field: fields.Field, path: Path) -> Path:
 
 
 def _ends_arguments(field: fields.Field) -> list[str]:
-    """--start and --finish of the field's own problem, in the command line's units."""
+    """--start and --finish of the field's own problem, in metres in the image's frame (its
+    lower-left corner, y up: the field's own coordinates)."""
+    frame = MapFrame.of_field(field, 0.01)
     problem = problem_from_field(field, 0.01)
-    start = np.asarray(problem.start.a).ravel()
-    finish = np.concatenate([np.asarray(problem.finish.a).ravel(), problem.finish.b.ravel()])
+    start = frame.to_world(np.asarray(problem.start.a)).ravel()
+    finish = frame.to_world(np.stack([problem.finish.a, problem.finish.b])).ravel()
     return ["--start", *map(str, start), "--finish", *map(str, finish)]
 
 
@@ -80,7 +83,7 @@ def test_gate_only_fields_plan_when_the_robot_crawls(tmp_path: Path) -> None:
     assert crawl_field is not None and all(o.kind != "gate" for o in crawl_field.obstacles)
     assert np.count_nonzero(crawl.map.bitmap) < np.count_nonzero(blocked.map.bitmap)
     out = tmp_path / "plan.json"
-    assert main(["plan", str(saved), "--method", "optimal", "--json", str(out)]) == 1
+    assert main(["plan", str(saved), "--method", "optimal"]) == EXIT_NO_WAY  # the gate blocks
     assert main(["plan", str(saved), "--method", "optimal", "--gate", "crawl"]) == 0
     argv = ["plan", str(saved), "--gate", "crawl", "--json", str(out), *PLAN]
     assert main(argv) == 0

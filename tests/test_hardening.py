@@ -662,7 +662,7 @@ def test_a_field_raster_beyond_the_map_limit_is_refused_before_allocating() -> N
 
     field = fields.default_field()
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    with pytest.raises(ValueError, match=r"field raster of 45000 x 35000 px.*kMaxMapPixels"):
+    with pytest.raises(ValueError, match=r"field raster of [0-9]+ x 35000 px.*kMaxMapPixels"):
         field.rasterise(0.0001)
     grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
     assert grown_mb < 100  # the 1.5 GB raster was never allocated

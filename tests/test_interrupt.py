@@ -75,7 +75,11 @@ def _squares_problem(count: int, size: int = 1000) -> h.Problem:
     for x, y in rng.integers(5, size - 10, (count, 2)):
         bitmap[y : y + 3, x : x + 3] = 1
     return h.make_problem(
-        bitmap, start=(0, size // 2), finish=((size - 1, 0), (size - 1, size - 1)), safety_width=4
+        bitmap,
+        start=(0, size // 2),
+        finish=((size - 1, 0), (size - 1, size - 1)),
+        safety_width=4,
+        edge="free",
     )
 
 
@@ -105,14 +109,14 @@ def test_a_plan_batch_stops_when_one_plan_runs_long() -> None:
 
 
 def test_a_long_optimum_stops_on_sigint() -> None:
-    problem = _squares_problem(1500)  # about a minute uninterrupted
-    stops_soon(lambda: _core.map_shortest_path(problem))
+    problem = _squares_problem(1500)  # about a minute uninterrupted, without the size limits
+    stops_soon(lambda: _core.map_shortest_path(problem, max_outlines=0, max_outline_vertices=0))
 
 
 def test_a_long_field_build_stops_on_sigint() -> None:
     bitmap = _dotted_bitmap(1000, 10)  # 10 000 obstacles, the per-obstacle field: minutes
     problem = h.make_problem(bitmap, start=(0, 500), finish=((999, 0), (999, 999)))
-    config = _core.PotentialFieldConfig(repulsion=_core.RepulsionForm.CENTROID)
+    config = _core.PotentialFieldConfig(repulsion=_core.RepulsionForm.CENTROID, exact=True)
     stops_soon(lambda: h.PlanningContext(problem, config))
 
 

@@ -72,7 +72,7 @@ def _corridor_png(tmp_path: Path) -> Path:
     return path
 
 
-ENDS = ["--start", "100", "280", "--finish", "0", "40", "199", "40"]
+ENDS = ["--pixels", "--start", "100", "270", "--finish", "0", "40", "199", "40"]
 
 
 @pytest.mark.parametrize("planner", ["optimal", "h-pso"])
@@ -100,7 +100,7 @@ def test_validate_a_ros_map(shared_dir: Path, tmp_path: Path, planner: list[str]
     out = tmp_path / "validate.json"
     yaml = shared_dir / "data/ros_maps/turtlebot3/map.yaml"
     # Pixels of the map (0.05 m/px): across the walled arena, between its pillars.
-    argv = ["validate", str(yaml), "--start", "200", "220", "--finish", "200", "150"]
+    argv = ["validate", str(yaml), "--pixels", "--start", "200", "220", "--finish", "200", "150"]
     # The kid's reach (0.09 m) and half a 5 cm cell's diagonal fit in the half width 0.15 m.
     argv += [*planner, "--safety-width", "0.3", "--preset", "kid", "--trials", "2"]
     code = main([*argv, "--workers", "1", "--seed", "1", "--no-progress", "--json", str(out)])
@@ -152,7 +152,16 @@ def test_plan_optimal_inside_walls_around_the_map(tmp_path: Path) -> None:
     image[55:65, 30:90] = 0
     cv2.imwrite(str(tmp_path / "walled.png"), image)
     out = tmp_path / "plan.json"
-    argv = ["plan", str(tmp_path / "walled.png"), "--method", "optimal", "--start", "60", "100"]
+    argv = [
+        "plan",
+        str(tmp_path / "walled.png"),
+        "--method",
+        "optimal",
+        "--pixels",
+        "--start",
+        "60",
+        "100",
+    ]
     argv += ["--finish", "60", "20", "--safety-width", "0.1", "--json", str(out)]
     assert main(argv) == 0
     record = json.loads(out.read_text())

@@ -61,7 +61,11 @@ def _squares(count: int, size: int = 1000) -> h.Problem:
     for x, y in rng.integers(5, size - 10, (count, 2)):
         bitmap[y : y + 3, x : x + 3] = 1
     return h.make_problem(
-        bitmap, start=(0, size // 2), finish=((size - 1, 0), (size - 1, size - 1)), safety_width=4
+        bitmap,
+        start=(0, size // 2),
+        finish=((size - 1, 0), (size - 1, size - 1)),
+        safety_width=4,
+        edge="free",
     )
 
 
@@ -73,7 +77,7 @@ def calls() -> dict[str, Callable[[], Any]]:
     dotted = np.zeros((1000, 1000), np.uint8)
     dotted[5::10, 5::10] = 1
     dotted_problem = h.make_problem(dotted, start=(0, 500), finish=((999, 0), (999, 999)))
-    centroid = _core.PotentialFieldConfig(repulsion=_core.RepulsionForm.CENTROID)
+    centroid = _core.PotentialFieldConfig(repulsion=_core.RepulsionForm.CENTROID, exact=True)
     big = np.zeros((3000, 3000), np.uint8)
     big[100:2900:50, 100:2900:50] = 1
     big_map = h.ObstacleMap(big)
@@ -83,7 +87,9 @@ def calls() -> dict[str, Callable[[], Any]]:
         "plan_batch, 6 000 plans, 2 threads": lambda: h.plan_batch(
             [context] * 6000, range(6000), threads=2
         ),
-        "map_shortest_path, 1 500 squares": lambda: _core.map_shortest_path(squares),
+        "map_shortest_path, 1 500 squares": lambda: _core.map_shortest_path(
+            squares, max_outlines=0, max_outline_vertices=0
+        ),
         "PlanningContext, centroid field, 10 000 obstacles": lambda: h.PlanningContext(
             dotted_problem, centroid
         ),

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -35,6 +35,53 @@ class Obstacle:
         """
         Label in ObstacleMap.labels (1-based).
         """
+class MapEdge:
+    """
+    What lies beyond a map's edge.
+    
+    Members:
+    
+      OBSTACLE : A ring of obstacles: safety regions may not reach past the edge.
+    
+      FREE : Nothing: only a path's vertices stay in the map.
+    """
+    FREE: typing.ClassVar[MapEdge]
+    OBSTACLE: typing.ClassVar[MapEdge]
+    __members__: typing.ClassVar[dict[str, MapEdge]]
+    @typing.overload
+    def __eq__(self, other: MapEdge) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: MapEdge) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class ObstacleMap:
     """
     An obstacle bitmap (0 free, nonzero obstacle) with its connected
@@ -44,15 +91,26 @@ class ObstacleMap:
     alive by the map; do not modify it afterwards (the derived data
     would go stale). Other layouts and bool arrays are copied.
     """
-    def __init__(self, bitmap: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> None:
+    def __init__(self, bitmap: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, edge: MapEdge = ..., origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"] = [0.0, 0.0, 0.0]) -> None:
         """
-        bitmap: uint8 or bool array (H, W); resolution: metres per pixel.
+        bitmap: uint8 or bool array (H, W); resolution: metres per pixel; edge: what
+        lies beyond the map's edge (an obstacle unless MapEdge.FREE); origin: (x, y,
+        yaw) of the lower-left corner of the lower-left cell in the world frame (ROS
+        map_server), carried for hpso_cpp.frames.
         """
     def __repr__(self) -> str:
         ...
     def occupied(self, x: typing.SupportsInt | typing.SupportsIndex, y: typing.SupportsInt | typing.SupportsIndex) -> bool:
         """
         True when pixel (x, y) is inside the map and an obstacle.
+        """
+    def with_edge(self, edge: MapEdge) -> ObstacleMap:
+        """
+        A map of the same obstacles with another rule beyond the edge.
+        """
+    def with_origin(self, origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> ObstacleMap:
+        """
+        The same map (data shared) placed at origin (x, y, yaw).
         """
     @property
     def bitmap(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
@@ -63,7 +121,13 @@ class ObstacleMap:
     def distance(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
         Euclidean distance in pixels to the nearest obstacle pixel, float32 (H, W);
-        0 on obstacles, inf everywhere when there is no obstacle.
+        0 on obstacles. With edge OBSTACLE the pixel centres just beyond the edge count
+        as obstacles; with FREE a map without obstacles is inf everywhere.
+        """
+    @property
+    def edge(self) -> MapEdge:
+        """
+        What lies beyond the map's edge.
         """
     @property
     def height(self) -> int:
@@ -80,6 +144,11 @@ class ObstacleMap:
     def obstacles(self) -> list[Obstacle]:
         """
         Obstacles in label order.
+        """
+    @property
+    def origin(self) -> tuple[float, float, float]:
+        """
+        (x, y, yaw): the world pose of the lower-left corner of the lower-left cell.
         """
     @property
     def resolution(self) -> float:
@@ -209,60 +278,129 @@ class HsvRange:
     """
     An inclusive box in OpenCV HSV (H 0-179, S, V 0-255).
     """
-    @typing.overload
-    def __init__(self) -> None:
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> HsvRange:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> HsvRange:
         ...
-    @typing.overload
-    def __init__(self, h_lo: typing.SupportsInt | typing.SupportsIndex, h_hi: typing.SupportsInt | typing.SupportsIndex, s_lo: typing.SupportsInt | typing.SupportsIndex, s_hi: typing.SupportsInt | typing.SupportsIndex, v_lo: typing.SupportsInt | typing.SupportsIndex, v_hi: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __deepcopy__(self, memo: dict) -> HsvRange:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, h_lo: typing.SupportsInt | typing.SupportsIndex = 0, h_hi: typing.SupportsInt | typing.SupportsIndex = 179, s_lo: typing.SupportsInt | typing.SupportsIndex = 0, s_hi: typing.SupportsInt | typing.SupportsIndex = 255, v_lo: typing.SupportsInt | typing.SupportsIndex = 0, v_hi: typing.SupportsInt | typing.SupportsIndex = 255) -> None:
         ...
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     @property
     def h_hi(self) -> int:
-        ...
+        """
+        hue, 0-179
+        """
     @h_hi.setter
-    def h_hi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def h_hi(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def h_lo(self) -> int:
-        ...
+        """
+        hue, 0-179
+        """
     @h_lo.setter
-    def h_lo(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def h_lo(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def s_hi(self) -> int:
-        ...
+        """
+        saturation, 0-255
+        """
     @s_hi.setter
-    def s_hi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def s_hi(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def s_lo(self) -> int:
-        ...
+        """
+        saturation, 0-255
+        """
     @s_lo.setter
-    def s_lo(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def s_lo(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def v_hi(self) -> int:
-        ...
+        """
+        value, 0-255
+        """
     @v_hi.setter
-    def v_hi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def v_hi(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def v_lo(self) -> int:
-        ...
+        """
+        value, 0-255
+        """
     @v_lo.setter
-    def v_lo(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def v_lo(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class ColourClass:
     """
     An obstacle class and the HSV boxes selecting it.
     """
-    id: ObstacleClass
-    def __init__(self, id: ObstacleClass, ranges: collections.abc.Sequence[HsvRange]) -> None:
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_dict(d: dict) -> ColourClass:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> ColourClass:
+        ...
+    def __deepcopy__(self, memo: dict) -> ColourClass:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, id: ObstacleClass = ..., ranges: collections.abc.Sequence[HsvRange] = ...) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
+    @property
+    def id(self) -> ObstacleClass:
+        """
+        the obstacle class
+        """
+    @id.setter
+    def id(self, arg0: ObstacleClass) -> None:
         ...
     @property
     def ranges(self) -> list[HsvRange]:
-        ...
+        """
+        HSV boxes, any one selects
+        """
     @ranges.setter
     def ranges(self, arg0: collections.abc.Sequence[HsvRange]) -> None:
         ...
@@ -270,36 +408,75 @@ class SegmentationConfig:
     """
     Colour classes (checked in order) and clean-up radii.
     """
+    __hash__: typing.ClassVar[None] = None
     @staticmethod
     def fira_colours() -> list[ColourClass]:
+        """
+        The default classes: blue walls, red gate, yellow hole.
+        """
+    @staticmethod
+    def from_dict(d: dict) -> SegmentationConfig:
+        """
+        The config with the fields `d` names (nested configs as dicts), the others at
+        their defaults. ValueError for a key that names no field or a bad value,
+        TypeError for a value of the wrong type.
+        """
+    def __copy__(self) -> SegmentationConfig:
         ...
-    def __init__(self) -> None:
+    def __deepcopy__(self, memo: dict) -> SegmentationConfig:
         ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        """
+        Whether every field of `other` equals this one's.
+        """
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, classes: collections.abc.Sequence[ColourClass] = ..., open_radius: typing.SupportsInt | typing.SupportsIndex = 1, close_radius: typing.SupportsInt | typing.SupportsIndex = 2, min_area: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def to_dict(self) -> dict:
+        """
+        Every field by name, nested configs as dicts and enums as labels: plain
+        Python values that JSON and TOML can hold.
+        """
     def validate(self) -> None:
-        ...
+        """
+        Raises ValueError naming the first bad field.
+        """
     @property
     def classes(self) -> list[ColourClass]:
-        ...
+        """
+        colour classes, checked in order
+        """
     @classes.setter
     def classes(self, arg0: collections.abc.Sequence[ColourClass]) -> None:
         ...
     @property
     def close_radius(self) -> int:
-        ...
+        """
+        closing radius, pixels, 0-100; 0: none
+        """
     @close_radius.setter
-    def close_radius(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def close_radius(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def min_area(self) -> int:
-        ...
+        """
+        smaller components are dropped, pixels; 0 keeps all
+        """
     @min_area.setter
-    def min_area(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def min_area(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def open_radius(self) -> int:
-        ...
+        """
+        opening radius, pixels, 0-100; 0: none
+        """
     @open_radius.setter
-    def open_radius(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def open_radius(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class SegmentationResult:
     @property
@@ -386,7 +563,7 @@ class PotentialFieldConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+    def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001, exact: bool = False) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -408,6 +585,14 @@ class PotentialFieldConfig:
         """
     @cutoff.setter
     def cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def exact(self) -> bool:
+        """
+        true: no coarse-grid far field on maps with many obstacles
+        """
+    @exact.setter
+    def exact(self, arg0: bool) -> None:
         ...
     @property
     def k_decay(self) -> float:
@@ -1514,6 +1699,43 @@ class PlanningContext:
     @property
     def problem(self) -> Problem:
         ...
+class PlanProgress:
+    """
+    How far a plan got, as plan(progress=...) hears it.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def attempt(self) -> int:
+        """
+        0: the first swarm
+        """
+    @property
+    def best_fitness(self) -> float:
+        ...
+    @property
+    def collision_free(self) -> bool:
+        """
+        Whether the best path so far is collision free.
+        """
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def iteration(self) -> int:
+        """
+        Iterations done in this attempt (0: the initial swarm).
+        """
+    @property
+    def iterations(self) -> int:
+        """
+        E, per attempt
+        """
+    @property
+    def max_attempts(self) -> int:
+        """
+        max_restarts + 1
+        """
 class PlanResult:
     """
     The outcome of one plan.
@@ -1778,13 +2000,14 @@ def field_problem(spec: FieldSpec, resolution: typing.SupportsFloat | typing.Sup
     """
     The planning problem of a field in pixels, as hpso_cpp.api.problem_from_field.
     """
-def field_shortest_path(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+def field_shortest_path(spec: FieldSpec, resolution: typing.SupportsFloat | typing.SupportsIndex = 0.01, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.0, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05, edge: MapEdge = ...) -> OptimalPath:
     """
     The shortest path on a FieldSpec in the pixels of field_problem(spec, resolution),
     with clearance safety_width / 2 + margin_px on the exact polygons. margin_px =
     RASTER_SAFE_MARGIN makes its polyline collision free under the raster fitness;
     margin_px = -RASTER_COVER_BOUND gives a lower bound on the length of every path
-    that is collision free under it.
+    that is collision free under it. edge: with MapEdge.OBSTACLE (the default) the
+    robot's disc stays inside the map's area, as the raster's fitness demands.
     """
 def fuzzy_memberships(sigma_ratio: typing.SupportsFloat | typing.SupportsIndex, sigma_dot_ratio: typing.SupportsFloat | typing.SupportsIndex, config: FuzzyConfig = ...) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """
@@ -1804,13 +2027,16 @@ def load_field_spec(path: os.PathLike | str | bytes) -> FieldSpec:
     Reads and validates a field JSON file as hpso_cpp.fields.field_from_dict does.
     Raises ValueError naming the bad key or the file.
     """
-def map_shortest_path(problem: Problem, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.1, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+def map_shortest_path(problem: Problem, margin_px: typing.SupportsFloat | typing.SupportsIndex = 0.1, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05, max_outlines: typing.SupportsInt | typing.SupportsIndex = 400, max_outline_vertices: typing.SupportsInt | typing.SupportsIndex = 3000) -> OptimalPath:
     """
     The shortest path on the problem's bitmap itself: the tangent graph on the outer
     contours of its obstacles (polygons through their boundary pixel centres), clearance
     safety_width / 2 + margin_px. With the default margin its polyline is collision free
     under the fitness and within a few hundredths of a pixel of clearance of the raster's
-    own optimum. The start must be a point (ValueError otherwise).
+    own optimum. The start must be a point (ValueError otherwise). Infeasible at once
+    when the free pixels do not connect start and finish; ValueError naming the limit
+    when the map has more obstacle outlines than max_outlines or more outline vertices
+    than max_outline_vertices (0: no limit; see OptimalOptions for the times).
     """
 def optimality_ratio(length: typing.SupportsFloat | typing.SupportsIndex, optimum: OptimalPath) -> float:
     """
@@ -1825,9 +2051,12 @@ def parse_method(name: str) -> Method:
     """
     The Method called 'h-pso', 'pso-pfn', ...
     """
-def plan(context: PlanningContext, config: PlannerConfig, method: typing.Any, seed: int | None = None) -> PlanResult:
+def plan(context: PlanningContext, config: PlannerConfig, method: typing.Any, seed: int | None = None, *, progress: typing.Any = None) -> PlanResult:
     """
     Plans on the context with the GIL released. seed=None draws one (see result.seed).
+    progress: None, or called with a PlanProgress about every 10 ms while the swarm
+    iterates (under the GIL; an exception it raises stops the plan and is raised).
+    Ctrl-C raises KeyboardInterrupt within milliseconds.
     """
 def plan_batch(contexts: collections.abc.Sequence[PlanningContext], seeds: collections.abc.Sequence[int | None], config: PlannerConfig, method: typing.Any, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[PlanResult]:
     """
@@ -1861,11 +2090,12 @@ def segment_colours(image: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], c
     """
     Segments a BGR image (uint8 (H, W, 3)) into obstacle classes by HSV ranges.
     """
-def shortest_path(obstacles: typing.Any, start: typing.Any, finish: typing.Any, clearance: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> OptimalPath:
+def shortest_path(obstacles: typing.Any, start: typing.Any, finish: typing.Any, clearance: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, *, max_chord_error: typing.SupportsFloat | typing.SupportsIndex = 0.05, inset: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OptimalPath:
     """
     The shortest path from `start` (x, y) to `finish` (a point or a segment (2, 2)) that
     keeps `clearance` pixels from every polygon of `obstacles` (a sequence of (K, 2)
-    arrays, K >= 3, pixels) and stays in [0, width - 1] x [0, height - 1]. Computed
+    arrays, K >= 3, pixels) and stays in [inset, width - 1 - inset] x [inset,
+    height - 1 - inset]. Computed
     exactly on the polygons with the GIL released. Infeasible (never raises) when no
     path exists; ValueError or TypeError for bad input.
     """

@@ -120,7 +120,7 @@ def make_problem(
     *,
     safety_width: float = DEFAULT_SAFETY_WIDTH_PX,
     resolution: float = DEFAULT_RESOLUTION,
-    edge: str | _core.MapEdge = "obstacle",
+    edge: str | _core.MapEdge | None = None,
 ) -> _core.Problem:
     """Builds a validated planning problem, all in pixels.
 
@@ -138,12 +138,17 @@ def make_problem(
     resolution
         Metres per pixel, used only when ``obstacle_map`` is an array.
     edge
-        What lies beyond the map's edge (``"obstacle"`` or ``"free"``), used only when
-        ``obstacle_map`` is an array; an ObstacleMap carries its own.
+        What lies beyond the map's edge (``"obstacle"`` or ``"free"``). Default: an
+        ObstacleMap's own rule, ``"obstacle"`` for an array; given with an ObstacleMap, the
+        problem plans on that map under this rule (:meth:`ObstacleMap.with_edge`).
     """
     if not isinstance(obstacle_map, _core.ObstacleMap):
         array = obstacle_map if isinstance(obstacle_map, np.ndarray) else np.asarray(obstacle_map)
-        obstacle_map = _core.ObstacleMap(array, resolution, as_edge(edge))
+        obstacle_map = _core.ObstacleMap(
+            array, resolution, as_edge("obstacle" if edge is None else edge)
+        )
+    elif edge is not None and as_edge(edge) != obstacle_map.edge:
+        obstacle_map = obstacle_map.with_edge(as_edge(edge))
     width = _checks.real(safety_width, "safety_width")
     defaults = _core.Problem.with_default_segments(obstacle_map, 0.0)
     if obstacle_map.edge == _core.MapEdge.OBSTACLE and (start is None or finish is None):
