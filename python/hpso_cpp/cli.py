@@ -8,6 +8,7 @@ The commands themselves are in :mod:`hpso_cpp.commands`; the argument tables are
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import sys
@@ -104,7 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_map_arguments(field)
     field.add_argument("--out", default=None, help="figure file (PNG, PDF, ...)")
-    field.add_argument("--json", default=None, help="write the summary as JSON to this file")
+    field.add_argument(
+        "--json", default=None, help="write the summary as JSON to this file ('-': standard output)"
+    )
     _add_repulsion_argument(field)
     field.add_argument(
         "--quiver-step", type=_positive_int, default=15, help="pixels between arrows (>= 1)"
@@ -225,7 +228,19 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="print the effective settings (file, then options) as TOML or JSON and exit",
     )
-    plan.add_argument("--json", default=None, help="write the result as JSON to this file")
+    plan.add_argument(
+        "--json", default=None, help="write the result as JSON to this file ('-': standard output)"
+    )
+    plan.add_argument(
+        "--path",
+        dest="path_files",
+        action="append",
+        default=None,
+        metavar="FILE",
+        help="write the path in metres in the map's frame: FILE.csv (x_m, y_m, yaw_rad) or a "
+        "nav_msgs/Path-shaped FILE.json or FILE.yaml (header.frame_id, poses with the heading "
+        "as orientation); may be repeated",
+    )
     plan.add_argument("--plot", default=None, help="figure of the path and its safety band")
     plan.add_argument(
         "--convergence",
@@ -331,7 +346,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--min-success", type=float, default=1.0,
         help="success rate below which the exit status is 1 (1.0: every trial)",
     )  # fmt: skip
-    validate.add_argument("--json", default=None, help="write plan, summary and trials as JSON")
+    validate.add_argument(
+        "--json",
+        default=None,
+        help="write plan, summary and trials as JSON to this file ('-': standard output)",
+    )
     validate.add_argument("--gif", default=None, help="animated GIF of the first trial")
     validate.add_argument(
         "--frames",
@@ -445,6 +464,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.quiet and hasattr(args, "no_progress"):
         args.no_progress = True
     try:
+        if getattr(args, "json", None) == "-":
+            return _run_with_json_on_stdout(args)
         return int(args.handler(args))
     except BrokenPipeError:
         # The reader of standard output went away (`hpso field | head`): say nothing more,
@@ -468,6 +489,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CliError, ValueError, TypeError, OSError) as error:
         print(f"hpso {args.command}: error: {error}", file=sys.stderr)
         return 2
+
+
+def _run_with_json_on_stdout(args: argparse.Namespace) -> int:
+    """Runs the command with its JSON on standard output and everything else it prints on
+    standard error, so that ``hpso plan --json - | jq`` reads JSON alone."""
+    from hpso_cpp.commands import common
+
+    common.json_stdout = sys.stdout
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            return int(args.handler(args))
+    finally:
+        common.json_stdout = None
 
 
 def _positive_int(text: str) -> int:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, TextIO
 
 import numpy as np
 
@@ -359,11 +360,33 @@ def _corridor_settings(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+#: Where ``--json -`` writes: the standard output the command line started with (while a
+#: command runs with ``--json -``, its other output goes to standard error).
+json_stdout: TextIO | None = None
+
+
 def _write_json(path: str, record: Any, what: str) -> None:
-    """Writes ``record`` as JSON (a str as it is) to ``path``, creating its folder."""
+    """Writes ``record`` as JSON (a str as it is) to ``path``, creating its folder; ``-`` is
+    standard output."""
+    text = record if isinstance(record, str) else json.dumps(record, indent=2)
+    if path == "-":
+        stream = json_stdout if json_stdout is not None else sys.stdout
+        stream.write(text if text.endswith("\n") else text + "\n")
+        stream.flush()
+        return
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(record if isinstance(record, str) else json.dumps(record, indent=2))
+    Path(path).write_text(text)
     print(f"{what}: {path}")
+
+
+def _write_path_files(args: argparse.Namespace, frame: MapFrame, path_px: Any) -> None:
+    """``--path FILE`` (repeatable): the path in metres in the map's frame, as CSV or a
+    nav_msgs/Path-shaped JSON or YAML (:mod:`hpso_cpp.path_export`)."""
+    from hpso_cpp.path_export import write_path
+
+    for file in getattr(args, "path_files", None) or []:
+        kind = write_path(file, frame, frame.to_world(np.asarray(path_px, dtype=np.float64)))
+        print(f"path ({kind}, frame '{frame.frame_id}'): {file}")
 
 
 def _obstacle_classes(args: argparse.Namespace, problem: _core.Problem) -> Any:

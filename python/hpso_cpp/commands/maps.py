@@ -26,6 +26,7 @@ from hpso_cpp.commands.common import (
     _save_figure,
     _single_path_figures,
     _write_json,
+    _write_path_files,
     default_snapshot_iterations,
     load_problem,
     load_request,
@@ -278,6 +279,7 @@ def _command_plan(args: argparse.Namespace) -> int:
         record["fitness_config"] = config_to_dict(settings.fitness)
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
+    _write_path_files(args, request.frame, result.path)
     if args.plot or args.convergence or args.curve:
         _plan_figures(args, problem, result, settings.fitness)
     return 0 if result.collision_free else 1

@@ -15,7 +15,7 @@ from hpso_cpp.commands.common import (
     _obstacle_kinds,
     _single_path_figures,
     _write_json,
-    load_problem_and_field,
+    _write_path_files,
 )
 
 #: The wall-time budget of an OMPL search unless ``--time-budget`` says otherwise, seconds.
@@ -64,7 +64,10 @@ def command_plan_ompl(args: argparse.Namespace, planner: str, seed: int | None) 
         peers.import_ompl()  # before the map is loaded: say at once what is missing
     except ImportError as error:
         raise CliError(f"--method {planner}: {error}") from error
-    problem, source, field = load_problem_and_field(args)
+    from hpso_cpp.commands.maps import checked_request
+
+    request = checked_request(args)
+    problem, source, field, frame = request.problem, request.source, request.field, request.frame
     resolution = problem.map.resolution
     optimum = measures.optimum(field.spec(), resolution) if field is not None else None
     result = peers.plan_ompl(
@@ -102,11 +105,13 @@ def command_plan_ompl(args: argparse.Namespace, planner: str, seed: int | None) 
             "safety_width_px": problem.safety_width,
         }
         record.update(result.to_dict())
-        record["path_m"] = (result.path * resolution).tolist()
+        record["path_m"] = frame.to_world(result.path).tolist() if result.solved else []
+        record["frame"] = frame.to_dict()
         record["length_m"] = result.length * resolution if result.solved else None
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
     if result.solved:
+        _write_path_files(args, frame, result.path)
         _single_path_figures(
             args,
             problem,
