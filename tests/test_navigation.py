@@ -346,6 +346,18 @@ def test_the_finish_is_crossed_by_heading_when_the_line_is_never_seen(empty_sess
     assert result.success, result.trial.detail
 
 
+def test_a_noise_free_view_of_the_floor_beyond_the_field_does_not_stop_short_of_the_line(
+    empty_session,
+) -> None:
+    # Without image noise the last frames before the finish line show only the plain floor
+    # beyond the field, a constant image. With the line tracked and nearer than the camera's
+    # blind zone, the navigator keeps to its path instead of stopping as for a failed camera.
+    result = run_navigator_trial(empty_session, _quick(keep_ticks=True), seed=3)
+    assert result.finish_seen
+    assert any("blind zone: on the path" in t.debug.note for t in result.debug)
+    assert result.success, result.trial.detail
+
+
 def test_the_referee_catches_a_clipped_wall() -> None:
     # a planner told the robot is 4 cm wide walks past the wall's corner with the body's
     # 19 cm reach: the referee must see the contact whatever the navigator believes

@@ -271,6 +271,18 @@ class Navigator:
         self._time = now
 
         if image is None:
+            beyond = self._beyond_finish()
+            if self._follower is not None and beyond is not None and -beyond < self.blind_reach:
+                # The finish line lies nearer than the floor the camera can see: the way to it
+                # was seen on the approach, and a frame of the floor beyond the field holds
+                # nothing to judge by. Keep to the current path, without a new observation.
+                if beyond >= self.overshoot:
+                    return self._stop("finished", "", 0.0, started)
+                note = "no usable image; the finish line is inside the blind zone: on the path"
+                command = self._follow()
+                self._last_kind = command.kind
+                elapsed = (time.perf_counter() - started) * 1e3
+                return command, self._debug(self.map.raster(), "", note, 0.0, 0.0, elapsed)
             return self._stop("bad_image", "", 0.0, started)
         camera = self.camera
         if self_mask is not None:
@@ -329,16 +341,7 @@ class Navigator:
                     "no_plan", trigger, perception_ms, started, occupancy, map_ms, note
                 )
         else:
-            step = self._follower.command(self._follower_pose())
-            self._since_plan += 1
-            if self._follower.finished:
-                # the path's end is reached: plan again from here on the next tick
-                self._follower = None
-                command = Command("stop", reason="no_plan")
-            elif step.in_place:
-                command = Command("turn_in_place", 0.0, 0.0, -step.turn)
-            else:
-                command = Command("walk", step.forward, -step.side, -step.turn)
+            command = self._follow()
         if command.kind == "walk" and self._look_due(real(head_pitch, "head_pitch")):
             assert self.config.look_down_deg is not None
             command = Command("look", head_pitch=math.radians(self.config.look_down_deg))
@@ -349,6 +352,19 @@ class Navigator:
 
     # ---------------------------------------------------------------------------------------
     # parts of the tick
+
+    def _follow(self) -> Command:
+        """The follower's next step on the current path (which must exist)."""
+        assert self._follower is not None
+        step = self._follower.command(self._follower_pose())
+        self._since_plan += 1
+        if self._follower.finished:
+            # the path's end is reached: plan again from here on the next tick
+            self._follower = None
+            return Command("stop", reason="no_plan")
+        if step.in_place:
+            return Command("turn_in_place", 0.0, 0.0, -step.turn)
+        return Command("walk", step.forward, -step.side, -step.turn)
 
     @property
     def blind_reach(self) -> float:
