@@ -2,7 +2,7 @@
 metres (BENCHMARKS.md, "Any map in its world frame"): the headline planner on every pair,
 the paper's H-PSO over many seeds on the PNG, and the time to refuse a start on an obstacle.
 
-    .venv/bin/python tools/bench_maps.py [--shared ../shared] [--seeds 50]
+    .venv/bin/python tools/bench_maps.py [--shared ../shared (the folder beside the checkout)] [--seeds 50]
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__.splitlines()[0], formatter_class=HelpFormatter
     )
-    parser.add_argument("--shared", type=Path, default=ROOT.parent.parent / "shared")
+    parser.add_argument("--shared", type=Path, default=ROOT.parent / "shared")
     parser.add_argument("--seeds", type=int, default=50, help="seeds of the paper's H-PSO")
     args = parser.parse_args()
     print(f"load average before: {os.getloadavg()}")
