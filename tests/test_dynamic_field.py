@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -38,3 +40,20 @@ def test_validate_takes_the_dynamics_option() -> None:
     assert build_parser().parse_args(["validate"]).dynamics == "kinematic"
     with pytest.raises(SystemExit):
         build_parser().parse_args(["validate", "--dynamics", "torque"])
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [["--planner", "optimal"], ["--vision"], ["MAP"]],
+)
+def test_validate_refuses_what_the_physics_walk_cannot_do(
+    extra: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hpso_cpp.cli import main
+
+    if extra == ["MAP"]:
+        bitmap = tmp_path / "map.npy"
+        np.save(bitmap, np.zeros((60, 60), np.uint8))
+        extra = [str(bitmap), "--pixels", "--start", "30", "50", "--finish", "30", "10"]
+    assert main(["validate", "--dynamics", "physics", "--trials", "1", *extra]) == 2
+    assert "--dynamics physics" in capsys.readouterr().err

@@ -2,7 +2,7 @@
 metres (BENCHMARKS.md, "Any map in its world frame"): the headline planner on every pair,
 the paper's H-PSO over many seeds on the PNG, and the time to refuse a start on an obstacle.
 
-    .venv/bin/python tools/bench_maps.py [--shared ../shared (the folder beside the checkout)] [--seeds 50]
+    .venv/bin/python tools/bench_maps.py [--shared DIR] [--seeds 50]   # DIR: ../shared
 """
 
 from __future__ import annotations

@@ -182,10 +182,12 @@ def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
             "a field carries its own start, finish and safety width; --start, --finish "
             "and --safety-width are for bitmap maps"
         )
-    if args.dynamics == "physics" and (not on_field or args.vision):
+    if args.dynamics == "physics" and (
+        not on_field or args.vision or args.method.strip().lower() == "optimal"
+    ):
         raise CliError(
-            "--dynamics physics walks a plan on a field description (JSON or the built-in "
-            "field), without --vision"
+            "--dynamics physics walks a swarm planner's plan on a field description (JSON or "
+            "the built-in field), without --vision and without --planner optimal"
         )
 
 
