@@ -16,6 +16,7 @@ from hpso_cpp import _core, _runner
 if TYPE_CHECKING:
     from hpso_cpp.commands.common import Request
     from hpso_cpp.fields import Field
+    from hpso_cpp.frames import MapFrame
 
 from hpso_cpp.commands.common import (
     CliError,
@@ -141,13 +142,44 @@ def _command_score(args: argparse.Namespace) -> int:
     return 0
 
 
+def optimal_record(
+    problem: _core.Problem,
+    field: Field | None,
+    frame: MapFrame,
+    planned: _core.OptimalPath,
+    margin: float,
+    wall_ms: float,
+) -> dict[str, Any]:
+    """The JSON record of an exact shortest path (``measures.shortest_path``) on ``problem``:
+    where it was computed, the path in pixels and in the map's frame, and the swarm's verdict
+    on it."""
+    from hpso_cpp.problems import path_fitness
+
+    path = np.asarray(planned.points)
+    check = path_fitness(problem, path)
+    return {
+        "method": "optimal",
+        "computed_on": "polygons" if field is not None else "bitmap",
+        "margin_px": margin,
+        "path": path.tolist(),
+        "path_m": frame.to_world(path).tolist(),
+        "frame": frame.to_dict(),
+        "length": planned.length,
+        "length_m": planned.length * problem.map.resolution,
+        "collision_free": check.collision_free,
+        "fitness": check.fitness,
+        "wall_ms": wall_ms,
+        "graph_nodes": planned.graph_nodes,
+        "graph_edges": planned.graph_edges,
+    }
+
+
 def _command_plan_optimal(args: argparse.Namespace) -> int:
     """``hpso plan --method optimal``: the exact shortest path with clearance. On a field with
     polygons (the built-in field, a field JSON) it is computed on the polygons at the raster's
     safe margin, so that the swarm's own check passes it; on a bitmap map (an image, a ROS
     map) on the outlines of the bitmap's obstacles."""
     from hpso_cpp import measures
-    from hpso_cpp.problems import path_fitness
 
     request = checked_request(args)
     problem, source, field = request.problem, request.source, request.field
@@ -171,8 +203,8 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         )
         return 1
     path = np.asarray(planned.points)
-    check = path_fitness(problem, path)
-    verdict = "collision free" if check.collision_free else "touches obstacles"
+    planned_record = optimal_record(problem, field, request.frame, planned, margin, wall_ms)
+    verdict = "collision free" if planned_record["collision_free"] else "touches obstacles"
     ratio = planned.length / optimum if optimum else None
     against = (
         f"L* = {optimum:.1f} px at margin 0, length / L* = {ratio:.4f}"
@@ -190,36 +222,24 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         record: dict[str, Any] = {
             "provenance": provenance(),
             "source": source,
-            "method": "optimal",
             "safety_width_px": problem.safety_width,
-            "margin_px": margin,
-            "computed_on": "polygons" if field is not None else "bitmap",
-            "path": path.tolist(),
-            "path_m": request.frame.to_world(path).tolist(),
-            "length": planned.length,
-            "length_m": planned.length * resolution,
-            "frame": request.frame.to_dict(),
-            "collision_free": check.collision_free,
-            "fitness": check.fitness,
-            "optimal_length_px": optimum,
-            "length_over_optimum": ratio,
-            "wall_ms": wall_ms,
-            "graph_nodes": planned.graph_nodes,
-            "graph_edges": planned.graph_edges,
         }
+        record.update(planned_record)
+        record.update({"optimal_length_px": optimum, "length_over_optimum": ratio})
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
+    _write_path_files(args, request.frame, path)
     _single_path_figures(
         args,
         problem,
         path,
-        collision_free=check.collision_free,
+        collision_free=bool(planned_record["collision_free"]),
         title=f"optimal: D = {planned.length:.0f} px"
         + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
         label="exact shortest path",
         planner="optimal",
     )
-    return 0 if check.collision_free else 1
+    return 0 if planned_record["collision_free"] else 1
 
 
 def _command_plan(args: argparse.Namespace) -> int:

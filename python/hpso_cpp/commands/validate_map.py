@@ -37,10 +37,9 @@ def _plan(
     optimum for ``optimal`` (on the field's polygons, else the bitmap's outlines), else the
     named planner."""
     from hpso_cpp import measures
+    from hpso_cpp.commands.maps import optimal_record
     from hpso_cpp.planning import as_method, plan, result_to_dict
-    from hpso_cpp.problems import path_fitness
 
-    resolution = problem.map.resolution
     if args.method.strip().lower() != "optimal":
         result = plan(problem, config, as_method(args.method), seed)
         return (
@@ -53,21 +52,8 @@ def _plan(
     wall_ms = (time.perf_counter() - started) * 1e3
     if not planned.feasible:
         raise CliError("optimal: no path keeps the clearance on this map (infeasible)")
-    path = np.asarray(planned.points)
-    check = path_fitness(problem, path)
-    record = {
-        "method": "optimal",
-        "computed_on": "polygons" if field is not None else "bitmap",
-        "margin_px": margin,
-        "path": path.tolist(),
-        "path_m": frame.to_world(path).tolist(),
-        "frame": frame.to_dict(),
-        "length": planned.length,
-        "length_m": planned.length * resolution,
-        "collision_free": bool(check.collision_free),
-        "wall_ms": wall_ms,
-    }
-    return path, bool(check.collision_free), record
+    record = optimal_record(problem, field, frame, planned, margin, wall_ms)
+    return np.asarray(planned.points), bool(record["collision_free"]), record
 
 
 def command_validate_map(args: argparse.Namespace, seed: int) -> int:
@@ -109,7 +95,7 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
         progress=not args.no_progress,
     )
     verdict = "collision free" if collision_free else "touches obstacles"
-    length_m = float(np.sum(np.hypot(*np.diff(path_m, axis=0).T)))
+    length_m = float(plan_record["length_m"])
     print(
         f"{source}: {plan_record['method']} plan ({verdict}), {length_m:.2f} m, seed {seed}; "
         f"walking {args.trials} trials ({preset} humanoid, {args.localisation} localisation, "
