@@ -50,7 +50,7 @@ def test_score_json_and_csv_agree_with_the_api(
     (tmp_path / "p.json").write_text(json.dumps({"path": path}))
     (tmp_path / "p.csv").write_text("x,y\n" + "\n".join(f"{x},{y}" for x, y in path))
     for name in ("p.json", "p.csv"):
-        assert main(["score", str(tmp_path / name), "--json"]) == 0
+        assert main(["score", str(tmp_path / name), "--pixels", "--json"]) == 0
         record = json.loads(capsys.readouterr().out)
         assert record["fitness"] == pytest.approx(expected.fitness)
         assert record["touch"] == expected.touch
@@ -67,7 +67,7 @@ def test_errors_are_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFi
     assert "expected a list" in capsys.readouterr().err
     (tmp_path / "out.json").write_text(json.dumps([[1, 1], [5000, 1]]))
     assert main(["score", str(tmp_path / "out.json")]) == 2
-    assert "outside the map" in capsys.readouterr().err
+    assert "path vertex 1 (5000.000, 1.000) m lies off the map" in capsys.readouterr().err
     assert main(["field", "--start", "1", "2", "3"]) == 2
     assert "--start" in capsys.readouterr().err
 

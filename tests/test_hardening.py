@@ -60,7 +60,8 @@ def test_cli_score_with_a_huge_safety_width_is_not_collision_free(
     through = [[width / 2.0, height - 1.0], [width / 2.0, 0.0]]
     path_file = Path(str(tmp_path)) / "through.json"
     path_file.write_text(json.dumps({"path": through}))
-    argv = ["score", str(path_file), "--safety-width", "1e8", "--json", "--edge", "free"]
+    argv = ["score", str(path_file), "--pixels", "--safety-width", "1e8", "--json"]
+    argv += ["--edge", "free"]
     assert main(argv) == 0
     record = json.loads(capsys.readouterr().out)
     assert record["collision_free"] is False

@@ -166,3 +166,21 @@ def test_plan_optimal_inside_walls_around_the_map(tmp_path: Path) -> None:
     assert main(argv) == 0
     record = json.loads(out.read_text())
     assert record["collision_free"] and 80.0 < record["length"] < 120.0
+
+
+def test_validate_leaves_the_users_resolution_as_given(monkeypatch: pytest.MonkeyPatch) -> None:
+    from hpso_cpp.cli import build_parser
+    from hpso_cpp.walking import batch
+
+    seen: dict[str, object] = {}
+
+    def record(field: object, **options: object) -> None:
+        seen.update(options)
+        raise KeyboardInterrupt  # stop before walking
+
+    monkeypatch.setattr(batch, "validate_plan", record)
+    args = build_parser().parse_args(["validate", "--trials", "1", "--no-progress"])
+    with pytest.raises(KeyboardInterrupt):
+        args.handler(args)
+    assert seen["resolution"] == fields.DEFAULT_RESOLUTION
+    assert args.resolution is None  # the default is the command's own, not written back

@@ -143,11 +143,19 @@ def build_parser() -> argparse.ArgumentParser:
     score = sub.add_parser(
         "score",
         formatter_class=HelpFormatter,
-        help="score a path (JSON [[x, y], ...] or CSV x,y rows, pixels) with the planner's fitness",
+        help="score a path with the planner's fitness on a map read as plan reads it: "
+        "collision status, length and clearance in metres",
     )
-    score.add_argument("path_file", help="the path: JSON [[x, y], ...] or CSV rows x,y, in pixels")
+    score.add_argument(
+        "path_file",
+        help="the path, metres in the map's frame (pixels with --pixels): what plan --path "
+        "writes (CSV x_m,y_m,yaw_rad; nav_msgs/Path-shaped JSON or YAML), plan --json's record "
+        "(path_m; with --pixels its path), or a JSON/YAML list [[x, y], ...] or CSV rows x,y",
+    )
     _add_map_arguments(score)
-    score.add_argument("--json", action="store_true", help="print the result as JSON")
+    score.add_argument(
+        "--json", action="store_true", help="print the result as JSON on standard output"
+    )
     _add_output_arguments(score)
     score.set_defaults(handler=_command_score)
 

@@ -12,8 +12,6 @@ modified or aliased.
 from __future__ import annotations
 
 import contextlib
-import csv
-import json
 import math
 import os
 import struct
@@ -604,33 +602,18 @@ def load_ros_map(yaml_path: PathLike, *, unknown_is_obstacle: bool = True) -> Lo
 
 
 def load_path(path_file: PathLike) -> npt.NDArray[np.float64]:
-    """The vertices ``(K, 2)`` (pixels) of a path file: JSON ``[[x, y], ...]`` or an object
-    with such a ``path`` (what ``hpso plan --json`` writes), or CSV rows ``x,y`` with an
-    optional header row.
+    """The vertices ``(K, 2)`` (pixels) of a path file: JSON or YAML ``[[x, y], ...]`` or an
+    object with such a ``path`` (what ``hpso plan --json`` writes), or CSV rows ``x,y`` with an
+    optional header row (:func:`hpso_cpp.path_export.read_path` in pixels; a file that says
+    it holds metres is refused).
 
     Raises
     ------
     FileNotFoundError
         When there is no such file.
     ValueError
-        When it holds no list of ``[x, y]`` vertices.
+        When it holds no list of ``[x, y]`` vertices, or holds metres.
     """
-    path = _checks.existing_file(path_file, "path file")
-    text = path.read_text()
-    if path.suffix.lower() == ".json":
-        data: Any = json.loads(text)
-        if isinstance(data, dict):
-            if "path" not in data:
-                raise ValueError(f"{path}: a JSON object needs a 'path' key with [[x, y], ...]")
-            data = data["path"]
-        points = np.asarray(data, dtype=np.float64)
-    else:
-        rows = [row for row in csv.reader(text.splitlines()) if row and row[0].strip()]
-        try:
-            values = [[float(v) for v in row[:2]] for row in rows]
-        except ValueError:
-            values = [[float(v) for v in row[:2]] for row in rows[1:]]  # a header row
-        points = np.asarray(values, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] != 2:
-        raise ValueError(f"{path}: expected a list of [x, y] vertices, got shape {points.shape}")
-    return points
+    from hpso_cpp.path_export import read_path
+
+    return read_path(path_file, units="px").points

@@ -73,9 +73,10 @@ def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--pixels",
         action="store_true",
-        help="--start, --goal and --finish in pixels (column, row from the top) and figure "
-        "axes in pixels, y down (default: metres in the map's world frame, y up: a ROS map's "
-        "YAML origin, else the lower-left corner of the map)",
+        help="--start, --goal, --finish and score's path in pixels (column, row from the "
+        "top), figure axes in pixels, y down, and score's lengths in pixels as well (default: "
+        "metres in the map's world frame, y up: a ROS map's YAML origin, else the lower-left "
+        "corner of the map)",
     )
     parser.add_argument(
         "--unknown-free",
@@ -138,23 +139,18 @@ def load_field(args: argparse.Namespace) -> Field | None:
 
 
 def load_problem(args: argparse.Namespace) -> tuple[_core.Problem, str]:
-    """The problem named by the map arguments, and a description of where it came from."""
-    problem, source, _ = load_problem_and_field(args)
-    return problem, source
-
-
-def load_problem_and_field(args: argparse.Namespace) -> tuple[_core.Problem, str, Field | None]:
-    """:func:`load_problem` and the field the plan runs on unchanged (the built-in field or a
-    field JSON without --start, --finish, --safety-width, --margin or --edge free), else None:
-    L* needs the field's polygons, which a bitmap does not carry."""
+    """The problem named by the map arguments, and a description of where it came from
+    (:func:`load_request`, without its checks of --start and --goal)."""
     request = load_request(args)
-    return request.problem, request.source, request.field
+    return request.problem, request.source
 
 
 class Request(NamedTuple):
     """What the map arguments name: the problem (start and finish from the options, else the
-    field's), where it came from, the field it runs on unchanged (see
-    :func:`load_problem_and_field`), the world frame and a ROS map's unknown cells."""
+    field's), where it came from, the field the plan runs on unchanged (the built-in field or
+    a field JSON without --start, --finish, --safety-width, --margin or --edge free, else
+    None: L* needs the field's polygons, which a bitmap does not carry), the world frame and
+    a ROS map's unknown cells."""
 
     problem: _core.Problem
     source: str

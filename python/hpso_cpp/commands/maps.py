@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -110,36 +111,140 @@ def _command_field(args: argparse.Namespace) -> int:
 
 
 def _command_score(args: argparse.Namespace) -> int:
-    from hpso_cpp.loaders import load_path
+    """``hpso score PATH [MAP]``: the planner's fitness, length and clearance of a path read
+    in metres in the map's frame (pixels with --pixels), on the map as ``plan`` reads it."""
+    from hpso_cpp import measures
+    from hpso_cpp.path_export import read_path
     from hpso_cpp.planning import config_to_dict
     from hpso_cpp.problems import path_fitness
     from hpso_cpp.provenance import provenance
 
-    problem, source = load_problem(args)
-    path = load_path(args.path_file)
+    request = load_request(args)
+    problem, frame = request.problem, request.frame
+    units = "px" if args.pixels else "m"
+    read = read_path(args.path_file, units=units)
+    _check_path_frame(args.path_file, read.frame, frame)
+    path = _path_on_map(read.points if args.pixels else frame.to_pixels(read.points), frame)
     result = path_fitness(problem, path)
-    record = {
+    s = problem.map.resolution
+    clearance = measures.path_clearance(problem.map, path)
+    half = 0.5 * problem.safety_width
+    record: dict[str, Any] = {
         "provenance": provenance(),
         "fitness_config": config_to_dict(_core.FitnessConfig()),
-        "source": source,
+        "source": request.source,
+        "frame": frame.to_dict(),
+        "path_units": units,
+        "path_layout": read.layout,
         "vertices": int(path.shape[0]),
         "fitness": result.fitness,
         "touch": result.touch,
-        "length_px": result.length,
-        "length_m": result.length * problem.map.resolution,
         "collision_free": result.collision_free,
-        "safety_width_px": problem.safety_width,
+        "length_m": result.length * s,
+        "safety_width_m": problem.safety_width * s,
+        "margin_m": args.margin,
+        "edge": args.edge,
+        "clearance_m": clearance * s if math.isfinite(clearance) else None,
+        "clearance_beyond_half_width_m": (clearance - half) * s
+        if math.isfinite(clearance)
+        else None,
     }
+    record.update(_end_offsets(args, problem, path, s))
+    if args.pixels:
+        record.update(
+            {
+                "length_px": result.length,
+                "safety_width_px": problem.safety_width,
+                "clearance_px": clearance if math.isfinite(clearance) else None,
+            }
+        )
     if args.json:
         print(json.dumps(record, indent=2))
-    else:
-        verdict = "collision free" if result.collision_free else "touches obstacles"
-        print(
-            f"{args.path_file} on {source}: {verdict}; fitness {result.fitness:.3f}, "
-            f"T = {result.touch:g}, D = {result.length:.1f} px "
-            f"({record['length_m']:.2f} m), w = {problem.safety_width:g} px"
-        )
+        return 0
+    verdict = "collision free" if result.collision_free else "touches obstacles"
+    near = (
+        "no obstacle on the map"
+        if record["clearance_m"] is None
+        else f"clearance {record['clearance_m']:.3f} m "
+        f"({record['clearance_beyond_half_width_m']:+.4f} m beyond w/2)"
+    )
+    pixels = f" ({result.length:.1f} px, w = {problem.safety_width:g} px)" if args.pixels else ""
+    print(
+        f"{args.path_file} on {record['source']}: {verdict}; fitness {result.fitness:.3f}, "
+        f"T = {result.touch:g}, length {record['length_m']:.3f} m, w = "
+        f"{record['safety_width_m']:.3f} m{pixels}; {near}"
+    )
+    for end in ("start", "finish"):
+        offset = record.get(f"{end}_offset_m")
+        if offset is not None:
+            print(
+                f"  the path's {'first' if end == 'start' else 'last'} vertex is "
+                f"{offset:.3f} m from the {end}"
+            )
     return 0
+
+
+#: Vertices this close to the map's cells (pixels) count as on it: the six decimals of a
+#: path file in metres round a vertex on an edge cell's centre by up to 1e-6 m.
+_ON_MAP_TOLERANCE_PX = 1e-3
+
+
+def _path_on_map(path_px: Any, frame: MapFrame) -> Any:
+    """The path's vertices (pixels), each checked to lie on the map's cell centres within
+    :data:`_ON_MAP_TOLERANCE_PX` (a RequestError naming it in metres otherwise) and those
+    within the tolerance put on the edge cells' centres."""
+    from hpso_cpp.reachability import check_on_map
+
+    points = np.asarray(path_px, dtype=np.float64)
+    upper = np.array([frame.width - 1.0, frame.height - 1.0])
+    close = np.clip(points, 0.0, upper)
+    for index, (point, nearest) in enumerate(zip(points, close)):
+        if np.abs(point - nearest).max() > _ON_MAP_TOLERANCE_PX:
+            check_on_map(f"path vertex {index}", point, frame)
+    return close
+
+
+def _check_path_frame(file: str, stated: dict[str, Any] | None, frame: MapFrame) -> None:
+    """CliError when the path file names another frame than the map's: a nav_msgs/Path's
+    ``frame_id``, or a record's resolution, origin or size."""
+    if stated is None:
+        return
+    frame_id = stated.get("frame_id")
+    if frame_id is not None and frame_id != frame.frame_id:
+        raise CliError(f"{file} is in frame {frame_id!r}, the map's frame is {frame.frame_id!r}")
+    mine = frame.to_dict()
+    for key in ("resolution", "origin", "size_px"):
+        if key in stated and not np.allclose(
+            np.asarray(stated[key], dtype=np.float64), np.asarray(mine[key], dtype=np.float64)
+        ):
+            raise CliError(
+                f"{file} was planned on another map: its frame's {key} is {stated[key]}, this "
+                f"map's {mine[key]} (score it on the map it was planned on)"
+            )
+
+
+def _end_offsets(
+    args: argparse.Namespace, problem: _core.Problem, path: Any, resolution: float
+) -> dict[str, float]:
+    """How far (metres) the path's first vertex lies from the start and its last from the
+    finish segment, when the map (a FIRA field) or the options name them."""
+    fira = args.map is None or Path(args.map).suffix.lower() == ".json"
+    offsets: dict[str, float] = {}
+    if fira or args.start is not None:
+        offsets["start_offset_m"] = _to_segment(path[0], problem.start) * resolution
+    if fira or args.goal is not None or args.finish is not None:
+        offsets["finish_offset_m"] = _to_segment(path[-1], problem.finish) * resolution
+    return offsets
+
+
+def _to_segment(point: Any, segment: _core.Segment) -> float:
+    """The distance from a point to a segment (pixels)."""
+    a = np.asarray(segment.a, dtype=np.float64)
+    b = np.asarray(segment.b, dtype=np.float64)
+    direction = b - a
+    length2 = float(direction @ direction)
+    t = 0.0 if length2 == 0.0 else float(np.clip((point - a) @ direction / length2, 0.0, 1.0))
+    return float(np.hypot(*(point - (a + t * direction))))
 
 
 def optimal_record(

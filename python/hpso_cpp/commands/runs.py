@@ -81,8 +81,11 @@ def _run_record(seed: int, planner_config: _core.PlannerConfig) -> dict[str, Any
     }
 
 
-def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str, seed: int) -> int:
-    """``hpso validate --vision``: the closed loop next to ground-truth-map validation."""
+def _command_validate_vision(
+    args: argparse.Namespace, field: Field, preset: str, seed: int, resolution: float
+) -> int:
+    """``hpso validate --vision``: the closed loop next to ground-truth-map validation, on
+    rasters of ``resolution`` metres per pixel."""
     from hpso_cpp.provenance import plain
     from hpso_cpp.walking.loop import LoopConfig
     from hpso_cpp.walking.vision_batch import compare_validation
@@ -94,7 +97,7 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
     loop = LoopConfig(  # the oracle refuses the camera's realism knobs (ValueError)
         perception=mode,
         replan_every=args.replan_every,
-        resolution=args.resolution,
+        resolution=resolution,
         planner=args.method,
         planner_config=planner_config,
         localisation=args.localisation,
@@ -111,7 +114,7 @@ def _command_validate_vision(args: argparse.Namespace, field: Field, preset: str
         planner=args.method,
         planner_config=planner_config,
         localisation=args.localisation,
-        resolution=args.resolution,
+        resolution=resolution,
         workers=args.workers,
         progress=not args.no_progress,
     )
@@ -197,8 +200,10 @@ def _command_validate_physics(
     preset: str,
     seed: int,
     planner_config: _core.PlannerConfig,
+    resolution: float,
 ) -> int:
-    """``hpso validate --dynamics physics``: the plan walked by the balancing biped."""
+    """``hpso validate --dynamics physics``: the plan walked by the balancing biped, planned
+    on the field's raster of ``resolution`` metres per pixel."""
     from hpso_cpp.walking.dynamic.field_trial import validate_physics
 
     validation = validate_physics(
@@ -208,7 +213,7 @@ def _command_validate_physics(
         trials=args.trials,
         preset=preset,
         seed=seed,
-        resolution=args.resolution,
+        resolution=resolution,
     )
     print(
         f"field '{field.name}': {validation.planner} plan, seed {seed}; walking {args.trials} "
@@ -229,8 +234,7 @@ def _command_validate(args: argparse.Namespace) -> int:
         from hpso_cpp.commands.validate_map import command_validate_map
 
         return command_validate_map(args, _checks.draw_seed(args.seed))
-    if args.resolution is None:
-        args.resolution = DEFAULT_RESOLUTION
+    resolution = DEFAULT_RESOLUTION if args.resolution is None else args.resolution
     preset = args.preset
     if preset is None:
         preset = "kid" if field.safety_width_m < 0.3 else "adult"
@@ -240,12 +244,12 @@ def _command_validate(args: argparse.Namespace) -> int:
 
         return validate_navigator(args, field, preset, seed)
     if args.vision:
-        return _command_validate_vision(args, field, preset, seed)
+        return _command_validate_vision(args, field, preset, seed, resolution)
     planner_config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
     )
     if args.dynamics == "physics":
-        return _command_validate_physics(args, field, preset, seed, planner_config)
+        return _command_validate_physics(args, field, preset, seed, planner_config, resolution)
     validation = validate_plan(
         field,
         planner=args.method,
@@ -255,14 +259,14 @@ def _command_validate(args: argparse.Namespace) -> int:
         seed=seed,
         localisation=args.localisation,
         workers=args.workers,
-        resolution=args.resolution,
+        resolution=resolution,
         progress=not args.no_progress,
     )
     result = validation.plan
     verdict = "collision free" if result.collision_free else "touches obstacles"
     print(
         f"field '{field.name}': {result.method.label} plan ({verdict}), "
-        f"{result.length * args.resolution:.2f} m, seed {seed}; walking {args.trials} trials "
+        f"{result.length * resolution:.2f} m, seed {seed}; walking {args.trials} trials "
         f"({preset} humanoid, {args.localisation} localisation, kinematic)"
     )
     print(validation.batch.report())
