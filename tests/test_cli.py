@@ -199,6 +199,59 @@ def test_plan_config_file_round_trip_and_overrides(
     assert main(["plan", "--config", str(tmp_path / "missing.toml")]) == 2
 
 
+def test_print_config_keeps_the_map_options_and_replans_the_same_plan(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    walls = Path(__file__).parent / "data" / "walls_to_border.png"
+    options = [str(walls), "--start", "1.3", "0.3", "--goal", "3.7", "2.7", "--edge", "free"]
+    options += ["--margin", "0.02", "--seed", "3", "--corridor", "--refine", "--stall", "5"]
+    assert main(["plan", *options, "--print-config"]) == 0
+    config_file = tmp_path / "sub" / "plan.toml"
+    config_file.parent.mkdir()
+    config_file.write_text(capsys.readouterr().out)
+    text = config_file.read_text()
+    for line in ('edge = "free"', "margin = 0.02", "start = [1.3, 0.3]", 'gate = "obstacle"'):
+        assert line in text
+    direct, from_file = tmp_path / "direct.json", tmp_path / "from_file.json"
+    assert main(["plan", *options, "--json", str(direct)]) == 0
+    assert main(["plan", "--config", str(config_file), "--json", str(from_file)]) == 0
+    a, b = json.loads(direct.read_text()), json.loads(from_file.read_text())
+    assert a["path"] == b["path"] and a["safety_width_px"] == b["safety_width_px"] == 44.0
+    # An option on the command line overrides the file's map options too.
+    assert main(["plan", "--config", str(config_file), "--edge", "obstacle", "--print-config"]) == 0
+    assert 'edge = "obstacle"' in capsys.readouterr().out
+    # A relative map file is read from the config file's folder.
+    config_file.write_text(text.replace(f'file = "{walls}"', 'file = "../walls.png"'))
+    (tmp_path / "walls.png").write_bytes(walls.read_bytes())
+    assert main(["plan", "--config", str(config_file), "--json", str(from_file)]) == 0
+    assert json.loads(from_file.read_text())["path"] == a["path"]
+    capsys.readouterr()
+    # The OMPL budget, the gate, the colours and unknown cells are settings too.
+    argv = ["plan", "--method", "bit-star", "--time-budget", "2", "--gate", "crawl"]
+    assert main([*argv, "--unknown-free", "--print-config"]) == 0
+    printed = capsys.readouterr().out
+    for line in (
+        'method = "bit-star"',
+        "time_budget = 2.0",
+        'gate = "crawl"',
+        "unknown_free = true",
+    ):
+        assert line in printed
+    config_file.write_text(printed)
+    assert main(["plan", "--config", str(config_file), "--print-config"]) == 0
+    assert capsys.readouterr().out == printed
+    # Map values the options would refuse are refused by name.
+    config_file.write_text('[map]\nedge = "wall"\n')
+    assert main(["plan", "--config", str(config_file)]) == 2
+    assert "map.edge must be one of obstacle, free" in capsys.readouterr().err
+    config_file.write_text("[map]\nstart = 3\n")
+    assert main(["plan", "--config", str(config_file)]) == 2
+    assert "map.start must be a list of numbers" in capsys.readouterr().err
+    config_file.write_text("[map]\nmargn = 3\n")
+    assert main(["plan", "--config", str(config_file)]) == 2
+    assert "unknown key 'margn' in [map]" in capsys.readouterr().err
+
+
 def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
     found = {}
     for action in parser._actions:

@@ -1,10 +1,21 @@
 """``hpso plan --config FILE`` and ``--print-config``: a plan's settings as a TOML (or JSON)
 file, read back the same way.
 
-The file has two top-level keys and three tables::
+The file has three top-level keys and four tables::
 
     method = "h-pso"
     seed = 1                 # optional
+    time_budget = 2.0        # optional: the OMPL methods' budget, seconds
+
+    [map]                    # what the map options say (all optional)
+    file = "/maps/map.yaml"  # the map (relative: to the config file's folder)
+    start = [2.28, 0.53]     # metres in the map's frame (pixels with pixels = true)
+    goal = [-2.42, 0.03]     # or finish = [x0, y0, x1, y1]
+    edge = "obstacle"
+    margin = 0.0
+    gate = "obstacle"
+    unknown_free = false
+    pixels = false           # also colours, resolution, safety_width
 
     [planner]                # PlannerConfig fields (nested structs as sub-tables)
     iterations = 300
@@ -16,8 +27,9 @@ The file has two top-level keys and three tables::
 
     [fitness]                # FitnessConfig
 
-Every key is optional (the structs' defaults fill the rest); a key the structs do not have is
-refused by name. Options given on the command line override the file.
+Every key is optional (the structs' and the options' defaults fill the rest); a key the
+structs or the map options do not have, or a map value the option would refuse, is refused by
+name. Options given on the command line override the file.
 """
 
 from __future__ import annotations
@@ -28,6 +40,7 @@ import math
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +55,23 @@ TABLES: dict[str, type] = {
     "fitness": _core.FitnessConfig,
 }
 #: The top-level values of a plan's config file.
-VALUES = ("method", "seed")
+VALUES = ("method", "seed", "time_budget")
+#: The ``[map]`` table: key -> the argparse dest of its map option (the positional map is
+#: ``file``).
+MAP_KEYS: dict[str, str] = {
+    "file": "map",
+    "resolution": "resolution",
+    "safety_width": "safety_width",
+    "start": "start",
+    "goal": "goal",
+    "finish": "finish",
+    "pixels": "pixels",
+    "unknown_free": "unknown_free",
+    "colours": "colours",
+    "gate": "gate",
+    "edge": "edge",
+    "margin": "margin",
+}
 
 #: Command-line option (argparse dest) -> (table, dotted field) it sets.
 OPTION_FIELDS: dict[str, tuple[str, str]] = {
@@ -63,13 +92,26 @@ OPTION_FIELDS: dict[str, tuple[str, str]] = {
 
 @dataclass
 class PlanSettings:
-    """What ``hpso plan`` runs: the method, the seed (None: drawn) and its three configs."""
+    """What ``hpso plan`` runs: the method, the seed (None: drawn), its three configs, the
+    OMPL budget in seconds (None: the default) and the map options (``[map]``'s keys, None
+    where unset)."""
 
     method: str
     seed: int | None
     planner: _core.PlannerConfig
     field: _core.FieldConfig
     fitness: _core.FitnessConfig
+    time_budget: float | None = None
+    map: dict[str, Any] = dataclass_field(default_factory=dict)
+
+    def apply(self, args: argparse.Namespace) -> argparse.Namespace:
+        """A copy of ``args`` with the map options and the OMPL budget of these settings
+        (``args`` itself is left as the user gave it)."""
+        merged = argparse.Namespace(**vars(args))
+        for key, dest in MAP_KEYS.items():
+            setattr(merged, dest, self.map.get(key))
+        merged.time_budget = self.time_budget
+        return merged
 
 
 def read_config_file(path: str | Path) -> dict[str, Any]:
@@ -100,15 +142,55 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
         raise ValueError(f"config file {str(source)!r}: {error}") from error
     if not isinstance(values, dict):
         raise ValueError(f"config file {str(source)!r} must hold a table of settings")
-    known = (*VALUES, *TABLES)
+    known = (*VALUES, "map", *TABLES)
     for key, value in values.items():
         if key not in known:
             raise ValueError(
                 f"config file {str(source)!r}: unknown key {key!r}; known: {', '.join(known)}"
             )
-        if key in TABLES and not isinstance(value, dict):
+        if (key in TABLES or key == "map") and not isinstance(value, dict):
             raise ValueError(f"config file {str(source)!r}: {key!r} must be a table")
+    for key, value in values.get("map", {}).items():
+        if key not in MAP_KEYS:
+            raise ValueError(
+                f"config file {str(source)!r}: unknown key {key!r} in [map]; known: "
+                + ", ".join(MAP_KEYS)
+            )
+        values["map"][key] = _map_value(key, value, f"config file {str(source)!r}: map.{key}")
+    if "file" in values.get("map", {}):
+        values["map"]["file"] = str(source.parent / values["map"]["file"])
     return values
+
+
+def _map_value(key: str, value: Any, where: str) -> Any:
+    """A ``[map]`` value checked as its option would check it; ValueError naming ``where``."""
+    from hpso_cpp.loaders import COLOUR_PALETTES
+    from hpso_cpp.problems import GATE_POLICIES
+
+    choices = {"edge": ("obstacle", "free"), "gate": GATE_POLICIES, "colours": COLOUR_PALETTES}
+    if key in choices:
+        if value not in choices[key]:
+            raise ValueError(f"{where} must be one of {', '.join(choices[key])}, got {value!r}")
+        return value
+    if key in ("pixels", "unknown_free"):
+        if not isinstance(value, bool):
+            raise ValueError(f"{where} must be true or false, got {value!r}")
+        return value
+    if key == "file":
+        if not isinstance(value, str) or not value:
+            raise ValueError(f"{where} must be a file name, got {value!r}")
+        return value
+    numbers = value if key in ("start", "goal", "finish") else [value]
+    if (
+        not isinstance(numbers, list)
+        or not numbers
+        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in numbers)
+    ):
+        what = "a list of numbers" if key in ("start", "goal", "finish") else "a number"
+        raise ValueError(f"{where} must be {what}, got {value!r}")
+    if key in ("start", "goal", "finish"):
+        return [float(v) for v in value]
+    return float(value)
 
 
 def _set_dotted(target: dict[str, Any], dotted: str, value: Any) -> None:
@@ -145,6 +227,24 @@ def plan_settings(args: argparse.Namespace, given: set[str] | None = None) -> Pl
         method = args.method
     if chosen("seed"):
         seed = args.seed
+    time_budget = values.get("time_budget")
+    if chosen("time_budget"):
+        time_budget = args.time_budget
+    if time_budget is not None and (
+        isinstance(time_budget, bool) or not isinstance(time_budget, (int, float))
+    ):
+        raise ValueError(f"time_budget must be a number of seconds, got {time_budget!r}")
+    from_file = values.get("map", {})
+    map_options = {
+        key: getattr(args, dest) if chosen(dest) or key not in from_file else from_file[key]
+        for key, dest in MAP_KEYS.items()
+    }
+    if chosen("goal") and args.goal is not None:
+        map_options["finish"] = None  # the options' goal and finish exclude each other
+    if chosen("finish") and args.finish is not None:
+        map_options["goal"] = None
+    if map_options["goal"] is not None and map_options["finish"] is not None:
+        raise ValueError("the [map] table gives both goal and finish; keep one")
     if not isinstance(method, str):
         raise ValueError(f"method must be a string, got {method!r}")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
@@ -155,6 +255,8 @@ def plan_settings(args: argparse.Namespace, given: set[str] | None = None) -> Pl
         planner=config_from_dict(_core.PlannerConfig, tables["planner"]),
         field=config_from_dict(_core.FieldConfig, tables["field"]),
         fitness=config_from_dict(_core.FitnessConfig, tables["fitness"]),
+        time_budget=None if time_budget is None else float(time_budget),
+        map=map_options,
     )
 
 
@@ -165,6 +267,12 @@ def settings_to_dict(settings: PlanSettings) -> dict[str, Any]:
     record: dict[str, Any] = {"method": settings.method}
     if settings.seed is not None:
         record["seed"] = settings.seed
+    if settings.time_budget is not None:
+        record["time_budget"] = settings.time_budget
+    options = {key: value for key, value in settings.map.items() if value is not None}
+    if "file" in options:  # absolute, so that the file reads the same from any folder
+        options["file"] = str(Path(options["file"]).resolve())
+    record["map"] = options
     record["planner"] = config_to_dict(settings.planner)
     record["field"] = config_to_dict(settings.field)
     record["fitness"] = config_to_dict(settings.fitness)

@@ -354,6 +354,7 @@ def _command_plan(args: argparse.Namespace) -> int:
     from hpso_cpp.provenance import provenance
 
     settings = plan_settings(args, getattr(args, "given", None) if args.config else None)
+    args = settings.apply(args)  # the map options and the OMPL budget, file then options
     if args.print_config:
         values = settings_to_dict(settings)
         print(to_toml(values) if args.print_config == "toml" else json.dumps(values, indent=2))
