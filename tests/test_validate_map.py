@@ -138,10 +138,27 @@ def test_validate_refuses_what_it_cannot_honour(
     assert message in capsys.readouterr().err
 
 
-def test_vision_needs_a_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_vision_on_a_bitmap_sees_its_boxes(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    out = tmp_path / "vision.json"
     argv = ["validate", str(_corridor_png(tmp_path)), *ENDS, "--vision", "--trials", "1"]
-    assert main(argv) == 2
-    assert "--vision needs a field description" in capsys.readouterr().err
+    code = main([*argv, "--workers", "1", "--seed", "1", "--no-progress", "--json", str(out)])
+    record = json.loads(out.read_text())
+    truth, loop = record["rows"]
+    assert truth["label"] == "ground-truth map" and truth["success_rate"] == 1.0
+    # The head camera segments the boxes as walls: the loop's map holds the wall it passed.
+    assert loop["label"] == "camera loop" and loop["trials"] == 1
+    assert loop["map_iou"] > 0.3 and loop["replans"] >= 1
+    assert code == (0 if loop["success_rate"] == 1.0 else 1)
+
+
+def test_the_navigator_needs_a_fira_finish_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["validate", str(_corridor_png(tmp_path)), *ENDS, "--vision", "--navigator"]
+    assert main([*argv, "--trials", "1"]) == 2
+    error = capsys.readouterr().err
+    assert "navigator has no goal position" in error and "--vision without --navigator" in error
 
 
 def test_plan_optimal_inside_walls_around_the_map(tmp_path: Path) -> None:

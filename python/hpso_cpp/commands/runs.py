@@ -175,10 +175,12 @@ def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
             "--gate crawl: the walking humanoid does not crawl, and the world's gate is a "
             "solid bar; validate with the gate as an obstacle"
         )
-    if not on_field and args.vision:
+    if not on_field and args.vision and args.navigator:
         raise CliError(
-            "--vision needs a field description (JSON or the built-in field): the camera "
-            "loop renders the field's obstacle kinds"
+            "--vision --navigator needs a FIRA field (JSON or the built-in field): the "
+            "navigator has no goal position; it walks in its start heading until it sees a "
+            "white finish line across the field, which a bitmap map has not got. Use --vision "
+            "without --navigator (the camera loop plans to the goal on the map it sees)"
         )
     if on_field and (args.start or args.finish or args.safety_width is not None):
         raise CliError(

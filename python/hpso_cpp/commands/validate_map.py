@@ -83,6 +83,11 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     else:
         world = f"the field's {len(field.obstacles)} obstacle polygons"
     preset = args.preset or ("kid" if field.safety_width_m < 0.3 else "adult")
+    if args.vision:
+        from hpso_cpp.commands.runs import _command_validate_vision
+
+        print(f"{source}: {world}; the camera loop and the plan on the whole map")
+        return _command_validate_vision(args, field, preset, seed, resolution)
     path_m = paths_to_field(path, resolution)
     batch = run_batch(
         field,
