@@ -39,6 +39,10 @@ def test_field_on_an_image_file(tmp_path: Path) -> None:
     data = json.loads(summary.read_text())
     assert data["shape"] == [60, 80]
     assert [o["area_px"] for o in data["obstacles"]] == [400]
+    # In the map's world frame: x right and y up from the lower-left corner, cell centres.
+    assert data["obstacles"][0]["centroid_m"] == pytest.approx([0.30, 0.35])
+    assert data["obstacles"][0]["area_m2"] == pytest.approx(0.04)
+    assert data["frame"]["origin"] == [0.0, 0.0, 0.0]
 
 
 def test_score_json_and_csv_agree_with_the_api(

@@ -52,9 +52,17 @@ def _command_field(args: argparse.Namespace) -> int:
         if args.preset is None:
             args.preset = "adult"
         problem, source, field = _random_field_problem(args)
+    from hpso_cpp.frames import MapFrame
+
     analysis = analyse(problem, _field_config(args))
     summary = analysis.summary()
     summary["source"] = source
+    frame = MapFrame.of_map(problem.map)
+    summary["frame"] = frame.to_dict()
+    area_m2 = problem.map.resolution**2
+    for entry in summary["obstacles"]:
+        entry["centroid_m"] = frame.to_world(entry["centroid_px"]).tolist()
+        entry["area_m2"] = entry["area_px"] * area_m2
     if args.random is not None:
         summary["generator"] = {
             "seed": args.random,
@@ -66,11 +74,13 @@ def _command_field(args: argparse.Namespace) -> int:
         f"map: {source}: {m.height} x {m.width} px at {m.resolution:g} m/px, "
         f"{len(m.obstacles)} obstacles ({summary['obstacle_fraction']:.1%} of the pixels)"
     )
+    unit = "px" if args.pixels else "m"
     for o in summary["obstacles"]:
-        cx, cy = o["centroid_px"]
+        cx, cy = o["centroid_px"] if args.pixels else o["centroid_m"]
+        area = f"{o['area_px']:>7} px" if args.pixels else f"{o['area_m2']:8.4f} m^2"
         print(
-            f"  obstacle {o['label']:>3}: area {o['area_px']:>7} px, centroid ({cx:7.1f}, "
-            f"{cy:7.1f}), q = {o['charge_q']:.3f}"
+            f"  obstacle {o['label']:>3}: area {area}, centroid ({cx:7.2f}, {cy:7.2f}) {unit}, "
+            f"q = {o['charge_q']:.3f}"
         )
     print(
         f"potential field ({args.repulsion} repulsion): "
