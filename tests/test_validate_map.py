@@ -201,3 +201,31 @@ def test_validate_leaves_the_users_resolution_as_given(monkeypatch: pytest.Monke
         args.handler(args)
     assert seen["resolution"] == fields.DEFAULT_RESOLUTION
     assert args.resolution is None  # the default is the command's own, not written back
+
+
+def test_validate_says_when_the_walk_past_a_point_goal_meets_an_obstacle(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("pybullet")
+    import cv2
+
+    image = np.full((300, 200), 255, np.uint8)
+    image[20:30, 40:160] = 0  # a wall 0.31 m beyond the goal, straight ahead
+    cv2.imwrite(str(tmp_path / "ahead.png"), image)
+    out = tmp_path / "validate.json"
+    argv = ["validate", str(tmp_path / "ahead.png"), "--pixels", "--start", "100", "270"]
+    argv += ["--goal", "100", "60", "--trials", "1", "--workers", "1", "--seed", "1"]
+    main([*argv, "--no-progress", "--json", str(out)])
+    assert "comes within w/2 of an obstacle at (1.00" in capsys.readouterr().out
+    past = json.loads(out.read_text())["past_the_goal"]
+    assert past["clear"] is False and 0.3 < past["length_m"] < 0.4
+    # The first point of the stretch within w/2 (0.2 m) of the wall, whose lowest cells are
+    # centred at y = 2.705 m.
+    assert past["obstacle_near_m"] == pytest.approx([1.005, 2.51], abs=0.01)
+    # A goal with room beyond it, and a finish line, say nothing.
+    argv[argv.index("60")] = "120"
+    main([*argv, "--no-progress", "--json", str(out)])
+    assert "note:" not in capsys.readouterr().out
+    assert json.loads(out.read_text())["past_the_goal"]["clear"] is True
+    main(["validate", str(_corridor_png(tmp_path)), *ENDS, *argv[9:], "--json", str(out)])
+    assert json.loads(out.read_text())["past_the_goal"] is None

@@ -56,6 +56,46 @@ def _plan(
     return np.asarray(planned.points), bool(record["collision_free"]), record
 
 
+def overrun_check(
+    problem: _core.Problem, frame: MapFrame, path_px: npt.ArrayLike, preset: str
+) -> dict[str, Any] | None:
+    """Whether the ground past a point goal is clear for the walk, which goes on past a
+    finish until both feet are across: the body centre :func:`default_overshoot` metres past
+    it, the front toes half a foot further. That stretch, along the path's last segment,
+    should keep w/2 from the obstacle pixel centres and the map's edge (if an obstacle) as
+    the path does. None for a finish line; else ``length_m``, ``clear`` and the first point
+    within w/2 (``obstacle_near_m``, metres in the map's frame, or None)."""
+    from hpso_cpp.walking.follower import default_overshoot
+    from hpso_cpp.walking.gait import gait_preset
+
+    finish_a = np.asarray(problem.finish.a, dtype=np.float64).ravel()
+    if float(np.hypot(*(np.asarray(problem.finish.b).ravel() - finish_a))) > 1e-9:
+        return None
+    path = np.asarray(path_px, dtype=np.float64)
+    direction = path[-1] - path[-2]
+    norm = float(np.hypot(*direction))
+    if norm <= 0.0:
+        return None
+    s = problem.map.resolution
+    length_m = default_overshoot(preset) + 0.5 * gait_preset(preset).foot_length
+    steps = np.arange(0.0, length_m / s + 0.5, 0.5)
+    samples = path[-1] + steps[:, None] * (direction / norm)
+    cells = np.round(samples).astype(np.int64)
+    height, width = problem.map.height, problem.map.width
+    inside = (
+        (cells[:, 0] >= 0) & (cells[:, 0] < width) & (cells[:, 1] >= 0) & (cells[:, 1] < height)
+    )
+    distance = np.asarray(problem.map.distance)
+    near = np.full(len(cells), problem.map.edge == _core.MapEdge.OBSTACLE)
+    near[inside] = distance[cells[inside, 1], cells[inside, 0]] < 0.5 * problem.safety_width
+    first = int(np.argmax(near)) if near.any() else None
+    return {
+        "length_m": length_m,
+        "clear": first is None,
+        "obstacle_near_m": None if first is None else frame.to_world(samples[first]).tolist(),
+    }
+
+
 def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     """Plans on the map (``--method``, ``optimal`` included) and walks the path in
     ``--trials`` seeded trials; exit status 1 when the plan touches obstacles or fewer
@@ -83,6 +123,15 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     else:
         world = f"the field's {len(field.obstacles)} obstacle polygons"
     preset = args.preset or ("kid" if field.safety_width_m < 0.3 else "adult")
+    overrun = overrun_check(problem, request.frame, path, preset)
+    if overrun is not None and not overrun["clear"]:
+        x, y = overrun["obstacle_near_m"]
+        print(
+            f"note: the walk goes {overrun['length_m']:.2f} m on past a point goal (both feet "
+            f"across the finish), and there it comes within w/2 of an obstacle at ({x:.3f}, "
+            f"{y:.3f}) m: the trials may touch it. Give the goal room beyond it or a finish "
+            "line (--finish X0 Y0 X1 Y1)"
+        )
     if args.vision:
         from hpso_cpp.commands.runs import _command_validate_vision
 
@@ -117,6 +166,7 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
             "validator": "kinematic (posed humanoid, contact queries; no balance simulation)",
             "body_height_m": BODY_HEIGHTS.get(preset),
             "plan": plan_record,
+            "past_the_goal": overrun,
             "path_m": request.frame.to_world(path).tolist(),
             "frame": request.frame.to_dict(),
             "path_field_m": path_m.tolist(),  # the simulated world: origin at the lower-left corner
