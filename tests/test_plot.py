@@ -118,7 +118,10 @@ def test_plan_figures_have_units_and_legends(
         assert entry in texts
     assert any(t.startswith("swarm's path before refinement") for t in texts)
     assert any(t.startswith("safety band (w = 0.4 m)") for t in texts)
-    _assert_map_axes(plot.plot_plan(problem, planned, units="px"), "px")
+    assert ax.get_title().endswith(f"D = {planned.length * problem.map.resolution:.2f} m")
+    in_pixels = plot.plot_plan(problem, planned, units="px")
+    _assert_map_axes(in_pixels, "px")
+    assert in_pixels.get_title().endswith(f"D = {planned.length:.0f} px")
 
     row = plot.plot_convergence(problem, planned, classes=classes)
     assert [a.get_title().split(":")[0] for a in row] == ["iteration 0", "iteration 5",
@@ -160,3 +163,11 @@ def test_table5_figures_separate_the_families_and_carry_one_legend() -> None:
             assert ax.get_xlabel() == "x (m)" and ax.get_xticks().size > 0
     texts = _legend_texts(paths)
     assert {"start", "finish line", "L*", "wall", "gate", "hole"} <= set(texts)
+
+
+def test_a_point_finish_is_a_goal_in_the_legend() -> None:
+    problem = h.make_problem(np.zeros((40, 60), np.uint8), start=(5, 35), finish=(50, 5))
+    path = np.array([[5.0, 35.0], [50.0, 5.0]])
+    ax = plot.plot_path(problem, path, collision_free=True, title="t", label="path")
+    texts = _legend_texts(ax)
+    assert "goal" in texts and "finish line" not in texts

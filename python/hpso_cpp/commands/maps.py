@@ -344,13 +344,16 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
     _write_path_files(args, request.frame, path)
+    from hpso_cpp.plot.maps import length_label
+
+    units = "px" if args.pixels else "m"
     _single_path_figures(
         args,
         problem,
         path,
         collision_free=bool(planned_record["collision_free"]),
-        title=f"optimal: D = {planned.length:.0f} px"
-        + (f" (L* = {optimum:.0f} px)" if optimum is not None else ""),
+        title=f"optimal: {length_label(planned.length, resolution, units)}"
+        + (f" ({length_label(optimum, resolution, units, 'L*')})" if optimum else ""),
         label="exact shortest path",
         planner="optimal",
     )

@@ -111,13 +111,16 @@ def command_plan_ompl(args: argparse.Namespace, planner: str, seed: int | None) 
         record.update(_obstacle_kinds(args, problem))
         _write_json(args.json, record, "result")
     if result.solved:
+        from hpso_cpp.plot.maps import length_label
+
         _write_path_files(args, frame, result.path)
         _single_path_figures(
             args,
             problem,
             result.path,
             collision_free=result.collision_free,
-            title=f"{planner} ({status}): D = {result.length:.0f} px",
+            title=f"{planner} ({status}): "
+            + length_label(result.length, resolution, "px" if args.pixels else "m"),
             label=f"{planner} path",
             planner=planner,
         )

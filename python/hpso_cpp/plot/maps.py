@@ -143,6 +143,7 @@ def _draw_segments(ax: Axes, problem: _core.Problem, frame: MapFrame) -> None:
         a, b = frame.points(np.asarray(segment.a)), frame.points(np.asarray(segment.b))
         colour = COLOURS[key]
         if np.array_equal(a, b):
+            label = "goal" if key == "finish" else label
             ax.plot(a[0], a[1], "o", color=colour, markersize=7, label=label)
         else:
             ax.plot([a[0], b[0]], [a[1], b[1]], "-", color=colour, linewidth=3.0, label=label)
@@ -445,6 +446,14 @@ def safety_band(path: Any, width: float, *, arc_points: int = 64) -> Path:
     )
 
 
+def length_label(length_px: float, resolution: float, units: str = "m", name: str = "D") -> str:
+    """A path length for a figure's title in the figure's units: ``D = 4.74 m`` (``units``
+    "m") or ``D = 95 px``."""
+    if units == "px":
+        return f"{name} = {length_px:.0f} px"
+    return f"{name} = {length_px * resolution:.2f} m"
+
+
 def plot_plan(
     problem: _core.Problem,
     result: _core.PlanResult,
@@ -467,7 +476,7 @@ def plot_plan(
         np.asarray(result.path),
         collision_free=result.collision_free,
         title=f"{result.method.label}{stages}: {result.status.label}, fitness "
-        f"{result.fitness:.2f}, D = {result.length:.0f} px",
+        f"{result.fitness:.2f}, {length_label(result.length, problem.map.resolution, units)}",
         label="best path, refined" if refined else "best path",
         ax=ax,
         classes=classes,
