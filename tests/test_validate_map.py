@@ -129,6 +129,8 @@ def test_validate_optimal_on_a_field(tmp_path: Path) -> None:
         (["--vision", "--frames", "frames"], "--vision renders no pictures"),
         (["--gate", "crawl"], "does not crawl"),
         (["--start", "100", "400"], "a field carries its own start"),
+        (["--vision", "--edge", "free"], "--edge free: the camera loop"),
+        (["--dynamics", "physics", "--margin", "0.1"], "--margin: the camera loop"),
     ],
 )
 def test_validate_refuses_what_it_cannot_honour(
@@ -229,3 +231,15 @@ def test_validate_says_when_the_walk_past_a_point_goal_meets_an_obstacle(
     assert json.loads(out.read_text())["past_the_goal"]["clear"] is True
     main(["validate", str(_corridor_png(tmp_path)), *ENDS, *argv[9:], "--json", str(out)])
     assert json.loads(out.read_text())["past_the_goal"] is None
+
+
+def test_validate_plans_a_field_with_a_margin_and_walks_its_polygons(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    out = tmp_path / "validate.json"
+    argv = ["validate", "--margin", "0.05", "--trials", "1", "--workers", "1", "--seed", "1"]
+    main([*argv, "--no-progress", "--json", str(out)])
+    record = json.loads(out.read_text())
+    width = fields.default_field().safety_width_m
+    assert record["safety_width_m"] == pytest.approx(width + 0.1) and record["margin_m"] == 0.05
+    assert record["world_obstacles"] == len(fields.default_field().obstacles)
+    assert record["field"] == fields.default_field().name

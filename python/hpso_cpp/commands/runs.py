@@ -187,6 +187,17 @@ def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
             "a field carries its own start, finish and safety width; --start, --finish "
             "and --safety-width are for bitmap maps"
         )
+    if (args.vision or args.dynamics == "physics") and args.edge != "obstacle":
+        raise CliError(
+            "--edge free: the camera loop and the physics biped keep the robot on the map "
+            "(beyond its edge is an obstacle to them); --edge free is for the kinematic "
+            "validation of one plan"
+        )
+    if on_field and (args.vision or args.dynamics == "physics") and args.margin:
+        raise CliError(
+            "--margin: the camera loop and the physics biped plan with the field's own safety "
+            "width; --margin on a field is for the kinematic validation of one plan"
+        )
     if args.dynamics == "physics" and (
         not on_field or args.vision or args.method.strip().lower() == "optimal"
     ):
@@ -232,7 +243,12 @@ def _command_validate(args: argparse.Namespace) -> int:
         raise CliError(f"--min-success must be a success rate in [0, 1], got {args.min_success}")
     field = load_field(args)
     _check_validate_options(args, field is not None)
-    if field is None or args.method.strip().lower() == "optimal":
+    if (
+        field is None
+        or args.method.strip().lower() == "optimal"
+        or args.margin
+        or args.edge != "obstacle"
+    ):
         from hpso_cpp.commands.validate_map import command_validate_map
 
         return command_validate_map(args, _checks.draw_seed(args.seed))

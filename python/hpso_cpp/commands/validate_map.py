@@ -22,6 +22,7 @@ from hpso_cpp.commands.common import (
     _corridor_settings,
     _obstacle_classes,
     _write_json,
+    load_field,
 )
 
 
@@ -115,12 +116,14 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     problem, source, field = request.problem, request.source, request.field
     resolution = problem.map.resolution
     path, collision_free, plan_record = _plan(args, problem, field, request.frame, config, seed)
-    if field is None:
+    polygons = field if field is not None else load_field(args)  # a field with --margin too
+    if polygons is None:
         field = field_from_problem(
             problem, path, name=source, kinds=_obstacle_classes(args, problem)
         )
         world = f"a world of {len(field.obstacles)} boxes merged from the obstacle pixels"
     else:
+        field = polygons
         world = f"the field's {len(field.obstacles)} obstacle polygons"
     preset = args.preset or ("kid" if field.safety_width_m < 0.3 else "adult")
     overrun = overrun_check(problem, request.frame, path, preset)
@@ -166,6 +169,9 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
             "validator": "kinematic (posed humanoid, contact queries; no balance simulation)",
             "body_height_m": BODY_HEIGHTS.get(preset),
             "plan": plan_record,
+            "safety_width_m": problem.safety_width * resolution,
+            "margin_m": args.margin,
+            "edge": args.edge,
             "past_the_goal": overrun,
             "path_m": request.frame.to_world(path).tolist(),
             "frame": request.frame.to_dict(),
