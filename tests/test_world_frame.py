@@ -251,3 +251,19 @@ def test_the_edge_rule_is_explicit_and_reaches_the_optimum() -> None:
     assert (framed.points[:, 0] >= r - 0.5 - 1e-6).all()
     assert (framed.points[:, 0] <= width - 0.5 - r + 1e-6).all()
     assert framed.length >= open_.length - 1e-9
+
+
+def test_a_ros_maps_image_given_alone_is_named_with_its_yaml(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cv2.imwrite(str(tmp_path / "room.pgm"), np.full((40, 60), 254, np.uint8))
+    (tmp_path / "room.yaml").write_text(
+        "image: room.pgm\nresolution: 0.05\norigin: [-1.0, -1.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.25\n"
+    )
+    (tmp_path / "other.yaml").write_text("image: elsewhere.pgm\n")
+    assert main(["field", str(tmp_path / "room.pgm")]) == 0
+    error = capsys.readouterr().err
+    assert "room.pgm is the image of the ROS map" in error and "room.yaml" in error
+    assert main(["field", str(tmp_path / "room.yaml")]) == 0
+    assert "WARNING" not in capsys.readouterr().err

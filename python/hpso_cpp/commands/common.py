@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple, TextIO
@@ -11,7 +12,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, TextIO
 import numpy as np
 
 from hpso_cpp import _core
-from hpso_cpp.fields import DEFAULT_SAFETY_WIDTH_M
+from hpso_cpp.fields import DEFAULT_RESOLUTION, DEFAULT_SAFETY_WIDTH_M
 from hpso_cpp.loaders import COLOUR_PALETTES
 from hpso_cpp.problems import GATE_POLICIES
 
@@ -20,6 +21,9 @@ if TYPE_CHECKING:
 
     from hpso_cpp.fields import Field
     from hpso_cpp.frames import MapFrame
+
+
+_log = logging.getLogger(__name__)
 
 
 class CliError(Exception):
@@ -173,12 +177,38 @@ def _endpoint(values: list[float] | None, name: str, frame: MapFrame, pixels: bo
     return points
 
 
+def ros_map_of_image(image: str | None) -> Path | None:
+    """The ROS map YAML beside ``image`` whose ``image`` entry names that file, if any: a ROS
+    user who gives the PGM instead of its YAML loses the YAML's resolution and origin."""
+    if image is None or Path(image).suffix.lower() in (".json", ".yaml", ".yml", ".npy"):
+        return None
+    import yaml
+
+    target = Path(image).resolve()
+    for candidate in sorted(target.parent.glob("*.y*ml")):
+        try:
+            entry = yaml.safe_load(candidate.read_text())
+        except (OSError, yaml.YAMLError):
+            continue
+        named = entry.get("image") if isinstance(entry, dict) else None
+        if isinstance(named, str) and (candidate.parent / named).resolve() == target:
+            return candidate
+    return None
+
+
 def load_request(args: argparse.Namespace, *, need_endpoints: bool = False) -> Request:
     """The problem and frame of the map arguments, start and goal converted from metres in
     the map's frame (pixels with --pixels). ``need_endpoints``: a map other than a FIRA field
     needs --start and --goal (or --finish), a CliError otherwise."""
     from hpso_cpp.problems import load_map_problem, with_endpoints
 
+    ros_yaml = ros_map_of_image(args.map)
+    if ros_yaml is not None:
+        _log.warning(
+            "%s is the image of the ROS map %s; read as an image it lies at the origin "
+            "(0, 0, 0) with %g m/px; give the YAML for the map's own resolution and origin",
+            args.map, ros_yaml, DEFAULT_RESOLUTION if args.resolution is None else args.resolution,
+        )  # fmt: skip
     loaded = load_map_problem(
         args.map,
         resolution=args.resolution,
