@@ -116,3 +116,32 @@ def test_a_ros_map_path_scores_in_its_yaml_frame(
     line.write_text(json.dumps([[-9.0, -9.0], [9.0, 9.0]]))
     assert _score(capsys, str(line), str(ros_map))["collision_free"] is False
     np.testing.assert_allclose(np.asarray(plan["path_m"])[0], [2.28, 0.53], atol=1e-6)
+
+
+def test_score_reads_a_colour_view_as_plan_does(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import cv2
+
+    from hpso_cpp import fields
+    from hpso_cpp.frames import MapFrame
+    from hpso_cpp.problems import problem_from_field
+
+    image = tmp_path / "top.png"
+    assert cv2.imwrite(str(image), fields.default_field().render_bgr(0.01))
+    frame = MapFrame.of_field(fields.default_field(), 0.01)
+    problem = problem_from_field(fields.default_field(), 0.01)  # the field's own ends
+    start = frame.to_world(np.asarray(problem.start.a)).ravel()
+    finish = frame.to_world(np.stack([problem.finish.a, problem.finish.b])).ravel()
+    ends = ["--start", *map(str, start), "--finish", *map(str, finish)]
+    csv_file = tmp_path / "path.csv"
+    argv = ["plan", str(image), "--colours", "fira", *ends, *HEADLINE, "--path", str(csv_file)]
+    assert main([*argv, "--json", str(tmp_path / "plan.json")]) == 0
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    capsys.readouterr()
+    coloured = _score(capsys, str(csv_file), str(image), "--colours", "fira", *ends)
+    assert coloured["collision_free"] is True
+    assert coloured["length_m"] == pytest.approx(plan["length_m"], abs=1e-5)
+    assert coloured["finish_offset_m"] == pytest.approx(0.0, abs=1e-5)
+    # Read by its grey level, the carpet is an obstacle: the same path touches it.
+    assert _score(capsys, str(csv_file), str(image), "--edge", "free")["collision_free"] is False

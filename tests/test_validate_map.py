@@ -146,6 +146,8 @@ def test_vision_on_a_bitmap_sees_its_boxes(tmp_path: Path) -> None:
     argv = ["validate", str(_corridor_png(tmp_path)), *ENDS, "--vision", "--trials", "1"]
     code = main([*argv, "--workers", "1", "--seed", "1", "--no-progress", "--json", str(out)])
     record = json.loads(out.read_text())
+    assert record["source"].endswith("corridor.png") and record["world_obstacles"] == 1
+    assert record["frame"]["resolution"] == 0.01
     truth, loop = record["rows"]
     assert truth["label"] == "ground-truth map" and truth["success_rate"] == 1.0
     # The head camera segments the boxes as walls: the loop's map holds the wall it passed.

@@ -82,10 +82,16 @@ def _run_record(seed: int, planner_config: _core.PlannerConfig) -> dict[str, Any
 
 
 def _command_validate_vision(
-    args: argparse.Namespace, field: Field, preset: str, seed: int, resolution: float
+    args: argparse.Namespace,
+    field: Field,
+    preset: str,
+    seed: int,
+    resolution: float,
+    about: dict[str, Any] | None = None,
 ) -> int:
     """``hpso validate --vision``: the closed loop next to ground-truth-map validation, on
-    rasters of ``resolution`` metres per pixel."""
+    rasters of ``resolution`` metres per pixel; ``about``: more entries of the JSON record
+    (a bitmap's source, frame and world)."""
     from hpso_cpp.provenance import plain
     from hpso_cpp.walking.loop import LoopConfig
     from hpso_cpp.walking.vision_batch import compare_validation
@@ -127,7 +133,7 @@ def _command_validate_vision(
     batch = side.loops[0][1]
     print(batch.report())
     if args.json:
-        record = _run_record(seed, planner_config) | {"loop_config": plain(loop)}
+        record = _run_record(seed, planner_config) | {"loop_config": plain(loop)} | (about or {})
         _write_json(args.json, record | side.to_dict(), "result")
     return 0 if batch.success_rate >= args.min_success else 1
 

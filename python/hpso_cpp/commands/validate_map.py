@@ -139,7 +139,14 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
         from hpso_cpp.commands.runs import _command_validate_vision
 
         print(f"{source}: {world}; the camera loop and the plan on the whole map")
-        return _command_validate_vision(args, field, preset, seed, resolution)
+        about = {
+            "source": source,
+            "frame": request.frame.to_dict(),
+            "world_obstacles": len(field.obstacles),
+            "safety_width_m": problem.safety_width * resolution,
+            "past_the_goal": overrun,
+        }
+        return _command_validate_vision(args, field, preset, seed, resolution, about)
     path_m = paths_to_field(path, resolution)
     batch = run_batch(
         field,
