@@ -397,6 +397,12 @@ def _command_plan(args: argparse.Namespace) -> int:
         f"w = {problem.safety_width:g} px; potential field {field_ms:.1f} ms"
     )
     _print_plan(result, config, resolution)
+    if not result.collision_free and not config.corridor_seed:
+        print(
+            "  start and goal are joined by cells clear of about w/2 (the reachability check), "
+            "but the swarm found no collision-free path; the corridor search seeds it with "
+            "one (--corridor --refine), and --method optimal gives the exact shortest path"
+        )
     references: dict[str, float | None] = {}
     if field is not None:
         references = measures.plan_references(field, field.spec(), result, resolution)

@@ -1,4 +1,5 @@
-"""``hpso score`` in the map's world frame: the files ``hpso plan`` writes, read back."""
+"""``hpso score`` in the map's world frame (the files ``hpso plan`` writes, read back), and what
+``plan`` tells a user of a bitmap map."""
 
 from __future__ import annotations
 
@@ -145,3 +146,13 @@ def test_score_reads_a_colour_view_as_plan_does(
     assert coloured["finish_offset_m"] == pytest.approx(0.0, abs=1e-5)
     # Read by its grey level, the carpet is an obstacle: the same path touches it.
     assert _score(capsys, str(csv_file), str(image), "--edge", "free")["collision_free"] is False
+
+
+def test_a_swarm_that_finds_no_path_points_to_the_corridor_search(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["plan", str(WALLS_PNG), "--start", "3.5", "0.4", "--goal", "0.5", "2.6"]
+    assert main([*argv, "--iterations", "20", "--restarts", "0", "--seed", "1"]) == 1
+    assert "the corridor search seeds it with one (--corridor --refine)" in capsys.readouterr().out
+    assert main([*argv, *HEADLINE]) == 0
+    assert "corridor search seeds it" not in capsys.readouterr().out
