@@ -156,3 +156,11 @@ def test_a_swarm_that_finds_no_path_points_to_the_corridor_search(
     assert "the corridor search seeds it with one (--corridor --refine)" in capsys.readouterr().out
     assert main([*argv, *HEADLINE]) == 0
     assert "corridor search seeds it" not in capsys.readouterr().out
+
+
+def test_the_plan_record_names_the_map_options(
+    planned: tuple[Path, dict[str, Any]],
+) -> None:
+    _, plan = planned
+    assert plan["edge"] == "obstacle" and plan["margin_m"] == 0.0
+    assert plan["unknown_free"] is False and plan["gate"] == "obstacle"

@@ -441,9 +441,10 @@ def _obstacle_classes(args: argparse.Namespace, problem: _core.Problem) -> Any:
         return obstacle_classes(problem)
 
 
-def _obstacle_kinds(args: argparse.Namespace, problem: _core.Problem) -> dict[str, Any]:
-    """The obstacles of the map by kind (each obstacle the kind of most of its pixels, from
-    :func:`_obstacle_classes`) and the gate policy, for the JSON of a plan."""
+def _map_record(args: argparse.Namespace, problem: _core.Problem) -> dict[str, Any]:
+    """The map options that shape the problem (gate policy, colours, edge, margin, unknown
+    cells) and the obstacles of the map by kind (each obstacle the kind of most of its pixels,
+    from :func:`_obstacle_classes`), for the JSON of a plan."""
     from hpso_cpp.plot.maps import OBSTACLE_KINDS
 
     labels = np.asarray(problem.map.labels, dtype=np.int64)
@@ -456,6 +457,9 @@ def _obstacle_kinds(args: argparse.Namespace, problem: _core.Problem) -> dict[st
     return {
         "gate": getattr(args, "gate", "obstacle"),
         "colours": getattr(args, "colours", None),
+        "edge": args.edge,
+        "margin_m": args.margin,
+        "unknown_free": args.unknown_free,
         "obstacle_kinds": kinds,
         "obstacle_kind_counts": {kind: kinds.count(kind) for kind in sorted(set(kinds))},
     }

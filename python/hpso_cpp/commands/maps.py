@@ -22,8 +22,8 @@ if TYPE_CHECKING:
 from hpso_cpp.commands.common import (
     CliError,
     _field_config,
+    _map_record,
     _obstacle_classes,
-    _obstacle_kinds,
     _random_field_problem,
     _save_figure,
     _single_path_figures,
@@ -341,7 +341,7 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
         }
         record.update(planned_record)
         record.update({"optimal_length_px": optimum, "length_over_optimum": ratio})
-        record.update(_obstacle_kinds(args, problem))
+        record.update(_map_record(args, problem))
         _write_json(args.json, record, "result")
     _write_path_files(args, request.frame, path)
     from hpso_cpp.plot.maps import length_label
@@ -422,7 +422,7 @@ def _command_plan(args: argparse.Namespace) -> int:
         record["planner_config"] = config_to_dict(config)
         record["field_config"] = config_to_dict(settings.field)
         record["fitness_config"] = config_to_dict(settings.fitness)
-        record.update(_obstacle_kinds(args, problem))
+        record.update(_map_record(args, problem))
         _write_json(args.json, record, "result")
     _write_path_files(args, request.frame, result.path)
     if args.plot or args.convergence or args.curve:

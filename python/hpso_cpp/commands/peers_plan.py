@@ -12,7 +12,7 @@ import numpy as np
 from hpso_cpp import _checks
 from hpso_cpp.commands.common import (
     CliError,
-    _obstacle_kinds,
+    _map_record,
     _single_path_figures,
     _write_json,
     _write_path_files,
@@ -108,7 +108,7 @@ def command_plan_ompl(args: argparse.Namespace, planner: str, seed: int | None) 
         record["path_m"] = frame.to_world(result.path).tolist() if result.solved else []
         record["frame"] = frame.to_dict()
         record["length_m"] = result.length * resolution if result.solved else None
-        record.update(_obstacle_kinds(args, problem))
+        record.update(_map_record(args, problem))
         _write_json(args.json, record, "result")
     if result.solved:
         from hpso_cpp.plot.maps import length_label
