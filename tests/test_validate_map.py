@@ -245,3 +245,19 @@ def test_validate_plans_a_field_with_a_margin_and_walks_its_polygons(tmp_path: P
     assert record["safety_width_m"] == pytest.approx(width + 0.1) and record["margin_m"] == 0.05
     assert record["world_obstacles"] == len(fields.default_field().obstacles)
     assert record["field"] == fields.default_field().name
+
+
+def test_the_loop_stops_re_planning_only_alongside_a_short_finish_line() -> None:
+    from hpso_cpp.walking.loop import _at_finish, _signed_to_finish
+
+    field = fields.default_field()  # a FIRA finish line spans the field: the old rule
+    xs, ys = np.meshgrid(np.linspace(0, field.width, 15), np.linspace(0, field.height, 20))
+    for point in np.column_stack([xs.ravel(), ys.ravel()]):
+        assert _at_finish(field, point, 0.2) == (_signed_to_finish(field, point) <= 0.2)
+    # The line through a bitmap's goal point, one safety width long, across the last segment.
+    problem = make_problem(np.zeros((300, 200), np.uint8), start=(100, 270), finish=(100, 60))
+    short = field_from_problem(problem, np.array([[100.0, 270.0], [100.0, 60.0]]), name="m")
+    goal = np.array([1.005, 0.605])  # field metres, y down
+    assert _at_finish(short, goal, 0.2) and _at_finish(short, goal + [0.1, -0.3], 0.2)
+    assert not _at_finish(short, goal + [0.0, 0.5], 0.2)  # before the line
+    assert not _at_finish(short, goal + [0.8, -0.3], 0.2)  # beyond its extension, aside

@@ -17,7 +17,8 @@ has not changed since the last plan, unless ``skip_unchanged`` is off), and afte
 according to ``on_change`` (``"blocked"``: only when the remaining part of the current path now
 passes an obstacle closer than half the safety width; ``"any"``: after every change;
 ``"never"``). No re-plan is made once the robot believes it is within half a safety width of
-the finish line or beyond it; the follower then walks the last path across the line.
+the finish line or beyond it, alongside the line; the follower then walks the last path
+across the line.
 
 The map's edges count as obstacles for planning (its outermost cells are set), since a body
 centre that leaves the map ends the trial. On the rule fields the start point lies closer to
@@ -489,6 +490,18 @@ def _signed_to_finish(field: Field, point: npt.NDArray[np.float64]) -> float:
     return float(normal @ (point - a))
 
 
+def _at_finish(field: Field, point: npt.NDArray[np.float64], margin: float) -> bool:
+    """Whether ``point`` lies within ``margin`` before the finish line or beyond it, alongside
+    the line (its projection on the line within ``margin`` of the segment). A FIRA finish line
+    spans the field, so every point of the field is alongside it; the short line through a
+    bitmap map's goal point is not crossed by a detour that passes beyond its extension."""
+    a = np.asarray(field.finish[0], dtype=np.float64)
+    b = np.asarray(field.finish[1], dtype=np.float64)
+    length = float(np.hypot(*(b - a)))
+    along = float((point - a) @ (b - a)) / length
+    return _signed_to_finish(field, point) <= margin and -margin <= along <= length + margin
+
+
 def _initial_heading(field: Field) -> float:
     """Facing the finish line: along its normal, from the start side."""
     a = np.asarray(field.finish[0], dtype=np.float64)
@@ -662,7 +675,7 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
         changed = perception.observe(true_pose, believed())
         dirty = dirty or changed
         here = believed()
-        if _signed_to_finish(field, np.array([here.x, here.y])) <= stop_margin:
+        if _at_finish(field, np.array([here.x, here.y]), stop_margin):
             continue
         trigger = _trigger(config, steps_on_path, dirty, changed)
         if trigger == "check" and current is not None:
