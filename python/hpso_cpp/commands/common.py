@@ -14,7 +14,7 @@ import numpy as np
 from hpso_cpp import _core
 from hpso_cpp.fields import DEFAULT_RESOLUTION, DEFAULT_SAFETY_WIDTH_M
 from hpso_cpp.loaders import COLOUR_PALETTES
-from hpso_cpp.problems import GATE_POLICIES
+from hpso_cpp.problems import EDGES, GATE_POLICIES
 
 if TYPE_CHECKING:
     import numpy.typing as npt
@@ -103,7 +103,7 @@ def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--edge",
-        choices=("obstacle", "free"),
+        choices=tuple(EDGES),
         default="obstacle",
         help="what lies beyond the map's edge: an obstacle (the robot's safety band may not "
         "cross it; a FIRA robot that leaves the field fails its run) or free space",

@@ -165,9 +165,9 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
 def _map_value(key: str, value: Any, where: str) -> Any:
     """A ``[map]`` value checked as its option would check it; ValueError naming ``where``."""
     from hpso_cpp.loaders import COLOUR_PALETTES
-    from hpso_cpp.problems import GATE_POLICIES
+    from hpso_cpp.problems import EDGES, GATE_POLICIES
 
-    choices = {"edge": ("obstacle", "free"), "gate": GATE_POLICIES, "colours": COLOUR_PALETTES}
+    choices = {"edge": tuple(EDGES), "gate": GATE_POLICIES, "colours": COLOUR_PALETTES}
     if key in choices:
         if value not in choices[key]:
             raise ValueError(f"{where} must be one of {', '.join(choices[key])}, got {value!r}")
