@@ -267,7 +267,7 @@ def _random_field_problem(args: argparse.Namespace) -> tuple[_core.Problem, str,
     from hpso_cpp.problems import problem_from_field
 
     try:
-        field = random_field(args.random, args.preset, gate_only=args.gate_only)
+        field = random_field(args.random, args.preset or "adult", gate_only=args.gate_only)
     except RuntimeError as error:
         raise CliError(str(error)) from error
     from hpso_cpp.frames import MapFrame

@@ -49,8 +49,6 @@ def _command_field(args: argparse.Namespace) -> int:
         problem, source = load_problem(args)
         field: Field | None = None
     else:
-        if args.preset is None:
-            args.preset = "adult"
         problem, source, field = _random_field_problem(args)
     from hpso_cpp.frames import MapFrame
 
@@ -66,7 +64,7 @@ def _command_field(args: argparse.Namespace) -> int:
     if args.random is not None:
         summary["generator"] = {
             "seed": args.random,
-            "preset": args.preset,
+            "preset": args.preset or "adult",
             "gate_only": args.gate_only,
         }
     m = problem.map
