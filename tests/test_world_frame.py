@@ -267,3 +267,9 @@ def test_a_ros_maps_image_given_alone_is_named_with_its_yaml(
     assert "room.pgm is the image of the ROS map" in error and "room.yaml" in error
     assert main(["field", str(tmp_path / "room.yaml")]) == 0
     assert "WARNING" not in capsys.readouterr().err
+    # A resolution other than the YAML's, and unknown cells on an image, are refused.
+    assert main(["field", str(tmp_path / "room.yaml"), "--resolution", "0.05"]) == 0
+    assert main(["field", str(tmp_path / "room.yaml"), "--resolution", "0.1"]) == 2
+    assert "the ROS map's YAML gives its resolution, 0.05 m/px" in capsys.readouterr().err
+    assert main(["field", str(tmp_path / "room.pgm"), "--unknown-free"]) == 2
+    assert "only a ROS map (its YAML) has unknown cells" in capsys.readouterr().err

@@ -249,8 +249,9 @@ def load_map_problem(
     ------
     ValueError
         For a negative margin, a gate policy other than these, ``crawl`` on a map without
-        obstacle kinds (a grey image, a ROS map, ``.npy``), or ``colours`` on a map that is
-        not an image.
+        obstacle kinds (a grey image, a ROS map, ``.npy``), ``colours`` on a map that is
+        not an image, ``unknown_free`` on a map other than a ROS map, or a ``resolution``
+        other than a ROS map's own.
     """
     from hpso_cpp import fields, loaders
 
@@ -266,6 +267,8 @@ def load_map_problem(
     suffix = "" if path is None else path.suffix.lower()
     if colours is not None and (path is None or suffix in (".json", ".yaml", ".yml", ".npy")):
         raise ValueError("colours segments a colour image; this map is not one")
+    if unknown_free and suffix not in (".yaml", ".yml"):
+        raise ValueError("unknown_free: only a ROS map (its YAML) has unknown cells")
     if passable and colours is None and path is not None and suffix != ".json":
         raise ValueError(
             "gate 'crawl' needs obstacle kinds: a field (JSON or built-in) or a colour image "
@@ -290,6 +293,11 @@ def load_map_problem(
         )
     elif suffix in (".yaml", ".yml"):
         loaded = loaders.load_ros_map(path, unknown_is_obstacle=not unknown_free)
+        if resolution is not None and not math.isclose(resolution, loaded.resolution):
+            raise ValueError(
+                f"resolution: the ROS map's YAML gives its resolution, {loaded.resolution:g} "
+                "m/px; resolution is for images, .npy bitmaps and field descriptions"
+            )
     elif suffix == ".npy":
         checked = _checks.existing_file(path, "map file")
         loaded = loaders.from_array(np.load(checked, allow_pickle=False), resolution=res)
