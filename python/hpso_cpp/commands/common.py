@@ -56,7 +56,7 @@ def _add_map_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="+",
         metavar="X",
         help="start point X Y (or segment X0 Y0 X1 Y1), metres in the map's frame (pixels with "
-        "--pixels); required for maps other than FIRA fields",
+        "--pixels); plan and validate need it on maps other than FIRA fields",
     )
     goal = parser.add_mutually_exclusive_group()
     goal.add_argument(
