@@ -130,6 +130,7 @@ def test_validate_optimal_on_a_field(tmp_path: Path) -> None:
         (["--gate", "crawl"], "does not crawl"),
         (["--start", "100", "400"], "a field carries its own start"),
         (["--vision", "--edge", "free"], "--edge free: the camera loop"),
+        (["--vision", "--planner", "optimal"], "--planner optimal walks one exact"),
         (["--dynamics", "physics", "--margin", "0.1"], "--margin: the camera loop"),
     ],
 )

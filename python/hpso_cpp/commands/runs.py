@@ -193,6 +193,11 @@ def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
             "a field carries its own start, finish and safety width; --start, --finish "
             "and --safety-width are for bitmap maps"
         )
+    if args.vision and args.method.strip().lower() == "optimal":
+        raise CliError(
+            "--vision re-plans with a swarm planner as the robot sees more of the map; "
+            "--planner optimal walks one exact shortest path: use it without --vision"
+        )
     if (args.vision or args.dynamics == "physics") and args.edge != "obstacle":
         raise CliError(
             "--edge free: the camera loop and the physics biped keep the robot on the map "
