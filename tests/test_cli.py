@@ -72,6 +72,8 @@ def test_errors_are_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFi
     (tmp_path / "out.json").write_text(json.dumps([[1, 1], [5000, 1]]))
     assert main(["score", str(tmp_path / "out.json")]) == 2
     assert "path vertex 1 (5000.000, 1.000) m lies off the map" in capsys.readouterr().err
+    assert main(["score", str(tmp_path / "out.json"), "--pixels"]) == 2
+    assert "path vertex 1 (5000, 1) px lies off the map" in capsys.readouterr().err
     assert main(["field", "--start", "1", "2", "3"]) == 2
     assert "--start" in capsys.readouterr().err
 

@@ -132,7 +132,9 @@ def _command_score(args: argparse.Namespace) -> int:
     units = "px" if args.pixels else "m"
     read = read_path(args.path_file, units=units)
     _check_path_frame(args.path_file, read.frame, frame)
-    path = _path_on_map(read.points if args.pixels else frame.to_pixels(read.points), frame)
+    path = _path_on_map(
+        read.points if args.pixels else frame.to_pixels(read.points), frame, args.pixels
+    )
     result = path_fitness(problem, path)
     s = problem.map.resolution
     clearance = measures.path_clearance(problem.map, path)
@@ -197,18 +199,26 @@ def _command_score(args: argparse.Namespace) -> int:
 _ON_MAP_TOLERANCE_PX = 1e-3
 
 
-def _path_on_map(path_px: Any, frame: MapFrame) -> Any:
+def _path_on_map(path_px: Any, frame: MapFrame, pixels: bool) -> Any:
     """The path's vertices (pixels), each checked to lie on the map's cell centres within
-    :data:`_ON_MAP_TOLERANCE_PX` (a RequestError naming it in metres otherwise) and those
-    within the tolerance put on the edge cells' centres."""
-    from hpso_cpp.reachability import check_on_map
+    :data:`_ON_MAP_TOLERANCE_PX` (a RequestError naming it in metres, or in pixels when the
+    path was given in pixels, otherwise) and those within the tolerance put on the edge
+    cells' centres."""
+    from hpso_cpp.reachability import RequestError, check_on_map
 
     points = np.asarray(path_px, dtype=np.float64)
     upper = np.array([frame.width - 1.0, frame.height - 1.0])
     close = np.clip(points, 0.0, upper)
     for index, (point, nearest) in enumerate(zip(points, close)):
-        if np.abs(point - nearest).max() > _ON_MAP_TOLERANCE_PX:
-            check_on_map(f"path vertex {index}", point, frame)
+        if np.abs(point - nearest).max() <= _ON_MAP_TOLERANCE_PX:
+            continue
+        if pixels:
+            raise RequestError(
+                f"path vertex {index} ({point[0]:g}, {point[1]:g}) px lies off the map, whose "
+                f"cell centres span columns 0 .. {frame.width - 1} and rows 0 .. "
+                f"{frame.height - 1}"
+            )
+        check_on_map(f"path vertex {index}", point, frame)
     return close
 
 
