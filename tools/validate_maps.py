@@ -70,7 +70,7 @@ def main_cli() -> None:
                     _rate(camera["rows"][1]),
                 ]
                 print(
-                    f"| {path.name} | {start} -> {goal} | {walked['past_the_goal']['clear']} | "
+                    f"| {path.parent.name}/{path.name} | {start} -> {goal} | {walked['past_the_goal']['clear']} | "
                     + " | ".join(cells)
                     + f" | {camera_s:.1f} |",
                     flush=True,
