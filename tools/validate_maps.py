@@ -70,7 +70,8 @@ def main_cli() -> None:
                     _rate(camera["rows"][1]),
                 ]
                 print(
-                    f"| {path.parent.name}/{path.name} | {start} -> {goal} | {walked['past_the_goal']['clear']} | "
+                    f"| {path.parent.name}/{path.name} | {start} -> {goal} | "
+                    f"{walked['past_the_goal']['clear']} | "
                     + " | ".join(cells)
                     + f" | {camera_s:.1f} |",
                     flush=True,
