@@ -184,12 +184,12 @@ def _command_score(args: argparse.Namespace) -> int:
         f"T = {result.touch:g}, length {record['length_m']:.3f} m, w = "
         f"{record['safety_width_m']:.3f} m{pixels}; {near}"
     )
-    for end in ("start", "finish"):
+    for end, name in (("start", "start"), ("finish", request.goal_name)):
         offset = record.get(f"{end}_offset_m")
         if offset is not None:
             print(
                 f"  the path's {'first' if end == 'start' else 'last'} vertex is "
-                f"{offset:.3f} m from the {end}"
+                f"{offset:.3f} m from the {name}"
             )
     return 0
 
