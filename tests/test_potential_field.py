@@ -552,17 +552,34 @@ def test_fast_field_equals_the_reference_bit_for_bit(form: h.RepulsionForm) -> N
     assert components > (500 if form == h.RepulsionForm.BOUNDARY else 100)  # many kinds met
 
 
+def deviation(field: h.PotentialField, reference: h.PotentialField) -> tuple[float, float, float]:
+    """Largest repulsion error in units of q_R q_L (defaults), net angle p99 and mean (deg)."""
+    error = np.linalg.norm(field.repulsion - reference.repulsion, axis=2) / (1.0 * 0.1)
+    cos = np.clip(np.sum(field.net * reference.net, axis=2), -1.0, 1.0)
+    angle = np.degrees(np.arccos(cos))
+    return float(error.max()), float(np.percentile(angle, 99)), float(angle.mean())
+
+
 def test_fast_field_equals_the_reference_on_the_default_and_generated_fields() -> None:
-    """The fields the planners and the sweeps use: the default field and FIRA rule fields."""
+    """The fields the planners and the sweeps use: the default field and FIRA rule fields.
+
+    exact=True gives the reference's floats; the default stays within the stated tolerance.
+    """
     from hpso_cpp import generator
 
     problems = [h.default_problem()]
     problems += [h.problem_from_field(generator.random_field(seed, "adult")) for seed in (3, 11)]
     for problem in problems:
-        fast = h.compute_potential_field(problem.map, problem.finish)
         reference = _core.compute_potential_field_reference(problem.map, problem.finish)
-        assert same_bits(fast.net, reference.net)
-        assert same_bits(fast.repulsion, reference.repulsion)
+        exact = h.compute_potential_field(problem.map, problem.finish, h.FieldConfig(exact=True))
+        assert same_bits(exact.net, reference.net)
+        assert same_bits(exact.repulsion, reference.repulsion)
+        largest, angle_p99, angle_mean = deviation(
+            h.compute_potential_field(problem.map, problem.finish), reference
+        )
+        assert largest <= 0.06
+        assert angle_p99 <= 3.0
+        assert angle_mean <= 0.4
 
 
 def test_many_small_obstacles_take_the_coarse_far_field_unless_exact_is_asked() -> None:
@@ -576,7 +593,7 @@ def test_many_small_obstacles_take_the_coarse_far_field_unless_exact_is_asked() 
     assert same_bits(exact.repulsion, reference.repulsion)
     coarse = h.compute_potential_field(obstacle_map, finish)
     assert not same_bits(coarse.repulsion, reference.repulsion)
-    error = np.linalg.norm(coarse.repulsion - reference.repulsion, axis=2) / (1.0 * 0.1)
-    assert float(error.max()) <= 0.06
-    cos = np.clip(np.sum(coarse.net * reference.net, axis=2), -1.0, 1.0)
-    assert float(np.degrees(np.arccos(cos)).mean()) <= 0.4
+    largest, angle_p99, angle_mean = deviation(coarse, reference)
+    assert largest <= 0.06
+    assert angle_p99 <= 3.0
+    assert angle_mean <= 0.4

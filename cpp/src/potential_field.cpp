@@ -354,20 +354,21 @@ void inside_pushes(const ObstacleMap& map, const Obstacle& o, double charge,
 // for the next field with the same parameters.
 class OffsetDecayTable {
    public:
+    //! `pairs`: also the float rows of pairs() (for the float sweep), if they fit.
     static std::shared_ptr<const OffsetDecayTable> get(const FieldConfig& config, int rows,
-                                                       int cols, double limit2) {
+                                                       int cols, double limit2, bool pairs) {
         thread_local std::shared_ptr<const OffsetDecayTable> kept;
         if (kept && kept->tau_ == config.tau && kept->k_decay_ == config.k_decay &&
             kept->rows_ >= rows && kept->cols_ >= static_cast<std::size_t>(cols) &&
-            kept->limit2_ >= limit2) {
+            kept->limit2_ >= limit2 && (!pairs || kept->has_pairs())) {
             return kept;
         }
-        auto table = std::make_shared<const OffsetDecayTable>(config, rows, cols, limit2);
+        auto table = std::make_shared<const OffsetDecayTable>(config, rows, cols, limit2, pairs);
         if (static_cast<double>(rows) * cols <= static_cast<double>(1 << 21)) kept = table;
         return table;
     }
 
-    OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2)
+    OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2, bool pairs)
         : tau_(config.tau), k_decay_(config.k_decay), limit2_(limit2), rows_(rows),
           cols_(static_cast<std::size_t>(cols)) {
         table_.assign(static_cast<std::size_t>(rows) * cols_, 0.0);
@@ -386,17 +387,39 @@ class OffsetDecayTable {
                 if (b < rows && a < cols) table_[static_cast<std::size_t>(b) * cols_ + static_cast<std::size_t>(a)] = v;
             }
         }
+        const double pair_floats = 2.0 * rows * (2.0 * cols - 1.0);
+        if (pairs && pair_floats <= kMaxPairFloats) {
+            // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order.
+            pair_row_ = 2 * (2 * cols_ - 1);
+            pairs_.resize(static_cast<std::size_t>(rows) * pair_row_);
+            for (int a = 0; a < rows; ++a) {
+                const double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
+                float* p = pairs_.data() + static_cast<std::size_t>(a) * pair_row_ + 2 * (cols_ - 1);
+                for (int dx = -(cols - 1); dx < cols; ++dx) {
+                    const double v = t[std::abs(dx)];
+                    p[2 * dx] = static_cast<float>(v * dx);
+                    p[2 * dx + 1] = static_cast<float>(v);
+                }
+            }
+        }
     }
     //! h(d) / d for offsets (dx, |dy|), indexed by |dx|.
     [[nodiscard]] const double* row(int dy) const {
         return table_.data() + static_cast<std::size_t>(std::abs(dy)) * cols_;
     }
+    [[nodiscard]] bool has_pairs() const { return !pairs_.empty(); }
+    //! The floats (h/d dx, h/d) for offsets (dx, |dy|), indexed by 2 dx (dx may be negative).
+    [[nodiscard]] const float* pairs(int dy) const {
+        return pairs_.data() + static_cast<std::size_t>(std::abs(dy)) * pair_row_ + 2 * (cols_ - 1);
+    }
 
    private:
+    static constexpr double kMaxPairFloats = 1 << 22;  // 16 MiB
     double tau_, k_decay_, limit2_;
     int rows_;
-    std::size_t cols_;
+    std::size_t cols_, pair_row_ = 0;
     std::vector<double> table_;
+    std::vector<float> pairs_;
 };
 
 // One obstacle of the boundary form, prepared for the row sweep below.
@@ -451,7 +474,8 @@ class BoundarySweep {
             const double reach = std::floor(std::min(largest_radius, 1e9));
             const int rows = static_cast<int>(std::min(reach, map.height() - 1.0)) + 1;
             const int cols = static_cast<int>(std::min(reach, map.width() - 1.0)) + 1;
-            decay_ = OffsetDecayTable::get(config, rows, cols, size - 1.0);
+            decay_ = OffsetDecayTable::get(config, rows, cols, size - 1.0, !config.exact);
+            floats_ = !config.exact && decay_->has_pairs();
         }
         // Obstacles enter the sweep at their region's first row.
         starting_.resize(static_cast<std::size_t>(map.height()));
@@ -712,6 +736,19 @@ class BoundarySweep {
     void span(float* out, int u0, int u1, int v, int dy, const BoundaryObstacle& b) const {
         if (u0 > u1) return;
         float* px = out + 2 * static_cast<std::ptrdiff_t>(u0);
+        if (floats_) {
+            // Float arithmetic on the table's pairs (h/d dx, h/d): the pixels' x and y
+            // components in one stream, which the compiler vectorises.
+            const float* t = decay_->pairs(dy) + 2 * static_cast<std::ptrdiff_t>(u0 - v);
+            const auto sx = static_cast<float>(b.strength);
+            const auto sy = static_cast<float>(b.strength * dy);
+            const std::ptrdiff_t n = u1 - u0 + 1;
+            for (std::ptrdiff_t k = 0; k < n; ++k) {
+                px[2 * k] += sx * t[2 * k];
+                px[2 * k + 1] += sy * t[2 * k + 1];
+            }
+            return;
+        }
         if (decay_) {
             const double* factor = decay_->row(dy);
             const double sy = dy;
@@ -739,6 +776,7 @@ class BoundarySweep {
     std::vector<float> pushes_;
     FeatureTransform inner_;
     std::shared_ptr<const OffsetDecayTable> decay_;
+    bool floats_ = false;  // not exact: span in float arithmetic on decay_'s pairs
 };
 
 
@@ -1143,8 +1181,12 @@ class CoarseFarField {
 
 // Attraction as attraction_field computes it (the operations of attraction_direction, in the
 // same order, on plain doubles so that the compiler can vectorise across pixels).
+// `rounded`: the unit vector as v times magnitude / |v| (two divisions per pixel instead of
+// three; a unit in the last place of a double apart). The projection keeps its division,
+// which puts the target exactly on a pixel of the line, so that the line's own pixels keep 0.
 HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
-                                              const FieldConfig& config, int y0, int y1) {
+                                              const FieldConfig& config, int y0, int y1,
+                                              bool rounded = false) {
     const double magnitude = config.q_robot * config.q_line;
     const double ax = finish.a.x(), ay = finish.a.y(), bx = finish.b.x(), by = finish.b.y();
     const double dx = bx - ax, dy = by - ay;
@@ -1153,6 +1195,24 @@ HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& fin
     for (int y = y0; y < y1; ++y) {
         float* out = f.data.data() + 2 * static_cast<std::ptrdiff_t>(y) * f.width;
         const double py = y;
+        if (rounded) {
+            for (int x = 0; x < f.width; ++x) {
+                const double px = x;
+                const double q = ((px - ax) * dx + (py - ay) * dy) / len2;
+                const double t = point ? -1.0 : q;
+                double tx = ax + t * dx, ty = ay + t * dy;
+                tx = t > 1.0 ? bx : tx;
+                ty = t > 1.0 ? by : ty;
+                tx = t < 0.0 ? ax : tx;
+                ty = t < 0.0 ? ay : ty;
+                const double vx = tx - px, vy = ty - py;
+                const double n2 = vx * vx + vy * vy;
+                const double scale = magnitude / std::sqrt(n2);  // selected away where n2 == 0
+                out[2 * x] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vx);
+                out[2 * x + 1] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vy);
+            }
+            continue;
+        }
         for (int x = 0; x < f.width; ++x) {
             const double px = x;
             const double q = ((px - ax) * dx + (py - ay) * dy) / len2;
@@ -1206,6 +1266,42 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
             out[i + 1] = ly;
             doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
                                                     !(n2 < 1e280));
+        }
+        for (std::size_t k = 0; k < count; ++k) {
+            if (doubtful[k] == 0) continue;
+            const std::size_t i = i0 + 2 * k;
+            const double fx = double{a[i]} + double{r[i]};
+            const double fy = double{a[i + 1]} + double{r[i + 1]};
+            const double norm = std::hypot(fx, fy);
+            out[i] = norm > 0.0 ? static_cast<float>(fx / norm) : 0.0f;
+            out[i + 1] = norm > 0.0 ? static_cast<float>(fy / norm) : 0.0f;
+        }
+    }
+}
+
+// Eq. 6's normalisation in float arithmetic (a few units in the last place of a float from
+// the reference's): f = a + r, f / sqrt(f.f) four pixels at a time; where f.f could under- or
+// overflow a float, or f is 0, the reference's double arithmetic decides.
+void normalise_floats(const VectorField& attraction, const VectorField& repulsion,
+                      VectorField& net, int y0, int y1) {
+    constexpr std::size_t kChunk = 512;  // pixels per vectorised pass
+    const auto row = static_cast<std::size_t>(net.width);
+    const std::size_t pixels = static_cast<std::size_t>(y1) * row;
+    const float* a = attraction.data.data();
+    const float* r = repulsion.data.data();
+    float* out = net.data.data();
+    std::uint8_t doubtful[kChunk];
+    for (std::size_t begin = static_cast<std::size_t>(y0) * row; begin < pixels; begin += kChunk) {
+        const std::size_t count = std::min(kChunk, pixels - begin);
+        const std::size_t i0 = 2 * begin;
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t i = i0 + 2 * k;
+            const float fx = a[i] + r[i], fy = a[i + 1] + r[i + 1];
+            const float n2 = fx * fx + fy * fy;
+            const float inverse = 1.0f / std::sqrt(n2);
+            out[i] = fx * inverse;
+            out[i + 1] = fy * inverse;
+            doubtful[k] = static_cast<std::uint8_t>(!(n2 > 1e-30f) | !(n2 < 1e30f));
         }
         for (std::size_t k = 0; k < count; ++k) {
             if (doubtful[k] == 0) continue;
@@ -1384,10 +1480,15 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     const int bands = band_count(height, width, threads);
     Repulsion repulsion(map, config, coarse);
     repulsion.prepare(field.repulsion, map, config, bands);
+    const bool rounded = !config.exact;
     for_row_bands(height, width, [&](int y0, int y1) {
-        fill_attraction(field.attraction, finish, config, y0, y1);
+        fill_attraction(field.attraction, finish, config, y0, y1, rounded);
         repulsion.add_rows(field.repulsion, y0, y1);
-        normalise(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
+        if (rounded) {
+            normalise_floats(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
+        } else {
+            normalise(field.attraction, field.repulsion, field.net, y0, y1);
+        }
     }, bands);
     return field;
 }

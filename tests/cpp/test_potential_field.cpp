@@ -202,10 +202,46 @@ std::size_t differing(const VectorField& a, const VectorField& b) {
     return count;
 }
 
+// The largest differences of a float-arithmetic field from the reference: per component,
+// relative to the largest magnitude of the reference's field (repulsion, attraction), and
+// per component of the unit net vectors (where the reference's net force is not within
+// float rounding of cancelling: |a + r| above 1e-2 (|a| + |r|)).
+struct Rounding {
+    double repulsion = 0, attraction = 0, net = 0;
+};
+
+double largest_magnitude(const VectorField& f) {
+    double m = 0;
+    for (std::size_t i = 0; i < f.data.size(); i += 2) m = std::max(m, std::hypot(double{f.data[i]}, double{f.data[i + 1]}));
+    return m;
+}
+
+double largest_difference(const VectorField& a, const VectorField& b) {
+    double d = 0;
+    for (std::size_t i = 0; i < a.data.size(); ++i) d = std::max(d, std::abs(double{a.data[i]} - b.data[i]));
+    return d;
+}
+
+Rounding rounding(const PotentialField& f, const PotentialField& ref) {
+    Rounding r;
+    const double rep = largest_magnitude(ref.repulsion), att = largest_magnitude(ref.attraction);
+    r.repulsion = rep > 0 ? largest_difference(f.repulsion, ref.repulsion) / rep : largest_difference(f.repulsion, ref.repulsion);
+    r.attraction = att > 0 ? largest_difference(f.attraction, ref.attraction) / att : largest_difference(f.attraction, ref.attraction);
+    for (std::size_t i = 0; i < ref.net.data.size(); i += 2) {
+        const double ax = ref.attraction.data[i], ay = ref.attraction.data[i + 1];
+        const double rx = ref.repulsion.data[i], ry = ref.repulsion.data[i + 1];
+        if (std::hypot(ax + rx, ay + ry) <= 1e-2 * (std::hypot(ax, ay) + std::hypot(rx, ry))) continue;
+        r.net = std::max({r.net, std::abs(double{f.net.data[i]} - ref.net.data[i]),
+                          std::abs(double{f.net.data[i + 1]} - ref.net.data[i + 1])});
+    }
+    return r;
+}
+
 }  // namespace
 
 TEST_CASE("the fast field equals the reference bit for bit on seeded maps") {
     std::size_t pixels = 0, obstacles = 0, exact_by_default = 0;
+    Rounding worst;
     for (std::uint64_t seed = 1; seed <= 160; ++seed) {
         const ObstacleMap map = seeded_map(seed);
         FieldConfig config = seeded_config(seed);
@@ -221,18 +257,28 @@ TEST_CASE("the fast field equals the reference bit for bit on seeded maps") {
             CHECK(differing(fast.attraction, ref.attraction) == 0);
             CHECK(differing(fast.repulsion, ref.repulsion) == 0);
             CHECK(differing(fast.net, ref.net) == 0);
-            // A few obstacles (walls, rectangles): exact without asking too.
+            // A few obstacles (walls, rectangles): the same sum in float arithmetic without
+            // asking for exact, within float rounding of the reference.
             if (map.obstacles().size() <= 10) {
                 FieldConfig automatic = config;
                 automatic.exact = false;
-                CHECK(differing(compute_potential_field(map, finish, automatic).net, ref.net) == 0);
+                const PotentialField rounded = compute_potential_field(map, finish, automatic);
+                const Rounding r = rounding(rounded, ref);
+                CHECK(r.repulsion <= 1e-5);
+                CHECK(r.attraction <= 1e-6);
+                CHECK(r.net <= 2e-5);
+                worst.repulsion = std::max(worst.repulsion, r.repulsion);
+                worst.net = std::max(worst.net, r.net);
+                worst.attraction = std::max(worst.attraction, r.attraction);
                 ++exact_by_default;
             }
         }
         pixels += static_cast<std::size_t>(map.height() * map.width());
         obstacles += map.obstacles().size();
     }
-    MESSAGE("compared " << pixels << " pixels, " << obstacles << " obstacles");
+    MESSAGE("compared " << pixels << " pixels, " << obstacles << " obstacles; float rounding: "
+                        << "repulsion " << worst.repulsion << ", attraction " << worst.attraction
+                        << ", net " << worst.net);
     CHECK(obstacles > 2000);  // the seeded maps do reach the many-component regime
     CHECK(exact_by_default > 40);
 }
@@ -256,14 +302,24 @@ TEST_CASE("the fast field is the same on any number of threads") {
         const Segment finish = seeded_finish(seed, map);
         CAPTURE(seed);
         const PotentialField ref = detail::compute_potential_field_reference(map, finish, config);
+        FieldConfig exact = config;
+        exact.exact = true;
+        const PotentialField one = detail::compute_potential_field_on_threads(map, finish, config, 1);
+        CHECK(rounding(one, ref).repulsion <= 1e-5);
+        CHECK(rounding(one, ref).net <= 2e-5);
         for (const int threads : {1, 2, 3, 8}) {
             CAPTURE(threads);
             const PotentialField fast =
-                detail::compute_potential_field_on_threads(map, finish, config, threads);
+                detail::compute_potential_field_on_threads(map, finish, exact, threads);
             CHECK(differing(fast.repulsion, ref.repulsion) == 0);
             CHECK(differing(fast.net, ref.net) == 0);
+            const PotentialField rounded =
+                detail::compute_potential_field_on_threads(map, finish, config, threads);
+            CHECK(differing(rounded.repulsion, one.repulsion) == 0);
+            CHECK(differing(rounded.net, one.net) == 0);
         }
-        CHECK(differing(compute_potential_field(map, finish, config).net, ref.net) == 0);
+        CHECK(differing(compute_potential_field(map, finish, exact).net, ref.net) == 0);
+        CHECK(differing(compute_potential_field(map, finish, config).net, one.net) == 0);
     }
 }
 
@@ -289,12 +345,23 @@ TEST_CASE("the fast field keeps the reference's signed zeros and edge cases") {
     };
     for (std::size_t i = 0; i < cases.size(); ++i) {
         CAPTURE(i);
-        const PotentialField fast = compute_potential_field(cases[i].map, cases[i].finish, cases[i].config);
+        FieldConfig exact = cases[i].config;
+        exact.exact = true;
+        const PotentialField fast = compute_potential_field(cases[i].map, cases[i].finish, exact);
         const PotentialField ref =
             detail::compute_potential_field_reference(cases[i].map, cases[i].finish, cases[i].config);
         CHECK(differing(fast.attraction, ref.attraction) == 0);
         CHECK(differing(fast.repulsion, ref.repulsion) == 0);
         CHECK(differing(fast.net, ref.net) == 0);
+        // Float arithmetic (the default): within rounding, and no -0 in the attraction.
+        const PotentialField rounded = compute_potential_field(cases[i].map, cases[i].finish, cases[i].config);
+        const Rounding r = rounding(rounded, ref);
+        CHECK(r.attraction <= 1e-6);
+        CHECK(r.repulsion <= 1e-5);
+        CHECK(r.net <= 2e-5);
+        std::size_t negative_zeros = 0;
+        for (const float v : rounded.attraction.data) negative_zeros += std::signbit(v) && v == 0.0f ? 1 : 0;
+        CHECK(negative_zeros == 0);
     }
 }
 
@@ -407,7 +474,7 @@ TEST_CASE("the coarse far field stays within its stated tolerance of the referen
         CAPTURE(seed);
         const PotentialField coarse = detail::compute_potential_field_on_threads(map, finish, config, 0, true);
         const PotentialField ref = detail::compute_potential_field_reference(map, finish, config);
-        CHECK(differing(coarse.attraction, ref.attraction) == 0);
+        CHECK(rounding(coarse, ref).attraction <= 1e-6);
         const FieldDeviation d = deviation(coarse, ref, config);
         MESSAGE("seed " << seed << ": " << map.obstacles().size() << " obstacles, |dR| max "
                         << d.repulsion_max << " p99 " << d.repulsion_p99 << ", angle p99 "
