@@ -830,7 +830,7 @@ class CoarseFarField {
                 Source& p = sources_[members[0]];
                 const Obstacle& o = map.obstacles()[p.obstacle];
                 p.push = pushes_.size();
-                pushes_.resize(p.push + 2 * p.mask.size());
+                pushes_.resize(p.push + 2 * static_cast<std::size_t>(p.x1 - p.x0 + 1) * static_cast<std::size_t>(p.y1 - p.y0 + 1));
                 inside_pushes(map, o, p.charge, config, inner, pushes_.data() + p.push);
             });
         }
@@ -839,7 +839,7 @@ class CoarseFarField {
             Grid g;
             g.rows = (map.height() - 1) / c + 2;
             g.cols = (map.width() - 1) / c + 2;
-            g.values.assign(2 * static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols), 0.0);
+            g.values.assign(2 * static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols), 0.0f);
             grids_.push_back(std::move(g));
         }
     }
@@ -858,8 +858,9 @@ class CoarseFarField {
         const double outer = kNearReach * (1 << (level + 1));  // weight 0 beyond (not last)
         const double inner = kNearReach * (1 << (level - 1));  // weight 0 within
         const double diagonal = std::hypot(map_.width(), map_.height()) + c;
-        std::vector<double> stencil;
+        std::vector<float> stencil;
         std::vector<int> extent;
+        Batch batch;
         for_classes(level, [&](const std::size_t* members, std::size_t count) {
             const Source& p = sources_[members[0]];
             const double reach = std::min(last ? p.radius : outer, diagonal);
@@ -876,7 +877,7 @@ class CoarseFarField {
             }
             if (na > nb) return;
             const int width = cb - ca + 1;
-            stencil.assign(2 * static_cast<std::size_t>(nb - na + 1) * static_cast<std::size_t>(width), 0.0);
+            stencil.assign(2 * static_cast<std::size_t>(nb - na + 1) * static_cast<std::size_t>(width), 0.0f);
             const int pi = floor_div(p.y0, c), pj = floor_div(p.x0, c);
             const double reach2 = reach * reach, inner2 = inner * inner;
             bool any = false;
@@ -888,7 +889,9 @@ class CoarseFarField {
                 span[1] = -1;
                 const int y = (pi + ri) * c;
                 const std::int64_t ey = y < p.y0 ? p.y0 - y : (y > p.y1 ? y - p.y1 : 0);
-                double* row = stencil.data() + 2 * static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width);
+                float* row = stencil.data() + 2 * static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width);
+                // The row's nodes of non-zero weight, then their values in one batch.
+                batch.clear();
                 for (int rj = ca; rj <= cb; ++rj) {
                     const int x = (pj + rj) * c;
                     const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
@@ -896,12 +899,16 @@ class CoarseFarField {
                     if (static_cast<double>(d2) <= inner2 || static_cast<double>(d2) > reach2) continue;
                     const double weight = static_cast<std::size_t>(d2) < weight_size_ ? w[d2] : (last ? 1.0 : 0.0);
                     if (weight == 0.0) continue;
-                    const Vec2 v = value(p, x, y);
-                    row[2 * (rj - ca)] = weight * v.x();
-                    row[2 * (rj - ca) + 1] = weight * v.y();
+                    batch.add(x, rj - ca, weight);
                     span[0] = std::min(span[0], rj - ca);
                     span[1] = rj - ca;
                     any = true;
+                }
+                values(p, y, batch);
+                for (std::size_t k = 0; k < batch.size(); ++k) {
+                    const int at = batch.column[k];
+                    row[2 * at] = static_cast<float>(batch.weight[k] * batch.vx[k]);
+                    row[2 * at + 1] = static_cast<float>(batch.weight[k] * batch.vy[k]);
                 }
             }
             if (!any) return;
@@ -914,9 +921,9 @@ class CoarseFarField {
                     const int ja = std::max(0, bj + ca + span[0]);
                     const int jb = std::min(g.cols - 1, bj + ca + span[1]);
                     if (ja > jb) continue;
-                    const double* from = stencil.data() + 2 * (static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width) +
-                                                               static_cast<std::size_t>(ja - bj - ca));
-                    double* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
+                    const float* from = stencil.data() + 2 * (static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width) +
+                                                              static_cast<std::size_t>(ja - bj - ca));
+                    float* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
                                                         static_cast<std::size_t>(ja));
                     const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
                     for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
@@ -953,7 +960,7 @@ class CoarseFarField {
                     if (d2 >= weight_size_ || w0[d2] == 0.0) continue;
                     float* out = row + 2 * (dx + reach);
                     if (ex == 0 && ey == 0 && config_.repulsion == RepulsionForm::Boundary &&
-                        p.mask[static_cast<std::size_t>(dy * bw + dx)] != 0) {
+                        masks_[p.mask + static_cast<std::size_t>(dy * bw + dx)] != 0) {
                         const std::size_t at = p.push + 2 * static_cast<std::size_t>(dy * bw + dx);
                         if (!std::isnan(pushes_[at])) {
                             out[0] = pushes_[at];
@@ -988,14 +995,14 @@ class CoarseFarField {
         double charge = 0.0, strength = 0.0, radius = 0.0, radius2 = 0.0;
         Vec2 centroid = Vec2::Zero();
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
-        std::vector<std::uint8_t> mask;      // own pixels over the box (boundary form)
+        std::size_t mask = 0;                // offset in masks_ of its pixels over the box
         std::size_t edge = 0, edge_end = 0;  // its pixels that can be nearest (boundary form)
         std::size_t push = 0;      // its inside pushes over the box (boundary form, class firsts)
         std::size_t obstacle = 0;  // index in map.obstacles()
     };
     struct Grid {
         int rows = 0, cols = 0;
-        std::vector<double> values;  // (x, y) per node, node (i, j) at pixel (j 2^l, i 2^l)
+        std::vector<float> values;  // (x, y) per node, node (i, j) at pixel (j 2^l, i 2^l)
     };
 
     static int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
@@ -1014,7 +1021,11 @@ class CoarseFarField {
                 return static_cast<std::size_t>(h);
             }
         };
-        std::unordered_map<std::vector<std::int64_t>, int, Hash> shapes;
+        // Shapes by the hash of their key; equal hashes chain through next, keys compared.
+        std::unordered_map<std::uint64_t, int> first_shape;
+        std::vector<int> next;
+        std::vector<std::size_t> key_at;
+        std::vector<std::int64_t> keys, key;
         const auto& all = map_.obstacles();
         for (std::size_t i = 0; i < all.size(); ++i) {
             if (small[i] == 0) continue;
@@ -1030,7 +1041,7 @@ class CoarseFarField {
             s.radius = radius;
             s.radius2 = radius * radius;
             s.centroid = o.centroid;
-            std::vector<std::int64_t> key;
+            key.clear();
             if (config_.repulsion == RepulsionForm::Centroid) {
                 // Distances for the weights from the pixel the reference grows its region from.
                 s.x0 = s.x1 = static_cast<int>(std::floor(o.centroid.x()));
@@ -1045,7 +1056,8 @@ class CoarseFarField {
                 s.y0 = o.y;
                 s.x1 = o.x + o.width - 1;
                 s.y1 = o.y + o.height - 1;
-                s.mask.assign(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), 0);
+                s.mask = masks_.size();
+                masks_.resize(s.mask + static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), 0);
                 // The pixels that can be nearest from outside: those with a 4-neighbour in
                 // the map that is not the obstacle's (a step towards any outside point from
                 // another obstacle pixel would come closer), in scan order.
@@ -1053,7 +1065,7 @@ class CoarseFarField {
                 for (int y = s.y0; y <= s.y1; ++y) {
                     for (int x = s.x0; x <= s.x1; ++x) {
                         if (label_at(x, y) != o.label) continue;
-                        s.mask[static_cast<std::size_t>((y - s.y0) * o.width + (x - s.x0))] = 1;
+                        masks_[s.mask + static_cast<std::size_t>((y - s.y0) * o.width + (x - s.x0))] = 1;
                         const bool edge = (x > 0 && label_at(x - 1, y) != o.label) ||
                                           (x + 1 < W && label_at(x + 1, y) != o.label) ||
                                           (y > 0 && label_at(x, y - 1) != o.label) ||
@@ -1062,34 +1074,65 @@ class CoarseFarField {
                     }
                 }
                 s.edge_end = edge_.size();
+                // By column, then row: values() takes the first of equal distance.
+                std::sort(edge_.begin() + static_cast<std::ptrdiff_t>(s.edge), edge_.end());
                 s.obstacle = i;
                 // The inside push sees the map's edge: obstacles next to it are their own shape.
                 const bool inside = o.x > 0 && o.y > 0 && o.x + o.width < W && o.y + o.height < H;
                 key = {o.width, o.height, inside ? 0 : static_cast<std::int64_t>(o.label)};
-                key.insert(key.end(), s.mask.begin(), s.mask.end());
+                key.insert(key.end(), masks_.begin() + static_cast<std::ptrdiff_t>(s.mask), masks_.end());
             }
-            s.shape = shapes.emplace(std::move(key), static_cast<int>(shapes.size())).first->second;
+            const std::uint64_t hash = Hash{}(key);
+            const auto found = first_shape.find(hash);
+            int shape = found == first_shape.end() ? -1 : found->second;
+            while (shape >= 0) {
+                const std::size_t at = key_at[static_cast<std::size_t>(shape)];
+                if (key_at[static_cast<std::size_t>(shape) + 1] - at == key.size() &&
+                    std::equal(key.begin(), key.end(), keys.begin() + static_cast<std::ptrdiff_t>(at))) {
+                    break;
+                }
+                shape = next[static_cast<std::size_t>(shape)];
+            }
+            if (shape < 0) {  // a new shape, first in its hash's chain
+                shape = static_cast<int>(next.size());
+                next.push_back(found == first_shape.end() ? -1 : found->second);
+                first_shape[hash] = shape;
+                if (key_at.empty()) key_at.push_back(0);
+                keys.insert(keys.end(), key.begin(), key.end());
+                key_at.push_back(keys.size());
+            }
+            s.shape = shape;
             corners_.push_back({s.x0, s.y0});
             sources_.push_back(std::move(s));
         }
+        shape_count_ = next.size();
         decay_.emplace(config_, largest_radius, std::hypot(W, H));
     }
 
-    // Level l's classes: sources sorted by shape, then corner modulo 2^l, then label.
+    // Level l's classes: sources sorted by shape, then corner modulo 2^l (x, then y), then
+    // label: two stable counting sorts, by the corner's residue and then by shape.
     void classify(int level) {
         const int c = 1 << level;
-        std::vector<std::pair<std::uint64_t, std::size_t>> keyed(sources_.size());
-        for (std::size_t i = 0; i < sources_.size(); ++i) {
+        const std::size_t n = sources_.size();
+        std::vector<std::size_t> residue(n), by_residue(n), order(n), starts;
+        std::vector<std::size_t> count(static_cast<std::size_t>(c) * static_cast<std::size_t>(c) + 1, 0);
+        for (std::size_t i = 0; i < n; ++i) {
             const Source& s = sources_[i];
-            const auto rx = static_cast<std::uint64_t>(s.x0 - c * floor_div(s.x0, c));
-            const auto ry = static_cast<std::uint64_t>(s.y0 - c * floor_div(s.y0, c));
-            keyed[i] = {(static_cast<std::uint64_t>(s.shape) << 16) | (rx << 8) | ry, i};
+            const int rx = s.x0 - c * floor_div(s.x0, c), ry = s.y0 - c * floor_div(s.y0, c);
+            residue[i] = static_cast<std::size_t>(rx * c + ry);
+            ++count[residue[i] + 1];
         }
-        std::sort(keyed.begin(), keyed.end());
-        std::vector<std::size_t> order(keyed.size()), starts;
-        for (std::size_t k = 0; k < keyed.size(); ++k) {
-            order[k] = keyed[k].second;
-            if (k == 0 || keyed[k].first != keyed[k - 1].first) starts.push_back(k);
+        for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+        for (std::size_t i = 0; i < n; ++i) by_residue[count[residue[i]]++] = i;
+        std::vector<std::size_t> per_shape(shape_count_ + 1, 0);
+        for (std::size_t i = 0; i < n; ++i) ++per_shape[static_cast<std::size_t>(sources_[i].shape) + 1];
+        for (std::size_t k = 1; k < per_shape.size(); ++k) per_shape[k] += per_shape[k - 1];
+        for (const std::size_t i : by_residue) order[per_shape[static_cast<std::size_t>(sources_[i].shape)]++] = i;
+        for (std::size_t k = 0; k < n; ++k) {
+            if (k == 0 || sources_[order[k]].shape != sources_[order[k - 1]].shape ||
+                residue[order[k]] != residue[order[k - 1]]) {
+                starts.push_back(k);
+            }
         }
         starts.push_back(order.size());
         orders_.push_back(std::move(order));
@@ -1105,27 +1148,100 @@ class CoarseFarField {
         }
     }
 
+    // Each level's bilinear interpolation, in float: per level, the row's two node rows
+    // blended once (weights (1 - fy, fy)), then along x by the pixel's (1 - fx, fx).
     void interpolate(VectorField& f, int y0, int y1) const {
         const int W = map_.width();
+        std::vector<float> blended;
         for (int y = y0; y < y1; ++y) {
             float* out = f.data.data() + 2 * static_cast<std::ptrdiff_t>(y) * W;
-            for (int x = 0; x < W; ++x) {
-                double sx = 0.0, sy = 0.0;
-                for (int l = 1; l <= kCoarseLevels; ++l) {
-                    const Grid& g = grids_[static_cast<std::size_t>(l - 1)];
-                    const int c = 1 << l;
-                    const int i = y >> l, j = x >> l;
-                    const double fy = static_cast<double>(y - i * c) / c, fx = static_cast<double>(x - j * c) / c;
-                    const double* a = g.values.data() + 2 * (static_cast<std::size_t>(i) * static_cast<std::size_t>(g.cols) + static_cast<std::size_t>(j));
-                    const double* b = a + 2 * static_cast<std::size_t>(g.cols);
-                    const double w00 = (1.0 - fy) * (1.0 - fx), w01 = (1.0 - fy) * fx;
-                    const double w10 = fy * (1.0 - fx), w11 = fy * fx;
-                    sx += w00 * a[0] + w01 * a[2] + w10 * b[0] + w11 * b[2];
-                    sy += w00 * a[1] + w01 * a[3] + w10 * b[1] + w11 * b[3];
+            for (int l = 1; l <= kCoarseLevels; ++l) {
+                const Grid& g = grids_[static_cast<std::size_t>(l - 1)];
+                const int c = 1 << l;
+                const int i = y >> l;
+                const float fy = static_cast<float>(y - i * c) / static_cast<float>(c);
+                const float* a = g.values.data() + 2 * static_cast<std::size_t>(i) * static_cast<std::size_t>(g.cols);
+                const float* b = a + 2 * static_cast<std::size_t>(g.cols);
+                const auto n = 2 * static_cast<std::size_t>(g.cols);
+                blended.resize(n);
+                for (std::size_t k = 0; k < n; ++k) blended[k] = (1.0f - fy) * a[k] + fy * b[k];
+                const float step = 1.0f / static_cast<float>(c);
+                for (int x = 0; x < W; ++x) {
+                    const int j = x >> l;
+                    const float fx = static_cast<float>(x - j * c) * step;
+                    const float* p = blended.data() + 2 * static_cast<std::size_t>(j);
+                    out[2 * x] += (1.0f - fx) * p[0] + fx * p[2];
+                    out[2 * x + 1] += (1.0f - fx) * p[1] + fx * p[3];
                 }
-                out[2 * x] += static_cast<float>(sx);
-                out[2 * x + 1] += static_cast<float>(sy);
             }
+        }
+    }
+
+    // Nodes of one row for values(): their x, stencil column and weight; values() fills
+    // vx, vy.
+    struct Batch {
+        std::vector<int> x, column, best, nearest;
+        std::vector<double> weight, vx, vy;
+        void clear() {
+            x.clear();
+            column.clear();
+            weight.clear();
+        }
+        void add(int at, int stencil_column, double w) {
+            x.push_back(at);
+            column.push_back(stencil_column);
+            weight.push_back(w);
+        }
+        [[nodiscard]] std::size_t size() const { return x.size(); }
+    };
+
+    // value(s, x, y) for the batch's pixels of row y. The boundary form searches the
+    // nearest edge pixel for all of them at once (edge pixels by column, then row, so the
+    // first of equal distance is the reference's choice), in integers the compiler
+    // vectorises.
+    void values(const Source& s, int y, Batch& b) const {
+        const std::size_t n = b.size();
+        b.vx.resize(n);
+        b.vy.resize(n);
+        const bool small_offsets = map_.width() < 16384 && map_.height() < 16384;
+        if (config_.repulsion == RepulsionForm::Centroid || !small_offsets) {
+            for (std::size_t k = 0; k < n; ++k) {
+                const Vec2 v = value(s, b.x[k], y);
+                b.vx[k] = v.x();
+                b.vy[k] = v.y();
+            }
+            return;
+        }
+        b.best.assign(n, std::numeric_limits<int>::max());
+        b.nearest.assign(n, 0);
+        int* best = b.best.data();
+        int* nearest = b.nearest.data();
+        const int* xs = b.x.data();
+        const int ry = y - s.y0;
+        for (std::size_t e = s.edge; e < s.edge_end; ++e) {
+            const int ex = s.x0 + edge_[e][0];
+            const int dy = ry - edge_[e][1];
+            const int dy2 = dy * dy;
+            const int index = static_cast<int>(e);
+            for (std::size_t k = 0; k < n; ++k) {
+                const int dx = xs[k] - ex;
+                const int d2 = dx * dx + dy2;
+                const bool better = d2 < best[k];
+                best[k] = better ? d2 : best[k];
+                nearest[k] = better ? index : nearest[k];
+            }
+        }
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
+            const double d2 = best[k];
+            b.vx[k] = b.vy[k] = 0.0;
+            if (best[k] == 0 || d2 > s.radius2) continue;
+            const Vec2 r(xs[k] - s.x0 - q[0], ry - q[1]);
+            const Vec2 v = decay_->usable() && d2 < static_cast<double>(decay_->size())
+                               ? Vec2((s.strength * (*decay_)[static_cast<std::size_t>(best[k])]) * r)
+                               : repulsion(r, s.charge, config_);
+            b.vx[k] = v.x();
+            b.vy[k] = v.y();
         }
     }
 
@@ -1164,6 +1280,8 @@ class CoarseFarField {
     std::vector<std::array<int, 2>> corners_;  // (x0, y0) of each source, compact
     std::vector<std::array<int, 2>> edge_;  // relative to the source's corner
     std::vector<float> pushes_;
+    std::vector<std::uint8_t> masks_;  // each boundary source's own pixels over its box
+    std::size_t shape_count_ = 0;
     std::optional<DecayTable> decay_;
     std::size_t weight_size_ = 0;
     std::vector<double> weights_;  // (kCoarseLevels + 1) rows of weight_size_ entries
