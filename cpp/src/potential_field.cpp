@@ -801,6 +801,8 @@ constexpr int kCoarseLevels = 3;             // grids of 2, 4 and 8 px spacing
 constexpr double kNearReach = 3.0;           // px from the box where level 0 has weight 1
 constexpr int kSmallSide = 16;               // boundary form: box sides of a small obstacle
 constexpr double kExactVisitsPerPixel = 24;  // the exact sum beyond this: coarse far field
+constexpr int kSplatLevel = 3;               // levels from here spread their rare classes
+constexpr std::size_t kExactMembers = 2;     // classes of fewer members are rare
 
 class CoarseFarField {
    public:
@@ -858,51 +860,55 @@ class CoarseFarField {
         const double outer = kNearReach * (1 << (level + 1));  // weight 0 beyond (not last)
         const double inner = kNearReach * (1 << (level - 1));  // weight 0 within
         const double diagonal = std::hypot(map_.width(), map_.height()) + c;
-        std::vector<float> stencil;
-        std::vector<int> extent;
+        Stencil st;
         Batch batch;
-        for_classes(level, [&](const std::size_t* members, std::size_t count) {
-            const Source& p = sources_[members[0]];
+        // Node offsets from the corner's node that p's reach touches: rows [ra, rb], columns
+        // [ca, cb].
+        auto bounds = [&](const Source& p, int& ra, int& rb, int& ca, int& cb) {
             const double reach = std::min(last ? p.radius : outer, diagonal);
             const int r = static_cast<int>(std::ceil(reach));
             const int rx = p.x0 - c * floor_div(p.x0, c), ry = p.y0 - c * floor_div(p.y0, c);
-            // Node offsets from the corner's node that the reach touches.
-            const int ra = ceil_div(ry - r, c), rb = floor_div(ry + (p.y1 - p.y0) + r, c);
-            const int ca = ceil_div(rx - r, c), cb = floor_div(rx + (p.x1 - p.x0) + r, c);
-            int na = rb + 1, nb = ra - 1;  // the offsets some member needs in this band
-            for (std::size_t m = 0; m < count; ++m) {
-                const int bi = floor_div(corners_[members[m]][1], c);
-                na = std::min(na, std::max(ra, i0 - bi));
-                nb = std::max(nb, std::min(rb, i1 - 1 - bi));
-            }
-            if (na > nb) return;
-            const int width = cb - ca + 1;
-            stencil.assign(2 * static_cast<std::size_t>(nb - na + 1) * static_cast<std::size_t>(width), 0.0f);
+            ra = ceil_div(ry - r, c);
+            rb = floor_div(ry + (p.y1 - p.y0) + r, c);
+            ca = ceil_div(rx - r, c);
+            cb = floor_div(rx + (p.x1 - p.x0) + r, c);
+        };
+        // p's weighted values at the node offsets of rows [na, nb] (within its bounds).
+        auto evaluate = [&](const Source& p, int na, int nb) {
+            int ra = 0, rb = 0, cb = 0;
+            bounds(p, ra, rb, st.ca, cb);
+            st.na = std::max(na, ra);
+            st.nb = std::min(nb, rb);
+            st.any = false;
+            if (st.na > st.nb) return;
+            const double reach = std::min(last ? p.radius : outer, diagonal);
+            st.width = cb - st.ca + 1;
+            const auto rows = static_cast<std::size_t>(st.nb - st.na + 1);
+            st.values.assign(2 * rows * static_cast<std::size_t>(st.width), 0.0f);
             const int pi = floor_div(p.y0, c), pj = floor_div(p.x0, c);
             const double reach2 = reach * reach, inner2 = inner * inner;
-            bool any = false;
             // Per stencil row, the columns [first, last] (offsets from ca) holding a value.
-            extent.assign(2 * static_cast<std::size_t>(nb - na + 1), 0);
-            for (int ri = na; ri <= nb; ++ri) {
-                int* span = extent.data() + 2 * (ri - na);
-                span[0] = width;
+            st.extent.assign(2 * rows, 0);
+            for (int ri = st.na; ri <= st.nb; ++ri) {
+                int* span = st.extent.data() + 2 * (ri - st.na);
+                span[0] = st.width;
                 span[1] = -1;
                 const int y = (pi + ri) * c;
                 const std::int64_t ey = y < p.y0 ? p.y0 - y : (y > p.y1 ? y - p.y1 : 0);
-                float* row = stencil.data() + 2 * static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width);
+                float* row = st.values.data() + 2 * static_cast<std::size_t>(ri - st.na) * static_cast<std::size_t>(st.width);
                 // The row's nodes of non-zero weight, then their values in one batch.
                 batch.clear();
-                for (int rj = ca; rj <= cb; ++rj) {
+                for (int rj = st.ca; rj <= cb; ++rj) {
                     const int x = (pj + rj) * c;
                     const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
                     const std::int64_t d2 = ex * ex + ey * ey;
                     if (static_cast<double>(d2) <= inner2 || static_cast<double>(d2) > reach2) continue;
                     const double weight = static_cast<std::size_t>(d2) < weight_size_ ? w[d2] : (last ? 1.0 : 0.0);
                     if (weight == 0.0) continue;
-                    batch.add(x, rj - ca, weight);
-                    span[0] = std::min(span[0], rj - ca);
-                    span[1] = rj - ca;
-                    any = true;
+                    batch.add(x, rj - st.ca, weight);
+                    span[0] = std::min(span[0], rj - st.ca);
+                    span[1] = rj - st.ca;
+                    st.any = true;
                 }
                 values(p, y, batch);
                 for (std::size_t k = 0; k < batch.size(); ++k) {
@@ -911,25 +917,104 @@ class CoarseFarField {
                     row[2 * at + 1] = static_cast<float>(batch.weight[k] * batch.vy[k]);
                 }
             }
-            if (!any) return;
-            for (std::size_t m = 0; m < count; ++m) {
-                const auto& corner = corners_[members[m]];
-                const int bi = floor_div(corner[1], c), bj = floor_div(corner[0], c);
-                for (int ri = std::max(na, i0 - bi); ri <= std::min(nb, i1 - 1 - bi); ++ri) {
-                    if (bi + ri < 0 || bi + ri >= g.rows) continue;
-                    const int* span = extent.data() + 2 * (ri - na);
-                    const int ja = std::max(0, bj + ca + span[0]);
-                    const int jb = std::min(g.cols - 1, bj + ca + span[1]);
-                    if (ja > jb) continue;
-                    const float* from = stencil.data() + 2 * (static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width) +
-                                                              static_cast<std::size_t>(ja - bj - ca));
-                    float* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
-                                                        static_cast<std::size_t>(ja));
-                    const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
+        };
+        // Adds scale times the stencil with its corner's node at (bi, bj), rows in the band.
+        auto add = [&](int bi, int bj, float scale) {
+            for (int ri = std::max(st.na, i0 - bi); ri <= std::min(st.nb, i1 - 1 - bi); ++ri) {
+                if (bi + ri < 0 || bi + ri >= g.rows) continue;
+                const int* span = st.extent.data() + 2 * (ri - st.na);
+                const int ja = std::max(0, bj + st.ca + span[0]);
+                const int jb = std::min(g.cols - 1, bj + st.ca + span[1]);
+                if (ja > jb) continue;
+                const float* from = st.values.data() + 2 * (static_cast<std::size_t>(ri - st.na) * static_cast<std::size_t>(st.width) +
+                                                            static_cast<std::size_t>(ja - bj - st.ca));
+                float* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
+                                                    static_cast<std::size_t>(ja));
+                const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
+                if (scale == 1.0f) {
                     for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
+                } else {
+                    for (std::size_t k = 0; k < n; ++k) to[k] += scale * from[k];
                 }
             }
-        });
+        };
+        const auto& order = orders_[static_cast<std::size_t>(level)];
+        const auto& starts = class_starts_[static_cast<std::size_t>(level)];
+        auto members_of = [&](std::size_t k) { return order.data() + starts[k]; };
+        auto count_of = [&](std::size_t k) { return starts[k + 1] - starts[k]; };
+        auto shape_of = [&](std::size_t k) { return sources_[order[starts[k]]].shape; };
+        const std::size_t classes = starts.size() - 1;
+        for (std::size_t first = 0; first < classes;) {
+            // The shape's classes [first, end); its most numerous is evaluated first.
+            std::size_t end = first + 1;
+            while (end < classes && shape_of(end) == shape_of(first)) ++end;
+            std::size_t main = first;
+            for (std::size_t k = first; k < end; ++k) {
+                if (count_of(k) > count_of(main)) main = k;
+            }
+            const bool splat = level >= kSplatLevel;
+            auto spread = [&](std::size_t k) { return splat && k != main && count_of(k) < kExactMembers; };
+            // The rows of the main class's stencil that its members and the spread ones need.
+            int ra = 0, rb = 0, ca = 0, cb = 0;
+            bounds(sources_[members_of(main)[0]], ra, rb, ca, cb);
+            int na = rb + 1, nb = ra - 1;
+            for (std::size_t k = first; k < end; ++k) {
+                if (k != main && !spread(k)) continue;
+                const int margin = k == main ? 0 : 1;
+                for (std::size_t m = 0; m < count_of(k); ++m) {
+                    const int bi = floor_div(corners_[members_of(k)[m]][1], c);
+                    na = std::min(na, i0 - bi - margin);
+                    nb = std::max(nb, i1 - 1 - bi + margin);
+                }
+            }
+            evaluate(sources_[members_of(main)[0]], na, nb);
+            const Source& principal = sources_[members_of(main)[0]];
+            const int rx0 = principal.x0 - c * floor_div(principal.x0, c);
+            const int ry0 = principal.y0 - c * floor_div(principal.y0, c);
+            if (st.any) {
+                for (std::size_t m = 0; m < count_of(main); ++m) {
+                    const auto& corner = corners_[members_of(main)[m]];
+                    add(floor_div(corner[1], c), floor_div(corner[0], c), 1.0f);
+                }
+                // Rare classes: the main stencil moved by the corners' offset, spread
+                // bilinearly over the nearest node offsets (not in paper).
+                for (std::size_t k = first; k < end; ++k) {
+                    if (!spread(k)) continue;
+                    for (std::size_t m = 0; m < count_of(k); ++m) {
+                        const auto& corner = corners_[members_of(k)[m]];
+                        const int bi = floor_div(corner[1], c), bj = floor_div(corner[0], c);
+                        const int dx = corner[0] - bj * c - rx0, dy = corner[1] - bi * c - ry0;
+                        const float tx = static_cast<float>(std::abs(dx)) / static_cast<float>(c);
+                        const float ty = static_cast<float>(std::abs(dy)) / static_cast<float>(c);
+                        const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+                        add(bi, bj, (1.0f - tx) * (1.0f - ty));
+                        if (dx != 0) add(bi, bj + sx, tx * (1.0f - ty));
+                        if (dy != 0) add(bi + sy, bj, (1.0f - tx) * ty);
+                        if (dx != 0 && dy != 0) add(bi + sy, bj + sx, tx * ty);
+                    }
+                }
+            }
+            // The other classes: their own stencils.
+            for (std::size_t k = first; k < end; ++k) {
+                if (k == main || spread(k)) continue;
+                const std::size_t* members = members_of(k);
+                int ka = 0, kb = 0, kc = 0, kd = 0;
+                bounds(sources_[members[0]], ka, kb, kc, kd);
+                int a = kb + 1, b = ka - 1;
+                for (std::size_t m = 0; m < count_of(k); ++m) {
+                    const int bi = floor_div(corners_[members[m]][1], c);
+                    a = std::min(a, i0 - bi);
+                    b = std::max(b, i1 - 1 - bi);
+                }
+                evaluate(sources_[members[0]], a, b);
+                if (!st.any) continue;
+                for (std::size_t m = 0; m < count_of(k); ++m) {
+                    const auto& corner = corners_[members[m]];
+                    add(floor_div(corner[1], c), floor_div(corner[0], c), 1.0f);
+                }
+            }
+            first = end;
+        }
     }
 
     //! Adds rows [y0, y1) of the small obstacles' repulsion to f: level 0 class by class,
@@ -1176,6 +1261,15 @@ class CoarseFarField {
             }
         }
     }
+
+    // One class's weighted values at node offsets: rows [na, nb], columns from ca, width
+    // columns; per row the columns [extent[0], extent[1]] holding a value.
+    struct Stencil {
+        int na = 0, nb = -1, ca = 0, width = 0;
+        bool any = false;
+        std::vector<float> values;
+        std::vector<int> extent;
+    };
 
     // Nodes of one row for values(): their x, stencil column and weight; values() fills
     // vx, vy.
