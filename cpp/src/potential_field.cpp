@@ -3,8 +3,9 @@
 // Repulsion (eqs. 1-5) is summed over each obstacle's influence region only, so the exact cost
 // is the sum of the regions' areas (at most pixels x obstacles). The boundary form sweeps the
 // map row by row (BoundarySweep); the centroid form and the reference implementation of
-// both (detail::*_reference) go obstacle by obstacle. These reproduce the reference's floats
-// bit for bit, on any number of threads. When that sum would visit many times the map's
+// both (detail::*_reference) go obstacle by obstacle. With FieldConfig::exact these reproduce
+// the reference's floats bit for bit, on any number of threads; without, the sweep and the
+// normalisation run in float arithmetic. When that sum would visit many times the map's
 // pixels, the small obstacles' far field is summed on coarser grids instead
 // (CoarseFarField), within a stated tolerance. Attraction (section 2.2) and normalisation
 // (eq. 6) are one pass over the pixels.
@@ -794,7 +795,10 @@ class BoundarySweep {
 // Obstacles of one shape (the same pixels relative to their box corner, and for level l the
 // same corner modulo 2^l) have the same weighted values relative to their corner, so each
 // such class computes them once (a stencil) and adds the stencil for each member: the noise
-// and room maps hold a few hundred shapes among thousands of obstacles. Classes, and the
+// and room maps hold a few hundred shapes among thousands of obstacles. On the last level a
+// class of one member (kExactMembers) computes nothing: its obstacle adds the stencil of its
+// shape's most numerous class, moved by the corners' offset (under one spacing) and spread
+// bilinearly over the four nearest node offsets, which smooths it over one more spacing. Classes, and the
 // members within one, go in a fixed order, so every node and pixel sums in the same order on
 // any number of threads.
 constexpr int kCoarseLevels = 3;             // grids of 2, 4 and 8 px spacing
@@ -1024,6 +1028,7 @@ class CoarseFarField {
         const double* w0 = weights_.data();
         const int reach = static_cast<int>(std::ceil(2.0 * kNearReach));
         std::vector<float> stencil;
+        Batch batch;
         for_classes(0, [&](const std::size_t* members, std::size_t count) {
             const Source& p = sources_[members[0]];
             const int bw = p.x1 - p.x0 + 1, bh = p.y1 - p.y0 + 1;
@@ -1039,6 +1044,7 @@ class CoarseFarField {
             for (int dy = na; dy <= nb; ++dy) {
                 const std::int64_t ey = dy < 0 ? -dy : (dy >= bh ? dy - bh + 1 : 0);
                 float* row = stencil.data() + 2 * static_cast<std::size_t>(dy - na) * static_cast<std::size_t>(width);
+                batch.clear();
                 for (int dx = -reach; dx < bw + reach; ++dx) {
                     const std::int64_t ex = dx < 0 ? -dx : (dx >= bw ? dx - bw + 1 : 0);
                     const auto d2 = static_cast<std::size_t>(ex * ex + ey * ey);
@@ -1053,9 +1059,14 @@ class CoarseFarField {
                         }
                         continue;
                     }
-                    const Vec2 v = value(p, p.x0 + dx, p.y0 + dy);
-                    out[0] = static_cast<float>(w0[d2] == 1.0 ? v.x() : w0[d2] * v.x());
-                    out[1] = static_cast<float>(w0[d2] == 1.0 ? v.y() : w0[d2] * v.y());
+                    batch.add(p.x0 + dx, dx + reach, w0[d2]);
+                }
+                values(p, p.y0 + dy, batch);
+                for (std::size_t k = 0; k < batch.size(); ++k) {
+                    float* out = row + 2 * batch.column[k];
+                    const double weight = batch.weight[k];
+                    out[0] = static_cast<float>(weight == 1.0 ? batch.vx[k] : weight * batch.vx[k]);
+                    out[1] = static_cast<float>(weight == 1.0 ? batch.vy[k] : weight * batch.vy[k]);
                 }
             }
             for (std::size_t m = 0; m < count; ++m) {

@@ -220,7 +220,7 @@ struct Describe<PotentialFieldConfig> {
             HPSO_MEMBER(PotentialFieldConfig, cutoff,
                         "repulsion below cutoff * q_R * q_L is dropped (0 keeps all)"),
             HPSO_MEMBER(PotentialFieldConfig, exact,
-                        "true: no coarse-grid far field on maps with many obstacles"));
+                        "true: the reference's floats (no float arithmetic, no coarse-grid far field)"));
     }
 };
 

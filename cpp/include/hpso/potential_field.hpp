@@ -29,10 +29,11 @@ struct PotentialFieldConfig {
     //! not in paper: repulsion weaker than cutoff * q_R * q_L is dropped, which bounds each
     //! obstacle's influence region (eq. 5 decays but never reaches 0). 0 keeps all of it.
     double cutoff = 1e-3;
-    //! not in paper: false (the default) lets a map whose exact sum would visit more than
-    //! 24 times its pixels (many obstacles) sum the far part of its small obstacles'
-    //! repulsion on coarser grids (see repulsion_field); true always sums every obstacle at
-    //! every pixel of its influence region (detail::repulsion_field_reference's floats).
+    //! not in paper: false (the default) sums in float arithmetic (within float rounding of
+    //! the reference) and lets a map whose exact sum would visit more than 24 times its
+    //! pixels (many obstacles) sum the far part of its small obstacles' repulsion on coarser
+    //! grids (see repulsion_field); true always sums every obstacle at every pixel of its
+    //! influence region with detail::compute_potential_field_reference's floats, bit for bit.
     bool exact = false;
 
     void validate() const;  //!< throws InvalidArgument naming the bad field
@@ -74,13 +75,17 @@ struct VectorField {
 //! Exact (config.exact, or a map whose influence regions cover it fewer than 24 times): for
 //! every obstacle, the pixels within its influence radius (clipped to the map), so at worst
 //! pixels x obstacles; the boundary form adds, per row an obstacle reaches, work linear in
-//! the obstacle's bounding-box width (its exact nearest pixel). Floats as the reference's.
+//! the obstacle's bounding-box width (its exact nearest pixel). With config.exact the floats
+//! are the reference's; without, the boundary form adds eq. 5 in float arithmetic (a few
+//! float roundings apart).
 //!
 //! Otherwise the small obstacles (the centroid form: all; the boundary form: bounding box
 //! at most 16 px on each side) are split by the distance d from their box with weights that
 //! sum to 1: up to 3 px exactly at the pixels, fading out by 6 px; the rest on grids of 2, 4
 //! and 8 px spacing (each obstacle's exact value times the weight at the nodes, the 8 px
-//! grid taking all beyond 24 px), read back by bilinear interpolation. The cost is then
+//! grid taking all beyond 24 px; there an obstacle whose shape and corner modulo 8 px no
+//! other obstacle shares takes its shape's values moved by the corners' offset), read back
+//! by bilinear interpolation. The cost is then
 //! about 10^3 evaluations per small obstacle plus a few operations per pixel; the values
 //! differ from the exact ones by the interpolation error (tests/cpp/test_potential_field.cpp
 //! states the tolerance).
