@@ -589,7 +589,7 @@ class PotentialFieldConfig:
     @property
     def exact(self) -> bool:
         """
-        true: no coarse-grid far field on maps with many obstacles
+        true: the reference's floats (no float arithmetic, no coarse-grid far field)
         """
     @exact.setter
     def exact(self, arg0: bool) -> None:
