@@ -1404,12 +1404,12 @@ class CoarseFarField {
 
 // Attraction as attraction_field computes it (the operations of attraction_direction, in the
 // same order, on plain doubles so that the compiler can vectorise across pixels).
-// `rounded`: the unit vector as v times magnitude / |v| (two divisions per pixel instead of
+// kRounded: the unit vector as v times magnitude / |v| (two divisions per pixel instead of
 // three; a unit in the last place of a double apart). The projection keeps its division,
 // which puts the target exactly on a pixel of the line, so that the line's own pixels keep 0.
+template <bool kRounded>
 HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
-                                              const FieldConfig& config, int y0, int y1,
-                                              bool rounded = false) {
+                                              const FieldConfig& config, int y0, int y1) {
     const double magnitude = config.q_robot * config.q_line;
     const double ax = finish.a.x(), ay = finish.a.y(), bx = finish.b.x(), by = finish.b.y();
     const double dx = bx - ax, dy = by - ay;
@@ -1418,24 +1418,6 @@ HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& fin
     for (int y = y0; y < y1; ++y) {
         float* out = f.data.data() + 2 * static_cast<std::ptrdiff_t>(y) * f.width;
         const double py = y;
-        if (rounded) {
-            for (int x = 0; x < f.width; ++x) {
-                const double px = x;
-                const double q = ((px - ax) * dx + (py - ay) * dy) / len2;
-                const double t = point ? -1.0 : q;
-                double tx = ax + t * dx, ty = ay + t * dy;
-                tx = t > 1.0 ? bx : tx;
-                ty = t > 1.0 ? by : ty;
-                tx = t < 0.0 ? ax : tx;
-                ty = t < 0.0 ? ay : ty;
-                const double vx = tx - px, vy = ty - py;
-                const double n2 = vx * vx + vy * vy;
-                const double scale = magnitude / std::sqrt(n2);  // selected away where n2 == 0
-                out[2 * x] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vx);
-                out[2 * x + 1] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vy);
-            }
-            continue;
-        }
         for (int x = 0; x < f.width; ++x) {
             const double px = x;
             const double q = ((px - ax) * dx + (py - ay) * dy) / len2;
@@ -1446,21 +1428,31 @@ HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& fin
             tx = t < 0.0 ? ax : tx;
             ty = t < 0.0 ? ay : ty;
             const double vx = tx - px, vy = ty - py;
-            const double n = std::sqrt(vx * vx + vy * vy);
-            const double qx = vx / n, qy = vy / n;  // selected away where n == 0
-            const double ux = n == 0.0 ? 0.0 : qx, uy = n == 0.0 ? 0.0 : qy;
             // 0 + float(...) as the reference adds to a zero field (turns -0 into +0).
-            out[2 * x] = 0.0f + static_cast<float>(magnitude * ux);
-            out[2 * x + 1] = 0.0f + static_cast<float>(magnitude * uy);
+            if constexpr (kRounded) {
+                const double n2 = vx * vx + vy * vy;
+                const double scale = magnitude / std::sqrt(n2);  // selected away where n2 == 0
+                out[2 * x] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vx);
+                out[2 * x + 1] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vy);
+            } else {
+                const double n = std::sqrt(vx * vx + vy * vy);
+                const double qx = vx / n, qy = vy / n;  // selected away where n == 0
+                const double ux = n == 0.0 ? 0.0 : qx, uy = n == 0.0 ? 0.0 : qy;
+                out[2 * x] = 0.0f + static_cast<float>(magnitude * ux);
+                out[2 * x + 1] = 0.0f + static_cast<float>(magnitude * uy);
+            }
         }
     }
 }
 
-// Eq. 6's normalisation, float(f / hypot(f)) per component, bit for bit. f / sqrt(fx^2 + fy^2),
-// computed with one reciprocal, is within a few units in the last place of f / hypot(f), so
-// where the float of every double in a relative band much wider than that is the same float,
-// it is the reference's float; elsewhere (and where the squares could under- or overflow, or
-// f is 0) hypot decides.
+// Eq. 6's normalisation. Exact (kFloats false): float(f / hypot(f)) per component, bit for
+// bit. f / sqrt(fx^2 + fy^2), computed with one reciprocal, is within a few units in the last
+// place of f / hypot(f), so where the float of every double in a relative band much wider
+// than that is the same float, it is the reference's float; elsewhere (and where the squares
+// could under- or overflow, or f is 0) hypot decides. kFloats: in float arithmetic (a few
+// units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) four
+// pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
+template <bool kFloats>
 void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
                int y0, int y1) {
     constexpr double kSlack = 64.0 * std::numeric_limits<double>::epsilon();
@@ -1476,55 +1468,28 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
         const std::size_t i0 = 2 * begin;
         for (std::size_t k = 0; k < count; ++k) {
             const std::size_t i = i0 + 2 * k;
-            const double fx = double{a[i]} + double{r[i]};
-            const double fy = double{a[i + 1]} + double{r[i + 1]};
-            const double n2 = fx * fx + fy * fy;
-            const double inverse = 1.0 / std::sqrt(n2);  // within the slack too
-            const double qx = fx * inverse, qy = fy * inverse;
-            const float lx = static_cast<float>(qx * (1.0 - kSlack));
-            const float hx = static_cast<float>(qx * (1.0 + kSlack));
-            const float ly = static_cast<float>(qy * (1.0 - kSlack));
-            const float hy = static_cast<float>(qy * (1.0 + kSlack));
-            out[i] = lx;
-            out[i + 1] = ly;
-            doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
-                                                    !(n2 < 1e280));
-        }
-        for (std::size_t k = 0; k < count; ++k) {
-            if (doubtful[k] == 0) continue;
-            const std::size_t i = i0 + 2 * k;
-            const double fx = double{a[i]} + double{r[i]};
-            const double fy = double{a[i + 1]} + double{r[i + 1]};
-            const double norm = std::hypot(fx, fy);
-            out[i] = norm > 0.0 ? static_cast<float>(fx / norm) : 0.0f;
-            out[i + 1] = norm > 0.0 ? static_cast<float>(fy / norm) : 0.0f;
-        }
-    }
-}
-
-// Eq. 6's normalisation in float arithmetic (a few units in the last place of a float from
-// the reference's): f = a + r, f / sqrt(f.f) four pixels at a time; where f.f could under- or
-// overflow a float, or f is 0, the reference's double arithmetic decides.
-void normalise_floats(const VectorField& attraction, const VectorField& repulsion,
-                      VectorField& net, int y0, int y1) {
-    constexpr std::size_t kChunk = 512;  // pixels per vectorised pass
-    const auto row = static_cast<std::size_t>(net.width);
-    const std::size_t pixels = static_cast<std::size_t>(y1) * row;
-    const float* a = attraction.data.data();
-    const float* r = repulsion.data.data();
-    float* out = net.data.data();
-    std::uint8_t doubtful[kChunk];
-    for (std::size_t begin = static_cast<std::size_t>(y0) * row; begin < pixels; begin += kChunk) {
-        const std::size_t count = std::min(kChunk, pixels - begin);
-        const std::size_t i0 = 2 * begin;
-        for (std::size_t k = 0; k < count; ++k) {
-            const std::size_t i = i0 + 2 * k;
-            const float fx = a[i] + r[i], fy = a[i + 1] + r[i + 1];
-            const float n2 = fx * fx + fy * fy;
-            const float inverse = 1.0f / std::sqrt(n2);
-            out[i] = fx * inverse;
-            out[i + 1] = fy * inverse;
-            doubtful[k] = static_cast<std::uint8_t>(!(n2 > 1e-30f) | !(n2 < 1e30f));
+            if constexpr (kFloats) {
+                const float fx = a[i] + r[i], fy = a[i + 1] + r[i + 1];
+                const float n2 = fx * fx + fy * fy;
+                const float inverse = 1.0f / std::sqrt(n2);
+                out[i] = fx * inverse;
+                out[i + 1] = fy * inverse;
+                doubtful[k] = static_cast<std::uint8_t>(!(n2 > 1e-30f) | !(n2 < 1e30f));
+            } else {
+                const double fx = double{a[i]} + double{r[i]};
+                const double fy = double{a[i + 1]} + double{r[i + 1]};
+                const double n2 = fx * fx + fy * fy;
+                const double inverse = 1.0 / std::sqrt(n2);  // within the slack too
+                const double qx = fx * inverse, qy = fy * inverse;
+                const float lx = static_cast<float>(qx * (1.0 - kSlack));
+                const float hx = static_cast<float>(qx * (1.0 + kSlack));
+                const float ly = static_cast<float>(qy * (1.0 - kSlack));
+                const float hy = static_cast<float>(qy * (1.0 + kSlack));
+                out[i] = lx;
+                out[i + 1] = ly;
+                doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
+                                                        !(n2 < 1e280));
+            }
         }
         for (std::size_t k = 0; k < count; ++k) {
             if (doubtful[k] == 0) continue;
@@ -1678,7 +1643,7 @@ VectorField attraction_field(int height, int width, const Segment& finish,
     require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     VectorField f = zero_field(height, width);
-    for_row_bands(height, width, [&](int y0, int y1) { fill_attraction(f, finish, config, y0, y1); });
+    for_row_bands(height, width, [&](int y0, int y1) { fill_attraction<false>(f, finish, config, y0, y1); });
     return f;
 }
 
@@ -1705,12 +1670,14 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     repulsion.prepare(field.repulsion, map, config, bands);
     const bool rounded = !config.exact;
     for_row_bands(height, width, [&](int y0, int y1) {
-        fill_attraction(field.attraction, finish, config, y0, y1, rounded);
-        repulsion.add_rows(field.repulsion, y0, y1);
         if (rounded) {
-            normalise_floats(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
+            fill_attraction<true>(field.attraction, finish, config, y0, y1);
+            repulsion.add_rows(field.repulsion, y0, y1);
+            normalise<true>(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
         } else {
-            normalise(field.attraction, field.repulsion, field.net, y0, y1);
+            fill_attraction<false>(field.attraction, finish, config, y0, y1);
+            repulsion.add_rows(field.repulsion, y0, y1);
+            normalise<false>(field.attraction, field.repulsion, field.net, y0, y1);
         }
     }, bands);
     return field;
