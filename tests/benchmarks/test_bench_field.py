@@ -11,9 +11,9 @@ The maps are generated here, of the kinds of the scaling targets: the default fi
 random512-10-0), a 512 x 512 room grid with a door in every wall (like MovingAI's 8room
 maps), 8 walls on 2000 x 2000 px and 40 000 single-pixel specks on 1000 x 1000 px. Each is
 timed with the field (``compute_potential_field``: the float sum, and on the noise, room and
-speck maps the coarse far field of their small obstacles), with the exact sum (``FieldConfig(exact=True)``,
-the same run's baseline for the field), with the whole planning context (field and fitness
-evaluator) and with the per-obstacle reference implementation
+speck maps the coarse far field of their small obstacles), with the exact sum
+(``FieldConfig(exact=True)``, the same run's baseline for the field), with the whole planning
+context (field and fitness evaluator) and with the per-obstacle reference implementation
 (``_core.compute_potential_field_reference``, equal bit for bit to the exact sum).
 """
 
