@@ -3,8 +3,9 @@
 // Repulsion (eqs. 1-5) is summed over each obstacle's influence region only, so the exact cost
 // is the sum of the regions' areas (at most pixels x obstacles). The boundary form sweeps the
 // map row by row (BoundarySweep); the centroid form and the reference implementation of
-// both (detail::*_reference) go obstacle by obstacle. These reproduce the reference's floats
-// bit for bit, on any number of threads. When that sum would visit many times the map's
+// both (detail::*_reference) go obstacle by obstacle. With FieldConfig::exact these reproduce
+// the reference's floats bit for bit, on any number of threads; without, the sweep and the
+// normalisation run in float arithmetic. When that sum would visit many times the map's
 // pixels, the small obstacles' far field is summed on coarser grids instead
 // (CoarseFarField), within a stated tolerance. Attraction (section 2.2) and normalisation
 // (eq. 6) are one pass over the pixels.
@@ -354,20 +355,21 @@ void inside_pushes(const ObstacleMap& map, const Obstacle& o, double charge,
 // for the next field with the same parameters.
 class OffsetDecayTable {
    public:
+    //! `pairs`: also the float rows of pairs() (for the float sweep), if they fit.
     static std::shared_ptr<const OffsetDecayTable> get(const FieldConfig& config, int rows,
-                                                       int cols, double limit2) {
+                                                       int cols, double limit2, bool pairs) {
         thread_local std::shared_ptr<const OffsetDecayTable> kept;
         if (kept && kept->tau_ == config.tau && kept->k_decay_ == config.k_decay &&
             kept->rows_ >= rows && kept->cols_ >= static_cast<std::size_t>(cols) &&
-            kept->limit2_ >= limit2) {
+            kept->limit2_ >= limit2 && (!pairs || kept->has_pairs())) {
             return kept;
         }
-        auto table = std::make_shared<const OffsetDecayTable>(config, rows, cols, limit2);
+        auto table = std::make_shared<const OffsetDecayTable>(config, rows, cols, limit2, pairs);
         if (static_cast<double>(rows) * cols <= static_cast<double>(1 << 21)) kept = table;
         return table;
     }
 
-    OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2)
+    OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2, bool pairs)
         : tau_(config.tau), k_decay_(config.k_decay), limit2_(limit2), rows_(rows),
           cols_(static_cast<std::size_t>(cols)) {
         table_.assign(static_cast<std::size_t>(rows) * cols_, 0.0);
@@ -386,17 +388,39 @@ class OffsetDecayTable {
                 if (b < rows && a < cols) table_[static_cast<std::size_t>(b) * cols_ + static_cast<std::size_t>(a)] = v;
             }
         }
+        const double pair_floats = 2.0 * rows * (2.0 * cols - 1.0);
+        if (pairs && pair_floats <= kMaxPairFloats) {
+            // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order.
+            pair_row_ = 2 * (2 * cols_ - 1);
+            pairs_.resize(static_cast<std::size_t>(rows) * pair_row_);
+            for (int a = 0; a < rows; ++a) {
+                const double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
+                float* p = pairs_.data() + static_cast<std::size_t>(a) * pair_row_ + 2 * (cols_ - 1);
+                for (int dx = -(cols - 1); dx < cols; ++dx) {
+                    const double v = t[std::abs(dx)];
+                    p[2 * dx] = static_cast<float>(v * dx);
+                    p[2 * dx + 1] = static_cast<float>(v);
+                }
+            }
+        }
     }
     //! h(d) / d for offsets (dx, |dy|), indexed by |dx|.
     [[nodiscard]] const double* row(int dy) const {
         return table_.data() + static_cast<std::size_t>(std::abs(dy)) * cols_;
     }
+    [[nodiscard]] bool has_pairs() const { return !pairs_.empty(); }
+    //! The floats (h/d dx, h/d) for offsets (dx, |dy|), indexed by 2 dx (dx may be negative).
+    [[nodiscard]] const float* pairs(int dy) const {
+        return pairs_.data() + static_cast<std::size_t>(std::abs(dy)) * pair_row_ + 2 * (cols_ - 1);
+    }
 
    private:
+    static constexpr double kMaxPairFloats = 1 << 22;  // 16 MiB
     double tau_, k_decay_, limit2_;
     int rows_;
-    std::size_t cols_;
+    std::size_t cols_, pair_row_ = 0;
     std::vector<double> table_;
+    std::vector<float> pairs_;
 };
 
 // One obstacle of the boundary form, prepared for the row sweep below.
@@ -451,7 +475,8 @@ class BoundarySweep {
             const double reach = std::floor(std::min(largest_radius, 1e9));
             const int rows = static_cast<int>(std::min(reach, map.height() - 1.0)) + 1;
             const int cols = static_cast<int>(std::min(reach, map.width() - 1.0)) + 1;
-            decay_ = OffsetDecayTable::get(config, rows, cols, size - 1.0);
+            decay_ = OffsetDecayTable::get(config, rows, cols, size - 1.0, !config.exact);
+            floats_ = !config.exact && decay_->has_pairs();
         }
         // Obstacles enter the sweep at their region's first row.
         starting_.resize(static_cast<std::size_t>(map.height()));
@@ -712,6 +737,19 @@ class BoundarySweep {
     void span(float* out, int u0, int u1, int v, int dy, const BoundaryObstacle& b) const {
         if (u0 > u1) return;
         float* px = out + 2 * static_cast<std::ptrdiff_t>(u0);
+        if (floats_) {
+            // Float arithmetic on the table's pairs (h/d dx, h/d): the pixels' x and y
+            // components in one stream, which the compiler vectorises.
+            const float* t = decay_->pairs(dy) + 2 * static_cast<std::ptrdiff_t>(u0 - v);
+            const auto sx = static_cast<float>(b.strength);
+            const auto sy = static_cast<float>(b.strength * dy);
+            const std::ptrdiff_t n = u1 - u0 + 1;
+            for (std::ptrdiff_t k = 0; k < n; ++k) {
+                px[2 * k] += sx * t[2 * k];
+                px[2 * k + 1] += sy * t[2 * k + 1];
+            }
+            return;
+        }
         if (decay_) {
             const double* factor = decay_->row(dy);
             const double sy = dy;
@@ -739,6 +777,7 @@ class BoundarySweep {
     std::vector<float> pushes_;
     FeatureTransform inner_;
     std::shared_ptr<const OffsetDecayTable> decay_;
+    bool floats_ = false;  // not exact: span in float arithmetic on decay_'s pairs
 };
 
 
@@ -756,13 +795,18 @@ class BoundarySweep {
 // Obstacles of one shape (the same pixels relative to their box corner, and for level l the
 // same corner modulo 2^l) have the same weighted values relative to their corner, so each
 // such class computes them once (a stencil) and adds the stencil for each member: the noise
-// and room maps hold a few hundred shapes among thousands of obstacles. Classes, and the
+// and room maps hold a few hundred shapes among thousands of obstacles. On the last level a
+// class of one member (kExactMembers) computes nothing: its obstacle adds the stencil of its
+// shape's most numerous class, moved by the corners' offset (under one spacing) and spread
+// bilinearly over the four nearest node offsets, which smooths it over one more spacing. Classes, and the
 // members within one, go in a fixed order, so every node and pixel sums in the same order on
 // any number of threads.
 constexpr int kCoarseLevels = 3;             // grids of 2, 4 and 8 px spacing
 constexpr double kNearReach = 3.0;           // px from the box where level 0 has weight 1
 constexpr int kSmallSide = 16;               // boundary form: box sides of a small obstacle
 constexpr double kExactVisitsPerPixel = 24;  // the exact sum beyond this: coarse far field
+constexpr int kSplatLevel = 3;               // levels from here spread their rare classes
+constexpr std::size_t kExactMembers = 2;     // classes of fewer members are rare
 
 class CoarseFarField {
    public:
@@ -792,7 +836,7 @@ class CoarseFarField {
                 Source& p = sources_[members[0]];
                 const Obstacle& o = map.obstacles()[p.obstacle];
                 p.push = pushes_.size();
-                pushes_.resize(p.push + 2 * p.mask.size());
+                pushes_.resize(p.push + 2 * static_cast<std::size_t>(p.x1 - p.x0 + 1) * static_cast<std::size_t>(p.y1 - p.y0 + 1));
                 inside_pushes(map, o, p.charge, config, inner, pushes_.data() + p.push);
             });
         }
@@ -801,7 +845,7 @@ class CoarseFarField {
             Grid g;
             g.rows = (map.height() - 1) / c + 2;
             g.cols = (map.width() - 1) / c + 2;
-            g.values.assign(2 * static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols), 0.0);
+            g.values.assign(2 * static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols), 0.0f);
             grids_.push_back(std::move(g));
         }
     }
@@ -820,71 +864,161 @@ class CoarseFarField {
         const double outer = kNearReach * (1 << (level + 1));  // weight 0 beyond (not last)
         const double inner = kNearReach * (1 << (level - 1));  // weight 0 within
         const double diagonal = std::hypot(map_.width(), map_.height()) + c;
-        std::vector<double> stencil;
-        std::vector<int> extent;
-        for_classes(level, [&](const std::size_t* members, std::size_t count) {
-            const Source& p = sources_[members[0]];
+        Stencil st;
+        Batch batch;
+        // Node offsets from the corner's node that p's reach touches: rows [ra, rb], columns
+        // [ca, cb].
+        auto bounds = [&](const Source& p, int& ra, int& rb, int& ca, int& cb) {
             const double reach = std::min(last ? p.radius : outer, diagonal);
             const int r = static_cast<int>(std::ceil(reach));
             const int rx = p.x0 - c * floor_div(p.x0, c), ry = p.y0 - c * floor_div(p.y0, c);
-            // Node offsets from the corner's node that the reach touches.
-            const int ra = ceil_div(ry - r, c), rb = floor_div(ry + (p.y1 - p.y0) + r, c);
-            const int ca = ceil_div(rx - r, c), cb = floor_div(rx + (p.x1 - p.x0) + r, c);
-            int na = rb + 1, nb = ra - 1;  // the offsets some member needs in this band
-            for (std::size_t m = 0; m < count; ++m) {
-                const int bi = floor_div(corners_[members[m]][1], c);
-                na = std::min(na, std::max(ra, i0 - bi));
-                nb = std::max(nb, std::min(rb, i1 - 1 - bi));
-            }
-            if (na > nb) return;
-            const int width = cb - ca + 1;
-            stencil.assign(2 * static_cast<std::size_t>(nb - na + 1) * static_cast<std::size_t>(width), 0.0);
+            ra = ceil_div(ry - r, c);
+            rb = floor_div(ry + (p.y1 - p.y0) + r, c);
+            ca = ceil_div(rx - r, c);
+            cb = floor_div(rx + (p.x1 - p.x0) + r, c);
+        };
+        // p's weighted values at the node offsets of rows [na, nb] (within its bounds).
+        auto evaluate = [&](const Source& p, int na, int nb) {
+            int ra = 0, rb = 0, cb = 0;
+            bounds(p, ra, rb, st.ca, cb);
+            st.na = std::max(na, ra);
+            st.nb = std::min(nb, rb);
+            st.any = false;
+            if (st.na > st.nb) return;
+            const double reach = std::min(last ? p.radius : outer, diagonal);
+            st.width = cb - st.ca + 1;
+            const auto rows = static_cast<std::size_t>(st.nb - st.na + 1);
+            st.values.assign(2 * rows * static_cast<std::size_t>(st.width), 0.0f);
             const int pi = floor_div(p.y0, c), pj = floor_div(p.x0, c);
             const double reach2 = reach * reach, inner2 = inner * inner;
-            bool any = false;
             // Per stencil row, the columns [first, last] (offsets from ca) holding a value.
-            extent.assign(2 * static_cast<std::size_t>(nb - na + 1), 0);
-            for (int ri = na; ri <= nb; ++ri) {
-                int* span = extent.data() + 2 * (ri - na);
-                span[0] = width;
+            st.extent.assign(2 * rows, 0);
+            for (int ri = st.na; ri <= st.nb; ++ri) {
+                int* span = st.extent.data() + 2 * (ri - st.na);
+                span[0] = st.width;
                 span[1] = -1;
                 const int y = (pi + ri) * c;
                 const std::int64_t ey = y < p.y0 ? p.y0 - y : (y > p.y1 ? y - p.y1 : 0);
-                double* row = stencil.data() + 2 * static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width);
-                for (int rj = ca; rj <= cb; ++rj) {
+                float* row = st.values.data() + 2 * static_cast<std::size_t>(ri - st.na) * static_cast<std::size_t>(st.width);
+                // The row's nodes of non-zero weight, then their values in one batch.
+                batch.clear();
+                for (int rj = st.ca; rj <= cb; ++rj) {
                     const int x = (pj + rj) * c;
                     const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
                     const std::int64_t d2 = ex * ex + ey * ey;
                     if (static_cast<double>(d2) <= inner2 || static_cast<double>(d2) > reach2) continue;
                     const double weight = static_cast<std::size_t>(d2) < weight_size_ ? w[d2] : (last ? 1.0 : 0.0);
                     if (weight == 0.0) continue;
-                    const Vec2 v = value(p, x, y);
-                    row[2 * (rj - ca)] = weight * v.x();
-                    row[2 * (rj - ca) + 1] = weight * v.y();
-                    span[0] = std::min(span[0], rj - ca);
-                    span[1] = rj - ca;
-                    any = true;
+                    batch.add(x, rj - st.ca, weight);
+                    span[0] = std::min(span[0], rj - st.ca);
+                    span[1] = rj - st.ca;
+                    st.any = true;
+                }
+                values(p, y, batch);
+                for (std::size_t k = 0; k < batch.size(); ++k) {
+                    const int at = batch.column[k];
+                    row[2 * at] = static_cast<float>(batch.weight[k] * batch.vx[k]);
+                    row[2 * at + 1] = static_cast<float>(batch.weight[k] * batch.vy[k]);
                 }
             }
-            if (!any) return;
-            for (std::size_t m = 0; m < count; ++m) {
-                const auto& corner = corners_[members[m]];
-                const int bi = floor_div(corner[1], c), bj = floor_div(corner[0], c);
-                for (int ri = std::max(na, i0 - bi); ri <= std::min(nb, i1 - 1 - bi); ++ri) {
-                    if (bi + ri < 0 || bi + ri >= g.rows) continue;
-                    const int* span = extent.data() + 2 * (ri - na);
-                    const int ja = std::max(0, bj + ca + span[0]);
-                    const int jb = std::min(g.cols - 1, bj + ca + span[1]);
-                    if (ja > jb) continue;
-                    const double* from = stencil.data() + 2 * (static_cast<std::size_t>(ri - na) * static_cast<std::size_t>(width) +
-                                                               static_cast<std::size_t>(ja - bj - ca));
-                    double* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
-                                                        static_cast<std::size_t>(ja));
-                    const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
+        };
+        // Adds scale times the stencil with its corner's node at (bi, bj), rows in the band.
+        auto add = [&](int bi, int bj, float scale) {
+            for (int ri = std::max(st.na, i0 - bi); ri <= std::min(st.nb, i1 - 1 - bi); ++ri) {
+                if (bi + ri < 0 || bi + ri >= g.rows) continue;
+                const int* span = st.extent.data() + 2 * (ri - st.na);
+                const int ja = std::max(0, bj + st.ca + span[0]);
+                const int jb = std::min(g.cols - 1, bj + st.ca + span[1]);
+                if (ja > jb) continue;
+                const float* from = st.values.data() + 2 * (static_cast<std::size_t>(ri - st.na) * static_cast<std::size_t>(st.width) +
+                                                            static_cast<std::size_t>(ja - bj - st.ca));
+                float* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
+                                                    static_cast<std::size_t>(ja));
+                const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
+                if (scale == 1.0f) {
                     for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
+                } else {
+                    for (std::size_t k = 0; k < n; ++k) to[k] += scale * from[k];
                 }
             }
-        });
+        };
+        const auto& order = orders_[static_cast<std::size_t>(level)];
+        const auto& starts = class_starts_[static_cast<std::size_t>(level)];
+        auto members_of = [&](std::size_t k) { return order.data() + starts[k]; };
+        auto count_of = [&](std::size_t k) { return starts[k + 1] - starts[k]; };
+        auto shape_of = [&](std::size_t k) { return sources_[order[starts[k]]].shape; };
+        const std::size_t classes = starts.size() - 1;
+        for (std::size_t first = 0; first < classes;) {
+            // The shape's classes [first, end); its most numerous is evaluated first.
+            std::size_t end = first + 1;
+            while (end < classes && shape_of(end) == shape_of(first)) ++end;
+            std::size_t main = first;
+            for (std::size_t k = first; k < end; ++k) {
+                if (count_of(k) > count_of(main)) main = k;
+            }
+            const bool splat = level >= kSplatLevel;
+            auto spread = [&](std::size_t k) { return splat && k != main && count_of(k) < kExactMembers; };
+            // The rows of the main class's stencil that its members and the spread ones need.
+            int ra = 0, rb = 0, ca = 0, cb = 0;
+            bounds(sources_[members_of(main)[0]], ra, rb, ca, cb);
+            int na = rb + 1, nb = ra - 1;
+            for (std::size_t k = first; k < end; ++k) {
+                if (k != main && !spread(k)) continue;
+                const int margin = k == main ? 0 : 1;
+                for (std::size_t m = 0; m < count_of(k); ++m) {
+                    const int bi = floor_div(corners_[members_of(k)[m]][1], c);
+                    na = std::min(na, i0 - bi - margin);
+                    nb = std::max(nb, i1 - 1 - bi + margin);
+                }
+            }
+            evaluate(sources_[members_of(main)[0]], na, nb);
+            const Source& principal = sources_[members_of(main)[0]];
+            const int rx0 = principal.x0 - c * floor_div(principal.x0, c);
+            const int ry0 = principal.y0 - c * floor_div(principal.y0, c);
+            if (st.any) {
+                for (std::size_t m = 0; m < count_of(main); ++m) {
+                    const auto& corner = corners_[members_of(main)[m]];
+                    add(floor_div(corner[1], c), floor_div(corner[0], c), 1.0f);
+                }
+                // Rare classes: the main stencil moved by the corners' offset, spread
+                // bilinearly over the nearest node offsets (not in paper).
+                for (std::size_t k = first; k < end; ++k) {
+                    if (!spread(k)) continue;
+                    for (std::size_t m = 0; m < count_of(k); ++m) {
+                        const auto& corner = corners_[members_of(k)[m]];
+                        const int bi = floor_div(corner[1], c), bj = floor_div(corner[0], c);
+                        const int dx = corner[0] - bj * c - rx0, dy = corner[1] - bi * c - ry0;
+                        const float tx = static_cast<float>(std::abs(dx)) / static_cast<float>(c);
+                        const float ty = static_cast<float>(std::abs(dy)) / static_cast<float>(c);
+                        const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+                        add(bi, bj, (1.0f - tx) * (1.0f - ty));
+                        if (dx != 0) add(bi, bj + sx, tx * (1.0f - ty));
+                        if (dy != 0) add(bi + sy, bj, (1.0f - tx) * ty);
+                        if (dx != 0 && dy != 0) add(bi + sy, bj + sx, tx * ty);
+                    }
+                }
+            }
+            // The other classes: their own stencils.
+            for (std::size_t k = first; k < end; ++k) {
+                if (k == main || spread(k)) continue;
+                const std::size_t* members = members_of(k);
+                int ka = 0, kb = 0, kc = 0, kd = 0;
+                bounds(sources_[members[0]], ka, kb, kc, kd);
+                int a = kb + 1, b = ka - 1;
+                for (std::size_t m = 0; m < count_of(k); ++m) {
+                    const int bi = floor_div(corners_[members[m]][1], c);
+                    a = std::min(a, i0 - bi);
+                    b = std::max(b, i1 - 1 - bi);
+                }
+                evaluate(sources_[members[0]], a, b);
+                if (!st.any) continue;
+                for (std::size_t m = 0; m < count_of(k); ++m) {
+                    const auto& corner = corners_[members[m]];
+                    add(floor_div(corner[1], c), floor_div(corner[0], c), 1.0f);
+                }
+            }
+            first = end;
+        }
     }
 
     //! Adds rows [y0, y1) of the small obstacles' repulsion to f: level 0 class by class,
@@ -894,6 +1028,7 @@ class CoarseFarField {
         const double* w0 = weights_.data();
         const int reach = static_cast<int>(std::ceil(2.0 * kNearReach));
         std::vector<float> stencil;
+        Batch batch;
         for_classes(0, [&](const std::size_t* members, std::size_t count) {
             const Source& p = sources_[members[0]];
             const int bw = p.x1 - p.x0 + 1, bh = p.y1 - p.y0 + 1;
@@ -909,13 +1044,14 @@ class CoarseFarField {
             for (int dy = na; dy <= nb; ++dy) {
                 const std::int64_t ey = dy < 0 ? -dy : (dy >= bh ? dy - bh + 1 : 0);
                 float* row = stencil.data() + 2 * static_cast<std::size_t>(dy - na) * static_cast<std::size_t>(width);
+                batch.clear();
                 for (int dx = -reach; dx < bw + reach; ++dx) {
                     const std::int64_t ex = dx < 0 ? -dx : (dx >= bw ? dx - bw + 1 : 0);
                     const auto d2 = static_cast<std::size_t>(ex * ex + ey * ey);
                     if (d2 >= weight_size_ || w0[d2] == 0.0) continue;
                     float* out = row + 2 * (dx + reach);
                     if (ex == 0 && ey == 0 && config_.repulsion == RepulsionForm::Boundary &&
-                        p.mask[static_cast<std::size_t>(dy * bw + dx)] != 0) {
+                        masks_[p.mask + static_cast<std::size_t>(dy * bw + dx)] != 0) {
                         const std::size_t at = p.push + 2 * static_cast<std::size_t>(dy * bw + dx);
                         if (!std::isnan(pushes_[at])) {
                             out[0] = pushes_[at];
@@ -923,9 +1059,14 @@ class CoarseFarField {
                         }
                         continue;
                     }
-                    const Vec2 v = value(p, p.x0 + dx, p.y0 + dy);
-                    out[0] = static_cast<float>(w0[d2] == 1.0 ? v.x() : w0[d2] * v.x());
-                    out[1] = static_cast<float>(w0[d2] == 1.0 ? v.y() : w0[d2] * v.y());
+                    batch.add(p.x0 + dx, dx + reach, w0[d2]);
+                }
+                values(p, p.y0 + dy, batch);
+                for (std::size_t k = 0; k < batch.size(); ++k) {
+                    float* out = row + 2 * batch.column[k];
+                    const double weight = batch.weight[k];
+                    out[0] = static_cast<float>(weight == 1.0 ? batch.vx[k] : weight * batch.vx[k]);
+                    out[1] = static_cast<float>(weight == 1.0 ? batch.vy[k] : weight * batch.vy[k]);
                 }
             }
             for (std::size_t m = 0; m < count; ++m) {
@@ -950,14 +1091,14 @@ class CoarseFarField {
         double charge = 0.0, strength = 0.0, radius = 0.0, radius2 = 0.0;
         Vec2 centroid = Vec2::Zero();
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
-        std::vector<std::uint8_t> mask;      // own pixels over the box (boundary form)
+        std::size_t mask = 0;                // offset in masks_ of its pixels over the box
         std::size_t edge = 0, edge_end = 0;  // its pixels that can be nearest (boundary form)
         std::size_t push = 0;      // its inside pushes over the box (boundary form, class firsts)
         std::size_t obstacle = 0;  // index in map.obstacles()
     };
     struct Grid {
         int rows = 0, cols = 0;
-        std::vector<double> values;  // (x, y) per node, node (i, j) at pixel (j 2^l, i 2^l)
+        std::vector<float> values;  // (x, y) per node, node (i, j) at pixel (j 2^l, i 2^l)
     };
 
     static int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
@@ -976,7 +1117,11 @@ class CoarseFarField {
                 return static_cast<std::size_t>(h);
             }
         };
-        std::unordered_map<std::vector<std::int64_t>, int, Hash> shapes;
+        // Shapes by the hash of their key; equal hashes chain through next, keys compared.
+        std::unordered_map<std::uint64_t, int> first_shape;
+        std::vector<int> next;
+        std::vector<std::size_t> key_at;
+        std::vector<std::int64_t> keys, key;
         const auto& all = map_.obstacles();
         for (std::size_t i = 0; i < all.size(); ++i) {
             if (small[i] == 0) continue;
@@ -992,7 +1137,7 @@ class CoarseFarField {
             s.radius = radius;
             s.radius2 = radius * radius;
             s.centroid = o.centroid;
-            std::vector<std::int64_t> key;
+            key.clear();
             if (config_.repulsion == RepulsionForm::Centroid) {
                 // Distances for the weights from the pixel the reference grows its region from.
                 s.x0 = s.x1 = static_cast<int>(std::floor(o.centroid.x()));
@@ -1007,7 +1152,8 @@ class CoarseFarField {
                 s.y0 = o.y;
                 s.x1 = o.x + o.width - 1;
                 s.y1 = o.y + o.height - 1;
-                s.mask.assign(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), 0);
+                s.mask = masks_.size();
+                masks_.resize(s.mask + static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), 0);
                 // The pixels that can be nearest from outside: those with a 4-neighbour in
                 // the map that is not the obstacle's (a step towards any outside point from
                 // another obstacle pixel would come closer), in scan order.
@@ -1015,7 +1161,7 @@ class CoarseFarField {
                 for (int y = s.y0; y <= s.y1; ++y) {
                     for (int x = s.x0; x <= s.x1; ++x) {
                         if (label_at(x, y) != o.label) continue;
-                        s.mask[static_cast<std::size_t>((y - s.y0) * o.width + (x - s.x0))] = 1;
+                        masks_[s.mask + static_cast<std::size_t>((y - s.y0) * o.width + (x - s.x0))] = 1;
                         const bool edge = (x > 0 && label_at(x - 1, y) != o.label) ||
                                           (x + 1 < W && label_at(x + 1, y) != o.label) ||
                                           (y > 0 && label_at(x, y - 1) != o.label) ||
@@ -1024,34 +1170,65 @@ class CoarseFarField {
                     }
                 }
                 s.edge_end = edge_.size();
+                // By column, then row: values() takes the first of equal distance.
+                std::sort(edge_.begin() + static_cast<std::ptrdiff_t>(s.edge), edge_.end());
                 s.obstacle = i;
                 // The inside push sees the map's edge: obstacles next to it are their own shape.
                 const bool inside = o.x > 0 && o.y > 0 && o.x + o.width < W && o.y + o.height < H;
                 key = {o.width, o.height, inside ? 0 : static_cast<std::int64_t>(o.label)};
-                key.insert(key.end(), s.mask.begin(), s.mask.end());
+                key.insert(key.end(), masks_.begin() + static_cast<std::ptrdiff_t>(s.mask), masks_.end());
             }
-            s.shape = shapes.emplace(std::move(key), static_cast<int>(shapes.size())).first->second;
+            const std::uint64_t hash = Hash{}(key);
+            const auto found = first_shape.find(hash);
+            int shape = found == first_shape.end() ? -1 : found->second;
+            while (shape >= 0) {
+                const std::size_t at = key_at[static_cast<std::size_t>(shape)];
+                if (key_at[static_cast<std::size_t>(shape) + 1] - at == key.size() &&
+                    std::equal(key.begin(), key.end(), keys.begin() + static_cast<std::ptrdiff_t>(at))) {
+                    break;
+                }
+                shape = next[static_cast<std::size_t>(shape)];
+            }
+            if (shape < 0) {  // a new shape, first in its hash's chain
+                shape = static_cast<int>(next.size());
+                next.push_back(found == first_shape.end() ? -1 : found->second);
+                first_shape[hash] = shape;
+                if (key_at.empty()) key_at.push_back(0);
+                keys.insert(keys.end(), key.begin(), key.end());
+                key_at.push_back(keys.size());
+            }
+            s.shape = shape;
             corners_.push_back({s.x0, s.y0});
             sources_.push_back(std::move(s));
         }
+        shape_count_ = next.size();
         decay_.emplace(config_, largest_radius, std::hypot(W, H));
     }
 
-    // Level l's classes: sources sorted by shape, then corner modulo 2^l, then label.
+    // Level l's classes: sources sorted by shape, then corner modulo 2^l (x, then y), then
+    // label: two stable counting sorts, by the corner's residue and then by shape.
     void classify(int level) {
         const int c = 1 << level;
-        std::vector<std::pair<std::uint64_t, std::size_t>> keyed(sources_.size());
-        for (std::size_t i = 0; i < sources_.size(); ++i) {
+        const std::size_t n = sources_.size();
+        std::vector<std::size_t> residue(n), by_residue(n), order(n), starts;
+        std::vector<std::size_t> count(static_cast<std::size_t>(c) * static_cast<std::size_t>(c) + 1, 0);
+        for (std::size_t i = 0; i < n; ++i) {
             const Source& s = sources_[i];
-            const auto rx = static_cast<std::uint64_t>(s.x0 - c * floor_div(s.x0, c));
-            const auto ry = static_cast<std::uint64_t>(s.y0 - c * floor_div(s.y0, c));
-            keyed[i] = {(static_cast<std::uint64_t>(s.shape) << 16) | (rx << 8) | ry, i};
+            const int rx = s.x0 - c * floor_div(s.x0, c), ry = s.y0 - c * floor_div(s.y0, c);
+            residue[i] = static_cast<std::size_t>(rx * c + ry);
+            ++count[residue[i] + 1];
         }
-        std::sort(keyed.begin(), keyed.end());
-        std::vector<std::size_t> order(keyed.size()), starts;
-        for (std::size_t k = 0; k < keyed.size(); ++k) {
-            order[k] = keyed[k].second;
-            if (k == 0 || keyed[k].first != keyed[k - 1].first) starts.push_back(k);
+        for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+        for (std::size_t i = 0; i < n; ++i) by_residue[count[residue[i]]++] = i;
+        std::vector<std::size_t> per_shape(shape_count_ + 1, 0);
+        for (std::size_t i = 0; i < n; ++i) ++per_shape[static_cast<std::size_t>(sources_[i].shape) + 1];
+        for (std::size_t k = 1; k < per_shape.size(); ++k) per_shape[k] += per_shape[k - 1];
+        for (const std::size_t i : by_residue) order[per_shape[static_cast<std::size_t>(sources_[i].shape)]++] = i;
+        for (std::size_t k = 0; k < n; ++k) {
+            if (k == 0 || sources_[order[k]].shape != sources_[order[k - 1]].shape ||
+                residue[order[k]] != residue[order[k - 1]]) {
+                starts.push_back(k);
+            }
         }
         starts.push_back(order.size());
         orders_.push_back(std::move(order));
@@ -1067,27 +1244,109 @@ class CoarseFarField {
         }
     }
 
+    // Each level's bilinear interpolation, in float: per level, the row's two node rows
+    // blended once (weights (1 - fy, fy)), then along x by the pixel's (1 - fx, fx).
     void interpolate(VectorField& f, int y0, int y1) const {
         const int W = map_.width();
+        std::vector<float> blended;
         for (int y = y0; y < y1; ++y) {
             float* out = f.data.data() + 2 * static_cast<std::ptrdiff_t>(y) * W;
-            for (int x = 0; x < W; ++x) {
-                double sx = 0.0, sy = 0.0;
-                for (int l = 1; l <= kCoarseLevels; ++l) {
-                    const Grid& g = grids_[static_cast<std::size_t>(l - 1)];
-                    const int c = 1 << l;
-                    const int i = y >> l, j = x >> l;
-                    const double fy = static_cast<double>(y - i * c) / c, fx = static_cast<double>(x - j * c) / c;
-                    const double* a = g.values.data() + 2 * (static_cast<std::size_t>(i) * static_cast<std::size_t>(g.cols) + static_cast<std::size_t>(j));
-                    const double* b = a + 2 * static_cast<std::size_t>(g.cols);
-                    const double w00 = (1.0 - fy) * (1.0 - fx), w01 = (1.0 - fy) * fx;
-                    const double w10 = fy * (1.0 - fx), w11 = fy * fx;
-                    sx += w00 * a[0] + w01 * a[2] + w10 * b[0] + w11 * b[2];
-                    sy += w00 * a[1] + w01 * a[3] + w10 * b[1] + w11 * b[3];
+            for (int l = 1; l <= kCoarseLevels; ++l) {
+                const Grid& g = grids_[static_cast<std::size_t>(l - 1)];
+                const int c = 1 << l;
+                const int i = y >> l;
+                const float fy = static_cast<float>(y - i * c) / static_cast<float>(c);
+                const float* a = g.values.data() + 2 * static_cast<std::size_t>(i) * static_cast<std::size_t>(g.cols);
+                const float* b = a + 2 * static_cast<std::size_t>(g.cols);
+                const auto n = 2 * static_cast<std::size_t>(g.cols);
+                blended.resize(n);
+                for (std::size_t k = 0; k < n; ++k) blended[k] = (1.0f - fy) * a[k] + fy * b[k];
+                const float step = 1.0f / static_cast<float>(c);
+                for (int x = 0; x < W; ++x) {
+                    const int j = x >> l;
+                    const float fx = static_cast<float>(x - j * c) * step;
+                    const float* p = blended.data() + 2 * static_cast<std::size_t>(j);
+                    out[2 * x] += (1.0f - fx) * p[0] + fx * p[2];
+                    out[2 * x + 1] += (1.0f - fx) * p[1] + fx * p[3];
                 }
-                out[2 * x] += static_cast<float>(sx);
-                out[2 * x + 1] += static_cast<float>(sy);
             }
+        }
+    }
+
+    // One class's weighted values at node offsets: rows [na, nb], columns from ca, width
+    // columns; per row the columns [extent[0], extent[1]] holding a value.
+    struct Stencil {
+        int na = 0, nb = -1, ca = 0, width = 0;
+        bool any = false;
+        std::vector<float> values;
+        std::vector<int> extent;
+    };
+
+    // Nodes of one row for values(): their x, stencil column and weight; values() fills
+    // vx, vy.
+    struct Batch {
+        std::vector<int> x, column, best, nearest;
+        std::vector<double> weight, vx, vy;
+        void clear() {
+            x.clear();
+            column.clear();
+            weight.clear();
+        }
+        void add(int at, int stencil_column, double w) {
+            x.push_back(at);
+            column.push_back(stencil_column);
+            weight.push_back(w);
+        }
+        [[nodiscard]] std::size_t size() const { return x.size(); }
+    };
+
+    // value(s, x, y) for the batch's pixels of row y. The boundary form searches the
+    // nearest edge pixel for all of them at once (edge pixels by column, then row, so the
+    // first of equal distance is the reference's choice), in integers the compiler
+    // vectorises.
+    void values(const Source& s, int y, Batch& b) const {
+        const std::size_t n = b.size();
+        b.vx.resize(n);
+        b.vy.resize(n);
+        const bool small_offsets = map_.width() < 16384 && map_.height() < 16384;
+        if (config_.repulsion == RepulsionForm::Centroid || !small_offsets) {
+            for (std::size_t k = 0; k < n; ++k) {
+                const Vec2 v = value(s, b.x[k], y);
+                b.vx[k] = v.x();
+                b.vy[k] = v.y();
+            }
+            return;
+        }
+        b.best.assign(n, std::numeric_limits<int>::max());
+        b.nearest.assign(n, 0);
+        int* best = b.best.data();
+        int* nearest = b.nearest.data();
+        const int* xs = b.x.data();
+        const int ry = y - s.y0;
+        for (std::size_t e = s.edge; e < s.edge_end; ++e) {
+            const int ex = s.x0 + edge_[e][0];
+            const int dy = ry - edge_[e][1];
+            const int dy2 = dy * dy;
+            const int index = static_cast<int>(e);
+            for (std::size_t k = 0; k < n; ++k) {
+                const int dx = xs[k] - ex;
+                const int d2 = dx * dx + dy2;
+                const bool better = d2 < best[k];
+                best[k] = better ? d2 : best[k];
+                nearest[k] = better ? index : nearest[k];
+            }
+        }
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
+            const double d2 = best[k];
+            b.vx[k] = b.vy[k] = 0.0;
+            if (best[k] == 0 || d2 > s.radius2) continue;
+            const Vec2 r(xs[k] - s.x0 - q[0], ry - q[1]);
+            const Vec2 v = decay_->usable() && d2 < static_cast<double>(decay_->size())
+                               ? Vec2((s.strength * (*decay_)[static_cast<std::size_t>(best[k])]) * r)
+                               : repulsion(r, s.charge, config_);
+            b.vx[k] = v.x();
+            b.vy[k] = v.y();
         }
     }
 
@@ -1126,6 +1385,8 @@ class CoarseFarField {
     std::vector<std::array<int, 2>> corners_;  // (x0, y0) of each source, compact
     std::vector<std::array<int, 2>> edge_;  // relative to the source's corner
     std::vector<float> pushes_;
+    std::vector<std::uint8_t> masks_;  // each boundary source's own pixels over its box
+    std::size_t shape_count_ = 0;
     std::optional<DecayTable> decay_;
     std::size_t weight_size_ = 0;
     std::vector<double> weights_;  // (kCoarseLevels + 1) rows of weight_size_ entries
@@ -1143,6 +1404,10 @@ class CoarseFarField {
 
 // Attraction as attraction_field computes it (the operations of attraction_direction, in the
 // same order, on plain doubles so that the compiler can vectorise across pixels).
+// kRounded: the unit vector as v times magnitude / |v| (two divisions per pixel instead of
+// three; a unit in the last place of a double apart). The projection keeps its division,
+// which puts the target exactly on a pixel of the line, so that the line's own pixels keep 0.
+template <bool kRounded>
 HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
                                               const FieldConfig& config, int y0, int y1) {
     const double magnitude = config.q_robot * config.q_line;
@@ -1163,21 +1428,31 @@ HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& fin
             tx = t < 0.0 ? ax : tx;
             ty = t < 0.0 ? ay : ty;
             const double vx = tx - px, vy = ty - py;
-            const double n = std::sqrt(vx * vx + vy * vy);
-            const double qx = vx / n, qy = vy / n;  // selected away where n == 0
-            const double ux = n == 0.0 ? 0.0 : qx, uy = n == 0.0 ? 0.0 : qy;
             // 0 + float(...) as the reference adds to a zero field (turns -0 into +0).
-            out[2 * x] = 0.0f + static_cast<float>(magnitude * ux);
-            out[2 * x + 1] = 0.0f + static_cast<float>(magnitude * uy);
+            if constexpr (kRounded) {
+                const double n2 = vx * vx + vy * vy;
+                const double scale = magnitude / std::sqrt(n2);  // selected away where n2 == 0
+                out[2 * x] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vx);
+                out[2 * x + 1] = 0.0f + static_cast<float>(n2 == 0.0 ? 0.0 : scale * vy);
+            } else {
+                const double n = std::sqrt(vx * vx + vy * vy);
+                const double qx = vx / n, qy = vy / n;  // selected away where n == 0
+                const double ux = n == 0.0 ? 0.0 : qx, uy = n == 0.0 ? 0.0 : qy;
+                out[2 * x] = 0.0f + static_cast<float>(magnitude * ux);
+                out[2 * x + 1] = 0.0f + static_cast<float>(magnitude * uy);
+            }
         }
     }
 }
 
-// Eq. 6's normalisation, float(f / hypot(f)) per component, bit for bit. f / sqrt(fx^2 + fy^2),
-// computed with one reciprocal, is within a few units in the last place of f / hypot(f), so
-// where the float of every double in a relative band much wider than that is the same float,
-// it is the reference's float; elsewhere (and where the squares could under- or overflow, or
-// f is 0) hypot decides.
+// Eq. 6's normalisation. Exact (kFloats false): float(f / hypot(f)) per component, bit for
+// bit. f / sqrt(fx^2 + fy^2), computed with one reciprocal, is within a few units in the last
+// place of f / hypot(f), so where the float of every double in a relative band much wider
+// than that is the same float, it is the reference's float; elsewhere (and where the squares
+// could under- or overflow, or f is 0) hypot decides. kFloats: in float arithmetic (a few
+// units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) four
+// pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
+template <bool kFloats>
 void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
                int y0, int y1) {
     constexpr double kSlack = 64.0 * std::numeric_limits<double>::epsilon();
@@ -1193,19 +1468,28 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
         const std::size_t i0 = 2 * begin;
         for (std::size_t k = 0; k < count; ++k) {
             const std::size_t i = i0 + 2 * k;
-            const double fx = double{a[i]} + double{r[i]};
-            const double fy = double{a[i + 1]} + double{r[i + 1]};
-            const double n2 = fx * fx + fy * fy;
-            const double inverse = 1.0 / std::sqrt(n2);  // within the slack too
-            const double qx = fx * inverse, qy = fy * inverse;
-            const float lx = static_cast<float>(qx * (1.0 - kSlack));
-            const float hx = static_cast<float>(qx * (1.0 + kSlack));
-            const float ly = static_cast<float>(qy * (1.0 - kSlack));
-            const float hy = static_cast<float>(qy * (1.0 + kSlack));
-            out[i] = lx;
-            out[i + 1] = ly;
-            doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
-                                                    !(n2 < 1e280));
+            if constexpr (kFloats) {
+                const float fx = a[i] + r[i], fy = a[i + 1] + r[i + 1];
+                const float n2 = fx * fx + fy * fy;
+                const float inverse = 1.0f / std::sqrt(n2);
+                out[i] = fx * inverse;
+                out[i + 1] = fy * inverse;
+                doubtful[k] = static_cast<std::uint8_t>(!(n2 > 1e-30f) | !(n2 < 1e30f));
+            } else {
+                const double fx = double{a[i]} + double{r[i]};
+                const double fy = double{a[i + 1]} + double{r[i + 1]};
+                const double n2 = fx * fx + fy * fy;
+                const double inverse = 1.0 / std::sqrt(n2);  // within the slack too
+                const double qx = fx * inverse, qy = fy * inverse;
+                const float lx = static_cast<float>(qx * (1.0 - kSlack));
+                const float hx = static_cast<float>(qx * (1.0 + kSlack));
+                const float ly = static_cast<float>(qy * (1.0 - kSlack));
+                const float hy = static_cast<float>(qy * (1.0 + kSlack));
+                out[i] = lx;
+                out[i + 1] = ly;
+                doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
+                                                        !(n2 < 1e280));
+            }
         }
         for (std::size_t k = 0; k < count; ++k) {
             if (doubtful[k] == 0) continue;
@@ -1359,7 +1643,7 @@ VectorField attraction_field(int height, int width, const Segment& finish,
     require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     VectorField f = zero_field(height, width);
-    for_row_bands(height, width, [&](int y0, int y1) { fill_attraction(f, finish, config, y0, y1); });
+    for_row_bands(height, width, [&](int y0, int y1) { fill_attraction<false>(f, finish, config, y0, y1); });
     return f;
 }
 
@@ -1384,10 +1668,17 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     const int bands = band_count(height, width, threads);
     Repulsion repulsion(map, config, coarse);
     repulsion.prepare(field.repulsion, map, config, bands);
+    const bool rounded = !config.exact;
     for_row_bands(height, width, [&](int y0, int y1) {
-        fill_attraction(field.attraction, finish, config, y0, y1);
-        repulsion.add_rows(field.repulsion, y0, y1);
-        normalise(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
+        if (rounded) {
+            fill_attraction<true>(field.attraction, finish, config, y0, y1);
+            repulsion.add_rows(field.repulsion, y0, y1);
+            normalise<true>(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
+        } else {
+            fill_attraction<false>(field.attraction, finish, config, y0, y1);
+            repulsion.add_rows(field.repulsion, y0, y1);
+            normalise<false>(field.attraction, field.repulsion, field.net, y0, y1);
+        }
     }, bands);
     return field;
 }
