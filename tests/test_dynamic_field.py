@@ -10,7 +10,7 @@ import pytest
 pytest.importorskip("pybullet")
 
 from hpso_cpp.fields import default_field  # noqa: E402
-from hpso_cpp.walking.dynamic.field_trial import run_physics_trial  # noqa: E402
+from hpso_cpp.walking.dynamic.field_trial import inside_field, run_physics_trial  # noqa: E402
 
 
 def test_a_path_through_a_wall_fails_with_a_contact_naming_the_link_and_the_wall() -> None:
@@ -22,6 +22,40 @@ def test_a_path_through_a_wall_fails_with_a_contact_naming_the_link_and_the_wall
     assert result.reason == "contact"
     assert "touched wall" in result.detail
     assert result.detail.split(" touched ")[0] != ""
+    assert result.min_clearance == 0.0
+
+
+def test_paths_are_kept_inside_the_map_by_the_body_margin() -> None:
+    field = default_field()
+    path = np.array([[1.75, 4.4], [1.0, 4.645], [-0.2, 2.0], [1.75, 0.3]])
+    inside = inside_field(path, field, 0.1)
+    assert inside[0] == pytest.approx(path[0])  # far enough inside already
+    assert inside[1] == pytest.approx([1.0, field.height - 0.1])
+    assert inside[2] == pytest.approx([0.1, 2.0])
+    assert inside[3] == pytest.approx(path[3])
+    with pytest.raises(ValueError, match="margin"):
+        inside_field(path, field, -0.1)
+
+
+def test_a_clear_walk_measures_its_clearance_and_its_animation_does_not_change_it(
+    tmp_path: Path,
+) -> None:
+    from PIL import Image
+
+    field = default_field()
+    # along the bottom of the field, left of the start: open floor
+    path = np.array([field.start, (field.start[0] - 0.3, field.start[1])])
+    plain = run_physics_trial(field, path, "adult", seed=2, time_limit=8.0)
+    gif = tmp_path / "walk.gif"
+    drawn = run_physics_trial(field, path, "adult", seed=2, time_limit=8.0, gif=gif)
+    assert plain.reason == drawn.reason and plain.reason in ("finished", "stopped short")
+    assert plain.sim_time == drawn.sim_time
+    assert plain.cross_track_median == drawn.cross_track_median
+    assert plain.min_clearance == drawn.min_clearance
+    assert plain.min_clearance is None or plain.min_clearance > 0.0
+    assert plain.gif is None and drawn.gif == str(gif)
+    with Image.open(gif) as image:
+        assert image.n_frames >= int(drawn.sim_time / 0.5)
 
 
 def test_bad_arguments_are_refused() -> None:
@@ -44,7 +78,7 @@ def test_validate_takes_the_dynamics_option() -> None:
 
 @pytest.mark.parametrize(
     "extra",
-    [["--planner", "optimal"], ["--vision"], ["MAP"]],
+    [["--planner", "optimal"], ["--vision"], ["MAP"], ["--frames", "frames"]],
 )
 def test_validate_refuses_what_the_physics_walk_cannot_do(
     extra: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]

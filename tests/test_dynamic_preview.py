@@ -120,6 +120,28 @@ def test_pattern_reference_and_swing() -> None:
     assert pattern.swing_state(t0 + ds / 2.0).support is None
 
 
+def test_a_vertical_swing_lifts_and_lands_without_moving_along_the_ground() -> None:
+    feet = [
+        Footstep(0.0, 0.1, 0.0, "left"),
+        Footstep(0.0, -0.1, 0.0, "right"),
+        Footstep(0.14, 0.1, 0.2, "left"),
+    ]
+    pattern = WalkPattern(feet, StepTiming(0.5, 0.1, 0.05, vertical_fraction=0.2), 0.0)
+    swing_start, swing = 0.1, 0.4
+
+    def left_at(tau: float) -> tuple[float, float, float, float]:
+        return pattern.swing_state(swing_start + tau * swing).feet["left"]
+
+    early, late = left_at(0.15), left_at(0.9)
+    assert early[0] == pytest.approx(0.0) and early[3] == pytest.approx(0.0)
+    assert early[2] > 0.0  # lifting
+    assert late[0] == pytest.approx(0.14) and late[3] == pytest.approx(0.2)
+    assert late[2] > 0.0  # still descending, already above its footstep
+    assert 0.0 < left_at(0.5)[0] < 0.14
+    with pytest.raises(ValueError, match="vertical_fraction"):
+        StepTiming(0.5, 0.1, 0.05, vertical_fraction=0.5)
+
+
 def test_pattern_rejects_same_side_twice() -> None:
     with pytest.raises(ValueError, match="alternate"):
         WalkPattern(
@@ -142,6 +164,8 @@ def test_controller_and_noise_settings_refuse_bad_values() -> None:
         ControllerConfig(position_gain=-1.0)
     with pytest.raises(ValueError, match="double_support_ratio"):
         ControllerConfig(double_support_ratio=1.0)
+    with pytest.raises(ValueError, match="ankle_torque_ratio"):
+        ControllerConfig(ankle_torque_ratio=0.0)
     with pytest.raises(ValueError, match="friction_range"):
         WalkNoise(friction_range=(1.0, 0.5))
     with pytest.raises(ValueError, match="seed"):

@@ -1,16 +1,25 @@
-"""Walking under physics: short straight walks with seeded noise, replayed seeds."""
+"""Walking under physics: short walks with seeded noise, the ZMP, a turn in place, replayed
+seeds."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 pytest.importorskip("pybullet")
 
-from hpso_cpp.walking.dynamic.footsteps import straight_steps  # noqa: E402
+from hpso_cpp.walking.dynamic.biped import BipedSize  # noqa: E402
+from hpso_cpp.walking.dynamic.footsteps import (  # noqa: E402
+    feet_from_steps,
+    path_steps,
+    straight_steps,
+)
+from hpso_cpp.walking.dynamic.pattern import Footstep  # noqa: E402
 from hpso_cpp.walking.dynamic.trials import walk_steps  # noqa: E402
-from hpso_cpp.walking.gait import GAIT_PRESETS  # noqa: E402
+from hpso_cpp.walking.dynamic.walker import Walker, WalkNoise, hull_depth  # noqa: E402
+from hpso_cpp.walking.gait import GAIT_PRESETS, Pose2D  # noqa: E402
 
 
 def test_adult_walks_one_metre_straight_and_places_its_feet() -> None:
@@ -34,3 +43,62 @@ def test_a_seed_replays_exactly() -> None:
     assert first.median_step_error == second.median_step_error
     other = walk_steps(steps, "adult", seed=8)
     assert other.end_error != first.end_error
+
+
+def _sole_corners(foot: Footstep, size: BipedSize) -> np.ndarray:
+    half = np.array([size.foot_length, size.foot_width]) / 2.0
+    c, s = math.cos(foot.yaw), math.sin(foot.yaw)
+    local = np.array([[sx * half[0], sy * half[1]] for sx in (-1, 1) for sy in (-1, 1)])
+    return foot.xy + local @ np.array([[c, s], [-s, c]])
+
+
+def test_the_measured_zmp_stays_inside_the_planned_support_polygon_on_a_straight_walk() -> None:
+    with Walker("adult", noise=WalkNoise(seed=0)) as walker:
+        walker.run(0.5)
+        steps = straight_steps(0.6, GAIT_PRESETS["adult"])
+        pattern = walker.start_walk(feet_from_steps(Pose2D(0, 0, 0), steps, 0.2))
+        log = walker.run(pattern.end_time - walker.time + 0.3)
+        assert not log.fell
+        depths = []
+        for t, x, y, _ in log.zmp:
+            state = pattern.swing_state(t - walker.config.control_dt)  # the tick's start
+            j = state.step
+            if j < 2 or j >= len(pattern.feet):
+                on_ground = pattern.feet[:2] if j < 2 else pattern.feet[-2:]
+            elif state.support is None:
+                on_ground = [pattern.feet[j - 2], pattern.feet[j - 1]]
+            else:
+                on_ground = [pattern.feet[j - 1]]
+            corners = np.vstack([_sole_corners(f, walker.size) for f in on_ground])
+            depths.append(hull_depth(corners, np.array([x, y])))
+    depths_arr = np.array(depths)
+    assert len(depths_arr) > 200
+    # The planned soles, not the contacts (the centre of pressure of the contacts is always
+    # inside their hull): a slipped or tipping foot takes it out of them. About a tenth of
+    # the ticks miss, at the ends of the double support, where the body's weight moves
+    # from foot to foot up to 0.05 s later than planned.
+    assert np.mean(depths_arr > -0.005) >= 0.85
+    assert np.median(depths_arr) > 0.01
+
+
+def test_a_sharp_corner_is_walked_under_physics_with_a_turn_in_place() -> None:
+    path = np.array([[0.0, 0.0], [0.35, 0.0], [0.35, 0.7]])
+    preset = GAIT_PRESETS["adult"]
+    steps = path_steps(path, Pose2D(0.0, 0.0, 0.0), preset)
+    assert any(s.in_place for s in steps)
+    with Walker("adult", noise=WalkNoise(seed=0)) as walker:
+        walker.run(0.5)
+        log = walker.walk(feet_from_steps(Pose2D(0, 0, 0), steps, walker.size.hip_width))
+        assert not log.fell
+        pos, rot = walker.body.base_pose()
+    assert math.hypot(pos[0] - 0.35, pos[1] - 0.7) < 0.06
+    assert abs(math.degrees(math.atan2(rot[1, 0], rot[0, 0])) - 90.0) < 8.0
+    in_place = [td for td in log.touchdowns if td.index >= 2]
+    assert len(in_place) == len(steps) + 1
+
+
+def test_hull_depth_is_signed() -> None:
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    assert hull_depth(square, np.array([0.5, 0.5])) == pytest.approx(0.5)
+    assert hull_depth(square, np.array([0.5, -0.25])) == pytest.approx(-0.25)
+    assert hull_depth(square[:2], np.array([0.5, 0.0])) == -math.inf

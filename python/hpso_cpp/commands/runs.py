@@ -189,6 +189,10 @@ def _check_validate_options(args: argparse.Namespace, on_field: bool) -> None:
             "--dynamics physics walks a swarm planner's plan on a field description (JSON or "
             "the built-in field), without --vision and without --planner optimal"
         )
+    if args.dynamics == "physics" and args.frames:
+        raise CliError(
+            "--dynamics physics draws an animation of its first trial (--gif), no still frames"
+        )
 
 
 def _command_validate_physics(
@@ -209,12 +213,16 @@ def _command_validate_physics(
         preset=preset,
         seed=seed,
         resolution=args.resolution,
+        gif=args.gif,
     )
     print(
         f"field '{field.name}': {validation.planner} plan, seed {seed}; walking {args.trials} "
         f"trials ({preset} biped, physics, ZMP preview control)"
     )
     print(validation.report())
+    first = validation.trials[0]
+    if first.gif is not None:
+        print(f"animation: {first.gif} (trial seed {first.seed}, {first.sim_time:.1f} s walk)")
     return 0 if validation.success_rate >= args.min_success else 1
 
 

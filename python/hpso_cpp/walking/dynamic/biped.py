@@ -426,6 +426,8 @@ class BipedBody:
             physicsClientId=client,
         )
         self._link_masses = masses
+        #: Torque limit of each joint's motor (left leg then right, hip first), N m.
+        self.max_forces = [float(sz.max_torque)] * n
         self.joint_indices = joint_lists
         self.link_names = names
         self.all_joints = joint_lists["left"] + joint_lists["right"]
@@ -485,7 +487,7 @@ class BipedBody:
             pb.POSITION_CONTROL,
             targetPositions=[float(a) for a in angles],
             targetVelocities=vel,
-            forces=[self.size.max_torque] * n,
+            forces=self.max_forces,
             positionGains=[float(k) for k in kp],
             velocityGains=[float(k) for k in kd],
             physicsClientId=self.client,

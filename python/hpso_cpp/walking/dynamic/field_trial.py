@@ -19,6 +19,17 @@ The referee checks at :data:`REFEREE_HZ` per simulated second:
 * the rules' time limit (:data:`hpso_cpp.walking.trial.TIME_LIMIT`) ends it with
   ``"time limit"``; the footsteps running out first ends it with ``"stopped short"``.
 
+Between the contact checks the referee measures the body's clearance, the smallest distance
+from any link to any obstacle within :data:`hpso_cpp.walking.trial.CLEARANCE_CAP`
+(PyBullet ``getClosestPoints``), at every referee tick.
+
+The body sways about the path by a few centimetres as its weight moves from foot to foot,
+which a posed kinematic body never does, so a plan that grazes the map's edge would take the
+pelvis off the field. Before the path becomes footsteps its vertices are therefore moved
+into the map shrunk by half the feet's separation (:func:`inside_field`): the feet then
+stay on the map and the pelvis, which stays between them, too. The planner's safety width
+keeps the path clear of the obstacles; this margin is the body's own, against the edges.
+
 Frames: the field is in metres with y down; the world uses ``X = x, Y = -y`` and a field
 heading ``theta`` is the world yaw ``-theta`` (:func:`hpso_cpp.walking.world.field_to_world`).
 """
@@ -28,6 +39,8 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -36,17 +49,22 @@ import shapely
 from hpso_cpp import _core
 from hpso_cpp._checks import polyline
 from hpso_cpp.fields import Field
+from hpso_cpp.walking.dynamic.biped import biped_size as biped_size_of
 from hpso_cpp.walking.dynamic.footsteps import feet_from_steps, path_steps
 from hpso_cpp.walking.dynamic.pattern import Footstep
 from hpso_cpp.walking.dynamic.walker import ControllerConfig, Walker, WalkNoise
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset
-from hpso_cpp.walking.trial import FINISH_TOLERANCE, TIME_LIMIT, _in_end_zone
+from hpso_cpp.walking.trial import CLEARANCE_CAP, FINISH_TOLERANCE, TIME_LIMIT, _in_end_zone
 from hpso_cpp.walking.world import FieldWorld, field_to_world
+
+if TYPE_CHECKING:
+    from hpso_cpp.walking.trial import WalkingSession
 
 __all__ = [
     "REFEREE_HZ",
     "PhysicsTrialResult",
     "PhysicsValidation",
+    "inside_field",
     "run_physics_trial",
     "validate_physics",
 ]
@@ -84,6 +102,12 @@ class PhysicsTrialResult:
     cross_track_median, cross_track_max : float
         Distance of the pelvis from the path (field metres), median and largest over the
         referee ticks.
+    min_clearance : float or None
+        Smallest distance between the body and an obstacle over the referee ticks, metres
+        (0 after a contact); None when no obstacle came within
+        :data:`hpso_cpp.walking.trial.CLEARANCE_CAP`.
+    gif : str or None
+        The animation written for this trial, if one was asked for.
     """
 
     seed: int
@@ -96,6 +120,8 @@ class PhysicsTrialResult:
     in_place_steps: int
     cross_track_median: float
     cross_track_max: float
+    min_clearance: float | None = None
+    gif: str | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -128,6 +154,19 @@ def _into_end_zone(
     return np.vstack((path, end + d / length * extra))
 
 
+def inside_field(
+    path: npt.NDArray[np.float64], field: Field, margin: float
+) -> npt.NDArray[np.float64]:
+    """The path (field metres) with every vertex moved at least ``margin`` inside the map's
+    edges (a vertex already that far inside stays where it is)."""
+    if not 0.0 <= margin < 0.5 * min(field.width, field.height):
+        raise ValueError(f"margin must be in [0, half the map's size), got {margin!r}")
+    out = np.array(path, dtype=np.float64)
+    out[:, 0] = np.clip(out[:, 0], margin, field.width - margin)
+    out[:, 1] = np.clip(out[:, 1], margin, field.height - margin)
+    return out
+
+
 def run_physics_trial(
     field: Field,
     path: npt.ArrayLike,
@@ -136,6 +175,8 @@ def run_physics_trial(
     config: ControllerConfig | None = None,
     time_limit: float = TIME_LIMIT,
     follow: bool = True,
+    gif: str | Path | None = None,
+    gif_seconds_per_frame: float = 0.5,
 ) -> PhysicsTrialResult:
     """Walk ``path`` (field metres, from the start) under physics and referee the walk.
 
@@ -156,21 +197,36 @@ def run_physics_trial(
     follow : bool
         Re-plan the footsteps not yet begun after every touchdown from the estimated pose
         (:func:`_replan`); False walks the first footstep plan open loop.
+    gif : str or Path, optional
+        Write an animation of the walk here: the oblique view of
+        :func:`hpso_cpp.walking.render.render_frame` every ``gif_seconds_per_frame``
+        simulated seconds, each frame shown that long, with the planned and the walked
+        (pelvis) path drawn in. The field's visual marks are then built too; they have no
+        collision shapes, so the walk is the same as without the animation.
     """
     if not isinstance(field, Field):
         raise TypeError(f"field must be a Field, got {type(field).__name__}")
     pts = polyline(path, "path", 2)
     chosen = gait_preset(preset)
+    if not (math.isfinite(gif_seconds_per_frame) and gif_seconds_per_frame > 0.0):
+        raise ValueError(f"gif_seconds_per_frame must be positive, got {gif_seconds_per_frame}")
     world_path = field_to_world(pts)
     first = world_path[1] - world_path[0]
     start = Pose2D(world_path[0][0], world_path[0][1], math.atan2(first[1], first[0]))
-    walk_path = field_to_world(_into_end_zone(field, pts, chosen.foot_length / 2 + _PAST_LINE))
+    margin = biped_size_of(chosen.name).hip_width / 2.0
+    walk_path = field_to_world(
+        inside_field(_into_end_zone(field, pts, chosen.foot_length / 2 + _PAST_LINE), field, margin)
+    )
     steps = path_steps(walk_path, start, chosen)
     started = time.perf_counter()
     line = shapely.LineString(pts)
     offsets: list[float] = []
+    clearance: float | None = None
     reason, detail = "stopped short", "the footsteps ran out before the finish"
-    with FieldWorld(field, visuals=False) as world:
+    frames: list[npt.NDArray[np.uint8]] = []
+    frame_times: list[float] = []
+    walked: list[tuple[float, float]] = []
+    with FieldWorld(field, visuals=gif is not None) as world:
         walker = Walker(
             chosen.name,
             (start.x, start.y, start.heading),
@@ -179,8 +235,13 @@ def run_physics_trial(
             client=world.client,
         )
         feet = feet_from_steps(start, steps, walker.size.hip_width)
-        obstacles = world.obstacle_ids
+        shapes = [field.obstacles[piece.obstacle_index].polygon for piece in world.obstacles]
+        outlines = np.array([shapely.Polygon(shape) for shape in shapes], dtype=object)
+        ids = np.array(world.obstacle_ids, dtype=np.int64)
+        # no link reaches farther from the pelvis than a straight leg's length, horizontally
+        reach = walker.size.leg_length + walker.size.foot_length + CLEARANCE_CAP
         every = max(1, int(round(1.0 / (REFEREE_HZ * walker.config.control_dt))))
+        frame_every = max(1, int(round(gif_seconds_per_frame / walker.config.control_dt)))
         walker.run(1.0)
         pattern = walker.start_walk(feet)
         end_time = min(pattern.end_time + 1.0, time_limit)
@@ -199,27 +260,46 @@ def run_physics_trial(
             if walker.fallen():
                 reason, detail = "fall", f"at {walker.time:.2f} s"
                 break
+            if gif is not None and tick % frame_every == 1 % frame_every:
+                frames.append(_frame(world, walker, pts, walked))
+                frame_times.append(walker.time)
             if tick % every:
                 if walker.time >= end_time:
                     break
                 continue
             base, _ = walker.body.base_pose()
             fx, fy = float(base[0]), -float(base[1])
+            walked.append((fx, fy))
             offsets.append(float(line.distance(shapely.Point(fx, fy))))
             if not (0.0 <= fx <= field.width and 0.0 <= fy <= field.height):
                 reason, detail = "left field", f"pelvis at ({fx:.2f}, {fy:.2f}) m"
                 break
+            near = ids[shapely.distance(outlines, shapely.Point(fx, fy)) <= reach]
+            obstacles = tuple(int(i) for i in near)
             touched = _first_contact(walker, world, obstacles)
             if touched is not None:
                 reason, detail = "contact", touched
+                clearance = 0.0
                 break
+            gap = _clearance(walker, world, obstacles)
+            if gap is not None:
+                clearance = gap if clearance is None else min(clearance, gap)
             if _finished(walker, field):
                 reason, detail = "finished", f"at {walker.time:.2f} s"
                 break
             if walker.time >= end_time:
                 break
         sim_time = walker.time
+        if gif is not None:
+            frames.append(_frame(world, walker, pts, walked))
+            frame_times.append(walker.time)
         walker.close()
+    written = None
+    if gif is not None:
+        from hpso_cpp.walking.render import write_gif
+
+        durations = np.append(np.diff(frame_times), gif_seconds_per_frame) * 1000.0
+        written = str(write_gif(frames, gif, durations_ms=durations.tolist()))
     return PhysicsTrialResult(
         seed=seed,
         success=reason == "finished",
@@ -231,7 +311,49 @@ def run_physics_trial(
         in_place_steps=sum(s.in_place for s in steps),
         cross_track_median=float(np.median(offsets)) if offsets else math.nan,
         cross_track_max=float(np.max(offsets)) if offsets else math.nan,
+        min_clearance=clearance,
+        gif=written,
     )
+
+
+def _frame(
+    world: FieldWorld,
+    walker: Walker,
+    planned: npt.NDArray[np.float64],
+    walked: list[tuple[float, float]],
+) -> npt.NDArray[np.uint8]:
+    """The oblique view of the world as it is now, the paths drawn in and the clock."""
+    from hpso_cpp.walking.render import annotate, render_frame
+
+    base, _ = walker.body.base_pose()
+    trace = np.array([*walked, (float(base[0]), -float(base[1]))])
+    # the oblique camera reads only the scene's world and field
+    scene = cast("WalkingSession", _Scene(world, world.field))
+    image = render_frame(scene, "oblique", width=320, height=240, planned=planned, walked=trace)
+    return annotate(image, walker.time)
+
+
+@dataclass(frozen=True)
+class _Scene:
+    """What :func:`hpso_cpp.walking.render.render_frame` reads of a session for the
+    overhead and oblique cameras."""
+
+    world: FieldWorld
+    field: Field
+
+
+def _clearance(walker: Walker, world: FieldWorld, obstacles: tuple[int, ...]) -> float | None:
+    """The body's distance from the nearest obstacle, None when none is within
+    :data:`hpso_cpp.walking.trial.CLEARANCE_CAP`."""
+    p = world.p
+    gaps = [
+        point[8]
+        for body_id in obstacles
+        for point in p.getClosestPoints(
+            walker.body.body_id, body_id, CLEARANCE_CAP, physicsClientId=world.client
+        )
+    ]
+    return max(0.0, float(min(gaps))) if gaps else None
 
 
 def _replan(walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset) -> None:
@@ -336,6 +458,7 @@ class PhysicsValidation:
             f"seed {t.seed}: {t.reason} ({t.detail}); {t.steps} footsteps "
             f"({t.in_place_steps} turning in place), cross-track median "
             f"{t.cross_track_median * 100:.1f} cm, max {t.cross_track_max * 100:.1f} cm, "
+            f"clearance {_cm(t.min_clearance)}, "
             f"{t.sim_time:.1f} s simulated, real-time factor {t.real_time_factor:.2f}"
             for t in self.trials
         ]
@@ -343,14 +466,23 @@ class PhysicsValidation:
         for t in self.trials:
             reasons[t.reason] = reasons.get(t.reason, 0) + 1
         finished = [t.sim_time for t in self.trials if t.success]
+        gaps = [t.min_clearance for t in self.trials if t.min_clearance is not None]
         lines.append(
             f"{sum(t.success for t in self.trials)}/{len(self.trials)} finished "
             f"({', '.join(f'{k} {v}' for k, v in sorted(reasons.items()))}); median time "
             f"{np.median(finished) if finished else math.nan:.1f} s, median cross-track "
             f"{np.median([t.cross_track_median for t in self.trials]) * 100:.1f} cm, median "
+            f"clearance {_cm(float(np.median(gaps)) if gaps else None)}, median "
             f"real-time factor {np.median([t.real_time_factor for t in self.trials]):.2f}"
         )
         return "\n".join(lines)
+
+
+def _cm(metres: float | None) -> str:
+    """A clearance in centimetres, or that no obstacle came within the cap."""
+    if metres is None:
+        return f"over {CLEARANCE_CAP * 100:.0f} cm"
+    return f"{metres * 100:.1f} cm"
 
 
 def validate_physics(
@@ -362,9 +494,11 @@ def validate_physics(
     preset: str = "adult",
     seed: int = 0,
     resolution: float = 0.01,
+    gif: str | Path | None = None,
 ) -> PhysicsValidation:
     """Plan a path on ``field`` (planner seed ``seed``) and walk it under physics in
-    ``trials`` seeded trials (seeds ``seed .. seed + trials - 1``), one after another."""
+    ``trials`` seeded trials (seeds ``seed .. seed + trials - 1``), one after another; ``gif``
+    receives the animation of the first trial."""
     from hpso_cpp.planning import as_method, plan
     from hpso_cpp.problems import problem_from_field
     from hpso_cpp.walking.trial import paths_to_field
@@ -376,5 +510,8 @@ def validate_physics(
     method = as_method(planner)
     result = plan(problem_from_field(field, resolution), config, method, seed)
     path_m = paths_to_field(np.asarray(result.path), resolution)
-    runs = [run_physics_trial(field, path_m, preset, seed + k) for k in range(trials)]
+    runs = [
+        run_physics_trial(field, path_m, preset, seed + k, gif=gif if k == 0 else None)
+        for k in range(trials)
+    ]
     return PhysicsValidation(field, path_m, method.label, runs)

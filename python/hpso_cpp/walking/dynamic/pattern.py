@@ -75,11 +75,17 @@ class StepTiming:
         (``0 <= double_support < period``).
     step_height : float
         Peak height of the swing foot above the ground, metres.
+    vertical_fraction : float
+        Fraction of the swing, at its start and again at its end, in which the swing foot
+        only rises or descends (``0 <= vertical_fraction < 0.5``): it leaves the ground and
+        lands vertically, so a sole that touches down early, or is still loaded as it
+        lifts, is not dragged along the ground.
     """
 
     period: float
     double_support: float
     step_height: float
+    vertical_fraction: float = 0.0
 
     def __post_init__(self) -> None:
         period = positive(self.period, "period")
@@ -89,6 +95,10 @@ class StepTiming:
         object.__setattr__(self, "period", period)
         object.__setattr__(self, "double_support", ds)
         object.__setattr__(self, "step_height", non_negative(self.step_height, "step_height"))
+        vertical = non_negative(self.vertical_fraction, "vertical_fraction")
+        if vertical >= 0.5:
+            raise ValueError(f"vertical_fraction must be below 0.5, got {vertical}")
+        object.__setattr__(self, "vertical_fraction", vertical)
 
 
 @dataclass(frozen=True)
@@ -209,7 +219,9 @@ class WalkPattern:
             targets[source.side] = (source.x, source.y, 0.0, source.yaw)
             return SwingState(j, None, targets)
         tau = min(1.0, (phase - ds) / swing_time)
-        s = tau - math.sin(2.0 * math.pi * tau) / (2.0 * math.pi)
+        vertical = self.timing.vertical_fraction
+        across = min(1.0, max(0.0, (tau - vertical) / (1.0 - 2.0 * vertical)))
+        s = across - math.sin(2.0 * math.pi * across) / (2.0 * math.pi)
         lift = self.timing.step_height * 0.5 * (1.0 - math.cos(2.0 * math.pi * tau))
         yaw = source.yaw + wrap(target.yaw - source.yaw) * s
         targets[source.side] = (

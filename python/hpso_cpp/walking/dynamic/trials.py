@@ -156,6 +156,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--no-stabiliser", action="store_true")
+    parser.add_argument(
+        "--joint-std", type=float, default=None, help="joint tracking noise per tick, rad"
+    )
+    parser.add_argument(
+        "--joint-bias-std", type=float, default=None, help="joint calibration offsets, rad"
+    )
+    parser.add_argument(
+        "--ankle-torque-ratio",
+        type=float,
+        default=None,
+        help="ankle torque limit, fraction of the sole's tipping torque (default: none)",
+    )
+    parser.add_argument(
+        "--swing-vertical-fraction",
+        type=float,
+        default=None,
+        help="part of each end of the swing in which the foot only lifts or lands",
+    )
     args = parser.parse_args(argv)
     preset = GAIT_PRESETS[args.size]
     if args.walk == "straight":
@@ -163,9 +181,18 @@ def main(argv: list[str] | None = None) -> int:
     else:
         steps = turn_steps(math.radians(args.angle), args.distance, preset)
     config = replace(ControllerConfig.for_size(args.size), stabiliser=not args.no_stabiliser)
+    if args.ankle_torque_ratio is not None:
+        config = replace(config, ankle_torque_ratio=args.ankle_torque_ratio)
+    if args.swing_vertical_fraction is not None:
+        config = replace(config, swing_vertical_fraction=args.swing_vertical_fraction)
+    noise_settings = {
+        name: value
+        for name, value in (("joint_std", args.joint_std), ("joint_bias_std", args.joint_bias_std))
+        if value is not None
+    }
     rows = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
-        s = walk_steps(steps, args.size, seed, config=config)
+        s = walk_steps(steps, args.size, seed, WalkNoise(seed=seed, **noise_settings), config)
         rows.append(s)
         print(
             f"seed {seed}: fell={s.fell} fall_time={s.fall_time} landed={s.steps_landed}/"

@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from hpso_cpp._checks import non_negative, positive
 from hpso_cpp.walking.dynamic.biped import (
+    JOINTS_PER_LEG,
     BipedBody,
     BipedSize,
     biped_size,
@@ -46,6 +47,7 @@ __all__ = [
     "WalkNoise",
     "Walker",
     "WalkLog",
+    "hull_depth",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -72,6 +74,9 @@ class ControllerConfig:
         Fraction of each step spent in double support.
     step_height_ratio : float
         Swing height as a fraction of the leg length.
+    swing_vertical_fraction : float
+        :attr:`.pattern.StepTiming.vertical_fraction`: the part of the swing, at each end,
+        in which the foot only lifts or lands.
     stabiliser : bool
         Whether the IMU stabiliser is on.
     attitude_gain, rate_gain : float
@@ -88,6 +93,13 @@ class ControllerConfig:
     spinning_friction : float
         Torsional friction of each sole contact, in units of the foot width (PyBullet's
         ``spinningFriction`` is this times the foot width).
+    ankle_torque_ratio : float or None
+        Torque limit of the ankle motors as a fraction of the torque at which the body's
+        weight, standing on one sole, tips it over an edge (pitch: weight times half the
+        foot length; roll: times half the foot width). Below 1 the ankle yields before the
+        sole rolls onto an edge, so the sole stays flat and its contacts hold; the joint
+        tracking noise then shakes the ankle instead of making the sole creep. None keeps
+        the body's ``max_torque`` for the ankles too.
     """
 
     sim_dt: float = 1.0 / 400.0
@@ -96,6 +108,7 @@ class ControllerConfig:
     period_scale: float = 1.9
     double_support_ratio: float = 0.2
     step_height_ratio: float = 0.09
+    swing_vertical_fraction: float = 0.15
     stabiliser: bool = True
     attitude_gain: float = 0.3
     rate_gain: float = 0.0
@@ -105,6 +118,7 @@ class ControllerConfig:
     swing_position_gain: float = 0.05
     swing_velocity_gain: float = 0.5
     spinning_friction: float = 0.3
+    ankle_torque_ratio: float | None = None
 
     def __post_init__(self) -> None:
         positive(self.sim_dt, "sim_dt")
@@ -129,6 +143,8 @@ class ControllerConfig:
             raise ValueError(
                 f"double_support_ratio must be in [0, 1), got {self.double_support_ratio!r}"
             )
+        if self.ankle_torque_ratio is not None:
+            positive(self.ankle_torque_ratio, "ankle_torque_ratio")
 
     @property
     def control_dt(self) -> float:
@@ -229,9 +245,11 @@ class WalkLog:
     touchdowns : list of Touchdown
         One per landed footstep.
     zmp : list of tuple
-        ``(t, zmp_x, zmp_y, inside)`` the measured ZMP (centre of pressure of the ground
-        contacts) and whether it lay inside the support polygon, per control tick with a
-        contact.
+        ``(t, zmp_x, zmp_y, depth)`` the measured ZMP (centre of pressure of the ground
+        contacts) and how far it lay inside the support polygon (the convex hull of the
+        soles' contact points; :func:`hull_depth`), per control tick with a contact. The
+        centre of pressure never lies outside that hull; a depth near 0 means the sole
+        bears on an edge, about to tip.
     base : list of tuple
         ``(t, x, y, yaw)`` true pelvis pose per control tick.
     """
@@ -240,7 +258,7 @@ class WalkLog:
     fall_time: float | None = None
     sim_time: float = 0.0
     touchdowns: list[Touchdown] = field(default_factory=list)
-    zmp: list[tuple[float, float, float, bool]] = field(default_factory=list)
+    zmp: list[tuple[float, float, float, float]] = field(default_factory=list)
     base: list[tuple[float, float, float, float]] = field(default_factory=list)
 
 
@@ -248,11 +266,12 @@ def _yaw_of(rot: FloatArray) -> float:
     return math.atan2(rot[1, 0], rot[0, 0])
 
 
-def _convex_contains(points: FloatArray, query: FloatArray, margin: float) -> bool:
-    """Whether ``query`` lies inside the convex hull of ``points`` grown by ``margin``."""
+def hull_depth(points: FloatArray, query: FloatArray) -> float:
+    """Signed distance of ``query`` from the boundary of the convex hull of ``points``
+    (positive inside, negative outside), metres; ``-inf`` when the points span no area."""
     pts = np.unique(np.round(points, 9), axis=0)
     if pts.shape[0] < 3:
-        return False
+        return -math.inf
     # monotone chain hull
     order = np.lexsort((pts[:, 1], pts[:, 0]))
     pts = pts[order]
@@ -272,15 +291,13 @@ def _convex_contains(points: FloatArray, query: FloatArray, margin: float) -> bo
         upper.append(p)
     hull = lower[:-1] + upper[:-1]
     if len(hull) < 3:
-        return False
+        return -math.inf
+    depth = math.inf
     for a, b in zip(hull, hull[1:] + hull[:1], strict=True):
-        edge = b - a
-        length = float(np.hypot(edge[0], edge[1]))
-        if length == 0.0:
-            continue
-        if cross(a, b, query) / length < -margin:
-            return False
-    return True
+        length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
+        if length > 0.0:
+            depth = min(depth, cross(a, b, query) / length)
+    return depth
 
 
 class Walker:
@@ -349,6 +366,13 @@ class Walker:
             )
         if self.ground_id >= 0:
             pb.changeDynamics(self.ground_id, -1, lateralFriction=1.0, physicsClientId=self.client)
+        if cfg.ankle_torque_ratio is not None:
+            weight = sz.total_mass * 9.81
+            pitch = cfg.ankle_torque_ratio * weight * sz.foot_length / 2.0
+            roll = cfg.ankle_torque_ratio * weight * sz.foot_width / 2.0
+            for base in (0, JOINTS_PER_LEG):
+                self.body.max_forces[base + 4] = min(pitch, sz.max_torque)
+                self.body.max_forces[base + 5] = min(roll, sz.max_torque)
         self.joint_bias = self.rng.normal(0.0, self.noise.joint_bias_std, 12)
         half = sz.hip_width / 2.0
         cos0, sin0 = math.cos(yaw0), math.sin(yaw0)
@@ -382,6 +406,7 @@ class Walker:
             period=period,
             double_support=cfg.double_support_ratio * period,
             step_height=cfg.step_height_ratio * sz.leg_length,
+            vertical_fraction=cfg.swing_vertical_fraction,
         )
         self.pattern: WalkPattern | None = None
         self._last_step = 1
@@ -528,8 +553,8 @@ class Walker:
         self.log.base.append((self.time, float(pos[0]), float(pos[1]), _yaw_of(rot)))
         zmp = self.measured_zmp()
         if zmp is not None:
-            inside = _convex_contains(zmp[1], zmp[0], 1e-3)
-            self.log.zmp.append((self.time, float(zmp[0][0]), float(zmp[0][1]), inside))
+            depth = hull_depth(zmp[1], zmp[0])
+            self.log.zmp.append((self.time, float(zmp[0][0]), float(zmp[0][1]), depth))
 
     def _note_steps(self, pattern: WalkPattern, step: int) -> None:
         """Record the touchdown of every step that ended since the last tick."""
