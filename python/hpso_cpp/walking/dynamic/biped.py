@@ -522,10 +522,11 @@ class BipedBody:
         rot = np.array(self._pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
         return np.array(state[4]), rot
 
-    def centre_of_mass(self) -> FloatArray:
-        """World position of the whole body's centre of mass."""
+    def centre_of_mass(self, base_position: FloatArray | None = None) -> FloatArray:
+        """World position of the whole body's centre of mass (``base_position``: the pelvis
+        origin's, when the caller has just read it)."""
         pb = self._pb
-        base_pos, _ = self.base_pose()
+        base_pos = self.base_pose()[0] if base_position is None else base_position
         mass = float(self.size.trunk_mass)
         total = mass * base_pos
         states = pb.getLinkStates(self.body_id, self.all_joints, physicsClientId=self.client)

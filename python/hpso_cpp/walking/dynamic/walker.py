@@ -269,34 +269,33 @@ def _yaw_of(rot: FloatArray) -> float:
 def hull_depth(points: FloatArray, query: FloatArray) -> float:
     """Signed distance of ``query`` from the boundary of the convex hull of ``points``
     (positive inside, negative outside), metres; ``-inf`` when the points span no area."""
-    pts = np.unique(np.round(points, 9), axis=0)
-    if pts.shape[0] < 3:
+    pts = sorted({(round(float(x), 9), round(float(y), 9)) for x, y in points[:, :2]})
+    if len(pts) < 3:
         return -math.inf
-    # monotone chain hull
-    order = np.lexsort((pts[:, 1], pts[:, 0]))
-    pts = pts[order]
 
-    def cross(o: FloatArray, a: FloatArray, b: FloatArray) -> float:
-        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    lower: list[FloatArray] = []
+    # monotone chain hull, counter-clockwise
+    lower: list[tuple[float, float]] = []
     for p in pts:
         while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
             lower.pop()
         lower.append(p)
-    upper: list[FloatArray] = []
-    for p in pts[::-1]:
+    upper: list[tuple[float, float]] = []
+    for p in reversed(pts):
         while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
             upper.pop()
         upper.append(p)
     hull = lower[:-1] + upper[:-1]
     if len(hull) < 3:
         return -math.inf
+    q = (float(query[0]), float(query[1]))
     depth = math.inf
     for a, b in zip(hull, hull[1:] + hull[:1], strict=True):
-        length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
         if length > 0.0:
-            depth = min(depth, cross(a, b, query) / length)
+            depth = min(depth, cross(a, b, q) / length)
     return depth
 
 
@@ -519,12 +518,11 @@ class Walker:
             support = None
         com_ref = self.preview.step(ref)
         yaw = wrap(feet["left"][3] + 0.5 * wrap(feet["right"][3] - feet["left"][3]))
-        com = self.body.centre_of_mass()
-        base_pos, _ = self.body.base_pose()
+        base_pos, rot = self.body.base_pose()
+        com = self.body.centre_of_mass(base_pos)
         pelvis_xy = com_ref - (com[:2] - base_pos[:2])
         tilt = np.eye(3)
         if cfg.stabiliser:
-            _, rot = self.body.base_pose()
             local = rot_z(-yaw) @ rot
             roll = math.atan2(local[2, 1], local[2, 2])
             pitch = math.atan2(-local[2, 0], math.hypot(local[2, 1], local[2, 2]))
