@@ -45,6 +45,7 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 import numpy.typing as npt
 import shapely
+import shapely.ops
 
 from hpso_cpp import _core
 from hpso_cpp._checks import polyline
@@ -64,6 +65,7 @@ __all__ = [
     "REFEREE_HZ",
     "PhysicsTrialResult",
     "PhysicsValidation",
+    "clear_of_obstacles",
     "inside_field",
     "run_physics_trial",
     "validate_physics",
@@ -167,6 +169,34 @@ def inside_field(
     return out
 
 
+def clear_of_obstacles(
+    path: npt.NDArray[np.float64], field: Field, clearance: float, spacing: float
+) -> npt.NDArray[np.float64]:
+    """The path (field metres) resampled every ``spacing`` metres (its vertices kept), each
+    point that lies nearer than ``clearance`` to an obstacle moved away from the nearest one
+    by up to the shortfall, at most ``spacing / 2``, and only where that takes it farther
+    from every obstacle (in a narrow gap it stays). The start and the last vertex stay."""
+    if not field.obstacles:
+        return np.array(path, dtype=np.float64)
+    solid = shapely.union_all([shapely.Polygon(o.polygon) for o in field.obstacles])
+    line = shapely.LineString(path)
+    keep = [float(line.project(shapely.Point(*v))) for v in path]
+    arcs = np.unique(np.concatenate([np.arange(0.0, line.length, spacing), keep]))
+    points = np.array([line.interpolate(a).coords[0] for a in arcs])
+    out = points.copy()
+    for k in range(1, len(points) - 1):
+        here = shapely.Point(*points[k])
+        gap = float(solid.distance(here))
+        if gap >= clearance or gap == 0.0:
+            continue
+        nearest = np.asarray(shapely.ops.nearest_points(solid, here)[0].coords[0])
+        away = (points[k] - nearest) / gap
+        moved = points[k] + away * min(clearance - gap, 0.5 * spacing)
+        if float(solid.distance(shapely.Point(*moved))) > gap:
+            out[k] = moved
+    return out
+
+
 def run_physics_trial(
     field: Field,
     path: npt.ArrayLike,
@@ -213,10 +243,12 @@ def run_physics_trial(
     world_path = field_to_world(pts)
     first = world_path[1] - world_path[0]
     start = Pose2D(world_path[0][0], world_path[0][1], math.atan2(first[1], first[0]))
-    margin = biped_size_of(chosen.name).hip_width / 2.0
-    walk_path = field_to_world(
-        inside_field(_into_end_zone(field, pts, chosen.foot_length / 2 + _PAST_LINE), field, margin)
-    )
+    body = biped_size_of(chosen.name)
+    margin = body.hip_width / 2.0
+    along = _into_end_zone(field, pts, chosen.foot_length / 2 + _PAST_LINE)
+    sway = body.hip_width / 4.0
+    along = clear_of_obstacles(along, field, field.safety_width_m / 2.0 + sway, 2.0 * sway)
+    walk_path = field_to_world(inside_field(along, field, margin))
     steps = path_steps(walk_path, start, chosen)
     started = time.perf_counter()
     line = shapely.LineString(pts)

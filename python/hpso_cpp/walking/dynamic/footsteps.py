@@ -110,10 +110,14 @@ def path_steps(
     """Body steps that walk along a polyline from ``start`` to its last vertex.
 
     Each step heads for the point ``lookahead`` metres further along the path than the
-    body's projection on it. A heading error above the preset's ``turn_in_place_threshold``
-    is turned in place (at most ``turn_max_in_place`` per step); otherwise the step walks
-    forward (at most ``forward_max``, less near the end) and turns by the error clamped to
-    ``turn_max_walking``. Every step passes :meth:`GaitLimits.violation`.
+    body's projection on it, but not past the next corner: a vertex at which the path turns
+    by more than the preset's ``turn_in_place_threshold``. The body walks up to such a
+    corner (within a quarter step), turns there and walks on, instead of cutting the bend,
+    whose inside is where the obstacle stands that the path bends around. A heading error
+    above the threshold is turned in place (at most ``turn_max_in_place`` per step);
+    otherwise the step walks forward (at most ``forward_max``, less near the end) and turns
+    by the error clamped to ``turn_max_walking``. Every step passes
+    :meth:`GaitLimits.violation`.
 
     Parameters
     ----------
@@ -148,6 +152,14 @@ def path_steps(
     seg_len = np.hypot(seg[:, 0], seg[:, 1])
     cum = np.concatenate(([0.0], np.cumsum(seg_len)))
     total = float(cum[-1])
+    # arc lengths of the corners: vertices where the path turns by more than the threshold
+    moving = np.nonzero(seg_len > 0.0)[0]
+    corners = []
+    for a, b in zip(moving, moving[1:], strict=False):
+        turn = wrap_angle(math.atan2(seg[b, 1], seg[b, 0]) - math.atan2(seg[a, 1], seg[a, 0]))
+        if abs(turn) > preset.turn_in_place_threshold:
+            corners.append(float(cum[b]))
+    corner_reached = 0.25 * limits.forward_max
 
     def project(xy: npt.NDArray[np.float64]) -> float:
         best, best_d = 0.0, math.inf
@@ -176,7 +188,9 @@ def path_steps(
         if to_goal <= tol:
             return steps
         s = project(xy)
-        target = point_at(s + ahead) if total - s > ahead else goal
+        corner = next((c for c in corners if c > s + corner_reached), total)
+        at_corner = corner < s + ahead < total
+        target = point_at(min(s + ahead, corner)) if total - s > ahead else goal
         dx, dy = target - xy
         error = wrap_angle(math.atan2(dy, dx) - pose.heading)
         if abs(error) > preset.turn_in_place_threshold:
@@ -184,6 +198,8 @@ def path_steps(
             cmd = StepCommand(0.0, 0.0, turn)
         else:
             forward = min(limits.forward_max, to_goal)
+            if at_corner:  # step up to the corner, not past it
+                forward = min(forward, float(np.hypot(dx, dy)))
             turn = max(-limits.turn_max_walking, min(limits.turn_max_walking, error))
             cmd = StepCommand(forward, 0.0, turn)
         steps.append(cmd)
