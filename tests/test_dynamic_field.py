@@ -9,8 +9,12 @@ import pytest
 
 pytest.importorskip("pybullet")
 
-from hpso_cpp.fields import default_field  # noqa: E402
-from hpso_cpp.walking.dynamic.field_trial import inside_field, run_physics_trial  # noqa: E402
+from hpso_cpp.fields import Field, FieldObstacle, default_field  # noqa: E402
+from hpso_cpp.walking.dynamic.field_trial import (  # noqa: E402
+    clear_of_obstacles,
+    inside_field,
+    run_physics_trial,
+)
 
 
 def test_a_path_through_a_wall_fails_with_a_contact_naming_the_link_and_the_wall() -> None:
@@ -91,3 +95,25 @@ def test_validate_refuses_what_the_physics_walk_cannot_do(
         extra = [str(bitmap), "--pixels", "--start", "30", "50", "--finish", "30", "10"]
     assert main(["validate", "--dynamics", "physics", "--trials", "1", *extra]) == 2
     assert "--dynamics physics" in capsys.readouterr().err
+
+
+def _field_with_walls(*walls: tuple[float, float, float, float]) -> Field:
+    obstacles = tuple(
+        FieldObstacle("wall", np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
+        for x0, y0, x1, y1 in walls
+    )
+    return Field("walls", 3.0, 4.0, (1.5, 3.8), ((0.0, 0.3), (3.0, 0.3)), 0.4, obstacles)
+
+
+def test_the_walked_path_keeps_away_from_a_wall_where_there_is_room() -> None:
+    field = _field_with_walls((1.65, 1.5, 1.75, 2.5))  # 0.15 m right of the path
+    path = np.array([[1.5, 3.8], [1.5, 0.2]])
+    moved = clear_of_obstacles(path, field, 0.25, 0.1)
+    assert moved[0] == pytest.approx(path[0]) and moved[-1] == pytest.approx(path[-1])
+    beside = (moved[:, 1] > 1.6) & (moved[:, 1] < 2.4)
+    assert np.all(moved[beside, 0] == pytest.approx(1.45))  # moved by half the spacing
+    far = (moved[:, 1] < 1.2) | (moved[:, 1] > 2.8)
+    assert np.all(moved[far, 0] == pytest.approx(1.5))
+    # in a gap of exactly the safety width the path stays in the middle
+    gap = _field_with_walls((1.2, 1.5, 1.3, 2.5), (1.7, 1.5, 1.8, 2.5))
+    assert clear_of_obstacles(path, gap, 0.25, 0.1)[:, 0] == pytest.approx(1.5)

@@ -70,3 +70,18 @@ def test_gentle_path_needs_no_turn_in_place() -> None:
     assert not any(st.in_place for st in steps)
     with pytest.raises(ValueError, match="path"):
         path_steps(np.zeros((1, 2)), Pose2D(0, 0, 0), ADULT)
+
+
+def test_the_body_turns_at_a_corner_instead_of_cutting_it() -> None:
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    steps = path_steps(path, Pose2D(0.0, 0.0, 0.0), ADULT)
+    pose, first_turn = Pose2D(0.0, 0.0, 0.0), None
+    inside = 0.0  # how far the walk cuts into the bend (below y = 0 is outside, x > 1 too)
+    for cmd in steps:
+        if cmd.in_place and first_turn is None:
+            first_turn = pose
+        pose = pose.compose(cmd)
+        inside = max(inside, min(1.0 - pose.x, pose.y))
+    assert first_turn is not None
+    assert math.hypot(first_turn.x - 1.0, first_turn.y) <= 0.25 * ADULT.limits.forward_max + 1e-9
+    assert inside <= 0.25 * ADULT.limits.forward_max + 1e-9
