@@ -161,16 +161,19 @@ def path_steps(
             corners.append(float(cum[b]))
     corner_reached = 0.25 * limits.forward_max
 
+    real = seg_len > 0.0
+    real_pts, real_seg, real_len = pts[:-1][real], seg[real], seg_len[real]
+    real_cum = cum[:-1][real]
+
     def project(xy: npt.NDArray[np.float64]) -> float:
-        best, best_d = 0.0, math.inf
-        for i in range(len(seg)):
-            if seg_len[i] == 0.0:
-                continue
-            u = float(np.clip(np.dot(xy - pts[i], seg[i]) / seg_len[i] ** 2, 0.0, 1.0))
-            d = float(np.hypot(*(pts[i] + u * seg[i] - xy)))
-            if d < best_d:
-                best, best_d = float(cum[i] + u * seg_len[i]), d
-        return best
+        """Arc length of the path's point nearest ``xy`` (the first of equals)."""
+        rel = xy - real_pts
+        u = np.clip((rel[:, 0] * real_seg[:, 0] + rel[:, 1] * real_seg[:, 1]) / real_len**2, 0, 1)
+        gap = np.hypot(
+            real_pts[:, 0] + u * real_seg[:, 0] - xy[0], real_pts[:, 1] + u * real_seg[:, 1] - xy[1]
+        )
+        i = int(np.argmin(gap))
+        return float(real_cum[i] + u[i] * real_len[i])
 
     def point_at(s: float) -> npt.NDArray[np.float64]:
         s = min(max(s, 0.0), total)

@@ -154,6 +154,7 @@ class WalkPattern:
             if a.side == b.side:
                 raise ValueError("footstep sides must alternate")
         self.feet = new
+        self._xy = np.array([f.xy for f in new])
 
     @property
     def end_time(self) -> float:
@@ -174,7 +175,7 @@ class WalkPattern:
     def zmp_reference(self, times: FloatArray) -> FloatArray:
         """Reference ZMP ``(x, y)`` at each time of ``times``, shape ``(len(times), 2)``."""
         feet = self.feet
-        xy = np.array([f.xy for f in feet])
+        xy = self._xy
         m = len(feet) - 1
         t = np.asarray(times, dtype=np.float64)
         rel = t - self.start_time
