@@ -27,8 +27,10 @@ The body sways about the path by a few centimetres as its weight moves from foot
 which a posed kinematic body never does, so a plan that grazes the map's edge would take the
 pelvis off the field. Before the path becomes footsteps its vertices are therefore moved
 into the map shrunk by half the feet's separation (:func:`inside_field`): the feet then
-stay on the map and the pelvis, which stays between them, too. The planner's safety width
-keeps the path clear of the obstacles; this margin is the body's own, against the edges.
+stay on the map and the pelvis, which stays between them, too. Where there is room, the
+path is also moved up to a sway (a quarter of the feet's separation) farther from the
+obstacles than half the safety width (:func:`clear_of_obstacles`). The planner's safety
+width is left as it is; these margins are the walking body's own.
 
 Frames: the field is in metres with y down; the world uses ``X = x, Y = -y`` and a field
 heading ``theta`` is the world yaw ``-theta`` (:func:`hpso_cpp.walking.world.field_to_world`).
