@@ -39,35 +39,99 @@ void FitnessConfig::validate() const {
 
 namespace {
 
-// The map framed by `frame` pixels of obstacles on every side, with nothing beyond.
-ObstacleMap framed_map(const ObstacleMap& map, int frame) {
-    const std::int64_t height = map.height() + 2 * std::int64_t{frame};
-    const std::int64_t width = map.width() + 2 * std::int64_t{frame};
-    require_map_size(height, width, "the map framed by the safety radius beyond its edge");
-    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * width), 1);
-    const std::vector<std::int32_t>& labels = map.labels();
-    for (int y = 0; y < map.height(); ++y) {
-        std::uint8_t* row = bitmap.data() + (y + frame) * width + frame;
-        const std::int32_t* source = labels.data() + static_cast<std::ptrdiff_t>(y) * map.width();
-        for (int x = 0; x < map.width(); ++x) row[x] = source[x] != 0 ? 1 : 0;
+// Half the diagonal of a pixel, plus a margin for the float32 distance map: a point q is
+// at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
+constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
+// The shortest stretch the sphere tracing certifies clear; nearer to an obstacle the path
+// is counted exactly instead.
+constexpr double kMinCertifiedStep = 1e-3;
+
+// Whether a pixel's distance D certifies every point rounding to that pixel clear of the
+// safety disc of radius r: the test the sphere tracing applies at each of its points.
+inline bool certifies(double distance, double r) {
+    return distance - kPixelSlack - r >= kMinCertifiedStep;
+}
+
+// Summed-area table ((H + 1) x (W + 1)) of the pixels whose distance does not certify.
+std::vector<std::int32_t> uncertified_table(const float* distance, int height, int width,
+                                            double r) {
+    const auto stride = static_cast<std::size_t>(width) + 1;
+    std::vector<std::int32_t> table(static_cast<std::size_t>(height + 1) * stride, 0);
+    for (int y = 0; y < height; ++y) {
+        const float* row = distance + static_cast<std::ptrdiff_t>(y) * width;
+        const std::int32_t* above = table.data() + static_cast<std::size_t>(y) * stride;
+        std::int32_t* below = table.data() + static_cast<std::size_t>(y + 1) * stride;
+        std::int32_t run = 0;
+        below[0] = 0;
+        for (int x = 0; x < width; ++x) {
+            run += certifies(static_cast<double>(row[x]), r) ? 0 : 1;
+            below[x + 1] = above[x + 1] + run;
+        }
     }
-    return ObstacleMap::from_vector(std::move(bitmap), static_cast<int>(height),
-                                    static_cast<int>(width), map.resolution(), MapEdge::Free);
+    return table;
 }
 
 }  // namespace
 
 FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config)
-    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config), framed_(map_) {
+    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config) {
     require_non_negative(safety_width, "safety_width");
     config_.validate();
+    auto grid = std::make_shared<CountGrid>();
     if (map_.edge() == MapEdge::Obstacle) {
         // Two pixels beyond r, so that the slack of the counting's bounding boxes stays
         // inside; at most kMaxEdgeFrame (a region reaching farther touches anyway, and T
         // then counts the pixels beyond the edge that far out).
         frame_ = static_cast<int>(std::min(std::ceil(radius_) + 2.0, double{kMaxEdgeFrame}));
-        framed_ = framed_map(map_, frame_);
+        const int f = frame_, h = map_.height(), w = map_.width();
+        const std::int64_t height = h + 2 * std::int64_t{f}, width = w + 2 * std::int64_t{f};
+        require_map_size(height, width, "the map framed by the safety radius beyond its edge");
+        grid->height = static_cast<int>(height);
+        grid->width = static_cast<int>(width);
+        const auto W = static_cast<std::size_t>(width);
+        // The map's distances already measure to the ring just beyond its edge, which holds
+        // the nearest frame pixel of every map pixel: inside, the framed distances are the
+        // map's; the frame is obstacle (0).
+        grid->framed_distance.assign(static_cast<std::size_t>(height) * W, 0.0f);
+        grid->framed_row_prefix.resize(static_cast<std::size_t>(height) * (W + 1));
+        const std::int32_t* labels = map_.labels().data();
+        const float* distance = map_.distance().data();
+        for (std::int64_t y = 0; y < height; ++y) {
+            std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
+            prefix[0] = 0;
+            const std::int64_t my = y - f;
+            if (my < 0 || my >= h) {
+                for (std::int64_t x = 0; x < width; ++x) prefix[x + 1] = static_cast<std::int32_t>(x + 1);
+                continue;
+            }
+            std::copy(distance + my * w, distance + (my + 1) * w,
+                      grid->framed_distance.data() + y * width + f);
+            const std::int32_t* source = labels + my * w;
+            for (std::int64_t x = 0; x < width; ++x) {
+                const std::int64_t mx = x - f;
+                const bool obstacle = mx < 0 || mx >= w || source[mx] != 0;
+                prefix[x + 1] = prefix[x] + (obstacle ? 1 : 0);
+            }
+        }
+        grid->framed_integral.assign(static_cast<std::size_t>(height + 1) * (W + 1), 0);
+        for (std::int64_t y = 0; y < height; ++y) {
+            const std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
+            const std::int32_t* above = grid->framed_integral.data() + y * (width + 1);
+            std::int32_t* below = grid->framed_integral.data() + (y + 1) * (width + 1);
+            for (std::int64_t x = 0; x <= width; ++x) below[x] = above[x] + prefix[x];
+        }
+        grid->distance = grid->framed_distance.data();
+        grid->row_prefix = grid->framed_row_prefix.data();
+        grid->integral = grid->framed_integral.data();
+    } else {
+        grid->height = map_.height();
+        grid->width = map_.width();
+        grid->distance = map_.distance().data();
+        grid->row_prefix = map_.row_prefix().data();
+        grid->integral = map_.integral().data();
     }
+    grid->uncertified = uncertified_table(grid->distance, grid->height, grid->width, radius_);
+    grid_ = std::move(grid);
 }
 
 void FitnessEvaluator::check_path(const Eigen::Ref<const PathPoints>& path) const {
@@ -145,18 +209,14 @@ inline int clamped_index(double v, int lo, int hi) {
 
 namespace {
 
-// Half the diagonal of a pixel, plus a margin for the float32 distance map: a point q is
-// at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
-constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
-// The shortest stretch the sphere tracing certifies clear; nearer to an obstacle the path
-// is counted exactly instead.
-constexpr double kMinCertifiedStep = 1e-3;
 // Pixels added to each side of a counted part's bounding box, so that rounding in the part's
 // end points cannot drop a row or column that holds a pixel of the region.
 constexpr double kBoxSlack = 1e-6;
 // A row span's end this close to a pixel centre (relative to the coordinates' size) is
 // settled by within_segment instead of by the rounded end.
 constexpr double kSpanSlack = 1e-9;
+// The shortest stretch (pixels) the box test beside an obstacle keeps trying after failures.
+constexpr double kLeastProbe = 1.0;
 
 using Capsule = FitnessWorkspace::Capsule;
 using RowSpan = FitnessWorkspace::RowSpan;
@@ -258,17 +318,37 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
 
 std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& ws, std::int64_t limit) const {
-    if (frame_ == 0) return count_on(map_, path, ws, limit);
+    if (frame_ == 0) return count_on(path, ws, limit);
     ws.shifted_ = path.array() + static_cast<double>(frame_);
-    return count_on(framed_, ws.shifted_, ws, limit);
+    return count_on(ws.shifted_, ws, limit);
 }
 
-std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
-                                        const Eigen::Ref<const PathPoints>& path,
+std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path,
                                         FitnessWorkspace& ws, std::int64_t limit) const {
-    const int H = counted.height(), W = counted.width();
+    const CountGrid& grid = *grid_;
+    const int H = grid.height, W = grid.width;
     const double r = radius_;
-    const float* distance = counted.distance().data();
+    const float* distance = grid.distance;
+    const std::int32_t* integral = grid.integral;
+    const std::int32_t* uncertified = grid.uncertified.data();
+    const auto stride = static_cast<std::ptrdiff_t>(W) + 1;
+    auto box_count = [stride](const std::int32_t* table, int y0, int y1, int x0, int x1) {
+        const std::int32_t* top = table + y0 * stride;
+        const std::int32_t* bottom = table + (y1 + 1) * stride;
+        return bottom[x1 + 1] - bottom[x0] - top[x1 + 1] + top[x0];
+    };
+    // Whether every point between a and b rounds to a pixel that certifies its safety disc
+    // clear: the pixels any of them can round to lie in the box of their rounded ends (grown
+    // by a hair, so that a point on a pixel border counts both neighbours).
+    auto stretch_certified = [&](const Vec2& a, const Vec2& b) {
+        constexpr double kHair = 1e-6;
+        // The points lie in the grid, so truncation is floor; the hair keeps a box inside.
+        const int x0 = std::max(0, static_cast<int>(std::min(a.x(), b.x()) + (0.5 - kHair)));
+        const int x1 = std::min(W - 1, static_cast<int>(std::max(a.x(), b.x()) + (0.5 + kHair)));
+        const int y0 = std::max(0, static_cast<int>(std::min(a.y(), b.y()) + (0.5 - kHair)));
+        const int y1 = std::min(H - 1, static_cast<int>(std::max(a.y(), b.y()) + (0.5 + kHair)));
+        return box_count(uncertified, y0, y1, x0, x1) == 0;
+    };
     // Any pixel within half a pixel per axis of q gives a valid bound, so q is rounded the
     // cheap way (q lies in the map, so q + 0.5 > 0 and truncation is floor).
     auto clearance_bound = [&](const Vec2& q) {
@@ -300,6 +380,11 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
         // part of the capsule holds no obstacle pixel, so one longer capsule counts the same
         // pixels as two overlapping ones, with fewer rows to visit.
         const double max_gap = 2.0 * r;
+        // Beside an obstacle the sphere's steps get short (a path along a wall at a pixel's
+        // margin moves a fraction of a pixel per lookup); there a stretch of `probe` pixels
+        // is certified at once when no pixel of its box fails to certify. The first probe is
+        // the whole segment; it halves after each failure and doubles after each success.
+        double probe = len;
         double t = 0.0, run_start = -1.0, run_end = -1.0;
         auto close_run = [&](double end) {
             ws.capsules_.push_back(make_capsule(p0, p1, p0 + (run_start / len) * d,
@@ -311,6 +396,15 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
             const double free_reach = clearance_bound(q) - r;
             if (free_reach >= kMinCertifiedStep) {
                 if (run_start >= 0.0 && run_end < 0.0) run_end = t;
+                if (free_reach < probe) {
+                    const double to = std::min(len, t + probe);
+                    if (stretch_certified(q, p0 + (to / len) * d)) {
+                        t = to;
+                        probe *= 2.0;
+                        continue;
+                    }
+                    probe = std::max(kLeastProbe, 0.5 * probe);
+                }
                 t += free_reach;
             } else {
                 if (any_touch_decides && free_reach + 2.0 * kPixelSlack <= 0.0) return 1;
@@ -336,13 +430,13 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
     constexpr int kBlock = 8;
     auto& spans = ws.row_spans_;
     spans.clear();
-    const std::int32_t* prefix = counted.row_prefix().data();
+    const std::int32_t* prefix = grid.row_prefix;
     for (const Capsule& c : ws.capsules_) {
         if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) continue;
         std::int64_t own = 0;
         for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
             const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
-            if (counted.count_in(y0, y1, c.col_lo, c.col_hi) == 0) continue;
+            if (box_count(integral, y0, y1, c.col_lo, c.col_hi) == 0) continue;
             for (int y = y0; y <= y1; ++y) {
                 const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
                 if (row[c.col_hi + 1] == row[c.col_lo]) continue;

@@ -327,3 +327,42 @@ TEST_CASE("with the edge an obstacle T counts the pixels beyond the edge as a br
               .evaluate(path_of({{20, 39}, {20, 0}}))
               .collision_free);
 }
+
+TEST_CASE("paths grazing a wall or the edge at sub-pixel margins match the brute force") {
+    // Beside an obstacle the clear stretches are certified by boxes of pixels rather than by
+    // single distance lookups; the count must stay exact at every margin around w / 2.
+    const int h = 70, w = 60;
+    const std::vector<hpso::test::Rect> wall = {{30, 20, 34, 50}};
+    const ObstacleMap map = map_with(h, w, wall);
+    const ObstacleMap edged = map_with(h, w, wall, MapEdge::Obstacle);
+    const int frame = 8;
+    const std::vector<hpso::test::Rect> framed_rects = {
+        {frame + 30, frame + 20, frame + 34, frame + 50}, {0, 0, w + 2 * frame, frame},
+        {0, frame + h, w + 2 * frame, h + 2 * frame},     {0, 0, frame, h + 2 * frame},
+        {frame + w, 0, w + 2 * frame, h + 2 * frame}};
+    const ObstacleMap reference = map_with(h + 2 * frame, w + 2 * frame, framed_rects);
+    int touching = 0, clear = 0;
+    for (const double safety : {6.0, 9.5, 10.0}) {
+        const FitnessEvaluator free_edge(map, safety), obstacle_edge(edged, safety);
+        const double r = safety / 2.0;
+        for (double margin = -1.0; margin <= 2.0; margin += 0.125) {
+            for (const double tilt : {0.0, 0.3, -1.7}) {
+                // Along the wall's left side (pixel centres at x = 30) and along the map's
+                // left edge (the ring beyond it at x = -1).
+                const double beside_wall = 30.0 - r - margin, beside_edge = r - 1.0 + margin;
+                for (const double x : {beside_wall, beside_edge}) {
+                    if (x < 0.0 || x + tilt < 0.0) continue;
+                    const PathPoints path = path_of({{x, 65.0}, {x + tilt, 35.0}, {x, 5.0}});
+                    const double free_touch = free_edge.evaluate(path).touch;
+                    CHECK(free_touch == brute_force_touch(map, path, safety));
+                    const PathPoints shifted = path.array() + frame;
+                    const double edge_touch = obstacle_edge.evaluate(path).touch;
+                    CHECK(edge_touch == brute_force_touch(reference, shifted, safety));
+                    (edge_touch > 0.0 ? touching : clear) += 1;
+                }
+            }
+        }
+    }
+    CHECK(touching > 50);
+    CHECK(clear > 50);
+}

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -134,13 +135,28 @@ class FitnessEvaluator {
     [[nodiscard]] const FitnessConfig& config() const { return config_; }
 
    private:
+    //! What the obstacle count reads, in the pixels it counts on: the map itself, or with
+    //! MapEdge::Obstacle the map framed by a ring of obstacle pixels frame_ wide (which
+    //! holds every pixel beyond the edge that a safety region can reach, frame_ > r, so that
+    //! they are counted as any obstacle pixel). Shared by copies of the evaluator.
+    struct CountGrid {
+        int height = 0, width = 0;
+        const float* distance = nullptr;       //!< as ObstacleMap::distance()
+        const std::int32_t* row_prefix = nullptr;  //!< as ObstacleMap::row_prefix()
+        const std::int32_t* integral = nullptr;    //!< as ObstacleMap::integral()
+        //! Summed-area table, as integral(), of the pixels whose distance does not certify
+        //! the safety disc of every point rounding to them clear (see fitness.cpp).
+        std::vector<std::int32_t> uncertified;
+        std::vector<float> framed_distance;  //!< the storage behind the pointers when framed
+        std::vector<std::int32_t> framed_row_prefix, framed_integral;
+    };
+
     //! count_region_obstacles, stopping once the count exceeds `limit` (returns > limit).
     [[nodiscard]] std::int64_t count_region_obstacles_up_to(
         const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& workspace,
         std::int64_t limit) const;
-    //! The same on `counted`, which is map_ or framed_ (the path then in framed_'s pixels).
-    [[nodiscard]] std::int64_t count_on(const ObstacleMap& counted,
-                                        const Eigen::Ref<const PathPoints>& path,
+    //! The same with the path in grid_'s pixels.
+    [[nodiscard]] std::int64_t count_on(const Eigen::Ref<const PathPoints>& path,
                                         FitnessWorkspace& workspace, std::int64_t limit) const;
     //! T's extra weight of the vertices on obstacle pixels (eq. 16). Near-linear in the
     //! vertices: the pixels are deduplicated by sorting, and the segments at a pixel's own
@@ -159,11 +175,9 @@ class FitnessEvaluator {
     ObstacleMap map_;
     double radius_;
     FitnessConfig config_;
-    //! With MapEdge::Obstacle: the map framed by a ring of obstacle pixels frame_ wide, which
-    //! holds every pixel beyond the edge that a safety region can reach (frame_ > r), so
-    //! that they are counted as any obstacle pixel; frame_ == 0 and framed_ == map_ otherwise.
+    //! The width of the frame of grid_ (0 with MapEdge::Free: grid_ reads map_).
     int frame_ = 0;
-    ObstacleMap framed_;
+    std::shared_ptr<const CountGrid> grid_;
 };
 
 }  // namespace hpso
