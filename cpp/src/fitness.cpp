@@ -46,27 +46,23 @@ constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
 // is counted exactly instead.
 constexpr double kMinCertifiedStep = 1e-3;
 
-// Whether a pixel's distance D certifies every point rounding to that pixel clear of the
-// safety disc of radius r: the test the sphere tracing applies at each of its points.
-inline bool certifies(double distance, double r) {
-    return distance - kPixelSlack - r >= kMinCertifiedStep;
-}
-
-// Summed-area table ((H + 1) x (W + 1)) of the pixels whose distance does not certify.
+// Summed-area table ((H + 1) x (W + 1)) of the pixels whose distance does not certify every
+// point rounding to them clear of the safety disc of radius r: a point q is at least
+// D(p) - kPixelSlack from every obstacle pixel centre when it rounds to pixel p, so D(p) >=
+// r + kPixelSlack + kMinCertifiedStep (a hair more, for the float comparison) certifies.
 std::vector<std::int32_t> uncertified_table(const float* distance, int height, int width,
                                             double r) {
+    const auto threshold = static_cast<float>((r + kPixelSlack + kMinCertifiedStep) * (1.0 + 1e-6));
     const auto stride = static_cast<std::size_t>(width) + 1;
     std::vector<std::int32_t> table(static_cast<std::size_t>(height + 1) * stride, 0);
+    std::vector<std::int32_t> run(stride, 0);
     for (int y = 0; y < height; ++y) {
         const float* row = distance + static_cast<std::ptrdiff_t>(y) * width;
+        for (int x = 0; x < width; ++x) run[static_cast<std::size_t>(x) + 1] = row[x] >= threshold ? 0 : 1;
+        for (std::size_t x = 1; x < stride; ++x) run[x] += run[x - 1];
         const std::int32_t* above = table.data() + static_cast<std::size_t>(y) * stride;
         std::int32_t* below = table.data() + static_cast<std::size_t>(y + 1) * stride;
-        std::int32_t run = 0;
-        below[0] = 0;
-        for (int x = 0; x < width; ++x) {
-            run += certifies(static_cast<double>(row[x]), r) ? 0 : 1;
-            below[x + 1] = above[x + 1] + run;
-        }
+        for (std::size_t x = 0; x < stride; ++x) below[x] = above[x] + run[x];
     }
     return table;
 }
@@ -83,37 +79,38 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
         // inside; at most kMaxEdgeFrame (a region reaching farther touches anyway, and T
         // then counts the pixels beyond the edge that far out).
         frame_ = static_cast<int>(std::min(std::ceil(radius_) + 2.0, double{kMaxEdgeFrame}));
-        const int f = frame_, h = map_.height(), w = map_.width();
-        const std::int64_t height = h + 2 * std::int64_t{f}, width = w + 2 * std::int64_t{f};
+        const std::int64_t f = frame_, h = map_.height(), w = map_.width();
+        const std::int64_t height = h + 2 * f, width = w + 2 * f;
         require_map_size(height, width, "the map framed by the safety radius beyond its edge");
         grid->height = static_cast<int>(height);
         grid->width = static_cast<int>(width);
-        const auto W = static_cast<std::size_t>(width);
+        const auto cells = static_cast<std::size_t>(height * width);
+        const auto prefix_cells = static_cast<std::size_t>(height * (width + 1));
         // The map's distances already measure to the ring just beyond its edge, which holds
         // the nearest frame pixel of every map pixel: inside, the framed distances are the
-        // map's; the frame is obstacle (0).
-        grid->framed_distance.assign(static_cast<std::size_t>(height) * W, 0.0f);
-        grid->framed_row_prefix.resize(static_cast<std::size_t>(height) * (W + 1));
-        const std::int32_t* labels = map_.labels().data();
+        // map's; the frame is obstacle (0). The rows' prefix counts are the map's, shifted
+        // by the frame's pixels on their left.
+        grid->framed_distance.assign(cells, 0.0f);
+        grid->framed_row_prefix.resize(prefix_cells);
         const float* distance = map_.distance().data();
+        const std::int32_t* map_prefix = map_.row_prefix().data();
         for (std::int64_t y = 0; y < height; ++y) {
             std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
-            prefix[0] = 0;
             const std::int64_t my = y - f;
             if (my < 0 || my >= h) {
-                for (std::int64_t x = 0; x < width; ++x) prefix[x + 1] = static_cast<std::int32_t>(x + 1);
+                for (std::int64_t x = 0; x <= width; ++x) prefix[x] = static_cast<std::int32_t>(x);
                 continue;
             }
             std::copy(distance + my * w, distance + (my + 1) * w,
                       grid->framed_distance.data() + y * width + f);
-            const std::int32_t* source = labels + my * w;
-            for (std::int64_t x = 0; x < width; ++x) {
-                const std::int64_t mx = x - f;
-                const bool obstacle = mx < 0 || mx >= w || source[mx] != 0;
-                prefix[x + 1] = prefix[x] + (obstacle ? 1 : 0);
-            }
+            const std::int32_t* source = map_prefix + my * (w + 1);
+            for (std::int64_t x = 0; x < f; ++x) prefix[x] = static_cast<std::int32_t>(x);
+            const auto left = static_cast<std::int32_t>(f);
+            for (std::int64_t x = 0; x <= w; ++x) prefix[f + x] = left + source[x];
+            const std::int32_t inner = prefix[f + w];
+            for (std::int64_t x = 1; x <= f; ++x) prefix[f + w + x] = inner + static_cast<std::int32_t>(x);
         }
-        grid->framed_integral.assign(static_cast<std::size_t>(height + 1) * (W + 1), 0);
+        grid->framed_integral.assign(static_cast<std::size_t>(height + 1) * static_cast<std::size_t>(width + 1), 0);
         for (std::int64_t y = 0; y < height; ++y) {
             const std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
             const std::int32_t* above = grid->framed_integral.data() + y * (width + 1);
