@@ -229,6 +229,19 @@ Capsule make_capsule(const Vec2& p0, const Vec2& p1, const Vec2& a, const Vec2& 
     c.d = p1 - p0;
     c.len2 = c.d.squaredNorm();
     c.len = std::sqrt(c.len2);
+    const double dx = c.d.x(), dy = c.d.y();
+    if (dx != 0.0) {
+        // 0 <= d.(p - p0) <= |d|^2 on the row: e_x between -dy e / dx and (|d|^2 - dy e) / dx.
+        c.t_slope = -dy / dx;
+        const double across = c.len2 / dx;
+        c.t_lo = std::min(0.0, across);
+        c.t_hi = std::max(0.0, across);
+        if (dy != 0.0) {
+            // |d x (p - p0)| <= r |d|: e_x within r |d| / |dy| of dx e / dy.
+            c.u_slope = dx / dy;
+            c.u_half = std::abs(r * c.len / dy);
+        }
+    }
     const double reach = r + kBoxSlack;
     c.row_lo = clamped_index(std::ceil(std::min(a.y(), b.y()) - reach), 0, height);
     c.row_hi = clamped_index(std::floor(std::max(a.y(), b.y()) + reach), -1, height - 1);
@@ -268,10 +281,9 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
         double a_lo = -kInf, a_hi = kInf;
         bool hit = true;
         if (dx != 0.0) {
-            double t0 = -dy * ey / dx, t1 = (c.len2 - dy * ey) / dx;
-            if (t0 > t1) std::swap(t0, t1);
-            a_lo = t0;
-            a_hi = t1;
+            const double base = c.t_slope * ey;
+            a_lo = base + c.t_lo;
+            a_hi = base + c.t_hi;
         } else {
             hit = dy * ey >= 0.0 && dy * ey <= c.len2;
         }
@@ -279,10 +291,9 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
             a_lo = std::max(a_lo, -r);
             a_hi = std::min(a_hi, r);
         } else if (dy != 0.0) {
-            double u0 = (dx * ey - r * c.len) / dy, u1 = (dx * ey + r * c.len) / dy;
-            if (u0 > u1) std::swap(u0, u1);
-            a_lo = std::max(a_lo, u0);
-            a_hi = std::min(a_hi, u1);
+            const double middle = c.u_slope * ey;
+            a_lo = std::max(a_lo, middle - c.u_half);
+            a_hi = std::min(a_hi, middle + c.u_half);
         } else {
             hit = hit && std::abs(ey) <= r;  // |dx e_y| <= r |dx|, exactly
         }

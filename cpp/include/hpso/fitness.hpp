@@ -65,6 +65,9 @@ class FitnessWorkspace {
         double len2 = 0.0, len = 0.0;
         int row_lo = 0, row_hi = -1;
         int col_lo = 0, col_hi = -1;  // the columns that part's bounding box covers
+        // The swept strip's trace on row y, as offsets from p0.x, is [t_slope e + t_lo,
+        // t_slope e + t_hi] cut by [u_slope e - u_half, u_slope e + u_half], e = y - p0.y.
+        double t_slope = 0.0, t_lo = 0.0, t_hi = 0.0, u_slope = 0.0, u_half = 0.0;
     };
     //! Implementation detail: the columns [first, last] of one capsule on one row.
     struct RowSpan {
