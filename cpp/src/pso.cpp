@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace hpso::detail {
 
@@ -14,11 +15,16 @@ void Swarm::step_pso(double w_field) {
         const double* vi = v(i);
         const double* li = local_best(i);
         double* a = next_.data();  // alpha_pso, eq. 11
+        // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7);
+        // the draws first, so that the arithmetic below runs on whole vectors.
+        std::uint64_t* draws = draws_.data();
+        for (int k = 0; k < D_; ++k) draws[k] = rng_.next();
+        const double* g = swarm_best_.data();
         for (int k = 0; k < D_; ++k) {
-            double phi1 = 0.0, phi2 = 0.0;  // 32 bits each are plenty for eq. 7
-            rng_.uniform_pair(phi1, phi2);
+            const double phi1 = SplitMix64::high_uniform(draws[k]);
+            const double phi2 = SplitMix64::low_uniform(draws[k]);
             a[k] = pso.inertia * vi[k] + pso.cognitive * phi1 * (li[k] - xi[k]) +
-                   pso.social * phi2 * (swarm_best_[static_cast<std::size_t>(k)] - xi[k]);
+                   pso.social * phi2 * (g[k] - xi[k]);
         }
         apply(i, a, w_field);
     }

@@ -139,6 +139,7 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     order_.resize(static_cast<std::size_t>(M_));
     mass_.assign(static_cast<std::size_t>(M_), 0.0);
     scratch_.assign(static_cast<std::size_t>(D_), 0.0);
+    draws_.assign(static_cast<std::size_t>(D_), 0);
     const auto elites = static_cast<std::size_t>(cfg_.ga.elites);
     elite_fit_.assign(elites, FitnessResult{});
     elite_paths_.assign(elites * 2 * static_cast<std::size_t>(N_), 0.0);

@@ -228,6 +228,7 @@ class Swarm {
     std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;
     // GSA's masses; D scratch coordinates (GSA's acceleration, GA's spare child); GA's elites.
     std::vector<double> mass_, scratch_, elite_paths_;
+    std::vector<std::uint64_t> draws_;  // D random draws, PSO's step
     std::vector<double> corridor_seed_;  // D coordinates; empty: no seed
     std::vector<FitnessResult> fitness_, elite_fit_;
     std::vector<double> local_best_fit_;

@@ -10,6 +10,7 @@
 
 #include "helpers.hpp"
 #include "hpso/planner.hpp"
+#include "hpso/random.hpp"
 
 using namespace hpso;
 using hpso::test::map_with;
@@ -457,4 +458,18 @@ TEST_CASE("configs whose memory or arithmetic would blow up are refused by valid
     c = PlannerConfig{};
     c.gsa.g0 = 1e300;
     refused(c, "gsa.g0");
+}
+
+TEST_CASE("the swarm's uniforms from one draw equal the integer conversion of its halves") {
+    SplitMix64 rng{7};
+    for (int k = 0; k < 20000; ++k) {
+        const std::uint64_t z = rng.next();
+        CHECK(SplitMix64::high_uniform(z) == static_cast<double>(z >> 32) * 0x1.0p-32);
+        CHECK(SplitMix64::low_uniform(z) == static_cast<double>(z & 0xFFFFFFFFull) * 0x1.0p-32);
+    }
+    for (const std::uint64_t z : {0ull, ~0ull, 0xFFFFFFFF00000000ull, 0x00000000FFFFFFFFull}) {
+        CHECK(SplitMix64::high_uniform(z) == static_cast<double>(z >> 32) * 0x1.0p-32);
+        CHECK(SplitMix64::low_uniform(z) == static_cast<double>(z & 0xFFFFFFFFull) * 0x1.0p-32);
+        CHECK(SplitMix64::high_uniform(z) < 1.0);
+    }
 }

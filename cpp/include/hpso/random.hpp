@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 
 namespace hpso {
 
@@ -22,8 +23,22 @@ struct SplitMix64 {
     //! Two uniforms in [0, 1) with 32 random bits each, from one draw.
     void uniform_pair(double& a, double& b) {
         const std::uint64_t z = next();
-        a = static_cast<double>(z >> 32) * 0x1.0p-32;
-        b = static_cast<double>(z & 0xFFFFFFFFull) * 0x1.0p-32;
+        a = high_uniform(z);
+        b = low_uniform(z);
+    }
+    //! The uniforms of uniform_pair() from a draw z of next(): the high and the low 32 bits
+    //! times 2^-32. The integer becomes a double exactly by placing it in the mantissa of
+    //! 2^52 and subtracting 2^52, the same value as a conversion, in integer and double
+    //! operations that vectorise.
+    static double high_uniform(std::uint64_t z) { return from_32_bits(z >> 32); }
+    static double low_uniform(std::uint64_t z) { return from_32_bits(z & 0xFFFFFFFFull); }
+
+   private:
+    static double from_32_bits(std::uint64_t bits) {
+        const std::uint64_t shifted = 0x4330000000000000ull | bits;  // 2^52 + bits
+        double value = 0.0;
+        std::memcpy(&value, &shifted, sizeof value);
+        return (value - 0x1.0p52) * 0x1.0p-32;
     }
 };
 
