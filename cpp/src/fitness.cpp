@@ -438,6 +438,8 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     constexpr int kBlock = 8;
     auto& spans = ws.row_spans_;
     spans.clear();
+    auto& run_ends = ws.run_ends_;  // where each capsule's spans end
+    run_ends.clear();
     const std::int32_t* prefix = grid.row_prefix;
     for (const Capsule& c : ws.capsules_) {
         if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) continue;
@@ -456,12 +458,27 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
                 }
             }
         }
+        run_ends.push_back(spans.size());
     }
 
-    // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1).
-    std::sort(spans.begin(), spans.end(), [](const RowSpan& p, const RowSpan& q) {
+    // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1). Each
+    //    capsule's spans come in row order, so the capsules' runs are merged, not sorted.
+    auto before = [](const RowSpan& p, const RowSpan& q) {
         return p.row != q.row ? p.row < q.row : p.first < q.first;
-    });
+    };
+    std::size_t merged = 0;  // spans[0, merged) are in order
+    auto& buffer = ws.merge_buffer_;
+    for (std::size_t k = 0; k < run_ends.size(); ++k) {
+        const std::size_t end = run_ends[k];
+        if (merged > 0 && end > merged && before(spans[merged], spans[merged - 1])) {
+            buffer.resize(end);
+            std::merge(spans.begin(), spans.begin() + static_cast<std::ptrdiff_t>(merged),
+                       spans.begin() + static_cast<std::ptrdiff_t>(merged),
+                       spans.begin() + static_cast<std::ptrdiff_t>(end), buffer.begin(), before);
+            std::copy(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(end), spans.begin());
+        }
+        merged = end;
+    }
     std::int64_t count = 0;
     std::size_t i = 0;
     while (i < spans.size()) {
