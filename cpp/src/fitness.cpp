@@ -466,6 +466,18 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     auto before = [](const RowSpan& p, const RowSpan& q) {
         return p.row != q.row ? p.row < q.row : p.first < q.first;
     };
+    // A run out of order costs a merge of all before it; past a few of those (paths of many
+    //    vertices) one sort is cheaper.
+    constexpr int kMostMerges = 8;
+    int merges = 0;
+    for (std::size_t k = 1; k < run_ends.size() && merges <= kMostMerges; ++k) {
+        const std::size_t begin = run_ends[k - 1];
+        if (begin > 0 && run_ends[k] > begin && before(spans[begin], spans[begin - 1])) ++merges;
+    }
+    if (merges > kMostMerges) {
+        std::sort(spans.begin(), spans.end(), before);
+        run_ends.clear();
+    }
     std::size_t merged = 0;  // spans[0, merged) are in order
     auto& buffer = ws.merge_buffer_;
     for (std::size_t k = 0; k < run_ends.size(); ++k) {
