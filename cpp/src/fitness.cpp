@@ -39,35 +39,96 @@ void FitnessConfig::validate() const {
 
 namespace {
 
-// The map framed by `frame` pixels of obstacles on every side, with nothing beyond.
-ObstacleMap framed_map(const ObstacleMap& map, int frame) {
-    const std::int64_t height = map.height() + 2 * std::int64_t{frame};
-    const std::int64_t width = map.width() + 2 * std::int64_t{frame};
-    require_map_size(height, width, "the map framed by the safety radius beyond its edge");
-    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * width), 1);
-    const std::vector<std::int32_t>& labels = map.labels();
-    for (int y = 0; y < map.height(); ++y) {
-        std::uint8_t* row = bitmap.data() + (y + frame) * width + frame;
-        const std::int32_t* source = labels.data() + static_cast<std::ptrdiff_t>(y) * map.width();
-        for (int x = 0; x < map.width(); ++x) row[x] = source[x] != 0 ? 1 : 0;
+// Half the diagonal of a pixel, plus a margin for the float32 distance map: a point q is
+// at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
+constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
+// The shortest stretch the sphere tracing certifies clear; nearer to an obstacle the path
+// is counted exactly instead.
+constexpr double kMinCertifiedStep = 1e-3;
+
+// Summed-area table ((H + 1) x (W + 1)) of the pixels whose distance does not certify every
+// point rounding to them clear of the safety disc of radius r: a point q is at least
+// D(p) - kPixelSlack from every obstacle pixel centre when it rounds to pixel p, so D(p) >=
+// r + kPixelSlack + kMinCertifiedStep (a hair more, for the float comparison) certifies.
+std::vector<std::int32_t> uncertified_table(const float* distance, int height, int width,
+                                            double r) {
+    const auto threshold = static_cast<float>((r + kPixelSlack + kMinCertifiedStep) * (1.0 + 1e-6));
+    const auto stride = static_cast<std::size_t>(width) + 1;
+    std::vector<std::int32_t> table(static_cast<std::size_t>(height + 1) * stride, 0);
+    std::vector<std::int32_t> run(stride, 0);
+    for (int y = 0; y < height; ++y) {
+        const float* row = distance + static_cast<std::ptrdiff_t>(y) * width;
+        for (int x = 0; x < width; ++x) run[static_cast<std::size_t>(x) + 1] = row[x] >= threshold ? 0 : 1;
+        for (std::size_t x = 1; x < stride; ++x) run[x] += run[x - 1];
+        const std::int32_t* above = table.data() + static_cast<std::size_t>(y) * stride;
+        std::int32_t* below = table.data() + static_cast<std::size_t>(y + 1) * stride;
+        for (std::size_t x = 0; x < stride; ++x) below[x] = above[x] + run[x];
     }
-    return ObstacleMap::from_vector(std::move(bitmap), static_cast<int>(height),
-                                    static_cast<int>(width), map.resolution(), MapEdge::Free);
+    return table;
 }
 
 }  // namespace
 
 FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, FitnessConfig config)
-    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config), framed_(map_) {
+    : map_(std::move(map)), radius_(0.5 * safety_width), config_(config) {
     require_non_negative(safety_width, "safety_width");
     config_.validate();
+    auto grid = std::make_shared<CountGrid>();
     if (map_.edge() == MapEdge::Obstacle) {
         // Two pixels beyond r, so that the slack of the counting's bounding boxes stays
         // inside; at most kMaxEdgeFrame (a region reaching farther touches anyway, and T
         // then counts the pixels beyond the edge that far out).
         frame_ = static_cast<int>(std::min(std::ceil(radius_) + 2.0, double{kMaxEdgeFrame}));
-        framed_ = framed_map(map_, frame_);
+        const std::int64_t f = frame_, h = map_.height(), w = map_.width();
+        const std::int64_t height = h + 2 * f, width = w + 2 * f;
+        require_map_size(height, width, "the map framed by the safety radius beyond its edge");
+        grid->height = static_cast<int>(height);
+        grid->width = static_cast<int>(width);
+        const auto cells = static_cast<std::size_t>(height * width);
+        const auto prefix_cells = static_cast<std::size_t>(height * (width + 1));
+        // The map's distances already measure to the ring just beyond its edge, which holds
+        // the nearest frame pixel of every map pixel: inside, the framed distances are the
+        // map's; the frame is obstacle (0). The rows' prefix counts are the map's, shifted
+        // by the frame's pixels on their left.
+        grid->framed_distance.assign(cells, 0.0f);
+        grid->framed_row_prefix.resize(prefix_cells);
+        const float* distance = map_.distance().data();
+        const std::int32_t* map_prefix = map_.row_prefix().data();
+        for (std::int64_t y = 0; y < height; ++y) {
+            std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
+            const std::int64_t my = y - f;
+            if (my < 0 || my >= h) {
+                for (std::int64_t x = 0; x <= width; ++x) prefix[x] = static_cast<std::int32_t>(x);
+                continue;
+            }
+            std::copy(distance + my * w, distance + (my + 1) * w,
+                      grid->framed_distance.data() + y * width + f);
+            const std::int32_t* source = map_prefix + my * (w + 1);
+            for (std::int64_t x = 0; x < f; ++x) prefix[x] = static_cast<std::int32_t>(x);
+            const auto left = static_cast<std::int32_t>(f);
+            for (std::int64_t x = 0; x <= w; ++x) prefix[f + x] = left + source[x];
+            const std::int32_t inner = prefix[f + w];
+            for (std::int64_t x = 1; x <= f; ++x) prefix[f + w + x] = inner + static_cast<std::int32_t>(x);
+        }
+        grid->framed_integral.assign(static_cast<std::size_t>(height + 1) * static_cast<std::size_t>(width + 1), 0);
+        for (std::int64_t y = 0; y < height; ++y) {
+            const std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
+            const std::int32_t* above = grid->framed_integral.data() + y * (width + 1);
+            std::int32_t* below = grid->framed_integral.data() + (y + 1) * (width + 1);
+            for (std::int64_t x = 0; x <= width; ++x) below[x] = above[x] + prefix[x];
+        }
+        grid->distance = grid->framed_distance.data();
+        grid->row_prefix = grid->framed_row_prefix.data();
+        grid->integral = grid->framed_integral.data();
+    } else {
+        grid->height = map_.height();
+        grid->width = map_.width();
+        grid->distance = map_.distance().data();
+        grid->row_prefix = map_.row_prefix().data();
+        grid->integral = map_.integral().data();
     }
+    grid->uncertified = uncertified_table(grid->distance, grid->height, grid->width, radius_);
+    grid_ = std::move(grid);
 }
 
 void FitnessEvaluator::check_path(const Eigen::Ref<const PathPoints>& path) const {
@@ -145,18 +206,14 @@ inline int clamped_index(double v, int lo, int hi) {
 
 namespace {
 
-// Half the diagonal of a pixel, plus a margin for the float32 distance map: a point q is
-// at least D(round(q)) - kPixelSlack from every obstacle pixel centre.
-constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
-// The shortest stretch the sphere tracing certifies clear; nearer to an obstacle the path
-// is counted exactly instead.
-constexpr double kMinCertifiedStep = 1e-3;
 // Pixels added to each side of a counted part's bounding box, so that rounding in the part's
 // end points cannot drop a row or column that holds a pixel of the region.
 constexpr double kBoxSlack = 1e-6;
 // A row span's end this close to a pixel centre (relative to the coordinates' size) is
 // settled by within_segment instead of by the rounded end.
 constexpr double kSpanSlack = 1e-9;
+// The shortest stretch (pixels) the box test beside an obstacle keeps trying after failures.
+constexpr double kLeastProbe = 1.0;
 
 using Capsule = FitnessWorkspace::Capsule;
 using RowSpan = FitnessWorkspace::RowSpan;
@@ -172,6 +229,19 @@ Capsule make_capsule(const Vec2& p0, const Vec2& p1, const Vec2& a, const Vec2& 
     c.d = p1 - p0;
     c.len2 = c.d.squaredNorm();
     c.len = std::sqrt(c.len2);
+    const double dx = c.d.x(), dy = c.d.y();
+    if (dx != 0.0) {
+        // 0 <= d.(p - p0) <= |d|^2 on the row: e_x between -dy e / dx and (|d|^2 - dy e) / dx.
+        c.t_slope = -dy / dx;
+        const double across = c.len2 / dx;
+        c.t_lo = std::min(0.0, across);
+        c.t_hi = std::max(0.0, across);
+        if (dy != 0.0) {
+            // |d x (p - p0)| <= r |d|: e_x within r |d| / |dy| of dx e / dy.
+            c.u_slope = dx / dy;
+            c.u_half = std::abs(r * c.len / dy);
+        }
+    }
     const double reach = r + kBoxSlack;
     c.row_lo = clamped_index(std::ceil(std::min(a.y(), b.y()) - reach), 0, height);
     c.row_hi = clamped_index(std::floor(std::max(a.y(), b.y()) + reach), -1, height - 1);
@@ -211,10 +281,9 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
         double a_lo = -kInf, a_hi = kInf;
         bool hit = true;
         if (dx != 0.0) {
-            double t0 = -dy * ey / dx, t1 = (c.len2 - dy * ey) / dx;
-            if (t0 > t1) std::swap(t0, t1);
-            a_lo = t0;
-            a_hi = t1;
+            const double base = c.t_slope * ey;
+            a_lo = base + c.t_lo;
+            a_hi = base + c.t_hi;
         } else {
             hit = dy * ey >= 0.0 && dy * ey <= c.len2;
         }
@@ -222,10 +291,9 @@ inline bool capsule_row_span(const Capsule& c, double r, double y, int width, in
             a_lo = std::max(a_lo, -r);
             a_hi = std::min(a_hi, r);
         } else if (dy != 0.0) {
-            double u0 = (dx * ey - r * c.len) / dy, u1 = (dx * ey + r * c.len) / dy;
-            if (u0 > u1) std::swap(u0, u1);
-            a_lo = std::max(a_lo, u0);
-            a_hi = std::min(a_hi, u1);
+            const double middle = c.u_slope * ey;
+            a_lo = std::max(a_lo, middle - c.u_half);
+            a_hi = std::min(a_hi, middle + c.u_half);
         } else {
             hit = hit && std::abs(ey) <= r;  // |dx e_y| <= r |dx|, exactly
         }
@@ -258,17 +326,37 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
 
 std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& ws, std::int64_t limit) const {
-    if (frame_ == 0) return count_on(map_, path, ws, limit);
+    if (frame_ == 0) return count_on(path, ws, limit);
     ws.shifted_ = path.array() + static_cast<double>(frame_);
-    return count_on(framed_, ws.shifted_, ws, limit);
+    return count_on(ws.shifted_, ws, limit);
 }
 
-std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
-                                        const Eigen::Ref<const PathPoints>& path,
+std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path,
                                         FitnessWorkspace& ws, std::int64_t limit) const {
-    const int H = counted.height(), W = counted.width();
+    const CountGrid& grid = *grid_;
+    const int H = grid.height, W = grid.width;
     const double r = radius_;
-    const float* distance = counted.distance().data();
+    const float* distance = grid.distance;
+    const std::int32_t* integral = grid.integral;
+    const std::int32_t* uncertified = grid.uncertified.data();
+    const auto stride = static_cast<std::ptrdiff_t>(W) + 1;
+    auto box_count = [stride](const std::int32_t* table, int y0, int y1, int x0, int x1) {
+        const std::int32_t* top = table + y0 * stride;
+        const std::int32_t* bottom = table + (y1 + 1) * stride;
+        return bottom[x1 + 1] - bottom[x0] - top[x1 + 1] + top[x0];
+    };
+    // Whether every point between a and b rounds to a pixel that certifies its safety disc
+    // clear: the pixels any of them can round to lie in the box of their rounded ends (grown
+    // by a hair, so that a point on a pixel border counts both neighbours).
+    auto stretch_certified = [&](const Vec2& a, const Vec2& b) {
+        constexpr double kHair = 1e-6;
+        // The points lie in the grid, so truncation is floor; the hair keeps a box inside.
+        const int x0 = std::max(0, static_cast<int>(std::min(a.x(), b.x()) + (0.5 - kHair)));
+        const int x1 = std::min(W - 1, static_cast<int>(std::max(a.x(), b.x()) + (0.5 + kHair)));
+        const int y0 = std::max(0, static_cast<int>(std::min(a.y(), b.y()) + (0.5 - kHair)));
+        const int y1 = std::min(H - 1, static_cast<int>(std::max(a.y(), b.y()) + (0.5 + kHair)));
+        return box_count(uncertified, y0, y1, x0, x1) == 0;
+    };
     // Any pixel within half a pixel per axis of q gives a valid bound, so q is rounded the
     // cheap way (q lies in the map, so q + 0.5 > 0 and truncation is floor).
     auto clearance_bound = [&](const Vec2& q) {
@@ -300,6 +388,11 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
         // part of the capsule holds no obstacle pixel, so one longer capsule counts the same
         // pixels as two overlapping ones, with fewer rows to visit.
         const double max_gap = 2.0 * r;
+        // Beside an obstacle the sphere's steps get short (a path along a wall at a pixel's
+        // margin moves a fraction of a pixel per lookup); there a stretch of `probe` pixels
+        // is certified at once when no pixel of its box fails to certify. The first probe is
+        // the whole segment; it halves after each failure and doubles after each success.
+        double probe = len;
         double t = 0.0, run_start = -1.0, run_end = -1.0;
         auto close_run = [&](double end) {
             ws.capsules_.push_back(make_capsule(p0, p1, p0 + (run_start / len) * d,
@@ -311,6 +404,15 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
             const double free_reach = clearance_bound(q) - r;
             if (free_reach >= kMinCertifiedStep) {
                 if (run_start >= 0.0 && run_end < 0.0) run_end = t;
+                if (free_reach < probe) {
+                    const double to = std::min(len, t + probe);
+                    if (stretch_certified(q, p0 + (to / len) * d)) {
+                        t = to;
+                        probe *= 2.0;
+                        continue;
+                    }
+                    probe = std::max(kLeastProbe, 0.5 * probe);
+                }
                 t += free_reach;
             } else {
                 if (any_touch_decides && free_reach + 2.0 * kPixelSlack <= 0.0) return 1;
@@ -336,13 +438,15 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
     constexpr int kBlock = 8;
     auto& spans = ws.row_spans_;
     spans.clear();
-    const std::int32_t* prefix = counted.row_prefix().data();
+    auto& run_ends = ws.run_ends_;  // where each capsule's spans end
+    run_ends.clear();
+    const std::int32_t* prefix = grid.row_prefix;
     for (const Capsule& c : ws.capsules_) {
         if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) continue;
         std::int64_t own = 0;
         for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
             const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
-            if (counted.count_in(y0, y1, c.col_lo, c.col_hi) == 0) continue;
+            if (box_count(integral, y0, y1, c.col_lo, c.col_hi) == 0) continue;
             for (int y = y0; y <= y1; ++y) {
                 const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
                 if (row[c.col_hi + 1] == row[c.col_lo]) continue;
@@ -354,12 +458,39 @@ std::int64_t FitnessEvaluator::count_on(const ObstacleMap& counted,
                 }
             }
         }
+        run_ends.push_back(spans.size());
     }
 
-    // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1).
-    std::sort(spans.begin(), spans.end(), [](const RowSpan& p, const RowSpan& q) {
+    // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1). Each
+    //    capsule's spans come in row order, so the capsules' runs are merged, not sorted.
+    auto before = [](const RowSpan& p, const RowSpan& q) {
         return p.row != q.row ? p.row < q.row : p.first < q.first;
-    });
+    };
+    // A run out of order costs a merge of all before it; past a few of those (paths of many
+    //    vertices) one sort is cheaper.
+    constexpr int kMostMerges = 8;
+    int merges = 0;
+    for (std::size_t k = 1; k < run_ends.size() && merges <= kMostMerges; ++k) {
+        const std::size_t begin = run_ends[k - 1];
+        if (begin > 0 && run_ends[k] > begin && before(spans[begin], spans[begin - 1])) ++merges;
+    }
+    if (merges > kMostMerges) {
+        std::sort(spans.begin(), spans.end(), before);
+        run_ends.clear();
+    }
+    std::size_t merged = 0;  // spans[0, merged) are in order
+    auto& buffer = ws.merge_buffer_;
+    for (std::size_t k = 0; k < run_ends.size(); ++k) {
+        const std::size_t end = run_ends[k];
+        if (merged > 0 && end > merged && before(spans[merged], spans[merged - 1])) {
+            buffer.resize(end);
+            std::merge(spans.begin(), spans.begin() + static_cast<std::ptrdiff_t>(merged),
+                       spans.begin() + static_cast<std::ptrdiff_t>(merged),
+                       spans.begin() + static_cast<std::ptrdiff_t>(end), buffer.begin(), before);
+            std::copy(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(end), spans.begin());
+        }
+        merged = end;
+    }
     std::int64_t count = 0;
     std::size_t i = 0;
     while (i < spans.size()) {
