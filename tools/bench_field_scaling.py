@@ -2,9 +2,11 @@
 
 Runs ``build/dev/hpso_bench field --json`` on generated maps: 8 thin walls on square maps of
 side 100 to 4000 px, and 1 to 40 000 single-pixel specks on 1000 x 1000 px; prints a
-markdown table of the medians (the fast field, the planning context and the reference
-implementation beside it) and the growth exponent of each series, the least-squares slope
-of log(time) over log(pixels) or log(components).
+markdown table of the medians (the default field, the exact sum, the planning context and the
+reference implementation, measured in one process per map), the default field's error against
+the reference (repulsion max in q_R q_L, net direction's p99 in degrees) and the growth
+exponent of each series, the least-squares slope of log(time) over log(pixels) or
+log(components).
 
     .venv/bin/python tools/bench_field_scaling.py [--repeats 7] [--bench build/dev/hpso_bench]
 """
@@ -22,6 +24,11 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--reference-repeats", type=int, default=1)
     a = parser.parse_args()
+    if a.repeats < 1 or a.reference_repeats < 1:
+        parser.error(
+            "--repeats and --reference-repeats must be at least 1 (the error columns "
+            "compare with the reference)"
+        )
     print(field_scaling.markdown(field_scaling.measure(a.bench, a.repeats, a.reference_repeats)))
 
 

@@ -59,16 +59,17 @@ def measure(bench: str, repeats: int, reference_repeats: int) -> list[tuple[str,
 def markdown(rows: list[tuple[str, dict[str, Any]]]) -> str:
     """The table of :func:`measure`'s records, the growth exponents and the machine."""
     lines = [
-        "| map | pixels | components | field, median ms | context, median ms | "
-        "reference, median ms | floats differing |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| map | pixels | components | field, median ms | exact, median ms | context, median ms | "
+        "reference, median ms | repulsion error, max (q_R q_L) | net angle, p99 (deg) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for kind, r in rows:
         lines.append(
             f"| {kind} {r['height']} x {r['width']} | {r['height'] * r['width']:,} | "
             f"{r['obstacles']:,} | {r['field_ms']['median']:.2f} | "
-            f"{r['context_ms']['median']:.2f} | "
-            f"{r['reference_ms']['median']:.2f} | {r['floats_differing_from_reference']} |"
+            f"{r['exact_ms']['median']:.2f} | {r['context_ms']['median']:.2f} | "
+            f"{r['reference_ms']['median']:.2f} | {r['repulsion_error']['max']:.2g} | "
+            f"{r['net_angle_deg']['p99']:.2g} |"
         )
     walls = [r for kind, r in rows if kind == "walls"]
     specks = [r for kind, r in rows if kind == "specks"]
@@ -76,6 +77,7 @@ def markdown(rows: list[tuple[str, dict[str, Any]]]) -> str:
     components = [float(r["obstacles"]) for r in specks]
     for label, key in (
         ("field", "field_ms"),
+        ("exact", "exact_ms"),
         ("context", "context_ms"),
         ("reference", "reference_ms"),
     ):
