@@ -795,18 +795,13 @@ class BoundarySweep {
 // Obstacles of one shape (the same pixels relative to their box corner, and for level l the
 // same corner modulo 2^l) have the same weighted values relative to their corner, so each
 // such class computes them once (a stencil) and adds the stencil for each member: the noise
-// and room maps hold a few hundred shapes among thousands of obstacles. On the last level a
-// class of one member (kExactMembers) computes nothing: its obstacle adds the stencil of its
-// shape's most numerous class, moved by the corners' offset (under one spacing) and spread
-// bilinearly over the four nearest node offsets, which smooths it over one more spacing. Classes, and the
+// and room maps hold a few hundred shapes among thousands of obstacles. Classes, and the
 // members within one, go in a fixed order, so every node and pixel sums in the same order on
 // any number of threads.
 constexpr int kCoarseLevels = 3;             // grids of 2, 4 and 8 px spacing
-constexpr double kNearReach = 3.0;           // px from the box where level 0 has weight 1
+constexpr double kNearReach = 4.5;           // px from the box where level 0 has weight 1
 constexpr int kSmallSide = 16;               // boundary form: box sides of a small obstacle
 constexpr double kExactVisitsPerPixel = 24;  // the exact sum beyond this: coarse far field
-constexpr int kSplatLevel = 3;               // levels from here spread their rare classes
-constexpr std::size_t kExactMembers = 2;     // classes of fewer members are rare
 
 class CoarseFarField {
    public:
@@ -922,8 +917,8 @@ class CoarseFarField {
                 }
             }
         };
-        // Adds scale times the stencil with its corner's node at (bi, bj), rows in the band.
-        auto add = [&](int bi, int bj, float scale) {
+        // Adds the stencil with its corner's node at (bi, bj), rows in the band.
+        auto add = [&](int bi, int bj) {
             for (int ri = std::max(st.na, i0 - bi); ri <= std::min(st.nb, i1 - 1 - bi); ++ri) {
                 if (bi + ri < 0 || bi + ri >= g.rows) continue;
                 const int* span = st.extent.data() + 2 * (ri - st.na);
@@ -935,89 +930,31 @@ class CoarseFarField {
                 float* to = g.values.data() + 2 * (static_cast<std::size_t>(bi + ri) * static_cast<std::size_t>(g.cols) +
                                                     static_cast<std::size_t>(ja));
                 const std::size_t n = 2 * static_cast<std::size_t>(jb - ja + 1);
-                if (scale == 1.0f) {
-                    for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
-                } else {
-                    for (std::size_t k = 0; k < n; ++k) to[k] += scale * from[k];
-                }
+                for (std::size_t k = 0; k < n; ++k) to[k] += from[k];
             }
         };
         const auto& order = orders_[static_cast<std::size_t>(level)];
         const auto& starts = class_starts_[static_cast<std::size_t>(level)];
         auto members_of = [&](std::size_t k) { return order.data() + starts[k]; };
         auto count_of = [&](std::size_t k) { return starts[k + 1] - starts[k]; };
-        auto shape_of = [&](std::size_t k) { return sources_[order[starts[k]]].shape; };
         const std::size_t classes = starts.size() - 1;
-        for (std::size_t first = 0; first < classes;) {
-            // The shape's classes [first, end); its most numerous is evaluated first.
-            std::size_t end = first + 1;
-            while (end < classes && shape_of(end) == shape_of(first)) ++end;
-            std::size_t main = first;
-            for (std::size_t k = first; k < end; ++k) {
-                if (count_of(k) > count_of(main)) main = k;
+        for (std::size_t k = 0; k < classes; ++k) {
+            const std::size_t* members = members_of(k);
+            // The stencil's rows that the members' corners in the band need.
+            int ka = 0, kb = 0, kc = 0, kd = 0;
+            bounds(sources_[members[0]], ka, kb, kc, kd);
+            int a = kb + 1, b = ka - 1;
+            for (std::size_t m = 0; m < count_of(k); ++m) {
+                const int bi = floor_div(corners_[members[m]][1], c);
+                a = std::min(a, i0 - bi);
+                b = std::max(b, i1 - 1 - bi);
             }
-            const bool splat = level >= kSplatLevel;
-            auto spread = [&](std::size_t k) { return splat && k != main && count_of(k) < kExactMembers; };
-            // The rows of the main class's stencil that its members and the spread ones need.
-            int ra = 0, rb = 0, ca = 0, cb = 0;
-            bounds(sources_[members_of(main)[0]], ra, rb, ca, cb);
-            int na = rb + 1, nb = ra - 1;
-            for (std::size_t k = first; k < end; ++k) {
-                if (k != main && !spread(k)) continue;
-                const int margin = k == main ? 0 : 1;
-                for (std::size_t m = 0; m < count_of(k); ++m) {
-                    const int bi = floor_div(corners_[members_of(k)[m]][1], c);
-                    na = std::min(na, i0 - bi - margin);
-                    nb = std::max(nb, i1 - 1 - bi + margin);
-                }
+            evaluate(sources_[members[0]], a, b);
+            if (!st.any) continue;
+            for (std::size_t m = 0; m < count_of(k); ++m) {
+                const auto& corner = corners_[members[m]];
+                add(floor_div(corner[1], c), floor_div(corner[0], c));
             }
-            evaluate(sources_[members_of(main)[0]], na, nb);
-            const Source& principal = sources_[members_of(main)[0]];
-            const int rx0 = principal.x0 - c * floor_div(principal.x0, c);
-            const int ry0 = principal.y0 - c * floor_div(principal.y0, c);
-            if (st.any) {
-                for (std::size_t m = 0; m < count_of(main); ++m) {
-                    const auto& corner = corners_[members_of(main)[m]];
-                    add(floor_div(corner[1], c), floor_div(corner[0], c), 1.0f);
-                }
-                // Rare classes: the main stencil moved by the corners' offset, spread
-                // bilinearly over the nearest node offsets (not in paper).
-                for (std::size_t k = first; k < end; ++k) {
-                    if (!spread(k)) continue;
-                    for (std::size_t m = 0; m < count_of(k); ++m) {
-                        const auto& corner = corners_[members_of(k)[m]];
-                        const int bi = floor_div(corner[1], c), bj = floor_div(corner[0], c);
-                        const int dx = corner[0] - bj * c - rx0, dy = corner[1] - bi * c - ry0;
-                        const float tx = static_cast<float>(std::abs(dx)) / static_cast<float>(c);
-                        const float ty = static_cast<float>(std::abs(dy)) / static_cast<float>(c);
-                        const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-                        add(bi, bj, (1.0f - tx) * (1.0f - ty));
-                        if (dx != 0) add(bi, bj + sx, tx * (1.0f - ty));
-                        if (dy != 0) add(bi + sy, bj, (1.0f - tx) * ty);
-                        if (dx != 0 && dy != 0) add(bi + sy, bj + sx, tx * ty);
-                    }
-                }
-            }
-            // The other classes: their own stencils.
-            for (std::size_t k = first; k < end; ++k) {
-                if (k == main || spread(k)) continue;
-                const std::size_t* members = members_of(k);
-                int ka = 0, kb = 0, kc = 0, kd = 0;
-                bounds(sources_[members[0]], ka, kb, kc, kd);
-                int a = kb + 1, b = ka - 1;
-                for (std::size_t m = 0; m < count_of(k); ++m) {
-                    const int bi = floor_div(corners_[members[m]][1], c);
-                    a = std::min(a, i0 - bi);
-                    b = std::max(b, i1 - 1 - bi);
-                }
-                evaluate(sources_[members[0]], a, b);
-                if (!st.any) continue;
-                for (std::size_t m = 0; m < count_of(k); ++m) {
-                    const auto& corner = corners_[members[m]];
-                    add(floor_div(corner[1], c), floor_div(corner[0], c), 1.0f);
-                }
-            }
-            first = end;
         }
     }
 

@@ -488,6 +488,39 @@ TEST_CASE("the coarse far field stays within its stated tolerance of the referen
     }
 }
 
+TEST_CASE("the coarse far field stays within its tolerance on a room map of many door-split walls") {
+    // 10 px rooms on 256 x 256 px (1 px walls, each with a door of 5 px: 676 obstacles of
+    // 1-9 px, most shapes in few positions), as hpso_bench field --map rooms --room 10 builds
+    // them. Their far fields overlap more than on the smaller maps above, so the net direction's
+    // error is larger here; the default cutoff's tolerance still holds.
+    constexpr int side = 256, room = 10, door = room / 2;
+    std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(side * side), 0);
+    auto at = [&](int x, int y) -> std::uint8_t& { return bitmap[static_cast<std::size_t>(y * side + x)]; };
+    for (int y = 0; y < side; ++y) for (int x = 0; x < side; ++x) at(x, y) = (x % room == 0 || y % room == 0) ? 1 : 0;
+    hpso::test::Rng rng{16};
+    for (int y = 0; y < side; y += room) for (int x = 0; x < side; x += room) {
+        const int along = 1 + static_cast<int>(uniform(rng, 0.0, room - door));
+        for (int d = 0; d < door && x + along + d < side; ++d) at(x + along + d, y) = 0;
+        const int down = 1 + static_cast<int>(uniform(rng, 0.0, room - door));
+        for (int d = 0; d < door && y + down + d < side; ++d) at(x, y + down + d) = 0;
+    }
+    const ObstacleMap map = ObstacleMap::from_vector(std::move(bitmap), side, side);
+    const FieldConfig config;
+    const Segment finish{Vec2(0.0, 0.0), Vec2(side - 1.0, 0.0)};
+    const PotentialField coarse = compute_potential_field(map, finish, config);
+    const PotentialField ref = detail::compute_potential_field_reference(map, finish, config);
+    const FieldDeviation d = deviation(coarse, ref, config);
+    MESSAGE(map.obstacles().size() << " obstacles, |dR| max " << d.repulsion_max << " p99 "
+                                   << d.repulsion_p99 << ", angle p99 " << d.angle_p99 << " mean "
+                                   << d.angle_mean);
+    CHECK(map.obstacles().size() > 600);
+    CHECK(d.repulsion_p99 > 0.0);  // the coarse far field, not the exact sum
+    CHECK(d.repulsion_max <= 0.06);
+    CHECK(d.repulsion_p99 <= 0.035);
+    CHECK(d.angle_p99 <= 3.0);
+    CHECK(d.angle_mean <= 0.4);
+}
+
 TEST_CASE("the coarse far field is the same on any number of threads, and only on many obstacles") {
     for (const std::uint64_t seed : {1ull, 2ull, 3ull}) {
         const ObstacleMap map = many_obstacles_map(seed);
