@@ -114,7 +114,7 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
       cfg_(config),
       family_(family_of(method)),
       weighting_(weighting_of(method)),
-      enc_(context.problem(), config.vertices),
+      enc_(context.problem(), config.vertices, config.reflect_at_box),
       M_(config.particles),
       N_(config.vertices),
       D_(enc_.dims()),
@@ -137,6 +137,7 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
     alpha_.assign(static_cast<std::size_t>(D_), 0.0);
     order_.resize(static_cast<std::size_t>(M_));
+    turning_points_.resize(static_cast<std::size_t>(N_ - 2));
     mass_.assign(static_cast<std::size_t>(M_), 0.0);
     scratch_.assign(static_cast<std::size_t>(D_), 0.0);
     const auto elites = static_cast<std::size_t>(cfg_.ga.elites);
@@ -316,12 +317,63 @@ void Swarm::evaluate(int i) {
     }
 }
 
+// A fresh random particle i: every coordinate uniform in its box; with start_off_obstacles,
+// each turning point drawn again while it lies within w/2 of an obstacle (at most kRedraws
+// times; the last draw stays); with ordered_restarts, in the restarts of odd number, the
+// turning points sorted by their progress along the line from the particle's start vertex to
+// its end vertex.
+void Swarm::draw_particle(int i) {
+    constexpr int kRedraws = 64;
+    double* xi = x(i);
+    const auto draw = [&](int k) {
+        xi[k] = enc_.lower(k) + rng_.uniform() * (enc_.upper(k) - enc_.lower(k));
+    };
+    for (int k = 0; k < D_; ++k) draw(k);
+    if (cfg_.start_off_obstacles) {
+        const ObstacleMap& map = ctx_.problem().map;
+        const std::vector<float>& distance = map.distance();
+        const double half_width = ctx_.problem().safety_width / 2.0;
+        const auto clear = [&](int k) {
+            // Coordinates lie in the map (the box is inside it), so the pixel exists.
+            const auto col = static_cast<std::size_t>(std::lround(xi[k]));
+            const auto row = static_cast<std::size_t>(std::lround(xi[k + 1]));
+            return distance[row * static_cast<std::size_t>(map.width()) + col] > half_width;
+        };
+        for (int k = 1; k + 1 < D_; k += 2) {
+            for (int redraw = 0; redraw < kRedraws && !clear(k); ++redraw) {
+                draw(k);
+                draw(k + 1);
+            }
+        }
+    }
+    if (!cfg_.ordered_restarts || attempt_ % 2 == 0) return;
+    double* p = path(i);
+    enc_.decode(xi, p);
+    const Vec2 from(p[0], p[1]);
+    const Vec2 way = Vec2(p[2 * N_ - 2], p[2 * N_ - 1]) - from;
+    for (int j = 1; j + 1 < N_; ++j) {
+        const Vec2 q(p[2 * j], p[2 * j + 1]);
+        turning_points_[static_cast<std::size_t>(j - 1)] = {(q - from).dot(way), q};
+    }
+    // Insertion sort, stable and without a buffer: N is small.
+    for (std::size_t j = 1; j < turning_points_.size(); ++j) {
+        const auto point = turning_points_[j];
+        std::size_t k = j;
+        for (; k > 0 && turning_points_[k - 1].first > point.first; --k) {
+            turning_points_[k] = turning_points_[k - 1];
+        }
+        turning_points_[k] = point;
+    }
+    for (int j = 1; j + 1 < N_; ++j) {
+        const Vec2& q = turning_points_[static_cast<std::size_t>(j - 1)].second;
+        xi[2 * j - 1] = q.x();
+        xi[2 * j] = q.y();
+    }
+}
+
 void Swarm::initialise() {
     for (int i = 0; i < M_; ++i) {
-        double* xi = x(i);
-        for (int k = 0; k < D_; ++k) {
-            xi[k] = enc_.lower(k) + rng_.uniform() * (enc_.upper(k) - enc_.lower(k));
-        }
+        draw_particle(i);
         std::fill(v(i), v(i) + D_, 0.0);
         local_best_fit_[static_cast<std::size_t>(i)] = -1.0;
         local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(-1.0, N_);

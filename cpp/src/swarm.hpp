@@ -1,11 +1,12 @@
 // Internal: the swarm engine every method of Table 3 runs on (planner.hpp has the encoding).
 //
-// One plan runs attempts of E iterations each. An attempt draws a fresh random swarm,
-// evaluates it (iteration 0) and then steps it E times with the method's update rule; after
-// every step all changed particles are evaluated and the bests updated. An attempt that ends
-// without a collision-free path is followed by another, up to max_restarts. All buffers are
-// sized before the first evaluation, so the iteration loop allocates nothing (history and
-// snapshots aside, which are reserved up front for the first attempt).
+// One plan runs attempts of E iterations each. An attempt draws a fresh random swarm (as
+// start_off_obstacles and ordered_restarts say), evaluates it (iteration 0) and then steps
+// it E times with the method's update rule; after every step all changed particles are
+// evaluated and the bests updated. An attempt that ends without a collision-free path is
+// followed by another, up to max_restarts. All buffers are sized before the first
+// evaluation, so the iteration loop allocates nothing (history and snapshots aside, which are
+// reserved up front for the first attempt).
 //
 // swarm.cpp holds what every method shares: the encoding, the field term and its mixing
 // with the method's move (eqs. 10, 12-14), the fuzzy weighting, evaluations and bests,
@@ -47,9 +48,9 @@ inline double elapsed_ms(Clock::time_point since) {
 // vertex's arc length along the finish segment.
 class Encoding {
    public:
-    Encoding(const Problem& problem, int vertices)
+    Encoding(const Problem& problem, int vertices, bool reflect)
         : start_(problem.start), finish_(problem.finish), vertices_(vertices),
-          dims_(2 * (vertices - 2) + 2) {
+          dims_(2 * (vertices - 2) + 2), reflect_(reflect) {
         start_len_ = start_.length();
         finish_len_ = finish_.length();
         start_dir_ = start_len_ > 0.0 ? Vec2((start_.b - start_.a) / start_len_) : Vec2::Zero();
@@ -113,15 +114,21 @@ class Encoding {
                                   lower_.back(), upper_.back());
     }
 
-    // Moves x into its box; a coordinate stopped by a wall loses its velocity there.
+    // Moves x into its box. With a velocity v, a coordinate past a wall is reflected off it
+    // (by at most the box's width) and its velocity reversed, or, without reflection, stopped
+    // at the wall with no velocity; without v it is stopped at the wall.
     void confine(double* x, double* v) const {
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
-            if (x[k] < lower_[i]) {
-                x[k] = lower_[i];
-                if (v) v[k] = 0.0;
-            } else if (x[k] > upper_[i]) {
-                x[k] = upper_[i];
+            const double lo = lower_[i], hi = upper_[i];
+            if (x[k] >= lo && x[k] <= hi) continue;
+            const bool below = x[k] < lo;
+            if (v && reflect_) {
+                const double past = below ? lo - x[k] : x[k] - hi;
+                x[k] = below ? lo + std::min(past, hi - lo) : hi - std::min(past, hi - lo);
+                v[k] = -v[k];
+            } else {
+                x[k] = below ? lo : hi;
                 if (v) v[k] = 0.0;
             }
         }
@@ -155,6 +162,7 @@ class Encoding {
 
     Segment start_, finish_;
     int vertices_, dims_;
+    bool reflect_;
     double start_len_ = 0.0, finish_len_ = 0.0;
     double max_x_ = 0.0, max_y_ = 0.0;
     Vec2 start_dir_, finish_dir_;
@@ -190,6 +198,7 @@ class Swarm {
     [[nodiscard]] bool budget_left(std::int64_t count) const;
     void evaluate(int i);
     void initialise();
+    void draw_particle(int i);
     bool run_attempt(int attempt);
     void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
@@ -233,6 +242,7 @@ class Swarm {
     std::vector<double> local_best_fit_;
     std::vector<FitnessThreshold> local_best_bound_;
     std::vector<int> order_;
+    std::vector<std::pair<double, Vec2>> turning_points_;  // N - 2, for ordered_restarts
     double swarm_best_fit_ = -1.0;
     FitnessResult best_;
     bool have_best_ = false;

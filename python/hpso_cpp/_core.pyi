@@ -1478,7 +1478,7 @@ class PlannerConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1576,6 +1576,15 @@ class PlannerConfig:
     def max_restarts(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def ordered_restarts(self) -> bool:
+        """
+        not in paper: odd restarts put each fresh particle's turning points in
+        order from its start to its end vertex
+        """
+    @ordered_restarts.setter
+    def ordered_restarts(self, arg0: bool) -> None:
+        ...
+    @property
     def particles(self) -> int:
         """
         M
@@ -1625,6 +1634,15 @@ class PlannerConfig:
     def refinement(self, arg0: RefineConfig) -> None:
         ...
     @property
+    def reflect_at_box(self) -> bool:
+        """
+        not in paper: a coordinate leaving its box is reflected back and its
+        velocity reversed; False: it stops at the wall with no velocity
+        """
+    @reflect_at_box.setter
+    def reflect_at_box(self, arg0: bool) -> None:
+        ...
+    @property
     def snapshot_iterations(self) -> list[int]:
         """
         iterations at which every path is kept
@@ -1640,6 +1658,15 @@ class PlannerConfig:
         """
     @stall_iterations.setter
     def stall_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_off_obstacles(self) -> bool:
+        """
+        not in paper: fresh turning points are drawn again while within w/2
+        of an obstacle (up to 64 times)
+        """
+    @start_off_obstacles.setter
+    def start_off_obstacles(self, arg0: bool) -> None:
         ...
     @property
     def time_budget_ms(self) -> float:

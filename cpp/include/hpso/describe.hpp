@@ -266,6 +266,15 @@ struct Describe<PlannerConfig> {
             HPSO_MEMBER(C, gsa, "GSA parameters"),
             HPSO_MEMBER(C, ga, "GA parameters"),
             HPSO_MEMBER(C, max_restarts, "fresh swarms after a first attempt without a free path"),
+            HPSO_MEMBER(C, start_off_obstacles,
+                        "not in paper: fresh turning points are drawn again while within w/2\n"
+                        "of an obstacle (up to 64 times)"),
+            HPSO_MEMBER(C, ordered_restarts,
+                        "not in paper: odd restarts put each fresh particle's turning points in\n"
+                        "order from its start to its end vertex"),
+            HPSO_MEMBER(C, reflect_at_box,
+                        "not in paper: a coordinate leaving its box is reflected back and its\n"
+                        "velocity reversed; False: it stops at the wall with no velocity"),
             HPSO_MEMBER(C, stall_iterations,
                         "not in paper: end an attempt once its collision-free best has not\n"
                         "improved for this many iterations; 0: run all E"),

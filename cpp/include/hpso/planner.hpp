@@ -86,6 +86,19 @@ struct PlannerConfig {
     //! drawn at random like the first (the field steers them from their first step), tried
     //! after the first when no collision-free path was found in E iterations.
     int max_restarts = 3;
+    //! not in paper (it says only that the first paths are random): each turning point of a
+    //! fresh swarm is drawn uniformly in the box and drawn again, up to 64 times, while it
+    //! lies within w/2 of an obstacle. False: one uniform draw, obstacles included.
+    bool start_off_obstacles = true;
+    //! not in paper: the restarts of odd number (the first, the third, ...) also put each
+    //! particle's turning points in order along the line from its start vertex to its end
+    //! vertex, so that their random paths run from start to finish without doubling back and
+    //! consecutive attempts search differently. False: every attempt keeps the order drawn.
+    bool ordered_restarts = true;
+    //! not in paper: a coordinate that leaves its box is reflected back into it and its
+    //! velocity reversed, so that particles do not pile up on the box's walls (the map's
+    //! edge, or w/2 inside it). False: it stops at the wall and loses its velocity there.
+    bool reflect_at_box = true;
     //! not in paper: end an attempt once the best path is collision free and has not improved
     //! for this many iterations; 0: always run E iterations (the paper's planner).
     int stall_iterations = 0;

@@ -1,0 +1,88 @@
+"""How a fresh swarm is drawn (PlannerConfig.start_off_obstacles, ordered_restarts) and how
+its box's walls act on a particle (reflect_at_box), and the paper's H-PSO on the drawn PNG
+(BENCHMARKS.md, "Fresh swarms off the obstacles, ordered restarts, box walls that reflect")."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+import hpso_cpp as h
+from hpso_cpp import generator, planning
+from hpso_cpp.experiments import world_maps
+from hpso_cpp.problems import problem_from_field
+
+PNG = Path(__file__).resolve().parent / "data" / "walls_to_border.png"
+
+
+def _swarm(
+    problem: h.Problem, config: h.PlannerConfig, iteration: int, seed: int, attempt: int = 0
+) -> npt.NDArray[np.float64]:
+    """The paths (M, N, 2) at ``iteration`` of ``attempt`` (0: the first swarm); a later
+    attempt runs only when the earlier ones found no collision-free path."""
+    config.snapshot_iterations = [iteration]
+    config.max_restarts = attempt
+    result = planning.plan(planning.context(problem), config, "h-pso", seed)
+    return np.asarray(result.snapshots[attempt]["paths"], dtype=np.float64)
+
+
+def _clear(problem: h.Problem, paths: npt.NDArray[np.float64]) -> bool:
+    """Whether every turning point lies more than w/2 from every obstacle pixel."""
+    distance = np.asarray(problem.map.distance)
+    inner = np.rint(paths[:, 1:-1].reshape(-1, 2)).astype(int)
+    return bool(np.all(distance[inner[:, 1], inner[:, 0]] > problem.safety_width / 2))
+
+
+def _in_order(paths: npt.NDArray[np.float64]) -> bool:
+    """Whether every path's turning points progress along its start-to-end line."""
+    for path in paths:
+        progress = (path[1:-1] - path[0]) @ (path[-1] - path[0])
+        if np.any(np.diff(progress) < 0):
+            return False
+    return True
+
+
+def _walled_in() -> h.Problem:
+    """The default field with a wall across it in front of the finish line: no free path."""
+    problem = h.default_problem()
+    bitmap = np.asarray(problem.map.bitmap).copy()
+    bitmap[60:66, :] = 1
+    walled = h.ObstacleMap(bitmap, problem.map.resolution, problem.map.edge)
+    return h.Problem(walled, problem.start, problem.finish, problem.safety_width)
+
+
+def test_fresh_turning_points_lie_off_the_obstacles_and_odd_restarts_in_order() -> None:
+    problem = _walled_in()
+    for attempt in range(4):
+        paths = _swarm(problem, h.PlannerConfig(), 0, 1, attempt)
+        assert _clear(problem, paths), attempt
+        assert _in_order(paths) == (attempt % 2 == 1), attempt
+    # One uniform draw per coordinate in the order drawn, the other reading, breaks both.
+    literal = h.PlannerConfig(start_off_obstacles=False, ordered_restarts=False)
+    paths = _swarm(problem, literal, 0, 1, 1)
+    assert not _clear(problem, paths) and not _in_order(paths)
+
+
+def test_the_box_walls_reflect_particles_instead_of_holding_them() -> None:
+    # A kid field whose paper H-PSO swarm used to settle against the right-hand wall.
+    problem = problem_from_field(generator.random_field(4, preset="kid"), 0.01)
+    low = problem.safety_width / 2
+    high = np.array([problem.map.width - 1, problem.map.height - 1]) - low
+    on_wall = {}
+    for reflect in (True, False):
+        config = h.PlannerConfig(reflect_at_box=reflect)
+        inner = _swarm(problem, config, 300, 1)[:, 1:-1]
+        assert np.all(inner >= low - 1e-9) and np.all(inner <= high + 1e-9)
+        on_wall[reflect] = int(np.sum(np.isclose(inner, low) | np.isclose(inner, high)))
+    assert on_wall[True] < on_wall[False]
+
+
+def test_papers_hpso_plans_the_pngs_pair_past_the_walls_free_ends() -> None:
+    # Issue 15's target: at least 95 % of 50 seeds (45 of 50 before these two choices).
+    start, goal = world_maps.PNG_PAIRS[1]
+    found = world_maps.seed_success(
+        PNG, start, goal, h.PlannerConfig(record_history=False), range(1, 51)
+    )
+    assert found >= 48
