@@ -235,3 +235,13 @@ def test_polygon_clearance_is_exact_on_a_hand_made_field() -> None:
             clearance(field_, bad)
     with pytest.raises(TypeError):
         clearance(field_, [["a", "b"]])
+
+
+def test_the_literal_draws_variant_turns_off_the_three_swarm_choices() -> None:
+    assert sweep.extra_variants() == []
+    (literal,) = sweep.extra_variants(literal_draws=True)
+    config = literal.planner_config()
+    assert not (config.start_off_obstacles or config.ordered_restarts or config.reflect_at_box)
+    assert config.particles == 10 and config.max_restarts == 3  # the paper's H-PSO otherwise
+    default = _core.PlannerConfig()
+    assert default.start_off_obstacles and default.ordered_restarts and default.reflect_at_box

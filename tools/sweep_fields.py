@@ -2,7 +2,8 @@
 stage and with the corridor search, and prints success and length / L* per variant (the sweep
 of BENCHMARKS.md).
 
-    .venv/bin/python tools/sweep_fields.py [--fields 1000] [--plans 1] [--workers 0] [--out DIR]
+    .venv/bin/python tools/sweep_fields.py [--fields 1000] [--plans 1] [--workers 0]
+        [--literal-draws] [--out DIR]
 """
 
 from __future__ import annotations
@@ -43,13 +44,20 @@ def main() -> None:
         default="",
         help="also run the two corridor variants with these cell sizes, e.g. 4,8",
     )
+    parser.add_argument(
+        "--literal-draws",
+        action="store_true",
+        help="also run the paper's H-PSO with uniform fresh swarms and box walls that stop",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
 
     cells = [int(c) for c in args.corridor_cells.split(",") if c.strip()]
     variants = [
         *sweep.DEFAULT_VARIANTS,
-        *sweep.extra_variants(args.candidates, args.restarts, cells),
+        *sweep.extra_variants(
+            args.candidates, args.restarts, cells, literal_draws=args.literal_draws
+        ),
     ]
     started = time.perf_counter()
     records = sweep.sweep_fields(

@@ -74,6 +74,7 @@ from hpso_cpp.measures import OPEN_GAP_MARGIN, map_cover_margin, polygon_bracket
 
 __all__ = [
     "DEFAULT_VARIANTS",
+    "LITERAL_DRAWS",
     "SweepRecord",
     "Variant",
     "VariantSummary",
@@ -467,15 +468,29 @@ def write_csv(records: Sequence[SweepRecord], path: str | os.PathLike[str]) -> N
             writer.writerow([row[name] for name in names])
 
 
+#: The paper's H-PSO with fresh swarms drawn uniformly in any order and particles stopped at
+#: their box's walls: the choices that ``start_off_obstacles``, ``ordered_restarts`` and
+#: ``reflect_at_box`` replace by default.
+LITERAL_DRAWS = Variant(
+    "H-PSO (paper), uniform draws, box walls stop",
+    "h-pso",
+    {"start_off_obstacles": False, "ordered_restarts": False, "reflect_at_box": False},
+)
+
+
 def extra_variants(
-    candidates: int = 0, restarts: int = 0, corridor_cells: Sequence[int] = ()
+    candidates: int = 0,
+    restarts: int = 0,
+    corridor_cells: Sequence[int] = (),
+    *,
+    literal_draws: bool = False,
 ) -> list[Variant]:
     """Variants beyond :data:`DEFAULT_VARIANTS` (``tools/sweep_fields.py`` offers them): the
     refined one with ``candidates`` refinement candidates (when more than 1), with
-    ``restarts`` restarts allowed (when more than 0), and the four corridor variants at each
-    of ``corridor_cells`` (pixels)."""
+    ``restarts`` restarts allowed (when more than 0), the four corridor variants at each
+    of ``corridor_cells`` (pixels), and :data:`LITERAL_DRAWS` when ``literal_draws``."""
     refined = DEFAULT_VARIANTS[1]
-    variants = []
+    variants = [LITERAL_DRAWS] if literal_draws else []
     if candidates > 1:
         config = dict(refined.config, refine_candidates=candidates)
         variants.append(Variant(f"H-PSO + refine x{candidates}", "h-pso", config))
