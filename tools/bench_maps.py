@@ -44,12 +44,20 @@ def main() -> None:
             )
     seeds = range(1, args.seeds + 1)
     print(f"\nthe paper's H-PSO (PlannerConfig()), seeds 1-{args.seeds}, on {PNG.name}:")
+    literal = _core.PlannerConfig(
+        start_off_obstacles=False, ordered_restarts=False, reflect_at_box=False
+    )
     for start, goal in world_maps.PNG_PAIRS:
         for edge in ("obstacle", "free"):
             found = world_maps.seed_success(
                 PNG, start, goal, _core.PlannerConfig(), seeds, edge=edge
             )
             print(f"  {start} -> {goal}, beyond the edge {edge}: {found}/{args.seeds}")
+        found = world_maps.seed_success(PNG, start, goal, literal, seeds)
+        print(
+            f"  {start} -> {goal}, beyond the edge obstacle, uniform fresh swarms and box "
+            f"walls that stop: {found}/{args.seeds}"
+        )
     times = []
     for _ in range(20):
         ms, message = world_maps.refusal_ms(PNG, (0.8, 0.62), (3.7, 2.7))
