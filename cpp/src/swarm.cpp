@@ -317,7 +317,8 @@ void Swarm::evaluate(int i) {
     }
 }
 
-// A fresh random particle i: every coordinate uniform in its box; with start_off_obstacles,
+// A fresh random particle i (not in paper beyond "random": our reading, BENCHMARKS.md "Fresh
+// swarms off the obstacles"): every coordinate uniform in its box; with start_off_obstacles,
 // each turning point drawn again while it lies within w/2 of an obstacle (at most kRedraws
 // times; the last draw stays); with ordered_restarts, in the restarts of odd number, the
 // turning points sorted by their progress along the line from the particle's start vertex to

@@ -114,9 +114,9 @@ class Encoding {
                                   lower_.back(), upper_.back());
     }
 
-    // Moves x into its box. With a velocity v, a coordinate past a wall is reflected off it
-    // (by at most the box's width) and its velocity reversed, or, without reflection, stopped
-    // at the wall with no velocity; without v it is stopped at the wall.
+    // Moves x into its box. Not in paper: with a velocity v, a coordinate past a wall is
+    // reflected off it (by at most the box's width) and its velocity reversed, or, without
+    // reflection, stopped at the wall with no velocity; without v it is stopped at the wall.
     void confine(double* x, double* v) const {
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
