@@ -86,3 +86,19 @@ def test_papers_hpso_plans_the_pngs_pair_past_the_walls_free_ends() -> None:
         PNG, start, goal, h.PlannerConfig(record_history=False), range(1, 51)
     )
     assert found >= 48
+
+
+def test_gsa_and_ga_keep_uniform_draws_and_walls_that_stop() -> None:
+    ctx = planning.context(h.default_problem())
+    literal = h.PlannerConfig(
+        iterations=30, start_off_obstacles=False, ordered_restarts=False, reflect_at_box=False
+    )
+    defaults = h.PlannerConfig(iterations=30)
+    for method in ("h-gsa", "gsa-native", "ga-native"):
+        a, b = planning.plan(ctx, literal, method, 3), planning.plan(ctx, defaults, method, 3)
+        assert np.array_equal(a.path, b.path) and a.fitness == b.fitness, method
+    a, b = (
+        planning.plan(ctx, literal, "pso-native", 3),
+        planning.plan(ctx, defaults, "pso-native", 3),
+    )
+    assert not np.array_equal(a.path, b.path)

@@ -114,7 +114,8 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
       cfg_(config),
       family_(family_of(method)),
       weighting_(weighting_of(method)),
-      enc_(context.problem(), config.vertices, config.reflect_at_box),
+      enc_(context.problem(), config.vertices,
+           config.reflect_at_box && family_ == Family::Pso),
       M_(config.particles),
       N_(config.vertices),
       D_(enc_.dims()),
@@ -318,11 +319,11 @@ void Swarm::evaluate(int i) {
 }
 
 // A fresh random particle i (not in paper beyond "random": our reading, BENCHMARKS.md "Fresh
-// swarms off the obstacles"): every coordinate uniform in its box; with start_off_obstacles,
-// each turning point drawn again while it lies within w/2 of an obstacle (at most kRedraws
-// times; the last draw stays); with ordered_restarts, in the restarts of odd number, the
-// turning points sorted by their progress along the line from the particle's start vertex to
-// its end vertex.
+// swarms off the obstacles"): every coordinate uniform in its box; for the PSO family, with
+// start_off_obstacles, each turning point drawn again while it lies within w/2 of an
+// obstacle (at most kRedraws times; the last draw stays), and with ordered_restarts, in the
+// restarts of odd number, the turning points sorted by their progress along the line from
+// the particle's start vertex to its end vertex.
 void Swarm::draw_particle(int i) {
     constexpr int kRedraws = 64;
     double* xi = x(i);
@@ -330,6 +331,7 @@ void Swarm::draw_particle(int i) {
         xi[k] = enc_.lower(k) + rng_.uniform() * (enc_.upper(k) - enc_.lower(k));
     };
     for (int k = 0; k < D_; ++k) draw(k);
+    if (family_ != Family::Pso) return;  // GSA and GA keep the uniform draws
     if (cfg_.start_off_obstacles) {
         const ObstacleMap& map = ctx_.problem().map;
         const std::vector<float>& distance = map.distance();

@@ -1663,7 +1663,7 @@ class PlannerConfig:
     def start_off_obstacles(self) -> bool:
         """
         not in paper: fresh turning points are drawn again while within w/2
-        of an obstacle (up to 64 times)
+        of an obstacle (up to 64 times); this and the next two: PSO family
         """
     @start_off_obstacles.setter
     def start_off_obstacles(self, arg0: bool) -> None:

@@ -268,7 +268,7 @@ struct Describe<PlannerConfig> {
             HPSO_MEMBER(C, max_restarts, "fresh swarms after a first attempt without a free path"),
             HPSO_MEMBER(C, start_off_obstacles,
                         "not in paper: fresh turning points are drawn again while within w/2\n"
-                        "of an obstacle (up to 64 times)"),
+                        "of an obstacle (up to 64 times); this and the next two: PSO family"),
             HPSO_MEMBER(C, ordered_restarts,
                         "not in paper: odd restarts put each fresh particle's turning points in\n"
                         "order from its start to its end vertex"),

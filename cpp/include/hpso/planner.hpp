@@ -88,7 +88,9 @@ struct PlannerConfig {
     int max_restarts = 3;
     //! not in paper (it says only that the first paths are random): each turning point of a
     //! fresh swarm is drawn uniformly in the box and drawn again, up to 64 times, while it
-    //! lies within w/2 of an obstacle. False: one uniform draw, obstacles included.
+    //! lies within w/2 of an obstacle. False: one uniform draw, obstacles included. This and
+    //! the next two act on the PSO family (PSO-Native, PSO-PFN, H-PSO); GSA and GA keep
+    //! uniform draws and walls that stop, which measured better for them (BENCHMARKS.md).
     bool start_off_obstacles = true;
     //! not in paper: the restarts of odd number (the first, the third, ...) also put each
     //! particle's turning points in order along the line from its start vertex to its end
