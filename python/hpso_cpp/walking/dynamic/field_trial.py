@@ -29,7 +29,11 @@ pelvis off the field. Before the path becomes footsteps its vertices are therefo
 into the map shrunk by half the feet's separation (:func:`inside_field`): the feet then
 stay on the map and the pelvis, which stays between them, too. Where there is room, the
 path is also moved up to a sway (a quarter of the feet's separation) farther from the
-obstacles than half the safety width (:func:`clear_of_obstacles`). The planner's safety
+obstacles than half the safety width (:func:`clear_of_obstacles`). The path keeps the
+body's centre line off the obstacles, but the outer foot stands half the feet's separation
+beside it: every footstep plan then moves a sole that is nearer than a sway to an obstacle
+sideways, away from it, by up to a sway
+(:func:`hpso_cpp.walking.dynamic.footsteps.feet_clear_of_obstacles`). The planner's safety
 width is left as it is; these margins are the walking body's own.
 
 Frames: the field is in metres with y down; the world uses ``X = x, Y = -y`` and a field
@@ -53,7 +57,11 @@ from hpso_cpp import _core
 from hpso_cpp._checks import polyline
 from hpso_cpp.fields import Field
 from hpso_cpp.walking.dynamic.biped import biped_size as biped_size_of
-from hpso_cpp.walking.dynamic.footsteps import feet_from_steps, path_steps
+from hpso_cpp.walking.dynamic.footsteps import (
+    feet_clear_of_obstacles,
+    feet_from_steps,
+    path_steps,
+)
 from hpso_cpp.walking.dynamic.pattern import Footstep
 from hpso_cpp.walking.dynamic.walker import ControllerConfig, Walker, WalkNoise
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset
@@ -268,7 +276,12 @@ def run_physics_trial(
             config,
             client=world.client,
         )
-        feet = feet_from_steps(start, steps, walker.size.hip_width)
+        soles = _SoleMargin(
+            [field_to_world(np.asarray(o.polygon)) for o in field.obstacles],
+            (walker.size.foot_length, walker.size.foot_width),
+            sway,
+        )
+        feet = soles.apply(feet_from_steps(start, steps, walker.size.hip_width))
         shapes = [field.obstacles[piece.obstacle_index].polygon for piece in world.obstacles]
         outlines = np.array([shapely.Polygon(shape) for shape in shapes], dtype=object)
         ids = np.array(world.obstacle_ids, dtype=np.int64)
@@ -286,7 +299,7 @@ def run_physics_trial(
             tick += 1
             if follow and len(walker.log.touchdowns) > landed:
                 landed = len(walker.log.touchdowns)
-                _replan(walker, walk_path, chosen)
+                _replan(walker, walk_path, chosen, soles)
                 end_time = min(walker.pattern.end_time + 1.0, time_limit)  # type: ignore[union-attr]
             if walker.time >= time_limit:
                 reason, detail = "time limit", f"{time_limit:.0f} s"
@@ -390,15 +403,33 @@ def _clearance(walker: Walker, world: FieldWorld, obstacles: tuple[int, ...]) ->
     return max(0.0, float(min(gaps))) if gaps else None
 
 
-def _replan(walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset) -> None:
+@dataclass(frozen=True)
+class _SoleMargin:
+    """The soles kept ``clearance`` off the obstacles (world polygons) by a sideways move
+    of up to ``clearance`` (:func:`.footsteps.feet_clear_of_obstacles`)."""
+
+    obstacles: list[npt.NDArray[np.float64]]
+    foot_size: tuple[float, float]
+    clearance: float
+
+    def apply(self, feet: list[Footstep]) -> list[Footstep]:
+        return feet_clear_of_obstacles(
+            feet, self.obstacles, self.foot_size, self.clearance, self.clearance
+        )
+
+
+def _replan(
+    walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset, soles: _SoleMargin
+) -> None:
     """The follower: re-plan the footsteps after the one just landed from the estimated pose.
 
     The landed foot's pose is estimated by leg odometry and the IMU
     (:meth:`Walker.estimated_body` and the per-foot estimates); the body steps along
     ``path`` are planned from the estimated body pose, and the new footsteps are expressed
     relative to the landed foot's *planned* pose, the frame in which the controller places
-    its feet, so that the walk corrects what the estimate says went wrong. At the goal the
-    plan is only the step that brings the feet together.
+    its feet, so that the walk corrects what the estimate says went wrong. The new soles are
+    kept off the obstacles (``soles``) where the estimate puts them. At the goal the plan is
+    only the step that brings the feet together.
     """
     pattern = walker.pattern
     if pattern is None:
@@ -417,7 +448,7 @@ def _replan(walker: Walker, path: npt.NDArray[np.float64], preset: GaitPreset) -
     except ValueError:
         return
     swing = "right" if landed.side == "left" else "left"
-    new_feet = feet_from_steps(body, steps, walker.size.hip_width, first=swing)
+    new_feet = soles.apply(feet_from_steps(body, steps, walker.size.hip_width, first=swing))
     planned_foot = Pose2D(landed.x, landed.y, landed.yaw)
     mapped = []
     for foot in new_feet:

@@ -17,12 +17,21 @@ import math
 
 import numpy as np
 import numpy.typing as npt
+import shapely
+import shapely.ops
 
 from hpso_cpp._checks import polyline, positive
 from hpso_cpp.walking.dynamic.pattern import Footstep
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset, wrap_angle
 
-__all__ = ["feet_from_steps", "path_steps", "straight_steps", "turn_steps"]
+__all__ = [
+    "feet_clear_of_obstacles",
+    "feet_from_steps",
+    "foot_outline",
+    "path_steps",
+    "straight_steps",
+    "turn_steps",
+]
 
 
 def _foot(pose: Pose2D, side: str, separation: float) -> Footstep:
@@ -208,3 +217,80 @@ def path_steps(
         steps.append(cmd)
         pose = pose.compose(cmd)
     raise ValueError(f"the path was not walked within {max_steps} steps")
+
+
+def foot_outline(foot: Footstep, length: float, width: float) -> shapely.Polygon:
+    """The sole's rectangle (``length`` along the foot's yaw, ``width`` across) round its centre."""
+    c, s = math.cos(foot.yaw), math.sin(foot.yaw)
+    half_l, half_w = length / 2.0, width / 2.0
+    return shapely.Polygon(
+        [
+            (foot.x + c * a - s * b, foot.y + s * a + c * b)
+            for a, b in ((half_l, half_w), (-half_l, half_w), (-half_l, -half_w), (half_l, -half_w))
+        ]
+    )
+
+
+def feet_clear_of_obstacles(
+    feet: list[Footstep],
+    obstacles: list[npt.NDArray[np.float64]],
+    foot_size: tuple[float, float],
+    clearance: float,
+    max_shift: float,
+) -> list[Footstep]:
+    """The footsteps with each sole kept ``clearance`` from the obstacles where it can be.
+
+    A foot whose outline (:func:`foot_outline`) lies nearer than ``clearance`` to an obstacle
+    polygon is moved sideways, across its own heading, away from the nearest one by the
+    shortfall, at most ``max_shift``; the move is kept only where it takes the sole farther
+    from every obstacle (between two obstacles it stays). Headings and sides are unchanged.
+    The path keeps the body's centre line off the obstacles; this keeps the outer foot,
+    which stands half the feet's separation beside it, off a wall end that the path passes.
+
+    Parameters
+    ----------
+    feet : list of Footstep
+        Footsteps in the obstacles' frame.
+    obstacles : list of ndarray
+        ``(K, 2)`` polygons, metres.
+    foot_size : tuple of float
+        The sole's length and width, metres.
+    clearance : float
+        Distance wanted between a sole and any obstacle, metres.
+    max_shift : float
+        Largest sideways move of one foot, metres.
+    """
+    length = positive(foot_size[0], "foot_size[0]")
+    width = positive(foot_size[1], "foot_size[1]")
+    clearance = positive(clearance, "clearance")
+    if not (math.isfinite(max_shift) and max_shift >= 0.0):
+        raise ValueError(f"max_shift must be finite and >= 0, got {max_shift!r}")
+    if not obstacles:
+        return list(feet)
+    solid = shapely.union_all([shapely.Polygon(o) for o in obstacles])
+    out = []
+    for foot in feet:
+        sole = foot_outline(foot, length, width)
+        gap = float(solid.distance(sole))
+        if gap >= clearance:
+            out.append(foot)
+            continue
+        near_solid, near_sole = shapely.ops.nearest_points(solid, sole)
+        away = np.asarray(near_sole.coords[0]) - np.asarray(near_solid.coords[0])
+        left = np.array([-math.sin(foot.yaw), math.cos(foot.yaw)])
+        # a sole already touching: move towards the side its centre lies on
+        side = (
+            float(away @ left)
+            if gap > 0.0
+            else float((np.array([foot.x, foot.y]) - np.asarray(near_solid.coords[0])) @ left)
+        )
+        if side == 0.0:
+            out.append(foot)
+            continue
+        shift = math.copysign(min(clearance - gap, max_shift), side)
+        moved = Footstep(foot.x + shift * left[0], foot.y + shift * left[1], foot.yaw, foot.side)
+        if float(solid.distance(foot_outline(moved, length, width))) > gap:
+            out.append(moved)
+        else:
+            out.append(foot)
+    return out
