@@ -18,7 +18,6 @@ import math
 import numpy as np
 import numpy.typing as npt
 import shapely
-import shapely.ops
 
 from hpso_cpp._checks import polyline, positive
 from hpso_cpp.walking.dynamic.pattern import Footstep
@@ -241,9 +240,10 @@ def feet_clear_of_obstacles(
     """The footsteps with each sole kept ``clearance`` from the obstacles where it can be.
 
     A foot whose outline (:func:`foot_outline`) lies nearer than ``clearance`` to an obstacle
-    polygon is moved sideways, across its own heading, away from the nearest one by the
-    shortfall, at most ``max_shift``; the move is kept only where it takes the sole farther
-    from every obstacle (between two obstacles it stays). Headings and sides are unchanged.
+    polygon is moved sideways, across its own heading, by the smallest of the moves 1 cm
+    apart up to ``max_shift`` either way that puts the sole ``clearance`` from every
+    obstacle, or else by the one that puts it farthest; it stays where no move takes it
+    farther (between two obstacles, or deep in one). Headings and sides are unchanged.
     The path keeps the body's centre line off the obstacles; this keeps the outer foot,
     which stands half the feet's separation beside it, off a wall end that the path passes.
 
@@ -268,29 +268,25 @@ def feet_clear_of_obstacles(
     if not obstacles:
         return list(feet)
     solid = shapely.union_all([shapely.Polygon(o) for o in obstacles])
+    # candidate sideways moves, smallest first: 1 cm apart, both ways, up to max_shift
+    n = math.ceil(max_shift / 0.01 - 1e-9)
+    shifts = sorted((max_shift * k / n for k in range(-n, n + 1) if k), key=abs) if n else []
     out = []
     for foot in feet:
-        sole = foot_outline(foot, length, width)
-        gap = float(solid.distance(sole))
+        gap = float(solid.distance(foot_outline(foot, length, width)))
         if gap >= clearance:
             out.append(foot)
             continue
-        near_solid, near_sole = shapely.ops.nearest_points(solid, sole)
-        away = np.asarray(near_sole.coords[0]) - np.asarray(near_solid.coords[0])
-        left = np.array([-math.sin(foot.yaw), math.cos(foot.yaw)])
-        # a sole already touching: move towards the side its centre lies on
-        side = (
-            float(away @ left)
-            if gap > 0.0
-            else float((np.array([foot.x, foot.y]) - np.asarray(near_solid.coords[0])) @ left)
-        )
-        if side == 0.0:
-            out.append(foot)
-            continue
-        shift = math.copysign(min(clearance - gap, max_shift), side)
-        moved = Footstep(foot.x + shift * left[0], foot.y + shift * left[1], foot.yaw, foot.side)
-        if float(solid.distance(foot_outline(moved, length, width))) > gap:
-            out.append(moved)
-        else:
-            out.append(foot)
+        left = (-math.sin(foot.yaw), math.cos(foot.yaw))
+        best, best_gap = foot, gap
+        for shift in shifts:
+            moved = Footstep(
+                foot.x + shift * left[0], foot.y + shift * left[1], foot.yaw, foot.side
+            )
+            moved_gap = float(solid.distance(foot_outline(moved, length, width)))
+            if moved_gap > best_gap:
+                best, best_gap = moved, moved_gap
+                if moved_gap >= clearance:
+                    break
+        out.append(best)
     return out
