@@ -142,17 +142,3 @@ def test_feet_clear_of_obstacles_refuses_bad_settings() -> None:
         feet_clear_of_obstacles(feet, walls, FOOT, 0.06, math.nan)
     with pytest.raises(ValueError, match="foot_size"):
         feet_clear_of_obstacles(feet, walls, (0.0, 0.12), 0.06, 0.05)
-
-
-def test_a_turn_in_place_at_a_corner_ends_facing_the_next_segment() -> None:
-    bend = math.radians(150.0)
-    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0 + 1.5 * math.cos(bend), 1.5 * math.sin(bend)]])
-    steps = path_steps(path, Pose2D(0.0, 0.0, 0.0), ADULT)
-    pose, turned = Pose2D(0.0, 0.0, 0.0), None
-    for before, cmd in zip(steps, steps[1:], strict=False):
-        pose = pose.compose(before)
-        if before.in_place and not cmd.in_place and turned is None:
-            turned = pose
-    assert turned is not None
-    # the walking turn limit, not the larger in-place threshold, bounds what is left to turn
-    assert abs(turned.heading - bend) <= ADULT.limits.turn_max_walking + 1e-9

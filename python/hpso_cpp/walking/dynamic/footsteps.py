@@ -122,9 +122,7 @@ def path_steps(
     by more than the preset's ``turn_in_place_threshold``. The body walks up to such a
     corner (within a quarter step), turns there and walks on, instead of cutting the bend,
     whose inside is where the obstacle stands that the path bends around. A heading error
-    above the threshold is turned in place (at most ``turn_max_in_place`` per step), and a
-    turn in place goes on until the error is within ``turn_max_walking``, so that the walk
-    after a corner does not start off the path's new direction;
+    above the threshold is turned in place (at most ``turn_max_in_place`` per step);
     otherwise the step walks forward (at most ``forward_max``, less near the end) and turns
     by the error clamped to ``turn_max_walking``. Every step passes
     :meth:`GaitLimits.violation`.
@@ -206,10 +204,7 @@ def path_steps(
         target = point_at(min(s + ahead, corner)) if total - s > ahead else goal
         dx, dy = target - xy
         error = wrap_angle(math.atan2(dy, dx) - pose.heading)
-        turning = bool(steps) and steps[-1].in_place
-        if abs(error) > preset.turn_in_place_threshold or (
-            turning and abs(error) > limits.turn_max_walking
-        ):
+        if abs(error) > preset.turn_in_place_threshold:
             turn = max(-limits.turn_max_in_place, min(limits.turn_max_in_place, error))
             cmd = StepCommand(0.0, 0.0, turn)
         else:
