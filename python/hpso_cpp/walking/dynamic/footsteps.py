@@ -17,12 +17,20 @@ import math
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 
 from hpso_cpp._checks import polyline, positive
 from hpso_cpp.walking.dynamic.pattern import Footstep
 from hpso_cpp.walking.gait import GaitPreset, Pose2D, StepCommand, gait_preset, wrap_angle
 
-__all__ = ["feet_from_steps", "path_steps", "straight_steps", "turn_steps"]
+__all__ = [
+    "feet_clear_of_obstacles",
+    "feet_from_steps",
+    "foot_outline",
+    "path_steps",
+    "straight_steps",
+    "turn_steps",
+]
 
 
 def _foot(pose: Pose2D, side: str, separation: float) -> Footstep:
@@ -208,3 +216,77 @@ def path_steps(
         steps.append(cmd)
         pose = pose.compose(cmd)
     raise ValueError(f"the path was not walked within {max_steps} steps")
+
+
+def foot_outline(foot: Footstep, length: float, width: float) -> shapely.Polygon:
+    """The sole's rectangle (``length`` along the foot's yaw, ``width`` across) round its centre."""
+    c, s = math.cos(foot.yaw), math.sin(foot.yaw)
+    half_l, half_w = length / 2.0, width / 2.0
+    return shapely.Polygon(
+        [
+            (foot.x + c * a - s * b, foot.y + s * a + c * b)
+            for a, b in ((half_l, half_w), (-half_l, half_w), (-half_l, -half_w), (half_l, -half_w))
+        ]
+    )
+
+
+def feet_clear_of_obstacles(
+    feet: list[Footstep],
+    obstacles: list[npt.NDArray[np.float64]],
+    foot_size: tuple[float, float],
+    clearance: float,
+    max_shift: float,
+) -> list[Footstep]:
+    """The footsteps with each sole kept ``clearance`` from the obstacles where it can be.
+
+    A foot whose outline (:func:`foot_outline`) lies nearer than ``clearance`` to an obstacle
+    polygon is moved sideways, across its own heading, by the smallest of the moves 1 cm
+    apart up to ``max_shift`` either way that puts the sole ``clearance`` from every
+    obstacle, or else by the one that puts it farthest; it stays where no move takes it
+    farther (between two obstacles, or deep in one). Headings and sides are unchanged.
+    The path keeps the body's centre line off the obstacles; this keeps the outer foot,
+    which stands half the feet's separation beside it, off a wall end that the path passes.
+
+    Parameters
+    ----------
+    feet : list of Footstep
+        Footsteps in the obstacles' frame.
+    obstacles : list of ndarray
+        ``(K, 2)`` polygons, metres.
+    foot_size : tuple of float
+        The sole's length and width, metres.
+    clearance : float
+        Distance wanted between a sole and any obstacle, metres.
+    max_shift : float
+        Largest sideways move of one foot, metres.
+    """
+    length = positive(foot_size[0], "foot_size[0]")
+    width = positive(foot_size[1], "foot_size[1]")
+    clearance = positive(clearance, "clearance")
+    if not (math.isfinite(max_shift) and max_shift >= 0.0):
+        raise ValueError(f"max_shift must be finite and >= 0, got {max_shift!r}")
+    if not obstacles:
+        return list(feet)
+    solid = shapely.union_all([shapely.Polygon(o) for o in obstacles])
+    # candidate sideways moves, smallest first: 1 cm apart, both ways, up to max_shift
+    n = math.ceil(max_shift / 0.01 - 1e-9)
+    shifts = sorted((max_shift * k / n for k in range(-n, n + 1) if k), key=abs) if n else []
+    out = []
+    for foot in feet:
+        gap = float(solid.distance(foot_outline(foot, length, width)))
+        if gap >= clearance:
+            out.append(foot)
+            continue
+        left = (-math.sin(foot.yaw), math.cos(foot.yaw))
+        best, best_gap = foot, gap
+        for shift in shifts:
+            moved = Footstep(
+                foot.x + shift * left[0], foot.y + shift * left[1], foot.yaw, foot.side
+            )
+            moved_gap = float(solid.distance(foot_outline(moved, length, width)))
+            if moved_gap > best_gap:
+                best, best_gap = moved, moved_gap
+                if moved_gap >= clearance:
+                    break
+        out.append(best)
+    return out
