@@ -1,11 +1,13 @@
 """The kinematic and the physics validator on the same plans: one table row per field.
 
 For the default field and generated rule fields (:func:`hpso_cpp.generator.random_field`)
-the headline planner (H-PSO, planner seed 0) plans once; the same path is then walked by the
+one planner (planner seed 0) plans once: the headline planner of BENCHMARKS.md (H-PSO around
+the corridor, refined; :func:`hpso_cpp.navigation.default_planner_config`) or, with
+``--planner paper``, the paper's H-PSO at its defaults. The same path is then walked by the
 kinematic validator (:func:`hpso_cpp.walking.batch.run_batch`, one process) and under
 physics (:func:`.field_trial.run_physics_trial`) with the same trial seeds. Run as::
 
-    python -m hpso_cpp.walking.dynamic.compare --fields 3 --trials 2
+    python -m hpso_cpp.walking.dynamic.compare --fields 3 --trials 2 [--planner paper]
 """
 
 from __future__ import annotations
@@ -19,13 +21,17 @@ import numpy as np
 
 from hpso_cpp.fields import Field, default_field
 from hpso_cpp.generator import random_field
+from hpso_cpp.navigation import default_planner_config
 from hpso_cpp.planning import plan
 from hpso_cpp.problems import problem_from_field
 from hpso_cpp.walking.batch import run_batch
 from hpso_cpp.walking.dynamic.field_trial import PhysicsTrialResult, run_physics_trial
 from hpso_cpp.walking.trial import paths_to_field
 
-__all__ = ["FieldComparison", "compare_field", "main"]
+__all__ = ["PLANNERS", "FieldComparison", "compare_field", "main"]
+
+#: The planners a comparison can walk: the headline planner or the paper's H-PSO defaults.
+PLANNERS = ("headline", "paper")
 
 
 @dataclass(frozen=True)
@@ -59,11 +65,19 @@ def _clearance_cm(values: list[float | None]) -> str:
 
 
 def compare_field(
-    field: Field, trials: int, preset: str, resolution: float = 0.01
+    field: Field,
+    trials: int,
+    preset: str,
+    resolution: float = 0.01,
+    planner: str = "headline",
 ) -> FieldComparison:
-    """Plan ``field`` once and walk the plan with both validators (trial seeds
-    ``0 .. trials - 1``); the comparison holds one Markdown table row."""
-    result = plan(problem_from_field(field, resolution), None, "h-pso", 0)
+    """Plan ``field`` once with ``planner`` (one of :data:`PLANNERS`) and walk the plan with
+    both validators (trial seeds ``0 .. trials - 1``); the comparison holds one Markdown
+    table row."""
+    if planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    config = default_planner_config() if planner == "headline" else None
+    result = plan(problem_from_field(field, resolution), config, "h-pso", 0)
     path_m = paths_to_field(np.asarray(result.path), resolution)
     kin = run_batch(field, path_m, trials, preset=preset, workers=1, progress=False)
     kin_summary = kin.summary()
@@ -102,6 +116,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=2, help="trials per field and validator")
     parser.add_argument("--preset", default="adult", choices=("adult", "kid"))
     parser.add_argument("--no-default", action="store_true", help="skip the default field")
+    parser.add_argument(
+        "--planner",
+        default="headline",
+        choices=PLANNERS,
+        help="the headline planner (around the corridor, refined) or the paper's H-PSO",
+    )
     args = parser.parse_args(argv)
     print(
         "| field | kinematic finished | kinematic clearance median cm | kinematic median "
@@ -116,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     rows = []
     for field in fields:
-        rows.append(compare_field(field, args.trials, args.preset))
+        rows.append(compare_field(field, args.trials, args.preset, planner=args.planner))
         print(rows[-1].row, flush=True)
     physics = [r for row in rows for r in row.physics]
     total = sum(row.trials for row in rows)
