@@ -597,3 +597,83 @@ def test_many_small_obstacles_take_the_coarse_far_field_unless_exact_is_asked() 
     assert largest <= 0.06
     assert angle_p99 <= 3.0
     assert angle_mean <= 0.4
+
+
+# --------------------------------------------------------------------------------------------
+# the map's sides (FieldConfig.edge_repulsion)
+
+
+def ref_side_repulsion(height: int, width: int, config: h.FieldConfig) -> np.ndarray:
+    """The four sides as straight obstacles just beyond the map (column -1 and W, row -1 and
+    H), each of charge length x edge_strip / K_Region, from the foot of the perpendicular."""
+    p = pixel_centres(height, width)
+    total = np.zeros_like(p)
+    sides = (  # (offset from the side's nearest point, side length)
+        (p - np.stack([np.full_like(p[..., 0], -1.0), p[..., 1]], axis=-1), height),
+        (p - np.stack([np.full_like(p[..., 0], width), p[..., 1]], axis=-1), height),
+        (p - np.stack([p[..., 0], np.full_like(p[..., 1], -1.0)], axis=-1), width),
+        (p - np.stack([p[..., 0], np.full_like(p[..., 1], height)], axis=-1), width),
+    )
+    for offset, length in sides:
+        charge = length * config.edge_strip / config.k_region
+        near = np.linalg.norm(offset, axis=-1, keepdims=True) <= h.influence_radius(charge, config)
+        total += np.where(near, ref_repulsion(offset, charge, config), 0.0)
+    return total
+
+
+@pytest.mark.parametrize("strip", [1.0, 7.5])
+def test_sides_repel_inwards_when_the_edge_is_an_obstacle(strip: float) -> None:
+    """The sides add their eq. 5 pushes to the obstacles' repulsion; near a side the net field
+    turns inwards, where without them it points straight at the finish."""
+    bitmap = np.zeros((60, 80), dtype=np.uint8)
+    bitmap[25:35, 30:45] = 1
+    obstacle_map = h.ObstacleMap(bitmap)
+    shape = {"tau": 8.0, "k_region": 400.0}
+    off = h.FieldConfig(**shape)
+    on = h.FieldConfig(**shape, edge_repulsion=True, edge_strip=strip)
+    without = h.compute_potential_field(obstacle_map, top_edge(80), off)
+    with_sides = h.compute_potential_field(obstacle_map, top_edge(80), on)
+    np.testing.assert_allclose(
+        with_sides.repulsion - without.repulsion, ref_side_repulsion(60, 80, on), atol=2e-6
+    )
+    assert np.all(with_sides.net[:, 0, 0] > without.net[:, 0, 0])  # left side: pushed right
+    assert np.all(with_sides.net[:, 79, 0] < without.net[:, 79, 0])  # right side: pushed left
+    pushes = with_sides.repulsion - without.repulsion
+    assert np.all(pushes[0, :, 1] > 0.0) and np.all(pushes[59, :, 1] < 0.0)  # top down, bottom up
+    empty = h.ObstacleMap(np.zeros((60, 80), dtype=np.uint8))
+    up = h.compute_potential_field(empty, top_edge(80), off).net
+    turned = h.compute_potential_field(empty, top_edge(80), on).net
+    assert np.all(up[5:, 0, 0] == 0.0) and np.all(turned[5:, 0, 0] > 0.0)  # inwards
+    assert np.all(up[5:, 79, 0] == 0.0) and np.all(turned[5:, 79, 0] < 0.0)
+    for form in (h.RepulsionForm.BOUNDARY, h.RepulsionForm.CENTROID):
+        config = h.FieldConfig(
+            **shape, edge_repulsion=True, edge_strip=strip, repulsion=form, exact=True
+        )
+        reference = _core.compute_potential_field_reference(obstacle_map, top_edge(80), config)
+        fast = h.compute_potential_field(obstacle_map, top_edge(80), config)
+        assert same_bits(fast.repulsion, reference.repulsion)
+        assert same_bits(fast.net, reference.net)
+
+
+def test_sides_leave_the_field_unchanged_when_off_or_when_the_edge_is_free() -> None:
+    bitmap = random_map(np.random.default_rng(4), 70, 90)
+    obstacle_map = h.ObstacleMap(bitmap)
+    finish = top_edge(90)
+    default = h.compute_potential_field(obstacle_map, finish)
+    assert not h.FieldConfig().edge_repulsion
+    off = h.compute_potential_field(obstacle_map, finish, h.FieldConfig(edge_repulsion=False))
+    assert same_bits(off.repulsion, default.repulsion) and same_bits(off.net, default.net)
+    free_map = obstacle_map.with_edge(h.MapEdge.FREE)
+    free_off = h.compute_potential_field(free_map, finish)
+    free_on = h.compute_potential_field(free_map, finish, h.FieldConfig(edge_repulsion=True))
+    assert same_bits(free_on.repulsion, free_off.repulsion)
+    assert same_bits(free_on.net, free_off.net)
+    on = h.compute_potential_field(obstacle_map, finish, h.FieldConfig(edge_repulsion=True))
+    assert not same_bits(on.repulsion, default.repulsion)
+
+
+def test_edge_strip_must_be_positive() -> None:
+    with pytest.raises(ValueError, match="edge_strip"):
+        h.compute_potential_field(
+            h.ObstacleMap(np.zeros((10, 10), np.uint8)), top_edge(10), h.FieldConfig(edge_strip=0.0)
+        )

@@ -49,6 +49,11 @@ def main() -> None:
         action="store_true",
         help="also run the paper's H-PSO with uniform fresh swarms and box walls that stop",
     )
+    parser.add_argument(
+        "--edge-repulsion",
+        action="store_true",
+        help="also run the paper's H-PSO on a field whose map sides repel (edge an obstacle)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
 
@@ -56,7 +61,11 @@ def main() -> None:
     variants = [
         *sweep.DEFAULT_VARIANTS,
         *sweep.extra_variants(
-            args.candidates, args.restarts, cells, literal_draws=args.literal_draws
+            args.candidates,
+            args.restarts,
+            cells,
+            literal_draws=args.literal_draws,
+            edge_repulsion=args.edge_repulsion,
         ),
     ]
     started = time.perf_counter()

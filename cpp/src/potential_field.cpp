@@ -39,6 +39,7 @@ void FieldConfig::validate() const {
     require_non_negative(q_robot, "q_robot");
     require_non_negative(q_line, "q_line");
     require_non_negative(cutoff, "cutoff");
+    require_non_negative(edge_strip, "edge_strip", /*strict=*/true);
     require_field_magnitudes(q_robot, q_line, k_region);
 }
 
@@ -1440,6 +1441,57 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
     }
 }
 
+// The repulsion of the map's four sides when its edge is an obstacle (FieldConfig::
+// edge_repulsion; not in paper). Each side is a straight obstacle along the pixel centres
+// just beyond it, of charge side length x edge_strip / K_Region (eq. 4); the boundary form's
+// nearest point on it is the foot of the perpendicular, so pixel (x, y) is pushed along the
+// inward normal with eq. 5's magnitude at distance x + 1 (left), W - x (right), y + 1 (top)
+// and H - y (bottom), dropped beyond the side's influence radius. Both forms use this
+// nearest point (a side's centroid would push along the side near its ends). The profile of
+// one side depends only on the distance, so it is tabulated once per column and per row:
+// O(W + H) evaluations of eq. 5 and four additions per pixel.
+class EdgeRepulsion {
+   public:
+    EdgeRepulsion(const ObstacleMap& map, const FieldConfig& config) {
+        if (!config.edge_repulsion || map.edge() != MapEdge::Obstacle) return;
+        const int height = map.height(), width = map.width();
+        // Column x's push from the left side minus the right side's, row y's from the top
+        // minus the bottom's.
+        along_x_ = side_pair(width, height, config);
+        along_y_ = side_pair(height, width, config);
+    }
+    [[nodiscard]] bool active() const { return !along_x_.empty(); }
+
+    //! Adds rows [y0, y1); independent for disjoint bands.
+    void add_rows(VectorField& f, int y0, int y1) const {
+        if (!active()) return;
+        for (int y = y0; y < y1; ++y) {
+            const double fy = along_y_[static_cast<std::size_t>(y)];
+            for (int x = 0; x < f.width; ++x) {
+                add(f, x, y, Vec2(along_x_[static_cast<std::size_t>(x)], fy));
+            }
+        }
+    }
+
+   private:
+    // For positions 0 ... n - 1 between two sides of length `length`: the push of the side at
+    // -1 (positive) plus that of the side at n (negative).
+    static std::vector<double> side_pair(int n, int length, const FieldConfig& config) {
+        const double charge = static_cast<double>(length) * config.edge_strip / config.k_region;
+        const double radius = influence_radius(charge, config);
+        std::vector<double> push(static_cast<std::size_t>(n), 0.0);
+        for (int i = 0; i < n; ++i) {
+            const double near_side = i + 1.0, far_side = static_cast<double>(n - i);
+            double& p = push[static_cast<std::size_t>(i)];
+            if (near_side <= radius) p += repulsion(Vec2(near_side, 0.0), charge, config).x();
+            if (far_side <= radius) p -= repulsion(Vec2(far_side, 0.0), charge, config).x();
+        }
+        return push;
+    }
+
+    std::vector<double> along_x_, along_y_;
+};
+
 // Runs work(y0, y1) on bands of rows, on as many threads as the machine has cores (at most
 // 8, and one per 64 Ki pixels); the bands never share a pixel.
 // `threads` > 0 fixes the count (the tests use it to show that it does not matter).
@@ -1523,7 +1575,11 @@ class Repulsion {
     //! The part that is not computed by rows: the centroid form's exact sum, or the far
     //! field's grids; then add_rows adds the rest.
     void prepare(VectorField& f, const ObstacleMap& map, const FieldConfig& config, int bands) {
-        if (centroid_) f = detail::repulsion_field_reference(map, config);
+        if (centroid_) {
+            FieldConfig obstacles_only = config;
+            obstacles_only.edge_repulsion = false;  // EdgeRepulsion adds the sides by rows
+            f = detail::repulsion_field_reference(map, obstacles_only);
+        }
         if (!far_) return;
         for (int l = 1; l <= kCoarseLevels; ++l) {
             for_row_bands(far_->grid_rows(l), far_->grid_cols(l),
@@ -1568,9 +1624,13 @@ VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
     VectorField f = zero_field(map.height(), map.width());
     const int bands = band_count(map.height(), map.width(), 0);
     Repulsion repulsion(map, config, std::nullopt);
+    const EdgeRepulsion edges(map, config);
     repulsion.prepare(f, map, config, bands);
     for_row_bands(map.height(), map.width(),
-                  [&](int y0, int y1) { repulsion.add_rows(f, y0, y1); }, bands);
+                  [&](int y0, int y1) {
+                      repulsion.add_rows(f, y0, y1);
+                      edges.add_rows(f, y0, y1);
+                  }, bands);
     return f;
 }
 
@@ -1604,16 +1664,19 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     field.net = zero_field(height, width);
     const int bands = band_count(height, width, threads);
     Repulsion repulsion(map, config, coarse);
+    const EdgeRepulsion edges(map, config);
     repulsion.prepare(field.repulsion, map, config, bands);
     const bool rounded = !config.exact;
     for_row_bands(height, width, [&](int y0, int y1) {
         if (rounded) {
             fill_attraction<true>(field.attraction, finish, config, y0, y1);
             repulsion.add_rows(field.repulsion, y0, y1);
+            edges.add_rows(field.repulsion, y0, y1);
             normalise<true>(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
         } else {
             fill_attraction<false>(field.attraction, finish, config, y0, y1);
             repulsion.add_rows(field.repulsion, y0, y1);
+            edges.add_rows(field.repulsion, y0, y1);
             normalise<false>(field.attraction, field.repulsion, field.net, y0, y1);
         }
     }, bands);
@@ -1639,6 +1702,8 @@ VectorField repulsion_field_reference(const ObstacleMap& map, const FieldConfig&
             add_boundary_repulsion(f, map, o, charge, config, nearest, decay);
         }
     }
+    const EdgeRepulsion edges(map, config);
+    edges.add_rows(f, 0, f.height);
     return f;
 }
 

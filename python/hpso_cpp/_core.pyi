@@ -563,7 +563,7 @@ class PotentialFieldConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001, exact: bool = False) -> None:
+    def __init__(self, k_region: typing.SupportsFloat | typing.SupportsIndex = 2500.0, tau: typing.SupportsFloat | typing.SupportsIndex = 35.0, k_decay: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_robot: typing.SupportsFloat | typing.SupportsIndex = 1.0, q_line: typing.SupportsFloat | typing.SupportsIndex = 0.1, repulsion: RepulsionForm = ..., cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.001, exact: bool = False, edge_repulsion: bool = False, edge_strip: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -585,6 +585,22 @@ class PotentialFieldConfig:
         """
     @cutoff.setter
     def cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def edge_repulsion(self) -> bool:
+        """
+        the map's sides repel when its edge is an obstacle
+        """
+    @edge_repulsion.setter
+    def edge_repulsion(self, arg0: bool) -> None:
+        ...
+    @property
+    def edge_strip(self) -> float:
+        """
+        px; a side's charge is side length x edge_strip / k_region
+        """
+    @edge_strip.setter
+    def edge_strip(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def exact(self) -> bool:

@@ -58,6 +58,8 @@ class FieldAnalysis:
                 "q_line": self.config.q_line,
                 "repulsion": self.config.repulsion.name.lower(),
                 "cutoff": self.config.cutoff,
+                "edge_repulsion": self.config.edge_repulsion,
+                "edge_strip": self.config.edge_strip,
             },
             "seconds": dict(self.seconds),
         }

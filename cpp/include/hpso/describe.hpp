@@ -220,7 +220,11 @@ struct Describe<PotentialFieldConfig> {
             HPSO_MEMBER(PotentialFieldConfig, cutoff,
                         "repulsion below cutoff * q_R * q_L is dropped (0 keeps all)"),
             HPSO_MEMBER(PotentialFieldConfig, exact,
-                        "true: the reference's floats (no float arithmetic, no coarse-grid far field)"));
+                        "true: the reference's floats (no float arithmetic, no coarse-grid far field)"),
+            HPSO_MEMBER(PotentialFieldConfig, edge_repulsion,
+                        "the map's sides repel when its edge is an obstacle"),
+            HPSO_MEMBER(PotentialFieldConfig, edge_strip,
+                        "px; a side's charge is side length x edge_strip / k_region"));
     }
 };
 

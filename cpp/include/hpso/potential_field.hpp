@@ -35,6 +35,16 @@ struct PotentialFieldConfig {
     //! grids (see repulsion_field); true always sums every obstacle at every pixel of its
     //! influence region with detail::compute_potential_field_reference's floats, bit for bit.
     bool exact = false;
+    //! not in paper: when the map's edge is an obstacle (MapEdge::Obstacle), each of the
+    //! map's four sides repels as a straight obstacle along the pixel centres just beyond it
+    //! (column -1 and W, row -1 and H, where the distance map puts the edge), from its
+    //! nearest point (the foot of the perpendicular) with eq. 5's profile and the charge of
+    //! eq. 4 for the area side length x edge_strip (see add_edge_repulsion). No effect when
+    //! the edge is free.
+    bool edge_repulsion = false;
+    //! not in paper: the width in px of the strip each side stands for in eq. 4's charge
+    //! (1: the one-pixel ring beyond the edge that the distance map and the fitness count).
+    double edge_strip = 1.0;
 
     void validate() const;  //!< throws InvalidArgument naming the bad field
 };

@@ -74,6 +74,7 @@ from hpso_cpp.measures import OPEN_GAP_MARGIN, map_cover_margin, polygon_bracket
 
 __all__ = [
     "DEFAULT_VARIANTS",
+    "EDGE_REPULSION",
     "LITERAL_DRAWS",
     "SweepRecord",
     "Variant",
@@ -105,11 +106,15 @@ class Variant:
         always False (it slows plans down and a sweep keeps no curves). ``refinement`` and
         ``corridor`` may be given as mappings of their configs' keyword arguments, which
         keeps a variant picklable for worker processes.
+    field_config : Mapping
+        :class:`~hpso_cpp._core.FieldConfig` keyword arguments of the potential field the
+        variant plans with (empty: the defaults).
     """
 
     label: str
     method: str
     config: Mapping[str, Any] = field(default_factory=dict)
+    field_config: Mapping[str, Any] = field(default_factory=dict)
 
     def planner_config(self) -> _core.PlannerConfig:
         """The variant's PlannerConfig; raises ValueError/TypeError for bad settings."""
@@ -216,7 +221,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
             f"{task.preset} field {task.field_seed} has no optimum at the raster's safe margin"
         )
     safe_free = bool(path_fitness(problem, safe.points).collision_free)
-    ctx = context(problem)
+    contexts: dict[tuple[tuple[str, Any], ...], _core.PlanningContext] = {}
     optimum_map, optimum_open = (
         _raster_optimum(problem, margin, task)
         for margin in (-map_cover_margin(0.5 * problem.safety_width), OPEN_GAP_MARGIN)
@@ -227,8 +232,11 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     turn = (task.index // task.presets_per_round) % len(task.variants)
     for variant in task.variants[turn:] + task.variants[:turn]:
         config = variant.planner_config()
+        key = tuple(sorted(variant.field_config.items()))
+        if key not in contexts:
+            contexts[key] = context(problem, _core.FieldConfig(**variant.field_config))
         for seed in task.plan_seeds:
-            result = plan(ctx, config, variant.method, seed)
+            result = plan(contexts[key], config, variant.method, seed)
             free = bool(result.collision_free)
             records.append(
                 SweepRecord(
@@ -477,6 +485,11 @@ LITERAL_DRAWS = Variant(
     {"start_off_obstacles": False, "ordered_restarts": False, "reflect_at_box": False},
 )
 
+#: The paper's H-PSO on a potential field whose map sides repel (the edge an obstacle).
+EDGE_REPULSION = Variant(
+    "H-PSO (paper), the map's sides repel", "h-pso", field_config={"edge_repulsion": True}
+)
+
 
 def extra_variants(
     candidates: int = 0,
@@ -484,13 +497,17 @@ def extra_variants(
     corridor_cells: Sequence[int] = (),
     *,
     literal_draws: bool = False,
+    edge_repulsion: bool = False,
 ) -> list[Variant]:
     """Variants beyond :data:`DEFAULT_VARIANTS` (``tools/sweep_fields.py`` offers them): the
     refined one with ``candidates`` refinement candidates (when more than 1), with
     ``restarts`` restarts allowed (when more than 0), the four corridor variants at each
-    of ``corridor_cells`` (pixels), and :data:`LITERAL_DRAWS` when ``literal_draws``."""
+    of ``corridor_cells`` (pixels), :data:`LITERAL_DRAWS` when ``literal_draws`` and
+    :data:`EDGE_REPULSION` when ``edge_repulsion``."""
     refined = DEFAULT_VARIANTS[1]
     variants = [LITERAL_DRAWS] if literal_draws else []
+    if edge_repulsion:
+        variants.append(EDGE_REPULSION)
     if candidates > 1:
         config = dict(refined.config, refine_candidates=candidates)
         variants.append(Variant(f"H-PSO + refine x{candidates}", "h-pso", config))
