@@ -245,3 +245,31 @@ def test_the_literal_draws_variant_turns_off_the_three_swarm_choices() -> None:
     assert config.particles == 10 and config.max_restarts == 3  # the paper's H-PSO otherwise
     default = _core.PlannerConfig()
     assert default.start_off_obstacles and default.ordered_restarts and default.reflect_at_box
+
+
+def test_edge_repulsion_variants_plan_on_a_field_whose_sides_repel(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from hpso_cpp import planning
+
+    strips = sweep.extra_variants(edge_strips=[1.0, 5.0])
+    assert [v.field_config for v in strips] == [
+        {"edge_repulsion": True, "edge_strip": 1.0},
+        {"edge_repulsion": True, "edge_strip": 5.0},
+    ]
+    assert strips[0].planner_config().particles == _core.PlannerConfig().particles
+    seen: list[tuple[bool, float]] = []
+    real_context = planning.context
+
+    def logged(*args: object, **kwargs: object) -> object:
+        config = args[1]
+        seen.append((config.edge_repulsion, config.edge_strip))  # type: ignore[attr-defined]
+        return real_context(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(planning, "context", logged)
+    quick = [sweep.Variant(QUICK[0].label, "h-pso", {"iterations": 20})] + [
+        sweep.Variant(v.label, "h-pso", {"iterations": 20}, v.field_config) for v in strips
+    ]
+    records = sweep.sweep_fields(1, variants=quick, workers=1, progress=False)
+    assert [r.variant for r in records] == [v.label for v in quick]
+    assert sorted(seen) == [(False, 1.0), (True, 1.0), (True, 5.0)]  # one context per field

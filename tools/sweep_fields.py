@@ -50,9 +50,10 @@ def main() -> None:
         help="also run the paper's H-PSO with uniform fresh swarms and box walls that stop",
     )
     parser.add_argument(
-        "--edge-repulsion",
-        action="store_true",
-        help="also run the paper's H-PSO on a field whose map sides repel (edge an obstacle)",
+        "--edge-strips",
+        default="",
+        help="also run the paper's H-PSO on fields whose map sides repel, one variant per "
+        "FieldConfig.edge_strip (px), e.g. 1,5",
     )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
@@ -65,7 +66,7 @@ def main() -> None:
             args.restarts,
             cells,
             literal_draws=args.literal_draws,
-            edge_repulsion=args.edge_repulsion,
+            edge_strips=[float(v) for v in args.edge_strips.split(",") if v.strip()],
         ),
     ]
     started = time.perf_counter()

@@ -74,11 +74,11 @@ from hpso_cpp.measures import OPEN_GAP_MARGIN, map_cover_margin, polygon_bracket
 
 __all__ = [
     "DEFAULT_VARIANTS",
-    "EDGE_REPULSION",
     "LITERAL_DRAWS",
     "SweepRecord",
     "Variant",
     "VariantSummary",
+    "edge_repulsion_variant",
     "extra_variants",
     "markdown",
     "summarise",
@@ -485,10 +485,15 @@ LITERAL_DRAWS = Variant(
     {"start_off_obstacles": False, "ordered_restarts": False, "reflect_at_box": False},
 )
 
-#: The paper's H-PSO on a potential field whose map sides repel (the edge an obstacle).
-EDGE_REPULSION = Variant(
-    "H-PSO (paper), the map's sides repel", "h-pso", field_config={"edge_repulsion": True}
-)
+
+def edge_repulsion_variant(strip: float = 1.0) -> Variant:
+    """The paper's H-PSO on a potential field whose map sides repel (FieldConfig.edge_repulsion,
+    with ``edge_strip=strip``; the edge must be an obstacle for it to act)."""
+    return Variant(
+        f"H-PSO (paper), the map's sides repel, strip {strip:g} px",
+        "h-pso",
+        field_config={"edge_repulsion": True, "edge_strip": strip},
+    )
 
 
 def extra_variants(
@@ -497,17 +502,16 @@ def extra_variants(
     corridor_cells: Sequence[int] = (),
     *,
     literal_draws: bool = False,
-    edge_repulsion: bool = False,
+    edge_strips: Sequence[float] = (),
 ) -> list[Variant]:
     """Variants beyond :data:`DEFAULT_VARIANTS` (``tools/sweep_fields.py`` offers them): the
     refined one with ``candidates`` refinement candidates (when more than 1), with
     ``restarts`` restarts allowed (when more than 0), the four corridor variants at each
     of ``corridor_cells`` (pixels), :data:`LITERAL_DRAWS` when ``literal_draws`` and
-    :data:`EDGE_REPULSION` when ``edge_repulsion``."""
+    :func:`edge_repulsion_variant` for each of ``edge_strips``."""
     refined = DEFAULT_VARIANTS[1]
     variants = [LITERAL_DRAWS] if literal_draws else []
-    if edge_repulsion:
-        variants.append(EDGE_REPULSION)
+    variants += [edge_repulsion_variant(strip) for strip in edge_strips]
     if candidates > 1:
         config = dict(refined.config, refine_candidates=candidates)
         variants.append(Variant(f"H-PSO + refine x{candidates}", "h-pso", config))
