@@ -49,6 +49,12 @@ def main() -> None:
         action="store_true",
         help="also run the paper's H-PSO with uniform fresh swarms and box walls that stop",
     )
+    parser.add_argument(
+        "--edge-strips",
+        default="",
+        help="also run the paper's H-PSO on fields whose map sides repel, one variant per "
+        "FieldConfig.edge_strip (px), e.g. 1,5",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write records.csv, summary.json")
     args = parser.parse_args()
 
@@ -56,7 +62,11 @@ def main() -> None:
     variants = [
         *sweep.DEFAULT_VARIANTS,
         *sweep.extra_variants(
-            args.candidates, args.restarts, cells, literal_draws=args.literal_draws
+            args.candidates,
+            args.restarts,
+            cells,
+            literal_draws=args.literal_draws,
+            edge_strips=[float(v) for v in args.edge_strips.split(",") if v.strip()],
         ),
     ]
     started = time.perf_counter()

@@ -78,6 +78,7 @@ __all__ = [
     "SweepRecord",
     "Variant",
     "VariantSummary",
+    "edge_repulsion_variant",
     "extra_variants",
     "markdown",
     "summarise",
@@ -105,11 +106,15 @@ class Variant:
         always False (it slows plans down and a sweep keeps no curves). ``refinement`` and
         ``corridor`` may be given as mappings of their configs' keyword arguments, which
         keeps a variant picklable for worker processes.
+    field_config : Mapping
+        :class:`~hpso_cpp._core.FieldConfig` keyword arguments of the potential field the
+        variant plans with (empty: the defaults).
     """
 
     label: str
     method: str
     config: Mapping[str, Any] = field(default_factory=dict)
+    field_config: Mapping[str, Any] = field(default_factory=dict)
 
     def planner_config(self) -> _core.PlannerConfig:
         """The variant's PlannerConfig; raises ValueError/TypeError for bad settings."""
@@ -216,7 +221,7 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
             f"{task.preset} field {task.field_seed} has no optimum at the raster's safe margin"
         )
     safe_free = bool(path_fitness(problem, safe.points).collision_free)
-    ctx = context(problem)
+    contexts: dict[tuple[tuple[str, Any], ...], _core.PlanningContext] = {}
     optimum_map, optimum_open = (
         _raster_optimum(problem, margin, task)
         for margin in (-map_cover_margin(0.5 * problem.safety_width), OPEN_GAP_MARGIN)
@@ -227,8 +232,11 @@ def _run_field(task: _FieldTask) -> list[SweepRecord]:
     turn = (task.index // task.presets_per_round) % len(task.variants)
     for variant in task.variants[turn:] + task.variants[:turn]:
         config = variant.planner_config()
+        key = tuple(sorted(variant.field_config.items()))
+        if key not in contexts:
+            contexts[key] = context(problem, _core.FieldConfig(**variant.field_config))
         for seed in task.plan_seeds:
-            result = plan(ctx, config, variant.method, seed)
+            result = plan(contexts[key], config, variant.method, seed)
             free = bool(result.collision_free)
             records.append(
                 SweepRecord(
@@ -478,19 +486,32 @@ LITERAL_DRAWS = Variant(
 )
 
 
+def edge_repulsion_variant(strip: float = 1.0) -> Variant:
+    """The paper's H-PSO on a potential field whose map sides repel (FieldConfig.edge_repulsion,
+    with ``edge_strip=strip``; the edge must be an obstacle for it to act)."""
+    return Variant(
+        f"H-PSO (paper), the map's sides repel, strip {strip:g} px",
+        "h-pso",
+        field_config={"edge_repulsion": True, "edge_strip": strip},
+    )
+
+
 def extra_variants(
     candidates: int = 0,
     restarts: int = 0,
     corridor_cells: Sequence[int] = (),
     *,
     literal_draws: bool = False,
+    edge_strips: Sequence[float] = (),
 ) -> list[Variant]:
     """Variants beyond :data:`DEFAULT_VARIANTS` (``tools/sweep_fields.py`` offers them): the
     refined one with ``candidates`` refinement candidates (when more than 1), with
     ``restarts`` restarts allowed (when more than 0), the four corridor variants at each
-    of ``corridor_cells`` (pixels), and :data:`LITERAL_DRAWS` when ``literal_draws``."""
+    of ``corridor_cells`` (pixels), :data:`LITERAL_DRAWS` when ``literal_draws`` and
+    :func:`edge_repulsion_variant` for each of ``edge_strips``."""
     refined = DEFAULT_VARIANTS[1]
     variants = [LITERAL_DRAWS] if literal_draws else []
+    variants += [edge_repulsion_variant(strip) for strip in edge_strips]
     if candidates > 1:
         config = dict(refined.config, refine_candidates=candidates)
         variants.append(Variant(f"H-PSO + refine x{candidates}", "h-pso", config))
