@@ -1030,6 +1030,7 @@ class CoarseFarField {
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
         std::size_t mask = 0;                // offset in masks_ of its pixels over the box
         std::size_t edge = 0, edge_end = 0;  // its pixels that can be nearest (boundary form)
+        std::size_t ends = 0, ends_end = 0;  // its edge columns' top and bottom pixels
         std::size_t push = 0;      // its inside pushes over the box (boundary form, class firsts)
         std::size_t obstacle = 0;  // index in map.obstacles()
     };
@@ -1109,6 +1110,18 @@ class CoarseFarField {
                 s.edge_end = edge_.size();
                 // By column, then row: values() takes the first of equal distance.
                 std::sort(edge_.begin() + static_cast<std::ptrdiff_t>(s.edge), edge_.end());
+                // Per edge column, its first (top) and last (bottom) pixel: the only
+                // candidates of that column for a row above or below the box.
+                s.ends = column_tops_.size();
+                for (std::size_t e = s.edge; e < s.edge_end; ++e) {
+                    if (e == s.edge || edge_[e][0] != edge_[e - 1][0]) {
+                        column_tops_.push_back(static_cast<int>(e));
+                        column_bottoms_.push_back(static_cast<int>(e));
+                    } else {
+                        column_bottoms_.back() = static_cast<int>(e);
+                    }
+                }
+                s.ends_end = column_tops_.size();
                 s.obstacle = i;
                 // The inside push sees the map's edge: obstacles next to it are their own shape.
                 const bool inside = o.x > 0 && o.y > 0 && o.x + o.width < W && o.y + o.height < H;
@@ -1260,11 +1273,11 @@ class CoarseFarField {
         int* nearest = b.nearest.data();
         const int* xs = b.x.data();
         const int ry = y - s.y0;
-        for (std::size_t e = s.edge; e < s.edge_end; ++e) {
+        auto candidate = [&](int index) {
+            const auto e = static_cast<std::size_t>(index);
             const int ex = s.x0 + edge_[e][0];
             const int dy = ry - edge_[e][1];
             const int dy2 = dy * dy;
-            const int index = static_cast<int>(e);
             for (std::size_t k = 0; k < n; ++k) {
                 const int dx = xs[k] - ex;
                 const int d2 = dx * dx + dy2;
@@ -1272,6 +1285,14 @@ class CoarseFarField {
                 best[k] = better ? d2 : best[k];
                 nearest[k] = better ? index : nearest[k];
             }
+        };
+        if (ry < 0 || ry > s.y1 - s.y0) {
+            // Above (below) the box, a column's nearest pixel is its top (bottom) one; the
+            // columns in order keep the first of equal distance.
+            const std::vector<int>& ends = ry < 0 ? column_tops_ : column_bottoms_;
+            for (std::size_t c = s.ends; c < s.ends_end; ++c) candidate(ends[c]);
+        } else {
+            for (std::size_t e = s.edge; e < s.edge_end; ++e) candidate(static_cast<int>(e));
         }
         for (std::size_t k = 0; k < n; ++k) {
             const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
@@ -1321,6 +1342,7 @@ class CoarseFarField {
     std::vector<Source> sources_;
     std::vector<std::array<int, 2>> corners_;  // (x0, y0) of each source, compact
     std::vector<std::array<int, 2>> edge_;  // relative to the source's corner
+    std::vector<int> column_tops_, column_bottoms_;  // indices in edge_, per source's column
     std::vector<float> pushes_;
     std::vector<std::uint8_t> masks_;  // each boundary source's own pixels over its box
     std::size_t shape_count_ = 0;
