@@ -895,9 +895,17 @@ class CoarseFarField {
                 const int y = (pi + ri) * c;
                 const std::int64_t ey = y < p.y0 ? p.y0 - y : (y > p.y1 ? y - p.y1 : 0);
                 float* row = st.values.data() + 2 * static_cast<std::size_t>(ri - st.na) * static_cast<std::size_t>(st.width);
+                // The row's columns within reach: |x - box| <= m.
+                const double room = reach2 - static_cast<double>(ey * ey);
+                if (room < 0.0) continue;
+                auto m = static_cast<std::int64_t>(std::sqrt(room));
+                while (static_cast<double>((m + 1) * (m + 1) + ey * ey) <= reach2) ++m;
+                while (m > 0 && static_cast<double>(m * m + ey * ey) > reach2) --m;
+                const int ja = std::max(st.ca, ceil_div(p.x0 - static_cast<int>(m), c) - pj);
+                const int jb = std::min(cb, floor_div(p.x1 + static_cast<int>(m), c) - pj);
                 // The row's nodes of non-zero weight, then their values in one batch.
                 batch.clear();
-                for (int rj = st.ca; rj <= cb; ++rj) {
+                for (int rj = ja; rj <= jb; ++rj) {
                     const int x = (pj + rj) * c;
                     const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
                     const std::int64_t d2 = ex * ex + ey * ey;
