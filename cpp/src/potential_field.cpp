@@ -1281,6 +1281,7 @@ class CoarseFarField {
         int* nearest = b.nearest.data();
         const int* xs = b.x.data();
         const int ry = y - s.y0;
+        const std::size_t entries = decay_->usable() ? decay_->size() : 0;  // of the table
         auto candidate = [&](int index) {
             const auto e = static_cast<std::size_t>(index);
             const int ex = s.x0 + edge_[e][0];
@@ -1303,16 +1304,23 @@ class CoarseFarField {
             for (std::size_t e = s.edge; e < s.edge_end; ++e) candidate(static_cast<int>(e));
         }
         for (std::size_t k = 0; k < n; ++k) {
-            const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
-            const double d2 = best[k];
-            b.vx[k] = b.vy[k] = 0.0;
-            if (best[k] == 0 || d2 > s.radius2) continue;
-            const Vec2 r(xs[k] - s.x0 - q[0], ry - q[1]);
-            const Vec2 v = decay_->usable() && d2 < static_cast<double>(decay_->size())
-                               ? Vec2((s.strength * (*decay_)[static_cast<std::size_t>(best[k])]) * r)
-                               : repulsion(r, s.charge, config_);
-            b.vx[k] = v.x();
-            b.vy[k] = v.y();
+            const int d2 = best[k];
+            double vx = 0.0, vy = 0.0;
+            if (d2 != 0 && static_cast<double>(d2) <= s.radius2) {
+                const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
+                const double rx = xs[k] - s.x0 - q[0], rr = ry - q[1];
+                if (static_cast<std::size_t>(d2) < entries) {
+                    const double factor = s.strength * (*decay_)[static_cast<std::size_t>(d2)];
+                    vx = factor * rx;
+                    vy = factor * rr;
+                } else {
+                    const Vec2 v = repulsion(Vec2(rx, rr), s.charge, config_);
+                    vx = v.x();
+                    vy = v.y();
+                }
+            }
+            b.vx[k] = vx;
+            b.vy[k] = vy;
         }
     }
 
