@@ -896,9 +896,17 @@ class CoarseFarField {
                 const int y = (pi + ri) * c;
                 const std::int64_t ey = y < p.y0 ? p.y0 - y : (y > p.y1 ? y - p.y1 : 0);
                 float* row = st.values.data() + 2 * static_cast<std::size_t>(ri - st.na) * static_cast<std::size_t>(st.width);
+                // The row's columns within reach: |x - box| <= m.
+                const double room = reach2 - static_cast<double>(ey * ey);
+                if (room < 0.0) continue;
+                auto m = static_cast<std::int64_t>(std::sqrt(room));
+                while (static_cast<double>((m + 1) * (m + 1) + ey * ey) <= reach2) ++m;
+                while (m > 0 && static_cast<double>(m * m + ey * ey) > reach2) --m;
+                const int ja = std::max(st.ca, ceil_div(p.x0 - static_cast<int>(m), c) - pj);
+                const int jb = std::min(cb, floor_div(p.x1 + static_cast<int>(m), c) - pj);
                 // The row's nodes of non-zero weight, then their values in one batch.
                 batch.clear();
-                for (int rj = st.ca; rj <= cb; ++rj) {
+                for (int rj = ja; rj <= jb; ++rj) {
                     const int x = (pj + rj) * c;
                     const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
                     const std::int64_t d2 = ex * ex + ey * ey;
@@ -1031,6 +1039,7 @@ class CoarseFarField {
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
         std::size_t mask = 0;                // offset in masks_ of its pixels over the box
         std::size_t edge = 0, edge_end = 0;  // its pixels that can be nearest (boundary form)
+        std::size_t ends = 0, ends_end = 0;  // its edge columns' top and bottom pixels
         std::size_t push = 0;      // its inside pushes over the box (boundary form, class firsts)
         std::size_t obstacle = 0;  // index in map.obstacles()
     };
@@ -1110,6 +1119,18 @@ class CoarseFarField {
                 s.edge_end = edge_.size();
                 // By column, then row: values() takes the first of equal distance.
                 std::sort(edge_.begin() + static_cast<std::ptrdiff_t>(s.edge), edge_.end());
+                // Per edge column, its first (top) and last (bottom) pixel: the only
+                // candidates of that column for a row above or below the box.
+                s.ends = column_tops_.size();
+                for (std::size_t e = s.edge; e < s.edge_end; ++e) {
+                    if (e == s.edge || edge_[e][0] != edge_[e - 1][0]) {
+                        column_tops_.push_back(static_cast<int>(e));
+                        column_bottoms_.push_back(static_cast<int>(e));
+                    } else {
+                        column_bottoms_.back() = static_cast<int>(e);
+                    }
+                }
+                s.ends_end = column_tops_.size();
                 s.obstacle = i;
                 // The inside push sees the map's edge: obstacles next to it are their own shape.
                 const bool inside = o.x > 0 && o.y > 0 && o.x + o.width < W && o.y + o.height < H;
@@ -1261,11 +1282,12 @@ class CoarseFarField {
         int* nearest = b.nearest.data();
         const int* xs = b.x.data();
         const int ry = y - s.y0;
-        for (std::size_t e = s.edge; e < s.edge_end; ++e) {
+        const std::size_t entries = decay_->usable() ? decay_->size() : 0;  // of the table
+        auto candidate = [&](int index) {
+            const auto e = static_cast<std::size_t>(index);
             const int ex = s.x0 + edge_[e][0];
             const int dy = ry - edge_[e][1];
             const int dy2 = dy * dy;
-            const int index = static_cast<int>(e);
             for (std::size_t k = 0; k < n; ++k) {
                 const int dx = xs[k] - ex;
                 const int d2 = dx * dx + dy2;
@@ -1273,18 +1295,33 @@ class CoarseFarField {
                 best[k] = better ? d2 : best[k];
                 nearest[k] = better ? index : nearest[k];
             }
+        };
+        if (ry < 0 || ry > s.y1 - s.y0) {
+            // Above (below) the box, a column's nearest pixel is its top (bottom) one; the
+            // columns in order keep the first of equal distance.
+            const std::vector<int>& ends = ry < 0 ? column_tops_ : column_bottoms_;
+            for (std::size_t c = s.ends; c < s.ends_end; ++c) candidate(ends[c]);
+        } else {
+            for (std::size_t e = s.edge; e < s.edge_end; ++e) candidate(static_cast<int>(e));
         }
         for (std::size_t k = 0; k < n; ++k) {
-            const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
-            const double d2 = best[k];
-            b.vx[k] = b.vy[k] = 0.0;
-            if (best[k] == 0 || d2 > s.radius2) continue;
-            const Vec2 r(xs[k] - s.x0 - q[0], ry - q[1]);
-            const Vec2 v = decay_->usable() && d2 < static_cast<double>(decay_->size())
-                               ? Vec2((s.strength * (*decay_)[static_cast<std::size_t>(best[k])]) * r)
-                               : repulsion(r, s.charge, config_);
-            b.vx[k] = v.x();
-            b.vy[k] = v.y();
+            const int d2 = best[k];
+            double vx = 0.0, vy = 0.0;
+            if (d2 != 0 && static_cast<double>(d2) <= s.radius2) {
+                const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
+                const double rx = xs[k] - s.x0 - q[0], rr = ry - q[1];
+                if (static_cast<std::size_t>(d2) < entries) {
+                    const double factor = s.strength * (*decay_)[static_cast<std::size_t>(d2)];
+                    vx = factor * rx;
+                    vy = factor * rr;
+                } else {
+                    const Vec2 v = repulsion(Vec2(rx, rr), s.charge, config_);
+                    vx = v.x();
+                    vy = v.y();
+                }
+            }
+            b.vx[k] = vx;
+            b.vy[k] = vy;
         }
     }
 
@@ -1322,6 +1359,7 @@ class CoarseFarField {
     std::vector<Source> sources_;
     std::vector<std::array<int, 2>> corners_;  // (x0, y0) of each source, compact
     std::vector<std::array<int, 2>> edge_;  // relative to the source's corner
+    std::vector<int> column_tops_, column_bottoms_;  // indices in edge_, per source's column
     std::vector<float> pushes_;
     std::vector<std::uint8_t> masks_;  // each boundary source's own pixels over its box
     std::size_t shape_count_ = 0;
