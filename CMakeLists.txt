@@ -81,6 +81,7 @@ add_library(hpso_core STATIC
   cpp/src/corridor.cpp
   cpp/src/describe.cpp
   cpp/src/interrupt.cpp
+  cpp/src/memory.cpp
 )
 add_library(hpso::core ALIAS hpso_core)
 target_include_directories(hpso_core PUBLIC

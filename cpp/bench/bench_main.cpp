@@ -57,6 +57,7 @@
 #include "hpso/field_spec.hpp"
 #include "hpso/fitness.hpp"
 #include "hpso/interrupt.hpp"
+#include "hpso/memory.hpp"
 #include "hpso/optimal.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/potential_field.hpp"
@@ -93,6 +94,7 @@ struct Options {
     std::string form = "boundary";
     std::uint64_t seed = 1;
     bool json = false;
+    bool default_allocator = false;  // --default-allocator: glibc's own trimming (baseline)
     bool poll = false;  // --poll: run under an interrupt scope that never stops (its cost)
     std::string kind = "random";  // paths: random zigzags or near-straight runs
     // plan
@@ -122,6 +124,8 @@ void print_usage(std::ostream& out) {
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
               << "       width apply unless --start, --finish or --width is given. plan uses the default\n"
               << "       field when neither --pgm nor --field is given; fitness and field a generated map.\n"
+              << "       --default-allocator: leave the C library's allocator as it is, which\n"
+              << "         returns freed buffers to the system (the module keeps them for reuse)\n"
               << "       --poll: everything under an interrupt scope whose poll never stops (to\n"
               << "       measure what the interruption points cost)\n"
               << "       hpso_bench --help | --version\n";
@@ -233,6 +237,8 @@ Options parse(int argc, char** argv) {
                                 &o.finish[2], &o.finish[3]) != 4) {
                     usage("--finish takes X0,Y0,X1,Y1");
                 }
+            } else if (arg == "--default-allocator") {
+                o.default_allocator = true;
             } else if (arg == "--poll") {
                 o.poll = true;
             } else if (arg == "--json") {
@@ -856,6 +862,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
 
 int main(int argc, char** argv) {
     Options o = parse(argc, argv);
+    if (!o.default_allocator) (void)hpso::keep_freed_memory_for_reuse();  // as on import
     std::optional<hpso::InterruptScope> scope;
     if (o.poll) scope.emplace([](const hpso::PlanProgress*) { return false; });
     try {

@@ -1,6 +1,8 @@
 // hpso_cpp._core: the compiled core. Each area binds itself; this file only dispatches.
 #include <pybind11/pybind11.h>
 
+#include "hpso/memory.hpp"
+
 namespace py = pybind11;
 
 void bind_map(py::module_& m);
@@ -17,6 +19,8 @@ void bind_optimal(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness, planners.";
+    // One plan after another on fresh maps then reuses the freed buffers (hpso/memory.hpp).
+    (void)hpso::keep_freed_memory_for_reuse();
     bind_map(m);
     bind_field(m);
     bind_fitness(m);
