@@ -78,9 +78,13 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     cv::Mat binary;
     cv::compare(view, 0, binary, cv::CMP_NE);  // 255 on obstacles
 
-    cv::Mat labels;
+    // OpenCV labels straight into our buffer (a Mat of the output's size and type is kept).
+    d->labels.resize(pixels);
+    cv::Mat labels(height, width, CV_32S, d->labels.data());
     d->obstacles = detail::label_components(binary, labels);
-    d->labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
+    if (labels.ptr<std::int32_t>() != d->labels.data()) {
+        d->labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
+    }
 
     d->distance.resize(pixels);
     if (edge == MapEdge::Obstacle) {
