@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import platform
 import resource
 import sys
@@ -12,8 +13,10 @@ import hpso_cpp as h
 from hpso_cpp import fields, planning
 
 pytestmark = pytest.mark.skipif(
-    not sys.platform.startswith("linux") or platform.libc_ver()[0] != "glibc",
-    reason="the allocator policy is glibc's",
+    not sys.platform.startswith("linux")
+    or platform.libc_ver()[0] != "glibc"
+    or "asan" in os.environ.get("LD_PRELOAD", ""),
+    reason="the allocator policy is glibc's (the sanitizer build brings its own allocator)",
 )
 
 
