@@ -42,7 +42,7 @@ def test_one_shots_on_fresh_maps_reuse_the_freed_buffers() -> None:
     for _ in range(runs):
         one_shot()
     faults = (resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / runs
-    # With glibc's defaults each of these one-shots (an eager context) faults about 2 500
+    # With glibc's defaults each of these one-shots (an eager context) faults about 2 600
     # pages in, its buffers of a pixel per element going back to the system when freed;
     # with the freed buffers kept, none.
     assert faults < 100, faults
