@@ -1,4 +1,4 @@
-"""The core keeps freed working buffers for reuse: plans on fresh maps fault no pages in."""
+"""With ``keep_freed_memory_for_reuse`` (opt-in), plans on fresh maps fault no pages in."""
 
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ pytestmark = pytest.mark.skipif(
 
 
 def test_one_shots_on_fresh_maps_reuse_the_freed_buffers() -> None:
+    assert h.keep_freed_memory_for_reuse()
     bitmap, _ = fields.default_field().rasterise(0.01)
     reference = h.default_problem()
     config = h.PlannerConfig(

@@ -19,8 +19,12 @@ void bind_optimal(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "Compiled core of hpso_cpp: obstacle maps, segmentation, potential field, fitness, planners.";
-    // One plan after another on fresh maps then reuses the freed buffers (hpso/memory.hpp).
-    (void)hpso::keep_freed_memory_for_reuse();
+    m.def("keep_freed_memory_for_reuse", &hpso::keep_freed_memory_for_reuse,
+          "Let the C library's allocator keep freed buffers (up to 32 MiB each, 64 MiB in all) "
+          "for reuse instead of returning them to the system after every plan: plans on fresh "
+          "maps then fault no pages in. Process wide, idempotent, opt-in (the hpso command "
+          "line calls it); results do not change. Returns False where the C library is not "
+          "glibc.");
     bind_map(m);
     bind_field(m);
     bind_fitness(m);

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'keep_freed_memory_for_reuse', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -2064,6 +2064,10 @@ def fuzzy_w_field(sigma_ratio: typing.Annotated[numpy.typing.ArrayLike, numpy.fl
 def influence_radius(charge: typing.SupportsFloat | typing.SupportsIndex, config: PotentialFieldConfig = ...) -> float:
     """
     Distance (px) beyond which an obstacle of charge q_I is below the cutoff.
+    """
+def keep_freed_memory_for_reuse() -> bool:
+    """
+    Let the C library's allocator keep freed buffers (up to 32 MiB each, 64 MiB in all) for reuse instead of returning them to the system after every plan: plans on fresh maps then fault no pages in. Process wide, idempotent, opt-in (the hpso command line calls it); results do not change. Returns False where the C library is not glibc.
     """
 def load_field_spec(path: os.PathLike | str | bytes) -> FieldSpec:
     """

@@ -466,6 +466,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     arguments = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(arguments)
+    from hpso_cpp import _core
+
+    _core.keep_freed_memory_for_reuse()  # a command plans on fresh maps: keep their buffers
     set_command_line(["hpso", *arguments])
     args.given = given_options(arguments)
     configure_logging(args.quiet, args.verbose)

@@ -64,6 +64,7 @@ def test_one_shot_from_a_bitmap(benchmark: Any, planner: str, lazy: bool) -> Non
     """A new bitmap, one plan: the obstacle map's analysis, the context and the plan, as a
     robot pays it on every fresh camera map. A lazy context skips the potential field when
     the plan does not apply it."""
+    h.keep_freed_memory_for_reuse()  # as the hpso command line and a robot's loop would
     bitmap, _ = fields.default_field().rasterise(0.01)
     reference = h.default_problem()
     config = ONE_SHOT[planner]

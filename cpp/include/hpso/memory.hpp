@@ -10,7 +10,8 @@ namespace hpso {
 //! trimmed, on every call, so each one-shot plan pays some thousand page faults and the
 //! kernel's zeroing of every page again. Here buffers up to 32 MiB come from the heap and
 //! up to 64 MiB of free heap stay with the process. Process wide and idempotent; no
-//! result changes. Returns whether the allocator took the setting (false where the C
+//! result changes. Opt-in: a library must not change its host process's allocator on its
+//! own, so the core never calls it; hpso_bench and the hpso command line do. Returns whether the allocator took the setting (false where the C
 //! library is not glibc).
 bool keep_freed_memory_for_reuse();
 
