@@ -37,3 +37,13 @@ def test_rows_and_table_name_the_field_and_the_growth() -> None:
     assert "- context: time ~ pixels^" in table and "components^" in table
     assert "- potential field measured: " in table
     assert np.isfinite([r.headline_ms for r in rows]).all()
+
+
+def test_the_start_is_chosen_on_the_distances_the_plan_sees() -> None:
+    # Beyond the edge is free for these problems: the bottom row's distances must not count
+    # the edge, else every pixel of that row ties at 1 px and the start lands beside a wall.
+    rooms = plan_scaling.rooms_bitmap(side=256)
+    problem = plan_scaling.problem_on(rooms, 20.0)
+    x, y = (int(v) for v in problem.start.a)
+    assert np.asarray(problem.map.distance)[y, x] >= problem.safety_width / 2
+    assert plan_scaling.measure_map("rooms 64", rooms, 20.0, 1, 1).headline_found == "1/1"

@@ -94,7 +94,8 @@ def problem_on(bitmap: Bitmap, safety_width: float = SAFETY_WIDTH_PX) -> _core.P
     edge rows). The start is the pixel of the bottom row's middle half farthest from obstacles
     (the leftmost of equals)."""
     height, width = bitmap.shape
-    obstacles = _core.ObstacleMap(bitmap)
+    # The start is chosen on the distances the plan sees: beyond the edge free.
+    obstacles = _core.ObstacleMap(bitmap, edge=_core.MapEdge.FREE)
     bottom = np.asarray(obstacles.distance)[height - 1, width // 4 : width - width // 4]
     start = (float(width // 4 + int(np.argmax(bottom))), float(height - 1))
     return make_problem(
