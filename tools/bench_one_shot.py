@@ -9,7 +9,9 @@ median of each step in ms; "binding" is the plan call's time beyond the plan's o
     .venv/bin/python tools/bench_one_shot.py [--runs 60]
 
 To time another build of the package in the same session, put its directory first on
-PYTHONPATH and pass ``--no-editable``.
+PYTHONPATH and pass ``--no-editable``. The freed buffers are kept for reuse
+(``hpso_cpp.keep_freed_memory_for_reuse``, as a robot's loop would call it) unless
+``--default-allocator`` is given.
 """
 
 from __future__ import annotations
@@ -28,19 +30,26 @@ def main() -> None:
         action="store_true",
         help="bypass the editable install's finder (to import a build from PYTHONPATH)",
     )
+    parser.add_argument(
+        "--default-allocator",
+        action="store_true",
+        help="leave glibc's allocator settings (freed buffers go back to the system)",
+    )
     args = parser.parse_args()
     if args.no_editable:
         sys.meta_path = [f for f in sys.meta_path if "editable" not in repr(f).lower()]
 
     import hpso_cpp as h
     from hpso_cpp import fields, planning
+    from hpso_cpp.navigation import default_planner_config
+
+    if not args.default_allocator and hasattr(h, "keep_freed_memory_for_reuse"):
+        h.keep_freed_memory_for_reuse()
 
     bitmap, _ = fields.default_field().rasterise(0.01)
     reference = h.default_problem()
     planners = {
-        "headline": h.PlannerConfig(
-            corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
-        ),
+        "headline": default_planner_config(),
         "paper": h.PlannerConfig(),
     }
     steps = ("map", "problem", "context", "field", "plan", "wall_ms", "total")

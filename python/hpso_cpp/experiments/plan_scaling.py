@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from hpso_cpp import _core, planning
 from hpso_cpp.experiments.field_scaling import slope
+from hpso_cpp.navigation import default_planner_config
 from hpso_cpp.problems import make_problem
 
 SIDES = (100, 200, 450, 1000, 2000, 4000)
@@ -109,13 +110,9 @@ def problem_on(bitmap: Bitmap, safety_width: float = SAFETY_WIDTH_PX) -> _core.P
 
 def headline_config() -> _core.PlannerConfig:
     """The headline planner of BENCHMARKS.md, without per-iteration history."""
-    return _core.PlannerConfig(
-        corridor_seed=True,
-        corridor_spread=5.0,
-        refine=True,
-        stall_iterations=5,
-        record_history=False,
-    )
+    config = default_planner_config()
+    config.record_history = False
+    return config
 
 
 def paper_config() -> _core.PlannerConfig:
