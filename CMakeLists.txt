@@ -77,6 +77,7 @@ add_library(hpso_core STATIC
   cpp/src/ga.cpp
   cpp/src/field_spec.cpp
   cpp/src/optimal.cpp
+  cpp/src/reachability.cpp
   cpp/src/refine.cpp
   cpp/src/corridor.cpp
   cpp/src/describe.cpp
@@ -141,6 +142,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_planner.cpp
     tests/cpp/test_field_spec.cpp
     tests/cpp/test_optimal.cpp
+    tests/cpp/test_reachability.cpp
     tests/cpp/test_refine.cpp
     tests/cpp/test_corridor.cpp
     tests/cpp/test_describe.cpp

@@ -525,7 +525,7 @@ def test_h_pso_reports_gate_only_fields_infeasible() -> None:
     for field in (*fields_of("adult", gate_only=True)[:6], *fields_of("kid", gate_only=True)[:4]):
         result = h.plan(h.problem_from_field(field), config, "h-pso", 1)
         assert not result.collision_free, field.name
-        assert result.status == h.PlanStatus.NOT_FOUND, field.name
+        assert result.status in (h.PlanStatus.NOT_FOUND, h.PlanStatus.NO_WAY), field.name
 
 
 # --------------------------------------------------------------------------------------------

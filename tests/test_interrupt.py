@@ -102,7 +102,11 @@ def test_a_plan_batch_stops_when_one_plan_runs_long() -> None:
     blocked = h.PlanningContext(h.make_problem(bitmap, start=(80, 195), finish=((0, 5), (159, 5))))
     easy = h.PlanningContext(h.default_problem())
     config = _core.PlannerConfig(
-        iterations=30_000_000, record_history=False, max_restarts=0, stall_iterations=20
+        iterations=30_000_000,
+        record_history=False,
+        max_restarts=0,
+        stall_iterations=20,
+        check_reachability=False,  # else the blocked plan returns at once
     )
     contexts = [blocked] + [easy] * 10
     stops_soon(lambda: _core.plan_batch(contexts, list(range(11)), config, "h-pso", 2))

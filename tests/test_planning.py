@@ -112,7 +112,7 @@ def test_every_method_finds_a_free_path_on_an_easy_map(
 def test_a_blocked_map_is_not_found_after_every_restart(
     blocked: h.PlanningContext, method: str
 ) -> None:
-    config = h.PlannerConfig(iterations=40, max_restarts=2)
+    config = h.PlannerConfig(iterations=40, max_restarts=2, check_reachability=False)
     result = h.plan(blocked, config, method, seed=3)
     assert result.status == h.PlanStatus.NOT_FOUND
     assert not result.collision_free
@@ -130,7 +130,9 @@ def test_a_blocked_map_is_not_found_after_every_restart(
 
 
 def test_an_evaluation_budget_stops_with_status_budget(blocked: h.PlanningContext) -> None:
-    config = h.PlannerConfig(particles=10, iterations=100, max_evaluations=55)
+    config = h.PlannerConfig(
+        particles=10, iterations=100, max_evaluations=55, check_reachability=False
+    )
     result = h.plan(blocked, config, "pso-native", seed=2)
     assert result.status == h.PlanStatus.BUDGET
     assert result.evaluations <= 55
@@ -247,7 +249,7 @@ def test_plan_batch_builds_one_context_per_distinct_problem(
 
 def test_properties_on_random_maps() -> None:
     methods = _core.all_methods()
-    found = 0
+    found = no_way = 0
     for case in range(30):
         rng = np.random.default_rng(7000 + case)
         height, width = int(rng.integers(30, 90)), int(rng.integers(30, 90))
@@ -278,6 +280,12 @@ def test_properties_on_random_maps() -> None:
         assert_endpoints_on_segments(problem, path)
         assert result.fitness == h.path_fitness(problem, path).fitness, message
         assert result.collision_free == (result.fitness > K_BIAS), message
+        assert (result.reach == h.Reach.JOINED) == (result.status != h.PlanStatus.NO_WAY)
+        if result.status == h.PlanStatus.NO_WAY:  # proved impossible: nothing searched
+            assert not result.collision_free and result.iterations == 0, message
+            assert len(result.history["best_fitness"]) == len(result.snapshots) == 0, message
+            no_way += 1
+            continue
         assert (result.first_free_iteration >= 0) == result.collision_free, message
         assert 0 <= result.restarts <= config.max_restarts, message
         if result.status == h.PlanStatus.NOT_FOUND:
@@ -307,7 +315,7 @@ def test_properties_on_random_maps() -> None:
             for swarm_path in paths:
                 assert_endpoints_on_segments(problem, swarm_path)
         assert [s["iteration"] for s in result.snapshots] == snapshot_iterations * attempts
-    assert 5 <= found < 30  # both outcomes were exercised
+    assert 5 <= found < 30 and no_way > 0  # every outcome was exercised
 
 
 # --------------------------------------------------------------------------------------------

@@ -56,11 +56,14 @@ def _walled_in() -> h.Problem:
 def test_fresh_turning_points_lie_off_the_obstacles_and_odd_restarts_in_order() -> None:
     problem = _walled_in()
     for attempt in range(4):
-        paths = _swarm(problem, h.PlannerConfig(), 0, 1, attempt)
+        # Every attempt runs only with the reachability check off (it proves no way here).
+        paths = _swarm(problem, h.PlannerConfig(check_reachability=False), 0, 1, attempt)
         assert _clear(problem, paths), attempt
         assert _in_order(paths) == (attempt % 2 == 1), attempt
     # One uniform draw per coordinate in the order drawn, the other reading, breaks both.
-    literal = h.PlannerConfig(start_off_obstacles=False, ordered_restarts=False)
+    literal = h.PlannerConfig(
+        start_off_obstacles=False, ordered_restarts=False, check_reachability=False
+    )
     paths = _swarm(problem, literal, 0, 1, 1)
     assert not _clear(problem, paths) and not _in_order(paths)
 

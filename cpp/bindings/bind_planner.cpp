@@ -97,10 +97,34 @@ void bind_planner(py::module_& m) {
     m.def("parse_method", &parse_method, "name"_a, "The Method called 'h-pso', 'pso-pfn', ...");
     m.def("all_methods", &all_methods, "All methods in Table 3's order.");
 
+    py::enum_<Reach>(m, "Reach",
+                     "The reachability check's verdict: JOINED, or a proof that no\n"
+                     "collision-free path exists (START_BLOCKED, FINISH_BLOCKED, APART).")
+        .value("JOINED", Reach::Joined, "Passable cells join start and finish: a path may exist.")
+        .value("START_BLOCKED", Reach::StartBlocked,
+               "No passable cell lies within sqrt(1/2) px of the start.")
+        .value("FINISH_BLOCKED", Reach::FinishBlocked,
+               "No passable cell lies within sqrt(1/2) px of the finish.")
+        .value("APART", Reach::Apart, "No chain of passable cells joins start and finish.")
+        .def_property_readonly("label", [](Reach r) { return reach_name(r); });
+    m.def(
+        "check_reachability",
+        [](const Problem& problem) {
+            problem.validate();
+            return check_reachability(problem.map, problem.start, problem.finish,
+                                      0.5 * problem.safety_width);
+        },
+        "problem"_a,
+        "Whether free space at w / 2 can join the problem's start to its finish: any verdict\n"
+        "but Reach.JOINED proves that no collision-free path exists (8-connected cells whose\n"
+        "centres keep w / 2 - sqrt(1/2) px from obstacles, on the map's distance map).");
+
     py::enum_<PlanStatus>(m, "PlanStatus")
         .value("FOUND", PlanStatus::Found, "Ran to the end; the best path is collision free.")
         .value("NOT_FOUND", PlanStatus::NotFound, "Every attempt ended without a free path.")
         .value("BUDGET", PlanStatus::Budget, "A time or evaluation budget stopped the search.")
+        .value("NO_WAY", PlanStatus::NoWay,
+               "The reachability check proved that no free path exists; nothing was searched.")
         .def_property_readonly("label", [](PlanStatus s) { return status_name(s); });
 
     bind_config<PsoParams>(m, "PSO coefficients (eqs. 7, 11; Table 2).", Arguments::Positional);
@@ -144,6 +168,8 @@ void bind_planner(py::module_& m) {
         .def_property_readonly(
             "lazy_field",
             [](const PlanningContext& c) { return c.field_timing() == FieldTiming::Lazy; })
+        .def_property_readonly("reachability", &PlanningContext::reachability,
+                               "check_reachability of the problem, computed once on first use.")
         .def_property_readonly("field_config", &PlanningContext::field_config)
         .def_property_readonly("fitness_config",
                                [](const PlanningContext& c) { return c.evaluator().config(); })
@@ -183,6 +209,10 @@ void bind_planner(py::module_& m) {
         .def_readonly("restarts", &PlanResult::restarts)
         .def_readonly("evaluations", &PlanResult::evaluations)
         .def_readonly("wall_ms", &PlanResult::wall_ms)
+        .def_readonly("reach", &PlanResult::reach,
+                      "The reachability check's verdict; None when the config turned it off.")
+        .def_readonly("reachability_ms", &PlanResult::reachability_ms,
+                      "Time this plan spent on the reachability check (in wall_ms).")
         .def_readonly("seed", &PlanResult::seed)
         .def_readonly("best_restart", &PlanResult::best_restart, "Attempt of the best path.")
         .def_readonly("best_iteration", &PlanResult::best_iteration,

@@ -66,6 +66,9 @@ std::string to_string(const PlanResult& r) {
                        ", iterations=" + value_text(r.iterations) +
                        ", restarts=" + value_text(r.restarts) +
                        ", evaluations=" + value_text(r.evaluations);
+    if (r.reach && *r.reach != Reach::Joined) {
+        text += ", reach='" + std::string(reach_name(*r.reach)) + "'";
+    }
     if (r.unrefined_path.rows() > 0) {
         text += ", unrefined_length=" + value_text(r.unrefined.length) +
                 ", refine_candidates=" + value_text(r.refine_candidates);

@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hpso/interrupt.hpp"
+#include "hpso/reachability.hpp"
 
 namespace hpso {
 
@@ -664,47 +665,6 @@ std::vector<Vec2> finish_corners(const TangentGraph& graph, const Segment& finis
     return corners;
 }
 
-// Whether the pixels a free curve could pass through connect the start with the finish: a
-// necessary condition for map_shortest_path's graph to hold a path, settled in one pass over
-// the pixels. The outline polygons hold every obstacle pixel centre, so a point q of a free
-// curve (clearance r from the polygons, up to kOptimalTolerance) is r away from those centres
-// too, and its pixel round(q), at most sqrt(1/2) from q, keeps r - sqrt(1/2) (the distance
-// map's float32 rounding allowed for). A continuous curve passes through 8-connected pixels,
-// and the one ending on the finish ends in a pixel within sqrt(1/2) of it.
-bool free_pixels_connect(const ObstacleMap& map, const Vec2& start, const Segment& finish,
-                         double r) {
-    const int W = map.width(), H = map.height();
-    constexpr double kHalfDiagonal = 0.70710678118654757;
-    const auto threshold =
-        static_cast<float>(r - kOptimalTolerance - kHalfDiagonal - 1e-3 * (1.0 + r));
-    const std::vector<float>& distance = map.distance();
-    const auto index = [W](int x, int y) {
-        return static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
-               static_cast<std::size_t>(x);
-    };
-    const auto sx = static_cast<int>(std::clamp(std::floor(start.x() + 0.5), 0.0, W - 1.0));
-    const auto sy = static_cast<int>(std::clamp(std::floor(start.y() + 0.5), 0.0, H - 1.0));
-    if (!(distance[index(sx, sy)] >= threshold)) return false;
-    const double reach2 = (kHalfDiagonal + 1e-6) * (kHalfDiagonal + 1e-6);
-    std::vector<std::uint8_t> seen(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0);
-    std::vector<std::pair<int, int>> stack{{sx, sy}};
-    seen[index(sx, sy)] = 1;
-    while (!stack.empty()) {
-        const auto [x, y] = stack.back();
-        stack.pop_back();
-        if (point_segment_distance2(Vec2(x, y), finish.a, finish.b) <= reach2) return true;
-        for (int ny = std::max(0, y - 1); ny <= std::min(H - 1, y + 1); ++ny) {
-            for (int nx = std::max(0, x - 1); nx <= std::min(W - 1, x + 1); ++nx) {
-                const std::size_t k = index(nx, ny);
-                if (seen[k] || !(distance[k] >= threshold)) continue;
-                seen[k] = 1;
-                stack.emplace_back(nx, ny);
-            }
-        }
-    }
-    return false;
-}
-
 void check_point(const Vec2& p, const std::string& name) {
     require_finite(p.x(), name + ".x");
     require_finite(p.y(), name + ".y");
@@ -951,7 +911,13 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
     OptimalPath infeasible;
     infeasible.points.resize(0, 2);
     infeasible.clearance = std::max(clearance, kOptimalMinClearance);
-    if (!free_pixels_connect(map, problem.start.a, problem.finish, infeasible.clearance)) {
+    // The outline polygons hold every obstacle pixel centre, so a curve with clearance r from
+    // them (up to kOptimalTolerance) keeps that from the pixel centres too: when the
+    // reachability check proves that no such curve exists, no graph is needed.
+    const Segment start{problem.start.a, problem.start.a};
+    if (check_reachability(map, start, problem.finish,
+                           std::max(0.0, infeasible.clearance - kOptimalTolerance)) !=
+        Reach::Joined) {
         return infeasible;
     }
     const std::vector<std::int32_t>& labels = map.labels();

@@ -62,6 +62,7 @@ const char* status_name(PlanStatus status) {
         case PlanStatus::Found: return "found";
         case PlanStatus::NotFound: return "not_found";
         case PlanStatus::Budget: return "budget";
+        case PlanStatus::NoWay: return "no_way";
     }
     return "unknown";
 }
@@ -125,12 +126,18 @@ struct PlanningContext::FieldSlot {
     PotentialField field;
 };
 
+struct PlanningContext::ReachSlot {
+    std::once_flag once;
+    Reach reach = Reach::Joined;
+};
+
 PlanningContext::PlanningContext(Problem problem, PotentialFieldConfig field_config,
                                  FitnessConfig fitness_config, FieldTiming field_timing)
     : problem_((problem.validate(), std::move(problem))),
       field_config_((field_config.validate(), field_config)),
       field_timing_(field_timing),
       field_(std::make_shared<FieldSlot>()),
+      reach_(std::make_shared<ReachSlot>()),
       evaluator_(problem_.map, problem_.safety_width, fitness_config) {
     if (field_timing_ == FieldTiming::Eager) (void)field();
 }
@@ -141,6 +148,14 @@ const PotentialField& PlanningContext::field() const {
         field_->computed.store(true, std::memory_order_release);
     });
     return field_->field;
+}
+
+Reach PlanningContext::reachability() const {
+    std::call_once(reach_->once, [this] {
+        reach_->reach = check_reachability(problem_.map, problem_.start, problem_.finish,
+                                           0.5 * problem_.safety_width);
+    });
+    return reach_->reach;
 }
 
 bool PlanningContext::field_computed() const {
@@ -158,16 +173,60 @@ std::uint64_t random_seed() {
 }
 
 
+namespace {
+
+// What a plan returns when the reachability check proved it impossible: the straight path of
+// N vertices from the start to the nearest point of the finish, scored honestly (it touches,
+// as every path must).
+PlanResult no_way(const PlanningContext& context, const PlannerConfig& config, Method method,
+                  std::uint64_t seed, Reach reach) {
+    const Problem& problem = context.problem();
+    PlanResult result;
+    result.status = PlanStatus::NoWay;
+    result.method = method;
+    result.seed = seed;
+    result.reach = reach;
+    const Vec2 from = problem.start.a;
+    const Vec2 to = problem.finish.nearest(from);
+    const int n = config.vertices;
+    result.path = PathPoints(n, 2);
+    for (int k = 0; k < n; ++k) {
+        const Vec2 q = from + (static_cast<double>(k) / (n - 1)) * (to - from);
+        result.path(k, 0) = q.x();
+        result.path(k, 1) = q.y();
+    }
+    result.best = context.evaluator().evaluate(result.path);
+    result.evaluations = 1;
+    return result;
+}
+
+}  // namespace
+
 PlanResult plan(const PlanningContext& context, const PlannerConfig& config, Method method,
                 std::uint64_t seed) {
     config.validate();
+    const auto check_start = detail::Clock::now();
+    std::optional<Reach> reach;
+    if (config.check_reachability) {
+        reach = context.reachability();
+        if (*reach != Reach::Joined) {
+            PlanResult result = no_way(context, config, method, seed, *reach);
+            result.reachability_ms = result.wall_ms = detail::elapsed_ms(check_start);
+            return result;
+        }
+    }
+    const double check_ms = detail::elapsed_ms(check_start);
     // A lazy context computes its field here, outside the plan's clock and budgets, when
     // this plan will apply it; after the first time this is one atomic load.
     if (config.iterations > 0 && detail::weighting_of(method) != detail::Weighting::None) {
         (void)context.field();
     }
     detail::Swarm swarm(context, config, method, seed);
-    return swarm.run();
+    PlanResult result = swarm.run();
+    result.reach = reach;
+    result.reachability_ms = check_ms;
+    result.wall_ms += check_ms;
+    return result;
 }
 
 PlanResult plan(const Problem& problem, const PlannerConfig& config, Method method,

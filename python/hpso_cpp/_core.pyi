@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'keep_freed_memory_for_reuse', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'Reach', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'check_reachability', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'keep_freed_memory_for_reuse', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -1225,6 +1225,63 @@ class Method:
     @property
     def value(self) -> int:
         ...
+class Reach:
+    """
+    The reachability check's verdict: JOINED, or a proof that no
+    collision-free path exists (START_BLOCKED, FINISH_BLOCKED, APART).
+    
+    Members:
+    
+      JOINED : Passable cells join start and finish: a path may exist.
+    
+      START_BLOCKED : No passable cell lies within sqrt(1/2) px of the start.
+    
+      FINISH_BLOCKED : No passable cell lies within sqrt(1/2) px of the finish.
+    
+      APART : No chain of passable cells joins start and finish.
+    """
+    APART: typing.ClassVar[Reach]
+    FINISH_BLOCKED: typing.ClassVar[Reach]
+    JOINED: typing.ClassVar[Reach]
+    START_BLOCKED: typing.ClassVar[Reach]
+    __members__: typing.ClassVar[dict[str, Reach]]
+    @typing.overload
+    def __eq__(self, other: Reach) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Reach) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def label(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class PlanStatus:
     """
     Members:
@@ -1234,10 +1291,13 @@ class PlanStatus:
       NOT_FOUND : Every attempt ended without a free path.
     
       BUDGET : A time or evaluation budget stopped the search.
+    
+      NO_WAY : The reachability check proved that no free path exists; nothing was searched.
     """
     BUDGET: typing.ClassVar[PlanStatus]
     FOUND: typing.ClassVar[PlanStatus]
     NOT_FOUND: typing.ClassVar[PlanStatus]
+    NO_WAY: typing.ClassVar[PlanStatus]
     __members__: typing.ClassVar[dict[str, PlanStatus]]
     @typing.overload
     def __eq__(self, other: PlanStatus) -> bool:
@@ -1494,7 +1554,7 @@ class PlannerConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, check_reachability: bool = True, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1509,6 +1569,15 @@ class PlannerConfig:
         """
         Raises ValueError naming the first bad field.
         """
+    @property
+    def check_reachability(self) -> bool:
+        """
+        not in paper: answer at once (status NO_WAY) a problem the
+        reachability check proves impossible; False: search the whole budget
+        """
+    @check_reachability.setter
+    def check_reachability(self, arg0: bool) -> None:
+        ...
     @property
     def corridor(self) -> CorridorConfig:
         """
@@ -1742,6 +1811,11 @@ class PlanningContext:
     @property
     def problem(self) -> Problem:
         ...
+    @property
+    def reachability(self) -> Reach:
+        """
+        check_reachability of the problem, computed once on first use.
+        """
 class PlanProgress:
     """
     How far a plan got, as plan(progress=...) hears it.
@@ -1860,6 +1934,16 @@ class PlanResult:
     def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
         """
         The best path, float (N, 2) pixels (a copy).
+        """
+    @property
+    def reach(self) -> Reach | None:
+        """
+        The reachability check's verdict; None when the config turned it off.
+        """
+    @property
+    def reachability_ms(self) -> float:
+        """
+        Time this plan spent on the reachability check (in wall_ms).
         """
     @property
     def refine_candidates(self) -> int:
@@ -2018,6 +2102,12 @@ def behaviour_inputs(sigma: typing.SupportsFloat | typing.SupportsIndex, sigma_p
     """
     (sigma / sigma0, (sigma - sigma_prev) / sigma_prev) with eq. 9; each is 0 when its
     denominator is 0.
+    """
+def check_reachability(problem: Problem) -> Reach:
+    """
+    Whether free space at w / 2 can join the problem's start to its finish: any verdict
+    but Reach.JOINED proves that no collision-free path exists (8-connected cells whose
+    centres keep w / 2 - sqrt(1/2) px from obstacles, on the map's distance map).
     """
 def compute_potential_field(map: ObstacleMap, finish: Segment, config: PotentialFieldConfig = ...) -> PotentialField:
     """

@@ -327,11 +327,13 @@ TEST_CASE("a corridor-seeded swarm starts collision free; without a corridor it 
     CHECK(only.evaluations == 1);
     CHECK(only.best.length <= 1.005 * optimum);
 
-    // A closed field: no corridor, the swarm runs and fails as it would without the search.
+    // A closed field with the reachability check off: no corridor, the swarm runs and fails
+    // as it would without the search.
     const PlanningContext closed(problem_on(map_with(200, 200, {{0, 95, 200, 105}}), 20.0));
     PlannerConfig quick = config;
     quick.iterations = 20;
     quick.max_restarts = 0;
+    quick.check_reachability = false;
     const PlanResult none = plan(closed, quick, Method::HPso, 1);
     CHECK(none.status == PlanStatus::NotFound);
     CHECK_FALSE(none.corridor_stats.found);

@@ -96,6 +96,7 @@ TEST_CASE("plan_batch stops when the calling thread's own jobs are done") {
     for (std::uint64_t seed = 2; seed < 12; ++seed) jobs.push_back({&easy, seed});
     PlannerConfig config = long_config();
     config.stall_iterations = 20;
+    config.check_reachability = false;  // else the blocked plan returns at once
     for (int round = 0; round < 4; ++round) {
         CountingPoll counting{30};
         const InterruptScope scope(counting.poll(), 1.0);

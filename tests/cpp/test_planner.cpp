@@ -112,11 +112,13 @@ TEST_CASE("every method finds a collision-free path on an easy map; fitness is r
     }
 }
 
-TEST_CASE("an unreachable finish gives not-found after every restart, with an honest path") {
+TEST_CASE("without the reachability check an unreachable finish gives not-found after every "
+          "restart, with an honest path") {
     const PlanningContext ctx = blocked_context();
     PlannerConfig cfg;
     cfg.iterations = 40;
     cfg.max_restarts = 2;
+    cfg.check_reachability = false;
     for (const Method m : all_methods()) {
         CAPTURE(std::string(method_name(m)));
         const PlanResult r = plan(ctx, cfg, m, 3);
@@ -203,8 +205,10 @@ TEST_CASE("batch plans equal single plans on any thread count") {
 }
 
 TEST_CASE("budgets stop early and say so; the best path so far is returned") {
+    // A closed map keeps every attempt searching, once the reachability check is off.
     const PlanningContext ctx = blocked_context();
     PlannerConfig cfg;
+    cfg.check_reachability = false;
     cfg.max_evaluations = 105;
     const PlanResult r = plan(ctx, cfg, Method::HPso, 5);
     CHECK(r.status == PlanStatus::Budget);
@@ -214,6 +218,7 @@ TEST_CASE("budgets stop early and say so; the best path so far is returned") {
     CHECK(r.path.rows() == 8);
 
     PlannerConfig timed;
+    timed.check_reachability = false;
     timed.time_budget_ms = 1e-6;
     timed.iterations = 1000;
     const PlanResult t = plan(ctx, timed, Method::HPso, 5);
@@ -227,6 +232,7 @@ TEST_CASE("budgets stop early and say so; the best path so far is returned") {
 
     // A budget that refuses the next attempt does not count it as a restart.
     PlannerConfig short_attempts;
+    short_attempts.check_reachability = false;
     short_attempts.iterations = 5;
     short_attempts.max_evaluations = 60;  // one attempt of 10 + 5 x 10, then nothing
     const PlanResult s = plan(ctx, short_attempts, Method::HPso, 5);

@@ -294,6 +294,9 @@ struct Describe<PlannerConfig> {
             HPSO_MEMBER(C, corridor_spread,
                         "not in paper: the other particles of the first swarm start this many\n"
                         "pixels (standard deviation) around the corridor seed; 0: at random"),
+            HPSO_MEMBER(C, check_reachability,
+                        "not in paper: answer at once (status NO_WAY) a problem the\n"
+                        "reachability check proves impossible; False: search the whole budget"),
             HPSO_MEMBER(C, time_budget_ms, "0: no time budget"),
             HPSO_MEMBER(C, max_evaluations, "0: no budget"),
             HPSO_MEMBER(C, record_history, "keep per-iteration statistics"),

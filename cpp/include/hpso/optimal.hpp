@@ -173,9 +173,10 @@ inline constexpr double kMapVertexClearance = 0.70710678118654757 + 1e-6;
 //! With the map's edge an obstacle the clearance holds from the pixel centres just beyond the
 //! edge as well (the curve keeps clearance - 1 px inside the outermost pixel centres).
 //! The start must be a point (problem.start.a == problem.start.b). Infeasible, never throwing,
-//! as shortest_path is; first, in one pass over the pixels, when the pixels a free curve could
-//! pass through (distance map >= r - sqrt(1/2)) do not connect the start with the finish. Cost: the tangent graph over the contours' convex vertices, which
-//! staircase edges multiply (hundreds of contour vertices on a generated 1 cm/px field).
+//! as shortest_path is; first, in one pass over the pixels, when check_reachability
+//! (reachability.hpp) at clearance r proves that no free curve joins the start to the
+//! finish. Cost: the tangent graph over the contours' convex vertices, which staircase edges
+//! multiply (hundreds of contour vertices on a generated 1 cm/px field).
 //! Throws InvalidArgument for a segment start, an invalid problem, a clearance below 0, bad
 //! options, or more outlines or outline vertices than options.max_outlines and
 //! options.max_outline_vertices allow.

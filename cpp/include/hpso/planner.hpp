@@ -25,6 +25,7 @@
 #include "hpso/fuzzy.hpp"
 #include "hpso/potential_field.hpp"
 #include "hpso/problem.hpp"
+#include "hpso/reachability.hpp"
 #include "hpso/refine.hpp"
 
 namespace hpso {
@@ -124,6 +125,11 @@ struct PlannerConfig {
     //! seed plus Gaussian noise of this standard deviation (pixels, per coordinate) instead of
     //! at random, so the swarm searches around the corridor. 0: they start at random.
     double corridor_spread = 0.0;
+    //! not in paper: before any search, the reachability check (reachability.hpp) at w / 2,
+    //! computed once per planning context. When it proves that no collision-free path joins
+    //! start and finish, the plan returns at once with PlanStatus::NoWay. It never changes a
+    //! plan that can succeed. False: every method searches its whole budget (the paper's).
+    bool check_reachability = true;
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
@@ -162,6 +168,9 @@ enum class PlanStatus {
     Found,     //!< the search ran to its end and its best path is collision free
     NotFound,  //!< every attempt ran E iterations without a collision-free path
     Budget,    //!< a time or evaluation budget stopped it; the best path so far is returned
+    //! not in paper: the reachability check proved that no collision-free path exists
+    //! (PlanResult::reach says why); nothing was searched, and the path is the straight one.
+    NoWay,
 };
 [[nodiscard]] const char* status_name(PlanStatus status);
 
@@ -175,8 +184,13 @@ struct PlanResult {
     int iterations = 0;    //!< iterations run, summed over attempts
     int restarts = 0;      //!< fresh swarms used after the first
     std::int64_t evaluations = 0;
-    double wall_ms = 0.0;  //!< the whole plan, refinement included
+    double wall_ms = 0.0;  //!< the whole plan, refinement and reachability check included
     std::uint64_t seed = 0;
+    //! The reachability check's verdict (Reach::Joined unless the status is NoWay); nothing
+    //! with PlannerConfig::check_reachability off. reachability_ms: the time this plan spent
+    //! on it (computing it, or reading the context's copy).
+    std::optional<Reach> reach;
+    double reachability_ms = 0.0;
     //! With PlannerConfig::refine: the swarm's best path before refinement and its fitness
     //! (`path` and `best` are then the refined path's), the stage's statistics and time.
     //! Without: unrefined_path is empty.
@@ -231,13 +245,18 @@ class PlanningContext {
     [[nodiscard]] bool field_computed() const;
     [[nodiscard]] FieldTiming field_timing() const { return field_timing_; }
     [[nodiscard]] const FitnessEvaluator& evaluator() const { return evaluator_; }
+    //! check_reachability of the problem at w / 2, computed on the first call (thread safe,
+    //! shared by copies) and a single atomic load after that.
+    [[nodiscard]] Reach reachability() const;
 
    private:
     struct FieldSlot;
+    struct ReachSlot;
     Problem problem_;
     PotentialFieldConfig field_config_;
     FieldTiming field_timing_;
     std::shared_ptr<FieldSlot> field_;
+    std::shared_ptr<ReachSlot> reach_;
     FitnessEvaluator evaluator_;
 };
 
@@ -248,6 +267,8 @@ class PlanningContext {
 //! Plans with `method`. Re-entrant: no global state, all randomness from `seed`, so the
 //! same inputs give a bit-identical result (wall times aside) on any thread. Only a time
 //! budget makes the result depend on the machine. Throws InvalidArgument for a bad config.
+//! First, with PlannerConfig::check_reachability, the context's reachability check: a
+//! problem it proves impossible gets PlanStatus::NoWay at once (no exception).
 [[nodiscard]] PlanResult plan(const PlanningContext& context, const PlannerConfig& config,
                               Method method, std::uint64_t seed);
 

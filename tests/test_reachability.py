@@ -1,0 +1,316 @@
+"""The core's reachability check (``check_reachability``, ``PlanningContext.reachability``)
+and the planners' no-way outcome (``PlanStatus.NO_WAY``).
+
+The check claims a proof: a verdict other than JOINED means that no collision-free path
+exists. The tests hold it to that on random maps, on maps whose only way is a gap just wider
+than the robot, with finish lines and point goals and both rules for the map's edge: every
+collision-free path a brute-force search finds (or the straight line through the gap, when
+the fitness calls it free) must come with JOINED. A reference of the same criterion in numpy
+(exact distances, no distance map) bounds the check from the other side.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+import pytest
+
+import hpso_cpp as h
+from hpso_cpp import planning
+
+Bitmap = npt.NDArray[np.uint8]
+Points = npt.NDArray[np.float64]
+
+#: A lattice edge of the brute-force search is at most sqrt(1/2) / 2 px from one of its ends.
+_EDGE_REACH = math.sqrt(0.5) / 2.0 + 1e-9
+
+
+@dataclass
+class Case:
+    bitmap: Bitmap
+    edge: str
+    safety_width: float
+    start: tuple[float, float]
+    finish: tuple[tuple[float, float], tuple[float, float]]
+    #: A path expected to be the way, when the map was built around one (tight gaps).
+    through: Points | None = None
+
+    def problem(self) -> h.Problem:
+        return h.make_problem(
+            self.bitmap,
+            start=self.start,
+            finish=self.finish,
+            safety_width=self.safety_width,
+            edge=self.edge,
+        )
+
+
+def _obstacle_centres(bitmap: Bitmap, edge: str) -> Points:
+    """Obstacle pixel centres (x, y), with the ring just beyond the edge when it is one."""
+    rows, cols = np.nonzero(bitmap)
+    centres = [np.column_stack([cols, rows]).astype(np.float64)]
+    if edge == "obstacle":
+        height, width = bitmap.shape
+        xs, ys = np.arange(-1, width + 1, dtype=np.float64), np.arange(height, dtype=np.float64)
+        centres += [
+            np.column_stack([xs, np.full_like(xs, -1.0)]),
+            np.column_stack([xs, np.full_like(xs, float(height))]),
+            np.column_stack([np.full_like(ys, -1.0), ys]),
+            np.column_stack([np.full_like(ys, float(width)), ys]),
+        ]
+    return np.concatenate(centres)
+
+
+def _clearance(points: Points, centres: Points) -> npt.NDArray[np.float64]:
+    """Exact distance of each point to the nearest centre (+inf without centres)."""
+    out = np.full(len(points), np.inf)
+    if len(centres) == 0:
+        return out
+    for k in range(0, len(points), 512):
+        chunk = points[k : k + 512]
+        d2 = ((chunk[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
+        out[k : k + 512] = np.sqrt(d2.min(axis=1))
+    return out
+
+
+def _near_segment(a: Points, b: Points, cells: Points) -> npt.NDArray[np.bool_]:
+    """Which cell centres lie within sqrt(1/2) px of the segment a-b."""
+    d = b - a
+    length2 = float(d @ d)
+    t = np.zeros(len(cells)) if length2 == 0 else np.clip((cells - a) @ d / length2, 0.0, 1.0)
+    gap = cells - (a + t[:, None] * d)
+    result: npt.NDArray[np.bool_] = np.hypot(gap[:, 0], gap[:, 1]) <= math.sqrt(0.5)
+    return result
+
+
+def reference_joined(case: Case) -> bool:
+    """The criterion of reachability.hpp with exact distances: cells whose centre keeps more
+    than w / 2 - sqrt(1/2) from every obstacle, 8-connected, near both ends."""
+    height, width = case.bitmap.shape
+    ys, xs = np.mgrid[0:height, 0:width]
+    cells = np.column_stack([xs.ravel(), ys.ravel()]).astype(np.float64)
+    clear = _clearance(cells, _obstacle_centres(case.bitmap, case.edge))
+    passable = (clear > 0.5 * case.safety_width - math.sqrt(0.5)).reshape(height, width)
+    _, labels = cv2.connectedComponents(passable.astype(np.uint8), connectivity=8)
+    flat = labels.ravel()
+    start = np.asarray(case.start, dtype=np.float64)
+    at_start = set(flat[_near_segment(start, start, cells)]) - {0}
+    a, b = (np.asarray(p, dtype=np.float64) for p in case.finish)
+    return bool(at_start & (set(flat[_near_segment(a, b, cells)]) - {0}))
+
+
+def brute_force_path(case: Case) -> Points | None:
+    """A collision-free path found on the lattice of half-pixel points: breadth first over
+    8-neighbours that keep more than w / 2 + sqrt(1/2) / 2 from every obstacle centre (so that
+    every point of an edge keeps more than w / 2), from the start to a lattice point of the
+    finish. None when that search finds none (which proves nothing)."""
+    height, width = case.bitmap.shape
+    ys, xs = np.mgrid[0 : 2 * height - 1, 0 : 2 * width - 1]
+    nodes = np.column_stack([xs.ravel(), ys.ravel()]).astype(np.float64) / 2.0
+    clear = _clearance(nodes, _obstacle_centres(case.bitmap, case.edge))
+    safe = (clear > 0.5 * case.safety_width + _EDGE_REACH).reshape(ys.shape)
+    sx, sy = (int(round(2 * v)) for v in case.start)
+    if not safe[sy, sx]:
+        return None
+    a, b = (np.asarray(p, dtype=np.float64) for p in case.finish)
+    goal = _on_line(a, b, nodes).reshape(ys.shape)
+    parent = {(sy, sx): (sy, sx)}
+    queue = deque([(sy, sx)])
+    while queue:
+        y, x = queue.popleft()
+        if goal[y, x]:
+            path = [(x, y)]
+            while parent[(y, x)] != (y, x):
+                y, x = parent[(y, x)]
+                path.append((x, y))
+            return np.asarray(path[::-1], dtype=np.float64) / 2.0
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                ny, nx = y + dy, x + dx
+                if 0 <= ny < safe.shape[0] and 0 <= nx < safe.shape[1] and safe[ny, nx]:
+                    if (ny, nx) not in parent:
+                        parent[(ny, nx)] = (y, x)
+                        queue.append((ny, nx))
+    return None
+
+
+def _on_line(a: Points, b: Points, nodes: Points) -> npt.NDArray[np.bool_]:
+    """Which lattice points lie on the segment itself (to 1e-9 px)."""
+    d = b - a
+    length2 = float(d @ d)
+    t = np.zeros(len(nodes)) if length2 == 0 else np.clip((nodes - a) @ d / length2, 0.0, 1.0)
+    gap = nodes - (a + t[:, None] * d)
+    result: npt.NDArray[np.bool_] = np.hypot(gap[:, 0], gap[:, 1]) < 1e-9
+    return result
+
+
+def _ends(
+    rng: np.random.Generator, height: int, width: int, inset: float, line: bool
+) -> tuple[tuple[float, float], tuple[tuple[float, float], tuple[float, float]]]:
+    """A start on the lowest usable row, a finish on the highest, on the half-pixel lattice."""
+    bottom, top = height - 1.0 - inset, inset
+    start = (float(rng.integers(0, 2 * width - 1)) / 2.0, bottom)
+    if line:
+        x0 = float(rng.integers(0, width // 2))
+        return start, ((x0, top), (float(rng.integers(width // 2, width)), top))
+    goal = (float(rng.integers(0, 2 * width - 1)) / 2.0, top)
+    return start, (goal, goal)
+
+
+def random_case(rng: np.random.Generator) -> Case:
+    """Noise and blocks on 24-40 px maps, w from 2 to 10 px, either edge, line or point."""
+    height, width = (int(v) for v in rng.integers(24, 41, 2))
+    bitmap = (rng.random((height, width)) < rng.uniform(0.0, 0.04)).astype(np.uint8)
+    for _ in range(int(rng.integers(0, 6))):
+        x, y = int(rng.integers(0, width)), int(rng.integers(3, height - 3))
+        bitmap[y : y + int(rng.integers(1, 5)), x : x + int(rng.integers(2, 16))] = 1
+    edge = "obstacle" if rng.random() < 0.5 else "free"
+    w = float(rng.uniform(2.0, 10.0))
+    inset = math.ceil(0.5 * w + 1.0) if edge == "obstacle" else 0.0
+    bitmap[: int(inset) + 1, :] = 0
+    bitmap[height - int(inset) - 1 :, :] = 0
+    start, finish = _ends(rng, height, width, inset, bool(rng.random() < 0.5))
+    return Case(bitmap, edge, w, start, finish)
+
+
+def gap_case(rng: np.random.Generator) -> Case:
+    """A wall across the map whose one gap is just wider than the robot: its two sides' pixel
+    centres lie floor(w) + 1 px apart, w / 2 plus up to half a pixel on each side of the
+    middle. The wall is a row or a column (the map transposed), the straight line through the
+    gap's middle the expected way."""
+    w = float(rng.uniform(2.0, 9.0))
+    side = int(rng.integers(28, 41))
+    edge = "obstacle" if rng.random() < 0.5 else "free"
+    bitmap = np.zeros((side, side), dtype=np.uint8)
+    row, gap = side // 2 + int(rng.integers(-2, 3)), int(math.floor(w))
+    x0 = int(rng.integers(int(w) + 2, side - gap - int(w) - 2))
+    thickness = int(rng.integers(1, 4))
+    bitmap[row : row + thickness, :] = 1
+    bitmap[row : row + thickness, x0 : x0 + gap] = 0
+    middle = x0 + (gap - 1) / 2.0
+    inset = math.ceil(0.5 * w + 1.0) if edge == "obstacle" else 0.0
+    top, bottom = inset, side - 1.0 - inset
+    line = bool(rng.random() < 0.5)
+    finish = ((0.0, top), (side - 1.0, top)) if line else ((middle, top), (middle, top))
+    through = np.array([[middle, bottom], [middle, top]])
+    case = Case(bitmap, edge, w, (middle, bottom), finish, through)
+    if rng.random() < 0.5:  # the same map turned: a wall down a column
+        swap = np.array([1, 0])
+        case = Case(
+            np.ascontiguousarray(bitmap.T),
+            edge,
+            w,
+            (bottom, middle),
+            ((top, finish[0][0]), (top, finish[1][0])),
+            through[:, swap],
+        )
+    return case
+
+
+def _verdict(case: Case) -> h.Reach:
+    problem = case.problem()
+    reach = h.check_reachability(problem)
+    assert planning.context(problem, lazy_field=True).reachability == reach
+    return reach
+
+
+def test_the_check_never_denies_a_path_the_brute_force_finds() -> None:
+    rng = np.random.default_rng(16)
+    found = denied = agreed = 0
+    for k in range(100):
+        case = random_case(rng) if k % 2 else gap_case(rng)
+        reach = _verdict(case)
+        joined = reach == h.Reach.JOINED
+        path = brute_force_path(case)
+        if path is not None:
+            # The brute force's path is free under the fitness too: it is a real witness.
+            assert h.path_fitness(case.problem(), path).collision_free, k
+            assert joined, (k, case)
+            found += 1
+        if case.through is not None and h.path_fitness(case.problem(), case.through).collision_free:
+            assert joined, (k, case)
+        reference = reference_joined(case)
+        assert joined or not reference, (k, case)  # the check errs only towards joined
+        agreed += joined == reference
+        denied += not joined
+    # Both verdicts occurred, many ways were witnessed, and the reference agrees almost always.
+    assert found >= 30 and denied >= 15 and agreed >= 95, (found, denied, agreed)
+
+
+def test_the_tight_gaps_are_open_and_a_robot_2_5_px_wider_is_refused() -> None:
+    rng = np.random.default_rng(7)
+    for k in range(24):
+        case = gap_case(rng)
+        assert case.through is not None
+        problem = case.problem()
+        assert h.path_fitness(problem, case.through).collision_free, k
+        assert _verdict(case) == h.Reach.JOINED, k
+        # The gap's sides lie at most w + 1 px apart, so no cell in it keeps w / 2 + 1 / 2 px:
+        # the check refuses a robot wider by 1 px plus its cell diagonal of slack.
+        wider = Case(case.bitmap, case.edge, case.safety_width + 2.5, case.start, case.finish)
+        assert _verdict(wider) != h.Reach.JOINED, k
+        assert brute_force_path(wider) is None
+
+
+def closed_problem(edge: str = "free") -> h.Problem:
+    bitmap = np.zeros((120, 100), dtype=np.uint8)
+    bitmap[58:62, :] = 1
+    return h.make_problem(
+        bitmap,
+        start=(50.0, 110.0),
+        finish=((0.0, 10.0), (99.0, 10.0)),
+        safety_width=8.0,
+        edge=edge,
+    )
+
+
+@pytest.mark.parametrize("method", [m.label for m in h._core.all_methods()])
+@pytest.mark.parametrize("headline", [False, True])
+def test_every_planner_answers_a_closed_map_with_no_way(method: str, headline: bool) -> None:
+    from hpso_cpp.navigation import default_planner_config
+
+    config = default_planner_config() if headline else h.PlannerConfig(iterations=50)
+    context = planning.context(closed_problem(), lazy_field=True)
+    result = planning.plan(context, config, method, seed=4)
+    assert result.status == h.PlanStatus.NO_WAY
+    assert result.status.label == "no_way"
+    assert result.reach == h.Reach.APART
+    assert result.iterations == result.restarts == 0 and result.evaluations == 1
+    assert not result.collision_free
+    assert result.fitness == h.path_fitness(context.problem, result.path).fitness
+    assert result.path.shape == (config.vertices, 2)
+    assert 0.0 <= result.reachability_ms <= result.wall_ms
+    assert "reach='apart'" in repr(result)
+    assert not context.field_computed  # answered before any field was computed
+
+
+def test_plan_batch_and_the_optimum_answer_a_closed_map_without_searching() -> None:
+    closed = closed_problem("obstacle")
+    batch = planning.plan_batch([closed, h.default_problem()], [1, 2], h.PlannerConfig(), threads=2)
+    assert batch[0].status == h.PlanStatus.NO_WAY and batch[0].reach == h.Reach.APART
+    assert batch[1].status != h.PlanStatus.NO_WAY and batch[1].reach == h.Reach.JOINED
+    assert not h._core.map_shortest_path(closed).feasible
+    # With the check off the swarm searches its whole budget, as the paper's planner does.
+    config = h.PlannerConfig(iterations=20, max_restarts=1, check_reachability=False)
+    searched = planning.plan(closed, config, "h-pso", seed=1)
+    assert searched.status == h.PlanStatus.NOT_FOUND and searched.reach is None
+    assert searched.iterations == 40
+
+
+def test_blocked_ends_are_named() -> None:
+    bitmap = np.zeros((60, 60), dtype=np.uint8)
+    bitmap[20:40, 20:40] = 1
+    inside = h.make_problem(
+        bitmap, start=(30.0, 30.0), finish=(30.0, 0.0), safety_width=8.0, edge="free"
+    )
+    assert h.check_reachability(inside) == h.Reach.START_BLOCKED
+    goal_inside = h.make_problem(
+        bitmap, start=(30.0, 59.0), finish=(30.0, 30.0), safety_width=8.0, edge="free"
+    )
+    assert h.check_reachability(goal_inside) == h.Reach.FINISH_BLOCKED
+    assert h.Reach.APART.label == "apart"
