@@ -7,13 +7,15 @@ touches it. So the start and some point of the finish must lie more than w / 2 f
 obstacle pixel centre (:func:`clearance`), and a collision-free path must exist between them
 in the free space eroded by w / 2.
 
-That last check runs on the grid of cell centres with half a pixel's diagonal of slack: a
-point of a collision-free path is more than w / 2 from every obstacle, so the centre of the
-cell holding it is more than w / 2 - sqrt(1/2) px from every obstacle, and the cells a path
-crosses are 8-connected. When no 8-connected chain of such cells joins the start to the
-finish, no collision-free path exists: :class:`NoWay` is a proof, never a guess. (A request
-that passes may still fail to plan; the check only rules out the impossible ones.) It costs
-a connected-components pass over the map: milliseconds.
+That last check is the core's (:func:`hpso_cpp._core.check_reachability`, the one the
+planners run first; cpp/include/hpso/reachability.hpp has the argument): on the grid of cell
+centres with half a pixel's diagonal of slack, a point of a collision-free path is more than
+w / 2 from every obstacle, so the centre of the cell holding it is more than
+w / 2 - sqrt(1/2) px from every obstacle, and the cells a path crosses are 8-connected. When
+no 8-connected chain of such cells joins the start to the finish, no collision-free path
+exists: :class:`NoWay` is a proof, never a guess. (A request that passes may still fail to
+plan; the check only rules out the impossible ones.) It costs a connected-components pass
+over the map: milliseconds.
 """
 
 from __future__ import annotations
@@ -21,7 +23,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -29,9 +30,6 @@ from hpso_cpp import _core
 from hpso_cpp.frames import MapFrame
 
 __all__ = ["NoWay", "RequestError", "check_on_map", "check_request", "clearance"]
-
-#: Half a pixel's diagonal: the farthest a point lies from the centre of its cell.
-_CELL_REACH = math.sqrt(0.5)
 
 
 class RequestError(ValueError):
@@ -156,18 +154,6 @@ def _nearest_clear(problem: _core.Problem, frame: MapFrame, point_px: npt.ArrayL
     return f"; the nearest clear cell is {away:.3f} m away at {_fmt(place)} m"
 
 
-def _segment_cells(segment: _core.Segment, width: int, height: int) -> npt.NDArray[np.int64]:
-    """The (row, col) of the cells holding points of the segment, sampled every 0.5 px."""
-    a, b = np.asarray(segment.a, dtype=np.float64), np.asarray(segment.b, dtype=np.float64)
-    steps = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / 0.5)))
-    t = np.linspace(0.0, 1.0, steps + 1)[:, None]
-    points = np.rint(a + t * (b - a)).astype(np.int64)
-    points[:, 0] = np.clip(points[:, 0], 0, width - 1)
-    points[:, 1] = np.clip(points[:, 1], 0, height - 1)
-    cells: npt.NDArray[np.int64] = np.unique(points[:, ::-1], axis=0)
-    return cells
-
-
 def check_request(
     problem: _core.Problem,
     frame: MapFrame | None = None,
@@ -184,44 +170,35 @@ def check_request(
         off the map, on an obstacle or within w / 2 of one or of an obstacle edge; the message
         names the distance and the place in metres in ``frame`` (default: the map's).
     NoWay
-        When no chain of cells clear by w / 2 - sqrt(1/2) px joins start and goal (see the
-        module's notes): no collision-free path exists.
+        When :func:`hpso_cpp._core.check_reachability` finds no chain of cells clear by
+        w / 2 - sqrt(1/2) px joining start and goal (see the module's notes): no
+        collision-free path exists.
     """
     frame = MapFrame.of_map(problem.map) if frame is None else frame
-    m = problem.map
-    s = m.resolution
+    s = problem.map.resolution
     start = np.asarray(problem.start.a, dtype=np.float64)
     _check_point("start", start, problem, frame, unknown)
     finish = problem.finish
     a, b = np.asarray(finish.a, dtype=np.float64), np.asarray(finish.b, dtype=np.float64)
     r = 0.5 * problem.safety_width
-    if np.array_equal(a, b):
+    point_goal = bool(np.array_equal(a, b))
+    if point_goal:
         _check_point(goal_name, a, problem, frame, unknown)
-        goal_cells = _segment_cells(finish, m.width, m.height)
-    else:
-        cells = _segment_cells(finish, m.width, m.height)
-        distance = np.asarray(m.distance)
-        # A sampled cell within half a pixel's diagonal of a clear point of the segment.
-        near_clear = distance[cells[:, 0], cells[:, 1]] > r - _CELL_REACH
-        if not near_clear.any():
-            raise RequestError(
-                f"no point of the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))}"
-                f" m lies {r * s:.3f} m (w/2) clear of obstacles"
-            )
-        goal_cells = cells[near_clear]
-    passable = (np.asarray(m.distance) > r - _CELL_REACH).astype(np.uint8)
-    _, labels = cv2.connectedComponents(passable, connectivity=8)
-    start_cell = (int(round(start[1])), int(round(start[0])))
-    start_label = int(labels[start_cell])
-    goal_labels = labels[goal_cells[:, 0], goal_cells[:, 1]]
-    if start_label == 0 or not np.any(goal_labels == start_label):
-        target = (
-            f"the {goal_name} {_fmt(frame.to_world(a))} m"
-            if np.array_equal(a, b)
-            else f"the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))} m"
+    reach = _core.check_reachability(problem)
+    if reach == _core.Reach.JOINED:
+        return
+    if reach == _core.Reach.FINISH_BLOCKED and not point_goal:
+        raise RequestError(
+            f"no point of the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))}"
+            f" m lies {r * s:.3f} m (w/2) clear of obstacles"
         )
-        raise NoWay(
-            f"no collision-free path joins the start {_fmt(frame.to_world(start))} m to "
-            f"{target}: free space {2 * r * s:.3f} m wide (the safety width w) does not "
-            "connect them"
-        )
+    target = (
+        f"the {goal_name} {_fmt(frame.to_world(a))} m"
+        if point_goal
+        else f"the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))} m"
+    )
+    raise NoWay(
+        f"no collision-free path joins the start {_fmt(frame.to_world(start))} m to "
+        f"{target}: free space {2 * r * s:.3f} m wide (the safety width w) does not "
+        "connect them"
+    )
