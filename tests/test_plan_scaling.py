@@ -47,3 +47,14 @@ def test_the_start_is_chosen_on_the_distances_the_plan_sees() -> None:
     x, y = (int(v) for v in problem.start.a)
     assert np.asarray(problem.map.distance)[y, x] >= problem.safety_width / 2
     assert plan_scaling.measure_map("rooms 64", rooms, 20.0, 1, 1).headline_found == "1/1"
+
+
+def test_a_closed_map_is_answered_no_way_unless_the_check_is_off() -> None:
+    noise = plan_scaling.noise_bitmap(side=96)
+    checked = plan_scaling.measure_map("noise", noise, 40.0, 1, 1)
+    assert checked.paper_found == checked.headline_found == "0/1, 1 no way"
+    assert checked.optimum == "infeasible"
+    searched = plan_scaling.measure_map("noise", noise, 40.0, 1, 1, check_reachability=False)
+    assert searched.paper_found == searched.headline_found == "0/1"
+    rows = plan_scaling.measure(1, 1, kinds="nothing of that name")
+    assert rows == []

@@ -9,6 +9,9 @@ potential field it measured (the last commit of cpp/src/potential_field.cpp). Re
 the potential field changes:
 
     nice -n 10 .venv/bin/python tools/bench_plan_scaling.py [--repeats 3] [--seeds 5]
+
+``--no-reachability`` plans without the core's reachability check (the planners before it, a
+baseline in the same build); ``--kinds specks,noise`` keeps only those series.
 """
 
 from __future__ import annotations
@@ -22,8 +25,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="contexts and optima per map")
     parser.add_argument("--seeds", type=int, default=5, help="plans per planner and map")
+    parser.add_argument(
+        "--no-reachability",
+        action="store_true",
+        help="plan without the reachability check (PlannerConfig.check_reachability=False)",
+    )
+    parser.add_argument(
+        "--kinds", default="", help="comma-separated series to keep (walls, specks, noise, rooms)"
+    )
     a = parser.parse_args()
-    print(plan_scaling.markdown(plan_scaling.measure(a.repeats, a.seeds)), flush=True)
+    rows = plan_scaling.measure(a.repeats, a.seeds, not a.no_reachability, a.kinds)
+    print(plan_scaling.markdown(rows), flush=True)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,10 @@
 :func:`measure` times, on generated maps, the planning context (potential field and fitness
 evaluator), one plan of the paper's H-PSO and one of the headline planner (their own
 ``wall_ms``, which excludes the context) and ``map_shortest_path`` (the optimum on the
-bitmap; refused above its size limit, which the table says). The maps: 8 thin walls on square
+bitmap; refused above its size limit, which the table says). The planners run the core's
+reachability check first (``PlannerConfig.check_reachability``; ``check_reachability=False``
+measures them without it), so on a closed map they answer "no way" at once, which the found
+column says. The maps: 8 thin walls on square
 maps of side 100 to 4000 px, 1 to 40 000 single-pixel specks on 1000 x 1000 px, and the two
 512 x 512 maps of the MovingAI kinds (10 % random noise, a room grid with a door in every
 wall). Every map asks for a path from the bottom row to the top row, with the default field's
@@ -153,16 +156,28 @@ def _plans(
 ) -> tuple[float, str]:
     results = [planning.plan(context, config, "h-pso", seed) for seed in range(1, seeds + 1)]
     found = sum(r.collision_free for r in results)
-    return statistics.median(r.wall_ms for r in results), f"{found}/{seeds}"
+    no_way = sum(r.status == _core.PlanStatus.NO_WAY for r in results)
+    verdict = f"{found}/{seeds}" + (f", {no_way} no way" if no_way else "")
+    return statistics.median(r.wall_ms for r in results), verdict
 
 
-def measure_map(kind: str, bitmap: Bitmap, safety_width: float, repeats: int, seeds: int) -> Row:
+def measure_map(
+    kind: str,
+    bitmap: Bitmap,
+    safety_width: float,
+    repeats: int,
+    seeds: int,
+    check_reachability: bool = True,
+) -> Row:
     """One row: the context ``repeats`` times, ``seeds`` plans per planner, the optimum."""
     problem = problem_on(bitmap, safety_width)
     context_ms, built = _median_ms(lambda: planning.context(problem), repeats)
     assert isinstance(built, _core.PlanningContext)
-    paper_ms, paper_found = _plans(built, paper_config(), seeds)
-    headline_ms, headline_found = _plans(built, headline_config(), seeds)
+    configs = paper_config(), headline_config()
+    for config in configs:
+        config.check_reachability = check_reachability
+    paper_ms, paper_found = _plans(built, configs[0], seeds)
+    headline_ms, headline_found = _plans(built, configs[1], seeds)
     try:
         optimum_ms, optimal = _median_ms(lambda: _core.map_shortest_path(problem), repeats)
     except ValueError as refusal:
@@ -199,11 +214,19 @@ def maps() -> list[tuple[str, Callable[[], Bitmap], float]]:
     return out
 
 
-def measure(repeats: int = 3, seeds: int = 5) -> list[Row]:
-    """Every map of :func:`maps`, in order, after one untimed row on a small map (so that no
+def measure(
+    repeats: int = 3, seeds: int = 5, check_reachability: bool = True, kinds: str = ""
+) -> list[Row]:
+    """Every map of :func:`maps`, in order (only the series whose name contains one of the
+    comma-separated ``kinds``, when given), after one untimed row on a small map (so that no
     row pays for first calls into the libraries)."""
+    wanted = [k.strip() for k in kinds.split(",") if k.strip()]
     measure_map("warm-up", walls_bitmap(100), 8.9, 1, 1)
-    return [measure_map(kind, make(), width, repeats, seeds) for kind, make, width in maps()]
+    return [
+        measure_map(kind, make(), width, repeats, seeds, check_reachability)
+        for kind, make, width in maps()
+        if not wanted or any(w in kind for w in wanted)
+    ]
 
 
 def field_version(source: Path | None = None) -> str:
