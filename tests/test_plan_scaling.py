@@ -54,6 +54,8 @@ def test_a_closed_map_is_answered_no_way_unless_the_check_is_off() -> None:
     checked = plan_scaling.measure_map("noise", noise, 40.0, 1, 1)
     assert checked.paper_found == checked.headline_found == "0/1, 1 no way"
     assert checked.optimum == "infeasible"
+    assert checked.reach != "joined" and checked.reach_ms > 0.0
+    assert "| noise 96 x 96 |" in plan_scaling.markdown([checked])
     searched = plan_scaling.measure_map("noise", noise, 40.0, 1, 1, check_reachability=False)
     assert searched.paper_found == searched.headline_found == "0/1"
     rows = plan_scaling.measure(1, 1, kinds="nothing of that name")

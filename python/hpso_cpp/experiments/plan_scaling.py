@@ -7,7 +7,8 @@ evaluator), one plan of the paper's H-PSO and one of the headline planner (their
 bitmap; refused above its size limit, which the table says). The planners run the core's
 reachability check first (``PlannerConfig.check_reachability``; ``check_reachability=False``
 measures them without it), so on a closed map they answer "no way" at once, which the found
-column says. The maps: 8 thin walls on square
+column says; the check's own time on the problem is a column of its own (the first plan on a
+context pays it, the others read the context's verdict). The maps: 8 thin walls on square
 maps of side 100 to 4000 px, 1 to 40 000 single-pixel specks on 1000 x 1000 px, and the two
 512 x 512 maps of the MovingAI kinds (10 % random noise, a room grid with a door in every
 wall). Every map asks for a path from the bottom row to the top row, with the default field's
@@ -139,6 +140,10 @@ class Row:
     headline_found: str
     optimum_ms: float | None
     optimum: str
+    #: check_reachability on the problem alone (what the first plan on a context pays for it;
+    #: the plans after it read the context's verdict) and its verdict.
+    reach_ms: float = 0.0
+    reach: str = ""
     extra: dict[str, str] = field(default_factory=dict)
 
 
@@ -176,6 +181,8 @@ def measure_map(
     configs = paper_config(), headline_config()
     for config in configs:
         config.check_reachability = check_reachability
+    reach_ms, reach = _median_ms(lambda: _core.check_reachability(problem), repeats)
+    assert isinstance(reach, _core.Reach)
     paper_ms, paper_found = _plans(built, configs[0], seeds)
     headline_ms, headline_found = _plans(built, configs[1], seeds)
     try:
@@ -198,6 +205,8 @@ def measure_map(
         headline_found=headline_found,
         optimum_ms=optimum_ms,
         optimum=verdict,
+        reach_ms=reach_ms,
+        reach=reach.label,
     )
 
 
@@ -256,16 +265,17 @@ def _exponent(rows: list[Row], x: Callable[[Row], float], y: Callable[[Row], flo
 def markdown(rows: list[Row]) -> str:
     """The table of :func:`measure`'s rows, the growth exponents, the field and the machine."""
     lines = [
-        "| map | w px | pixels | components | context ms | H-PSO (paper) ms | found | "
-        "headline ms | found | optimum ms | optimum |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| map | w px | pixels | components | context ms | reachability ms | H-PSO (paper) ms | "
+        "found | headline ms | found | optimum ms | optimum |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         optimum_ms = "-" if r.optimum_ms is None else f"{r.optimum_ms:.1f}"
         lines.append(
             f"| {r.kind} {r.height} x {r.width} | {r.safety_width:g} | {r.height * r.width:,} | "
             f"{r.components:,} | "
-            f"{r.context_ms:.1f} | {r.paper_ms:.2f} | {r.paper_found} | {r.headline_ms:.2f} | "
+            f"{r.context_ms:.1f} | {r.reach_ms:.2f} ({r.reach}) | {r.paper_ms:.2f} | "
+            f"{r.paper_found} | {r.headline_ms:.2f} | "
             f"{r.headline_found} | {optimum_ms} | {r.optimum} |"
         )
     walls = [r for r in rows if r.kind == "walls"]
