@@ -78,13 +78,16 @@ def _clearance(points: Points, centres: Points) -> npt.NDArray[np.float64]:
     return out
 
 
-def _near_segment(a: Points, b: Points, cells: Points) -> npt.NDArray[np.bool_]:
-    """Which cell centres lie within sqrt(1/2) px of the segment a-b."""
+def _near_segment(
+    a: Points, b: Points, points: Points, reach: float = math.sqrt(0.5)
+) -> npt.NDArray[np.bool_]:
+    """Which points lie within ``reach`` px of the segment a-b (default: a cell's half
+    diagonal)."""
     d = b - a
     length2 = float(d @ d)
-    t = np.zeros(len(cells)) if length2 == 0 else np.clip((cells - a) @ d / length2, 0.0, 1.0)
-    gap = cells - (a + t[:, None] * d)
-    result: npt.NDArray[np.bool_] = np.hypot(gap[:, 0], gap[:, 1]) <= math.sqrt(0.5)
+    t = np.zeros(len(points)) if length2 == 0 else np.clip((points - a) @ d / length2, 0.0, 1.0)
+    gap = points - (a + t[:, None] * d)
+    result: npt.NDArray[np.bool_] = np.hypot(gap[:, 0], gap[:, 1]) <= reach
     return result
 
 
@@ -118,7 +121,7 @@ def brute_force_path(case: Case) -> Points | None:
     if not safe[sy, sx]:
         return None
     a, b = (np.asarray(p, dtype=np.float64) for p in case.finish)
-    goal = _on_line(a, b, nodes).reshape(ys.shape)
+    goal = _near_segment(a, b, nodes, 1e-9).reshape(ys.shape)  # on the segment itself
     parent = {(sy, sx): (sy, sx)}
     queue = deque([(sy, sx)])
     while queue:
@@ -137,16 +140,6 @@ def brute_force_path(case: Case) -> Points | None:
                         parent[(ny, nx)] = (y, x)
                         queue.append((ny, nx))
     return None
-
-
-def _on_line(a: Points, b: Points, nodes: Points) -> npt.NDArray[np.bool_]:
-    """Which lattice points lie on the segment itself (to 1e-9 px)."""
-    d = b - a
-    length2 = float(d @ d)
-    t = np.zeros(len(nodes)) if length2 == 0 else np.clip((nodes - a) @ d / length2, 0.0, 1.0)
-    gap = nodes - (a + t[:, None] * d)
-    result: npt.NDArray[np.bool_] = np.hypot(gap[:, 0], gap[:, 1]) < 1e-9
-    return result
 
 
 def _ends(
