@@ -28,8 +28,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("action", choices=["write", "compare"])
     parser.add_argument("file", type=Path)
+    parser.add_argument(
+        "--no-reachability",
+        action="store_true",
+        help="plan without the reachability check (the same fingerprints where a way exists)",
+    )
     args = parser.parse_args(argv)
-    now = collect(BENCH)
+    now = collect(BENCH, check_reachability=not args.no_reachability)
     if args.action == "write":
         args.file.write_text(json.dumps(now, indent=1, sort_keys=True) + "\n")
         print(f"wrote {len(now)} fingerprints to {args.file}")

@@ -109,13 +109,16 @@ def _bench(bench: Path) -> dict[str, Any]:
     return out
 
 
-def collect(bench: Path) -> dict[str, Any]:
+def collect(bench: Path, check_reachability: bool = True) -> dict[str, Any]:
     """Every fingerprint, keyed by problem, variant, method and seed; ``bench`` is the
-    ``hpso_bench`` binary (its fingerprints are left out when it does not exist)."""
+    ``hpso_bench`` binary (its fingerprints are left out when it does not exist).
+    ``check_reachability=False`` plans without the reachability check: on these problems,
+    where a way exists, the fingerprints must not change."""
     out: dict[str, Any] = {}
     for pname, problem in _problems().items():
         context = h.PlanningContext(problem)
         for vname, (config, methods) in _variants().items():
+            config.check_reachability = check_reachability
             for method in methods:
                 for seed in SEEDS:
                     result = h.plan(context, config, method, seed=seed)
