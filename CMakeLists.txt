@@ -166,6 +166,16 @@ if(HPSO_BUILD_TESTS)
              COMMAND hpso_bench plan --runs 3 --refine --stall 10 --corridor 5 --spread 5 --json)
     set_tests_properties(bench_plan_corridor_spread PROPERTIES
       PASS_REGULAR_EXPRESSION "\"success_rate\": 1.0000.*\"corridor_spread\": 5,")
+    # A robot wider than the field: the reachability check answers, or with it off the swarm
+    # searches in vain.
+    add_test(NAME bench_plan_no_way COMMAND hpso_bench plan --runs 2 --width 400)
+    set_tests_properties(bench_plan_no_way PROPERTIES
+      PASS_REGULAR_EXPRESSION "no way \\(the reachability check proved it\\): 2 plans")
+    add_test(NAME bench_plan_no_reachability
+             COMMAND hpso_bench plan --runs 2 --width 400 --iterations 5 --restarts 0
+                     --no-reachability)
+    set_tests_properties(bench_plan_no_reachability PROPERTIES
+      PASS_REGULAR_EXPRESSION "success 0.0 %" FAIL_REGULAR_EXPRESSION "no way")
     add_test(NAME bench_version COMMAND hpso_bench --version)
     set_tests_properties(bench_version PROPERTIES
       PASS_REGULAR_EXPRESSION "^hpso_bench ${PROJECT_VERSION}")

@@ -97,6 +97,7 @@ struct Options {
     bool json = false;
     bool default_allocator = false;  // --default-allocator: glibc's own trimming (baseline)
     bool poll = false;  // --poll: run under an interrupt scope that never stops (its cost)
+    bool check_reachability = true;  // --no-reachability: plans without the check (baseline)
     std::string kind = "random";  // paths: random zigzags or near-straight runs
     // plan
     std::string method = "h-pso";
@@ -120,7 +121,7 @@ void print_usage(std::ostream& out) {
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
               << "       [--edge-strip S]\n"
               << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
-              << "       [--spread PX]\n"
+              << "       [--spread PX] [--no-reachability]\n"
               << "       [--start X,Y] [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
               << "maps: --field reads a field JSON in metres (default: the package's default field) and\n"
               << "       rasterises it at --resolution m/px (default 0.01); its start, finish and safety\n"
@@ -241,6 +242,8 @@ Options parse(int argc, char** argv) {
                                 &o.finish[2], &o.finish[3]) != 4) {
                     usage("--finish takes X0,Y0,X1,Y1");
                 }
+            } else if (arg == "--no-reachability") {
+                o.check_reachability = false;
             } else if (arg == "--default-allocator") {
                 o.default_allocator = true;
             } else if (arg == "--poll") {
@@ -738,6 +741,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.corridor_seed = o.corridor > 0;
     if (o.corridor > 0) config.corridor.cell = o.corridor;
     config.corridor_spread = o.spread;
+    config.check_reachability = o.check_reachability;
     hpso::PotentialFieldConfig field_config;
     field_config.edge_repulsion = o.edge_strip > 0.0;
     if (o.edge_strip > 0.0) field_config.edge_strip = o.edge_strip;
@@ -778,10 +782,11 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
     std::vector<double> ms, first_ms, fitness, free_length, refine_ms, corridor_ms;
-    int found = 0, single_attempt = 0;
+    int found = 0, single_attempt = 0, no_way = 0;
     std::int64_t evaluations = 0;
     for (const auto& r : results) {
         ms.push_back(r.wall_ms);
+        no_way += r.status == hpso::PlanStatus::NoWay;
         found += r.best.collision_free;
         single_attempt += r.best.collision_free && r.restarts == 0;
         fitness.push_back(r.best.fitness);
@@ -850,6 +855,9 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
                     " %.0f evaluations per plan\n",
                     100.0 * found / plans, 100.0 * single_attempt / plans, mean_fitness, f.median,
                     static_cast<double>(evaluations) / plans);
+        if (no_way > 0) {
+            std::printf("  no way (the reachability check proved it): %d plans\n", no_way);
+        }
         if (o.corridor > 0) {
             std::printf("  corridor search, ms: median %.3f, max %.3f (cell %d px, spread %g px)\n",
                         cm.median, cm.max, o.corridor, o.spread);

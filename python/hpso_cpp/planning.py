@@ -132,7 +132,9 @@ def plan(
     -------
     PlanResult
         The best path (N, 2) in pixels with its fitness, the status (found, not found,
-        budget), counts, timings, per-iteration history and any swarm snapshots.
+        budget, or no way: the reachability check proved that no collision-free path exists,
+        ``result.reach`` says why, and nothing was searched), counts, timings, per-iteration
+        history and any swarm snapshots.
 
     Raises
     ------
