@@ -647,6 +647,8 @@ class Navigator:
                     resolution=g.resolution,
                 )
                 planning_context = context(problem, lazy_field=True)
+                if planning_context.reachability != _core.Reach.JOINED:
+                    continue  # proved impossible: no corridor can open either
                 found, _ = _core.corridor_path(planning_context)
                 if found is not None:
                     break
