@@ -1,11 +1,12 @@
-// The reachability check (reachability.hpp): passable cells from the distance map, their
-// 8-connected components (cv::connectedComponents), and the components near each segment.
+// The reachability check (reachability.hpp): the passable cells near each end from the
+// distance map, then their 8-connected components (cv::connectedComponents).
 #include "hpso/reachability.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 #include <vector>
 
 namespace hpso {
@@ -31,9 +32,13 @@ template <class Visit>
 void cells_near(const ObstacleMap& map, const Segment& s, Visit&& visit) {
     const double reach2 = (kHalfDiagonal + 1e-6) * (kHalfDiagonal + 1e-6);
     const int samples = 1 + static_cast<int>(std::ceil(s.length() / 0.25));
+    long last_x = -2, last_y = -2;
     for (int k = 0; k <= samples; ++k) {
         const Vec2 q = s.at(static_cast<double>(k) / samples);
         const long cx = pixel_round(q.x()), cy = pixel_round(q.y());
+        if (cx == last_x && cy == last_y) continue;  // the same 3 x 3 pixels as the last sample
+        last_x = cx;
+        last_y = cy;
         for (long y = std::max(0L, cy - 1); y <= std::min<long>(map.height() - 1, cy + 1); ++y) {
             for (long x = std::max(0L, cx - 1); x <= std::min<long>(map.width() - 1, cx + 1);
                  ++x) {
@@ -66,29 +71,38 @@ Reach check_reachability(const ObstacleMap& map, const Segment& start, const Seg
     const int W = map.width(), H = map.height();
     const auto threshold =
         static_cast<float>(radius - kHalfDiagonal - 1e-3 * (1.0 + radius));
-    const cv::Mat distance(H, W, CV_32F, const_cast<float*>(map.distance().data()));
-    cv::Mat passable = distance >= threshold;  // 255 where passable (+inf included)
-    cv::Mat labels;
-    cv::connectedComponents(passable, labels, 8, CV_32S);
+    const float* distance = map.distance().data();
+    const auto index = [W](int x, int y) {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
+               static_cast<std::size_t>(x);
+    };
+    const auto passable = [&](int x, int y) { return distance[index(x, y)] >= threshold; };
 
-    std::vector<std::int32_t> start_labels;
+    std::vector<std::pair<int, int>> seeds;
     cells_near(map, start, [&](int x, int y) {
-        const std::int32_t label = labels.at<std::int32_t>(y, x);
-        if (label != 0) start_labels.push_back(label);
+        if (passable(x, y)) seeds.emplace_back(x, y);
     });
-    std::sort(start_labels.begin(), start_labels.end());
-    start_labels.erase(std::unique(start_labels.begin(), start_labels.end()), start_labels.end());
+    if (seeds.empty()) return Reach::StartBlocked;
+    bool finish_passable = false;
+    cells_near(map, finish,
+               [&](int x, int y) { finish_passable = finish_passable || passable(x, y); });
+    if (!finish_passable) return Reach::FinishBlocked;
 
-    bool finish_passable = false, joined = false;
+    // 8-connected components of the passable cells (one pass over the map), then whether a
+    // cell near the finish shares a component with one near the start.
+    const cv::Mat distances(H, W, CV_32F, const_cast<float*>(distance));
+    const cv::Mat passable_cells = distances >= threshold;  // 255 where passable (+inf too)
+    cv::Mat labels;
+    cv::connectedComponents(passable_cells, labels, 8, CV_32S);
+    std::vector<std::int32_t> start_labels;
+    for (const auto& [x, y] : seeds) start_labels.push_back(labels.at<std::int32_t>(y, x));
+    std::sort(start_labels.begin(), start_labels.end());
+    bool joined = false;
     cells_near(map, finish, [&](int x, int y) {
-        const std::int32_t label = labels.at<std::int32_t>(y, x);
-        if (label == 0) return;
-        finish_passable = true;
-        joined = joined || std::binary_search(start_labels.begin(), start_labels.end(), label);
+        joined = joined || std::binary_search(start_labels.begin(), start_labels.end(),
+                                              labels.at<std::int32_t>(y, x));
     });
-    if (joined) return Reach::Joined;
-    if (start_labels.empty()) return Reach::StartBlocked;
-    return finish_passable ? Reach::Apart : Reach::FinishBlocked;
+    return joined ? Reach::Joined : Reach::Apart;
 }
 
 }  // namespace hpso
