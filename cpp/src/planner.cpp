@@ -207,15 +207,14 @@ PlanResult plan(const PlanningContext& context, const PlannerConfig& config, Met
     config.validate();
     const auto check_start = detail::Clock::now();
     std::optional<Reach> reach;
-    if (config.check_reachability) {
-        reach = context.reachability();
-        if (*reach != Reach::Joined) {
-            PlanResult result = no_way(context, config, method, seed, *reach);
-            result.reachability_ms = result.wall_ms = detail::elapsed_ms(check_start);
-            return result;
-        }
-    }
+    if (config.check_reachability) reach = context.reachability();
     const double check_ms = detail::elapsed_ms(check_start);
+    if (reach && *reach != Reach::Joined) {
+        PlanResult result = no_way(context, config, method, seed, *reach);
+        result.reachability_ms = check_ms;
+        result.wall_ms = detail::elapsed_ms(check_start);
+        return result;
+    }
     // A lazy context computes its field here, outside the plan's clock and budgets, when
     // this plan will apply it; after the first time this is one atomic load.
     if (config.iterations > 0 && detail::weighting_of(method) != detail::Weighting::None) {
