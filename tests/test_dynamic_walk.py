@@ -29,10 +29,50 @@ def test_adult_walks_one_metre_straight_and_places_its_feet() -> None:
     assert summary.steps_landed == summary.steps_planned
     assert summary.median_step_error <= 0.02
     assert summary.median_step_yaw_error <= math.radians(5.0)
+    assert summary.median_position_error <= 0.02
+    assert summary.median_yaw_error <= math.radians(5.0)
     assert summary.end_error <= 0.10
     # leg odometry and the IMU: the estimate stays near the true pose over a metre
     assert summary.estimate_error <= 0.05
     assert summary.estimate_yaw_error <= math.radians(3.0)
+
+
+def test_the_follower_keeps_the_feet_on_their_planned_places_on_the_ground() -> None:
+    # seed 2 turns on its soles: walked as planned relative to one another its feet land
+    # 2.6 cm and 2.0 deg (medians) off their planned places over 1.5 m, every step adding
+    # to the heading error; re-targeted from the estimate they stay near them
+    steps = straight_steps(1.5, GAIT_PRESETS["adult"])
+    summary = walk_steps(steps, "adult", seed=2)
+    assert not summary.fell
+    assert summary.median_position_error <= 0.015
+    assert summary.median_yaw_error <= math.radians(1.0)
+
+
+def test_retarget_places_the_plan_from_the_estimated_pose_of_the_landed_foot() -> None:
+    with Walker("adult", noise=WalkNoise(seed=0)) as walker:
+        with pytest.raises(ValueError, match="start_walk"):
+            walker.retarget(2, [])
+        steps = straight_steps(0.6, GAIT_PRESETS["adult"])
+        plan = feet_from_steps(Pose2D(0, 0, 0), steps, walker.size.hip_width)
+        pattern = walker.start_walk(plan)
+        support = pattern.feet[1]
+        # the estimate puts the support foot 2 cm to its left and turned by 3 degrees
+        turn = math.radians(3.0)
+        walker.foot_estimates[support.side] = (support.x, support.y + 0.02, support.yaw + turn)
+        walker.retarget(2, plan)
+        estimated = Pose2D(support.x, support.y + 0.02, support.yaw + turn)
+        commanded = Pose2D(support.x, support.y, support.yaw)
+        for planned, mapped in zip(plan, pattern.feet[2:], strict=True):
+            rel = commanded.between(Pose2D(mapped.x, mapped.y, mapped.yaw))
+            again = estimated.compose(rel)
+            assert (again.x, again.y) == pytest.approx((planned.x, planned.y), abs=1e-9)
+            assert again.heading == pytest.approx(planned.yaw, abs=1e-9)
+            assert mapped.side == planned.side
+        # a foot estimated to the left and turned left is sent to the right of the plan
+        assert pattern.feet[2].y < plan[0].y
+        for bad in (1, len(pattern.feet) + 1):
+            with pytest.raises(ValueError, match="index"):
+                walker.retarget(bad, [])
 
 
 def test_a_seed_replays_exactly() -> None:

@@ -425,9 +425,9 @@ def _replan(
 
     The landed foot's pose is estimated by leg odometry and the IMU
     (:meth:`Walker.estimated_body` and the per-foot estimates); the body steps along
-    ``path`` are planned from the estimated body pose, and the new footsteps are expressed
-    relative to the landed foot's *planned* pose, the frame in which the controller places
-    its feet, so that the walk corrects what the estimate says went wrong. The new soles are
+    ``path`` are planned from the estimated body pose and handed to the controller with
+    :meth:`Walker.retarget`, which expresses them relative to the landed foot's commanded
+    pose, so that the walk corrects what the estimate says went wrong. The new soles are
     kept off the obstacles (``soles``) where the estimate puts them. At the goal the plan is
     only the step that brings the feet together.
     """
@@ -441,21 +441,15 @@ def _replan(
     ex, ey, eyaw = walker.foot_estimates[landed.side]
     half = walker.size.hip_width / 2.0
     toward_body = -half if landed.side == "left" else half
-    estimated_foot = Pose2D(ex, ey, eyaw)
-    body = estimated_foot.compose(StepCommand(0.0, toward_body, 0.0))
+    body = Pose2D(ex, ey, eyaw).compose(StepCommand(0.0, toward_body, 0.0))
     try:
         steps = path_steps(path, body, preset)
     except ValueError:
         return
     swing = "right" if landed.side == "left" else "left"
-    new_feet = soles.apply(feet_from_steps(body, steps, walker.size.hip_width, first=swing))
-    planned_foot = Pose2D(landed.x, landed.y, landed.yaw)
-    mapped = []
-    for foot in new_feet:
-        rel = estimated_foot.between(Pose2D(foot.x, foot.y, foot.yaw))
-        pose = planned_foot.compose(rel)
-        mapped.append(Footstep(pose.x, pose.y, pose.heading, foot.side))
-    pattern.replace_from(j + 1, mapped)
+    walker.retarget(
+        j + 1, soles.apply(feet_from_steps(body, steps, walker.size.hip_width, first=swing))
+    )
 
 
 def _first_contact(walker: Walker, world: FieldWorld, obstacles: tuple[int, ...]) -> str | None:

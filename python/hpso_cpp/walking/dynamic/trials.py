@@ -84,8 +84,13 @@ def walk_steps(
     seed: int = 0,
     noise: WalkNoise | None = None,
     config: ControllerConfig | None = None,
+    follow: bool = True,
 ) -> WalkSummary:
     """Walk body steps from standing at the origin facing +x and summarise the walk.
+
+    The touchdown errors in the world frame are measured against the footsteps of
+    ``steps`` on the ground; with ``follow`` the footsteps not yet begun are re-targeted
+    after every touchdown from the estimated pose (:meth:`Walker.walk`).
 
     Parameters
     ----------
@@ -99,6 +104,8 @@ def walk_steps(
         Disturbances; default :class:`WalkNoise` with ``seed``.
     config : ControllerConfig, optional
         Controller settings.
+    follow : bool
+        Whether the follower corrects the footsteps not yet begun.
     """
     noise = noise if noise is not None else WalkNoise(seed=seed)
     separation = biped_size(size).hip_width
@@ -112,7 +119,7 @@ def walk_steps(
         walker.run(SETTLE_TIME)
         log = walker.log
         if not log.fell:
-            log = walker.walk(feet)
+            log = walker.walk(feet, follow=follow)
         wall = time.perf_counter() - t0
         pos, rot = walker.body.base_pose()
         ex, ey, eyaw = walker.estimated_body()
@@ -157,6 +164,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--no-stabiliser", action="store_true")
     parser.add_argument(
+        "--no-follow",
+        action="store_true",
+        help="walk the footsteps as planned relative to one another, without the follower",
+    )
+    parser.add_argument(
         "--joint-std", type=float, default=None, help="joint tracking noise per tick, rad"
     )
     parser.add_argument(
@@ -192,7 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     }
     rows = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
-        s = walk_steps(steps, args.size, seed, WalkNoise(seed=seed, **noise_settings), config)
+        noise = WalkNoise(seed=seed, **noise_settings)
+        s = walk_steps(steps, args.size, seed, noise, config, follow=not args.no_follow)
         rows.append(s)
         print(
             f"seed {seed}: fell={s.fell} fall_time={s.fall_time} landed={s.steps_landed}/"

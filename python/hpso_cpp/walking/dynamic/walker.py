@@ -39,6 +39,7 @@ from hpso_cpp.walking.dynamic.biped import (
 )
 from hpso_cpp.walking.dynamic.pattern import Footstep, StepTiming, WalkPattern, wrap
 from hpso_cpp.walking.dynamic.preview import PreviewController, preview_gains
+from hpso_cpp.walking.gait import Pose2D
 
 __all__ = [
     "FALL_TILT",
@@ -83,6 +84,8 @@ class ControllerConfig:
         Stabiliser gains: the pelvis attitude target follows this fraction of the measured
         torso roll and pitch (rad/rad) and of their rates (rad per rad/s), so that the
         support ankle yields to a torso tilt instead of pressing the sole onto an edge.
+        The default 0.4 damps a sideways rocking of the torso on the soles' edges that at
+        0.3 grew over a few steps of some turning walks until the body fell.
     com_gain : float
         Stabiliser gain on the measured CoM error (fraction fed back into the pelvis).
     position_gain, velocity_gain : float
@@ -110,7 +113,7 @@ class ControllerConfig:
     step_height_ratio: float = 0.09
     swing_vertical_fraction: float = 0.15
     stabiliser: bool = True
-    attitude_gain: float = 0.3
+    attitude_gain: float = 0.4
     rate_gain: float = 0.0
     com_gain: float = 0.0
     position_gain: float = 0.05
@@ -208,18 +211,24 @@ class Touchdown:
     index : int
         Footstep index.
     target : Footstep
-        The footstep commanded.
+        The footstep commanded, in the frame in which the controller places its feet
+        (:meth:`Walker.retarget`).
     position_error : float
-        Horizontal distance between the landed ankle centre and the footstep, metres
-        (world frame: includes every earlier slip of the body).
+        Horizontal distance between the landed ankle centre and the footstep planned on the
+        ground (:attr:`planned`), metres (world frame: includes every earlier slip of the
+        body that the follower did not correct).
     yaw_error : float
-        Absolute heading error of the landed foot, radians (world frame).
+        Absolute heading error of the landed foot against :attr:`planned`, radians (world
+        frame).
     step_error : float
         Error of the step itself: distance between the landed foot's pose relative to the
         support foot's actual pose and the planned relative pose, metres.
     step_yaw_error : float
         Absolute error of the heading change from the support foot to the landed foot,
         radians.
+    planned : Footstep
+        Where the footstep was planned on the ground (world frame): :attr:`target` unless a
+        follower re-targeted it.
     """
 
     index: int
@@ -228,6 +237,7 @@ class Touchdown:
     yaw_error: float
     step_error: float
     step_yaw_error: float
+    planned: Footstep
 
 
 @dataclass
@@ -408,6 +418,8 @@ class Walker:
             vertical_fraction=cfg.swing_vertical_fraction,
         )
         self.pattern: WalkPattern | None = None
+        #: Footsteps planned on the ground by :meth:`retarget`, by pattern index.
+        self._planned: dict[int, Footstep] = {}
         self._last_step = 1
         self._tilt_prev = np.zeros(2)
         imu_rng = np.random.default_rng([self.noise.seed, 1])
@@ -494,8 +506,37 @@ class Walker:
         support = "right" if first_swing == "left" else "left"
         stand = [self.feet_now[first_swing], self.feet_now[support]]
         self.pattern = WalkPattern(stand + list(feet), self.timing, self.time + delay)
+        self._planned = {}
         self._last_step = 1
         return self.pattern
+
+    def retarget(self, index: int, feet: list[Footstep]) -> None:
+        """Replace the footsteps from pattern index ``index`` on by ``feet`` planned on the
+        ground (world frame), as seen from the estimated pose of the last landed foot.
+
+        The controller places a swing foot relative to where it commanded the support foot,
+        so a footstep planned on the ground is expressed in that frame: its pose relative to
+        the estimated pose of the foot at ``index - 1`` (leg odometry and the IMU,
+        :attr:`foot_estimates`), composed with that foot's commanded pose. A heading or
+        position error of the walk that the estimate sees is corrected by the next step.
+        The touchdown errors are measured against ``feet`` (:attr:`Touchdown.planned`).
+        """
+        pattern = self.pattern
+        if pattern is None:
+            raise ValueError("retarget needs a walk under way (start_walk)")
+        if not 2 <= index <= len(pattern.feet):
+            raise ValueError(f"index must be in [2, {len(pattern.feet)}], got {index!r}")
+        landed = pattern.feet[index - 1]
+        ex, ey, eyaw = self.foot_estimates[landed.side]
+        estimated = Pose2D(ex, ey, eyaw)
+        commanded = Pose2D(landed.x, landed.y, landed.yaw)
+        mapped = []
+        for foot in feet:
+            pose = commanded.compose(estimated.between(Pose2D(foot.x, foot.y, foot.yaw)))
+            mapped.append(Footstep(pose.x, pose.y, pose.heading, foot.side))
+        pattern.replace_from(index, mapped)
+        self._planned = {k: f for k, f in self._planned.items() if k < index}
+        self._planned.update({index + k: foot for k, foot in enumerate(feet)})
 
     def tick(self) -> None:
         """Advance one control period."""
@@ -560,11 +601,12 @@ class Walker:
             j = self._last_step
             if j >= 2:
                 target = pattern.feet[j]
+                planned = self._planned.get(j, target)
                 support = pattern.feet[j - 1]
                 pos, rot = self.body.foot_pose(target.side)
                 sup_pos, sup_rot = self.body.foot_pose(support.side)
-                err = float(np.hypot(pos[0] - target.x, pos[1] - target.y))
-                yaw_err = abs(wrap(_yaw_of(rot) - target.yaw))
+                err = float(np.hypot(pos[0] - planned.x, pos[1] - planned.y))
+                yaw_err = abs(wrap(_yaw_of(rot) - planned.yaw))
                 sup_yaw = _yaw_of(sup_rot)
                 actual_rel = rot_z(-sup_yaw)[:2, :2] @ (pos[:2] - sup_pos[:2])
                 planned_rel = rot_z(-support.yaw)[:2, :2] @ (target.xy - support.xy)
@@ -573,7 +615,7 @@ class Walker:
                     wrap(wrap(_yaw_of(rot) - sup_yaw) - wrap(target.yaw - support.yaw))
                 )
                 self.log.touchdowns.append(
-                    Touchdown(j, target, err, yaw_err, step_err, step_yaw_err)
+                    Touchdown(j, target, err, yaw_err, step_err, step_yaw_err, planned)
                 )
                 self.feet_now[target.side] = target
                 self._estimate_landing(support.side, target.side)
@@ -588,17 +630,21 @@ class Walker:
         """Leg odometry: the landed foot's pose from the support foot's estimate.
 
         The offset between the feet comes from the leg kinematics (their relative pose
-        depends only on the joint angles); the landed foot's yaw is the IMU heading plus its
-        kinematic yaw relative to the torso. A support foot that slipped is not seen.
+        depends only on the joint angles). Each foot's yaw is the IMU heading plus its
+        kinematic yaw relative to the torso, read now: a support foot that turned on the
+        ground since it landed is seen by the IMU, and the offset is turned with it. A
+        support foot that slid is not seen.
         """
-        sx, sy, syaw = self.foot_estimates[support]
+        sx, sy, _ = self.foot_estimates[support]
         sup_pos, sup_rot = self.body.foot_pose(support)
         pos, rot = self.body.foot_pose(landed)
         _, base_rot = self.body.base_pose()
+        heading = self.imu_yaw() - _yaw_of(base_rot)
+        sup_yaw = wrap(heading + _yaw_of(sup_rot))
         rel = rot_z(-_yaw_of(sup_rot))[:2, :2] @ (pos[:2] - sup_pos[:2])
-        xy = np.array([sx, sy]) + rot_z(syaw)[:2, :2] @ rel
-        yaw = wrap(self.imu_yaw() + wrap(_yaw_of(rot) - _yaw_of(base_rot)))
-        self.foot_estimates[landed] = (float(xy[0]), float(xy[1]), yaw)
+        xy = np.array([sx, sy]) + rot_z(sup_yaw)[:2, :2] @ rel
+        self.foot_estimates[support] = (sx, sy, sup_yaw)
+        self.foot_estimates[landed] = (float(xy[0]), float(xy[1]), wrap(heading + _yaw_of(rot)))
 
     def estimated_body(self) -> tuple[float, float, float]:
         """Estimated body pose ``(x, y, yaw)``: midway between the estimated feet."""
@@ -619,7 +665,25 @@ class Walker:
                 break
         return self.log
 
-    def walk(self, feet: list[Footstep], settle: float = 0.5) -> WalkLog:
-        """Walk ``feet`` from standing and stand ``settle`` seconds after the last step."""
+    def walk(self, feet: list[Footstep], settle: float = 0.5, follow: bool = True) -> WalkLog:
+        """Walk ``feet`` (world frame) from standing and stand ``settle`` seconds after the
+        last step.
+
+        With ``follow`` the footsteps not yet begun are re-targeted after every touchdown
+        (:meth:`retarget`), so that the feet land where ``feet`` puts them on the ground as
+        far as the estimated pose tells; without it they are walked as planned relative to
+        one another, and every slip of the body stays in the walk.
+        """
         pattern = self.start_walk(feet)
-        return self.run(pattern.end_time - self.time + settle)
+        plan = list(pattern.feet)
+        landed = len(self.log.touchdowns)
+
+        def correct(walker: Walker) -> None:
+            nonlocal landed
+            if len(walker.log.touchdowns) > landed:
+                landed = len(walker.log.touchdowns)
+                index = walker.log.touchdowns[-1].index + 1
+                if index < len(plan):
+                    walker.retarget(index, plan[index:])
+
+        return self.run(pattern.end_time - self.time + settle, correct if follow else None)
