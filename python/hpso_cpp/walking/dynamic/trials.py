@@ -219,10 +219,12 @@ def main(argv: list[str] | None = None) -> int:
         )
     standing = sum(not s.fell for s in rows)
     step_yaw = math.degrees(float(np.nanmedian([s.median_step_yaw_error for s in rows])))
+    touchdown_yaw = math.degrees(float(np.nanmedian([s.median_yaw_error for s in rows])))
     print(
         f"{args.size} {args.walk}: {standing}/{len(rows)} without a fall; medians "
         f"end_error={np.median([s.end_error for s in rows]):.3f} m "
-        f"touchdown={np.nanmedian([s.median_position_error for s in rows]):.3f} m "
+        f"touchdown={np.nanmedian([s.median_position_error for s in rows]):.3f} m/"
+        f"{touchdown_yaw:.1f} deg "
         f"step={np.nanmedian([s.median_step_error for s in rows]):.3f} m "
         f"step_yaw={step_yaw:.1f} deg "
         f"rtf={np.median([s.real_time_factor for s in rows]):.2f}"
