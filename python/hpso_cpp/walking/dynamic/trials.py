@@ -181,6 +181,12 @@ def main(argv: list[str] | None = None) -> int:
         help="ankle torque limit, fraction of the sole's tipping torque (default: none)",
     )
     parser.add_argument(
+        "--attitude-gain",
+        type=float,
+        default=None,
+        help="stabiliser: fraction of the measured torso roll and pitch the pelvis follows",
+    )
+    parser.add_argument(
         "--swing-vertical-fraction",
         type=float,
         default=None,
@@ -195,6 +201,8 @@ def main(argv: list[str] | None = None) -> int:
     config = replace(ControllerConfig.for_size(args.size), stabiliser=not args.no_stabiliser)
     if args.ankle_torque_ratio is not None:
         config = replace(config, ankle_torque_ratio=args.ankle_torque_ratio)
+    if args.attitude_gain is not None:
+        config = replace(config, attitude_gain=args.attitude_gain)
     if args.swing_vertical_fraction is not None:
         config = replace(config, swing_vertical_fraction=args.swing_vertical_fraction)
     noise_settings = {
