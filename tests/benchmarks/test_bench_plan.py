@@ -9,6 +9,9 @@ H-PSO at the paper's budget (M = 10, N = 8, E = 300, up to 3 restarts) on the de
 20 fixed seeds: one plan at a time from Python, then the same 20 in one plan_batch call;
 each with per-iteration history (every path scored exactly) and without (the default of
 hpso_bench: the PSO family then skips exact scores that cannot change the plan).
+
+When measuring, the session keeps freed buffers for reuse (tests/benchmarks/conftest.py), for
+every benchmark here alike.
 """
 
 from __future__ import annotations
@@ -64,7 +67,6 @@ def test_one_shot_from_a_bitmap(benchmark: Any, planner: str, lazy: bool) -> Non
     """A new bitmap, one plan: the obstacle map's analysis, the context and the plan, as a
     robot pays it on every fresh camera map. A lazy context skips the potential field when
     the plan does not apply it."""
-    h.keep_freed_memory_for_reuse()  # as the hpso command line and a robot's loop would
     bitmap, _ = fields.default_field().rasterise(0.01)
     reference = h.default_problem()
     config = ONE_SHOT[planner]
