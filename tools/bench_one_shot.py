@@ -2,9 +2,11 @@
 
 Each repetition analyses the bitmap (ObstacleMap), makes the problem, builds a lazy
 context (the fitness evaluator), computes the potential field on first read, and plans
-once with the headline planner and once with the paper's H-PSO (seed 1). Prints the
-median of each step in ms; "binding" is the plan call's time beyond the plan's own
-``wall_ms`` (the Python checks, the conversions and the result's copy).
+with the headline planner and with the paper's H-PSO (seed 1), each twice: with
+``PlannerConfig``'s default per-iteration history (which scores every path exactly) and
+without it (as ``hpso_bench plan`` runs them; the same plans). Prints the median of each step in
+ms; "binding" is the plan call's time beyond the plan's own ``wall_ms`` (the Python checks,
+the conversions and the result's copy).
 
     .venv/bin/python tools/bench_one_shot.py [--runs 60]
 
@@ -20,6 +22,16 @@ import argparse
 import statistics
 import sys
 import time
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from hpso_cpp import PlannerConfig
+
+
+def without_history(config: PlannerConfig) -> PlannerConfig:
+    """``config`` with its per-iteration history off (the plan does not change)."""
+    config.record_history = False
+    return config
 
 
 def main() -> None:
@@ -50,7 +62,9 @@ def main() -> None:
     reference = h.default_problem()
     planners = {
         "headline": default_planner_config(),
+        "headline, no history": without_history(default_planner_config()),
         "paper": h.PlannerConfig(),
+        "paper, no history": h.PlannerConfig(record_history=False),
     }
     steps = ("map", "problem", "context", "field", "plan", "wall_ms", "total")
     times: dict[str, dict[str, list[float]]] = {

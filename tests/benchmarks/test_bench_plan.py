@@ -49,7 +49,9 @@ def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
 
 #: The two fast planners of BENCHMARKS.md: the corridor search and the refinement alone, and
 #: H-PSO around the corridor (stall 5, the headline planner); and the paper's H-PSO (its
-#: defaults and budget).
+#: defaults and budget). The swarms also without the per-iteration history that
+#: PlannerConfig keeps by default (it scores every path exactly; the plans are the same), as
+#: hpso_bench plans and a robot's loop needs them.
 ONE_SHOT = {
     "no-swarm": h.PlannerConfig(
         corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
@@ -57,7 +59,15 @@ ONE_SHOT = {
     "around-corridor": h.PlannerConfig(
         corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
     ),
+    "around-corridor-no-history": h.PlannerConfig(
+        corridor_seed=True,
+        corridor_spread=5.0,
+        refine=True,
+        stall_iterations=5,
+        record_history=False,
+    ),
     "paper": h.PlannerConfig(),
+    "paper-no-history": h.PlannerConfig(record_history=False),
 }
 
 
