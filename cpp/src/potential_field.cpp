@@ -905,7 +905,7 @@ class CoarseFarField {
                 const int ja = std::max(st.ca, ceil_div(p.x0 - static_cast<int>(m), c) - pj);
                 const int jb = std::min(cb, floor_div(p.x1 + static_cast<int>(m), c) - pj);
                 // The row's nodes of non-zero weight, then their values in one batch.
-                batch.clear();
+                batch.clear(jb - ja + 1);
                 for (int rj = ja; rj <= jb; ++rj) {
                     const int x = (pj + rj) * c;
                     const std::int64_t ex = x < p.x0 ? p.x0 - x : (x > p.x1 ? x - p.x1 : 0);
@@ -914,16 +914,13 @@ class CoarseFarField {
                     const double weight = static_cast<std::size_t>(d2) < weight_size_ ? w[d2] : (last ? 1.0 : 0.0);
                     if (weight == 0.0) continue;
                     batch.add(x, rj - st.ca, weight);
-                    span[0] = std::min(span[0], rj - st.ca);
-                    span[1] = rj - st.ca;
-                    st.any = true;
                 }
-                values(p, y, batch);
-                for (std::size_t k = 0; k < batch.size(); ++k) {
-                    const int at = batch.column[k];
-                    row[2 * at] = static_cast<float>(batch.weight[k] * batch.vx[k]);
-                    row[2 * at + 1] = static_cast<float>(batch.weight[k] * batch.vy[k]);
-                }
+                if (batch.size() == 0) continue;
+                // The columns rise: the first and the last node hold the row's extent.
+                span[0] = batch.column[0];
+                span[1] = batch.column[batch.size() - 1];
+                st.any = true;
+                values(p, y, batch, row);
             }
         };
         // Adds the stencil with its corner's node at (bi, bj), rows in the band.
@@ -990,7 +987,7 @@ class CoarseFarField {
             for (int dy = na; dy <= nb; ++dy) {
                 const std::int64_t ey = dy < 0 ? -dy : (dy >= bh ? dy - bh + 1 : 0);
                 float* row = stencil.data() + 2 * static_cast<std::size_t>(dy - na) * static_cast<std::size_t>(width);
-                batch.clear();
+                batch.clear(bw + 2 * reach);
                 for (int dx = -reach; dx < bw + reach; ++dx) {
                     const std::int64_t ex = dx < 0 ? -dx : (dx >= bw ? dx - bw + 1 : 0);
                     const auto d2 = static_cast<std::size_t>(ex * ex + ey * ey);
@@ -1007,13 +1004,7 @@ class CoarseFarField {
                     }
                     batch.add(p.x0 + dx, dx + reach, w0[d2]);
                 }
-                values(p, p.y0 + dy, batch);
-                for (std::size_t k = 0; k < batch.size(); ++k) {
-                    float* out = row + 2 * batch.column[k];
-                    const double weight = batch.weight[k];
-                    out[0] = static_cast<float>(weight == 1.0 ? batch.vx[k] : weight * batch.vx[k]);
-                    out[1] = static_cast<float>(weight == 1.0 ? batch.vy[k] : weight * batch.vy[k]);
-                }
+                values(p, p.y0 + dy, batch, row);
             }
             for (std::size_t m = 0; m < count; ++m) {
                 const int sx = corners_[members[m]][0], sy = corners_[members[m]][1];
@@ -1241,53 +1232,66 @@ class CoarseFarField {
         std::vector<int> extent;
     };
 
-    // Nodes of one row for values(): their x, stencil column and weight; values() fills
-    // vx, vy.
+    // Nodes of one row for values(): their x, stencil column and weight, in rising columns;
+    // best and nearest are values()'s scratch.
     struct Batch {
         std::vector<int> x, column, best, nearest;
-        std::vector<double> weight, vx, vy;
-        void clear() {
-            x.clear();
-            column.clear();
-            weight.clear();
+        std::vector<double> weight;
+        std::size_t count = 0;
+        //! Empties the batch for at most `capacity` nodes.
+        void clear(int capacity) {
+            const auto n = static_cast<std::size_t>(std::max(0, capacity));
+            if (x.size() < n) {
+                for (auto* v : {&x, &column, &best, &nearest}) v->resize(n);
+                weight.resize(n);
+            }
+            count = 0;
         }
         void add(int at, int stencil_column, double w) {
-            x.push_back(at);
-            column.push_back(stencil_column);
-            weight.push_back(w);
+            x[count] = at;
+            column[count] = stencil_column;
+            weight[count] = w;
+            ++count;
         }
-        [[nodiscard]] std::size_t size() const { return x.size(); }
+        [[nodiscard]] std::size_t size() const { return count; }
     };
 
-    // value(s, x, y) for the batch's pixels of row y. The boundary form searches the
-    // nearest edge pixel for all of them at once (edge pixels by column, then row, so the
-    // first of equal distance is the reference's choice), in integers the compiler
-    // vectorises.
-    void values(const Source& s, int y, Batch& b) const {
+    // value(s, x, y) times each node's weight for the batch's pixels of row y, as floats
+    // into row[2 column], row[2 column + 1] (left as they are where the value is 0, which
+    // the caller has zeroed). The boundary form searches the nearest edge pixel for all of
+    // them at once (edge pixels by column, then row, so the first of equal distance is the
+    // reference's choice), in integers the compiler vectorises.
+    void values(const Source& s, int y, Batch& b, float* row) const {
         const std::size_t n = b.size();
-        b.vx.resize(n);
-        b.vy.resize(n);
         const bool small_offsets = map_.width() < 16384 && map_.height() < 16384;
         if (config_.repulsion == RepulsionForm::Centroid || !small_offsets) {
             for (std::size_t k = 0; k < n; ++k) {
                 const Vec2 v = value(s, b.x[k], y);
-                b.vx[k] = v.x();
-                b.vy[k] = v.y();
+                float* out = row + 2 * b.column[k];
+                out[0] = static_cast<float>(b.weight[k] * v.x());
+                out[1] = static_cast<float>(b.weight[k] * v.y());
             }
             return;
         }
-        b.best.assign(n, std::numeric_limits<int>::max());
-        b.nearest.assign(n, 0);
         int* best = b.best.data();
         int* nearest = b.nearest.data();
         const int* xs = b.x.data();
         const int ry = y - s.y0;
         const std::size_t entries = decay_->usable() ? decay_->size() : 0;  // of the table
-        auto candidate = [&](int index) {
+        // The first candidate sets every node's nearest, the others replace only a nearer one.
+        auto candidate = [&](int index, bool first) {
             const auto e = static_cast<std::size_t>(index);
             const int ex = s.x0 + edge_[e][0];
             const int dy = ry - edge_[e][1];
             const int dy2 = dy * dy;
+            if (first) {
+                for (std::size_t k = 0; k < n; ++k) {
+                    const int dx = xs[k] - ex;
+                    best[k] = dx * dx + dy2;
+                    nearest[k] = index;
+                }
+                return;
+            }
             for (std::size_t k = 0; k < n; ++k) {
                 const int dx = xs[k] - ex;
                 const int d2 = dx * dx + dy2;
@@ -1300,28 +1304,29 @@ class CoarseFarField {
             // Above (below) the box, a column's nearest pixel is its top (bottom) one; the
             // columns in order keep the first of equal distance.
             const std::vector<int>& ends = ry < 0 ? column_tops_ : column_bottoms_;
-            for (std::size_t c = s.ends; c < s.ends_end; ++c) candidate(ends[c]);
+            for (std::size_t c = s.ends; c < s.ends_end; ++c) candidate(ends[c], c == s.ends);
         } else {
-            for (std::size_t e = s.edge; e < s.edge_end; ++e) candidate(static_cast<int>(e));
+            for (std::size_t e = s.edge; e < s.edge_end; ++e) candidate(static_cast<int>(e), e == s.edge);
         }
+        if (s.edge == s.edge_end) return;  // no pixel of s has a neighbour outside it
         for (std::size_t k = 0; k < n; ++k) {
             const int d2 = best[k];
+            if (d2 == 0 || static_cast<double>(d2) > s.radius2) continue;
+            const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
+            const double rx = xs[k] - s.x0 - q[0], rr = ry - q[1];
             double vx = 0.0, vy = 0.0;
-            if (d2 != 0 && static_cast<double>(d2) <= s.radius2) {
-                const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
-                const double rx = xs[k] - s.x0 - q[0], rr = ry - q[1];
-                if (static_cast<std::size_t>(d2) < entries) {
-                    const double factor = s.strength * (*decay_)[static_cast<std::size_t>(d2)];
-                    vx = factor * rx;
-                    vy = factor * rr;
-                } else {
-                    const Vec2 v = repulsion(Vec2(rx, rr), s.charge, config_);
-                    vx = v.x();
-                    vy = v.y();
-                }
+            if (static_cast<std::size_t>(d2) < entries) {
+                const double factor = s.strength * (*decay_)[static_cast<std::size_t>(d2)];
+                vx = factor * rx;
+                vy = factor * rr;
+            } else {
+                const Vec2 v = repulsion(Vec2(rx, rr), s.charge, config_);
+                vx = v.x();
+                vy = v.y();
             }
-            b.vx[k] = vx;
-            b.vy[k] = vy;
+            float* out = row + 2 * b.column[k];
+            out[0] = static_cast<float>(b.weight[k] * vx);
+            out[1] = static_cast<float>(b.weight[k] * vy);
         }
     }
 
