@@ -873,8 +873,9 @@ class CoarseFarField {
             ca = ceil_div(rx - r, c);
             cb = floor_div(rx + (p.x1 - p.x0) + r, c);
         };
-        // p's weighted values at the node offsets of rows [na, nb] (within its bounds).
-        auto evaluate = [&](const Source& p, int na, int nb) {
+        // p's weighted values at the node offsets of rows [na, nb] (within its bounds), at the
+        // column offsets [ja_need, jb_need] (the others stay 0).
+        auto evaluate = [&](const Source& p, int na, int nb, int ja_need, int jb_need) {
             int ra = 0, rb = 0, cb = 0;
             bounds(p, ra, rb, st.ca, cb);
             st.na = std::max(na, ra);
@@ -902,8 +903,8 @@ class CoarseFarField {
                 auto m = static_cast<std::int64_t>(std::sqrt(room));
                 while (static_cast<double>((m + 1) * (m + 1) + ey * ey) <= reach2) ++m;
                 while (m > 0 && static_cast<double>(m * m + ey * ey) > reach2) --m;
-                const int ja = std::max(st.ca, ceil_div(p.x0 - static_cast<int>(m), c) - pj);
-                const int jb = std::min(cb, floor_div(p.x1 + static_cast<int>(m), c) - pj);
+                const int ja = std::max({st.ca, ja_need, ceil_div(p.x0 - static_cast<int>(m), c) - pj});
+                const int jb = std::min({cb, jb_need, floor_div(p.x1 + static_cast<int>(m), c) - pj});
                 // The row's nodes of non-zero weight, then their values in one batch.
                 batch.clear(jb - ja + 1);
                 for (int rj = ja; rj <= jb; ++rj) {
@@ -946,16 +947,20 @@ class CoarseFarField {
         const std::size_t classes = starts.size() - 1;
         for (std::size_t k = 0; k < classes; ++k) {
             const std::size_t* members = members_of(k);
-            // The stencil's rows that the members' corners in the band need.
+            // The stencil's rows that the members' corners in the band need, and its columns
+            // that fall on the grid for some member.
             int ka = 0, kb = 0, kc = 0, kd = 0;
             bounds(sources_[members[0]], ka, kb, kc, kd);
-            int a = kb + 1, b = ka - 1;
+            int a = kb + 1, b = ka - 1, ja = kd + 1, jb = kc - 1;
             for (std::size_t m = 0; m < count_of(k); ++m) {
                 const int bi = floor_div(corners_[members[m]][1], c);
+                const int bj = floor_div(corners_[members[m]][0], c);
                 a = std::min(a, i0 - bi);
                 b = std::max(b, i1 - 1 - bi);
+                ja = std::min(ja, -bj);
+                jb = std::max(jb, g.cols - 1 - bj);
             }
-            evaluate(sources_[members[0]], a, b);
+            evaluate(sources_[members[0]], a, b, ja, jb);
             if (!st.any) continue;
             for (std::size_t m = 0; m < count_of(k); ++m) {
                 const auto& corner = corners_[members[m]];
