@@ -1,6 +1,10 @@
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
 
 #include "helpers.hpp"
 #include "hpso/limits.hpp"
@@ -40,6 +44,50 @@ TEST_CASE("distance map is the exact Euclidean distance to the nearest obstacle 
     CHECK(d[20 * 40 + 25] == doctest::Approx(5.0));
     CHECK(d[24 * 40 + 23] == doctest::Approx(5.0));  // 3-4-5
     CHECK(d[0] == doctest::Approx(std::sqrt(800.0)).epsilon(1e-4));
+}
+
+TEST_CASE("distance map: the float square root of the exact squared distance, on any map") {
+    // Brute force over every obstacle pixel (and, with the edge an obstacle, the ring of pixel
+    // centres just beyond the edge) against the map's distances, compared exactly.
+    hpso::test::Rng rng{77};
+    const std::vector<std::array<int, 2>> sizes = {{23, 37}, {1, 50}, {50, 1}, {31, 31}, {2, 2}};
+    for (const auto& [height, width] : sizes) {
+        for (const double density : {0.0, 0.002, 0.03, 0.3, 1.0}) {
+            std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * width));
+            for (auto& v : bitmap) v = rng.uniform() < density ? 1 : 0;
+            for (const MapEdge edge : {MapEdge::Obstacle, MapEdge::Free}) {
+                const ObstacleMap map = ObstacleMap::from_vector(bitmap, height, width, 0.01, edge);
+                CAPTURE(height);
+                CAPTURE(width);
+                CAPTURE(density);
+                bool any = false;
+                for (int y = 0; y < height; ++y) {
+                    for (int x = 0; x < width; ++x) {
+                        std::int64_t best = std::numeric_limits<std::int64_t>::max();
+                        for (int v = -1; v <= height; ++v) {
+                            for (int u = -1; u <= width; ++u) {
+                                const bool inside = u >= 0 && v >= 0 && u < width && v < height;
+                                const bool obstacle =
+                                    inside ? bitmap[static_cast<std::size_t>(v * width + u)] != 0
+                                           : edge == MapEdge::Obstacle;
+                                if (!obstacle) continue;
+                                const std::int64_t dx = x - u, dy = y - v;
+                                best = std::min(best, dx * dx + dy * dy);
+                            }
+                        }
+                        const float expected =
+                            best == std::numeric_limits<std::int64_t>::max()
+                                ? std::numeric_limits<float>::infinity()
+                                : static_cast<float>(std::sqrt(static_cast<double>(best)));
+                        const float got = map.distance()[static_cast<std::size_t>(y * width + x)];
+                        any = any || got != expected;
+                        if (got != expected) CHECK(got == expected);
+                    }
+                }
+                CHECK_FALSE(any);
+            }
+        }
+    }
 }
 
 TEST_CASE("a map without obstacles has infinite distances") {
