@@ -1,4 +1,16 @@
-"""Shared fixtures: seeded random maps and paths, the shared data folder."""
+"""Shared fixtures: seeded random maps and paths, the shared data folder, and the allocator
+policy of a measuring session.
+
+When the benchmarks measure (``--benchmark-enable``), the whole session keeps freed buffers for
+reuse (``hpso_cpp.keep_freed_memory_for_reuse``), as the ``hpso`` command line, ``hpso_bench``
+and a robot's planning loop do: every benchmark then times the computation, not the first
+touch of pages that glibc would return to the system after each call. The policy is
+process-wide, so it is set once, before the first test, whatever order the benchmarks run in.
+``HPSO_BENCH_DEFAULT_ALLOCATOR=1`` leaves glibc's defaults (freed buffers go back to the
+system), as ``hpso_bench --default-allocator`` does. In the normal suite
+(``--benchmark-disable``, each benchmark body once as a smoke test) the allocator is left
+alone: the library's users opt in themselves.
+"""
 
 from __future__ import annotations
 
@@ -27,6 +39,29 @@ else:
         suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
     )
     settings.load_profile(os.environ.get("HPSO_HYPOTHESIS_PROFILE", "ci"))
+
+#: The environment variable that leaves glibc's allocator settings in a measuring session.
+DEFAULT_ALLOCATOR_VARIABLE = "HPSO_BENCH_DEFAULT_ALLOCATOR"
+
+
+def keeps_freed_buffers(config: pytest.Config) -> bool:
+    """Whether this session measures with freed buffers kept for reuse."""
+    # pytest-benchmark's own rule: --benchmark-enable overrides the configured --benchmark-disable.
+    disabled = bool(config.getoption("benchmark_disable", default=True)) and not bool(
+        config.getoption("benchmark_enable", default=False)
+    )
+    return not disabled and os.environ.get(DEFAULT_ALLOCATOR_VARIABLE, "") != "1"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def benchmark_allocator(request: pytest.FixtureRequest) -> bool:
+    """Opts in to buffer reuse once per measuring session; returns whether it is on."""
+    if keeps_freed_buffers(request.config):
+        import hpso_cpp
+
+        return bool(hpso_cpp.keep_freed_memory_for_reuse())
+    return False
+
 
 #: The read-only shared folder next to the checkout (absent in a user's fresh clone).
 SHARED = Path(__file__).resolve().parents[2] / "shared"

@@ -10,8 +10,8 @@ H-PSO at the paper's budget (M = 10, N = 8, E = 300, up to 3 restarts) on the de
 each with per-iteration history (every path scored exactly) and without (the default of
 hpso_bench: the PSO family then skips exact scores that cannot change the plan).
 
-When measuring, the session keeps freed buffers for reuse (tests/benchmarks/conftest.py), for
-every benchmark here alike.
+When measuring, the session keeps freed buffers for reuse (tests/conftest.py), for
+every benchmark alike.
 """
 
 from __future__ import annotations
