@@ -1031,6 +1031,7 @@ class CoarseFarField {
         std::int32_t label = 0;
         int shape = 0;  // equal for obstacles with equal values relative to their corner
         double charge = 0.0, strength = 0.0, radius = 0.0, radius2 = 0.0;
+        int reach2 = 0;  // the integer squared distances d2 <= radius2: d2 <= reach2
         Vec2 centroid = Vec2::Zero();
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive (centroid form: its pixel)
         std::size_t mask = 0;                // offset in masks_ of its pixels over the box
@@ -1079,6 +1080,9 @@ class CoarseFarField {
             s.strength = config_.q_robot * charge;
             s.radius = radius;
             s.radius2 = radius * radius;
+            s.reach2 = s.radius2 >= std::numeric_limits<int>::max()
+                           ? std::numeric_limits<int>::max()
+                           : static_cast<int>(std::floor(s.radius2));
             s.centroid = o.centroid;
             key.clear();
             if (config_.repulsion == RepulsionForm::Centroid) {
@@ -1316,7 +1320,7 @@ class CoarseFarField {
         if (s.edge == s.edge_end) return;  // no pixel of s has a neighbour outside it
         for (std::size_t k = 0; k < n; ++k) {
             const int d2 = best[k];
-            if (d2 == 0 || static_cast<double>(d2) > s.radius2) continue;
+            if (d2 == 0 || d2 > s.reach2) continue;
             const auto& q = edge_[static_cast<std::size_t>(nearest[k])];
             const double rx = xs[k] - s.x0 - q[0], rr = ry - q[1];
             double vx = 0.0, vy = 0.0;
