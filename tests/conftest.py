@@ -44,13 +44,18 @@ else:
 DEFAULT_ALLOCATOR_VARIABLE = "HPSO_BENCH_DEFAULT_ALLOCATOR"
 
 
-def keeps_freed_buffers(config: pytest.Config) -> bool:
-    """Whether this session measures with freed buffers kept for reuse."""
-    # pytest-benchmark's own rule: --benchmark-enable overrides the configured --benchmark-disable.
+def measuring(config: pytest.Config) -> bool:
+    """Whether this session's benchmarks measure (pytest-benchmark's rule: --benchmark-enable
+    overrides the configured --benchmark-disable)."""
     disabled = bool(config.getoption("benchmark_disable", default=True)) and not bool(
         config.getoption("benchmark_enable", default=False)
     )
-    return not disabled and os.environ.get(DEFAULT_ALLOCATOR_VARIABLE, "") != "1"
+    return not disabled
+
+
+def keeps_freed_buffers(config: pytest.Config) -> bool:
+    """Whether this session measures with freed buffers kept for reuse."""
+    return measuring(config) and os.environ.get(DEFAULT_ALLOCATOR_VARIABLE, "") != "1"
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
+from conftest import measuring
 from hpso_cpp import _core, fields, planning
 
 
@@ -96,10 +97,7 @@ def problem_on(bitmap: np.ndarray) -> h.Problem:
 
 
 def skip_large_unless_measuring(request: pytest.FixtureRequest, name: str) -> None:
-    measuring = request.config.getoption("benchmark_enable") or not request.config.getoption(
-        "benchmark_disable"
-    )
-    if name in LARGE and not measuring:
+    if name in LARGE and not measuring(request.config):
         pytest.skip("large map: measured with --benchmark-enable only")
 
 
