@@ -9,6 +9,9 @@ H-PSO at the paper's budget (M = 10, N = 8, E = 300, up to 3 restarts) on the de
 20 fixed seeds: one plan at a time from Python, then the same 20 in one plan_batch call;
 each with per-iteration history (every path scored exactly) and without (the default of
 hpso_bench: the PSO family then skips exact scores that cannot change the plan).
+
+When measuring, the session keeps freed buffers for reuse (tests/conftest.py), for
+every benchmark alike.
 """
 
 from __future__ import annotations
@@ -46,7 +49,9 @@ def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
 
 #: The two fast planners of BENCHMARKS.md: the corridor search and the refinement alone, and
 #: H-PSO around the corridor (stall 5, the headline planner); and the paper's H-PSO (its
-#: defaults and budget).
+#: defaults and budget). The swarms also without the per-iteration history that
+#: PlannerConfig keeps by default (it scores every path exactly; the plans are the same), as
+#: hpso_bench plans and a robot's loop needs them.
 ONE_SHOT = {
     "no-swarm": h.PlannerConfig(
         corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
@@ -54,7 +59,15 @@ ONE_SHOT = {
     "around-corridor": h.PlannerConfig(
         corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
     ),
+    "around-corridor-no-history": h.PlannerConfig(
+        corridor_seed=True,
+        corridor_spread=5.0,
+        refine=True,
+        stall_iterations=5,
+        record_history=False,
+    ),
     "paper": h.PlannerConfig(),
+    "paper-no-history": h.PlannerConfig(record_history=False),
 }
 
 
@@ -64,7 +77,6 @@ def test_one_shot_from_a_bitmap(benchmark: Any, planner: str, lazy: bool) -> Non
     """A new bitmap, one plan: the obstacle map's analysis, the context and the plan, as a
     robot pays it on every fresh camera map. A lazy context skips the potential field when
     the plan does not apply it."""
-    h.keep_freed_memory_for_reuse()  # as the hpso command line and a robot's loop would
     bitmap, _ = fields.default_field().rasterise(0.01)
     reference = h.default_problem()
     config = ONE_SHOT[planner]
