@@ -72,6 +72,7 @@ add_library(hpso_core STATIC
   cpp/src/fuzzy.cpp
   cpp/src/planner.cpp
   cpp/src/swarm.cpp
+  cpp/src/free_route.cpp
   cpp/src/pso.cpp
   cpp/src/gsa.cpp
   cpp/src/ga.cpp

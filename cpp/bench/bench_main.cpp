@@ -11,7 +11,7 @@
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
 //                      [--vertices N] [--iterations E] [--restarts K] [--threads T]
-//                      [--history] [--edge-strip S] [--time-budget-ms T] [--start X,Y]
+//                      [--history] [--edge-strip S] [--random-restarts] [--time-budget-ms T] [--start X,Y]
 //                      [--finish X0,Y0,X1,Y1] [--width W]
 //                      [--seed S] [--json]
 //
@@ -78,6 +78,7 @@ struct Options {
     bool safety_width_given = false;  // --width overrides a field's safety width
     bool history = false;  // plan: keep per-iteration statistics (scores every path exactly)
     double edge_strip = 0.0;  // plan --edge-strip: > 0 turns the sides' repulsion on with it
+    bool random_restarts = false;  // plan --random-restarts: free_space_restarts off
     double time_budget_ms = 0.0;  // plan: PlannerConfig::time_budget_ms (0: none)
     bool refine = false;          // plan: PlannerConfig::refine (the refinement stage)
     int stall = 0;                // plan: PlannerConfig::stall_iterations (0: run E)
@@ -118,7 +119,7 @@ void print_usage(std::ostream& out) {
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
-              << "       [--edge-strip S]\n"
+              << "       [--edge-strip S] [--random-restarts]\n"
               << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
               << "       [--spread PX]\n"
               << "       [--start X,Y] [--finish X0,Y0,X1,Y1] [--width PX] [--seed S] [--json]\n"
@@ -175,6 +176,8 @@ Options parse(int argc, char** argv) {
                 o.time_budget_ms = std::stod(value());
             } else if (arg == "--history") {
                 o.history = true;
+            } else if (arg == "--random-restarts") {
+                o.random_restarts = true;
             } else if (arg == "--edge-strip") {
                 o.edge_strip = std::stod(value());
             } else if (arg == "--refine") {
@@ -738,6 +741,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.corridor_seed = o.corridor > 0;
     if (o.corridor > 0) config.corridor.cell = o.corridor;
     config.corridor_spread = o.spread;
+    config.free_space_restarts = !o.random_restarts;
     hpso::PotentialFieldConfig field_config;
     field_config.edge_repulsion = o.edge_strip > 0.0;
     if (o.edge_strip > 0.0) field_config.edge_strip = o.edge_strip;

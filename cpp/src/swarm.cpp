@@ -6,6 +6,8 @@
 #include <cmath>
 #include <optional>
 
+#include "free_route.hpp"
+
 namespace hpso::detail {
 
 Family family_of(Method m) {
@@ -381,6 +383,22 @@ void Swarm::initialise() {
         std::fill(v(i), v(i) + D_, 0.0);
         local_best_fit_[static_cast<std::size_t>(i)] = -1.0;
         local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(-1.0, N_);
+    }
+    // Not in paper: a restart's first particle starts on the free space's route.
+    if (attempt_ > 0 && family_ == Family::Pso && cfg_.free_space_restarts) {
+        if (!route_tried_) {
+            route_tried_ = true;
+            const std::optional<PathPoints> route =
+                free_space_route(ctx_.evaluator(), ctx_.problem(), workspace_);
+            if (route) {
+                if (const auto fitted =
+                        with_vertex_count(*route, N_, ctx_.evaluator(), workspace_)) {
+                    route_seed_.assign(static_cast<std::size_t>(D_), 0.0);
+                    enc_.encode(*fitted, route_seed_.data());
+                }
+            }
+        }
+        if (!route_seed_.empty()) std::copy(route_seed_.begin(), route_seed_.end(), x(0));
     }
     // Without a spread the other particles start as they would without the seed.
     if (attempt_ == 0 && !corridor_seed_.empty()) {

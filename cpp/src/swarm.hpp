@@ -239,6 +239,8 @@ class Swarm {
     std::vector<double> mass_, scratch_, elite_paths_;
     std::vector<std::uint64_t> draws_;  // D random draws, PSO's step
     std::vector<double> corridor_seed_;  // D coordinates; empty: no seed
+    std::vector<double> route_seed_;     // D coordinates of the free space's route; empty: none
+    bool route_tried_ = false;           // whether the route was looked for
     std::vector<FitnessResult> fitness_, elite_fit_;
     std::vector<double> local_best_fit_;
     std::vector<FitnessThreshold> local_best_bound_;

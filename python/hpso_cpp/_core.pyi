@@ -1494,7 +1494,7 @@ class PlannerConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, free_space_restarts: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = True, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1542,6 +1542,15 @@ class PlannerConfig:
         """
     @fixed_w_field.setter
     def fixed_w_field(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def free_space_restarts(self) -> bool:
+        """
+        not in paper: each restart's first particle starts on the free
+        space's route (navigation function), fitted to N vertices
+        """
+    @free_space_restarts.setter
+    def free_space_restarts(self, arg0: bool) -> None:
         ...
     @property
     def fuzzy(self) -> FuzzyConfig:

@@ -473,3 +473,68 @@ TEST_CASE("the swarm's uniforms from one draw equal the integer conversion of it
         CHECK(SplitMix64::high_uniform(z) < 1.0);
     }
 }
+
+namespace {
+
+// Two walls from the sides overlap across the way, so that a path must zigzag between them:
+// the swarm's first random paths all cross a wall.
+PlanningContext zigzag_context() {
+    const ObstacleMap map = map_with(200, 160, {{0, 60, 115, 70}, {45, 125, 160, 135}});
+    Problem p{map, Segment{Vec2(120, 190), Vec2(120, 190)}, Segment{Vec2(0, 5), Vec2(159, 5)},
+              16.0};
+    return PlanningContext(p);
+}
+
+}  // namespace
+
+TEST_CASE("restarts start one particle on the free space's route; off, restarts are random") {
+    const PlanningContext ctx = zigzag_context();
+    PlannerConfig cfg;
+    cfg.iterations = 0;  // each attempt is its fresh swarm alone
+    cfg.max_restarts = 1;
+    cfg.snapshot_iterations = {0};
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        CAPTURE(seed);
+        cfg.free_space_restarts = false;
+        const PlanResult random = plan(ctx, cfg, Method::HPso, seed);
+        CHECK_FALSE(random.best.collision_free);
+        cfg.free_space_restarts = true;
+        const PlanResult routed = plan(ctx, cfg, Method::HPso, seed);
+        REQUIRE(routed.best.collision_free);
+        CHECK(routed.first_free_restart == 1);
+        CHECK(routed.first_free_iteration == 0);
+        // The first attempt is the same swarm either way; in the restart only particle 0
+        // differs, and it holds the best path: the route, fitted to N vertices.
+        REQUIRE(routed.snapshots.size() == 2);
+        CHECK(routed.snapshots[0].paths == random.snapshots[0].paths);
+        const std::vector<double>& a = routed.snapshots[1].paths;
+        const std::vector<double>& b = random.snapshots[1].paths;
+        const auto per_path = static_cast<std::ptrdiff_t>(2 * cfg.vertices);
+        CHECK(std::equal(a.begin() + per_path, a.end(), b.begin() + per_path));
+        PathPoints first(cfg.vertices, 2);
+        std::copy(a.begin(), a.begin() + per_path, first.data());
+        CHECK(first == routed.path);
+        CHECK(first(0, 0) == doctest::Approx(120.0));
+        CHECK(first(0, 1) == doctest::Approx(190.0));
+        CHECK(first(cfg.vertices - 1, 1) == doctest::Approx(5.0));
+    }
+    // The GSA and GA families keep random restarts.
+    for (const Method m : {Method::HGsa, Method::GaNative}) {
+        cfg.free_space_restarts = true;
+        const PlanResult on = plan(ctx, cfg, m, 2);
+        cfg.free_space_restarts = false;
+        CHECK(same(on, plan(ctx, cfg, m, 2)));
+    }
+}
+
+TEST_CASE("without a way through the free space restarts are random, as with the option off") {
+    const PlanningContext ctx = blocked_context();
+    PlannerConfig cfg;
+    cfg.iterations = 30;
+    cfg.max_restarts = 2;
+    PlannerConfig off = cfg;
+    off.free_space_restarts = false;
+    for (const Method m : {Method::HPso, Method::PsoNative}) {
+        CHECK(same(plan(ctx, cfg, m, 4), plan(ctx, off, m, 4)));
+    }
+}

@@ -279,6 +279,9 @@ struct Describe<PlannerConfig> {
             HPSO_MEMBER(C, reflect_at_box,
                         "not in paper: a coordinate leaving its box is reflected back and its\n"
                         "velocity reversed; False: it stops at the wall with no velocity"),
+            HPSO_MEMBER(C, free_space_restarts,
+                        "not in paper: each restart's first particle starts on the free\n"
+                        "space's route (navigation function), fitted to N vertices"),
             HPSO_MEMBER(C, stall_iterations,
                         "not in paper: end an attempt once its collision-free best has not\n"
                         "improved for this many iterations; 0: run all E"),

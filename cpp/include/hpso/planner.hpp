@@ -101,6 +101,12 @@ struct PlannerConfig {
     //! velocity reversed, so that particles do not pile up on the box's walls (the map's
     //! edge, or w/2 inside it). False: it stops at the wall and loses its velocity there.
     bool reflect_at_box = true;
+    //! not in paper: each restart's first particle starts on a route through the free space
+    //! (free_route.hpp: the descent of the free space's navigation function, through the
+    //! middle of narrow corridors, pulled taut and fitted to N vertices), when one exists and
+    //! N vertices can follow it without touching; the other particles are drawn as usual.
+    //! The first attempt is the paper's. False: restarts are random like the first swarm.
+    bool free_space_restarts = true;
     //! not in paper: end an attempt once the best path is collision free and has not improved
     //! for this many iterations; 0: always run E iterations (the paper's planner).
     int stall_iterations = 0;

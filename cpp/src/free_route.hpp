@@ -1,0 +1,35 @@
+// Internal: a route through the free space's middle for the PSO family's restarts (not in
+// paper; PlannerConfig::free_space_restarts).
+//
+// The paper's field is a sum of local repulsions and one attraction: its streamlines stop
+// in local minima (behind a wall across the way to the finish) and run along the map's sides,
+// which it does not see, so random swarms that follow it settle again and again on the same
+// band that grazes an obstacle. This route follows the numerical navigation function of
+// the free space instead (Barraquand and Latombe's wavefront potentials, whose descent has no
+// local minimum): a Dijkstra wave over the pixels whose centres keep more than w / 2 (plus
+// a rounding margin) from every obstacle pixel centre, from the start segment to the finish
+// segment (A*, the straight distance to the finish as heuristic), each step costing its
+// length times max(1, (w / 2) / clearance beyond w / 2), so that the route keeps to the
+// middle of the free space (its skeleton) where a corridor is narrower than 2 w and takes the
+// short way where it is wider. A gap with no pixel centre past the margin is tried again
+// without it. The dense route is then pulled taut over its own
+// pixels with the fitness evaluator's exact check, so every returned path is collision free.
+#pragma once
+
+#include <optional>
+
+#include "hpso/fitness.hpp"
+#include "hpso/problem.hpp"
+#include "hpso/types.hpp"
+
+namespace hpso::detail {
+
+//! A collision-free path from a point of the start segment to a point of the finish segment
+//! (any number of vertices >= 2) along the free space's navigation function; nothing when no
+//! pixel of the start segment or none near the finish segment keeps w / 2 from the
+//! obstacles, or the free space does not connect them.
+[[nodiscard]] std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
+                                                         const Problem& problem,
+                                                         FitnessWorkspace& workspace);
+
+}  // namespace hpso::detail
