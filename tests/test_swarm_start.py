@@ -1,6 +1,7 @@
-"""How a fresh swarm is drawn (PlannerConfig.start_off_obstacles, ordered_restarts) and how
-its box's walls act on a particle (reflect_at_box), and the paper's H-PSO on the drawn PNG
-(BENCHMARKS.md, "Fresh swarms off the obstacles, ordered restarts, box walls that reflect")."""
+"""How a fresh swarm is drawn (PlannerConfig.start_off_obstacles, ordered_restarts,
+free_space_restarts) and how its box's walls act on a particle (reflect_at_box), and the
+paper's H-PSO on the drawn PNG (BENCHMARKS.md, "Fresh swarms off the obstacles, ordered
+restarts, box walls that reflect" and "Restarts on the free space's route")."""
 
 from __future__ import annotations
 
@@ -86,6 +87,17 @@ def test_papers_hpso_plans_the_pngs_pair_past_the_walls_free_ends() -> None:
         PNG, start, goal, h.PlannerConfig(record_history=False), range(1, 51)
     )
     assert found >= 48
+
+
+def test_papers_hpso_plans_the_pngs_zigzag_pair_with_free_space_restarts() -> None:
+    # Issue 15's target on the pair round the walls' tips: at least 95 % of 50 seeds. No
+    # first swarm finds it; the first restart starts one particle on the free space's route.
+    start, goal = world_maps.PNG_PAIRS[0]
+    config = h.PlannerConfig(record_history=False)
+    found = world_maps.seed_success(PNG, start, goal, config, range(1, 51))
+    assert found >= 48
+    config.free_space_restarts = False
+    assert world_maps.seed_success(PNG, start, goal, config, range(1, 6)) == 0
 
 
 def test_gsa_and_ga_keep_uniform_draws_and_walls_that_stop() -> None:

@@ -247,6 +247,14 @@ def test_the_literal_draws_variant_turns_off_the_three_swarm_choices() -> None:
     assert default.start_off_obstacles and default.ordered_restarts and default.reflect_at_box
 
 
+def test_the_random_restarts_variant_turns_off_the_free_space_restarts() -> None:
+    (random,) = sweep.extra_variants(random_restarts=True)
+    config = random.planner_config()
+    assert not config.free_space_restarts and config.max_restarts == 3
+    assert config.start_off_obstacles and config.ordered_restarts and config.reflect_at_box
+    assert _core.PlannerConfig().free_space_restarts
+
+
 def test_edge_repulsion_variants_plan_on_a_field_whose_sides_repel(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

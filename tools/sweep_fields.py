@@ -3,7 +3,7 @@ stage and with the corridor search, and prints success and length / L* per varia
 of BENCHMARKS.md).
 
     .venv/bin/python tools/sweep_fields.py [--fields 1000] [--plans 1] [--workers 0]
-        [--literal-draws] [--out DIR]
+        [--literal-draws] [--random-restarts] [--out DIR]
 """
 
 from __future__ import annotations
@@ -50,6 +50,11 @@ def main() -> None:
         help="also run the paper's H-PSO with uniform fresh swarms and box walls that stop",
     )
     parser.add_argument(
+        "--random-restarts",
+        action="store_true",
+        help="also run the paper's H-PSO with restarts drawn at random like its first swarm",
+    )
+    parser.add_argument(
         "--edge-strips",
         default="",
         help="also run the paper's H-PSO on fields whose map sides repel, one variant per "
@@ -66,6 +71,7 @@ def main() -> None:
             args.restarts,
             cells,
             literal_draws=args.literal_draws,
+            random_restarts=args.random_restarts,
             edge_strips=[float(v) for v in args.edge_strips.split(",") if v.strip()],
         ),
     ]

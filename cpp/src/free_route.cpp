@@ -1,8 +1,6 @@
 // The free space's route for the PSO family's restarts (free_route.hpp).
 #include "free_route.hpp"
 
-#include "hpso/interrupt.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -12,13 +10,15 @@
 #include <utility>
 #include <vector>
 
+#include "hpso/interrupt.hpp"
+
 namespace hpso::detail {
 
 namespace {
 
 // Any point of a step between two 8-neighbour pixel centres lies within sqrt(2) / 2 of one of
 // them, and the distance map is 1-Lipschitz: a step between centres keeping w / 2 plus this
-// from the obstacles keeps w / 2 everywhere.
+// from the obstacles keeps w / 2 everywhere; on a lattice of stride s, s sqrt(2) times this.
 constexpr double kRoundingMargin = 0.75;
 // A step whose end keeps c beyond w / 2 from the obstacles costs max(1, w / (2 c)) times its
 // length: the route keeps to the middle of corridors narrower than 2 w and takes the
@@ -62,77 +62,89 @@ PathPoints pulled_taut(const std::vector<Vec2>& dense, const FitnessEvaluator& e
     return out;
 }
 
-// The route with `margin` beyond w / 2 required of every pixel inside it.
-std::optional<PathPoints> route_with_margin(const FitnessEvaluator& evaluator,
-                                            const Problem& problem, FitnessWorkspace& workspace,
-                                            double margin) {
+// The route over the lattice of every `stride`-th pixel centre (both axes), with `margin`
+// beyond w / 2 required of every lattice point inside it.
+std::optional<PathPoints> lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
+                                        FitnessWorkspace& workspace, int stride, double margin) {
     const ObstacleMap& map = problem.map;
-    const int width = map.width(), height = map.height();
-    const auto pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    const int width = map.width();
+    const int cols = (map.width() - 1) / stride + 1, rows = (map.height() - 1) / stride + 1;
+    const auto nodes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
     const std::vector<float>& distance = map.distance();
     const double radius = problem.safety_width / 2.0;
-    const auto index = [width](int col, int row) {
-        return static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
-               static_cast<std::size_t>(col);
+    const auto node = [cols](int i, int j) {
+        return static_cast<std::size_t>(j) * static_cast<std::size_t>(cols) +
+               static_cast<std::size_t>(i);
     };
-    // Inside the route a pixel needs the rounding margin; its two ends only w / 2 (the
-    // exact check of the taut path decides about them).
-    const auto passable = [&](std::size_t p) { return distance[p] > radius + margin; };
-    const auto clear = [&](std::size_t p) { return distance[p] > radius; };
+    const auto point = [&](std::size_t n) {
+        return Vec2(static_cast<double>(n % static_cast<std::size_t>(cols)) * stride,
+                    static_cast<double>(n / static_cast<std::size_t>(cols)) * stride);
+    };
+    const auto clearance = [&](std::size_t n) {
+        const Vec2 q = point(n);
+        return static_cast<double>(distance[static_cast<std::size_t>(q.y()) *
+                                                static_cast<std::size_t>(width) +
+                                            static_cast<std::size_t>(q.x())]) -
+               radius;
+    };
+    // Inside the route a point needs the margin; its ends only w / 2 (the exact check of
+    // the taut path decides about the legs to the segments).
+    const auto passable = [&](std::size_t n) { return clearance(n) > margin; };
+    const auto clear = [&](std::size_t n) { return clearance(n) > 0.0; };
 
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    std::vector<double> cost(pixels, kInf);
-    std::vector<std::int32_t> parent(pixels, -1);
-    std::vector<std::uint8_t> target(pixels, 0);
+    std::vector<double> cost(nodes, kInf);
+    std::vector<std::int32_t> parent(nodes, -1);
+    std::vector<std::uint8_t> target(nodes, 0);
     using Entry = std::pair<double, std::size_t>;
     std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
 
-    const auto pixel_of = [&](const Vec2& q) {
-        const int col = std::clamp(static_cast<int>(std::lround(q.x())), 0, width - 1);
-        const int row = std::clamp(static_cast<int>(std::lround(q.y())), 0, height - 1);
-        return index(col, row);
-    };
+    const Segment& start = problem.start;
     const Segment& finish = problem.finish;
     // A*'s heuristic: the straight distance to the finish segment, which no step cost
     // (at least its length) undercuts.
-    const auto to_finish = [&](std::size_t p) {
-        const Vec2 centre(static_cast<double>(p % static_cast<std::size_t>(width)),
-                          static_cast<double>(p / static_cast<std::size_t>(width)));
-        return (finish.nearest(centre) - centre).norm();
+    const auto to_finish = [&](std::size_t n) {
+        const Vec2 q = point(n);
+        return (finish.nearest(q) - q).norm();
     };
-    const Segment& start = problem.start;
-    const int start_samples = 1 + static_cast<int>(std::ceil(2.0 * start.length()));
-    for (int k = 0; k < start_samples; ++k) {
-        const double t = start_samples > 1 ? static_cast<double>(k) / (start_samples - 1) : 0.0;
-        const std::size_t p = pixel_of(start.at(t));
-        if (clear(p) && cost[p] > 0.0) {
-            cost[p] = 0.0;
-            queue.emplace(to_finish(p), p);
-        }
-    }
-    // The finish: pixels whose centre lies within a pixel of the finish segment.
-    bool any_target = false;
-    {
-        const int c0 = std::max(0, static_cast<int>(std::floor(std::min(finish.a.x(), finish.b.x()) - 1.0)));
-        const int c1 = std::min(width - 1, static_cast<int>(std::ceil(std::max(finish.a.x(), finish.b.x()) + 1.0)));
-        const int r0 = std::max(0, static_cast<int>(std::floor(std::min(finish.a.y(), finish.b.y()) - 1.0)));
-        const int r1 = std::min(height - 1, static_cast<int>(std::ceil(std::max(finish.a.y(), finish.b.y()) + 1.0)));
-        for (int row = r0; row <= r1; ++row) {
-            for (int col = c0; col <= c1; ++col) {
-                const Vec2 centre(col, row);
-                const std::size_t p = index(col, row);
-                if (clear(p) && (finish.nearest(centre) - centre).norm() <= 1.0) {
-                    target[p] = 1;
-                    any_target = true;
-                }
+    // The lattice points round a segment: those within `reach` of it.
+    const auto near = [&](const Segment& segment, double reach, auto&& visit) {
+        const double x0 = std::min(segment.a.x(), segment.b.x()) - reach;
+        const double x1 = std::max(segment.a.x(), segment.b.x()) + reach;
+        const double y0 = std::min(segment.a.y(), segment.b.y()) - reach;
+        const double y1 = std::max(segment.a.y(), segment.b.y()) + reach;
+        const int i0 = std::max(0, static_cast<int>(std::ceil(x0 / stride)));
+        const int i1 = std::min(cols - 1, static_cast<int>(std::floor(x1 / stride)));
+        const int j0 = std::max(0, static_cast<int>(std::ceil(y0 / stride)));
+        const int j1 = std::min(rows - 1, static_cast<int>(std::floor(y1 / stride)));
+        for (int j = j0; j <= j1; ++j) {
+            for (int i = i0; i <= i1; ++i) {
+                const std::size_t n = node(i, j);
+                const double gap = (segment.nearest(point(n)) - point(n)).norm();
+                if (gap <= reach) visit(n, gap);
             }
         }
-    }
+    };
+    // Every part of a segment lies within stride / sqrt(2) of a lattice point.
+    const double reach = std::max(1.0, stride * 0.7072);
+    near(start, reach, [&](std::size_t n, double gap) {
+        if (clear(n) && gap < cost[n]) {
+            cost[n] = gap;
+            queue.emplace(gap + to_finish(n), n);
+        }
+    });
+    bool any_target = false;
+    near(finish, reach, [&](std::size_t n, double) {
+        if (clear(n)) {
+            target[n] = 1;
+            any_target = true;
+        }
+    });
     if (queue.empty() || !any_target) return std::nullopt;
 
     constexpr int kSteps[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1},
                                   {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
-    std::size_t reached = pixels;
+    std::size_t reached = nodes;
     std::size_t pops = 0;
     while (!queue.empty()) {
         if ((++pops & 65535) == 0) interruption_point();  // large maps take a while
@@ -144,17 +156,18 @@ std::optional<PathPoints> route_with_margin(const FitnessEvaluator& evaluator,
             reached = here;
             break;
         }
-        if (here_cost > 0.0 && !passable(here)) continue;  // only a start pixel may be tight
-        const int col = static_cast<int>(here % static_cast<std::size_t>(width));
-        const int row = static_cast<int>(here / static_cast<std::size_t>(width));
+        if (parent[here] >= 0 && !passable(here)) continue;  // only a start point may be tight
+        const int i = static_cast<int>(here % static_cast<std::size_t>(cols));
+        const int j = static_cast<int>(here / static_cast<std::size_t>(cols));
         for (const auto& step : kSteps) {
-            const int c = col + step[0], r = row + step[1];
-            if (c < 0 || r < 0 || c >= width || r >= height) continue;
-            const std::size_t next = index(c, r);
+            const int a = i + step[0], b = j + step[1];
+            if (a < 0 || b < 0 || a >= cols || b >= rows) continue;
+            const std::size_t next = node(a, b);
             if (!(passable(next) || (target[next] != 0 && clear(next)))) continue;
-            const double length = (step[0] != 0 && step[1] != 0) ? std::sqrt(2.0) : 1.0;
-            const double margin = static_cast<double>(distance[next]) - radius;
-            const double next_cost = here_cost + length * std::max(1.0, radius / margin);
+            const double length =
+                stride * ((step[0] != 0 && step[1] != 0) ? std::sqrt(2.0) : 1.0);
+            const double next_cost =
+                here_cost + length * std::max(1.0, radius / clearance(next));
             if (next_cost < cost[next]) {
                 cost[next] = next_cost;
                 parent[next] = static_cast<std::int32_t>(here);
@@ -162,17 +175,17 @@ std::optional<PathPoints> route_with_margin(const FitnessEvaluator& evaluator,
             }
         }
     }
-    if (reached == pixels) return std::nullopt;
+    if (reached == nodes) return std::nullopt;
 
     std::vector<Vec2> dense;
-    for (auto p = static_cast<std::int64_t>(reached); p >= 0; p = parent[static_cast<std::size_t>(p)]) {
-        const auto q = static_cast<std::size_t>(p);
-        dense.emplace_back(static_cast<double>(q % static_cast<std::size_t>(width)),
-                           static_cast<double>(q / static_cast<std::size_t>(width)));
+    for (auto n = static_cast<std::int64_t>(reached); n >= 0;
+         n = parent[static_cast<std::size_t>(n)]) {
+        dense.push_back(point(static_cast<std::size_t>(n)));
     }
     std::reverse(dense.begin(), dense.end());
-    dense.front() = start.nearest(dense.front());
-    dense.back() = finish.nearest(dense.back());
+    const Vec2 first = start.nearest(dense.front()), last = finish.nearest(dense.back());
+    if (first != dense.front()) dense.insert(dense.begin(), first);
+    if (last != dense.back()) dense.push_back(last);
     if (dense.size() == 1) dense.push_back(dense.front());
     PathPoints route = pulled_taut(dense, evaluator, workspace);
     if (!evaluator.collision_free(route, workspace)) return std::nullopt;
@@ -183,12 +196,21 @@ std::optional<PathPoints> route_with_margin(const FitnessEvaluator& evaluator,
 
 std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
                                            const Problem& problem, FitnessWorkspace& workspace) {
-    // A gap barely wider than the robot has no pixel centre with the rounding margin; there
-    // the route passes pixel centres just beyond w / 2 and the exact check decides.
-    if (auto route = route_with_margin(evaluator, problem, workspace, kRoundingMargin)) {
+    // First a lattice of pixel centres about w / 12 apart, whose points keep the margin that
+    // makes every step between neighbours clear; where that closes a gap, every pixel centre
+    // with the rounding margin; in a gap barely wider than the robot, pixel centres just
+    // beyond w / 2, and the exact check decides.
+    const int stride = std::max(1, static_cast<int>(problem.safety_width / 12.0));
+    if (stride > 1) {
+        if (auto route = lattice_route(evaluator, problem, workspace, stride,
+                                       stride * kRoundingMargin * std::sqrt(2.0))) {
+            return route;
+        }
+    }
+    if (auto route = lattice_route(evaluator, problem, workspace, 1, kRoundingMargin)) {
         return route;
     }
-    return route_with_margin(evaluator, problem, workspace, 0.0);
+    return lattice_route(evaluator, problem, workspace, 1, 0.0);
 }
 
 }  // namespace hpso::detail

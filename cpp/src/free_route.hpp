@@ -6,14 +6,17 @@
 // which it does not see, so random swarms that follow it settle again and again on the same
 // band that grazes an obstacle. This route follows the numerical navigation function of
 // the free space instead (Barraquand and Latombe's wavefront potentials, whose descent has no
-// local minimum): a Dijkstra wave over the pixels whose centres keep more than w / 2 (plus
-// a rounding margin) from every obstacle pixel centre, from the start segment to the finish
-// segment (A*, the straight distance to the finish as heuristic), each step costing its
-// length times max(1, (w / 2) / clearance beyond w / 2), so that the route keeps to the
-// middle of the free space (its skeleton) where a corridor is narrower than 2 w and takes the
-// short way where it is wider. A gap with no pixel centre past the margin is tried again
-// without it. The dense route is then pulled taut over its own
-// pixels with the fitness evaluator's exact check, so every returned path is collision free.
+// local minimum): an A* wave (the straight distance to the finish as heuristic) from the
+// start segment to the finish segment over a lattice of pixel centres about w / 12 apart,
+// through the points that keep w / 2 plus a margin from every obstacle pixel centre (the
+// margin that makes every step between lattice neighbours clear, the distance map being
+// 1-Lipschitz). Each step costs its length times max(1, (w / 2) / clearance beyond w / 2),
+// so the route keeps to the middle of the free space (its skeleton) where a corridor is
+// narrower than 2 w and takes the short way where it is wider. Where the lattice closes a
+// gap the wave is run again over every pixel centre, and in a gap barely wider than the
+// robot once more without the margin. The route is then pulled taut over its own points
+// with the fitness evaluator's exact check, so every path returned is collision free.
+
 #pragma once
 
 #include <optional>
@@ -26,8 +29,8 @@ namespace hpso::detail {
 
 //! A collision-free path from a point of the start segment to a point of the finish segment
 //! (any number of vertices >= 2) along the free space's navigation function; nothing when no
-//! pixel of the start segment or none near the finish segment keeps w / 2 from the
-//! obstacles, or the free space does not connect them.
+//! pixel centre near the start segment or none near the finish segment keeps w / 2 from the
+//! obstacles, or the free space does not connect them. Polls the interrupt scope.
 [[nodiscard]] std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
                                                          const Problem& problem,
                                                          FitnessWorkspace& workspace);

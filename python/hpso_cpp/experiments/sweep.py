@@ -75,6 +75,7 @@ from hpso_cpp.measures import OPEN_GAP_MARGIN, map_cover_margin, polygon_bracket
 __all__ = [
     "DEFAULT_VARIANTS",
     "LITERAL_DRAWS",
+    "RANDOM_RESTARTS",
     "SweepRecord",
     "Variant",
     "VariantSummary",
@@ -486,6 +487,11 @@ LITERAL_DRAWS = Variant(
 )
 
 
+#: The paper's H-PSO with restarts drawn at random like its first swarm: the choice that
+#: ``free_space_restarts`` (a restart's first particle on the free space's route) replaces.
+RANDOM_RESTARTS = Variant("H-PSO (paper), random restarts", "h-pso", {"free_space_restarts": False})
+
+
 def edge_repulsion_variant(strip: float = 1.0) -> Variant:
     """The paper's H-PSO on a potential field whose map sides repel (FieldConfig.edge_repulsion,
     with ``edge_strip=strip``; the edge must be an obstacle for it to act)."""
@@ -502,15 +508,18 @@ def extra_variants(
     corridor_cells: Sequence[int] = (),
     *,
     literal_draws: bool = False,
+    random_restarts: bool = False,
     edge_strips: Sequence[float] = (),
 ) -> list[Variant]:
     """Variants beyond :data:`DEFAULT_VARIANTS` (``tools/sweep_fields.py`` offers them): the
     refined one with ``candidates`` refinement candidates (when more than 1), with
     ``restarts`` restarts allowed (when more than 0), the four corridor variants at each
-    of ``corridor_cells`` (pixels), :data:`LITERAL_DRAWS` when ``literal_draws`` and
-    :func:`edge_repulsion_variant` for each of ``edge_strips``."""
+    of ``corridor_cells`` (pixels), :data:`LITERAL_DRAWS` when ``literal_draws``,
+    :data:`RANDOM_RESTARTS` when ``random_restarts`` and :func:`edge_repulsion_variant` for
+    each of ``edge_strips``."""
     refined = DEFAULT_VARIANTS[1]
     variants = [LITERAL_DRAWS] if literal_draws else []
+    variants += [RANDOM_RESTARTS] if random_restarts else []
     variants += [edge_repulsion_variant(strip) for strip in edge_strips]
     if candidates > 1:
         config = dict(refined.config, refine_candidates=candidates)
