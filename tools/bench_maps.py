@@ -58,6 +58,12 @@ def main() -> None:
             f"  {start} -> {goal}, beyond the edge obstacle, uniform fresh swarms and box "
             f"walls that stop: {found}/{args.seeds}"
         )
+        random = _core.PlannerConfig(free_space_restarts=False)
+        found = world_maps.seed_success(PNG, start, goal, random, seeds)
+        print(
+            f"  {start} -> {goal}, beyond the edge obstacle, restarts at random like the "
+            f"first swarm: {found}/{args.seeds}"
+        )
     times = []
     for _ in range(20):
         ms, message = world_maps.refusal_ms(PNG, (0.8, 0.62), (3.7, 2.7))

@@ -6,7 +6,7 @@ turning point on the swarm's box wall), the corners of the exact optimum (segmen
 than 30 px less one) and how many of ``--seeds`` single attempts find a free path.
 
     .venv/bin/python tools/sweep_failures.py [--fields 1000] [--first-seed 1] [--seeds 20]
-        [--literal-draws] [--workers 2]
+        [--literal-draws] [--random-restarts] [--workers 2]
 """
 
 from __future__ import annotations
@@ -79,6 +79,11 @@ def main() -> None:
         action="store_true",
         help="uniform fresh swarms and box walls that stop (the choices before the defaults)",
     )
+    parser.add_argument(
+        "--random-restarts",
+        action="store_true",
+        help="restarts drawn at random like the first swarm (free_space_restarts off)",
+    )
     parser.add_argument("--workers", type=int, default=2, help="processes")
     args = parser.parse_args()
     overrides: dict[str, Any] = (
@@ -86,6 +91,8 @@ def main() -> None:
         if args.literal_draws
         else {}
     )
+    if args.random_restarts:
+        overrides["free_space_restarts"] = False
     presets = ("adult", "kid")
     tasks = [
         (args.first_seed + i, presets[i % 2], overrides, args.seeds) for i in range(args.fields)
