@@ -62,9 +62,16 @@ PathPoints pulled_taut(const std::vector<Vec2>& dense, const FitnessEvaluator& e
     return out;
 }
 
-// The route over the lattice of every `stride`-th pixel centre (both axes), with `margin`
-// beyond w / 2 required of every lattice point inside it.
-std::optional<PathPoints> lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
+// What one wave found: whether it reached the finish, and the taut route when that is
+// collision free under the exact check.
+struct Wave {
+    bool reached = false;
+    std::optional<PathPoints> route;
+};
+
+// The wave over the lattice of every `stride`-th pixel centre (both axes), with `margin`
+// beyond w / 2 required of every lattice point inside the route.
+Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
                                         FitnessWorkspace& workspace, int stride, double margin) {
     const ObstacleMap& map = problem.map;
     const int width = map.width();
@@ -140,7 +147,7 @@ std::optional<PathPoints> lattice_route(const FitnessEvaluator& evaluator, const
             any_target = true;
         }
     });
-    if (queue.empty() || !any_target) return std::nullopt;
+    if (queue.empty() || !any_target) return {};
 
     constexpr int kSteps[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1},
                                   {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
@@ -175,7 +182,7 @@ std::optional<PathPoints> lattice_route(const FitnessEvaluator& evaluator, const
             }
         }
     }
-    if (reached == nodes) return std::nullopt;
+    if (reached == nodes) return {};
 
     std::vector<Vec2> dense;
     for (auto n = static_cast<std::int64_t>(reached); n >= 0;
@@ -188,8 +195,8 @@ std::optional<PathPoints> lattice_route(const FitnessEvaluator& evaluator, const
     if (last != dense.back()) dense.push_back(last);
     if (dense.size() == 1) dense.push_back(dense.front());
     PathPoints route = pulled_taut(dense, evaluator, workspace);
-    if (!evaluator.collision_free(route, workspace)) return std::nullopt;
-    return route;
+    if (!evaluator.collision_free(route, workspace)) return {true, std::nullopt};
+    return {true, std::move(route)};
 }
 
 }  // namespace
@@ -197,20 +204,18 @@ std::optional<PathPoints> lattice_route(const FitnessEvaluator& evaluator, const
 std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
                                            const Problem& problem, FitnessWorkspace& workspace) {
     // First a lattice of pixel centres about w / 12 apart, whose points keep the margin that
-    // makes every step between neighbours clear; where that closes a gap, every pixel centre
-    // with the rounding margin; in a gap barely wider than the robot, pixel centres just
-    // beyond w / 2, and the exact check decides.
+    // makes every step between neighbours clear. Where that closes a gap, every pixel centre
+    // beyond w / 2, the exact check deciding about the steps; when one of them grazes an
+    // obstacle, every pixel centre with the margin of the steps between pixel neighbours.
     const int stride = std::max(1, static_cast<int>(problem.safety_width / 12.0));
     if (stride > 1) {
-        if (auto route = lattice_route(evaluator, problem, workspace, stride,
-                                       stride * kRoundingMargin * std::sqrt(2.0))) {
-            return route;
-        }
+        Wave wave = lattice_route(evaluator, problem, workspace, stride,
+                                  stride * kRoundingMargin * std::sqrt(2.0));
+        if (wave.route) return wave.route;
     }
-    if (auto route = lattice_route(evaluator, problem, workspace, 1, kRoundingMargin)) {
-        return route;
-    }
-    return lattice_route(evaluator, problem, workspace, 1, 0.0);
+    Wave wave = lattice_route(evaluator, problem, workspace, 1, 0.0);
+    if (wave.route || !wave.reached) return std::move(wave.route);
+    return lattice_route(evaluator, problem, workspace, 1, kRoundingMargin).route;
 }
 
 }  // namespace hpso::detail
