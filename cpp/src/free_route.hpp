@@ -30,7 +30,9 @@ namespace hpso::detail {
 //! A collision-free path from a point of the start segment to a point of the finish segment
 //! (any number of vertices >= 2) along the free space's navigation function; nothing when no
 //! pixel centre near the start segment or none near the finish segment keeps w / 2 from the
-//! obstacles, or the free space does not connect them. Polls the interrupt scope.
+//! obstacles, or the free space does not connect them. Polls the interrupt scope. Costs
+//! 13 bytes per lattice point while it runs (per pixel in the waves on every pixel centre,
+//! which run when the lattice finds no collision-free route).
 [[nodiscard]] std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
                                                          const Problem& problem,
                                                          FitnessWorkspace& workspace);
