@@ -9,7 +9,9 @@
 #include "hpso/limits.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <system_error>
@@ -50,21 +52,77 @@ constexpr double kMinCertifiedStep = 1e-3;
 // point rounding to them clear of the safety disc of radius r: a point q is at least
 // D(p) - kPixelSlack from every obstacle pixel centre when it rounds to pixel p, so D(p) >=
 // r + kPixelSlack + kMinCertifiedStep (a hair more, for the float comparison) certifies.
-std::vector<std::int32_t> uncertified_table(const float* distance, int height, int width,
-                                            double r) {
+// The sums are kept modulo 2^16 (half the memory of 32 bits, for the cache): a box of fewer
+// than 2^16 pixels holds none of those pixels exactly when its sum is 0 modulo 2^16.
+std::vector<std::uint16_t> uncertified_table(const float* distance, int height, int width,
+                                             double r) {
     const auto threshold = static_cast<float>((r + kPixelSlack + kMinCertifiedStep) * (1.0 + 1e-6));
     const auto stride = static_cast<std::size_t>(width) + 1;
-    std::vector<std::int32_t> table(static_cast<std::size_t>(height + 1) * stride, 0);
-    std::vector<std::int32_t> run(stride, 0);
+    std::vector<std::uint16_t> table(static_cast<std::size_t>(height + 1) * stride, 0);
+    std::vector<std::uint16_t> run(stride, 0);
     for (int y = 0; y < height; ++y) {
         const float* row = distance + static_cast<std::ptrdiff_t>(y) * width;
         for (int x = 0; x < width; ++x) run[static_cast<std::size_t>(x) + 1] = row[x] >= threshold ? 0 : 1;
-        for (std::size_t x = 1; x < stride; ++x) run[x] += run[x - 1];
-        const std::int32_t* above = table.data() + static_cast<std::size_t>(y) * stride;
-        std::int32_t* below = table.data() + static_cast<std::size_t>(y + 1) * stride;
-        for (std::size_t x = 0; x < stride; ++x) below[x] = above[x] + run[x];
+        for (std::size_t x = 1; x < stride; ++x) run[x] = static_cast<std::uint16_t>(run[x] + run[x - 1]);
+        const std::uint16_t* above = table.data() + static_cast<std::size_t>(y) * stride;
+        std::uint16_t* below = table.data() + static_cast<std::size_t>(y + 1) * stride;
+        for (std::size_t x = 0; x < stride; ++x) below[x] = static_cast<std::uint16_t>(above[x] + run[x]);
     }
     return table;
+}
+
+// The sphere tracing reads the free reach v = D(p) - kPixelSlack - r of a pixel p (how far
+// a point rounding to p may move and keep its safety disc off obstacles) from one byte per
+// pixel, a lower bound of v: code 0 when v <= -2 kPixelSlack (then the pixel nearest p
+// surely lies in the safety region of every point rounding to p), 1 for the other v below
+// kMinCertifiedStep, 2 for v in [kMinCertifiedStep, 2^-5), and from 3 on the float v rounded
+// down to 4 mantissa bits (steps of at most 1/16 of the value) from 2^-5 up to about 1700 px,
+// where the codes end. A byte keeps the lookups of a whole swarm in the core's cache; the
+// lower bound only shortens steps, so what is counted stays the same.
+constexpr int kReachTouching = 0, kReachUncertified = 1, kReachFirstCertified = 2;
+constexpr std::uint32_t kReachBinadeBits = (127u - 5u) << 4;  // 2^-5's exponent, 4 mantissa bits
+
+std::uint8_t reach_code(double v) {
+    if (v + 2.0 * kPixelSlack <= 0.0) return kReachTouching;
+    if (!(v >= kMinCertifiedStep)) return kReachUncertified;
+    float f = static_cast<float>(v);
+    if (static_cast<double>(f) > v) f = std::nextafter(f, 0.0f);
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, &f, sizeof bits);
+    const std::uint32_t top = bits >> 19;  // exponent and the 4 leading mantissa bits
+    if (top < kReachBinadeBits) return kReachFirstCertified;
+    return static_cast<std::uint8_t>(std::min<std::uint32_t>(255, 3 + (top - kReachBinadeBits)));
+}
+
+// The lower bound of v that code stands for (codes >= kReachFirstCertified).
+std::array<double, 256> reach_levels() {
+    std::array<double, 256> levels{};
+    levels[kReachTouching] = -std::numeric_limits<double>::infinity();
+    levels[kReachUncertified] = -std::numeric_limits<double>::infinity();
+    levels[kReachFirstCertified] = kMinCertifiedStep;
+    for (std::uint32_t code = 3; code < 256; ++code) {
+        const std::uint32_t bits = (kReachBinadeBits + (code - 3)) << 19;
+        float f = 0.0f;
+        std::memcpy(&f, &bits, sizeof f);
+        levels[code] = f;
+    }
+    return levels;
+}
+
+std::vector<std::uint8_t> reach_codes(const float* distance, int height, int width, double r) {
+    std::vector<std::uint8_t> codes(static_cast<std::size_t>(height) * static_cast<std::size_t>(width));
+    // Distance maps hold few distinct values per row run; the last one is remembered.
+    float last = std::numeric_limits<float>::quiet_NaN();
+    std::uint8_t last_code = 0;
+    for (std::size_t i = 0; i < codes.size(); ++i) {
+        const float d = distance[i];
+        if (!(d == last)) {
+            last = d;
+            last_code = reach_code(static_cast<double>(d) - kPixelSlack - r);
+        }
+        codes[i] = last_code;
+    }
+    return codes;
 }
 
 }  // namespace
@@ -128,6 +186,17 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
         grid->integral = map_.integral().data();
     }
     grid->uncertified = uncertified_table(grid->distance, grid->height, grid->width, radius_);
+    grid->reach = reach_codes(grid->distance, grid->height, grid->width, radius_);
+    grid->obstacle_words = (static_cast<std::size_t>(map_.width()) + 63) / 64;
+    grid->obstacle_bits.assign(grid->obstacle_words * static_cast<std::size_t>(map_.height()), 0);
+    const std::int32_t* labels = map_.labels().data();
+    for (std::size_t y = 0; y < static_cast<std::size_t>(map_.height()); ++y) {
+        std::uint64_t* words = grid->obstacle_bits.data() + y * grid->obstacle_words;
+        const std::int32_t* row = labels + y * static_cast<std::size_t>(map_.width());
+        for (std::size_t x = 0; x < static_cast<std::size_t>(map_.width()); ++x) {
+            words[x / 64] |= static_cast<std::uint64_t>(row[x] != 0) << (x % 64);
+        }
+    }
     grid_ = std::move(grid);
 }
 
@@ -336,9 +405,8 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     const CountGrid& grid = *grid_;
     const int H = grid.height, W = grid.width;
     const double r = radius_;
-    const float* distance = grid.distance;
     const std::int32_t* integral = grid.integral;
-    const std::int32_t* uncertified = grid.uncertified.data();
+    const std::uint16_t* uncertified = grid.uncertified.data();
     const auto stride = static_cast<std::ptrdiff_t>(W) + 1;
     auto box_count = [stride](const std::int32_t* table, int y0, int y1, int x0, int x1) {
         const std::int32_t* top = table + y0 * stride;
@@ -355,21 +423,28 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         const int x1 = std::min(W - 1, static_cast<int>(std::max(a.x(), b.x()) + (0.5 + kHair)));
         const int y0 = std::max(0, static_cast<int>(std::min(a.y(), b.y()) + (0.5 - kHair)));
         const int y1 = std::min(H - 1, static_cast<int>(std::max(a.y(), b.y()) + (0.5 + kHair)));
-        return box_count(uncertified, y0, y1, x0, x1) == 0;
+        // The table's sums are modulo 2^16: larger boxes are left to shorter probes.
+        if (static_cast<std::int64_t>(x1 - x0 + 1) * (y1 - y0 + 1) >= 65536) return false;
+        const std::uint16_t* top = uncertified + y0 * stride;
+        const std::uint16_t* bottom = uncertified + (y1 + 1) * stride;
+        return static_cast<std::uint16_t>(bottom[x1 + 1] - bottom[x0] - top[x1 + 1] + top[x0]) == 0;
     };
     // Any pixel within half a pixel per axis of q gives a valid bound, so q is rounded the
     // cheap way (q lies in the map, so q + 0.5 > 0 and truncation is floor).
-    auto clearance_bound = [&](const Vec2& q) {
+    static const std::array<double, 256> levels = reach_levels();
+    const std::uint8_t* reach = grid.reach.data();
+    auto reach_at = [&](const Vec2& q) {
         const auto x = static_cast<std::ptrdiff_t>(q.x() + 0.5);
         const auto y = static_cast<std::ptrdiff_t>(q.y() + 0.5);
-        return static_cast<double>(distance[y * W + x]) - kPixelSlack;
+        return reach[y * W + x];
     };
     // With no obstacle pixel allowed, one whose centre is surely within r of a point on the
     // path settles it: D(round(q)) + kPixelSlack <= r puts that pixel in the region.
     const bool any_touch_decides = limit == 0;
 
     // 1. Walk each segment over the distance map (sphere tracing). Around a point q every
-    //    point closer than clearance_bound(q) - r keeps its safety disc off obstacles, so
+    //    point closer than the free reach D(round(q)) - kPixelSlack - r (its lower bound in
+    //    grid.reach) keeps its safety disc off obstacles, so
     //    that stretch is certified clear and skipped. Runs that cannot be certified become
     //    capsules to count exactly. Obstacle pixels of the region all lie in those.
     ws.capsules_.clear();
@@ -379,7 +454,7 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         const Vec2 d = p1 - p0;
         const double len = d.norm();
         if (len == 0.0) {
-            if (clearance_bound(p0) <= r) {
+            if (reach_at(p0) < kReachFirstCertified) {
                 ws.capsules_.push_back(make_capsule(p0, p0, p0, p0, r, H, W));
             }
             continue;
@@ -401,8 +476,9 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         };
         while (t < len) {
             const Vec2 q = p0 + (t / len) * d;
-            const double free_reach = clearance_bound(q) - r;
-            if (free_reach >= kMinCertifiedStep) {
+            const std::uint8_t code = reach_at(q);
+            if (code >= kReachFirstCertified) {
+                const double free_reach = levels[code];
                 if (run_start >= 0.0 && run_end < 0.0) run_end = t;
                 if (free_reach < probe) {
                     const double to = std::min(len, t + probe);
@@ -415,7 +491,7 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
                 }
                 t += free_reach;
             } else {
-                if (any_touch_decides && free_reach + 2.0 * kPixelSlack <= 0.0) return 1;
+                if (any_touch_decides && code == kReachTouching) return 1;
                 if (run_start >= 0.0 && run_end >= 0.0) {
                     if (t - run_end < max_gap) {
                         run_end = -1.0;  // bridge the gap
@@ -513,8 +589,7 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
 
 bool FitnessEvaluator::any_vertex_on_obstacle(const Eigen::Ref<const PathPoints>& path) const {
     for (Eigen::Index i = 0; i < path.rows(); ++i) {
-        if (map_.occupied(static_cast<int>(pixel_round(path(i, 0))),
-                          static_cast<int>(pixel_round(path(i, 1))))) {
+        if (obstacle_at(pixel_round(path(i, 0)), pixel_round(path(i, 1)))) {
             return true;
         }
     }
@@ -531,7 +606,7 @@ double FitnessEvaluator::vertex_extra(const Eigen::Ref<const PathPoints>& path,
     const Eigen::Index n = path.rows();
     for (Eigen::Index i = 0; i < n; ++i) {
         const long px = pixel_round(path(i, 0)), py = pixel_round(path(i, 1));
-        if (map_.occupied(static_cast<int>(px), static_cast<int>(py))) {
+        if (obstacle_at(px, py)) {
             pixels.push_back({px, py, i});
         }
     }

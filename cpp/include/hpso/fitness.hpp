@@ -149,8 +149,16 @@ class FitnessEvaluator {
         const std::int32_t* row_prefix = nullptr;  //!< as ObstacleMap::row_prefix()
         const std::int32_t* integral = nullptr;    //!< as ObstacleMap::integral()
         //! Summed-area table, as integral(), of the pixels whose distance does not certify
-        //! the safety disc of every point rounding to them clear (see fitness.cpp).
-        std::vector<std::int32_t> uncertified;
+        //! the safety disc of every point rounding to them clear (see fitness.cpp), modulo
+        //! 2^16 (exact for boxes of fewer than 2^16 pixels).
+        std::vector<std::uint16_t> uncertified;
+        //! Per pixel, one byte coding a lower bound of the free reach D - sqrt(1/2) - r of
+        //! the points rounding to it (fitness.cpp's reach_code).
+        std::vector<std::uint8_t> reach;
+        //! The map's obstacle pixels (not framed) as bits, row-major, `obstacle_words` 64-bit
+        //! words per row: the vertices' lookups of eq. 16 from a few kilobytes.
+        std::vector<std::uint64_t> obstacle_bits;
+        std::size_t obstacle_words = 0;
         std::vector<float> framed_distance;  //!< the storage behind the pointers when framed
         std::vector<std::int32_t> framed_row_prefix, framed_integral;
     };
@@ -169,6 +177,12 @@ class FitnessEvaluator {
     //! of its capsule.
     [[nodiscard]] double vertex_extra(const Eigen::Ref<const PathPoints>& path,
                                       FitnessWorkspace& workspace) const;
+    //! Whether map pixel (x, y), inside the map, is an obstacle pixel (ObstacleMap::occupied).
+    [[nodiscard]] bool obstacle_at(long x, long y) const {
+        const auto bit = static_cast<std::size_t>(x);
+        return (grid_->obstacle_bits[static_cast<std::size_t>(y) * grid_->obstacle_words + bit / 64] >>
+                (bit % 64)) & 1u;
+    }
     //! Whether any vertex lies on an obstacle pixel (vertex_extra() > 0 or T counts it).
     [[nodiscard]] bool any_vertex_on_obstacle(const Eigen::Ref<const PathPoints>& path) const;
     //! Eq. 17 from T and D.
