@@ -283,6 +283,8 @@ constexpr double kBoxSlack = 1e-6;
 constexpr double kSpanSlack = 1e-9;
 // The shortest stretch (pixels) the box test beside an obstacle keeps trying after failures.
 constexpr double kLeastProbe = 1.0;
+// The most points per segment that the search for a sure touch looks up.
+constexpr double kMostScanPoints = 32.0;
 
 using Capsule = FitnessWorkspace::Capsule;
 using RowSpan = FitnessWorkspace::RowSpan;
@@ -441,6 +443,26 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     // With no obstacle pixel allowed, one whose centre is surely within r of a point on the
     // path settles it: D(round(q)) + kPixelSlack <= r puts that pixel in the region.
     const bool any_touch_decides = limit == 0;
+    // Most paths that may touch nothing do touch, somewhere inside a segment (a particle
+    // whose best is collision free, moved into an obstacle's reach). Points every r pixels
+    // along the path (at most kMostScanPoints per segment) find most such sure touches with
+    // lookups independent of each other, before the sphere tracing's chain of dependent ones.
+    if (any_touch_decides) {
+        const Eigen::Index n = path.rows();
+        bool touches = reach_at(path.row(n - 1).transpose()) == kReachTouching;
+        for (Eigen::Index j = 0; j + 1 < n; ++j) {
+            const Vec2 p0 = path.row(j).transpose();
+            const Vec2 d = path.row(j + 1).transpose() - p0;
+            const double len = d.norm();
+            const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
+            const int count = std::max(1, static_cast<int>(points));
+            const double step = 1.0 / count;
+            for (int k = 0; k < count; ++k) {
+                touches |= reach_at(p0 + (k * step) * d) == kReachTouching;
+            }
+        }
+        if (touches) return 1;
+    }
 
     // 1. Walk each segment over the distance map (sphere tracing). Around a point q every
     //    point closer than the free reach D(round(q)) - kPixelSlack - r (its lower bound in
