@@ -366,3 +366,65 @@ TEST_CASE("paths grazing a wall or the edge at sub-pixel margins match the brute
     CHECK(touching > 50);
     CHECK(clear > 50);
 }
+
+TEST_CASE("wide safety regions on both edge rules: counts, lazy scores and verdicts match the brute force") {
+    // Safety widths up to 48 px on maps of thin walls and specks, paths of 8 vertices that
+    // cross walls inside their segments or pass them at small margins, the edge an obstacle
+    // (the brute force on the framed map) and free: the one-byte free reach, the 16-bit box
+    // certificates and the scan for a sure touch must leave T and every verdict exact.
+    Rng rng{4242};
+    int touching = 0, clear = 0;
+    FitnessWorkspace ws;
+    for (int m = 0; m < 24; ++m) {
+        const int h = 60 + static_cast<int>(rng.uniform() * 70);
+        const int w = 60 + static_cast<int>(rng.uniform() * 70);
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 4; ++k) {
+            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
+            const bool tall = rng.uniform() < 0.5;
+            const int long_side = 1 + static_cast<int>(rng.uniform() * 40);
+            const int short_side = 1 + static_cast<int>(rng.uniform() * 3);
+            rects.push_back({x0, y0, std::min(w, x0 + (tall ? short_side : long_side)),
+                             std::min(h, y0 + (tall ? long_side : short_side))});
+        }
+        const double safety = m < 4 ? 0.5 + rng.uniform() * 2.0 : 2.0 + rng.uniform() * 46.0;
+        const MapEdge edge = m % 2 == 0 ? MapEdge::Obstacle : MapEdge::Free;
+        const ObstacleMap map = map_with(h, w, rects, edge);
+        const int frame = edge == MapEdge::Obstacle ? static_cast<int>(std::ceil(safety / 2.0)) + 1 : 0;
+        std::vector<hpso::test::Rect> framed;
+        for (const auto& r : rects) framed.push_back({r.x0 + frame, r.y0 + frame, r.x1 + frame, r.y1 + frame});
+        if (frame > 0) {
+            framed.push_back({0, 0, w + 2 * frame, frame});
+            framed.push_back({0, frame + h, w + 2 * frame, h + 2 * frame});
+            framed.push_back({0, 0, frame, h + 2 * frame});
+            framed.push_back({frame + w, 0, w + 2 * frame, h + 2 * frame});
+        }
+        const ObstacleMap reference = map_with(h + 2 * frame, w + 2 * frame, framed);
+        const FitnessEvaluator eval(map, safety);
+        for (int p = 0; p < 10; ++p) {
+            PathPoints path(8, 2);
+            for (int i = 0; i < 8; ++i) path.row(i) << rng.uniform() * (w - 1), rng.uniform() * (h - 1);
+            if (p % 3 == 0) {  // along a wall's side at a margin near w / 2
+                const auto& r = rects[static_cast<std::size_t>(p) % rects.size()];
+                const double x = std::clamp(r.x0 - safety / 2.0 + (rng.uniform() - 0.5) * 3.0, 0.0, w - 1.5);
+                for (int i = 0; i < 8; ++i) path.row(i) << x + (i % 2) * rng.uniform() * 0.5, (h - 1) * i / 7.0;
+            }
+            const PathPoints shifted = path.array() + frame;
+            const double expected = brute_force_touch(reference, shifted, safety);
+            CAPTURE(m);
+            CAPTURE(p);
+            CAPTURE(safety);
+            const FitnessResult exact = eval.evaluate(path, ws);
+            REQUIRE(exact.touch == expected);
+            CHECK(eval.collision_free(path, ws) == (expected == 0.0));
+            (expected > 0.0 ? touching : clear) += 1;
+            for (const double t : {-1.0, exact.fitness - 1e-9, exact.fitness, 100.0 * std::exp(-0.5), 400.0}) {
+                const auto lazy = eval.evaluate_if_above(path, eval.threshold(t, 8), ws);
+                REQUIRE(lazy.has_value() == (exact.fitness > t));
+                if (lazy) CHECK(lazy->touch == expected);
+            }
+        }
+    }
+    CHECK(touching > 60);
+    CHECK(clear > 20);
+}
