@@ -464,12 +464,44 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         if (touches) return 1;
     }
 
+    // Each part of the path that is counted exactly: the rows on which its bounding box
+    // holds obstacle pixels (blocks of rows holding none are skipped with the map's
+    // summed-area table, single rows with the row's prefix counts), and on those the
+    // capsule's span, kept for the merge below. Returns the capsule's own count, which
+    // settles the answer as soon as it passes `limit` (the region holds at least those).
+    constexpr int kBlock = 8;
+    auto& spans = ws.row_spans_;
+    spans.clear();
+    auto& run_ends = ws.run_ends_;  // where each capsule's spans end
+    run_ends.clear();
+    const std::int32_t* prefix = grid.row_prefix;
+    auto count_capsule = [&](const Capsule& c) -> std::int64_t {
+        if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) return 0;
+        std::int64_t own = 0;
+        for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
+            const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
+            if (box_count(integral, y0, y1, c.col_lo, c.col_hi) == 0) continue;
+            for (int y = y0; y <= y1; ++y) {
+                const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
+                if (row[c.col_hi + 1] == row[c.col_lo]) continue;
+                int c0 = 0, c1 = 0;
+                if (capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
+                    own += row[c1 + 1] - row[c0];
+                    if (own > limit) return own;  // the rest can only add to it
+                    spans.push_back({y, c0, c1});
+                }
+            }
+        }
+        run_ends.push_back(spans.size());
+        return own;
+    };
+
     // 1. Walk each segment over the distance map (sphere tracing). Around a point q every
     //    point closer than the free reach D(round(q)) - kPixelSlack - r (its lower bound in
     //    grid.reach) keeps its safety disc off obstacles, so
     //    that stretch is certified clear and skipped. Runs that cannot be certified become
-    //    capsules to count exactly. Obstacle pixels of the region all lie in those.
-    ws.capsules_.clear();
+    //    capsules, counted exactly as soon as they close (so that a capsule past the limit
+    //    ends the walk). Obstacle pixels of the region all lie in those.
     const double min_step = std::max(0.5, 0.25 * r);  // stride through uncertified runs
     for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
         const Vec2 p0 = path.row(j).transpose(), p1 = path.row(j + 1).transpose();
@@ -477,7 +509,8 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         const double len = d.norm();
         if (len == 0.0) {
             if (reach_at(p0) < kReachFirstCertified) {
-                ws.capsules_.push_back(make_capsule(p0, p0, p0, p0, r, H, W));
+                const std::int64_t own = count_capsule(make_capsule(p0, p0, p0, p0, r, H, W));
+                if (own > limit) return own;
             }
             continue;
         }
@@ -492,9 +525,10 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         double probe = len;
         double t = 0.0, run_start = -1.0, run_end = -1.0;
         auto close_run = [&](double end) {
-            ws.capsules_.push_back(make_capsule(p0, p1, p0 + (run_start / len) * d,
-                                                p0 + (end / len) * d, r, H, W));
+            const Capsule c = make_capsule(p0, p1, p0 + (run_start / len) * d,
+                                           p0 + (end / len) * d, r, H, W);
             run_start = run_end = -1.0;
+            return count_capsule(c);
         };
         while (t < len) {
             const Vec2 q = p0 + (t / len) * d;
@@ -517,49 +551,23 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
                 if (run_start >= 0.0 && run_end >= 0.0) {
                     if (t - run_end < max_gap) {
                         run_end = -1.0;  // bridge the gap
-                    } else {
-                        close_run(run_end);
+                    } else if (const std::int64_t own = close_run(run_end); own > limit) {
+                        return own;
                     }
                 }
                 if (run_start < 0.0) run_start = t;
                 t += min_step;
             }
         }
-        if (run_start >= 0.0) close_run(run_end >= 0.0 ? run_end : len);
-    }
-    if (ws.capsules_.empty()) return 0;
-
-    // 2. Per capsule: the rows on which its bounding box holds obstacle pixels (blocks of
-    //    rows holding none are skipped with the map's summed-area table, single rows with
-    //    the row's prefix counts), and on those the capsule's span. As soon as one capsule
-    //    alone covers more than `limit` obstacle pixels the answer is settled.
-    constexpr int kBlock = 8;
-    auto& spans = ws.row_spans_;
-    spans.clear();
-    auto& run_ends = ws.run_ends_;  // where each capsule's spans end
-    run_ends.clear();
-    const std::int32_t* prefix = grid.row_prefix;
-    for (const Capsule& c : ws.capsules_) {
-        if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) continue;
-        std::int64_t own = 0;
-        for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
-            const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
-            if (box_count(integral, y0, y1, c.col_lo, c.col_hi) == 0) continue;
-            for (int y = y0; y <= y1; ++y) {
-                const std::int32_t* row = prefix + static_cast<std::ptrdiff_t>(y) * (W + 1);
-                if (row[c.col_hi + 1] == row[c.col_lo]) continue;
-                int c0 = 0, c1 = 0;
-                if (capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
-                    own += row[c1 + 1] - row[c0];
-                    if (own > limit) return own;  // the rest can only add to it
-                    spans.push_back({y, c0, c1});
-                }
+        if (run_start >= 0.0) {
+            if (const std::int64_t own = close_run(run_end >= 0.0 ? run_end : len); own > limit) {
+                return own;
             }
         }
-        run_ends.push_back(spans.size());
     }
+    if (spans.empty()) return 0;
 
-    // 3. Per row, the spans merged so that no pixel counts twice, each counted in O(1). Each
+    // 2. Per row, the spans merged so that no pixel counts twice, each counted in O(1). Each
     //    capsule's spans come in row order, so the capsules' runs are merged, not sorted.
     auto before = [](const RowSpan& p, const RowSpan& q) {
         return p.row != q.row ? p.row < q.row : p.first < q.first;

@@ -81,7 +81,6 @@ class FitnessWorkspace {
 
    private:
     friend class FitnessEvaluator;
-    std::vector<Capsule> capsules_;  // the parts of the path not certified clear
     std::vector<RowSpan> row_spans_, merge_buffer_;
     std::vector<std::size_t> run_ends_;  // the end of each capsule's spans in row_spans_
     std::vector<VertexPixel> vertex_pixels_;  // the vertices on obstacle pixels
