@@ -524,6 +524,9 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
         // the whole segment; it halves after each failure and doubles after each success.
         double probe = len;
         double t = 0.0, run_start = -1.0, run_end = -1.0;
+        // The walk's points p0 + t u (within a few ulps of the segment's, which the margin
+        // in kPixelSlack and the boxes' hair cover): no division on the chain of lookups.
+        const Vec2 u = d / len;
         auto close_run = [&](double end) {
             const Capsule c = make_capsule(p0, p1, p0 + (run_start / len) * d,
                                            p0 + (end / len) * d, r, H, W);
@@ -531,14 +534,14 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
             return count_capsule(c);
         };
         while (t < len) {
-            const Vec2 q = p0 + (t / len) * d;
+            const Vec2 q = p0 + t * u;
             const std::uint8_t code = reach_at(q);
             if (code >= kReachFirstCertified) {
                 const double free_reach = levels[code];
                 if (run_start >= 0.0 && run_end < 0.0) run_end = t;
                 if (free_reach < probe) {
                     const double to = std::min(len, t + probe);
-                    if (stretch_certified(q, p0 + (to / len) * d)) {
+                    if (stretch_certified(q, p0 + to * u)) {
                         t = to;
                         probe *= 2.0;
                         continue;
