@@ -10,7 +10,9 @@ namespace hpso::detail {
 
 void Swarm::step_pso(double w_field) {
     const PsoParams& pso = cfg_.pso;
+    if (w_field > 0.0) prefetch_field(0);
     for (int i = 0; i < M_; ++i) {
+        if (w_field > 0.0 && i + 1 < M_) prefetch_field(i + 1);
         double* xi = x(i);
         const double* vi = v(i);
         const double* li = local_best(i);

@@ -494,6 +494,19 @@ void Swarm::field_term(int i) {
     }
 }
 
+// Asks the cache for the field's vectors at particle i's vertices, which field_term(i) reads
+// next (the field is too large for the core's cache, and these lookups are scattered).
+void Swarm::prefetch_field(int i) {
+    const VectorField& net = ctx_.field().net;
+    const double* p = path(i);
+    for (int j = 0; j + 1 < N_; ++j) {
+        // The pixel that net.sample rounds to.
+        const auto x = static_cast<std::size_t>(std::clamp(p[2 * j], 0.0, net.width - 1.0) + 0.5);
+        const auto y = static_cast<std::size_t>(std::clamp(p[2 * j + 1], 0.0, net.height - 1.0) + 0.5);
+        __builtin_prefetch(net.data.data() + 2 * (y * static_cast<std::size_t>(net.width) + x));
+    }
+}
+
 // V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box.
 void Swarm::apply(int i, const double* alpha_method, double w_field) {
     if (w_field > 0.0) field_term(i);

@@ -203,6 +203,7 @@ class Swarm {
     void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
     void field_term(int i);
+    void prefetch_field(int i);
     void apply(int i, const double* alpha_method, double w_field);
 
     // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp.
