@@ -486,7 +486,9 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
                 if (row[c.col_hi + 1] == row[c.col_lo]) continue;
                 int c0 = 0, c1 = 0;
                 if (capsule_row_span(c, r, static_cast<double>(y), W, c0, c1)) {
-                    own += row[c1 + 1] - row[c0];
+                    const std::int32_t obstacles = row[c1 + 1] - row[c0];
+                    if (obstacles == 0) continue;  // adds no pixel to the union below
+                    own += obstacles;
                     if (own > limit) return own;  // the rest can only add to it
                     spans.push_back({y, c0, c1});
                 }
