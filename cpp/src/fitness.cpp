@@ -504,7 +504,7 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     //    that stretch is certified clear and skipped. Runs that cannot be certified become
     //    capsules, counted exactly as soon as they close (so that a capsule past the limit
     //    ends the walk). Obstacle pixels of the region all lie in those.
-    const double min_step = std::max(0.5, 0.25 * r);  // stride through uncertified runs
+    const double min_step = std::max(0.5, r);  // stride through uncertified runs
     for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
         const Vec2 p0 = path.row(j).transpose(), p1 = path.row(j + 1).transpose();
         const Vec2 d = p1 - p0;
