@@ -85,10 +85,10 @@ constexpr std::uint32_t kReachBinadeBits = (127u - 5u) << 4;  // 2^-5's exponent
 std::uint8_t reach_code(double v) {
     if (v + 2.0 * kPixelSlack <= 0.0) return kReachTouching;
     if (!(v >= kMinCertifiedStep)) return kReachUncertified;
-    float f = static_cast<float>(v);
-    if (static_cast<double>(f) > v) f = std::nextafter(f, 0.0f);
+    const float f = static_cast<float>(v);  // positive: v >= kMinCertifiedStep
     std::uint32_t bits = 0;
     std::memcpy(&bits, &f, sizeof bits);
+    bits -= static_cast<double>(f) > v ? 1u : 0u;  // rounded down: the next float toward 0
     const std::uint32_t top = bits >> 19;  // exponent and the 4 leading mantissa bits
     if (top < kReachBinadeBits) return kReachFirstCertified;
     return static_cast<std::uint8_t>(std::min<std::uint32_t>(255, 3 + (top - kReachBinadeBits)));
@@ -190,11 +190,17 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
     grid->obstacle_words = (static_cast<std::size_t>(map_.width()) + 63) / 64;
     grid->obstacle_bits.assign(grid->obstacle_words * static_cast<std::size_t>(map_.height()), 0);
     const std::int32_t* labels = map_.labels().data();
+    const auto map_width = static_cast<std::size_t>(map_.width());
     for (std::size_t y = 0; y < static_cast<std::size_t>(map_.height()); ++y) {
         std::uint64_t* words = grid->obstacle_bits.data() + y * grid->obstacle_words;
-        const std::int32_t* row = labels + y * static_cast<std::size_t>(map_.width());
-        for (std::size_t x = 0; x < static_cast<std::size_t>(map_.width()); ++x) {
-            words[x / 64] |= static_cast<std::uint64_t>(row[x] != 0) << (x % 64);
+        const std::int32_t* row = labels + y * map_width;
+        for (std::size_t k = 0; k < grid->obstacle_words; ++k) {
+            const std::size_t begin = 64 * k, end = std::min(map_width, begin + 64);
+            std::uint64_t word = 0;
+            for (std::size_t x = begin; x < end; ++x) {
+                word |= static_cast<std::uint64_t>(row[x] != 0) << (x - begin);
+            }
+            words[k] = word;
         }
     }
     grid_ = std::move(grid);
