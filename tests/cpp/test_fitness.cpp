@@ -428,3 +428,46 @@ TEST_CASE("wide safety regions on both edge rules: counts, lazy scores and verdi
     CHECK(touching > 60);
     CHECK(clear > 20);
 }
+
+TEST_CASE("a map whose uncertified pixels pass 2^16: the 16-bit box sums still certify exactly") {
+    // The box certificates' summed-area table wraps modulo 2^16 on this map (most of its
+    // 360 x 300 pixels, framed, lie within w / 2 of an obstacle or the edge); paths through the
+    // gaps between the blocks and across them must still be counted as the brute force does.
+    const int h = 300, w = 360;
+    std::vector<hpso::test::Rect> blocks;
+    for (int by = 0; by < 3; ++by) {
+        for (int bx = 0; bx < 4; ++bx) {
+            blocks.push_back({20 + 90 * bx, 25 + 95 * by, 55 + 90 * bx, 60 + 95 * by});
+        }
+    }
+    const double safety = 40.0;
+    const int frame = static_cast<int>(std::ceil(safety / 2.0)) + 1;
+    std::vector<hpso::test::Rect> framed;
+    for (const auto& r : blocks) framed.push_back({r.x0 + frame, r.y0 + frame, r.x1 + frame, r.y1 + frame});
+    framed.push_back({0, 0, w + 2 * frame, frame});
+    framed.push_back({0, frame + h, w + 2 * frame, h + 2 * frame});
+    framed.push_back({0, 0, frame, h + 2 * frame});
+    framed.push_back({frame + w, 0, w + 2 * frame, h + 2 * frame});
+    const ObstacleMap map = map_with(h, w, blocks, MapEdge::Obstacle);
+    const ObstacleMap reference = map_with(h + 2 * frame, w + 2 * frame, framed);
+    const FitnessEvaluator eval(map, safety);
+    FitnessWorkspace ws;
+    Rng rng{65536};
+    int clear = 0, touching = 0;
+    for (int p = 0; p < 8; ++p) {
+        PathPoints path(8, 2);
+        if (p < 3) {  // down a gap between two columns of blocks, wobbling by a few pixels
+            const double x = 82.0 + 90.0 * p;
+            for (int i = 0; i < 8; ++i) path.row(i) << x + (rng.uniform() - 0.5) * 6.0, 22.0 + 256.0 * i / 7.0;
+        } else {
+            for (int i = 0; i < 8; ++i) path.row(i) << rng.uniform() * (w - 1), rng.uniform() * (h - 1);
+        }
+        const double expected = brute_force_touch(reference, PathPoints(path.array() + frame), safety);
+        CAPTURE(p);
+        CHECK(eval.evaluate(path, ws).touch == expected);
+        CHECK(eval.collision_free(path, ws) == (expected == 0.0));
+        (expected == 0.0 ? clear : touching) += 1;
+    }
+    CHECK(clear >= 2);
+    CHECK(touching >= 4);
+}
