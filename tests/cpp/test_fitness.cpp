@@ -43,6 +43,21 @@ double brute_force_touch(const ObstacleMap& map, const PathPoints& path, double 
     return touch;
 }
 
+// The map of `rects` (height x width) framed by `frame` pixels of obstacle on every side, in
+// the framed pixels: what the brute force counts on when the map's edge is an obstacle.
+ObstacleMap framed_reference(int height, int width, const std::vector<hpso::test::Rect>& rects,
+                             int frame) {
+    std::vector<hpso::test::Rect> framed;
+    for (const auto& r : rects) framed.push_back({r.x0 + frame, r.y0 + frame, r.x1 + frame, r.y1 + frame});
+    if (frame > 0) {
+        framed.push_back({0, 0, width + 2 * frame, frame});
+        framed.push_back({0, frame + height, width + 2 * frame, height + 2 * frame});
+        framed.push_back({0, 0, frame, height + 2 * frame});
+        framed.push_back({frame + width, 0, width + 2 * frame, height + 2 * frame});
+    }
+    return map_with(height + 2 * frame, width + 2 * frame, framed);
+}
+
 }  // namespace
 
 TEST_CASE("a clear straight path: T = 0 and eq. 17's clear branch") {
@@ -391,15 +406,7 @@ TEST_CASE("wide safety regions on both edge rules: counts, lazy scores and verdi
         const MapEdge edge = m % 2 == 0 ? MapEdge::Obstacle : MapEdge::Free;
         const ObstacleMap map = map_with(h, w, rects, edge);
         const int frame = edge == MapEdge::Obstacle ? static_cast<int>(std::ceil(safety / 2.0)) + 1 : 0;
-        std::vector<hpso::test::Rect> framed;
-        for (const auto& r : rects) framed.push_back({r.x0 + frame, r.y0 + frame, r.x1 + frame, r.y1 + frame});
-        if (frame > 0) {
-            framed.push_back({0, 0, w + 2 * frame, frame});
-            framed.push_back({0, frame + h, w + 2 * frame, h + 2 * frame});
-            framed.push_back({0, 0, frame, h + 2 * frame});
-            framed.push_back({frame + w, 0, w + 2 * frame, h + 2 * frame});
-        }
-        const ObstacleMap reference = map_with(h + 2 * frame, w + 2 * frame, framed);
+        const ObstacleMap reference = framed_reference(h, w, rects, frame);
         const FitnessEvaluator eval(map, safety);
         for (int p = 0; p < 10; ++p) {
             PathPoints path(8, 2);
@@ -442,14 +449,8 @@ TEST_CASE("a map whose uncertified pixels pass 2^16: the 16-bit box sums still c
     }
     const double safety = 40.0;
     const int frame = static_cast<int>(std::ceil(safety / 2.0)) + 1;
-    std::vector<hpso::test::Rect> framed;
-    for (const auto& r : blocks) framed.push_back({r.x0 + frame, r.y0 + frame, r.x1 + frame, r.y1 + frame});
-    framed.push_back({0, 0, w + 2 * frame, frame});
-    framed.push_back({0, frame + h, w + 2 * frame, h + 2 * frame});
-    framed.push_back({0, 0, frame, h + 2 * frame});
-    framed.push_back({frame + w, 0, w + 2 * frame, h + 2 * frame});
     const ObstacleMap map = map_with(h, w, blocks, MapEdge::Obstacle);
-    const ObstacleMap reference = map_with(h + 2 * frame, w + 2 * frame, framed);
+    const ObstacleMap reference = framed_reference(h, w, blocks, frame);
     const FitnessEvaluator eval(map, safety);
     FitnessWorkspace ws;
     Rng rng{65536};
