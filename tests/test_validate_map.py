@@ -262,3 +262,28 @@ def test_the_loop_stops_re_planning_only_alongside_a_short_finish_line() -> None
     assert _at_finish(short, goal, 0.2) and _at_finish(short, goal + [0.1, -0.3], 0.2)
     assert not _at_finish(short, goal + [0.0, 0.5], 0.2)  # before the line
     assert not _at_finish(short, goal + [0.8, -0.3], 0.2)  # beyond its extension, aside
+
+
+def test_the_camera_maps_no_wall_on_a_ros_maps_goal(shared_dir: Path) -> None:
+    """The first picture of the sandbox's second pair: a pillar's leaning edge, with the walls
+    of the map's unknown cells behind it, gave a wall contact on the (free) goal, so that the
+    loop's every plan found no way to it and it walked straight into the pillar."""
+    pytest.importorskip("pybullet")
+    from hpso_cpp.experiments import world_maps
+    from hpso_cpp.walking import Pose2D
+    from hpso_cpp.walking.camera import CameraConfig, HeadCamera
+    from hpso_cpp.walking.perception import PerceptionConfig, perceive
+    from hpso_cpp.walking.world import FieldWorld
+
+    start, goal = world_maps.ROS_PAIRS["nav2/tb3_sandbox.yaml"][1]
+    loaded = world_maps.request(shared_dir / "data/ros_maps/nav2/tb3_sandbox.yaml", start, goal)
+    problem = loaded.problem
+    ends = np.vstack([np.ravel(problem.start.a), np.ravel(problem.finish.a)])
+    field = field_from_problem(problem, ends, name="sandbox")
+    goal_m = np.mean(field.finish, axis=0)
+    with FieldWorld(field, visuals=False) as world:
+        camera = HeadCamera(world, CameraConfig(renderer="tiny", height_m=1.116))
+        pose = Pose2D(field.start[0], field.start[1], 1.426)  # facing the goal's finish line
+        observation = perceive(camera.render(pose), pose, PerceptionConfig())
+    assert len(observation.contacts) > 100  # the pillars and walls in view are seen
+    assert np.hypot(*(observation.contacts - goal_m).T).min() > 0.2

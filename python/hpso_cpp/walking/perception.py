@@ -29,8 +29,10 @@ Pipeline of :func:`perceive`:
      obstacle pixel above floor, although that point is up in the air; its ray meets the floor
      beyond the obstacle. The vertical line above such a false contact projects onto the same
      leaning image line, beyond the obstacle's top corner. So a contact is kept only when the
-     pixel showing the point ``min_run_fraction x height`` above it (the class's known
-     height) is of the same class, or lies above the image. Everything else is counted in
+     image line from it up to the point ``min_run_fraction x height`` above it (the class's
+     known height), cut at the image's top edge, shows the same class at every row it
+     crosses (the probe pixel alone may land on another obstacle further off, as the walls
+     of a ROS map's unknown cells behind everything do). Everything else is counted in
      :attr:`Observation.rejected`. Measured on a 1.5 m wall at 1 / 2 / 4 m: with the check
      every contact is within 2.8 / 2.6 / 2.1 % of the range of the wall's face (about one
      pixel's footprint); without it the wall ends give contacts up to 0.34 / 0.57 / 0.15 m off.
@@ -330,13 +332,8 @@ def perceive(
     contact, hit = camera.intersect(u[solid], bottom[solid] + edge_below, 0.0)
     truncated = top[solid] == 0
     probe, ahead = camera.project(contact, config.min_run_fraction * heights[solid])
-    probe_u = np.floor(np.nan_to_num(probe[:, 0], nan=-1.0)).astype(np.intp)
-    probe_v = np.floor(np.nan_to_num(probe[:, 1], nan=-1.0)).astype(np.intp)
-    width = class_map.shape[1]
-    inside = (probe_u >= 0) & (probe_u < width) & (probe_v >= 0) & (probe_v < height)
-    probe_class = class_map[np.clip(probe_v, 0, height - 1), np.clip(probe_u, 0, width - 1)]
-    above_image = (probe_v < 0) & (probe_u >= 0) & (probe_u < width)
-    consistent = (inside & (probe_class == run_class[solid])) | above_image
+    base = np.stack([u[solid], bottom[solid] + offset_v], axis=-1)
+    consistent = _upright(class_map, base, probe, run_class[solid], frame.sample_offset)
     if config.min_run_fraction == 0.0:
         consistent[:] = True
     keep = hit & ahead & consistent
@@ -445,6 +442,39 @@ def _class_map(
         grown[:, :-1] |= frame.body_mask[:, 1:]
         class_map[grown] = -1
     return class_map
+
+
+def _upright(
+    class_map: npt.NDArray[np.int16],
+    base: npt.NDArray[np.float64],
+    probe: npt.NDArray[np.float64],
+    run_class: npt.NDArray[np.int16],
+    sample_offset: tuple[float, float],
+) -> npt.NDArray[np.bool_]:
+    """The slanted-side filter's test: the image line from each contact's run pixel ``base``
+    up to its ``probe`` (the point ``min_run_fraction x height`` above the contact), cut at
+    the image's top edge, shows the run's class at every row it crosses. Testing the probe
+    pixel alone would keep a false contact whose probe lands on another obstacle further
+    away (a ROS map's walls of unknown cells fill the top of most pictures)."""
+    height, width = class_map.shape
+    probe = np.where(np.isfinite(probe), probe, base)  # behind the camera: `ahead` drops it
+    offset = np.asarray(sample_offset, dtype=np.float64)
+    span = probe - base
+    # Stop at the image's top edge (half a row above row 0's sample): what lies above it is
+    # not seen.
+    room = base[:, 1] - (offset[1] - 0.5)
+    stop = np.where(span[:, 1] < -1e-12, room / np.maximum(-span[:, 1], 1e-12), 1.0)
+    stop = np.minimum(stop, 1.0)
+    rows = np.maximum(np.ceil(-span[:, 1] * stop), 1.0)  # one sample per row crossed
+    count = int(rows.max()) + 1 if len(rows) else 1
+    t = np.minimum(np.arange(count)[None, :] / rows[:, None], 1.0) * stop[:, None]
+    points = base[:, None, :] + t[..., None] * span[:, None, :] - offset  # pixel indices
+    cols = np.rint(points[..., 0]).astype(np.intp)
+    lines = np.clip(np.rint(points[..., 1]).astype(np.intp), 0, height - 1)
+    inside = (cols >= 0) & (cols < width)
+    shown = class_map[lines, np.clip(cols, 0, width - 1)]
+    upright: npt.NDArray[np.bool_] = np.all(inside & (shown == run_class[:, None]), axis=1)
+    return upright
 
 
 def _clip_to_ring(
