@@ -12,6 +12,7 @@ import pytest
 from conftest import random_map
 from hpso_cpp import _core, fields
 from hpso_cpp.cli import main
+from hpso_cpp.commands.validate_map import START_SCAN
 from hpso_cpp.problems import load_problem, make_problem
 from hpso_cpp.walking.map_field import field_from_problem, merge_boxes
 
@@ -151,10 +152,12 @@ def test_vision_on_a_bitmap_sees_its_boxes(tmp_path: Path) -> None:
     assert record["frame"]["resolution"] == 0.01
     truth, loop = record["rows"]
     assert truth["label"] == "ground-truth map" and truth["success_rate"] == 1.0
-    # The head camera segments the boxes as walls: the loop's map holds the wall it passed.
+    # The head camera segments the boxes as walls: the loop's map holds the wall it passed,
+    # seen from the start by the look round (so the first plan already goes round it).
     assert loop["label"] == "camera loop" and loop["trials"] == 1
-    assert loop["map_iou"] > 0.3 and loop["replans"] >= 1
-    assert code == (0 if loop["success_rate"] == 1.0 else 1)
+    assert loop["map_iou"] > 0.3 and loop["success_rate"] == 1.0
+    assert record["loop_config"]["start_scan"] == START_SCAN
+    assert code == 0
 
 
 def test_the_navigator_needs_a_fira_finish_line(

@@ -15,6 +15,7 @@ from hpso_cpp.cli import main  # noqa: E402
 from hpso_cpp.fields import Field, FieldObstacle  # noqa: E402
 from hpso_cpp.walking.gait import Pose2D  # noqa: E402
 from hpso_cpp.walking.loop import (  # noqa: E402
+    NO_WAY_NOTE,
     LoopConfig,
     OraclePerception,
     ViewGeometry,
@@ -248,3 +249,26 @@ def test_cli_validate_vision_writes_its_json(tmp_path, capsys):
     assert record["loop_config"]["perception"] == "oracle"
     assert record["loop_config"]["planner_config"] == record["planner_config"]
     assert main(["validate", str(field_file), "--vision", "--oracle", "--noise", "2"]) == 2
+
+
+def test_a_plan_with_no_way_on_the_mapped_ground_is_not_walked() -> None:
+    """A wall across the whole field ahead: the first view maps it and the reachability check
+    refuses the plan. The robot stops at the start with the refusal in its plan log rather
+    than walk the straight line that the refused plan returns into the wall."""
+    field = small_field(box("wall", 0.0, 1.9, 2.0, 2.0))
+    result = run_loop_trial(field, oracle(), seed=1)
+    assert result.reason == "no_steps", result.trial.detail
+    assert result.plans[0].note.startswith(NO_WAY_NOTE)
+    assert not result.plans[0].adopted
+
+
+def test_the_start_scan_sees_a_wall_in_the_blind_zone() -> None:
+    """A wall 0.45 m ahead of the start, nearer than the camera's view reaches down: without
+    the start scan it is never seen and the robot walks into it; the scan's views with the
+    head tilted down map it, and the robot walks round it."""
+    near = small_field(box("wall", 0.55, 2.25, 1.45, 2.35))
+    blind = run_loop_trial(near, oracle(), seed=1)
+    assert blind.reason == "contact"
+    scanned = run_loop_trial(near, oracle(start_scan=8), seed=1)
+    assert scanned.success, scanned.trial.detail
+    assert scanned.frames == scanned.trial.steps + 1 + 8  # the scan, the start, each step

@@ -9,7 +9,10 @@ from hpso_cpp import _checks, _core
 from hpso_cpp.fields import DEFAULT_RESOLUTION
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from hpso_cpp.fields import Field
+    from hpso_cpp.walking.loop import VisionTrialResult
 
 from hpso_cpp.commands.common import (
     CliError,
@@ -88,10 +91,11 @@ def _command_validate_vision(
     seed: int,
     resolution: float,
     about: dict[str, Any] | None = None,
+    start_scan: int = 0,
 ) -> int:
     """``hpso validate --vision``: the closed loop next to ground-truth-map validation, on
     rasters of ``resolution`` metres per pixel; ``about``: more entries of the JSON record
-    (a bitmap's source, frame and world)."""
+    (a bitmap's source, frame and world); ``start_scan``: :class:`LoopConfig`'s."""
     from hpso_cpp.provenance import plain
     from hpso_cpp.walking.loop import LoopConfig
     from hpso_cpp.walking.vision_batch import compare_validation
@@ -110,6 +114,7 @@ def _command_validate_vision(
         noise_sigma=args.noise,
         lighting_gain=args.lighting,
         pitch_error_deg=args.pitch_error,
+        start_scan=start_scan,
     )
     side = compare_validation(
         field,
@@ -132,10 +137,27 @@ def _command_validate_vision(
     print(side.table())
     batch = side.loops[0][1]
     print(batch.report())
+    _report_no_way(batch.trials, mode)
     if args.json:
         record = _run_record(seed, planner_config) | {"loop_config": plain(loop)} | (about or {})
         _write_json(args.json, record | side.to_dict(), "result")
     return 0 if batch.success_rate >= args.min_success else 1
+
+
+def _report_no_way(trials: Sequence[VisionTrialResult], mode: str) -> None:
+    """Says which trials stopped because the reachability check found no way on the map
+    the robot had made (the loop never walks such a plan), and where."""
+    from hpso_cpp.walking.loop import NO_WAY_NOTE
+
+    for trial in trials:
+        refused = [event for event in trial.plans if event.note.startswith(NO_WAY_NOTE)]
+        if refused:
+            print(
+                f"seed {trial.seed}: stopped after {refused[-1].step} steps, {refused[-1].note}: "
+                f"the {mode} loop's map closes every way to the goal there (on a map the "
+                "oracle loop crosses, the likely cause: obstacles the camera maps a few "
+                "centimetres wider than they are close a gap with less to spare)"
+            )
 
 
 def render_first_trial(

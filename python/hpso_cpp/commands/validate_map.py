@@ -25,6 +25,11 @@ from hpso_cpp.commands.common import (
     load_field,
 )
 
+#: Headings of the camera loop's look round at the start of a bitmap map (LoopConfig's
+#: start_scan): the start heading faces the finish line's normal, and a start pose chosen
+#: on a map may have a wall beside or behind it, or in the blind zone in front of its feet.
+START_SCAN = 8
+
 
 def _plan(
     args: argparse.Namespace,
@@ -146,7 +151,9 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
             "safety_width_m": problem.safety_width * resolution,
             "past_the_goal": overrun,
         }
-        return _command_validate_vision(args, field, preset, seed, resolution, about)
+        return _command_validate_vision(
+            args, field, preset, seed, resolution, about, start_scan=START_SCAN
+        )
     path_m = paths_to_field(path, resolution)
     batch = run_batch(
         field,

@@ -35,7 +35,13 @@ whose path touches the map's obstacles is adopted only when the current path is 
 (a blocked path is no better); otherwise the current path is kept. A new plan also replaces a
 clear current path only when it is shorter than :data:`ADOPT_RATIO` times what remains of the
 current one, so that plans with fresh seeds do not make the robot swing between two detours of
-about the same length. Each plan is logged as a :class:`PlanEvent`.
+about the same length. A plan that the reachability check refuses on the ground map (no chain
+of cells clear by w / 2 joins the robot to the finish there) has no path to walk: the robot
+stops where it stands, and the trial ends short of the finish (:data:`NO_WAY_NOTE`). Each plan
+is logged as a :class:`PlanEvent`.
+
+On maps other than FIRA fields (``LoopConfig.start_scan``) the robot first looks round at the
+ground near its start, since it may start beside a wall it does not face.
 
 Contacts, falls, the time limit and the end zone are checked as in
 :func:`hpso_cpp.walking.trial.run_trial`, on the whole executed walk after it ended (the
@@ -88,9 +94,11 @@ from hpso_cpp.walking.trial import (
 
 __all__ = [
     "ADOPT_RATIO",
+    "NO_WAY_NOTE",
     "ON_CHANGE_MODES",
     "PERCEPTION_MODES",
     "PLANS_PER_SEED",
+    "SCAN_HEAD_PITCH_DEG",
     "CameraPerception",
     "LoopConfig",
     "OraclePerception",
@@ -108,6 +116,15 @@ PERCEPTION_MODES = ("oracle", "camera")
 ON_CHANGE_MODES = ("blocked", "any", "never")
 #: Plan ``i`` of trial seed ``s`` uses planner seed ``s * PLANS_PER_SEED + i``.
 PLANS_PER_SEED = 1000
+
+#: The note of a plan that the reachability check refused on the ground map: no chain of
+#: cells clear by w / 2 joins the robot to the finish there. The robot stops (a straight
+#: line through what it mapped is no path to walk); the trial ends short of the finish.
+NO_WAY_NOTE = "no way on the mapped ground"
+
+#: How much further down than its mounting the head tilts in the start scan (degrees): the
+#: default camera (35 degrees, 1.1 m up) then sees the floor from 0.15 m in front of it.
+SCAN_HEAD_PITCH_DEG = 25.0
 
 _BLOCK_TOLERANCE_PX = 1.0  # a path is blocked when it comes this much inside a clearance
 #: A re-plan replaces a clear current path only when it is shorter than this fraction of what
@@ -160,6 +177,16 @@ class LoopConfig(ConfigDict):
         in degrees); the oracle takes none of them.
     tick_hz, clearance_hz, time_limit : float
         As in :func:`hpso_cpp.walking.trial.run_trial`.
+    start_scan : int
+        Before the first plan, look round from the start in this many headings evenly
+        spaced, the head tilted :data:`SCAN_HEAD_PITCH_DEG` further down, at the ground
+        within about 1.5 m (0: only the view in the start heading). Only the near ground:
+        what the views mapped further off, where a pixel spans centimetres, could close a
+        gap that the walk's own nearer views would find open. The robot turns on the spot for it
+        before its run's clock starts; the turn is not stepped, so it costs no simulated
+        time and is not checked for contacts. On a FIRA field the robot starts facing the
+        finish with nothing near; on other maps it may start beside a wall it does not face
+        or that lies in the blind zone in front of its feet, which nothing else shows it.
     """
 
     perception: str = "oracle"
@@ -177,10 +204,12 @@ class LoopConfig(ConfigDict):
     tick_hz: float = MIN_TICK_HZ
     clearance_hz: float = 10.0
     time_limit: float = TIME_LIMIT
+    start_scan: int = 0
 
     def __post_init__(self) -> None:
         _choice(self.perception, "perception", PERCEPTION_MODES)
         _checks.count(self.replan_every, "replan_every", 0)
+        _checks.count(self.start_scan, "start_scan", 0)
         _choice(self.on_change, "on_change", ON_CHANGE_MODES)
         if not isinstance(self.skip_unchanged, bool):
             raise TypeError(
@@ -450,6 +479,9 @@ class _Planner:
             resolution=self.resolution,
         )
         result = plan(context(problem), self.config.planner_config, self.config.planner, seed)
+        if result.status == _core.PlanStatus.NO_WAY:
+            where = str(result.reach.name).lower() if result.reach is not None else "apart"
+            return None, False, shifted, f"{NO_WAY_NOTE} ({where})"
         path = paths_to_field(np.asarray(result.path), self.resolution)
         if shifted:
             path = np.vstack([believed_m[None, :], path])
@@ -635,6 +667,8 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
                 adopt, note = False, "the new plan touches obstacles; the current path is clear"
             elif clear and _length(path) >= ADOPT_RATIO * _remaining(current, progress, here):
                 adopt, note = False, "the current path is clear and not much longer"
+        if note.startswith(NO_WAY_NOTE):
+            follower = None  # stop: every way on the map is closed
         if path is not None and adopt:
             follower = PathFollower(path, preset, finish=field.finish)
             current = path
@@ -644,6 +678,10 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
         planning_ms += elapsed
         events.append(PlanEvent(step, trigger, plan_seed, adopt, free, shifted, elapsed, note))
 
+    for k in range(config.start_scan):
+        turn = 2.0 * math.pi * k / config.start_scan
+        turned = [Pose2D(p.x, p.y, p.heading + turn) for p in (true_pose, believed())]
+        perception.observe(turned[0], turned[1], SCAN_HEAD_PITCH_DEG)
     perception.observe(true_pose, believed())
     replan(0, "initial")
     outcomes: list[StepOutcome] = []

@@ -134,7 +134,9 @@ class _Perception(Protocol):
     vision_ms: float
     frames: int
 
-    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool: ...
+    def observe(
+        self, true_pose: Pose2D, believed_pose: Pose2D, head_pitch_deg: float = 0.0
+    ) -> bool: ...
 
     def occupancy(self) -> npt.NDArray[np.uint8]: ...
 
@@ -181,12 +183,19 @@ class OraclePerception:
         self.vision_ms = 0.0
         self.frames = 0
 
-    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool:
-        """Map the footprint seen from the true pose; True when the occupancy changed."""
+    def observe(
+        self, true_pose: Pose2D, believed_pose: Pose2D, head_pitch_deg: float = 0.0
+    ) -> bool:
+        """Map the footprint seen from the true pose (the head tilted ``head_pitch_deg``
+        further down); True when the occupancy changed."""
         import cv2
 
         started = time.perf_counter()
-        polygon = view_footprint(true_pose, self.geometry)
+        geometry = self.geometry
+        if head_pitch_deg:
+            pitch = geometry.pitch_deg + head_pitch_deg
+            geometry = dataclasses.replace(geometry, pitch_deg=pitch)
+        polygon = view_footprint(true_pose, geometry)
         pixels = np.round(self.field.to_pixels(polygon, self.resolution)).astype(np.int32)
         cv2.fillPoly(self._seen, [pixels.reshape(-1, 1, 2)], 1)
         occupancy = self._truth & self._seen
@@ -263,9 +272,12 @@ class CameraPerception:
         self.vision_ms = 0.0
         self.frames = 0
 
-    def observe(self, true_pose: Pose2D, believed_pose: Pose2D) -> bool:
-        """Pose the body standing at the true pose, render from there, perceive with the
-        believed pose and update the map."""
+    def observe(
+        self, true_pose: Pose2D, believed_pose: Pose2D, head_pitch_deg: float = 0.0
+    ) -> bool:
+        """Pose the body standing at the true pose, render from there (the head tilted
+        ``head_pitch_deg`` further down), perceive with the believed pose and update the
+        map."""
         started = time.perf_counter()
         humanoid = self.session.humanoid
         humanoid.pose(
@@ -274,7 +286,7 @@ class CameraPerception:
             humanoid.cycle.step_start_phase,
             float(humanoid.amplitudes([0.0])[0]),
         )
-        frame = self.camera.render(true_pose)
+        frame = self.camera.render(true_pose, head_pitch_deg)
         rendered = time.perf_counter()
         observation = self._perceive(frame, believed_pose, self.config, self.rng)
         changed = bool(self.map.update(observation))
