@@ -180,7 +180,7 @@ class LoopConfig(ConfigDict):
     start_scan : int
         Before the first plan, look round from the start in this many headings evenly
         spaced, the head tilted :data:`SCAN_HEAD_PITCH_DEG` further down, at the ground
-        within about 1.5 m (0: only the view in the start heading). Only the near ground:
+        within about 1.9 m (0: only the view in the start heading). Only the near ground:
         what the views mapped further off, where a pixel spans centimetres, could close a
         gap that the walk's own nearer views would find open. The robot turns on the spot for it
         before its run's clock starts; the turn is not stepped, so it costs no simulated
