@@ -66,8 +66,8 @@ def main_cli() -> None:
                 camera, camera_s = _validate(loop, out)
                 cells = [
                     _rate(walked["walking"]),
-                    _rate(oracle["rows"][1]),
-                    _rate(camera["rows"][1]),
+                    _rate(oracle["rows"][1]) + _no_way(oracle),
+                    _rate(camera["rows"][1]) + _no_way(camera),
                 ]
                 print(
                     f"| {path.parent.name}/{path.name} | {start} -> {goal} | "
@@ -84,6 +84,17 @@ def _rate(summary: dict[str, Any]) -> str:
     reasons = {k: v for k, v in summary.get("reasons", {}).items() if k != "success"}
     failures = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
     return f"{summary['successes']}/{summary['trials']}" + (f" ({failures})" if failures else "")
+
+
+def _no_way(record: dict[str, Any]) -> str:
+    """How many loop trials stopped on a plan refused on their own map (the loop's note)."""
+    from hpso_cpp.walking.loop import NO_WAY_NOTE
+
+    trials = next(iter(record["loops"].values()))["trials"]
+    stopped = sum(
+        any(event["note"].startswith(NO_WAY_NOTE) for event in trial["plans"]) for trial in trials
+    )
+    return f" ({NO_WAY_NOTE}: {stopped})" if stopped else ""
 
 
 if __name__ == "__main__":
