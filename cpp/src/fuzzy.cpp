@@ -10,6 +10,7 @@
 #include "hpso/fuzzy.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -112,17 +113,31 @@ double swarm_spread(const double* positions, int particles, int coordinates) {
     // across particles. Two passes (mean, then squared deviations) for accuracy. A
     // non-finite position makes the sum non-finite; only then are the positions searched
     // for the culprit.
+    // The coordinates go in blocks, each sum over the particles in particle order as for one
+    // coordinate alone, while the inner loops run across a block's coordinates (whole
+    // vectors, positions read row by row).
+    constexpr std::size_t kBlock = 16;
+    std::array<double, kBlock> mean{}, squares{};
     double spread = 0.0;
-    for (std::size_t c = 0; c < cols; ++c) {
-        double mean = 0.0;
-        for (std::size_t p = 0; p < rows; ++p) mean += positions[p * cols + c];
-        mean /= static_cast<double>(rows);
-        double squares = 0.0;
+    for (std::size_t c0 = 0; c0 < cols; c0 += kBlock) {
+        const std::size_t width = std::min(kBlock, cols - c0);
+        std::fill(mean.begin(), mean.end(), 0.0);
+        std::fill(squares.begin(), squares.end(), 0.0);
         for (std::size_t p = 0; p < rows; ++p) {
-            const double d = positions[p * cols + c] - mean;
-            squares += d * d;
+            const double* row = positions + p * cols + c0;
+            for (std::size_t c = 0; c < width; ++c) mean[c] += row[c];
         }
-        spread += std::sqrt(squares / static_cast<double>(rows));
+        for (std::size_t c = 0; c < width; ++c) mean[c] /= static_cast<double>(rows);
+        for (std::size_t p = 0; p < rows; ++p) {
+            const double* row = positions + p * cols + c0;
+            for (std::size_t c = 0; c < width; ++c) {
+                const double d = row[c] - mean[c];
+                squares[c] += d * d;
+            }
+        }
+        for (std::size_t c = 0; c < width; ++c) {
+            spread += std::sqrt(squares[c] / static_cast<double>(rows));
+        }
     }
     if (!std::isfinite(spread)) {
         for (std::size_t k = 0; k < rows * cols; ++k) {

@@ -162,11 +162,6 @@ bool PlanningContext::field_computed() const {
     return field_->computed.load(std::memory_order_acquire);
 }
 
-Vec2 field_adjustment(const Vec2& q, const Vec2& next, const Vec2& s) {
-    const Vec2 segment = next - q;  // L_{i,j}
-    return segment.norm() * s - segment;  // ||L|| u_{i,j} = ||L|| s - L (eqs. 12-13)
-}
-
 std::uint64_t random_seed() {
     std::random_device device;
     return (static_cast<std::uint64_t>(device()) << 32) ^ static_cast<std::uint64_t>(device());

@@ -84,14 +84,6 @@ Vec2 attraction_direction(const Segment& finish, const Vec2& p) {
     return n == 0.0 ? Vec2::Zero() : Vec2(v / n);
 }
 
-Vec2 VectorField::sample(const Vec2& p) const {
-    // Clamped first, so that far-away or huge coordinates round safely; non-negative then,
-    // so truncating x + 0.5 rounds to the nearest pixel centre.
-    const auto x = static_cast<int>(std::clamp(p.x(), 0.0, width - 1.0) + 0.5);
-    const auto y = static_cast<int>(std::clamp(p.y(), 0.0, height - 1.0) + 0.5);
-    return at(x, y);
-}
-
 namespace {
 
 VectorField zero_field(int height, int width) {

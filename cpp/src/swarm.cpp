@@ -498,18 +498,19 @@ void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_
 void Swarm::field_term(int i) {
     const double* p = path(i);
     const VectorField& net = ctx_.field().net;
-    std::fill(alpha_.begin(), alpha_.end(), 0.0);
-    for (int j = 0; j + 1 < N_; ++j) {
+    alpha_.front() = 0.0;
+    // Vertex j + 1 is a turning point for j + 2 < N: its two coordinates follow the start's.
+    for (int j = 0; j + 2 < N_; ++j) {
         const Vec2 q(p[2 * j], p[2 * j + 1]);
         const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
         const Vec2 move = field_adjustment(q, next, net.sample(q));
-        if (j + 2 < N_) {  // vertex j + 1 is a turning point
-            alpha_[static_cast<std::size_t>(2 * j + 1)] = move.x();
-            alpha_[static_cast<std::size_t>(2 * j + 2)] = move.y();
-        } else {
-            alpha_.back() = move.dot(enc_.finish_direction());
-        }
+        alpha_[static_cast<std::size_t>(2 * j + 1)] = move.x();
+        alpha_[static_cast<std::size_t>(2 * j + 2)] = move.y();
     }
+    const int j = N_ - 2;
+    const Vec2 q(p[2 * j], p[2 * j + 1]);
+    const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
+    alpha_.back() = field_adjustment(q, next, net.sample(q)).dot(enc_.finish_direction());
 }
 
 // Asks the cache for the field's vectors at particle i's vertices, which field_term(i) reads
@@ -525,17 +526,27 @@ void Swarm::prefetch_field(int i) {
     }
 }
 
-// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box.
+// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. One loop
+// per case without a branch inside, so that the compiler runs each on whole vectors.
 void Swarm::apply(int i, const double* alpha_method, double w_field) {
-    if (w_field > 0.0) field_term(i);
     double* xi = x(i);
     double* vi = v(i);
     const double limit = cfg_.velocity_limit;
-    for (int k = 0; k < D_; ++k) {
-        double vk = (1.0 - w_field) * alpha_method[k];
-        if (w_field > 0.0) vk += w_field * alpha_[static_cast<std::size_t>(k)];
-        vi[k] = std::clamp(vk, -limit, limit);
-        xi[k] += vi[k];
+    const double keep = 1.0 - w_field;
+    if (w_field > 0.0) {
+        field_term(i);
+        const double* field = alpha_.data();
+        for (int k = 0; k < D_; ++k) {
+            double vk = keep * alpha_method[k];
+            vk += w_field * field[k];
+            vi[k] = std::clamp(vk, -limit, limit);
+            xi[k] += vi[k];
+        }
+    } else {
+        for (int k = 0; k < D_; ++k) {
+            vi[k] = std::clamp(keep * alpha_method[k], -limit, limit);
+            xi[k] += vi[k];
+        }
     }
     enc_.confine(xi, vi);
 }

@@ -118,6 +118,13 @@ class Encoding {
     // reflected off it (by at most the box's width) and its velocity reversed, or, without
     // reflection, stopped at the wall with no velocity; without v it is stopped at the wall.
     void confine(double* x, double* v) const {
+        // Most moves stay inside: one pass without branches settles those.
+        bool inside = true;
+        for (int k = 0; k < dims_; ++k) {
+            const auto i = static_cast<std::size_t>(k);
+            inside &= x[k] >= lower_[i] && x[k] <= upper_[i];
+        }
+        if (inside) return;
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
             const double lo = lower_[i], hi = upper_[i];

@@ -268,7 +268,10 @@ class PlanningContext {
 
 //! The move eqs. 12-13 give the vertex after q (alpha_pot = ||L|| s - L, L = next - q):
 //! where walking ||L|| from q along the unit field vector s would end, minus where it is.
-[[nodiscard]] Vec2 field_adjustment(const Vec2& q, const Vec2& next, const Vec2& s);
+[[nodiscard]] inline Vec2 field_adjustment(const Vec2& q, const Vec2& next, const Vec2& s) {
+    const Vec2 segment = next - q;  // L_{i,j}
+    return segment.norm() * s - segment;  // ||L|| u_{i,j} = ||L|| s - L (eqs. 12-13)
+}
 
 //! Plans with `method`. Re-entrant: no global state, all randomness from `seed`, so the
 //! same inputs give a bit-identical result (wall times aside) on any thread. Only a time

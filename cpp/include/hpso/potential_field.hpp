@@ -3,6 +3,7 @@
 //! finish line attracts it, and the normalised sum gives a unit direction per pixel.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -75,8 +76,15 @@ struct VectorField {
                                    static_cast<std::size_t>(x));
         return {data[i], data[i + 1]};
     }
-    //! The vector of the pixel containing p (p is clamped to the map first).
-    [[nodiscard]] Vec2 sample(const Vec2& p) const;
+    //! The vector of the pixel containing p (p is clamped to the map first). Inline: the
+    //! swarm's field term samples every vertex of every particle at each step.
+    [[nodiscard]] Vec2 sample(const Vec2& p) const {
+        // Clamped first, so that far-away or huge coordinates round safely; non-negative
+        // then, so truncating x + 0.5 rounds to the nearest pixel centre.
+        const auto x = static_cast<int>(std::clamp(p.x(), 0.0, width - 1.0) + 0.5);
+        const auto y = static_cast<int>(std::clamp(p.y(), 0.0, height - 1.0) + 0.5);
+        return at(x, y);
+    }
 };
 
 //! The summed repulsion of all obstacles, sum_I R_I (eq. 5), per pixel, on bands of rows on
