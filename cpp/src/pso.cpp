@@ -10,9 +10,12 @@ namespace hpso::detail {
 
 void Swarm::step_pso(double w_field) {
     const PsoParams& pso = cfg_.pso;
-    if (w_field > 0.0) prefetch_field(0);
+    // The field's vectors at the next particle's vertices are located (and asked of the
+    // cache) while the current one moves.
+    const VectorField* net = w_field > 0.0 ? &ctx_.field().net : nullptr;
+    if (net) locate_field(0, *net, field_offsets(0));
     for (int i = 0; i < M_; ++i) {
-        if (w_field > 0.0 && i + 1 < M_) prefetch_field(i + 1);
+        if (net && i + 1 < M_) locate_field(i + 1, *net, field_offsets(i + 1));
         double* xi = x(i);
         const double* vi = v(i);
         const double* li = local_best(i);
@@ -28,7 +31,7 @@ void Swarm::step_pso(double w_field) {
             a[k] = pso.inertia * vi[k] + pso.cognitive * phi1 * (li[k] - xi[k]) +
                    pso.social * phi2 * (g[k] - xi[k]);
         }
-        apply(i, a, w_field);
+        apply(i, a, w_field, net ? field_offsets(i) : nullptr);
     }
     for (int i = 0; i < M_; ++i) evaluate(i);
 }

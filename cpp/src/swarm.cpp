@@ -139,6 +139,7 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     swarm_best_.assign(static_cast<std::size_t>(D_), 0.0);
     best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
     alpha_.assign(static_cast<std::size_t>(D_), 0.0);
+    field_offsets_.assign(2 * static_cast<std::size_t>(N_ - 1), 0);
     order_.resize(static_cast<std::size_t>(M_));
     turning_points_.resize(static_cast<std::size_t>(N_ - 2));
     mass_.assign(static_cast<std::size_t>(M_), 0.0);
@@ -493,48 +494,53 @@ void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_
     }
 }
 
-// alpha_pot of eqs. 12-13 for particle i into alpha_ (coordinates of its D-vector). The
-// start vertex gets none; the end vertex keeps the component along the finish line.
-void Swarm::field_term(int i) {
+// alpha_pot of eqs. 12-13 for particle i into alpha_ (coordinates of its D-vector), from
+// the field's vectors at `offsets` (locate_field's). The start vertex gets none; the end
+// vertex keeps the component along the finish line.
+void Swarm::field_term(int i, const VectorField& net, const std::size_t* offsets) {
     const double* p = path(i);
-    const VectorField& net = ctx_.field().net;
     alpha_.front() = 0.0;
     // Vertex j + 1 is a turning point for j + 2 < N: its two coordinates follow the start's.
     for (int j = 0; j + 2 < N_; ++j) {
         const Vec2 q(p[2 * j], p[2 * j + 1]);
         const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
-        const Vec2 move = field_adjustment(q, next, net.sample(q));
+        const Vec2 move = field_adjustment(q, next, net.value(offsets[j]));
         alpha_[static_cast<std::size_t>(2 * j + 1)] = move.x();
         alpha_[static_cast<std::size_t>(2 * j + 2)] = move.y();
     }
     const int j = N_ - 2;
     const Vec2 q(p[2 * j], p[2 * j + 1]);
     const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
-    alpha_.back() = field_adjustment(q, next, net.sample(q)).dot(enc_.finish_direction());
+    alpha_.back() = field_adjustment(q, next, net.value(offsets[j])).dot(enc_.finish_direction());
 }
 
-// Asks the cache for the field's vectors at particle i's vertices, which field_term(i) reads
-// next (the field is too large for the core's cache, and these lookups are scattered).
-void Swarm::prefetch_field(int i) {
-    const VectorField& net = ctx_.field().net;
+// Where net.sample reads the field at particle i's vertices but the last, into `offsets`,
+// and asks the cache for those vectors (the field is too large for the core's cache, and
+// these lookups are scattered), so that field_term(i) finds them.
+void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
     const double* p = path(i);
     for (int j = 0; j + 1 < N_; ++j) {
-        // The pixel that net.sample rounds to.
-        const auto x = static_cast<std::size_t>(std::clamp(p[2 * j], 0.0, net.width - 1.0) + 0.5);
-        const auto y = static_cast<std::size_t>(std::clamp(p[2 * j + 1], 0.0, net.height - 1.0) + 0.5);
-        __builtin_prefetch(net.data.data() + 2 * (y * static_cast<std::size_t>(net.width) + x));
+        offsets[j] = net.sample_offset(Vec2(p[2 * j], p[2 * j + 1]));
+        __builtin_prefetch(net.data.data() + offsets[j]);
     }
 }
 
 // V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. One loop
 // per case without a branch inside, so that the compiler runs each on whole vectors.
-void Swarm::apply(int i, const double* alpha_method, double w_field) {
+// `field_offsets`: locate_field's for particle i, or nothing to locate them here.
+void Swarm::apply(int i, const double* alpha_method, double w_field,
+                  const std::size_t* field_offsets) {
     double* xi = x(i);
     double* vi = v(i);
     const double limit = cfg_.velocity_limit;
     const double keep = 1.0 - w_field;
     if (w_field > 0.0) {
-        field_term(i);
+        const VectorField& net = ctx_.field().net;
+        if (field_offsets == nullptr) {
+            locate_field(i, net, field_offsets_.data());
+            field_offsets = field_offsets_.data();
+        }
+        field_term(i, net, field_offsets);
         const double* field = alpha_.data();
         for (int k = 0; k < D_; ++k) {
             double vk = keep * alpha_method[k];

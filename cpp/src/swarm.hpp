@@ -119,11 +119,10 @@ class Encoding {
     // reflection, stopped at the wall with no velocity; without v it is stopped at the wall.
     void confine(double* x, double* v) const {
         // Most moves stay inside: one pass without branches settles those.
+        const double* lower = lower_.data();
+        const double* upper = upper_.data();
         bool inside = true;
-        for (int k = 0; k < dims_; ++k) {
-            const auto i = static_cast<std::size_t>(k);
-            inside &= x[k] >= lower_[i] && x[k] <= upper_[i];
-        }
+        for (int k = 0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
         if (inside) return;
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
@@ -209,9 +208,13 @@ class Swarm {
     bool run_attempt(int attempt);
     void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
-    void field_term(int i);
-    void prefetch_field(int i);
-    void apply(int i, const double* alpha_method, double w_field);
+    void locate_field(int i, const VectorField& net, std::size_t* offsets);
+    void field_term(int i, const VectorField& net, const std::size_t* offsets);
+    void apply(int i, const double* alpha_method, double w_field,
+               const std::size_t* field_offsets = nullptr);
+    [[nodiscard]] std::size_t* field_offsets(int i) {
+        return field_offsets_.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
+    }
 
     // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp.
     void step_pso(double w_field);
@@ -243,6 +246,9 @@ class Swarm {
     SplitMix64 rng_;
     FitnessWorkspace workspace_;
     std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;
+    // Where the field's vectors at a particle's vertices but the last lie (two particles'
+    // worth: the next one's are located while the current one moves).
+    std::vector<std::size_t> field_offsets_;
     // GSA's masses; D scratch coordinates (GSA's acceleration, GA's spare child); GA's elites.
     std::vector<double> mass_, scratch_, elite_paths_;
     std::vector<std::uint64_t> draws_;  // D random draws, PSO's step

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstddef>
 #include <optional>
 #include <vector>
 
@@ -71,19 +72,24 @@ struct VectorField {
     int height = 0, width = 0;
     std::vector<float> data;
 
-    [[nodiscard]] Vec2 at(int x, int y) const {
-        const std::size_t i = 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                                   static_cast<std::size_t>(x));
-        return {data[i], data[i + 1]};
-    }
+    [[nodiscard]] Vec2 at(int x, int y) const { return value(offset(x, y)); }
     //! The vector of the pixel containing p (p is clamped to the map first). Inline: the
     //! swarm's field term samples every vertex of every particle at each step.
-    [[nodiscard]] Vec2 sample(const Vec2& p) const {
+    [[nodiscard]] Vec2 sample(const Vec2& p) const { return value(sample_offset(p)); }
+    //! Where in `data` the vector sample(p) reads starts.
+    [[nodiscard]] std::size_t sample_offset(const Vec2& p) const {
         // Clamped first, so that far-away or huge coordinates round safely; non-negative
         // then, so truncating x + 0.5 rounds to the nearest pixel centre.
         const auto x = static_cast<int>(std::clamp(p.x(), 0.0, width - 1.0) + 0.5);
         const auto y = static_cast<int>(std::clamp(p.y(), 0.0, height - 1.0) + 0.5);
-        return at(x, y);
+        return offset(x, y);
+    }
+    [[nodiscard]] std::size_t offset(int x, int y) const {
+        return 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                    static_cast<std::size_t>(x));
+    }
+    [[nodiscard]] Vec2 value(std::size_t offset) const {
+        return {data[offset], data[offset + 1]};
     }
 };
 
