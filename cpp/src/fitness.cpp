@@ -483,13 +483,6 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     const std::int32_t* prefix = grid.row_prefix;
     auto count_capsule = [&](const Capsule& c) -> std::int64_t {
         if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) return 0;
-        // The blocks' corners of the summed-area table, asked of the cache at once: the
-        // tests below read them one block after the other, behind a branch each.
-        for (int y0 = c.row_lo; y0 <= c.row_hi + kBlock; y0 += kBlock) {
-            const std::int32_t* edge = integral + std::min(y0, c.row_hi + 1) * stride;
-            __builtin_prefetch(edge + c.col_lo);
-            __builtin_prefetch(edge + c.col_hi + 1);
-        }
         std::int64_t own = 0;
         for (int y0 = c.row_lo; y0 <= c.row_hi; y0 += kBlock) {
             const int y1 = std::min(c.row_hi, y0 + kBlock - 1);
