@@ -4,6 +4,7 @@ seeds."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -18,7 +19,12 @@ from hpso_cpp.walking.dynamic.footsteps import (  # noqa: E402
 )
 from hpso_cpp.walking.dynamic.pattern import Footstep  # noqa: E402
 from hpso_cpp.walking.dynamic.trials import walk_steps  # noqa: E402
-from hpso_cpp.walking.dynamic.walker import Walker, WalkNoise, hull_depth  # noqa: E402
+from hpso_cpp.walking.dynamic.walker import (  # noqa: E402
+    ControllerConfig,
+    Walker,
+    WalkNoise,
+    hull_depth,
+)
 from hpso_cpp.walking.gait import GAIT_PRESETS, Pose2D  # noqa: E402
 
 
@@ -41,8 +47,10 @@ def test_the_follower_keeps_the_feet_on_their_planned_places_on_the_ground() -> 
     # seed 2 turns on its soles: walked as planned relative to one another its feet land
     # 2.6 cm and 2.0 deg (medians) off their planned places over 1.5 m, every step adding
     # to the heading error; re-targeted from the estimate they stay near them
+    # (the sideways capture step off: it moves the feet off their places on purpose)
     steps = straight_steps(1.5, GAIT_PRESETS["adult"])
-    summary = walk_steps(steps, "adult", seed=2)
+    config = replace(ControllerConfig.for_size("adult"), capture_gain=0.0)
+    summary = walk_steps(steps, "adult", seed=2, config=config)
     assert not summary.fell
     assert summary.median_position_error <= 0.015
     assert summary.median_yaw_error <= math.radians(1.0)
@@ -73,6 +81,40 @@ def test_retarget_places_the_plan_from_the_estimated_pose_of_the_landed_foot() -
         for bad in (1, len(pattern.feet) + 1):
             with pytest.raises(ValueError, match="index"):
                 walker.retarget(bad, [])
+
+
+def test_the_swing_footstep_moves_sideways_under_a_com_that_left_its_pattern() -> None:
+    with Walker("adult", noise=WalkNoise(seed=0)) as walker:
+        walker.run(0.2)
+        steps = straight_steps(0.6, GAIT_PRESETS["adult"])
+        plan = feet_from_steps(Pose2D(0, 0, 0), steps, walker.size.hip_width)
+        pattern = walker.start_walk(plan, delay=0.0)
+        timing = walker.timing
+        swinging = pattern.step_start(2) + timing.double_support + 0.1 * timing.period
+        support = pattern.feet[1]
+        foot_pos, _ = walker.body.foot_pose(support.side)
+        standing = walker.preview.com - support.xy + foot_pos[:2]
+        first = pattern.feet[2]
+        outward = 1.0 if first.side == "left" else -1.0
+        hip = walker.size.hip_width
+        # the CoM 3 cm off its pattern towards the swing side: the footstep follows it
+        walker._com_seen = standing + np.array([0.0, 0.03 * outward])
+        assert walker._capture_step(pattern, 2, swinging)
+        assert pattern.feet[2].y - first.y == pytest.approx(0.03 * outward, abs=1e-4)
+        assert pattern.feet[2].x == pytest.approx(first.x, abs=1e-4)
+        assert pattern.feet[3:] == plan[1:]
+        # far off: outwards by at most the limit, inwards by half the gap between the soles
+        walker._com_seen = standing + np.array([0.0, 0.5 * outward])
+        walker._capture_step(pattern, 2, swinging)
+        limit = walker.config.capture_limit * hip
+        assert pattern.feet[2].y - first.y == pytest.approx(limit * outward, abs=1e-4)
+        walker._com_seen = standing - np.array([0.0, 0.5 * outward])
+        walker._capture_step(pattern, 2, swinging)
+        half_gap = 0.5 * (hip - walker.size.foot_width)
+        assert pattern.feet[2].y - first.y == pytest.approx(-half_gap * outward, abs=1e-4)
+        # landing vertically: the footstep no longer moves
+        landing = pattern.step_start(3) - 0.05 * timing.period
+        assert not walker._capture_step(pattern, 2, landing)
 
 
 def test_a_seed_replays_exactly() -> None:

@@ -86,6 +86,19 @@ class ControllerConfig:
         support ankle yields to a torso tilt instead of pressing the sole onto an edge.
         The default 0.4 damps a sideways rocking of the torso on the soles' edges that at
         0.3 grew over a few steps of some turning walks until the body fell.
+    capture_gain : float
+        Sideways footstep adjustment: while the swing foot travels (until it lands
+        vertically), its footstep moves across the support foot by this fraction of the
+        measured CoM's sideways offset from the pattern's CoM, both taken relative to the
+        support foot (the measured from where that foot stands, the pattern's from where it
+        was commanded). A torso that rocks sideways on the soles' edges carries the CoM off
+        its pattern towards one side; the foot then lands under it, and the next support
+        phase starts with the CoM over the sole instead of beyond its edge. (The CoM
+        velocity, a finite difference of joint angles that carry tracking noise every tick,
+        is left out.) 0 walks the footsteps as planned.
+    capture_limit : float
+        Largest sideways adjustment of a footstep, as a fraction of the hip width (inwards,
+        towards the support foot, it is also kept to half the gap between the soles).
     com_gain : float
         Stabiliser gain on the measured CoM error (fraction fed back into the pelvis).
     position_gain, velocity_gain : float
@@ -115,6 +128,8 @@ class ControllerConfig:
     stabiliser: bool = True
     attitude_gain: float = 0.4
     rate_gain: float = 0.0
+    capture_gain: float = 1.0
+    capture_limit: float = 0.4
     com_gain: float = 0.0
     position_gain: float = 0.05
     velocity_gain: float = 0.5
@@ -137,6 +152,8 @@ class ControllerConfig:
             "swing_velocity_gain",
             "spinning_friction",
             "step_height_ratio",
+            "capture_gain",
+            "capture_limit",
         ):
             non_negative(getattr(self, name), name)
         positive(self.period_scale, "period_scale")
@@ -422,6 +439,10 @@ class Walker:
         self._planned: dict[int, Footstep] = {}
         self._last_step = 1
         self._tilt_prev = np.zeros(2)
+        #: Measured CoM ``(x, y)`` of the last tick.
+        self._com_seen: FloatArray | None = None
+        #: The footstep of the swing under way before :meth:`_capture_step` moved it.
+        self._capture_base: dict[int, Footstep] = {}
         imu_rng = np.random.default_rng([self.noise.seed, 1])
         self.gyro_bias = float(imu_rng.normal(0.0, self.noise.gyro_drift_std))
         #: Estimated pose ``(x, y, yaw)`` of each planted foot: leg odometry and IMU yaw.
@@ -507,6 +528,7 @@ class Walker:
         stand = [self.feet_now[first_swing], self.feet_now[support]]
         self.pattern = WalkPattern(stand + list(feet), self.timing, self.time + delay)
         self._planned = {}
+        self._capture_base = {}
         self._last_step = 1
         return self.pattern
 
@@ -549,9 +571,11 @@ class Walker:
             horizon = np.arange(self.gains.horizon + 1) * dt + t
             ref = pattern.zmp_reference(horizon)
             swing = pattern.swing_state(t)
-            feet = swing.feet
             support = swing.support
             self._note_steps(pattern, swing.step)
+            if support is not None and self._capture_step(pattern, swing.step, t):
+                swing = pattern.swing_state(t)
+            feet = swing.feet
         else:
             centre = 0.5 * (self.feet_now["left"].xy + self.feet_now["right"].xy)
             ref = np.repeat(centre[None, :], self.gains.horizon + 1, axis=0)
@@ -561,6 +585,7 @@ class Walker:
         yaw = wrap(feet["left"][3] + 0.5 * wrap(feet["right"][3] - feet["left"][3]))
         base_pos, rot = self.body.base_pose()
         com = self.body.centre_of_mass(base_pos)
+        self._com_seen = com[:2].copy()
         pelvis_xy = com_ref - (com[:2] - base_pos[:2])
         tilt = np.eye(3)
         if cfg.stabiliser:
@@ -594,6 +619,42 @@ class Walker:
         if zmp is not None:
             depth = hull_depth(zmp[1], zmp[0])
             self.log.zmp.append((self.time, float(zmp[0][0]), float(zmp[0][1]), depth))
+
+    def _capture_step(self, pattern: WalkPattern, step: int, t: float) -> bool:
+        """Move the footstep of swing ``step`` sideways by :attr:`ControllerConfig.capture_gain`
+        of the measured CoM's sideways offset from the pattern's; False when it is not moved
+        (no gain, or the foot is already landing vertically)."""
+        cfg = self.config
+        timing = self.timing
+        swing_time = timing.period - timing.double_support
+        into_swing = t - pattern.step_start(step) - timing.double_support
+        if cfg.capture_gain <= 0.0 or into_swing > (1.0 - timing.vertical_fraction) * swing_time:
+            return False
+        if self._com_seen is None:
+            return False
+        target = self._capture_base.get(step)
+        if target is None:
+            target = pattern.feet[step]
+            self._capture_base = {step: target}
+        support = pattern.feet[step - 1]
+        # the CoM relative to the support foot, measured (from the foot where it stands)
+        # against the pattern's (from the foot where it was commanded), across the foot
+        foot_pos, foot_rot = self.body.foot_pose(support.side)
+        measured = rot_z(-_yaw_of(foot_rot))[:2, :2] @ (self._com_seen - foot_pos[:2])
+        planned = rot_z(-support.yaw)[:2, :2] @ (self.preview.com - support.xy)
+        lateral = float(measured[1] - planned[1])
+        across = np.array([-math.sin(support.yaw), math.cos(support.yaw)])
+        outward = 1.0 if target.side == "left" else -1.0
+        sz = self.size
+        shift = cfg.capture_gain * lateral * outward
+        gap = max(0.0, sz.hip_width - sz.foot_width)
+        inward = min(cfg.capture_limit * sz.hip_width, 0.5 * gap)
+        shift = outward * min(max(shift, -inward), cfg.capture_limit * sz.hip_width)
+        moved = Footstep(
+            target.x + shift * across[0], target.y + shift * across[1], target.yaw, target.side
+        )
+        pattern.replace_from(step, [moved, *pattern.feet[step + 1 :]])
+        return True
 
     def _note_steps(self, pattern: WalkPattern, step: int) -> None:
         """Record the touchdown of every step that ended since the last tick."""
