@@ -187,6 +187,13 @@ def main(argv: list[str] | None = None) -> int:
         help="stabiliser: fraction of the measured torso roll and pitch the pelvis follows",
     )
     parser.add_argument(
+        "--capture-gain",
+        type=float,
+        default=None,
+        help="sideways capture step: fraction of the CoM's sideways offset from its pattern "
+        "the swing footstep moves by (0: footsteps as planned)",
+    )
+    parser.add_argument(
         "--swing-vertical-fraction",
         type=float,
         default=None,
@@ -203,6 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         config = replace(config, ankle_torque_ratio=args.ankle_torque_ratio)
     if args.attitude_gain is not None:
         config = replace(config, attitude_gain=args.attitude_gain)
+    if args.capture_gain is not None:
+        config = replace(config, capture_gain=args.capture_gain)
     if args.swing_vertical_fraction is not None:
         config = replace(config, swing_vertical_fraction=args.swing_vertical_fraction)
     noise_settings = {
