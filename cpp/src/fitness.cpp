@@ -48,27 +48,12 @@ constexpr double kPixelSlack = 0.70710678118654757 + 1e-3;
 // is counted exactly instead.
 constexpr double kMinCertifiedStep = 1e-3;
 
-// Summed-area table ((H + 1) x (W + 1)) of the pixels whose distance does not certify every
-// point rounding to them clear of the safety disc of radius r: a point q is at least
+// The pixels whose distance does not certify every point rounding to them clear of the
+// safety disc of radius r are those below this threshold: a point q is at least
 // D(p) - kPixelSlack from every obstacle pixel centre when it rounds to pixel p, so D(p) >=
 // r + kPixelSlack + kMinCertifiedStep (a hair more, for the float comparison) certifies.
-// The sums are kept modulo 2^16 (half the memory of 32 bits, for the cache): a box of fewer
-// than 2^16 pixels holds none of those pixels exactly when its sum is 0 modulo 2^16.
-std::vector<std::uint16_t> uncertified_table(const float* distance, int height, int width,
-                                             double r) {
-    const auto threshold = static_cast<float>((r + kPixelSlack + kMinCertifiedStep) * (1.0 + 1e-6));
-    const auto stride = static_cast<std::size_t>(width) + 1;
-    std::vector<std::uint16_t> table(static_cast<std::size_t>(height + 1) * stride, 0);
-    std::vector<std::uint16_t> run(stride, 0);
-    for (int y = 0; y < height; ++y) {
-        const float* row = distance + static_cast<std::ptrdiff_t>(y) * width;
-        for (int x = 0; x < width; ++x) run[static_cast<std::size_t>(x) + 1] = row[x] >= threshold ? 0 : 1;
-        for (std::size_t x = 1; x < stride; ++x) run[x] = static_cast<std::uint16_t>(run[x] + run[x - 1]);
-        const std::uint16_t* above = table.data() + static_cast<std::size_t>(y) * stride;
-        std::uint16_t* below = table.data() + static_cast<std::size_t>(y + 1) * stride;
-        for (std::size_t x = 0; x < stride; ++x) below[x] = static_cast<std::uint16_t>(above[x] + run[x]);
-    }
-    return table;
+float certified_distance(double r) {
+    return static_cast<float>((r + kPixelSlack + kMinCertifiedStep) * (1.0 + 1e-6));
 }
 
 // The sphere tracing reads the free reach v = D(p) - kPixelSlack - r of a pixel p (how far
@@ -109,21 +94,27 @@ std::array<double, 256> reach_levels() {
     return levels;
 }
 
-std::vector<std::uint8_t> reach_codes(const float* distance, int height, int width, double r) {
-    std::vector<std::uint8_t> codes(static_cast<std::size_t>(height) * static_cast<std::size_t>(width));
-    // Distance maps hold few distinct values per row run; the last one is remembered.
-    float last = std::numeric_limits<float>::quiet_NaN();
-    std::uint8_t last_code = 0;
-    for (std::size_t i = 0; i < codes.size(); ++i) {
-        const float d = distance[i];
-        if (!(d == last)) {
-            last = d;
-            last_code = reach_code(static_cast<double>(d) - kPixelSlack - r);
+// The reach codes of a run of distances. Distance maps hold few distinct values per row run,
+// so the last one is remembered (across calls).
+class ReachCoder {
+   public:
+    explicit ReachCoder(double r) : r_(r) {}
+    void code(const float* distance, std::size_t count, std::uint8_t* codes) {
+        for (std::size_t i = 0; i < count; ++i) {
+            const float d = distance[i];
+            if (!(d == last_)) {
+                last_ = d;
+                last_code_ = reach_code(static_cast<double>(d) - kPixelSlack - r_);
+            }
+            codes[i] = last_code_;
         }
-        codes[i] = last_code;
     }
-    return codes;
-}
+
+   private:
+    double r_;
+    float last_ = std::numeric_limits<float>::quiet_NaN();
+    std::uint8_t last_code_ = 0;
+};
 
 }  // namespace
 
@@ -131,36 +122,83 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
     : map_(std::move(map)), radius_(0.5 * safety_width), config_(config) {
     require_non_negative(safety_width, "safety_width");
     config_.validate();
-    auto grid = std::make_shared<CountGrid>();
+    const std::int64_t h = map_.height(), w = map_.width();
     if (map_.edge() == MapEdge::Obstacle) {
         // Two pixels beyond r, so that the slack of the counting's bounding boxes stays
         // inside; at most kMaxEdgeFrame (a region reaching farther touches anyway, and T
         // then counts the pixels beyond the edge that far out).
         frame_ = static_cast<int>(std::min(std::ceil(radius_) + 2.0, double{kMaxEdgeFrame}));
-        const std::int64_t f = frame_, h = map_.height(), w = map_.width();
-        const std::int64_t height = h + 2 * f, width = w + 2 * f;
-        require_map_size(height, width, "the map framed by the safety radius beyond its edge");
-        grid->height = static_cast<int>(height);
-        grid->width = static_cast<int>(width);
-        const auto cells = static_cast<std::size_t>(height * width);
-        const auto prefix_cells = static_cast<std::size_t>(height * (width + 1));
-        // The map's distances already measure to the ring just beyond its edge, which holds
-        // the nearest frame pixel of every map pixel: inside, the framed distances are the
-        // map's; the frame is obstacle (0). The rows' prefix counts are the map's, shifted
-        // by the frame's pixels on their left.
-        grid->framed_distance.assign(cells, 0.0f);
-        grid->framed_row_prefix.resize(prefix_cells);
-        const float* distance = map_.distance().data();
-        const std::int32_t* map_prefix = map_.row_prefix().data();
-        for (std::int64_t y = 0; y < height; ++y) {
-            std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
-            const std::int64_t my = y - f;
-            if (my < 0 || my >= h) {
-                for (std::int64_t x = 0; x <= width; ++x) prefix[x] = static_cast<std::int32_t>(x);
-                continue;
+        require_map_size(h + 2 * frame_, w + 2 * frame_,
+                         "the map framed by the safety radius beyond its edge");
+    }
+    const std::int64_t f = frame_, height = h + 2 * f, width = w + 2 * f;
+    const auto stride = static_cast<std::size_t>(width) + 1;
+    auto grid = std::make_shared<CountGrid>();
+    grid->height = static_cast<int>(height);
+    grid->width = static_cast<int>(width);
+    if (f > 0) {
+        grid->framed_row_prefix.resize(static_cast<std::size_t>(height) * stride);
+        grid->framed_integral.resize(static_cast<std::size_t>(height + 1) * stride);
+        std::fill_n(grid->framed_integral.begin(), stride, 0);
+        grid->row_prefix = grid->framed_row_prefix.data();
+        grid->integral = grid->framed_integral.data();
+    } else {
+        grid->row_prefix = map_.row_prefix().data();
+        grid->integral = map_.integral().data();
+    }
+    grid->uncertified.resize(static_cast<std::size_t>(height + 1) * stride);
+    std::fill_n(grid->uncertified.begin(), stride, std::uint16_t{0});
+    grid->reach.resize(static_cast<std::size_t>(height) * static_cast<std::size_t>(width));
+    grid->obstacle_words = (static_cast<std::size_t>(w) + 63) / 64;
+    grid->obstacle_bits.assign(grid->obstacle_words * static_cast<std::size_t>(h), 0);
+
+    // One pass over the rows of the grid the count reads, each row's tables from the map's
+    // distances and prefix counts. The map's distances already measure to the ring just
+    // beyond its edge, which holds the nearest frame pixel of every map pixel: inside the
+    // frame the grid's distances are the map's, on the frame (obstacle pixels) 0. So the
+    // frame's pixels are counted, never certified, and have one reach code.
+    const float certified = certified_distance(radius_);
+    ReachCoder coder(radius_);
+    const std::uint8_t frame_code = reach_code(0.0 - kPixelSlack - radius_);
+    const float* distance = map_.distance().data();
+    const std::int32_t* map_prefix = map_.row_prefix().data();
+    std::vector<std::uint16_t> run(stride, 0);  // the row's uncertified pixels, prefix counts
+    for (std::int64_t y = 0; y < height; ++y) {
+        const std::int64_t my = y - f;
+        const bool inside = my >= 0 && my < h;
+        std::uint8_t* codes = grid->reach.data() + static_cast<std::size_t>(y * width);
+        if (!inside) {
+            for (std::size_t x = 0; x < stride; ++x) run[x] = static_cast<std::uint16_t>(x);
+            std::fill_n(codes, width, frame_code);
+        } else {
+            const float* row = distance + my * w;
+            for (std::int64_t x = 1; x <= f; ++x) run[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x);
+            for (std::int64_t x = 0; x < w; ++x) {
+                const auto at = static_cast<std::size_t>(f + x);
+                run[at + 1] = static_cast<std::uint16_t>(run[at] + (row[x] >= certified ? 0 : 1));
             }
-            std::copy(distance + my * w, distance + (my + 1) * w,
-                      grid->framed_distance.data() + y * width + f);
+            for (std::size_t x = static_cast<std::size_t>(f + w) + 1; x < stride; ++x) {
+                run[x] = static_cast<std::uint16_t>(run[x - 1] + 1);
+            }
+            std::fill_n(codes, f, frame_code);
+            coder.code(row, static_cast<std::size_t>(w), codes + f);
+            std::fill_n(codes + f + w, f, frame_code);
+            const std::int32_t* source = map_prefix + my * (w + 1);
+            std::uint64_t* words = grid->obstacle_bits.data() + static_cast<std::size_t>(my) * grid->obstacle_words;
+            for (std::int64_t x = 0; x < w; ++x) {
+                words[x / 64] |= static_cast<std::uint64_t>(source[x + 1] != source[x]) << (x % 64);
+            }
+        }
+        const std::uint16_t* unc_above = grid->uncertified.data() + static_cast<std::size_t>(y) * stride;
+        std::uint16_t* unc_below = grid->uncertified.data() + static_cast<std::size_t>(y + 1) * stride;
+        for (std::size_t x = 0; x < stride; ++x) unc_below[x] = static_cast<std::uint16_t>(unc_above[x] + run[x]);
+        if (f == 0) continue;
+        // The framed rows' prefix counts are the map's, shifted by the frame's pixels on
+        // their left; the frame's rows are all obstacle.
+        std::int32_t* prefix = grid->framed_row_prefix.data() + static_cast<std::size_t>(y) * stride;
+        if (!inside) {
+            for (std::int64_t x = 0; x <= width; ++x) prefix[x] = static_cast<std::int32_t>(x);
+        } else {
             const std::int32_t* source = map_prefix + my * (w + 1);
             for (std::int64_t x = 0; x < f; ++x) prefix[x] = static_cast<std::int32_t>(x);
             const auto left = static_cast<std::int32_t>(f);
@@ -168,40 +206,9 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
             const std::int32_t inner = prefix[f + w];
             for (std::int64_t x = 1; x <= f; ++x) prefix[f + w + x] = inner + static_cast<std::int32_t>(x);
         }
-        grid->framed_integral.assign(static_cast<std::size_t>(height + 1) * static_cast<std::size_t>(width + 1), 0);
-        for (std::int64_t y = 0; y < height; ++y) {
-            const std::int32_t* prefix = grid->framed_row_prefix.data() + y * (width + 1);
-            const std::int32_t* above = grid->framed_integral.data() + y * (width + 1);
-            std::int32_t* below = grid->framed_integral.data() + (y + 1) * (width + 1);
-            for (std::int64_t x = 0; x <= width; ++x) below[x] = above[x] + prefix[x];
-        }
-        grid->distance = grid->framed_distance.data();
-        grid->row_prefix = grid->framed_row_prefix.data();
-        grid->integral = grid->framed_integral.data();
-    } else {
-        grid->height = map_.height();
-        grid->width = map_.width();
-        grid->distance = map_.distance().data();
-        grid->row_prefix = map_.row_prefix().data();
-        grid->integral = map_.integral().data();
-    }
-    grid->uncertified = uncertified_table(grid->distance, grid->height, grid->width, radius_);
-    grid->reach = reach_codes(grid->distance, grid->height, grid->width, radius_);
-    grid->obstacle_words = (static_cast<std::size_t>(map_.width()) + 63) / 64;
-    grid->obstacle_bits.assign(grid->obstacle_words * static_cast<std::size_t>(map_.height()), 0);
-    const std::int32_t* labels = map_.labels().data();
-    const auto map_width = static_cast<std::size_t>(map_.width());
-    for (std::size_t y = 0; y < static_cast<std::size_t>(map_.height()); ++y) {
-        std::uint64_t* words = grid->obstacle_bits.data() + y * grid->obstacle_words;
-        const std::int32_t* row = labels + y * map_width;
-        for (std::size_t k = 0; k < grid->obstacle_words; ++k) {
-            const std::size_t begin = 64 * k, end = std::min(map_width, begin + 64);
-            std::uint64_t word = 0;
-            for (std::size_t x = begin; x < end; ++x) {
-                word |= static_cast<std::uint64_t>(row[x] != 0) << (x - begin);
-            }
-            words[k] = word;
-        }
+        const std::int32_t* above = grid->framed_integral.data() + static_cast<std::size_t>(y) * stride;
+        std::int32_t* below = grid->framed_integral.data() + static_cast<std::size_t>(y + 1) * stride;
+        for (std::size_t x = 0; x < stride; ++x) below[x] = above[x] + prefix[x];
     }
     grid_ = std::move(grid);
 }

@@ -144,7 +144,6 @@ class FitnessEvaluator {
     //! they are counted as any obstacle pixel). Shared by copies of the evaluator.
     struct CountGrid {
         int height = 0, width = 0;
-        const float* distance = nullptr;       //!< as ObstacleMap::distance()
         const std::int32_t* row_prefix = nullptr;  //!< as ObstacleMap::row_prefix()
         const std::int32_t* integral = nullptr;    //!< as ObstacleMap::integral()
         //! Summed-area table, as integral(), of the pixels whose distance does not certify
@@ -158,7 +157,7 @@ class FitnessEvaluator {
         //! words per row: the vertices' lookups of eq. 16 from a few kilobytes.
         std::vector<std::uint64_t> obstacle_bits;
         std::size_t obstacle_words = 0;
-        std::vector<float> framed_distance;  //!< the storage behind the pointers when framed
+        //! The storage behind row_prefix and integral when framed.
         std::vector<std::int32_t> framed_row_prefix, framed_integral;
     };
 
