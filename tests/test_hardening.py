@@ -422,7 +422,7 @@ def test_refine_path_refuses_a_sample_spacing_that_exhausts_memory() -> None:
             r"particles x vertices \(M x N = 43920703 x 8\) is 351365624.*kMaxSwarmPoints",
         ),
         (
-            {"iterations": 10**9, "time_budget_ms": 5},
+            {"iterations": 10**9, "time_budget_ms": 5, "record_history": True},
             r"history rows .* is 4000000004, above the limit of 4194304 \(kMaxHistoryRows.*"
             r"record_history=False",
         ),

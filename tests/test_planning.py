@@ -112,7 +112,9 @@ def test_every_method_finds_a_free_path_on_an_easy_map(
 def test_a_blocked_map_is_not_found_after_every_restart(
     blocked: h.PlanningContext, method: str
 ) -> None:
-    config = h.PlannerConfig(iterations=40, max_restarts=2, check_reachability=False)
+    config = h.PlannerConfig(
+        iterations=40, max_restarts=2, check_reachability=False, record_history=True
+    )
     result = h.plan(blocked, config, method, seed=3)
     assert result.status == h.PlanStatus.NOT_FOUND
     assert not result.collision_free
@@ -270,6 +272,7 @@ def test_properties_on_random_maps() -> None:
             iterations=iterations,
             max_restarts=int(rng.integers(0, 3)),
             snapshot_iterations=snapshot_iterations,
+            record_history=True,
         )
         result = h.plan(problem, config, methods[case % len(methods)], seed=case)
         message = f"case {case}: {result!r}"
@@ -464,7 +467,9 @@ def test_figures_draw_from_a_plan(default_context: h.PlanningContext) -> None:
     from hpso_cpp import plot
 
     problem = default_context.problem
-    config = h.PlannerConfig(iterations=40, max_restarts=1, snapshot_iterations=[0, 5, 20, 40])
+    config = h.PlannerConfig(
+        iterations=40, max_restarts=1, snapshot_iterations=[0, 5, 20, 40], record_history=True
+    )
     result = h.plan(default_context, config, "h-pso", 1)
     try:
         ax = plot.plot_plan(problem, result)

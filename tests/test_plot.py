@@ -33,7 +33,9 @@ def default_context() -> h.PlanningContext:
 
 @pytest.fixture(scope="module")
 def planned(default_context: h.PlanningContext) -> h.PlanResult:
-    config = h.PlannerConfig(iterations=30, refine=True, snapshot_iterations=[0, 5, 30])
+    config = h.PlannerConfig(
+        iterations=30, refine=True, snapshot_iterations=[0, 5, 30], record_history=True
+    )
     return h.plan(default_context, config, "h-pso", 3)
 
 

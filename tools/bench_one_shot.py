@@ -3,10 +3,10 @@
 Each repetition analyses the bitmap (ObstacleMap), makes the problem, builds a lazy
 context (the fitness evaluator), computes the potential field on first read, and plans
 with the headline planner and with the paper's H-PSO (seed 1), each twice: with
-``PlannerConfig``'s default per-iteration history (which scores every path exactly) and
-without it (as ``hpso_bench plan`` runs them; the same plans). Prints the median of each step in
-ms; "binding" is the plan call's time beyond the plan's own ``wall_ms`` (the Python checks,
-the conversions and the result's copy).
+``PlannerConfig``'s defaults (no per-iteration history, as ``hpso_bench plan`` runs them)
+and with the history, which scores every path exactly (the same plans). Prints the median
+of each step in ms; "binding" is the plan call's time beyond the plan's own ``wall_ms`` (the
+Python checks, the conversions and the result's copy).
 
     .venv/bin/python tools/bench_one_shot.py [--runs 60]
 
@@ -28,9 +28,9 @@ if TYPE_CHECKING:
     from hpso_cpp import PlannerConfig
 
 
-def without_history(config: PlannerConfig) -> PlannerConfig:
-    """``config`` with its per-iteration history off (the plan does not change)."""
-    config.record_history = False
+def with_history(config: PlannerConfig) -> PlannerConfig:
+    """``config`` with its per-iteration history on (the plan does not change)."""
+    config.record_history = True
     return config
 
 
@@ -62,9 +62,9 @@ def main() -> None:
     reference = h.default_problem()
     planners = {
         "headline": default_planner_config(),
-        "headline, no history": without_history(default_planner_config()),
+        "headline, history": with_history(default_planner_config()),
         "paper": h.PlannerConfig(),
-        "paper, no history": h.PlannerConfig(record_history=False),
+        "paper, history": h.PlannerConfig(record_history=True),
     }
     steps = ("map", "problem", "context", "field", "plan", "wall_ms", "total")
     times: dict[str, dict[str, list[float]]] = {

@@ -49,9 +49,9 @@ def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
 
 #: The two fast planners of BENCHMARKS.md: the corridor search and the refinement alone, and
 #: H-PSO around the corridor (stall 5, the headline planner); and the paper's H-PSO (its
-#: defaults and budget). The swarms also without the per-iteration history that
-#: PlannerConfig keeps by default (it scores every path exactly; the plans are the same), as
-#: hpso_bench plans and a robot's loop needs them.
+#: defaults and budget). The rows without a suffix run PlannerConfig's defaults (no history;
+#: these count for the one-shot targets); the swarms also with the per-iteration history,
+#: which scores every path exactly (the plans are the same).
 ONE_SHOT = {
     "no-swarm": h.PlannerConfig(
         corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
@@ -59,15 +59,15 @@ ONE_SHOT = {
     "around-corridor": h.PlannerConfig(
         corridor_seed=True, corridor_spread=5.0, refine=True, stall_iterations=5
     ),
-    "around-corridor-no-history": h.PlannerConfig(
+    "around-corridor-history": h.PlannerConfig(
         corridor_seed=True,
         corridor_spread=5.0,
         refine=True,
         stall_iterations=5,
-        record_history=False,
+        record_history=True,
     ),
     "paper": h.PlannerConfig(),
-    "paper-no-history": h.PlannerConfig(record_history=False),
+    "paper-history": h.PlannerConfig(record_history=True),
 }
 
 

@@ -137,6 +137,7 @@ TEST_CASE("properties over seeded random maps: bounds, sliding ends, monotone be
     PlannerConfig cfg;
     cfg.iterations = 60;
     cfg.max_restarts = 0;
+    cfg.record_history = true;
     for (int trial = 0; trial < 12; ++trial) {
         std::vector<hpso::test::Rect> rects;
         for (int k = 0; k < 6; ++k) {
@@ -170,6 +171,7 @@ TEST_CASE("W_field per method: 0 native, 0.5 PFN, fuzzy output within [w_S, w_B]
     PlannerConfig cfg;
     cfg.iterations = 30;
     cfg.fuzzy.w_big = 0.8;
+    cfg.record_history = true;
     for (const Method m : all_methods()) {
         const PlanResult r = plan(ctx, cfg, m, 11);
         const std::string name = method_name(m);
@@ -282,7 +284,8 @@ TEST_CASE("bad planner config is rejected with a message naming the field") {
     rejects([&](PlannerConfig& c) { c.corridor_spread = nan; }, "corridor_spread");
 }
 
-TEST_CASE("without history the PSO family scores lazily and still plans bit-identically") {
+TEST_CASE("without history (the default) the PSO family scores lazily and still plans bit-identically") {
+    CHECK_FALSE(PlannerConfig{}.record_history);
     hpso::test::Rng rng{99};
     for (int trial = 0; trial < 6; ++trial) {
         std::vector<hpso::test::Rect> rects;
@@ -296,6 +299,7 @@ TEST_CASE("without history the PSO family scores lazily and still plans bit-iden
             PlannerConfig exact;
             exact.iterations = 120;
             exact.max_restarts = 1;
+            exact.record_history = true;
             PlannerConfig lazy = exact;
             lazy.record_history = false;
             const PlanResult a = plan(ctx, exact, m, static_cast<std::uint64_t>(trial));
@@ -315,6 +319,7 @@ TEST_CASE("first-free and best bookkeeping point at rows of the history") {
     const PlanningContext ctx = easy_context();
     PlannerConfig cfg;
     cfg.iterations = 60;
+    cfg.record_history = true;
     for (const Method m : all_methods()) {
         CAPTURE(std::string(method_name(m)));
         const PlanResult r = plan(ctx, cfg, m, 21);
@@ -455,6 +460,7 @@ TEST_CASE("configs whose memory or arithmetic would blow up are refused by valid
     refused(c, "kMaxSwarmPoints");
     c = PlannerConfig{};
     c.iterations = 1'000'000'000;
+    c.record_history = true;
     refused(c, "kMaxHistoryRows");
     c.record_history = false;
     CHECK_NOTHROW(c.validate());

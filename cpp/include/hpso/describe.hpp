@@ -302,7 +302,9 @@ struct Describe<PlannerConfig> {
                         "reachability check proves impossible; False: search the whole budget"),
             HPSO_MEMBER(C, time_budget_ms, "0: no time budget"),
             HPSO_MEMBER(C, max_evaluations, "0: no budget"),
-            HPSO_MEMBER(C, record_history, "keep per-iteration statistics"),
+            HPSO_MEMBER(C, record_history,
+                        "keep per-iteration statistics (off: the PSO family scores exactly "
+                        "only the paths that beat their particle's best; the same plan, faster)"),
             HPSO_MEMBER(C, snapshot_iterations, "iterations at which every path is kept"));
     }
 };

@@ -139,10 +139,11 @@ struct PlannerConfig {
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
-    //! Keep per-iteration statistics. Their mean fitness needs every path scored exactly;
-    //! without them the PSO family scores exactly only the paths that beat their particle's
-    //! best, which is faster and gives the same plan.
-    bool record_history = true;
+    //! Keep per-iteration statistics (PlanResult::history). Off by default: their mean
+    //! fitness needs every path scored exactly, while without them the PSO family scores
+    //! exactly only the paths that beat their particle's best (the same plan for about 40 %
+    //! of the paper plan's instructions). Convergence curves and tables ask for it.
+    bool record_history = false;
     //! Iterations (0 = the initial swarm) at which all particles' paths are kept, in every
     //! attempt. For the convergence pictures of the paper's Fig. 16.
     std::vector<int> snapshot_iterations;

@@ -34,18 +34,18 @@ def _digest(array: Any) -> str:
 
 
 def _variants() -> dict[str, tuple[Any, list[str]]]:
-    corridor = h.PlannerConfig()
+    # The goldens hold the per-iteration history, which these configurations ask for.
+    corridor = h.PlannerConfig(record_history=True)
     corridor.corridor_seed = True
     corridor.corridor_spread = 5.0
     corridor.refine = True
     corridor.stall_iterations = 5
-    refine = h.PlannerConfig()
+    refine = h.PlannerConfig(record_history=True)
     refine.refine = True
     refine.stall_iterations = 10
-    lazy = h.PlannerConfig()
-    lazy.record_history = False  # the PSO family's lazy scoring
+    lazy = h.PlannerConfig()  # no history: the PSO family's lazy scoring
     return {
-        "table3": (h.PlannerConfig(), METHODS),
+        "table3": (h.PlannerConfig(record_history=True), METHODS),
         "no-history": (lazy, ["h-pso", "pso-native"]),
         "corridor-spread-refine-stall5": (corridor, ["h-pso"]),
         "refine-stall10": (refine, ["h-pso"]),

@@ -93,8 +93,8 @@ def hpso_variants(overrides: Sequence[str] = ()) -> list[tuple[str, str, _core.P
 
 
 def configured(overrides: Sequence[str]) -> _core.PlannerConfig:
-    """``PlannerConfig()`` with NAME=VALUE overrides of its number and flag fields (a flag is
-    true for 1, true, yes or on)."""
+    """``PlannerConfig()`` with its history on (the quality curve reads it) and NAME=VALUE
+    overrides of its number and flag fields (a flag is true for 1, true, yes or on)."""
     defaults = planning.config_to_dict(_core.PlannerConfig())
     values: dict[str, object] = {}
     for item in overrides:
@@ -103,7 +103,8 @@ def configured(overrides: Sequence[str]) -> _core.PlannerConfig:
         if not text or not isinstance(current, (bool, int, float)):
             raise ValueError(f"--hpso-set {item!r}: expected NAME=VALUE of a number field")
         values[name] = text.lower() in _TRUE_WORDS if isinstance(current, bool) else float(text)
-    return planning.config_from_dict(_core.PlannerConfig, values)
+    with_history = _core.PlannerConfig(record_history=True)
+    return planning.config_from_dict(_core.PlannerConfig, values, base=with_history)
 
 
 def hpso_quality_curve(

@@ -177,7 +177,7 @@ def plot_learning_curve(
     Parameters
     ----------
     result
-        A plan run with ``config.record_history`` (the default).
+        A plan run with ``config.record_history = True``.
     axes
         Two Axes (fitness, W_field); default: a new figure with two stacked panels.
     k_bias
