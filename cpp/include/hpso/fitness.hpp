@@ -13,7 +13,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "hpso/map.hpp"
@@ -142,6 +144,29 @@ class FitnessEvaluator {
     //! MapEdge::Obstacle the map framed by a ring of obstacle pixels frame_ wide (which
     //! holds every pixel beyond the edge that a safety region can reach, frame_ > r, so that
     //! they are counted as any obstacle pixel). Shared by copies of the evaluator.
+    //! A std::allocator whose value-initialising construct() leaves a scalar uninitialised:
+    //! resize() then costs no pass over the tables that the set-up writes in full.
+    template <class T>
+    struct UninitialisedAllocator : std::allocator<T> {
+        template <class U>
+        struct rebind {
+            using other = UninitialisedAllocator<U>;
+        };
+        UninitialisedAllocator() = default;
+        template <class U>
+        UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}  // NOLINT
+        template <class U>
+        void construct(U* p) noexcept {
+            ::new (static_cast<void*>(p)) U;
+        }
+        template <class U, class... Args>
+        void construct(U* p, Args&&... args) {
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+        }
+    };
+    template <class T>
+    using Table = std::vector<T, UninitialisedAllocator<T>>;
+
     struct CountGrid {
         int height = 0, width = 0;
         const std::int32_t* row_prefix = nullptr;  //!< as ObstacleMap::row_prefix()
@@ -149,16 +174,16 @@ class FitnessEvaluator {
         //! Summed-area table, as integral(), of the pixels whose distance does not certify
         //! the safety disc of every point rounding to them clear (see fitness.cpp), modulo
         //! 2^16 (exact for boxes of fewer than 2^16 pixels).
-        std::vector<std::uint16_t> uncertified;
+        Table<std::uint16_t> uncertified;
         //! Per pixel, one byte coding a lower bound of the free reach D - sqrt(1/2) - r of
         //! the points rounding to it (fitness.cpp's reach_code).
-        std::vector<std::uint8_t> reach;
+        Table<std::uint8_t> reach;
         //! The map's obstacle pixels (not framed) as bits, row-major, `obstacle_words` 64-bit
         //! words per row: the vertices' lookups of eq. 16 from a few kilobytes.
         std::vector<std::uint64_t> obstacle_bits;
         std::size_t obstacle_words = 0;
         //! The storage behind row_prefix and integral when framed.
-        std::vector<std::int32_t> framed_row_prefix, framed_integral;
+        Table<std::int32_t> framed_row_prefix, framed_integral;
     };
 
     //! count_region_obstacles, stopping once the count exceeds `limit` (returns > limit).
