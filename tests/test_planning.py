@@ -518,10 +518,12 @@ def test_defaults_are_the_papers_tables_2_and_4() -> None:
 
 
 def test_history_off_gives_the_same_plan(easy: h.PlanningContext) -> None:
-    exact = h.PlannerConfig(iterations=80)
-    lazy = h.PlannerConfig(iterations=80, record_history=False)
+    assert not h.PlannerConfig().record_history  # off by default: the faster, same plan
+    exact = h.PlannerConfig(iterations=80, record_history=True)
+    lazy = h.PlannerConfig(iterations=80)
     for method in ("h-pso", "pso-native", "h-gsa", "ga-native"):
         a, b = h.plan(easy, exact, method, 5), h.plan(easy, lazy, method, 5)
         assert np.array_equal(a.path, b.path), method
         assert (a.fitness, a.evaluations, a.restarts) == (b.fitness, b.evaluations, b.restarts)
+        assert len(a.history["iteration"]) == (a.restarts + 1) * 81, method
         assert len(b.history["iteration"]) == 0
