@@ -388,7 +388,9 @@ def _command_plan(args: argparse.Namespace) -> int:
         return command_plan_ompl(args, planner, settings.seed)
     method = as_method(settings.method)  # a bad name fails before the field is computed
     config = settings.planner
-    if args.json or args.curve:  # the JSON record and the learning curve hold the history
+    if args.json or args.curve or args.convergence:
+        # The JSON record and the learning curve hold the history; the convergence figure
+        # finds the attempt of the best path in it.
         config.record_history = True
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)
