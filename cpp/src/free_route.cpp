@@ -20,9 +20,6 @@ namespace {
 // them, and the distance map is 1-Lipschitz: a step between centres keeping w / 2 plus this
 // from the obstacles keeps w / 2 everywhere; on a lattice of stride s, s sqrt(2) times this.
 constexpr double kRoundingMargin = 0.75;
-// A step whose end keeps c beyond w / 2 from the obstacles costs max(1, w / (2 c)) times its
-// length: the route keeps to the middle of corridors narrower than 2 w and takes the
-// shortest way through wider ones.
 
 // Pulls the dense route taut over its own points: from each vertex, the farthest later point
 // it sees (found by doubling the reach, then bisecting) is the next vertex.
@@ -72,7 +69,7 @@ struct Wave {
 // The wave over the lattice of every `stride`-th pixel centre (both axes), with `margin`
 // beyond w / 2 required of every lattice point inside the route.
 Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
-                                        FitnessWorkspace& workspace, int stride, double margin) {
+                   FitnessWorkspace& workspace, int stride, double margin) {
     const ObstacleMap& map = problem.map;
     const int width = map.width();
     const int cols = (map.width() - 1) / stride + 1, rows = (map.height() - 1) / stride + 1;
@@ -173,6 +170,8 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
             if (!(passable(next) || (target[next] != 0 && clear(next)))) continue;
             const double length =
                 stride * ((step[0] != 0 && step[1] != 0) ? std::sqrt(2.0) : 1.0);
+            // A step whose end keeps c beyond w / 2 costs max(1, (w / 2) / c) times its
+            // length: the middle of corridors narrower than 2 w, the short way elsewhere.
             const double next_cost =
                 here_cost + length * std::max(1.0, radius / clearance(next));
             if (next_cost < cost[next]) {

@@ -14,6 +14,7 @@
 #include "hpso/interrupt.hpp"
 #include "hpso/limits.hpp"
 #include "hpso/random.hpp"
+#include "free_route.hpp"
 #include "swarm.hpp"
 
 namespace hpso {
@@ -131,6 +132,11 @@ struct PlanningContext::ReachSlot {
     Reach reach = Reach::Joined;
 };
 
+struct PlanningContext::RouteSlot {
+    std::once_flag once;
+    std::optional<PathPoints> route;
+};
+
 PlanningContext::PlanningContext(Problem problem, PotentialFieldConfig field_config,
                                  FitnessConfig fitness_config, FieldTiming field_timing)
     : problem_((problem.validate(), std::move(problem))),
@@ -138,6 +144,7 @@ PlanningContext::PlanningContext(Problem problem, PotentialFieldConfig field_con
       field_timing_(field_timing),
       field_(std::make_shared<FieldSlot>()),
       reach_(std::make_shared<ReachSlot>()),
+      route_(std::make_shared<RouteSlot>()),
       evaluator_(problem_.map, problem_.safety_width, fitness_config) {
     if (field_timing_ == FieldTiming::Eager) (void)field();
 }
@@ -156,6 +163,15 @@ Reach PlanningContext::reachability() const {
                                            0.5 * problem_.safety_width);
     });
     return reach_->reach;
+}
+
+const std::optional<PathPoints>& PlanningContext::free_space_route() const {
+    // An interrupted search throws out of call_once, which leaves the route for the next call.
+    std::call_once(route_->once, [this] {
+        FitnessWorkspace workspace;
+        route_->route = detail::free_space_route(evaluator_, problem_, workspace);
+    });
+    return route_->route;
 }
 
 bool PlanningContext::field_computed() const {

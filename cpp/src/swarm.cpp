@@ -6,7 +6,6 @@
 #include <cmath>
 #include <optional>
 
-#include "free_route.hpp"
 
 namespace hpso::detail {
 
@@ -389,8 +388,7 @@ void Swarm::initialise() {
     if (attempt_ > 0 && family_ == Family::Pso && cfg_.free_space_restarts) {
         if (!route_tried_) {
             route_tried_ = true;
-            const std::optional<PathPoints> route =
-                free_space_route(ctx_.evaluator(), ctx_.problem(), workspace_);
+            const std::optional<PathPoints>& route = ctx_.free_space_route();
             if (route) {
                 if (const auto fitted =
                         with_vertex_count(*route, N_, ctx_.evaluator(), workspace_)) {

@@ -255,15 +255,22 @@ class PlanningContext {
     //! check_reachability of the problem at w / 2, computed on the first call (thread safe,
     //! shared by copies) and a single atomic load after that.
     [[nodiscard]] Reach reachability() const;
+    //! Not in paper: the free space's route from the start to the finish that the PSO
+    //! family's restarts start a particle on (PlannerConfig::free_space_restarts); nothing
+    //! when there is none. Computed on the first call (thread safe, shared by copies), since
+    //! it depends on the problem alone and not on a plan's seed or settings.
+    [[nodiscard]] const std::optional<PathPoints>& free_space_route() const;
 
    private:
     struct FieldSlot;
     struct ReachSlot;
+    struct RouteSlot;
     Problem problem_;
     PotentialFieldConfig field_config_;
     FieldTiming field_timing_;
     std::shared_ptr<FieldSlot> field_;
     std::shared_ptr<ReachSlot> reach_;
+    std::shared_ptr<RouteSlot> route_;
     FitnessEvaluator evaluator_;
 };
 
