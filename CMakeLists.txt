@@ -148,8 +148,11 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_corridor.cpp
     tests/cpp/test_describe.cpp
     tests/cpp/test_interrupt.cpp
+    tests/cpp/test_free_route.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
+  # The internal headers of cpp/src, for the tests of detail:: functions.
+  target_include_directories(hpso_cpp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
   target_compile_definitions(hpso_cpp_tests PRIVATE
     HPSO_DEFAULT_FIELD_JSON="${HPSO_DEFAULT_FIELD_JSON}")
   include(doctest)

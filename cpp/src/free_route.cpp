@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
-#include <queue>
 #include <utility>
 #include <vector>
 
@@ -59,21 +58,25 @@ PathPoints pulled_taut(const std::vector<Vec2>& dense, const FitnessEvaluator& e
     return out;
 }
 
-// What one wave found: whether it reached the finish, and the taut route when that is
-// collision free under the exact check.
+// What one wave found: whether it reached the finish, the taut route when that is
+// collision free under the exact check, and whether it needed more than its memory budget
+// (then it reached nothing).
 struct Wave {
     bool reached = false;
     std::optional<PathPoints> route;
+    bool over_budget = false;
 };
 
 // The wave over the lattice of every `stride`-th pixel centre (both axes), with `margin`
-// beyond w / 2 required of every lattice point inside the route.
+// beyond w / 2 required of every lattice point inside the route, within `budget` bytes.
 Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
-                   FitnessWorkspace& workspace, int stride, double margin) {
+                   FitnessWorkspace& workspace, int stride, double margin, std::size_t budget) {
     const ObstacleMap& map = problem.map;
     const int width = map.width();
     const int cols = (map.width() - 1) / stride + 1, rows = (map.height() - 1) / stride + 1;
     const auto nodes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+    if (nodes > budget / kRouteBytesPerPoint) return {false, std::nullopt, true};
+    const std::size_t queue_budget = budget - nodes * kRouteBytesPerPoint;
     const std::vector<float>& distance = map.distance();
     const double radius = problem.safety_width / 2.0;
     const auto node = [cols](int i, int j) {
@@ -100,8 +103,24 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
     std::vector<double> cost(nodes, kInf);
     std::vector<std::int32_t> parent(nodes, -1);
     std::vector<std::uint8_t> target(nodes, 0);
+    // A binary heap of (key, point), smallest key on top, whose storage grows (doubling)
+    // only while it stays within the budget left by the arrays.
     using Entry = std::pair<double, std::size_t>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+    static_assert(sizeof(Entry) == kRouteBytesPerQueueEntry);
+    std::vector<Entry> queue;
+    bool over_budget = false;
+    const auto push = [&](double key, std::size_t n) {
+        if (queue.size() == queue.capacity()) {
+            const std::size_t grown = std::max<std::size_t>(64, 2 * queue.capacity());
+            if (grown > queue_budget / kRouteBytesPerQueueEntry) {
+                over_budget = true;
+                return;
+            }
+            queue.reserve(grown);
+        }
+        queue.emplace_back(key, n);
+        std::push_heap(queue.begin(), queue.end(), std::greater<>{});
+    };
 
     const Segment& start = problem.start;
     const Segment& finish = problem.finish;
@@ -134,7 +153,7 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
     near(start, reach, [&](std::size_t n, double gap) {
         if (clear(n) && gap < cost[n]) {
             cost[n] = gap;
-            queue.emplace(gap + to_finish(n), n);
+            push(gap + to_finish(n), n);
         }
     });
     bool any_target = false;
@@ -144,6 +163,7 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
             any_target = true;
         }
     });
+    if (over_budget) return {false, std::nullopt, true};
     if (queue.empty() || !any_target) return {};
 
     constexpr int kSteps[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1},
@@ -152,8 +172,9 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
     std::size_t pops = 0;
     while (!queue.empty()) {
         if ((++pops & 65535) == 0) interruption_point();  // large maps take a while
-        const auto [key, here] = queue.top();
-        queue.pop();
+        std::pop_heap(queue.begin(), queue.end(), std::greater<>{});
+        const auto [key, here] = queue.back();
+        queue.pop_back();
         const double here_cost = cost[here];
         if (key > here_cost + to_finish(here)) continue;  // a stale entry
         if (target[here] != 0) {
@@ -177,7 +198,8 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
             if (next_cost < cost[next]) {
                 cost[next] = next_cost;
                 parent[next] = static_cast<std::int32_t>(here);
-                queue.emplace(next_cost + to_finish(next), next);
+                push(next_cost + to_finish(next), next);
+                if (over_budget) return {false, std::nullopt, true};
             }
         }
     }
@@ -201,20 +223,22 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
 }  // namespace
 
 std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
-                                           const Problem& problem, FitnessWorkspace& workspace) {
+                                           const Problem& problem, FitnessWorkspace& workspace,
+                                           std::size_t memory_budget) {
     // First a lattice of pixel centres about w / 12 apart, whose points keep the margin that
     // makes every step between neighbours clear. Where that closes a gap, every pixel centre
     // beyond w / 2, the exact check deciding about the steps; when one of them grazes an
     // obstacle, every pixel centre with the margin of the steps between pixel neighbours.
+    // A wave over the budget ends the search without a route.
     const int stride = std::max(1, static_cast<int>(problem.safety_width / 12.0));
     if (stride > 1) {
         Wave wave = lattice_route(evaluator, problem, workspace, stride,
-                                  stride * kRoundingMargin * std::sqrt(2.0));
-        if (wave.route) return wave.route;
+                                  stride * kRoundingMargin * std::sqrt(2.0), memory_budget);
+        if (wave.route || wave.over_budget) return std::move(wave.route);
     }
-    Wave wave = lattice_route(evaluator, problem, workspace, 1, 0.0);
+    Wave wave = lattice_route(evaluator, problem, workspace, 1, 0.0, memory_budget);
     if (wave.route || !wave.reached) return std::move(wave.route);
-    return lattice_route(evaluator, problem, workspace, 1, kRoundingMargin).route;
+    return lattice_route(evaluator, problem, workspace, 1, kRoundingMargin, memory_budget).route;
 }
 
 }  // namespace hpso::detail

@@ -19,6 +19,7 @@
 
 #pragma once
 
+#include <cstddef>
 #include <optional>
 
 #include "hpso/fitness.hpp"
@@ -27,14 +28,28 @@
 
 namespace hpso::detail {
 
+//! Bytes a wave holds per lattice point: its cost (8), parent (4) and target flag (1).
+inline constexpr std::size_t kRouteBytesPerPoint = 13;
+//! Bytes of one queue entry of a wave (its key and lattice point).
+inline constexpr std::size_t kRouteBytesPerQueueEntry = 16;
+//! The most memory one wave of free_space_route may hold: its arrays (kRouteBytesPerPoint
+//! per lattice point) and its queue together. 256 MiB: the waves on every pixel centre of a
+//! map up to about 20 million pixels (4500 x 4500); on a larger map they would cost up to
+//! 870 MB at kMaxMapPixels, so there a wave that would cross the budget is not run (or is
+//! stopped when its queue crosses it) and the search returns nothing: the restarts are then
+//! random, as with PlannerConfig::free_space_restarts off.
+inline constexpr std::size_t kRouteMemoryBudget = std::size_t{256} << 20;
+
 //! A collision-free path from a point of the start segment to a point of the finish segment
 //! (any number of vertices >= 2) along the free space's navigation function; nothing when no
 //! pixel centre near the start segment or none near the finish segment keeps w / 2 from the
-//! obstacles, or the free space does not connect them. Polls the interrupt scope. Costs
-//! 13 bytes per lattice point while it runs (per pixel in the waves on every pixel centre,
-//! which run when the lattice finds no collision-free route).
-[[nodiscard]] std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
-                                                         const Problem& problem,
-                                                         FitnessWorkspace& workspace);
+//! obstacles, the free space does not connect them, or the wave that would find the route
+//! needs more than `memory_budget` bytes (kRouteMemoryBudget; tests pass a smaller one).
+//! Polls the interrupt scope. Costs kRouteBytesPerPoint bytes per lattice point while it
+//! runs (per pixel in the waves on every pixel centre, which run when the lattice finds no
+//! collision-free route) plus its queue.
+[[nodiscard]] std::optional<PathPoints> free_space_route(
+    const FitnessEvaluator& evaluator, const Problem& problem, FitnessWorkspace& workspace,
+    std::size_t memory_budget = kRouteMemoryBudget);
 
 }  // namespace hpso::detail

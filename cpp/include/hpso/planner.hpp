@@ -106,7 +106,11 @@ struct PlannerConfig {
     //! (free_route.hpp: the descent of the free space's navigation function, through the
     //! middle of narrow corridors, pulled taut and fitted to N vertices), when one exists and
     //! N vertices can follow it without touching; the other particles are drawn as usual.
-    //! The first attempt is the paper's. False: restarts are random like the first swarm.
+    //! The first attempt is the paper's. The route's search holds at most 256 MiB
+    //! (detail::kRouteMemoryBudget in free_route.hpp); on a map so large that it would need
+    //! more (its waves on every pixel centre cost 13 bytes per pixel, beyond about 20 million
+    //! pixels) there is no route and the restarts are random, as when this is false.
+    //! False: restarts are random like the first swarm.
     bool free_space_restarts = true;
     //! not in paper: end an attempt once the best path is collision free and has not improved
     //! for this many iterations; 0: always run E iterations (the paper's planner).
