@@ -205,6 +205,39 @@ def test_plan_config_file_round_trip_and_overrides(
     assert main(["plan", "--config", str(tmp_path / "missing.toml")]) == 2
 
 
+def test_plan_keeps_a_config_files_record_history(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    config_file = tmp_path / "plan.toml"
+    argv = ["plan", "--config", str(config_file), "--seed", "1"]
+    out = tmp_path / "plan.json"
+    # Without the key --json turns the history on (and --print-config leaves the key out).
+    config_file.write_text("[planner]\niterations = 20\nmax_restarts = 0\n")
+    assert main([*argv, "--print-config"]) == 0
+    assert "record_history" not in capsys.readouterr().out
+    main([*argv, "--json", str(out)])
+    record = json.loads(out.read_text())
+    assert record["planner_config"]["record_history"] is True
+    assert len(record["history"]["best_fitness"]) == 21
+    traced_path = record["path"]
+    # record_history = false is kept: the same plan, written without its history.
+    config_file.write_text("[planner]\niterations = 20\nmax_restarts = 0\nrecord_history = false\n")
+    assert main([*argv, "--print-config"]) == 0
+    assert "record_history = false" in capsys.readouterr().out
+    main([*argv, "--json", str(out)])
+    record = json.loads(out.read_text())
+    assert record["planner_config"]["record_history"] is False
+    assert record["history"] is None and record["path"] == traced_path
+    # The figures that draw the history are refused before any planning (exit 2).
+    capsys.readouterr()
+    for figure in ("--curve", "--convergence"):
+        assert main([*argv, figure, str(tmp_path / "figure.png")]) == 2
+        error = capsys.readouterr().err
+        assert f"{figure} draw the per-iteration history" in error
+        assert "record_history = false" in error
+        assert not (tmp_path / "figure.png").exists()
+
+
 def test_print_config_keeps_the_map_options_and_replans_the_same_plan(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

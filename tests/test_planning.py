@@ -417,7 +417,7 @@ def test_wrong_types_raise_type_error(easy: h.PlanningContext, call: Any, messag
 
 
 def test_result_to_dict_is_json_ready(easy: h.PlanningContext) -> None:
-    result = h.plan(easy, h.PlannerConfig(iterations=30), "h-pso", 9)
+    result = h.plan(easy, h.PlannerConfig(iterations=30, record_history=True), "h-pso", 9)
     frame = MapFrame.of_map(easy.problem.map)
     resolution = frame.resolution
     record = planning.result_to_dict(result, frame)
@@ -433,9 +433,14 @@ def test_result_to_dict_is_json_ready(easy: h.PlanningContext) -> None:
     with pytest.raises(TypeError, match="frame must be a MapFrame"):
         planning.result_to_dict(result, resolution)  # type: ignore[arg-type]
     assert set(back["history"]) == set(result.history)
+    assert len(back["history"]["best_fitness"]) == (result.restarts + 1) * 31
     for key, values in result.history.items():
         np.testing.assert_array_equal(back["history"][key], values)
     assert "path_m" not in planning.result_to_dict(result)
+    # Without record_history (the default) the plan holds no history: JSON's null.
+    untraced = h.plan(easy, h.PlannerConfig(iterations=30), "h-pso", 9)
+    assert untraced.path.tolist() == back["path"]
+    assert json.loads(json.dumps(planning.result_to_dict(untraced)))["history"] is None
 
 
 def test_safety_band_holds_exactly_the_points_within_half_the_width() -> None:

@@ -89,6 +89,8 @@ def test_validate_walks_a_plan_on_a_png(
     record = json.loads(out.read_text())
     assert "boxes merged from the obstacle pixels" in printed
     assert record["plan"]["method"] == planner and record["plan"]["collision_free"]
+    if planner != "optimal":
+        assert record["plan"]["history"] is None  # validate plans without the history
     assert record["world_obstacles"] == 1
     assert record["walking"]["trials"] == 2
     assert code == (0 if record["walking"]["success_rate"] == 1.0 else 1)

@@ -174,6 +174,8 @@ def test_cli_validate_writes_json(tmp_path, capsys):
     assert provenance["seed"] == 3 and provenance["command_line"][1] == "validate"
     assert record["planner_config"]["iterations"] == 300 and "repulsion" in record["field_config"]
     assert code == (0 if record["plan"]["collision_free"] else 1)
+    assert record["plan"]["history"] is None  # validate plans without the history
+    assert record["planner_config"]["record_history"] is False
     assert "trials succeeded" in printed
 
 

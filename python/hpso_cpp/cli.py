@@ -237,7 +237,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="print the effective settings (file, then options) as TOML or JSON and exit",
     )
     plan.add_argument(
-        "--json", default=None, help="write the result as JSON to this file ('-': standard output)"
+        "--json",
+        default=None,
+        help="write the result as JSON to this file ('-': standard output), with the "
+        'per-iteration history ("history": null when the config file sets record_history = '
+        "false, which --curve and --convergence then refuse)",
     )
     plan.add_argument(
         "--path",
@@ -357,7 +361,8 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument(
         "--json",
         default=None,
-        help="write plan, summary and trials as JSON to this file ('-': standard output)",
+        help="write plan, summary and trials as JSON to this file ('-': standard output); a "
+        'swarm plan\'s "history" is null (validate records no per-iteration history)',
     )
     validate.add_argument("--gif", default=None, help="animated GIF of the first trial")
     validate.add_argument(

@@ -248,6 +248,13 @@ def as_method(method: str | _core.Method) -> _core.Method:
     return _core.parse_method(method.strip().lower().replace("_", "-"))
 
 
+def _history_record(history: dict[str, Any]) -> dict[str, list[Any]] | None:
+    """The history's columns as lists; None when no iteration was recorded."""
+    if not any(len(values) for values in history.values()):
+        return None
+    return {name: values.tolist() for name, values in history.items()}
+
+
 def result_to_dict(result: _core.PlanResult, frame: MapFrame | None = None) -> dict[str, Any]:
     """A JSON-ready record of a plan: labels, numbers, the path and the history as lists.
 
@@ -268,7 +275,9 @@ def result_to_dict(result: _core.PlanResult, frame: MapFrame | None = None) -> d
         ([[x, y], ...] pixels), ``fitness``, ``touch`` (T), ``length`` (D, pixels),
         ``collision_free``, ``iterations``, ``restarts``, ``evaluations``, ``wall_ms``,
         ``seed``, ``first_free_iteration``, ``first_free_ms`` (-1: never) and ``history``
-        (a dict of lists, one entry per recorded iteration). Swarm snapshots are left out.
+        (a dict of lists, one entry per recorded iteration; None, JSON's null, when the plan
+        recorded none: planned with ``record_history=False``, the default, or no swarm
+        ran). Swarm snapshots are left out.
         With the refinement stage also ``refinement``: the swarm's ``unrefined_path`` and
         ``unrefined_length``, ``refine_ms``, ``segment_checks`` and the vertex counts. With
         the corridor search also ``corridor``: ``found``, ``seeded``, its ``path`` and
@@ -298,7 +307,7 @@ def result_to_dict(result: _core.PlanResult, frame: MapFrame | None = None) -> d
         "seed": result.seed,
         "first_free_iteration": result.first_free_iteration,
         "first_free_ms": result.first_free_ms,
-        "history": {name: values.tolist() for name, values in result.history.items()},
+        "history": _history_record(result.history),
     }
     if result.unrefined_path.shape[0] >= 2:
         stats = result.refine_stats

@@ -30,6 +30,11 @@ The file has three top-level keys and four tables::
 Every key is optional (the structs' and the options' defaults fill the rest); a key the
 structs or the map options do not have, or a map value the option would refuse, is refused by
 name. Options given on the command line override the file.
+
+``[planner] record_history`` is kept as the file gives it: without it ``--json``, ``--curve``
+and ``--convergence`` turn the per-iteration history on; with ``record_history = false``
+``--json`` writes ``"history": null`` and ``--curve`` and ``--convergence`` are refused.
+``--print-config`` prints it only when the file sets it.
 """
 
 from __future__ import annotations
@@ -93,8 +98,9 @@ OPTION_FIELDS: dict[str, tuple[str, str]] = {
 @dataclass
 class PlanSettings:
     """What ``hpso plan`` runs: the method, the seed (None: drawn), its three configs, the
-    OMPL budget in seconds (None: the default) and the map options (``[map]``'s keys, None
-    where unset)."""
+    OMPL budget in seconds (None: the default), the map options (``[map]``'s keys, None
+    where unset) and whether the file sets ``[planner] record_history`` (then ``hpso plan``
+    keeps it; else the outputs that need the history turn it on)."""
 
     method: str
     seed: int | None
@@ -103,6 +109,7 @@ class PlanSettings:
     fitness: _core.FitnessConfig
     time_budget: float | None = None
     map: dict[str, Any] = dataclass_field(default_factory=dict)
+    history_given: bool = False
 
     def apply(self, args: argparse.Namespace) -> argparse.Namespace:
         """A copy of ``args`` with the map options and the OMPL budget of these settings
@@ -257,11 +264,13 @@ def plan_settings(args: argparse.Namespace, given: set[str] | None = None) -> Pl
         fitness=config_from_dict(_core.FitnessConfig, tables["fitness"]),
         time_budget=None if time_budget is None else float(time_budget),
         map=map_options,
+        history_given="record_history" in tables["planner"],
     )
 
 
 def settings_to_dict(settings: PlanSettings) -> dict[str, Any]:
-    """The settings in the layout :func:`read_config_file` reads (the seed only when set)."""
+    """The settings in the layout :func:`read_config_file` reads (the seed only when set,
+    ``record_history`` only when the file set it)."""
     from hpso_cpp.planning import config_to_dict
 
     record: dict[str, Any] = {"method": settings.method}
@@ -274,6 +283,8 @@ def settings_to_dict(settings: PlanSettings) -> dict[str, Any]:
         options["file"] = str(Path(options["file"]).resolve())
     record["map"] = options
     record["planner"] = config_to_dict(settings.planner)
+    if not settings.history_given:  # left to the outputs, as when the file was read
+        del record["planner"]["record_history"]
     record["field"] = config_to_dict(settings.field)
     record["fitness"] = config_to_dict(settings.fitness)
     return record

@@ -388,9 +388,17 @@ def _command_plan(args: argparse.Namespace) -> int:
         return command_plan_ompl(args, planner, settings.seed)
     method = as_method(settings.method)  # a bad name fails before the field is computed
     config = settings.planner
-    if args.json or args.curve or args.convergence:
-        # The JSON record and the learning curve hold the history; the convergence figure
-        # finds the attempt of the best path in it.
+    # The learning curve draws the history, the convergence figure finds the attempt of the
+    # best path in it, and the JSON record holds it, unless the config file turns it off.
+    drawn = [name for name in ("curve", "convergence") if getattr(args, name)]
+    if settings.history_given and not config.record_history:
+        if drawn:
+            raise CliError(
+                " and ".join(f"--{name}" for name in drawn)
+                + " draw the per-iteration history, which the config file turns off "
+                "(record_history = false); set it to true or leave it out"
+            )
+    elif args.json or drawn:
         config.record_history = True
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)

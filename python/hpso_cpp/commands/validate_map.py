@@ -41,7 +41,8 @@ def _plan(
 ) -> tuple[npt.NDArray[np.float64], bool, dict[str, Any]]:
     """The path (pixels), whether the swarm's check passes it, and its JSON record: the exact
     optimum for ``optimal`` (on the field's polygons, else the bitmap's outlines), else the
-    named planner."""
+    named planner's (:func:`~hpso_cpp.planning.result_to_dict`: ``history`` null, as
+    ``config`` records none)."""
     from hpso_cpp import measures
     from hpso_cpp.commands.maps import optimal_record
     from hpso_cpp.planning import as_method, plan, result_to_dict

@@ -320,7 +320,9 @@ class Validation:
     planning_ms: float = 0.0
 
     def to_dict(self, include_trials: bool = True) -> dict[str, Any]:
-        """JSON-ready record: plan, walking summary and (optionally) every trial."""
+        """JSON-ready record: plan, walking summary and (optionally) every trial. The plan is
+        :func:`~hpso_cpp.planning.result_to_dict`'s record, whose ``history`` is null unless
+        the plan's config set ``record_history``."""
         from hpso_cpp.frames import MapFrame
         from hpso_cpp.planning import result_to_dict
 
