@@ -3,9 +3,9 @@
 The map (``--size`` x ``--size`` pixels, free beyond its edge) has a wall across its
 middle with one gap only ``--gap`` pixels wide, so narrow for w = ``--safety-width`` that the
 route's lattice wave finds no way through it and the search runs its waves on every pixel
-centre. One plan (``--method``, a few iterations, one restart) then prints its status, its
-wall time and the process's peak resident memory (``ru_maxrss``) after the map and after the
-plan. Run it under ``/usr/bin/time -v`` for the kernel's own figure; to measure an older
+centre. One plan (``--method``, a few iterations, one restart on the route unless
+``--random-restarts``) then prints its status, its wall time and the process's peak resident
+memory (``ru_maxrss``) after the map and after the plan. Run it under ``/usr/bin/time -v`` for the kernel's own figure; to measure an older
 build, put it on PYTHONPATH and pass ``--no-editable``.
 """
 
@@ -17,7 +17,7 @@ import sys
 import time
 
 
-def _max_rss_mb() -> float:
+def _max_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
 
 
@@ -29,6 +29,11 @@ def main() -> int:
     parser.add_argument("--method", default="pso-native")
     parser.add_argument("--iterations", type=int, default=5)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--random-restarts",
+        action="store_true",
+        help="plan with free_space_restarts=False (the restarts without the route)",
+    )
     parser.add_argument(
         "--no-editable",
         action="store_true",
@@ -57,8 +62,12 @@ def main() -> int:
     del bitmap
     context = h.PlanningContext(problem, lazy_field=True)
     map_ms = (time.perf_counter() - started) * 1e3
-    after_map = _max_rss_mb()
-    config = h.PlannerConfig(iterations=args.iterations, max_restarts=1)
+    after_map = _max_rss_mib()
+    config = h.PlannerConfig(
+        iterations=args.iterations,
+        max_restarts=1,
+        free_space_restarts=not args.random_restarts,
+    )
     started = time.perf_counter()
     result = h.plan(context, config, args.method, args.seed)
     plan_ms = (time.perf_counter() - started) * 1e3
@@ -66,10 +75,11 @@ def main() -> int:
         f"{size} x {size} px, w = {args.safety_width:g} px, gap {args.gap} px; {args.method} "
         f"E = {args.iterations}, seed {args.seed}: {result.status.label}, "
         f"{result.restarts} restart(s), collision free {result.collision_free}, "
-        f"first free in attempt {result.first_free_restart}"
+        f"first free in attempt {result.first_free_restart}, fitness {result.fitness:.6f}, "
+        f"{result.evaluations} evaluations"
     )
-    print(f"map and context {map_ms:.0f} ms, max RSS {after_map:.0f} MB")
-    print(f"plan {plan_ms:.0f} ms, max RSS {_max_rss_mb():.0f} MB")
+    print(f"map and context {map_ms:.0f} ms, max RSS {after_map:.0f} MiB")
+    print(f"plan {plan_ms:.0f} ms, max RSS {_max_rss_mib():.0f} MiB")
     return 0
 
 
