@@ -233,7 +233,7 @@ def test_plan_keeps_a_config_files_record_history(
     for figure in ("--curve", "--convergence"):
         assert main([*argv, figure, str(tmp_path / "figure.png")]) == 2
         error = capsys.readouterr().err
-        assert f"{figure} draw the per-iteration history" in error
+        assert f"{figure} cannot be drawn" in error
         assert "record_history = false" in error
         assert not (tmp_path / "figure.png").exists()
 

@@ -33,10 +33,10 @@ inline constexpr std::size_t kRouteBytesPerPoint = 13;
 //! Bytes of one queue entry of a wave (its key and lattice point).
 inline constexpr std::size_t kRouteBytesPerQueueEntry = 16;
 //! The most memory one wave of free_space_route may hold: its arrays (kRouteBytesPerPoint
-//! per lattice point) and its queue together. 256 MiB: the waves on every pixel centre of a
-//! map up to about 20 million pixels (4500 x 4500); on a larger map they would cost up to
-//! 870 MB at kMaxMapPixels, so there a wave that would cross the budget is not run (or is
-//! stopped when its queue crosses it) and the search returns nothing: the restarts are then
+//! per lattice point) and its queue together. 256 MiB holds the arrays of the waves on every
+//! pixel centre of a map up to about 20 million pixels (4500 x 4500), which would cost
+//! 870 MB at kMaxMapPixels. A wave whose arrays would cross the budget is not run, one whose
+//! queue would cross it is stopped, and the search then returns nothing: the restarts are
 //! random, as with PlannerConfig::free_space_restarts off.
 inline constexpr std::size_t kRouteMemoryBudget = std::size_t{256} << 20;
 

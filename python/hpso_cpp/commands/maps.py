@@ -395,7 +395,7 @@ def _command_plan(args: argparse.Namespace) -> int:
         if drawn:
             raise CliError(
                 " and ".join(f"--{name}" for name in drawn)
-                + " draw the per-iteration history, which the config file turns off "
+                + " cannot be drawn: the config file turns the per-iteration history off "
                 "(record_history = false); set it to true or leave it out"
             )
     elif args.json or drawn:
