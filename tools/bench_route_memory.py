@@ -5,8 +5,9 @@ middle with one gap only ``--gap`` pixels wide, so narrow for w = ``--safety-wid
 route's lattice wave finds no way through it and the search runs its waves on every pixel
 centre. One plan (``--method``, a few iterations, one restart on the route unless
 ``--random-restarts``) then prints its status, its wall time and the process's peak resident
-memory (``ru_maxrss``) after the map and after the plan. Run it under ``/usr/bin/time -v`` for the kernel's own figure; to measure an older
-build, put it on PYTHONPATH and pass ``--no-editable``.
+memory (``ru_maxrss``) after the map and after the plan. Run it under ``/usr/bin/time -v``
+for the kernel's own figure; to measure an older build, put it on PYTHONPATH and pass
+``--no-editable``.
 """
 
 from __future__ import annotations
