@@ -410,13 +410,11 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
 
 std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& ws, std::int64_t limit) const {
-    if (frame_ == 0) return count_on(path, ws, limit);
-    ws.shifted_ = path.array() + static_cast<double>(frame_);
-    return count_on(ws.shifted_, ws, limit);
-}
-
-std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path,
-                                        FitnessWorkspace& ws, std::int64_t limit) const {
+    // Vertex j in the grid's pixels: the map's moved by the frame, when there is one.
+    const double frame = static_cast<double>(frame_);
+    auto vertex = [&path, frame, framed = frame_ > 0](Eigen::Index j) {
+        return framed ? Vec2(path(j, 0) + frame, path(j, 1) + frame) : Vec2(path(j, 0), path(j, 1));
+    };
     const CountGrid& grid = *grid_;
     const int H = grid.height, W = grid.width;
     const double r = radius_;
@@ -462,10 +460,10 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     // lookups independent of each other, before the sphere tracing's chain of dependent ones.
     if (any_touch_decides) {
         const Eigen::Index n = path.rows();
-        bool touches = reach_at(path.row(n - 1).transpose()) == kReachTouching;
+        bool touches = reach_at(vertex(n - 1)) == kReachTouching;
         for (Eigen::Index j = 0; j + 1 < n; ++j) {
-            const Vec2 p0 = path.row(j).transpose();
-            const Vec2 d = path.row(j + 1).transpose() - p0;
+            const Vec2 p0 = vertex(j);
+            const Vec2 d = vertex(j + 1) - p0;
             const double len = d.norm();
             const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
             const int count = std::max(1, static_cast<int>(points));
@@ -519,7 +517,7 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     //    ends the walk). Obstacle pixels of the region all lie in those.
     const double min_step = std::max(0.5, r);  // stride through uncertified runs
     for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
-        const Vec2 p0 = path.row(j).transpose(), p1 = path.row(j + 1).transpose();
+        const Vec2 p0 = vertex(j), p1 = vertex(j + 1);
         const Vec2 d = p1 - p0;
         const double len = d.norm();
         if (len == 0.0) {
@@ -807,6 +805,12 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
     const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& bound,
     FitnessWorkspace& ws) const {
     check_path(path);
+    return evaluate_if_above_unchecked(path, bound, ws);
+}
+
+std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above_unchecked(
+    const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& bound,
+    FitnessWorkspace& ws) const {
     const int n = static_cast<int>(path.rows());
     const double length = path_length(path);
     // The bounds are compared with a margin, so rounding in them can only cost an exact

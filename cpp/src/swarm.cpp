@@ -289,8 +289,9 @@ void Swarm::evaluate(int i) {
     if (lazy_) {
         // Only a path that beats the particle's own best changes anything (the particle's
         // best bounds the swarm's and the plan's from below), so other paths need not be
-        // scored exactly. The plan stays bit-identical to exact scoring.
-        const auto better = ctx_.evaluator().evaluate_if_above(
+        // scored exactly. The plan stays bit-identical to exact scoring. The encoding keeps
+        // the path's vertices in the map, so it needs no check.
+        const auto better = ctx_.evaluator().evaluate_if_above_unchecked(
             view, local_best_bound_[static_cast<std::size_t>(i)], workspace_);
         if (!better) return;
         fit(i) = *better;

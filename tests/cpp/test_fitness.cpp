@@ -291,13 +291,17 @@ TEST_CASE("evaluate_if_above and collision_free agree with evaluate at every thr
             CHECK(eval.collision_free(paths[p], ws) == exact[p].collision_free);
             for (const double t : thresholds) {
                 const auto lazy = eval.evaluate_if_above(paths[p], eval.threshold(t, 4), ws);
+                const auto unchecked = eval.evaluate_if_above_unchecked(paths[p], eval.threshold(t, 4), ws);
                 CAPTURE(m);
                 CAPTURE(p);
                 CAPTURE(t);
                 REQUIRE(lazy.has_value() == (exact[p].fitness > t));
+                REQUIRE(unchecked.has_value() == lazy.has_value());
                 if (lazy) {
                     CHECK(lazy->fitness == exact[p].fitness);
                     CHECK(lazy->touch == exact[p].touch);
+                    CHECK(unchecked->fitness == exact[p].fitness);
+                    CHECK(unchecked->touch == exact[p].touch);
                     ++scored;
                 } else {
                     ++decided;
@@ -427,8 +431,11 @@ TEST_CASE("wide safety regions on both edge rules: counts, lazy scores and verdi
             (expected > 0.0 ? touching : clear) += 1;
             for (const double t : {-1.0, exact.fitness - 1e-9, exact.fitness, 100.0 * std::exp(-0.5), 400.0}) {
                 const auto lazy = eval.evaluate_if_above(path, eval.threshold(t, 8), ws);
+                const auto unchecked = eval.evaluate_if_above_unchecked(path, eval.threshold(t, 8), ws);
                 REQUIRE(lazy.has_value() == (exact.fitness > t));
+                REQUIRE(unchecked.has_value() == lazy.has_value());
                 if (lazy) CHECK(lazy->touch == expected);
+                if (unchecked) CHECK(unchecked->touch == expected);
             }
         }
     }

@@ -86,7 +86,6 @@ class FitnessWorkspace {
     std::vector<RowSpan> row_spans_, merge_buffer_;
     std::vector<std::size_t> run_ends_;  // the end of each capsule's spans in row_spans_
     std::vector<VertexPixel> vertex_pixels_;  // the vertices on obstacle pixels
-    PathPoints shifted_;  // the path in the pixels of the framed map (MapEdge::Obstacle)
 };
 
 //! Scores paths on one map for one safety width. Holds references to the map's shared
@@ -120,6 +119,13 @@ class FitnessEvaluator {
     //! The same with the threshold prepared by threshold(), which saves a logarithm or two
     //! per call when one threshold serves many evaluations.
     [[nodiscard]] std::optional<FitnessResult> evaluate_if_above(
+        const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& threshold,
+        FitnessWorkspace& workspace) const;
+    //! The same without checking the path: for callers whose paths have N >= 2 finite
+    //! vertices inside the map by construction (the swarm's encoding keeps every particle's
+    //! path there). Any other path is undefined behaviour; everything a user passes goes
+    //! through the checked forms.
+    [[nodiscard]] std::optional<FitnessResult> evaluate_if_above_unchecked(
         const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& threshold,
         FitnessWorkspace& workspace) const;
     //! Whether the path is collision free (T == 0): the same verdict as evaluate(), without
@@ -190,9 +196,6 @@ class FitnessEvaluator {
     [[nodiscard]] std::int64_t count_region_obstacles_up_to(
         const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& workspace,
         std::int64_t limit) const;
-    //! The same with the path in grid_'s pixels.
-    [[nodiscard]] std::int64_t count_on(const Eigen::Ref<const PathPoints>& path,
-                                        FitnessWorkspace& workspace, std::int64_t limit) const;
     //! T's extra weight of the vertices on obstacle pixels (eq. 16). Near-linear in the
     //! vertices: the pixels are deduplicated by sorting, and the segments at a pixel's own
     //! vertices settle whether it lies in the safety region (always when w / 2 >= sqrt(1/2));
