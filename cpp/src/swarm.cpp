@@ -524,36 +524,10 @@ void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
     }
 }
 
-// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. One loop
-// per case without a branch inside, so that the compiler runs each on whole vectors.
-// `field_offsets`: locate_field's for particle i, or nothing to locate them here.
+// The method's move alpha_method (D coordinates) applied to particle i, as move() does.
 void Swarm::apply(int i, const double* alpha_method, double w_field,
                   const std::size_t* field_offsets) {
-    double* xi = x(i);
-    double* vi = v(i);
-    const double limit = cfg_.velocity_limit;
-    const double keep = 1.0 - w_field;
-    if (w_field > 0.0) {
-        const VectorField& net = ctx_.field().net;
-        if (field_offsets == nullptr) {
-            locate_field(i, net, field_offsets_.data());
-            field_offsets = field_offsets_.data();
-        }
-        field_term(i, net, field_offsets);
-        const double* field = alpha_.data();
-        for (int k = 0; k < D_; ++k) {
-            double vk = keep * alpha_method[k];
-            vk += w_field * field[k];
-            vi[k] = std::clamp(vk, -limit, limit);
-            xi[k] += vi[k];
-        }
-    } else {
-        for (int k = 0; k < D_; ++k) {
-            vi[k] = std::clamp(keep * alpha_method[k], -limit, limit);
-            xi[k] += vi[k];
-        }
-    }
-    enc_.confine(xi, vi);
+    move(i, [alpha_method](int k) { return alpha_method[k]; }, w_field, field_offsets);
 }
 
 }  // namespace hpso::detail

@@ -23,6 +23,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "hpso/interrupt.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/random.hpp"
@@ -118,11 +122,22 @@ class Encoding {
     // reflected off it (by at most the box's width) and its velocity reversed, or, without
     // reflection, stopped at the wall with no velocity; without v it is stopped at the wall.
     void confine(double* x, double* v) const {
-        // Most moves stay inside: one pass without branches settles those.
+        // Most moves stay inside: one pass without branches settles those, two coordinates
+        // at a time where SSE2 is there (a NaN coordinate counts as outside, as below).
         const double* lower = lower_.data();
         const double* upper = upper_.data();
+        int k0 = 0;
         bool inside = true;
-        for (int k = 0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
+#if defined(__SSE2__)
+        __m128d outside = _mm_setzero_pd();
+        for (; k0 + 2 <= dims_; k0 += 2) {
+            const __m128d xk = _mm_loadu_pd(x + k0);
+            outside = _mm_or_pd(outside, _mm_or_pd(_mm_cmpnge_pd(xk, _mm_loadu_pd(lower + k0)),
+                                                   _mm_cmpnle_pd(xk, _mm_loadu_pd(upper + k0))));
+        }
+        inside = _mm_movemask_pd(outside) == 0;
+#endif
+        for (int k = k0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
         if (inside) return;
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
@@ -212,6 +227,10 @@ class Swarm {
     void field_term(int i, const VectorField& net, const std::size_t* offsets);
     void apply(int i, const double* alpha_method, double w_field,
                const std::size_t* field_offsets = nullptr);
+    // apply() with the method's move of coordinate k given by alpha(k), which may read
+    // coordinate k of the particle's position and velocity (it runs before they change).
+    template <class Alpha>
+    void move(int i, Alpha alpha, double w_field, const std::size_t* field_offsets);
     [[nodiscard]] std::size_t* field_offsets(int i) {
         return field_offsets_.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
     }
@@ -268,5 +287,37 @@ class Swarm {
     PlanProgress progress_;
     PlanResult result_;
 };
+
+// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. One loop
+// per case without a branch inside, so that the compiler runs each on whole vectors.
+// `field_offsets`: locate_field's for particle i, or nothing to locate them here.
+template <class Alpha>
+void Swarm::move(int i, Alpha alpha, double w_field, const std::size_t* field_offsets) {
+    double* xi = x(i);
+    double* vi = v(i);
+    const double limit = cfg_.velocity_limit;
+    const double keep = 1.0 - w_field;
+    if (w_field > 0.0) {
+        const VectorField& net = ctx_.field().net;
+        if (field_offsets == nullptr) {
+            locate_field(i, net, field_offsets_.data());
+            field_offsets = field_offsets_.data();
+        }
+        field_term(i, net, field_offsets);
+        const double* field = alpha_.data();
+        for (int k = 0; k < D_; ++k) {
+            double vk = keep * alpha(k);
+            vk += w_field * field[k];
+            vi[k] = std::clamp(vk, -limit, limit);
+            xi[k] += vi[k];
+        }
+    } else {
+        for (int k = 0; k < D_; ++k) {
+            vi[k] = std::clamp(keep * alpha(k), -limit, limit);
+            xi[k] += vi[k];
+        }
+    }
+    enc_.confine(xi, vi);
+}
 
 }  // namespace hpso::detail
