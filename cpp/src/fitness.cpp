@@ -460,7 +460,8 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     // lookups independent of each other, before the sphere tracing's chain of dependent ones.
     if (any_touch_decides) {
         const Eigen::Index n = path.rows();
-        bool touches = reach_at(vertex(n - 1)) == kReachTouching;
+        // A segment's points are looked up together; a touch found ends the scan.
+        if (reach_at(vertex(n - 1)) == kReachTouching) return 1;
         for (Eigen::Index j = 0; j + 1 < n; ++j) {
             const Vec2 p0 = vertex(j);
             const Vec2 d = vertex(j + 1) - p0;
@@ -468,11 +469,12 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
             const int count = std::max(1, static_cast<int>(points));
             const double step = 1.0 / count;
+            bool touches = false;
             for (int k = 0; k < count; ++k) {
                 touches |= reach_at(p0 + (k * step) * d) == kReachTouching;
             }
+            if (touches) return 1;
         }
-        if (touches) return 1;
     }
 
     // Each part of the path that is counted exactly: the rows on which its bounding box
