@@ -8,6 +8,45 @@
 
 namespace hpso::detail {
 
+namespace {
+
+// alpha_pso of eq. 11 for D coordinates into a: inertia v + c1 phi1 (l - x) + c2 phi2
+// (g - x), phi1 and phi2 from draws[k] as SplitMix64::high_uniform and low_uniform make
+// them. Two coordinates at a time where SSE2 is there, with the scalar loop's operations in
+// its order (the same doubles).
+void pso_alpha(const PsoParams& pso, const double* x, const double* v, const double* l,
+               const double* g, const std::uint64_t* draws, int D, double* a) {
+    int k = 0;
+#if defined(__SSE2__)
+    const __m128d inertia = _mm_set1_pd(pso.inertia);
+    const __m128d cognitive = _mm_set1_pd(pso.cognitive);
+    const __m128d social = _mm_set1_pd(pso.social);
+    const __m128i exponent = _mm_set1_epi64x(0x4330000000000000LL);  // 2^52's bits
+    const __m128i low_bits = _mm_set1_epi64x(0xFFFFFFFFLL);
+    const __m128d two52 = _mm_set1_pd(0x1.0p52), scale = _mm_set1_pd(0x1.0p-32);
+    auto uniform = [&](__m128i bits) {  // SplitMix64::from_32_bits
+        return _mm_mul_pd(_mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(bits, exponent)), two52), scale);
+    };
+    for (; k + 2 <= D; k += 2) {
+        const __m128i z = _mm_loadu_si128(reinterpret_cast<const __m128i*>(draws + k));
+        const __m128d phi1 = uniform(_mm_srli_epi64(z, 32));
+        const __m128d phi2 = uniform(_mm_and_si128(z, low_bits));
+        const __m128d xk = _mm_loadu_pd(x + k);
+        const __m128d own = _mm_mul_pd(_mm_mul_pd(cognitive, phi1), _mm_sub_pd(_mm_loadu_pd(l + k), xk));
+        const __m128d swarm = _mm_mul_pd(_mm_mul_pd(social, phi2), _mm_sub_pd(_mm_loadu_pd(g + k), xk));
+        _mm_storeu_pd(a + k, _mm_add_pd(_mm_add_pd(_mm_mul_pd(inertia, _mm_loadu_pd(v + k)), own), swarm));
+    }
+#endif
+    for (; k < D; ++k) {
+        const double phi1 = SplitMix64::high_uniform(draws[k]);
+        const double phi2 = SplitMix64::low_uniform(draws[k]);
+        a[k] = pso.inertia * v[k] + pso.cognitive * phi1 * (l[k] - x[k]) +
+               pso.social * phi2 * (g[k] - x[k]);
+    }
+}
+
+}  // namespace
+
 void Swarm::step_pso(double w_field) {
     const PsoParams& pso = cfg_.pso;
     // The field's vectors at the next particle's vertices are located (and asked of the
@@ -16,21 +55,13 @@ void Swarm::step_pso(double w_field) {
     if (net) locate_field(0, *net, field_offsets(0));
     for (int i = 0; i < M_; ++i) {
         if (net && i + 1 < M_) locate_field(i + 1, *net, field_offsets(i + 1));
-        const double* xi = x(i);
-        const double* vi = v(i);
-        const double* li = local_best(i);
         // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7);
-        // the draws first, so that the arithmetic of the move runs on whole vectors.
+        // the draws first, so that the arithmetic below runs on whole vectors.
         std::uint64_t* draws = draws_.data();
         for (int k = 0; k < D_; ++k) draws[k] = rng_.next();
-        const double* g = swarm_best_.data();
-        const auto alpha_pso = [&](int k) {  // eq. 11
-            const double phi1 = SplitMix64::high_uniform(draws[k]);
-            const double phi2 = SplitMix64::low_uniform(draws[k]);
-            return pso.inertia * vi[k] + pso.cognitive * phi1 * (li[k] - xi[k]) +
-                   pso.social * phi2 * (g[k] - xi[k]);
-        };
-        move(i, alpha_pso, w_field, net ? field_offsets(i) : nullptr);
+        double* a = next_.data();
+        pso_alpha(pso, x(i), v(i), local_best(i), swarm_best_.data(), draws, D_, a);
+        apply(i, a, w_field, net, net ? field_offsets(i) : nullptr);
     }
     for (int i = 0; i < M_; ++i) evaluate(i);
 }

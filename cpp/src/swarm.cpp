@@ -524,10 +524,46 @@ void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
     }
 }
 
-// The method's move alpha_method (D coordinates) applied to particle i, as move() does.
-void Swarm::apply(int i, const double* alpha_method, double w_field,
+// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. Two
+// coordinates at a time where SSE2 is there, with the operations of the scalar loop (max
+// and min in the operand order that keeps std::clamp's result, NaN included).
+// `net`: the field (nothing: the context's); `field_offsets`: locate_field's for particle i,
+// or nothing to locate them here.
+void Swarm::apply(int i, const double* alpha_method, double w_field, const VectorField* net,
                   const std::size_t* field_offsets) {
-    move(i, [alpha_method](int k) { return alpha_method[k]; }, w_field, field_offsets);
+    double* xi = x(i);
+    double* vi = v(i);
+    const double limit = cfg_.velocity_limit;
+    const double keep = 1.0 - w_field;
+    const double* field = nullptr;
+    if (w_field > 0.0) {
+        if (net == nullptr) net = &ctx_.field().net;
+        if (field_offsets == nullptr) {
+            locate_field(i, *net, field_offsets_.data());
+            field_offsets = field_offsets_.data();
+        }
+        field_term(i, *net, field_offsets);
+        field = alpha_.data();
+    }
+    int k = 0;
+#if defined(__SSE2__)
+    const __m128d keep2 = _mm_set1_pd(keep), w2 = _mm_set1_pd(w_field);
+    const __m128d lo2 = _mm_set1_pd(-limit), hi2 = _mm_set1_pd(limit);
+    for (; k + 2 <= D_; k += 2) {
+        __m128d vk = _mm_mul_pd(keep2, _mm_loadu_pd(alpha_method + k));
+        if (field) vk = _mm_add_pd(vk, _mm_mul_pd(w2, _mm_loadu_pd(field + k)));
+        vk = _mm_min_pd(hi2, _mm_max_pd(lo2, vk));
+        _mm_storeu_pd(vi + k, vk);
+        _mm_storeu_pd(xi + k, _mm_add_pd(_mm_loadu_pd(xi + k), vk));
+    }
+#endif
+    for (; k < D_; ++k) {
+        double vk = keep * alpha_method[k];
+        if (field) vk += w_field * field[k];
+        vi[k] = std::clamp(vk, -limit, limit);
+        xi[k] += vi[k];
+    }
+    enc_.confine(xi, vi);
 }
 
 }  // namespace hpso::detail

@@ -226,11 +226,7 @@ class Swarm {
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
     void field_term(int i, const VectorField& net, const std::size_t* offsets);
     void apply(int i, const double* alpha_method, double w_field,
-               const std::size_t* field_offsets = nullptr);
-    // apply() with the method's move of coordinate k given by alpha(k), which may read
-    // coordinate k of the particle's position and velocity (it runs before they change).
-    template <class Alpha>
-    void move(int i, Alpha alpha, double w_field, const std::size_t* field_offsets);
+               const VectorField* net = nullptr, const std::size_t* field_offsets = nullptr);
     [[nodiscard]] std::size_t* field_offsets(int i) {
         return field_offsets_.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
     }
@@ -287,37 +283,5 @@ class Swarm {
     PlanProgress progress_;
     PlanResult result_;
 };
-
-// V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. One loop
-// per case without a branch inside, so that the compiler runs each on whole vectors.
-// `field_offsets`: locate_field's for particle i, or nothing to locate them here.
-template <class Alpha>
-void Swarm::move(int i, Alpha alpha, double w_field, const std::size_t* field_offsets) {
-    double* xi = x(i);
-    double* vi = v(i);
-    const double limit = cfg_.velocity_limit;
-    const double keep = 1.0 - w_field;
-    if (w_field > 0.0) {
-        const VectorField& net = ctx_.field().net;
-        if (field_offsets == nullptr) {
-            locate_field(i, net, field_offsets_.data());
-            field_offsets = field_offsets_.data();
-        }
-        field_term(i, net, field_offsets);
-        const double* field = alpha_.data();
-        for (int k = 0; k < D_; ++k) {
-            double vk = keep * alpha(k);
-            vk += w_field * field[k];
-            vi[k] = std::clamp(vk, -limit, limit);
-            xi[k] += vi[k];
-        }
-    } else {
-        for (int k = 0; k < D_; ++k) {
-            vi[k] = std::clamp(keep * alpha(k), -limit, limit);
-            xi[k] += vi[k];
-        }
-    }
-    enc_.confine(xi, vi);
-}
 
 }  // namespace hpso::detail
