@@ -822,8 +822,18 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above_unchecked(
         length * length <= bound.max_free_length2 * (1.0 + kMargin) + kMargin;
     // A touching path has T >= 1: when that cannot beat the threshold either, the length
     // alone rules the path out, before any lookup.
-    if (!short_enough && !(1.0 <= bound.max_touch * (1.0 + kMargin) + kMargin)) {
-        return std::nullopt;
+    const bool any_touch_may_beat = 1.0 <= bound.max_touch * (1.0 + kMargin) + kMargin;
+    if (!short_enough && !any_touch_may_beat) return std::nullopt;
+    if (!any_touch_may_beat) {
+        // Only a collision-free path can beat it: T = 0 needs both no obstacle pixel in the
+        // region and no vertex on one. The count, which stops at the first obstacle pixel,
+        // goes first: most such paths touch, and then the vertices need no look.
+        if (count_region_obstacles_up_to(path, ws, 0) > 0 || vertex_extra(path, ws) != 0.0) {
+            return std::nullopt;
+        }
+        FitnessResult result = score(0.0, length, n);
+        if (!(result.fitness > bound.fitness)) return std::nullopt;
+        return result;
     }
     const double extra = vertex_extra(path, ws);
     const bool may_be_free = extra == 0.0 && short_enough;
