@@ -410,13 +410,11 @@ std::int64_t FitnessEvaluator::count_region_obstacles(const Eigen::Ref<const Pat
 
 std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     const Eigen::Ref<const PathPoints>& path, FitnessWorkspace& ws, std::int64_t limit) const {
-    if (frame_ == 0) return count_on(path, ws, limit);
-    ws.shifted_ = path.array() + static_cast<double>(frame_);
-    return count_on(ws.shifted_, ws, limit);
-}
-
-std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path,
-                                        FitnessWorkspace& ws, std::int64_t limit) const {
+    // Vertex j in the grid's pixels: the map's moved by the frame, when there is one.
+    const double frame = static_cast<double>(frame_);
+    auto vertex = [&path, frame, framed = frame_ > 0](Eigen::Index j) {
+        return framed ? Vec2(path(j, 0) + frame, path(j, 1) + frame) : Vec2(path(j, 0), path(j, 1));
+    };
     const CountGrid& grid = *grid_;
     const int H = grid.height, W = grid.width;
     const double r = radius_;
@@ -462,19 +460,21 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     // lookups independent of each other, before the sphere tracing's chain of dependent ones.
     if (any_touch_decides) {
         const Eigen::Index n = path.rows();
-        bool touches = reach_at(path.row(n - 1).transpose()) == kReachTouching;
+        // A segment's points are looked up together; a touch found ends the scan.
+        if (reach_at(vertex(n - 1)) == kReachTouching) return 1;
         for (Eigen::Index j = 0; j + 1 < n; ++j) {
-            const Vec2 p0 = path.row(j).transpose();
-            const Vec2 d = path.row(j + 1).transpose() - p0;
+            const Vec2 p0 = vertex(j);
+            const Vec2 d = vertex(j + 1) - p0;
             const double len = d.norm();
             const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
             const int count = std::max(1, static_cast<int>(points));
             const double step = 1.0 / count;
+            bool touches = false;
             for (int k = 0; k < count; ++k) {
                 touches |= reach_at(p0 + (k * step) * d) == kReachTouching;
             }
+            if (touches) return 1;
         }
-        if (touches) return 1;
     }
 
     // Each part of the path that is counted exactly: the rows on which its bounding box
@@ -519,7 +519,7 @@ std::int64_t FitnessEvaluator::count_on(const Eigen::Ref<const PathPoints>& path
     //    ends the walk). Obstacle pixels of the region all lie in those.
     const double min_step = std::max(0.5, r);  // stride through uncertified runs
     for (Eigen::Index j = 0; j + 1 < path.rows(); ++j) {
-        const Vec2 p0 = path.row(j).transpose(), p1 = path.row(j + 1).transpose();
+        const Vec2 p0 = vertex(j), p1 = vertex(j + 1);
         const Vec2 d = p1 - p0;
         const double len = d.norm();
         if (len == 0.0) {
@@ -807,6 +807,12 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
     const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& bound,
     FitnessWorkspace& ws) const {
     check_path(path);
+    return evaluate_if_above_unchecked(path, bound, ws);
+}
+
+std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above_unchecked(
+    const Eigen::Ref<const PathPoints>& path, const FitnessThreshold& bound,
+    FitnessWorkspace& ws) const {
     const int n = static_cast<int>(path.rows());
     const double length = path_length(path);
     // The bounds are compared with a margin, so rounding in them can only cost an exact
@@ -816,8 +822,18 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above(
         length * length <= bound.max_free_length2 * (1.0 + kMargin) + kMargin;
     // A touching path has T >= 1: when that cannot beat the threshold either, the length
     // alone rules the path out, before any lookup.
-    if (!short_enough && !(1.0 <= bound.max_touch * (1.0 + kMargin) + kMargin)) {
-        return std::nullopt;
+    const bool any_touch_may_beat = 1.0 <= bound.max_touch * (1.0 + kMargin) + kMargin;
+    if (!short_enough && !any_touch_may_beat) return std::nullopt;
+    if (!any_touch_may_beat) {
+        // Only a collision-free path can beat it: T = 0 needs both no obstacle pixel in the
+        // region and no vertex on one. The count, which stops at the first obstacle pixel,
+        // goes first: most such paths touch, and then the vertices need no look.
+        if (count_region_obstacles_up_to(path, ws, 0) > 0 || vertex_extra(path, ws) != 0.0) {
+            return std::nullopt;
+        }
+        FitnessResult result = score(0.0, length, n);
+        if (!(result.fitness > bound.fitness)) return std::nullopt;
+        return result;
     }
     const double extra = vertex_extra(path, ws);
     const bool may_be_free = extra == 0.0 && short_enough;

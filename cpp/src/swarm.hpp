@@ -23,6 +23,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "hpso/interrupt.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/random.hpp"
@@ -118,11 +122,22 @@ class Encoding {
     // reflected off it (by at most the box's width) and its velocity reversed, or, without
     // reflection, stopped at the wall with no velocity; without v it is stopped at the wall.
     void confine(double* x, double* v) const {
-        // Most moves stay inside: one pass without branches settles those.
+        // Most moves stay inside: one pass without branches settles those, two coordinates
+        // at a time where SSE2 is there (a NaN coordinate counts as outside, as below).
         const double* lower = lower_.data();
         const double* upper = upper_.data();
+        int k0 = 0;
         bool inside = true;
-        for (int k = 0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
+#if defined(__SSE2__)
+        __m128d outside = _mm_setzero_pd();
+        for (; k0 + 2 <= dims_; k0 += 2) {
+            const __m128d xk = _mm_loadu_pd(x + k0);
+            outside = _mm_or_pd(outside, _mm_or_pd(_mm_cmpnge_pd(xk, _mm_loadu_pd(lower + k0)),
+                                                   _mm_cmpnle_pd(xk, _mm_loadu_pd(upper + k0))));
+        }
+        inside = _mm_movemask_pd(outside) == 0;
+#endif
+        for (int k = k0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
         if (inside) return;
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
@@ -211,7 +226,7 @@ class Swarm {
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
     void field_term(int i, const VectorField& net, const std::size_t* offsets);
     void apply(int i, const double* alpha_method, double w_field,
-               const std::size_t* field_offsets = nullptr);
+               const VectorField* net = nullptr, const std::size_t* field_offsets = nullptr);
     [[nodiscard]] std::size_t* field_offsets(int i) {
         return field_offsets_.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
     }
