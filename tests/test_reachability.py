@@ -235,6 +235,66 @@ def test_the_check_never_denies_a_path_the_brute_force_finds() -> None:
     assert found >= 30 and denied >= 15 and agreed >= 95, (found, denied, agreed)
 
 
+def labelled_verdict(problem: h.Problem) -> h.Reach:
+    """The check's verdict recomputed from its own definition: the passable cells of the
+    float32 distance map (at least w / 2 - sqrt(1/2) - 1e-3 (1 + w / 2)), those within
+    sqrt(1/2) px of each end, and OpenCV's labels of their 8-connected components."""
+    r = 0.5 * problem.safety_width
+    threshold = np.float32(r - math.sqrt(0.5) - 1e-3 * (1.0 + r))
+    distance = np.asarray(problem.map.distance)
+    passable = distance >= threshold
+    height, width = passable.shape
+    ys, xs = np.mgrid[0:height, 0:width]
+    cells = np.column_stack([xs.ravel(), ys.ravel()]).astype(np.float64)
+    reach = math.sqrt(0.5) + 1e-6
+    start = np.asarray(problem.start.a), np.asarray(problem.start.b)
+    finish = np.asarray(problem.finish.a), np.asarray(problem.finish.b)
+    at_start = _near_segment(*start, cells, reach) & passable.ravel()
+    at_finish = _near_segment(*finish, cells, reach) & passable.ravel()
+    if not at_start.any():
+        return h.Reach.START_BLOCKED
+    if not at_finish.any():
+        return h.Reach.FINISH_BLOCKED
+    _, labels = cv2.connectedComponents(passable.astype(np.uint8), connectivity=8)
+    flat = labels.ravel()
+    joined = set(flat[at_start]) & set(flat[at_finish])
+    return h.Reach.JOINED if joined else h.Reach.APART
+
+
+def maze_case(rng: np.random.Generator) -> Case:
+    """Noise up to 30 % dense and combs of walls from alternate sides on 20-60 px maps,
+    robots 1-5 px wide, ends anywhere: many components, some winding far before they meet."""
+    height, width = (int(v) for v in rng.integers(20, 61, 2))
+    bitmap = (rng.random((height, width)) < rng.uniform(0.0, 0.3)).astype(np.uint8)
+    if rng.random() < 0.5:  # a comb: teeth from alternate sides
+        for k, x in enumerate(range(2, width - 2, int(rng.integers(3, 7)))):
+            if k % 2:
+                bitmap[: height - 3, x] = 1
+            else:
+                bitmap[3:, x] = 1
+    edge = "obstacle" if rng.random() < 0.5 else "free"
+    w = float(rng.uniform(1.0, 5.0))
+
+    def point() -> tuple[float, float]:
+        return float(rng.uniform(0, width - 1)), float(rng.uniform(0, height - 1))
+
+    start, a = point(), point()
+    b = a if rng.random() < 0.3 else point()
+    return Case(bitmap, edge, w, start, (a, b))
+
+
+def test_the_verdict_is_that_of_labelling_the_passable_cells() -> None:
+    rng = np.random.default_rng(23)
+    verdicts: dict[h.Reach, int] = {}
+    for k in range(300):
+        case = (maze_case, random_case, gap_case)[k % 3](rng)
+        problem = case.problem()
+        reach = h.check_reachability(problem)
+        assert reach == labelled_verdict(problem), (k, case)
+        verdicts[reach] = verdicts.get(reach, 0) + 1
+    assert min(verdicts.get(v, 0) for v in h.Reach.__members__.values()) >= 10, verdicts
+
+
 def test_the_tight_gaps_are_open_and_a_robot_2_5_px_wider_is_refused() -> None:
     rng = np.random.default_rng(7)
     for k in range(24):

@@ -15,8 +15,9 @@
 //! The distance map is float32: a cell counts as passable when its distance is at least
 //! r - sqrt(1/2) - 1e-3 (1 + r), a margin far wider than its rounding error, so that the check
 //! errs only towards "joined". Cost: microseconds when no cell near an end is passable, else
-//! one threshold of the distance map and one connected-components pass over it (under a
-//! millisecond on 512 x 512 px, a few on 1000 x 1000).
+//! a flood fill of the passable cells from those near the start, which stops at the first
+//! cell near the finish: at most one pass over the map (under a millisecond on 512 x 512 px),
+//! usually part of one.
 #pragma once
 
 #include "hpso/map.hpp"
