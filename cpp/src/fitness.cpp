@@ -94,27 +94,76 @@ std::array<double, 256> reach_levels() {
     return levels;
 }
 
-// The reach codes of a run of distances. Distance maps hold few distinct values per row run,
-// so the last one is remembered (across calls).
+// The reach codes of a run of distances. The code is a non-decreasing function of the
+// distance (reach_code of v, v = D - kPixelSlack - r rounded at each step, both monotone), so
+// every distance between two that gave code c gives c: the coder remembers the least and the
+// greatest distance seen with each code, and a distance inside the range of the last code
+// given takes that code without a call (across calls; distance maps change slowly along a
+// row). Ranges are kept as float bit patterns, whose order is the values' from +0 to +inf;
+// other patterns (negative, NaN) are coded by a call each time.
 class ReachCoder {
    public:
     explicit ReachCoder(double r) : r_(r) {}
     void code(const float* distance, std::size_t count, std::uint8_t* codes) {
+        // In locals: the stores through `codes` could alias the members.
+        std::uint32_t first = first_, size = size_;
+        std::uint8_t last_code = last_code_;
         for (std::size_t i = 0; i < count; ++i) {
-            const float d = distance[i];
-            if (!(d == last_)) {
-                last_ = d;
-                last_code_ = reach_code(static_cast<double>(d) - kPixelSlack - r_);
+            std::uint32_t bits = 0;
+            std::memcpy(&bits, distance + i, sizeof bits);
+            if (bits - first >= size) {  // outside the last code's range
+                const float d = distance[i];
+                last_code = reach_code(static_cast<double>(d) - kPixelSlack - r_);
+                Range& range = seen_[last_code];
+                if (bits <= kPositiveInfinityBits) {
+                    range.least = std::min(range.least, bits);
+                    range.greatest = std::max(range.greatest, bits);
+                }
+                first = range.least;
+                size = range.least <= range.greatest ? range.greatest - range.least + 1 : 0;
             }
-            codes[i] = last_code_;
+            codes[i] = last_code;
         }
+        first_ = first;
+        size_ = size;
+        last_code_ = last_code;
     }
 
    private:
+    static constexpr std::uint32_t kPositiveInfinityBits = 0x7f800000u;
+    struct Range {  // bit patterns in [0, kPositiveInfinityBits]; empty until one is seen
+        std::uint32_t least = kPositiveInfinityBits + 1, greatest = 0;
+    };
     double r_;
-    float last_ = std::numeric_limits<float>::quiet_NaN();
+    std::array<Range, 256> seen_{};
+    std::uint32_t first_ = 0, size_ = 0;  // the last code's range: [first_, first_ + size_)
     std::uint8_t last_code_ = 0;
 };
+
+// The `count` bytes at `flags` (each 0 or 1) as bits, flag k at bit k % 64 of word k / 64;
+// the bytes after the last are read as 0 up to the next multiple of 64 (the caller keeps
+// them so). Eight flags at a time: read as a little-endian word, flag j at bit 8 j, one
+// multiplication moves flag j to bit 56 + j without carries (the products' bits are
+// distinct), so the top byte holds the eight.
+void pack_bits(const std::uint8_t* flags, std::int64_t count, std::uint64_t* words) {
+    for (std::int64_t base = 0; base < count; base += 64) {
+        std::uint64_t word = 0;
+        for (int byte = 0; byte < 8; ++byte) {
+            const std::uint8_t* f = flags + base + 8 * byte;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+            std::uint64_t eight = 0;
+            std::memcpy(&eight, f, sizeof eight);
+            const std::uint64_t bits = (eight * 0x0102040810204080ull) >> 56;
+#else
+            const auto bits = static_cast<std::uint64_t>(
+                f[0] | (f[1] << 1) | (f[2] << 2) | (f[3] << 3) | (f[4] << 4) | (f[5] << 5) |
+                (f[6] << 6) | (f[7] << 7));
+#endif
+            word |= bits << (8 * byte);
+        }
+        words[base / 64] = word;
+    }
+}
 
 }  // namespace
 
@@ -163,6 +212,7 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
     const float* distance = map_.distance().data();
     const std::int32_t* map_prefix = map_.row_prefix().data();
     std::vector<std::uint16_t> run(stride, 0);  // the row's uncertified pixels, prefix counts
+    std::vector<std::uint8_t> obstacle(static_cast<std::size_t>(w) + 64, 0);  // the row's, 0 or 1
     for (std::int64_t y = 0; y < height; ++y) {
         const std::int64_t my = y - f;
         const bool inside = my >= 0 && my < h;
@@ -173,9 +223,12 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
         } else {
             const float* row = distance + my * w;
             for (std::int64_t x = 1; x <= f; ++x) run[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x);
+            auto uncertified_so_far = static_cast<std::uint16_t>(f);
+            std::uint16_t* run_row = run.data() + f + 1;
             for (std::int64_t x = 0; x < w; ++x) {
-                const auto at = static_cast<std::size_t>(f + x);
-                run[at + 1] = static_cast<std::uint16_t>(run[at] + (row[x] >= certified ? 0 : 1));
+                uncertified_so_far =
+                    static_cast<std::uint16_t>(uncertified_so_far + (row[x] >= certified ? 0 : 1));
+                run_row[x] = uncertified_so_far;
             }
             for (std::size_t x = static_cast<std::size_t>(f + w) + 1; x < stride; ++x) {
                 run[x] = static_cast<std::uint16_t>(run[x - 1] + 1);
@@ -184,10 +237,12 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
             coder.code(row, static_cast<std::size_t>(w), codes + f);
             std::fill_n(codes + f + w, f, frame_code);
             const std::int32_t* source = map_prefix + my * (w + 1);
-            std::uint64_t* words = grid->obstacle_bits.data() + static_cast<std::size_t>(my) * grid->obstacle_words;
             for (std::int64_t x = 0; x < w; ++x) {
-                words[x / 64] |= static_cast<std::uint64_t>(source[x + 1] != source[x]) << (x % 64);
+                obstacle[static_cast<std::size_t>(x)] = source[x + 1] != source[x] ? 1 : 0;
             }
+            pack_bits(obstacle.data(), w,
+                      grid->obstacle_bits.data() +
+                          static_cast<std::size_t>(my) * grid->obstacle_words);
         }
         const std::uint16_t* unc_above = grid->uncertified.data() + static_cast<std::size_t>(y) * stride;
         std::uint16_t* unc_below = grid->uncertified.data() + static_cast<std::size_t>(y + 1) * stride;
