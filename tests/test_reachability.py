@@ -367,3 +367,22 @@ def test_blocked_ends_are_named() -> None:
     )
     assert h.check_reachability(goal_inside) == h.Reach.FINISH_BLOCKED
     assert h.Reach.APART.label == "apart"
+
+
+def test_check_request_on_a_context_reads_its_verdict() -> None:
+    from hpso_cpp.reachability import NoWay, check_request
+
+    closed = closed_problem()
+    with pytest.raises(NoWay) as on_problem:
+        check_request(closed)
+    context = planning.context(closed, lazy_field=True)
+    with pytest.raises(NoWay) as on_context:
+        check_request(context)
+    assert str(on_context.value) == str(on_problem.value)
+    assert context.reachability == h.Reach.APART
+    open_context = planning.context(h.default_problem(), lazy_field=True)
+    check_request(open_context)  # passes; the plans read the same verdict
+    result = planning.plan(open_context, h.PlannerConfig(iterations=5, max_restarts=0), seed=1)
+    assert result.reach == h.Reach.JOINED
+    with pytest.raises(TypeError, match="problem must be a Problem or a PlanningContext"):
+        check_request(closed.map)  # type: ignore[arg-type]

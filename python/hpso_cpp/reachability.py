@@ -14,8 +14,9 @@ w / 2 from every obstacle, so the centre of the cell holding it is more than
 w / 2 - sqrt(1/2) px from every obstacle, and the cells a path crosses are 8-connected. When
 no 8-connected chain of such cells joins the start to the finish, no collision-free path
 exists: :class:`NoWay` is a proof, never a guess. (A request that passes may still fail to
-plan; the check only rules out the impossible ones.) It costs a connected-components pass
-over the map: milliseconds.
+plan; the check only rules out the impossible ones.) It costs one pass over the map and a
+union of the passable cells' row runs: well under a millisecond on the default field. Pass
+:func:`check_request` the planning context the plans will use, and they reuse its verdict.
 """
 
 from __future__ import annotations
@@ -155,7 +156,7 @@ def _nearest_clear(problem: _core.Problem, frame: MapFrame, point_px: npt.ArrayL
 
 
 def check_request(
-    problem: _core.Problem,
+    problem: _core.Problem | _core.PlanningContext,
     frame: MapFrame | None = None,
     *,
     unknown: npt.NDArray[np.bool_] | None = None,
@@ -163,8 +164,14 @@ def check_request(
 ) -> None:
     """Checks that a plan from the problem's start to its finish can exist.
 
+    ``problem`` may be the :class:`PlanningContext` the plans will use: the check then reads
+    the context's reachability verdict (``context.reachability``, computed once and kept), so
+    that the plans on it do not compute it again.
+
     Raises
     ------
+    TypeError
+        When ``problem`` is neither a Problem nor a PlanningContext.
     RequestError
         When the start (a point) or the goal (its point, or every point of its segment) lies
         off the map, on an obstacle or within w / 2 of one or of an obstacle edge; the message
@@ -174,6 +181,15 @@ def check_request(
         w / 2 - sqrt(1/2) px joining start and goal (see the module's notes): no
         collision-free path exists.
     """
+    if isinstance(problem, _core.PlanningContext):
+        context: _core.PlanningContext | None = problem
+        problem = problem.problem
+    elif isinstance(problem, _core.Problem):
+        context = None
+    else:
+        raise TypeError(
+            f"problem must be a Problem or a PlanningContext, got {type(problem).__name__}"
+        )
     frame = MapFrame.of_map(problem.map) if frame is None else frame
     s = problem.map.resolution
     start = np.asarray(problem.start.a, dtype=np.float64)
@@ -184,7 +200,7 @@ def check_request(
     point_goal = bool(np.array_equal(a, b))
     if point_goal:
         _check_point(goal_name, a, problem, frame, unknown)
-    reach = _core.check_reachability(problem)
+    reach = _core.check_reachability(problem) if context is None else context.reachability
     if reach == _core.Reach.JOINED:
         return
     if reach == _core.Reach.FINISH_BLOCKED and not point_goal:
