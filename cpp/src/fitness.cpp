@@ -100,10 +100,17 @@ std::array<double, 256> reach_levels() {
 // greatest distance seen with each code, and a distance inside the range of the last code
 // given takes that code without a call (across calls; distance maps change slowly along a
 // row). Ranges are kept as float bit patterns, whose order is the values' from +0 to +inf;
-// other patterns (negative, NaN) are coded by a call each time.
+// other patterns (negative, NaN) never join one. A distance outside the range is looked up
+// in a small table of the codes of recent distances (a distance map holds few distinct
+// values, the distances between pixel centres), by its bit pattern, before a call.
 class ReachCoder {
    public:
-    explicit ReachCoder(double r) : r_(r) {}
+    explicit ReachCoder(double r) : r_(r) {
+        // Every slot starts as the pattern kEmpty with its own code, so a lookup is exact
+        // from the start.
+        recent_bits_.fill(kEmpty);
+        recent_codes_.fill(code_of(kEmpty));
+    }
     void code(const float* distance, std::size_t count, std::uint8_t* codes) {
         // In locals: the stores through `codes` could alias the members.
         std::uint32_t first = first_, size = size_;
@@ -112,15 +119,18 @@ class ReachCoder {
             std::uint32_t bits = 0;
             std::memcpy(&bits, distance + i, sizeof bits);
             if (bits - first >= size) {  // outside the last code's range
-                const float d = distance[i];
-                last_code = reach_code(static_cast<double>(d) - kPixelSlack - r_);
-                Range& range = seen_[last_code];
-                if (bits <= kPositiveInfinityBits) {
-                    range.least = std::min(range.least, bits);
-                    range.greatest = std::max(range.greatest, bits);
+                const std::size_t slot = (bits * 2654435761u) >> (32 - kRecentBits);
+                if (recent_bits_[slot] == bits) {
+                    // Coded before, so already inside its code's range (when it can be).
+                    last_code = recent_codes_[slot];
+                } else {
+                    last_code = code_of(bits);
+                    recent_bits_[slot] = bits;
+                    recent_codes_[slot] = last_code;
+                    if (bits <= kPositiveInfinityBits) seen_[last_code].add(bits);
                 }
-                first = range.least;
-                size = range.least <= range.greatest ? range.greatest - range.least + 1 : 0;
+                first = seen_[last_code].first;
+                size = seen_[last_code].size;
             }
             codes[i] = last_code;
         }
@@ -131,11 +141,31 @@ class ReachCoder {
 
    private:
     static constexpr std::uint32_t kPositiveInfinityBits = 0x7f800000u;
-    struct Range {  // bit patterns in [0, kPositiveInfinityBits]; empty until one is seen
-        std::uint32_t least = kPositiveInfinityBits + 1, greatest = 0;
+    static constexpr std::uint32_t kEmpty = 0xffffffffu;  // a NaN pattern
+    static constexpr int kRecentBits = 12;
+    struct Range {  // bit patterns [first, first + size); empty until one is added
+        std::uint32_t first = 0, size = 0;
+        void add(std::uint32_t bits) {
+            if (size == 0) {
+                first = bits;
+                size = 1;
+            } else if (bits < first) {
+                size += first - bits;
+                first = bits;
+            } else if (bits - first >= size) {
+                size = bits - first + 1;
+            }
+        }
     };
+    [[nodiscard]] std::uint8_t code_of(std::uint32_t bits) const {
+        float d = 0.0f;
+        std::memcpy(&d, &bits, sizeof d);
+        return reach_code(static_cast<double>(d) - kPixelSlack - r_);
+    }
     double r_;
     std::array<Range, 256> seen_{};
+    std::array<std::uint32_t, std::size_t{1} << kRecentBits> recent_bits_;
+    std::array<std::uint8_t, std::size_t{1} << kRecentBits> recent_codes_;
     std::uint32_t first_ = 0, size_ = 0;  // the last code's range: [first_, first_ + size_)
     std::uint8_t last_code_ = 0;
 };
