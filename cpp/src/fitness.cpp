@@ -111,13 +111,24 @@ class ReachCoder {
         recent_bits_.fill(kEmpty);
         recent_codes_.fill(code_of(kEmpty));
     }
-    void code(const float* distance, std::size_t count, std::uint8_t* codes) {
+    //! Writes the codes of `count` distances to `codes` and, in the same pass, the running
+    //! count of the distances below `certified` (positive, or +inf), from `so_far` on, to
+    //! `counts`: a distance is below it unless its pattern lies in [the pattern of
+    //! `certified`, +inf], which one unsigned comparison tells.
+    void code(const float* distance, std::size_t count, std::uint8_t* codes, float certified,
+              std::uint16_t so_far, std::uint16_t* counts) {
+        std::uint32_t certified_bits = 0;
+        std::memcpy(&certified_bits, &certified, sizeof certified_bits);
+        const std::uint32_t certified_span = kPositiveInfinityBits - certified_bits;
         // In locals: the stores through `codes` could alias the members.
         std::uint32_t first = first_, size = size_;
         std::uint8_t last_code = last_code_;
         for (std::size_t i = 0; i < count; ++i) {
             std::uint32_t bits = 0;
             std::memcpy(&bits, distance + i, sizeof bits);
+            const bool below = bits - certified_bits > certified_span;
+            so_far = static_cast<std::uint16_t>(so_far + (below ? 1 : 0));
+            counts[i] = so_far;
             if (bits - first >= size) {  // outside the last code's range
                 const std::size_t slot = (bits * 2654435761u) >> (32 - kRecentBits);
                 if (recent_bits_[slot] == bits) {
@@ -253,19 +264,13 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
         } else {
             const float* row = distance + my * w;
             for (std::int64_t x = 1; x <= f; ++x) run[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x);
-            auto uncertified_so_far = static_cast<std::uint16_t>(f);
-            std::uint16_t* run_row = run.data() + f + 1;
-            for (std::int64_t x = 0; x < w; ++x) {
-                uncertified_so_far =
-                    static_cast<std::uint16_t>(uncertified_so_far + (row[x] >= certified ? 0 : 1));
-                run_row[x] = uncertified_so_far;
-            }
+            std::fill_n(codes, f, frame_code);
+            coder.code(row, static_cast<std::size_t>(w), codes + f, certified,
+                       static_cast<std::uint16_t>(f), run.data() + f + 1);
+            std::fill_n(codes + f + w, f, frame_code);
             for (std::size_t x = static_cast<std::size_t>(f + w) + 1; x < stride; ++x) {
                 run[x] = static_cast<std::uint16_t>(run[x - 1] + 1);
             }
-            std::fill_n(codes, f, frame_code);
-            coder.code(row, static_cast<std::size_t>(w), codes + f);
-            std::fill_n(codes + f + w, f, frame_code);
             const std::int32_t* source = map_prefix + my * (w + 1);
             for (std::int64_t x = 0; x < w; ++x) {
                 obstacle[static_cast<std::size_t>(x)] = source[x + 1] != source[x] ? 1 : 0;
