@@ -94,27 +94,117 @@ std::array<double, 256> reach_levels() {
     return levels;
 }
 
-// The reach codes of a run of distances. Distance maps hold few distinct values per row run,
-// so the last one is remembered (across calls).
+// The reach codes of a run of distances. The code is a non-decreasing function of the
+// distance (reach_code of v, v = D - kPixelSlack - r rounded at each step, both monotone), so
+// every distance between two that gave code c gives c: the coder remembers the least and the
+// greatest distance seen with each code, and a distance inside the range of the last code
+// given takes that code without a call (across calls; distance maps change slowly along a
+// row). Ranges are kept as float bit patterns, whose order is the values' from +0 to +inf;
+// other patterns (negative, NaN) never join one. A distance outside the range is looked up
+// in a small table of the codes of recent distances (a distance map holds few distinct
+// values, the distances between pixel centres), by its bit pattern, before a call.
 class ReachCoder {
    public:
-    explicit ReachCoder(double r) : r_(r) {}
-    void code(const float* distance, std::size_t count, std::uint8_t* codes) {
+    explicit ReachCoder(double r) : r_(r) {
+        // Every slot starts as the pattern kEmpty with its own code, so a lookup is exact
+        // from the start.
+        recent_bits_.fill(kEmpty);
+        recent_codes_.fill(code_of(kEmpty));
+    }
+    //! Writes the codes of `count` distances to `codes` and, in the same pass, the running
+    //! count of the distances below `certified` (positive, or +inf), from `so_far` on, to
+    //! `counts`: a distance is below it unless its pattern lies in [the pattern of
+    //! `certified`, +inf], which one unsigned comparison tells.
+    void code(const float* distance, std::size_t count, std::uint8_t* codes, float certified,
+              std::uint16_t so_far, std::uint16_t* counts) {
+        std::uint32_t certified_bits = 0;
+        std::memcpy(&certified_bits, &certified, sizeof certified_bits);
+        const std::uint32_t certified_span = kPositiveInfinityBits - certified_bits;
+        // In locals: the stores through `codes` could alias the members.
+        std::uint32_t first = first_, size = size_;
+        std::uint8_t last_code = last_code_;
         for (std::size_t i = 0; i < count; ++i) {
-            const float d = distance[i];
-            if (!(d == last_)) {
-                last_ = d;
-                last_code_ = reach_code(static_cast<double>(d) - kPixelSlack - r_);
+            std::uint32_t bits = 0;
+            std::memcpy(&bits, distance + i, sizeof bits);
+            const bool below = bits - certified_bits > certified_span;
+            so_far = static_cast<std::uint16_t>(so_far + (below ? 1 : 0));
+            counts[i] = so_far;
+            if (bits - first >= size) {  // outside the last code's range
+                const std::size_t slot = (bits * 2654435761u) >> (32 - kRecentBits);
+                if (recent_bits_[slot] == bits) {
+                    // Coded before, so already inside its code's range (when it can be).
+                    last_code = recent_codes_[slot];
+                } else {
+                    last_code = code_of(bits);
+                    recent_bits_[slot] = bits;
+                    recent_codes_[slot] = last_code;
+                    if (bits <= kPositiveInfinityBits) seen_[last_code].add(bits);
+                }
+                first = seen_[last_code].first;
+                size = seen_[last_code].size;
             }
-            codes[i] = last_code_;
+            codes[i] = last_code;
         }
+        first_ = first;
+        size_ = size;
+        last_code_ = last_code;
     }
 
    private:
+    static constexpr std::uint32_t kPositiveInfinityBits = 0x7f800000u;
+    static constexpr std::uint32_t kEmpty = 0xffffffffu;  // a NaN pattern
+    static constexpr int kRecentBits = 12;
+    struct Range {  // bit patterns [first, first + size); empty until one is added
+        std::uint32_t first = 0, size = 0;
+        void add(std::uint32_t bits) {
+            if (size == 0) {
+                first = bits;
+                size = 1;
+            } else if (bits < first) {
+                size += first - bits;
+                first = bits;
+            } else if (bits - first >= size) {
+                size = bits - first + 1;
+            }
+        }
+    };
+    [[nodiscard]] std::uint8_t code_of(std::uint32_t bits) const {
+        float d = 0.0f;
+        std::memcpy(&d, &bits, sizeof d);
+        return reach_code(static_cast<double>(d) - kPixelSlack - r_);
+    }
     double r_;
-    float last_ = std::numeric_limits<float>::quiet_NaN();
+    std::array<Range, 256> seen_{};
+    std::array<std::uint32_t, std::size_t{1} << kRecentBits> recent_bits_;
+    std::array<std::uint8_t, std::size_t{1} << kRecentBits> recent_codes_;
+    std::uint32_t first_ = 0, size_ = 0;  // the last code's range: [first_, first_ + size_)
     std::uint8_t last_code_ = 0;
 };
+
+// The `count` bytes at `flags` (each 0 or 1) as bits, flag k at bit k % 64 of word k / 64;
+// the bytes after the last are read as 0 up to the next multiple of 64 (the caller keeps
+// them so). Eight flags at a time: read as a little-endian word, flag j at bit 8 j, one
+// multiplication moves flag j to bit 56 + j without carries (the products' bits are
+// distinct), so the top byte holds the eight.
+void pack_bits(const std::uint8_t* flags, std::int64_t count, std::uint64_t* words) {
+    for (std::int64_t base = 0; base < count; base += 64) {
+        std::uint64_t word = 0;
+        for (int byte = 0; byte < 8; ++byte) {
+            const std::uint8_t* f = flags + base + 8 * byte;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+            std::uint64_t eight = 0;
+            std::memcpy(&eight, f, sizeof eight);
+            const std::uint64_t bits = (eight * 0x0102040810204080ull) >> 56;
+#else
+            const auto bits = static_cast<std::uint64_t>(
+                f[0] | (f[1] << 1) | (f[2] << 2) | (f[3] << 3) | (f[4] << 4) | (f[5] << 5) |
+                (f[6] << 6) | (f[7] << 7));
+#endif
+            word |= bits << (8 * byte);
+        }
+        words[base / 64] = word;
+    }
+}
 
 }  // namespace
 
@@ -163,6 +253,7 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
     const float* distance = map_.distance().data();
     const std::int32_t* map_prefix = map_.row_prefix().data();
     std::vector<std::uint16_t> run(stride, 0);  // the row's uncertified pixels, prefix counts
+    std::vector<std::uint8_t> obstacle(static_cast<std::size_t>(w) + 64, 0);  // the row's, 0 or 1
     for (std::int64_t y = 0; y < height; ++y) {
         const std::int64_t my = y - f;
         const bool inside = my >= 0 && my < h;
@@ -173,21 +264,20 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
         } else {
             const float* row = distance + my * w;
             for (std::int64_t x = 1; x <= f; ++x) run[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x);
-            for (std::int64_t x = 0; x < w; ++x) {
-                const auto at = static_cast<std::size_t>(f + x);
-                run[at + 1] = static_cast<std::uint16_t>(run[at] + (row[x] >= certified ? 0 : 1));
-            }
+            std::fill_n(codes, f, frame_code);
+            coder.code(row, static_cast<std::size_t>(w), codes + f, certified,
+                       static_cast<std::uint16_t>(f), run.data() + f + 1);
+            std::fill_n(codes + f + w, f, frame_code);
             for (std::size_t x = static_cast<std::size_t>(f + w) + 1; x < stride; ++x) {
                 run[x] = static_cast<std::uint16_t>(run[x - 1] + 1);
             }
-            std::fill_n(codes, f, frame_code);
-            coder.code(row, static_cast<std::size_t>(w), codes + f);
-            std::fill_n(codes + f + w, f, frame_code);
             const std::int32_t* source = map_prefix + my * (w + 1);
-            std::uint64_t* words = grid->obstacle_bits.data() + static_cast<std::size_t>(my) * grid->obstacle_words;
             for (std::int64_t x = 0; x < w; ++x) {
-                words[x / 64] |= static_cast<std::uint64_t>(source[x + 1] != source[x]) << (x % 64);
+                obstacle[static_cast<std::size_t>(x)] = source[x + 1] != source[x] ? 1 : 0;
             }
+            pack_bits(obstacle.data(), w,
+                      grid->obstacle_bits.data() +
+                          static_cast<std::size_t>(my) * grid->obstacle_words);
         }
         const std::uint16_t* unc_above = grid->uncertified.data() + static_cast<std::size_t>(y) * stride;
         std::uint16_t* unc_below = grid->uncertified.data() + static_cast<std::size_t>(y + 1) * stride;
