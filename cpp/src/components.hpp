@@ -2,6 +2,8 @@
 // obstacles identically. OpenCV stays inside cpp/src.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -12,5 +14,12 @@ namespace hpso::detail {
 // 8-connected components of the nonzero pixels of `binary` (CV_8U). Fills `labels`
 // (CV_32S, 0 background) and returns one Obstacle per component in label order.
 std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels);
+
+// The row prefix counts (height x (width + 1)) and the summed-area table ((height + 1) x
+// (width + 1)) of ObstacleMap::row_prefix() and integral() for the nonzero bytes at `data`,
+// written in full; returns the number of nonzero bytes.
+std::int64_t count_tables(const std::uint8_t* data, int height, int width,
+                          std::ptrdiff_t row_stride, std::int32_t* row_prefix,
+                          std::int32_t* integral);
 
 }  // namespace hpso::detail

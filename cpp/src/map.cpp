@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -52,6 +54,207 @@ std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels) {
     return obstacles;
 }
 
+
+std::int64_t count_tables(const std::uint8_t* data, int height, int width,
+                          std::ptrdiff_t row_stride, std::int32_t* row_prefix,
+                          std::int32_t* integral) {
+    // One pass: each row's prefix counts, then that row of the summed-area table from the
+    // row above. Runs of eight free bytes (one zero word) copy the running count. The
+    // counts fit int32 since the map was checked to have at most kMaxMapPixels pixels
+    // (static_assert in limits.hpp).
+    const auto stride = static_cast<std::size_t>(width) + 1;
+    const auto w = static_cast<std::size_t>(width);
+    std::fill(integral, integral + stride, 0);
+    std::int64_t total = 0;
+    for (int r = 0; r < height; ++r) {
+        const std::uint8_t* row = data + r * row_stride;
+        std::int32_t* prefix = row_prefix + static_cast<std::size_t>(r) * stride;
+        std::int32_t count = 0;
+        prefix[0] = 0;
+        std::size_t c = 0;
+        for (; c + 8 <= w; c += 8) {
+            std::uint64_t word;
+            std::memcpy(&word, row + c, sizeof word);
+            if (word == 0) {
+                for (std::size_t i = 1; i <= 8; ++i) prefix[c + i] = count;
+            } else {
+                for (std::size_t i = 0; i < 8; ++i) {
+                    count += row[c + i] != 0 ? 1 : 0;
+                    prefix[c + i + 1] = count;
+                }
+            }
+        }
+        for (; c < w; ++c) {
+            count += row[c] != 0 ? 1 : 0;
+            prefix[c + 1] = count;
+        }
+        total += count;
+        const std::int32_t* above = integral + static_cast<std::size_t>(r) * stride;
+        std::int32_t* below = integral + static_cast<std::size_t>(r + 1) * stride;
+        for (std::size_t i = 0; i < stride; ++i) below[i] = above[i] + prefix[i];
+    }
+    return total;
+}
+
+
+void distance_map_reference(const std::uint8_t* data, int height, int width,
+                            std::ptrdiff_t row_stride, MapEdge edge, float* out) {
+    const cv::Mat view(height, width, CV_8U, const_cast<std::uint8_t*>(data),
+                       static_cast<std::size_t>(row_stride));
+    cv::Mat result(height, width, CV_32F, out);
+    if (edge == MapEdge::Obstacle) {
+        // The nearest pixel centre beyond the edge always lies in the ring one pixel wide
+        // around the map, so the transform of the map framed by that ring is exact.
+        cv::Mat framed(height + 2, width + 2, CV_8U, cv::Scalar(0));
+        cv::Mat interior = framed(cv::Rect(1, 1, width, height));
+        cv::compare(view, 0, interior, cv::CMP_EQ);  // 255 on free pixels, written in place
+        cv::Mat dist;
+        cv::distanceTransform(framed, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+        dist(cv::Rect(1, 1, width, height)).copyTo(result);
+    } else if (cv::countNonZero(view) == 0) {
+        result.setTo(std::numeric_limits<float>::infinity());
+    } else {
+        cv::Mat free_pixels;
+        cv::compare(view, 0, free_pixels, cv::CMP_EQ);  // the transform measures to zeros
+        cv::distanceTransform(free_pixels, result, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    }
+}
+
+namespace {
+
+// A column distance meaning "no obstacle in this column", above any distance of a map
+// distance_map transforms itself (those have fewer than 4096 rows).
+constexpr std::uint16_t kNoObstacle = 0x7FFF;
+
+// The distance transform along one row: out[x] = sqrt(min over sites i of (x - i)^2 + f[i])
+// for x in [0, n), with a site at each column (f: its squared column distance) and, when
+// framed, sites of f = 0 at columns -1 and n. The lower envelope of the parabolas
+// (x - i)^2 + f[i] over the integer points, left to right (Meijster, Roerdink and
+// Hesselink): hull entry k is the lowest parabola from column start[k] on. Every value is
+// an integer below 2^31 (f < 2^30, n < 2^12), compared exactly.
+class RowEnvelope {
+   public:
+    explicit RowEnvelope(int n)
+        : column_(slots(n)), value_(slots(n)), start_(slots(n)), at_start_(slots(n)),
+          reciprocal_(slots(n)) {
+        for (std::size_t d = 1; d < reciprocal_.size(); ++d) {
+            reciprocal_[d] = 1.0 / (2.0 * static_cast<double>(d));
+        }
+    }
+
+    // `squared`: n ints of scratch.
+    void transform(const std::int32_t* f, int n, bool framed, std::int32_t* squared, float* out) {
+        top_ = 0;
+        int u = 0;
+        if (framed) {
+            set(0, -1, 0, 0);
+        } else {
+            set(0, 0, f[0], 0);
+            u = 1;
+        }
+        for (; u < n; ++u) add(u, f[u], n);
+        if (framed) add(n, 0, n);
+        for (int k = 0; k <= top_; ++k) {
+            const std::int32_t i = column_[k], fi = value_[k];
+            const std::int32_t end = k < top_ ? start_[k + 1] : n;
+            for (std::int32_t x = start_[k]; x < end; ++x) squared[x] = (x - i) * (x - i) + fi;
+        }
+        for (int x = 0; x < n; ++x) out[x] = std::sqrt(static_cast<float>(squared[x]));
+    }
+
+   private:
+    static std::size_t slots(int n) { return static_cast<std::size_t>(n) + 2; }
+
+    void set(int k, std::int32_t column, std::int32_t value, std::int32_t start) {
+        column_[k] = column;
+        value_[k] = value;
+        start_[k] = start;
+        at_start_[k] = (start - column) * (start - column) + value;
+    }
+
+    // Adds the site at column u (value fu) to the hull.
+    void add(std::int32_t u, std::int32_t fu, int n) {
+        int top = top_;
+        // Drop the sites that u beats where they begin: u beats them from there on.
+        while (at_start_[top] > (start_[top] - u) * (start_[top] - u) + fu) {
+            if (--top < 0) {
+                set(0, u, fu, 0);
+                top_ = 0;
+                return;
+            }
+        }
+        // u is lower than site i exactly for x > num / den, den = 2 (u - i): from
+        // floor(num / den) + 1 on. (num + 1/2) / den lies at least 1 / (2 den) inside the
+        // integers around it, far beyond the rounding of the double product, so its floor
+        // is exact.
+        const std::int32_t i = column_[top];
+        const std::int32_t num = (u - i) * (u + i) + fu - value_[top];
+        const double quotient = (static_cast<double>(num) + 0.5) * reciprocal_[u - i];
+        const auto start = static_cast<std::int32_t>(std::floor(quotient)) + 1;
+        if (start < n) set(++top, u, fu, start);
+        top_ = top;
+    }
+
+    std::vector<std::int32_t> column_, value_, start_, at_start_;  // per hull entry
+    std::vector<double> reciprocal_;                             // 1 / (2 d)
+    int top_ = 0;
+};
+
+}  // namespace
+
+bool distance_map_exact_in_float(int height, int width) {
+    // Every squared distance is below (H + 1)^2 + (W + 1)^2; below 2^24 float holds each
+    // exactly, and there OpenCV's float transform gives the exact distances too.
+    const std::int64_t h = std::int64_t{height} + 1, w = std::int64_t{width} + 1;
+    return h * h + w * w < (std::int64_t{1} << 24);
+}
+
+void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
+                  MapEdge edge, bool no_obstacles, float* out) {
+    const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
+    if (edge == MapEdge::Free && no_obstacles) {
+        std::fill(out, out + pixels, std::numeric_limits<float>::infinity());
+        return;
+    }
+    if (!distance_map_exact_in_float(height, width)) {
+        distance_map_reference(data, height, width, row_stride, edge, out);
+        return;
+    }
+    const bool framed = edge == MapEdge::Obstacle;
+    const std::uint16_t beyond = framed ? 1 : kNoObstacle;  // from the rows beyond the edge
+    const auto w = static_cast<std::size_t>(width);
+    // Downwards: the distance to the nearest obstacle above (or at) each pixel in its column.
+    std::unique_ptr<std::uint16_t[]> above(new std::uint16_t[pixels]);
+    for (std::size_t c = 0; c < w; ++c) above[c] = data[c] != 0 ? 0 : beyond;
+    for (int r = 1; r < height; ++r) {
+        const std::uint8_t* row = data + r * row_stride;
+        std::uint16_t* up = above.get() + static_cast<std::size_t>(r) * w;
+        const std::uint16_t* prev = up - w;
+        for (std::size_t c = 0; c < w; ++c) {
+            const std::uint16_t next = std::min<std::uint16_t>(prev[c] + 1, kNoObstacle);
+            up[c] = row[c] != 0 ? 0 : next;
+        }
+    }
+    // Upwards: the nearest obstacle below, the squared column distance, then the row pass.
+    // `below` starts one step short of `beyond`, so that the last row sees `beyond`.
+    std::vector<std::uint16_t> below(w, static_cast<std::uint16_t>(beyond - 1));
+    std::vector<std::int32_t> column(w), squared(w);
+    RowEnvelope envelope(width);
+    for (int r = height - 1; r >= 0; --r) {
+        const std::uint8_t* row = data + r * row_stride;
+        const std::uint16_t* up = above.get() + static_cast<std::size_t>(r) * w;
+        std::uint16_t* down = below.data();
+        std::int32_t* f = column.data();
+        for (std::size_t c = 0; c < w; ++c) {
+            const std::uint16_t next = std::min<std::uint16_t>(down[c] + 1, kNoObstacle);
+            down[c] = row[c] != 0 ? 0 : next;
+            const std::int32_t g = std::min(up[c], down[c]);
+            f[c] = g * g;
+        }
+        envelope.transform(f, width, framed, squared.data(), out + static_cast<std::size_t>(r) * w);
+    }
+}
+
 }  // namespace detail
 
 ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
@@ -72,61 +275,27 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     d->owner = std::move(owner);
 
     const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
-    // A read-only header over the caller's bytes; the binary copy is ours to hand to OpenCV.
+    // A read-only header over the caller's bytes: OpenCV labels the nonzero pixels as they
+    // are, and the transform gets a mask of its own (it measures to zero pixels).
     const cv::Mat view(height, width, CV_8U, const_cast<std::uint8_t*>(data),
                        static_cast<std::size_t>(row_stride));
-    cv::Mat binary;
-    cv::compare(view, 0, binary, cv::CMP_NE);  // 255 on obstacles
 
     // OpenCV labels straight into our buffer (a Mat of the output's size and type is kept).
     d->labels.resize(pixels);
     cv::Mat labels(height, width, CV_32S, d->labels.data());
-    d->obstacles = detail::label_components(binary, labels);
+    d->obstacles = detail::label_components(view, labels);
     if (labels.ptr<std::int32_t>() != d->labels.data()) {
         d->labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
     }
 
     d->distance.resize(pixels);
-    if (edge == MapEdge::Obstacle) {
-        // The nearest pixel centre beyond the edge always lies in the ring one pixel wide
-        // around the map, so the transform of the map framed by that ring is exact.
-        cv::Mat framed;
-        cv::copyMakeBorder(binary, framed, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(255));
-        cv::bitwise_not(framed, framed);
-        cv::Mat dist;
-        cv::distanceTransform(framed, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-        cv::Mat inner(height, width, CV_32F, d->distance.data());
-        dist(cv::Rect(1, 1, width, height)).copyTo(inner);
-    } else if (d->obstacles.empty()) {
-        std::fill(d->distance.begin(), d->distance.end(), std::numeric_limits<float>::infinity());
-    } else {
-        cv::Mat free_pixels;
-        cv::bitwise_not(binary, free_pixels);  // distanceTransform measures to zero pixels
-        cv::Mat dist(height, width, CV_32F, d->distance.data());
-        cv::distanceTransform(free_pixels, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    }
+    detail::distance_map(data, height, width, row_stride, edge, d->obstacles.empty(),
+                         d->distance.data());
 
     d->row_prefix.resize(static_cast<std::size_t>(height) * static_cast<std::size_t>(width + 1));
-    std::int64_t total = 0;
-    for (int r = 0; r < height; ++r) {
-        const std::uint8_t* row = data + r * row_stride;
-        std::int32_t* prefix = d->row_prefix.data() + static_cast<std::ptrdiff_t>(r) * (width + 1);
-        prefix[0] = 0;
-        for (int c = 0; c < width; ++c) prefix[c + 1] = prefix[c] + (row[c] != 0 ? 1 : 0);
-        total += prefix[width];
-    }
-    d->obstacle_pixels = total;
-
-    // Summed-area table over the prefix counts; int32 holds it since the map was checked
-    // to have at most kMaxMapPixels pixels (static_assert in limits.hpp).
-    const auto stride = static_cast<std::size_t>(width + 1);
-    d->integral.assign(static_cast<std::size_t>(height + 1) * stride, 0);
-    for (int r = 0; r < height; ++r) {
-        const std::int32_t* prefix = d->row_prefix.data() + static_cast<std::ptrdiff_t>(r) * (width + 1);
-        const std::int32_t* above = d->integral.data() + static_cast<std::size_t>(r) * stride;
-        std::int32_t* below = d->integral.data() + static_cast<std::size_t>(r + 1) * stride;
-        for (std::size_t c = 0; c < stride; ++c) below[c] = above[c] + prefix[c];
-    }
+    d->integral.resize(static_cast<std::size_t>(height + 1) * static_cast<std::size_t>(width + 1));
+    d->obstacle_pixels = detail::count_tables(data, height, width, row_stride,
+                                              d->row_prefix.data(), d->integral.data());
     d_ = std::move(d);
 }
 

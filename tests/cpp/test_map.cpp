@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -183,4 +184,137 @@ TEST_CASE("with the edge an obstacle the distance map measures to the pixels bey
     CHECK(placed.distance().data() == framed.distance().data());
     CHECK(framed.with_edge(MapEdge::Free).with_edge(MapEdge::Obstacle).obstacles().size() == 1);
     CHECK_THROWS_AS((void)framed.with_origin({NAN, 0.0, 0.0}), InvalidArgument);
+}
+
+TEST_CASE("row counts, summed-area table, labels and distances against a plain recount") {
+    // Any nonzero byte is an obstacle: a map of 0/1/7/255 bytes in padded rows equals the
+    // map of its 0/1 copy, and its tables equal a straightforward count.
+    hpso::test::Rng rng{4242};
+    const std::vector<std::array<int, 2>> sizes = {{1, 1}, {1, 9}, {9, 1}, {7, 8}, {33, 70}, {61, 17}};
+    for (const auto& [height, width] : sizes) {
+        for (const double density : {0.0, 0.01, 0.2, 0.7, 1.0}) {
+            const int stride = width + 5;
+            std::vector<std::uint8_t> raw(static_cast<std::size_t>(height * stride), 0);
+            std::vector<std::uint8_t> plain(static_cast<std::size_t>(height * width), 0);
+            for (int y = 0; y < height; ++y) {
+                for (int x = 0; x < width; ++x) {
+                    const double u = rng.uniform();
+                    const std::uint8_t value = u < density ? (u < density / 3 ? 1 : u < 2 * density / 3 ? 7 : 255) : 0;
+                    raw[static_cast<std::size_t>(y * stride + x)] = value;
+                    plain[static_cast<std::size_t>(y * width + x)] = value != 0 ? 1 : 0;
+                }
+                // Bytes between rows are never read as pixels.
+                for (int x = width; x < stride; ++x) raw[static_cast<std::size_t>(y * stride + x)] = 9;
+            }
+            for (const MapEdge edge : {MapEdge::Obstacle, MapEdge::Free}) {
+                CAPTURE(height);
+                CAPTURE(width);
+                CAPTURE(density);
+                const ObstacleMap map(raw.data(), height, width, stride, 0.01, nullptr, edge);
+                const ObstacleMap reference = ObstacleMap::from_vector(plain, height, width, 0.01, edge);
+                CHECK(map.labels() == reference.labels());
+                REQUIRE(map.obstacles().size() == reference.obstacles().size());
+                for (std::size_t i = 0; i < map.obstacles().size(); ++i) {
+                    const Obstacle& a = map.obstacles()[i];
+                    const Obstacle& b = reference.obstacles()[i];
+                    CHECK((a.label == b.label && a.area == b.area && a.x == b.x && a.y == b.y &&
+                           a.width == b.width && a.height == b.height &&
+                           a.centroid.x() == b.centroid.x() && a.centroid.y() == b.centroid.y()));
+                }
+                CHECK(std::memcmp(map.distance().data(), reference.distance().data(),
+                                  map.distance().size() * sizeof(float)) == 0);
+                const auto w1 = static_cast<std::size_t>(width + 1);
+                std::vector<std::int32_t> prefix(static_cast<std::size_t>(height) * w1, 0);
+                std::vector<std::int32_t> integral(static_cast<std::size_t>(height + 1) * w1, 0);
+                std::int64_t total = 0;
+                for (int y = 0; y < height; ++y) {
+                    for (int x = 0; x < width; ++x) {
+                        const int v = plain[static_cast<std::size_t>(y * width + x)];
+                        total += v;
+                        prefix[y * w1 + x + 1] = prefix[y * w1 + x] + v;
+                    }
+                    for (std::size_t x = 0; x < w1; ++x) integral[(y + 1) * w1 + x] = integral[y * w1 + x] + prefix[y * w1 + x];
+                }
+                CHECK(map.row_prefix() == prefix);
+                CHECK(map.integral() == integral);
+                CHECK(map.obstacle_pixels() == total);
+            }
+        }
+    }
+}
+
+namespace {
+
+// The map's own distance transform against OpenCV's (detail::distance_map_reference), bit
+// for bit, under both edge rules; `stride` >= width exercises padded rows.
+void check_distance_matches_reference(const std::vector<std::uint8_t>& bitmap, int height,
+                                      int width, std::ptrdiff_t stride) {
+    const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
+    bool empty = true;
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            empty = empty && bitmap[static_cast<std::size_t>(y * stride + x)] == 0;
+        }
+    }
+    for (const MapEdge edge : {MapEdge::Obstacle, MapEdge::Free}) {
+        std::vector<float> fast(pixels, -1.0f), reference(pixels, -2.0f);
+        detail::distance_map(bitmap.data(), height, width, stride, edge, empty, fast.data());
+        detail::distance_map_reference(bitmap.data(), height, width, stride, edge,
+                                       reference.data());
+        std::size_t differing = 0;
+        for (std::size_t i = 0; i < pixels; ++i) {
+            if (std::memcmp(&fast[i], &reference[i], sizeof(float)) != 0) ++differing;
+        }
+        CAPTURE(height);
+        CAPTURE(width);
+        CAPTURE(static_cast<int>(edge));
+        CHECK(differing == 0);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("distance map: bit for bit OpenCV's exact transform on random and edge-case maps") {
+    hpso::test::Rng rng{2024};
+    const std::vector<std::array<int, 2>> sizes = {{1, 1},   {1, 2},    {2, 1},    {1, 97},
+                                                   {97, 1},  {3, 3},    {64, 64},  {127, 45},
+                                                   {45, 300}, {465, 350}};
+    for (const auto& [height, width] : sizes) {
+        for (const double density : {0.0, 0.0005, 0.01, 0.1, 0.5, 0.97, 1.0}) {
+            const int stride = width + (density > 0.3 ? 3 : 0);
+            std::vector<std::uint8_t> bitmap(static_cast<std::size_t>(height * stride), 0);
+            for (auto& v : bitmap) v = rng.uniform() < density ? (rng.uniform() < 0.5 ? 1 : 255) : 0;
+            CAPTURE(density);
+            check_distance_matches_reference(bitmap, height, width, stride);
+        }
+    }
+    // Shapes whose parabolas tie or reach far: a cross of lines, a lone pixel in a corner,
+    // a diagonal, a checkerboard, a ring of rectangles.
+    const int h = 61, w = 83;
+    std::vector<std::vector<std::uint8_t>> shapes(6, std::vector<std::uint8_t>(h * w, 0));
+    auto at = [w](int x, int y) { return static_cast<std::size_t>(y * w + x); };
+    for (int x = 0; x < w; ++x) shapes[0][at(x, 30)] = 1;
+    for (int y = 0; y < h; ++y) shapes[0][at(41, y)] = 1;
+    shapes[1][at(0, 0)] = 1;
+    shapes[2][at(w - 1, h - 1)] = 1;
+    for (int y = 0; y < h; ++y) shapes[3][at(y, y)] = 1;
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            shapes[4][at(x, y)] = (x + y) % 2 == 0 ? 1 : 0;
+            const bool ring = (x > 5 && x < 77 && (y == 6 || y == 54)) || (y > 5 && y < 55 && (x == 6 || x == 76));
+            shapes[5][at(x, y)] = ring && (x * 7 + y * 3) % 11 != 0 ? 1 : 0;
+        }
+    }
+    for (const auto& shape : shapes) check_distance_matches_reference(shape, h, w, w);
+    // The largest distances the own transform handles (a squared distance just below 2^24),
+    // and maps just beyond, where OpenCV's transform is used.
+    CHECK(detail::distance_map_exact_in_float(1, 4094));
+    CHECK_FALSE(detail::distance_map_exact_in_float(1, 4095));
+    CHECK_FALSE(detail::distance_map_exact_in_float(3000, 3000));
+    for (const int width : {4094, 4095}) {
+        std::vector<std::uint8_t> line(static_cast<std::size_t>(width), 0);
+        line[0] = 1;
+        check_distance_matches_reference(line, 1, width, width);
+        check_distance_matches_reference(line, width, 1, 1);
+    }
 }
