@@ -200,6 +200,14 @@ class RowEnvelope {
     int top_ = 0;
 };
 
+bool any_nonzero(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride) {
+    for (int r = 0; r < height; ++r) {
+        const std::uint8_t* row = data + r * row_stride;
+        if (std::any_of(row, row + width, [](std::uint8_t v) { return v != 0; })) return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 bool distance_map_exact_in_float(int height, int width) {
@@ -210,9 +218,9 @@ bool distance_map_exact_in_float(int height, int width) {
 }
 
 void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
-                  MapEdge edge, bool no_obstacles, float* out) {
+                  MapEdge edge, float* out) {
     const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
-    if (edge == MapEdge::Free && no_obstacles) {
+    if (edge == MapEdge::Free && !any_nonzero(data, height, width, row_stride)) {
         std::fill(out, out + pixels, std::numeric_limits<float>::infinity());
         return;
     }
@@ -257,6 +265,25 @@ void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_
 
 }  // namespace detail
 
+void ObstacleMap::analyse_components(Data& d) {
+    const std::size_t pixels = static_cast<std::size_t>(d.height) * static_cast<std::size_t>(d.width);
+    // OpenCV labels the caller's bytes (nonzero: obstacle) through a read-only header,
+    // straight into our buffer (a Mat of the output's size and type is kept).
+    const cv::Mat view(d.height, d.width, CV_8U, const_cast<std::uint8_t*>(d.data),
+                       static_cast<std::size_t>(d.row_stride));
+    d.labels.resize(pixels);
+    cv::Mat labels(d.height, d.width, CV_32S, d.labels.data());
+    d.obstacles = detail::label_components(view, labels);
+    if (labels.ptr<std::int32_t>() != d.labels.data()) {
+        d.labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
+    }
+    const auto stride = static_cast<std::size_t>(d.width) + 1;
+    d.row_prefix.resize(static_cast<std::size_t>(d.height) * stride);
+    d.integral.resize((static_cast<std::size_t>(d.height) + 1) * stride);
+    d.obstacle_pixels = detail::count_tables(d.data, d.height, d.width, d.row_stride,
+                                             d.row_prefix.data(), d.integral.data());
+}
+
 ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
                          std::ptrdiff_t row_stride, double resolution,
                          std::shared_ptr<const void> owner, MapEdge edge) {
@@ -275,27 +302,23 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     d->owner = std::move(owner);
 
     const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
-    // A read-only header over the caller's bytes: OpenCV labels the nonzero pixels as they
-    // are, and the transform gets a mask of its own (it measures to zero pixels).
-    const cv::Mat view(height, width, CV_8U, const_cast<std::uint8_t*>(data),
-                       static_cast<std::size_t>(row_stride));
-
-    // OpenCV labels straight into our buffer (a Mat of the output's size and type is kept).
-    d->labels.resize(pixels);
-    cv::Mat labels(height, width, CV_32S, d->labels.data());
-    d->obstacles = detail::label_components(view, labels);
-    if (labels.ptr<std::int32_t>() != d->labels.data()) {
-        d->labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
-    }
-
-    d->distance.resize(pixels);
-    detail::distance_map(data, height, width, row_stride, edge, d->obstacles.empty(),
-                         d->distance.data());
-
-    d->row_prefix.resize(static_cast<std::size_t>(height) * static_cast<std::size_t>(width + 1));
-    d->integral.resize(static_cast<std::size_t>(height + 1) * static_cast<std::size_t>(width + 1));
-    d->obstacle_pixels = detail::count_tables(data, height, width, row_stride,
-                                              d->row_prefix.data(), d->integral.data());
+    // The components with the count tables, and the distance map, are independent: two tasks
+    // that OpenCV's thread pool may run at once (OpenCV runs its own loops inside them
+    // serially), each writing only its own members, so the results never depend on it.
+    cv::parallel_for_(
+        cv::Range(0, 2),
+        [&](const cv::Range& tasks) {
+            for (int task = tasks.start; task < tasks.end; ++task) {
+                if (task == 0) {
+                    analyse_components(*d);
+                } else {
+                    d->distance.resize(pixels);
+                    detail::distance_map(data, height, width, row_stride, edge,
+                                         d->distance.data());
+                }
+            }
+        },
+        2);
     d_ = std::move(d);
 }
 

@@ -250,15 +250,9 @@ namespace {
 void check_distance_matches_reference(const std::vector<std::uint8_t>& bitmap, int height,
                                       int width, std::ptrdiff_t stride) {
     const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
-    bool empty = true;
-    for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            empty = empty && bitmap[static_cast<std::size_t>(y * stride + x)] == 0;
-        }
-    }
     for (const MapEdge edge : {MapEdge::Obstacle, MapEdge::Free}) {
         std::vector<float> fast(pixels, -1.0f), reference(pixels, -2.0f);
-        detail::distance_map(bitmap.data(), height, width, stride, edge, empty, fast.data());
+        detail::distance_map(bitmap.data(), height, width, stride, edge, fast.data());
         detail::distance_map_reference(bitmap.data(), height, width, stride, edge,
                                        reference.data());
         std::size_t differing = 0;

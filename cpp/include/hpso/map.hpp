@@ -118,19 +118,21 @@ class ObstacleMap {
         std::vector<std::int32_t> integral;
         std::int64_t obstacle_pixels = 0;
     };
+    // Labels, obstacles, row counts and summed-area table of d's bitmap.
+    static void analyse_components(Data& d);
+
     std::shared_ptr<const Data> d_;
     MapOrigin origin_;
 };
 
 namespace detail {
 //! The distance map of ObstacleMap::distance() for the `height` x `width` bytes at `data`
-//! (nonzero: obstacle), written to `out` (height * width floats, row-major). `no_obstacles`:
-//! no byte is nonzero. An exact integer transform (a pass along the columns, then the lower
+//! (nonzero: obstacle), written to `out` (height * width floats, row-major). An exact integer transform (a pass along the columns, then the lower
 //! envelope of parabolas along each row) whose floats are the square roots of the exact
 //! squared distances; on maps too large for float to hold those exactly, it is
 //! distance_map_reference.
 void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
-                  MapEdge edge, bool no_obstacles, float* out);
+                  MapEdge edge, float* out);
 //! The same by OpenCV's exact transform (cv::distanceTransform, DIST_MASK_PRECISE), which
 //! distance_map reproduces bit for bit; kept for the tests and for the largest maps.
 void distance_map_reference(const std::uint8_t* data, int height, int width,
