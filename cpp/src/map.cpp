@@ -1,5 +1,6 @@
-// The obstacle map: components (cv::connectedComponentsWithStats, 8-connected), the
-// Euclidean distance map (cv::distanceTransform, exact) and per-row prefix counts.
+// The obstacle map: components (cv::connectedComponentsWithStats, 8-connected), the exact
+// Euclidean distance map (an integer transform; cv::distanceTransform for the largest maps
+// and as the reference), the per-row prefix counts and the summed-area table.
 #include "hpso/map.hpp"
 
 #include <algorithm>
