@@ -94,6 +94,15 @@ VectorField zero_field(int height, int width) {
     return f;
 }
 
+// A field of unset floats, for the passes that write every one of them.
+VectorField unset_field(int height, int width) {
+    VectorField f;
+    f.height = height;
+    f.width = width;
+    f.data.resize(2 * static_cast<std::size_t>(height) * static_cast<std::size_t>(width));
+    return f;
+}
+
 void add(VectorField& f, int x, int y, const Vec2& v) {
     const std::size_t i = 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) +
                                static_cast<std::size_t>(x));
@@ -365,34 +374,62 @@ class OffsetDecayTable {
     OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2, bool pairs)
         : tau_(config.tau), k_decay_(config.k_decay), limit2_(limit2), rows_(rows),
           cols_(static_cast<std::size_t>(cols)) {
-        table_.assign(static_cast<std::size_t>(rows) * cols_, 0.0);
+        table_.resize(static_cast<std::size_t>(rows) * cols_);
+        // Row a holds entries up to column within(a) - 1 (a^2 + b^2 <= limit2), zeros beyond.
+        auto within = [&](int a) {
+            const double room = limit2 - static_cast<double>(a) * a;
+            if (room < 0.0) return 0;
+            double b = std::floor(std::sqrt(room));
+            while ((b + 1.0) * (b + 1.0) <= room) b += 1.0;
+            while (b > 0.0 && b * b > room) b -= 1.0;
+            return static_cast<int>(std::min(b + 1.0, static_cast<double>(cols)));
+        };
+        // Eq. 5's factor once per squared distance: many offsets share one (25 = 0 + 25 = 9 + 16).
         const int n = std::max(rows, cols);
+        const double largest = std::min(limit2, 2.0 * (n - 1.0) * (n - 1.0));
+        std::vector<double, UninitialisedAllocator<double>> per_distance(static_cast<std::size_t>(largest) + 1);
+        std::vector<std::uint8_t> known(per_distance.size(), 0);
         for (int a = 0; a < n; ++a) {
             for (int b = a; b < n; ++b) {  // symmetric: (a, b) and (b, a)
                 const double d2 = static_cast<double>(a) * a + static_cast<double>(b) * b;
                 if (d2 > limit2) break;
-                double v = 0.0;
-                if (d2 > 0.0) {  // as in DecayTable
-                    const double d = std::sqrt(d2);
-                    const double decay = d > tau_ ? std::exp(-k_decay_ * (d - tau_) / tau_) : 1.0;
-                    v = decay / d;
+                const auto at = static_cast<std::size_t>(d2);
+                if (known[at] == 0) {
+                    double v = 0.0;
+                    if (d2 > 0.0) {  // as in DecayTable
+                        const double d = std::sqrt(d2);
+                        const double decay = d > tau_ ? std::exp(-k_decay_ * (d - tau_) / tau_) : 1.0;
+                        v = decay / d;
+                    }
+                    per_distance[at] = v;
+                    known[at] = 1;
                 }
+                const double v = per_distance[at];
                 if (a < rows && b < cols) table_[static_cast<std::size_t>(a) * cols_ + static_cast<std::size_t>(b)] = v;
                 if (b < rows && a < cols) table_[static_cast<std::size_t>(b) * cols_ + static_cast<std::size_t>(a)] = v;
             }
         }
+        for (int a = 0; a < rows; ++a) {
+            double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
+            std::fill(t + within(a), t + cols_, 0.0);
+        }
         const double pair_floats = 2.0 * rows * (2.0 * cols - 1.0);
         if (pairs && pair_floats <= kMaxPairFloats) {
-            // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order.
+            // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order;
+            // float(h/d (-dx)) is -float(h/d dx) (rounding to nearest is symmetric).
             pair_row_ = 2 * (2 * cols_ - 1);
             pairs_.resize(static_cast<std::size_t>(rows) * pair_row_);
             for (int a = 0; a < rows; ++a) {
                 const double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
                 float* p = pairs_.data() + static_cast<std::size_t>(a) * pair_row_ + 2 * (cols_ - 1);
-                for (int dx = -(cols - 1); dx < cols; ++dx) {
-                    const double v = t[std::abs(dx)];
+                for (int dx = 0; dx < cols; ++dx) {
+                    const double v = t[dx];
                     p[2 * dx] = static_cast<float>(v * dx);
                     p[2 * dx + 1] = static_cast<float>(v);
+                }
+                for (int dx = 1; dx < cols; ++dx) {
+                    p[-2 * dx] = -p[2 * dx];
+                    p[-2 * dx + 1] = p[2 * dx + 1];
                 }
             }
         }
@@ -412,8 +449,8 @@ class OffsetDecayTable {
     double tau_, k_decay_, limit2_;
     int rows_;
     std::size_t cols_, pair_row_ = 0;
-    std::vector<double> table_;
-    std::vector<float> pairs_;
+    std::vector<double, UninitialisedAllocator<double>> table_;
+    FieldFloats pairs_;
 };
 
 // One obstacle of the boundary form, prepared for the row sweep below.
@@ -425,6 +462,7 @@ struct BoundaryObstacle {
     int bw = 0, bh = 0;          // and its size
     std::size_t nearest_row = 0; // offset of its bh x bw nearest obstacle rows per column
     std::size_t flat = 0;        // offset of its bh flags: that row of nearest rows is flat
+    std::size_t flat_envelope = 0;  // offset of its bw vertices and ends of a flat row
     std::size_t push = 0;        // offset of its bh x bw inside pushes (NaN: none)
 };
 
@@ -549,11 +587,17 @@ class BoundarySweep {
         }
         // Rows of the column pass that are flat (one obstacle row for every column) have the
         // trivial envelope: each box column is nearest to itself.
+        // Parabolas of one height meet half-way between their columns.
         b.flat = flat_.size();
         for (int yy = 0; yy < b.bh; ++yy) {
             const int* row = block + static_cast<std::ptrdiff_t>(yy) * b.bw;
             flat_.push_back(static_cast<std::uint8_t>(
                 row[0] >= 0 && std::all_of(row, row + b.bw, [&](int r) { return r == row[0]; })));
+        }
+        b.flat_envelope = flat_vertex_.size();
+        for (int xx = 0; xx < b.bw; ++xx) {
+            flat_vertex_.push_back(b.bx + xx);
+            flat_end_.push_back(xx + 1 < b.bw ? b.bx + xx : b.region.width - 1);
         }
         b.push = pushes_.size();
         pushes_.resize(b.push + 2 * nb * static_cast<std::size_t>(b.bh));
@@ -569,20 +613,15 @@ class BoundarySweep {
     // two distinct intersections differ by at least 1 / (2 W)^2, far more than their rounding
     // errors, so exact integer comparisons (no division) decide the same. Larger regions use
     // the reference's arithmetic.
-    static int envelope(const BoundaryObstacle& b, const int* rows, bool flat, int y, Scratch& s) {
+    // Rows that are not flat: the flat ones have their envelope in flat_vertex_ and flat_end_.
+    static int envelope(const BoundaryObstacle& b, const int* rows, int y, Scratch& s) {
         const auto n = static_cast<std::size_t>(b.bw);
         auto& vertex_ = s.vertex;
         auto& end_ = s.end;
         vertex_.resize(n);
         end_.resize(n);
         int k = -1;
-        if (flat) {  // parabolas of one height meet half-way between their columns
-            for (int xx = 0; xx < b.bw; ++xx) {
-                vertex_[static_cast<std::size_t>(xx)] = b.bx + xx;
-                end_[static_cast<std::size_t>(xx)] = b.bx + xx;
-            }
-            k = b.bw - 1;
-        } else if (b.region.width <= 4096 && b.region.height <= 4096) {
+        if (b.region.width <= 4096 && b.region.height <= 4096) {
             auto& num_ = s.num;
             auto& den_ = s.den;
             num_.resize(n + 1);
@@ -661,10 +700,11 @@ class BoundarySweep {
                           : y >= b.by + b.bh ? block + static_cast<std::ptrdiff_t>(b.bh - 1) * b.bw
                                              : block + static_cast<std::ptrdiff_t>(y - b.by) * b.bw;
         const int clamped = std::clamp(y - b.by, 0, b.bh - 1);
-        const int k = envelope(b, rows, flat_[b.flat + static_cast<std::size_t>(clamped)] != 0, y, scratch);
-        const auto& vertex_ = scratch.vertex;
-        const auto& end_ = scratch.end;
+        const bool flat = flat_[b.flat + static_cast<std::size_t>(clamped)] != 0;
+        const int k = flat ? b.bw - 1 : envelope(b, rows, y, scratch);
         if (k < 0) return;
+        const int* vertex_ = flat ? flat_vertex_.data() + b.flat_envelope : scratch.vertex.data();
+        const int* end_ = flat ? flat_end_.data() + b.flat_envelope : scratch.end.data();
         float* out = f.data.data() + 2 * (static_cast<std::ptrdiff_t>(b.region.y + y) * f.width + b.region.x);
         const float* push = pushes_.data() + b.push;
         int u0 = 0;  // columns u0 ... end[j] take vertex j
@@ -693,7 +733,11 @@ class BoundarySweep {
                 // A run of columns each nearest to itself, dy rows away (above or below a
                 // straight edge): the same value for each.
                 int j_end = j;
-                while (j_end < k && vertex_[static_cast<std::size_t>(j_end) + 1] == vertex_[static_cast<std::size_t>(j_end)] + 1 &&
+                if (flat) {
+                    // Each box column is its own run, the last one too if it ends the region.
+                    j_end = end_[k] == vertex_[k] ? k : std::max(j, k - 1);
+                }
+                while (!flat && j_end < k && vertex_[static_cast<std::size_t>(j_end) + 1] == vertex_[static_cast<std::size_t>(j_end)] + 1 &&
                        end_[static_cast<std::size_t>(j_end) + 1] == vertex_[static_cast<std::size_t>(j_end)] + 1 &&
                        rows[vertex_[static_cast<std::size_t>(j_end)] + 1 - b.bx] == rows[v - b.bx]) {
                     ++j_end;
@@ -767,6 +811,7 @@ class BoundarySweep {
     std::vector<std::vector<std::size_t>> starting_;
     std::vector<int> nearest_rows_, last_;
     std::vector<std::uint8_t> flat_;
+    std::vector<int> flat_vertex_, flat_end_;
     std::vector<float> pushes_;
     FeatureTransform inner_;
     std::shared_ptr<const OffsetDecayTable> decay_;
@@ -1448,6 +1493,7 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
     for (std::size_t begin = static_cast<std::size_t>(y0) * row; begin < pixels; begin += kChunk) {
         const std::size_t count = std::min(kChunk, pixels - begin);
         const std::size_t i0 = 2 * begin;
+        std::uint8_t any_doubtful = 0;
         for (std::size_t k = 0; k < count; ++k) {
             const std::size_t i = i0 + 2 * k;
             if constexpr (kFloats) {
@@ -1457,6 +1503,7 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
                 out[i] = fx * inverse;
                 out[i + 1] = fy * inverse;
                 doubtful[k] = static_cast<std::uint8_t>(!(n2 > 1e-30f) | !(n2 < 1e30f));
+                any_doubtful |= doubtful[k];
             } else {
                 const double fx = double{a[i]} + double{r[i]};
                 const double fy = double{a[i + 1]} + double{r[i + 1]};
@@ -1471,9 +1518,10 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
                 out[i + 1] = ly;
                 doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
                                                         !(n2 < 1e280));
+                any_doubtful |= doubtful[k];
             }
         }
-        for (std::size_t k = 0; k < count; ++k) {
+        for (std::size_t k = 0; any_doubtful != 0 && k < count; ++k) {
             if (doubtful[k] == 0) continue;
             const std::size_t i = i0 + 2 * k;
             const double fx = double{a[i]} + double{r[i]};
@@ -1617,7 +1665,7 @@ class Repulsion {
     }
 
     //! The part that is not computed by rows: the centroid form's exact sum, or the far
-    //! field's grids; then add_rows adds the rest.
+    //! field's grids; then set_rows sets the rest.
     void prepare(VectorField& f, const ObstacleMap& map, const FieldConfig& config, int bands) {
         if (centroid_) {
             FieldConfig obstacles_only = config;
@@ -1631,8 +1679,13 @@ class Repulsion {
         }
     }
 
-    //! Adds rows [y0, y1); independent for disjoint bands.
-    void add_rows(VectorField& f, int y0, int y1) const {
+    //! Sets rows [y0, y1) to the sum of prepare()'s part and the rest (the rows' floats
+    //! need not be set before unless prepare() set them); independent for disjoint bands.
+    void set_rows(VectorField& f, int y0, int y1) const {
+        if (!centroid_) {
+            const auto row = 2 * static_cast<std::ptrdiff_t>(f.width);
+            std::fill(f.data.data() + y0 * row, f.data.data() + y1 * row, 0.0f);
+        }
         if (sweep_) {
             BoundarySweep::Scratch scratch;
             sweep_->add_rows(f, y0, y1, scratch);
@@ -1665,14 +1718,14 @@ class Repulsion {
 
 VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
     config.validate();
-    VectorField f = zero_field(map.height(), map.width());
+    VectorField f = unset_field(map.height(), map.width());
     const int bands = band_count(map.height(), map.width(), 0);
     Repulsion repulsion(map, config, std::nullopt);
     const EdgeRepulsion edges(map, config);
     repulsion.prepare(f, map, config, bands);
     for_row_bands(map.height(), map.width(),
                   [&](int y0, int y1) {
-                      repulsion.add_rows(f, y0, y1);
+                      repulsion.set_rows(f, y0, y1);
                       edges.add_rows(f, y0, y1);
                   }, bands);
     return f;
@@ -1683,7 +1736,7 @@ VectorField attraction_field(int height, int width, const Segment& finish,
     config.validate();
     require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
-    VectorField f = zero_field(height, width);
+    VectorField f = unset_field(height, width);
     for_row_bands(height, width, [&](int y0, int y1) { fill_attraction<false>(f, finish, config, y0, y1); });
     return f;
 }
@@ -1703,9 +1756,9 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     const int height = map.height(), width = map.width();
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     PotentialField field;
-    field.attraction = zero_field(height, width);
-    field.repulsion = zero_field(height, width);
-    field.net = zero_field(height, width);
+    field.attraction = unset_field(height, width);
+    field.repulsion = unset_field(height, width);
+    field.net = unset_field(height, width);
     const int bands = band_count(height, width, threads);
     Repulsion repulsion(map, config, coarse);
     const EdgeRepulsion edges(map, config);
@@ -1714,12 +1767,12 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     for_row_bands(height, width, [&](int y0, int y1) {
         if (rounded) {
             fill_attraction<true>(field.attraction, finish, config, y0, y1);
-            repulsion.add_rows(field.repulsion, y0, y1);
+            repulsion.set_rows(field.repulsion, y0, y1);
             edges.add_rows(field.repulsion, y0, y1);
             normalise<true>(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
         } else {
             fill_attraction<false>(field.attraction, finish, config, y0, y1);
-            repulsion.add_rows(field.repulsion, y0, y1);
+            repulsion.set_rows(field.repulsion, y0, y1);
             edges.add_rows(field.repulsion, y0, y1);
             normalise<false>(field.attraction, field.repulsion, field.net, y0, y1);
         }

@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <memory>
+#include <new>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "hpso/map.hpp"
@@ -66,11 +69,36 @@ using FieldConfig = PotentialFieldConfig;
 //! (+inf when config.cutoff == 0 or k_decay == 0; 0 when even its peak q_R q_I is below).
 [[nodiscard]] double influence_radius(double charge, const PotentialFieldConfig& config);
 
+//! A std::allocator whose value-initialising construct() leaves a scalar uninitialised:
+//! resize() then costs no pass over memory that the caller writes in full.
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitialisedAllocator<U>;
+    };
+    UninitialisedAllocator() = default;
+    template <class U>
+    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}  // NOLINT
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+//! The floats of a VectorField: a vector whose resize() does not zero them (the field's
+//! computation writes every one); assign() and the other constructors set them as usual.
+using FieldFloats = std::vector<float, UninitialisedAllocator<float>>;
+
 //! An H x W field of 2-D vectors, row-major, (x, y) interleaved: value(x, y) is at
 //! data[2 * (y * W + x)]. Float32 to halve memory; the planner only needs directions.
 struct VectorField {
     int height = 0, width = 0;
-    std::vector<float> data;
+    FieldFloats data;
 
     [[nodiscard]] Vec2 at(int x, int y) const { return value(offset(x, y)); }
     //! The vector of the pixel containing p (p is clamped to the map first). Inline: the
