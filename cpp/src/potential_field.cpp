@@ -352,30 +352,34 @@ void inside_pushes(const ObstacleMap& map, const Obstacle& o, double charge,
 
 // Eq. 5's h(d) / d for the boundary form by offset (|dx|, |dy|): the same doubles as
 // DecayTable's entries for d^2 = dx^2 + dy^2, laid out so that a run of pixels in one row reads
-// one row of this table in order; entries beyond `limit2` are never read and left 0. The
-// entries depend only on tau and K_Decay, so each thread keeps its last table (up to 16 MiB)
-// for the next field with the same parameters.
+// one row of this table in order; entries beyond `limit2` are never read and left 0. Either
+// the doubles for every offset (row()) or, for the float sweep, the floats of pairs() with the
+// doubles of dx = 0 only (axis()). The entries depend only on tau and K_Decay, so each thread
+// keeps its last table of each kind (up to 16 MiB) for the next field with the same parameters.
 class OffsetDecayTable {
    public:
-    //! `pairs`: also the float rows of pairs() (for the float sweep), if they fit.
+    //! `pairs`: the float rows of pairs() (for the float sweep) if they fit, else the doubles.
     static std::shared_ptr<const OffsetDecayTable> get(const FieldConfig& config, int rows,
                                                        int cols, double limit2, bool pairs) {
-        thread_local std::shared_ptr<const OffsetDecayTable> kept;
-        if (kept && kept->tau_ == config.tau && kept->k_decay_ == config.k_decay &&
-            kept->rows_ >= rows && kept->cols_ >= static_cast<std::size_t>(cols) &&
-            kept->limit2_ >= limit2 && (!pairs || kept->has_pairs())) {
-            return kept;
-        }
+        thread_local std::shared_ptr<const OffsetDecayTable> kept[2];  // without, with pairs
+        auto fits = [&](const std::shared_ptr<const OffsetDecayTable>& table) {
+            return table && table->tau_ == config.tau && table->k_decay_ == config.k_decay &&
+                   table->rows_ >= rows && table->cols_ >= static_cast<std::size_t>(cols) &&
+                   table->limit2_ >= limit2;
+        };
+        if (pairs && fits(kept[1])) return kept[1];
+        if ((!pairs || !pairs_fit(rows, cols)) && fits(kept[0])) return kept[0];
         auto table = std::make_shared<const OffsetDecayTable>(config, rows, cols, limit2, pairs);
-        if (static_cast<double>(rows) * cols <= static_cast<double>(1 << 21)) kept = table;
+        if (static_cast<double>(rows) * cols <= static_cast<double>(1 << 21)) {
+            kept[table->has_pairs() ? 1 : 0] = table;
+        }
         return table;
     }
 
     OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2, bool pairs)
         : tau_(config.tau), k_decay_(config.k_decay), limit2_(limit2), rows_(rows),
           cols_(static_cast<std::size_t>(cols)) {
-        table_.resize(static_cast<std::size_t>(rows) * cols_);
-        // Row a holds entries up to column within(a) - 1 (a^2 + b^2 <= limit2), zeros beyond.
+        // Row a has entries up to column within(a) - 1 (a^2 + b^2 <= limit2), zeros beyond.
         auto within = [&](int a) {
             const double room = limit2 - static_cast<double>(a) * a;
             if (room < 0.0) return 0;
@@ -390,54 +394,62 @@ class OffsetDecayTable {
         std::vector<double, UninitialisedAllocator<double>> per_distance(static_cast<std::size_t>(largest) + 1);
         std::vector<std::uint8_t> known(per_distance.size(), 0);
         for (int a = 0; a < n; ++a) {
-            for (int b = a; b < n; ++b) {  // symmetric: (a, b) and (b, a)
+            for (int b = a; b < n; ++b) {
                 const double d2 = static_cast<double>(a) * a + static_cast<double>(b) * b;
                 if (d2 > limit2) break;
                 const auto at = static_cast<std::size_t>(d2);
-                if (known[at] == 0) {
-                    double v = 0.0;
-                    if (d2 > 0.0) {  // as in DecayTable
-                        const double d = std::sqrt(d2);
-                        const double decay = d > tau_ ? std::exp(-k_decay_ * (d - tau_) / tau_) : 1.0;
-                        v = decay / d;
-                    }
-                    per_distance[at] = v;
-                    known[at] = 1;
+                if (known[at] != 0) continue;
+                double v = 0.0;
+                if (d2 > 0.0) {  // as in DecayTable
+                    const double d = std::sqrt(d2);
+                    const double decay = d > tau_ ? std::exp(-k_decay_ * (d - tau_) / tau_) : 1.0;
+                    v = decay / d;
                 }
-                const double v = per_distance[at];
-                if (a < rows && b < cols) table_[static_cast<std::size_t>(a) * cols_ + static_cast<std::size_t>(b)] = v;
-                if (b < rows && a < cols) table_[static_cast<std::size_t>(b) * cols_ + static_cast<std::size_t>(a)] = v;
+                per_distance[at] = v;
+                known[at] = 1;
             }
         }
-        for (int a = 0; a < rows; ++a) {
-            double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
-            std::fill(t + within(a), t + cols_, 0.0);
-        }
-        const double pair_floats = 2.0 * rows * (2.0 * cols - 1.0);
-        if (pairs && pair_floats <= kMaxPairFloats) {
+        auto at = [](int a, int b) {
+            return static_cast<std::size_t>(a) * static_cast<std::size_t>(a) +
+                   static_cast<std::size_t>(b) * static_cast<std::size_t>(b);
+        };
+        axis_.resize(static_cast<std::size_t>(rows));
+        for (int a = 0; a < rows; ++a) axis_[static_cast<std::size_t>(a)] = within(a) > 0 ? per_distance[at(a, 0)] : 0.0;
+        if (pairs && pairs_fit(rows, cols)) {
             // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order;
             // float(h/d (-dx)) is -float(h/d dx) (rounding to nearest is symmetric).
             pair_row_ = 2 * (2 * cols_ - 1);
             pairs_.resize(static_cast<std::size_t>(rows) * pair_row_);
             for (int a = 0; a < rows; ++a) {
-                const double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
                 float* p = pairs_.data() + static_cast<std::size_t>(a) * pair_row_ + 2 * (cols_ - 1);
-                for (int dx = 0; dx < cols; ++dx) {
-                    const double v = t[dx];
+                const int e = within(a);
+                for (int dx = 0; dx < e; ++dx) {
+                    const double v = per_distance[at(a, dx)];
                     p[2 * dx] = static_cast<float>(v * dx);
                     p[2 * dx + 1] = static_cast<float>(v);
                 }
+                std::fill(p + 2 * e, p + 2 * cols_, 0.0f);
                 for (int dx = 1; dx < cols; ++dx) {
                     p[-2 * dx] = -p[2 * dx];
                     p[-2 * dx + 1] = p[2 * dx + 1];
                 }
             }
+            return;
+        }
+        table_.resize(static_cast<std::size_t>(rows) * cols_);
+        for (int a = 0; a < rows; ++a) {
+            double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
+            const int e = within(a);
+            for (int b = 0; b < e; ++b) t[b] = per_distance[at(a, b)];
+            std::fill(t + e, t + cols_, 0.0);
         }
     }
-    //! h(d) / d for offsets (dx, |dy|), indexed by |dx|.
+    //! h(d) / d for offsets (dx, |dy|), indexed by |dx| (only without pairs()).
     [[nodiscard]] const double* row(int dy) const {
         return table_.data() + static_cast<std::size_t>(std::abs(dy)) * cols_;
     }
+    //! h(d) / d for the offset (0, |dy|).
+    [[nodiscard]] double axis(int dy) const { return axis_[static_cast<std::size_t>(std::abs(dy))]; }
     [[nodiscard]] bool has_pairs() const { return !pairs_.empty(); }
     //! The floats (h/d dx, h/d) for offsets (dx, |dy|), indexed by 2 dx (dx may be negative).
     [[nodiscard]] const float* pairs(int dy) const {
@@ -446,9 +458,11 @@ class OffsetDecayTable {
 
    private:
     static constexpr double kMaxPairFloats = 1 << 22;  // 16 MiB
+    static bool pairs_fit(int rows, int cols) { return 2.0 * rows * (2.0 * cols - 1.0) <= kMaxPairFloats; }
     double tau_, k_decay_, limit2_;
     int rows_;
     std::size_t cols_, pair_row_ = 0;
+    std::vector<double> axis_;
     std::vector<double, UninitialisedAllocator<double>> table_;
     FieldFloats pairs_;
 };
@@ -481,7 +495,7 @@ class BoundarySweep {
    public:
     struct Scratch {
         std::vector<int> vertex, end;
-        std::vector<std::int64_t> num, den;
+        std::vector<std::int64_t> num, den, height;
         std::vector<double> bound;
         std::vector<std::size_t> active, merged;
     };
@@ -521,6 +535,10 @@ class BoundarySweep {
         // `active` holds, in label order, the obstacles whose region covers row y.
         auto& active = s.active;
         auto& merged = s.merged;
+        s.vertex.resize(widest_);
+        s.end.resize(widest_);
+        for (auto* v : {&s.num, &s.den, &s.height}) v->resize(widest_ + 1);
+        s.bound.resize(widest_ + 1);
         active.clear();
         for (std::size_t i = 0; i < obstacles_.size(); ++i) {
             const cv::Rect& r = obstacles_[i].region;
@@ -602,6 +620,7 @@ class BoundarySweep {
         b.push = pushes_.size();
         pushes_.resize(b.push + 2 * nb * static_cast<std::size_t>(b.bh));
         inside_pushes(map_, o, charge, config_, inner_, pushes_.data() + b.push);
+        widest_ = std::max(widest_, nb);
         obstacles_.push_back(b);
     }
 
@@ -612,43 +631,33 @@ class BoundarySweep {
     // The reference compares the parabolas' intersections as rounded doubles; within 4096 px
     // two distinct intersections differ by at least 1 / (2 W)^2, far more than their rounding
     // errors, so exact integer comparisons (no division) decide the same. Larger regions use
-    // the reference's arithmetic.
-    // Rows that are not flat: the flat ones have their envelope in flat_vertex_ and flat_end_.
+    // the reference's arithmetic. Only for rows that are not flat (the flat ones have theirs
+    // in flat_vertex_ and flat_end_); s's arrays hold the widest box (add_rows sizes them).
     static int envelope(const BoundaryObstacle& b, const int* rows, int y, Scratch& s) {
-        const auto n = static_cast<std::size_t>(b.bw);
-        auto& vertex_ = s.vertex;
-        auto& end_ = s.end;
-        vertex_.resize(n);
-        end_.resize(n);
+        int* vertex_ = s.vertex.data();
+        int* end_ = s.end.data();
         int k = -1;
         if (b.region.width <= 4096 && b.region.height <= 4096) {
-            auto& num_ = s.num;
-            auto& den_ = s.den;
-            num_.resize(n + 1);
-            den_.resize(n + 1);
-            auto height2 = [&](int xx) {
-                const std::int64_t g = rows[xx] - y;
-                return g * g;
-            };
+            std::int64_t* num_ = s.num.data();
+            std::int64_t* den_ = s.den.data();
+            std::int64_t* height_ = s.height.data();  // g(x)^2 + x^2 of each vertex
             for (int xx = 0; xx < b.bw; ++xx) {
                 if (rows[xx] < 0) continue;
                 const int x = b.bx + xx;
-                const std::int64_t fx = height2(xx) + std::int64_t{x} * x;
+                const std::int64_t g = rows[xx] - y;
+                const std::int64_t fx = g * g + std::int64_t{x} * x;
                 std::int64_t num = 0, den = 1;
                 while (k >= 0) {
-                    const int v = vertex_[static_cast<std::size_t>(k)];
-                    num = fx - (height2(v - b.bx) + std::int64_t{v} * v);
-                    den = 2 * std::int64_t{x - v};  // parabolas v and x meet at num / den
-                    if (k == 0 || num * den_[static_cast<std::size_t>(k)] >
-                                      num_[static_cast<std::size_t>(k)] * den) {
-                        break;
-                    }
+                    num = fx - height_[k];
+                    den = 2 * std::int64_t{x - vertex_[k]};  // parabolas meet at num / den
+                    if (k == 0 || num * den_[k] > num_[k] * den) break;
                     --k;
                 }
                 ++k;
-                vertex_[static_cast<std::size_t>(k)] = x;
-                num_[static_cast<std::size_t>(k)] = num;
-                den_[static_cast<std::size_t>(k)] = den;
+                vertex_[k] = x;
+                height_[k] = fx;
+                num_[k] = num;
+                den_[k] = den;
             }
             const double last = b.region.width - 1.0;
             for (int j = 0; j < k; ++j) {
@@ -660,8 +669,7 @@ class BoundarySweep {
                 end_[static_cast<std::size_t>(j)] = static_cast<int>(std::clamp(q, -1.0, last));
             }
         } else {
-            auto& bound_ = s.bound;
-            bound_.resize(n + 1);
+            double* bound_ = s.bound.data();
             auto height2 = [&](int xx) {
                 const double g = rows[xx] - y;
                 return g * g;
@@ -742,7 +750,7 @@ class BoundarySweep {
                        rows[vertex_[static_cast<std::size_t>(j_end)] + 1 - b.bx] == rows[v - b.bx]) {
                     ++j_end;
                 }
-                const double factor = b.strength * decay_->row(dy)[0];
+                const double factor = b.strength * decay_->axis(dy);
                 const float ox = static_cast<float>(factor * 0.0);
                 const float oy = static_cast<float>(factor * dy);
                 const int v_end = vertex_[static_cast<std::size_t>(j_end)];
@@ -812,6 +820,7 @@ class BoundarySweep {
     std::vector<int> nearest_rows_, last_;
     std::vector<std::uint8_t> flat_;
     std::vector<int> flat_vertex_, flat_end_;
+    std::size_t widest_ = 0;  // the widest bounding box
     std::vector<float> pushes_;
     FeatureTransform inner_;
     std::shared_ptr<const OffsetDecayTable> decay_;
