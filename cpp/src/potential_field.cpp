@@ -86,6 +86,23 @@ Vec2 attraction_direction(const Segment& finish, const Vec2& p) {
 
 namespace {
 
+// The per-pixel loops are compiled twice, for the build's target and for AVX2, and the
+// loader picks the AVX2 one on machines that have it: the same IEEE operations in the same
+// order on wider vectors (no fused multiply-add, which AVX2 does not imply), so the same floats.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+#define HPSO_ALSO_AVX2 __attribute__((target_clones("avx2", "default")))
+#else
+#define HPSO_ALSO_AVX2
+#endif
+
+// px[2k] += sx t[2k], px[2k + 1] += sy t[2k + 1] for k < n: the boundary sweep's float runs.
+HPSO_ALSO_AVX2 void add_scaled_pairs(float* px, const float* t, float sx, float sy, std::ptrdiff_t n) {
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        px[2 * k] += sx * t[2 * k];
+        px[2 * k + 1] += sy * t[2 * k + 1];
+    }
+}
+
 VectorField zero_field(int height, int width) {
     VectorField f;
     f.height = height;
@@ -786,13 +803,8 @@ class BoundarySweep {
             // Float arithmetic on the table's pairs (h/d dx, h/d): the pixels' x and y
             // components in one stream, which the compiler vectorises.
             const float* t = decay_->pairs(dy) + 2 * static_cast<std::ptrdiff_t>(u0 - v);
-            const auto sx = static_cast<float>(b.strength);
-            const auto sy = static_cast<float>(b.strength * dy);
-            const std::ptrdiff_t n = u1 - u0 + 1;
-            for (std::ptrdiff_t k = 0; k < n; ++k) {
-                px[2 * k] += sx * t[2 * k];
-                px[2 * k + 1] += sy * t[2 * k + 1];
-            }
+            add_scaled_pairs(px, t, static_cast<float>(b.strength), static_cast<float>(b.strength * dy),
+                             u1 - u0 + 1);
             return;
         }
         if (decay_) {
@@ -1444,7 +1456,7 @@ class CoarseFarField {
 // three; a unit in the last place of a double apart). The projection keeps its division,
 // which puts the target exactly on a pixel of the line, so that the line's own pixels keep 0.
 template <bool kRounded>
-HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
+HPSO_ALSO_AVX2 HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
                                               const FieldConfig& config, int y0, int y1) {
     const double magnitude = config.q_robot * config.q_line;
     const double ax = finish.a.x(), ay = finish.a.y(), bx = finish.b.x(), by = finish.b.y();
@@ -1489,7 +1501,7 @@ HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& fin
 // units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) four
 // pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
 template <bool kFloats>
-void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
+HPSO_ALSO_AVX2 void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
                int y0, int y1) {
     constexpr double kSlack = 64.0 * std::numeric_limits<double>::epsilon();
     constexpr std::size_t kChunk = 512;  // pixels per vectorised pass
