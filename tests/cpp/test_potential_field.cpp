@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 #include "helpers.hpp"
@@ -544,4 +545,33 @@ TEST_CASE("the coarse far field is the same on any number of threads, and only o
         CHECK(differing(exact.net, one.net) > 0);
         CHECK(differing(repulsion_field(map, config), exact.repulsion) == 0);
     }
+}
+
+TEST_CASE("the decay tables each thread keeps give the same field as fresh ones") {
+    // Flat walls and an L (rows that are not flat), big enough to reach across the map.
+    const ObstacleMap small = map_with(120, 90, {{10, 20, 70, 26}, {40, 60, 46, 100}, {46, 94, 80, 100}});
+    const ObstacleMap large = map_with(300, 260, {{20, 40, 240, 52}, {100, 150, 112, 280}});
+    const Segment finish{Vec2(0.0, 0.0), Vec2(80.0, 0.0)};
+    FieldConfig rounded;
+    FieldConfig exact;
+    exact.exact = true;
+    // On a new thread, whose first field builds its tables.
+    auto fresh = [&](const ObstacleMap& map, const FieldConfig& config) {
+        PotentialField field;
+        std::thread([&] { field = compute_potential_field(map, finish, config); }).join();
+        return field;
+    };
+    const PotentialField fresh_rounded = fresh(small, rounded), fresh_exact = fresh(small, exact);
+    // Here the kept tables alternate between the kinds and the two maps' reaches.
+    for (const ObstacleMap* map : {&small, &large, &small}) {
+        for (const FieldConfig* config : {&rounded, &exact, &rounded}) {
+            const PotentialField field = compute_potential_field(*map, finish, *config);
+            if (map != &small) continue;
+            const PotentialField& expected = config->exact ? fresh_exact : fresh_rounded;
+            CHECK(differing(field.repulsion, expected.repulsion) == 0);
+            CHECK(differing(field.net, expected.net) == 0);
+        }
+    }
+    CHECK(differing(fresh_exact.repulsion, detail::compute_potential_field_reference(small, finish, exact).repulsion) == 0);
+    CHECK(differing(fresh_rounded.repulsion, fresh_exact.repulsion) > 0);  // the float sweep ran
 }
