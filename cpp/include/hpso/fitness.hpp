@@ -20,6 +20,7 @@
 
 #include "hpso/map.hpp"
 #include "hpso/types.hpp"
+#include "hpso/uninitialised.hpp"
 
 namespace hpso {
 
@@ -144,26 +145,7 @@ class FitnessEvaluator {
     //! MapEdge::Obstacle the map framed by a ring of obstacle pixels frame_ wide (which
     //! holds every pixel beyond the edge that a safety region can reach, frame_ > r, so that
     //! they are counted as any obstacle pixel). Shared by copies of the evaluator.
-    //! A std::allocator whose value-initialising construct() leaves a scalar uninitialised:
-    //! resize() then costs no pass over the tables that the set-up writes in full.
-    template <class T>
-    struct UninitialisedAllocator : std::allocator<T> {
-        template <class U>
-        struct rebind {
-            using other = UninitialisedAllocator<U>;
-        };
-        UninitialisedAllocator() = default;
-        template <class U>
-        UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}  // NOLINT
-        template <class U>
-        void construct(U* p) noexcept {
-            ::new (static_cast<void*>(p)) U;
-        }
-        template <class U, class... Args>
-        void construct(U* p, Args&&... args) {
-            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-        }
-    };
+    //! Tables that the set-up writes in full: resize() costs no pass over them.
     template <class T>
     using Table = std::vector<T, UninitialisedAllocator<T>>;
 

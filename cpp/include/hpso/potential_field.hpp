@@ -5,14 +5,12 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <memory>
-#include <new>
 #include <optional>
-#include <utility>
 #include <vector>
 
 #include "hpso/map.hpp"
 #include "hpso/types.hpp"
+#include "hpso/uninitialised.hpp"
 
 namespace hpso {
 
@@ -68,27 +66,6 @@ using FieldConfig = PotentialFieldConfig;
 //! The distance beyond which an obstacle of charge q_I exerts less than the cutoff
 //! (+inf when config.cutoff == 0 or k_decay == 0; 0 when even its peak q_R q_I is below).
 [[nodiscard]] double influence_radius(double charge, const PotentialFieldConfig& config);
-
-//! A std::allocator whose value-initialising construct() leaves a scalar uninitialised:
-//! resize() then costs no pass over memory that the caller writes in full.
-template <class T>
-struct UninitialisedAllocator : std::allocator<T> {
-    template <class U>
-    struct rebind {
-        using other = UninitialisedAllocator<U>;
-    };
-    UninitialisedAllocator() = default;
-    template <class U>
-    UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}  // NOLINT
-    template <class U>
-    void construct(U* p) noexcept {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
 
 //! The floats of a VectorField: a vector whose resize() does not zero them (the field's
 //! computation writes every one); assign() and the other constructors set them as usual.
