@@ -621,8 +621,9 @@ class BoundarySweep {
             }
         }
         // Rows of the column pass that are flat (one obstacle row for every column) have the
-        // trivial envelope: each box column is nearest to itself.
-        // Parabolas of one height meet half-way between their columns.
+        // trivial envelope, the same for each (parabolas of one height meet half-way between
+        // their columns): each box column is nearest to itself, the first and the last also
+        // to the region's columns beyond them.
         b.flat = flat_.size();
         for (int yy = 0; yy < b.bh; ++yy) {
             const int* row = block + static_cast<std::ptrdiff_t>(yy) * b.bw;
@@ -1498,8 +1499,8 @@ HPSO_ALSO_AVX2 HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, con
 // place of f / hypot(f), so where the float of every double in a relative band much wider
 // than that is the same float, it is the reference's float; elsewhere (and where the squares
 // could under- or overflow, or f is 0) hypot decides. kFloats: in float arithmetic (a few
-// units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) four
-// pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
+// units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) on
+// several pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
 template <bool kFloats>
 HPSO_ALSO_AVX2 void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
                int y0, int y1) {
