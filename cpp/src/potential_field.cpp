@@ -86,11 +86,37 @@ Vec2 attraction_direction(const Segment& finish, const Vec2& p) {
 
 namespace {
 
+// The per-pixel loops are compiled twice, for the build's target and for AVX2, and the
+// loader picks the AVX2 one on machines that have it: the same IEEE operations in the same
+// order on wider vectors (no fused multiply-add, which AVX2 does not imply), so the same floats.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+#define HPSO_ALSO_AVX2 __attribute__((target_clones("avx2", "default")))
+#else
+#define HPSO_ALSO_AVX2
+#endif
+
+// px[2k] += sx t[2k], px[2k + 1] += sy t[2k + 1] for k < n: the boundary sweep's float runs.
+HPSO_ALSO_AVX2 void add_scaled_pairs(float* px, const float* t, float sx, float sy, std::ptrdiff_t n) {
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        px[2 * k] += sx * t[2 * k];
+        px[2 * k + 1] += sy * t[2 * k + 1];
+    }
+}
+
 VectorField zero_field(int height, int width) {
     VectorField f;
     f.height = height;
     f.width = width;
     f.data.assign(2 * static_cast<std::size_t>(height) * static_cast<std::size_t>(width), 0.0f);
+    return f;
+}
+
+// A field of unset floats, for the passes that write every one of them.
+VectorField unset_field(int height, int width) {
+    VectorField f;
+    f.height = height;
+    f.width = width;
+    f.data.resize(2 * static_cast<std::size_t>(height) * static_cast<std::size_t>(width));
     return f;
 }
 
@@ -343,64 +369,104 @@ void inside_pushes(const ObstacleMap& map, const Obstacle& o, double charge,
 
 // Eq. 5's h(d) / d for the boundary form by offset (|dx|, |dy|): the same doubles as
 // DecayTable's entries for d^2 = dx^2 + dy^2, laid out so that a run of pixels in one row reads
-// one row of this table in order; entries beyond `limit2` are never read and left 0. The
-// entries depend only on tau and K_Decay, so each thread keeps its last table (up to 16 MiB)
-// for the next field with the same parameters.
+// one row of this table in order; entries beyond `limit2` are never read and left 0. Either
+// the doubles for every offset (row()) or, for the float sweep, the floats of pairs() with the
+// doubles of dx = 0 only (axis()). The entries depend only on tau and K_Decay, so each thread
+// keeps its last table of each kind (up to 16 MiB) for the next field with the same parameters.
 class OffsetDecayTable {
    public:
-    //! `pairs`: also the float rows of pairs() (for the float sweep), if they fit.
+    //! `pairs`: the float rows of pairs() (for the float sweep) if they fit, else the doubles.
     static std::shared_ptr<const OffsetDecayTable> get(const FieldConfig& config, int rows,
                                                        int cols, double limit2, bool pairs) {
-        thread_local std::shared_ptr<const OffsetDecayTable> kept;
-        if (kept && kept->tau_ == config.tau && kept->k_decay_ == config.k_decay &&
-            kept->rows_ >= rows && kept->cols_ >= static_cast<std::size_t>(cols) &&
-            kept->limit2_ >= limit2 && (!pairs || kept->has_pairs())) {
-            return kept;
-        }
+        thread_local std::shared_ptr<const OffsetDecayTable> kept[2];  // without, with pairs
+        auto fits = [&](const std::shared_ptr<const OffsetDecayTable>& table) {
+            return table && table->tau_ == config.tau && table->k_decay_ == config.k_decay &&
+                   table->rows_ >= rows && table->cols_ >= static_cast<std::size_t>(cols) &&
+                   table->limit2_ >= limit2;
+        };
+        if (pairs && fits(kept[1])) return kept[1];
+        if ((!pairs || !pairs_fit(rows, cols)) && fits(kept[0])) return kept[0];
         auto table = std::make_shared<const OffsetDecayTable>(config, rows, cols, limit2, pairs);
-        if (static_cast<double>(rows) * cols <= static_cast<double>(1 << 21)) kept = table;
+        if (static_cast<double>(rows) * cols <= static_cast<double>(1 << 21)) {
+            kept[table->has_pairs() ? 1 : 0] = table;
+        }
         return table;
     }
 
     OffsetDecayTable(const FieldConfig& config, int rows, int cols, double limit2, bool pairs)
         : tau_(config.tau), k_decay_(config.k_decay), limit2_(limit2), rows_(rows),
           cols_(static_cast<std::size_t>(cols)) {
-        table_.assign(static_cast<std::size_t>(rows) * cols_, 0.0);
+        // Row a has entries up to column within(a) - 1 (a^2 + b^2 <= limit2), zeros beyond.
+        auto within = [&](int a) {
+            const double room = limit2 - static_cast<double>(a) * a;
+            if (room < 0.0) return 0;
+            double b = std::floor(std::sqrt(room));
+            while ((b + 1.0) * (b + 1.0) <= room) b += 1.0;
+            while (b > 0.0 && b * b > room) b -= 1.0;
+            return static_cast<int>(std::min(b + 1.0, static_cast<double>(cols)));
+        };
+        // Eq. 5's factor once per squared distance: many offsets share one (25 = 0 + 25 = 9 + 16).
         const int n = std::max(rows, cols);
+        const double largest = std::min(limit2, 2.0 * (n - 1.0) * (n - 1.0));
+        std::vector<double, UninitialisedAllocator<double>> per_distance(static_cast<std::size_t>(largest) + 1);
+        std::vector<std::uint8_t> known(per_distance.size(), 0);
         for (int a = 0; a < n; ++a) {
-            for (int b = a; b < n; ++b) {  // symmetric: (a, b) and (b, a)
+            for (int b = a; b < n; ++b) {
                 const double d2 = static_cast<double>(a) * a + static_cast<double>(b) * b;
                 if (d2 > limit2) break;
+                const auto at = static_cast<std::size_t>(d2);
+                if (known[at] != 0) continue;
                 double v = 0.0;
                 if (d2 > 0.0) {  // as in DecayTable
                     const double d = std::sqrt(d2);
                     const double decay = d > tau_ ? std::exp(-k_decay_ * (d - tau_) / tau_) : 1.0;
                     v = decay / d;
                 }
-                if (a < rows && b < cols) table_[static_cast<std::size_t>(a) * cols_ + static_cast<std::size_t>(b)] = v;
-                if (b < rows && a < cols) table_[static_cast<std::size_t>(b) * cols_ + static_cast<std::size_t>(a)] = v;
+                per_distance[at] = v;
+                known[at] = 1;
             }
         }
-        const double pair_floats = 2.0 * rows * (2.0 * cols - 1.0);
-        if (pairs && pair_floats <= kMaxPairFloats) {
-            // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order.
+        auto at = [](int a, int b) {
+            return static_cast<std::size_t>(a) * static_cast<std::size_t>(a) +
+                   static_cast<std::size_t>(b) * static_cast<std::size_t>(b);
+        };
+        axis_.resize(static_cast<std::size_t>(rows));
+        for (int a = 0; a < rows; ++a) axis_[static_cast<std::size_t>(a)] = within(a) > 0 ? per_distance[at(a, 0)] : 0.0;
+        if (pairs && pairs_fit(rows, cols)) {
+            // Row dy: for dx = -(cols - 1) ... cols - 1 the floats (h/d dx, h/d), in order;
+            // float(h/d (-dx)) is -float(h/d dx) (rounding to nearest is symmetric).
             pair_row_ = 2 * (2 * cols_ - 1);
             pairs_.resize(static_cast<std::size_t>(rows) * pair_row_);
             for (int a = 0; a < rows; ++a) {
-                const double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
                 float* p = pairs_.data() + static_cast<std::size_t>(a) * pair_row_ + 2 * (cols_ - 1);
-                for (int dx = -(cols - 1); dx < cols; ++dx) {
-                    const double v = t[std::abs(dx)];
+                const int e = within(a);
+                for (int dx = 0; dx < e; ++dx) {
+                    const double v = per_distance[at(a, dx)];
                     p[2 * dx] = static_cast<float>(v * dx);
                     p[2 * dx + 1] = static_cast<float>(v);
                 }
+                std::fill(p + 2 * e, p + 2 * cols_, 0.0f);
+                for (int dx = 1; dx < cols; ++dx) {
+                    p[-2 * dx] = -p[2 * dx];
+                    p[-2 * dx + 1] = p[2 * dx + 1];
+                }
             }
+            return;
+        }
+        table_.resize(static_cast<std::size_t>(rows) * cols_);
+        for (int a = 0; a < rows; ++a) {
+            double* t = table_.data() + static_cast<std::size_t>(a) * cols_;
+            const int e = within(a);
+            for (int b = 0; b < e; ++b) t[b] = per_distance[at(a, b)];
+            std::fill(t + e, t + cols_, 0.0);
         }
     }
-    //! h(d) / d for offsets (dx, |dy|), indexed by |dx|.
+    //! h(d) / d for offsets (dx, |dy|), indexed by |dx| (only without pairs()).
     [[nodiscard]] const double* row(int dy) const {
         return table_.data() + static_cast<std::size_t>(std::abs(dy)) * cols_;
     }
+    //! h(d) / d for the offset (0, |dy|).
+    [[nodiscard]] double axis(int dy) const { return axis_[static_cast<std::size_t>(std::abs(dy))]; }
     [[nodiscard]] bool has_pairs() const { return !pairs_.empty(); }
     //! The floats (h/d dx, h/d) for offsets (dx, |dy|), indexed by 2 dx (dx may be negative).
     [[nodiscard]] const float* pairs(int dy) const {
@@ -409,11 +475,13 @@ class OffsetDecayTable {
 
    private:
     static constexpr double kMaxPairFloats = 1 << 22;  // 16 MiB
+    static bool pairs_fit(int rows, int cols) { return 2.0 * rows * (2.0 * cols - 1.0) <= kMaxPairFloats; }
     double tau_, k_decay_, limit2_;
     int rows_;
     std::size_t cols_, pair_row_ = 0;
-    std::vector<double> table_;
-    std::vector<float> pairs_;
+    std::vector<double> axis_;
+    std::vector<double, UninitialisedAllocator<double>> table_;
+    FieldFloats pairs_;
 };
 
 // One obstacle of the boundary form, prepared for the row sweep below.
@@ -425,6 +493,7 @@ struct BoundaryObstacle {
     int bw = 0, bh = 0;          // and its size
     std::size_t nearest_row = 0; // offset of its bh x bw nearest obstacle rows per column
     std::size_t flat = 0;        // offset of its bh flags: that row of nearest rows is flat
+    std::size_t flat_envelope = 0;  // offset of its bw vertices and ends of a flat row
     std::size_t push = 0;        // offset of its bh x bw inside pushes (NaN: none)
 };
 
@@ -443,7 +512,7 @@ class BoundarySweep {
    public:
     struct Scratch {
         std::vector<int> vertex, end;
-        std::vector<std::int64_t> num, den;
+        std::vector<std::int64_t> num, den, height;
         std::vector<double> bound;
         std::vector<std::size_t> active, merged;
     };
@@ -483,6 +552,10 @@ class BoundarySweep {
         // `active` holds, in label order, the obstacles whose region covers row y.
         auto& active = s.active;
         auto& merged = s.merged;
+        s.vertex.resize(widest_);
+        s.end.resize(widest_);
+        for (auto* v : {&s.num, &s.den, &s.height}) v->resize(widest_ + 1);
+        s.bound.resize(widest_ + 1);
         active.clear();
         for (std::size_t i = 0; i < obstacles_.size(); ++i) {
             const cv::Rect& r = obstacles_[i].region;
@@ -548,16 +621,24 @@ class BoundarySweep {
             }
         }
         // Rows of the column pass that are flat (one obstacle row for every column) have the
-        // trivial envelope: each box column is nearest to itself.
+        // trivial envelope, the same for each (parabolas of one height meet half-way between
+        // their columns): each box column is nearest to itself, the first and the last also
+        // to the region's columns beyond them.
         b.flat = flat_.size();
         for (int yy = 0; yy < b.bh; ++yy) {
             const int* row = block + static_cast<std::ptrdiff_t>(yy) * b.bw;
             flat_.push_back(static_cast<std::uint8_t>(
                 row[0] >= 0 && std::all_of(row, row + b.bw, [&](int r) { return r == row[0]; })));
         }
+        b.flat_envelope = flat_vertex_.size();
+        for (int xx = 0; xx < b.bw; ++xx) {
+            flat_vertex_.push_back(b.bx + xx);
+            flat_end_.push_back(xx + 1 < b.bw ? b.bx + xx : b.region.width - 1);
+        }
         b.push = pushes_.size();
         pushes_.resize(b.push + 2 * nb * static_cast<std::size_t>(b.bh));
         inside_pushes(map_, o, charge, config_, inner_, pushes_.data() + b.push);
+        widest_ = std::max(widest_, nb);
         obstacles_.push_back(b);
     }
 
@@ -568,48 +649,33 @@ class BoundarySweep {
     // The reference compares the parabolas' intersections as rounded doubles; within 4096 px
     // two distinct intersections differ by at least 1 / (2 W)^2, far more than their rounding
     // errors, so exact integer comparisons (no division) decide the same. Larger regions use
-    // the reference's arithmetic.
-    static int envelope(const BoundaryObstacle& b, const int* rows, bool flat, int y, Scratch& s) {
-        const auto n = static_cast<std::size_t>(b.bw);
-        auto& vertex_ = s.vertex;
-        auto& end_ = s.end;
-        vertex_.resize(n);
-        end_.resize(n);
+    // the reference's arithmetic. Only for rows that are not flat (the flat ones have theirs
+    // in flat_vertex_ and flat_end_); s's arrays hold the widest box (add_rows sizes them).
+    static int envelope(const BoundaryObstacle& b, const int* rows, int y, Scratch& s) {
+        int* vertex_ = s.vertex.data();
+        int* end_ = s.end.data();
         int k = -1;
-        if (flat) {  // parabolas of one height meet half-way between their columns
-            for (int xx = 0; xx < b.bw; ++xx) {
-                vertex_[static_cast<std::size_t>(xx)] = b.bx + xx;
-                end_[static_cast<std::size_t>(xx)] = b.bx + xx;
-            }
-            k = b.bw - 1;
-        } else if (b.region.width <= 4096 && b.region.height <= 4096) {
-            auto& num_ = s.num;
-            auto& den_ = s.den;
-            num_.resize(n + 1);
-            den_.resize(n + 1);
-            auto height2 = [&](int xx) {
-                const std::int64_t g = rows[xx] - y;
-                return g * g;
-            };
+        if (b.region.width <= 4096 && b.region.height <= 4096) {
+            std::int64_t* num_ = s.num.data();
+            std::int64_t* den_ = s.den.data();
+            std::int64_t* height_ = s.height.data();  // g(x)^2 + x^2 of each vertex
             for (int xx = 0; xx < b.bw; ++xx) {
                 if (rows[xx] < 0) continue;
                 const int x = b.bx + xx;
-                const std::int64_t fx = height2(xx) + std::int64_t{x} * x;
+                const std::int64_t g = rows[xx] - y;
+                const std::int64_t fx = g * g + std::int64_t{x} * x;
                 std::int64_t num = 0, den = 1;
                 while (k >= 0) {
-                    const int v = vertex_[static_cast<std::size_t>(k)];
-                    num = fx - (height2(v - b.bx) + std::int64_t{v} * v);
-                    den = 2 * std::int64_t{x - v};  // parabolas v and x meet at num / den
-                    if (k == 0 || num * den_[static_cast<std::size_t>(k)] >
-                                      num_[static_cast<std::size_t>(k)] * den) {
-                        break;
-                    }
+                    num = fx - height_[k];
+                    den = 2 * std::int64_t{x - vertex_[k]};  // parabolas meet at num / den
+                    if (k == 0 || num * den_[k] > num_[k] * den) break;
                     --k;
                 }
                 ++k;
-                vertex_[static_cast<std::size_t>(k)] = x;
-                num_[static_cast<std::size_t>(k)] = num;
-                den_[static_cast<std::size_t>(k)] = den;
+                vertex_[k] = x;
+                height_[k] = fx;
+                num_[k] = num;
+                den_[k] = den;
             }
             const double last = b.region.width - 1.0;
             for (int j = 0; j < k; ++j) {
@@ -621,8 +687,7 @@ class BoundarySweep {
                 end_[static_cast<std::size_t>(j)] = static_cast<int>(std::clamp(q, -1.0, last));
             }
         } else {
-            auto& bound_ = s.bound;
-            bound_.resize(n + 1);
+            double* bound_ = s.bound.data();
             auto height2 = [&](int xx) {
                 const double g = rows[xx] - y;
                 return g * g;
@@ -661,10 +726,11 @@ class BoundarySweep {
                           : y >= b.by + b.bh ? block + static_cast<std::ptrdiff_t>(b.bh - 1) * b.bw
                                              : block + static_cast<std::ptrdiff_t>(y - b.by) * b.bw;
         const int clamped = std::clamp(y - b.by, 0, b.bh - 1);
-        const int k = envelope(b, rows, flat_[b.flat + static_cast<std::size_t>(clamped)] != 0, y, scratch);
-        const auto& vertex_ = scratch.vertex;
-        const auto& end_ = scratch.end;
+        const bool flat = flat_[b.flat + static_cast<std::size_t>(clamped)] != 0;
+        const int k = flat ? b.bw - 1 : envelope(b, rows, y, scratch);
         if (k < 0) return;
+        const int* vertex_ = flat ? flat_vertex_.data() + b.flat_envelope : scratch.vertex.data();
+        const int* end_ = flat ? flat_end_.data() + b.flat_envelope : scratch.end.data();
         float* out = f.data.data() + 2 * (static_cast<std::ptrdiff_t>(b.region.y + y) * f.width + b.region.x);
         const float* push = pushes_.data() + b.push;
         int u0 = 0;  // columns u0 ... end[j] take vertex j
@@ -693,12 +759,16 @@ class BoundarySweep {
                 // A run of columns each nearest to itself, dy rows away (above or below a
                 // straight edge): the same value for each.
                 int j_end = j;
-                while (j_end < k && vertex_[static_cast<std::size_t>(j_end) + 1] == vertex_[static_cast<std::size_t>(j_end)] + 1 &&
+                if (flat) {
+                    // Each box column is its own run, the last one too if it ends the region.
+                    j_end = end_[k] == vertex_[k] ? k : std::max(j, k - 1);
+                }
+                while (!flat && j_end < k && vertex_[static_cast<std::size_t>(j_end) + 1] == vertex_[static_cast<std::size_t>(j_end)] + 1 &&
                        end_[static_cast<std::size_t>(j_end) + 1] == vertex_[static_cast<std::size_t>(j_end)] + 1 &&
                        rows[vertex_[static_cast<std::size_t>(j_end)] + 1 - b.bx] == rows[v - b.bx]) {
                     ++j_end;
                 }
-                const double factor = b.strength * decay_->row(dy)[0];
+                const double factor = b.strength * decay_->axis(dy);
                 const float ox = static_cast<float>(factor * 0.0);
                 const float oy = static_cast<float>(factor * dy);
                 const int v_end = vertex_[static_cast<std::size_t>(j_end)];
@@ -734,13 +804,8 @@ class BoundarySweep {
             // Float arithmetic on the table's pairs (h/d dx, h/d): the pixels' x and y
             // components in one stream, which the compiler vectorises.
             const float* t = decay_->pairs(dy) + 2 * static_cast<std::ptrdiff_t>(u0 - v);
-            const auto sx = static_cast<float>(b.strength);
-            const auto sy = static_cast<float>(b.strength * dy);
-            const std::ptrdiff_t n = u1 - u0 + 1;
-            for (std::ptrdiff_t k = 0; k < n; ++k) {
-                px[2 * k] += sx * t[2 * k];
-                px[2 * k + 1] += sy * t[2 * k + 1];
-            }
+            add_scaled_pairs(px, t, static_cast<float>(b.strength), static_cast<float>(b.strength * dy),
+                             u1 - u0 + 1);
             return;
         }
         if (decay_) {
@@ -767,6 +832,8 @@ class BoundarySweep {
     std::vector<std::vector<std::size_t>> starting_;
     std::vector<int> nearest_rows_, last_;
     std::vector<std::uint8_t> flat_;
+    std::vector<int> flat_vertex_, flat_end_;
+    std::size_t widest_ = 0;  // the widest bounding box
     std::vector<float> pushes_;
     FeatureTransform inner_;
     std::shared_ptr<const OffsetDecayTable> decay_;
@@ -1390,7 +1457,7 @@ class CoarseFarField {
 // three; a unit in the last place of a double apart). The projection keeps its division,
 // which puts the target exactly on a pixel of the line, so that the line's own pixels keep 0.
 template <bool kRounded>
-HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
+HPSO_ALSO_AVX2 HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& finish,
                                               const FieldConfig& config, int y0, int y1) {
     const double magnitude = config.q_robot * config.q_line;
     const double ax = finish.a.x(), ay = finish.a.y(), bx = finish.b.x(), by = finish.b.y();
@@ -1432,10 +1499,10 @@ HPSO_SELECTS_DO_NOT_TRAP void fill_attraction(VectorField& f, const Segment& fin
 // place of f / hypot(f), so where the float of every double in a relative band much wider
 // than that is the same float, it is the reference's float; elsewhere (and where the squares
 // could under- or overflow, or f is 0) hypot decides. kFloats: in float arithmetic (a few
-// units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) four
-// pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
+// units in the last place of a float from the reference's), f = a + r, f / sqrt(f.f) on
+// several pixels at a time; where f.f could under- or overflow a float, or f is 0, hypot decides.
 template <bool kFloats>
-void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
+HPSO_ALSO_AVX2 void normalise(const VectorField& attraction, const VectorField& repulsion, VectorField& net,
                int y0, int y1) {
     constexpr double kSlack = 64.0 * std::numeric_limits<double>::epsilon();
     constexpr std::size_t kChunk = 512;  // pixels per vectorised pass
@@ -1448,6 +1515,7 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
     for (std::size_t begin = static_cast<std::size_t>(y0) * row; begin < pixels; begin += kChunk) {
         const std::size_t count = std::min(kChunk, pixels - begin);
         const std::size_t i0 = 2 * begin;
+        std::uint8_t any_doubtful = 0;
         for (std::size_t k = 0; k < count; ++k) {
             const std::size_t i = i0 + 2 * k;
             if constexpr (kFloats) {
@@ -1457,6 +1525,7 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
                 out[i] = fx * inverse;
                 out[i + 1] = fy * inverse;
                 doubtful[k] = static_cast<std::uint8_t>(!(n2 > 1e-30f) | !(n2 < 1e30f));
+                any_doubtful |= doubtful[k];
             } else {
                 const double fx = double{a[i]} + double{r[i]};
                 const double fy = double{a[i + 1]} + double{r[i + 1]};
@@ -1471,9 +1540,10 @@ void normalise(const VectorField& attraction, const VectorField& repulsion, Vect
                 out[i + 1] = ly;
                 doubtful[k] = static_cast<std::uint8_t>(!(lx == hx) | !(ly == hy) | !(n2 > 1e-280) |
                                                         !(n2 < 1e280));
+                any_doubtful |= doubtful[k];
             }
         }
-        for (std::size_t k = 0; k < count; ++k) {
+        for (std::size_t k = 0; any_doubtful != 0 && k < count; ++k) {
             if (doubtful[k] == 0) continue;
             const std::size_t i = i0 + 2 * k;
             const double fx = double{a[i]} + double{r[i]};
@@ -1617,7 +1687,7 @@ class Repulsion {
     }
 
     //! The part that is not computed by rows: the centroid form's exact sum, or the far
-    //! field's grids; then add_rows adds the rest.
+    //! field's grids; then set_rows sets the rest.
     void prepare(VectorField& f, const ObstacleMap& map, const FieldConfig& config, int bands) {
         if (centroid_) {
             FieldConfig obstacles_only = config;
@@ -1631,8 +1701,13 @@ class Repulsion {
         }
     }
 
-    //! Adds rows [y0, y1); independent for disjoint bands.
-    void add_rows(VectorField& f, int y0, int y1) const {
+    //! Sets rows [y0, y1) to the sum of prepare()'s part and the rest (the rows' floats
+    //! need not be set before unless prepare() set them); independent for disjoint bands.
+    void set_rows(VectorField& f, int y0, int y1) const {
+        if (!centroid_) {
+            const auto row = 2 * static_cast<std::ptrdiff_t>(f.width);
+            std::fill(f.data.data() + y0 * row, f.data.data() + y1 * row, 0.0f);
+        }
         if (sweep_) {
             BoundarySweep::Scratch scratch;
             sweep_->add_rows(f, y0, y1, scratch);
@@ -1665,14 +1740,14 @@ class Repulsion {
 
 VectorField repulsion_field(const ObstacleMap& map, const FieldConfig& config) {
     config.validate();
-    VectorField f = zero_field(map.height(), map.width());
+    VectorField f = unset_field(map.height(), map.width());
     const int bands = band_count(map.height(), map.width(), 0);
     Repulsion repulsion(map, config, std::nullopt);
     const EdgeRepulsion edges(map, config);
     repulsion.prepare(f, map, config, bands);
     for_row_bands(map.height(), map.width(),
                   [&](int y0, int y1) {
-                      repulsion.add_rows(f, y0, y1);
+                      repulsion.set_rows(f, y0, y1);
                       edges.add_rows(f, y0, y1);
                   }, bands);
     return f;
@@ -1683,7 +1758,7 @@ VectorField attraction_field(int height, int width, const Segment& finish,
     config.validate();
     require_field_finish(finish);
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
-    VectorField f = zero_field(height, width);
+    VectorField f = unset_field(height, width);
     for_row_bands(height, width, [&](int y0, int y1) { fill_attraction<false>(f, finish, config, y0, y1); });
     return f;
 }
@@ -1703,9 +1778,9 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     const int height = map.height(), width = map.width();
     if (height < 1 || width < 1) throw InvalidArgument("attraction_field: empty map");
     PotentialField field;
-    field.attraction = zero_field(height, width);
-    field.repulsion = zero_field(height, width);
-    field.net = zero_field(height, width);
+    field.attraction = unset_field(height, width);
+    field.repulsion = unset_field(height, width);
+    field.net = unset_field(height, width);
     const int bands = band_count(height, width, threads);
     Repulsion repulsion(map, config, coarse);
     const EdgeRepulsion edges(map, config);
@@ -1714,12 +1789,12 @@ PotentialField compute_potential_field_on_threads(const ObstacleMap& map, const 
     for_row_bands(height, width, [&](int y0, int y1) {
         if (rounded) {
             fill_attraction<true>(field.attraction, finish, config, y0, y1);
-            repulsion.add_rows(field.repulsion, y0, y1);
+            repulsion.set_rows(field.repulsion, y0, y1);
             edges.add_rows(field.repulsion, y0, y1);
             normalise<true>(field.attraction, field.repulsion, field.net, y0, y1);  // eq. 6
         } else {
             fill_attraction<false>(field.attraction, finish, config, y0, y1);
-            repulsion.add_rows(field.repulsion, y0, y1);
+            repulsion.set_rows(field.repulsion, y0, y1);
             edges.add_rows(field.repulsion, y0, y1);
             normalise<false>(field.attraction, field.repulsion, field.net, y0, y1);
         }
