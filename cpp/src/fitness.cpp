@@ -566,6 +566,52 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             if (touches) return 1;
         }
     }
+    // With room for some obstacle pixels (a particle whose best touches), a region past
+    // `limit` is usually far past it, which squares of pixels inside the region often show
+    // before any row is visited: a square of half-width h <= r / sqrt(2) around a point of
+    // the path lies within r of that point, and its obstacle pixels come from the
+    // summed-area table. Along a segment the squares' centres are more than 2 h apart in the
+    // leading axis, so their pixels differ; a square holding obstacle pixels counts only
+    // when it shares no pixel with an earlier such square (kept in `kept`), so the sum is a
+    // lower bound on the region's count.
+    if (limit > 0 && limit < std::numeric_limits<std::int64_t>::max() && r >= 1.0) {
+        constexpr std::size_t kMostKept = 32;
+        struct Square {
+            int x0, x1, y0, y1;
+        };
+        std::array<Square, kMostKept> kept;
+        std::size_t kept_count = 0;
+        const double h = r * 0.70710678118654752 - 1e-6;  // the margin covers rounding in q
+        std::int64_t floor = 0;
+        for (Eigen::Index j = 0; j + 1 < path.rows() && kept_count < kMostKept; ++j) {
+            const Vec2 p0 = vertex(j);
+            const Vec2 d = vertex(j + 1) - p0;
+            const double lead = std::max(std::abs(d.x()), std::abs(d.y()));
+            // Steps of t whose move in the leading axis passes 2 h (one square at t = 0 for
+            // a segment shorter than that, or of no length).
+            const int steps = lead > 2.0 * h ? static_cast<int>(lead / (2.0 * h + 1e-3)) : 0;
+            const double dt = steps > 0 ? 1.0 / steps : 0.0;
+            for (int k = 0; k <= steps && kept_count < kMostKept; ++k) {
+                const Vec2 q = p0 + (k * dt) * d;
+                const int x0 = std::max(0, static_cast<int>(std::ceil(q.x() - h)));
+                const int x1 = std::min(W - 1, static_cast<int>(std::floor(q.x() + h)));
+                const int y0 = std::max(0, static_cast<int>(std::ceil(q.y() - h)));
+                const int y1 = std::min(H - 1, static_cast<int>(std::floor(q.y() + h)));
+                if (x0 > x1 || y0 > y1) continue;
+                const std::int32_t inside = box_count(integral, y0, y1, x0, x1);
+                if (inside == 0) continue;
+                bool disjoint = true;
+                for (std::size_t m = 0; m < kept_count; ++m) {
+                    const Square& o = kept[m];
+                    disjoint &= x1 < o.x0 || o.x1 < x0 || y1 < o.y0 || o.y1 < y0;
+                }
+                if (!disjoint) continue;
+                kept[kept_count++] = {x0, x1, y0, y1};
+                floor += inside;
+                if (floor > limit) return floor;
+            }
+        }
+    }
 
     // Each part of the path that is counted exactly: the rows on which its bounding box
     // holds obstacle pixels (blocks of rows holding none are skipped with the map's
