@@ -567,49 +567,76 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
         }
     }
     // With room for some obstacle pixels (a particle whose best touches), a region past
-    // `limit` is usually far past it, which squares of pixels inside the region often show
-    // before any row is visited: a square of half-width h <= r / sqrt(2) around a point of
-    // the path lies within r of that point, and its obstacle pixels come from the
-    // summed-area table. Along a segment the squares' centres are more than 2 h apart in the
-    // leading axis, so their pixels differ; a square holding obstacle pixels counts only
-    // when it shares no pixel with an earlier such square (kept in `kept`), so the sum is a
-    // lower bound on the region's count.
+    // `limit` is usually far past it, which boxes of pixels inside the region often show
+    // before any row is visited; each box's obstacle pixels come from the summed-area table.
+    // Along a segment of direction (c, s) (c for its leading axis, c >= |s|), a box of
+    // half-widths a (leading axis) and b centred on it holds points at most a |s| + b c
+    // across it and a c + b |s| along it, so with b = (r - a |s|) / c and the box's reach
+    // along the segment inside it, the box lies within r of the segment. Such boxes,
+    // centred more than 2 a apart in the leading axis, tile each segment; then squares of
+    // half-width r / sqrt(2) around the vertices follow. A box holding obstacle pixels
+    // counts only when it shares no pixel with an earlier such box (kept in `kept`), so the
+    // sum is a lower bound on the region's count.
     if (limit > 0 && limit < std::numeric_limits<std::int64_t>::max() && r >= 1.0) {
         constexpr std::size_t kMostKept = 32;
-        struct Square {
+        constexpr double kMargin = 1e-6;  // covers rounding in the boxes' centres
+        struct Box {
             int x0, x1, y0, y1;
         };
-        std::array<Square, kMostKept> kept;
+        std::array<Box, kMostKept> kept;
         std::size_t kept_count = 0;
-        const double h = r * 0.70710678118654752 - 1e-6;  // the margin covers rounding in q
         std::int64_t floor = 0;
-        for (Eigen::Index j = 0; j + 1 < path.rows() && kept_count < kMostKept; ++j) {
+        // Adds the box of half-widths hx, hy around q when it holds obstacle pixels and
+        // shares none with a kept box; true when the sum passes the limit.
+        auto add_box = [&](const Vec2& q, double hx, double hy) {
+            const int x0 = std::max(0, static_cast<int>(std::ceil(q.x() - hx)));
+            const int x1 = std::min(W - 1, static_cast<int>(std::floor(q.x() + hx)));
+            const int y0 = std::max(0, static_cast<int>(std::ceil(q.y() - hy)));
+            const int y1 = std::min(H - 1, static_cast<int>(std::floor(q.y() + hy)));
+            if (x0 > x1 || y0 > y1) return false;
+            const std::int32_t inside = box_count(integral, y0, y1, x0, x1);
+            if (inside == 0) return false;
+            bool disjoint = true;
+            for (std::size_t m = 0; m < kept_count; ++m) {
+                const Box& o = kept[m];
+                disjoint &= x1 < o.x0 || o.x1 < x0 || y1 < o.y0 || o.y1 < y0;
+            }
+            if (!disjoint) return false;
+            kept[kept_count++] = {x0, x1, y0, y1};
+            floor += inside;
+            return floor > limit;
+        };
+        const Eigen::Index n = path.rows();
+        for (Eigen::Index j = 0; j + 1 < n && kept_count < kMostKept; ++j) {
             const Vec2 p0 = vertex(j);
             const Vec2 d = vertex(j + 1) - p0;
-            const double lead = std::max(std::abs(d.x()), std::abs(d.y()));
-            // Steps of t whose move in the leading axis passes 2 h (one square at t = 0 for
-            // a segment shorter than that, or of no length).
-            const int steps = lead > 2.0 * h ? static_cast<int>(lead / (2.0 * h + 1e-3)) : 0;
-            const double dt = steps > 0 ? 1.0 / steps : 0.0;
-            for (int k = 0; k <= steps && kept_count < kMostKept; ++k) {
-                const Vec2 q = p0 + (k * dt) * d;
-                const int x0 = std::max(0, static_cast<int>(std::ceil(q.x() - h)));
-                const int x1 = std::min(W - 1, static_cast<int>(std::floor(q.x() + h)));
-                const int y0 = std::max(0, static_cast<int>(std::ceil(q.y() - h)));
-                const int y1 = std::min(H - 1, static_cast<int>(std::floor(q.y() + h)));
-                if (x0 > x1 || y0 > y1) continue;
-                const std::int32_t inside = box_count(integral, y0, y1, x0, x1);
-                if (inside == 0) continue;
-                bool disjoint = true;
-                for (std::size_t m = 0; m < kept_count; ++m) {
-                    const Square& o = kept[m];
-                    disjoint &= x1 < o.x0 || o.x1 < x0 || y1 < o.y0 || o.y1 < y0;
-                }
-                if (!disjoint) continue;
-                kept[kept_count++] = {x0, x1, y0, y1};
-                floor += inside;
-                if (floor > limit) return floor;
+            const double len = d.norm();
+            if (!(len > 0.0)) continue;
+            const bool x_leads = std::abs(d.x()) >= std::abs(d.y());
+            const double c = std::abs(x_leads ? d.x() : d.y()) / len;
+            const double s = std::abs(x_leads ? d.y() : d.x()) / len;
+            // a |s| <= r / 4 keeps b at least 3/4 of the strip's half-height r / c; and the
+            // box's reach along the segment, a c + b s, at most half the segment.
+            double a = s > 0.0 ? r / (4.0 * s) : kInf;
+            const double b_of_a0 = r / c;  // b at a = 0
+            const double reach_at_a0 = b_of_a0 * s;
+            const double reach_per_a = c - s * s / c;  // d(a c + b s) / da
+            const double most_reach = 0.5 * len - kMargin;
+            if (reach_at_a0 >= most_reach || reach_per_a <= 0.0) continue;
+            a = std::min(a, (most_reach - reach_at_a0) / reach_per_a);
+            const double b = (r - a * s) / c - kMargin;
+            if (!(a > 0.0) || !(b > 0.0)) continue;
+            const double reach = a * c + b * s + kMargin;
+            const double dt = (2.0 * a + 1e-3) / c;  // centres more than 2 a apart
+            const double hx = x_leads ? a : b, hy = x_leads ? b : a;
+            const Vec2 u = d / len;
+            for (double t = reach; t <= len - reach && kept_count < kMostKept; t += dt) {
+                if (add_box(p0 + t * u, hx, hy)) return floor;
             }
+        }
+        const double h = r * 0.70710678118654752 - kMargin;
+        for (Eigen::Index j = 0; j < n && kept_count < kMostKept; ++j) {
+            if (add_box(vertex(j), h, h)) return floor;
         }
     }
 

@@ -443,6 +443,61 @@ TEST_CASE("wide safety regions on both edge rules: counts, lazy scores and verdi
     CHECK(clear > 20);
 }
 
+TEST_CASE("the count up to a limit passes the limit exactly when the full count does") {
+    // Blocky maps and paths of every direction (axis-parallel, diagonal, short, long) at
+    // safety widths from 2 to 60 px: a count that stops early (below the limit's rows or at
+    // the boxes inside the region) must never claim more than the region holds.
+    Rng rng{4242};
+    int stopped = 0, counted = 0;
+    FitnessWorkspace ws;
+    for (int m = 0; m < 16; ++m) {
+        const int h = 60 + static_cast<int>(rng.uniform() * 80);
+        const int w = 60 + static_cast<int>(rng.uniform() * 80);
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 5; ++k) {
+            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
+            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 30)),
+                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 30))});
+        }
+        const MapEdge edge = m % 2 == 0 ? MapEdge::Obstacle : MapEdge::Free;
+        const ObstacleMap map = map_with(h, w, rects, edge);
+        const FitnessEvaluator eval(map, 2.0 + rng.uniform() * 58.0);
+        for (int p = 0; p < 12; ++p) {
+            const int n = 2 + p % 7;
+            PathPoints path(n, 2);
+            for (int i = 0; i < n; ++i) path.row(i) << rng.uniform() * (w - 1), rng.uniform() * (h - 1);
+            if (p % 4 == 1) {  // axis-parallel segments
+                for (int i = 1; i < n; ++i) path(i, i % 2) = path(i - 1, i % 2);
+            } else if (p % 4 == 2) {  // diagonal ones, kept in the map
+                for (int i = 1; i < n; ++i) {
+                    const double px = path(i - 1, 0), py = path(i - 1, 1);
+                    const double step = std::clamp((rng.uniform() - 0.5) * 40.0, std::max(-px, -py),
+                                                   std::min(w - 1.0 - px, h - 1.0 - py));
+                    path.row(i) << std::clamp(px + step, 0.0, w - 1.0), std::clamp(py + step, 0.0, h - 1.0);
+                }
+            }
+            // Thresholds at the fitness of touches about the path's own: the count's limit
+            // then falls just above, at and below the path's obstacle pixels.
+            const FitnessResult exact = eval.evaluate(path, ws);
+            const double sigma = eval.config().sigma(n);
+            CAPTURE(m);
+            CAPTURE(p);
+            for (const double touch : {exact.touch + 2.0, exact.touch + 0.5, exact.touch,
+                                       exact.touch - 0.5, exact.touch / 2.0, 1.0}) {
+                if (!(touch >= 1.0)) continue;
+                CAPTURE(touch);
+                const double t = eval.config().k_touch * std::exp(-touch * touch / (2.0 * sigma * sigma));
+                const auto lazy = eval.evaluate_if_above_unchecked(path, eval.threshold(t, n), ws);
+                REQUIRE(lazy.has_value() == (exact.fitness > t));
+                if (lazy) REQUIRE(lazy->touch == exact.touch);
+                (lazy ? counted : stopped) += 1;
+            }
+        }
+    }
+    CHECK(stopped > 150);
+    CHECK(counted > 150);
+}
+
 TEST_CASE("a map whose uncertified pixels pass 2^16: the 16-bit box sums still certify exactly") {
     // The box certificates' summed-area table wraps modulo 2^16 on this map (most of its
     // 360 x 300 pixels, framed, lie within w / 2 of an obstacle or the edge); paths through the
