@@ -71,11 +71,11 @@ void FuzzyConfig::validate() const {
                        "sigma_dot_negative", "sigma_dot_zero", "sigma_dot_positive");
 }
 
-FuzzyMemberships fuzzy_memberships(double sigma_ratio, double sigma_dot_ratio,
-                                   const FuzzyConfig& config) {
-    config.validate();
-    require_finite(sigma_ratio, "sigma_ratio");
-    require_finite(sigma_dot_ratio, "sigma_dot_ratio");
+namespace {
+
+// The memberships of finite inputs under a valid config.
+FuzzyMemberships memberships_of(double sigma_ratio, double sigma_dot_ratio,
+                                const FuzzyConfig& config) {
     FuzzyMemberships m;
     m.sigma = three_terms(sigma_ratio, config.sigma_small, config.sigma_medium, config.sigma_big);
     m.sigma_dot = three_terms(sigma_dot_ratio, config.sigma_dot_negative, config.sigma_dot_zero,
@@ -83,8 +83,8 @@ FuzzyMemberships fuzzy_memberships(double sigma_ratio, double sigma_dot_ratio,
     return m;
 }
 
-double fuzzy_w_field(double sigma_ratio, double sigma_dot_ratio, const FuzzyConfig& config) {
-    const FuzzyMemberships m = fuzzy_memberships(sigma_ratio, sigma_dot_ratio, config);
+// W_field from the memberships (Table 1, weighted-average defuzzification).
+double w_field_of(const FuzzyMemberships& m, const FuzzyConfig& config) {
     const std::array<double, 3> singleton = {config.w_small(), FuzzyConfig::w_medium,
                                              config.w_big};
     double weighted = 0.0, total = 0.0;
@@ -96,6 +96,28 @@ double fuzzy_w_field(double sigma_ratio, double sigma_dot_ratio, const FuzzyConf
         }
     }
     return weighted / total;  // weighted-average defuzzification; total >= 1/2
+}
+
+}  // namespace
+
+FuzzyMemberships fuzzy_memberships(double sigma_ratio, double sigma_dot_ratio,
+                                   const FuzzyConfig& config) {
+    config.validate();
+    require_finite(sigma_ratio, "sigma_ratio");
+    require_finite(sigma_dot_ratio, "sigma_dot_ratio");
+    return memberships_of(sigma_ratio, sigma_dot_ratio, config);
+}
+
+double fuzzy_w_field(double sigma_ratio, double sigma_dot_ratio, const FuzzyConfig& config) {
+    return w_field_of(fuzzy_memberships(sigma_ratio, sigma_dot_ratio, config), config);
+}
+
+double fuzzy_w_field_validated(double sigma_ratio, double sigma_dot_ratio,
+                               const FuzzyConfig& config) {
+    if (!std::isfinite(sigma_ratio) || !std::isfinite(sigma_dot_ratio)) {
+        return fuzzy_w_field(sigma_ratio, sigma_dot_ratio, config);  // throws, naming it
+    }
+    return w_field_of(memberships_of(sigma_ratio, sigma_dot_ratio, config), config);
 }
 
 double swarm_spread(const double* positions, int particles, int coordinates) {

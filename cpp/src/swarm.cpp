@@ -123,6 +123,7 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
       // GSA's masses and GA's tournaments rank every particle, and the history averages
       // them, so those need every fitness exactly.
       lazy_(family_ == Family::Pso && !config.record_history) {
+    if (weighting_ == Weighting::Fuzzy) cfg_.fuzzy.validate();  // once, for every iteration's W_field
     rng_.state = seed;
     result_.seed = seed;
     result_.method = method;
@@ -446,7 +447,7 @@ bool Swarm::run_attempt(int attempt) {
             w_field = cfg_.fixed_w_field;
         } else if (weighting_ == Weighting::Fuzzy) {
             const FuzzyInputs in = behaviour_inputs(sigma, sigma_prev, sigma0);
-            w_field = fuzzy_w_field(in.sigma_ratio, in.sigma_dot_ratio, cfg_.fuzzy);
+            w_field = fuzzy_w_field_validated(in.sigma_ratio, in.sigma_dot_ratio, cfg_.fuzzy);
         }
         switch (family_) {
             case Family::Pso: step_pso(w_field); break;

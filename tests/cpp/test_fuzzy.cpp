@@ -151,6 +151,27 @@ TEST_CASE("w_B = 0.6 narrows the surface compared with 1.0") {
     CHECK(fuzzy_w_field(0.4, 0.0, strong) == fuzzy_w_field(0.4, 0.0, weak));  // both w_M
 }
 
+TEST_CASE("fuzzy_w_field_validated gives fuzzy_w_field's bits and its errors") {
+    FuzzyConfig narrow;
+    narrow.w_big = 0.7;
+    narrow.sigma_small = 0.02;
+    for (const FuzzyConfig& config : {FuzzyConfig{}, narrow}) {
+        for (double s = -0.2; s <= 1.4; s += 0.0137) {
+            for (double d = -1.6; d <= 1.6; d += 0.0419) {
+                CAPTURE(s);
+                CAPTURE(d);
+                REQUIRE(fuzzy_w_field_validated(s, d, config) == fuzzy_w_field(s, d, config));
+            }
+        }
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH_AS((void)fuzzy_w_field_validated(nan, 0.0, FuzzyConfig{}),
+                         doctest::Contains("sigma_ratio"), InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)fuzzy_w_field_validated(0.5, inf, FuzzyConfig{}),
+                         doctest::Contains("sigma_dot_ratio"), InvalidArgument);
+}
+
 TEST_CASE("fuzzy validation names the bad field") {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();

@@ -76,6 +76,12 @@ struct FuzzyInputs {
 [[nodiscard]] double fuzzy_w_field(double sigma_ratio, double sigma_dot_ratio,
                                    const FuzzyConfig& config = {});
 
+//! fuzzy_w_field for a config already validated (as a plan's is, once, before its first
+//! iteration): the same result, without the config's checks on every call. Non-finite
+//! inputs still throw as in fuzzy_w_field.
+[[nodiscard]] double fuzzy_w_field_validated(double sigma_ratio, double sigma_dot_ratio,
+                                             const FuzzyConfig& config);
+
 //! sigma(t) of section 3.2: the sum over coordinates of the population standard deviation
 //! across particles. `positions` is row-major, `particles` rows by `coordinates` columns
 //! (one row per particle: all its turning points' coordinates). Throws InvalidArgument when
