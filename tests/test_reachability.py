@@ -177,7 +177,7 @@ def gap_case(rng: np.random.Generator) -> Case:
     middle. The wall is a row or a column (the map transposed), the straight line through the
     gap's middle the expected way."""
     w = float(rng.uniform(2.0, 9.0))
-    side = int(rng.integers(28, 41))
+    side = int(rng.integers(30, 41))  # room for the gap and w on both sides
     edge = "obstacle" if rng.random() < 0.5 else "free"
     bitmap = np.zeros((side, side), dtype=np.uint8)
     row, gap = side // 2 + int(rng.integers(-2, 3)), int(math.floor(w))
