@@ -534,3 +534,39 @@ TEST_CASE("a map whose uncertified pixels pass 2^16: the 16-bit box sums still c
     CHECK(clear >= 2);
     CHECK(touching >= 4);
 }
+
+TEST_CASE("8 rows holding exactly 2^16 obstacle pixels: the count's blocks of rows count them all") {
+    // The count skips blocks of 8 rows whose box holds no obstacle pixel; here one block's
+    // box holds 8 x 8192 = 2^16 of them, which a box sum modulo 2^16 would read as none.
+    const int h = 8, w = 9000;
+    const std::vector<hpso::test::Rect> wall = {{500, 0, 500 + 8192, h}};
+    const ObstacleMap map = map_with(h, w, wall);
+    const FitnessEvaluator eval(map, 10.0);
+    FitnessWorkspace ws;
+    const PathPoints path = path_of({{100.0, 3.5}, {8900.0, 3.5}});
+    const double expected = brute_force_touch(map, path, 10.0);
+    REQUIRE(expected == 65536.0);
+    CHECK(eval.count_region_obstacles(path, ws) == 65536);
+    CHECK(eval.evaluate(path, ws).touch == expected);
+    CHECK_FALSE(eval.collision_free(path, ws));
+}
+
+TEST_CASE("a map 2^16 pixels wide or wider: row spans of 2^16 obstacle pixels are counted in full") {
+    // A span of 2^16 obstacle pixels in one row, which a row prefix count modulo 2^16 would
+    // read as none.
+    const int h = 3, w = 70000;
+    const std::vector<hpso::test::Rect> wall = {{1000, 1, 1000 + 65536, 2}};
+    for (const MapEdge edge : {MapEdge::Free, MapEdge::Obstacle}) {
+        CAPTURE(edge == MapEdge::Obstacle);
+        const ObstacleMap map = map_with(h, w, wall, edge);
+        const FitnessEvaluator eval(map, 1.0);
+        FitnessWorkspace ws;
+        const PathPoints path = path_of({{10.0, 1.0}, {69990.0, 1.0}});
+        // r = 0.5 holds row 1 alone, and the frame (rows -1 and 3) lies beyond it.
+        CHECK(eval.count_region_obstacles(path, ws) == 65536);
+        CHECK(eval.evaluate(path, ws).touch == 65536.0);
+    }
+    const ObstacleMap map = map_with(h, w, wall);
+    const PathPoints path = path_of({{10.0, 1.0}, {69990.0, 1.0}});
+    CHECK(brute_force_touch(map, path, 1.0) == 65536.0);
+}
