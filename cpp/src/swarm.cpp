@@ -519,10 +519,27 @@ void Swarm::field_term(int i, const VectorField& net, const std::size_t* offsets
 // these lookups are scattered), so that field_term(i) finds them.
 void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
     const double* p = path(i);
+#if defined(__SSE2__)
+    // VectorField::sample_offset with a vertex's two coordinates at once: clamped (max, then
+    // min, the same values as std::clamp for every finite coordinate; NaN to 0) and rounded.
+    const __m128d lo = _mm_setzero_pd();
+    const __m128d hi = _mm_set_pd(net.height - 1.0, net.width - 1.0);
+    const __m128d half = _mm_set1_pd(0.5);
+    const auto width = static_cast<std::size_t>(net.width);
+    for (int j = 0; j + 1 < N_; ++j) {
+        const __m128d q = _mm_min_pd(_mm_max_pd(_mm_loadu_pd(p + 2 * j), lo), hi);
+        const __m128i xy = _mm_cvttpd_epi32(_mm_add_pd(q, half));
+        const auto x = static_cast<std::size_t>(_mm_cvtsi128_si32(xy));
+        const auto y = static_cast<std::size_t>(_mm_cvtsi128_si32(_mm_srli_si128(xy, 4)));
+        offsets[j] = 2 * (y * width + x);
+        __builtin_prefetch(net.data.data() + offsets[j]);
+    }
+#else
     for (int j = 0; j + 1 < N_; ++j) {
         offsets[j] = net.sample_offset(Vec2(p[2 * j], p[2 * j + 1]));
         __builtin_prefetch(net.data.data() + offsets[j]);
     }
+#endif
 }
 
 // V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. Two
