@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from typing import TYPE_CHECKING
+
+from _build_choice import add_no_editable_option, apply_no_editable_option
 
 if TYPE_CHECKING:
     from hpso_cpp import PlannerConfig
@@ -37,19 +38,14 @@ def with_history(config: PlannerConfig) -> PlannerConfig:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=60, help="repetitions per planner")
-    parser.add_argument(
-        "--no-editable",
-        action="store_true",
-        help="bypass the editable install's finder (to import a build from PYTHONPATH)",
-    )
+    add_no_editable_option(parser)
     parser.add_argument(
         "--default-allocator",
         action="store_true",
         help="leave glibc's allocator settings (freed buffers go back to the system)",
     )
     args = parser.parse_args()
-    if args.no_editable:
-        sys.meta_path = [f for f in sys.meta_path if "editable" not in repr(f).lower()]
+    apply_no_editable_option(args)
 
     import hpso_cpp as h
     from hpso_cpp import fields, planning

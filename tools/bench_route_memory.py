@@ -17,6 +17,8 @@ import resource
 import sys
 import time
 
+from _build_choice import add_no_editable_option, apply_no_editable_option
+
 
 def _max_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
@@ -35,14 +37,9 @@ def main() -> int:
         action="store_true",
         help="plan with free_space_restarts=False (the restarts without the route)",
     )
-    parser.add_argument(
-        "--no-editable",
-        action="store_true",
-        help="bypass the editable install's finder (to import a build from PYTHONPATH)",
-    )
+    add_no_editable_option(parser)
     args = parser.parse_args()
-    if args.no_editable:
-        sys.meta_path = [f for f in sys.meta_path if "editable" not in repr(f).lower()]
+    apply_no_editable_option(args)
 
     import numpy as np
 
