@@ -988,12 +988,8 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above_unchecked(
     const bool any_touch_may_beat = 1.0 <= bound.max_touch * (1.0 + kMargin) + kMargin;
     if (!short_enough && !any_touch_may_beat) return std::nullopt;
     if (!any_touch_may_beat) {
-        // Only a collision-free path can beat it: T = 0 needs both no obstacle pixel in the
-        // region and no vertex on one. The count, which stops at the first obstacle pixel,
-        // goes first: most such paths touch, and then the vertices need no look.
-        if (count_region_obstacles_up_to(path, ws, 0) > 0 || vertex_extra(path, ws) != 0.0) {
-            return std::nullopt;
-        }
+        // Only a collision-free path can beat it.
+        if (!collision_free_unchecked(path, ws)) return std::nullopt;
         FitnessResult result = score(0.0, length, n);
         if (!(result.fitness > bound.fitness)) return std::nullopt;
         return result;
@@ -1021,7 +1017,14 @@ std::optional<FitnessResult> FitnessEvaluator::evaluate_if_above_unchecked(
 bool FitnessEvaluator::collision_free(const Eigen::Ref<const PathPoints>& path,
                                       FitnessWorkspace& ws) const {
     check_path(path);
-    return !any_vertex_on_obstacle(path) && count_region_obstacles_up_to(path, ws, 0) == 0;
+    return collision_free_unchecked(path, ws);
+}
+
+bool FitnessEvaluator::collision_free_unchecked(const Eigen::Ref<const PathPoints>& path,
+                                                FitnessWorkspace& ws) const {
+    // T = 0 needs both no obstacle pixel in the region and no vertex on one. The count, which
+    // stops at the first obstacle pixel, goes first: most paths that fail touch somewhere.
+    return count_region_obstacles_up_to(path, ws, 0) == 0 && !any_vertex_on_obstacle(path);
 }
 
 FitnessResult FitnessEvaluator::evaluate(const Eigen::Ref<const PathPoints>& path,

@@ -103,14 +103,6 @@ HPSO_ALSO_AVX2 void add_scaled_pairs(float* px, const float* t, float sx, float 
     }
 }
 
-VectorField zero_field(int height, int width) {
-    VectorField f;
-    f.height = height;
-    f.width = width;
-    f.data.assign(2 * static_cast<std::size_t>(height) * static_cast<std::size_t>(width), 0.0f);
-    return f;
-}
-
 // A field of unset floats, for the passes that write every one of them.
 VectorField unset_field(int height, int width) {
     VectorField f;
@@ -120,9 +112,14 @@ VectorField unset_field(int height, int width) {
     return f;
 }
 
+VectorField zero_field(int height, int width) {
+    VectorField f = unset_field(height, width);
+    std::fill(f.data.begin(), f.data.end(), 0.0f);
+    return f;
+}
+
 void add(VectorField& f, int x, int y, const Vec2& v) {
-    const std::size_t i = 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) +
-                               static_cast<std::size_t>(x));
+    const std::size_t i = f.offset(x, y);
     f.data[i] += static_cast<float>(v.x());
     f.data[i + 1] += static_cast<float>(v.y());
 }

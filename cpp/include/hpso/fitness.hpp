@@ -147,14 +147,14 @@ class FitnessEvaluator {
     [[nodiscard]] const FitnessConfig& config() const { return config_; }
 
    private:
-    //! What the obstacle count reads, in the pixels it counts on: the map itself, or with
-    //! MapEdge::Obstacle the map framed by a ring of obstacle pixels frame_ wide (which
-    //! holds every pixel beyond the edge that a safety region can reach, frame_ > r, so that
-    //! they are counted as any obstacle pixel). Shared by copies of the evaluator.
     //! Tables that the set-up writes in full: resize() costs no pass over them.
     template <class T>
     using Table = std::vector<T, UninitialisedAllocator<T>>;
 
+    //! What the obstacle count reads, in the pixels it counts on: the map itself, or with
+    //! MapEdge::Obstacle the map framed by a ring of obstacle pixels frame_ wide (which
+    //! holds every pixel beyond the edge that a safety region can reach, frame_ > r, so that
+    //! they are counted as any obstacle pixel). Shared by copies of the evaluator.
     struct CountGrid {
         int height = 0, width = 0;
         const std::int32_t* row_prefix = nullptr;  //!< as ObstacleMap::row_prefix()
@@ -193,6 +193,9 @@ class FitnessEvaluator {
     }
     //! Whether any vertex lies on an obstacle pixel (vertex_extra() > 0 or T counts it).
     [[nodiscard]] bool any_vertex_on_obstacle(const Eigen::Ref<const PathPoints>& path) const;
+    //! collision_free() without the path's check (vertices finite and in the map).
+    [[nodiscard]] bool collision_free_unchecked(const Eigen::Ref<const PathPoints>& path,
+                                                FitnessWorkspace& workspace) const;
     //! Eq. 17 from T and D.
     [[nodiscard]] FitnessResult score(double touch, double length, int vertices) const;
     void check_path(const Eigen::Ref<const PathPoints>& path) const;
