@@ -111,8 +111,7 @@ void bind_planner(py::module_& m) {
         "check_reachability",
         [](const Problem& problem) {
             problem.validate();
-            return check_reachability(problem.map, problem.start, problem.finish,
-                                      0.5 * problem.safety_width);
+            return check_reachability(problem);
         },
         "problem"_a,
         "Whether free space at w / 2 can join the problem's start to its finish: any verdict\n"

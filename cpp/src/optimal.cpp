@@ -914,8 +914,7 @@ OptimalPath map_shortest_path(const Problem& problem, double margin_px,
     // The outline polygons hold every obstacle pixel centre, so a curve with clearance r from
     // them (up to kOptimalTolerance) keeps that from the pixel centres too: when the
     // reachability check proves that no such curve exists, no graph is needed.
-    const Segment start{problem.start.a, problem.start.a};
-    if (check_reachability(map, start, problem.finish,
+    if (check_reachability(map, problem.start, problem.finish,
                            std::max(0.0, infeasible.clearance - kOptimalTolerance)) !=
         Reach::Joined) {
         return infeasible;

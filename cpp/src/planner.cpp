@@ -159,8 +159,7 @@ const PotentialField& PlanningContext::field() const {
 
 Reach PlanningContext::reachability() const {
     std::call_once(reach_->once, [this] {
-        reach_->reach = check_reachability(problem_.map, problem_.start, problem_.finish,
-                                           0.5 * problem_.safety_width);
+        reach_->reach = check_reachability(problem_);
     });
     return reach_->reach;
 }

@@ -196,4 +196,9 @@ Reach check_reachability(const ObstacleMap& map, const Segment& start, const Seg
     return Reach::Apart;
 }
 
+Reach check_reachability(const Problem& problem) {
+    return check_reachability(problem.map, problem.start, problem.finish,
+                              0.5 * problem.safety_width);
+}
+
 }  // namespace hpso

@@ -15,12 +15,12 @@
 //! The distance map is float32: a cell counts as passable when its distance is at least
 //! r - sqrt(1/2) - 1e-3 (1 + r), a margin far wider than its rounding error, so that the check
 //! errs only towards "joined". Cost: microseconds when no cell near an end is passable, else
-//! a flood fill of the passable cells from those near the start, which stops at the first
-//! cell near the finish: at most one pass over the map (under a millisecond on 512 x 512 px),
-//! usually part of one.
+//! one pass over the map's cells and the union of their passable row runs into 8-connected
+//! components (under a millisecond on 512 x 512 px).
 #pragma once
 
 #include "hpso/map.hpp"
+#include "hpso/problem.hpp"
 #include "hpso/types.hpp"
 
 namespace hpso {
@@ -44,5 +44,7 @@ enum class Reach {
 //! [0, W - 1] x [0, H - 1] or not finite.
 [[nodiscard]] Reach check_reachability(const ObstacleMap& map, const Segment& start,
                                        const Segment& finish, double radius);
+//! The check for a problem's start and finish at radius w / 2.
+[[nodiscard]] Reach check_reachability(const Problem& problem);
 
 }  // namespace hpso

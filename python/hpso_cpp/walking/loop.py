@@ -480,8 +480,8 @@ class _Planner:
         )
         result = plan(context(problem), self.config.planner_config, self.config.planner, seed)
         if result.status == _core.PlanStatus.NO_WAY:
-            where = str(result.reach.name).lower() if result.reach is not None else "apart"
-            return None, False, shifted, f"{NO_WAY_NOTE} ({where})"
+            assert result.reach is not None  # NO_WAY comes only with the check's verdict
+            return None, False, shifted, f"{NO_WAY_NOTE} ({result.reach.label})"
         path = paths_to_field(np.asarray(result.path), self.resolution)
         if shifted:
             path = np.vstack([believed_m[None, :], path])
