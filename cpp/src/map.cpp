@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "components.hpp"
+#include "distance_map.hpp"
 #include "hpso/limits.hpp"
 
 namespace hpso {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "distance_map.hpp"
 #include "helpers.hpp"
 #include "hpso/limits.hpp"
 #include "hpso/problem.hpp"
