@@ -14,6 +14,7 @@ PUBLIC = ROOT / "cpp" / "include" / "hpso"
 #: Internal header: the functions it alone declares.
 INTERNAL = {
     "distance_map.hpp": ("distance_map", "distance_map_reference", "distance_map_exact_in_float"),
+    "segment_on_map.hpp": ("require_on_map",),
 }
 
 

@@ -1,6 +1,11 @@
 // Problem defaults and validation.
 #include "hpso/problem.hpp"
 
+#include <string>
+#include <utility>
+
+#include "segment_on_map.hpp"
+
 namespace hpso {
 
 Problem Problem::with_default_segments(const ObstacleMap& map, double safety_width) {
@@ -10,8 +15,7 @@ Problem Problem::with_default_segments(const ObstacleMap& map, double safety_wid
                    Segment{Vec2(0.0, 0.0), Vec2(right, 0.0)}, safety_width};
 }
 
-namespace {
-void check_segment(const ObstacleMap& map, const Segment& s, const std::string& name) {
+void detail::require_on_map(const ObstacleMap& map, const Segment& s, const std::string& name) {
     for (const auto& [p, end] : {std::pair{s.a, "a"}, std::pair{s.b, "b"}}) {
         require_finite(p.x(), name + "." + end + ".x");
         require_finite(p.y(), name + "." + end + ".y");
@@ -23,11 +27,10 @@ void check_segment(const ObstacleMap& map, const Segment& s, const std::string& 
         }
     }
 }
-}  // namespace
 
 void Problem::validate() const {
-    check_segment(map, start, "start");
-    check_segment(map, finish, "finish");
+    detail::require_on_map(map, start, "start");
+    detail::require_on_map(map, finish, "finish");
     require_non_negative(safety_width, "safety_width");
 }
 

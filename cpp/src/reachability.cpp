@@ -9,20 +9,13 @@
 #include <utility>
 #include <vector>
 
+#include "segment_on_map.hpp"
+
 namespace hpso {
 
 namespace {
 
 constexpr double kHalfDiagonal = 0.70710678118654757;
-
-void require_on_map(const ObstacleMap& map, const Segment& s, const char* name) {
-    for (const Vec2& p : {s.a, s.b}) {
-        if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !map.contains(p)) {
-            throw InvalidArgument(std::string(name) +
-                                  " must have finite ends inside the map's pixel centres");
-        }
-    }
-}
 
 // Calls visit(x, y) for every pixel centre within sqrt(1/2) px of `s` (some more than once):
 // samples every 0.25 px and the 3 x 3 pixels around each sample's pixel, which hold every
@@ -157,8 +150,8 @@ const char* reach_name(Reach reach) {
 Reach check_reachability(const ObstacleMap& map, const Segment& start, const Segment& finish,
                          double radius) {
     require_non_negative(radius, "radius");
-    require_on_map(map, start, "start");
-    require_on_map(map, finish, "finish");
+    detail::require_on_map(map, start, "start");
+    detail::require_on_map(map, finish, "finish");
     const int W = map.width(), H = map.height();
     const auto threshold =
         static_cast<float>(radius - kHalfDiagonal - 1e-3 * (1.0 + radius));

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -7,6 +8,7 @@
 #include "helpers.hpp"
 #include "hpso/optimal.hpp"
 #include "hpso/planner.hpp"
+#include "hpso/problem.hpp"
 #include "hpso/reachability.hpp"
 
 using namespace hpso;
@@ -78,6 +80,45 @@ TEST_CASE("reachability: blocked ends and the map's edge as an obstacle") {
     CHECK_THROWS_AS((void)check_reachability(open_free, Segment{Vec2(15, 80), Vec2(15, 80)},
                                              finish, 1.0),
                     InvalidArgument);
+}
+
+namespace {
+// The message of the InvalidArgument that `check` throws, or empty when it passes.
+template <class Check>
+std::string refusal(Check&& check) {
+    try {
+        check();
+    } catch (const InvalidArgument& error) {
+        return error.what();
+    }
+    return {};
+}
+}  // namespace
+
+TEST_CASE("reachability refuses an end off the map or not finite as the problem does") {
+    const ObstacleMap map = map_with(80, 30, {});
+    const Segment inside{Vec2(15, 60), Vec2(15, 60)}, finish{Vec2(0, 20), Vec2(29, 20)};
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<Segment> bad_ends = {
+        {Vec2(15, 80), Vec2(15, 80)},   // one row below the last
+        {Vec2(-0.5, 10), Vec2(3, 10)},  // a segment with one end left of the map
+        {Vec2(4, 4), Vec2(30, 4)},      // and one right of it
+        {Vec2(nan, 4), Vec2(4, 4)},
+        {Vec2(4, 4), Vec2(4, std::numeric_limits<double>::infinity())},
+    };
+    for (const Segment& bad : bad_ends) {
+        const std::string as_start =
+            refusal([&] { (void)check_reachability(map, bad, finish, 2.0); });
+        CHECK(as_start == refusal([&] { Problem{map, bad, finish, 4.0}.validate(); }));
+        CHECK(as_start.rfind("start", 0) == 0);
+        const std::string as_finish =
+            refusal([&] { (void)check_reachability(map, inside, bad, 2.0); });
+        CHECK(as_finish == refusal([&] { Problem{map, inside, bad, 4.0}.validate(); }));
+        CHECK(as_finish.rfind("finish", 0) == 0);
+    }
+    CHECK(refusal([&] { (void)check_reachability(map, bad_ends[0], finish, 2.0); })
+              .find("endpoint (15.000000, 80.000000) lies outside the map [0, 29] x [0, 79]") !=
+          std::string::npos);
 }
 
 TEST_CASE("every method answers a closed map with no-way at once; with the check off it searches") {
