@@ -376,6 +376,44 @@ def test_plan_exits_3_at_once_when_no_free_path_can_exist(
     assert main([*argv[:3], "10", *argv[4:]]) in (0, 1)
 
 
+def test_plan_reads_the_verdict_of_its_planning_context(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """hpso plan checks the way on the context its plan runs on: the verdict is computed once,
+    by the context, never on the bare problem; a refused request leaves the field uncomputed."""
+    from hpso_cpp import planning
+
+    verdicts: list[object] = []
+    contexts: list[_core.PlanningContext] = []
+    check, build = _core.check_reachability, planning.context
+
+    def counted(problem: _core.Problem) -> _core.Reach:
+        verdicts.append(problem)
+        return check(problem)
+
+    def kept(*args: object, **kwargs: object) -> _core.PlanningContext:
+        contexts.append(build(*args, **kwargs))  # type: ignore[arg-type]
+        return contexts[-1]
+
+    monkeypatch.setattr(_core, "check_reachability", counted)
+    monkeypatch.setattr(planning, "context", kept)
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20:22, :] = 1
+    np.save(tmp_path / "wall.npy", bitmap)
+    argv = ["plan", str(tmp_path / "wall.npy"), "--iterations", "20", "--seed", "2"]
+    argv += ["--safety-width", "0.04", "--start", "0.15", "0.05", "--goal", "0.15", "0.35"]
+    assert main(argv) == EXIT_NO_WAY
+    assert "no way: no collision-free path joins the start" in capsys.readouterr().err
+    assert len(contexts) == 1 and contexts[0].reachability == _core.Reach.APART
+    assert not contexts[0].field_computed
+    bitmap[20:22, 10:18] = 0  # a gap: the request passes, the field is computed and planned on
+    np.save(tmp_path / "wall.npy", bitmap)
+    assert main(argv) in (0, 1)
+    assert "potential field" in capsys.readouterr().out
+    assert len(contexts) == 2 and contexts[1].field_computed
+    assert verdicts == []
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [

@@ -386,3 +386,59 @@ def test_check_request_on_a_context_reads_its_verdict() -> None:
     assert result.reach == h.Reach.JOINED
     with pytest.raises(TypeError, match="problem must be a Problem or a PlanningContext"):
         check_request(closed.map)  # type: ignore[arg-type]
+
+
+def test_check_request_is_the_ends_then_the_way() -> None:
+    """check_endpoints needs no verdict nor context; check_way reads the verdict, the
+    context's when given one."""
+    from hpso_cpp.reachability import NoWay, RequestError, check_endpoints, check_way
+
+    closed = closed_problem()
+    check_endpoints(closed)  # the ends are clear; the way is closed
+    with pytest.raises(NoWay) as whole:
+        check_request_of(closed)
+    for problem_or_context in (closed, planning.context(closed, lazy_field=True)):
+        with pytest.raises(NoWay) as way:
+            check_way(problem_or_context)
+        assert str(way.value) == str(whole.value)
+    on_wall = h.make_problem(closed.map, start=(50.0, 60.0), finish=closed.finish, safety_width=8.0)
+    with pytest.raises(RequestError, match="start .* lies on an obstacle"):
+        check_endpoints(on_wall)
+    blocked = h.make_problem(
+        closed.map, start=(50.0, 110.0), finish=((0.0, 60.0), (99.0, 60.0)), safety_width=8.0
+    )
+    check_endpoints(blocked)  # a finish segment is the verdict's
+    with pytest.raises(RequestError, match="no point of the finish"):
+        check_way(blocked)
+    check_way(h.default_problem())
+    with pytest.raises(TypeError, match="problem must be a Problem or a PlanningContext"):
+        check_way(closed.map)  # type: ignore[arg-type]
+
+
+def check_request_of(problem: h.Problem) -> None:
+    from hpso_cpp.reachability import check_request
+
+    check_request(problem)
+
+
+def test_plan_pairs_computes_each_pairs_verdict_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The pair's check reads the planning context's verdict, which its plan reuses: nothing
+    computes the verdict on the bare problem."""
+    from pathlib import Path
+
+    from hpso_cpp.experiments import world_maps
+
+    calls = []
+    check = h._core.check_reachability
+
+    def counted(problem: h.Problem) -> h.Reach:
+        calls.append(problem)
+        return check(problem)
+
+    monkeypatch.setattr(h._core, "check_reachability", counted)
+    png = Path(__file__).resolve().parent / "data" / "walls_to_border.png"
+    config = h.PlannerConfig(iterations=5, max_restarts=0)
+    results = world_maps.plan_pairs(png, world_maps.PNG_PAIRS, config)
+    assert [(r.start, r.goal) for r in results] == world_maps.PNG_PAIRS
+    assert all(r.check_ms > 0.0 and r.plan_ms > 0.0 for r in results)
+    assert calls == []

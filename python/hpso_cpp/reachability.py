@@ -16,7 +16,9 @@ no 8-connected chain of such cells joins the start to the finish, no collision-f
 exists: :class:`NoWay` is a proof, never a guess. (A request that passes may still fail to
 plan; the check only rules out the impossible ones.) It costs one pass over the map and a
 union of the passable cells' row runs: well under a millisecond on the default field. Pass
-:func:`check_request` the planning context the plans will use, and they reuse its verdict.
+:func:`check_request` the planning context the plans will use, and they reuse its verdict; or,
+to refuse a bad start before the context is built, :func:`check_endpoints` on the problem,
+then :func:`check_way` on the context.
 """
 
 from __future__ import annotations
@@ -30,7 +32,15 @@ import numpy.typing as npt
 from hpso_cpp import _core
 from hpso_cpp.frames import MapFrame
 
-__all__ = ["NoWay", "RequestError", "check_on_map", "check_request", "clearance"]
+__all__ = [
+    "NoWay",
+    "RequestError",
+    "check_endpoints",
+    "check_on_map",
+    "check_request",
+    "check_way",
+    "clearance",
+]
 
 
 class RequestError(ValueError):
@@ -155,6 +165,90 @@ def _nearest_clear(problem: _core.Problem, frame: MapFrame, point_px: npt.ArrayL
     return f"; the nearest clear cell is {away:.3f} m away at {_fmt(place)} m"
 
 
+def check_endpoints(
+    problem: _core.Problem,
+    frame: MapFrame | None = None,
+    *,
+    unknown: npt.NDArray[np.bool_] | None = None,
+    goal_name: str = "goal",
+) -> None:
+    """The first part of :func:`check_request`, which needs no planning context: the start
+    (a point) and a point goal lie on the map and more than w / 2 from every obstacle.
+
+    Call it before building the context, whose fitness tables cost about a millisecond on
+    the default field and more on larger maps, so that a start on an obstacle is refused
+    first; then :func:`check_way` on the context.
+
+    Raises
+    ------
+    RequestError
+        As :func:`check_request` for the start and a point goal.
+    """
+    frame = MapFrame.of_map(problem.map) if frame is None else frame
+    _check_point("start", np.asarray(problem.start.a, dtype=np.float64), problem, frame, unknown)
+    finish = problem.finish
+    if _point_goal(finish):
+        _check_point(goal_name, np.asarray(finish.a, dtype=np.float64), problem, frame, unknown)
+
+
+def check_way(
+    problem: _core.Problem | _core.PlanningContext,
+    frame: MapFrame | None = None,
+    *,
+    goal_name: str = "goal",
+) -> None:
+    """The second part of :func:`check_request`: the reachability verdict, the context's own
+    when ``problem`` is a :class:`PlanningContext` (computed once and kept, so that the plans
+    on it do not compute it again).
+
+    Raises
+    ------
+    TypeError
+        When ``problem`` is neither a Problem nor a PlanningContext.
+    RequestError
+        When no point of a finish segment lies w / 2 clear of obstacles.
+    NoWay
+        When no chain of passable cells joins start and goal.
+    """
+    if isinstance(problem, _core.PlanningContext):
+        reach = problem.reachability
+        problem = problem.problem
+    elif isinstance(problem, _core.Problem):
+        reach = _core.check_reachability(problem)
+    else:
+        raise TypeError(
+            f"problem must be a Problem or a PlanningContext, got {type(problem).__name__}"
+        )
+    if reach == _core.Reach.JOINED:
+        return
+    frame = MapFrame.of_map(problem.map) if frame is None else frame
+    s = problem.map.resolution
+    r = 0.5 * problem.safety_width
+    start = np.asarray(problem.start.a, dtype=np.float64)
+    a = np.asarray(problem.finish.a, dtype=np.float64)
+    b = np.asarray(problem.finish.b, dtype=np.float64)
+    point_goal = _point_goal(problem.finish)
+    if reach == _core.Reach.FINISH_BLOCKED and not point_goal:
+        raise RequestError(
+            f"no point of the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))}"
+            f" m lies {r * s:.3f} m (w/2) clear of obstacles"
+        )
+    target = (
+        f"the {goal_name} {_fmt(frame.to_world(a))} m"
+        if point_goal
+        else f"the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))} m"
+    )
+    raise NoWay(
+        f"no collision-free path joins the start {_fmt(frame.to_world(start))} m to "
+        f"{target}: free space {2 * r * s:.3f} m wide (the safety width w) does not "
+        "connect them"
+    )
+
+
+def _point_goal(finish: _core.Segment) -> bool:
+    return bool(np.array_equal(np.asarray(finish.a), np.asarray(finish.b)))
+
+
 def check_request(
     problem: _core.Problem | _core.PlanningContext,
     frame: MapFrame | None = None,
@@ -162,7 +256,8 @@ def check_request(
     unknown: npt.NDArray[np.bool_] | None = None,
     goal_name: str = "goal",
 ) -> None:
-    """Checks that a plan from the problem's start to its finish can exist.
+    """Checks that a plan from the problem's start to its finish can exist:
+    :func:`check_endpoints`, then :func:`check_way`.
 
     ``problem`` may be the :class:`PlanningContext` the plans will use: the check then reads
     the context's reachability verdict (``context.reachability``, computed once and kept), so
@@ -182,39 +277,12 @@ def check_request(
         collision-free path exists.
     """
     if isinstance(problem, _core.PlanningContext):
-        context: _core.PlanningContext | None = problem
-        problem = problem.problem
+        bare = problem.problem
     elif isinstance(problem, _core.Problem):
-        context = None
+        bare = problem
     else:
         raise TypeError(
             f"problem must be a Problem or a PlanningContext, got {type(problem).__name__}"
         )
-    frame = MapFrame.of_map(problem.map) if frame is None else frame
-    s = problem.map.resolution
-    start = np.asarray(problem.start.a, dtype=np.float64)
-    _check_point("start", start, problem, frame, unknown)
-    finish = problem.finish
-    a, b = np.asarray(finish.a, dtype=np.float64), np.asarray(finish.b, dtype=np.float64)
-    r = 0.5 * problem.safety_width
-    point_goal = bool(np.array_equal(a, b))
-    if point_goal:
-        _check_point(goal_name, a, problem, frame, unknown)
-    reach = _core.check_reachability(problem) if context is None else context.reachability
-    if reach == _core.Reach.JOINED:
-        return
-    if reach == _core.Reach.FINISH_BLOCKED and not point_goal:
-        raise RequestError(
-            f"no point of the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))}"
-            f" m lies {r * s:.3f} m (w/2) clear of obstacles"
-        )
-    target = (
-        f"the {goal_name} {_fmt(frame.to_world(a))} m"
-        if point_goal
-        else f"the finish {_fmt(frame.to_world(a))} .. {_fmt(frame.to_world(b))} m"
-    )
-    raise NoWay(
-        f"no collision-free path joins the start {_fmt(frame.to_world(start))} m to "
-        f"{target}: free space {2 * r * s:.3f} m wide (the safety width w) does not "
-        "connect them"
-    )
+    check_endpoints(bare, frame, unknown=unknown, goal_name=goal_name)
+    check_way(problem, frame, goal_name=goal_name)

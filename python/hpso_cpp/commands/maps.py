@@ -7,6 +7,7 @@ import json
 import logging
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -371,7 +372,7 @@ def _command_plan_optimal(args: argparse.Namespace) -> int:
 def _command_plan(args: argparse.Namespace) -> int:
     from hpso_cpp import _checks, measures
     from hpso_cpp.commands.config_file import plan_settings, settings_to_dict, to_toml
-    from hpso_cpp.planning import as_method, config_to_dict, context, result_to_dict
+    from hpso_cpp.planning import as_method, config_to_dict, result_to_dict
     from hpso_cpp.provenance import provenance
 
     settings = plan_settings(args, getattr(args, "given", None) if args.config else None)
@@ -403,12 +404,12 @@ def _command_plan(args: argparse.Namespace) -> int:
     if args.convergence:
         config.snapshot_iterations = default_snapshot_iterations(config.iterations)
     seed = _checks.draw_seed(settings.seed)
-    request = checked_request(args)
+    request, planning_context = checked_context(args, settings.field, settings.fitness)
     problem, source, field = request.problem, request.source, request.field
     started = time.perf_counter()
-    planning_context = context(problem, settings.field, settings.fitness)
+    _ = planning_context.field  # the lazy context's field: computed once the request passed
     field_ms = (time.perf_counter() - started) * 1e3
-    _log.info("potential field and fitness evaluator: %.1f ms", field_ms)
+    _log.info("potential field: %.1f ms", field_ms)
     result = _plan_reporting(planning_context, config, method, seed)
     resolution = problem.map.resolution
     m = problem.map
@@ -455,15 +456,48 @@ def checked_request(args: argparse.Namespace) -> Request:
     (:func:`hpso_cpp.reachability.check_request`: RequestError, a ValueError, for a start or
     goal off the map or too close to an obstacle; NoWay when no path can exist), and a line
     naming them in metres."""
-    from hpso_cpp.reachability import check_request
+    return _checked(args, None)[0]
+
+
+def checked_context(
+    args: argparse.Namespace,
+    field_config: _core.FieldConfig | None = None,
+    fitness_config: _core.FitnessConfig | None = None,
+) -> tuple[Request, _core.PlanningContext]:
+    """:func:`checked_request` with the planning context its plans use, built after the
+    checks of the start and goal (:func:`~hpso_cpp.reachability.check_endpoints`) and before
+    the reachability verdict, which is then the context's own
+    (:func:`~hpso_cpp.reachability.check_way`): computed once, and the plans reuse it. The
+    context is lazy, so a request refused for want of a way never computes the potential
+    field; the first plan that needs the field, or a read of ``context.field``, does."""
+    from hpso_cpp.planning import context
+
+    request, planning_context = _checked(
+        args, lambda problem: context(problem, field_config, fitness_config, lazy_field=True)
+    )
+    assert planning_context is not None
+    return request, planning_context
+
+
+def _checked(
+    args: argparse.Namespace,
+    build: Callable[[_core.Problem], _core.PlanningContext] | None,
+) -> tuple[Request, _core.PlanningContext | None]:
+    """The request's checks, with the context ``build`` makes (None: no context) between the
+    ends' checks and the reachability verdict, and the line naming start and goal."""
+    from hpso_cpp.reachability import check_endpoints, check_way
 
     request = load_request(args, need_endpoints=True)
+    problem, frame = request.problem, request.frame
     started = time.perf_counter()
-    check_request(
-        request.problem, request.frame, unknown=request.unknown, goal_name=request.goal_name
+    check_endpoints(problem, frame, unknown=request.unknown, goal_name=request.goal_name)
+    planning_context = None if build is None else build(problem)
+    check_way(
+        problem if planning_context is None else planning_context,
+        frame,
+        goal_name=request.goal_name,
     )
     _log.info("request checked in %.1f ms", (time.perf_counter() - started) * 1e3)
-    problem, frame = request.problem, request.frame
     start = frame.to_world(problem.start.a)
     a, b = frame.to_world(problem.finish.a), frame.to_world(problem.finish.b)
     goal = (
@@ -476,7 +510,7 @@ def checked_request(args: argparse.Namespace) -> Request:
         f"({start[0]:.3f}, {start[1]:.3f}) m, {request.goal_name} {goal} m; beyond the edge: "
         f"{args.edge}"
     )
-    return request
+    return request, planning_context
 
 
 #: A plan whose iteration budget is above this shows a progress bar (on a terminal).

@@ -16,7 +16,7 @@ from os import PathLike
 from hpso_cpp import _core
 from hpso_cpp.planning import context, plan
 from hpso_cpp.problems import MapProblem, load_map_problem, with_endpoints
-from hpso_cpp.reachability import NoWay, RequestError, check_request
+from hpso_cpp.reachability import NoWay, RequestError, check_endpoints, check_request, check_way
 
 __all__ = [
     "PNG_PAIRS",
@@ -76,20 +76,33 @@ def plan_pairs(
     method: str = "h-pso",
     seed: int = 1,
 ) -> list[PairResult]:
-    """Checks and plans each pair with ``config``; the plan's time includes its planning
-    context (the potential field), the check's is :func:`check_request`'s."""
+    """Checks and plans each pair with ``config``. The check is :func:`check_request`'s in
+    two parts: the start and goal (:func:`check_endpoints`), then, on the planning context
+    built in between, the reachability verdict (:func:`check_way`), which the plan reuses.
+    The plan's time includes its context (the evaluator, and the potential field, which the
+    lazy context computes in the plan); the check's is the two parts'."""
     results = []
     for start, goal in pairs:
         loaded = request(map_path, start, goal)
         started = time.perf_counter()
-        check_request(loaded.problem, loaded.frame, unknown=loaded.unknown)
-        check_ms = (time.perf_counter() - started) * 1e3
+        check_endpoints(loaded.problem, loaded.frame, unknown=loaded.unknown)
+        check_ms = _ms_since(started)
         started = time.perf_counter()
-        result = plan(context(loaded.problem), config, method, seed)
-        plan_ms = (time.perf_counter() - started) * 1e3
+        planning_context = context(loaded.problem, lazy_field=True)
+        plan_ms = _ms_since(started)
+        started = time.perf_counter()
+        check_way(planning_context, loaded.frame)
+        check_ms += _ms_since(started)
+        started = time.perf_counter()
+        result = plan(planning_context, config, method, seed)
+        plan_ms += _ms_since(started)
         length_m = result.length * loaded.problem.map.resolution
         results.append(PairResult(start, goal, result.collision_free, length_m, plan_ms, check_ms))
     return results
+
+
+def _ms_since(started: float) -> float:
+    return (time.perf_counter() - started) * 1e3
 
 
 def seed_success(
