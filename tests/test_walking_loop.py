@@ -3,7 +3,10 @@ step out of a clearance, bad input and ``hpso validate --vision``."""
 
 from __future__ import annotations
 
+import dataclasses
+import importlib.util
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +24,7 @@ from hpso_cpp.walking.loop import (  # noqa: E402
     ViewGeometry,
     planner_seed,
     run_loop_trial,
+    stopped_on_no_way,
     view_footprint,
 )
 from hpso_cpp.walking.trial import WalkingSession  # noqa: E402
@@ -251,15 +255,79 @@ def test_cli_validate_vision_writes_its_json(tmp_path, capsys):
     assert main(["validate", str(field_file), "--vision", "--oracle", "--noise", "2"]) == 2
 
 
+CLOSED = small_field(box("wall", 0.0, 1.9, 2.0, 2.0))  # a wall across the whole field ahead
+
+
 def test_a_plan_with_no_way_on_the_mapped_ground_is_not_walked() -> None:
     """A wall across the whole field ahead: the first view maps it and the reachability check
     refuses the plan. The robot stops at the start with the refusal in its plan log rather
     than walk the straight line that the refused plan returns into the wall."""
-    field = small_field(box("wall", 0.0, 1.9, 2.0, 2.0))
-    result = run_loop_trial(field, oracle(), seed=1)
+    result = run_loop_trial(CLOSED, oracle(), seed=1)
     assert result.reason == "no_steps", result.trial.detail
-    assert result.plans[0].note.startswith(NO_WAY_NOTE)
-    assert not result.plans[0].adopted
+    refused = result.plans[0]
+    assert refused.no_way and (refused.status, refused.reach) == ("no_way", "apart")
+    assert refused.note == f"{NO_WAY_NOTE} (apart)"
+    assert not refused.adopted
+    record = result.to_dict()
+    assert record["plans"][0]["status"] == "no_way" and record["plans"][0]["reach"] == "apart"
+    assert stopped_on_no_way(record)
+
+
+def test_the_plans_record_their_status_and_a_walked_trial_no_refusal(easy_session) -> None:
+    result = run_loop_trial(easy_session, oracle(), seed=3)
+    assert result.plans and all(event.status == "found" for event in result.plans)
+    assert all(event.reach == "joined" and not event.no_way for event in result.plans)
+    assert not stopped_on_no_way(json.loads(result.to_json()))
+
+
+def test_a_record_without_the_plans_status_is_read_by_its_note() -> None:
+    """Trial records written before the plans carried their status: the note tells."""
+    refused = {"step": 4, "note": f"{NO_WAY_NOTE} (apart)", "adopted": False}
+    kept = {"step": 0, "note": "the current path is clear and not much longer"}
+    assert stopped_on_no_way({"plans": [kept, refused]})
+    assert not stopped_on_no_way({"plans": [kept]})
+    assert not stopped_on_no_way({"plans": [kept | {"status": "found"}]})
+    assert stopped_on_no_way({"plans": [kept | {"status": "no_way", "note": ""}]})
+    spec = importlib.util.spec_from_file_location(
+        "validate_maps", Path(__file__).resolve().parents[1] / "tools" / "validate_maps.py"
+    )
+    assert spec is not None and spec.loader is not None
+    validate_maps = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(validate_maps)
+    loops = {"camera loop": {"trials": [{"plans": [refused]}, {"plans": [kept]}]}}
+    assert validate_maps._no_way({"loops": loops}) == f" ({NO_WAY_NOTE}: 1)"
+
+
+def test_a_refused_plan_never_computes_the_potential_field(monkeypatch, easy_session) -> None:
+    """The loop plans on lazy contexts: the reachability check refuses the closed map's plan
+    before the field is computed, while a plan that searches computes it."""
+    from hpso_cpp import planning
+
+    built = []
+
+    def kept_context(*args, **kwargs):
+        built.append(make_context(*args, **kwargs))
+        return built[-1]
+
+    make_context = planning.context
+    monkeypatch.setattr(planning, "context", kept_context)
+    refused = run_loop_trial(CLOSED, oracle(), seed=1)
+    assert [event.no_way for event in refused.plans] == [True] and len(built) == 1
+    assert built[0].lazy_field and not built[0].field_computed
+    walked = run_loop_trial(easy_session, oracle(), seed=3)
+    assert len(built) == 1 + len(walked.plans)
+    assert all(context.field_computed for context in built[1:])
+
+
+def test_validate_reports_the_trials_stopped_on_no_way(capsys) -> None:
+    from hpso_cpp.commands.runs import _report_no_way
+
+    refused = run_loop_trial(CLOSED, oracle(), seed=1)
+    _report_no_way([refused], "oracle")
+    printed = capsys.readouterr().out
+    assert printed.startswith(f"seed 1: stopped after 0 steps, {NO_WAY_NOTE} (apart): the oracle")
+    _report_no_way([dataclasses.replace(refused, plans=())], "oracle")
+    assert capsys.readouterr().out == ""
 
 
 def test_the_start_scan_sees_a_wall_in_the_blind_zone() -> None:

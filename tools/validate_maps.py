@@ -87,13 +87,11 @@ def _rate(summary: dict[str, Any]) -> str:
 
 
 def _no_way(record: dict[str, Any]) -> str:
-    """How many loop trials stopped on a plan refused on their own map (the loop's note)."""
-    from hpso_cpp.walking.loop import NO_WAY_NOTE
+    """How many loop trials stopped on a plan refused on their own map (the plans' status)."""
+    from hpso_cpp.walking.loop import NO_WAY_NOTE, stopped_on_no_way
 
     trials = next(iter(record["loops"].values()))["trials"]
-    stopped = sum(
-        any(event["note"].startswith(NO_WAY_NOTE) for event in trial["plans"]) for trial in trials
-    )
+    stopped = sum(stopped_on_no_way(trial) for trial in trials)
     return f" ({NO_WAY_NOTE}: {stopped})" if stopped else ""
 
 

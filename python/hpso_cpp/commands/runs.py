@@ -147,10 +147,8 @@ def _command_validate_vision(
 def _report_no_way(trials: Sequence[VisionTrialResult], mode: str) -> None:
     """Says which trials stopped because the reachability check found no way on the map
     the robot had made (the loop never walks such a plan), and where."""
-    from hpso_cpp.walking.loop import NO_WAY_NOTE
-
     for trial in trials:
-        refused = [event for event in trial.plans if event.note.startswith(NO_WAY_NOTE)]
+        refused = [event for event in trial.plans if event.no_way]
         if refused:
             print(
                 f"seed {trial.seed}: stopped after {refused[-1].step} steps, {refused[-1].note}: "

@@ -38,7 +38,10 @@ current one, so that plans with fresh seeds do not make the robot swing between 
 about the same length. A plan that the reachability check refuses on the ground map (no chain
 of cells clear by w / 2 joins the robot to the finish there) has no path to walk: the robot
 stops where it stands, and the trial ends short of the finish (:data:`NO_WAY_NOTE`). Each plan
-is logged as a :class:`PlanEvent`.
+is logged as a :class:`PlanEvent`, with the planner's status and the reachability verdict
+(:attr:`PlanEvent.no_way`; :func:`stopped_on_no_way` reads a trial's JSON record). The plans run
+on lazy planning contexts: the reachability check comes first, so a plan refused for want of
+a way never computes the potential field.
 
 On maps other than FIRA fields (``LoopConfig.start_scan``) the robot first looks round at the
 ground near its start, since it may start beside a wall it does not face.
@@ -60,9 +63,10 @@ import dataclasses
 import json
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from dataclasses import field as dataclass_field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -107,6 +111,7 @@ __all__ = [
     "ViewGeometry",
     "planner_seed",
     "run_loop_trial",
+    "stopped_on_no_way",
     "view_footprint",
 ]
 
@@ -121,6 +126,7 @@ PLANS_PER_SEED = 1000
 #: cells clear by w / 2 joins the robot to the finish there. The robot stops (a straight
 #: line through what it mapped is no path to walk); the trial ends short of the finish.
 NO_WAY_NOTE = "no way on the mapped ground"
+_NO_WAY_STATUS = _core.PlanStatus.NO_WAY.label
 
 #: How much further down than its mounting the head tilts in the start scan (degrees): the
 #: default camera (35 degrees, 1.1 m up) then sees the floor from 0.15 m in front of it.
@@ -285,7 +291,15 @@ class PlanEvent:
     planning_ms : float
         Wall time of the call (clearance map, context, plan).
     note : str
-        Why a path was kept, or empty.
+        Why a path was kept or none was walked, or empty; for people (:attr:`status` and
+        :attr:`reach` are the structured verdicts).
+    status : str
+        The planner's :class:`~hpso_cpp._core.PlanStatus` label (``"found"``,
+        ``"not_found"``, ``"budget"``, ``"no_way"``), or empty when no plan ran (no map cell
+        outside every clearance).
+    reach : str
+        The reachability check's :class:`~hpso_cpp._core.Reach` label (``"joined"``,
+        ``"start_blocked"``, ``"finish_blocked"``, ``"apart"``), or empty when it did not run.
     """
 
     step: int
@@ -296,6 +310,27 @@ class PlanEvent:
     start_shifted: bool
     planning_ms: float
     note: str = ""
+    status: str = ""
+    reach: str = ""
+
+    @property
+    def no_way(self) -> bool:
+        """The reachability check refused the plan: no way on the ground map (the robot
+        stops)."""
+        return self.status == _NO_WAY_STATUS
+
+
+def stopped_on_no_way(trial: Mapping[str, Any]) -> bool:
+    """Whether a trial's JSON record (:meth:`VisionTrialResult.to_dict`) holds a plan the
+    reachability check refused (:attr:`PlanEvent.no_way`). Records written before the plans
+    carried their status are read by the note, which began with :data:`NO_WAY_NOTE`."""
+    for event in trial["plans"]:
+        status = event.get("status")
+        if status == _NO_WAY_STATUS or (
+            status is None and str(event.get("note", "")).startswith(NO_WAY_NOTE)
+        ):
+            return True
+    return False
 
 
 @dataclass(frozen=True)
@@ -388,6 +423,19 @@ class VisionTrialResult:
 # planning on the ground map
 
 
+class _Plan(NamedTuple):
+    """One plan on the ground map: the path in field metres (None: nothing to walk), the
+    planner's verdict on the map, whether the start was shifted, a note for people, and the
+    plan's status and reachability labels (see :class:`PlanEvent`)."""
+
+    path: npt.NDArray[np.float64] | None
+    collision_free: bool
+    shifted: bool
+    note: str = ""
+    status: str = ""
+    reach: str = ""
+
+
 class _Planner:
     """Plans on ground-map snapshots of one field and checks paths against them."""
 
@@ -459,18 +507,16 @@ class _Planner:
         nearest = int(np.argmin((cols - start[0]) ** 2 + (rows - start[1]) ** 2))
         return np.array([float(cols[nearest]), float(rows[nearest])]), True
 
-    def plan(
-        self, believed_m: npt.NDArray[np.float64], seed: int
-    ) -> tuple[npt.NDArray[np.float64] | None, bool, bool, str]:
-        """Plan from the believed position: (path in metres or None, collision free, shifted,
-        note)."""
+    def plan(self, believed_m: npt.NDArray[np.float64], seed: int) -> _Plan:
+        """Plan from the believed position, on a lazy context: the planner's reachability
+        check runs before the potential field, which a refused plan never computes."""
         from hpso_cpp.planning import context, plan
         from hpso_cpp.problems import make_problem
         from hpso_cpp.walking.trial import paths_to_field
 
         start, shifted = self.free_start(believed_m)
         if start is None:
-            return None, False, True, "no map cell outside every clearance"
+            return _Plan(None, False, True, "no map cell outside every clearance")
         problem = make_problem(
             self.obstacle_map,
             start=start,
@@ -478,10 +524,12 @@ class _Planner:
             safety_width=self.safety_px,
             resolution=self.resolution,
         )
-        result = plan(context(problem), self.config.planner_config, self.config.planner, seed)
+        planning_context = context(problem, lazy_field=True)  # no field for a refused plan
+        result = plan(planning_context, self.config.planner_config, self.config.planner, seed)
+        status = result.status.label
+        reach = "" if result.reach is None else result.reach.label
         if result.status == _core.PlanStatus.NO_WAY:
-            assert result.reach is not None  # NO_WAY comes only with the check's verdict
-            return None, False, shifted, f"{NO_WAY_NOTE} ({result.reach.label})"
+            return _Plan(None, False, shifted, f"{NO_WAY_NOTE} ({reach})", status, reach)
         path = paths_to_field(np.asarray(result.path), self.resolution)
         if shifted:
             path = np.vstack([believed_m[None, :], path])
@@ -489,9 +537,10 @@ class _Planner:
             path[0] = believed_m
         keep = np.concatenate([[True], np.hypot(*np.diff(path, axis=0).T) > 1e-9])
         path = path[keep]
+        free = bool(result.collision_free)
         if len(path) < 2:
-            return None, bool(result.collision_free), shifted, "the plan has no length"
-        return path, bool(result.collision_free), shifted, ""
+            return _Plan(None, free, shifted, "the plan has no length", status, reach)
+        return _Plan(path, free, shifted, "", status, reach)
 
 
 def _length(path: npt.NDArray[np.float64]) -> float:
@@ -658,7 +707,8 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
         planner.update_map(perception.occupancy())
         index = len(events)
         plan_seed = planner_seed(seed, index)
-        path, free, shifted, note = planner.plan(here, plan_seed)
+        planned = planner.plan(here, plan_seed)
+        path, free, shifted, note = planned[:4]
         adopt = path is not None
         if path is not None and current is not None and follower is not None:
             progress = follower.tracked_progress or 0.0
@@ -667,7 +717,7 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
                 adopt, note = False, "the new plan touches obstacles; the current path is clear"
             elif clear and _length(path) >= ADOPT_RATIO * _remaining(current, progress, here):
                 adopt, note = False, "the current path is clear and not much longer"
-        if note.startswith(NO_WAY_NOTE):
+        if planned.status == _NO_WAY_STATUS:
             follower = None  # stop: every way on the map is closed
         if path is not None and adopt:
             follower = PathFollower(path, preset, finish=field.finish)
@@ -676,7 +726,10 @@ def _loop(session: WalkingSession, config: LoopConfig, seed: int) -> VisionTrial
             paths.append(path)
         elapsed = (time.perf_counter() - started) * 1e3
         planning_ms += elapsed
-        events.append(PlanEvent(step, trigger, plan_seed, adopt, free, shifted, elapsed, note))
+        status, reach = planned.status, planned.reach
+        events.append(
+            PlanEvent(step, trigger, plan_seed, adopt, free, shifted, elapsed, note, status, reach)
+        )
 
     for k in range(config.start_scan):
         turn = 2.0 * math.pi * k / config.start_scan
