@@ -5,13 +5,16 @@ restarts, box walls that reflect" and "Restarts on the free space's route")."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+import pytest
 
 import hpso_cpp as h
 from hpso_cpp import generator, planning
+from hpso_cpp.cli import main
 from hpso_cpp.experiments import world_maps
 from hpso_cpp.problems import problem_from_field
 
@@ -117,3 +120,46 @@ def test_gsa_and_ga_keep_uniform_draws_and_walls_that_stop() -> None:
         planning.plan(ctx, defaults, "pso-native", 3),
     )
     assert not np.array_equal(a.path, b.path)
+
+
+def _gap_problem(gap: int) -> h.Problem:
+    """200 x 160 px with a wall across rows 95-104 whose gap has ``gap`` free columns from
+    x = 68, start (80, 195) below it, finish along the top row, w = 24 px, free beyond the
+    edge."""
+    bitmap = np.zeros((200, 160), dtype=np.uint8)
+    bitmap[95:105, :] = 1
+    bitmap[95:105, 68 : 68 + gap] = 0
+    return h.make_problem(bitmap, (80, 195), ((0, 5), (159, 5)), safety_width=24.0, edge="free")
+
+
+def test_a_plan_reports_what_its_restarts_found_of_the_free_space_route() -> None:
+    config = h.PlannerConfig(iterations=3, max_restarts=1)
+    # A gap whose middle keeps exactly w / 2: the reachability check passes, the route's
+    # waves find no way.
+    narrow = h.plan(planning.context(_gap_problem(23)), config, "h-pso", 1)
+    assert narrow.restarts == 1 and narrow.free_route == h.RouteSearch.NONE
+    assert "free_route='none'" in repr(narrow)
+    assert planning.result_to_dict(narrow)["free_route"] == "none"
+    passable = planning.context(_gap_problem(25))
+    seeded = h.plan(passable, config, "h-pso", 1)
+    assert seeded.restarts == 1 and seeded.free_route == h.RouteSearch.FOUND
+    assert planning.result_to_dict(seeded)["free_route"] == "found"
+    config.free_space_restarts = False
+    unsought = h.plan(passable, config, "h-pso", 1)
+    assert unsought.restarts == 1 and unsought.free_route == h.RouteSearch.NOT_NEEDED
+    assert "free_route" not in repr(unsought)
+    assert planning.result_to_dict(unsought)["free_route"] == "not_needed"
+    assert h.RouteSearch.OVER_BUDGET.label == "over_budget"
+
+
+def test_hpso_plan_prints_the_restarts_free_space_route(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "plan.json"
+    start, goal = world_maps.PNG_PAIRS[0]  # no first swarm finds it
+    argv = ["plan", str(PNG), "--start", *map(str, start), "--goal", *map(str, goal)]
+    assert main([*argv, "--seed", "1", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["free_route"] == "found"
+    assert "restarts' free-space route: found" in capsys.readouterr().out
+    assert main([*argv, "--seed", "1", "--restarts", "0"]) == 1  # no path without restarts
+    assert "free-space route" not in capsys.readouterr().out

@@ -73,7 +73,8 @@ def main() -> int:
         f"{size} x {size} px, w = {args.safety_width:g} px, gap {args.gap} px; {args.method} "
         f"E = {args.iterations}, seed {args.seed}: {result.status.label}, "
         f"{result.restarts} restart(s), collision free {result.collision_free}, "
-        f"first free in attempt {result.first_free_restart}, fitness {result.fitness:.6f}, "
+        f"first free in attempt {result.first_free_restart}, free-space route "
+        f"{result.free_route.label}, fitness {result.fitness:.6f}, "
         f"{result.evaluations} evaluations"
     )
     print(f"map and context {map_ms:.0f} ms, max RSS {after_map:.0f} MiB")

@@ -125,6 +125,16 @@ void bind_planner(py::module_& m) {
         .value("NO_WAY", PlanStatus::NoWay,
                "The reachability check proved that no free path exists; nothing was searched.")
         .def_property_readonly("label", [](PlanStatus s) { return status_name(s); });
+    py::enum_<RouteSearch>(m, "RouteSearch",
+                           "What a plan's restarts found of the free space's route (not in\n"
+                           "paper; PlannerConfig.free_space_restarts).")
+        .value("NOT_NEEDED", RouteSearch::NotNeeded,
+               "Not looked for: no restart ran, the option is off, or the method is not PSO.")
+        .value("FOUND", RouteSearch::Found, "A collision-free route (a restart starts a particle on it if N vertices fit).")
+        .value("NONE", RouteSearch::None, "The route's waves found no way to the finish.")
+        .value("OVER_BUDGET", RouteSearch::OverBudget,
+               "Its waves would cross their memory budget (maps over about 20 M px); random restarts.")
+        .def_property_readonly("label", [](RouteSearch s) { return route_search_name(s); });
 
     bind_config<PsoParams>(m, "PSO coefficients (eqs. 7, 11; Table 2).", Arguments::Positional);
     bind_config<GsaParams>(m, "GSA parameters: G(t) = G0 exp(-alpha t / E).",
@@ -220,6 +230,8 @@ void bind_planner(py::module_& m) {
         .def_readonly("first_free_iteration", &PlanResult::first_free_iteration,
                       "Iteration within first_free_restart's attempt; -1: never")
         .def_readonly("first_free_ms", &PlanResult::first_free_ms, "-1: never")
+        .def_readonly("free_route", &PlanResult::free_route,
+                      "What the restarts found of the free space's route.")
         .def_property_readonly(
             "unrefined_path", [](const PlanResult& r) { return PathPoints(r.unrefined_path); },
             "The swarm's best path before refinement, (N, 2); (0, 2) without refinement.")

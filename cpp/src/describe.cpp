@@ -69,6 +69,9 @@ std::string to_string(const PlanResult& r) {
     if (r.reach && *r.reach != Reach::Joined) {
         text += ", reach='" + std::string(reach_name(*r.reach)) + "'";
     }
+    if (r.free_route != RouteSearch::NotNeeded) {
+        text += ", free_route='" + std::string(route_search_name(r.free_route)) + "'";
+    }
     if (r.unrefined_path.rows() > 0) {
         text += ", unrefined_length=" + value_text(r.unrefined.length) +
                 ", refine_candidates=" + value_text(r.refine_candidates);

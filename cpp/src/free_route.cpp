@@ -58,6 +58,11 @@ PathPoints pulled_taut(const std::vector<Vec2>& dense, const FitnessEvaluator& e
     return out;
 }
 
+// Whether the arrays of a wave over `nodes` lattice points fit `budget` bytes.
+bool arrays_fit(std::size_t nodes, std::size_t budget) {
+    return nodes <= budget / kRouteBytesPerPoint;
+}
+
 // What one wave found: whether it reached the finish, the taut route when that is
 // collision free under the exact check, and whether it needed more than its memory budget
 // (then it reached nothing).
@@ -75,7 +80,7 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
     const int width = map.width();
     const int cols = (map.width() - 1) / stride + 1, rows = (map.height() - 1) / stride + 1;
     const auto nodes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
-    if (nodes > budget / kRouteBytesPerPoint) return {false, std::nullopt, true};
+    if (!arrays_fit(nodes, budget)) return {false, std::nullopt, true};
     const std::size_t queue_budget = budget - nodes * kRouteBytesPerPoint;
     const std::vector<float>& distance = map.distance();
     const double radius = problem.safety_width / 2.0;
@@ -222,23 +227,37 @@ Wave lattice_route(const FitnessEvaluator& evaluator, const Problem& problem,
 
 }  // namespace
 
-std::optional<PathPoints> free_space_route(const FitnessEvaluator& evaluator,
-                                           const Problem& problem, FitnessWorkspace& workspace,
-                                           std::size_t memory_budget) {
+FreeRoute free_space_route(const FitnessEvaluator& evaluator, const Problem& problem,
+                           FitnessWorkspace& workspace, std::size_t memory_budget) {
     // First a lattice of pixel centres about w / 12 apart, whose points keep the margin that
     // makes every step between neighbours clear. Where that closes a gap, every pixel centre
     // beyond w / 2, the exact check deciding about the steps; when one of them grazes an
     // obstacle, every pixel centre with the margin of the steps between pixel neighbours.
-    // A wave over the budget ends the search without a route.
+    // A map whose pixel waves cannot fit gives up before the first wave; a wave over the
+    // budget ends the search without a route.
+    FreeRoute found;
+    const auto pixels = static_cast<std::size_t>(problem.map.width()) *
+                        static_cast<std::size_t>(problem.map.height());
+    if (!arrays_fit(pixels, memory_budget)) {
+        found.search = RouteSearch::OverBudget;
+        return found;
+    }
+    const auto run = [&](int stride, double margin) {
+        ++found.waves;
+        Wave wave = lattice_route(evaluator, problem, workspace, stride, margin, memory_budget);
+        found.path = std::move(wave.route);
+        found.search = found.path        ? RouteSearch::Found
+                       : wave.over_budget ? RouteSearch::OverBudget
+                                          : RouteSearch::None;
+        return wave.reached;
+    };
     const int stride = std::max(1, static_cast<int>(problem.safety_width / 12.0));
     if (stride > 1) {
-        Wave wave = lattice_route(evaluator, problem, workspace, stride,
-                                  stride * kRoundingMargin * std::sqrt(2.0), memory_budget);
-        if (wave.route || wave.over_budget) return std::move(wave.route);
+        run(stride, stride * kRoundingMargin * std::sqrt(2.0));
+        if (found.search != RouteSearch::None) return found;
     }
-    Wave wave = lattice_route(evaluator, problem, workspace, 1, 0.0, memory_budget);
-    if (wave.route || !wave.reached) return std::move(wave.route);
-    return lattice_route(evaluator, problem, workspace, 1, kRoundingMargin, memory_budget).route;
+    if (run(1, 0.0) && found.search == RouteSearch::None) run(1, kRoundingMargin);
+    return found;
 }
 
 }  // namespace hpso::detail

@@ -68,6 +68,16 @@ const char* status_name(PlanStatus status) {
     return "unknown";
 }
 
+const char* route_search_name(RouteSearch search) {
+    switch (search) {
+        case RouteSearch::NotNeeded: return "not_needed";
+        case RouteSearch::Found: return "found";
+        case RouteSearch::None: return "none";
+        case RouteSearch::OverBudget: return "over_budget";
+    }
+    return "unknown";
+}
+
 void PlannerConfig::validate() const {
     auto require = [](bool ok, const std::string& message) {
         if (!ok) throw InvalidArgument(message);
@@ -134,7 +144,7 @@ struct PlanningContext::ReachSlot {
 
 struct PlanningContext::RouteSlot {
     std::once_flag once;
-    std::optional<PathPoints> route;
+    detail::FreeRoute found;
 };
 
 PlanningContext::PlanningContext(Problem problem, PotentialFieldConfig field_config,
@@ -168,9 +178,14 @@ const std::optional<PathPoints>& PlanningContext::free_space_route() const {
     // An interrupted search throws out of call_once, which leaves the route for the next call.
     std::call_once(route_->once, [this] {
         FitnessWorkspace workspace;
-        route_->route = detail::free_space_route(evaluator_, problem_, workspace);
+        route_->found = detail::free_space_route(evaluator_, problem_, workspace);
     });
-    return route_->route;
+    return route_->found.path;
+}
+
+RouteSearch PlanningContext::free_space_route_search() const {
+    (void)free_space_route();
+    return route_->found.search;
 }
 
 bool PlanningContext::field_computed() const {

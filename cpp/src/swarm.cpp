@@ -391,6 +391,7 @@ void Swarm::initialise() {
         if (!route_tried_) {
             route_tried_ = true;
             const std::optional<PathPoints>& route = ctx_.free_space_route();
+            result_.free_route = ctx_.free_space_route_search();
             if (route) {
                 if (const auto fitted =
                         with_vertex_count(*route, N_, ctx_.evaluator(), workspace_)) {

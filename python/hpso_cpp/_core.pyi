@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'Reach', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'check_reachability', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'keep_freed_memory_for_reuse', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
+__all__: list[str] = ['ColourClass', 'CorridorConfig', 'CorridorStats', 'FieldConfig', 'FieldObstacle', 'FieldSpec', 'FitnessConfig', 'FitnessEvaluator', 'FitnessResult', 'FuzzyConfig', 'GaParams', 'GsaParams', 'HsvRange', 'MAP_OPTIMUM_MARGIN', 'MAX_HISTORY_ROWS', 'MAX_MAP_PIXELS', 'MAX_PATH_VERTICES', 'MAX_REFINE_SAMPLES', 'MAX_SNAPSHOT_POINTS', 'MAX_SWARM_POINTS', 'MapEdge', 'Method', 'Obstacle', 'ObstacleClass', 'ObstacleMap', 'OptimalPath', 'PlanProgress', 'PlanResult', 'PlanStatus', 'PlannerConfig', 'PlanningContext', 'PotentialField', 'PotentialFieldConfig', 'Problem', 'PsoParams', 'RASTER_COVER_BOUND', 'RASTER_GROWTH_BOUND', 'RASTER_SAFE_MARGIN', 'Reach', 'RefineConfig', 'RefineStats', 'RepulsionForm', 'RouteSearch', 'Segment', 'SegmentationConfig', 'SegmentationResult', 'all_methods', 'attraction_direction', 'auto_cell', 'behaviour_inputs', 'check_reachability', 'compute_potential_field', 'compute_potential_field_reference', 'corridor_path', 'field_adjustment', 'field_problem', 'field_shortest_path', 'fuzzy_memberships', 'fuzzy_w_field', 'influence_radius', 'keep_freed_memory_for_reuse', 'load_field_spec', 'map_shortest_path', 'optimality_ratio', 'parse_field_spec', 'parse_method', 'plan', 'plan_batch', 'random_seed', 'rasterise_field', 'rasterise_field_classes', 'refine_path', 'repulsion', 'segment_colours', 'shortest_path', 'swarm_spread']
 class Obstacle:
     """
     One 8-connected obstacle of an ObstacleMap.
@@ -1336,6 +1336,63 @@ class PlanStatus:
     @property
     def value(self) -> int:
         ...
+class RouteSearch:
+    """
+    What a plan's restarts found of the free space's route (not in
+    paper; PlannerConfig.free_space_restarts).
+    
+    Members:
+    
+      NOT_NEEDED : Not looked for: no restart ran, the option is off, or the method is not PSO.
+    
+      FOUND : A collision-free route (a restart starts a particle on it if N vertices fit).
+    
+      NONE : The route's waves found no way to the finish.
+    
+      OVER_BUDGET : Its waves would cross their memory budget (maps over about 20 M px); random restarts.
+    """
+    FOUND: typing.ClassVar[RouteSearch]
+    NONE: typing.ClassVar[RouteSearch]
+    NOT_NEEDED: typing.ClassVar[RouteSearch]
+    OVER_BUDGET: typing.ClassVar[RouteSearch]
+    __members__: typing.ClassVar[dict[str, RouteSearch]]
+    @typing.overload
+    def __eq__(self, other: RouteSearch) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: RouteSearch) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def label(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class PsoParams:
     """
     PSO coefficients (eqs. 7, 11; Table 2).
@@ -1920,6 +1977,11 @@ class PlanResult:
     @property
     def fitness(self) -> float:
         ...
+    @property
+    def free_route(self) -> RouteSearch:
+        """
+        What the restarts found of the free space's route.
+        """
     @property
     def history(self) -> dict:
         """

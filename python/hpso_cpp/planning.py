@@ -274,7 +274,9 @@ def result_to_dict(result: _core.PlanResult, frame: MapFrame | None = None) -> d
         Keys ``method`` and ``status`` (labels such as ``'h-pso'``, ``'found'``), ``path``
         ([[x, y], ...] pixels), ``fitness``, ``touch`` (T), ``length`` (D, pixels),
         ``collision_free``, ``iterations``, ``restarts``, ``evaluations``, ``wall_ms``,
-        ``seed``, ``first_free_iteration``, ``first_free_ms`` (-1: never) and ``history``
+        ``seed``, ``first_free_iteration``, ``first_free_ms`` (-1: never), ``free_route``
+        (what the restarts found of the free space's route: ``'not_needed'``, ``'found'``,
+        ``'none'`` or ``'over_budget'``) and ``history``
         (a dict of lists, one entry per recorded iteration; None, JSON's null, when the plan
         recorded none: planned with ``record_history=False``, the default, or no swarm
         ran). Swarm snapshots are left out.
@@ -307,6 +309,7 @@ def result_to_dict(result: _core.PlanResult, frame: MapFrame | None = None) -> d
         "seed": result.seed,
         "first_free_iteration": result.first_free_iteration,
         "first_free_ms": result.first_free_ms,
+        "free_route": result.free_route.label,
         "history": _history_record(result.history),
     }
     if result.unrefined_path.shape[0] >= 2:

@@ -185,6 +185,21 @@ enum class PlanStatus {
 };
 [[nodiscard]] const char* status_name(PlanStatus status);
 
+//! Not in paper: what a plan's restarts found of the free space's route
+//! (PlannerConfig::free_space_restarts; PlanningContext::free_space_route).
+enum class RouteSearch {
+    //! the plan did not look for it: no restart ran, the option is off, or the method is not
+    //! of the PSO family
+    NotNeeded,
+    Found,  //!< a collision-free route (the restarts start a particle on it if N vertices fit)
+    None,   //!< the route's waves found no way from the start segment to the finish segment
+    //! its waves would need more memory than detail::kRouteMemoryBudget (maps over about 20
+    //! million pixels): the search gave up, and the restarts were random
+    OverBudget,
+};
+//! "not_needed", "found", "none", "over_budget".
+[[nodiscard]] const char* route_search_name(RouteSearch search);
+
 struct PlanResult {
     PlanStatus status = PlanStatus::NotFound;
     Method method = Method::HPso;
@@ -224,6 +239,7 @@ struct PlanResult {
     //! (restart, iteration) pairs.
     int first_free_restart = -1, first_free_iteration = -1;
     double first_free_ms = -1.0;  //!< wall time when it was evaluated; -1: never
+    RouteSearch free_route = RouteSearch::NotNeeded;  //!< the restarts' free-space route
     std::vector<IterationStats> history;
     std::vector<SwarmSnapshot> snapshots;
 };
@@ -264,6 +280,9 @@ class PlanningContext {
     //! when there is none. Computed on the first call (thread safe, shared by copies), since
     //! it depends on the problem alone and not on a plan's seed or settings.
     [[nodiscard]] const std::optional<PathPoints>& free_space_route() const;
+    //! How the search for free_space_route() came out (Found, None or OverBudget; it runs
+    //! the search on the first call, as free_space_route() does).
+    [[nodiscard]] RouteSearch free_space_route_search() const;
 
    private:
     struct FieldSlot;

@@ -514,6 +514,13 @@ def _plan_reporting(
     return result
 
 
+_ROUTE_WORDS = {
+    _core.RouteSearch.FOUND: "found",
+    _core.RouteSearch.NONE: "none through the free space (random restarts)",
+    _core.RouteSearch.OVER_BUDGET: "map too large for its memory budget (random restarts)",
+}
+
+
 def _print_plan(result: _core.PlanResult, config: _core.PlannerConfig, resolution: float) -> None:
     """The plan's verdict, counts and times, and those of the corridor search and the
     refinement stage when they ran."""
@@ -528,6 +535,8 @@ def _print_plan(result: _core.PlanResult, config: _core.PlannerConfig, resolutio
         f"restart{'' if result.restarts == 1 else 's'}, "
         f"{result.evaluations} evaluations, {result.wall_ms:.1f} ms, seed {result.seed}"
     )
+    if result.free_route != _core.RouteSearch.NOT_NEEDED:
+        print(f"  restarts' free-space route: {_ROUTE_WORDS[result.free_route]}")
     if config.corridor_seed:
         search = result.corridor_stats
         seeded = "seeded the swarm" if result.corridor_seeded else "too many vertices to seed"
