@@ -137,7 +137,7 @@ class RowEnvelope {
    public:
     explicit RowEnvelope(int n)
         : column_(slots(n)), value_(slots(n)), start_(slots(n)), at_start_(slots(n)),
-          reciprocal_(slots(n)) {
+          owner_(slots(n)), reciprocal_(slots(n)) {
         for (std::size_t d = 1; d < reciprocal_.size(); ++d) {
             reciprocal_[d] = 1.0 / (2.0 * static_cast<double>(d));
         }
@@ -155,10 +155,16 @@ class RowEnvelope {
         }
         for (; u < n; ++u) add(u, f[u], n);
         if (framed) add(n, 0, n);
-        for (int k = 0; k <= top_; ++k) {
-            const std::int32_t i = column_[k], fi = value_[k];
-            const std::int32_t end = k < top_ ? start_[k + 1] : n;
-            for (std::int32_t x = start_[k]; x < end; ++x) squared[x] = (x - i) * (x - i) + fi;
+        // Each column's hull entry, the last k with start_[k] <= x (the starts increase): a
+        // running maximum over the entries marked at their starts, with no branch per entry,
+        // whose spans are only a few columns long on maps of many small obstacles.
+        std::fill(owner_.begin(), owner_.begin() + n, 0);
+        for (int k = 1; k <= top_; ++k) owner_[static_cast<std::size_t>(start_[k])] = k;
+        std::int32_t k = 0;
+        for (int x = 0; x < n; ++x) {
+            k = std::max(k, owner_[static_cast<std::size_t>(x)]);
+            const std::int32_t d = x - column_[k];
+            squared[x] = d * d + value_[k];
         }
         for (int x = 0; x < n; ++x) out[x] = std::sqrt(static_cast<float>(squared[x]));
     }
@@ -197,6 +203,7 @@ class RowEnvelope {
     }
 
     std::vector<std::int32_t> column_, value_, start_, at_start_;  // per hull entry
+    std::vector<std::int32_t> owner_;  // per column: the entry that starts there, else 0
     std::vector<double> reciprocal_;                             // 1 / (2 d)
     int top_ = 0;
 };
@@ -218,41 +225,55 @@ bool distance_map_exact_in_float(int height, int width) {
     return h * h + w * w < (std::int64_t{1} << 24);
 }
 
-void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
-                  MapEdge edge, float* out) {
-    const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
-    if (edge == MapEdge::Free && !any_nonzero(data, height, width, row_stride)) {
-        std::fill(out, out + pixels, std::numeric_limits<float>::infinity());
-        return;
-    }
-    if (!distance_map_exact_in_float(height, width)) {
-        distance_map_reference(data, height, width, row_stride, edge, out);
-        return;
-    }
+bool distance_map_by_rows(const std::uint8_t* data, int height, int width,
+                          std::ptrdiff_t row_stride, MapEdge edge) {
+    return distance_map_exact_in_float(height, width) &&
+           (edge == MapEdge::Obstacle || any_nonzero(data, height, width, row_stride));
+}
+
+void distance_map_rows(const std::uint8_t* data, int height, int width,
+                       std::ptrdiff_t row_stride, MapEdge edge, float* out, int first, int last) {
     const bool framed = edge == MapEdge::Obstacle;
     const std::uint16_t beyond = framed ? 1 : kNoObstacle;  // from the rows beyond the edge
     const auto w = static_cast<std::size_t>(width);
-    // Downwards: the distance to the nearest obstacle above (or at) each pixel in its column.
-    std::unique_ptr<std::uint16_t[]> above(new std::uint16_t[pixels]);
-    for (std::size_t c = 0; c < w; ++c) above[c] = data[c] != 0 ? 0 : beyond;
-    for (int r = 1; r < height; ++r) {
+    // Downwards to the band's last row: the distance to the nearest obstacle above (or at)
+    // each pixel in its column, kept for the band's rows. Each running distance starts one
+    // step short of `beyond`, so that the first row sees `beyond`.
+    std::vector<std::uint16_t> running(w, static_cast<std::uint16_t>(beyond - 1));
+    for (int r = 0; r < first; ++r) {
         const std::uint8_t* row = data + r * row_stride;
-        std::uint16_t* up = above.get() + static_cast<std::size_t>(r) * w;
-        const std::uint16_t* prev = up - w;
+        for (std::size_t c = 0; c < w; ++c) {
+            const std::uint16_t next = std::min<std::uint16_t>(running[c] + 1, kNoObstacle);
+            running[c] = row[c] != 0 ? 0 : next;
+        }
+    }
+    const auto band = static_cast<std::size_t>(last - first);
+    std::unique_ptr<std::uint16_t[]> above(new std::uint16_t[band * w]);
+    for (int r = first; r < last; ++r) {
+        const std::uint8_t* row = data + r * row_stride;
+        std::uint16_t* up = above.get() + static_cast<std::size_t>(r - first) * w;
+        const std::uint16_t* prev = r > first ? up - w : running.data();
         for (std::size_t c = 0; c < w; ++c) {
             const std::uint16_t next = std::min<std::uint16_t>(prev[c] + 1, kNoObstacle);
             up[c] = row[c] != 0 ? 0 : next;
         }
     }
-    // Upwards: the nearest obstacle below, the squared column distance, then the row pass.
-    // `below` starts one step short of `beyond`, so that the last row sees `beyond`.
-    std::vector<std::uint16_t> below(w, static_cast<std::uint16_t>(beyond - 1));
+    // Upwards from the map's last row: the nearest obstacle below, then on the band's rows
+    // the squared column distance and the row pass.
+    std::fill(running.begin(), running.end(), static_cast<std::uint16_t>(beyond - 1));
+    for (int r = height - 1; r >= last; --r) {
+        const std::uint8_t* row = data + r * row_stride;
+        for (std::size_t c = 0; c < w; ++c) {
+            const std::uint16_t next = std::min<std::uint16_t>(running[c] + 1, kNoObstacle);
+            running[c] = row[c] != 0 ? 0 : next;
+        }
+    }
     std::vector<std::int32_t> column(w), squared(w);
     RowEnvelope envelope(width);
-    for (int r = height - 1; r >= 0; --r) {
+    for (int r = last - 1; r >= first; --r) {
         const std::uint8_t* row = data + r * row_stride;
-        const std::uint16_t* up = above.get() + static_cast<std::size_t>(r) * w;
-        std::uint16_t* down = below.data();
+        const std::uint16_t* up = above.get() + static_cast<std::size_t>(r - first) * w;
+        std::uint16_t* down = running.data();
         std::int32_t* f = column.data();
         for (std::size_t c = 0; c < w; ++c) {
             const std::uint16_t next = std::min<std::uint16_t>(down[c] + 1, kNoObstacle);
@@ -261,6 +282,19 @@ void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_
             f[c] = g * g;
         }
         envelope.transform(f, width, framed, squared.data(), out + static_cast<std::size_t>(r) * w);
+    }
+}
+
+void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
+                  MapEdge edge, float* out) {
+    if (distance_map_by_rows(data, height, width, row_stride, edge)) {
+        distance_map_rows(data, height, width, row_stride, edge, out, 0, height);
+    } else if (edge == MapEdge::Free && distance_map_exact_in_float(height, width)) {
+        // no obstacle at all
+        const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
+        std::fill(out, out + pixels, std::numeric_limits<float>::infinity());
+    } else {
+        distance_map_reference(data, height, width, row_stride, edge, out);
     }
 }
 
@@ -305,15 +339,27 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
     // The components with the count tables, and the distance map, are independent: two tasks
     // that OpenCV's thread pool may run at once (OpenCV runs its own loops inside them
-    // serially), each writing only its own members, so the results never depend on it.
+    // serially), each writing only its own members and rows, so the results never depend on
+    // it. The components and tables cost about 60 % of the transform (callgrind: 6.5 M and
+    // 10.5 M instructions on the default field, 43 M and 68 M on 40 000 specks), so the
+    // first task also transforms the top fifth of the rows, which evens the two out.
+    d->distance.resize(pixels);
+    const bool by_rows = detail::distance_map_by_rows(data, height, width, row_stride, edge);
+    const int split = by_rows ? height / 5 : 0;
     cv::parallel_for_(
         cv::Range(0, 2),
         [&](const cv::Range& tasks) {
             for (int task = tasks.start; task < tasks.end; ++task) {
                 if (task == 0) {
                     analyse_components(*d);
+                    if (split > 0) {
+                        detail::distance_map_rows(data, height, width, row_stride, edge,
+                                                  d->distance.data(), 0, split);
+                    }
+                } else if (by_rows) {
+                    detail::distance_map_rows(data, height, width, row_stride, edge,
+                                              d->distance.data(), split, height);
                 } else {
-                    d->distance.resize(pixels);
                     detail::distance_map(data, height, width, row_stride, edge,
                                          d->distance.data());
                 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <vector>
 
@@ -263,6 +264,19 @@ void check_distance_matches_reference(const std::vector<std::uint8_t>& bitmap, i
         CAPTURE(width);
         CAPTURE(static_cast<int>(edge));
         CHECK(differing == 0);
+        // Bands of rows transformed apart give the same floats, and so does the map, whose
+        // construction splits the rows between its two tasks.
+        if (detail::distance_map_by_rows(bitmap.data(), height, width, stride, edge)) {
+            std::vector<float> banded(pixels, -3.0f);
+            const int cuts[] = {0, height / 5, height / 3, (2 * height) / 3, height};
+            for (std::size_t b = 0; b + 1 < std::size(cuts); ++b) {
+                detail::distance_map_rows(bitmap.data(), height, width, stride, edge,
+                                          banded.data(), cuts[b], cuts[b + 1]);
+            }
+            CHECK(std::memcmp(banded.data(), fast.data(), pixels * sizeof(float)) == 0);
+        }
+        const ObstacleMap map(bitmap.data(), height, width, stride, 0.01, nullptr, edge);
+        CHECK(std::memcmp(map.distance().data(), fast.data(), pixels * sizeof(float)) == 0);
     }
 }
 

@@ -140,6 +140,15 @@ void distance_map_reference(const std::uint8_t* data, int height, int width,
 //! True when every squared distance of a `height` x `width` map is exact in float: the
 //! maps distance_map transforms itself.
 [[nodiscard]] bool distance_map_exact_in_float(int height, int width);
+//! Whether distance_map transforms this map itself, row by row: every squared distance is
+//! exact in float and an obstacle pixel or the edge (MapEdge::Obstacle) gives distances.
+[[nodiscard]] bool distance_map_by_rows(const std::uint8_t* data, int height, int width,
+                                        std::ptrdiff_t row_stride, MapEdge edge);
+//! Rows [first, last) of distance_map's floats, written to those rows of `out`, for a map of
+//! distance_map_by_rows. Each band costs its rows' transform plus a pass over the other
+//! rows' columns, and writes only its own rows, so bands may be transformed at once.
+void distance_map_rows(const std::uint8_t* data, int height, int width,
+                       std::ptrdiff_t row_stride, MapEdge edge, float* out, int first, int last);
 }  // namespace detail
 
 }  // namespace hpso
