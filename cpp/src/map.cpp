@@ -340,12 +340,13 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     // The components with the count tables, and the distance map, are independent: two tasks
     // that OpenCV's thread pool may run at once (OpenCV runs its own loops inside them
     // serially), each writing only its own members and rows, so the results never depend on
-    // it. The components and tables cost about 60 % of the transform (callgrind: 6.5 M and
-    // 10.5 M instructions on the default field, 43 M and 68 M on 40 000 specks), so the
-    // first task also transforms the top fifth of the rows, which evens the two out.
+    // it. The components and tables cost 65-80 % of the transform's instructions (callgrind,
+    // per map: 8.4 M and 10.5 M on the default field, 13.5 M and 18.1 M on 512 x 512 noise,
+    // 43.2 M and 66.1 M on 40 000 specks, whose transform also mispredicts about one branch
+    // per pixel), so the first task also transforms the top eighth of the rows.
     d->distance.resize(pixels);
     const bool by_rows = detail::distance_map_by_rows(data, height, width, row_stride, edge);
-    const int split = by_rows ? height / 5 : 0;
+    const int split = by_rows ? height / 8 : 0;
     cv::parallel_for_(
         cv::Range(0, 2),
         [&](const cv::Range& tasks) {
