@@ -414,6 +414,7 @@ Capsule make_capsule(const Vec2& p0, const Vec2& p1, const Vec2& a, const Vec2& 
             // |d x (p - p0)| <= r |d|: e_x within r |d| / |dy| of dx e / dy.
             c.u_slope = dx / dy;
             c.u_half = std::abs(r * c.len / dy);
+            c.sloped = c.len2 > 0.0;
         }
     }
     const double reach = r + kBoxSlack;
@@ -445,6 +446,29 @@ inline long span_last(const Capsule& c, double r2, double y, double hi) {
 // The columns [c0, c1] of row y inside the capsule; false when the row misses it.
 inline bool capsule_row_span(const Capsule& c, double r, double y, int width, int& c0, int& c1) {
     const double r2 = r * r;
+    if (c.sloped) {
+        // Most rows of a sloped capsule lie beyond both end discs' reach, inside the map,
+        // and meet both slabs: their span is the slabs' intersection alone. Computed with the
+        // same operations as the general case below, so with the same bits; any other row
+        // takes the general case.
+        const double e0 = y - c.p0.y(), e1 = y - c.p1.y();
+        if (!(r2 - e0 * e0 >= 0.0) && !(r2 - e1 * e1 >= 0.0)) {
+            const double base = c.t_slope * e0, middle = c.u_slope * e0;
+            const double a_lo = std::max(base + c.t_lo, middle - c.u_half);
+            const double a_hi = std::min(base + c.t_hi, middle + c.u_half);
+            if (a_lo <= a_hi) {
+                const double lo = c.p0.x() + a_lo, hi = c.p0.x() + a_hi;
+                if (lo >= -1.0 && hi <= width) {
+                    const long first = std::max(0L, span_first(c, r2, y, lo));
+                    const long last = std::min(width - 1L, span_last(c, r2, y, hi));
+                    if (first > last) return false;
+                    c0 = static_cast<int>(first);
+                    c1 = static_cast<int>(last);
+                    return true;
+                }
+            }
+        }
+    }
     double lo = kInf, hi = -kInf;
     add_disc(c.p0, r2, y, lo, hi);
     add_disc(c.p1, r2, y, lo, hi);

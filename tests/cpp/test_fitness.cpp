@@ -240,6 +240,45 @@ TEST_CASE("integer paths at widths 0, denormal and quarter pixels match the exac
     }
 }
 
+TEST_CASE("long sloped segments in every octant match the brute force, spans ending on pixel centres included") {
+    // Segments longer than the safety width, so that most rows lie beyond both end discs
+    // and take the span's slabs-only path, on maps dense with obstacle pixels so that every
+    // row is counted: random ends against the brute force, and integer ends of length 40
+    // along (3, 4) or (4, 3) with widths in quarter pixels against the exact count (there
+    // the strip's edge, r |d| / |dy| from the segment's trace on a row, is a multiple of
+    // 1/32 and passes through pixel centres on many rows).
+    Rng rng{4242};
+    int checked = 0;
+    for (int m = 0; m < 8; ++m) {
+        const int h = 48, w = 52;
+        std::vector<hpso::test::Rect> pixels;
+        for (int k = 0; k < h * w / 3; ++k) {
+            const int x = static_cast<int>(rng.uniform() * w), y = static_cast<int>(rng.uniform() * h);
+            pixels.push_back({x, y, x + 1, y + 1});
+        }
+        const ObstacleMap map = map_with(h, w, pixels);
+        for (int octant = 0; octant < 8; ++octant) {
+            const double angle = (octant + 0.05 + 0.9 * rng.uniform()) * (std::acos(-1.0) / 4.0);
+            const double length = 25.0 + rng.uniform() * 15.0;
+            const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1);
+            const double half_x = 0.5 * length * std::cos(angle), half_y = 0.5 * length * std::sin(angle);
+            const PathPoints random_ends = path_of({{cx - half_x, cy - half_y}, {cx + half_x, cy + half_y}});
+            const double random_width = rng.uniform() * 12.0;
+            CHECK(FitnessEvaluator(map, random_width).evaluate(random_ends).touch ==
+                  brute_force_touch(map, random_ends, random_width));
+            const double dx = (octant % 4 == 0 || octant % 4 == 3 ? 32.0 : 24.0) * (octant < 2 || octant > 5 ? 1 : -1);
+            const double dy = (octant % 4 == 0 || octant % 4 == 3 ? 24.0 : 32.0) * (octant < 4 ? 1 : -1);
+            const double x0 = std::floor(cx - 0.5 * dx), y0 = std::floor(cy - 0.5 * dy);
+            const PathPoints integer_ends = path_of({{x0, y0}, {x0 + dx, y0 + dy}});
+            const double quarter_width = std::floor(1.0 + rng.uniform() * 40.0) / 4.0;
+            CHECK(FitnessEvaluator(map, quarter_width).evaluate(integer_ends).touch ==
+                  exact_touch(map, integer_ends, quarter_width));
+            checked += 2;
+        }
+    }
+    CHECK(checked == 128);
+}
+
 TEST_CASE("many vertices on obstacle pixels, shared pixels counted once, match the brute force") {
     Rng rng{99};
     for (int m = 0; m < 40; ++m) {

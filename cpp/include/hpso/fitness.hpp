@@ -71,6 +71,7 @@ class FitnessWorkspace {
         // The swept strip's trace on row y, as offsets from p0.x, is [t_slope e + t_lo,
         // t_slope e + t_hi] cut by [u_slope e - u_half, u_slope e + u_half], e = y - p0.y.
         double t_slope = 0.0, t_lo = 0.0, t_hi = 0.0, u_slope = 0.0, u_half = 0.0;
+        bool sloped = false;  // len2 > 0 and neither axis-parallel: both slabs bound each row
     };
     //! Implementation detail: the columns [first, last] of one capsule on one row.
     struct RowSpan {
