@@ -582,11 +582,12 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             const double len = d.norm();
             const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
             const int count = std::max(1, static_cast<int>(points));
-            const double step = 1.0 / count;
+            // The points stepped by one addition each: a few ulps off the segment, which
+            // reach_at's rounding to a pixel within half a pixel per axis absorbs.
+            const Vec2 delta = (1.0 / count) * d;
+            Vec2 q = p0;
             bool touches = false;
-            for (int k = 0; k < count; ++k) {
-                touches |= reach_at(p0 + (k * step) * d) == kReachTouching;
-            }
+            for (int k = 0; k < count; ++k, q += delta) touches |= reach_at(q) == kReachTouching;
             if (touches) return 1;
         }
     }
