@@ -640,9 +640,11 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             const bool x_leads = std::abs(d.x()) >= std::abs(d.y());
             const double c = std::abs(x_leads ? d.x() : d.y()) / len;
             const double s = std::abs(x_leads ? d.y() : d.x()) / len;
-            // a |s| <= r / 4 keeps b at least 3/4 of the strip's half-height r / c; and the
-            // box's reach along the segment, a c + b s, at most half the segment.
-            double a = s > 0.0 ? r / (4.0 * s) : kInf;
+            // a |s| <= r / 6 keeps b at least 5/6 of the strip's half-height r / c (the
+            // boxes, more of them, cover more of the strip's edges, where a path grazing an
+            // obstacle meets it); and the box's reach along the segment, a c + b s, at most
+            // half the segment.
+            double a = s > 0.0 ? r / (6.0 * s) : kInf;
             const double b_of_a0 = r / c;  // b at a = 0
             const double reach_at_a0 = b_of_a0 * s;
             const double reach_per_a = c - s * s / c;  // d(a c + b s) / da
