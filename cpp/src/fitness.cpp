@@ -443,8 +443,10 @@ inline long span_last(const Capsule& c, double r2, double y, double hi) {
     return static_cast<long>(k) - (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
 }
 
-// The columns [c0, c1] of row y inside the capsule; false when the row misses it.
-inline bool capsule_row_span(const Capsule& c, double r, double y, int width, int& c0, int& c1) {
+// The columns [c0, c1] of row y inside the capsule; false when the row misses it. Inlined
+// into the rows' loops, which call it once a row.
+[[gnu::always_inline]] inline bool capsule_row_span(const Capsule& c, double r, double y,
+                                                    int width, int& c0, int& c1) {
     const double r2 = r * r;
     if (c.sloped) {
         // Most rows of a sloped capsule lie beyond both end discs' reach, inside the map,
