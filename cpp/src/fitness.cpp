@@ -634,9 +634,18 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             return floor > limit;
         };
         const Eigen::Index n = path.rows();
+        const double grow = std::min(r, static_cast<double>(W) + H);
         for (Eigen::Index j = 0; j + 1 < n && kept_count < kMostKept; ++j) {
-            const Vec2 p0 = vertex(j);
-            const Vec2 d = vertex(j + 1) - p0;
+            const Vec2 p0 = vertex(j), p1 = vertex(j + 1);
+            // The segment's boxes lie in its bounding box grown by r (by `grow`, r capped at
+            // the grid's size to keep the bounds in an int's range): with no obstacle pixel
+            // there, none of them would be kept.
+            const int x0 = std::max(0, static_cast<int>(std::ceil(std::min(p0.x(), p1.x()) - grow)));
+            const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::max(p0.x(), p1.x()) + grow)));
+            const int y0 = std::max(0, static_cast<int>(std::ceil(std::min(p0.y(), p1.y()) - grow)));
+            const int y1 = std::min(H - 1, static_cast<int>(std::floor(std::max(p0.y(), p1.y()) + grow)));
+            if (box_count(integral, y0, y1, x0, x1) == 0) continue;
+            const Vec2 d = p1 - p0;
             const double len = d.norm();
             if (!(len > 0.0)) continue;
             const bool x_leads = std::abs(d.x()) >= std::abs(d.y());
