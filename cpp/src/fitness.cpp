@@ -461,8 +461,19 @@ inline long span_last(const Capsule& c, double r2, double y, double hi) {
             if (a_lo <= a_hi) {
                 const double lo = c.p0.x() + a_lo, hi = c.p0.x() + a_hi;
                 if (lo >= -1.0 && hi <= width) {
-                    const long first = std::max(0L, span_first(c, r2, y, lo));
-                    const long last = std::min(width - 1L, span_last(c, r2, y, hi));
+                    // |lo|, |hi| <= width + 1 here, so a slack for that size is at least theirs
+                    // (each rounding is monotone): an end that clears it rounds as the general
+                    // case would, already inside [0, width - 1] (an end at -1 or at width does
+                    // not clear it); any other end goes to the exact tests.
+                    const double slack = kSpanSlack * (2.0 + width);
+                    const double up = std::ceil(lo), lo_gap = up - lo;
+                    const double down = std::floor(hi), hi_gap = hi - down;
+                    const long first = lo_gap > slack && lo_gap < 1.0 - slack
+                                           ? static_cast<long>(up)
+                                           : std::max(0L, span_first(c, r2, y, lo));
+                    const long last = hi_gap > slack && hi_gap < 1.0 - slack
+                                          ? static_cast<long>(down)
+                                          : std::min(width - 1L, span_last(c, r2, y, hi));
                     if (first > last) return false;
                     c0 = static_cast<int>(first);
                     c1 = static_cast<int>(last);
