@@ -414,6 +414,7 @@ Capsule make_capsule(const Vec2& p0, const Vec2& p1, const Vec2& a, const Vec2& 
             // |d x (p - p0)| <= r |d|: e_x within r |d| / |dy| of dx e / dy.
             c.u_slope = dx / dy;
             c.u_half = std::abs(r * c.len / dy);
+            c.sloped = c.len2 > 0.0;
         }
     }
     const double reach = r + kBoxSlack;
@@ -442,9 +443,45 @@ inline long span_last(const Capsule& c, double r2, double y, double hi) {
     return static_cast<long>(k) - (within_segment(Vec2(k, y), c.p0, c.d, c.len2, r2) ? 0 : 1);
 }
 
-// The columns [c0, c1] of row y inside the capsule; false when the row misses it.
-inline bool capsule_row_span(const Capsule& c, double r, double y, int width, int& c0, int& c1) {
+// The columns [c0, c1] of row y inside the capsule; false when the row misses it. Inlined
+// into the rows' loops, which call it once a row.
+[[gnu::always_inline]] inline bool capsule_row_span(const Capsule& c, double r, double y,
+                                                    int width, int& c0, int& c1) {
     const double r2 = r * r;
+    if (c.sloped) {
+        // Most rows of a sloped capsule lie beyond both end discs' reach, inside the map,
+        // and meet both slabs: their span is the slabs' intersection alone. Computed with the
+        // same operations as the general case below, so with the same bits; any other row
+        // takes the general case.
+        const double e0 = y - c.p0.y(), e1 = y - c.p1.y();
+        if (!(r2 - e0 * e0 >= 0.0) && !(r2 - e1 * e1 >= 0.0)) {
+            const double base = c.t_slope * e0, middle = c.u_slope * e0;
+            const double a_lo = std::max(base + c.t_lo, middle - c.u_half);
+            const double a_hi = std::min(base + c.t_hi, middle + c.u_half);
+            if (a_lo <= a_hi) {
+                const double lo = c.p0.x() + a_lo, hi = c.p0.x() + a_hi;
+                if (lo >= -1.0 && hi <= width) {
+                    // |lo|, |hi| <= width + 1 here, so a slack for that size is at least theirs
+                    // (each rounding is monotone): an end that clears it rounds as the general
+                    // case would, already inside [0, width - 1] (an end at -1 or at width does
+                    // not clear it); any other end goes to the exact tests.
+                    const double slack = kSpanSlack * (2.0 + width);
+                    const double up = std::ceil(lo), lo_gap = up - lo;
+                    const double down = std::floor(hi), hi_gap = hi - down;
+                    const long first = lo_gap > slack && lo_gap < 1.0 - slack
+                                           ? static_cast<long>(up)
+                                           : std::max(0L, span_first(c, r2, y, lo));
+                    const long last = hi_gap > slack && hi_gap < 1.0 - slack
+                                          ? static_cast<long>(down)
+                                          : std::min(width - 1L, span_last(c, r2, y, hi));
+                    if (first > last) return false;
+                    c0 = static_cast<int>(first);
+                    c1 = static_cast<int>(last);
+                    return true;
+                }
+            }
+        }
+    }
     double lo = kInf, hi = -kInf;
     add_disc(c.p0, r2, y, lo, hi);
     add_disc(c.p1, r2, y, lo, hi);
@@ -558,11 +595,12 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             const double len = d.norm();
             const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
             const int count = std::max(1, static_cast<int>(points));
-            const double step = 1.0 / count;
+            // The points stepped by one addition each: a few ulps off the segment, which
+            // reach_at's rounding to a pixel within half a pixel per axis absorbs.
+            const Vec2 delta = (1.0 / count) * d;
+            Vec2 q = p0;
             bool touches = false;
-            for (int k = 0; k < count; ++k) {
-                touches |= reach_at(p0 + (k * step) * d) == kReachTouching;
-            }
+            for (int k = 0; k < count; ++k, q += delta) touches |= reach_at(q) == kReachTouching;
             if (touches) return 1;
         }
     }
@@ -607,17 +645,28 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             return floor > limit;
         };
         const Eigen::Index n = path.rows();
+        const double grow = std::min(r, static_cast<double>(W) + H);
         for (Eigen::Index j = 0; j + 1 < n && kept_count < kMostKept; ++j) {
-            const Vec2 p0 = vertex(j);
-            const Vec2 d = vertex(j + 1) - p0;
+            const Vec2 p0 = vertex(j), p1 = vertex(j + 1);
+            // The segment's boxes lie in its bounding box grown by r (by `grow`, r capped at
+            // the grid's size to keep the bounds in an int's range): with no obstacle pixel
+            // there, none of them would be kept.
+            const int x0 = std::max(0, static_cast<int>(std::ceil(std::min(p0.x(), p1.x()) - grow)));
+            const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::max(p0.x(), p1.x()) + grow)));
+            const int y0 = std::max(0, static_cast<int>(std::ceil(std::min(p0.y(), p1.y()) - grow)));
+            const int y1 = std::min(H - 1, static_cast<int>(std::floor(std::max(p0.y(), p1.y()) + grow)));
+            if (box_count(integral, y0, y1, x0, x1) == 0) continue;
+            const Vec2 d = p1 - p0;
             const double len = d.norm();
             if (!(len > 0.0)) continue;
             const bool x_leads = std::abs(d.x()) >= std::abs(d.y());
             const double c = std::abs(x_leads ? d.x() : d.y()) / len;
             const double s = std::abs(x_leads ? d.y() : d.x()) / len;
-            // a |s| <= r / 4 keeps b at least 3/4 of the strip's half-height r / c; and the
-            // box's reach along the segment, a c + b s, at most half the segment.
-            double a = s > 0.0 ? r / (4.0 * s) : kInf;
+            // a |s| <= r / 6 keeps b at least 5/6 of the strip's half-height r / c (the
+            // boxes, more of them, cover more of the strip's edges, where a path grazing an
+            // obstacle meets it); and the box's reach along the segment, a c + b s, at most
+            // half the segment.
+            double a = s > 0.0 ? r / (6.0 * s) : kInf;
             const double b_of_a0 = r / c;  // b at a = 0
             const double reach_at_a0 = b_of_a0 * s;
             const double reach_per_a = c - s * s / c;  // d(a c + b s) / da
