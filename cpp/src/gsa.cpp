@@ -48,7 +48,7 @@ void Swarm::step_gsa(double w_field, int t) {
         }
         const double* vi = v(i);
         for (int k = 0; k < D_; ++k) a[k] += rng_.uniform() * vi[k];  // alpha_gsa
-        apply(i, a, w_field);
+        apply(i, a, w_field, lanes_[0]);
     }
     for (int i = 0; i < M_; ++i) evaluate(i);
 }

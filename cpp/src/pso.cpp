@@ -47,23 +47,42 @@ void pso_alpha(const PsoParams& pso, const double* x, const double* v, const dou
 
 }  // namespace
 
+// Every particle's move reads only its own state, its own best and the swarm's best as it
+// was before the step, and its score only its own path and bound: so particles move and are
+// scored one after the other (or on two threads), while take() sees the scores in particle
+// order and the swarm's best coordinates change once all moves are made. Particle i's draws
+// are the generator's D i + 1st to D (i + 1)th of the step (SplitMix64 adds a constant per
+// draw), the same stream as drawing them all in turn.
 void Swarm::step_pso(double w_field) {
-    const PsoParams& pso = cfg_.pso;
-    // The field's vectors at the next particle's vertices are located (and asked of the
-    // cache) while the current one moves.
     const VectorField* net = w_field > 0.0 ? &ctx_.field().net : nullptr;
-    if (net) locate_field(0, *net, field_offsets(0));
+    const std::uint64_t rng_state = rng_.state;
+    int raised = -1;  // the last particle that raised the swarm's best
+    Score s;
     for (int i = 0; i < M_; ++i) {
-        if (net && i + 1 < M_) locate_field(i + 1, *net, field_offsets(i + 1));
-        // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7);
-        // the draws first, so that the arithmetic below runs on whole vectors.
-        std::uint64_t* draws = draws_.data();
-        for (int k = 0; k < D_; ++k) draws[k] = rng_.next();
-        double* a = next_.data();
-        pso_alpha(pso, x(i), v(i), local_best(i), swarm_best_.data(), draws, D_, a);
-        apply(i, a, w_field, net, net ? field_offsets(i) : nullptr);
+        move_pso(i, w_field, net, rng_state, lanes_[0], s);
+        if (take(i, s)) raised = i;
     }
-    for (int i = 0; i < M_; ++i) evaluate(i);
+    rng_.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
+                                 static_cast<std::uint64_t>(D_);
+    if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+}
+
+void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
+                     Lane& lane, Score& out) {
+    // The field's vectors at the particle's vertices are located (and asked of the cache)
+    // before the draws, which do not need them.
+    if (net) locate_field(i, *net, lane.field_offsets.data());
+    // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7); the
+    // draws first, so that the arithmetic below runs on whole vectors.
+    SplitMix64 rng;
+    rng.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(i) *
+                                static_cast<std::uint64_t>(D_);
+    std::uint64_t* draws = lane.draws.data();
+    for (int k = 0; k < D_; ++k) draws[k] = rng.next();
+    double* a = lane.alpha_method.data();
+    pso_alpha(cfg_.pso, x(i), v(i), local_best(i), swarm_best_.data(), draws, D_, a);
+    apply(i, a, w_field, lane, net);
+    score(i, lane.workspace, out);
 }
 
 }  // namespace hpso::detail

@@ -138,13 +138,16 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     local_best_bound_.assign(static_cast<std::size_t>(M_), FitnessThreshold{});
     swarm_best_.assign(static_cast<std::size_t>(D_), 0.0);
     best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
-    alpha_.assign(static_cast<std::size_t>(D_), 0.0);
-    field_offsets_.assign(2 * static_cast<std::size_t>(N_ - 1), 0);
+    for (Lane& lane : lanes_) {
+        lane.draws.assign(static_cast<std::size_t>(D_), 0);
+        lane.alpha_method.assign(static_cast<std::size_t>(D_), 0.0);
+        lane.field.assign(static_cast<std::size_t>(D_), 0.0);
+        lane.field_offsets.assign(static_cast<std::size_t>(N_ - 1), 0);
+    }
     order_.resize(static_cast<std::size_t>(M_));
     turning_points_.resize(static_cast<std::size_t>(N_ - 2));
     mass_.assign(static_cast<std::size_t>(M_), 0.0);
     scratch_.assign(static_cast<std::size_t>(D_), 0.0);
-    draws_.assign(static_cast<std::size_t>(D_), 0);
     const auto elites = static_cast<std::size_t>(cfg_.ga.elites);
     elite_fit_.assign(elites, FitnessResult{});
     elite_paths_.assign(elites * 2 * static_cast<std::size_t>(N_), 0.0);
@@ -281,24 +284,35 @@ bool Swarm::budget_left(std::int64_t count) const {
     return !(cfg_.time_budget_ms > 0.0 && elapsed_ms(start_time_) >= cfg_.time_budget_ms);
 }
 
-// Scores particle i (decoding its path first) and updates the bests.
 void Swarm::evaluate(int i) {
+    Score s;
+    score(i, workspace_, s);
+    if (take(i, s)) std::copy(x(i), x(i) + D_, swarm_best_.begin());
+}
+
+void Swarm::score(int i, FitnessWorkspace& workspace, Score& out) {
     double* p = path(i);
     enc_.decode(x(i), p);
     const Eigen::Map<const PathPoints> view(p, N_, 2);
-    if ((++result_.evaluations & 4095) == 0) interruption_point();  // for very large swarms
     if (lazy_) {
         // Only a path that beats the particle's own best changes anything (the particle's
         // best bounds the swarm's and the plan's from below), so other paths need not be
         // scored exactly. The plan stays bit-identical to exact scoring. The encoding keeps
         // the path's vertices in the map, so it needs no check.
         const auto better = ctx_.evaluator().evaluate_if_above_unchecked(
-            view, local_best_bound_[static_cast<std::size_t>(i)], workspace_);
-        if (!better) return;
-        fit(i) = *better;
+            view, local_best_bound_[static_cast<std::size_t>(i)], workspace);
+        out.better = better.has_value();
+        if (better) out.result = *better;
     } else {
-        fit(i) = ctx_.evaluator().evaluate(view, workspace_);
+        out.result = ctx_.evaluator().evaluate(view, workspace);
+        out.better = true;
     }
+}
+
+bool Swarm::take(int i, const Score& s) {
+    if ((++result_.evaluations & 4095) == 0) interruption_point();  // for very large swarms
+    if (!s.better) return false;
+    fit(i) = s.result;
     const FitnessResult& f = fit(i);
     if (f.collision_free && result_.first_free_iteration < 0) {
         result_.first_free_restart = attempt_;
@@ -310,17 +324,20 @@ void Swarm::evaluate(int i) {
         if (lazy_) local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(f.fitness, N_);
         std::copy(x(i), x(i) + D_, local_best(i));
     }
+    bool raised = false;
     if (f.fitness > swarm_best_fit_) {
         swarm_best_fit_ = f.fitness;
-        std::copy(x(i), x(i) + D_, swarm_best_.begin());
+        raised = true;
     }
     if (!have_best_ || f.fitness > best_.fitness) {
         have_best_ = true;
         best_ = f;
         result_.best_restart = attempt_;
         result_.best_iteration = iteration_;
+        const double* p = path(i);
         std::copy(p, p + 2 * N_, best_path_.begin());
     }
+    return raised;
 }
 
 // A fresh random particle i (not in paper beyond "random": our reading, BENCHMARKS.md "Fresh
@@ -494,24 +511,24 @@ void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_
     }
 }
 
-// alpha_pot of eqs. 12-13 for particle i into alpha_ (coordinates of its D-vector), from
-// the field's vectors at `offsets` (locate_field's). The start vertex gets none; the end
-// vertex keeps the component along the finish line.
-void Swarm::field_term(int i, const VectorField& net, const std::size_t* offsets) {
+// alpha_pot of eqs. 12-13 for particle i into `alpha` (D coordinates), from the field's
+// vectors at `offsets` (locate_field's). The start vertex gets none; the end vertex keeps
+// the component along the finish line.
+void Swarm::field_term(int i, const VectorField& net, const std::size_t* offsets, double* alpha) {
     const double* p = path(i);
-    alpha_.front() = 0.0;
+    alpha[0] = 0.0;
     // Vertex j + 1 is a turning point for j + 2 < N: its two coordinates follow the start's.
     for (int j = 0; j + 2 < N_; ++j) {
         const Vec2 q(p[2 * j], p[2 * j + 1]);
         const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
         const Vec2 move = field_adjustment(q, next, net.value(offsets[j]));
-        alpha_[static_cast<std::size_t>(2 * j + 1)] = move.x();
-        alpha_[static_cast<std::size_t>(2 * j + 2)] = move.y();
+        alpha[2 * j + 1] = move.x();
+        alpha[2 * j + 2] = move.y();
     }
     const int j = N_ - 2;
     const Vec2 q(p[2 * j], p[2 * j + 1]);
     const Vec2 next(p[2 * j + 2], p[2 * j + 3]);
-    alpha_.back() = field_adjustment(q, next, net.value(offsets[j])).dot(enc_.finish_direction());
+    alpha[D_ - 1] = field_adjustment(q, next, net.value(offsets[j])).dot(enc_.finish_direction());
 }
 
 // Where net.sample reads the field at particle i's vertices but the last, into `offsets`,
@@ -545,23 +562,22 @@ void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
 // V = W_field alpha_pot + (1 - W_field) alpha, clamped; X += V; X kept in its box. Two
 // coordinates at a time where SSE2 is there, with the operations of the scalar loop (max
 // and min in the operand order that keeps std::clamp's result, NaN included).
-// `net`: the field (nothing: the context's); `field_offsets`: locate_field's for particle i,
-// or nothing to locate them here.
-void Swarm::apply(int i, const double* alpha_method, double w_field, const VectorField* net,
-                  const std::size_t* field_offsets) {
+// The field's vectors are where locate_field put the lane's offsets when `net` is given,
+// else located here in the context's field.
+void Swarm::apply(int i, const double* alpha_method, double w_field, Lane& lane,
+                  const VectorField* net) {
     double* xi = x(i);
     double* vi = v(i);
     const double limit = cfg_.velocity_limit;
     const double keep = 1.0 - w_field;
     const double* field = nullptr;
     if (w_field > 0.0) {
-        if (net == nullptr) net = &ctx_.field().net;
-        if (field_offsets == nullptr) {
-            locate_field(i, *net, field_offsets_.data());
-            field_offsets = field_offsets_.data();
+        if (net == nullptr) {
+            net = &ctx_.field().net;
+            locate_field(i, *net, lane.field_offsets.data());
         }
-        field_term(i, *net, field_offsets);
-        field = alpha_.data();
+        field_term(i, *net, lane.field_offsets.data(), lane.field.data());
+        field = lane.field.data();
     }
     int k = 0;
 #if defined(__SSE2__)

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -206,6 +207,21 @@ class Swarm {
     PlanResult run();
 
    private:
+    // One thread's scratch for moving and scoring particles: the PSO step runs on up to two
+    // threads, each with a lane of its own.
+    struct alignas(64) Lane {
+        FitnessWorkspace workspace;
+        std::vector<std::uint64_t> draws;        // D random draws, PSO's step
+        std::vector<double> alpha_method, field;  // D coordinates each: the method's move, alpha_pot
+        std::vector<std::size_t> field_offsets;   // N - 1: where the field's vectors lie
+    };
+    // A particle's score, before the bests see it: `better` says whether it beats the
+    // particle's own bound (always true when scoring exactly), `result` its fitness then.
+    struct Score {
+        FitnessResult result;
+        bool better = false;
+    };
+
     double* x(int i) { return x_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
     double* v(int i) { return v_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
     double* path(int i) { return paths_.data() + static_cast<std::ptrdiff_t>(i) * 2 * N_; }
@@ -217,22 +233,33 @@ class Swarm {
     void refine_best();
     void refine_candidate(const PathPoints& candidate);
     [[nodiscard]] bool budget_left(std::int64_t count) const;
+    // evaluate(i) = score(i) then take(i): score decodes particle i's path and scores it
+    // against the particle's own bound, touching nothing but the particle's path, `score`
+    // and the workspace (so particles can be scored on any thread in any order); take
+    // counts the evaluation and updates the particle's, the swarm's and the plan's bests,
+    // in particle order. take leaves the swarm's best coordinates to its caller: it returns
+    // whether particle i raised the swarm's best, whose coordinates are then x(i).
     void evaluate(int i);
+    void score(int i, FitnessWorkspace& workspace, Score& score);
+    [[nodiscard]] bool take(int i, const Score& score);
     void initialise();
     void draw_particle(int i);
     bool run_attempt(int attempt);
     void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
-    void field_term(int i, const VectorField& net, const std::size_t* offsets);
-    void apply(int i, const double* alpha_method, double w_field,
-               const VectorField* net = nullptr, const std::size_t* field_offsets = nullptr);
-    [[nodiscard]] std::size_t* field_offsets(int i) {
-        return field_offsets_.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
-    }
+    void field_term(int i, const VectorField& net, const std::size_t* offsets, double* alpha);
+    // Moves particle i by its method's step alpha_method (eqs. 10, 14) with the lane's
+    // scratch; `net`: the field, needed when w_field > 0 (nothing: the context's).
+    void apply(int i, const double* alpha_method, double w_field, Lane& lane,
+               const VectorField* net = nullptr);
 
-    // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp.
+    // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp. move_pso: particle i's
+    // PSO move (its draws from a generator at `rng_state`) and score, on any thread.
     void step_pso(double w_field);
+    void move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
+                  Lane& lane, Score& score);
+
     void step_gsa(double w_field, int t);
     void step_ga();
     int tournament();
@@ -259,14 +286,11 @@ class Swarm {
     int M_, N_, D_;
     bool lazy_;
     SplitMix64 rng_;
-    FitnessWorkspace workspace_;
-    std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;
-    // Where the field's vectors at a particle's vertices but the last lie (two particles'
-    // worth: the next one's are located while the current one moves).
-    std::vector<std::size_t> field_offsets_;
+    std::array<Lane, 2> lanes_;  // the calling thread's, a helper thread's
+    FitnessWorkspace& workspace_ = lanes_[0].workspace;
+    std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_;
     // GSA's masses; D scratch coordinates (GSA's acceleration, GA's spare child); GA's elites.
     std::vector<double> mass_, scratch_, elite_paths_;
-    std::vector<std::uint64_t> draws_;  // D random draws, PSO's step
     std::vector<double> corridor_seed_;  // D coordinates; empty: no seed
     std::vector<double> route_seed_;     // D coordinates of the free space's route; empty: none
     bool route_tried_ = false;           // whether the route was looked for

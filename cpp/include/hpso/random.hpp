@@ -10,10 +10,12 @@ namespace hpso {
 
 //! SplitMix64 (Steele, Lea and Flood, 2014): 64-bit state, passes BigCrush.
 struct SplitMix64 {
+    //! What every draw adds to the state: k draws from state s leave s + k kIncrement.
+    static constexpr std::uint64_t kIncrement = 0x9E3779B97F4A7C15ull;
     std::uint64_t state = 0;
 
     std::uint64_t next() {
-        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        std::uint64_t z = (state += kIncrement);
         z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
         z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
         return z ^ (z >> 31);
