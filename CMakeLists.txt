@@ -74,6 +74,7 @@ add_library(hpso_core STATIC
   cpp/src/swarm.cpp
   cpp/src/free_route.cpp
   cpp/src/pso.cpp
+  cpp/src/round_helper.cpp
   cpp/src/gsa.cpp
   cpp/src/ga.cpp
   cpp/src/field_spec.cpp
@@ -149,6 +150,7 @@ if(HPSO_BUILD_TESTS)
     tests/cpp/test_describe.cpp
     tests/cpp/test_interrupt.cpp
     tests/cpp/test_free_route.cpp
+    tests/cpp/test_swarm_threads.cpp
   )
   target_link_libraries(hpso_cpp_tests PRIVATE hpso::core doctest::doctest hpso_options)
   # The internal headers of cpp/src, for the tests of detail:: functions.

@@ -10,7 +10,7 @@
 //   hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R] [--json]
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
-//                      [--vertices N] [--iterations E] [--restarts K] [--threads T]
+//                      [--vertices N] [--iterations E] [--restarts K] [--threads T] [--swarm-threads 0|1|2]
 //                      [--history] [--edge-strip S] [--random-restarts] [--time-budget-ms T] [--start X,Y]
 //                      [--finish X0,Y0,X1,Y1] [--width W]
 //                      [--seed S] [--json]
@@ -104,6 +104,7 @@ struct Options {
     std::string method = "h-pso";
     int runs = 100;
     int particles = 10, iterations = 300, restarts = 3, threads = 1;
+    int swarm_threads = hpso::PlannerConfig{}.swarm_threads;  // plan: PlannerConfig::swarm_threads
     double start[2] = {-1, -1};      // default: bottom centre
     double finish[4] = {-1, -1, -1, -1};  // default: the top edge
 };
@@ -119,7 +120,8 @@ void print_usage(std::ostream& out) {
               << "       hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R]\n"
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
-              << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
+              << "       [--iterations E] [--restarts K] [--threads T] [--swarm-threads 0|1|2]\n"
+              << "       [--history]\n"
               << "       [--edge-strip S] [--random-restarts]\n"
               << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
               << "       [--spread PX] [--no-reachability]\n"
@@ -234,6 +236,8 @@ Options parse(int argc, char** argv) {
                 o.restarts = std::stoi(value());
             } else if (arg == "--threads") {
                 o.threads = std::stoi(value());
+            } else if (arg == "--swarm-threads") {
+                o.swarm_threads = std::stoi(value());
             } else if (arg == "--start") {
                 const std::string v = value();
                 if (std::sscanf(v.c_str(), "%lf,%lf", &o.start[0], &o.start[1]) != 2) {
@@ -740,6 +744,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.time_budget_ms = o.time_budget_ms;
     config.refine = o.refine;
     config.stall_iterations = o.stall;
+    config.swarm_threads = o.swarm_threads;
     config.refine_candidates = o.candidates;
     config.corridor_seed = o.corridor > 0;
     if (o.corridor > 0) config.corridor.cell = o.corridor;
@@ -823,7 +828,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             "{\"bench\": \"plan\", \"method\": \"%s\", \"field\": %s, \"maps\": %zu, "
             "\"height\": %d, \"width\": %d, \"safety_width\": %g, \"particles\": %d, "
             "\"vertices\": %d, \"iterations\": %d, \"max_restarts\": %d, \"history\": %s, "
-            "\"threads\": %d, \"runs\": %d, \"plans\": %zu, \"seed\": %llu, "
+            "\"threads\": %d, \"swarm_threads\": %d, \"runs\": %d, \"plans\": %zu, \"seed\": %llu, "
             "\"context_ms\": {\"median\": %.3f, \"max\": %.3f}, "
             "\"ms_per_plan\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
             "\"throughput_ms_per_plan\": %.4f, "
@@ -838,7 +843,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             "\"machine\": \"%s\"}\n",
             o.method.c_str(), field.empty() ? "null" : json_string(field).c_str(), maps.size(),
             first.height(), first.width(), o.safety_width, o.particles, o.vertices, o.iterations,
-            o.restarts, o.history ? "true" : "false", o.threads, o.runs, results.size(),
+            o.restarts, o.history ? "true" : "false", o.threads, o.swarm_threads, o.runs, results.size(),
             static_cast<unsigned long long>(o.seed), c.median, c.max, s.median, s.p90, s.max,
             total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
             mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
@@ -847,10 +852,10 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             ratio.p90, ratio.max, machine().c_str());
     } else {
         std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
-                    "history %s, %zu plans on %d thread(s) (context median %.1f ms, once per map)\n",
+                    "history %s, %zu plans on %d thread(s), swarm threads %d (context median %.1f ms, once per map)\n",
                     o.method.c_str(), field.empty() ? "a map" : field.c_str(), first.height(),
                     first.width(), o.safety_width, o.particles, o.vertices, o.iterations, o.restarts,
-                    o.history ? "on" : "off", results.size(), std::max(1, o.threads), c.median);
+                    o.history ? "on" : "off", results.size(), std::max(1, o.threads), o.swarm_threads, c.median);
         std::printf("  ms per plan:         median %.3f, p90 %.3f, max %.3f (throughput %.3f)\n",
                     s.median, s.p90, s.max, total_ms / plans);
         std::printf("  first free path, ms: median %.3f, p90 %.3f, max %.3f (%zu plans)\n",

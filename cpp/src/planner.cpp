@@ -105,6 +105,8 @@ void PlannerConfig::validate() const {
     corridor.validate();
     require(refine_candidates >= 1,
             "refine_candidates must be >= 1, got " + std::to_string(refine_candidates));
+    require(swarm_threads >= 0 && swarm_threads <= 2,
+            "swarm_threads must be 0 (automatic), 1 or 2, got " + std::to_string(swarm_threads));
     require_non_negative(time_budget_ms, "time_budget_ms");
     require(max_evaluations == 0 || max_evaluations >= particles,
             "max_evaluations must be 0 (no budget) or at least particles (M), got " +
@@ -258,6 +260,9 @@ std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const Plann
     std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
                                       : std::max(1u, std::thread::hardware_concurrency());
     workers = std::min(workers, std::max<std::size_t>(1, jobs.size()));
+    // The batch's threads are busy with plans of their own: each swarm stays on its thread.
+    PlannerConfig job_config = config;
+    if (workers > 1) job_config.swarm_threads = 1;
     // Workers take the next job from a shared counter, so long and short plans balance.
     std::atomic<std::size_t> next{0};
     std::exception_ptr failure;
@@ -267,7 +272,7 @@ std::vector<PlanResult> plan_batch(const std::vector<PlanJob>& jobs, const Plann
     auto work = [&]() {
         for (std::size_t k = next++; k < jobs.size(); k = next++) {
             try {
-                results[k] = plan(*jobs[k].context, config, method, jobs[k].seed);
+                results[k] = plan(*jobs[k].context, job_config, method, jobs[k].seed);
             } catch (...) {  // rethrown on the calling thread once all workers stopped
                 const std::lock_guard<std::mutex> lock(failure_mutex);
                 if (!failure) failure = std::current_exception();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <system_error>
 
 namespace hpso::detail {
 
@@ -55,6 +56,10 @@ void pso_alpha(const PsoParams& pso, const double* x, const double* v, const dou
 // draw), the same stream as drawing them all in turn.
 void Swarm::step_pso(double w_field) {
     const VectorField* net = w_field > 0.0 ? &ctx_.field().net : nullptr;
+    if (use_helper()) {
+        step_pso_shared(w_field, net);
+        return;
+    }
     const std::uint64_t rng_state = rng_.state;
     int raised = -1;  // the last particle that raised the swarm's best
     Score s;
@@ -65,6 +70,68 @@ void Swarm::step_pso(double w_field) {
     rng_.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
                                  static_cast<std::uint64_t>(D_);
     if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+}
+
+// Whether this step runs on two threads, starting the helper the first time (no thread:
+// one). Automatic: while no other plan runs in the process.
+bool Swarm::use_helper() {
+    if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
+    if (!helper_tried_) {
+        helper_tried_ = true;
+        slots_ = std::make_unique<Slot[]>(static_cast<std::size_t>(M_));
+        try {
+            helper_ = std::make_unique<RoundHelper>([this](std::uint64_t round) { help(round); });
+        } catch (const std::system_error&) {
+            helper_.reset();  // the calling thread does it all
+        }
+    }
+    return helper_ != nullptr;
+}
+
+void Swarm::step_pso_shared(double w_field, const VectorField* net) {
+    const std::uint64_t round = ++rounds_;
+    round_ = Round{w_field, net, rng_.state};
+    helper_->begin(round);
+    for (int i = 0; i < M_ && claim(i, round); ++i) move_claimed(i, round, lanes_[0]);
+    rng_.state = round_.rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
+                                        static_cast<std::uint64_t>(D_);
+    // The helper has claimed the rest: each is taken once it is done, in particle order.
+    int raised = -1;
+    for (int i = 0; i < M_; ++i) {
+        Slot& slot = slots_[static_cast<std::size_t>(i)];
+        wait_for_value(slot.done, round);
+        if (slot.error) std::rethrow_exception(slot.error);
+        if (take(i, slot.score)) raised = i;
+    }
+    if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+}
+
+bool Swarm::claim(int i, std::uint64_t round) {
+    std::uint64_t unclaimed = round - 1;
+    return slots_[static_cast<std::size_t>(i)].claimed.compare_exchange_strong(
+        unclaimed, round, std::memory_order_acquire, std::memory_order_relaxed);
+}
+
+void Swarm::move_claimed(int i, std::uint64_t round, Lane& lane) {
+    Slot& slot = slots_[static_cast<std::size_t>(i)];
+    try {
+        move_pso(i, round_.w_field, round_.net, round_.rng_state, lane, slot.score);
+    } catch (...) {  // rethrown by the calling thread when it takes particle i
+        slot.error = std::current_exception();
+    }
+    slot.done.store(round, std::memory_order_release);
+}
+
+namespace {
+std::atomic<std::int64_t> g_helper_moves{0};
+}  // namespace
+
+std::int64_t helper_moves() { return g_helper_moves.load(std::memory_order_relaxed); }
+
+void Swarm::help(std::uint64_t round) {
+    int moved = 0;
+    for (int i = M_ - 1; i >= 0 && claim(i, round); --i, ++moved) move_claimed(i, round, lanes_[1]);
+    if (moved > 0) g_helper_moves.fetch_add(moved, std::memory_order_relaxed);
 }
 
 void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,

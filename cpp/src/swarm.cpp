@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <thread>
 
 
 namespace hpso::detail {
@@ -122,7 +123,10 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
       D_(enc_.dims()),
       // GSA's masses and GA's tournaments rank every particle, and the history averages
       // them, so those need every fitness exactly.
-      lazy_(family_ == Family::Pso && !config.record_history) {
+      lazy_(family_ == Family::Pso && !config.record_history),
+      // GSA and GA step on one thread; so does a swarm of one particle.
+      swarm_threads_(family_ == Family::Pso && M_ >= 2 ? config.swarm_threads : 1) {
+    if (swarm_threads_ == 0 && std::thread::hardware_concurrency() < 2) swarm_threads_ = 1;
     if (weighting_ == Weighting::Fuzzy) cfg_.fuzzy.validate();  // once, for every iteration's W_field
     rng_.state = seed;
     result_.seed = seed;
@@ -157,7 +161,24 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     result_.snapshots.reserve(cfg_.snapshot_iterations.size());
 }
 
+namespace {
+
+std::atomic<int> g_running_plans{0};
+
+// Counts a plan as running while it lives.
+struct RunningPlan {
+    RunningPlan() { g_running_plans.fetch_add(1, std::memory_order_relaxed); }
+    ~RunningPlan() { g_running_plans.fetch_sub(1, std::memory_order_relaxed); }
+    RunningPlan(const RunningPlan&) = delete;
+    RunningPlan& operator=(const RunningPlan&) = delete;
+};
+
+}  // namespace
+
+int running_plans() { return g_running_plans.load(std::memory_order_relaxed); }
+
 PlanResult Swarm::run() {
+    const RunningPlan running;
     start_time_ = Clock::now();
     if (cfg_.corridor_seed) search_corridor();
     // A corridor path too long for N vertices is collision free, but no particle can hold

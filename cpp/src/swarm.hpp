@@ -16,9 +16,12 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
+#include <memory>
 #include <optional>
 #include <tuple>
 #include <utility>
@@ -31,6 +34,7 @@
 #include "hpso/interrupt.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/random.hpp"
+#include "round_helper.hpp"
 
 namespace hpso::detail {
 
@@ -260,6 +264,27 @@ class Swarm {
     void move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
                   Lane& lane, Score& score);
 
+    // The PSO step on two threads (pso.cpp). Particle i's score goes to slots_[i], a cache
+    // line of its own: the thread that moves it in round r first claims it (claimed goes
+    // from r - 1 to r; every round claims every particle) and marks it done (done = r) once
+    // scored. The calling thread claims from the first particle up, the helper from the last
+    // down, each stopping at its first particle already claimed.
+    struct alignas(64) Slot {
+        std::atomic<std::uint64_t> claimed{0}, done{0};
+        Score score;
+        std::exception_ptr error;  // what moving or scoring the particle threw
+    };
+    // What a round's moves read besides the particles, set before it begins.
+    struct Round {
+        double w_field = 0.0;
+        const VectorField* net = nullptr;
+        std::uint64_t rng_state = 0;
+    };
+    [[nodiscard]] bool use_helper();
+    void step_pso_shared(double w_field, const VectorField* net);
+    [[nodiscard]] bool claim(int i, std::uint64_t round);
+    void move_claimed(int i, std::uint64_t round, Lane& lane);
+    void help(std::uint64_t round);  // the helper's share of a round
     void step_gsa(double w_field, int t);
     void step_ga();
     int tournament();
@@ -306,6 +331,18 @@ class Swarm {
     Clock::time_point start_time_;
     PlanProgress progress_;
     PlanResult result_;
+    int swarm_threads_ = 1;  // PlannerConfig::swarm_threads for this plan: 0, 1 or 2
+    std::unique_ptr<Slot[]> slots_;
+    Round round_;
+    std::uint64_t rounds_ = 0;
+    bool helper_tried_ = false;
+    std::unique_ptr<RoundHelper> helper_;  // last: stopped before anything it uses goes
 };
+
+//! Plans running in this process now (Swarm::run counts them): automatic swarm threads use a
+//! helper only while a plan runs alone.
+[[nodiscard]] int running_plans();
+//! Particles moved by helper threads in this process so far (for tests: that one took part).
+[[nodiscard]] std::int64_t helper_moves();
 
 }  // namespace hpso::detail

@@ -1554,7 +1554,7 @@ class PlannerConfig:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, free_space_restarts: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, check_reachability: bool = True, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = False, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+    def __init__(self, *, particles: typing.SupportsInt | typing.SupportsIndex = 10, vertices: typing.SupportsInt | typing.SupportsIndex = 8, iterations: typing.SupportsInt | typing.SupportsIndex = 300, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 40.0, fixed_w_field: typing.SupportsFloat | typing.SupportsIndex = 0.5, fuzzy: FuzzyConfig = ..., pso: PsoParams = ..., gsa: GsaParams = ..., ga: GaParams = ..., max_restarts: typing.SupportsInt | typing.SupportsIndex = 3, start_off_obstacles: bool = True, ordered_restarts: bool = True, reflect_at_box: bool = True, free_space_restarts: bool = True, stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, refine: bool = False, refinement: RefineConfig = ..., refine_candidates: typing.SupportsInt | typing.SupportsIndex = 1, corridor_seed: bool = False, corridor: CorridorConfig = ..., corridor_spread: typing.SupportsFloat | typing.SupportsIndex = 0.0, check_reachability: bool = True, time_budget_ms: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 0, swarm_threads: typing.SupportsInt | typing.SupportsIndex = 0, record_history: bool = False, snapshot_iterations: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1761,6 +1761,15 @@ class PlannerConfig:
         """
     @start_off_obstacles.setter
     def start_off_obstacles(self, arg0: bool) -> None:
+        ...
+    @property
+    def swarm_threads(self) -> int:
+        """
+        not in paper: threads moving one PSO-family swarm's particles: 1, 2,
+        or 0 (automatic: 2 on two or more cores while no other plan runs)
+        """
+    @swarm_threads.setter
+    def swarm_threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_budget_ms(self) -> float:

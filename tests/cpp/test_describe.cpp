@@ -39,7 +39,7 @@ TEST_CASE("to_string lists every member of a config, nested configs and enums in
     CHECK(text.find("corridor=CorridorConfig(cell=0, ") != std::string::npos);
     CHECK(text.find("snapshot_iterations=[0, 3])") != std::string::npos);
     // One entry per member of the struct (tests/test_configs.py compares the names).
-    CHECK(std::tuple_size_v<decltype(Describe<PlannerConfig>::members())> == 26);
+    CHECK(std::tuple_size_v<decltype(Describe<PlannerConfig>::members())> == 27);
 }
 
 TEST_CASE("members_equal compares every member, nested ones too") {

@@ -6,6 +6,7 @@
 #include <new>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "helpers.hpp"
@@ -349,12 +350,22 @@ TEST_CASE("first-free and best bookkeeping point at rows of the history") {
 // path than any before appears).
 namespace {
 std::atomic<long> g_allocations{0};
+// While set, every allocation on a thread other than g_main_thread fails.
+std::atomic<bool> g_fail_off_main{false};
+std::thread::id g_main_thread;
 }  // namespace
 
 // Every unaligned form is replaced, so that no block is allocated by one allocator and
 // freed by another (sanitizers check that).
+namespace {
+[[gnu::noinline]] void fail_off_main() {
+    if (std::this_thread::get_id() != g_main_thread) throw std::bad_alloc();
+}
+}  // namespace
+
 void* operator new(std::size_t size) {
     ++g_allocations;
+    if (g_fail_off_main.load(std::memory_order_relaxed)) fail_off_main();
     if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
     throw std::bad_alloc();
 }
@@ -377,22 +388,42 @@ TEST_CASE("the iteration loop allocates nothing: allocations do not grow with it
     const PlanningContext ctx = easy_context();
     for (const Method m : all_methods()) {
         CAPTURE(std::string(method_name(m)));
-        auto allocations = [&](int iterations, bool history) {
+        auto allocations = [&](int iterations, bool history, int swarm_threads) {
             PlannerConfig cfg;
             cfg.iterations = iterations;
             cfg.max_restarts = 0;
             cfg.record_history = history;
+            cfg.swarm_threads = swarm_threads;
             const long before = g_allocations.load();
             const PlanResult r = plan(ctx, cfg, m, 17);
             return g_allocations.load() - before;
         };
         for (const bool history : {false, true}) {
-            const long short_run = allocations(100, history);
-            const long long_run = allocations(1000, history);
-            // 9000 more evaluations; only occasional growth of scratch vectors is allowed.
-            CHECK(long_run - short_run <= 16);
+            for (const int swarm_threads : {1, 2}) {
+                CAPTURE(swarm_threads);
+                const long short_run = allocations(100, history, swarm_threads);
+                const long long_run = allocations(1000, history, swarm_threads);
+                // 9000 more evaluations; only occasional growth of scratch vectors is
+                // allowed: of one fitness workspace per swarm thread.
+                CHECK(long_run - short_run <= 16 * swarm_threads);
+            }
         }
     }
+}
+
+TEST_CASE("an allocation failing on the swarm's helper thread is thrown to the caller") {
+    const PlanningContext ctx = easy_context();
+    PlannerConfig cfg;
+    cfg.iterations = 20000;  // long enough for the helper to take particles
+    cfg.max_restarts = 0;
+    cfg.swarm_threads = 2;
+    const PlanResult fine = plan(ctx, cfg, Method::HPso, 3);
+    g_main_thread = std::this_thread::get_id();
+    g_fail_off_main = true;
+    // The helper's workspace grows on its first score: that allocation fails.
+    CHECK_THROWS_AS((void)plan(ctx, cfg, Method::HPso, 3), std::bad_alloc);
+    g_fail_off_main = false;
+    CHECK(plan(ctx, cfg, Method::HPso, 3).path == fine.path);
 }
 
 TEST_CASE("plan on a bare problem equals plan on its context") {

@@ -143,6 +143,14 @@ struct PlannerConfig {
     //! Stop after the iteration that exceeds it; 0: none. The first swarm is always scored.
     double time_budget_ms = 0.0;
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
+    //! not in paper: the threads that move and score one swarm's particles, for the PSO
+    //! family (GSA and GA step on one): 1, the calling thread alone; 2, the calling thread
+    //! and a helper thread started once per plan, which claim particles as they go (the
+    //! calling thread never waits for a helper that has not begun); 0, automatic: 2 on a
+    //! machine of two or more cores while no other plan runs in the process, else 1.
+    //! plan_batch with more than one thread keeps each swarm on its thread. Every count
+    //! gives the same plan.
+    int swarm_threads = 0;
     //! Keep per-iteration statistics (PlanResult::history). Off by default: their mean
     //! fitness needs every path scored exactly, while without them the PSO family scores
     //! exactly only the paths that beat their particle's best (the same plan for about 40 %

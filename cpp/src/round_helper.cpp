@@ -1,0 +1,86 @@
+// The helper thread of round_helper.hpp.
+#include "round_helper.hpp"
+
+#include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace hpso::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+inline void cpu_relax() {
+#if defined(__SSE2__)
+    _mm_pause();
+#endif
+}
+
+}  // namespace
+
+RoundHelper::RoundHelper(std::function<void(std::uint64_t round)> work)
+    : work_(std::move(work)), thread_([this] { loop(); }) {}
+
+RoundHelper::~RoundHelper() {
+    {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        stop_.store(true, std::memory_order_seq_cst);
+    }
+    wake_.notify_one();
+    thread_.join();
+}
+
+void RoundHelper::begin(std::uint64_t round) {
+    round_.store(round, std::memory_order_seq_cst);
+    // The helper raises sleeping_ and then reads round_ (both sequentially consistent), so
+    // either it sees this round or this sees it asleep and wakes it.
+    if (sleeping_.load(std::memory_order_seq_cst)) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        wake_.notify_one();
+    }
+}
+
+void RoundHelper::loop() {
+    std::uint64_t seen = 0;
+    for (;;) {
+        std::uint64_t round = round_.load(std::memory_order_acquire);
+        if (round == seen) {
+            const Clock::time_point until = Clock::now() + kSpin;
+            for (int look = 1; round == seen && !stop_.load(std::memory_order_relaxed); ++look) {
+                cpu_relax();
+                round = round_.load(std::memory_order_acquire);
+                if (look % 64 == 0 && Clock::now() >= until) break;
+            }
+        }
+        if (round == seen) {
+            std::unique_lock<std::mutex> lock(mutex_);
+            sleeping_.store(true, std::memory_order_seq_cst);
+            while ((round = round_.load(std::memory_order_seq_cst)) == seen &&
+                   !stop_.load(std::memory_order_seq_cst)) {
+                wake_.wait(lock);
+            }
+            sleeping_.store(false, std::memory_order_relaxed);
+        }
+        if (stop_.load(std::memory_order_acquire)) return;
+        seen = round;
+        work_(round);
+    }
+}
+
+void wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value) {
+    constexpr std::chrono::microseconds kSpinFirst{20};
+    if (flag.load(std::memory_order_acquire) == value) return;
+    const Clock::time_point until = Clock::now() + kSpinFirst;
+    for (int look = 1; flag.load(std::memory_order_acquire) != value; ++look) {
+        if (look < 64 || Clock::now() < until) {
+            cpu_relax();
+        } else {
+            std::this_thread::yield();
+        }
+    }
+}
+
+}  // namespace hpso::detail

@@ -1,0 +1,177 @@
+// One swarm's particles moved and scored on two threads (PlannerConfig::swarm_threads):
+// the same plans as on one, whatever the helper thread managed to take.
+#include <doctest/doctest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "helpers.hpp"
+#include "hpso/interrupt.hpp"
+#include "hpso/planner.hpp"
+#include "swarm.hpp"
+
+using namespace hpso;
+using hpso::test::map_with;
+
+namespace {
+
+// Start at the bottom centre, finish along the top, two blocks in the way.
+PlanningContext two_block_context() {
+    const ObstacleMap map = map_with(200, 160, {{20, 80, 70, 100}, {90, 120, 150, 130}});
+    return PlanningContext(
+        Problem{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0});
+}
+
+// A wall with a gap narrower than the robot: every attempt fails, so every restart runs.
+PlanningContext closed_context() {
+    const ObstacleMap map = map_with(200, 160, {{0, 95, 76, 105}, {84, 95, 160, 105}});
+    return PlanningContext(
+        Problem{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0});
+}
+
+// Everything of a plan but its wall times.
+void check_same(const PlanResult& a, const PlanResult& b) {
+    CHECK(a.status == b.status);
+    CHECK(a.path == b.path);
+    CHECK(a.best.fitness == b.best.fitness);
+    CHECK(a.best.touch == b.best.touch);
+    CHECK(a.best.length == b.best.length);
+    CHECK(a.best.collision_free == b.best.collision_free);
+    CHECK(a.evaluations == b.evaluations);
+    CHECK(a.iterations == b.iterations);
+    CHECK(a.restarts == b.restarts);
+    CHECK(a.best_restart == b.best_restart);
+    CHECK(a.best_iteration == b.best_iteration);
+    CHECK(a.first_free_restart == b.first_free_restart);
+    CHECK(a.first_free_iteration == b.first_free_iteration);
+    REQUIRE(a.history.size() == b.history.size());
+    for (std::size_t k = 0; k < a.history.size(); ++k) {
+        CHECK(a.history[k].best_fitness == b.history[k].best_fitness);
+        CHECK(a.history[k].mean_fitness == b.history[k].mean_fitness);
+        CHECK(a.history[k].sigma == b.history[k].sigma);
+        CHECK(a.history[k].w_field == b.history[k].w_field);
+    }
+    REQUIRE(a.snapshots.size() == b.snapshots.size());
+    for (std::size_t k = 0; k < a.snapshots.size(); ++k) {
+        CHECK(a.snapshots[k].paths == b.snapshots[k].paths);
+    }
+}
+
+PlannerConfig with_threads(PlannerConfig config, int swarm_threads) {
+    config.swarm_threads = swarm_threads;
+    return config;
+}
+
+const Method kPsoFamily[] = {Method::PsoNative, Method::PsoPfn, Method::HPso};
+
+}  // namespace
+
+TEST_CASE("one swarm on two threads plans as on one: methods, seeds, history, snapshots") {
+    const PlanningContext context = two_block_context();
+    PlannerConfig config;
+    config.iterations = 60;
+    PlannerConfig recorded = config;
+    recorded.record_history = true;
+    recorded.snapshot_iterations = {0, 30, 60};
+    PlannerConfig large = config;  // many particles: the helper surely takes some
+    large.particles = 48;
+    const std::int64_t moves_before = detail::helper_moves();
+    for (const Method method : kPsoFamily) {
+        CAPTURE(std::string(method_name(method)));
+        for (const PlannerConfig* c : {&config, &recorded, &large}) {
+            for (std::uint64_t seed = 0; seed < 12; ++seed) {
+                CAPTURE(seed);
+                const PlanResult one = plan(context, with_threads(*c, 1), method, seed);
+                check_same(one, plan(context, with_threads(*c, 2), method, seed));
+                check_same(one, plan(context, with_threads(*c, 0), method, seed));
+            }
+        }
+    }
+    // The helper moved particles in these plans, so their equality tested something.
+    CHECK(detail::helper_moves() > moves_before);
+}
+
+TEST_CASE("two swarm threads: restarts, evaluation budgets, stalls, the other families") {
+    const PlanningContext closed = closed_context();
+    const PlanningContext open = two_block_context();
+    PlannerConfig config;
+    config.iterations = 40;
+    config.check_reachability = false;  // the closed map's swarms run every restart
+    PlannerConfig budget = config;
+    budget.max_evaluations = 777;  // stops inside the second attempt
+    PlannerConfig stall = config;
+    stall.stall_iterations = 5;
+    stall.refine = true;
+    for (const Method method : all_methods()) {
+        CAPTURE(std::string(method_name(method)));
+        for (std::uint64_t seed = 0; seed < 4; ++seed) {
+            CAPTURE(seed);
+            const PlanResult restarted = plan(closed, with_threads(config, 1), method, seed);
+            CHECK(restarted.restarts == config.max_restarts);
+            check_same(restarted, plan(closed, with_threads(config, 2), method, seed));
+            const PlanResult stopped = plan(closed, with_threads(budget, 1), method, seed);
+            CHECK(stopped.status == PlanStatus::Budget);
+            check_same(stopped, plan(closed, with_threads(budget, 2), method, seed));
+            check_same(plan(open, with_threads(stall, 1), method, seed),
+                       plan(open, with_threads(stall, 2), method, seed));
+        }
+    }
+}
+
+TEST_CASE("two swarm threads: time budgets and interrupts work as on one") {
+    const PlanningContext context = closed_context();
+    PlannerConfig config;
+    config.iterations = 100000;
+    config.check_reachability = false;
+    config.swarm_threads = 2;
+    PlannerConfig timed = config;
+    timed.time_budget_ms = 20.0;
+    const PlanResult r = plan(context, timed, Method::HPso, 3);
+    CHECK(r.status == PlanStatus::Budget);
+    CHECK(r.iterations > 0);
+    CHECK(r.iterations < config.iterations);
+    // A poll that stops the plan after a few calls.
+    int polls = 0;
+    {
+        const InterruptScope scope([&](const PlanProgress*) { return ++polls == 4; }, 0.0);
+        CHECK_THROWS_AS((void)plan(context, config, Method::HPso, 3), Interrupted);
+    }
+    CHECK(polls == 4);
+    // A poll that never stops changes nothing.
+    PlannerConfig shorter = config;
+    shorter.iterations = 80;
+    const PlanResult plain = plan(context, with_threads(shorter, 1), Method::HPso, 5);
+    const InterruptScope scope([](const PlanProgress*) { return false; }, 0.0);
+    check_same(plain, plan(context, shorter, Method::HPso, 5));
+}
+
+TEST_CASE("plan_batch with swarm threads equals single plans on any thread count") {
+    const PlanningContext context = two_block_context();
+    PlannerConfig config;
+    config.iterations = 50;
+    config.swarm_threads = 2;
+    std::vector<PlanJob> jobs;
+    for (std::uint64_t seed = 0; seed < 6; ++seed) jobs.push_back({&context, seed});
+    for (const int threads : {1, 2, 3}) {
+        CAPTURE(threads);
+        const std::vector<PlanResult> batch = plan_batch(jobs, config, Method::HPso, threads);
+        REQUIRE(batch.size() == jobs.size());
+        for (std::size_t k = 0; k < jobs.size(); ++k) {
+            check_same(batch[k], plan(context, with_threads(config, 1), Method::HPso, jobs[k].seed));
+        }
+    }
+}
+
+TEST_CASE("swarm_threads must be 0, 1 or 2") {
+    for (const int bad : {-1, 3, 64}) {
+        PlannerConfig config;
+        config.swarm_threads = bad;
+        CHECK_THROWS_WITH_AS(config.validate(), doctest::Contains("swarm_threads"), InvalidArgument);
+    }
+    for (const int good : {0, 1, 2}) {
+        PlannerConfig config;
+        config.swarm_threads = good;
+        CHECK_NOTHROW(config.validate());
+    }
+}
