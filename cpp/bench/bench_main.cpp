@@ -11,7 +11,7 @@
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
 //                      [--vertices N] [--iterations E] [--restarts K] [--threads T] [--swarm-threads 0|1|2]
-//                      [--history] [--edge-strip S] [--random-restarts] [--time-budget-ms T] [--start X,Y]
+//                      [--compare-swarm-threads] [--history] [--edge-strip S] [--random-restarts] [--time-budget-ms T] [--start X,Y]
 //                      [--finish X0,Y0,X1,Y1] [--width W]
 //                      [--seed S] [--json]
 //
@@ -105,6 +105,9 @@ struct Options {
     int runs = 100;
     int particles = 10, iterations = 300, restarts = 3, threads = 1;
     int swarm_threads = hpso::PlannerConfig{}.swarm_threads;  // plan: PlannerConfig::swarm_threads
+    // plan --compare-swarm-threads: every seed planned with swarm_threads 1 and 2 in turn
+    // (the order alternating), so that both see the same load on a shared machine
+    bool compare_swarm_threads = false;
     double start[2] = {-1, -1};      // default: bottom centre
     double finish[4] = {-1, -1, -1, -1};  // default: the top edge
 };
@@ -121,7 +124,7 @@ void print_usage(std::ostream& out) {
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
               << "       [--iterations E] [--restarts K] [--threads T] [--swarm-threads 0|1|2]\n"
-              << "       [--history]\n"
+              << "       [--compare-swarm-threads] [--history]\n"
               << "       [--edge-strip S] [--random-restarts]\n"
               << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
               << "       [--spread PX] [--no-reachability]\n"
@@ -238,6 +241,8 @@ Options parse(int argc, char** argv) {
                 o.threads = std::stoi(value());
             } else if (arg == "--swarm-threads") {
                 o.swarm_threads = std::stoi(value());
+            } else if (arg == "--compare-swarm-threads") {
+                o.compare_swarm_threads = true;
             } else if (arg == "--start") {
                 const std::string v = value();
                 if (std::sscanf(v.c_str(), "%lf,%lf", &o.start[0], &o.start[1]) != 2) {
@@ -726,6 +731,35 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
 
 // `field_name`: the field's name when the map comes from --field, else empty.
 // One map to plan on, with the label reports give it.
+// plan --compare-swarm-threads: each job with one and with two swarm threads, in turn.
+int compare_swarm_threads(hpso::PlannerConfig config, hpso::Method method,
+                          const std::vector<hpso::PlanJob>& jobs) {
+    std::vector<double> ms[2], ratio;
+    bool same = true;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+        hpso::PlanResult r[2];
+        for (int turn = 0; turn < 2; ++turn) {
+            const int which = (static_cast<int>(k) + turn) % 2;  // 0: one thread, 1: two
+            config.swarm_threads = which + 1;
+            r[which] = hpso::plan(*jobs[k].context, config, method, jobs[k].seed);
+            ms[which].push_back(r[which].wall_ms);
+        }
+        same = same && r[0].path == r[1].path && r[0].evaluations == r[1].evaluations;
+        ratio.push_back(r[1].wall_ms / r[0].wall_ms);
+    }
+    const Stats one = stats(ms[0]), two = stats(ms[1]), rs = stats(ratio);
+    std::printf("plan %s, %zu seeds, each with 1 and 2 swarm threads in turn\n",
+                hpso::method_name(method), jobs.size());
+    std::printf("  1 swarm thread,  ms per plan: median %.3f, p90 %.3f, max %.3f\n", one.median,
+                one.p90, one.max);
+    std::printf("  2 swarm threads, ms per plan: median %.3f, p90 %.3f, max %.3f\n", two.median,
+                two.p90, two.max);
+    std::printf("  two / one per seed: median %.3f, p90 %.3f; plans %s\n", rs.median, rs.p90,
+                same ? "identical" : "DIFFER");
+    std::printf("  machine: %s\n", machine().c_str());
+    return same ? 0 : 1;
+}
+
 struct PlanMap {
     hpso::ObstacleMap map;
     std::string label;
@@ -781,6 +815,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     for (const auto& context : contexts) {
         for (int k = 0; k < o.runs; ++k) jobs.push_back({&context, o.seed + static_cast<std::uint64_t>(k)});
     }
+    if (o.compare_swarm_threads) return compare_swarm_threads(config, method, jobs);
     std::vector<hpso::PlanResult> results;
     const auto t0 = Clock::now();
     if (o.threads > 1) {  // throughput of the C++ thread pool

@@ -92,10 +92,11 @@ void Swarm::step_pso_shared(double w_field, const VectorField* net) {
     const std::uint64_t round = ++rounds_;
     round_ = Round{w_field, net, rng_.state};
     helper_->begin(round);
-    for (int i = 0; i < M_ && claim(i, round); ++i) move_claimed(i, round, lanes_[0]);
+    (void)share(round, 0, M_ / 2, M_ / 2, M_, lanes_[0]);
     rng_.state = round_.rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
                                         static_cast<std::uint64_t>(D_);
-    // The helper has claimed the rest: each is taken once it is done, in particle order.
+    // The helper has claimed the rest: each is taken once it is done, in particle order
+    // (the helper's half in the order it moves them, so the takes overlap its moves).
     int raised = -1;
     for (int i = 0; i < M_; ++i) {
         Slot& slot = slots_[static_cast<std::size_t>(i)];
@@ -128,9 +129,23 @@ std::atomic<std::int64_t> g_helper_moves{0};
 
 std::int64_t helper_moves() { return g_helper_moves.load(std::memory_order_relaxed); }
 
-void Swarm::help(std::uint64_t round) {
+// A thread's share of a round: its own half [begin, end) upwards, then the other half's
+// particles [other_begin, other_end) downwards from its end, each run while the claims
+// succeed. The other thread does the same with the halves swapped, so the first particle a
+// thread fails to claim in a run shows that the rest of that run is claimed too. Returns
+// how many particles it moved.
+int Swarm::share(std::uint64_t round, int begin, int end, int other_begin, int other_end,
+                 Lane& lane) {
     int moved = 0;
-    for (int i = M_ - 1; i >= 0 && claim(i, round); --i, ++moved) move_claimed(i, round, lanes_[1]);
+    for (int i = begin; i < end && claim(i, round); ++i, ++moved) move_claimed(i, round, lane);
+    for (int i = other_end - 1; i >= other_begin && claim(i, round); --i, ++moved) {
+        move_claimed(i, round, lane);
+    }
+    return moved;
+}
+
+void Swarm::help(std::uint64_t round) {
+    const int moved = share(round, M_ / 2, M_, 0, M_ / 2, lanes_[1]);
     if (moved > 0) g_helper_moves.fetch_add(moved, std::memory_order_relaxed);
 }
 

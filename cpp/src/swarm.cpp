@@ -328,22 +328,24 @@ void Swarm::score(int i, FitnessWorkspace& workspace, Score& out) {
         out.result = ctx_.evaluator().evaluate(view, workspace);
         out.better = true;
     }
+    if (!out.better) return;
+    const FitnessResult& f = out.result;
+    fit(i) = f;
+    if (f.fitness > local_best_fit_[static_cast<std::size_t>(i)]) {
+        local_best_fit_[static_cast<std::size_t>(i)] = f.fitness;
+        if (lazy_) local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(f.fitness, N_);
+        std::copy(x(i), x(i) + D_, local_best(i));
+    }
 }
 
 bool Swarm::take(int i, const Score& s) {
     if ((++result_.evaluations & 4095) == 0) interruption_point();  // for very large swarms
     if (!s.better) return false;
-    fit(i) = s.result;
-    const FitnessResult& f = fit(i);
+    const FitnessResult& f = s.result;
     if (f.collision_free && result_.first_free_iteration < 0) {
         result_.first_free_restart = attempt_;
         result_.first_free_iteration = iteration_;
         result_.first_free_ms = elapsed_ms(start_time_);
-    }
-    if (f.fitness > local_best_fit_[static_cast<std::size_t>(i)]) {
-        local_best_fit_[static_cast<std::size_t>(i)] = f.fitness;
-        if (lazy_) local_best_bound_[static_cast<std::size_t>(i)] = ctx_.evaluator().threshold(f.fitness, N_);
-        std::copy(x(i), x(i) + D_, local_best(i));
     }
     bool raised = false;
     if (f.fitness > swarm_best_fit_) {

@@ -237,11 +237,11 @@ class Swarm {
     void refine_best();
     void refine_candidate(const PathPoints& candidate);
     [[nodiscard]] bool budget_left(std::int64_t count) const;
-    // evaluate(i) = score(i) then take(i): score decodes particle i's path and scores it
-    // against the particle's own bound, touching nothing but the particle's path, `score`
-    // and the workspace (so particles can be scored on any thread in any order); take
-    // counts the evaluation and updates the particle's, the swarm's and the plan's bests,
-    // in particle order. take leaves the swarm's best coordinates to its caller: it returns
+    // evaluate(i) = score(i) then take(i). score decodes particle i's path, scores it
+    // against the particle's own bound and updates the particle's own best, touching
+    // nothing of the other particles (so particles can be scored on any thread in any
+    // order); take counts the evaluation and updates the swarm's and the plan's bests, in
+    // particle order. take leaves the swarm's best coordinates to its caller: it returns
     // whether particle i raised the swarm's best, whose coordinates are then x(i).
     void evaluate(int i);
     void score(int i, FitnessWorkspace& workspace, Score& score);
@@ -267,8 +267,8 @@ class Swarm {
     // The PSO step on two threads (pso.cpp). Particle i's score goes to slots_[i], a cache
     // line of its own: the thread that moves it in round r first claims it (claimed goes
     // from r - 1 to r; every round claims every particle) and marks it done (done = r) once
-    // scored. The calling thread claims from the first particle up, the helper from the last
-    // down, each stopping at its first particle already claimed.
+    // scored. The calling thread's half is the first M / 2 particles, the helper's the rest;
+    // each thread moves its own half and then what is left of the other's (share).
     struct alignas(64) Slot {
         std::atomic<std::uint64_t> claimed{0}, done{0};
         Score score;
@@ -284,6 +284,8 @@ class Swarm {
     void step_pso_shared(double w_field, const VectorField* net);
     [[nodiscard]] bool claim(int i, std::uint64_t round);
     void move_claimed(int i, std::uint64_t round, Lane& lane);
+    int share(std::uint64_t round, int begin, int end, int other_begin, int other_end,
+              Lane& lane);
     void help(std::uint64_t round);  // the helper's share of a round
     void step_gsa(double w_field, int t);
     void step_ga();
