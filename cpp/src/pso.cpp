@@ -73,11 +73,16 @@ void Swarm::step_pso(double w_field) {
 }
 
 // Whether this step runs on two threads, starting the helper the first time (no thread:
-// one). Automatic: while no other plan runs in the process.
+// one). Automatic: while no other plan runs in the process, and only in plans that start
+// while a core is idle.
 bool Swarm::use_helper() {
     if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
     if (!helper_tried_) {
         helper_tried_ = true;
+        if (swarm_threads_ == 0 && !idle_core()) {
+            swarm_threads_ = 1;
+            return false;
+        }
         slots_ = std::make_unique<Slot[]>(static_cast<std::size_t>(M_));
         try {
             helper_ = std::make_unique<RoundHelper>([this](std::uint64_t round) { help(round); });

@@ -1,6 +1,7 @@
 // The helper thread of round_helper.hpp.
 #include "round_helper.hpp"
 
+#include <cstdio>
 #include <utility>
 
 #if defined(__SSE2__)
@@ -68,6 +69,33 @@ void RoundHelper::loop() {
         seen = round;
         work_(round);
     }
+}
+
+bool idle_core() {
+    static const unsigned cores = std::thread::hardware_concurrency();
+    if (cores < 2) return false;
+#if defined(__linux__)
+    // The fourth field of /proc/loadavg: runnable tasks (this thread among them) / all tasks.
+    static std::atomic<std::int64_t> checked_at{-1};
+    static std::atomic<int> runnable{0};
+    const std::int64_t now = Clock::now().time_since_epoch().count();
+    const std::int64_t last = checked_at.load(std::memory_order_relaxed);
+    constexpr auto kInterval = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::milliseconds(10));
+    if (last < 0 || now - last >= kInterval.count()) {
+        int running = 0;
+        if (std::FILE* file = std::fopen("/proc/loadavg", "r")) {
+            if (std::fscanf(file, "%*f %*f %*f %d", &running) != 1) running = 0;
+            std::fclose(file);
+        }
+        runnable.store(running, std::memory_order_relaxed);
+        checked_at.store(now, std::memory_order_relaxed);
+    }
+    const int running = runnable.load(std::memory_order_relaxed);
+    return running <= 0 || static_cast<unsigned>(running) < cores;
+#else
+    return true;
+#endif
 }
 
 void wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value) {

@@ -47,6 +47,10 @@ class RoundHelper {
     std::thread thread_;  // last: started once everything above exists
 };
 
+//! Whether a core looks idle now: fewer tasks runnable than there are cores (Linux's
+//! /proc/loadavg, read at most every 10 ms); elsewhere whether there are two cores or more.
+[[nodiscard]] bool idle_core();
+
 //! Waits for `flag` to hold `value`: spinning for a few microseconds, then yielding the core
 //! between looks (the thread it waits for may be waiting for this core).
 void wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value);

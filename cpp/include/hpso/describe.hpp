@@ -304,7 +304,7 @@ struct Describe<PlannerConfig> {
             HPSO_MEMBER(C, max_evaluations, "0: no budget"),
             HPSO_MEMBER(C, swarm_threads,
                         "not in paper: threads moving one PSO-family swarm's particles: 1, 2,\n"
-                        "or 0 (automatic: 2 on two or more cores while no other plan runs)"),
+                        "or 0 (automatic: 2 while a core is idle and no other plan runs)"),
             HPSO_MEMBER(C, record_history,
                         "keep per-iteration statistics (off: the PSO family scores exactly "
                         "only the paths that beat their particle's best; the same plan, faster)"),
