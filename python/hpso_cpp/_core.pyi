@@ -1766,7 +1766,7 @@ class PlannerConfig:
     def swarm_threads(self) -> int:
         """
         not in paper: threads moving one PSO-family swarm's particles: 1, 2,
-        or 0 (automatic: 2 on two or more cores while no other plan runs)
+        or 0 (automatic: 2 while a core is idle and no other plan runs)
         """
     @swarm_threads.setter
     def swarm_threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:

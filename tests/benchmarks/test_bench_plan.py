@@ -51,7 +51,8 @@ def test_planning_context(benchmark: Any, problem: h.Problem) -> None:
 #: H-PSO around the corridor (stall 5, the headline planner); and the paper's H-PSO (its
 #: defaults and budget). The rows without a suffix run PlannerConfig's defaults (no history;
 #: these count for the one-shot targets); the swarms also with the per-iteration history,
-#: which scores every path exactly (the plans are the same).
+#: which scores every path exactly (the plans are the same), or on a set number of swarm
+#: threads.
 ONE_SHOT = {
     "no-swarm": h.PlannerConfig(
         corridor_seed=True, refine=True, particles=1, iterations=0, max_restarts=0
@@ -68,6 +69,9 @@ ONE_SHOT = {
     ),
     "paper": h.PlannerConfig(),
     "paper-history": h.PlannerConfig(record_history=True),
+    # The paper's H-PSO with its swarm on one thread and on two (the default decides itself).
+    "paper-swarm-1": h.PlannerConfig(swarm_threads=1),
+    "paper-swarm-2": h.PlannerConfig(swarm_threads=2),
 }
 
 
