@@ -63,8 +63,13 @@ void Swarm::step_pso(double w_field) {
     const std::uint64_t rng_state = rng_.state;
     int raised = -1;  // the last particle that raised the swarm's best
     Score s;
+    // The field's vectors at the next particle's vertices are located (and asked of the
+    // cache) while the current one moves.
+    Lane& lane = lanes_[0];
+    if (net) locate_field(0, *net, field_offsets(lane, 0));
     for (int i = 0; i < M_; ++i) {
-        move_pso(i, w_field, net, rng_state, lanes_[0], s);
+        if (net && i + 1 < M_) locate_field(i + 1, *net, field_offsets(lane, i + 1));
+        move_pso(i, w_field, net, rng_state, lane, s, /*located=*/true);
         if (take(i, s)) raised = i;
     }
     rng_.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
@@ -155,10 +160,10 @@ void Swarm::help(std::uint64_t round) {
 }
 
 void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
-                     Lane& lane, Score& out) {
-    // The field's vectors at the particle's vertices are located (and asked of the cache)
-    // before the draws, which do not need them.
-    if (net) locate_field(i, *net, lane.field_offsets.data());
+                     Lane& lane, Score& out, bool located) {
+    // Else the field's vectors at the particle's vertices are located (and asked of the
+    // cache) before the draws, which do not need them.
+    if (net && !located) locate_field(i, *net, field_offsets(lane, i));
     // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7); the
     // draws first, so that the arithmetic below runs on whole vectors.
     SplitMix64 rng;

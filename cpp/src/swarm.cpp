@@ -146,7 +146,7 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
         lane.draws.assign(static_cast<std::size_t>(D_), 0);
         lane.alpha_method.assign(static_cast<std::size_t>(D_), 0.0);
         lane.field.assign(static_cast<std::size_t>(D_), 0.0);
-        lane.field_offsets.assign(static_cast<std::size_t>(N_ - 1), 0);
+        lane.field_offsets.assign(2 * static_cast<std::size_t>(N_ - 1), 0);
     }
     order_.resize(static_cast<std::size_t>(M_));
     turning_points_.resize(static_cast<std::size_t>(N_ - 2));
@@ -597,9 +597,9 @@ void Swarm::apply(int i, const double* alpha_method, double w_field, Lane& lane,
     if (w_field > 0.0) {
         if (net == nullptr) {
             net = &ctx_.field().net;
-            locate_field(i, *net, lane.field_offsets.data());
+            locate_field(i, *net, field_offsets(lane, i));
         }
-        field_term(i, *net, lane.field_offsets.data(), lane.field.data());
+        field_term(i, *net, field_offsets(lane, i), lane.field.data());
         field = lane.field.data();
     }
     int k = 0;

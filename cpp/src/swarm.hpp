@@ -217,7 +217,9 @@ class Swarm {
         FitnessWorkspace workspace;
         std::vector<std::uint64_t> draws;        // D random draws, PSO's step
         std::vector<double> alpha_method, field;  // D coordinates each: the method's move, alpha_pot
-        std::vector<std::size_t> field_offsets;   // N - 1: where the field's vectors lie
+        // Where the field's vectors at a particle's vertices but the last lie, for two
+        // particles (i % 2): one thread alone locates the next particle's while one moves.
+        std::vector<std::size_t> field_offsets;
     };
     // A particle's score, before the bests see it: `better` says whether it beats the
     // particle's own bound (always true when scoring exactly), `result` its fitness then.
@@ -253,16 +255,21 @@ class Swarm {
     const PlanProgress* progress(int t);
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
     void field_term(int i, const VectorField& net, const std::size_t* offsets, double* alpha);
+    [[nodiscard]] std::size_t* field_offsets(Lane& lane, int i) const {
+        return lane.field_offsets.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
+    }
     // Moves particle i by its method's step alpha_method (eqs. 10, 14) with the lane's
-    // scratch; `net`: the field, needed when w_field > 0 (nothing: the context's).
+    // scratch; `net`: the field whose vectors locate_field put at field_offsets(lane, i)
+    // (nothing: the context's, located here).
     void apply(int i, const double* alpha_method, double w_field, Lane& lane,
                const VectorField* net = nullptr);
 
     // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp. move_pso: particle i's
-    // PSO move (its draws from a generator at `rng_state`) and score, on any thread.
+    // PSO move (its draws from a generator at `rng_state`) and score, on any thread;
+    // `located`: whether the field's vectors are located already.
     void step_pso(double w_field);
     void move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
-                  Lane& lane, Score& score);
+                  Lane& lane, Score& score, bool located = false);
 
     // The PSO step on two threads (pso.cpp). Particle i's score goes to slots_[i], a cache
     // line of its own: the thread that moves it in round r first claims it (claimed goes
