@@ -3,8 +3,10 @@
 #include "swarm.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <system_error>
 
 namespace hpso::detail {
@@ -161,8 +163,8 @@ void Swarm::help(std::uint64_t round) {
 
 void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
                      Lane& lane, Score& out, bool located) {
-    // Else the field's vectors at the particle's vertices are located (and asked of the
-    // cache) before the draws, which do not need them.
+    // Unless `located`, the field's vectors at the particle's vertices are located here (and
+    // asked of the cache) before the draws, which do not need them.
     if (net && !located) locate_field(i, *net, field_offsets(lane, i));
     // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7); the
     // draws first, so that the arithmetic below runs on whole vectors.
