@@ -80,8 +80,8 @@ void Swarm::step_pso(double w_field) {
 }
 
 // Whether this step runs on two threads, starting the helper the first time (no thread:
-// one). Automatic: while no other plan runs in the process, and only in plans that start
-// while a core is idle.
+// one). Automatic: while no other plan runs in the process, only in plans that start while
+// a core is idle, and until the helper has kept the calling thread waiting twice.
 bool Swarm::use_helper() {
     if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
     if (!helper_tried_) {
@@ -112,7 +112,12 @@ void Swarm::step_pso_shared(double w_field, const VectorField* net) {
     int raised = -1;
     for (int i = 0; i < M_; ++i) {
         Slot& slot = slots_[static_cast<std::size_t>(i)];
-        wait_for_value(slot.done, round);
+        // Automatic: a helper that keeps the calling thread waiting (descheduled while it
+        // holds a particle: the cores are busy after all) is left alone for the rest of the
+        // plan.
+        if (wait_for_value(slot.done, round) && swarm_threads_ == 0 && ++long_waits_ >= 2) {
+            swarm_threads_ = 1;
+        }
         if (slot.error) std::rethrow_exception(slot.error);
         if (take(i, slot.score)) raised = i;
     }

@@ -98,17 +98,19 @@ bool idle_core() {
 #endif
 }
 
-void wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value) {
-    constexpr std::chrono::microseconds kSpinFirst{20};
-    if (flag.load(std::memory_order_acquire) == value) return;
+bool wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value) {
+    if (flag.load(std::memory_order_acquire) == value) return false;
     const Clock::time_point until = Clock::now() + kSpinFirst;
+    bool yielded = false;
     for (int look = 1; flag.load(std::memory_order_acquire) != value; ++look) {
-        if (look < 64 || Clock::now() < until) {
+        if (look < 64 || (!yielded && Clock::now() < until)) {
             cpu_relax();
         } else {
             std::this_thread::yield();
+            yielded = true;
         }
     }
+    return yielded;
 }
 
 }  // namespace hpso::detail

@@ -51,8 +51,10 @@ class RoundHelper {
 //! /proc/loadavg, read at most every 10 ms); elsewhere whether there are two cores or more.
 [[nodiscard]] bool idle_core();
 
-//! Waits for `flag` to hold `value`: spinning for a few microseconds, then yielding the core
-//! between looks (the thread it waits for may be waiting for this core).
-void wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value);
+//! Waits for `flag` to hold `value`: spinning for a few microseconds (kSpinFirst), then
+//! yielding the core between looks (the thread it waits for may be waiting for this core).
+//! Returns whether it had to yield.
+constexpr std::chrono::microseconds kSpinFirst{20};
+bool wait_for_value(const std::atomic<std::uint64_t>& flag, std::uint64_t value);
 
 }  // namespace hpso::detail

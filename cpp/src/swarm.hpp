@@ -344,6 +344,7 @@ class Swarm {
     std::unique_ptr<Slot[]> slots_;
     Round round_;
     std::uint64_t rounds_ = 0;
+    int long_waits_ = 0;  // rounds in which the calling thread waited past kSpinFirst
     bool helper_tried_ = false;
     std::unique_ptr<RoundHelper> helper_;  // last: stopped before anything it uses goes
 };
