@@ -10,8 +10,8 @@
 //   hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R] [--json]
 //   hpso_bench plan    [--image FILE | --field default|PATH.json | --generated K]
 //                      [--resolution M] [--method NAME] [--runs R] [--particles M]
-//                      [--vertices N] [--iterations E] [--restarts K] [--threads T]
-//                      [--history] [--edge-strip S] [--random-restarts] [--time-budget-ms T] [--start X,Y]
+//                      [--vertices N] [--iterations E] [--restarts K] [--threads T] [--swarm-threads 0|1|2]
+//                      [--compare-swarm-threads] [--history] [--edge-strip S] [--random-restarts] [--time-budget-ms T] [--start X,Y]
 //                      [--finish X0,Y0,X1,Y1] [--width W]
 //                      [--seed S] [--json]
 //
@@ -104,6 +104,10 @@ struct Options {
     std::string method = "h-pso";
     int runs = 100;
     int particles = 10, iterations = 300, restarts = 3, threads = 1;
+    int swarm_threads = hpso::PlannerConfig{}.swarm_threads;  // plan: PlannerConfig::swarm_threads
+    // plan --compare-swarm-threads: every seed planned with swarm_threads 1 and 2 in turn
+    // (the order alternating), so that both see the same load on a shared machine
+    bool compare_swarm_threads = false;
     double start[2] = {-1, -1};      // default: bottom centre
     double finish[4] = {-1, -1, -1, -1};  // default: the top edge
 };
@@ -119,7 +123,8 @@ void print_usage(std::ostream& out) {
               << "       hpso_bench optimal [--field default|PATH.json] [--resolution M] [--repeats R]\n"
               << "       hpso_bench plan [--image FILE | --field default|PATH.json | --generated K]\n"
               << "       [--resolution M] [--method NAME] [--runs R] [--particles M] [--vertices N]\n"
-              << "       [--iterations E] [--restarts K] [--threads T] [--history]\n"
+              << "       [--iterations E] [--restarts K] [--threads T] [--swarm-threads 0|1|2]\n"
+              << "       [--compare-swarm-threads] [--history]\n"
               << "       [--edge-strip S] [--random-restarts]\n"
               << "       [--time-budget-ms T] [--refine] [--candidates C] [--stall K] [--corridor CELL]\n"
               << "       [--spread PX] [--no-reachability]\n"
@@ -234,6 +239,10 @@ Options parse(int argc, char** argv) {
                 o.restarts = std::stoi(value());
             } else if (arg == "--threads") {
                 o.threads = std::stoi(value());
+            } else if (arg == "--swarm-threads") {
+                o.swarm_threads = std::stoi(value());
+            } else if (arg == "--compare-swarm-threads") {
+                o.compare_swarm_threads = true;
             } else if (arg == "--start") {
                 const std::string v = value();
                 if (std::sscanf(v.c_str(), "%lf,%lf", &o.start[0], &o.start[1]) != 2) {
@@ -722,6 +731,35 @@ int bench_field(const Options& o, const hpso::ObstacleMap& map) {
 
 // `field_name`: the field's name when the map comes from --field, else empty.
 // One map to plan on, with the label reports give it.
+// plan --compare-swarm-threads: each job with one and with two swarm threads, in turn.
+int compare_swarm_threads(hpso::PlannerConfig config, hpso::Method method,
+                          const std::vector<hpso::PlanJob>& jobs) {
+    std::vector<double> ms[2], ratio;
+    bool same = true;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+        hpso::PlanResult r[2];
+        for (int turn = 0; turn < 2; ++turn) {
+            const int which = (static_cast<int>(k) + turn) % 2;  // 0: one thread, 1: two
+            config.swarm_threads = which + 1;
+            r[which] = hpso::plan(*jobs[k].context, config, method, jobs[k].seed);
+            ms[which].push_back(r[which].wall_ms);
+        }
+        same = same && r[0].path == r[1].path && r[0].evaluations == r[1].evaluations;
+        ratio.push_back(r[1].wall_ms / r[0].wall_ms);
+    }
+    const Stats one = stats(ms[0]), two = stats(ms[1]), rs = stats(ratio);
+    std::printf("plan %s, %zu seeds, each with 1 and 2 swarm threads in turn\n",
+                hpso::method_name(method), jobs.size());
+    std::printf("  1 swarm thread,  ms per plan: median %.3f, p90 %.3f, max %.3f\n", one.median,
+                one.p90, one.max);
+    std::printf("  2 swarm threads, ms per plan: median %.3f, p90 %.3f, max %.3f\n", two.median,
+                two.p90, two.max);
+    std::printf("  two / one per seed: median %.3f, p90 %.3f; plans %s\n", rs.median, rs.p90,
+                same ? "identical" : "DIFFER");
+    std::printf("  machine: %s\n", machine().c_str());
+    return same ? 0 : 1;
+}
+
 struct PlanMap {
     hpso::ObstacleMap map;
     std::string label;
@@ -740,6 +778,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     config.time_budget_ms = o.time_budget_ms;
     config.refine = o.refine;
     config.stall_iterations = o.stall;
+    config.swarm_threads = o.swarm_threads;
     config.refine_candidates = o.candidates;
     config.corridor_seed = o.corridor > 0;
     if (o.corridor > 0) config.corridor.cell = o.corridor;
@@ -776,6 +815,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
     for (const auto& context : contexts) {
         for (int k = 0; k < o.runs; ++k) jobs.push_back({&context, o.seed + static_cast<std::uint64_t>(k)});
     }
+    if (o.compare_swarm_threads) return compare_swarm_threads(config, method, jobs);
     std::vector<hpso::PlanResult> results;
     const auto t0 = Clock::now();
     if (o.threads > 1) {  // throughput of the C++ thread pool
@@ -823,7 +863,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             "{\"bench\": \"plan\", \"method\": \"%s\", \"field\": %s, \"maps\": %zu, "
             "\"height\": %d, \"width\": %d, \"safety_width\": %g, \"particles\": %d, "
             "\"vertices\": %d, \"iterations\": %d, \"max_restarts\": %d, \"history\": %s, "
-            "\"threads\": %d, \"runs\": %d, \"plans\": %zu, \"seed\": %llu, "
+            "\"threads\": %d, \"swarm_threads\": %d, \"runs\": %d, \"plans\": %zu, \"seed\": %llu, "
             "\"context_ms\": {\"median\": %.3f, \"max\": %.3f}, "
             "\"ms_per_plan\": {\"median\": %.4f, \"p90\": %.4f, \"max\": %.4f}, "
             "\"throughput_ms_per_plan\": %.4f, "
@@ -838,7 +878,7 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             "\"machine\": \"%s\"}\n",
             o.method.c_str(), field.empty() ? "null" : json_string(field).c_str(), maps.size(),
             first.height(), first.width(), o.safety_width, o.particles, o.vertices, o.iterations,
-            o.restarts, o.history ? "true" : "false", o.threads, o.runs, results.size(),
+            o.restarts, o.history ? "true" : "false", o.threads, o.swarm_threads, o.runs, results.size(),
             static_cast<unsigned long long>(o.seed), c.median, c.max, s.median, s.p90, s.max,
             total_ms / plans, ff.median, ff.p90, ff.max, found / plans, single_attempt / plans,
             mean_fitness, f.median, *std::min_element(fitness.begin(), fitness.end()),
@@ -847,10 +887,10 @@ int bench_plan(const Options& o, const std::vector<PlanMap>& maps, double optimu
             ratio.p90, ratio.max, machine().c_str());
     } else {
         std::printf("plan %s on %s, %d x %d px, w = %g px, M = %d, N = %d, E = %d, restarts <= %d, "
-                    "history %s, %zu plans on %d thread(s) (context median %.1f ms, once per map)\n",
+                    "history %s, %zu plans on %d thread(s), swarm threads %d (context median %.1f ms, once per map)\n",
                     o.method.c_str(), field.empty() ? "a map" : field.c_str(), first.height(),
                     first.width(), o.safety_width, o.particles, o.vertices, o.iterations, o.restarts,
-                    o.history ? "on" : "off", results.size(), std::max(1, o.threads), c.median);
+                    o.history ? "on" : "off", results.size(), std::max(1, o.threads), o.swarm_threads, c.median);
         std::printf("  ms per plan:         median %.3f, p90 %.3f, max %.3f (throughput %.3f)\n",
                     s.median, s.p90, s.max, total_ms / plans);
         std::printf("  first free path, ms: median %.3f, p90 %.3f, max %.3f (%zu plans)\n",

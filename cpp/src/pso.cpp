@@ -3,8 +3,11 @@
 #include "swarm.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <exception>
+#include <system_error>
 
 namespace hpso::detail {
 
@@ -47,23 +50,138 @@ void pso_alpha(const PsoParams& pso, const double* x, const double* v, const dou
 
 }  // namespace
 
+// Every particle's move reads only its own state, its own best and the swarm's best as it
+// was before the step, and its score only its own path and bound: so particles move and are
+// scored one after the other (or on two threads), while take() sees the scores in particle
+// order and the swarm's best coordinates change once all moves are made. Particle i's draws
+// are the generator's D i + 1st to D (i + 1)th of the step (SplitMix64 adds a constant per
+// draw), the same stream as drawing them all in turn.
 void Swarm::step_pso(double w_field) {
-    const PsoParams& pso = cfg_.pso;
+    const VectorField* net = w_field > 0.0 ? &ctx_.field().net : nullptr;
+    if (use_helper()) {
+        step_pso_shared(w_field, net);
+        return;
+    }
+    const std::uint64_t rng_state = rng_.state;
+    int raised = -1;  // the last particle that raised the swarm's best
+    Score s;
     // The field's vectors at the next particle's vertices are located (and asked of the
     // cache) while the current one moves.
-    const VectorField* net = w_field > 0.0 ? &ctx_.field().net : nullptr;
-    if (net) locate_field(0, *net, field_offsets(0));
+    Lane& lane = lanes_[0];
+    if (net) locate_field(0, *net, field_offsets(lane, 0));
     for (int i = 0; i < M_; ++i) {
-        if (net && i + 1 < M_) locate_field(i + 1, *net, field_offsets(i + 1));
-        // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7);
-        // the draws first, so that the arithmetic below runs on whole vectors.
-        std::uint64_t* draws = draws_.data();
-        for (int k = 0; k < D_; ++k) draws[k] = rng_.next();
-        double* a = next_.data();
-        pso_alpha(pso, x(i), v(i), local_best(i), swarm_best_.data(), draws, D_, a);
-        apply(i, a, w_field, net, net ? field_offsets(i) : nullptr);
+        if (net && i + 1 < M_) locate_field(i + 1, *net, field_offsets(lane, i + 1));
+        move_pso(i, w_field, net, rng_state, lane, s, /*located=*/true);
+        if (take(i, s)) raised = i;
     }
-    for (int i = 0; i < M_; ++i) evaluate(i);
+    rng_.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
+                                 static_cast<std::uint64_t>(D_);
+    if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+}
+
+// Whether this step runs on two threads, starting the helper the first time (no thread:
+// one). Automatic: while no other plan runs in the process, only in plans that start while
+// a core is idle, and until the helper has kept the calling thread waiting twice.
+bool Swarm::use_helper() {
+    if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
+    if (!helper_tried_) {
+        helper_tried_ = true;
+        if (swarm_threads_ == 0 && !idle_core()) {
+            swarm_threads_ = 1;
+            return false;
+        }
+        slots_ = std::make_unique<Slot[]>(static_cast<std::size_t>(M_));
+        try {
+            helper_ = std::make_unique<RoundHelper>([this](std::uint64_t round) { help(round); });
+        } catch (const std::system_error&) {
+            helper_.reset();  // the calling thread does it all
+        }
+    }
+    return helper_ != nullptr;
+}
+
+void Swarm::step_pso_shared(double w_field, const VectorField* net) {
+    const std::uint64_t round = ++rounds_;
+    round_ = Round{w_field, net, rng_.state};
+    helper_->begin(round);
+    (void)share(round, 0, M_ / 2, M_ / 2, M_, lanes_[0]);
+    rng_.state = round_.rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
+                                        static_cast<std::uint64_t>(D_);
+    // The helper has claimed the rest: each is taken once it is done, in particle order
+    // (the helper's half in the order it moves them, so the takes overlap its moves).
+    int raised = -1;
+    for (int i = 0; i < M_; ++i) {
+        Slot& slot = slots_[static_cast<std::size_t>(i)];
+        // Automatic: a helper that keeps the calling thread waiting (descheduled while it
+        // holds a particle: the cores are busy after all) is left alone for the rest of the
+        // plan.
+        if (wait_for_value(slot.done, round) && swarm_threads_ == 0 && ++long_waits_ >= 2) {
+            swarm_threads_ = 1;
+        }
+        if (slot.error) std::rethrow_exception(slot.error);
+        if (take(i, slot.score)) raised = i;
+    }
+    if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+}
+
+bool Swarm::claim(int i, std::uint64_t round) {
+    std::uint64_t unclaimed = round - 1;
+    return slots_[static_cast<std::size_t>(i)].claimed.compare_exchange_strong(
+        unclaimed, round, std::memory_order_acquire, std::memory_order_relaxed);
+}
+
+void Swarm::move_claimed(int i, std::uint64_t round, Lane& lane) {
+    Slot& slot = slots_[static_cast<std::size_t>(i)];
+    try {
+        move_pso(i, round_.w_field, round_.net, round_.rng_state, lane, slot.score);
+    } catch (...) {  // rethrown by the calling thread when it takes particle i
+        slot.error = std::current_exception();
+    }
+    slot.done.store(round, std::memory_order_release);
+}
+
+namespace {
+std::atomic<std::int64_t> g_helper_moves{0};
+}  // namespace
+
+std::int64_t helper_moves() { return g_helper_moves.load(std::memory_order_relaxed); }
+
+// A thread's share of a round: its own half [begin, end) upwards, then the other half's
+// particles [other_begin, other_end) downwards from its end, each run while the claims
+// succeed. The other thread does the same with the halves swapped, so the first particle a
+// thread fails to claim in a run shows that the rest of that run is claimed too. Returns
+// how many particles it moved.
+int Swarm::share(std::uint64_t round, int begin, int end, int other_begin, int other_end,
+                 Lane& lane) {
+    int moved = 0;
+    for (int i = begin; i < end && claim(i, round); ++i, ++moved) move_claimed(i, round, lane);
+    for (int i = other_end - 1; i >= other_begin && claim(i, round); --i, ++moved) {
+        move_claimed(i, round, lane);
+    }
+    return moved;
+}
+
+void Swarm::help(std::uint64_t round) {
+    const int moved = share(round, M_ / 2, M_, 0, M_ / 2, lanes_[1]);
+    if (moved > 0) g_helper_moves.fetch_add(moved, std::memory_order_relaxed);
+}
+
+void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
+                     Lane& lane, Score& out, bool located) {
+    // Unless `located`, the field's vectors at the particle's vertices are located here (and
+    // asked of the cache) before the draws, which do not need them.
+    if (net && !located) locate_field(i, *net, field_offsets(lane, i));
+    // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7); the
+    // draws first, so that the arithmetic below runs on whole vectors.
+    SplitMix64 rng;
+    rng.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(i) *
+                                static_cast<std::uint64_t>(D_);
+    std::uint64_t* draws = lane.draws.data();
+    for (int k = 0; k < D_; ++k) draws[k] = rng.next();
+    double* a = lane.alpha_method.data();
+    pso_alpha(cfg_.pso, x(i), v(i), local_best(i), swarm_best_.data(), draws, D_, a);
+    apply(i, a, w_field, lane, net);
+    score(i, lane.workspace, out);
 }
 
 }  // namespace hpso::detail

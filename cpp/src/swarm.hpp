@@ -15,9 +15,13 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
+#include <memory>
 #include <optional>
 #include <tuple>
 #include <utility>
@@ -30,6 +34,7 @@
 #include "hpso/interrupt.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/random.hpp"
+#include "round_helper.hpp"
 
 namespace hpso::detail {
 
@@ -206,6 +211,23 @@ class Swarm {
     PlanResult run();
 
    private:
+    // One thread's scratch for moving and scoring particles: the PSO step runs on up to two
+    // threads, each with a lane of its own.
+    struct alignas(64) Lane {
+        FitnessWorkspace workspace;
+        std::vector<std::uint64_t> draws;        // D random draws, PSO's step
+        std::vector<double> alpha_method, field;  // D coordinates each: the method's move, alpha_pot
+        // Where the field's vectors at a particle's vertices but the last lie, for two
+        // particles (i % 2): one thread alone locates the next particle's while one moves.
+        std::vector<std::size_t> field_offsets;
+    };
+    // A particle's score, before the bests see it: `better` says whether it beats the
+    // particle's own bound (always true when scoring exactly), `result` its fitness then.
+    struct Score {
+        FitnessResult result;
+        bool better = false;
+    };
+
     double* x(int i) { return x_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
     double* v(int i) { return v_.data() + static_cast<std::ptrdiff_t>(i) * D_; }
     double* path(int i) { return paths_.data() + static_cast<std::ptrdiff_t>(i) * 2 * N_; }
@@ -217,22 +239,61 @@ class Swarm {
     void refine_best();
     void refine_candidate(const PathPoints& candidate);
     [[nodiscard]] bool budget_left(std::int64_t count) const;
+    // evaluate(i) = score(i) then take(i). score decodes particle i's path, scores it
+    // against the particle's own bound and updates the particle's own best, touching
+    // nothing of the other particles (so particles can be scored on any thread in any
+    // order); take counts the evaluation and updates the swarm's and the plan's bests, in
+    // particle order. take leaves the swarm's best coordinates to its caller: it returns
+    // whether particle i raised the swarm's best, whose coordinates are then x(i).
     void evaluate(int i);
+    void score(int i, FitnessWorkspace& workspace, Score& score);
+    [[nodiscard]] bool take(int i, const Score& score);
     void initialise();
     void draw_particle(int i);
     bool run_attempt(int attempt);
     void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
-    void field_term(int i, const VectorField& net, const std::size_t* offsets);
-    void apply(int i, const double* alpha_method, double w_field,
-               const VectorField* net = nullptr, const std::size_t* field_offsets = nullptr);
-    [[nodiscard]] std::size_t* field_offsets(int i) {
-        return field_offsets_.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
+    void field_term(int i, const VectorField& net, const std::size_t* offsets, double* alpha);
+    [[nodiscard]] std::size_t* field_offsets(Lane& lane, int i) const {
+        return lane.field_offsets.data() + static_cast<std::ptrdiff_t>(i % 2) * (N_ - 1);
     }
+    // Moves particle i by its method's step alpha_method (eqs. 10, 14) with the lane's
+    // scratch; `net`: the field whose vectors locate_field put at field_offsets(lane, i)
+    // (nothing: the context's, located here).
+    void apply(int i, const double* alpha_method, double w_field, Lane& lane,
+               const VectorField* net = nullptr);
 
-    // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp.
+    // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp. move_pso: particle i's
+    // PSO move (its draws from a generator at `rng_state`) and score, on any thread;
+    // `located`: whether the field's vectors are located already.
     void step_pso(double w_field);
+    void move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,
+                  Lane& lane, Score& score, bool located = false);
+
+    // The PSO step on two threads (pso.cpp). Particle i's score goes to slots_[i], a cache
+    // line of its own: the thread that moves it in round r first claims it (claimed goes
+    // from r - 1 to r; every round claims every particle) and marks it done (done = r) once
+    // scored. The calling thread's half is the first M / 2 particles, the helper's the rest;
+    // each thread moves its own half and then what is left of the other's (share).
+    struct alignas(64) Slot {
+        std::atomic<std::uint64_t> claimed{0}, done{0};
+        Score score;
+        std::exception_ptr error;  // what moving or scoring the particle threw
+    };
+    // What a round's moves read besides the particles, set before it begins.
+    struct Round {
+        double w_field = 0.0;
+        const VectorField* net = nullptr;
+        std::uint64_t rng_state = 0;
+    };
+    [[nodiscard]] bool use_helper();
+    void step_pso_shared(double w_field, const VectorField* net);
+    [[nodiscard]] bool claim(int i, std::uint64_t round);
+    void move_claimed(int i, std::uint64_t round, Lane& lane);
+    int share(std::uint64_t round, int begin, int end, int other_begin, int other_end,
+              Lane& lane);
+    void help(std::uint64_t round);  // the helper's share of a round
     void step_gsa(double w_field, int t);
     void step_ga();
     int tournament();
@@ -259,14 +320,11 @@ class Swarm {
     int M_, N_, D_;
     bool lazy_;
     SplitMix64 rng_;
-    FitnessWorkspace workspace_;
-    std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_, alpha_;
-    // Where the field's vectors at a particle's vertices but the last lie (two particles'
-    // worth: the next one's are located while the current one moves).
-    std::vector<std::size_t> field_offsets_;
+    std::array<Lane, 2> lanes_;  // the calling thread's, a helper thread's
+    FitnessWorkspace& workspace_ = lanes_[0].workspace;
+    std::vector<double> x_, v_, next_, local_best_, paths_, swarm_best_, best_path_;
     // GSA's masses; D scratch coordinates (GSA's acceleration, GA's spare child); GA's elites.
     std::vector<double> mass_, scratch_, elite_paths_;
-    std::vector<std::uint64_t> draws_;  // D random draws, PSO's step
     std::vector<double> corridor_seed_;  // D coordinates; empty: no seed
     std::vector<double> route_seed_;     // D coordinates of the free space's route; empty: none
     bool route_tried_ = false;           // whether the route was looked for
@@ -282,6 +340,19 @@ class Swarm {
     Clock::time_point start_time_;
     PlanProgress progress_;
     PlanResult result_;
+    int swarm_threads_ = 1;  // PlannerConfig::swarm_threads for this plan: 0, 1 or 2
+    std::unique_ptr<Slot[]> slots_;
+    Round round_;
+    std::uint64_t rounds_ = 0;
+    int long_waits_ = 0;  // rounds in which the calling thread waited past kSpinFirst
+    bool helper_tried_ = false;
+    std::unique_ptr<RoundHelper> helper_;  // last: stopped before anything it uses goes
 };
+
+//! Plans running in this process now (Swarm::run counts them): automatic swarm threads use a
+//! helper only while a plan runs alone.
+[[nodiscard]] int running_plans();
+//! Particles moved by helper threads in this process so far (for tests: that one took part).
+[[nodiscard]] std::int64_t helper_moves();
 
 }  // namespace hpso::detail
