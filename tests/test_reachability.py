@@ -411,8 +411,11 @@ def test_check_request_is_the_ends_then_the_way() -> None:
     with pytest.raises(RequestError, match="no point of the finish"):
         check_way(blocked)
     check_way(h.default_problem())
-    with pytest.raises(TypeError, match="problem must be a Problem or a PlanningContext"):
-        check_way(closed.map)  # type: ignore[arg-type]
+    for check in (check_endpoints, check_way):
+        with pytest.raises(TypeError, match="problem must be a Problem or a PlanningContext"):
+            check(closed.map)  # type: ignore[operator]
+    with pytest.raises(RequestError, match="start .* lies on an obstacle"):
+        check_endpoints(planning.context(on_wall, lazy_field=True))  # the context's problem
 
 
 def check_request_of(problem: h.Problem) -> None:

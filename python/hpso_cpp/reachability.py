@@ -165,8 +165,17 @@ def _nearest_clear(problem: _core.Problem, frame: MapFrame, point_px: npt.ArrayL
     return f"; the nearest clear cell is {away:.3f} m away at {_fmt(place)} m"
 
 
+def _problem_of(problem: _core.Problem | _core.PlanningContext) -> _core.Problem:
+    """The problem itself, or a planning context's; TypeError for anything else."""
+    if isinstance(problem, _core.PlanningContext):
+        return problem.problem
+    if isinstance(problem, _core.Problem):
+        return problem
+    raise TypeError(f"problem must be a Problem or a PlanningContext, got {type(problem).__name__}")
+
+
 def check_endpoints(
-    problem: _core.Problem,
+    problem: _core.Problem | _core.PlanningContext,
     frame: MapFrame | None = None,
     *,
     unknown: npt.NDArray[np.bool_] | None = None,
@@ -177,13 +186,17 @@ def check_endpoints(
 
     Call it before building the context, whose fitness tables cost about a millisecond on
     the default field and more on larger maps, so that a start on an obstacle is refused
-    first; then :func:`check_way` on the context.
+    first; then :func:`check_way` on the context. Given a context, it checks the context's
+    problem.
 
     Raises
     ------
+    TypeError
+        When ``problem`` is neither a Problem nor a PlanningContext.
     RequestError
         As :func:`check_request` for the start and a point goal.
     """
+    problem = _problem_of(problem)
     frame = MapFrame.of_map(problem.map) if frame is None else frame
     _check_point("start", np.asarray(problem.start.a, dtype=np.float64), problem, frame, unknown)
     finish = problem.finish
@@ -210,15 +223,12 @@ def check_way(
     NoWay
         When no chain of passable cells joins start and goal.
     """
+    bare = _problem_of(problem)
     if isinstance(problem, _core.PlanningContext):
         reach = problem.reachability
-        problem = problem.problem
-    elif isinstance(problem, _core.Problem):
-        reach = _core.check_reachability(problem)
     else:
-        raise TypeError(
-            f"problem must be a Problem or a PlanningContext, got {type(problem).__name__}"
-        )
+        reach = _core.check_reachability(bare)
+    problem = bare
     if reach == _core.Reach.JOINED:
         return
     frame = MapFrame.of_map(problem.map) if frame is None else frame
@@ -276,13 +286,5 @@ def check_request(
         w / 2 - sqrt(1/2) px joining start and goal (see the module's notes): no
         collision-free path exists.
     """
-    if isinstance(problem, _core.PlanningContext):
-        bare = problem.problem
-    elif isinstance(problem, _core.Problem):
-        bare = problem
-    else:
-        raise TypeError(
-            f"problem must be a Problem or a PlanningContext, got {type(problem).__name__}"
-        )
-    check_endpoints(bare, frame, unknown=unknown, goal_name=goal_name)
+    check_endpoints(problem, frame, unknown=unknown, goal_name=goal_name)
     check_way(problem, frame, goal_name=goal_name)
