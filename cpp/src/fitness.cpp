@@ -595,8 +595,8 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             const double len = d.norm();
             const double points = std::min(kMostScanPoints, std::ceil(len / std::max(1.0, r)));
             const int count = std::max(1, static_cast<int>(points));
-            // The points stepped by one addition each: a few ulps off the segment, which
-            // reach_at's rounding to a pixel within half a pixel per axis absorbs.
+            // The points stepped by one addition each: a few ulps off the segment, far inside
+            // the 1e-3 px margin of kPixelSlack that a touching reach code keeps.
             const Vec2 delta = (1.0 / count) * d;
             Vec2 q = p0;
             bool touches = false;
@@ -624,13 +624,19 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
         std::array<Box, kMostKept> kept;
         std::size_t kept_count = 0;
         std::int64_t floor = 0;
+        // The grid's pixels whose centres lie in [x_lo, x_hi] x [y_lo, y_hi] (x0 > x1 or
+        // y0 > y1: none), the bounds clamped before the casts, since a huge r makes them huge.
+        auto pixel_box = [W, H](double x_lo, double x_hi, double y_lo, double y_hi) {
+            return Box{clamped_index(std::ceil(x_lo), 0, W),
+                       clamped_index(std::floor(x_hi), -1, W - 1),
+                       clamped_index(std::ceil(y_lo), 0, H),
+                       clamped_index(std::floor(y_hi), -1, H - 1)};
+        };
         // Adds the box of half-widths hx, hy around q when it holds obstacle pixels and
         // shares none with a kept box; true when the sum passes the limit.
         auto add_box = [&](const Vec2& q, double hx, double hy) {
-            const int x0 = std::max(0, static_cast<int>(std::ceil(q.x() - hx)));
-            const int x1 = std::min(W - 1, static_cast<int>(std::floor(q.x() + hx)));
-            const int y0 = std::max(0, static_cast<int>(std::ceil(q.y() - hy)));
-            const int y1 = std::min(H - 1, static_cast<int>(std::floor(q.y() + hy)));
+            const auto [x0, x1, y0, y1] =
+                pixel_box(q.x() - hx, q.x() + hx, q.y() - hy, q.y() + hy);
             if (x0 > x1 || y0 > y1) return false;
             const std::int32_t inside = box_count(integral, y0, y1, x0, x1);
             if (inside == 0) return false;
@@ -645,17 +651,15 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
             return floor > limit;
         };
         const Eigen::Index n = path.rows();
-        const double grow = std::min(r, static_cast<double>(W) + H);
         for (Eigen::Index j = 0; j + 1 < n && kept_count < kMostKept; ++j) {
             const Vec2 p0 = vertex(j), p1 = vertex(j + 1);
-            // The segment's boxes lie in its bounding box grown by r (by `grow`, r capped at
-            // the grid's size to keep the bounds in an int's range): with no obstacle pixel
-            // there, none of them would be kept.
-            const int x0 = std::max(0, static_cast<int>(std::ceil(std::min(p0.x(), p1.x()) - grow)));
-            const int x1 = std::min(W - 1, static_cast<int>(std::floor(std::max(p0.x(), p1.x()) + grow)));
-            const int y0 = std::max(0, static_cast<int>(std::ceil(std::min(p0.y(), p1.y()) - grow)));
-            const int y1 = std::min(H - 1, static_cast<int>(std::floor(std::max(p0.y(), p1.y()) + grow)));
-            if (box_count(integral, y0, y1, x0, x1) == 0) continue;
+            // The segment's boxes lie in its bounding box grown by r (never empty: the
+            // vertices lie in the grid and r >= 1): with no obstacle pixel there, none of them
+            // would be kept.
+            const Box around =
+                pixel_box(std::min(p0.x(), p1.x()) - r, std::max(p0.x(), p1.x()) + r,
+                          std::min(p0.y(), p1.y()) - r, std::max(p0.y(), p1.y()) + r);
+            if (box_count(integral, around.y0, around.y1, around.x0, around.x1) == 0) continue;
             const Vec2 d = p1 - p0;
             const double len = d.norm();
             if (!(len > 0.0)) continue;

@@ -199,6 +199,14 @@ TEST_CASE("a huge safety width covers the whole map instead of wrapping around")
         CHECK(eval.evaluate(through).touch == 30.0);
         FitnessWorkspace ws;
         CHECK_FALSE(eval.collision_free(through, ws));
+        // Thresholds that leave room for some of the wall's pixels: the count's lower-bound
+        // boxes (their bounds clamped to the map before the casts) give the same verdicts.
+        const double fitness = eval.evaluate(through).fitness;
+        for (int k = 0; k <= 64; ++k) {
+            const double threshold = fitness * (0.5 + k / 64.0);
+            CHECK(eval.evaluate_if_above(through, threshold, ws).has_value() ==
+                  (fitness > threshold));
+        }
     }
 }
 
