@@ -13,7 +13,13 @@ PUBLIC = ROOT / "cpp" / "include" / "hpso"
 
 #: Internal header: the functions it alone declares.
 INTERNAL = {
-    "distance_map.hpp": ("distance_map", "distance_map_reference", "distance_map_exact_in_float"),
+    "distance_map.hpp": (
+        "distance_map",
+        "distance_map_reference",
+        "distance_map_exact_in_float",
+        "distance_map_by_rows",
+        "distance_map_rows",
+    ),
     "segment_on_map.hpp": ("require_on_map",),
 }
 

@@ -241,13 +241,15 @@ void distance_map_rows(const std::uint8_t* data, int height, int width,
     // each pixel in its column, kept for the band's rows. Each running distance starts one
     // step short of `beyond`, so that the first row sees `beyond`.
     std::vector<std::uint16_t> running(w, static_cast<std::uint16_t>(beyond - 1));
-    for (int r = 0; r < first; ++r) {
+    // Moves the running distances on to row r: 0 on its obstacle pixels, one more elsewhere.
+    auto advance = [&running, data, row_stride, w](int r) {
         const std::uint8_t* row = data + r * row_stride;
         for (std::size_t c = 0; c < w; ++c) {
             const std::uint16_t next = std::min<std::uint16_t>(running[c] + 1, kNoObstacle);
             running[c] = row[c] != 0 ? 0 : next;
         }
-    }
+    };
+    for (int r = 0; r < first; ++r) advance(r);
     const auto band = static_cast<std::size_t>(last - first);
     std::unique_ptr<std::uint16_t[]> above(new std::uint16_t[band * w]);
     for (int r = first; r < last; ++r) {
@@ -262,13 +264,7 @@ void distance_map_rows(const std::uint8_t* data, int height, int width,
     // Upwards from the map's last row: the nearest obstacle below, then on the band's rows
     // the squared column distance and the row pass.
     std::fill(running.begin(), running.end(), static_cast<std::uint16_t>(beyond - 1));
-    for (int r = height - 1; r >= last; --r) {
-        const std::uint8_t* row = data + r * row_stride;
-        for (std::size_t c = 0; c < w; ++c) {
-            const std::uint16_t next = std::min<std::uint16_t>(running[c] + 1, kNoObstacle);
-            running[c] = row[c] != 0 ? 0 : next;
-        }
-    }
+    for (int r = height - 1; r >= last; --r) advance(r);
     std::vector<std::int32_t> column(w), squared(w);
     RowEnvelope envelope(width);
     for (int r = last - 1; r >= first; --r) {
