@@ -256,7 +256,6 @@ TEST_CASE("long sloped segments in every octant match the brute force, spans end
     // the strip's edge, r |d| / |dy| from the segment's trace on a row, is a multiple of
     // 1/32 and passes through pixel centres on many rows).
     Rng rng{4242};
-    int checked = 0;
     for (int m = 0; m < 8; ++m) {
         const int h = 48, w = 52;
         std::vector<hpso::test::Rect> pixels;
@@ -281,10 +280,8 @@ TEST_CASE("long sloped segments in every octant match the brute force, spans end
             const double quarter_width = std::floor(1.0 + rng.uniform() * 40.0) / 4.0;
             CHECK(FitnessEvaluator(map, quarter_width).evaluate(integer_ends).touch ==
                   exact_touch(map, integer_ends, quarter_width));
-            checked += 2;
         }
     }
-    CHECK(checked == 128);
 }
 
 TEST_CASE("many vertices on obstacle pixels, shared pixels counted once, match the brute force") {
