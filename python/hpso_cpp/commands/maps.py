@@ -491,13 +491,20 @@ def _checked(
     problem, frame = request.problem, request.frame
     started = time.perf_counter()
     check_endpoints(problem, frame, unknown=request.unknown, goal_name=request.goal_name)
-    planning_context = None if build is None else build(problem)
+    checked_ms = (time.perf_counter() - started) * 1e3
+    planning_context = None
+    if build is not None:
+        started = time.perf_counter()
+        planning_context = build(problem)
+        _log.info("fitness evaluator: %.1f ms", (time.perf_counter() - started) * 1e3)
+    started = time.perf_counter()
     check_way(
         problem if planning_context is None else planning_context,
         frame,
         goal_name=request.goal_name,
     )
-    _log.info("request checked in %.1f ms", (time.perf_counter() - started) * 1e3)
+    checked_ms += (time.perf_counter() - started) * 1e3
+    _log.info("request checked in %.1f ms", checked_ms)
     start = frame.to_world(problem.start.a)
     a, b = frame.to_world(problem.finish.a), frame.to_world(problem.finish.b)
     goal = (
