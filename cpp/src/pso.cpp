@@ -80,10 +80,18 @@ void Swarm::step_pso(double w_field) {
 }
 
 // Whether this step runs on two threads, starting the helper the first time (no thread:
-// one). Automatic: while no other plan runs in the process, only in plans that start while
-// a core is idle, and until the helper has kept the calling thread waiting twice.
+// one). Automatic: while no other plan runs in the process, after kSerialStepsFirst steps,
+// when a core is idle then, and until the helper has kept the calling thread waiting
+// kMostLongWaits times.
 bool Swarm::use_helper() {
     if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
+    // Automatic: the first steps run on one thread, since starting the helper and handing
+    // particles between cores costs more than it saves in a swarm that stops within a few
+    // iterations (a seeded swarm with a stall limit).
+    if (swarm_threads_ == 0 && serial_steps_ < kSerialStepsFirst) {
+        ++serial_steps_;
+        return false;
+    }
     if (!helper_tried_) {
         helper_tried_ = true;
         if (swarm_threads_ == 0 && !idle_core()) {
@@ -115,7 +123,8 @@ void Swarm::step_pso_shared(double w_field, const VectorField* net) {
         // Automatic: a helper that keeps the calling thread waiting (descheduled while it
         // holds a particle: the cores are busy after all) is left alone for the rest of the
         // plan.
-        if (wait_for_value(slot.done, round) && swarm_threads_ == 0 && ++long_waits_ >= 2) {
+        if (wait_for_value(slot.done, round) && swarm_threads_ == 0 &&
+            ++long_waits_ >= kMostLongWaits) {
             swarm_threads_ = 1;
         }
         if (slot.error) std::rethrow_exception(slot.error);

@@ -345,7 +345,12 @@ class Swarm {
     Round round_;
     std::uint64_t rounds_ = 0;
     int long_waits_ = 0;  // rounds in which the calling thread waited past kSpinFirst
+    // Automatic swarm threads: after this many such rounds the plan goes on on one thread.
+    static constexpr int kMostLongWaits = 2;
     bool helper_tried_ = false;
+    // Automatic swarm threads: the PSO steps run on one thread before the helper is tried.
+    static constexpr int kSerialStepsFirst = 16;
+    int serial_steps_ = 0;
     std::unique_ptr<RoundHelper> helper_;  // last: stopped before anything it uses goes
 };
 

@@ -175,3 +175,20 @@ TEST_CASE("swarm_threads must be 0, 1 or 2") {
         CHECK_NOTHROW(config.validate());
     }
 }
+
+TEST_CASE("automatic swarm threads keep a swarm of few iterations on the calling thread") {
+    // The helper would be started at the first step of a plan on an idle machine; the
+    // automatic rule tries it only after 16 steps, so these plans never hand it a particle.
+    const PlanningContext context = two_block_context();
+    PlannerConfig config;
+    config.iterations = 16;
+    config.max_restarts = 0;
+    config.particles = 48;
+    config.swarm_threads = 0;
+    const std::int64_t moves_before = detail::helper_moves();
+    for (std::uint64_t seed = 0; seed < 4; ++seed) {
+        check_same(plan(context, config, Method::HPso, seed),
+                   plan(context, with_threads(config, 1), Method::HPso, seed));
+    }
+    CHECK(detail::helper_moves() == moves_before);
+}
