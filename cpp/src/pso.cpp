@@ -112,7 +112,7 @@ void Swarm::step_pso_shared(double w_field, const VectorField* net) {
     const std::uint64_t round = ++rounds_;
     round_ = Round{w_field, net, rng_.state};
     helper_->begin(round);
-    (void)share(round, 0, M_ / 2, M_ / 2, M_, lanes_[0]);
+    (void)share(round, 0, caller_half(), caller_half(), M_, lanes_[0]);
     rng_.state = round_.rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
                                         static_cast<std::uint64_t>(D_);
     // The helper has claimed the rest: each is taken once it is done, in particle order
@@ -171,7 +171,7 @@ int Swarm::share(std::uint64_t round, int begin, int end, int other_begin, int o
 }
 
 void Swarm::help(std::uint64_t round) {
-    const int moved = share(round, M_ / 2, M_, 0, M_ / 2, lanes_[1]);
+    const int moved = share(round, caller_half(), M_, 0, caller_half(), lanes_[1]);
     if (moved > 0) g_helper_moves.fetch_add(moved, std::memory_order_relaxed);
 }
 

@@ -274,8 +274,9 @@ class Swarm {
     // The PSO step on two threads (pso.cpp). Particle i's score goes to slots_[i], a cache
     // line of its own: the thread that moves it in round r first claims it (claimed goes
     // from r - 1 to r; every round claims every particle) and marks it done (done = r) once
-    // scored. The calling thread's half is the first M / 2 particles, the helper's the rest;
-    // each thread moves its own half and then what is left of the other's (share).
+    // scored. The calling thread's half is the first (M - 1) / 2 particles (caller_half), the
+    // helper's the rest; each thread moves its own half and then what is left of the other's
+    // (share).
     struct alignas(64) Slot {
         std::atomic<std::uint64_t> claimed{0}, done{0};
         Score score;
@@ -288,6 +289,9 @@ class Swarm {
         std::uint64_t rng_state = 0;
     };
     [[nodiscard]] bool use_helper();
+    // The calling thread's own particles are [0, caller_half()), a particle fewer than half
+    // for even M: it also starts each round and takes every score.
+    [[nodiscard]] int caller_half() const { return (M_ - 1) / 2; }
     void step_pso_shared(double w_field, const VectorField* net);
     [[nodiscard]] bool claim(int i, std::uint64_t round);
     void move_claimed(int i, std::uint64_t round, Lane& lane);
