@@ -288,6 +288,7 @@ def test_a_record_without_the_plans_status_is_read_by_its_note() -> None:
     assert not stopped_on_no_way({"plans": [kept]})
     assert not stopped_on_no_way({"plans": [kept | {"status": "found"}]})
     assert stopped_on_no_way({"plans": [kept | {"status": "no_way", "note": ""}]})
+    assert not stopped_on_no_way({"step": 0})  # a record of a trial that made no plan
     spec = importlib.util.spec_from_file_location(
         "validate_maps", Path(__file__).resolve().parents[1] / "tools" / "validate_maps.py"
     )

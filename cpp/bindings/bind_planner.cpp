@@ -129,11 +129,14 @@ void bind_planner(py::module_& m) {
                            "What a plan's restarts found of the free space's route (not in\n"
                            "paper; PlannerConfig.free_space_restarts).")
         .value("NOT_NEEDED", RouteSearch::NotNeeded,
-               "Not looked for: no restart ran, the option is off, or the method is not PSO.")
-        .value("FOUND", RouteSearch::Found, "A collision-free route (a restart starts a particle on it if N vertices fit).")
+               "Not looked for: no restart ran, the option is off, or the method is not of "
+               "the PSO family.")
+        .value("FOUND", RouteSearch::Found,
+               "A collision-free route (a restart starts a particle on it if N vertices fit).")
         .value("NONE", RouteSearch::None, "The route's waves found no way to the finish.")
         .value("OVER_BUDGET", RouteSearch::OverBudget,
-               "Its waves would cross their memory budget (maps over about 20 M px); random restarts.")
+               "Its waves would cross their memory budget (maps over about 20 M px); "
+               "random restarts.")
         .def_property_readonly("label", [](RouteSearch s) { return route_search_name(s); });
 
     bind_config<PsoParams>(m, "PSO coefficients (eqs. 7, 11; Table 2).", Arguments::Positional);

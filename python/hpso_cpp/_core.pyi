@@ -1343,7 +1343,7 @@ class RouteSearch:
     
     Members:
     
-      NOT_NEEDED : Not looked for: no restart ran, the option is off, or the method is not PSO.
+      NOT_NEEDED : Not looked for: no restart ran, the option is off, or the method is not of the PSO family.
     
       FOUND : A collision-free route (a restart starts a particle on it if N vertices fit).
     

@@ -323,8 +323,9 @@ class PlanEvent:
 def stopped_on_no_way(trial: Mapping[str, Any]) -> bool:
     """Whether a trial's JSON record (:meth:`VisionTrialResult.to_dict`) holds a plan the
     reachability check refused (:attr:`PlanEvent.no_way`). Records written before the plans
-    carried their status are read by the note, which began with :data:`NO_WAY_NOTE`."""
-    for event in trial["plans"]:
+    carried their status are read by the note, which began with :data:`NO_WAY_NOTE`. A
+    record without plans made none, so none was refused."""
+    for event in trial.get("plans", ()):
         status = event.get("status")
         if status == _NO_WAY_STATUS or (
             status is None and str(event.get("note", "")).startswith(NO_WAY_NOTE)
