@@ -340,10 +340,12 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     // it. The components and tables cost 65-80 % of the transform's instructions (callgrind,
     // per map: 8.4 M and 10.5 M on the default field, 13.5 M and 18.1 M on 512 x 512 noise,
     // 43.2 M and 66.1 M on 40 000 specks, whose transform also mispredicts about one branch
-    // per pixel), so the first task also transforms the top eighth of the rows.
+    // per pixel), so the first task also transforms the top eighth of the rows; on maps of
+    // 2^21 pixels or more, where both tasks wait on memory, that made the 2000 x 2000 walls
+    // map's analysis slower (39.5 against 36.5 ms), so there the transform stays whole.
     d->distance.resize(pixels);
     const bool by_rows = detail::distance_map_by_rows(data, height, width, row_stride, edge);
-    const int split = by_rows ? height / 8 : 0;
+    const int split = by_rows && pixels < (std::size_t{1} << 21) ? height / 8 : 0;
     cv::parallel_for_(
         cv::Range(0, 2),
         [&](const cv::Range& tasks) {
