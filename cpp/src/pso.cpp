@@ -80,15 +80,15 @@ void Swarm::step_pso(double w_field) {
 }
 
 // Whether this step runs on two threads, starting the helper the first time (no thread:
-// one). Automatic: while no other plan runs in the process, after kSerialStepsFirst steps,
+// one). Automatic: while no other plan runs in the process, after serial_steps_first_ steps,
 // when a core is idle then, and until the helper has kept the calling thread waiting
 // kMostLongWaits times.
 bool Swarm::use_helper() {
     if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
-    // Automatic: the first steps run on one thread, since starting the helper and handing
-    // particles between cores costs more than it saves in a swarm that stops within a few
-    // iterations (a seeded swarm with a stall limit).
-    if (swarm_threads_ == 0 && serial_steps_ < kSerialStepsFirst) {
+    // Automatic: with a stall limit, the steps that the limit lets a swarm stop within run on
+    // one thread, since starting the helper costs more than it saves in a swarm that stops
+    // then (a seeded swarm whose seed is already collision free).
+    if (swarm_threads_ == 0 && serial_steps_ < serial_steps_first_) {
         ++serial_steps_;
         return false;
     }

@@ -1,6 +1,7 @@
 // The helper thread of round_helper.hpp.
 #include "round_helper.hpp"
 
+#include <array>
 #include <cstdio>
 #include <utility>
 
@@ -75,9 +76,14 @@ bool idle_core() {
     static const unsigned cores = std::thread::hardware_concurrency();
     if (cores < 2) return false;
 #if defined(__linux__)
-    // The fourth field of /proc/loadavg: runnable tasks (this thread among them) / all tasks.
+    // The fourth field of /proc/loadavg: runnable tasks (this thread among them) / all tasks,
+    // at the moment of reading. One reading catches short kernel work as often as a busy
+    // core, so the last kSamples readings, at least 10 ms apart, are kept and a core counts
+    // as idle when any of them saw fewer runnable tasks than cores.
+    constexpr int kSamples = 4;
     static std::atomic<std::int64_t> checked_at{-1};
-    static std::atomic<int> runnable{0};
+    static std::array<std::atomic<int>, kSamples> runnable{};
+    static std::atomic<unsigned> next{0};
     const std::int64_t now = Clock::now().time_since_epoch().count();
     const std::int64_t last = checked_at.load(std::memory_order_relaxed);
     constexpr auto kInterval = std::chrono::duration_cast<Clock::duration>(
@@ -88,11 +94,18 @@ bool idle_core() {
             if (std::fscanf(file, "%*f %*f %*f %d", &running) != 1) running = 0;
             std::fclose(file);
         }
-        runnable.store(running, std::memory_order_relaxed);
+        if (last < 0) {
+            for (auto& sample : runnable) sample.store(running, std::memory_order_relaxed);
+        }
+        runnable[next.fetch_add(1, std::memory_order_relaxed) % kSamples].store(
+            running, std::memory_order_relaxed);
         checked_at.store(now, std::memory_order_relaxed);
     }
-    const int running = runnable.load(std::memory_order_relaxed);
-    return running <= 0 || static_cast<unsigned>(running) < cores;
+    for (const auto& sample : runnable) {
+        const int running = sample.load(std::memory_order_relaxed);
+        if (running <= 0 || static_cast<unsigned>(running) < cores) return true;
+    }
+    return false;
 #else
     return true;
 #endif

@@ -352,8 +352,9 @@ class Swarm {
     // Automatic swarm threads: after this many such rounds the plan goes on on one thread.
     static constexpr int kMostLongWaits = 2;
     bool helper_tried_ = false;
-    // Automatic swarm threads: the PSO steps run on one thread before the helper is tried.
-    static constexpr int kSerialStepsFirst = 16;
+    // Automatic swarm threads: the PSO steps that run on one thread before the helper is
+    // tried (stall_iterations + 1 with a stall limit, else none), and those run so far.
+    int serial_steps_first_ = 0;
     int serial_steps_ = 0;
     std::unique_ptr<RoundHelper> helper_;  // last: stopped before anything it uses goes
 };

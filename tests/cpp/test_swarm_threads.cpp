@@ -176,12 +176,14 @@ TEST_CASE("swarm_threads must be 0, 1 or 2") {
     }
 }
 
-TEST_CASE("automatic swarm threads keep a swarm of few iterations on the calling thread") {
-    // The helper would be started at the first step of a plan on an idle machine; the
-    // automatic rule tries it only after 16 steps, so these plans never hand it a particle.
+TEST_CASE("automatic swarm threads keep the steps a stall limit may end on the calling thread") {
+    // The helper would be started at the first step of a plan on an idle machine; with a
+    // stall limit of 7 the automatic rule tries it only after 8 steps, so these plans never
+    // hand it a particle.
     const PlanningContext context = two_block_context();
     PlannerConfig config;
-    config.iterations = 16;
+    config.iterations = 8;
+    config.stall_iterations = 7;
     config.max_restarts = 0;
     config.particles = 48;
     config.swarm_threads = 0;
