@@ -282,16 +282,28 @@ void distance_map_rows(const std::uint8_t* data, int height, int width,
     }
 }
 
-void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
-                  MapEdge edge, float* out) {
-    if (distance_map_by_rows(data, height, width, row_stride, edge)) {
-        distance_map_rows(data, height, width, row_stride, edge, out, 0, height);
-    } else if (edge == MapEdge::Free && distance_map_exact_in_float(height, width)) {
-        // no obstacle at all
+namespace {
+
+// distance_map for a map that distance_map_by_rows turned down: one without any obstacle
+// (MapEdge::Free) when its distances are exact in float, else OpenCV's transform.
+void distance_map_not_by_rows(const std::uint8_t* data, int height, int width,
+                              std::ptrdiff_t row_stride, MapEdge edge, float* out) {
+    if (edge == MapEdge::Free && distance_map_exact_in_float(height, width)) {
         const auto pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
         std::fill(out, out + pixels, std::numeric_limits<float>::infinity());
     } else {
         distance_map_reference(data, height, width, row_stride, edge, out);
+    }
+}
+
+}  // namespace
+
+void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_t row_stride,
+                  MapEdge edge, float* out) {
+    if (distance_map_by_rows(data, height, width, row_stride, edge)) {
+        distance_map_rows(data, height, width, row_stride, edge, out, 0, height);
+    } else {
+        distance_map_not_by_rows(data, height, width, row_stride, edge, out);
     }
 }
 
@@ -343,9 +355,11 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     // per pixel), so the first task also transforms the top eighth of the rows; on maps of
     // 2^21 pixels or more, where both tasks wait on memory, that made the 2000 x 2000 walls
     // map's analysis slower (39.5 against 36.5 ms), so there the transform stays whole.
-    d->distance.resize(pixels);
     const bool by_rows = detail::distance_map_by_rows(data, height, width, row_stride, edge);
     const int split = by_rows && pixels < (std::size_t{1} << 21) ? height / 8 : 0;
+    // Both tasks write the distance map's rows when it is split; else the second task
+    // allocates it, beside the components.
+    if (split > 0) d->distance.resize(pixels);
     cv::parallel_for_(
         cv::Range(0, 2),
         [&](const cv::Range& tasks) {
@@ -356,12 +370,15 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
                         detail::distance_map_rows(data, height, width, row_stride, edge,
                                                   d->distance.data(), 0, split);
                     }
-                } else if (by_rows) {
-                    detail::distance_map_rows(data, height, width, row_stride, edge,
-                                              d->distance.data(), split, height);
                 } else {
-                    detail::distance_map(data, height, width, row_stride, edge,
-                                         d->distance.data());
+                    if (split == 0) d->distance.resize(pixels);
+                    if (by_rows) {
+                        detail::distance_map_rows(data, height, width, row_stride, edge,
+                                                  d->distance.data(), split, height);
+                    } else {
+                        detail::distance_map_not_by_rows(data, height, width, row_stride,
+                                                         edge, d->distance.data());
+                    }
                 }
             }
         },
