@@ -47,8 +47,9 @@ class RoundHelper {
     std::thread thread_;  // last: started once everything above exists
 };
 
-//! Whether a core looks idle now: fewer tasks runnable than there are cores (Linux's
-//! /proc/loadavg, read at most every 10 ms); elsewhere whether there are two cores or more.
+//! Whether a core looks idle now: never with one core; fewer tasks runnable than there are
+//! cores in one of the last four looks at Linux's /proc/loadavg (at least 10 ms apart);
+//! elsewhere always.
 [[nodiscard]] bool idle_core();
 
 //! Waits for `flag` to hold `value`: spinning for a few microseconds (kSpinFirst), then

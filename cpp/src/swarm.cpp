@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <thread>
 
 
 namespace hpso::detail {
@@ -127,7 +126,6 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
       // GSA and GA step on one thread; so does a swarm of one particle.
       swarm_threads_(family_ == Family::Pso && M_ >= 2 ? config.swarm_threads : 1) {
     if (config.stall_iterations > 0) serial_steps_first_ = config.stall_iterations + 1;
-    if (swarm_threads_ == 0 && std::thread::hardware_concurrency() < 2) swarm_threads_ = 1;
     if (weighting_ == Weighting::Fuzzy) cfg_.fuzzy.validate();  // once, for every iteration's W_field
     rng_.state = seed;
     result_.seed = seed;
