@@ -11,7 +11,7 @@ import pytest
 
 from conftest import random_map
 from hpso_cpp import _core, fields
-from hpso_cpp.cli import main
+from hpso_cpp.cli import EXIT_NO_WAY, main
 from hpso_cpp.commands.validate_map import START_SCAN
 from hpso_cpp.problems import load_problem, make_problem
 from hpso_cpp.walking.map_field import field_from_problem, merge_boxes
@@ -292,3 +292,43 @@ def test_the_camera_maps_no_wall_on_a_ros_maps_goal(shared_dir: Path) -> None:
         observation = perceive(camera.render(pose), pose, PerceptionConfig())
     assert len(observation.contacts) > 100  # the pillars and walls in view are seen
     assert np.hypot(*(observation.contacts - goal_m).T).min() > 0.2
+
+
+def test_validate_plans_on_the_context_that_gave_the_verdict(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """hpso validate checks the way once, on the context its plan then runs on; a refused
+    request never computes the potential field."""
+    from hpso_cpp import planning
+
+    verdicts: list[object] = []
+    contexts: list[_core.PlanningContext] = []
+    check, build = _core.check_reachability, planning.context
+
+    def counted(problem: _core.Problem) -> _core.Reach:
+        verdicts.append(problem)
+        return check(problem)
+
+    def kept(*args: object, **kwargs: object) -> _core.PlanningContext:
+        contexts.append(build(*args, **kwargs))  # type: ignore[arg-type]
+        return contexts[-1]
+
+    monkeypatch.setattr(_core, "check_reachability", counted)
+    monkeypatch.setattr(planning, "context", kept)
+    bitmap = np.zeros((40, 30), np.uint8)
+    bitmap[20:22, :] = 1
+    np.save(tmp_path / "wall.npy", bitmap)
+    argv = ["validate", str(tmp_path / "wall.npy"), "--seed", "2"]
+    argv += ["--safety-width", "0.04", "--start", "0.15", "0.05", "--goal", "0.15", "0.35"]
+    argv += ["--trials", "1", "--workers", "1", "--no-progress"]
+    assert main(argv) == EXIT_NO_WAY
+    assert "no way: no collision-free path joins the start" in capsys.readouterr().err
+    assert len(contexts) == 1 and contexts[0].reachability == _core.Reach.APART
+    assert not contexts[0].field_computed
+    assert verdicts == []
+    pytest.importorskip("pybullet")
+    bitmap[20:22, 10:18] = 0  # a gap: the request passes, and the plan runs on its context
+    np.save(tmp_path / "wall.npy", bitmap)
+    assert main(argv) in (0, 1)
+    assert len(contexts) == 2 and contexts[1].field_computed
+    assert verdicts == []

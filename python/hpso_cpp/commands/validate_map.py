@@ -33,7 +33,7 @@ START_SCAN = 8
 
 def _plan(
     args: argparse.Namespace,
-    problem: _core.Problem,
+    planning_context: _core.PlanningContext,
     field: Field | None,
     frame: MapFrame,
     config: _core.PlannerConfig,
@@ -42,18 +42,19 @@ def _plan(
     """The path (pixels), whether the swarm's check passes it, and its JSON record: the exact
     optimum for ``optimal`` (on the field's polygons, else the bitmap's outlines), else the
     named planner's (:func:`~hpso_cpp.planning.result_to_dict`: ``history`` null, as
-    ``config`` records none)."""
+    ``config`` records none), planned on the checked request's context."""
     from hpso_cpp import measures
     from hpso_cpp.commands.maps import optimal_record
     from hpso_cpp.planning import as_method, plan, result_to_dict
 
     if args.method.strip().lower() != "optimal":
-        result = plan(problem, config, as_method(args.method), seed)
+        result = plan(planning_context, config, as_method(args.method), seed)
         return (
             np.asarray(result.path),
             bool(result.collision_free),
             result_to_dict(result, frame),
         )
+    problem = planning_context.problem
     started = time.perf_counter()
     planned, margin = measures.shortest_path(problem, field)
     wall_ms = (time.perf_counter() - started) * 1e3
@@ -116,12 +117,14 @@ def command_validate_map(args: argparse.Namespace, seed: int) -> int:
     config = _core.PlannerConfig(
         refine=args.refine, stall_iterations=args.stall, **_corridor_settings(args)
     )
-    from hpso_cpp.commands.maps import checked_request
+    from hpso_cpp.commands.maps import checked_context
 
-    request = checked_request(args)
+    request, planning_context = checked_context(args)
     problem, source, field = request.problem, request.source, request.field
     resolution = problem.map.resolution
-    path, collision_free, plan_record = _plan(args, problem, field, request.frame, config, seed)
+    path, collision_free, plan_record = _plan(
+        args, planning_context, field, request.frame, config, seed
+    )
     polygons = field if field is not None else load_field(args)  # a field with --margin too
     if polygons is None:
         field = field_from_problem(
