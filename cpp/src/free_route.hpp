@@ -23,6 +23,7 @@
 #include <optional>
 
 #include "hpso/fitness.hpp"
+#include "hpso/limits.hpp"
 #include "hpso/planner.hpp"
 #include "hpso/problem.hpp"
 #include "hpso/types.hpp"
@@ -33,20 +34,15 @@ namespace hpso::detail {
 inline constexpr std::size_t kRouteBytesPerPoint = 13;
 //! Bytes of one queue entry of a wave (its key and lattice point).
 inline constexpr std::size_t kRouteBytesPerQueueEntry = 16;
-//! The most memory one wave of free_space_route may hold: its arrays (kRouteBytesPerPoint
-//! per lattice point) and its queue together. 256 MiB holds the arrays of the waves on every
-//! pixel centre of a map up to about 20 million pixels (4500 x 4500), which would cost
-//! 870 MB at kMaxMapPixels.
-//!
-//! The search plans its waves from the map's size before running any: the last ones it may
-//! need run on every pixel centre, so a map whose pixels' arrays do not fit the budget ends
-//! the search at once, before the lattice's wave, with RouteSearch::OverBudget (the restarts
-//! are then random, as with PlannerConfig::free_space_restarts off). So every wave that runs
-//! covers at most budget / kRouteBytesPerPoint points (about 20.6 million), settling each
-//! once, and a search runs at most three waves: that bounds its time on the largest maps.
-//! A wave whose queue would cross what the arrays leave of the budget stops, also with
-//! RouteSearch::OverBudget.
-inline constexpr std::size_t kRouteMemoryBudget = std::size_t{256} << 20;
+
+// How free_space_route keeps to kMaxRouteMemory (limits.hpp): it plans its waves from the
+// map's size before running any. The last ones it may need run on every pixel centre, so a
+// map whose pixels' arrays do not fit the budget ends the search at once, before the
+// lattice's wave, with RouteSearch::OverBudget (the restarts are then random, as with
+// PlannerConfig::free_space_restarts off). So every wave that runs covers at most
+// budget / kRouteBytesPerPoint points (about 20.6 million), settling each once, and a search
+// runs at most three waves: that bounds its time on the largest maps. A wave whose queue
+// would cross what the arrays leave of the budget stops, also with RouteSearch::OverBudget.
 
 //! What free_space_route found: the route (when `search` is RouteSearch::Found) and how many
 //! waves it ran.
@@ -60,12 +56,12 @@ struct FreeRoute {
 //! (any number of vertices >= 2) along the free space's navigation function. RouteSearch::None
 //! when no pixel centre near the start segment or none near the finish segment keeps w / 2
 //! from the obstacles or the free space does not connect them; RouteSearch::OverBudget when
-//! the waves would need more than `memory_budget` bytes (kRouteMemoryBudget; tests pass a
+//! the waves would need more than `memory_budget` bytes (kMaxRouteMemory; tests pass a
 //! smaller one). Polls the interrupt scope. Costs kRouteBytesPerPoint bytes per lattice point
 //! while it runs (per pixel in the waves on every pixel centre, which run when the lattice
 //! finds no collision-free route) plus its queue.
 [[nodiscard]] FreeRoute free_space_route(const FitnessEvaluator& evaluator,
                                          const Problem& problem, FitnessWorkspace& workspace,
-                                         std::size_t memory_budget = kRouteMemoryBudget);
+                                         std::size_t memory_budget = kMaxRouteMemory);
 
 }  // namespace hpso::detail

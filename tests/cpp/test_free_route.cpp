@@ -43,7 +43,7 @@ TEST_CASE("a gap only the waves on every pixel centre pass: no route when they c
     // The gap's middle keeps 13 px from the wall's pixel centres: more than w / 2, less than
     // the lattice needs.
     const PlanningContext ctx = gap_context(25);
-    const detail::FreeRoute found = route(ctx, detail::kRouteMemoryBudget);
+    const detail::FreeRoute found = route(ctx, kMaxRouteMemory);
     REQUIRE(found.path);
     CHECK(found.search == RouteSearch::Found);
     CHECK(found.waves == 2);  // the lattice's, then the pixels'
@@ -65,7 +65,7 @@ TEST_CASE("a gap only the waves on every pixel centre pass: no route when they c
 
 TEST_CASE("a wide gap the lattice passes: one wave, given up at once when the pixels do not fit") {
     const PlanningContext ctx = gap_context(60);
-    const detail::FreeRoute found = route(ctx, detail::kRouteMemoryBudget);
+    const detail::FreeRoute found = route(ctx, kMaxRouteMemory);
     REQUIRE(found.path);
     CHECK(found.search == RouteSearch::Found);
     CHECK(found.waves == 1);
@@ -83,7 +83,7 @@ TEST_CASE("a gap narrower than the robot, wide enough for the reachability check
     // keeps more, but the reachability check's cells (w / 2 - sqrt(1/2)) pass.
     const PlanningContext ctx = gap_context(23);
     REQUIRE(ctx.reachability() == Reach::Joined);
-    check_gave_up(route(ctx, detail::kRouteMemoryBudget), RouteSearch::None, 2);
+    check_gave_up(route(ctx, kMaxRouteMemory), RouteSearch::None, 2);
     CHECK_FALSE(ctx.free_space_route());
     CHECK(ctx.free_space_route_search() == RouteSearch::None);
 }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <iomanip>
 #include <sstream>
@@ -44,6 +45,13 @@ inline constexpr std::int64_t kMaxSnapshotPoints = std::int64_t{1} << 24;
 //! Samples the refinement stage's string pulling places along a path (path length /
 //! sample_spacing, per segment rounded up): 16 bytes each.
 inline constexpr std::int64_t kMaxRefineSamples = std::int64_t{1} << 22;
+
+//! Bytes the free-space route's search (PlannerConfig::free_space_restarts) may hold: its
+//! arrays (13 bytes per lattice point) and its queue. Not a refusal: a map whose search would
+//! need more (over about 20 million pixels, 4500 x 4500) gets no route, RouteSearch::
+//! OverBudget, and the plan's restarts are random. At kMaxMapPixels the waves on every pixel
+//! centre would need 870 MB.
+inline constexpr std::size_t kMaxRouteMemory = std::size_t{256} << 20;
 
 //! The largest magnitude a potential field's vector may reach (float32 ends near 3.4e38, and
 //! the field sums the attraction and every obstacle's repulsion before normalising).

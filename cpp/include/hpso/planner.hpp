@@ -106,10 +106,10 @@ struct PlannerConfig {
     //! (free_route.hpp: the descent of the free space's navigation function, through the
     //! middle of narrow corridors, pulled taut and fitted to N vertices), when one exists and
     //! N vertices can follow it without touching; the other particles are drawn as usual.
-    //! The first attempt is the paper's. The route's search holds at most 256 MiB
-    //! (detail::kRouteMemoryBudget in free_route.hpp); on a map so large that it would need
-    //! more (its waves on every pixel centre cost 13 bytes per pixel, beyond about 20 million
-    //! pixels) there is no route and the restarts are random, as when this is false.
+    //! The first attempt is the paper's. The route's search holds at most kMaxRouteMemory
+    //! (256 MiB, limits.hpp); on a map so large that it would need more (its waves on every
+    //! pixel centre cost 13 bytes per pixel, beyond about 20 million pixels) there is no
+    //! route and the restarts are random, as when this is false.
     //! False: restarts are random like the first swarm.
     bool free_space_restarts = true;
     //! not in paper: end an attempt once the best path is collision free and has not improved
@@ -204,7 +204,7 @@ enum class RouteSearch {
     NotNeeded,
     Found,  //!< a collision-free route (the restarts start a particle on it if N vertices fit)
     None,   //!< the route's waves found no way from the start segment to the finish segment
-    //! its waves would need more memory than detail::kRouteMemoryBudget (maps over about 20
+    //! its waves would need more memory than kMaxRouteMemory (limits.hpp; maps over about 20
     //! million pixels): the search gave up, and the restarts were random
     OverBudget,
 };
