@@ -15,6 +15,10 @@
 #include <sstream>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace hpso {
 
 namespace {
@@ -120,6 +124,56 @@ double fuzzy_w_field_validated(double sigma_ratio, double sigma_dot_ratio,
     return w_field_of(memberships_of(sigma_ratio, sigma_dot_ratio, config), config);
 }
 
+namespace {
+
+// Section 3.2: sigma(t) = sum over coordinates of the population standard deviation across
+// particles, each in two passes (mean, then squared deviations) for accuracy, every sum over
+// the particles in particle order. spread_of_column adds column c's deviation to `spread`.
+double spread_of_column(const double* positions, std::size_t rows, std::size_t cols,
+                        std::size_t c, double spread) {
+    double mean = 0.0, squares = 0.0;
+    for (std::size_t p = 0; p < rows; ++p) mean += positions[p * cols + c];
+    mean /= static_cast<double>(rows);
+    for (std::size_t p = 0; p < rows; ++p) {
+        const double d = positions[p * cols + c] - mean;
+        squares += d * d;
+    }
+    return spread + std::sqrt(squares / static_cast<double>(rows));
+}
+
+#if defined(__SSE2__)
+// The same for the 2 Pairs columns from c0 at once, two to a vector held in registers all
+// through both passes: each lane does a column's operations in the scalar order (the same
+// doubles), and the deviations join `spread` in column order.
+template <int Pairs>
+double spread_of_pairs(const double* positions, std::size_t rows, std::size_t cols,
+                       std::size_t c0, double spread) {
+    __m128d mean[Pairs], squares[Pairs];
+    for (int k = 0; k < Pairs; ++k) mean[k] = squares[k] = _mm_setzero_pd();
+    for (std::size_t p = 0; p < rows; ++p) {
+        const double* row = positions + p * cols + c0;
+        for (int k = 0; k < Pairs; ++k) mean[k] = _mm_add_pd(mean[k], _mm_loadu_pd(row + 2 * k));
+    }
+    const __m128d n = _mm_set1_pd(static_cast<double>(rows));
+    for (int k = 0; k < Pairs; ++k) mean[k] = _mm_div_pd(mean[k], n);
+    for (std::size_t p = 0; p < rows; ++p) {
+        const double* row = positions + p * cols + c0;
+        for (int k = 0; k < Pairs; ++k) {
+            const __m128d d = _mm_sub_pd(_mm_loadu_pd(row + 2 * k), mean[k]);
+            squares[k] = _mm_add_pd(squares[k], _mm_mul_pd(d, d));
+        }
+    }
+    for (int k = 0; k < Pairs; ++k) {
+        const __m128d deviation = _mm_sqrt_pd(_mm_div_pd(squares[k], n));
+        spread += _mm_cvtsd_f64(deviation);
+        spread += _mm_cvtsd_f64(_mm_unpackhi_pd(deviation, deviation));
+    }
+    return spread;
+}
+#endif
+
+}  // namespace
+
 double swarm_spread(const double* positions, int particles, int coordinates) {
     if (particles < 1) {
         throw InvalidArgument("particles must be at least 1, got " + std::to_string(particles));
@@ -131,36 +185,26 @@ double swarm_spread(const double* positions, int particles, int coordinates) {
     if (positions == nullptr) throw InvalidArgument("positions must not be null");
     const auto rows = static_cast<std::size_t>(particles);
     const auto cols = static_cast<std::size_t>(coordinates);
-    // Section 3.2: sigma(t) = sum over coordinates of the population standard deviation
-    // across particles. Two passes (mean, then squared deviations) for accuracy. A
-    // non-finite position makes the sum non-finite; only then are the positions searched
+    // A non-finite position makes the sum non-finite; only then are the positions searched
     // for the culprit.
-    // The coordinates go in blocks, each sum over the particles in particle order as for one
-    // coordinate alone, while the inner loops run across a block's coordinates (whole
-    // vectors, positions read row by row).
-    constexpr std::size_t kBlock = 16;
-    std::array<double, kBlock> mean{}, squares{};
     double spread = 0.0;
-    for (std::size_t c0 = 0; c0 < cols; c0 += kBlock) {
-        const std::size_t width = std::min(kBlock, cols - c0);
-        std::fill(mean.begin(), mean.end(), 0.0);
-        std::fill(squares.begin(), squares.end(), 0.0);
-        for (std::size_t p = 0; p < rows; ++p) {
-            const double* row = positions + p * cols + c0;
-            for (std::size_t c = 0; c < width; ++c) mean[c] += row[c];
-        }
-        for (std::size_t c = 0; c < width; ++c) mean[c] /= static_cast<double>(rows);
-        for (std::size_t p = 0; p < rows; ++p) {
-            const double* row = positions + p * cols + c0;
-            for (std::size_t c = 0; c < width; ++c) {
-                const double d = row[c] - mean[c];
-                squares[c] += d * d;
-            }
-        }
-        for (std::size_t c = 0; c < width; ++c) {
-            spread += std::sqrt(squares[c] / static_cast<double>(rows));
-        }
+    std::size_t c = 0;
+#if defined(__SSE2__)
+    // 14 columns a pass (the H-PSO default's D; the 16 vector registers hold their means and
+    // squares) while there are as many, then the remaining pairs in one pass.
+    for (; c + 14 <= cols; c += 14) spread = spread_of_pairs<7>(positions, rows, cols, c, spread);
+    switch ((cols - c) / 2) {
+        case 6: spread = spread_of_pairs<6>(positions, rows, cols, c, spread); break;
+        case 5: spread = spread_of_pairs<5>(positions, rows, cols, c, spread); break;
+        case 4: spread = spread_of_pairs<4>(positions, rows, cols, c, spread); break;
+        case 3: spread = spread_of_pairs<3>(positions, rows, cols, c, spread); break;
+        case 2: spread = spread_of_pairs<2>(positions, rows, cols, c, spread); break;
+        case 1: spread = spread_of_pairs<1>(positions, rows, cols, c, spread); break;
+        default: break;
     }
+    c += 2 * ((cols - c) / 2);
+#endif
+    for (; c < cols; ++c) spread = spread_of_column(positions, rows, cols, c, spread);
     if (!std::isfinite(spread)) {
         for (std::size_t k = 0; k < rows * cols; ++k) {
             if (!std::isfinite(positions[k])) {

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -223,6 +224,44 @@ TEST_CASE("swarm_spread: sum over coordinates of the population standard deviati
     CHECK_THROWS_AS((void)swarm_spread(nullptr, 3, 2), InvalidArgument);
     const double bad[] = {0.0, std::numeric_limits<double>::quiet_NaN()};
     CHECK_THROWS_WITH_AS((void)swarm_spread(bad, 1, 2), doctest::Contains("positions"),
+                         InvalidArgument);
+}
+
+TEST_CASE("swarm_spread: the same doubles as one column at a time, for any shape") {
+    // The reference: each column's mean and squared deviations summed over the particles in
+    // particle order, the deviations summed in column order.
+    const auto reference = [](const std::vector<double>& x, int rows, int cols) {
+        double spread = 0.0;
+        for (int c = 0; c < cols; ++c) {
+            double mean = 0.0, squares = 0.0;
+            for (int p = 0; p < rows; ++p) mean += x[static_cast<std::size_t>(p * cols + c)];
+            mean /= rows;
+            for (int p = 0; p < rows; ++p) {
+                const double d = x[static_cast<std::size_t>(p * cols + c)] - mean;
+                squares += d * d;
+            }
+            spread += std::sqrt(squares / rows);
+        }
+        return spread;
+    };
+    std::uint64_t state = 12345;
+    const auto draw = [&state] {  // uniform-ish in [-500, 500), full mantissas
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return static_cast<double>(state >> 11) * 0x1.0p-53 * 1000.0 - 500.0;
+    };
+    for (const int rows : {1, 2, 3, 7, 10, 33}) {
+        for (const int cols : {1, 2, 3, 5, 6, 7, 8, 9, 13, 14, 15, 16, 17, 31, 200}) {
+            std::vector<double> x(static_cast<std::size_t>(rows * cols));
+            for (double& v : x) v = draw();
+            CAPTURE(rows);
+            CAPTURE(cols);
+            CHECK(swarm_spread(x.data(), rows, cols) == reference(x, rows, cols));
+        }
+    }
+    // A NaN in the last, scalar column is still found.
+    std::vector<double> odd(3 * 9, 1.0);
+    odd[2 * 9 + 8] = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH_AS((void)swarm_spread(odd.data(), 3, 9), doctest::Contains("coordinate 8"),
                          InvalidArgument);
 }
 
