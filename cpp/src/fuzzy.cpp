@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -91,9 +92,14 @@ FuzzyMemberships memberships_of(double sigma_ratio, double sigma_dot_ratio,
 double w_field_of(const FuzzyMemberships& m, const FuzzyConfig& config) {
     const std::array<double, 3> singleton = {config.w_small(), FuzzyConfig::w_medium,
                                              config.w_big};
+    // A rule of strength 0 adds +0 to both sums, which leaves them as they are (both start at
+    // +0 and only grow), so only the at most two by two rules of non-zero terms are summed,
+    // in the same order.
     double weighted = 0.0, total = 0.0;
     for (std::size_t i = 0; i < 3; ++i) {
+        if (m.sigma[i] == 0.0) continue;
         for (std::size_t j = 0; j < 3; ++j) {
+            if (m.sigma_dot[j] == 0.0) continue;
             const double strength = std::min(m.sigma[i], m.sigma_dot[j]);  // rule (i, j), Table 1
             weighted += strength * singleton[kRules[i][j]];
             total += strength;
@@ -219,9 +225,16 @@ double swarm_spread(const double* positions, int particles, int coordinates) {
 }
 
 FuzzyInputs behaviour_inputs(double sigma, double sigma_prev, double sigma0) {
-    require_non_negative(sigma, "sigma");
-    require_non_negative(sigma_prev, "sigma_prev");
-    require_non_negative(sigma0, "sigma0");
+    // Checked inline, as every iteration of a fuzzy plan calls this; a bad value is named by
+    // require_non_negative.
+    const auto valid = [](double value) {
+        return value >= 0.0 && value <= std::numeric_limits<double>::max();
+    };
+    if (!(valid(sigma) && valid(sigma_prev) && valid(sigma0))) {
+        require_non_negative(sigma, "sigma");
+        require_non_negative(sigma_prev, "sigma_prev");
+        require_non_negative(sigma0, "sigma0");
+    }
     FuzzyInputs in;
     in.sigma_ratio = sigma0 > 0.0 ? sigma / sigma0 : 0.0;  // collapsed start: "small"
     const double sigma_dot = sigma - sigma_prev;             // Eq. (9)

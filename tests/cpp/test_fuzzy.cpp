@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -173,6 +175,35 @@ TEST_CASE("fuzzy_w_field_validated gives fuzzy_w_field's bits and its errors") {
                          doctest::Contains("sigma_dot_ratio"), InvalidArgument);
 }
 
+TEST_CASE("fuzzy_w_field: the bits of all nine rules summed in Table 1's order") {
+    FuzzyConfig narrow;
+    narrow.w_big = 0.7;
+    narrow.sigma_small = 0.02;
+    for (const FuzzyConfig& config : {FuzzyConfig{}, narrow}) {
+        const std::array<double, 3> singleton = {config.w_small(), FuzzyConfig::w_medium,
+                                                 config.w_big};
+        constexpr int kOutput[3][3] = {{0, 0, 1}, {0, 1, 2}, {1, 2, 2}};
+        // Breakpoints exactly, and points between them.
+        for (double s = -0.2; s <= 1.4; s += 0.0125) {
+            for (double d = -1.6; d <= 1.6; d += 0.03125) {
+                const FuzzyMemberships m = fuzzy_memberships(s, d, config);
+                double weighted = 0.0, total = 0.0;
+                for (int i = 0; i < 3; ++i) {
+                    for (int j = 0; j < 3; ++j) {
+                        const double strength = std::min(m.sigma[static_cast<std::size_t>(i)],
+                                                         m.sigma_dot[static_cast<std::size_t>(j)]);
+                        weighted += strength * singleton[static_cast<std::size_t>(kOutput[i][j])];
+                        total += strength;
+                    }
+                }
+                CAPTURE(s);
+                CAPTURE(d);
+                REQUIRE(fuzzy_w_field(s, d, config) == weighted / total);
+            }
+        }
+    }
+}
+
 TEST_CASE("fuzzy validation names the bad field") {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();
@@ -281,4 +312,13 @@ TEST_CASE("behaviour_inputs: normalised eq. 9 with explicit zero cases") {
                          doctest::Contains("sigma_prev"), InvalidArgument);
     CHECK_THROWS_WITH_AS((void)behaviour_inputs(1.0, 1.0, -2.0), doctest::Contains("sigma0"),
                          InvalidArgument);
+    const double inf = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH_AS((void)behaviour_inputs(inf, 1.0, 1.0), doctest::Contains("sigma"),
+                         InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)behaviour_inputs(1.0, 1.0, std::nan("")),
+                         doctest::Contains("sigma0"), InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)behaviour_inputs(1.0, -0.5, inf), doctest::Contains("sigma_prev"),
+                         InvalidArgument);
+    // The largest finite value and -0 are accepted.
+    CHECK(behaviour_inputs(std::numeric_limits<double>::max(), -0.0, 1.0).sigma_dot_ratio == 0.0);
 }
