@@ -13,39 +13,79 @@ namespace hpso::detail {
 
 namespace {
 
-// alpha_pso of eq. 11 for D coordinates into a: inertia v + c1 phi1 (l - x) + c2 phi2
-// (g - x), phi1 and phi2 from draws[k] as SplitMix64::high_uniform and low_uniform make
-// them. Two coordinates at a time where SSE2 is there, with the scalar loop's operations in
-// its order (the same doubles).
-void pso_alpha(const PsoParams& pso, const double* x, const double* v, const double* l,
-               const double* g, const std::uint64_t* draws, int D, double* a) {
+// What a PSO move reads besides the particle: its own best, the swarm's best, the field term
+// (nothing without one) and the constants of eqs. 10-11.
+struct PsoMove {
+    const PsoParams& pso;
+    const double* own_best;
+    const double* swarm_best;
+    const double* field;  // alpha_pot, D coordinates; nullptr: none
+    double w_field;
+    double limit;  // PlannerConfig::velocity_limit
+};
+
+// Particle (x, v)'s move over D coordinates, phi1 and phi2 of coordinate k from the
+// generator's kth draw (SplitMix64::high_uniform and low_uniform of it): alpha_pso of eq. 11,
+// inertia v + c1 phi1 (l - x) + c2 phi2 (g - x); then eq. 10 as Swarm::apply does it,
+// V = W_field alpha_pot + (1 - W_field) alpha_pso clamped to the velocity limit, X += V. All
+// in one pass, two coordinates at a time where SSE2 is there, with the scalar loop's
+// operations in its order (the same doubles). Returns whether X stayed inside [lower,
+// upper] (the fast test of Encoding::confine).
+bool pso_move(const PsoMove& m, SplitMix64 rng, double* x, double* v, const double* lower,
+              const double* upper, int D) {
+    const double keep = 1.0 - m.w_field;
+    const double* l = m.own_best;
+    const double* g = m.swarm_best;
+    const double* field = m.field;
     int k = 0;
+    bool inside = true;
 #if defined(__SSE2__)
-    const __m128d inertia = _mm_set1_pd(pso.inertia);
-    const __m128d cognitive = _mm_set1_pd(pso.cognitive);
-    const __m128d social = _mm_set1_pd(pso.social);
+    const __m128d inertia = _mm_set1_pd(m.pso.inertia);
+    const __m128d cognitive = _mm_set1_pd(m.pso.cognitive);
+    const __m128d social = _mm_set1_pd(m.pso.social);
+    const __m128d keep2 = _mm_set1_pd(keep), w2 = _mm_set1_pd(m.w_field);
+    const __m128d lo2 = _mm_set1_pd(-m.limit), hi2 = _mm_set1_pd(m.limit);
     const __m128i exponent = _mm_set1_epi64x(0x4330000000000000LL);  // 2^52's bits
     const __m128i low_bits = _mm_set1_epi64x(0xFFFFFFFFLL);
     const __m128d two52 = _mm_set1_pd(0x1.0p52), scale = _mm_set1_pd(0x1.0p-32);
     auto uniform = [&](__m128i bits) {  // SplitMix64::from_32_bits
         return _mm_mul_pd(_mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(bits, exponent)), two52), scale);
     };
+    __m128d outside = _mm_setzero_pd();
     for (; k + 2 <= D; k += 2) {
-        const __m128i z = _mm_loadu_si128(reinterpret_cast<const __m128i*>(draws + k));
+        const auto z0 = static_cast<long long>(rng.next());
+        const auto z1 = static_cast<long long>(rng.next());
+        const __m128i z = _mm_set_epi64x(z1, z0);
         const __m128d phi1 = uniform(_mm_srli_epi64(z, 32));
         const __m128d phi2 = uniform(_mm_and_si128(z, low_bits));
         const __m128d xk = _mm_loadu_pd(x + k);
         const __m128d own = _mm_mul_pd(_mm_mul_pd(cognitive, phi1), _mm_sub_pd(_mm_loadu_pd(l + k), xk));
         const __m128d swarm = _mm_mul_pd(_mm_mul_pd(social, phi2), _mm_sub_pd(_mm_loadu_pd(g + k), xk));
-        _mm_storeu_pd(a + k, _mm_add_pd(_mm_add_pd(_mm_mul_pd(inertia, _mm_loadu_pd(v + k)), own), swarm));
+        const __m128d alpha = _mm_add_pd(_mm_add_pd(_mm_mul_pd(inertia, _mm_loadu_pd(v + k)), own), swarm);
+        __m128d vk = _mm_mul_pd(keep2, alpha);
+        if (field) vk = _mm_add_pd(vk, _mm_mul_pd(w2, _mm_loadu_pd(field + k)));
+        vk = _mm_min_pd(hi2, _mm_max_pd(lo2, vk));
+        _mm_storeu_pd(v + k, vk);
+        const __m128d moved = _mm_add_pd(xk, vk);
+        _mm_storeu_pd(x + k, moved);
+        outside = _mm_or_pd(outside, _mm_or_pd(_mm_cmpnge_pd(moved, _mm_loadu_pd(lower + k)),
+                                               _mm_cmpnle_pd(moved, _mm_loadu_pd(upper + k))));
     }
+    inside = _mm_movemask_pd(outside) == 0;
 #endif
     for (; k < D; ++k) {
-        const double phi1 = SplitMix64::high_uniform(draws[k]);
-        const double phi2 = SplitMix64::low_uniform(draws[k]);
-        a[k] = pso.inertia * v[k] + pso.cognitive * phi1 * (l[k] - x[k]) +
-               pso.social * phi2 * (g[k] - x[k]);
+        const std::uint64_t z = rng.next();
+        const double phi1 = SplitMix64::high_uniform(z);
+        const double phi2 = SplitMix64::low_uniform(z);
+        const double alpha = m.pso.inertia * v[k] + m.pso.cognitive * phi1 * (l[k] - x[k]) +
+                             m.pso.social * phi2 * (g[k] - x[k]);
+        double vk = keep * alpha;
+        if (field) vk += m.w_field * field[k];
+        v[k] = std::clamp(vk, -m.limit, m.limit);
+        x[k] += v[k];
+        inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
     }
+    return inside;
 }
 
 }  // namespace
@@ -180,16 +220,15 @@ void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_
     // Unless `located`, the field's vectors at the particle's vertices are located here (and
     // asked of the cache) before the draws, which do not need them.
     if (net && !located) locate_field(i, *net, field_offsets(lane, i));
-    // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7); the
-    // draws first, so that the arithmetic below runs on whole vectors.
+    // phi1 and phi2 of each coordinate from one draw, 32 bits each (plenty for eq. 7).
     SplitMix64 rng;
     rng.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(i) *
                                 static_cast<std::uint64_t>(D_);
-    std::uint64_t* draws = lane.draws.data();
-    for (int k = 0; k < D_; ++k) draws[k] = rng.next();
-    double* a = lane.alpha_method.data();
-    pso_alpha(cfg_.pso, x(i), v(i), local_best(i), swarm_best_.data(), draws, D_, a);
-    apply(i, a, w_field, lane, net);
+    const PsoMove move{cfg_.pso, local_best(i), swarm_best_.data(), field_of(i, w_field, lane, net),
+                       w_field, cfg_.velocity_limit};
+    if (!pso_move(move, rng, x(i), v(i), enc_.lower_bounds(), enc_.upper_bounds(), D_)) {
+        enc_.confine_outside(x(i), v(i));
+    }
     score(i, lane.workspace, out);
 }
 

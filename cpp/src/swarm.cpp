@@ -142,8 +142,6 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     swarm_best_.assign(static_cast<std::size_t>(D_), 0.0);
     best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
     for (Lane& lane : lanes_) {
-        lane.draws.assign(static_cast<std::size_t>(D_), 0);
-        lane.alpha_method.assign(static_cast<std::size_t>(D_), 0.0);
         lane.field.assign(static_cast<std::size_t>(D_), 0.0);
         lane.field_offsets.assign(2 * static_cast<std::size_t>(N_ - 1), 0);
     }
@@ -587,21 +585,23 @@ void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
 // and min in the operand order that keeps std::clamp's result, NaN included).
 // The field's vectors are where locate_field put the lane's offsets when `net` is given,
 // else located here in the context's field.
+const double* Swarm::field_of(int i, double w_field, Lane& lane, const VectorField* net) {
+    if (!(w_field > 0.0)) return nullptr;
+    if (net == nullptr) {
+        net = &ctx_.field().net;
+        locate_field(i, *net, field_offsets(lane, i));
+    }
+    field_term(i, *net, field_offsets(lane, i), lane.field.data());
+    return lane.field.data();
+}
+
 void Swarm::apply(int i, const double* alpha_method, double w_field, Lane& lane,
                   const VectorField* net) {
     double* xi = x(i);
     double* vi = v(i);
     const double limit = cfg_.velocity_limit;
     const double keep = 1.0 - w_field;
-    const double* field = nullptr;
-    if (w_field > 0.0) {
-        if (net == nullptr) {
-            net = &ctx_.field().net;
-            locate_field(i, *net, field_offsets(lane, i));
-        }
-        field_term(i, *net, field_offsets(lane, i), lane.field.data());
-        field = lane.field.data();
-    }
+    const double* field = field_of(i, w_field, lane, net);
     int k = 0;
 #if defined(__SSE2__)
     const __m128d keep2 = _mm_set1_pd(keep), w2 = _mm_set1_pd(w_field);

@@ -95,6 +95,9 @@ class Encoding {
     [[nodiscard]] double lower(int k) const { return lower_[static_cast<std::size_t>(k)]; }
     [[nodiscard]] double upper(int k) const { return upper_[static_cast<std::size_t>(k)]; }
     [[nodiscard]] const Vec2& finish_direction() const { return finish_dir_; }
+    //! The box's bounds: D coordinates each.
+    [[nodiscard]] const double* lower_bounds() const { return lower_.data(); }
+    [[nodiscard]] const double* upper_bounds() const { return upper_.data(); }
 
     // Vertices (x, y) interleaved into `path` (2 N doubles).
     void decode(const double* x, double* path) const {
@@ -143,7 +146,12 @@ class Encoding {
         inside = _mm_movemask_pd(outside) == 0;
 #endif
         for (int k = k0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
-        if (inside) return;
+        if (!inside) confine_outside(x, v);
+    }
+
+    // confine's moves for an x found outside its box, coordinate by coordinate (those inside
+    // stay as they are).
+    void confine_outside(double* x, double* v) const {
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
             const double lo = lower_[i], hi = upper_[i];
@@ -215,8 +223,7 @@ class Swarm {
     // threads, each with a lane of its own.
     struct alignas(64) Lane {
         FitnessWorkspace workspace;
-        std::vector<std::uint64_t> draws;        // D random draws, PSO's step
-        std::vector<double> alpha_method, field;  // D coordinates each: the method's move, alpha_pot
+        std::vector<double> field;  // D coordinates: alpha_pot
         // Where the field's vectors at a particle's vertices but the last lie, for two
         // particles (i % 2): one thread alone locates the next particle's while one moves.
         std::vector<std::size_t> field_offsets;
@@ -263,6 +270,8 @@ class Swarm {
     // (nothing: the context's, located here).
     void apply(int i, const double* alpha_method, double w_field, Lane& lane,
                const VectorField* net = nullptr);
+    // alpha_pot of particle i into the lane when w_field > 0 (where apply says), else nothing.
+    const double* field_of(int i, double w_field, Lane& lane, const VectorField* net);
 
     // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp. move_pso: particle i's
     // PSO move (its draws from a generator at `rng_state`) and score, on any thread;
