@@ -512,7 +512,7 @@ const PlanProgress* Swarm::progress(int t) {
     return &progress_;
 }
 
-void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_field) {
+void Swarm::record_kept(int attempt, int t, double sigma, double sigma_dot, double w_field) {
     if (cfg_.record_history) {
         double mean = 0.0;
         for (int i = 0; i < M_; ++i) mean += fit(i).fitness;
@@ -585,16 +585,6 @@ void Swarm::locate_field(int i, const VectorField& net, std::size_t* offsets) {
 // and min in the operand order that keeps std::clamp's result, NaN included).
 // The field's vectors are where locate_field put the lane's offsets when `net` is given,
 // else located here in the context's field.
-const double* Swarm::field_of(int i, double w_field, Lane& lane, const VectorField* net) {
-    if (!(w_field > 0.0)) return nullptr;
-    if (net == nullptr) {
-        net = &ctx_.field().net;
-        locate_field(i, *net, field_offsets(lane, i));
-    }
-    field_term(i, *net, field_offsets(lane, i), lane.field.data());
-    return lane.field.data();
-}
-
 void Swarm::apply(int i, const double* alpha_method, double w_field, Lane& lane,
                   const VectorField* net) {
     double* xi = x(i);

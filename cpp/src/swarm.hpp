@@ -258,7 +258,13 @@ class Swarm {
     void initialise();
     void draw_particle(int i);
     bool run_attempt(int attempt);
-    void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
+    // The iteration's statistics and snapshot, when the config asks for them (record_kept).
+    void record(int attempt, int t, double sigma, double sigma_dot, double w_field) {
+        if (cfg_.record_history || !cfg_.snapshot_iterations.empty()) {
+            record_kept(attempt, t, sigma, sigma_dot, w_field);
+        }
+    }
+    void record_kept(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
     void field_term(int i, const VectorField& net, const std::size_t* offsets, double* alpha);
@@ -270,8 +276,17 @@ class Swarm {
     // (nothing: the context's, located here).
     void apply(int i, const double* alpha_method, double w_field, Lane& lane,
                const VectorField* net = nullptr);
-    // alpha_pot of particle i into the lane when w_field > 0 (where apply says), else nothing.
-    const double* field_of(int i, double w_field, Lane& lane, const VectorField* net);
+    // alpha_pot of particle i into the lane when w_field > 0 (`net` as apply says), else
+    // nothing.
+    const double* field_of(int i, double w_field, Lane& lane, const VectorField* net) {
+        if (!(w_field > 0.0)) return nullptr;
+        if (net == nullptr) {
+            net = &ctx_.field().net;
+            locate_field(i, *net, field_offsets(lane, i));
+        }
+        field_term(i, *net, field_offsets(lane, i), lane.field.data());
+        return lane.field.data();
+    }
 
     // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp. move_pso: particle i's
     // PSO move (its draws from a generator at `rng_state`) and score, on any thread;
