@@ -109,8 +109,8 @@ class Encoding {
         path[2 * vertices_ - 2] = f.x();
         path[2 * vertices_ - 1] = f.y();
         // Rounding may leave a sliding vertex a hair outside the map; pull it back in.
-        clamp_to_map(path[0], path[1]);
-        clamp_to_map(path[2 * vertices_ - 2], path[2 * vertices_ - 1]);
+        clamp_to_map(path);
+        clamp_to_map(path + 2 * vertices_ - 2);
     }
 
     // The coordinates of a path of N vertices whose ends lie on the start and finish segments.
@@ -189,9 +189,17 @@ class Encoding {
         return {t0, t1};
     }
 
-    void clamp_to_map(double& x, double& y) const {
-        x = std::clamp(x, 0.0, max_x_);
-        y = std::clamp(y, 0.0, max_y_);
+    // The vertex (xy[0], xy[1]) clamped to the map, both coordinates at once where SSE2 is
+    // there (max, then min, in the operand order that gives std::clamp's result, NaN
+    // included).
+    void clamp_to_map(double* xy) const {
+#if defined(__SSE2__)
+        const __m128d lo = _mm_setzero_pd(), hi = _mm_set_pd(max_y_, max_x_);
+        _mm_storeu_pd(xy, _mm_min_pd(hi, _mm_max_pd(lo, _mm_loadu_pd(xy))));
+#else
+        xy[0] = std::clamp(xy[0], 0.0, max_x_);
+        xy[1] = std::clamp(xy[1], 0.0, max_y_);
+#endif
     }
 
     Segment start_, finish_;
