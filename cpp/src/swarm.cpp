@@ -142,8 +142,6 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
     swarm_best_.assign(static_cast<std::size_t>(D_), 0.0);
     best_path_.assign(static_cast<std::size_t>(2 * N_), 0.0);
     for (Lane& lane : lanes_) {
-        lane.draws.assign(static_cast<std::size_t>(D_), 0);
-        lane.alpha_method.assign(static_cast<std::size_t>(D_), 0.0);
         lane.field.assign(static_cast<std::size_t>(D_), 0.0);
         lane.field_offsets.assign(2 * static_cast<std::size_t>(N_ - 1), 0);
     }
@@ -514,7 +512,7 @@ const PlanProgress* Swarm::progress(int t) {
     return &progress_;
 }
 
-void Swarm::record(int attempt, int t, double sigma, double sigma_dot, double w_field) {
+void Swarm::record_kept(int attempt, int t, double sigma, double sigma_dot, double w_field) {
     if (cfg_.record_history) {
         double mean = 0.0;
         for (int i = 0; i < M_; ++i) mean += fit(i).fitness;
@@ -593,15 +591,7 @@ void Swarm::apply(int i, const double* alpha_method, double w_field, Lane& lane,
     double* vi = v(i);
     const double limit = cfg_.velocity_limit;
     const double keep = 1.0 - w_field;
-    const double* field = nullptr;
-    if (w_field > 0.0) {
-        if (net == nullptr) {
-            net = &ctx_.field().net;
-            locate_field(i, *net, field_offsets(lane, i));
-        }
-        field_term(i, *net, field_offsets(lane, i), lane.field.data());
-        field = lane.field.data();
-    }
+    const double* field = field_of(i, w_field, lane, net);
     int k = 0;
 #if defined(__SSE2__)
     const __m128d keep2 = _mm_set1_pd(keep), w2 = _mm_set1_pd(w_field);

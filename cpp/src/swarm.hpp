@@ -95,6 +95,9 @@ class Encoding {
     [[nodiscard]] double lower(int k) const { return lower_[static_cast<std::size_t>(k)]; }
     [[nodiscard]] double upper(int k) const { return upper_[static_cast<std::size_t>(k)]; }
     [[nodiscard]] const Vec2& finish_direction() const { return finish_dir_; }
+    //! The box's bounds: D coordinates each.
+    [[nodiscard]] const double* lower_bounds() const { return lower_.data(); }
+    [[nodiscard]] const double* upper_bounds() const { return upper_.data(); }
 
     // Vertices (x, y) interleaved into `path` (2 N doubles).
     void decode(const double* x, double* path) const {
@@ -106,8 +109,8 @@ class Encoding {
         path[2 * vertices_ - 2] = f.x();
         path[2 * vertices_ - 1] = f.y();
         // Rounding may leave a sliding vertex a hair outside the map; pull it back in.
-        clamp_to_map(path[0], path[1]);
-        clamp_to_map(path[2 * vertices_ - 2], path[2 * vertices_ - 1]);
+        clamp_to_map(path);
+        clamp_to_map(path + 2 * vertices_ - 2);
     }
 
     // The coordinates of a path of N vertices whose ends lie on the start and finish segments.
@@ -143,7 +146,12 @@ class Encoding {
         inside = _mm_movemask_pd(outside) == 0;
 #endif
         for (int k = k0; k < dims_; ++k) inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
-        if (inside) return;
+        if (!inside) confine_outside(x, v);
+    }
+
+    // confine's moves for an x found outside its box, coordinate by coordinate (those inside
+    // stay as they are).
+    void confine_outside(double* x, double* v) const {
         for (int k = 0; k < dims_; ++k) {
             const auto i = static_cast<std::size_t>(k);
             const double lo = lower_[i], hi = upper_[i];
@@ -181,9 +189,17 @@ class Encoding {
         return {t0, t1};
     }
 
-    void clamp_to_map(double& x, double& y) const {
-        x = std::clamp(x, 0.0, max_x_);
-        y = std::clamp(y, 0.0, max_y_);
+    // The vertex (xy[0], xy[1]) clamped to the map, both coordinates at once where SSE2 is
+    // there (max, then min, in the operand order that gives std::clamp's result, NaN
+    // included).
+    void clamp_to_map(double* xy) const {
+#if defined(__SSE2__)
+        const __m128d lo = _mm_setzero_pd(), hi = _mm_set_pd(max_y_, max_x_);
+        _mm_storeu_pd(xy, _mm_min_pd(hi, _mm_max_pd(lo, _mm_loadu_pd(xy))));
+#else
+        xy[0] = std::clamp(xy[0], 0.0, max_x_);
+        xy[1] = std::clamp(xy[1], 0.0, max_y_);
+#endif
     }
 
     Segment start_, finish_;
@@ -215,8 +231,7 @@ class Swarm {
     // threads, each with a lane of its own.
     struct alignas(64) Lane {
         FitnessWorkspace workspace;
-        std::vector<std::uint64_t> draws;        // D random draws, PSO's step
-        std::vector<double> alpha_method, field;  // D coordinates each: the method's move, alpha_pot
+        std::vector<double> field;  // D coordinates: alpha_pot
         // Where the field's vectors at a particle's vertices but the last lie, for two
         // particles (i % 2): one thread alone locates the next particle's while one moves.
         std::vector<std::size_t> field_offsets;
@@ -251,7 +266,13 @@ class Swarm {
     void initialise();
     void draw_particle(int i);
     bool run_attempt(int attempt);
-    void record(int attempt, int t, double sigma, double sigma_dot, double w_field);
+    // The iteration's statistics and snapshot, when the config asks for them (record_kept).
+    void record(int attempt, int t, double sigma, double sigma_dot, double w_field) {
+        if (cfg_.record_history || !cfg_.snapshot_iterations.empty()) {
+            record_kept(attempt, t, sigma, sigma_dot, w_field);
+        }
+    }
+    void record_kept(int attempt, int t, double sigma, double sigma_dot, double w_field);
     const PlanProgress* progress(int t);
     void locate_field(int i, const VectorField& net, std::size_t* offsets);
     void field_term(int i, const VectorField& net, const std::size_t* offsets, double* alpha);
@@ -263,6 +284,17 @@ class Swarm {
     // (nothing: the context's, located here).
     void apply(int i, const double* alpha_method, double w_field, Lane& lane,
                const VectorField* net = nullptr);
+    // alpha_pot of particle i into the lane when w_field > 0 (`net` as apply says), else
+    // nothing.
+    const double* field_of(int i, double w_field, Lane& lane, const VectorField* net) {
+        if (!(w_field > 0.0)) return nullptr;
+        if (net == nullptr) {
+            net = &ctx_.field().net;
+            locate_field(i, *net, field_offsets(lane, i));
+        }
+        field_term(i, *net, field_offsets(lane, i), lane.field.data());
+        return lane.field.data();
+    }
 
     // One iteration of each family, in pso.cpp, gsa.cpp and ga.cpp. move_pso: particle i's
     // PSO move (its draws from a generator at `rng_state`) and score, on any thread;

@@ -1,6 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -172,6 +175,35 @@ TEST_CASE("fuzzy_w_field_validated gives fuzzy_w_field's bits and its errors") {
                          doctest::Contains("sigma_dot_ratio"), InvalidArgument);
 }
 
+TEST_CASE("fuzzy_w_field: the bits of all nine rules summed in Table 1's order") {
+    FuzzyConfig narrow;
+    narrow.w_big = 0.7;
+    narrow.sigma_small = 0.02;
+    for (const FuzzyConfig& config : {FuzzyConfig{}, narrow}) {
+        const std::array<double, 3> singleton = {config.w_small(), FuzzyConfig::w_medium,
+                                                 config.w_big};
+        constexpr int kOutput[3][3] = {{0, 0, 1}, {0, 1, 2}, {1, 2, 2}};
+        // Breakpoints exactly, and points between them.
+        for (double s = -0.2; s <= 1.4; s += 0.0125) {
+            for (double d = -1.6; d <= 1.6; d += 0.03125) {
+                const FuzzyMemberships m = fuzzy_memberships(s, d, config);
+                double weighted = 0.0, total = 0.0;
+                for (int i = 0; i < 3; ++i) {
+                    for (int j = 0; j < 3; ++j) {
+                        const double strength = std::min(m.sigma[static_cast<std::size_t>(i)],
+                                                         m.sigma_dot[static_cast<std::size_t>(j)]);
+                        weighted += strength * singleton[static_cast<std::size_t>(kOutput[i][j])];
+                        total += strength;
+                    }
+                }
+                CAPTURE(s);
+                CAPTURE(d);
+                REQUIRE(fuzzy_w_field(s, d, config) == weighted / total);
+            }
+        }
+    }
+}
+
 TEST_CASE("fuzzy validation names the bad field") {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();
@@ -226,6 +258,44 @@ TEST_CASE("swarm_spread: sum over coordinates of the population standard deviati
                          InvalidArgument);
 }
 
+TEST_CASE("swarm_spread: the same doubles as one column at a time, for any shape") {
+    // The reference: each column's mean and squared deviations summed over the particles in
+    // particle order, the deviations summed in column order.
+    const auto reference = [](const std::vector<double>& x, int rows, int cols) {
+        double spread = 0.0;
+        for (int c = 0; c < cols; ++c) {
+            double mean = 0.0, squares = 0.0;
+            for (int p = 0; p < rows; ++p) mean += x[static_cast<std::size_t>(p * cols + c)];
+            mean /= rows;
+            for (int p = 0; p < rows; ++p) {
+                const double d = x[static_cast<std::size_t>(p * cols + c)] - mean;
+                squares += d * d;
+            }
+            spread += std::sqrt(squares / rows);
+        }
+        return spread;
+    };
+    std::uint64_t state = 12345;
+    const auto draw = [&state] {  // uniform-ish in [-500, 500), full mantissas
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return static_cast<double>(state >> 11) * 0x1.0p-53 * 1000.0 - 500.0;
+    };
+    for (const int rows : {1, 2, 3, 7, 10, 33}) {
+        for (const int cols : {1, 2, 3, 5, 6, 7, 8, 9, 13, 14, 15, 16, 17, 31, 200}) {
+            std::vector<double> x(static_cast<std::size_t>(rows * cols));
+            for (double& v : x) v = draw();
+            CAPTURE(rows);
+            CAPTURE(cols);
+            CHECK(swarm_spread(x.data(), rows, cols) == reference(x, rows, cols));
+        }
+    }
+    // A NaN in the last, scalar column is still found.
+    std::vector<double> odd(3 * 9, 1.0);
+    odd[2 * 9 + 8] = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH_AS((void)swarm_spread(odd.data(), 3, 9), doctest::Contains("coordinate 8"),
+                         InvalidArgument);
+}
+
 TEST_CASE("behaviour_inputs: normalised eq. 9 with explicit zero cases") {
     FuzzyInputs in = behaviour_inputs(30.0, 40.0, 120.0);
     CHECK(in.sigma_ratio == doctest::Approx(0.25));
@@ -242,4 +312,13 @@ TEST_CASE("behaviour_inputs: normalised eq. 9 with explicit zero cases") {
                          doctest::Contains("sigma_prev"), InvalidArgument);
     CHECK_THROWS_WITH_AS((void)behaviour_inputs(1.0, 1.0, -2.0), doctest::Contains("sigma0"),
                          InvalidArgument);
+    const double inf = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH_AS((void)behaviour_inputs(inf, 1.0, 1.0), doctest::Contains("sigma"),
+                         InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)behaviour_inputs(1.0, 1.0, std::nan("")),
+                         doctest::Contains("sigma0"), InvalidArgument);
+    CHECK_THROWS_WITH_AS((void)behaviour_inputs(1.0, -0.5, inf), doctest::Contains("sigma_prev"),
+                         InvalidArgument);
+    // The largest finite value and -0 are accepted.
+    CHECK(behaviour_inputs(std::numeric_limits<double>::max(), -0.0, 1.0).sigma_dot_ratio == 0.0);
 }
