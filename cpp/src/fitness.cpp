@@ -696,14 +696,35 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
     // Each part of the path that is counted exactly: the rows on which its bounding box
     // holds obstacle pixels (blocks of rows holding none are skipped with the map's
     // summed-area table, single rows with the row's prefix counts), and on those the
-    // capsule's span, kept for the merge below. Returns the capsule's own count, which
-    // settles the answer as soon as it passes `limit` (the region holds at least those).
+    // capsule's span, kept for the merge below. Returns the capsule's own count, or `found`
+    // (below) once that passes `limit`: either settles the answer as soon as it passes
+    // `limit` (the region holds at least those pixels).
     constexpr int kBlock = 8;
     auto& spans = ws.row_spans_;
     spans.clear();
     auto& run_ends = ws.run_ends_;  // where each capsule's spans end
     run_ends.clear();
     const std::int32_t* prefix = grid.row_prefix;
+    // The union's count as the spans come: per row the hull of its spans so far (valid while
+    // the row's mark is this count's), and `found`, the obstacle pixels of each new span that
+    // lie outside its row's hull. Every pixel counted lies in the region and in its row's
+    // hull, so is counted once: `found` never exceeds the union's count and settles a limit
+    // as soon as it passes it. When no span left a gap beside its row's hull, each hull is
+    // its row's union and `found` the exact count, without the merge below.
+    if (ws.row_mark_.size() < static_cast<std::size_t>(H)) {
+        ws.row_mark_.assign(static_cast<std::size_t>(H), 0);
+        ws.row_hull_.resize(static_cast<std::size_t>(H));
+        ws.mark_ = 0;
+    }
+    if (++ws.mark_ == 0) {  // the marks wrapped: clear them so that none equals the new one
+        std::fill(ws.row_mark_.begin(), ws.row_mark_.end(), 0u);
+        ws.mark_ = 1;
+    }
+    const std::uint32_t mark = ws.mark_;
+    std::uint32_t* row_mark = ws.row_mark_.data();
+    FitnessWorkspace::Hull* row_hull = ws.row_hull_.data();
+    std::int64_t found = 0;
+    bool gapped = false;
     auto count_capsule = [&](const Capsule& c) -> std::int64_t {
         if (c.row_lo > c.row_hi || c.col_lo > c.col_hi) return 0;
         std::int64_t own = 0;
@@ -720,6 +741,20 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
                     own += obstacles;
                     if (own > limit) return own;  // the rest can only add to it
                     spans.push_back({y, c0, c1});
+                    const auto at = static_cast<std::size_t>(y);
+                    FitnessWorkspace::Hull& hull = row_hull[at];
+                    if (row_mark[at] != mark) {
+                        row_mark[at] = mark;
+                        hull = {c0, c1};
+                        found += obstacles;
+                    } else {
+                        const int lo = hull.first, hi = hull.last;
+                        if (c0 < lo) found += row[std::min(c1, lo - 1) + 1] - row[c0];
+                        if (c1 > hi) found += row[c1 + 1] - row[std::max(c0, hi + 1)];
+                        gapped |= c0 > hi + 1 || c1 < lo - 1;
+                        hull = {std::min(lo, c0), std::max(hi, c1)};
+                    }
+                    if (found > limit) return found;
                 }
             }
         }
@@ -800,8 +835,10 @@ std::int64_t FitnessEvaluator::count_region_obstacles_up_to(
         }
     }
     if (spans.empty()) return 0;
+    if (!gapped) return found;
 
-    // 2. Per row, the spans merged so that no pixel counts twice, each counted in O(1). Each
+    // 2. When some span left a gap beside its row's hull: per row, the spans merged so that
+    //    no pixel counts twice, each counted in O(1). Each
     //    capsule's spans come in row order, so the capsules' runs are merged, not sorted.
     auto before = [](const RowSpan& p, const RowSpan& q) {
         return p.row != q.row ? p.row < q.row : p.first < q.first;

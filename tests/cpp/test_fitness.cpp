@@ -614,3 +614,81 @@ TEST_CASE("a map 2^16 pixels wide or wider: row spans of 2^16 obstacle pixels ar
     const PathPoints path = path_of({{10.0, 1.0}, {69990.0, 1.0}});
     CHECK(brute_force_touch(map, path, 1.0) == 65536.0);
 }
+
+TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as the brute force and settle limits about the count") {
+    // Spans of several segments on one row: overlapping (a path folded back on itself),
+    // crossing, or apart with a gap between them (the two arms of a V). The count adds each
+    // span's pixels outside its row's hull and merges the rows when a gap appeared; both must
+    // give the brute force's T, and a limit just below, at or above the count must be
+    // settled as the full count settles it. Widths from below sqrt(2) to far wider than the
+    // map, both edge rules, segments in every octant.
+    Rng rng{16016};
+    FitnessWorkspace ws;
+    int lazy_calls = 0;
+    for (int m = 0; m < 28; ++m) {
+        const int h = 40 + static_cast<int>(rng.uniform() * 40);
+        const int w = 40 + static_cast<int>(rng.uniform() * 40);
+        std::vector<hpso::test::Rect> rects;
+        for (int k = 0; k < 6; ++k) {
+            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
+            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 14)),
+                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 14))});
+        }
+        const double widths[] = {0.5, 1.0, 1.3, 2.0, 3.7, 9.0, 17.5, 31.0, 160.0};
+        const double safety = widths[m % 9];
+        const bool framed = m % 2 == 0;
+        const int frame = framed ? static_cast<int>(std::ceil(safety / 2.0)) + 1 : 0;
+        const ObstacleMap map = map_with(h, w, rects, framed ? MapEdge::Obstacle : MapEdge::Free);
+        const ObstacleMap reference = framed_reference(h, w, rects, frame);
+        const FitnessEvaluator eval(map, safety);
+        auto inside = [&](double x, double y) {
+            return std::pair{std::clamp(x, 0.0, w - 1.0), std::clamp(y, 0.0, h - 1.0)};
+        };
+        for (int p = 0; p < 8; ++p) {
+            std::vector<std::pair<double, double>> points;
+            const double x0 = rng.uniform() * (w - 1), y0 = rng.uniform() * (h - 1);
+            const double x1 = rng.uniform() * (w - 1), y1 = rng.uniform() * (h - 1);
+            switch (p % 4) {
+                case 0:  // folded back along itself, a fraction of a pixel to a few pixels off
+                    points = {{x0, y0}, {x1, y1}, inside(x0 + (rng.uniform() - 0.5) * 6.0, y0 + (rng.uniform() - 0.5) * 6.0)};
+                    break;
+                case 1:  // a V: two arms on the same rows, apart between them
+                    points = {{x0, 0.0}, {0.5 * (x0 + x1), h - 1.0}, {x1, rng.uniform() * 3.0}};
+                    break;
+                case 2:  // a bow tie: crossing segments
+                    points = {{x0, y0}, {x1, y1}, {x0, y1}, {x1, y0}, {x0, y0}};
+                    break;
+                default: {  // a walk of segments in every octant
+                    points = {{x0, y0}};
+                    for (int k = 0; k < 8; ++k) {
+                        const double angle = (k + 0.5 + (rng.uniform() - 0.5) * 0.8) * (3.14159265358979323846 / 4.0);
+                        const double length = 3.0 + rng.uniform() * 30.0;
+                        const auto [px, py] = points.back();
+                        points.push_back(inside(px + length * std::cos(angle), py + length * std::sin(angle)));
+                    }
+                }
+            }
+            PathPoints path(static_cast<Eigen::Index>(points.size()), 2);
+            for (std::size_t i = 0; i < points.size(); ++i) {
+                path.row(static_cast<Eigen::Index>(i)) << points[i].first, points[i].second;
+            }
+            CAPTURE(m);
+            CAPTURE(p);
+            const FitnessResult exact = eval.evaluate(path, ws);
+            REQUIRE(exact.touch == brute_force_touch(reference, PathPoints(path.array() + frame), safety));
+            const int n = static_cast<int>(path.rows());
+            const double sigma = eval.config().sigma(n);
+            for (const double delta : {-2.5, -1.5, -1.0, -0.5, 0.0, 0.5, 1.5}) {
+                const double touch = exact.touch + delta;
+                if (!(touch >= 1.0)) continue;
+                CAPTURE(touch);
+                const double t = eval.config().k_touch * std::exp(-touch * touch / (2.0 * sigma * sigma));
+                const auto lazy = eval.evaluate_if_above_unchecked(path, eval.threshold(t, n), ws);
+                REQUIRE(lazy.has_value() == (exact.fitness > t));
+                if (lazy) REQUIRE(lazy->touch == exact.touch);
+                ++lazy_calls;
+            }
+        }
+    }
+    CHECK(lazy_calls > 600);
+}

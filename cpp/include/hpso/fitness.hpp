@@ -77,6 +77,10 @@ class FitnessWorkspace {
     struct RowSpan {
         int row, first, last;
     };
+    //! Implementation detail: the columns [first, last] that a row's spans cover together.
+    struct Hull {
+        int first, last;
+    };
     //! Implementation detail: the pixel of vertex `index` when it is an obstacle pixel.
     struct VertexPixel {
         long x, y;
@@ -87,6 +91,11 @@ class FitnessWorkspace {
     friend class FitnessEvaluator;
     std::vector<RowSpan> row_spans_, merge_buffer_;
     std::vector<std::size_t> run_ends_;  // the end of each capsule's spans in row_spans_
+    // Per grid row, the hull of its spans in the current count, valid while the row's mark
+    // equals `mark_` (a new mark per count, so that nothing is cleared between counts).
+    std::vector<Hull> row_hull_;
+    std::vector<std::uint32_t> row_mark_;
+    std::uint32_t mark_ = 0;
     std::vector<VertexPixel> vertex_pixels_;  // the vertices on obstacle pixels
 };
 
