@@ -371,7 +371,8 @@ inline bool within_segment(const Vec2& q, const Vec2& p0, const Vec2& d, double 
 // An index bound computed in floating point, clamped to [lo, hi] before the cast, so that a
 // huge safety radius or an infinite chord cannot overflow the int. Two selects, no branch.
 inline int clamped_index(double v, int lo, int hi) {
-    return static_cast<int>(std::min(std::max(v, static_cast<double>(lo)), static_cast<double>(hi)));
+    const double clamped = std::min(std::max(v, static_cast<double>(lo)), static_cast<double>(hi));
+    return static_cast<int>(clamped);
 }
 
 }  // namespace

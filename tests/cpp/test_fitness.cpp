@@ -18,6 +18,19 @@ PathPoints path_of(std::initializer_list<std::pair<double, double>> points) {
     return p;
 }
 
+// `count` rectangles of 1 to `largest` pixels a side at random corners of an h x w map
+// (cut at its edge), drawn corner first.
+std::vector<hpso::test::Rect> random_rects(Rng& rng, int h, int w, int count, int largest) {
+    std::vector<hpso::test::Rect> rects;
+    for (int k = 0; k < count; ++k) {
+        const int x0 = static_cast<int>(rng.uniform() * w);
+        const int y0 = static_cast<int>(rng.uniform() * h);
+        rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * largest)),
+                         std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * largest))});
+    }
+    return rects;
+}
+
 // Brute force over every pixel: the reference the fast scan must match.
 double brute_force_touch(const ObstacleMap& map, const PathPoints& path, double w) {
     const double r2 = 0.25 * w * w;
@@ -99,12 +112,7 @@ TEST_CASE("matches the brute force on seeded random maps and paths") {
     for (int m = 0; m < 30; ++m) {
         const int h = 20 + static_cast<int>(rng.uniform() * 60);
         const int w = 20 + static_cast<int>(rng.uniform() * 60);
-        std::vector<hpso::test::Rect> rects;
-        for (int k = 0; k < 6; ++k) {
-            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
-            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 12)),
-                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 12))});
-        }
+        std::vector<hpso::test::Rect> rects = random_rects(rng, h, w, 6, 12);
         const ObstacleMap map = map_with(h, w, rects);
         for (int p = 0; p < 10; ++p) {
             const double width = rng.uniform() * 12.0;
@@ -310,12 +318,7 @@ TEST_CASE("evaluate_if_above and collision_free agree with evaluate at every thr
     for (int m = 0; m < 20; ++m) {
         const int h = 40 + static_cast<int>(rng.uniform() * 60);
         const int w = 40 + static_cast<int>(rng.uniform() * 60);
-        std::vector<hpso::test::Rect> rects;
-        for (int k = 0; k < 3; ++k) {
-            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
-            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 10)),
-                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 10))});
-        }
+        std::vector<hpso::test::Rect> rects = random_rects(rng, h, w, 3, 10);
         const ObstacleMap map = map_with(h, w, rects);
         const FitnessEvaluator eval(map, 1.0 + rng.uniform() * 8.0);
         std::vector<FitnessResult> exact;
@@ -497,12 +500,7 @@ TEST_CASE("the count up to a limit passes the limit exactly when the full count 
     for (int m = 0; m < 16; ++m) {
         const int h = 60 + static_cast<int>(rng.uniform() * 80);
         const int w = 60 + static_cast<int>(rng.uniform() * 80);
-        std::vector<hpso::test::Rect> rects;
-        for (int k = 0; k < 5; ++k) {
-            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
-            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 30)),
-                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 30))});
-        }
+        std::vector<hpso::test::Rect> rects = random_rects(rng, h, w, 5, 30);
         const MapEdge edge = m % 2 == 0 ? MapEdge::Obstacle : MapEdge::Free;
         const ObstacleMap map = map_with(h, w, rects, edge);
         const FitnessEvaluator eval(map, 2.0 + rng.uniform() * 58.0);
@@ -615,7 +613,8 @@ TEST_CASE("a map 2^16 pixels wide or wider: row spans of 2^16 obstacle pixels ar
     CHECK(brute_force_touch(map, path, 1.0) == 65536.0);
 }
 
-TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as the brute force and settle limits about the count") {
+TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as the brute "
+          "force and settle limits about the count") {
     // Spans of several segments on one row: overlapping (a path folded back on itself),
     // crossing, or apart with a gap between them (the two arms of a V). The count adds each
     // span's pixels outside its row's hull and merges the rows when a gap appeared; both must
@@ -628,12 +627,7 @@ TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as
     for (int m = 0; m < 28; ++m) {
         const int h = 40 + static_cast<int>(rng.uniform() * 40);
         const int w = 40 + static_cast<int>(rng.uniform() * 40);
-        std::vector<hpso::test::Rect> rects;
-        for (int k = 0; k < 6; ++k) {
-            const int x0 = static_cast<int>(rng.uniform() * w), y0 = static_cast<int>(rng.uniform() * h);
-            rects.push_back({x0, y0, std::min(w, x0 + 1 + static_cast<int>(rng.uniform() * 14)),
-                             std::min(h, y0 + 1 + static_cast<int>(rng.uniform() * 14))});
-        }
+        std::vector<hpso::test::Rect> rects = random_rects(rng, h, w, 6, 14);
         const double widths[] = {0.5, 1.0, 1.3, 2.0, 3.7, 9.0, 17.5, 31.0, 160.0};
         const double safety = widths[m % 9];
         const bool framed = m % 2 == 0;
@@ -649,9 +643,11 @@ TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as
             const double x0 = rng.uniform() * (w - 1), y0 = rng.uniform() * (h - 1);
             const double x1 = rng.uniform() * (w - 1), y1 = rng.uniform() * (h - 1);
             switch (p % 4) {
-                case 0:  // folded back along itself, a fraction of a pixel to a few pixels off
-                    points = {{x0, y0}, {x1, y1}, inside(x0 + (rng.uniform() - 0.5) * 6.0, y0 + (rng.uniform() - 0.5) * 6.0)};
+                case 0: {  // folded back along itself, a fraction of a pixel to a few pixels off
+                    const double dx = (rng.uniform() - 0.5) * 6.0, dy = (rng.uniform() - 0.5) * 6.0;
+                    points = {{x0, y0}, {x1, y1}, inside(x0 + dx, y0 + dy)};
                     break;
+                }
                 case 1:  // a V: two arms on the same rows, apart between them
                     points = {{x0, 0.0}, {0.5 * (x0 + x1), h - 1.0}, {x1, rng.uniform() * 3.0}};
                     break;
@@ -661,10 +657,12 @@ TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as
                 default: {  // a walk of segments in every octant
                     points = {{x0, y0}};
                     for (int k = 0; k < 8; ++k) {
-                        const double angle = (k + 0.5 + (rng.uniform() - 0.5) * 0.8) * (3.14159265358979323846 / 4.0);
+                        constexpr double kOctant = 3.14159265358979323846 / 4.0;
+                        const double angle = (k + 0.5 + (rng.uniform() - 0.5) * 0.8) * kOctant;
                         const double length = 3.0 + rng.uniform() * 30.0;
                         const auto [px, py] = points.back();
-                        points.push_back(inside(px + length * std::cos(angle), py + length * std::sin(angle)));
+                        points.push_back(
+                            inside(px + length * std::cos(angle), py + length * std::sin(angle)));
                     }
                 }
             }
@@ -675,14 +673,16 @@ TEST_CASE("folded, crossing and V-shaped paths, whose spans share rows, count as
             CAPTURE(m);
             CAPTURE(p);
             const FitnessResult exact = eval.evaluate(path, ws);
-            REQUIRE(exact.touch == brute_force_touch(reference, PathPoints(path.array() + frame), safety));
+            const PathPoints shifted = path.array() + frame;
+            REQUIRE(exact.touch == brute_force_touch(reference, shifted, safety));
             const int n = static_cast<int>(path.rows());
             const double sigma = eval.config().sigma(n);
             for (const double delta : {-2.5, -1.5, -1.0, -0.5, 0.0, 0.5, 1.5}) {
                 const double touch = exact.touch + delta;
                 if (!(touch >= 1.0)) continue;
                 CAPTURE(touch);
-                const double t = eval.config().k_touch * std::exp(-touch * touch / (2.0 * sigma * sigma));
+                const double t =
+                    eval.config().k_touch * std::exp(-touch * touch / (2.0 * sigma * sigma));
                 const auto lazy = eval.evaluate_if_above_unchecked(path, eval.threshold(t, n), ws);
                 REQUIRE(lazy.has_value() == (exact.fitness > t));
                 if (lazy) REQUIRE(lazy->touch == exact.touch);
