@@ -4,6 +4,9 @@ in plan() and plan_batch(), through the config's dict and JSON forms, and bad va
 from __future__ import annotations
 
 import json
+import os
+import select
+import signal
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -93,6 +96,55 @@ def test_plans_on_python_threads_with_automatic_swarm_threads(blocks: h.Planning
     assert [outcome(r) for r in results] == [
         outcome(planning.plan(blocks, serial, "h-pso", seed)) for seed in range(4)
     ]
+
+
+def test_plans_forced_onto_two_swarm_threads_on_python_threads(blocks: h.PlanningContext) -> None:
+    config = h.PlannerConfig(iterations=40, swarm_threads=2)
+    serial = h.PlannerConfig(iterations=40, swarm_threads=1)
+    seeds = [0, 1, 2, 0, 1, 2]
+    with ThreadPoolExecutor(3) as pool:
+        results = list(pool.map(lambda seed: planning.plan(blocks, config, "h-pso", seed), seeds))
+    assert [outcome(r) for r in results] == [
+        outcome(planning.plan(blocks, serial, "h-pso", seed)) for seed in seeds
+    ]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+@pytest.mark.filterwarnings("ignore:.*fork.*:DeprecationWarning")
+def test_a_forked_child_plans_on_two_swarm_threads(blocks: h.PlanningContext) -> None:
+    # The parent's plan leaves its helper thread parked; the child, which has no such thread,
+    # plans with two swarm threads and must get the same plan (and not hang).
+    config = h.PlannerConfig(iterations=60, swarm_threads=2)
+    parent = repr(outcome(planning.plan(blocks, config, "h-pso", 3)))
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        code = 1
+        try:
+            os.close(read_end)
+            child = repr(outcome(planning.plan(blocks, config, "h-pso", 3)))
+            with os.fdopen(write_end, "w") as out:
+                out.write(child)
+            code = 0
+        finally:
+            os._exit(code)
+    os.close(write_end)
+    chunks: list[bytes] = []
+    try:
+        while True:
+            ready, _, _ = select.select([read_end], [], [], 60.0)
+            if not ready:
+                os.kill(pid, signal.SIGKILL)
+                pytest.fail("the forked child did not finish its plan within 60 s")
+            chunk = os.read(read_end, 1 << 16)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(read_end)
+        _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
+    assert b"".join(chunks).decode() == parent
 
 
 def test_swarm_threads_in_the_dict_and_json_forms() -> None:

@@ -6,16 +6,20 @@
 // so a helper that is late (descheduled, or still asleep) simply finds nothing left and the
 // calling thread never waits for it to start. Between rounds the helper spins for a bounded
 // time (kSpin), since the next round usually follows within microseconds, then sleeps on a
-// condition variable until begin() or the end. The destructor stops and joins it.
+// condition variable until the next begin().
+//
+// The threads outlive their RoundHelper: a process-wide pool keeps up to kMostParked of them
+// parked (asleep once their spin ends), a RoundHelper takes one of those or starts a new one,
+// and gives it back when destroyed, so back-to-back plans do not pay for starting and joining
+// a thread each. Each RoundHelper has a thread of its own while it lives. The pool is never
+// destroyed (parked threads end with the process), and a child made by fork() starts with an
+// empty one: the parent's threads do not exist there.
 #pragma once
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <mutex>
-#include <thread>
 
 namespace hpso::detail {
 
@@ -23,10 +27,13 @@ class RoundHelper {
    public:
     //! How long the helper spins for the next round before it sleeps.
     static constexpr std::chrono::microseconds kSpin{50};
+    //! How many idle helper threads the process keeps for the next RoundHelper.
+    static constexpr int kMostParked = 4;
 
-    //! Starts the thread, which runs `work` (which must not throw) for every round it sees.
-    //! Throws std::system_error when no thread can be started.
+    //! Takes a parked thread or starts one, which then runs `work` (which must not throw) for
+    //! every round it sees. Throws std::system_error when no thread can be started.
     explicit RoundHelper(std::function<void(std::uint64_t round)> work);
+    //! Waits until the thread has left `work` for good and parks it.
     ~RoundHelper();
     RoundHelper(const RoundHelper&) = delete;
     RoundHelper& operator=(const RoundHelper&) = delete;
@@ -35,17 +42,18 @@ class RoundHelper {
     //! before is visible to the helper's work on it.
     void begin(std::uint64_t round);
 
-   private:
-    void loop();
+    class Thread;  // a pooled thread (round_helper.cpp)
 
+   private:
     std::function<void(std::uint64_t)> work_;
-    alignas(64) std::atomic<std::uint64_t> round_{0};
-    std::atomic<bool> sleeping_{false};
-    std::atomic<bool> stop_{false};
-    std::mutex mutex_;
-    std::condition_variable wake_;
-    std::thread thread_;  // last: started once everything above exists
+    Thread* thread_;
+    std::uint64_t base_;  // the thread's round before this helper's round 1
 };
+
+//! Helper threads started in this process so far, and those parked now (for tests: that
+//! plans reuse them).
+[[nodiscard]] std::int64_t helper_threads_started();
+[[nodiscard]] int parked_helper_threads();
 
 //! Whether a core looks idle now: never with one core; fewer tasks runnable than there are
 //! cores in one of the last four looks at Linux's /proc/loadavg (at least 10 ms apart);

@@ -2,9 +2,18 @@
 // the same plans as on one, whatever the helper thread managed to take.
 #include <doctest/doctest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
+
+#if defined(__unix__)
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
 
 #include "helpers.hpp"
 #include "hpso/interrupt.hpp"
@@ -64,6 +73,37 @@ PlannerConfig with_threads(PlannerConfig config, int swarm_threads) {
 }
 
 const Method kPsoFamily[] = {Method::PsoNative, Method::PsoPfn, Method::HPso};
+
+// What a RoundHelper's work saw: the thread it ran on and the last round.
+struct Seen {
+    std::mutex mutex;
+    std::thread::id thread;
+    std::uint64_t round = 0;
+
+    void record(std::uint64_t r) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        thread = std::this_thread::get_id();
+        round = r;
+    }
+    // Waits (up to 10 s) until round r is seen; returns the thread that saw it.
+    std::thread::id wait_for(std::uint64_t r) {
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        for (;;) {
+            {
+                const std::lock_guard<std::mutex> lock(mutex);
+                if (round >= r) {
+                    CHECK(round == r);
+                    return thread;
+                }
+            }
+            if (std::chrono::steady_clock::now() > until) {
+                FAIL("the helper never ran round ", r);
+                return {};
+            }
+            std::this_thread::yield();
+        }
+    }
+};
 
 }  // namespace
 
@@ -194,3 +234,105 @@ TEST_CASE("automatic swarm threads keep the steps a stall limit may end on the c
     }
     CHECK(detail::helper_moves() == moves_before);
 }
+
+TEST_CASE("helper threads outlive their plans: parked, then taken by the next plan") {
+    const PlanningContext context = two_block_context();
+    PlannerConfig config;
+    config.iterations = 30;
+    config.swarm_threads = 2;
+    const PlanResult first = plan(context, config, Method::HPso, 1);  // leaves one parked
+    CHECK(detail::parked_helper_threads() >= 1);
+    const std::int64_t started = detail::helper_threads_started();
+    for (int k = 0; k < 5; ++k) check_same(first, plan(context, config, Method::HPso, 1));
+    CHECK(detail::helper_threads_started() == started);
+    CHECK(detail::parked_helper_threads() >= 1);
+    CHECK(detail::parked_helper_threads() <= detail::RoundHelper::kMostParked);
+}
+
+TEST_CASE("round helpers alive at once have threads of their own; the next takes a parked one") {
+    Seen seen_a, seen_b;
+    std::thread::id thread_a, thread_b;
+    {
+        detail::RoundHelper a([&](std::uint64_t round) { seen_a.record(round); });
+        detail::RoundHelper b([&](std::uint64_t round) { seen_b.record(round); });
+        a.begin(1);
+        b.begin(1);
+        thread_a = seen_a.wait_for(1);
+        thread_b = seen_b.wait_for(1);
+        CHECK(thread_a != thread_b);
+        CHECK(thread_a != std::this_thread::get_id());
+        a.begin(2);
+        CHECK(seen_a.wait_for(2) == thread_a);
+    }  // b parks its thread, then a
+    CHECK(detail::parked_helper_threads() >= 2);
+    const std::int64_t started = detail::helper_threads_started();
+    Seen seen_c;
+    detail::RoundHelper c([&](std::uint64_t round) { seen_c.record(round); });
+    c.begin(1);  // its round 1, although its thread ran a's rounds 1 and 2 before
+    CHECK(seen_c.wait_for(1) == thread_a);
+    c.begin(2);
+    CHECK(seen_c.wait_for(2) == thread_a);
+    CHECK(detail::helper_threads_started() == started);
+}
+
+TEST_CASE("concurrent plans forced onto two swarm threads each plan as on one") {
+    const PlanningContext context = two_block_context();
+    PlannerConfig config;
+    config.iterations = 40;
+    config.particles = 24;
+    config.swarm_threads = 2;
+    constexpr int kPlans = 3;
+    std::vector<PlanResult> serial;
+    for (int k = 0; k < kPlans; ++k) {
+        serial.push_back(plan(context, with_threads(config, 1), Method::HPso, std::uint64_t(k)));
+    }
+    std::vector<std::vector<PlanResult>> results(kPlans);
+    std::vector<std::thread> threads;
+    for (int k = 0; k < kPlans; ++k) {
+        threads.emplace_back([&, k] {
+            for (int repeat = 0; repeat < 4; ++repeat) {
+                results[std::size_t(k)].push_back(
+                    plan(context, config, Method::HPso, std::uint64_t(k)));
+            }
+        });
+    }
+    for (std::thread& thread : threads) thread.join();
+    for (int k = 0; k < kPlans; ++k) {
+        for (const PlanResult& r : results[std::size_t(k)]) check_same(serial[std::size_t(k)], r);
+    }
+    CHECK(detail::parked_helper_threads() <= detail::RoundHelper::kMostParked);
+}
+
+#if defined(__unix__)
+TEST_CASE("a fork() child starts with no parked helpers and plans on two threads as on one") {
+    const PlanningContext context = two_block_context();
+    PlannerConfig config;
+    config.iterations = 40;
+    config.particles = 48;  // the helper surely takes some
+    config.swarm_threads = 2;
+    const PlanResult parent = plan(context, config, Method::HPso, 2);
+    REQUIRE(detail::parked_helper_threads() >= 1);
+    const pid_t child = fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+        // Exit codes: 0 all well; 1 the parent's parked threads seen; 2 no helper moves;
+        // 3 another plan.
+        if (detail::parked_helper_threads() != 0) _exit(1);
+        // Planned until the helper took part (a loaded host may keep it off a core for a
+        // whole plan).
+        const std::int64_t moves = detail::helper_moves();
+        for (int k = 0; k < 50 && detail::helper_moves() == moves; ++k) {
+            const PlanResult r = plan(context, config, Method::HPso, 2);
+            if (!(r.path == parent.path && r.best.fitness == parent.best.fitness &&
+                  r.evaluations == parent.evaluations)) {
+                _exit(3);
+            }
+        }
+        _exit(detail::helper_moves() == moves ? 2 : 0);
+    }
+    int status = 0;
+    REQUIRE(waitpid(child, &status, 0) == child);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+}
+#endif

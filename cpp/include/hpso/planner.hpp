@@ -145,14 +145,14 @@ struct PlannerConfig {
     std::int64_t max_evaluations = 0;  //!< never exceed this many evaluations; 0: none
     //! not in paper: the threads that move and score one swarm's particles, for the PSO
     //! family (GSA and GA step on one): 1, the calling thread alone; 2, the calling thread
-    //! and a helper thread started once per plan, which claim particles as they go (the
-    //! calling thread never waits for a helper that has not begun); 0, automatic: 2 when a
-    //! core is idle (on Linux: fewer runnable tasks than cores in one of the last few
-    //! looks) and no other plan runs in the process, else 1, with a stall limit only after
-    //! the first stall_iterations + 1 iterations (on 1); a plan whose helper keeps the
-    //! calling thread waiting twice (descheduled: the cores are busy after all) goes on
-    //! with 1. plan_batch with more than one thread keeps each swarm on its thread. Every
-    //! count gives the same plan.
+    //! and a helper thread (parked between plans for the next), which claim particles as
+    //! they go (the calling thread never waits for a helper that has not begun); 0,
+    //! automatic: 2 when a core is idle (on Linux: fewer runnable tasks than cores in one
+    //! of the last few looks) and no other plan runs in the process, else 1, with a stall
+    //! limit only after the first stall_iterations + 1 iterations (on 1); a plan whose
+    //! helper keeps the calling thread waiting twice (descheduled: the cores are busy after
+    //! all) goes on with 1. plan_batch with more than one thread keeps each swarm on its
+    //! thread. Every count gives the same plan.
     int swarm_threads = 0;
     //! Keep per-iteration statistics (PlanResult::history). Off by default: their mean
     //! fitness needs every path scored exactly, while without them the PSO family scores
