@@ -74,6 +74,15 @@ PlannerConfig with_threads(PlannerConfig config, int swarm_threads) {
 
 const Method kPsoFamily[] = {Method::PsoNative, Method::PsoPfn, Method::HPso};
 
+// The paper's swarm forced onto two threads, with E iterations and M particles.
+PlannerConfig forced_two_threads(int iterations, int particles) {
+    PlannerConfig config;
+    config.iterations = iterations;
+    config.particles = particles;
+    config.swarm_threads = 2;
+    return config;
+}
+
 // What a RoundHelper's work saw: the thread it ran on and the last round.
 struct Seen {
     std::mutex mutex;
@@ -237,9 +246,7 @@ TEST_CASE("automatic swarm threads keep the steps a stall limit may end on the c
 
 TEST_CASE("helper threads outlive their plans: parked, then taken by the next plan") {
     const PlanningContext context = two_block_context();
-    PlannerConfig config;
-    config.iterations = 30;
-    config.swarm_threads = 2;
+    const PlannerConfig config = forced_two_threads(30, 10);
     const PlanResult first = plan(context, config, Method::HPso, 1);  // leaves one parked
     CHECK(detail::parked_helper_threads() >= 1);
     const std::int64_t started = detail::helper_threads_started();
@@ -277,10 +284,7 @@ TEST_CASE("round helpers alive at once have threads of their own; the next takes
 
 TEST_CASE("concurrent plans forced onto two swarm threads each plan as on one") {
     const PlanningContext context = two_block_context();
-    PlannerConfig config;
-    config.iterations = 40;
-    config.particles = 24;
-    config.swarm_threads = 2;
+    const PlannerConfig config = forced_two_threads(40, 24);
     constexpr int kPlans = 3;
     std::vector<PlanResult> serial;
     for (int k = 0; k < kPlans; ++k) {
@@ -306,10 +310,7 @@ TEST_CASE("concurrent plans forced onto two swarm threads each plan as on one") 
 #if defined(__unix__)
 TEST_CASE("a fork() child starts with no parked helpers and plans on two threads as on one") {
     const PlanningContext context = two_block_context();
-    PlannerConfig config;
-    config.iterations = 40;
-    config.particles = 48;  // the helper surely takes some
-    config.swarm_threads = 2;
+    const PlannerConfig config = forced_two_threads(40, 48);  // the helper surely takes some
     const PlanResult parent = plan(context, config, Method::HPso, 2);
     REQUIRE(detail::parked_helper_threads() >= 1);
     const pid_t child = fork();
