@@ -190,10 +190,14 @@ void Swarm::move_claimed(int i, std::uint64_t round, Lane& lane) {
 }
 
 namespace {
-std::atomic<std::int64_t> g_helper_moves{0};
+// On a cache line of its own: helpers add to it every round, and a line shared with what the
+// calling thread reads every step (the running-plan count) would cross cores each round.
+struct alignas(64) HelperMoves {
+    std::atomic<std::int64_t> count{0};
+} g_helper_moves;
 }  // namespace
 
-std::int64_t helper_moves() { return g_helper_moves.load(std::memory_order_relaxed); }
+std::int64_t helper_moves() { return g_helper_moves.count.load(std::memory_order_relaxed); }
 
 // A thread's share of a round: its own half [begin, end) upwards, then the other half's
 // particles [other_begin, other_end) downwards from its end, each run while the claims
@@ -212,7 +216,7 @@ int Swarm::share(std::uint64_t round, int begin, int end, int other_begin, int o
 
 void Swarm::help(std::uint64_t round) {
     const int moved = share(round, caller_half(), M_, 0, caller_half(), lanes_[1]);
-    if (moved > 0) g_helper_moves.fetch_add(moved, std::memory_order_relaxed);
+    if (moved > 0) g_helper_moves.count.fetch_add(moved, std::memory_order_relaxed);
 }
 
 void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,

@@ -160,19 +160,23 @@ Swarm::Swarm(const PlanningContext& context, const PlannerConfig& config, Method
 
 namespace {
 
-std::atomic<int> g_running_plans{0};
+// On a cache line of its own: the automatic swarm-thread rule reads it every step, and it
+// must not share a line with anything a helper thread writes.
+struct alignas(64) RunningPlans {
+    std::atomic<int> count{0};
+} g_running_plans;
 
 // Counts a plan as running while it lives.
 struct RunningPlan {
-    RunningPlan() { g_running_plans.fetch_add(1, std::memory_order_relaxed); }
-    ~RunningPlan() { g_running_plans.fetch_sub(1, std::memory_order_relaxed); }
+    RunningPlan() { g_running_plans.count.fetch_add(1, std::memory_order_relaxed); }
+    ~RunningPlan() { g_running_plans.count.fetch_sub(1, std::memory_order_relaxed); }
     RunningPlan(const RunningPlan&) = delete;
     RunningPlan& operator=(const RunningPlan&) = delete;
 };
 
 }  // namespace
 
-int running_plans() { return g_running_plans.load(std::memory_order_relaxed); }
+int running_plans() { return g_running_plans.count.load(std::memory_order_relaxed); }
 
 PlanResult Swarm::run() {
     const RunningPlan running;
