@@ -77,6 +77,29 @@ def test_two_swarm_threads_with_an_evaluation_budget(blocks: h.PlanningContext) 
     assert outcome(one) == outcome(two)
 
 
+@pytest.mark.parametrize("method", PSO_FAMILY)
+def test_two_swarm_threads_score_fresh_swarms_as_one(method: str) -> None:
+    # A closed wall: every attempt fails, so each restart's fresh swarm is scored on two
+    # threads; few iterations and many particles make those scores most of the plan.
+    closed = np.zeros((160, 120), dtype=np.uint8)
+    closed[75:85, :] = 1
+    context = planning.context(h.make_problem(closed, safety_width=12.0, edge="free"))
+    for seed in range(3):
+        plans = [
+            planning.plan(
+                context,
+                h.PlannerConfig(
+                    iterations=2, particles=40, check_reachability=False, swarm_threads=threads
+                ),
+                method,
+                seed,
+            )
+            for threads in (1, 2, 0)
+        ]
+        assert plans[0].restarts == 3
+        assert outcome(plans[0]) == outcome(plans[1]) == outcome(plans[2]), seed
+
+
 def test_plan_batch_with_swarm_threads_equals_single_plans(blocks: h.PlanningContext) -> None:
     config = h.PlannerConfig(iterations=50, swarm_threads=2)
     serial = h.PlannerConfig(iterations=50, swarm_threads=1)

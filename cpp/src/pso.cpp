@@ -98,7 +98,7 @@ bool pso_move(const PsoMove& m, SplitMix64 rng, double* x, double* v, const doub
 // draw), the same stream as drawing them all in turn.
 void Swarm::step_pso(double w_field) {
     const VectorField* net = w_field > 0.0 ? &ctx_.field().net : nullptr;
-    if (use_helper()) {
+    if (use_helper(/*step=*/true)) {
         step_pso_shared(w_field, net);
         return;
     }
@@ -119,17 +119,18 @@ void Swarm::step_pso(double w_field) {
     if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
 }
 
-// Whether this step runs on two threads, starting the helper the first time (no thread:
+// Whether this round runs on two threads, starting the helper the first time (no thread:
 // one). Automatic: while no other plan runs in the process, after serial_steps_first_ steps,
 // when a core is idle then, and until the helper has kept the calling thread waiting
-// kMostLongWaits times.
-bool Swarm::use_helper() {
+// kMostLongWaits times. An attempt's initial scores follow the same rule as the step after
+// them, so without a stall limit the helper starts with the first attempt's scores.
+bool Swarm::use_helper(bool step) {
     if (swarm_threads_ == 1 || (swarm_threads_ == 0 && running_plans() > 1)) return false;
     // Automatic: with a stall limit, the steps that the limit lets a swarm stop within run on
     // one thread, since starting the helper costs more than it saves in a swarm that stops
     // then (a seeded swarm whose seed is already collision free).
     if (swarm_threads_ == 0 && serial_steps_ < serial_steps_first_) {
-        ++serial_steps_;
+        if (step) ++serial_steps_;
         return false;
     }
     if (!helper_tried_) {
@@ -149,12 +150,17 @@ bool Swarm::use_helper() {
 }
 
 void Swarm::step_pso_shared(double w_field, const VectorField* net) {
+    const int raised = share_round(Round{w_field, net, rng_.state, /*initial=*/false});
+    rng_.state += SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
+                  static_cast<std::uint64_t>(D_);
+    if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+}
+
+int Swarm::share_round(const Round& work) {
     const std::uint64_t round = ++rounds_;
-    round_ = Round{w_field, net, rng_.state};
+    round_ = work;
     helper_->begin(round);
     (void)share(round, 0, caller_half(), caller_half(), M_, lanes_[0]);
-    rng_.state = round_.rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(M_) *
-                                        static_cast<std::uint64_t>(D_);
     // The helper has claimed the rest: each is taken once it is done, in particle order
     // (the helper's half in the order it moves them, so the takes overlap its moves).
     int raised = -1;
@@ -170,7 +176,7 @@ void Swarm::step_pso_shared(double w_field, const VectorField* net) {
         if (slot.error) std::rethrow_exception(slot.error);
         if (take(i, slot.score)) raised = i;
     }
-    if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+    return raised;
 }
 
 bool Swarm::claim(int i, std::uint64_t round) {
@@ -182,7 +188,13 @@ bool Swarm::claim(int i, std::uint64_t round) {
 void Swarm::move_claimed(int i, std::uint64_t round, Lane& lane) {
     Slot& slot = slots_[static_cast<std::size_t>(i)];
     try {
-        move_pso(i, round_.w_field, round_.net, round_.rng_state, lane, slot.score);
+        if (round_.initial) {
+            ++lane.initial_scores;
+            score(i, lane.workspace, slot.score);
+        } else {
+            ++lane.moves;
+            move_pso(i, round_.w_field, round_.net, round_.rng_state, lane, slot.score);
+        }
     } catch (...) {  // rethrown by the calling thread when it takes particle i
         slot.error = std::current_exception();
     }
@@ -192,12 +204,15 @@ void Swarm::move_claimed(int i, std::uint64_t round, Lane& lane) {
 namespace {
 // On a cache line of its own: helpers add to it every round, and a line shared with what the
 // calling thread reads every step (the running-plan count) would cross cores each round.
-struct alignas(64) HelperMoves {
-    std::atomic<std::int64_t> count{0};
-} g_helper_moves;
+struct alignas(64) HelperWork {
+    std::atomic<std::int64_t> moves{0}, initial_scores{0};
+} g_helper_work;
 }  // namespace
 
-std::int64_t helper_moves() { return g_helper_moves.count.load(std::memory_order_relaxed); }
+std::int64_t helper_moves() { return g_helper_work.moves.load(std::memory_order_relaxed); }
+std::int64_t helper_initial_scores() {
+    return g_helper_work.initial_scores.load(std::memory_order_relaxed);
+}
 
 // A thread's share of a round: its own half [begin, end) upwards, then the other half's
 // particles [other_begin, other_end) downwards from its end, each run while the claims
@@ -215,8 +230,16 @@ int Swarm::share(std::uint64_t round, int begin, int end, int other_begin, int o
 }
 
 void Swarm::help(std::uint64_t round) {
-    const int moved = share(round, caller_half(), M_, 0, caller_half(), lanes_[1]);
-    if (moved > 0) g_helper_moves.count.fetch_add(moved, std::memory_order_relaxed);
+    Lane& lane = lanes_[1];
+    const std::int64_t moves = lane.moves, initial_scores = lane.initial_scores;
+    if (share(round, caller_half(), M_, 0, caller_half(), lane) == 0) return;
+    if (lane.moves > moves) {
+        g_helper_work.moves.fetch_add(lane.moves - moves, std::memory_order_relaxed);
+    }
+    if (lane.initial_scores > initial_scores) {
+        g_helper_work.initial_scores.fetch_add(lane.initial_scores - initial_scores,
+                                               std::memory_order_relaxed);
+    }
 }
 
 void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_t rng_state,

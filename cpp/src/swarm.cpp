@@ -458,6 +458,15 @@ void Swarm::initialise() {
         }
     }
     swarm_best_fit_ = -1.0;
+    // Scoring reads nothing of the swarm's best, so the swarm's best coordinates can be set
+    // once all are taken.
+    if (use_helper(/*step=*/false)) {
+        Round scores;
+        scores.initial = true;
+        const int raised = share_round(scores);
+        if (raised >= 0) std::copy(x(raised), x(raised) + D_, swarm_best_.begin());
+        return;
+    }
     for (int i = 0; i < M_; ++i) evaluate(i);
 }
 

@@ -235,6 +235,8 @@ class Swarm {
         // Where the field's vectors at a particle's vertices but the last lie, for two
         // particles (i % 2): one thread alone locates the next particle's while one moves.
         std::vector<std::size_t> field_offsets;
+        // Particles this lane's thread moved in PSO steps and scored in initial rounds.
+        std::int64_t moves = 0, initial_scores = 0;
     };
     // A particle's score, before the bests see it: `better` says whether it beats the
     // particle's own bound (always true when scoring exactly), `result` its fitness then.
@@ -314,17 +316,24 @@ class Swarm {
         Score score;
         std::exception_ptr error;  // what moving or scoring the particle threw
     };
-    // What a round's moves read besides the particles, set before it begins.
+    // What a round's moves read besides the particles, set before it begins. An initial
+    // round scores the attempt's fresh particles where they are (initialise) instead.
     struct Round {
         double w_field = 0.0;
         const VectorField* net = nullptr;
         std::uint64_t rng_state = 0;
+        bool initial = false;
     };
-    [[nodiscard]] bool use_helper();
+    // Whether the next round runs on two threads (use_helper(true): a PSO step's, which
+    // counts towards the automatic rule's serial steps; false: initialise's scores).
+    [[nodiscard]] bool use_helper(bool step);
     // The calling thread's own particles are [0, caller_half()), a particle fewer than half
     // for even M: it also starts each round and takes every score.
     [[nodiscard]] int caller_half() const { return (M_ - 1) / 2; }
     void step_pso_shared(double w_field, const VectorField* net);
+    // Runs `work` as the next round on both threads and takes every score in particle order;
+    // returns the last particle that raised the swarm's best (-1: none).
+    int share_round(const Round& work);
     [[nodiscard]] bool claim(int i, std::uint64_t round);
     void move_claimed(int i, std::uint64_t round, Lane& lane);
     int share(std::uint64_t round, int begin, int end, int other_begin, int other_end,
@@ -396,5 +405,7 @@ class Swarm {
 [[nodiscard]] int running_plans();
 //! Particles moved by helper threads in this process so far (for tests: that one took part).
 [[nodiscard]] std::int64_t helper_moves();
+//! Fresh particles (an attempt's first evaluations) scored by helper threads so far.
+[[nodiscard]] std::int64_t helper_initial_scores();
 
 }  // namespace hpso::detail

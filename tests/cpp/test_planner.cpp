@@ -426,6 +426,33 @@ TEST_CASE("an allocation failing on the swarm's helper thread is thrown to the c
     CHECK(plan(ctx, cfg, Method::HPso, 3).path == fine.path);
 }
 
+TEST_CASE("an allocation failing on the helper thread while it scores a fresh swarm is thrown") {
+    const PlanningContext ctx = easy_context();
+    PlannerConfig cfg;
+    cfg.iterations = 0;  // only the first attempt's scores, shared with the helper
+    cfg.max_restarts = 0;
+    cfg.particles = 1000;  // long enough for the helper to wake and take particles
+    cfg.swarm_threads = 2;
+    const PlanResult fine = plan(ctx, cfg, Method::HPso, 3);
+    g_main_thread = std::this_thread::get_id();
+    // A plan whose helper scored nothing (still waking) is the plan on one thread; one whose
+    // helper scored a particle throws that score's allocation failure.
+    int thrown = 0;
+    for (int k = 0; k < 100 && thrown == 0; ++k) {
+        g_fail_off_main = true;
+        try {
+            const PlanResult r = plan(ctx, cfg, Method::HPso, 3);
+            g_fail_off_main = false;
+            CHECK(r.path == fine.path);
+        } catch (const std::bad_alloc&) {
+            ++thrown;
+        }
+        g_fail_off_main = false;
+    }
+    CHECK(thrown == 1);
+    CHECK(plan(ctx, cfg, Method::HPso, 3).path == fine.path);
+}
+
 TEST_CASE("plan on a bare problem equals plan on its context") {
     const ObstacleMap map = map_with(200, 160, {{60, 90, 100, 110}});
     const Problem p{map, Segment{Vec2(80, 195), Vec2(80, 195)}, Segment{Vec2(0, 5), Vec2(159, 5)}, 20.0};

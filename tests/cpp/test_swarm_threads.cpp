@@ -168,6 +168,34 @@ TEST_CASE("two swarm threads: restarts, evaluation budgets, stalls, the other fa
     }
 }
 
+TEST_CASE("two swarm threads share every attempt's first scores: the same plans, restarts too") {
+    // Few iterations and many particles on a closed map: the first scores of each of the four
+    // attempts are a large part of the plan.
+    const PlanningContext closed = closed_context();
+    PlannerConfig config;
+    config.iterations = 3;
+    config.particles = 48;
+    config.check_reachability = false;
+    PlannerConfig scores_only = config;  // nothing but the first attempt's scores
+    scores_only.iterations = 0;
+    scores_only.max_restarts = 0;
+    const std::int64_t scores_before = detail::helper_initial_scores();
+    for (const Method method : kPsoFamily) {
+        CAPTURE(std::string(method_name(method)));
+        for (const PlannerConfig* c : {&config, &scores_only}) {
+            for (std::uint64_t seed = 0; seed < 6; ++seed) {
+                CAPTURE(seed);
+                const PlanResult one = plan(closed, with_threads(*c, 1), method, seed);
+                CHECK(one.restarts == c->max_restarts);
+                check_same(one, plan(closed, with_threads(*c, 2), method, seed));
+                check_same(one, plan(closed, with_threads(*c, 0), method, seed));
+            }
+        }
+    }
+    // The helper scored fresh particles in these plans, so their equality tested something.
+    CHECK(detail::helper_initial_scores() > scores_before);
+}
+
 TEST_CASE("two swarm threads: time budgets and interrupts work as on one") {
     const PlanningContext context = closed_context();
     PlannerConfig config;
@@ -237,11 +265,13 @@ TEST_CASE("automatic swarm threads keep the steps a stall limit may end on the c
     config.particles = 48;
     config.swarm_threads = 0;
     const std::int64_t moves_before = detail::helper_moves();
+    const std::int64_t scores_before = detail::helper_initial_scores();
     for (std::uint64_t seed = 0; seed < 4; ++seed) {
         check_same(plan(context, config, Method::HPso, seed),
                    plan(context, with_threads(config, 1), Method::HPso, seed));
     }
     CHECK(detail::helper_moves() == moves_before);
+    CHECK(detail::helper_initial_scores() == scores_before);
 }
 
 TEST_CASE("helper threads outlive their plans: parked, then taken by the next plan") {
