@@ -1,4 +1,4 @@
-// The obstacle map: components (cv::connectedComponentsWithStats, 8-connected), the exact
+// The obstacle map: components (8-connected, by runs, numbered as OpenCV does), the exact
 // Euclidean distance map (an integer transform; cv::distanceTransform for the largest maps
 // and as the reference), the per-row prefix counts and the summed-area table.
 #include "hpso/map.hpp"
@@ -36,10 +36,16 @@ void require_non_negative(double value, std::string_view name, bool strict) {
 
 namespace detail {
 
-std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels) {
-    cv::Mat stats, centroids;
+std::vector<Obstacle> label_components_reference(const std::uint8_t* data, int height, int width,
+                                                 std::ptrdiff_t row_stride, std::int32_t* labels) {
+    const cv::Mat binary(height, width, CV_8U, const_cast<std::uint8_t*>(data),
+                         static_cast<std::size_t>(row_stride));
+    cv::Mat labelled(height, width, CV_32S, labels), stats, centroids;
     const int count =
-        cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+        cv::connectedComponentsWithStats(binary, labelled, stats, centroids, 8, CV_32S);
+    if (labelled.ptr<std::int32_t>() != labels) {
+        labelled.copyTo(cv::Mat(height, width, CV_32S, labels));
+    }
     std::vector<Obstacle> obstacles;
     obstacles.reserve(static_cast<std::size_t>(count > 0 ? count - 1 : 0));
     for (int k = 1; k < count; ++k) {
@@ -54,6 +60,145 @@ std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels) {
         obstacles.push_back(o);
     }
     return obstacles;
+}
+
+namespace {
+
+// A run of obstacle pixels in one row: columns [begin, end).
+struct PixelRun {
+    int row = 0, begin = 0, end = 0;
+};
+
+// The runs of nonzero bytes of `row`, appended to `runs`; eight free bytes (one zero word)
+// are skipped at once.
+void find_runs(const std::uint8_t* row, int r, int width, std::vector<PixelRun>& runs) {
+    int c = 0;
+    while (c < width) {
+        if (c + 8 <= width) {
+            std::uint64_t word;
+            std::memcpy(&word, row + c, sizeof word);
+            if (word == 0) {
+                c += 8;
+                continue;
+            }
+        }
+        if (row[c] == 0) {
+            ++c;
+            continue;
+        }
+        const int begin = c;
+        while (c < width && row[c] != 0) ++c;
+        runs.push_back({r, begin, c});
+    }
+}
+
+// The root of run i's set, halving the path on the way.
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+        auto& up = parent[static_cast<std::size_t>(i)];
+        up = parent[static_cast<std::size_t>(up)];
+        i = up;
+    }
+    return i;
+}
+
+}  // namespace
+
+std::vector<Obstacle> label_components(const std::uint8_t* data, int height, int width,
+                                       std::ptrdiff_t row_stride, std::int32_t* labels) {
+    // Runs joined to the touching runs of the row above (8-connected: overlapping or
+    // meeting at a corner) in a union-find whose root is a set's first run.
+    std::vector<PixelRun> runs;
+    std::vector<std::int32_t> parent;
+    std::size_t above = 0, row_begin = 0;  // the runs of the row above: [above, row_begin)
+    for (int r = 0; r < height; ++r) {
+        row_begin = runs.size();
+        find_runs(data + r * row_stride, r, width, runs);
+        std::size_t j = above;
+        for (std::size_t i = row_begin; i < runs.size(); ++i) {
+            const auto self = static_cast<std::int32_t>(i);
+            parent.push_back(self);
+            const PixelRun& run = runs[i];
+            while (j < row_begin && runs[j].end < run.begin) ++j;
+            for (std::size_t k = j; k < row_begin && runs[k].begin <= run.end; ++k) {
+                const std::int32_t a = find_root(parent, self);
+                const std::int32_t b = find_root(parent, static_cast<std::int32_t>(k));
+                parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+            }
+        }
+        above = row_begin;
+    }
+    // OpenCV's order: by each component's first 2 x 2 block, the block of its runs' first
+    // pixels that comes first in raster order of the blocks.
+    const std::int64_t blocks_per_row = (std::int64_t{width} + 1) / 2;
+    auto block_of = [blocks_per_row](const PixelRun& run) {
+        return std::int64_t{run.row / 2} * blocks_per_row + run.begin / 2;
+    };
+    std::vector<std::int32_t> set_of(runs.size());  // run -> index among the roots
+    std::vector<std::pair<std::int64_t, std::int32_t>> first_block;  // (block, root run)
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        const std::int32_t root = find_root(parent, static_cast<std::int32_t>(i));
+        if (root == static_cast<std::int32_t>(i)) {
+            set_of[i] = static_cast<std::int32_t>(first_block.size());
+            first_block.emplace_back(block_of(runs[i]), root);
+        } else {
+            set_of[i] = set_of[static_cast<std::size_t>(root)];
+            auto& first = first_block[static_cast<std::size_t>(set_of[i])].first;
+            first = std::min(first, block_of(runs[i]));
+        }
+    }
+    std::vector<std::size_t> order(first_block.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&first_block](std::size_t a, std::size_t b) {
+        return first_block[a].first < first_block[b].first;
+    });
+    std::vector<std::int32_t> label_of_set(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        label_of_set[order[k]] = static_cast<std::int32_t>(k + 1);
+    }
+    // Labels and statistics; the centroid is each coordinate's integer sum over the area,
+    // as OpenCV divides them.
+    std::vector<Obstacle> obstacles(order.size());
+    std::vector<std::uint64_t> sum_x(order.size(), 0), sum_y(order.size(), 0);
+    std::vector<int> right(order.size(), 0), bottom(order.size(), 0);
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+        obstacles[k].label = static_cast<int>(k + 1);
+        obstacles[k].x = width;
+        obstacles[k].y = height;
+    }
+    const auto w = static_cast<std::size_t>(width);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        const PixelRun& run = runs[i];
+        const std::int32_t label = label_of_set[static_cast<std::size_t>(set_of[i])];
+        std::fill(labels + static_cast<std::size_t>(run.row) * w + static_cast<std::size_t>(run.begin),
+                  labels + static_cast<std::size_t>(run.row) * w + static_cast<std::size_t>(run.end),
+                  label);
+        const auto k = static_cast<std::size_t>(label - 1);
+        Obstacle& o = obstacles[k];
+        const auto length = static_cast<std::uint64_t>(run.end - run.begin);
+        o.area += static_cast<std::int64_t>(length);
+        o.x = std::min(o.x, run.begin);
+        o.y = std::min(o.y, run.row);
+        right[k] = std::max(right[k], run.end - 1);
+        bottom[k] = std::max(bottom[k], run.row);
+        sum_x[k] += length * static_cast<std::uint64_t>(run.begin + run.end - 1) / 2;
+        sum_y[k] += length * static_cast<std::uint64_t>(run.row);
+    }
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+        Obstacle& o = obstacles[k];
+        o.width = right[k] - o.x + 1;
+        o.height = bottom[k] - o.y + 1;
+        const auto area = static_cast<double>(o.area);
+        o.centroid = Vec2(static_cast<double>(sum_x[k]) / area, static_cast<double>(sum_y[k]) / area);
+    }
+    return obstacles;
+}
+
+std::vector<Obstacle> label_components(const cv::Mat& binary, cv::Mat& labels) {
+    labels.create(binary.rows, binary.cols, CV_32S);
+    labels.setTo(0);
+    return label_components(binary.ptr<std::uint8_t>(), binary.rows, binary.cols,
+                            static_cast<std::ptrdiff_t>(binary.step[0]), labels.ptr<std::int32_t>());
 }
 
 
@@ -311,16 +456,8 @@ void distance_map(const std::uint8_t* data, int height, int width, std::ptrdiff_
 
 void ObstacleMap::analyse_components(Data& d) {
     const std::size_t pixels = static_cast<std::size_t>(d.height) * static_cast<std::size_t>(d.width);
-    // OpenCV labels the caller's bytes (nonzero: obstacle) through a read-only header,
-    // straight into our buffer (a Mat of the output's size and type is kept).
-    const cv::Mat view(d.height, d.width, CV_8U, const_cast<std::uint8_t*>(d.data),
-                       static_cast<std::size_t>(d.row_stride));
-    d.labels.resize(pixels);
-    cv::Mat labels(d.height, d.width, CV_32S, d.labels.data());
-    d.obstacles = detail::label_components(view, labels);
-    if (labels.ptr<std::int32_t>() != d.labels.data()) {
-        d.labels.assign(labels.ptr<std::int32_t>(), labels.ptr<std::int32_t>() + pixels);
-    }
+    d.labels.resize(pixels);  // zeros: the labelling writes the obstacle pixels only
+    d.obstacles = detail::label_components(d.data, d.height, d.width, d.row_stride, d.labels.data());
     const auto stride = static_cast<std::size_t>(d.width) + 1;
     d.row_prefix.resize(static_cast<std::size_t>(d.height) * stride);
     d.integral.resize((static_cast<std::size_t>(d.height) + 1) * stride);
@@ -347,16 +484,15 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
 
     const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
     // The components with the count tables, and the distance map, are independent: two tasks
-    // that OpenCV's thread pool may run at once (OpenCV runs its own loops inside them
-    // serially), each writing only its own members and rows, so the results never depend on
-    // it. The components and tables cost 65-80 % of the transform's instructions (callgrind,
-    // per map: 8.4 M and 10.5 M on the default field, 13.5 M and 18.1 M on 512 x 512 noise,
-    // 43.2 M and 66.1 M on 40 000 specks, whose transform also mispredicts about one branch
-    // per pixel), so the first task also transforms the top eighth of the rows; on maps of
-    // 2^21 pixels or more, where both tasks wait on memory, that made the 2000 x 2000 walls
-    // map's analysis slower (39.5 against 36.5 ms), so there the transform stays whole.
+    // that OpenCV's thread pool may run at once, each writing only its own members and rows,
+    // so the results never depend on it. The components and tables (by runs) cost about 30 %
+    // of the transform's instructions on the default field (callgrind, per map: 3.0 M with
+    // the zeroed labels and tables against 10.5 M), so the first task also transforms the top
+    // third of the rows; on maps of 2^21 pixels or more, where both tasks wait on memory,
+    // a split made the 2000 x 2000 walls map's analysis slower (39.5 against 36.5 ms, with
+    // OpenCV's labelling), so there the transform stays whole.
     const bool by_rows = detail::distance_map_by_rows(data, height, width, row_stride, edge);
-    const int split = by_rows && pixels < (std::size_t{1} << 21) ? height / 8 : 0;
+    const int split = by_rows && pixels < (std::size_t{1} << 21) ? height / 3 : 0;
     // Both tasks write the distance map's rows when it is split; else the second task
     // allocates it, beside the components.
     if (split > 0) d->distance.resize(pixels);

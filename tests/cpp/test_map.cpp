@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "components.hpp"
 #include "distance_map.hpp"
 #include "helpers.hpp"
 #include "hpso/limits.hpp"
@@ -186,6 +187,61 @@ TEST_CASE("with the edge an obstacle the distance map measures to the pixels bey
     CHECK(placed.distance().data() == framed.distance().data());
     CHECK(framed.with_edge(MapEdge::Free).with_edge(MapEdge::Obstacle).obstacles().size() == 1);
     CHECK_THROWS_AS((void)framed.with_origin({NAN, 0.0, 0.0}), InvalidArgument);
+}
+
+TEST_CASE("components by runs equal OpenCV's: labels, order, statistics and centroid doubles") {
+    // Random maps of specks, blocks and diagonal chains (which join only at corners), of
+    // odd and even sizes, in padded rows.
+    hpso::test::Rng rng{777};
+    const std::vector<std::array<int, 2>> sizes = {{1, 1}, {1, 17}, {17, 1}, {2, 2}, {3, 5},
+                                                   {8, 9}, {31, 64}, {64, 33}, {97, 120}};
+    int checked = 0;
+    for (const auto& [height, width] : sizes) {
+        for (const double density : {0.0, 0.03, 0.2, 0.45, 0.6, 1.0}) {
+            for (int repeat = 0; repeat < 4; ++repeat) {
+                const int stride = width + 3;
+                std::vector<std::uint8_t> raw(static_cast<std::size_t>(height * stride), 5);
+                auto at = [&](int y, int x) -> std::uint8_t& {
+                    return raw[static_cast<std::size_t>(y * stride + x)];
+                };
+                for (int y = 0; y < height; ++y) {
+                    for (int x = 0; x < width; ++x) at(y, x) = rng.uniform() < density ? 200 : 0;
+                }
+                for (int block = 0; block < repeat * 3; ++block) {
+                    const int x0 = static_cast<int>(rng.uniform() * width);
+                    const int y0 = static_cast<int>(rng.uniform() * height);
+                    const int side = 1 + static_cast<int>(rng.uniform() * 9);
+                    const bool chain = rng.uniform() < 0.5;
+                    for (int k = 0; k < side; ++k) {
+                        for (int m = 0; m < (chain ? 1 : side); ++m) {
+                            const int y = y0 + k, x = chain ? x0 + (block % 2 == 0 ? k : -k) : x0 + m;
+                            if (y < height && x >= 0 && x < width) at(y, x) = 1;
+                        }
+                    }
+                }
+                std::vector<std::int32_t> labels(static_cast<std::size_t>(height * width), 0);
+                std::vector<std::int32_t> reference_labels(labels.size(), -1);
+                const std::vector<Obstacle> reference = detail::label_components_reference(
+                    raw.data(), height, width, stride, reference_labels.data());
+                const std::vector<Obstacle> obstacles =
+                    detail::label_components(raw.data(), height, width, stride, labels.data());
+                CAPTURE(height);
+                CAPTURE(width);
+                CAPTURE(density);
+                CHECK(labels == reference_labels);
+                REQUIRE(obstacles.size() == reference.size());
+                for (std::size_t i = 0; i < obstacles.size(); ++i) {
+                    const Obstacle& a = obstacles[i];
+                    const Obstacle& b = reference[i];
+                    CHECK((a.label == b.label && a.area == b.area && a.x == b.x && a.y == b.y &&
+                           a.width == b.width && a.height == b.height &&
+                           a.centroid.x() == b.centroid.x() && a.centroid.y() == b.centroid.y()));
+                }
+                checked += static_cast<int>(obstacles.size());
+            }
+        }
+    }
+    CHECK(checked > 3000);
 }
 
 TEST_CASE("row counts, summed-area table, labels and distances against a plain recount") {
