@@ -110,9 +110,11 @@ std::vector<Obstacle> label_components(const std::uint8_t* data, int height, int
     // meeting at a corner) in a union-find whose root is a set's first run.
     std::vector<PixelRun> runs;
     std::vector<std::int32_t> parent;
-    std::size_t above = 0, row_begin = 0;  // the runs of the row above: [above, row_begin)
+    std::vector<std::size_t> row_runs(static_cast<std::size_t>(height) + 1, 0);  // row r: from row_runs[r]
+    std::size_t above = 0;  // the runs of the row above: [above, row_runs[r])
     for (int r = 0; r < height; ++r) {
-        row_begin = runs.size();
+        const std::size_t row_begin = runs.size();
+        row_runs[static_cast<std::size_t>(r)] = row_begin;
         find_runs(data + r * row_stride, r, width, runs);
         std::size_t j = above;
         for (std::size_t i = row_begin; i < runs.size(); ++i) {
@@ -121,46 +123,40 @@ std::vector<Obstacle> label_components(const std::uint8_t* data, int height, int
             const PixelRun& run = runs[i];
             while (j < row_begin && runs[j].end < run.begin) ++j;
             for (std::size_t k = j; k < row_begin && runs[k].begin <= run.end; ++k) {
-                const std::int32_t a = find_root(parent, self);
-                const std::int32_t b = find_root(parent, static_cast<std::int32_t>(k));
-                parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+                const std::int32_t x = find_root(parent, self);
+                const std::int32_t y = find_root(parent, static_cast<std::int32_t>(k));
+                parent[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
             }
         }
         above = row_begin;
     }
-    // OpenCV's order: by each component's first 2 x 2 block, the block of its runs' first
-    // pixels that comes first in raster order of the blocks.
-    const std::int64_t blocks_per_row = (std::int64_t{width} + 1) / 2;
-    auto block_of = [blocks_per_row](const PixelRun& run) {
-        return std::int64_t{run.row / 2} * blocks_per_row + run.begin / 2;
-    };
-    std::vector<std::int32_t> set_of(runs.size());  // run -> index among the roots
-    std::vector<std::pair<std::int64_t, std::int32_t>> first_block;  // (block, root run)
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-        const std::int32_t root = find_root(parent, static_cast<std::int32_t>(i));
-        if (root == static_cast<std::int32_t>(i)) {
-            set_of[i] = static_cast<std::int32_t>(first_block.size());
-            first_block.emplace_back(block_of(runs[i]), root);
-        } else {
-            set_of[i] = set_of[static_cast<std::size_t>(root)];
-            auto& first = first_block[static_cast<std::size_t>(set_of[i])].first;
-            first = std::min(first, block_of(runs[i]));
+    row_runs[static_cast<std::size_t>(height)] = runs.size();
+    // OpenCV's order: by each component's first 2 x 2 block, blocks in raster order. The
+    // runs of each pair of rows, merged by their first pixels' blocks, visit the components'
+    // first blocks in that order.
+    std::vector<std::int32_t> label_of_run(runs.size(), 0);  // by root first, then by run
+    std::int32_t count = 0;
+    for (int r = 0; r < height; r += 2) {
+        std::size_t i = row_runs[static_cast<std::size_t>(r)];
+        const std::size_t i_end = row_runs[static_cast<std::size_t>(r) + 1];
+        std::size_t j = i_end;
+        const std::size_t j_end = row_runs[static_cast<std::size_t>(std::min(r + 2, height))];
+        while (i < i_end || j < j_end) {
+            const bool upper = j == j_end || (i < i_end && runs[i].begin / 2 <= runs[j].begin / 2);
+            const std::size_t run = upper ? i++ : j++;
+            auto& label = label_of_run[static_cast<std::size_t>(find_root(parent, static_cast<std::int32_t>(run)))];
+            if (label == 0) label = ++count;
         }
     }
-    std::vector<std::size_t> order(first_block.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&first_block](std::size_t a, std::size_t b) {
-        return first_block[a].first < first_block[b].first;
-    });
-    std::vector<std::int32_t> label_of_set(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) {
-        label_of_set[order[k]] = static_cast<std::int32_t>(k + 1);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        label_of_run[i] = label_of_run[static_cast<std::size_t>(find_root(parent, static_cast<std::int32_t>(i)))];
     }
+    const auto components = static_cast<std::size_t>(count);
     // Labels and statistics; the centroid is each coordinate's integer sum over the area,
     // as OpenCV divides them.
-    std::vector<Obstacle> obstacles(order.size());
-    std::vector<std::uint64_t> sum_x(order.size(), 0), sum_y(order.size(), 0);
-    std::vector<int> right(order.size(), 0), bottom(order.size(), 0);
+    std::vector<Obstacle> obstacles(components);
+    std::vector<std::uint64_t> sum_x(components, 0), sum_y(components, 0);
+    std::vector<int> right(components, 0), bottom(components, 0);
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
         obstacles[k].label = static_cast<int>(k + 1);
         obstacles[k].x = width;
@@ -169,7 +165,7 @@ std::vector<Obstacle> label_components(const std::uint8_t* data, int height, int
     const auto w = static_cast<std::size_t>(width);
     for (std::size_t i = 0; i < runs.size(); ++i) {
         const PixelRun& run = runs[i];
-        const std::int32_t label = label_of_set[static_cast<std::size_t>(set_of[i])];
+        const std::int32_t label = label_of_run[i];
         std::fill(labels + static_cast<std::size_t>(run.row) * w + static_cast<std::size_t>(run.begin),
                   labels + static_cast<std::size_t>(run.row) * w + static_cast<std::size_t>(run.end),
                   label);
@@ -485,14 +481,15 @@ ObstacleMap::ObstacleMap(const std::uint8_t* data, int height, int width,
     const std::size_t pixels = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
     // The components with the count tables, and the distance map, are independent: two tasks
     // that OpenCV's thread pool may run at once, each writing only its own members and rows,
-    // so the results never depend on it. The components and tables (by runs) cost about 30 %
-    // of the transform's instructions on the default field (callgrind, per map: 3.0 M with
-    // the zeroed labels and tables against 10.5 M), so the first task also transforms the top
-    // third of the rows; on maps of 2^21 pixels or more, where both tasks wait on memory,
-    // a split made the 2000 x 2000 walls map's analysis slower (39.5 against 36.5 ms, with
-    // OpenCV's labelling), so there the transform stays whole.
+    // so the results never depend on it. The components and tables (by runs) cost 30-75 % of
+    // the transform's instructions (callgrind, per map: 3.0 M with the zeroed labels and
+    // tables against 10.6 M on the default field, 25.3 M against 34.5 M on 512 x 512 noise),
+    // so the first task also transforms the top fifth of the rows (a third would make the
+    // noise map's first task the longer by 14 %); on maps of 2^21 pixels or more, where both
+    // tasks wait on memory, a split made the 2000 x 2000 walls map's analysis slower (39.5
+    // against 36.5 ms, with OpenCV's labelling), so there the transform stays whole.
     const bool by_rows = detail::distance_map_by_rows(data, height, width, row_stride, edge);
-    const int split = by_rows && pixels < (std::size_t{1} << 21) ? height / 3 : 0;
+    const int split = by_rows && pixels < (std::size_t{1} << 21) ? height / 5 : 0;
     // Both tasks write the distance map's rows when it is split; else the second task
     // allocates it, beside the components.
     if (split > 0) d->distance.resize(pixels);
