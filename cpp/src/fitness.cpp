@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <opencv2/core/utility.hpp>
 #include <optional>
 #include <system_error>
 #include <thread>
@@ -249,101 +248,57 @@ FitnessEvaluator::FitnessEvaluator(ObstacleMap map, double safety_width, Fitness
     // frame the grid's distances are the map's, on the frame (obstacle pixels) 0. So the
     // frame's pixels are counted, never certified, and have one reach code.
     const float certified = certified_distance(radius_);
+    ReachCoder coder(radius_);
     const std::uint8_t frame_code = reach_code(0.0 - kPixelSlack - radius_);
     const float* distance = map_.distance().data();
     const std::int32_t* map_prefix = map_.row_prefix().data();
-    CountGrid& g = *grid;
-    // Rows [y0, y1): their codes, bits and prefix counts, and the summed-area rows y0 + 1 ...
-    // y1 from row y0 when `from_zero` is false, else as if row y0 were zeros (the band's own
-    // sums, which add_band_base then completes).
-    auto band = [&, w, h, f, height, width, stride](std::int64_t y0, std::int64_t y1, bool from_zero) {
-        ReachCoder coder(radius_);
-        std::vector<std::uint16_t> run(stride, 0);  // the row's uncertified pixels, prefix counts
-        std::vector<std::uint8_t> obstacle(static_cast<std::size_t>(w) + 64, 0);  // the row's, 0 or 1
-        const std::vector<std::uint16_t> zero_counts(from_zero ? stride : 0, 0);
-        const std::vector<std::int32_t> zero_sums(from_zero && f > 0 ? stride : 0, 0);
-        for (std::int64_t y = y0; y < y1; ++y) {
-            const bool first = from_zero && y == y0;
-            const std::int64_t my = y - f;
-            const bool inside = my >= 0 && my < h;
-            std::uint8_t* codes = g.reach.data() + static_cast<std::size_t>(y * width);
-            if (!inside) {
-                for (std::size_t x = 0; x < stride; ++x) run[x] = static_cast<std::uint16_t>(x);
-                std::fill_n(codes, width, frame_code);
-            } else {
-                const float* row = distance + my * w;
-                for (std::int64_t x = 1; x <= f; ++x) run[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x);
-                std::fill_n(codes, f, frame_code);
-                coder.code(row, static_cast<std::size_t>(w), codes + f, certified,
-                           static_cast<std::uint16_t>(f), run.data() + f + 1);
-                std::fill_n(codes + f + w, f, frame_code);
-                for (std::size_t x = static_cast<std::size_t>(f + w) + 1; x < stride; ++x) {
-                    run[x] = static_cast<std::uint16_t>(run[x - 1] + 1);
-                }
-                const std::int32_t* source = map_prefix + my * (w + 1);
-                for (std::int64_t x = 0; x < w; ++x) {
-                    obstacle[static_cast<std::size_t>(x)] = source[x + 1] != source[x] ? 1 : 0;
-                }
-                pack_bits(obstacle.data(), w,
-                          g.obstacle_bits.data() + static_cast<std::size_t>(my) * g.obstacle_words);
+    std::vector<std::uint16_t> run(stride, 0);  // the row's uncertified pixels, prefix counts
+    std::vector<std::uint8_t> obstacle(static_cast<std::size_t>(w) + 64, 0);  // the row's, 0 or 1
+    for (std::int64_t y = 0; y < height; ++y) {
+        const std::int64_t my = y - f;
+        const bool inside = my >= 0 && my < h;
+        std::uint8_t* codes = grid->reach.data() + static_cast<std::size_t>(y * width);
+        if (!inside) {
+            for (std::size_t x = 0; x < stride; ++x) run[x] = static_cast<std::uint16_t>(x);
+            std::fill_n(codes, width, frame_code);
+        } else {
+            const float* row = distance + my * w;
+            for (std::int64_t x = 1; x <= f; ++x) run[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x);
+            std::fill_n(codes, f, frame_code);
+            coder.code(row, static_cast<std::size_t>(w), codes + f, certified,
+                       static_cast<std::uint16_t>(f), run.data() + f + 1);
+            std::fill_n(codes + f + w, f, frame_code);
+            for (std::size_t x = static_cast<std::size_t>(f + w) + 1; x < stride; ++x) {
+                run[x] = static_cast<std::uint16_t>(run[x - 1] + 1);
             }
-            const std::uint16_t* unc_above =
-                first ? zero_counts.data() : g.uncertified.data() + static_cast<std::size_t>(y) * stride;
-            std::uint16_t* unc_below = g.uncertified.data() + static_cast<std::size_t>(y + 1) * stride;
-            for (std::size_t x = 0; x < stride; ++x) unc_below[x] = static_cast<std::uint16_t>(unc_above[x] + run[x]);
-            if (f == 0) continue;
-            // The framed rows' prefix counts are the map's, shifted by the frame's pixels on
-            // their left; the frame's rows are all obstacle.
-            std::int32_t* prefix = g.framed_row_prefix.data() + static_cast<std::size_t>(y) * stride;
-            if (!inside) {
-                for (std::int64_t x = 0; x <= width; ++x) prefix[x] = static_cast<std::int32_t>(x);
-            } else {
-                const std::int32_t* source = map_prefix + my * (w + 1);
-                for (std::int64_t x = 0; x < f; ++x) prefix[x] = static_cast<std::int32_t>(x);
-                const auto left = static_cast<std::int32_t>(f);
-                for (std::int64_t x = 0; x <= w; ++x) prefix[f + x] = left + source[x];
-                const std::int32_t inner = prefix[f + w];
-                for (std::int64_t x = 1; x <= f; ++x) prefix[f + w + x] = inner + static_cast<std::int32_t>(x);
+            const std::int32_t* source = map_prefix + my * (w + 1);
+            for (std::int64_t x = 0; x < w; ++x) {
+                obstacle[static_cast<std::size_t>(x)] = source[x + 1] != source[x] ? 1 : 0;
             }
-            const std::int32_t* above =
-                first ? zero_sums.data() : g.framed_integral.data() + static_cast<std::size_t>(y) * stride;
-            std::int32_t* below = g.framed_integral.data() + static_cast<std::size_t>(y + 1) * stride;
-            for (std::size_t x = 0; x < stride; ++x) below[x] = above[x] + prefix[x];
+            pack_bits(obstacle.data(), w,
+                      grid->obstacle_bits.data() +
+                          static_cast<std::size_t>(my) * grid->obstacle_words);
         }
-    };
-    // Adds summed-area row y0 to rows y0 + 1 ... y1, which `band` summed from zeros: the
-    // same integers (modulo 2^16 for the uncertified counts) as one pass from row 0.
-    auto add_band_base = [&g, f, stride](std::int64_t y0, std::int64_t y1) {
-        const std::uint16_t* unc_base = g.uncertified.data() + static_cast<std::size_t>(y0) * stride;
-        const std::int32_t* base = f > 0 ? g.framed_integral.data() + static_cast<std::size_t>(y0) * stride : nullptr;
-        for (std::int64_t y = y0 + 1; y <= y1; ++y) {
-            std::uint16_t* unc = g.uncertified.data() + static_cast<std::size_t>(y) * stride;
-            for (std::size_t x = 0; x < stride; ++x) unc[x] = static_cast<std::uint16_t>(unc[x] + unc_base[x]);
-            if (base == nullptr) continue;
-            std::int32_t* row = g.framed_integral.data() + static_cast<std::size_t>(y) * stride;
-            for (std::size_t x = 0; x < stride; ++x) row[x] += base[x];
+        const std::uint16_t* unc_above = grid->uncertified.data() + static_cast<std::size_t>(y) * stride;
+        std::uint16_t* unc_below = grid->uncertified.data() + static_cast<std::size_t>(y + 1) * stride;
+        for (std::size_t x = 0; x < stride; ++x) unc_below[x] = static_cast<std::uint16_t>(unc_above[x] + run[x]);
+        if (f == 0) continue;
+        // The framed rows' prefix counts are the map's, shifted by the frame's pixels on
+        // their left; the frame's rows are all obstacle.
+        std::int32_t* prefix = grid->framed_row_prefix.data() + static_cast<std::size_t>(y) * stride;
+        if (!inside) {
+            for (std::int64_t x = 0; x <= width; ++x) prefix[x] = static_cast<std::int32_t>(x);
+        } else {
+            const std::int32_t* source = map_prefix + my * (w + 1);
+            for (std::int64_t x = 0; x < f; ++x) prefix[x] = static_cast<std::int32_t>(x);
+            const auto left = static_cast<std::int32_t>(f);
+            for (std::int64_t x = 0; x <= w; ++x) prefix[f + x] = left + source[x];
+            const std::int32_t inner = prefix[f + w];
+            for (std::int64_t x = 1; x <= f; ++x) prefix[f + w + x] = inner + static_cast<std::int32_t>(x);
         }
-    };
-    // Grids of 2^16 pixels or more in two bands of rows, which OpenCV's thread pool may run
-    // at once (the default field's framed grid: 4.4 M instructions, callgrind); the second
-    // band's sums are completed after both.
-    const std::int64_t split = height * width >= (std::int64_t{1} << 16) ? height / 2 : 0;
-    if (split == 0) {
-        band(0, height, false);
-    } else {
-        cv::parallel_for_(
-            cv::Range(0, 2),
-            [&](const cv::Range& tasks) {
-                for (int task = tasks.start; task < tasks.end; ++task) {
-                    if (task == 0) {
-                        band(0, split, false);
-                    } else {
-                        band(split, height, true);
-                    }
-                }
-            },
-            2);
-        add_band_base(split, height);
+        const std::int32_t* above = grid->framed_integral.data() + static_cast<std::size_t>(y) * stride;
+        std::int32_t* below = grid->framed_integral.data() + static_cast<std::size_t>(y + 1) * stride;
+        for (std::size_t x = 0; x < stride; ++x) below[x] = above[x] + prefix[x];
     }
     grid_ = std::move(grid);
 }
