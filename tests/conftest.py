@@ -152,6 +152,38 @@ def reference_fitness(touch: float, length: float, vertices: int) -> float:
     return 400.0 + 100.0 * float(np.exp(-(length**2) / (2 * sigma**2)))
 
 
+class VerdictProbe:
+    """What a command under test did with the way's verdict: the problems whose verdict was
+    computed bare (``_core.check_reachability``) and the planning contexts it built
+    (``planning.context``), in order."""
+
+    def __init__(self) -> None:
+        self.bare_verdicts: list[object] = []
+        self.contexts: list[Any] = []
+
+
+@pytest.fixture
+def verdict_probe(monkeypatch: pytest.MonkeyPatch) -> VerdictProbe:
+    """Records the verdicts computed on bare problems and the contexts built, for tests
+    that a command computes the way's verdict once, on the context it plans on."""
+    from hpso_cpp import _core, planning
+
+    probe = VerdictProbe()
+    check, build = _core.check_reachability, planning.context
+
+    def counted(problem: Any) -> Any:
+        probe.bare_verdicts.append(problem)
+        return check(problem)
+
+    def kept(*args: Any, **kwargs: Any) -> Any:
+        probe.contexts.append(build(*args, **kwargs))
+        return probe.contexts[-1]
+
+    monkeypatch.setattr(_core, "check_reachability", counted)
+    monkeypatch.setattr(planning, "context", kept)
+    return probe
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261213)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import hpso_cpp as h
+from conftest import VerdictProbe
 from hpso_cpp import _core, fields
 from hpso_cpp.cli import EXIT_NO_WAY, main
 
@@ -377,26 +378,11 @@ def test_plan_exits_3_at_once_when_no_free_path_can_exist(
 
 
 def test_plan_reads_the_verdict_of_its_planning_context(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, verdict_probe: VerdictProbe, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """hpso plan checks the way on the context its plan runs on: the verdict is computed once,
     by the context, never on the bare problem; a refused request leaves the field uncomputed."""
-    from hpso_cpp import planning
-
-    verdicts: list[object] = []
-    contexts: list[_core.PlanningContext] = []
-    check, build = _core.check_reachability, planning.context
-
-    def counted(problem: _core.Problem) -> _core.Reach:
-        verdicts.append(problem)
-        return check(problem)
-
-    def kept(*args: object, **kwargs: object) -> _core.PlanningContext:
-        contexts.append(build(*args, **kwargs))  # type: ignore[arg-type]
-        return contexts[-1]
-
-    monkeypatch.setattr(_core, "check_reachability", counted)
-    monkeypatch.setattr(planning, "context", kept)
+    contexts = verdict_probe.contexts
     bitmap = np.zeros((40, 30), np.uint8)
     bitmap[20:22, :] = 1
     np.save(tmp_path / "wall.npy", bitmap)
@@ -411,7 +397,7 @@ def test_plan_reads_the_verdict_of_its_planning_context(
     assert main(argv) in (0, 1)
     assert "potential field" in capsys.readouterr().out
     assert len(contexts) == 2 and contexts[1].field_computed
-    assert verdicts == []
+    assert verdict_probe.bare_verdicts == []
 
 
 @pytest.mark.parametrize(

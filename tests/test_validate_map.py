@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import random_map
+from conftest import VerdictProbe, random_map
 from hpso_cpp import _core, fields
 from hpso_cpp.cli import EXIT_NO_WAY, main
 from hpso_cpp.commands.validate_map import START_SCAN
@@ -295,26 +295,11 @@ def test_the_camera_maps_no_wall_on_a_ros_maps_goal(shared_dir: Path) -> None:
 
 
 def test_validate_plans_on_the_context_that_gave_the_verdict(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, verdict_probe: VerdictProbe, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """hpso validate checks the way once, on the context its plan then runs on; a refused
     request never computes the potential field."""
-    from hpso_cpp import planning
-
-    verdicts: list[object] = []
-    contexts: list[_core.PlanningContext] = []
-    check, build = _core.check_reachability, planning.context
-
-    def counted(problem: _core.Problem) -> _core.Reach:
-        verdicts.append(problem)
-        return check(problem)
-
-    def kept(*args: object, **kwargs: object) -> _core.PlanningContext:
-        contexts.append(build(*args, **kwargs))  # type: ignore[arg-type]
-        return contexts[-1]
-
-    monkeypatch.setattr(_core, "check_reachability", counted)
-    monkeypatch.setattr(planning, "context", kept)
+    contexts = verdict_probe.contexts
     bitmap = np.zeros((40, 30), np.uint8)
     bitmap[20:22, :] = 1
     np.save(tmp_path / "wall.npy", bitmap)
@@ -325,10 +310,10 @@ def test_validate_plans_on_the_context_that_gave_the_verdict(
     assert "no way: no collision-free path joins the start" in capsys.readouterr().err
     assert len(contexts) == 1 and contexts[0].reachability == _core.Reach.APART
     assert not contexts[0].field_computed
-    assert verdicts == []
+    assert verdict_probe.bare_verdicts == []
     pytest.importorskip("pybullet")
     bitmap[20:22, 10:18] = 0  # a gap: the request passes, and the plan runs on its context
     np.save(tmp_path / "wall.npy", bitmap)
     assert main(argv) in (0, 1)
     assert len(contexts) == 2 and contexts[1].field_computed
-    assert verdicts == []
+    assert verdict_probe.bare_verdicts == []
