@@ -20,20 +20,17 @@ struct PsoMove {
     const double* own_best;
     const double* swarm_best;
     const double* field;  // alpha_pot, D coordinates; nullptr: none
-    double w_field;
-    double limit;  // PlannerConfig::velocity_limit
+    VelocityMix mix;      // eq. 10
 };
 
 // Particle (x, v)'s move over D coordinates, phi1 and phi2 of coordinate k from the
 // generator's kth draw (SplitMix64::high_uniform and low_uniform of it): alpha_pso of eq. 11,
-// inertia v + c1 phi1 (l - x) + c2 phi2 (g - x); then eq. 10 as Swarm::apply does it,
-// V = W_field alpha_pot + (1 - W_field) alpha_pso clamped to the velocity limit, X += V. All
+// inertia v + c1 phi1 (l - x) + c2 phi2 (g - x); then eq. 10 (VelocityMix), X += V. All
 // in one pass, two coordinates at a time where SSE2 is there, with the scalar loop's
 // operations in its order (the same doubles). Returns whether X stayed inside [lower,
 // upper] (the fast test of Encoding::confine).
 bool pso_move(const PsoMove& m, SplitMix64 rng, double* x, double* v, const double* lower,
               const double* upper, int D) {
-    const double keep = 1.0 - m.w_field;
     const double* l = m.own_best;
     const double* g = m.swarm_best;
     const double* field = m.field;
@@ -43,8 +40,6 @@ bool pso_move(const PsoMove& m, SplitMix64 rng, double* x, double* v, const doub
     const __m128d inertia = _mm_set1_pd(m.pso.inertia);
     const __m128d cognitive = _mm_set1_pd(m.pso.cognitive);
     const __m128d social = _mm_set1_pd(m.pso.social);
-    const __m128d keep2 = _mm_set1_pd(keep), w2 = _mm_set1_pd(m.w_field);
-    const __m128d lo2 = _mm_set1_pd(-m.limit), hi2 = _mm_set1_pd(m.limit);
     const __m128i exponent = _mm_set1_epi64x(0x4330000000000000LL);  // 2^52's bits
     const __m128i low_bits = _mm_set1_epi64x(0xFFFFFFFFLL);
     const __m128d two52 = _mm_set1_pd(0x1.0p52), scale = _mm_set1_pd(0x1.0p-32);
@@ -62,9 +57,7 @@ bool pso_move(const PsoMove& m, SplitMix64 rng, double* x, double* v, const doub
         const __m128d own = _mm_mul_pd(_mm_mul_pd(cognitive, phi1), _mm_sub_pd(_mm_loadu_pd(l + k), xk));
         const __m128d swarm = _mm_mul_pd(_mm_mul_pd(social, phi2), _mm_sub_pd(_mm_loadu_pd(g + k), xk));
         const __m128d alpha = _mm_add_pd(_mm_add_pd(_mm_mul_pd(inertia, _mm_loadu_pd(v + k)), own), swarm);
-        __m128d vk = _mm_mul_pd(keep2, alpha);
-        if (field) vk = _mm_add_pd(vk, _mm_mul_pd(w2, _mm_loadu_pd(field + k)));
-        vk = _mm_min_pd(hi2, _mm_max_pd(lo2, vk));
+        const __m128d vk = m.mix(alpha, field, k);
         _mm_storeu_pd(v + k, vk);
         const __m128d moved = _mm_add_pd(xk, vk);
         _mm_storeu_pd(x + k, moved);
@@ -79,9 +72,7 @@ bool pso_move(const PsoMove& m, SplitMix64 rng, double* x, double* v, const doub
         const double phi2 = SplitMix64::low_uniform(z);
         const double alpha = m.pso.inertia * v[k] + m.pso.cognitive * phi1 * (l[k] - x[k]) +
                              m.pso.social * phi2 * (g[k] - x[k]);
-        double vk = keep * alpha;
-        if (field) vk += m.w_field * field[k];
-        v[k] = std::clamp(vk, -m.limit, m.limit);
+        v[k] = m.mix(alpha, field, k);
         x[k] += v[k];
         inside &= (x[k] >= lower[k]) & (x[k] <= upper[k]);
     }
@@ -252,7 +243,7 @@ void Swarm::move_pso(int i, double w_field, const VectorField* net, std::uint64_
     rng.state = rng_state + SplitMix64::kIncrement * static_cast<std::uint64_t>(i) *
                                 static_cast<std::uint64_t>(D_);
     const PsoMove move{cfg_.pso, local_best(i), swarm_best_.data(), field_of(i, w_field, lane, net),
-                       w_field, cfg_.velocity_limit};
+                       VelocityMix(w_field, cfg_.velocity_limit)};
     if (!pso_move(move, rng, x(i), v(i), enc_.lower_bounds(), enc_.upper_bounds(), D_)) {
         enc_.confine_outside(x(i), v(i));
     }

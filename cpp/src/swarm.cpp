@@ -602,25 +602,18 @@ void Swarm::apply(int i, const double* alpha_method, double w_field, Lane& lane,
                   const VectorField* net) {
     double* xi = x(i);
     double* vi = v(i);
-    const double limit = cfg_.velocity_limit;
-    const double keep = 1.0 - w_field;
+    const VelocityMix mix(w_field, cfg_.velocity_limit);
     const double* field = field_of(i, w_field, lane, net);
     int k = 0;
 #if defined(__SSE2__)
-    const __m128d keep2 = _mm_set1_pd(keep), w2 = _mm_set1_pd(w_field);
-    const __m128d lo2 = _mm_set1_pd(-limit), hi2 = _mm_set1_pd(limit);
     for (; k + 2 <= D_; k += 2) {
-        __m128d vk = _mm_mul_pd(keep2, _mm_loadu_pd(alpha_method + k));
-        if (field) vk = _mm_add_pd(vk, _mm_mul_pd(w2, _mm_loadu_pd(field + k)));
-        vk = _mm_min_pd(hi2, _mm_max_pd(lo2, vk));
+        const __m128d vk = mix(_mm_loadu_pd(alpha_method + k), field, k);
         _mm_storeu_pd(vi + k, vk);
         _mm_storeu_pd(xi + k, _mm_add_pd(_mm_loadu_pd(xi + k), vk));
     }
 #endif
     for (; k < D_; ++k) {
-        double vk = keep * alpha_method[k];
-        if (field) vk += w_field * field[k];
-        vi[k] = std::clamp(vk, -limit, limit);
+        vi[k] = mix(alpha_method[k], field, k);
         xi[k] += vi[k];
     }
     enc_.confine(xi, vi);

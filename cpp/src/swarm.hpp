@@ -52,6 +52,31 @@ inline double elapsed_ms(Clock::time_point since) {
     return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
 }
 
+// Eq. 10's velocity from a method's move alpha: (1 - W_field) alpha + W_field alpha_pot
+// (without a field term, the first part alone), clamped to [-limit, limit]. Every method's
+// move goes through it, one coordinate or two at a time, with the same operations in the same
+// order (the same doubles either way).
+struct VelocityMix {
+    double keep;     // 1 - W_field
+    double w_field;  // W_field
+    double limit;    // PlannerConfig::velocity_limit
+
+    VelocityMix(double w, double velocity_limit)
+        : keep(1.0 - w), w_field(w), limit(velocity_limit) {}
+    [[nodiscard]] double operator()(double alpha, const double* field, int k) const {
+        double v = keep * alpha;
+        if (field) v += w_field * field[k];
+        return std::clamp(v, -limit, limit);
+    }
+#if defined(__SSE2__)
+    [[nodiscard]] __m128d operator()(__m128d alpha, const double* field, int k) const {
+        __m128d v = _mm_mul_pd(_mm_set1_pd(keep), alpha);
+        if (field) v = _mm_add_pd(v, _mm_mul_pd(_mm_set1_pd(w_field), _mm_loadu_pd(field + k)));
+        return _mm_min_pd(_mm_set1_pd(limit), _mm_max_pd(_mm_set1_pd(-limit), v));
+    }
+#endif
+};
+
 // Particle coordinates <-> path vertices. Coordinate 0 is the start vertex's arc length along
 // the start segment, coordinates 1 ... D - 2 the turning points' (x, y), the last one the end
 // vertex's arc length along the finish segment.
